@@ -1,0 +1,45 @@
+# game2policy: gameplay → affordance priors → few-shot robot policies.
+cmake_minimum_required(VERSION 3.25)
+project(game2policy VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(G2P_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(G2P_NATIVE "Tune for this machine's CPU (-march=native): the kernels want AVX-512/AVX2 FMA" ON)
+option(G2P_BUILD_TESTS "Build the GoogleTest suites" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wno-sign-compare)
+if(G2P_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_compile_options(-O3)
+endif()
+if(G2P_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+find_package(nlohmann_json 3 REQUIRED)
+
+# Dependency direction (DESIGN.md): core ← learners, sim_bullet ← experiments ← the g2p program.
+add_subdirectory(core)
+add_subdirectory(learners)
+add_subdirectory(sim_bullet)
+add_subdirectory(ablations)
+add_subdirectory(experiments)
+add_subdirectory(notebooks_cpp)
+
+if(G2P_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

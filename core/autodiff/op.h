@@ -1,0 +1,38 @@
+// The op table: every differentiable operation has a tag here, so the gradient-check suite can
+// prove it covers all of them (tests/core/gradcheck_ops_test.cc walks each case's graph).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+
+namespace g2p {
+
+#define G2P_OPS(X)                                                                        \
+  X(Leaf) X(Add) X(Sub) X(Mul) X(Div) X(Neg) X(Scale) X(AddScalar) X(MatMul)             \
+  X(BatchedMatMul) X(Linear) X(Sum) X(Mean) X(Max) X(Exp) X(Log) X(Sqrt) X(Pow) X(Abs)    \
+  X(Clamp) X(Acos) X(Relu) X(Gelu) X(Mish) X(Silu) X(Tanh) X(Sigmoid) X(Softplus)         \
+  X(Softmax) X(LogSoftmax) X(LayerNorm) X(GroupNorm) X(Conv1d) X(Conv2d)                  \
+  X(ConvTranspose1d) X(UpsampleBilinear2x) X(AvgPool2d) X(GlobalAvgPool) X(Concat)        \
+  X(Stack) X(IndexSelect) X(Gather) X(Embedding) X(Dropout) X(SpatialSoftArgmax)          \
+  X(Attention) X(Reshape) X(Permute) X(Slice)
+
+enum class Op : uint8_t {
+#define G2P_OP_ENUM(name) k##name,
+  G2P_OPS(G2P_OP_ENUM)
+#undef G2P_OP_ENUM
+      kCount
+};
+
+inline constexpr int kNumOps = static_cast<int>(Op::kCount);
+
+inline constexpr std::array<std::string_view, kNumOps> kOpNames = {
+#define G2P_OP_NAME(name) #name,
+    G2P_OPS(G2P_OP_NAME)
+#undef G2P_OP_NAME
+};
+static_assert(kOpNames.size() == 49, "op added or removed: update the gradient-check table");
+
+inline std::string_view OpName(Op op) { return kOpNames[static_cast<int>(op)]; }
+
+}  // namespace g2p

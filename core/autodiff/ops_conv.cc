@@ -1,0 +1,197 @@
+// Convolutions as per-sample GEMMs over im2col columns: conv2d, conv1d (h = 1) and
+// conv-transpose1d (the adjoint of conv1d). Samples run in parallel in fixed chunks; weight
+// gradients are summed per chunk and then across chunks in order, so results do not depend on
+// the thread count.
+#include <vector>
+
+#include "core/autodiff/im2col.h"
+#include "core/autodiff/instantiate.h"
+#include "core/autodiff/ops.h"
+#include "core/parallel/parallel.h"
+#include "core/tensor/gemm.h"
+#include "core/util/check.h"
+
+namespace g2p {
+namespace {
+
+template <typename T>
+using In = std::vector<VarT<T>>;
+
+constexpr int64_t kSamplesPerChunk = 4;
+
+// One convolution of n samples: x [n, c, h, w] → y [n, o, ho, wo] with weight [o, c·kh·kw].
+template <typename T>
+struct ConvCore {
+  ConvGeometry g;
+  int64_t n, o;
+
+  int64_t in_size() const { return g.c * g.h * g.w; }
+  int64_t out_size() const { return o * g.cols(); }
+
+  // Columns of sample i: the image itself for a 1×1 conv, else unfolded into scratch.
+  const T* Columns(const T* x, int64_t i, std::vector<T>& scratch) const {
+    if (g.identity()) return x + i * in_size();
+    scratch.resize(g.rows() * g.cols());
+    Im2Col(x + i * in_size(), g, scratch.data());
+    return scratch.data();
+  }
+
+  void Forward(const T* x, const T* w, const T* b, T* y) const {
+    ParallelFor(n, kSamplesPerChunk, [&](int64_t lo, int64_t hi) {
+      std::vector<T> scratch;
+      for (int64_t i = lo; i < hi; ++i) {
+        T* yi = y + i * out_size();
+        GemmSerial<T>(false, false, o, g.cols(), g.rows(), T(1), w, g.rows(), Columns(x, i, scratch), g.cols(),
+                      T(0), yi, g.cols());
+        if (b)
+          for (int64_t oc = 0; oc < o; ++oc)
+            for (int64_t p = 0; p < g.cols(); ++p) yi[oc * g.cols() + p] += b[oc];
+      }
+    });
+  }
+
+  // dx = fold(wᵀ·gy) per sample.
+  void BackwardData(const T* w, const T* gy, T* dx) const {
+    ParallelFor(n, kSamplesPerChunk, [&](int64_t lo, int64_t hi) {
+      std::vector<T> cols(g.identity() ? 0 : g.rows() * g.cols());
+      for (int64_t i = lo; i < hi; ++i) {
+        T* dxi = dx + i * in_size();
+        T* target = g.identity() ? dxi : cols.data();
+        GemmSerial<T>(true, false, g.rows(), g.cols(), o, T(1), w, g.rows(), gy + i * out_size(), g.cols(), T(0),
+                      target, g.cols());
+        if (!g.identity()) {
+          std::fill(dxi, dxi + in_size(), T(0));
+          Col2ImAdd(cols.data(), g, dxi);
+        }
+      }
+    });
+  }
+
+  // dw = Σ_i gy_i·cols_iᵀ, db = Σ_i Σ_p gy_i (either may be null).
+  void BackwardWeight(const T* x, const T* gy, T* dw, T* db) const {
+    const int64_t chunks = NumChunks(n, kSamplesPerChunk), wsize = o * g.rows();
+    std::vector<std::vector<T>> partial(chunks);
+    ParallelFor(n, kSamplesPerChunk, [&](int64_t lo, int64_t hi) {
+      std::vector<T>& acc = partial[lo / kSamplesPerChunk];
+      acc.assign(wsize + o, T(0));
+      std::vector<T> scratch;
+      for (int64_t i = lo; i < hi; ++i) {
+        const T* gi = gy + i * out_size();
+        if (dw)
+          GemmSerial<T>(false, true, o, g.rows(), g.cols(), T(1), gi, g.cols(), Columns(x, i, scratch), g.cols(),
+                        T(1), acc.data(), g.rows());
+        if (db)
+          for (int64_t oc = 0; oc < o; ++oc)
+            for (int64_t p = 0; p < g.cols(); ++p) acc[wsize + oc] += gi[oc * g.cols() + p];
+      }
+    });
+    if (dw) std::fill(dw, dw + wsize, T(0));
+    if (db) std::fill(db, db + o, T(0));
+    for (const auto& acc : partial) {
+      if (dw)
+        for (int64_t j = 0; j < wsize; ++j) dw[j] += acc[j];
+      if (db)
+        for (int64_t j = 0; j < o; ++j) db[j] += acc[wsize + j];
+    }
+  }
+};
+
+template <typename T>
+VarT<T> ConvImpl(Op op, const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, const ConvCore<T>& core,
+                 const Shape& out_shape) {
+  const TensorT<T> xv = x.value().Contiguous(), wv = w.value().Contiguous();
+  TensorT<T> y = TensorT<T>::Empty(out_shape);
+  core.Forward(xv.data(), wv.data(), b.defined() ? b.value().data() : nullptr, y.data());
+  std::vector<VarT<T>> inputs = {x, w};
+  if (b.defined()) inputs.push_back(b);
+  return MakeVar<T>(op, y, inputs, [core, xv, wv](const TensorT<T>& g, const In<T>& in, GradSink<T>& out) {
+    if (out.needs(0)) {
+      TensorT<T> dx = TensorT<T>::Empty(xv.shape());
+      core.BackwardData(wv.data(), g.data(), dx.data());
+      out.Take(0, std::move(dx));
+    }
+    const bool need_b = in.size() == 3 && out.needs(2);
+    if (out.needs(1) || need_b) {
+      TensorT<T> dw = TensorT<T>::Empty(wv.shape()), db;
+      if (need_b) db = TensorT<T>::Empty(in[2].shape());
+      core.BackwardWeight(xv.data(), g.data(), dw.data(), need_b ? db.data() : nullptr);
+      out.Take(1, std::move(dw));
+      if (need_b) out.Take(2, std::move(db));
+    }
+  });
+}
+
+void CheckBias(const Shape& b, int64_t channels) {
+  G2P_CHECK(b.size() == 1 && b[0] == channels, ToString(b), channels);
+}
+
+}  // namespace
+
+template <typename T>
+VarT<T> Conv2d(const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, const Conv2dArgs& a) {
+  G2P_CHECK(x.dim() == 4 && w.dim() == 4 && x.size(1) == w.size(1), ToString(x.shape()), ToString(w.shape()));
+  if (b.defined()) CheckBias(b.shape(), w.size(0));
+  const ConvGeometry g = MakeConvGeometry(x.size(1), x.size(2), x.size(3), w.size(2), w.size(3), a.stride_h,
+                                          a.stride_w, a.pad_h, a.pad_w, a.dilation_h, a.dilation_w);
+  const ConvCore<T> core{g, x.size(0), w.size(0)};
+  return ConvImpl(Op::kConv2d, x, w, b, core, {x.size(0), w.size(0), g.ho, g.wo});
+}
+
+template <typename T>
+VarT<T> Conv1d(const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, int stride, int padding, int dilation) {
+  G2P_CHECK(x.dim() == 3 && w.dim() == 3 && x.size(1) == w.size(1), ToString(x.shape()), ToString(w.shape()));
+  if (b.defined()) CheckBias(b.shape(), w.size(0));
+  const ConvGeometry g = MakeConvGeometry(x.size(1), 1, x.size(2), 1, w.size(2), 1, stride, 0, padding, 1, dilation);
+  const ConvCore<T> core{g, x.size(0), w.size(0)};
+  return ConvImpl(Op::kConv1d, x, w, b, core, {x.size(0), w.size(0), g.wo});
+}
+
+template <typename T>
+VarT<T> ConvTranspose1d(const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, int stride, int padding,
+                        int output_padding, int dilation) {
+  G2P_CHECK(x.dim() == 3 && w.dim() == 3 && x.size(1) == w.size(0), ToString(x.shape()), ToString(w.shape()));
+  G2P_CHECK(output_padding >= 0 && (output_padding < stride || output_padding < dilation), output_padding, stride);
+  const int64_t n = x.size(0), cin = w.size(0), cout = w.size(1), k = w.size(2), l = x.size(2);
+  if (b.defined()) CheckBias(b.shape(), cout);
+  const int64_t lout = (l - 1) * stride - 2 * padding + dilation * (k - 1) + output_padding + 1;
+  G2P_CHECK(lout > 0, l, stride, padding, k);
+  // The adjoint of a conv1d from [cout, lout] to [cin, l] whose weight [cin, cout·k] is w itself.
+  const ConvGeometry g = MakeConvGeometry(cout, 1, lout, 1, k, 1, stride, 0, padding, 1, dilation);
+  G2P_CHECK(g.wo == l, g.wo, l);
+  const ConvCore<T> core{g, n, cin};
+  const TensorT<T> xv = x.value().Contiguous(), wv = w.value().Contiguous();
+  TensorT<T> y = TensorT<T>::Empty({n, cout, lout});
+  core.BackwardData(wv.data(), xv.data(), y.data());
+  if (b.defined())
+    for (int64_t i = 0; i < n * cout; ++i)
+      for (int64_t p = 0; p < lout; ++p) y.data()[i * lout + p] += b.value().data()[i % cout];
+  std::vector<VarT<T>> inputs = {x, w};
+  if (b.defined()) inputs.push_back(b);
+  return MakeVar<T>(Op::kConvTranspose1d, y, inputs, [core, xv, wv, n, cout, lout](const TensorT<T>& g, const In<T>& in, GradSink<T>& out) {
+    if (out.needs(0)) {  // dx = conv1d(g, w)
+      TensorT<T> dx = TensorT<T>::Empty(xv.shape());
+      core.Forward(g.data(), wv.data(), nullptr, dx.data());
+      out.Take(0, std::move(dx));
+    }
+    if (out.needs(1)) {  // dw = Σ x·unfold(g)ᵀ
+      TensorT<T> dw = TensorT<T>::Empty(wv.shape());
+      core.BackwardWeight(g.data(), xv.data(), dw.data(), nullptr);
+      out.Take(1, std::move(dw));
+    }
+    if (in.size() == 3 && out.needs(2)) {
+      TensorT<T> db = TensorT<T>::Zeros({cout});
+      for (int64_t i = 0; i < n * cout; ++i)
+        for (int64_t p = 0; p < lout; ++p) db.data()[i % cout] += g.data()[i * lout + p];
+      out.Take(2, std::move(db));
+    }
+  });
+}
+
+#define G2P_INST(T)                                                                                 \
+  template VarT<T> Conv2d(const VarT<T>&, const VarT<T>&, const VarT<T>&, const Conv2dArgs&);       \
+  template VarT<T> Conv1d(const VarT<T>&, const VarT<T>&, const VarT<T>&, int, int, int);           \
+  template VarT<T> ConvTranspose1d(const VarT<T>&, const VarT<T>&, const VarT<T>&, int, int, int, int);
+G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)
+#undef G2P_INST
+
+}  // namespace g2p

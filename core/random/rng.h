@@ -1,0 +1,39 @@
+// Counter-based random numbers: value k of stream (seed, stream) is a hash of the three, so a
+// stream is the same however it is split across threads and whatever --threads is.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/tensor/tensor.h"
+
+namespace g2p {
+
+class Rng {
+ public:
+  explicit Rng(uint64_t seed, uint64_t stream = 0);
+
+  uint64_t NextU64();
+  double Uniform();                  // [0, 1)
+  double Uniform(double lo, double hi);
+  double Normal(double mean = 0.0, double stddev = 1.0);
+  int64_t Integer(int64_t lo, int64_t hi);  // uniform in [lo, hi)
+  std::vector<int64_t> Permutation(int64_t n);
+  bool Bernoulli(double p) { return Uniform() < p; }
+
+  // Fill whole tensors, parallel, element i drawn from counter position i of this stream.
+  template <typename T>
+  void FillUniform(TensorT<T>& t, double lo, double hi);
+  template <typename T>
+  void FillNormal(TensorT<T>& t, double mean, double stddev);
+
+  Rng Fork(uint64_t stream) const;  // an independent stream derived from this one's key
+
+  uint64_t counter() const { return counter_; }
+
+ private:
+  uint64_t key_;
+  uint64_t counter_ = 0;
+};
+
+}  // namespace g2p

@@ -1,0 +1,54 @@
+// Shape and stride arithmetic shared by tensors and ops.
+#include "core/tensor/shape.h"
+
+#include <algorithm>
+
+#include "core/util/check.h"
+
+namespace g2p {
+
+int64_t NumElements(const Shape& shape) {
+  int64_t n = 1;
+  for (int64_t d : shape) n *= d;
+  return n;
+}
+
+Shape RowMajorStrides(const Shape& shape) {
+  Shape strides(shape.size());
+  int64_t s = 1;
+  for (int i = static_cast<int>(shape.size()) - 1; i >= 0; --i) {
+    strides[i] = s;
+    s *= shape[i];
+  }
+  return strides;
+}
+
+int NormalizeAxis(int axis, int rank) {
+  const int a = axis < 0 ? axis + rank : axis;
+  G2P_CHECK(a >= 0 && a < std::max(rank, 1), axis, rank);
+  return a;
+}
+
+Shape BroadcastShapes(const Shape& a, const Shape& b) {
+  const size_t rank = std::max(a.size(), b.size());
+  Shape out(rank);
+  for (size_t i = 0; i < rank; ++i) {
+    const int64_t da = i < rank - a.size() ? 1 : a[i - (rank - a.size())];
+    const int64_t db = i < rank - b.size() ? 1 : b[i - (rank - b.size())];
+    G2P_CHECK(da == db || da == 1 || db == 1, ToString(a), ToString(b));
+    out[i] = da == 1 ? db : da;
+  }
+  return out;
+}
+
+std::string ToString(const Shape& shape) {
+  std::string s = "(";
+  for (size_t i = 0; i < shape.size(); ++i) {
+    if (i) s += ',';
+    s += std::to_string(shape[i]);
+  }
+  s += ')';
+  return s;
+}
+
+}  // namespace g2p

@@ -1,0 +1,20 @@
+// Shape and stride arithmetic shared by tensors and ops: sizes, row-major strides, broadcasting.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace g2p {
+
+using Shape = std::vector<int64_t>;
+
+int64_t NumElements(const Shape& shape);
+Shape RowMajorStrides(const Shape& shape);
+// Resolves a possibly negative axis against a rank; fails with the axis and rank on error.
+int NormalizeAxis(int axis, int rank);
+// NumPy broadcasting of two shapes; fails naming both shapes when they are incompatible.
+Shape BroadcastShapes(const Shape& a, const Shape& b);
+std::string ToString(const Shape& shape);
+
+}  // namespace g2p

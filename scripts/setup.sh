@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Installs, idempotently, the Debian 12 packages game2policy builds and tests with.
+# Usage: scripts/setup.sh [--reference]
+#   --reference  also installs the Python stack the reference checks use
+#                (PyTorch, h5py, numpy, onnx) and the OpenMP OpenBLAS PyTorch runs best on.
+set -euo pipefail
+
+packages=(
+  g++ cmake ninja-build pkg-config git
+  libeigen3-dev          # dense math under the tensor core
+  libceres-dev           # palm-pose refinement
+  libnlopt-cxx-dev       # IK, derivative-free tuning
+  libopencv-dev          # images, video, ONNX backbone
+  libbullet-dev          # physics
+  libtbb-dev             # parallel sweeps and kernels
+  libboost-program-options-dev
+  nlohmann-json3-dev     # JSON: safetensors headers, results, --json output
+  libhdf5-dev            # recordings and datasets
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+reference_packages=(
+  python3-torch python3-h5py python3-numpy python3-onnx libopenblas0-openmp
+)
+if [[ "${1:-}" == "--reference" ]]; then packages+=("${reference_packages[@]}"); fi
+
+missing=()
+for p in "${packages[@]}"; do
+  status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+  [[ "$status" == "install ok installed" ]] || missing+=("$p")
+done
+
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}"
+  sudo=""; [[ $(id -u) -eq 0 ]] || sudo="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "setup: all ${#packages[@]} packages present"
+fi
