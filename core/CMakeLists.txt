@@ -7,6 +7,7 @@ add_library(g2p_core
   autodiff/var.cc autodiff/im2col.cc
   autodiff/ops_elementwise.cc autodiff/ops_linalg.cc autodiff/ops_reduce.cc autodiff/ops_norm.cc
   autodiff/ops_conv.cc autodiff/ops_spatial.cc autodiff/ops_shape.cc autodiff/ops_attention.cc
+  testing/gradcheck.cc
 )
 target_include_directories(g2p_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(g2p_core PUBLIC TBB::tbb PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
