@@ -8,6 +8,10 @@ add_library(g2p_core
   autodiff/ops_elementwise.cc autodiff/ops_linalg.cc autodiff/ops_reduce.cc autodiff/ops_norm.cc
   autodiff/ops_conv.cc autodiff/ops_spatial.cc autodiff/ops_shape.cc autodiff/ops_attention.cc
   testing/gradcheck.cc
+  nn/module.cc nn/layers.cc nn/transformer.cc
+  optim/optimizer.cc
+  io/atomic_file.cc io/safetensors.cc
+  geometry/rotation6d.cc
 )
 target_include_directories(g2p_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(g2p_core PUBLIC TBB::tbb PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)

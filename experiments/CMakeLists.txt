@@ -1,1 +1,20 @@
-# experiments
+# experiments: the registry, configs, sweeps, results, benchmarks and the g2p program.
+add_custom_target(g2p_git_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/version.cc
+          -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/git_version.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/version.cc
+  COMMENT "Recording the git hash")
+
+add_library(g2p_experiments
+  cli/did_you_mean.cc cli/commands.cc
+  bench/measure.cc bench/core_workloads.cc
+  ${CMAKE_CURRENT_BINARY_DIR}/version.cc
+)
+add_dependencies(g2p_experiments g2p_git_version)
+target_link_libraries(g2p_experiments PUBLIC g2p_learners g2p_core Boost::program_options
+                      PRIVATE nlohmann_json::nlohmann_json)
+
+add_executable(g2p cli/main.cc)
+target_link_libraries(g2p PRIVATE g2p_experiments)
+# The program is build/g2p, not build/experiments/g2p.
+set_target_properties(g2p PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -58,6 +58,7 @@ class VarT {
   const TensorT<T>& value() const { return node_->value; }
   TensorT<T>& mutable_value() { return node_->value; }  // for optimisers: in-place on leaves
   const TensorT<T>& grad() const { return node_->grad; }
+  TensorT<T>& mutable_grad() { return node_->grad; }  // for clipping and optimisers
   const Shape& shape() const { return node_->value.shape(); }
   int64_t size(int axis) const { return node_->value.size(axis); }
   int dim() const { return node_->value.dim(); }

@@ -1,0 +1,29 @@
+// Atomic file replacement via a temporary sibling and rename(2).
+#include "core/io/atomic_file.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "core/util/check.h"
+
+namespace g2p {
+
+void WriteAtomically(const std::string& path, const std::function<void(const std::string&)>& write) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  try {
+    write(tmp);
+  } catch (...) {
+    std::remove(tmp.c_str());
+    throw;
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    G2P_FAIL(path, ": cannot move the finished file into place: ", ec.message());
+  }
+}
+
+}  // namespace g2p

@@ -1,0 +1,81 @@
+// Module: named parameter trees and state loading.
+#include "core/nn/module.h"
+
+#include <cmath>
+
+#include "core/random/rng.h"
+#include "core/util/check.h"
+
+namespace g2p {
+
+Var& Module::RegisterParameter(const std::string& name, Tensor init) {
+  params_.emplace_back(name, Var(std::move(init), true));
+  return params_.back().second;
+}
+
+void Module::RegisterModule(const std::string& name, Module* child) { children_.emplace_back(name, child); }
+
+void Module::Collect(const std::string& prefix, std::vector<std::pair<std::string, Var>>& out) const {
+  for (const auto& [name, p] : params_) out.emplace_back(prefix + name, p);
+  for (const auto& [name, child] : children_) child->Collect(prefix + name + ".", out);
+}
+
+std::vector<std::pair<std::string, Var>> Module::NamedParameters() const {
+  std::vector<std::pair<std::string, Var>> out;
+  Collect("", out);
+  return out;
+}
+
+std::vector<Var> Module::Parameters() const {
+  std::vector<Var> out;
+  for (auto& [name, p] : NamedParameters()) out.push_back(p);
+  return out;
+}
+
+int64_t Module::NumParameters() const {
+  int64_t n = 0;
+  for (const auto& p : Parameters()) n += p.value().numel();
+  return n;
+}
+
+void Module::Train(bool on) {
+  training_ = on;
+  for (auto& [name, child] : children_) child->Train(on);
+}
+
+void Module::ZeroGrad() {
+  for (auto& p : Parameters()) p.ZeroGrad();
+}
+
+void Module::LoadState(const std::map<std::string, Tensor>& state, const std::string& source) {
+  for (auto& [name, p] : NamedParameters()) {
+    const auto it = state.find(name);
+    if (it == state.end()) G2P_FAIL(source, ": missing tensor '", name, "' (shape ", ToString(p.shape()), ")");
+    if (it->second.shape() != p.shape())
+      G2P_FAIL(source, ": tensor '", name, "' has shape ", ToString(it->second.shape()), ", expected ",
+               ToString(p.shape()));
+    p.mutable_value().CopyFrom(it->second);
+  }
+}
+
+std::map<std::string, Tensor> Module::State() const {
+  std::map<std::string, Tensor> out;
+  for (const auto& [name, p] : NamedParameters()) out[name] = p.value();
+  return out;
+}
+
+Tensor KaimingUniformDefault(const Shape& shape, int64_t fan_in, Rng& rng) {
+  const double bound = fan_in > 0 ? 1.0 / std::sqrt(static_cast<double>(fan_in)) : 0.0;
+  Tensor t = Tensor::Empty(shape);
+  rng.FillUniform(t, -bound, bound);
+  return t;
+}
+
+Tensor XavierUniform(const Shape& shape, int64_t fan_in, int64_t fan_out, Rng& rng) {
+  const double bound = std::sqrt(6.0 / static_cast<double>(fan_in + fan_out));
+  Tensor t = Tensor::Empty(shape);
+  rng.FillUniform(t, -bound, bound);
+  return t;
+}
+
+}  // namespace g2p

@@ -1,0 +1,63 @@
+// Module: a tree of named parameters and submodules, with PyTorch's state-dict naming
+// ("contact.conv1.weight"), so checkpoints load in a PyTorch re-implementation unchanged.
+//
+// Modules own their submodules as members and register them by pointer in the constructor, so
+// a Module is neither copyable nor movable (hold one in a unique_ptr to move it).
+#pragma once
+
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/autodiff/var.h"
+
+namespace g2p {
+
+class Rng;
+
+class Module {
+ public:
+  Module() = default;
+  virtual ~Module() = default;
+  Module(const Module&) = delete;
+  Module& operator=(const Module&) = delete;
+
+  // Parameters in registration order, depth first, with dotted names.
+  std::vector<std::pair<std::string, Var>> NamedParameters() const;
+  std::vector<Var> Parameters() const;
+  int64_t NumParameters() const;
+
+  void Train(bool on);  // recursively: dropout active or not
+  bool training() const { return training_; }
+  void ZeroGrad();
+
+  // Copies tensors by name into the parameters; every parameter must be present, shapes equal.
+  // `source` names the origin (a file) in error messages.
+  void LoadState(const std::map<std::string, Tensor>& state, const std::string& source);
+  std::map<std::string, Tensor> State() const;
+
+ protected:
+  Var& RegisterParameter(const std::string& name, Tensor init);
+  void RegisterModule(const std::string& name, Module* child);
+
+ private:
+  void Collect(const std::string& prefix, std::vector<std::pair<std::string, Var>>& out) const;
+  std::vector<std::pair<std::string, Var>> params_;
+  std::vector<std::pair<std::string, Module*>> children_;
+  bool training_ = true;
+};
+
+// A parameterless node that only groups children under a name (torch.nn.Sequential's role in
+// a state dict, where layers without parameters leave gaps in the indices).
+class Container final : public Module {
+ public:
+  void Adopt(const std::string& name, Module* child) { RegisterModule(name, child); }
+};
+
+// PyTorch's default initialisers.
+// kaiming_uniform_(a=√5) as Linear/Conv use it: U(−1/√fan_in, 1/√fan_in).
+Tensor KaimingUniformDefault(const Shape& shape, int64_t fan_in, Rng& rng);
+Tensor XavierUniform(const Shape& shape, int64_t fan_in, int64_t fan_out, Rng& rng);
+
+}  // namespace g2p

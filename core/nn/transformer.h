@@ -1,0 +1,63 @@
+// Multi-head attention and Transformer encoder/decoder layers, named as torch.nn's
+// (self_attn.in_proj_weight, linear1.weight, norm1.weight, …), batch-first [B, S, E].
+//
+// Deviation from torch.nn: dropout applies to the residual branches and the feed-forward
+// hidden layer, not to the attention probabilities (the fused attention op keeps none).
+#pragma once
+
+#include <cstdint>
+
+#include "core/nn/layers.h"
+#include "core/random/rng.h"
+
+namespace g2p::nn {
+
+class MultiheadAttention final : public Module {
+ public:
+  MultiheadAttention(int64_t embed_dim, int64_t heads, Rng& rng);
+  // query [B, S, E], key/value [B, L, E]; mask additive, broadcastable to [B, H, S, L].
+  Var operator()(const Var& query, const Var& key, const Var& value, const Tensor& mask = Tensor()) const;
+  Var in_proj_weight, in_proj_bias;  // [3E, E], [3E]
+
+ private:
+  Var Heads(const Var& x) const;  // [B, S, E] → [B, H, S, D]
+  int64_t embed_dim_, heads_;
+  Linear out_proj_;
+};
+
+struct TransformerOptions {
+  int64_t d_model = 256, nhead = 8, dim_feedforward = 1024;
+  double dropout = 0.1;
+  Activation activation = Activation::kRelu;
+  bool norm_first = false;  // pre-norm when true
+  double layer_norm_eps = 1e-5;
+};
+
+class TransformerEncoderLayer final : public Module {
+ public:
+  TransformerEncoderLayer(const TransformerOptions& o, Rng& rng);
+  Var operator()(const Var& x, const Tensor& mask, Rng& dropout_rng) const;
+
+ private:
+  Var FeedForward(const Var& x, Rng& r) const;
+  TransformerOptions o_;
+  MultiheadAttention self_attn_;
+  Linear linear1_, linear2_;
+  LayerNorm norm1_, norm2_;
+};
+
+class TransformerDecoderLayer final : public Module {
+ public:
+  TransformerDecoderLayer(const TransformerOptions& o, Rng& rng);
+  Var operator()(const Var& x, const Var& memory, const Tensor& tgt_mask, const Tensor& memory_mask,
+                 Rng& dropout_rng) const;
+
+ private:
+  Var FeedForward(const Var& x, Rng& r) const;
+  TransformerOptions o_;
+  MultiheadAttention self_attn_, multihead_attn_;
+  Linear linear1_, linear2_;
+  LayerNorm norm1_, norm2_, norm3_;
+};
+
+}  // namespace g2p::nn

@@ -1,0 +1,144 @@
+// Optimisers, gradient clipping, learning-rate schedules and the weight EMA.
+#include "core/optim/optimizer.h"
+
+#include <cmath>
+#include <numbers>
+
+#include "core/parallel/parallel.h"
+#include "core/util/check.h"
+
+namespace g2p {
+
+Optimizer::Optimizer(std::vector<ParamGroup> groups) : groups_(std::move(groups)) {
+  for (const auto& g : groups_) G2P_CHECK(g.lr >= 0.0 && g.weight_decay >= 0.0, g.name, g.lr, g.weight_decay);
+}
+
+void Optimizer::ZeroGrad() {
+  for (auto& g : groups_)
+    for (auto& p : g.params) p.ZeroGrad();
+}
+
+Sgd::Sgd(std::vector<ParamGroup> groups, double momentum) : Optimizer(std::move(groups)), momentum_(momentum) {
+  G2P_CHECK(momentum >= 0.0, momentum);
+  buffers_.resize(groups_.size());
+  for (size_t i = 0; i < groups_.size(); ++i) buffers_[i].resize(groups_[i].params.size());
+}
+
+void Sgd::Step() {
+  for (size_t gi = 0; gi < groups_.size(); ++gi) {
+    const float lr = static_cast<float>(this->lr(static_cast<int>(gi)));
+    const float wd = static_cast<float>(groups_[gi].weight_decay), mu = static_cast<float>(momentum_);
+    for (size_t pi = 0; pi < groups_[gi].params.size(); ++pi) {
+      Var& p = groups_[gi].params[pi];
+      if (!p.grad().defined()) continue;
+      float* w = p.mutable_value().data();
+      const float* g = p.grad().data();
+      const int64_t n = p.value().numel();
+      Tensor& buf = buffers_[gi][pi];
+      const bool first = !buf.defined();
+      if (mu != 0.0f && first) buf = Tensor::Empty(p.shape());
+      for (int64_t i = 0; i < n; ++i) {
+        float d = g[i] + wd * w[i];
+        if (mu != 0.0f) {  // buf ← μ·buf + d (torch initialises buf to d on the first step)
+          float& b = buf.data()[i];
+          b = first ? d : mu * b + d;
+          d = b;
+        }
+        w[i] -= lr * d;
+      }
+    }
+  }
+}
+
+Adam::Adam(std::vector<ParamGroup> groups, AdamOptions options) : Optimizer(std::move(groups)), o_(options) {
+  state_.resize(groups_.size());
+  for (size_t i = 0; i < groups_.size(); ++i) state_[i].resize(groups_[i].params.size());
+}
+
+void Adam::Step() {
+  for (size_t gi = 0; gi < groups_.size(); ++gi) {
+    const double lr = this->lr(static_cast<int>(gi)), wd = groups_[gi].weight_decay;
+    for (size_t pi = 0; pi < groups_[gi].params.size(); ++pi) {
+      Var& p = groups_[gi].params[pi];
+      if (!p.grad().defined()) continue;
+      State& s = state_[gi][pi];
+      if (!s.m.defined()) {
+        s.m = Tensor::Zeros(p.shape());
+        s.v = Tensor::Zeros(p.shape());
+      }
+      ++s.step;
+      const float b1 = static_cast<float>(o_.beta1), b2 = static_cast<float>(o_.beta2);
+      const double bc1 = 1.0 - std::pow(o_.beta1, static_cast<double>(s.step));
+      const double bc2 = 1.0 - std::pow(o_.beta2, static_cast<double>(s.step));
+      // torch: p ← p − (lr/bc1) · m / (√v / √bc2 + eps)
+      const float step_size = static_cast<float>(lr / bc1), inv_sqrt_bc2 = static_cast<float>(1.0 / std::sqrt(bc2));
+      const float eps = static_cast<float>(o_.eps), decay = static_cast<float>(1.0 - lr * wd);
+      const float l2 = o_.decoupled_weight_decay ? 0.0f : static_cast<float>(wd);
+      const bool decoupled = o_.decoupled_weight_decay && wd != 0.0;
+      float* w = p.mutable_value().data();
+      const float* g = p.grad().data();
+      float *m = s.m.data(), *v = s.v.data();
+      ParallelFor(p.value().numel(), 1 << 16, [&](int64_t lo, int64_t hi) {
+        for (int64_t i = lo; i < hi; ++i) {
+          if (decoupled) w[i] *= decay;
+          const float gi2 = g[i] + l2 * w[i];
+          m[i] = b1 * m[i] + (1.0f - b1) * gi2;
+          v[i] = b2 * v[i] + (1.0f - b2) * gi2 * gi2;
+          w[i] -= step_size * m[i] / (std::sqrt(v[i]) * inv_sqrt_bc2 + eps);
+        }
+      });
+    }
+  }
+}
+
+double ClipGradNorm(std::vector<Var> params, double max_norm) {
+  double sq = 0.0;
+  for (const auto& p : params) {
+    if (!p.grad().defined()) continue;
+    const float* g = p.grad().data();
+    for (int64_t i = 0; i < p.grad().numel(); ++i) sq += static_cast<double>(g[i]) * g[i];
+  }
+  const double norm = std::sqrt(sq);
+  const double factor = max_norm / (norm + 1e-6);
+  if (factor < 1.0) {
+    for (auto& p : params) {
+      if (!p.grad().defined()) continue;
+      float* g = p.mutable_grad().data();
+      for (int64_t i = 0; i < p.grad().numel(); ++i) g[i] = static_cast<float>(g[i] * factor);
+    }
+  }
+  return norm;
+}
+
+double Schedule::Factor(int64_t step) const {
+  if (kind == Kind::kConstant) return 1.0;
+  if (step < warmup_steps) return static_cast<double>(step) / static_cast<double>(std::max<int64_t>(1, warmup_steps));
+  const double progress = static_cast<double>(step - warmup_steps) /
+                          static_cast<double>(std::max<int64_t>(1, total_steps - warmup_steps));
+  return std::max(0.0, 0.5 * (1.0 + std::cos(std::numbers::pi * progress)));
+}
+
+Ema::Ema(const std::vector<Var>& params, Options options) : o_(options) {
+  for (const auto& p : params) shadow_.push_back(p.value().Clone());
+}
+
+double Ema::Decay(int64_t optimization_step) const {
+  const int64_t s = std::max<int64_t>(0, optimization_step - o_.update_after_step - 1);
+  if (s <= 0) return 0.0;
+  const double value = 1.0 - std::pow(1.0 + static_cast<double>(s) / o_.inv_gamma, -o_.power);
+  return std::max(o_.min_value, std::min(value, o_.max_value));
+}
+
+void Ema::Update(const std::vector<Var>& params) {
+  G2P_CHECK(params.size() == shadow_.size(), params.size(), shadow_.size());
+  last_decay_ = Decay(step_);
+  const float d = static_cast<float>(last_decay_);
+  for (size_t i = 0; i < params.size(); ++i) {
+    float* e = shadow_[i].data();
+    const float* p = params[i].value().data();
+    for (int64_t j = 0; j < shadow_[i].numel(); ++j) e[j] = d * e[j] + (1.0f - d) * p[j];
+  }
+  ++step_;
+}
+
+}  // namespace g2p

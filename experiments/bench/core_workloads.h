@@ -1,0 +1,25 @@
+// The workloads of `g2p bench core`, the same as bench_ref/core_workloads.py runs in PyTorch so
+// the two can be held side by side:
+//   heads_train_sps        affordance heads (C=384), batch 64 of [384,16,16] features, the four
+//                          pre-training loss terms, Adam;
+//   heads_infer_sps        the same heads, forward only, batch 64;
+//   transformer_train_sps  TransformerEncoder, 4 post-norm layers, d_model 256, 8 heads, ff 1024,
+//                          74 tokens, batch 32, dropout 0, a linear head on the first 20 tokens to
+//                          a 20×7 action chunk, L1 loss, AdamW;
+//   gemm_gflops            float32 1024×1024×1024 through the core's MatMul.
+#pragma once
+
+#include <string>
+
+namespace g2p::bench {
+
+struct CoreResults {
+  double heads_train_sps = 0, heads_infer_sps = 0, transformer_train_sps = 0, gemm_gflops = 0;
+  int threads = 0;
+};
+
+CoreResults RunCoreWorkloads(double min_seconds);
+std::string ToJson(const CoreResults& r);
+std::string ToTable(const CoreResults& r);
+
+}  // namespace g2p::bench

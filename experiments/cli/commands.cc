@@ -1,0 +1,38 @@
+// The table of `g2p` commands.
+#include <iostream>
+
+#include "experiments/bench/core_workloads.h"
+#include "experiments/cli/command.h"
+
+namespace g2p::cli {
+namespace {
+
+int RunBench(const po::variables_map& vm) {
+  const std::string suite = vm["suite"].as<std::string>();
+  if (suite != "core") {
+    const std::string guess = DidYouMean(suite, {"core"});
+    throw UsageError("unknown bench suite '" + suite + "'." + (guess.empty() ? "" : " Did you mean '" + guess + "'?") +
+                     " Available: core.");
+  }
+  const bench::CoreResults r = bench::RunCoreWorkloads(vm["seconds"].as<double>());
+  std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
+  return 0;
+}
+
+}  // namespace
+
+const std::vector<Command>& Commands() {
+  static const std::vector<Command> commands = {
+      {"bench", "measure throughput of a subsystem (suites: core)", "g2p bench SUITE [--threads N] [--json] [--seconds S]",
+       [](po::options_description& d, po::positional_options_description& p) {
+         d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core")(
+             "json", "print one JSON object instead of a table")(
+             "seconds", po::value<double>()->default_value(3.0), "minimum timed seconds per workload");
+         p.add("suite", 1);
+       },
+       RunBench},
+  };
+  return commands;
+}
+
+}  // namespace g2p::cli

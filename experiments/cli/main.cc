@@ -1,0 +1,133 @@
+// g2p: the command-line program. Global options, subcommand dispatch and usage errors.
+#include <iostream>
+#include <sstream>
+
+#include "core/parallel/parallel.h"
+#include "core/util/check.h"
+#include "experiments/cli/command.h"
+#include "experiments/cli/version.h"
+
+namespace g2p::cli {
+namespace {
+
+std::string CommandList() {
+  std::ostringstream os;
+  for (const auto& c : Commands()) os << "  " << c.name << std::string(12 - std::min<size_t>(11, c.name.size()), ' ') << c.summary << "\n";
+  return os.str();
+}
+
+std::vector<std::string> CommandNames() {
+  std::vector<std::string> names;
+  for (const auto& c : Commands()) names.push_back(c.name);
+  return names;
+}
+
+void PrintUsage(std::ostream& os) {
+  os << "g2p " << Version() << ": gameplay to robot-policy priors (game2policy)\n\n"
+     << "usage: g2p [--threads N] COMMAND [options]\n       g2p COMMAND --help\n       g2p --version\n\n"
+     << "commands:\n"
+     << CommandList() << "\nglobal options:\n  --threads N  bound the whole process to N threads (default: all cores)\n";
+}
+
+std::string Join(const std::vector<std::string>& v) {
+  std::string s;
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
+  return s;
+}
+
+int UnknownCommand(const std::string& name) {
+  std::cerr << "g2p: unknown command '" << name << "'.";
+  const std::string guess = DidYouMean(name, CommandNames());
+  if (!guess.empty()) std::cerr << " Did you mean '" << guess << "'?";
+  std::cerr << " Available: " << Join(CommandNames()) << ".\nRun 'g2p --help' for usage.\n";
+  return kExitUsage;
+}
+
+std::vector<std::string> OptionNames(const po::options_description& desc) {
+  std::vector<std::string> names;
+  for (const auto& o : desc.options()) names.push_back("--" + o->long_name());
+  return names;
+}
+
+int RunCommand(const Command& cmd, const std::vector<std::string>& args, int global_threads) {
+  po::options_description desc("options of 'g2p " + cmd.name + "'");
+  po::positional_options_description positional;
+  desc.add_options()("help,h", "show this help")(
+      "threads", po::value<int>()->default_value(global_threads), "bound the process to N threads (0: all cores)");
+  if (cmd.options) cmd.options(desc, positional);
+  po::variables_map vm;
+  try {
+    po::store(po::command_line_parser(args).options(desc).positional(positional).run(), vm);
+    if (vm.count("help")) {
+      std::cout << "usage: " << cmd.usage << "\n" << cmd.summary << "\n\n" << desc;
+      return 0;
+    }
+    po::notify(vm);
+  } catch (const po::unknown_option& e) {
+    const std::string guess = DidYouMean(e.get_option_name(), OptionNames(desc));
+    std::cerr << "g2p " << cmd.name << ": unknown option '" << e.get_option_name() << "'."
+              << (guess.empty() ? "" : " Did you mean '" + guess + "'?") << "\n"
+              << desc;
+    return kExitUsage;
+  } catch (const po::error& e) {
+    std::cerr << "g2p " << cmd.name << ": " << e.what() << "\nusage: " << cmd.usage << "\n";
+    return kExitUsage;
+  }
+  const int threads = vm["threads"].as<int>();
+  if (threads < 0) {
+    std::cerr << "g2p " << cmd.name << ": --threads must be ≥ 0, got " << threads << "\n";
+    return kExitUsage;
+  }
+  ThreadLimit limit(threads);
+  try {
+    return cmd.run(vm);
+  } catch (const UsageError& e) {
+    std::cerr << "g2p " << cmd.name << ": " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "g2p " << cmd.name << ": error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace
+
+int Main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  int threads = 0;
+  // Global options before the command.
+  while (!args.empty() && args[0].starts_with("-")) {
+    const std::string a = args[0];
+    if (a == "--help" || a == "-h") {
+      PrintUsage(std::cout);
+      return 0;
+    }
+    if (a == "--version") {
+      std::cout << "g2p " << Version() << " (git " << GitHash() << ")\n";
+      return 0;
+    }
+    if (a == "--threads" && args.size() >= 2) {
+      try {
+        threads = std::stoi(args[1]);
+      } catch (const std::exception&) {
+        std::cerr << "g2p: --threads expects a whole number, got '" << args[1] << "'\n";
+        return kExitUsage;
+      }
+      args.erase(args.begin(), args.begin() + 2);
+      continue;
+    }
+    std::cerr << "g2p: unknown option '" << a << "'. Global options: --help, --version, --threads N.\n";
+    return kExitUsage;
+  }
+  if (args.empty()) {
+    PrintUsage(std::cerr);
+    return kExitUsage;
+  }
+  for (const auto& c : Commands())
+    if (c.name == args[0]) return RunCommand(c, {args.begin() + 1, args.end()}, threads);
+  return UnknownCommand(args[0]);
+}
+
+}  // namespace g2p::cli
+
+int main(int argc, char** argv) { return g2p::cli::Main(argc, argv); }
