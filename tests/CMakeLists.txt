@@ -3,12 +3,21 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 function(g2p_test name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE g2p_core GTest::gtest_main)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-g2p_test(core_tests
-  core/gradcheck_ops_test.cc
+g2p_test(core_tests LIBS g2p_core SOURCES
+  core/gradcheck_ops_test.cc core/tensor_test.cc core/ops_values_test.cc core/nn_test.cc core/optim_test.cc
+  core/safetensors_test.cc core/rng_test.cc core/geometry_test.cc core/training_test.cc
 )
+g2p_test(learners_tests LIBS g2p_learners SOURCES
+  learners/affordance_heads_test.cc
+)
+
+# The g2p program as a user runs it: exit codes and messages.
+add_test(NAME cli.exit_codes_and_messages
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/cli_test.sh $<TARGET_FILE:g2p>)

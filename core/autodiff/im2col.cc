@@ -7,8 +7,8 @@
 
 namespace g2p {
 
-ConvGeometry MakeConvGeometry(int64_t c, int64_t h, int64_t w, int64_t kh, int64_t kw, int64_t sh,
-                              int64_t sw, int64_t ph, int64_t pw, int64_t dh, int64_t dw) {
+ConvGeometry MakeConvGeometry(int64_t c, int64_t h, int64_t w, int64_t kh, int64_t kw, int64_t sh, int64_t sw,
+                              int64_t ph, int64_t pw, int64_t dh, int64_t dw) {
   ConvGeometry g{c, h, w, kh, kw, sh, sw, ph, pw, dh, dw, 0, 0};
   G2P_CHECK(sh > 0 && sw > 0 && dh > 0 && dw > 0 && ph >= 0 && pw >= 0, sh, sw, dh, dw, ph, pw);
   g.ho = (h + 2 * ph - dh * (kh - 1) - 1) / sh + 1;

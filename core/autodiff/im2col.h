@@ -7,10 +7,10 @@
 namespace g2p {
 
 struct ConvGeometry {
-  int64_t c, h, w;            // input channels and size
-  int64_t kh, kw;             // kernel
+  int64_t c, h, w;  // input channels and size
+  int64_t kh, kw;   // kernel
   int64_t sh, sw, ph, pw, dh, dw;
-  int64_t ho, wo;             // output size
+  int64_t ho, wo;  // output size
   int64_t rows() const { return c * kh * kw; }
   int64_t cols() const { return ho * wo; }
   bool identity() const {  // a 1×1, stride-1, unpadded conv: the image already is the column matrix
@@ -18,8 +18,8 @@ struct ConvGeometry {
   }
 };
 
-ConvGeometry MakeConvGeometry(int64_t c, int64_t h, int64_t w, int64_t kh, int64_t kw, int64_t sh,
-                              int64_t sw, int64_t ph, int64_t pw, int64_t dh, int64_t dw);
+ConvGeometry MakeConvGeometry(int64_t c, int64_t h, int64_t w, int64_t kh, int64_t kw, int64_t sh, int64_t sw,
+                              int64_t ph, int64_t pw, int64_t dh, int64_t dw);
 
 template <typename T>
 void Im2Col(const T* image, const ConvGeometry& g, T* columns);

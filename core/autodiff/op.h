@@ -8,14 +8,29 @@
 
 namespace g2p {
 
-#define G2P_OPS(X)                                                                        \
-  X(Leaf) X(Add) X(Sub) X(Mul) X(Div) X(Neg) X(Scale) X(AddScalar) X(MatMul)             \
-  X(BatchedMatMul) X(Linear) X(Sum) X(Mean) X(Max) X(Exp) X(Log) X(Sqrt) X(Pow) X(Abs)    \
-  X(Clamp) X(Acos) X(Relu) X(Gelu) X(Mish) X(Silu) X(Tanh) X(Sigmoid) X(Softplus)         \
-  X(Softmax) X(LogSoftmax) X(LayerNorm) X(GroupNorm) X(Conv1d) X(Conv2d)                  \
-  X(ConvTranspose1d) X(UpsampleBilinear2x) X(AvgPool2d) X(GlobalAvgPool) X(Concat)        \
-  X(Stack) X(IndexSelect) X(Gather) X(Embedding) X(Dropout) X(SpatialSoftArgmax)          \
-  X(Attention) X(Reshape) X(Permute) X(Slice)
+// clang-format off
+#define G2P_OPS(X)                                                                  \
+  X(Leaf)                                                                           \
+  /* ops_elementwise.cc */                                                          \
+  X(Add) X(Sub) X(Mul) X(Div) X(Neg) X(Scale) X(AddScalar)                          \
+  X(Exp) X(Log) X(Sqrt) X(Pow) X(Abs) X(Clamp) X(Acos)                              \
+  X(Relu) X(Gelu) X(Mish) X(Silu) X(Tanh) X(Sigmoid) X(Softplus) X(Dropout)         \
+  /* ops_linalg.cc */                                                               \
+  X(MatMul) X(BatchedMatMul) X(Linear)                                              \
+  /* ops_reduce.cc */                                                               \
+  X(Sum) X(Mean) X(Max) X(Softmax) X(LogSoftmax)                                    \
+  /* ops_norm.cc */                                                                 \
+  X(LayerNorm) X(GroupNorm)                                                         \
+  /* ops_conv.cc */                                                                 \
+  X(Conv1d) X(Conv2d) X(ConvTranspose1d)                                            \
+  /* ops_spatial.cc */                                                              \
+  X(UpsampleBilinear2x) X(AvgPool2d) X(GlobalAvgPool) X(SpatialSoftArgmax)          \
+  /* ops_shape.cc */                                                                \
+  X(Reshape) X(Permute) X(Slice) X(Concat) X(Stack) X(IndexSelect) X(Gather)        \
+  X(Embedding)                                                                      \
+  /* ops_attention.cc */                                                            \
+  X(Attention)
+// clang-format on
 
 enum class Op : uint8_t {
 #define G2P_OP_ENUM(name) k##name,
@@ -33,6 +48,8 @@ inline constexpr std::array<std::string_view, kNumOps> kOpNames = {
 };
 static_assert(kOpNames.size() == 49, "op added or removed: update the gradient-check table");
 
-inline std::string_view OpName(Op op) { return kOpNames[static_cast<int>(op)]; }
+inline std::string_view OpName(Op op) {
+  return kOpNames[static_cast<int>(op)];
+}
 
 }  // namespace g2p

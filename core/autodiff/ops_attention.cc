@@ -45,10 +45,12 @@ void SoftmaxRows(T* x, int64_t rows, int64_t cols) {
 
 template <typename T>
 VarT<T> Attention(const VarT<T>& q, const VarT<T>& k, const VarT<T>& v, const TensorT<T>& mask) {
-  G2P_CHECK(q.dim() == 4 && k.dim() == 4 && v.dim() == 4, ToString(q.shape()), ToString(k.shape()), ToString(v.shape()));
+  G2P_CHECK(q.dim() == 4 && k.dim() == 4 && v.dim() == 4, ToString(q.shape()), ToString(k.shape()),
+            ToString(v.shape()));
   const int64_t nb = q.size(0), nh = q.size(1), s = q.size(2), d = q.size(3), l = k.size(2), dv = v.size(3);
-  G2P_CHECK(k.size(0) == nb && k.size(1) == nh && k.size(3) == d && v.size(0) == nb && v.size(1) == nh && v.size(2) == l,
-            ToString(q.shape()), ToString(k.shape()), ToString(v.shape()));
+  G2P_CHECK(
+      k.size(0) == nb && k.size(1) == nh && k.size(3) == d && v.size(0) == nb && v.size(1) == nh && v.size(2) == l,
+      ToString(q.shape()), ToString(k.shape()), ToString(v.shape()));
   Shape mstr;
   TensorT<T> mc;
   if (mask.defined()) {
@@ -69,7 +71,8 @@ VarT<T> Attention(const VarT<T>& q, const VarT<T>& k, const VarT<T>& v, const Te
     }
   });
   return MakeVar<T>(Op::kAttention, y, {q, k, v}, [=](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
-    TensorT<T> dq = TensorT<T>::Empty(qv.shape()), dk = TensorT<T>::Empty(kv.shape()), dvv = TensorT<T>::Empty(vv.shape());
+    TensorT<T> dq = TensorT<T>::Empty(qv.shape()), dk = TensorT<T>::Empty(kv.shape()),
+               dvv = TensorT<T>::Empty(vv.shape());
     ParallelFor(nb * nh, 1, [&](int64_t lo, int64_t hi) {
       std::vector<T> ds(s * l);
       for (int64_t bh = lo; bh < hi; ++bh) {
@@ -83,8 +86,10 @@ VarT<T> Attention(const VarT<T>& q, const VarT<T>& k, const VarT<T>& v, const Te
           for (int64_t j = 0; j < l; ++j) dot += ds[i * l + j] * p[i * l + j];
           for (int64_t j = 0; j < l; ++j) ds[i * l + j] = p[i * l + j] * (ds[i * l + j] - dot);
         }
-        GemmSerial<T>(false, false, s, d, l, scale, ds.data(), l, kv.data() + bh * l * d, d, T(0), dq.data() + bh * s * d, d);
-        GemmSerial<T>(true, false, l, d, s, scale, ds.data(), l, qv.data() + bh * s * d, d, T(0), dk.data() + bh * l * d, d);
+        GemmSerial<T>(false, false, s, d, l, scale, ds.data(), l, kv.data() + bh * l * d, d, T(0),
+                      dq.data() + bh * s * d, d);
+        GemmSerial<T>(true, false, l, d, s, scale, ds.data(), l, qv.data() + bh * s * d, d, T(0),
+                      dk.data() + bh * l * d, d);
       }
     });
     out.Take(0, std::move(dq));

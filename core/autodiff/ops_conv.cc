@@ -41,8 +41,8 @@ struct ConvCore {
       std::vector<T> scratch;
       for (int64_t i = lo; i < hi; ++i) {
         T* yi = y + i * out_size();
-        GemmSerial<T>(false, false, o, g.cols(), g.rows(), T(1), w, g.rows(), Columns(x, i, scratch), g.cols(),
-                      T(0), yi, g.cols());
+        GemmSerial<T>(false, false, o, g.cols(), g.rows(), T(1), w, g.rows(), Columns(x, i, scratch), g.cols(), T(0),
+                      yi, g.cols());
         if (b)
           for (int64_t oc = 0; oc < o; ++oc)
             for (int64_t p = 0; p < g.cols(); ++p) yi[oc * g.cols() + p] += b[oc];
@@ -78,8 +78,8 @@ struct ConvCore {
       for (int64_t i = lo; i < hi; ++i) {
         const T* gi = gy + i * out_size();
         if (dw)
-          GemmSerial<T>(false, true, o, g.rows(), g.cols(), T(1), gi, g.cols(), Columns(x, i, scratch), g.cols(),
-                        T(1), acc.data(), g.rows());
+          GemmSerial<T>(false, true, o, g.rows(), g.cols(), T(1), gi, g.cols(), Columns(x, i, scratch), g.cols(), T(1),
+                        acc.data(), g.rows());
         if (db)
           for (int64_t oc = 0; oc < o; ++oc)
             for (int64_t p = 0; p < g.cols(); ++p) acc[wsize + oc] += gi[oc * g.cols() + p];
@@ -131,8 +131,8 @@ template <typename T>
 VarT<T> Conv2d(const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, const Conv2dArgs& a) {
   G2P_CHECK(x.dim() == 4 && w.dim() == 4 && x.size(1) == w.size(1), ToString(x.shape()), ToString(w.shape()));
   if (b.defined()) CheckBias(b.shape(), w.size(0));
-  const ConvGeometry g = MakeConvGeometry(x.size(1), x.size(2), x.size(3), w.size(2), w.size(3), a.stride_h,
-                                          a.stride_w, a.pad_h, a.pad_w, a.dilation_h, a.dilation_w);
+  const ConvGeometry g = MakeConvGeometry(x.size(1), x.size(2), x.size(3), w.size(2), w.size(3), a.stride_h, a.stride_w,
+                                          a.pad_h, a.pad_w, a.dilation_h, a.dilation_w);
   const ConvCore<T> core{g, x.size(0), w.size(0)};
   return ConvImpl(Op::kConv2d, x, w, b, core, {x.size(0), w.size(0), g.ho, g.wo});
 }
@@ -167,29 +167,30 @@ VarT<T> ConvTranspose1d(const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, in
       for (int64_t p = 0; p < lout; ++p) y.data()[i * lout + p] += b.value().data()[i % cout];
   std::vector<VarT<T>> inputs = {x, w};
   if (b.defined()) inputs.push_back(b);
-  return MakeVar<T>(Op::kConvTranspose1d, y, inputs, [core, xv, wv, n, cout, lout](const TensorT<T>& g, const In<T>& in, GradSink<T>& out) {
-    if (out.needs(0)) {  // dx = conv1d(g, w)
-      TensorT<T> dx = TensorT<T>::Empty(xv.shape());
-      core.Forward(g.data(), wv.data(), nullptr, dx.data());
-      out.Take(0, std::move(dx));
-    }
-    if (out.needs(1)) {  // dw = Σ x·unfold(g)ᵀ
-      TensorT<T> dw = TensorT<T>::Empty(wv.shape());
-      core.BackwardWeight(g.data(), xv.data(), dw.data(), nullptr);
-      out.Take(1, std::move(dw));
-    }
-    if (in.size() == 3 && out.needs(2)) {
-      TensorT<T> db = TensorT<T>::Zeros({cout});
-      for (int64_t i = 0; i < n * cout; ++i)
-        for (int64_t p = 0; p < lout; ++p) db.data()[i % cout] += g.data()[i * lout + p];
-      out.Take(2, std::move(db));
-    }
-  });
+  return MakeVar<T>(Op::kConvTranspose1d, y, inputs,
+                    [core, xv, wv, n, cout, lout](const TensorT<T>& g, const In<T>& in, GradSink<T>& out) {
+                      if (out.needs(0)) {  // dx = conv1d(g, w)
+                        TensorT<T> dx = TensorT<T>::Empty(xv.shape());
+                        core.Forward(g.data(), wv.data(), nullptr, dx.data());
+                        out.Take(0, std::move(dx));
+                      }
+                      if (out.needs(1)) {  // dw = Σ x·unfold(g)ᵀ
+                        TensorT<T> dw = TensorT<T>::Empty(wv.shape());
+                        core.BackwardWeight(g.data(), xv.data(), dw.data(), nullptr);
+                        out.Take(1, std::move(dw));
+                      }
+                      if (in.size() == 3 && out.needs(2)) {
+                        TensorT<T> db = TensorT<T>::Zeros({cout});
+                        for (int64_t i = 0; i < n * cout; ++i)
+                          for (int64_t p = 0; p < lout; ++p) db.data()[i % cout] += g.data()[i * lout + p];
+                        out.Take(2, std::move(db));
+                      }
+                    });
 }
 
-#define G2P_INST(T)                                                                                 \
-  template VarT<T> Conv2d(const VarT<T>&, const VarT<T>&, const VarT<T>&, const Conv2dArgs&);       \
-  template VarT<T> Conv1d(const VarT<T>&, const VarT<T>&, const VarT<T>&, int, int, int);           \
+#define G2P_INST(T)                                                                           \
+  template VarT<T> Conv2d(const VarT<T>&, const VarT<T>&, const VarT<T>&, const Conv2dArgs&); \
+  template VarT<T> Conv1d(const VarT<T>&, const VarT<T>&, const VarT<T>&, int, int, int);     \
   template VarT<T> ConvTranspose1d(const VarT<T>&, const VarT<T>&, const VarT<T>&, int, int, int, int);
 G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)
 #undef G2P_INST

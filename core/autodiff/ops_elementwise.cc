@@ -94,7 +94,9 @@ template <typename T>
 VarT<T> Mul(const VarT<T>& a, const VarT<T>& b) {
   return MakeVar<T>(Op::kMul, Binary(a.value(), b.value(), [](T x, T y) { return x * y; }), {a, b},
                     [](const TensorT<T>& g, const In<T>& in, GradSink<T>& out) {
-                      auto mul = [](T x, T y) { return x * y; };
+                      auto mul = [](T x, T y) {
+                        return x * y;
+                      };
                       if (out.needs(0)) GiveReduced(out, 0, Binary(g, in[1].value(), mul), in[0].shape());
                       if (out.needs(1)) GiveReduced(out, 1, Binary(g, in[0].value(), mul), in[1].shape());
                     });
@@ -105,12 +107,11 @@ VarT<T> Div(const VarT<T>& a, const VarT<T>& b) {
   return MakeVar<T>(Op::kDiv, Binary(a.value(), b.value(), [](T x, T y) { return x / y; }), {a, b},
                     [](const TensorT<T>& g, const In<T>& in, GradSink<T>& out) {
                       if (out.needs(0))
-                        GiveReduced(out, 0, Binary(g, in[1].value(), [](T x, T y) { return x / y; }),
-                                    in[0].shape());
+                        GiveReduced(out, 0, Binary(g, in[1].value(), [](T x, T y) { return x / y; }), in[0].shape());
                       if (out.needs(1)) {
                         // d(a/b)/db = −a/b²
-                        const TensorT<T> q = Binary(in[0].value(), in[1].value(),
-                                                    [](T x, T y) { return -x / (y * y); });
+                        const TensorT<T> q =
+                            Binary(in[0].value(), in[1].value(), [](T x, T y) { return -x / (y * y); });
                         GiveReduced(out, 1, Binary(g, q, [](T x, T y) { return x * y; }), in[1].shape());
                       }
                     });
@@ -118,110 +119,120 @@ VarT<T> Div(const VarT<T>& a, const VarT<T>& b) {
 
 template <typename T>
 VarT<T> Neg(const VarT<T>& x) {
-  return Unary(Op::kNeg, x, [](T v) { return -v; }, [](T, T) { return T(-1); });
+  return Unary(
+      Op::kNeg, x, [](T v) { return -v; }, [](T, T) { return T(-1); });
 }
 
 template <typename T>
 VarT<T> Scale(const VarT<T>& x, double s) {
   const T k = static_cast<T>(s);
-  return Unary(Op::kScale, x, [k](T v) { return k * v; }, [k](T, T) { return k; });
+  return Unary(
+      Op::kScale, x, [k](T v) { return k * v; }, [k](T, T) { return k; });
 }
 
 template <typename T>
 VarT<T> AddScalar(const VarT<T>& x, double s) {
   const T k = static_cast<T>(s);
-  return Unary(Op::kAddScalar, x, [k](T v) { return v + k; }, [](T, T) { return T(1); });
+  return Unary(
+      Op::kAddScalar, x, [k](T v) { return v + k; }, [](T, T) { return T(1); });
 }
 
 template <typename T>
 VarT<T> Exp(const VarT<T>& x) {
-  return Unary(Op::kExp, x, [](T v) { return std::exp(v); }, [](T, T y) { return y; });
+  return Unary(
+      Op::kExp, x, [](T v) { return std::exp(v); }, [](T, T y) { return y; });
 }
 
 template <typename T>
 VarT<T> Log(const VarT<T>& x) {
-  return Unary(Op::kLog, x, [](T v) { return std::log(v); }, [](T v, T) { return T(1) / v; });
+  return Unary(
+      Op::kLog, x, [](T v) { return std::log(v); }, [](T v, T) { return T(1) / v; });
 }
 
 template <typename T>
 VarT<T> Sqrt(const VarT<T>& x) {
-  return Unary(Op::kSqrt, x, [](T v) { return std::sqrt(v); }, [](T, T y) { return T(0.5) / y; });
+  return Unary(
+      Op::kSqrt, x, [](T v) { return std::sqrt(v); }, [](T, T y) { return T(0.5) / y; });
 }
 
 template <typename T>
 VarT<T> Pow(const VarT<T>& x, double p) {
   const T e = static_cast<T>(p);
-  return Unary(Op::kPow, x, [e](T v) { return std::pow(v, e); },
-               [e](T v, T) { return e * std::pow(v, e - T(1)); });
+  return Unary(
+      Op::kPow, x, [e](T v) { return std::pow(v, e); }, [e](T v, T) { return e * std::pow(v, e - T(1)); });
 }
 
 template <typename T>
 VarT<T> Abs(const VarT<T>& x) {
-  return Unary(Op::kAbs, x, [](T v) { return std::abs(v); },
-               [](T v, T) { return v > 0 ? T(1) : (v < 0 ? T(-1) : T(0)); });
+  return Unary(
+      Op::kAbs, x, [](T v) { return std::abs(v); }, [](T v, T) { return v > 0 ? T(1) : (v < 0 ? T(-1) : T(0)); });
 }
 
 template <typename T>
 VarT<T> Clamp(const VarT<T>& x, double lo, double hi) {
   const T l = static_cast<T>(lo), h = static_cast<T>(hi);
-  return Unary(Op::kClamp, x, [l, h](T v) { return std::min(std::max(v, l), h); },
-               [l, h](T v, T) { return v >= l && v <= h ? T(1) : T(0); });
+  return Unary(
+      Op::kClamp, x, [l, h](T v) { return std::min(std::max(v, l), h); },
+      [l, h](T v, T) { return v >= l && v <= h ? T(1) : T(0); });
 }
 
 template <typename T>
 VarT<T> Acos(const VarT<T>& x) {
-  return Unary(Op::kAcos, x, [](T v) { return std::acos(v); },
-               [](T v, T) { return T(-1) / std::sqrt(T(1) - v * v); });
+  return Unary(
+      Op::kAcos, x, [](T v) { return std::acos(v); }, [](T v, T) { return T(-1) / std::sqrt(T(1) - v * v); });
 }
 
 template <typename T>
 VarT<T> Relu(const VarT<T>& x) {
-  return Unary(Op::kRelu, x, [](T v) { return v > 0 ? v : T(0); },
-               [](T v, T) { return v > 0 ? T(1) : T(0); });
+  return Unary(
+      Op::kRelu, x, [](T v) { return v > 0 ? v : T(0); }, [](T v, T) { return v > 0 ? T(1) : T(0); });
 }
 
 template <typename T>
 VarT<T> Gelu(const VarT<T>& x) {
   const T inv_sqrt2 = T(1) / std::numbers::sqrt2_v<T>;
   const T inv_sqrt2pi = T(1) / std::sqrt(T(2) * std::numbers::pi_v<T>);
-  return Unary(Op::kGelu, x, [=](T v) { return T(0.5) * v * (T(1) + std::erf(v * inv_sqrt2)); },
-               [=](T v, T) {
-                 return T(0.5) * (T(1) + std::erf(v * inv_sqrt2)) + v * inv_sqrt2pi * std::exp(T(-0.5) * v * v);
-               });
+  return Unary(
+      Op::kGelu, x, [=](T v) { return T(0.5) * v * (T(1) + std::erf(v * inv_sqrt2)); },
+      [=](T v, T) { return T(0.5) * (T(1) + std::erf(v * inv_sqrt2)) + v * inv_sqrt2pi * std::exp(T(-0.5) * v * v); });
 }
 
 template <typename T>
 VarT<T> Mish(const VarT<T>& x) {
-  return Unary(Op::kMish, x, [](T v) { return v * std::tanh(SoftplusOf(v)); },
-               [](T v, T) {
-                 const T t = std::tanh(SoftplusOf(v));
-                 return t + v * (T(1) - t * t) * SigmoidOf(v);
-               });
+  return Unary(
+      Op::kMish, x, [](T v) { return v * std::tanh(SoftplusOf(v)); },
+      [](T v, T) {
+        const T t = std::tanh(SoftplusOf(v));
+        return t + v * (T(1) - t * t) * SigmoidOf(v);
+      });
 }
 
 template <typename T>
 VarT<T> Silu(const VarT<T>& x) {
-  return Unary(Op::kSilu, x, [](T v) { return v * SigmoidOf(v); },
-               [](T v, T) {
-                 const T s = SigmoidOf(v);
-                 return s * (T(1) + v * (T(1) - s));
-               });
+  return Unary(
+      Op::kSilu, x, [](T v) { return v * SigmoidOf(v); },
+      [](T v, T) {
+        const T s = SigmoidOf(v);
+        return s * (T(1) + v * (T(1) - s));
+      });
 }
 
 template <typename T>
 VarT<T> Tanh(const VarT<T>& x) {
-  return Unary(Op::kTanh, x, [](T v) { return std::tanh(v); }, [](T, T y) { return T(1) - y * y; });
+  return Unary(
+      Op::kTanh, x, [](T v) { return std::tanh(v); }, [](T, T y) { return T(1) - y * y; });
 }
 
 template <typename T>
 VarT<T> Sigmoid(const VarT<T>& x) {
-  return Unary(Op::kSigmoid, x, [](T v) { return SigmoidOf(v); }, [](T, T y) { return y * (T(1) - y); });
+  return Unary(
+      Op::kSigmoid, x, [](T v) { return SigmoidOf(v); }, [](T, T y) { return y * (T(1) - y); });
 }
 
 template <typename T>
 VarT<T> Softplus(const VarT<T>& x) {
-  return Unary(Op::kSoftplus, x, [](T v) { return SoftplusOf(v); },
-               [](T v, T) { return v > T(20) ? T(1) : SigmoidOf(v); });
+  return Unary(
+      Op::kSoftplus, x, [](T v) { return SoftplusOf(v); }, [](T v, T) { return v > T(20) ? T(1) : SigmoidOf(v); });
 }
 
 template <typename T>
@@ -238,28 +249,28 @@ VarT<T> Dropout(const VarT<T>& x, double p, Rng& rng, bool training) {
   });
 }
 
-#define G2P_INST(T)                                                                   \
-  template VarT<T> Add(const VarT<T>&, const VarT<T>&);                               \
-  template VarT<T> Sub(const VarT<T>&, const VarT<T>&);                               \
-  template VarT<T> Mul(const VarT<T>&, const VarT<T>&);                               \
-  template VarT<T> Div(const VarT<T>&, const VarT<T>&);                               \
-  template VarT<T> Neg(const VarT<T>&);                                               \
-  template VarT<T> Scale(const VarT<T>&, double);                                     \
-  template VarT<T> AddScalar(const VarT<T>&, double);                                 \
-  template VarT<T> Exp(const VarT<T>&);                                               \
-  template VarT<T> Log(const VarT<T>&);                                               \
-  template VarT<T> Sqrt(const VarT<T>&);                                              \
-  template VarT<T> Pow(const VarT<T>&, double);                                       \
-  template VarT<T> Abs(const VarT<T>&);                                               \
-  template VarT<T> Clamp(const VarT<T>&, double, double);                             \
-  template VarT<T> Acos(const VarT<T>&);                                              \
-  template VarT<T> Relu(const VarT<T>&);                                              \
-  template VarT<T> Gelu(const VarT<T>&);                                              \
-  template VarT<T> Mish(const VarT<T>&);                                              \
-  template VarT<T> Silu(const VarT<T>&);                                              \
-  template VarT<T> Tanh(const VarT<T>&);                                              \
-  template VarT<T> Sigmoid(const VarT<T>&);                                           \
-  template VarT<T> Softplus(const VarT<T>&);                                          \
+#define G2P_INST(T)                                       \
+  template VarT<T> Add(const VarT<T>&, const VarT<T>&);   \
+  template VarT<T> Sub(const VarT<T>&, const VarT<T>&);   \
+  template VarT<T> Mul(const VarT<T>&, const VarT<T>&);   \
+  template VarT<T> Div(const VarT<T>&, const VarT<T>&);   \
+  template VarT<T> Neg(const VarT<T>&);                   \
+  template VarT<T> Scale(const VarT<T>&, double);         \
+  template VarT<T> AddScalar(const VarT<T>&, double);     \
+  template VarT<T> Exp(const VarT<T>&);                   \
+  template VarT<T> Log(const VarT<T>&);                   \
+  template VarT<T> Sqrt(const VarT<T>&);                  \
+  template VarT<T> Pow(const VarT<T>&, double);           \
+  template VarT<T> Abs(const VarT<T>&);                   \
+  template VarT<T> Clamp(const VarT<T>&, double, double); \
+  template VarT<T> Acos(const VarT<T>&);                  \
+  template VarT<T> Relu(const VarT<T>&);                  \
+  template VarT<T> Gelu(const VarT<T>&);                  \
+  template VarT<T> Mish(const VarT<T>&);                  \
+  template VarT<T> Silu(const VarT<T>&);                  \
+  template VarT<T> Tanh(const VarT<T>&);                  \
+  template VarT<T> Sigmoid(const VarT<T>&);               \
+  template VarT<T> Softplus(const VarT<T>&);              \
   template VarT<T> Dropout(const VarT<T>&, double, Rng&, bool);
 G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)
 #undef G2P_INST

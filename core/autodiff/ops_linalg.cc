@@ -20,8 +20,7 @@ Shape WithLast(Shape s, int64_t last) {
 
 template <typename T>
 VarT<T> MatMul(const VarT<T>& a, const VarT<T>& b) {
-  G2P_CHECK(a.dim() >= 2 && b.dim() == 2 && a.shape().back() == b.size(0), ToString(a.shape()),
-            ToString(b.shape()));
+  G2P_CHECK(a.dim() >= 2 && b.dim() == 2 && a.shape().back() == b.size(0), ToString(a.shape()), ToString(b.shape()));
   const TensorT<T> av = a.value().Contiguous(), bv = b.value().Contiguous();
   const int64_t k = b.size(0), n = b.size(1), rows = av.numel() / k;
   TensorT<T> y = TensorT<T>::Empty(WithLast(a.shape(), n));
@@ -86,33 +85,33 @@ VarT<T> Linear(const VarT<T>& x, const VarT<T>& w, const VarT<T>& b) {
     const T* pb = b.value().data();
     for (int64_t r = 0; r < rows; ++r) std::copy(pb, pb + outf, y.data() + r * outf);
   }
-  Gemm<T>(false, true, rows, outf, in, T(1), xv.data(), in, wv.data(), in, b.defined() ? T(1) : T(0),
-          y.data(), outf);
+  Gemm<T>(false, true, rows, outf, in, T(1), xv.data(), in, wv.data(), in, b.defined() ? T(1) : T(0), y.data(), outf);
   std::vector<VarT<T>> inputs = {x, w};
   if (b.defined()) inputs.push_back(b);
-  return MakeVar<T>(Op::kLinear, y, inputs, [xv, wv, rows, in, outf](const TensorT<T>& g, const In<T>& ins, GradSink<T>& out) {
-    if (out.needs(0)) {  // dX = G·W
-      TensorT<T> dx = TensorT<T>::Empty(xv.shape());
-      Gemm<T>(false, false, rows, in, outf, T(1), g.data(), outf, wv.data(), in, T(0), dx.data(), in);
-      out.Take(0, std::move(dx));
-    }
-    if (out.needs(1)) {  // dW = Gᵀ·X
-      TensorT<T> dw = TensorT<T>::Empty(wv.shape());
-      Gemm<T>(true, false, outf, in, rows, T(1), g.data(), outf, xv.data(), in, T(0), dw.data(), in);
-      out.Take(1, std::move(dw));
-    }
-    if (ins.size() == 3 && out.needs(2)) {  // db = Σ_rows G
-      TensorT<T> db = TensorT<T>::Zeros({outf});
-      for (int64_t r = 0; r < rows; ++r)
-        for (int64_t j = 0; j < outf; ++j) db.data()[j] += g.data()[r * outf + j];
-      out.Take(2, std::move(db));
-    }
-  });
+  return MakeVar<T>(Op::kLinear, y, inputs,
+                    [xv, wv, rows, in, outf](const TensorT<T>& g, const In<T>& ins, GradSink<T>& out) {
+                      if (out.needs(0)) {  // dX = G·W
+                        TensorT<T> dx = TensorT<T>::Empty(xv.shape());
+                        Gemm<T>(false, false, rows, in, outf, T(1), g.data(), outf, wv.data(), in, T(0), dx.data(), in);
+                        out.Take(0, std::move(dx));
+                      }
+                      if (out.needs(1)) {  // dW = Gᵀ·X
+                        TensorT<T> dw = TensorT<T>::Empty(wv.shape());
+                        Gemm<T>(true, false, outf, in, rows, T(1), g.data(), outf, xv.data(), in, T(0), dw.data(), in);
+                        out.Take(1, std::move(dw));
+                      }
+                      if (ins.size() == 3 && out.needs(2)) {  // db = Σ_rows G
+                        TensorT<T> db = TensorT<T>::Zeros({outf});
+                        for (int64_t r = 0; r < rows; ++r)
+                          for (int64_t j = 0; j < outf; ++j) db.data()[j] += g.data()[r * outf + j];
+                        out.Take(2, std::move(db));
+                      }
+                    });
 }
 
-#define G2P_INST(T)                                                   \
-  template VarT<T> MatMul(const VarT<T>&, const VarT<T>&);            \
-  template VarT<T> BatchedMatMul(const VarT<T>&, const VarT<T>&);     \
+#define G2P_INST(T)                                               \
+  template VarT<T> MatMul(const VarT<T>&, const VarT<T>&);        \
+  template VarT<T> BatchedMatMul(const VarT<T>&, const VarT<T>&); \
   template VarT<T> Linear(const VarT<T>&, const VarT<T>&, const VarT<T>&);
 G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)
 #undef G2P_INST

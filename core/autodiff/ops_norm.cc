@@ -49,7 +49,8 @@ template <typename T>
 VarT<T> LayerNorm(const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, double eps) {
   const int nd = w.dim();
   G2P_CHECK(x.dim() >= nd, ToString(x.shape()), ToString(w.shape()));
-  for (int d = 0; d < nd; ++d) G2P_CHECK(x.size(x.dim() - nd + d) == w.size(d), ToString(x.shape()), ToString(w.shape()));
+  for (int d = 0; d < nd; ++d)
+    G2P_CHECK(x.size(x.dim() - nd + d) == w.size(d), ToString(x.shape()), ToString(w.shape()));
   G2P_CHECK(!b.defined() || b.shape() == w.shape(), ToString(b.shape()), ToString(w.shape()));
   const TensorT<T> xv = x.value().Contiguous();
   const int64_t len = w.value().numel(), rows = xv.numel() / len;
@@ -59,34 +60,34 @@ VarT<T> LayerNorm(const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, double e
   const T* pw = w.value().data();
   const T* pb = b.defined() ? b.value().data() : nullptr;
   for (int64_t r = 0; r < rows; ++r)
-    for (int64_t j = 0; j < len; ++j)
-      y.data()[r * len + j] = xhat.data()[r * len + j] * pw[j] + (pb ? pb[j] : T(0));
+    for (int64_t j = 0; j < len; ++j) y.data()[r * len + j] = xhat.data()[r * len + j] * pw[j] + (pb ? pb[j] : T(0));
   std::vector<VarT<T>> inputs = {x, w};
   if (b.defined()) inputs.push_back(b);
-  return MakeVar<T>(Op::kLayerNorm, y, inputs, [xhat, rstd, rows, len](const TensorT<T>& g, const In<T>& in, GradSink<T>& out) {
-    const T* pw = in[1].value().data();
-    if (out.needs(0)) {
-      TensorT<T> dx = TensorT<T>::Empty(xhat.shape());
-      ParallelFor(rows, std::max<int64_t>(1, 8192 / len), [&](int64_t lo, int64_t hi) {
-        std::vector<T> dxhat(len);
-        for (int64_t r = lo; r < hi; ++r) {
-          for (int64_t j = 0; j < len; ++j) dxhat[j] = g.data()[r * len + j] * pw[j];
-          StandardiseBackward(dxhat.data(), xhat.data() + r * len, rstd.data()[r], len, dx.data() + r * len);
+  return MakeVar<T>(
+      Op::kLayerNorm, y, inputs, [xhat, rstd, rows, len](const TensorT<T>& g, const In<T>& in, GradSink<T>& out) {
+        const T* pw = in[1].value().data();
+        if (out.needs(0)) {
+          TensorT<T> dx = TensorT<T>::Empty(xhat.shape());
+          ParallelFor(rows, std::max<int64_t>(1, 8192 / len), [&](int64_t lo, int64_t hi) {
+            std::vector<T> dxhat(len);
+            for (int64_t r = lo; r < hi; ++r) {
+              for (int64_t j = 0; j < len; ++j) dxhat[j] = g.data()[r * len + j] * pw[j];
+              StandardiseBackward(dxhat.data(), xhat.data() + r * len, rstd.data()[r], len, dx.data() + r * len);
+            }
+          });
+          out.Take(0, std::move(dx));
+        }
+        if (out.needs(1) || (in.size() == 3 && out.needs(2))) {
+          TensorT<T> dw = TensorT<T>::Zeros(in[1].shape()), db = TensorT<T>::Zeros(in[1].shape());
+          for (int64_t r = 0; r < rows; ++r)
+            for (int64_t j = 0; j < len; ++j) {
+              dw.data()[j] += g.data()[r * len + j] * xhat.data()[r * len + j];
+              db.data()[j] += g.data()[r * len + j];
+            }
+          out.Take(1, std::move(dw));
+          if (in.size() == 3) out.Take(2, std::move(db));
         }
       });
-      out.Take(0, std::move(dx));
-    }
-    if (out.needs(1) || (in.size() == 3 && out.needs(2))) {
-      TensorT<T> dw = TensorT<T>::Zeros(in[1].shape()), db = TensorT<T>::Zeros(in[1].shape());
-      for (int64_t r = 0; r < rows; ++r)
-        for (int64_t j = 0; j < len; ++j) {
-          dw.data()[j] += g.data()[r * len + j] * xhat.data()[r * len + j];
-          db.data()[j] += g.data()[r * len + j];
-        }
-      out.Take(1, std::move(dw));
-      if (in.size() == 3) out.Take(2, std::move(db));
-    }
-  });
 }
 
 template <typename T>
@@ -131,8 +132,8 @@ VarT<T> GroupNorm(const VarT<T>& x, int groups, const VarT<T>& w, const VarT<T>&
                     });
 }
 
-#define G2P_INST(T)                                                                           \
-  template VarT<T> LayerNorm(const VarT<T>&, const VarT<T>&, const VarT<T>&, double);         \
+#define G2P_INST(T)                                                                   \
+  template VarT<T> LayerNorm(const VarT<T>&, const VarT<T>&, const VarT<T>&, double); \
   template VarT<T> GroupNorm(const VarT<T>&, int, const VarT<T>&, const VarT<T>&, double);
 G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)
 #undef G2P_INST

@@ -172,13 +172,13 @@ VarT<T> LogSoftmax(const VarT<T>& x, int axis) {
   });
 }
 
-#define G2P_INST(T)                                                     \
-  template VarT<T> Sum(const VarT<T>&, std::vector<int>, bool);         \
-  template VarT<T> Sum(const VarT<T>&);                                 \
-  template VarT<T> Mean(const VarT<T>&, std::vector<int>, bool);        \
-  template VarT<T> Mean(const VarT<T>&);                                \
-  template VarT<T> Max(const VarT<T>&, int, bool);                      \
-  template VarT<T> Softmax(const VarT<T>&, int);                        \
+#define G2P_INST(T)                                              \
+  template VarT<T> Sum(const VarT<T>&, std::vector<int>, bool);  \
+  template VarT<T> Sum(const VarT<T>&);                          \
+  template VarT<T> Mean(const VarT<T>&, std::vector<int>, bool); \
+  template VarT<T> Mean(const VarT<T>&);                         \
+  template VarT<T> Max(const VarT<T>&, int, bool);               \
+  template VarT<T> Softmax(const VarT<T>&, int);                 \
   template VarT<T> LogSoftmax(const VarT<T>&, int);
 G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)
 #undef G2P_INST

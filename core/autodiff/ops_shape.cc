@@ -66,18 +66,19 @@ void SplitGrad(const TensorT<T>& g, int ax, const std::vector<Shape>& shapes, Gr
 
 template <typename T>
 VarT<T> Reshape(const VarT<T>& x, const Shape& shape) {
-  return MakeVar<T>(Op::kReshape, x.value().Reshape(shape), {x}, [xs = x.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
-    out.Add(0, g.Reshape(xs));
-  });
+  return MakeVar<T>(
+      Op::kReshape, x.value().Reshape(shape), {x},
+      [xs = x.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) { out.Add(0, g.Reshape(xs)); });
 }
 
 template <typename T>
 VarT<T> Permute(const VarT<T>& x, const std::vector<int>& order) {
   std::vector<int> inverse(order.size());
   for (size_t i = 0; i < order.size(); ++i) inverse[NormalizeAxis(order[i], x.dim())] = static_cast<int>(i);
-  return MakeVar<T>(Op::kPermute, x.value().Permute(order), {x}, [inverse](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
-    out.Take(0, g.Permute(inverse).Contiguous().Clone());
-  });
+  return MakeVar<T>(Op::kPermute, x.value().Permute(order), {x},
+                    [inverse](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
+                      out.Take(0, g.Permute(inverse).Contiguous().Clone());
+                    });
 }
 
 template <typename T>
@@ -108,9 +109,9 @@ VarT<T> Concat(const std::vector<VarT<T>>& xs, int axis) {
     parts.push_back(x.value());
     shapes.push_back(x.shape());
   }
-  return MakeVar<T>(Op::kConcat, ConcatTensors(parts, ax), xs, [ax, shapes](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
-    SplitGrad(g, ax, shapes, out, false);
-  });
+  return MakeVar<T>(
+      Op::kConcat, ConcatTensors(parts, ax), xs,
+      [ax, shapes](const TensorT<T>& g, const In<T>&, GradSink<T>& out) { SplitGrad(g, ax, shapes, out, false); });
 }
 
 template <typename T>
@@ -126,9 +127,9 @@ VarT<T> Stack(const std::vector<VarT<T>>& xs, int axis) {
     parts.push_back(x.value().Reshape(s));
     shapes.push_back(x.shape());
   }
-  return MakeVar<T>(Op::kStack, ConcatTensors(parts, ax), xs, [ax, shapes](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
-    SplitGrad(g, ax, shapes, out, true);
-  });
+  return MakeVar<T>(
+      Op::kStack, ConcatTensors(parts, ax), xs,
+      [ax, shapes](const TensorT<T>& g, const In<T>&, GradSink<T>& out) { SplitGrad(g, ax, shapes, out, true); });
 }
 
 template <typename T>
@@ -144,23 +145,25 @@ VarT<T> IndexSelect(const VarT<T>& x, int axis, const std::vector<int64_t>& inde
   for (int64_t o = 0; o < s.outer; ++o)
     for (int64_t j = 0; j < m; ++j)
       std::copy_n(xv.data() + (o * s.n + index[j]) * s.inner, s.inner, y.data() + (o * m + j) * s.inner);
-  return MakeVar<T>(Op::kIndexSelect, y, {x}, [s, m, index, xs = x.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
-    TensorT<T> dx = TensorT<T>::Zeros(xs);
-    for (int64_t o = 0; o < s.outer; ++o)
-      for (int64_t j = 0; j < m; ++j)
-        for (int64_t k = 0; k < s.inner; ++k)
-          dx.data()[(o * s.n + index[j]) * s.inner + k] += g.data()[(o * m + j) * s.inner + k];
-    out.Take(0, std::move(dx));
-  });
+  return MakeVar<T>(Op::kIndexSelect, y, {x},
+                    [s, m, index, xs = x.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
+                      TensorT<T> dx = TensorT<T>::Zeros(xs);
+                      for (int64_t o = 0; o < s.outer; ++o)
+                        for (int64_t j = 0; j < m; ++j)
+                          for (int64_t k = 0; k < s.inner; ++k)
+                            dx.data()[(o * s.n + index[j]) * s.inner + k] += g.data()[(o * m + j) * s.inner + k];
+                      out.Take(0, std::move(dx));
+                    });
 }
 
 template <typename T>
 VarT<T> Gather(const VarT<T>& x, int axis, const std::vector<int64_t>& index, const Shape& index_shape) {
   const int ax = NormalizeAxis(axis, x.dim());
-  G2P_CHECK(static_cast<int>(index_shape.size()) == x.dim() &&
-                static_cast<int64_t>(index.size()) == NumElements(index_shape),
-            ToString(index_shape), ToString(x.shape()), index.size());
-  for (int d = 0; d < x.dim(); ++d) G2P_CHECK(d == ax || index_shape[d] <= x.size(d), ToString(index_shape), ToString(x.shape()));
+  G2P_CHECK(
+      static_cast<int>(index_shape.size()) == x.dim() && static_cast<int64_t>(index.size()) == NumElements(index_shape),
+      ToString(index_shape), ToString(x.shape()), index.size());
+  for (int d = 0; d < x.dim(); ++d)
+    G2P_CHECK(d == ax || index_shape[d] <= x.size(d), ToString(index_shape), ToString(x.shape()));
   // Source offset of every output element: its own coordinates, the axis one replaced by index.
   const Shape xstr = RowMajorStrides(x.shape());
   std::vector<int64_t> src(index.size());
@@ -184,8 +187,8 @@ VarT<T> Gather(const VarT<T>& x, int axis, const std::vector<int64_t>& index, co
 
 template <typename T>
 VarT<T> Embedding(const VarT<T>& weight, const std::vector<int64_t>& ids, const Shape& ids_shape) {
-  G2P_CHECK(weight.dim() == 2 && static_cast<int64_t>(ids.size()) == NumElements(ids_shape),
-            ToString(weight.shape()), ids.size(), ToString(ids_shape));
+  G2P_CHECK(weight.dim() == 2 && static_cast<int64_t>(ids.size()) == NumElements(ids_shape), ToString(weight.shape()),
+            ids.size(), ToString(ids_shape));
   const int64_t vocab = weight.size(0), d = weight.size(1);
   for (int64_t id : ids) G2P_CHECK(id >= 0 && id < vocab, id, vocab);
   Shape shape = ids_shape;
@@ -193,23 +196,24 @@ VarT<T> Embedding(const VarT<T>& weight, const std::vector<int64_t>& ids, const 
   const TensorT<T> wv = weight.value().Contiguous();
   TensorT<T> y = TensorT<T>::Empty(shape);
   for (size_t i = 0; i < ids.size(); ++i) std::copy_n(wv.data() + ids[i] * d, d, y.data() + i * d);
-  return MakeVar<T>(Op::kEmbedding, y, {weight}, [ids, d, ws = weight.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
-    TensorT<T> dw = TensorT<T>::Zeros(ws);
-    for (size_t i = 0; i < ids.size(); ++i)
-      for (int64_t k = 0; k < d; ++k) dw.data()[ids[i] * d + k] += g.data()[i * d + k];
-    out.Take(0, std::move(dw));
-  });
+  return MakeVar<T>(Op::kEmbedding, y, {weight},
+                    [ids, d, ws = weight.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
+                      TensorT<T> dw = TensorT<T>::Zeros(ws);
+                      for (size_t i = 0; i < ids.size(); ++i)
+                        for (int64_t k = 0; k < d; ++k) dw.data()[ids[i] * d + k] += g.data()[i * d + k];
+                      out.Take(0, std::move(dw));
+                    });
 }
 
-#define G2P_INST(T)                                                                             \
-  template VarT<T> Reshape(const VarT<T>&, const Shape&);                                       \
-  template VarT<T> Permute(const VarT<T>&, const std::vector<int>&);                            \
-  template VarT<T> Transpose(const VarT<T>&, int, int);                                         \
-  template VarT<T> Slice(const VarT<T>&, int, int64_t, int64_t, int64_t);                       \
-  template VarT<T> Concat(const std::vector<VarT<T>>&, int);                                    \
-  template VarT<T> Stack(const std::vector<VarT<T>>&, int);                                     \
-  template VarT<T> IndexSelect(const VarT<T>&, int, const std::vector<int64_t>&);               \
-  template VarT<T> Gather(const VarT<T>&, int, const std::vector<int64_t>&, const Shape&);      \
+#define G2P_INST(T)                                                                        \
+  template VarT<T> Reshape(const VarT<T>&, const Shape&);                                  \
+  template VarT<T> Permute(const VarT<T>&, const std::vector<int>&);                       \
+  template VarT<T> Transpose(const VarT<T>&, int, int);                                    \
+  template VarT<T> Slice(const VarT<T>&, int, int64_t, int64_t, int64_t);                  \
+  template VarT<T> Concat(const std::vector<VarT<T>>&, int);                               \
+  template VarT<T> Stack(const std::vector<VarT<T>>&, int);                                \
+  template VarT<T> IndexSelect(const VarT<T>&, int, const std::vector<int64_t>&);          \
+  template VarT<T> Gather(const VarT<T>&, int, const std::vector<int64_t>&, const Shape&); \
   template VarT<T> Embedding(const VarT<T>&, const std::vector<int64_t>&, const Shape&);
 G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)
 #undef G2P_INST

@@ -54,40 +54,42 @@ VarT<T> UpsampleBilinear2x(const VarT<T>& x) {
         const T a = static_cast<T>(ty.w0[oy]), b = static_cast<T>(ty.w1[oy]);
         for (int64_t ox = 0; ox < 2 * w; ++ox) {
           const T c = static_cast<T>(tx.w0[ox]), d = static_cast<T>(tx.w1[ox]);
-          dst[oy * 2 * w + ox] = a * (c * r0[tx.i0[ox]] + d * r0[tx.i1[ox]]) + b * (c * r1[tx.i0[ox]] + d * r1[tx.i1[ox]]);
+          dst[oy * 2 * w + ox] =
+              a * (c * r0[tx.i0[ox]] + d * r0[tx.i1[ox]]) + b * (c * r1[tx.i0[ox]] + d * r1[tx.i1[ox]]);
         }
       }
     }
   });
-  return MakeVar<T>(Op::kUpsampleBilinear2x, y, {x}, [ty, tx, planes, h, w, xs = x.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
-    TensorT<T> dx = TensorT<T>::Zeros(xs);
-    ParallelFor(planes, 8, [&](int64_t lo, int64_t hi) {
-      for (int64_t p = lo; p < hi; ++p) {
-        const T* gp = g.data() + p * 4 * h * w;
-        T* dp = dx.data() + p * h * w;
-        for (int64_t oy = 0; oy < 2 * h; ++oy) {
-          T* r0 = dp + ty.i0[oy] * w;
-          T* r1 = dp + ty.i1[oy] * w;
-          const T a = static_cast<T>(ty.w0[oy]), b = static_cast<T>(ty.w1[oy]);
-          for (int64_t ox = 0; ox < 2 * w; ++ox) {
-            const T v = gp[oy * 2 * w + ox];
-            const T c = static_cast<T>(tx.w0[ox]), d = static_cast<T>(tx.w1[ox]);
-            r0[tx.i0[ox]] += a * c * v;
-            r0[tx.i1[ox]] += a * d * v;
-            r1[tx.i0[ox]] += b * c * v;
-            r1[tx.i1[ox]] += b * d * v;
-          }
-        }
-      }
-    });
-    out.Take(0, std::move(dx));
-  });
+  return MakeVar<T>(Op::kUpsampleBilinear2x, y, {x},
+                    [ty, tx, planes, h, w, xs = x.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
+                      TensorT<T> dx = TensorT<T>::Zeros(xs);
+                      ParallelFor(planes, 8, [&](int64_t lo, int64_t hi) {
+                        for (int64_t p = lo; p < hi; ++p) {
+                          const T* gp = g.data() + p * 4 * h * w;
+                          T* dp = dx.data() + p * h * w;
+                          for (int64_t oy = 0; oy < 2 * h; ++oy) {
+                            T* r0 = dp + ty.i0[oy] * w;
+                            T* r1 = dp + ty.i1[oy] * w;
+                            const T a = static_cast<T>(ty.w0[oy]), b = static_cast<T>(ty.w1[oy]);
+                            for (int64_t ox = 0; ox < 2 * w; ++ox) {
+                              const T v = gp[oy * 2 * w + ox];
+                              const T c = static_cast<T>(tx.w0[ox]), d = static_cast<T>(tx.w1[ox]);
+                              r0[tx.i0[ox]] += a * c * v;
+                              r0[tx.i1[ox]] += a * d * v;
+                              r1[tx.i0[ox]] += b * c * v;
+                              r1[tx.i1[ox]] += b * d * v;
+                            }
+                          }
+                        }
+                      });
+                      out.Take(0, std::move(dx));
+                    });
 }
 
 template <typename T>
 VarT<T> AvgPool2d(const VarT<T>& x, int kernel, int stride, int padding) {
-  G2P_CHECK(x.dim() == 4 && kernel > 0 && stride > 0 && padding >= 0 && 2 * padding <= kernel,
-            ToString(x.shape()), kernel, stride, padding);
+  G2P_CHECK(x.dim() == 4 && kernel > 0 && stride > 0 && padding >= 0 && 2 * padding <= kernel, ToString(x.shape()),
+            kernel, stride, padding);
   const int64_t planes = x.size(0) * x.size(1), h = x.size(2), w = x.size(3);
   const int64_t ho = (h + 2 * padding - kernel) / stride + 1, wo = (w + 2 * padding - kernel) / stride + 1;
   G2P_CHECK(ho > 0 && wo > 0, ToString(x.shape()), kernel);
@@ -125,12 +127,13 @@ VarT<T> GlobalAvgPool(const VarT<T>& x) {
     for (int64_t i = 0; i < area; ++i) s += xv.data()[p * area + i];
     y.data()[p] = s / static_cast<T>(area);
   }
-  return MakeVar<T>(Op::kGlobalAvgPool, y, {x}, [planes, area, xs = x.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
-    TensorT<T> dx = TensorT<T>::Empty(xs);
-    for (int64_t p = 0; p < planes; ++p)
-      std::fill(dx.data() + p * area, dx.data() + (p + 1) * area, g.data()[p] / static_cast<T>(area));
-    out.Take(0, std::move(dx));
-  });
+  return MakeVar<T>(Op::kGlobalAvgPool, y, {x},
+                    [planes, area, xs = x.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
+                      TensorT<T> dx = TensorT<T>::Empty(xs);
+                      for (int64_t p = 0; p < planes; ++p)
+                        std::fill(dx.data() + p * area, dx.data() + (p + 1) * area, g.data()[p] / static_cast<T>(area));
+                      out.Take(0, std::move(dx));
+                    });
 }
 
 template <typename T>
@@ -159,27 +162,28 @@ VarT<T> SpatialSoftArgmax(const VarT<T>& x) {
       y.data()[2 * m + 1] = v;
     }
   });
-  return MakeVar<T>(Op::kSpatialSoftArgmax, y, {x}, [prob, y, h, w, area, maps](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
-    // d u / d x_k = p_k (u_k − u), likewise for v.
-    TensorT<T> dx = TensorT<T>::Empty(prob.shape());
-    ParallelFor(maps, 16, [&](int64_t lo, int64_t hi) {
-      for (int64_t m = lo; m < hi; ++m) {
-        const T u = y.data()[2 * m], v = y.data()[2 * m + 1], gu = g.data()[2 * m], gv = g.data()[2 * m + 1];
-        for (int64_t i = 0; i < area; ++i) {
-          const T uk = (static_cast<T>(i % w) + T(0.5)) / static_cast<T>(w);
-          const T vk = (static_cast<T>(i / w) + T(0.5)) / static_cast<T>(h);
-          dx.data()[m * area + i] = prob.data()[m * area + i] * (gu * (uk - u) + gv * (vk - v));
-        }
-      }
-    });
-    out.Take(0, std::move(dx));
-  });
+  return MakeVar<T>(
+      Op::kSpatialSoftArgmax, y, {x}, [prob, y, h, w, area, maps](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
+        // d u / d x_k = p_k (u_k − u), likewise for v.
+        TensorT<T> dx = TensorT<T>::Empty(prob.shape());
+        ParallelFor(maps, 16, [&](int64_t lo, int64_t hi) {
+          for (int64_t m = lo; m < hi; ++m) {
+            const T u = y.data()[2 * m], v = y.data()[2 * m + 1], gu = g.data()[2 * m], gv = g.data()[2 * m + 1];
+            for (int64_t i = 0; i < area; ++i) {
+              const T uk = (static_cast<T>(i % w) + T(0.5)) / static_cast<T>(w);
+              const T vk = (static_cast<T>(i / w) + T(0.5)) / static_cast<T>(h);
+              dx.data()[m * area + i] = prob.data()[m * area + i] * (gu * (uk - u) + gv * (vk - v));
+            }
+          }
+        });
+        out.Take(0, std::move(dx));
+      });
 }
 
-#define G2P_INST(T)                                              \
-  template VarT<T> UpsampleBilinear2x(const VarT<T>&);           \
-  template VarT<T> AvgPool2d(const VarT<T>&, int, int, int);     \
-  template VarT<T> GlobalAvgPool(const VarT<T>&);                \
+#define G2P_INST(T)                                          \
+  template VarT<T> UpsampleBilinear2x(const VarT<T>&);       \
+  template VarT<T> AvgPool2d(const VarT<T>&, int, int, int); \
+  template VarT<T> GlobalAvgPool(const VarT<T>&);            \
   template VarT<T> SpatialSoftArgmax(const VarT<T>&);
 G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)
 #undef G2P_INST

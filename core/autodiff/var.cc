@@ -10,9 +10,15 @@ namespace {
 thread_local bool grad_enabled = true;
 }  // namespace
 
-bool GradEnabled() { return grad_enabled; }
-NoGradGuard::NoGradGuard() : previous_(grad_enabled) { grad_enabled = false; }
-NoGradGuard::~NoGradGuard() { grad_enabled = previous_; }
+bool GradEnabled() {
+  return grad_enabled;
+}
+NoGradGuard::NoGradGuard() : previous_(grad_enabled) {
+  grad_enabled = false;
+}
+NoGradGuard::~NoGradGuard() {
+  grad_enabled = previous_;
+}
 
 template <typename T>
 bool GradSink<T>::needs(int i) const {
@@ -23,8 +29,7 @@ template <typename T>
 void GradSink<T>::Add(int i, const TensorT<T>& g) {
   if (!needs(i)) return;
   Node<T>& in = *const_cast<Node<T>*>(node_->inputs[i].node());
-  G2P_CHECK(g.shape() == in.value.shape(), OpName(node_->op), i, ToString(g.shape()),
-            ToString(in.value.shape()));
+  G2P_CHECK(g.shape() == in.value.shape(), OpName(node_->op), i, ToString(g.shape()), ToString(in.value.shape()));
   if (!in.grad.defined()) {
     in.grad = g.Clone();
   } else {
@@ -36,8 +41,7 @@ template <typename T>
 void GradSink<T>::Take(int i, TensorT<T>&& g) {
   if (!needs(i)) return;
   Node<T>& in = *const_cast<Node<T>*>(node_->inputs[i].node());
-  G2P_CHECK(g.shape() == in.value.shape(), OpName(node_->op), i, ToString(g.shape()),
-            ToString(in.value.shape()));
+  G2P_CHECK(g.shape() == in.value.shape(), OpName(node_->op), i, ToString(g.shape()), ToString(in.value.shape()));
   if (!in.grad.defined() && g.is_contiguous()) {
     in.grad = std::move(g);
   } else if (!in.grad.defined()) {

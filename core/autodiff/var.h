@@ -35,8 +35,7 @@ class GradSink {
 };
 
 template <typename T>
-using BackwardFn =
-    std::function<void(const TensorT<T>& grad, const std::vector<VarT<T>>& in, GradSink<T>& out)>;
+using BackwardFn = std::function<void(const TensorT<T>& grad, const std::vector<VarT<T>>& in, GradSink<T>& out)>;
 
 template <typename T>
 struct Node {

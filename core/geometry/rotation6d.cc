@@ -50,8 +50,8 @@ VarT<T> GeodesicDistance6d(const VarT<T>& a, const VarT<T>& b, double eps) {
   return Reshape(Acos(cosine), {a.size(0)});
 }
 
-#define G2P_INST(T)                                                          \
-  template std::array<VarT<T>, 3> GramSchmidtColumns(const VarT<T>&);        \
+#define G2P_INST(T)                                                   \
+  template std::array<VarT<T>, 3> GramSchmidtColumns(const VarT<T>&); \
   template VarT<T> GeodesicDistance6d(const VarT<T>&, const VarT<T>&, double);
 G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)
 #undef G2P_INST

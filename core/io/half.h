@@ -36,8 +36,8 @@ inline uint16_t FloatToHalf(float f) {
   const uint32_t abs = x & 0x7fffffffu;
   if (abs >= 0x7f800000u) return sign | 0x7c00u | (abs > 0x7f800000u ? 0x200u : 0u);
   if (abs >= 0x477ff000u) return sign | 0x7c00u;  // ≥ 65520 rounds to inf
-  if (abs < 0x38800000u) {                       // below the smallest normal half: subnormal or 0
-    if (abs < 0x33000000u) return sign;          // < 2^-25 rounds to 0
+  if (abs < 0x38800000u) {                        // below the smallest normal half: subnormal or 0
+    if (abs < 0x33000000u) return sign;           // < 2^-25 rounds to 0
     // value = m·2^(e−150) and a half subnormal is r·2^−24, so r = m / 2^(126−e).
     const uint32_t e = abs >> 23, m = (abs & 0x7fffffu) | 0x800000u, shift = 126 - e;
     const uint32_t q = m >> shift, rem = m & ((1u << shift) - 1), half = 1u << (shift - 1);

@@ -58,7 +58,9 @@ struct Entry {
 };
 
 Entry ParseEntry(const std::string& path, const std::string& name, const Json& j) {
-  auto bad = [&](const std::string& what) -> Entry { G2P_FAIL(path, ": tensor '", name, "': ", what); };
+  auto bad = [&](const std::string& what) -> Entry {
+    G2P_FAIL(path, ": tensor '", name, "': ", what);
+  };
   if (!j.is_object()) return bad("header entry is not an object");
   Entry e{name, "", {}, 0, 0};
   if (!j.contains("dtype") || !j["dtype"].is_string()) return bad("missing string field 'dtype'");
@@ -157,7 +159,8 @@ SafetensorsFile LoadSafetensors(const std::string& path) {
       G2P_FAIL(path, ": tensor '", e.name, "' starts at byte ", e.begin, " of the data, expected ", expected,
                " (overlapping or gapped buffers)");
     if (e.end > data_size)
-      G2P_FAIL(path, ": tensor '", e.name, "' ends at byte ", e.end, " but the data holds ", data_size, " (truncated file)");
+      G2P_FAIL(path, ": tensor '", e.name, "' ends at byte ", e.end, " but the data holds ", data_size,
+               " (truncated file)");
     expected = e.end;
   }
   if (expected != data_size) G2P_FAIL(path, ": ", data_size - expected, " bytes after the last tensor");
@@ -176,6 +179,8 @@ void SaveModule(const Module& module, const std::string& path, StorageType stora
   SaveSafetensors(path, module.State(), storage, metadata);
 }
 
-void LoadModule(Module& module, const std::string& path) { module.LoadState(LoadSafetensors(path).tensors, path); }
+void LoadModule(Module& module, const std::string& path) {
+  module.LoadState(LoadSafetensors(path).tensors, path);
+}
 
 }  // namespace g2p

@@ -18,8 +18,7 @@ class Module;
 enum class StorageType { kF32, kF16 };
 
 void SaveSafetensors(const std::string& path, const std::map<std::string, Tensor>& tensors,
-                     StorageType storage = StorageType::kF32,
-                     const std::map<std::string, std::string>& metadata = {});
+                     StorageType storage = StorageType::kF32, const std::map<std::string, std::string>& metadata = {});
 
 struct SafetensorsFile {
   std::map<std::string, Tensor> tensors;

@@ -7,7 +7,9 @@
 namespace g2p::nn {
 namespace {
 
-Var NoBias() { return Var(); }
+Var NoBias() {
+  return Var();
+}
 
 }  // namespace
 
@@ -57,11 +59,16 @@ Embedding::Embedding(int64_t vocab, int64_t dim, Rng& rng) {
 
 Var Activate(Activation a, const Var& x) {
   switch (a) {
-    case Activation::kRelu: return Relu(x);
-    case Activation::kGelu: return Gelu(x);
-    case Activation::kMish: return Mish(x);
-    case Activation::kSilu: return Silu(x);
-    case Activation::kTanh: return Tanh(x);
+    case Activation::kRelu:
+      return Relu(x);
+    case Activation::kGelu:
+      return Gelu(x);
+    case Activation::kMish:
+      return Mish(x);
+    case Activation::kSilu:
+      return Silu(x);
+    case Activation::kTanh:
+      return Tanh(x);
   }
   return x;
 }
@@ -98,8 +105,8 @@ FiLM::FiLM(int64_t cond_dim, int64_t channels, Rng& rng) : channels_(channels), 
 }
 
 Var FiLM::operator()(const Var& x, const Var& cond) const {
-  G2P_CHECK(x.dim() >= 2 && x.size(1) == channels_ && cond.dim() == 2 && cond.size(0) == x.size(0),
-            ToString(x.shape()), ToString(cond.shape()), channels_);
+  G2P_CHECK(x.dim() >= 2 && x.size(1) == channels_ && cond.dim() == 2 && cond.size(0) == x.size(0), ToString(x.shape()),
+            ToString(cond.shape()), channels_);
   const Var embed = proj_(Mish(cond));  // [N, 2C]
   Shape bshape(x.dim(), 1);
   bshape[0] = x.size(0);

@@ -13,7 +13,9 @@ Var& Module::RegisterParameter(const std::string& name, Tensor init) {
   return params_.back().second;
 }
 
-void Module::RegisterModule(const std::string& name, Module* child) { children_.emplace_back(name, child); }
+void Module::RegisterModule(const std::string& name, Module* child) {
+  children_.emplace_back(name, child);
+}
 
 void Module::Collect(const std::string& prefix, std::vector<std::pair<std::string, Var>>& out) const {
   for (const auto& [name, p] : params_) out.emplace_back(prefix + name, p);

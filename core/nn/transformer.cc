@@ -9,7 +9,8 @@ MultiheadAttention::MultiheadAttention(int64_t embed_dim, int64_t heads, Rng& rn
     : embed_dim_(embed_dim), heads_(heads), out_proj_(embed_dim, embed_dim, rng) {
   G2P_CHECK(heads > 0 && embed_dim % heads == 0, embed_dim, heads);
   // torch.nn.MultiheadAttention._reset_parameters: xavier_uniform_ in_proj, zero biases.
-  in_proj_weight = RegisterParameter("in_proj_weight", XavierUniform({3 * embed_dim, embed_dim}, embed_dim, 3 * embed_dim, rng));
+  in_proj_weight =
+      RegisterParameter("in_proj_weight", XavierUniform({3 * embed_dim, embed_dim}, embed_dim, 3 * embed_dim, rng));
   in_proj_bias = RegisterParameter("in_proj_bias", Tensor::Zeros({3 * embed_dim}));
   out_proj_.bias.mutable_value().Fill(0.0f);
   RegisterModule("out_proj", &out_proj_);
@@ -68,7 +69,9 @@ Var TransformerEncoderLayer::FeedForward(const Var& x, Rng& r) const {
 }
 
 Var TransformerEncoderLayer::operator()(const Var& x, const Tensor& mask, Rng& r) const {
-  auto sa = [&](const Var& h) { return Dropout(self_attn_(h, h, h, mask), o_.dropout, r, training()); };
+  auto sa = [&](const Var& h) {
+    return Dropout(self_attn_(h, h, h, mask), o_.dropout, r, training());
+  };
   if (o_.norm_first) {
     const Var h = x + sa(norm1_(x));
     return h + FeedForward(norm2_(h), r);
@@ -101,7 +104,9 @@ Var TransformerDecoderLayer::FeedForward(const Var& x, Rng& r) const {
 
 Var TransformerDecoderLayer::operator()(const Var& x, const Var& memory, const Tensor& tgt_mask,
                                         const Tensor& memory_mask, Rng& r) const {
-  auto sa = [&](const Var& h) { return Dropout(self_attn_(h, h, h, tgt_mask), o_.dropout, r, training()); };
+  auto sa = [&](const Var& h) {
+    return Dropout(self_attn_(h, h, h, tgt_mask), o_.dropout, r, training());
+  };
   auto ca = [&](const Var& h) {
     return Dropout(multihead_attn_(h, memory, memory, memory_mask), o_.dropout, r, training());
   };

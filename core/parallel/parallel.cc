@@ -14,12 +14,12 @@ void ParallelFor(int64_t n, int64_t grain, const std::function<void(int64_t, int
     for (int64_t c = 0; c < chunks; ++c) body(c * grain, std::min(n, (c + 1) * grain));
     return;
   }
-  tbb::parallel_for(tbb::blocked_range<int64_t>(0, chunks, 1),
-                    [&](const tbb::blocked_range<int64_t>& r) {
-                      for (int64_t c = r.begin(); c < r.end(); ++c)
-                        body(c * grain, std::min(n, (c + 1) * grain));
-                    },
-                    tbb::simple_partitioner());
+  tbb::parallel_for(
+      tbb::blocked_range<int64_t>(0, chunks, 1),
+      [&](const tbb::blocked_range<int64_t>& r) {
+        for (int64_t c = r.begin(); c < r.end(); ++c) body(c * grain, std::min(n, (c + 1) * grain));
+      },
+      tbb::simple_partitioner());
 }
 
 struct ThreadLimit::Impl {
@@ -28,14 +28,13 @@ struct ThreadLimit::Impl {
 
 ThreadLimit::ThreadLimit(int threads) : impl_(std::make_unique<Impl>()) {
   if (threads > 0)
-    impl_->control = std::make_unique<tbb::global_control>(
-        tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+    impl_->control = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                           static_cast<size_t>(threads));
 }
 ThreadLimit::~ThreadLimit() = default;
 
 int MaxThreads() {
-  return static_cast<int>(
-      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  return static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
 }
 
 }  // namespace g2p

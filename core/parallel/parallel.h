@@ -15,7 +15,9 @@ namespace g2p {
 void ParallelFor(int64_t n, int64_t grain, const std::function<void(int64_t, int64_t)>& body);
 
 // Number of chunks ParallelFor(n, grain, ...) uses, for per-chunk partial results.
-inline int64_t NumChunks(int64_t n, int64_t grain) { return grain <= 0 ? 1 : (n + grain - 1) / grain; }
+inline int64_t NumChunks(int64_t n, int64_t grain) {
+  return grain <= 0 ? 1 : (n + grain - 1) / grain;
+}
 
 // Bounds the parallelism of the whole process while alive (threads <= 0: all cores).
 class ThreadLimit {

@@ -16,8 +16,12 @@ inline uint64_t Mix(uint64_t z) {
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
   return z ^ (z >> 31);
 }
-inline uint64_t At(uint64_t key, uint64_t counter) { return Mix(key + Mix(counter * 0x9e3779b97f4a7c15ULL)); }
-inline double ToUnit(uint64_t x) { return static_cast<double>(x >> 11) * 0x1.0p-53; }
+inline uint64_t At(uint64_t key, uint64_t counter) {
+  return Mix(key + Mix(counter * 0x9e3779b97f4a7c15ULL));
+}
+inline double ToUnit(uint64_t x) {
+  return static_cast<double>(x >> 11) * 0x1.0p-53;
+}
 // Box–Muller from two independent draws at (2k, 2k+1); 1-u keeps the log away from 0.
 inline double NormalAt(uint64_t key, uint64_t k) {
   key = Mix(key ^ 0xa0761d6478bd642fULL);  // normals draw from a key of their own
@@ -29,9 +33,15 @@ inline double NormalAt(uint64_t key, uint64_t k) {
 
 Rng::Rng(uint64_t seed, uint64_t stream) : key_(Mix(Mix(seed) ^ (stream * 0xd1b54a32d192ed03ULL + 1))) {}
 
-uint64_t Rng::NextU64() { return At(key_, counter_++); }
-double Rng::Uniform() { return ToUnit(NextU64()); }
-double Rng::Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
+uint64_t Rng::NextU64() {
+  return At(key_, counter_++);
+}
+double Rng::Uniform() {
+  return ToUnit(NextU64());
+}
+double Rng::Uniform(double lo, double hi) {
+  return lo + (hi - lo) * Uniform();
+}
 
 double Rng::Normal(double mean, double stddev) {
   const double z = NormalAt(key_, counter_);

@@ -14,7 +14,7 @@ class Rng {
   explicit Rng(uint64_t seed, uint64_t stream = 0);
 
   uint64_t NextU64();
-  double Uniform();                  // [0, 1)
+  double Uniform();  // [0, 1)
   double Uniform(double lo, double hi);
   double Normal(double mean = 0.0, double stddev = 1.0);
   int64_t Integer(int64_t lo, int64_t hi);  // uniform in [lo, hi)

@@ -46,15 +46,14 @@ void BinaryBroadcast(const TensorT<T>& a, const TensorT<T>& b, TensorT<T>& out, 
   const Shape sa = BroadcastStrides(a.shape(), so), sb = BroadcastStrides(b.shape(), so);
   const int64_t inner = so.back(), rows = n / std::max<int64_t>(inner, 1);
   const int64_t ia = sa.back(), ib = sb.back();
-  ParallelFor(rows, std::max<int64_t>(1, (1 << 16) / std::max<int64_t>(inner, 1)),
-              [&](int64_t lo, int64_t hi) {
-                for (int64_t r = lo; r < hi; ++r) {
-                  const T* ra = pa + detail::RowOffset(r, so, sa);
-                  const T* rb = pb + detail::RowOffset(r, so, sb);
-                  T* ro = po + r * inner;
-                  for (int64_t j = 0; j < inner; ++j) ro[j] = f(ra[j * ia], rb[j * ib]);
-                }
-              });
+  ParallelFor(rows, std::max<int64_t>(1, (1 << 16) / std::max<int64_t>(inner, 1)), [&](int64_t lo, int64_t hi) {
+    for (int64_t r = lo; r < hi; ++r) {
+      const T* ra = pa + detail::RowOffset(r, so, sa);
+      const T* rb = pb + detail::RowOffset(r, so, sb);
+      T* ro = po + r * inner;
+      for (int64_t j = 0; j < inner; ++j) ro[j] = f(ra[j * ia], rb[j * ib]);
+    }
+  });
 }
 
 // t broadcast to `shape` (a new contiguous tensor).

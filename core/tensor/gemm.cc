@@ -19,8 +19,8 @@ using MutMap = Eigen::Map<RowMat<T>, 0, Eigen::OuterStride<>>;
 
 // C rows [r0, r1) of the product.
 template <typename T>
-void GemmRows(bool ta, bool tb, int64_t r0, int64_t r1, int64_t n, int64_t k, T alpha, const T* a,
-              int64_t lda, const T* b, int64_t ldb, T beta, T* c, int64_t ldc) {
+void GemmRows(bool ta, bool tb, int64_t r0, int64_t r1, int64_t n, int64_t k, T alpha, const T* a, int64_t lda,
+              const T* b, int64_t ldb, T beta, T* c, int64_t ldc) {
   const int64_t m = r1 - r0;
   MutMap<T> C(c + r0 * ldc, m, n, Eigen::OuterStride<>(ldc));
   if (beta == T(0)) {
@@ -49,15 +49,15 @@ void GemmRows(bool ta, bool tb, int64_t r0, int64_t r1, int64_t n, int64_t k, T 
 }  // namespace
 
 template <typename T>
-void GemmSerial(bool ta, bool tb, int64_t m, int64_t n, int64_t k, T alpha, const T* a, int64_t lda,
-                const T* b, int64_t ldb, T beta, T* c, int64_t ldc) {
+void GemmSerial(bool ta, bool tb, int64_t m, int64_t n, int64_t k, T alpha, const T* a, int64_t lda, const T* b,
+                int64_t ldb, T beta, T* c, int64_t ldc) {
   if (m == 0 || n == 0) return;
   GemmRows(ta, tb, 0, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
 }
 
 template <typename T>
-void Gemm(bool ta, bool tb, int64_t m, int64_t n, int64_t k, T alpha, const T* a, int64_t lda,
-          const T* b, int64_t ldb, T beta, T* c, int64_t ldc) {
+void Gemm(bool ta, bool tb, int64_t m, int64_t n, int64_t k, T alpha, const T* a, int64_t lda, const T* b, int64_t ldb,
+          T beta, T* c, int64_t ldc) {
   if (m == 0 || n == 0) return;
   const double flops = 2.0 * m * n * k;
   const int threads = MaxThreads();
@@ -67,18 +67,17 @@ void Gemm(bool ta, bool tb, int64_t m, int64_t n, int64_t k, T alpha, const T* a
   }
   // Row blocks of a size that depends on m only, so results do not depend on --threads.
   const int64_t rows = m < 512 ? 32 : 128;
-  ParallelFor(m, rows, [&](int64_t r0, int64_t r1) {
-    GemmRows(ta, tb, r0, r1, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
-  });
+  ParallelFor(m, rows,
+              [&](int64_t r0, int64_t r1) { GemmRows(ta, tb, r0, r1, n, k, alpha, a, lda, b, ldb, beta, c, ldc); });
 }
 
-template void Gemm<float>(bool, bool, int64_t, int64_t, int64_t, float, const float*, int64_t,
-                          const float*, int64_t, float, float*, int64_t);
-template void Gemm<double>(bool, bool, int64_t, int64_t, int64_t, double, const double*, int64_t,
-                           const double*, int64_t, double, double*, int64_t);
-template void GemmSerial<float>(bool, bool, int64_t, int64_t, int64_t, float, const float*, int64_t,
-                                const float*, int64_t, float, float*, int64_t);
-template void GemmSerial<double>(bool, bool, int64_t, int64_t, int64_t, double, const double*,
-                                 int64_t, const double*, int64_t, double, double*, int64_t);
+template void Gemm<float>(bool, bool, int64_t, int64_t, int64_t, float, const float*, int64_t, const float*, int64_t,
+                          float, float*, int64_t);
+template void Gemm<double>(bool, bool, int64_t, int64_t, int64_t, double, const double*, int64_t, const double*,
+                           int64_t, double, double*, int64_t);
+template void GemmSerial<float>(bool, bool, int64_t, int64_t, int64_t, float, const float*, int64_t, const float*,
+                                int64_t, float, float*, int64_t);
+template void GemmSerial<double>(bool, bool, int64_t, int64_t, int64_t, double, const double*, int64_t, const double*,
+                                 int64_t, double, double*, int64_t);
 
 }  // namespace g2p

@@ -24,8 +24,7 @@ double Contract(const GradCheckFn& f, const std::vector<Tensor64>& inputs, const
 
 }  // namespace
 
-GradCheckReport GradCheck(const GradCheckFn& f, const std::vector<Tensor64>& inputs,
-                          const GradCheckOptions& options) {
+GradCheckReport GradCheck(const GradCheckFn& f, const std::vector<Tensor64>& inputs, const GradCheckOptions& options) {
   GradCheckReport report;
   std::vector<Var64> leaves;
   for (const auto& t : inputs) leaves.emplace_back(t.Clone(), true);

@@ -18,14 +18,14 @@ struct GradCheckOptions {
   double eps = 1e-6;   // central-difference step
   double atol = 1e-7;  // |analytic − numeric| ≤ atol + rtol·|numeric|
   double rtol = 1e-5;
-  uint64_t seed = 7;   // of the cotangent
+  uint64_t seed = 7;  // of the cotangent
 };
 
 struct GradCheckReport {
   bool ok = true;
   double max_abs_error = 0.0;
-  std::string worst;   // "input i element j: analytic a, numeric n"
-  std::set<Op> ops;    // every op recorded in f's graph
+  std::string worst;  // "input i element j: analytic a, numeric n"
+  std::set<Op> ops;   // every op recorded in f's graph
 };
 
 using GradCheckFn = std::function<Var64(const std::vector<Var64>&)>;

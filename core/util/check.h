@@ -18,7 +18,12 @@ namespace detail {
 
 template <typename T>
 void AppendValue(std::ostringstream& os, const T& v) {
-  if constexpr (requires { v.begin(); v.end(); } && !requires { os << v; }) {
+  if constexpr (
+      requires {
+        v.begin();
+        v.end();
+      } &&
+      !requires { os << v; }) {
     os << '(';
     bool first = true;
     for (const auto& x : v) {
@@ -32,8 +37,7 @@ void AppendValue(std::ostringstream& os, const T& v) {
 }
 
 template <typename... Args>
-[[noreturn]] void CheckFailed(const char* cond, const char* file, int line, const char* names,
-                              const Args&... values) {
+[[noreturn]] void CheckFailed(const char* cond, const char* file, int line, const char* names, const Args&... values) {
   std::ostringstream os;
   os << "check failed: " << cond << " at " << file << ":" << line;
   if constexpr (sizeof...(values) > 0) {
@@ -59,9 +63,9 @@ using detail::Str;
 
 }  // namespace g2p
 
-#define G2P_CHECK(cond, ...)                                                                  \
-  do {                                                                                        \
-    if (!(cond)) [[unlikely]]                                                                 \
+#define G2P_CHECK(cond, ...)                                                                          \
+  do {                                                                                                \
+    if (!(cond)) [[unlikely]]                                                                         \
       ::g2p::detail::CheckFailed(#cond, __FILE__, __LINE__, #__VA_ARGS__ __VA_OPT__(, ) __VA_ARGS__); \
   } while (0)
 

@@ -23,11 +23,12 @@ int RunBench(const po::variables_map& vm) {
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
-      {"bench", "measure throughput of a subsystem (suites: core)", "g2p bench SUITE [--threads N] [--json] [--seconds S]",
+      {"bench", "measure throughput of a subsystem (suites: core)",
+       "g2p bench SUITE [--threads N] [--json] [--seconds S]",
        [](po::options_description& d, po::positional_options_description& p) {
          d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core")(
-             "json", "print one JSON object instead of a table")(
-             "seconds", po::value<double>()->default_value(3.0), "minimum timed seconds per workload");
+             "json", "print one JSON object instead of a table")("seconds", po::value<double>()->default_value(3.0),
+                                                                 "minimum timed seconds per workload");
          p.add("suite", 1);
        },
        RunBench},

@@ -12,7 +12,8 @@ namespace {
 
 std::string CommandList() {
   std::ostringstream os;
-  for (const auto& c : Commands()) os << "  " << c.name << std::string(12 - std::min<size_t>(11, c.name.size()), ' ') << c.summary << "\n";
+  for (const auto& c : Commands())
+    os << "  " << c.name << std::string(12 - std::min<size_t>(11, c.name.size()), ' ') << c.summary << "\n";
   return os.str();
 }
 
@@ -26,7 +27,8 @@ void PrintUsage(std::ostream& os) {
   os << "g2p " << Version() << ": gameplay to robot-policy priors (game2policy)\n\n"
      << "usage: g2p [--threads N] COMMAND [options]\n       g2p COMMAND --help\n       g2p --version\n\n"
      << "commands:\n"
-     << CommandList() << "\nglobal options:\n  --threads N  bound the whole process to N threads (default: all cores)\n";
+     << CommandList()
+     << "\nglobal options:\n  --threads N  bound the whole process to N threads (default: all cores)\n";
 }
 
 std::string Join(const std::vector<std::string>& v) {
@@ -52,8 +54,8 @@ std::vector<std::string> OptionNames(const po::options_description& desc) {
 int RunCommand(const Command& cmd, const std::vector<std::string>& args, int global_threads) {
   po::options_description desc("options of 'g2p " + cmd.name + "'");
   po::positional_options_description positional;
-  desc.add_options()("help,h", "show this help")(
-      "threads", po::value<int>()->default_value(global_threads), "bound the process to N threads (0: all cores)");
+  desc.add_options()("help,h", "show this help")("threads", po::value<int>()->default_value(global_threads),
+                                                 "bound the process to N threads (0: all cores)");
   if (cmd.options) cmd.options(desc, positional);
   po::variables_map vm;
   try {
@@ -130,4 +132,6 @@ int Main(int argc, char** argv) {
 
 }  // namespace g2p::cli
 
-int main(int argc, char** argv) { return g2p::cli::Main(argc, argv); }
+int main(int argc, char** argv) {
+  return g2p::cli::Main(argc, argv);
+}

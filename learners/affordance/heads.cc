@@ -33,26 +33,31 @@ Var ContactHead::operator()(const Var& f) const {
   return Reshape(logits, {logits.size(0), logits.size(2), logits.size(3)});
 }
 
-SubgoalHead::SubgoalHead(int64_t channels, Rng& rng) : fc1_(channels, 256, rng), fc2_(256, 256, rng), fc3_(256, 9, rng) {
+SubgoalHead::SubgoalHead(int64_t channels, Rng& rng)
+    : fc1_(channels, 256, rng), fc2_(256, 256, rng), fc3_(256, 9, rng) {
   RegisterModule("fc1", &fc1_);
   RegisterModule("fc2", &fc2_);
   RegisterModule("fc3", &fc3_);
 }
 
-Var SubgoalHead::operator()(const Var& f) const { return fc3_(Relu(fc2_(Relu(fc1_(GlobalAvgPool(f)))))); }
+Var SubgoalHead::operator()(const Var& f) const {
+  return fc3_(Relu(fc2_(Relu(fc1_(GlobalAvgPool(f))))));
+}
 
 AffordanceHeads::AffordanceHeads(int64_t channels, Rng& rng) : contact_(channels, rng), subgoal_(channels, rng) {
   RegisterModule("contact", &contact_);
   RegisterModule("subgoal", &subgoal_);
 }
 
-HeadsOutput AffordanceHeads::operator()(const Var& features) const { return {contact_(features), subgoal_(features)}; }
+HeadsOutput AffordanceHeads::operator()(const Var& features) const {
+  return {contact_(features), subgoal_(features)};
+}
 
 LossTerms AffordanceLoss(const HeadsOutput& out, const HeadsTargets& t) {
   const int64_t n = out.heatmap.size(0), cells = out.heatmap.size(1) * out.heatmap.size(2);
-  G2P_CHECK(t.heatmap.shape() == out.heatmap.shape() && t.uv.shape() == Shape({n, 2}) &&
-                t.subgoal.shape() == Shape({n, 9}),
-            ToString(t.heatmap.shape()), ToString(out.heatmap.shape()), ToString(t.uv.shape()), ToString(t.subgoal.shape()));
+  G2P_CHECK(
+      t.heatmap.shape() == out.heatmap.shape() && t.uv.shape() == Shape({n, 2}) && t.subgoal.shape() == Shape({n, 9}),
+      ToString(t.heatmap.shape()), ToString(out.heatmap.shape()), ToString(t.uv.shape()), ToString(t.subgoal.shape()));
   LossTerms l;
   // Softmax cross-entropy over the cells against the normalised Gaussian.
   const Var logp = LogSoftmax(Reshape(out.heatmap, {n, cells}), 1);
@@ -61,8 +66,9 @@ LossTerms AffordanceLoss(const HeadsOutput& out, const HeadsTargets& t) {
   l.coord = MaskedMean(Sum(duv * duv, {1}), t.contact_valid);
   const Var dpos = Slice(out.subgoal, 1, 0, 3) - Constant(t.subgoal.Slice(1, 0, 3).Contiguous());
   l.position = MaskedMean(Sum(dpos * dpos, {1}), t.subgoal_valid);
-  l.rotation = MaskedMean(GeodesicDistance6d(Slice(out.subgoal, 1, 3, 9), Constant(t.subgoal.Slice(1, 3, 9).Contiguous())),
-                          t.subgoal_valid);
+  l.rotation =
+      MaskedMean(GeodesicDistance6d(Slice(out.subgoal, 1, 3, 9), Constant(t.subgoal.Slice(1, 3, 9).Contiguous())),
+                 t.subgoal_valid);
   l.total = l.heatmap + l.coord + l.position + l.rotation;
   return l;
 }
@@ -73,7 +79,8 @@ Tensor GaussianTarget(double u, double v, int size, double sigma_cells) {
   for (int r = 0; r < size; ++r)
     for (int c = 0; c < size; ++c) {
       const double dx = (c + 0.5) - u * size, dy = (r + 0.5) - v * size;
-      sum += t.data()[r * size + c] = static_cast<float>(std::exp(-(dx * dx + dy * dy) / (2 * sigma_cells * sigma_cells)));
+      sum += t.data()[r * size + c] =
+          static_cast<float>(std::exp(-(dx * dx + dy * dy) / (2 * sigma_cells * sigma_cells)));
     }
   for (int64_t i = 0; i < t.numel(); ++i) t.data()[i] = static_cast<float>(t.data()[i] / sum);
   return t;

@@ -24,7 +24,9 @@ struct Case {
   Domain domain = Domain::kAny;
 };
 
-void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.name;
+}
 
 Tensor64 Draw(const Shape& s, Domain d, uint64_t stream) {
   Tensor64 t = Tensor64::Empty(s);
@@ -33,10 +35,18 @@ Tensor64 Draw(const Shape& s, Domain d, uint64_t stream) {
   for (int64_t i = 0; i < t.numel(); ++i) {
     double& x = t.data()[i];
     switch (d) {
-      case Domain::kPositive: x = 0.5 + std::abs(x); break;
-      case Domain::kUnit: x *= 0.9; break;
-      case Domain::kAwayFromZero: x = (x < 0 ? -1 : 1) * (0.1 + std::abs(x)); break;
-      case Domain::kAny: x *= 2.0; break;
+      case Domain::kPositive:
+        x = 0.5 + std::abs(x);
+        break;
+      case Domain::kUnit:
+        x *= 0.9;
+        break;
+      case Domain::kAwayFromZero:
+        x = (x < 0 ? -1 : 1) * (0.1 + std::abs(x));
+        break;
+      case Domain::kAny:
+        x *= 2.0;
+        break;
     }
   }
   return t;
@@ -52,24 +62,92 @@ Tensor64 CausalMask(int64_t n) {
 std::vector<Case> Cases() {
   const Var64 none;
   return {
-      {"add_broadcast", {{2, 3}, {3}}, [](const In& x) { return x[0] + x[1]; }},
-      {"sub_broadcast", {{2, 1, 3}, {4, 1}}, [](const In& x) { return x[0] - x[1]; }},
-      {"mul_broadcast", {{2, 3, 4}, {3, 1}}, [](const In& x) { return x[0] * x[1]; }},
+      {"add_broadcast",
+       {{2, 3}, {3}},
+       [](const In& x) {
+         return x[0] + x[1];
+       }},
+      {"sub_broadcast",
+       {{2, 1, 3}, {4, 1}},
+       [](const In& x) {
+         return x[0] - x[1];
+       }},
+      {"mul_broadcast",
+       {{2, 3, 4}, {3, 1}},
+       [](const In& x) {
+         return x[0] * x[1];
+       }},
       {"div", {{2, 3}, {2, 3}}, [](const In& x) { return x[0] / x[1]; }, Domain::kPositive},
-      {"neg", {{5}}, [](const In& x) { return -x[0]; }},
-      {"scale", {{2, 2}}, [](const In& x) { return Scale(x[0], -1.5); }},
-      {"add_scalar", {{3}}, [](const In& x) { return AddScalar(x[0], 2.0); }},
-      {"matmul", {{2, 3, 4}, {4, 5}}, [](const In& x) { return MatMul(x[0], x[1]); }},
-      {"batched_matmul", {{2, 3, 4}, {2, 4, 2}}, [](const In& x) { return BatchedMatMul(x[0], x[1]); }},
-      {"linear", {{2, 3, 4}, {5, 4}, {5}}, [](const In& x) { return Linear(x[0], x[1], x[2]); }},
-      {"linear_no_bias", {{3, 4}, {2, 4}}, [none](const In& x) { return Linear(x[0], x[1], none); }},
-      {"sum_axes", {{2, 3, 4}}, [](const In& x) { return Sum(x[0], {0, 2}); }},
-      {"sum_keepdim", {{2, 3, 4}}, [](const In& x) { return Sum(x[0], {-1}, true); }},
-      {"sum_all", {{2, 3}}, [](const In& x) { return Sum(x[0]); }},
-      {"mean_axes", {{2, 3, 4}}, [](const In& x) { return Mean(x[0], {1}); }},
-      {"mean_all", {{4, 2}}, [](const In& x) { return Mean(x[0]); }},
-      {"max_axis", {{3, 4, 2}}, [](const In& x) { return Max(x[0], 1); }},
-      {"exp", {{6}}, [](const In& x) { return Exp(x[0]); }},
+      {"neg",
+       {{5}},
+       [](const In& x) {
+         return -x[0];
+       }},
+      {"scale",
+       {{2, 2}},
+       [](const In& x) {
+         return Scale(x[0], -1.5);
+       }},
+      {"add_scalar",
+       {{3}},
+       [](const In& x) {
+         return AddScalar(x[0], 2.0);
+       }},
+      {"matmul",
+       {{2, 3, 4}, {4, 5}},
+       [](const In& x) {
+         return MatMul(x[0], x[1]);
+       }},
+      {"batched_matmul",
+       {{2, 3, 4}, {2, 4, 2}},
+       [](const In& x) {
+         return BatchedMatMul(x[0], x[1]);
+       }},
+      {"linear",
+       {{2, 3, 4}, {5, 4}, {5}},
+       [](const In& x) {
+         return Linear(x[0], x[1], x[2]);
+       }},
+      {"linear_no_bias",
+       {{3, 4}, {2, 4}},
+       [none](const In& x) {
+         return Linear(x[0], x[1], none);
+       }},
+      {"sum_axes",
+       {{2, 3, 4}},
+       [](const In& x) {
+         return Sum(x[0], {0, 2});
+       }},
+      {"sum_keepdim",
+       {{2, 3, 4}},
+       [](const In& x) {
+         return Sum(x[0], {-1}, true);
+       }},
+      {"sum_all",
+       {{2, 3}},
+       [](const In& x) {
+         return Sum(x[0]);
+       }},
+      {"mean_axes",
+       {{2, 3, 4}},
+       [](const In& x) {
+         return Mean(x[0], {1});
+       }},
+      {"mean_all",
+       {{4, 2}},
+       [](const In& x) {
+         return Mean(x[0]);
+       }},
+      {"max_axis",
+       {{3, 4, 2}},
+       [](const In& x) {
+         return Max(x[0], 1);
+       }},
+      {"exp",
+       {{6}},
+       [](const In& x) {
+         return Exp(x[0]);
+       }},
       {"log", {{6}}, [](const In& x) { return Log(x[0]); }, Domain::kPositive},
       {"sqrt", {{6}}, [](const In& x) { return Sqrt(x[0]); }, Domain::kPositive},
       {"pow", {{6}}, [](const In& x) { return Pow(x[0], 2.5); }, Domain::kPositive},
@@ -77,44 +155,157 @@ std::vector<Case> Cases() {
       {"clamp", {{8}}, [](const In& x) { return Clamp(x[0], -0.55, 0.45); }, Domain::kUnit},
       {"acos", {{6}}, [](const In& x) { return Acos(x[0]); }, Domain::kUnit},
       {"relu", {{8}}, [](const In& x) { return Relu(x[0]); }, Domain::kAwayFromZero},
-      {"gelu", {{8}}, [](const In& x) { return Gelu(x[0]); }},
-      {"mish", {{8}}, [](const In& x) { return Mish(x[0]); }},
-      {"silu", {{8}}, [](const In& x) { return Silu(x[0]); }},
-      {"tanh", {{8}}, [](const In& x) { return Tanh(x[0]); }},
-      {"sigmoid", {{8}}, [](const In& x) { return Sigmoid(x[0]); }},
-      {"softplus", {{8}}, [](const In& x) { return Softplus(Scale(x[0], 15.0)); }},
-      {"softmax_mid_axis", {{2, 3, 4}}, [](const In& x) { return Softmax(x[0], 1); }},
-      {"log_softmax_last", {{2, 5}}, [](const In& x) { return LogSoftmax(x[0], -1); }},
-      {"layer_norm", {{2, 3, 4}, {4}, {4}}, [](const In& x) { return LayerNorm(x[0], x[1], x[2], 1e-5); }},
-      {"group_norm", {{2, 4, 3, 3}, {4}, {4}}, [](const In& x) { return GroupNorm(x[0], 2, x[1], x[2], 1e-5); }},
-      {"conv2d_stride_pad", {{2, 3, 6, 5}, {4, 3, 3, 3}, {4}},
-       [](const In& x) { return Conv2d(x[0], x[1], x[2], {.stride_h = 2, .stride_w = 1, .pad_h = 1, .pad_w = 1}); }},
-      {"conv2d_dilation", {{1, 2, 7, 7}, {3, 2, 3, 2}, {3}},
-       [](const In& x) { return Conv2d(x[0], x[1], x[2], {.pad_h = 2, .pad_w = 1, .dilation_h = 2, .dilation_w = 3}); }},
-      {"conv2d_1x1_no_bias", {{2, 3, 4, 4}, {2, 3, 1, 1}}, [none](const In& x) { return Conv2d(x[0], x[1], none, {}); }},
-      {"conv1d", {{2, 3, 9}, {4, 3, 3}, {4}}, [](const In& x) { return Conv1d(x[0], x[1], x[2], 2, 1, 2); }},
-      {"conv_transpose1d", {{2, 3, 5}, {3, 2, 3}, {2}},
-       [](const In& x) { return ConvTranspose1d(x[0], x[1], x[2], 2, 1, 1, 1); }},
-      {"upsample_bilinear2x", {{2, 2, 3, 4}}, [](const In& x) { return UpsampleBilinear2x(x[0]); }},
-      {"avg_pool2d", {{1, 2, 5, 5}}, [](const In& x) { return AvgPool2d(x[0], 3, 2, 1); }},
-      {"global_avg_pool", {{2, 3, 2, 3}}, [](const In& x) { return GlobalAvgPool(x[0]); }},
-      {"concat", {{2, 3}, {2, 1}}, [](const In& x) { return Concat<double>({x[0], x[1]}, 1); }},
-      {"stack", {{2, 3}, {2, 3}}, [](const In& x) { return Stack<double>({x[0], x[1]}, 1); }},
-      {"index_select", {{4, 3}}, [](const In& x) { return IndexSelect(x[0], 0, {3, 1, 1}); }},
-      {"gather", {{3, 4}}, [](const In& x) { return Gather(x[0], 1, {0, 3, 3, 1, 2, 0}, {3, 2}); }},
-      {"embedding", {{5, 3}}, [](const In& x) { return Embedding(x[0], {4, 0, 4, 2}, {2, 2}); }},
-      {"dropout", {{4, 5}}, [](const In& x) {
+      {"gelu",
+       {{8}},
+       [](const In& x) {
+         return Gelu(x[0]);
+       }},
+      {"mish",
+       {{8}},
+       [](const In& x) {
+         return Mish(x[0]);
+       }},
+      {"silu",
+       {{8}},
+       [](const In& x) {
+         return Silu(x[0]);
+       }},
+      {"tanh",
+       {{8}},
+       [](const In& x) {
+         return Tanh(x[0]);
+       }},
+      {"sigmoid",
+       {{8}},
+       [](const In& x) {
+         return Sigmoid(x[0]);
+       }},
+      {"softplus",
+       {{8}},
+       [](const In& x) {
+         return Softplus(Scale(x[0], 15.0));
+       }},
+      {"softmax_mid_axis",
+       {{2, 3, 4}},
+       [](const In& x) {
+         return Softmax(x[0], 1);
+       }},
+      {"log_softmax_last",
+       {{2, 5}},
+       [](const In& x) {
+         return LogSoftmax(x[0], -1);
+       }},
+      {"layer_norm",
+       {{2, 3, 4}, {4}, {4}},
+       [](const In& x) {
+         return LayerNorm(x[0], x[1], x[2], 1e-5);
+       }},
+      {"group_norm",
+       {{2, 4, 3, 3}, {4}, {4}},
+       [](const In& x) {
+         return GroupNorm(x[0], 2, x[1], x[2], 1e-5);
+       }},
+      {"conv2d_stride_pad",
+       {{2, 3, 6, 5}, {4, 3, 3, 3}, {4}},
+       [](const In& x) {
+         return Conv2d(x[0], x[1], x[2], {.stride_h = 2, .stride_w = 1, .pad_h = 1, .pad_w = 1});
+       }},
+      {"conv2d_dilation",
+       {{1, 2, 7, 7}, {3, 2, 3, 2}, {3}},
+       [](const In& x) {
+         return Conv2d(x[0], x[1], x[2], {.pad_h = 2, .pad_w = 1, .dilation_h = 2, .dilation_w = 3});
+       }},
+      {"conv2d_1x1_no_bias",
+       {{2, 3, 4, 4}, {2, 3, 1, 1}},
+       [none](const In& x) {
+         return Conv2d(x[0], x[1], none, {});
+       }},
+      {"conv1d",
+       {{2, 3, 9}, {4, 3, 3}, {4}},
+       [](const In& x) {
+         return Conv1d(x[0], x[1], x[2], 2, 1, 2);
+       }},
+      {"conv_transpose1d",
+       {{2, 3, 5}, {3, 2, 3}, {2}},
+       [](const In& x) {
+         return ConvTranspose1d(x[0], x[1], x[2], 2, 1, 1, 1);
+       }},
+      {"upsample_bilinear2x",
+       {{2, 2, 3, 4}},
+       [](const In& x) {
+         return UpsampleBilinear2x(x[0]);
+       }},
+      {"avg_pool2d",
+       {{1, 2, 5, 5}},
+       [](const In& x) {
+         return AvgPool2d(x[0], 3, 2, 1);
+       }},
+      {"global_avg_pool",
+       {{2, 3, 2, 3}},
+       [](const In& x) {
+         return GlobalAvgPool(x[0]);
+       }},
+      {"concat",
+       {{2, 3}, {2, 1}},
+       [](const In& x) {
+         return Concat<double>({x[0], x[1]}, 1);
+       }},
+      {"stack",
+       {{2, 3}, {2, 3}},
+       [](const In& x) {
+         return Stack<double>({x[0], x[1]}, 1);
+       }},
+      {"index_select",
+       {{4, 3}},
+       [](const In& x) {
+         return IndexSelect(x[0], 0, {3, 1, 1});
+       }},
+      {"gather",
+       {{3, 4}},
+       [](const In& x) {
+         return Gather(x[0], 1, {0, 3, 3, 1, 2, 0}, {3, 2});
+       }},
+      {"embedding",
+       {{5, 3}},
+       [](const In& x) {
+         return Embedding(x[0], {4, 0, 4, 2}, {2, 2});
+       }},
+      {"dropout",
+       {{4, 5}},
+       [](const In& x) {
          Rng rng(3);
          return Dropout(x[0], 0.3, rng, true);
        }},
-      {"spatial_soft_argmax", {{2, 3, 4}}, [](const In& x) { return SpatialSoftArgmax(x[0]); }},
-      {"attention_causal", {{1, 2, 4, 3}, {1, 2, 4, 3}, {1, 2, 4, 2}},
-       [](const In& x) { return Attention(x[0], x[1], x[2], CausalMask(4)); }},
-      {"attention_cross_unmasked", {{2, 1, 3, 2}, {2, 1, 5, 2}, {2, 1, 5, 3}},
-       [](const In& x) { return Attention(x[0], x[1], x[2], Tensor64()); }},
-      {"reshape", {{2, 6}}, [](const In& x) { return Reshape(x[0], {3, -1}); }},
-      {"permute", {{2, 3, 4}}, [](const In& x) { return Permute(x[0], {2, 0, 1}); }},
-      {"slice_step", {{3, 7}}, [](const In& x) { return Slice(x[0], 1, 1, 6, 2); }},
+      {"spatial_soft_argmax",
+       {{2, 3, 4}},
+       [](const In& x) {
+         return SpatialSoftArgmax(x[0]);
+       }},
+      {"attention_causal",
+       {{1, 2, 4, 3}, {1, 2, 4, 3}, {1, 2, 4, 2}},
+       [](const In& x) {
+         return Attention(x[0], x[1], x[2], CausalMask(4));
+       }},
+      {"attention_cross_unmasked",
+       {{2, 1, 3, 2}, {2, 1, 5, 2}, {2, 1, 5, 3}},
+       [](const In& x) {
+         return Attention(x[0], x[1], x[2], Tensor64());
+       }},
+      {"reshape",
+       {{2, 6}},
+       [](const In& x) {
+         return Reshape(x[0], {3, -1});
+       }},
+      {"permute",
+       {{2, 3, 4}},
+       [](const In& x) {
+         return Permute(x[0], {2, 0, 1});
+       }},
+      {"slice_step",
+       {{3, 7}},
+       [](const In& x) {
+         return Slice(x[0], 1, 1, 6, 2);
+       }},
   };
 }
 

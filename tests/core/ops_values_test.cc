@@ -1,0 +1,193 @@
+// Op forward values against independent computations (naive loops, hand values, PyTorch facts).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "core/autodiff/ops.h"
+#include "core/parallel/parallel.h"
+#include "core/random/rng.h"
+#include "tests/testing/tensors.h"
+
+namespace g2p {
+namespace {
+
+using testing::AllClose;
+using testing::RandomTensor;
+
+TEST(UpsampleBilinear2x, MatchesPyTorchAlignCornersFalse) {
+  // torch.nn.functional.interpolate([[1,2],[3,4]], scale_factor=2, mode="bilinear", align_corners=False)
+  const Var x = Constant(Tensor::FromVector({1, 1, 2, 2}, {1, 2, 3, 4}));
+  const Tensor want = Tensor::FromVector({1, 1, 4, 4}, {1.0, 1.25, 1.75, 2.0, 1.5, 1.75, 2.25, 2.5,  //
+                                                        2.5, 2.75, 3.25, 3.5, 3.0, 3.25, 3.75, 4.0});
+  EXPECT_TRUE(AllClose(UpsampleBilinear2x(x).value(), want, 1e-6));
+}
+
+// Direct-summation convolution: the definition, independent of im2col and GEMM.
+Tensor64 NaiveConv2d(const Tensor64& x, const Tensor64& w, const Tensor64& b, const Conv2dArgs& a) {
+  const int64_t n = x.size(0), c = x.size(1), h = x.size(2), wd = x.size(3), o = w.size(0), kh = w.size(2),
+                kw = w.size(3);
+  const int64_t ho = (h + 2 * a.pad_h - a.dilation_h * (kh - 1) - 1) / a.stride_h + 1;
+  const int64_t wo = (wd + 2 * a.pad_w - a.dilation_w * (kw - 1) - 1) / a.stride_w + 1;
+  Tensor64 y = Tensor64::Zeros({n, o, ho, wo});
+  for (int64_t i = 0; i < n; ++i)
+    for (int64_t oc = 0; oc < o; ++oc)
+      for (int64_t oy = 0; oy < ho; ++oy)
+        for (int64_t ox = 0; ox < wo; ++ox) {
+          double s = b.at({oc});
+          for (int64_t ic = 0; ic < c; ++ic)
+            for (int64_t ky = 0; ky < kh; ++ky)
+              for (int64_t kx = 0; kx < kw; ++kx) {
+                const int64_t iy = oy * a.stride_h - a.pad_h + ky * a.dilation_h;
+                const int64_t ix = ox * a.stride_w - a.pad_w + kx * a.dilation_w;
+                if (iy >= 0 && iy < h && ix >= 0 && ix < wd) s += x.at({i, ic, iy, ix}) * w.at({oc, ic, ky, kx});
+              }
+          y.data()[((i * o + oc) * ho + oy) * wo + ox] = s;
+        }
+  return y;
+}
+
+TEST(Conv2d, MatchesDirectSummation) {
+  const Conv2dArgs args{.stride_h = 2, .stride_w = 1, .pad_h = 1, .pad_w = 2, .dilation_h = 1, .dilation_w = 2};
+  const Tensor64 x = RandomTensor<double>({5, 3, 7, 6}, 1), w = RandomTensor<double>({4, 3, 3, 2}, 2),
+                 b = RandomTensor<double>({4}, 3);
+  const Var64 y = Conv2d(Constant(x), Constant(w), Constant(b), args);
+  EXPECT_TRUE(AllClose(y.value(), NaiveConv2d(x, w, b, args), 1e-12));
+}
+
+TEST(ConvTranspose1d, IsTheScatterDefinition) {
+  // y[n, co, l·s − p + k·d] += x[n, ci, l] · w[ci, co, k]
+  const int stride = 2, pad = 1, out_pad = 1;
+  const Tensor64 x = RandomTensor<double>({2, 3, 4}, 4), w = RandomTensor<double>({3, 2, 3}, 5),
+                 b = RandomTensor<double>({2}, 6);
+  const int64_t lout = (4 - 1) * stride - 2 * pad + (3 - 1) + out_pad + 1;
+  Tensor64 want = Tensor64::Zeros({2, 2, lout});
+  for (int64_t n = 0; n < 2; ++n)
+    for (int64_t co = 0; co < 2; ++co) {
+      for (int64_t t = 0; t < lout; ++t) want.data()[(n * 2 + co) * lout + t] = b.at({co});
+      for (int64_t ci = 0; ci < 3; ++ci)
+        for (int64_t l = 0; l < 4; ++l)
+          for (int64_t k = 0; k < 3; ++k) {
+            const int64_t t = l * stride - pad + k;
+            if (t >= 0 && t < lout) want.data()[(n * 2 + co) * lout + t] += x.at({n, ci, l}) * w.at({ci, co, k});
+          }
+    }
+  EXPECT_TRUE(
+      AllClose(ConvTranspose1d(Constant(x), Constant(w), Constant(b), stride, pad, out_pad).value(), want, 1e-12));
+}
+
+TEST(Attention, MatchesNaiveSoftmaxWithMask) {
+  const Tensor64 q = RandomTensor<double>({1, 2, 3, 4}, 7), k = RandomTensor<double>({1, 2, 5, 4}, 8),
+                 v = RandomTensor<double>({1, 2, 5, 2}, 9);
+  Tensor64 mask = Tensor64::Zeros({3, 5});
+  mask.data()[4] = -std::numeric_limits<double>::infinity();  // query 0 may not see key 4
+  const Tensor64 y = Attention(Constant(q), Constant(k), Constant(v), mask).value();
+  for (int64_t h = 0; h < 2; ++h)
+    for (int64_t i = 0; i < 3; ++i) {
+      std::vector<double> w(5);
+      double z = 0;
+      for (int64_t j = 0; j < 5; ++j) {
+        double s = 0;
+        for (int64_t d = 0; d < 4; ++d) s += q.at({0, h, i, d}) * k.at({0, h, j, d});
+        w[j] = (i == 0 && j == 4) ? 0.0 : std::exp(s / 2.0);
+        z += w[j];
+      }
+      for (int64_t e = 0; e < 2; ++e) {
+        double o = 0;
+        for (int64_t j = 0; j < 5; ++j) o += w[j] / z * v.at({0, h, j, e});
+        EXPECT_NEAR(y.at({0, h, i, e}), o, 1e-12);
+      }
+    }
+}
+
+TEST(LayerNorm, OutputHasZeroMeanUnitVariancePerRow) {
+  const Var x = Constant(RandomTensor({4, 16}, 10, -3, 5));
+  const Var w = Constant(Tensor::Full({16}, 1.0f)), b = Constant(Tensor::Zeros({16}));
+  const Tensor y = LayerNorm(x, w, b, 1e-5).value();
+  for (int64_t r = 0; r < 4; ++r) {
+    double m = 0, v = 0;
+    for (int64_t j = 0; j < 16; ++j) m += y.at({r, j});
+    m /= 16;
+    for (int64_t j = 0; j < 16; ++j) v += (y.at({r, j}) - m) * (y.at({r, j}) - m);
+    EXPECT_NEAR(m, 0.0, 1e-5);
+    EXPECT_NEAR(v / 16, 1.0, 1e-3);
+  }
+}
+
+TEST(Activations, KnownValues) {
+  const Var x = Constant(Tensor::FromVector({3}, {-1.0f, 0.0f, 2.0f}));
+  // GELU(x) = x·Φ(x): Φ(−1) = 0.158655, Φ(2) = 0.977250
+  EXPECT_TRUE(AllClose(Gelu(x).value(), Tensor::FromVector({3}, {-0.158655f, 0.0f, 1.954500f}), 1e-5));
+  // Mish(x) = x·tanh(ln(1 + eˣ)); Mish(2) = 1.943959
+  EXPECT_NEAR(Mish(x).value().at({2}), 1.943959, 1e-5);
+  EXPECT_NEAR(Softplus(Constant(Tensor::FromVector({1}, {30.0f}))).value().item(), 30.0, 1e-6);
+  EXPECT_NEAR(Silu(x).value().at({0}), -1.0 / (1.0 + std::exp(1.0)), 1e-6);
+}
+
+TEST(SpatialSoftArgmax, PeakedMapGivesItsCellCentre) {
+  Tensor logits = Tensor::Full({1, 8, 8}, -50.0f);
+  logits.data()[3 * 8 + 5] = 50.0f;  // row 3, column 5
+  const Tensor uv = SpatialSoftArgmax(Constant(logits)).value();
+  EXPECT_NEAR(uv.at({0, 0}), 5.5 / 8, 1e-6);
+  EXPECT_NEAR(uv.at({0, 1}), 3.5 / 8, 1e-6);
+}
+
+TEST(Gather, FollowsTorchGatherSemantics) {
+  const Var x = Constant(Tensor::FromVector({2, 3}, {1, 2, 3, 4, 5, 6}));
+  // torch.gather(x, 1, [[2, 0], [1, 1]]) = [[3, 1], [5, 5]]
+  EXPECT_EQ(Gather(x, 1, {2, 0, 1, 1}, {2, 2}).value().ToVector(), std::vector<float>({3, 1, 5, 5}));
+}
+
+TEST(Dropout, KeepsExpectationAndIsIdentityInEval) {
+  const Var x = Constant(Tensor::Full({100000}, 1.0f));
+  Rng rng(5);
+  const Tensor y = Dropout(x, 0.25, rng, true).value();
+  double mean = 0;
+  int zeros = 0;
+  for (int64_t i = 0; i < y.numel(); ++i) {
+    mean += y.data()[i];
+    zeros += y.data()[i] == 0.0f;
+  }
+  EXPECT_NEAR(mean / y.numel(), 1.0, 0.01);
+  EXPECT_NEAR(zeros / 100000.0, 0.25, 0.01);
+  EXPECT_EQ(Dropout(x, 0.25, rng, false).value().data(), x.value().data());
+}
+
+TEST(MatMul, SplitAcrossThreadsGivesIdenticalBits) {
+  const Var a = Constant(RandomTensor({700, 300}, 11)), b = Constant(RandomTensor({300, 200}, 12));
+  Tensor one, two;
+  {
+    ThreadLimit limit(1);
+    one = MatMul(a, b).value();
+  }
+  {
+    ThreadLimit limit(2);
+    two = MatMul(a, b).value();
+  }
+  EXPECT_EQ(one.ToVector(), two.ToVector());
+}
+
+TEST(Autodiff, GradientsAccumulateAcrossBackwardCalls) {
+  Var w = Parameter(Tensor::FromVector({2}, {1.0f, 2.0f}));
+  Sum(w * w).Backward();
+  Sum(w * w).Backward();
+  EXPECT_EQ(w.grad().ToVector(), std::vector<float>({4.0f, 8.0f}));  // 2 × 2w
+  w.ZeroGrad();
+  EXPECT_FALSE(w.grad().defined());
+}
+
+TEST(Autodiff, NoGradAndDetachRecordNothing) {
+  Var w = Parameter(Tensor::Full({3}, 1.0f));
+  {
+    NoGradGuard guard;
+    EXPECT_FALSE((w * w).requires_grad());
+  }
+  EXPECT_TRUE((w * w).requires_grad());
+  EXPECT_FALSE((w.Detach() * w.Detach()).requires_grad());
+  // A detached branch carries no gradient: d/dw [w · stop(w)] = stop(w).
+  Sum(w * w.Detach()).Backward();
+  EXPECT_EQ(w.grad().ToVector(), std::vector<float>({1, 1, 1}));
+}
+
+}  // namespace
+}  // namespace g2p
