@@ -1,7 +1,7 @@
 # core: the library every other folder uses. Depends on no other folder of this project.
 add_library(g2p_core
   util/check.h
-  tensor/shape.cc tensor/tensor.cc tensor/broadcast.cc tensor/gemm.cc
+  tensor/allocator.cc tensor/shape.cc tensor/tensor.cc tensor/broadcast.cc tensor/gemm.cc
   parallel/parallel.cc
   random/rng.cc
   autodiff/var.cc autodiff/im2col.cc

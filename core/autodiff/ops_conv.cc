@@ -29,16 +29,16 @@ struct ConvCore {
   int64_t out_size() const { return o * g.cols(); }
 
   // Columns of sample i: the image itself for a 1×1 conv, else unfolded into scratch.
-  const T* Columns(const T* x, int64_t i, std::vector<T>& scratch) const {
+  const T* Columns(const T* x, int64_t i, TensorT<T>& scratch) const {
     if (g.identity()) return x + i * in_size();
-    scratch.resize(g.rows() * g.cols());
+    if (!scratch.defined()) scratch = TensorT<T>::Empty({g.rows() * g.cols()});
     Im2Col(x + i * in_size(), g, scratch.data());
     return scratch.data();
   }
 
   void Forward(const T* x, const T* w, const T* b, T* y) const {
     ParallelFor(n, kSamplesPerChunk, [&](int64_t lo, int64_t hi) {
-      std::vector<T> scratch;
+      TensorT<T> scratch;
       for (int64_t i = lo; i < hi; ++i) {
         T* yi = y + i * out_size();
         GemmSerial<T>(false, false, o, g.cols(), g.rows(), T(1), w, g.rows(), Columns(x, i, scratch), g.cols(), T(0),
@@ -53,7 +53,7 @@ struct ConvCore {
   // dx = fold(wᵀ·gy) per sample.
   void BackwardData(const T* w, const T* gy, T* dx) const {
     ParallelFor(n, kSamplesPerChunk, [&](int64_t lo, int64_t hi) {
-      std::vector<T> cols(g.identity() ? 0 : g.rows() * g.cols());
+      TensorT<T> cols = g.identity() ? TensorT<T>() : TensorT<T>::Empty({g.rows() * g.cols()});
       for (int64_t i = lo; i < hi; ++i) {
         T* dxi = dx + i * in_size();
         T* target = g.identity() ? dxi : cols.data();
@@ -70,11 +70,11 @@ struct ConvCore {
   // dw = Σ_i gy_i·cols_iᵀ, db = Σ_i Σ_p gy_i (either may be null).
   void BackwardWeight(const T* x, const T* gy, T* dw, T* db) const {
     const int64_t chunks = NumChunks(n, kSamplesPerChunk), wsize = o * g.rows();
-    std::vector<std::vector<T>> partial(chunks);
+    std::vector<TensorT<T>> partial(chunks);
     ParallelFor(n, kSamplesPerChunk, [&](int64_t lo, int64_t hi) {
-      std::vector<T>& acc = partial[lo / kSamplesPerChunk];
-      acc.assign(wsize + o, T(0));
-      std::vector<T> scratch;
+      TensorT<T>& acc = partial[lo / kSamplesPerChunk];
+      acc = TensorT<T>::Zeros({wsize + o});
+      TensorT<T> scratch;
       for (int64_t i = lo; i < hi; ++i) {
         const T* gi = gy + i * out_size();
         if (dw)
@@ -82,16 +82,16 @@ struct ConvCore {
                         acc.data(), g.rows());
         if (db)
           for (int64_t oc = 0; oc < o; ++oc)
-            for (int64_t p = 0; p < g.cols(); ++p) acc[wsize + oc] += gi[oc * g.cols() + p];
+            for (int64_t p = 0; p < g.cols(); ++p) acc.data()[wsize + oc] += gi[oc * g.cols() + p];
       }
     });
     if (dw) std::fill(dw, dw + wsize, T(0));
     if (db) std::fill(db, db + o, T(0));
     for (const auto& acc : partial) {
       if (dw)
-        for (int64_t j = 0; j < wsize; ++j) dw[j] += acc[j];
+        for (int64_t j = 0; j < wsize; ++j) dw[j] += acc.data()[j];
       if (db)
-        for (int64_t j = 0; j < o; ++j) db[j] += acc[wsize + j];
+        for (int64_t j = 0; j < o; ++j) db[j] += acc.data()[wsize + j];
     }
   }
 };

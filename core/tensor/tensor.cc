@@ -1,9 +1,10 @@
 // TensorT<T>: storage, views and small helpers.
 #include "core/tensor/tensor.h"
 
+#include "core/tensor/allocator.h"
+
 #include <algorithm>
 #include <cstring>
-#include <new>
 
 #include "core/util/check.h"
 
@@ -12,10 +13,9 @@ namespace {
 
 template <typename T>
 std::shared_ptr<T[]> Allocate(int64_t n) {
-  // 64-byte alignment: full AVX-512 lines for the kernels.
-  const size_t bytes = std::max<int64_t>(n, 1) * sizeof(T);
-  T* p = static_cast<T*>(::operator new[](bytes, std::align_val_t(64)));
-  return std::shared_ptr<T[]>(p, [](T* q) { ::operator delete[](q, std::align_val_t(64)); });
+  // 64-byte alignment: full AVX-512 lines for the kernels; large buffers are recycled.
+  const size_t bytes = static_cast<size_t>(std::max<int64_t>(n, 1)) * sizeof(T);
+  return std::shared_ptr<T[]>(static_cast<T*>(AllocateBuffer(bytes)), [bytes](T* q) { FreeBuffer(q, bytes); });
 }
 
 // Visits every element index of a strided tensor in row-major order, calling f(linear, offset).

@@ -10,6 +10,7 @@
 #include "core/optim/optimizer.h"
 #include "core/parallel/parallel.h"
 #include "core/random/rng.h"
+#include "core/util/check.h"
 #include "experiments/bench/measure.h"
 #include "learners/affordance/heads.h"
 
@@ -120,14 +121,37 @@ double GemmGflops(const MeasureOptions& m) {
 
 }  // namespace
 
-CoreResults RunCoreWorkloads(double min_seconds) {
+CoreResults RunCoreWorkloads(double min_seconds, const std::string& only) {
   const MeasureOptions m{.min_seconds = min_seconds};
   CoreResults r;
   r.threads = MaxThreads();
-  r.heads_train_sps = HeadsTrain(m);
-  r.heads_infer_sps = HeadsInfer(m);
-  r.transformer_train_sps = TransformerTrain(m);
-  r.gemm_gflops = GemmGflops(m);
+  const std::vector<std::pair<std::string, std::function<void()>>> workloads = {
+      {"heads_train_sps",
+       [&] {
+         r.heads_train_sps = HeadsTrain(m);
+       }},
+      {"heads_infer_sps",
+       [&] {
+         r.heads_infer_sps = HeadsInfer(m);
+       }},
+      {"transformer_train_sps",
+       [&] {
+         r.transformer_train_sps = TransformerTrain(m);
+       }},
+      {"gemm_gflops",
+       [&] {
+         r.gemm_gflops = GemmGflops(m);
+       }},
+  };
+  bool found = only.empty();
+  for (const auto& [key, run] : workloads)
+    if (only.empty() || only == key) {
+      run();
+      found = true;
+    }
+  if (!found)
+    G2P_FAIL("unknown workload '", only,
+             "'. Available: heads_train_sps, heads_infer_sps, transformer_train_sps, gemm_gflops.");
   return r;
 }
 

@@ -18,7 +18,8 @@ struct CoreResults {
   int threads = 0;
 };
 
-CoreResults RunCoreWorkloads(double min_seconds);
+// Runs every workload, or only the one whose key is `only` (others stay 0); an unknown key throws.
+CoreResults RunCoreWorkloads(double min_seconds, const std::string& only = "");
 std::string ToJson(const CoreResults& r);
 std::string ToTable(const CoreResults& r);
 

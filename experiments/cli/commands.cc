@@ -1,6 +1,7 @@
 // The table of `g2p` commands.
 #include <iostream>
 
+#include "core/util/check.h"
 #include "experiments/bench/core_workloads.h"
 #include "experiments/cli/command.h"
 
@@ -14,7 +15,12 @@ int RunBench(const po::variables_map& vm) {
     throw UsageError("unknown bench suite '" + suite + "'." + (guess.empty() ? "" : " Did you mean '" + guess + "'?") +
                      " Available: core.");
   }
-  const bench::CoreResults r = bench::RunCoreWorkloads(vm["seconds"].as<double>());
+  bench::CoreResults r;
+  try {
+    r = bench::RunCoreWorkloads(vm["seconds"].as<double>(), vm["only"].as<std::string>());
+  } catch (const Error& e) {
+    throw UsageError(e.what());
+  }
   std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
   return 0;
 }
@@ -24,11 +30,12 @@ int RunBench(const po::variables_map& vm) {
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"bench", "measure throughput of a subsystem (suites: core)",
-       "g2p bench SUITE [--threads N] [--json] [--seconds S]",
+       "g2p bench SUITE [--threads N] [--json] [--seconds S] [--only KEY]",
        [](po::options_description& d, po::positional_options_description& p) {
          d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core")(
              "json", "print one JSON object instead of a table")("seconds", po::value<double>()->default_value(3.0),
-                                                                 "minimum timed seconds per workload");
+                                                                 "minimum timed seconds per workload")(
+             "only", po::value<std::string>()->default_value(""), "run one workload, by its JSON key");
          p.add("suite", 1);
        },
        RunBench},
