@@ -144,10 +144,12 @@ template <typename T>
 VarT<T> Embedding(const VarT<T>& weight, const std::vector<int64_t>& ids, const Shape& ids_shape);
 
 // --- ops_attention.cc ----------------------------------------------------------------------
-// softmax(q·kᵀ/√d + mask)·v per (batch, head): q [B,H,S,D], k [B,H,L,D], v [B,H,L,Dv].
-// mask is additive (−inf blocks), broadcastable to [B,H,S,L], or undefined.
+// Multi-head softmax(q·kᵀ/√d + mask)·v on the batch-first layout, heads interleaved in the last
+// axis: q [B, S, H·D], k [B, L, H·D], v [B, L, H·Dv] → [B, S, H·Dv]. q, k, v may be views whose
+// last axis is contiguous (slices of a packed qkv projection are read in place). mask is
+// additive (−inf blocks), broadcastable to [B, H, S, L], or undefined.
 template <typename T>
-VarT<T> Attention(const VarT<T>& q, const VarT<T>& k, const VarT<T>& v, const TensorT<T>& mask);
+VarT<T> Attention(const VarT<T>& q, const VarT<T>& k, const VarT<T>& v, int heads, const TensorT<T>& mask);
 
 // --- operators -------------------------------------------------------------------------------
 template <typename T>

@@ -1,4 +1,7 @@
-// Scaled dot-product attention, fused: one op per call, softmax probabilities kept for backward.
+// Scaled dot-product multi-head attention, fused, on the batch-first layout the projections
+// produce: q [B, S, H·D], k [B, L, H·D], v [B, L, H·Dv], heads interleaved in the last axis. Each
+// (batch, head) is a pair of strided GEMMs, so no permute copies are made; q, k and v may be
+// views (slices of one packed qkv projection) as long as their last axis is contiguous.
 #include <cmath>
 #include <limits>
 
@@ -14,6 +17,20 @@ namespace {
 
 template <typename T>
 using In = std::vector<VarT<T>>;
+
+// A [B, rows, H·D] operand read in place: the block of head h in batch b starts at
+// data + b·batch_stride + h·D and has row stride row_stride.
+template <typename T>
+struct HeadView {
+  TensorT<T> t;  // keeps the storage alive
+  int64_t batch_stride, row_stride;
+
+  explicit HeadView(const TensorT<T>& x) : t(x.strides()[2] == 1 ? x : x.Contiguous()) {
+    batch_stride = t.strides()[0];
+    row_stride = t.strides()[1];
+  }
+  const T* at(int64_t b, int64_t h, int64_t d) const { return t.data() + b * batch_stride + h * d; }
+};
 
 // Adds the (broadcast) mask slice of head (b, h) to scores [S, L].
 template <typename T>
@@ -44,13 +61,14 @@ void SoftmaxRows(T* x, int64_t rows, int64_t cols) {
 }  // namespace
 
 template <typename T>
-VarT<T> Attention(const VarT<T>& q, const VarT<T>& k, const VarT<T>& v, const TensorT<T>& mask) {
-  G2P_CHECK(q.dim() == 4 && k.dim() == 4 && v.dim() == 4, ToString(q.shape()), ToString(k.shape()),
-            ToString(v.shape()));
-  const int64_t nb = q.size(0), nh = q.size(1), s = q.size(2), d = q.size(3), l = k.size(2), dv = v.size(3);
-  G2P_CHECK(
-      k.size(0) == nb && k.size(1) == nh && k.size(3) == d && v.size(0) == nb && v.size(1) == nh && v.size(2) == l,
-      ToString(q.shape()), ToString(k.shape()), ToString(v.shape()));
+VarT<T> Attention(const VarT<T>& q, const VarT<T>& k, const VarT<T>& v, int heads, const TensorT<T>& mask) {
+  G2P_CHECK(q.dim() == 3 && k.dim() == 3 && v.dim() == 3 && heads > 0, ToString(q.shape()), ToString(k.shape()),
+            ToString(v.shape()), heads);
+  const int64_t nb = q.size(0), s = q.size(1), l = k.size(1), nh = heads;
+  G2P_CHECK(q.size(2) % nh == 0 && v.size(2) % nh == 0 && k.size(2) == q.size(2) && k.size(0) == nb &&
+                v.size(0) == nb && v.size(1) == l,
+            ToString(q.shape()), ToString(k.shape()), ToString(v.shape()), heads);
+  const int64_t d = q.size(2) / nh, dv = v.size(2) / nh, e = q.size(2), ev = v.size(2);
   Shape mstr;
   TensorT<T> mc;
   if (mask.defined()) {
@@ -58,38 +76,43 @@ VarT<T> Attention(const VarT<T>& q, const VarT<T>& k, const VarT<T>& v, const Te
     G2P_CHECK(mc.dim() <= 4, ToString(mc.shape()));
     mstr = BroadcastStrides(mc.shape(), {nb, nh, s, l});
   }
-  const TensorT<T> qv = q.value().Contiguous(), kv = k.value().Contiguous(), vv = v.value().Contiguous();
+  const HeadView<T> qv(q.value()), kv(k.value()), vv(v.value());
   const T scale = static_cast<T>(1.0 / std::sqrt(static_cast<double>(d)));
-  TensorT<T> prob = TensorT<T>::Empty({nb, nh, s, l}), y = TensorT<T>::Empty({nb, nh, s, dv});
+  TensorT<T> prob = TensorT<T>::Empty({nb, nh, s, l}), y = TensorT<T>::Empty({nb, s, ev});
   ParallelFor(nb * nh, 1, [&](int64_t lo, int64_t hi) {
     for (int64_t bh = lo; bh < hi; ++bh) {
+      const int64_t b = bh / nh, h = bh % nh;
       T* p = prob.data() + bh * s * l;
-      GemmSerial<T>(false, true, s, l, d, scale, qv.data() + bh * s * d, d, kv.data() + bh * l * d, d, T(0), p, l);
-      if (mc.defined()) AddMask(mc, mstr, bh / nh, bh % nh, s, l, p);
+      GemmSerial<T>(false, true, s, l, d, scale, qv.at(b, h, d), qv.row_stride, kv.at(b, h, d), kv.row_stride, T(0), p,
+                    l);
+      if (mc.defined()) AddMask(mc, mstr, b, h, s, l, p);
       SoftmaxRows(p, s, l);
-      GemmSerial<T>(false, false, s, dv, l, T(1), p, l, vv.data() + bh * l * dv, dv, T(0), y.data() + bh * s * dv, dv);
+      GemmSerial<T>(false, false, s, dv, l, T(1), p, l, vv.at(b, h, dv), vv.row_stride, T(0),
+                    y.data() + b * s * ev + h * dv, ev);
     }
   });
   return MakeVar<T>(Op::kAttention, y, {q, k, v}, [=](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
-    TensorT<T> dq = TensorT<T>::Empty(qv.shape()), dk = TensorT<T>::Empty(kv.shape()),
-               dvv = TensorT<T>::Empty(vv.shape());
+    TensorT<T> dq = TensorT<T>::Empty({nb, s, e}), dk = TensorT<T>::Empty({nb, l, e}),
+               dvv = TensorT<T>::Empty({nb, l, ev});
     ParallelFor(nb * nh, 1, [&](int64_t lo, int64_t hi) {
-      std::vector<T> ds(s * l);
+      TensorT<T> ds = TensorT<T>::Empty({s, l});
       for (int64_t bh = lo; bh < hi; ++bh) {
+        const int64_t b = bh / nh, h = bh % nh;
         const T* p = prob.data() + bh * s * l;
-        const T* gi = g.data() + bh * s * dv;
+        const T* gi = g.data() + b * s * ev + h * dv;  // row stride ev
+        T* dsp = ds.data();
         // dV = Pᵀ·G;  dP = G·Vᵀ;  dS = P ⊙ (dP − rowsum(dP ⊙ P));  dQ = dS·K·scale;  dK = dSᵀ·Q·scale
-        GemmSerial<T>(true, false, l, dv, s, T(1), p, l, gi, dv, T(0), dvv.data() + bh * l * dv, dv);
-        GemmSerial<T>(false, true, s, l, dv, T(1), gi, dv, vv.data() + bh * l * dv, dv, T(0), ds.data(), l);
+        GemmSerial<T>(true, false, l, dv, s, T(1), p, l, gi, ev, T(0), dvv.data() + b * l * ev + h * dv, ev);
+        GemmSerial<T>(false, true, s, l, dv, T(1), gi, ev, vv.at(b, h, dv), vv.row_stride, T(0), dsp, l);
         for (int64_t i = 0; i < s; ++i) {
           T dot = 0;
-          for (int64_t j = 0; j < l; ++j) dot += ds[i * l + j] * p[i * l + j];
-          for (int64_t j = 0; j < l; ++j) ds[i * l + j] = p[i * l + j] * (ds[i * l + j] - dot);
+          for (int64_t j = 0; j < l; ++j) dot += dsp[i * l + j] * p[i * l + j];
+          for (int64_t j = 0; j < l; ++j) dsp[i * l + j] = p[i * l + j] * (dsp[i * l + j] - dot);
         }
-        GemmSerial<T>(false, false, s, d, l, scale, ds.data(), l, kv.data() + bh * l * d, d, T(0),
-                      dq.data() + bh * s * d, d);
-        GemmSerial<T>(true, false, l, d, s, scale, ds.data(), l, qv.data() + bh * s * d, d, T(0),
-                      dk.data() + bh * l * d, d);
+        GemmSerial<T>(false, false, s, d, l, scale, dsp, l, kv.at(b, h, d), kv.row_stride, T(0),
+                      dq.data() + b * s * e + h * d, e);
+        GemmSerial<T>(true, false, l, d, s, scale, dsp, l, qv.at(b, h, d), qv.row_stride, T(0),
+                      dk.data() + b * l * e + h * d, e);
       }
     });
     out.Take(0, std::move(dq));
@@ -98,7 +121,7 @@ VarT<T> Attention(const VarT<T>& q, const VarT<T>& k, const VarT<T>& v, const Te
   });
 }
 
-#define G2P_INST(T) template VarT<T> Attention(const VarT<T>&, const VarT<T>&, const VarT<T>&, const TensorT<T>&);
+#define G2P_INST(T) template VarT<T> Attention(const VarT<T>&, const VarT<T>&, const VarT<T>&, int, const TensorT<T>&);
 G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)
 #undef G2P_INST
 

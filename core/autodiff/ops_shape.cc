@@ -77,7 +77,8 @@ VarT<T> Permute(const VarT<T>& x, const std::vector<int>& order) {
   for (size_t i = 0; i < order.size(); ++i) inverse[NormalizeAxis(order[i], x.dim())] = static_cast<int>(i);
   return MakeVar<T>(Op::kPermute, x.value().Permute(order), {x},
                     [inverse](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
-                      out.Take(0, g.Permute(inverse).Contiguous().Clone());
+                      const TensorT<T> p = g.Permute(inverse);
+                      out.Take(0, p.is_contiguous() ? p.Clone() : p.Contiguous());  // never alias g
                     });
 }
 
@@ -91,12 +92,9 @@ VarT<T> Transpose(const VarT<T>& x, int a, int b) {
 
 template <typename T>
 VarT<T> Slice(const VarT<T>& x, int axis, int64_t start, int64_t end, int64_t step) {
-  return MakeVar<T>(Op::kSlice, x.value().Slice(axis, start, end, step), {x},
-                    [=, xs = x.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
-                      TensorT<T> dx = TensorT<T>::Zeros(xs);
-                      dx.Slice(axis, start, end, step).CopyFrom(g);
-                      out.Take(0, std::move(dx));
-                    });
+  return MakeVar<T>(
+      Op::kSlice, x.value().Slice(axis, start, end, step), {x},
+      [=](const TensorT<T>& g, const In<T>&, GradSink<T>& out) { out.AddToSlice(0, axis, start, end, step, g); });
 }
 
 template <typename T>

@@ -52,6 +52,14 @@ void GradSink<T>::Take(int i, TensorT<T>&& g) {
 }
 
 template <typename T>
+void GradSink<T>::AddToSlice(int i, int axis, int64_t start, int64_t end, int64_t step, const TensorT<T>& g) {
+  if (!needs(i)) return;
+  Node<T>& in = *const_cast<Node<T>*>(node_->inputs[i].node());
+  if (!in.grad.defined()) in.grad = TensorT<T>::Zeros(in.value.shape());
+  in.grad.Slice(axis, start, end, step).AddFrom(g);
+}
+
+template <typename T>
 VarT<T>::VarT(TensorT<T> value, bool requires_grad) : node_(std::make_shared<Node<T>>()) {
   node_->value = std::move(value);
   node_->requires_grad = requires_grad;

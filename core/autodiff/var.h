@@ -29,6 +29,9 @@ class GradSink {
   bool needs(int i) const;
   void Add(int i, const TensorT<T>& g);  // copies g the first time
   void Take(int i, TensorT<T>&& g);      // g must be freshly computed (not aliased elsewhere)
+  // Adds g into the slice [start, end) by step along axis of input i's gradient, in place:
+  // what a slice's backward needs, without a zero tensor of the full shape per slice.
+  void AddToSlice(int i, int axis, int64_t start, int64_t end, int64_t step, const TensorT<T>& g);
 
  private:
   Node<T>* node_;

@@ -16,14 +16,9 @@ MultiheadAttention::MultiheadAttention(int64_t embed_dim, int64_t heads, Rng& rn
   RegisterModule("out_proj", &out_proj_);
 }
 
-Var MultiheadAttention::Heads(const Var& x) const {
-  const int64_t b = x.size(0), s = x.size(1);
-  return Permute(Reshape(x, {b, s, heads_, embed_dim_ / heads_}), {0, 2, 1, 3});
-}
-
 Var MultiheadAttention::operator()(const Var& query, const Var& key, const Var& value, const Tensor& mask) const {
   G2P_CHECK(query.dim() == 3 && query.size(2) == embed_dim_, ToString(query.shape()), embed_dim_);
-  const int64_t e = embed_dim_, b = query.size(0), s = query.size(1);
+  const int64_t e = embed_dim_;
   Var q, k, v;
   if (query.node() == key.node() && key.node() == value.node()) {
     // Self-attention: one GEMM for all three projections.
@@ -36,8 +31,7 @@ Var MultiheadAttention::operator()(const Var& query, const Var& key, const Var& 
     k = g2p::Linear(key, Slice(in_proj_weight, 0, e, 2 * e), Slice(in_proj_bias, 0, e, 2 * e));
     v = g2p::Linear(value, Slice(in_proj_weight, 0, 2 * e, 3 * e), Slice(in_proj_bias, 0, 2 * e, 3 * e));
   }
-  const Var attended = Attention(Heads(q), Heads(k), Heads(v), mask);  // [B, H, S, D]
-  return out_proj_(Reshape(Permute(attended, {0, 2, 1, 3}), {b, s, e}));
+  return out_proj_(Attention(q, k, v, static_cast<int>(heads_), mask));  // [B, S, E]
 }
 
 namespace {

@@ -20,7 +20,6 @@ class MultiheadAttention final : public Module {
   Var in_proj_weight, in_proj_bias;  // [3E, E], [3E]
 
  private:
-  Var Heads(const Var& x) const;  // [B, S, E] → [B, H, S, D]
   int64_t embed_dim_, heads_;
   Linear out_proj_;
 };

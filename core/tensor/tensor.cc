@@ -18,21 +18,27 @@ std::shared_ptr<T[]> Allocate(int64_t n) {
   return std::shared_ptr<T[]>(static_cast<T*>(AllocateBuffer(bytes)), [bytes](T* q) { FreeBuffer(q, bytes); });
 }
 
-// Visits every element index of a strided tensor in row-major order, calling f(linear, offset).
+// Walks two same-shaped strided tensors row by row (a row = the last axis), calling
+// f(offset_a, offset_b, length, inner_stride_a, inner_stride_b) once per row, rows in order.
 template <typename F>
-void ForEachStrided(const Shape& shape, const Shape& strides, F&& f) {
+void ForEachRow(const Shape& shape, const Shape& sa, const Shape& sb, F&& f) {
   const int rank = static_cast<int>(shape.size());
-  const int64_t n = NumElements(shape);
+  if (rank == 0) return f(0, 0, 1, 1, 1);
+  const int64_t len = shape.back();
+  if (len == 0) return;
+  const int64_t rows = NumElements(shape) / len;
   std::vector<int64_t> idx(rank, 0);
-  int64_t off = 0;
-  for (int64_t i = 0; i < n; ++i) {
-    f(i, off);
-    for (int d = rank - 1; d >= 0; --d) {
+  int64_t oa = 0, ob = 0;
+  for (int64_t r = 0; r < rows; ++r) {
+    f(oa, ob, len, sa.back(), sb.back());
+    for (int d = rank - 2; d >= 0; --d) {
       if (++idx[d] < shape[d]) {
-        off += strides[d];
+        oa += sa[d];
+        ob += sb[d];
         break;
       }
-      off -= strides[d] * (shape[d] - 1);
+      oa -= sa[d] * (shape[d] - 1);
+      ob -= sb[d] * (shape[d] - 1);
       idx[d] = 0;
     }
   }
@@ -113,9 +119,7 @@ template <typename T>
 TensorT<T> TensorT<T>::Contiguous() const {
   if (is_contiguous()) return *this;
   TensorT out = Empty(shape_);
-  const T* src = data();
-  T* dst = out.data();
-  ForEachStrided(shape_, strides_, [&](int64_t i, int64_t off) { dst[i] = src[off]; });
+  out.CopyFrom(*this);
   return out;
 }
 
@@ -223,12 +227,29 @@ void TensorT<T>::CopyFrom(const TensorT& other) {
     std::memcpy(data(), other.data(), numel() * sizeof(T));
     return;
   }
-  // Strided destination (a view being written) or source: walk the source, map each element's
-  // row-major index to the destination's offset.
-  const TensorT src = other.Contiguous();
-  const T* s = src.data();
   T* dst = data();
-  ForEachStrided(shape_, strides_, [&](int64_t i, int64_t off) { dst[off] = s[i]; });
+  const T* src = other.data();
+  ForEachRow(shape_, strides_, other.strides_, [&](int64_t od, int64_t os, int64_t n, int64_t sd, int64_t ss) {
+    if (sd == 1 && ss == 1) {
+      std::memcpy(dst + od, src + os, n * sizeof(T));
+    } else {
+      for (int64_t j = 0; j < n; ++j) dst[od + j * sd] = src[os + j * ss];
+    }
+  });
+}
+
+template <typename T>
+void TensorT<T>::AddFrom(const TensorT& other) {
+  G2P_CHECK(shape_ == other.shape_, ToString(shape_), ToString(other.shape_));
+  T* dst = data();
+  const T* src = other.data();
+  ForEachRow(shape_, strides_, other.strides_, [&](int64_t od, int64_t os, int64_t n, int64_t sd, int64_t ss) {
+    if (sd == 1 && ss == 1) {
+      for (int64_t j = 0; j < n; ++j) dst[od + j] += src[os + j];
+    } else {
+      for (int64_t j = 0; j < n; ++j) dst[od + j * sd] += src[os + j * ss];
+    }
+  });
 }
 
 template class TensorT<float>;

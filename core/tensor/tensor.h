@@ -54,7 +54,8 @@ class TensorT {
   // In-place helpers for kernels and optimisers (Fill and AddInPlace need this contiguous).
   void Fill(T value);
   void AddInPlace(const TensorT& other, T scale = T(1));  // this += scale * other, same shape
-  void CopyFrom(const TensorT& other);                    // same shape; either may be a view (writes through)
+  void CopyFrom(const TensorT& other);  // same shape; either may be a view (writes through)
+  void AddFrom(const TensorT& other);   // this += other, same shape; either may be a view
 
  private:
   std::shared_ptr<T[]> storage_;

@@ -282,14 +282,19 @@ std::vector<Case> Cases() {
          return SpatialSoftArgmax(x[0]);
        }},
       {"attention_causal",
-       {{1, 2, 4, 3}, {1, 2, 4, 3}, {1, 2, 4, 2}},
+       {{1, 4, 6}, {1, 4, 6}, {1, 4, 4}},
        [](const In& x) {
-         return Attention(x[0], x[1], x[2], CausalMask(4));
+         return Attention(x[0], x[1], x[2], 2, CausalMask(4));
+       }},
+      {"attention_packed_qkv_views",
+       {{2, 3, 12}},
+       [](const In& x) {
+         return Attention(Slice(x[0], 2, 0, 4), Slice(x[0], 2, 4, 8), Slice(x[0], 2, 8, 12), 2, CausalMask(3));
        }},
       {"attention_cross_unmasked",
-       {{2, 1, 3, 2}, {2, 1, 5, 2}, {2, 1, 5, 3}},
+       {{2, 3, 2}, {2, 5, 2}, {2, 5, 3}},
        [](const In& x) {
-         return Attention(x[0], x[1], x[2], Tensor64());
+         return Attention(x[0], x[1], x[2], 1, Tensor64());
        }},
       {"reshape",
        {{2, 6}},

@@ -76,26 +76,27 @@ TEST(ConvTranspose1d, IsTheScatterDefinition) {
       AllClose(ConvTranspose1d(Constant(x), Constant(w), Constant(b), stride, pad, out_pad).value(), want, 1e-12));
 }
 
-TEST(Attention, MatchesNaiveSoftmaxWithMask) {
-  const Tensor64 q = RandomTensor<double>({1, 2, 3, 4}, 7), k = RandomTensor<double>({1, 2, 5, 4}, 8),
-                 v = RandomTensor<double>({1, 2, 5, 2}, 9);
+TEST(Attention, MatchesNaiveSoftmaxWithMaskPerHead) {
+  // Two heads of width 4 interleaved in the last axis: head h is columns [4h, 4h + 4).
+  const Tensor64 q = RandomTensor<double>({1, 3, 8}, 7), k = RandomTensor<double>({1, 5, 8}, 8),
+                 v = RandomTensor<double>({1, 5, 4}, 9);
   Tensor64 mask = Tensor64::Zeros({3, 5});
   mask.data()[4] = -std::numeric_limits<double>::infinity();  // query 0 may not see key 4
-  const Tensor64 y = Attention(Constant(q), Constant(k), Constant(v), mask).value();
+  const Tensor64 y = Attention(Constant(q), Constant(k), Constant(v), 2, mask).value();
   for (int64_t h = 0; h < 2; ++h)
     for (int64_t i = 0; i < 3; ++i) {
       std::vector<double> w(5);
       double z = 0;
       for (int64_t j = 0; j < 5; ++j) {
         double s = 0;
-        for (int64_t d = 0; d < 4; ++d) s += q.at({0, h, i, d}) * k.at({0, h, j, d});
+        for (int64_t d = 0; d < 4; ++d) s += q.at({0, i, 4 * h + d}) * k.at({0, j, 4 * h + d});
         w[j] = (i == 0 && j == 4) ? 0.0 : std::exp(s / 2.0);
         z += w[j];
       }
       for (int64_t e = 0; e < 2; ++e) {
         double o = 0;
-        for (int64_t j = 0; j < 5; ++j) o += w[j] / z * v.at({0, h, j, e});
-        EXPECT_NEAR(y.at({0, h, i, e}), o, 1e-12);
+        for (int64_t j = 0; j < 5; ++j) o += w[j] / z * v.at({0, j, 2 * h + e});
+        EXPECT_NEAR(y.at({0, i, 2 * h + e}), o, 1e-12);
       }
     }
 }
