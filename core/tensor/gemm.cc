@@ -1,11 +1,14 @@
-// Row-major GEMM on Eigen. Eigen runs single-threaded here (no OpenMP); large products are split
-// into row blocks of C that TBB runs in parallel, which measured ~1.7× on 2 cores for 1024³.
+// Row-major GEMM: float32 on the packed AVX-512 kernel where it pays (sgemm_packed.cc), else on
+// Eigen. Eigen runs single-threaded here (no OpenMP); large Eigen products are split into row
+// blocks of C that TBB runs in parallel.
 #include "core/tensor/gemm.h"
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <type_traits>
 
 #include "core/parallel/parallel.h"
+#include "core/tensor/sgemm_packed.h"
 
 namespace g2p {
 namespace {
@@ -46,12 +49,25 @@ void GemmRows(bool ta, bool tb, int64_t r0, int64_t r1, int64_t n, int64_t k, T 
   }
 }
 
+// The packed kernel pays for its packing above a few hundred thousand multiply-adds; tiny
+// products (attention tiles of one head, say) stay on Eigen.
+template <typename T>
+bool UsePacked(int64_t m, int64_t n, int64_t k) {
+  if constexpr (std::is_same_v<T, float>) {
+    return detail::PackedSgemmAvailable() && m >= 12 && n >= 32 && k >= 32 && m * n * k >= (1 << 18);
+  }
+  return false;
+}
+
 }  // namespace
 
 template <typename T>
 void GemmSerial(bool ta, bool tb, int64_t m, int64_t n, int64_t k, T alpha, const T* a, int64_t lda, const T* b,
                 int64_t ldb, T beta, T* c, int64_t ldc) {
   if (m == 0 || n == 0) return;
+  if constexpr (std::is_same_v<T, float>) {
+    if (UsePacked<T>(m, n, k)) return detail::PackedSgemm(ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, false);
+  }
   GemmRows(ta, tb, 0, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
 }
 
@@ -61,6 +77,10 @@ void Gemm(bool ta, bool tb, int64_t m, int64_t n, int64_t k, T alpha, const T* a
   if (m == 0 || n == 0) return;
   const double flops = 2.0 * m * n * k;
   const int threads = MaxThreads();
+  if constexpr (std::is_same_v<T, float>) {
+    if (UsePacked<T>(m, n, k))
+      return detail::PackedSgemm(ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, threads > 1 && flops >= 4e6);
+  }
   if (threads == 1 || flops < 4e6 || m < 32) {
     GemmRows(ta, tb, 0, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
     return;

@@ -1,0 +1,188 @@
+// Packed AVX-512 SGEMM. Loop nest (BLIS): for each KC×NC block of op(B), pack it into 32-wide
+// column panels; for each MC-row block of op(A), pack it into 12-row panels; then a 12×32
+// register tile (24 zmm accumulators, 2 loads + 12 broadcasts per k) sweeps the block.
+// Block sizes are constants, so every C element sums its K terms in the same order whatever
+// the thread count: results are bit-identical for any --threads.
+#include "core/tensor/sgemm_packed.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "core/parallel/parallel.h"
+#include "core/tensor/tensor.h"
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
+namespace g2p::detail {
+
+#if defined(__AVX512F__)
+namespace {
+
+constexpr int64_t kMr = 12, kNr = 32;  // register tile: 12 rows × two 16-float vectors
+constexpr int64_t kKc = 256;           // K per block: a 12×256 A panel + 32×256 B panel stay in L1/L2
+constexpr int64_t kMc = 96;            // rows per A block (8 panels, 96 KiB packed)
+constexpr int64_t kNc = 3072;          // columns per B block (3 MiB packed, L3)
+
+struct Operand {
+  const float* p;
+  int64_t ld;
+  bool trans;
+  float at(int64_t r, int64_t c) const { return trans ? p[c * ld + r] : p[r * ld + c]; }
+};
+
+// Packs rows [i0, i0+mc) × K range [k0, k0+kc) of op(A) into panels of kMr rows, k-major,
+// zero-padding the last panel.
+void PackA(const Operand& a, int64_t i0, int64_t mc, int64_t k0, int64_t kc, float* dst) {
+  for (int64_t p = 0; p < mc; p += kMr) {
+    const int64_t rows = std::min(kMr, mc - p);
+    float* panel = dst + p * kc;
+    for (int64_t r = 0; r < kMr; ++r) {
+      if (r >= rows) {
+        for (int64_t k = 0; k < kc; ++k) panel[k * kMr + r] = 0.0f;
+        continue;
+      }
+      const int64_t i = i0 + p + r;
+      if (!a.trans) {
+        const float* src = a.p + i * a.ld + k0;
+        for (int64_t k = 0; k < kc; ++k) panel[k * kMr + r] = src[k];
+      } else {
+        for (int64_t k = 0; k < kc; ++k) panel[k * kMr + r] = a.p[(k0 + k) * a.ld + i];
+      }
+    }
+  }
+}
+
+// Packs panel q (columns [j0 + q·kNr, +kNr)) of op(B) rows [k0, k0+kc), zero-padding columns ≥ n.
+void PackBPanel(const Operand& b, int64_t k0, int64_t kc, int64_t j, int64_t n, float* dst) {
+  const int64_t cols = std::min(kNr, n - j);
+  for (int64_t k = 0; k < kc; ++k) {
+    float* row = dst + k * kNr;
+    if (!b.trans) {
+      std::memcpy(row, b.p + (k0 + k) * b.ld + j, cols * sizeof(float));
+    } else {
+      for (int64_t c = 0; c < cols; ++c) row[c] = b.p[(j + c) * b.ld + k0 + k];
+    }
+    for (int64_t c = cols; c < kNr; ++c) row[c] = 0.0f;
+  }
+}
+
+// acc[12][2] += Σ_k a[k][i] · b[k][0..31]
+#define G2P_FMA_ROW(i)                          \
+  {                                             \
+    const __m512 ai = _mm512_set1_ps(a[i]);     \
+    c##i##0 = _mm512_fmadd_ps(ai, b0, c##i##0); \
+    c##i##1 = _mm512_fmadd_ps(ai, b1, c##i##1); \
+  }
+#define G2P_ROWS(X) X(0) X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11)
+#define G2P_ZERO(i) __m512 c##i##0 = _mm512_setzero_ps(), c##i##1 = _mm512_setzero_ps();
+#define G2P_SPILL(i)                        \
+  _mm512_storeu_ps(out + i * kNr, c##i##0); \
+  _mm512_storeu_ps(out + i * kNr + 16, c##i##1);
+
+// The 12×32 tile product over kc steps, written to out[12][32]. Out of line and not unrolled:
+// inlined and unrolled, GCC 12 runs out of the 32 zmm registers and spills the B vectors.
+[[gnu::noinline]] void Kernel(int64_t kc, const float* a, const float* b, float* out) {
+  G2P_ROWS(G2P_ZERO)
+#pragma GCC unroll 1
+  for (int64_t k = 0; k < kc; ++k) {
+    const __m512 b0 = _mm512_loadu_ps(b), b1 = _mm512_loadu_ps(b + 16);
+    _mm_prefetch(reinterpret_cast<const char*>(b + 8 * kNr), _MM_HINT_T0);
+    G2P_ROWS(G2P_FMA_ROW)
+    a += kMr;
+    b += kNr;
+  }
+  G2P_ROWS(G2P_SPILL)
+}
+#undef G2P_FMA_ROW
+#undef G2P_ROWS
+#undef G2P_ZERO
+#undef G2P_SPILL
+
+// C tile ← beta·C + alpha·tile over its valid rows × cols.
+void Store(const float* tile, int64_t rows, int64_t cols, float alpha, float beta, float* c, int64_t ldc) {
+  const __mmask16 m0 = cols >= 16 ? 0xffff : static_cast<__mmask16>((1u << cols) - 1);
+  const __mmask16 m1 = cols >= 32 ? 0xffff : (cols <= 16 ? 0 : static_cast<__mmask16>((1u << (cols - 16)) - 1));
+  const __m512 va = _mm512_set1_ps(alpha), vb = _mm512_set1_ps(beta);
+  for (int64_t r = 0; r < rows; ++r) {
+    float* row = c + r * ldc;
+    __m512 t0 = _mm512_mul_ps(va, _mm512_loadu_ps(tile + r * kNr));
+    __m512 t1 = _mm512_mul_ps(va, _mm512_loadu_ps(tile + r * kNr + 16));
+    if (beta != 0.0f) {
+      t0 = _mm512_fmadd_ps(vb, _mm512_maskz_loadu_ps(m0, row), t0);
+      t1 = _mm512_fmadd_ps(vb, _mm512_maskz_loadu_ps(m1, row + 16), t1);
+    }
+    _mm512_mask_storeu_ps(row, m0, t0);
+    _mm512_mask_storeu_ps(row + 16, m1, t1);
+  }
+}
+
+// One MC×NC block of C against the packed B block.
+void BlockProduct(const Operand& a, const float* bpack, int64_t i0, int64_t mc, int64_t j0, int64_t nc, int64_t k0,
+                  int64_t kc, float alpha, float beta, float* c, int64_t ldc, float* apack) {
+  PackA(a, i0, mc, k0, kc, apack);
+  alignas(64) float tile[kMr * kNr];
+  for (int64_t jr = 0; jr < nc; jr += kNr) {
+    const float* bp = bpack + (jr / kNr) * kc * kNr;
+    for (int64_t ir = 0; ir < mc; ir += kMr) {
+      Kernel(kc, apack + ir * kc, bp, tile);
+      Store(tile, std::min(kMr, mc - ir), std::min(kNr, nc - jr), alpha, beta, c + (i0 + ir) * ldc + j0 + jr, ldc);
+    }
+  }
+}
+
+}  // namespace
+
+bool PackedSgemmAvailable() {
+  return true;
+}
+
+void PackedSgemm(bool ta, bool tb, int64_t m, int64_t n, int64_t k, float alpha, const float* a, int64_t lda,
+                 const float* b, int64_t ldb, float beta, float* c, int64_t ldc, bool parallel) {
+  const Operand A{a, lda, ta}, B{b, ldb, tb};
+  if (k == 0) {  // C ← beta·C
+    for (int64_t i = 0; i < m; ++i)
+      for (int64_t j = 0; j < n; ++j) c[i * ldc + j] = beta == 0.0f ? 0.0f : beta * c[i * ldc + j];
+    return;
+  }
+  const int64_t nc_max = std::min(kNc, (n + kNr - 1) / kNr * kNr);
+  Tensor bpack = Tensor::Empty({kKc * nc_max});
+  const int64_t row_blocks = (m + kMc - 1) / kMc;
+  for (int64_t j0 = 0; j0 < n; j0 += kNc) {
+    const int64_t nc = std::min(kNc, n - j0), panels = (nc + kNr - 1) / kNr;
+    for (int64_t k0 = 0; k0 < k; k0 += kKc) {
+      const int64_t kc = std::min(kKc, k - k0);
+      const float b_eff = k0 == 0 ? beta : 1.0f;  // later K blocks accumulate
+      auto pack_b = [&](int64_t lo, int64_t hi) {
+        for (int64_t q = lo; q < hi; ++q) PackBPanel(B, k0, kc, j0 + q * kNr, j0 + nc, bpack.data() + q * kc * kNr);
+      };
+      auto rows = [&](int64_t lo, int64_t hi) {
+        Tensor apack = Tensor::Empty({kMc * kc});
+        for (int64_t blk = lo; blk < hi; ++blk) {
+          const int64_t i0 = blk * kMc;
+          BlockProduct(A, bpack.data(), i0, std::min(kMc, m - i0), j0, nc, k0, kc, alpha, b_eff, c, ldc, apack.data());
+        }
+      };
+      if (parallel) {
+        ParallelFor(panels, 4, pack_b);
+        ParallelFor(row_blocks, 1, rows);
+      } else {
+        pack_b(0, panels);
+        rows(0, row_blocks);
+      }
+    }
+  }
+}
+
+#else  // no AVX-512: Gemm<float> stays on Eigen
+
+bool PackedSgemmAvailable() {
+  return false;
+}
+void PackedSgemm(bool, bool, int64_t, int64_t, int64_t, float, const float*, int64_t, const float*, int64_t, float,
+                 float*, int64_t, bool) {}
+
+#endif
+
+}  // namespace g2p::detail

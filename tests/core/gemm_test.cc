@@ -1,0 +1,76 @@
+// GEMM (packed AVX-512 float kernel and Eigen) against a naive triple loop.
+#include <gtest/gtest.h>
+
+#include "core/parallel/parallel.h"
+#include "core/tensor/gemm.h"
+#include "tests/testing/tensors.h"
+
+namespace g2p {
+namespace {
+
+struct GemmCase {
+  int64_t m, n, k;
+  bool ta, tb;
+  float alpha, beta;
+};
+
+void PrintTo(const GemmCase& c, std::ostream* os) {
+  *os << c.m << "x" << c.n << "x" << c.k << (c.ta ? " Aᵀ" : "") << (c.tb ? " Bᵀ" : "") << " α" << c.alpha << " β"
+      << c.beta;
+}
+
+class GemmVsNaive : public ::testing::TestWithParam<GemmCase> {};
+
+TEST_P(GemmVsNaive, AgreesWithTripleLoop) {
+  const GemmCase c = GetParam();
+  // Stored shapes, with a padded leading dimension to exercise lda/ldb/ldc.
+  const int64_t ar = c.ta ? c.k : c.m, ac = c.ta ? c.m : c.k, br = c.tb ? c.n : c.k, bc = c.tb ? c.k : c.n;
+  const int64_t lda = ac + 3, ldb = bc + 5, ldc = c.n + 7;
+  const Tensor a = testing::RandomTensor({ar, lda}, 1), b = testing::RandomTensor({br, ldb}, 2);
+  const Tensor c0 = testing::RandomTensor({c.m, ldc}, 3);
+  Tensor got = c0.Clone();
+  Gemm<float>(c.ta, c.tb, c.m, c.n, c.k, c.alpha, a.data(), lda, b.data(), ldb, c.beta, got.data(), ldc);
+  for (int64_t i = 0; i < c.m; ++i)
+    for (int64_t j = 0; j < ldc; ++j) {
+      if (j >= c.n) {  // outside C's columns nothing may change
+        ASSERT_EQ(got.at({i, j}), c0.at({i, j}));
+        continue;
+      }
+      double s = 0;
+      for (int64_t p = 0; p < c.k; ++p)
+        s += static_cast<double>(c.ta ? a.at({p, i}) : a.at({i, p})) * (c.tb ? b.at({j, p}) : b.at({p, j}));
+      const double want = c.alpha * s + (c.beta == 0 ? 0.0 : c.beta * c0.at({i, j}));
+      ASSERT_NEAR(got.at({i, j}), want, 1e-4 * (1 + std::abs(want)) * std::sqrt(static_cast<double>(c.k)))
+          << i << "," << j;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Shapes, GemmVsNaive,
+    ::testing::Values(GemmCase{1, 1, 1, false, false, 1, 0}, GemmCase{5, 7, 3, false, false, 1, 0},
+                      GemmCase{37, 45, 300, false, false, 1, 0}, GemmCase{100, 70, 513, false, true, 0.5f, 0},
+                      GemmCase{97, 129, 260, true, false, 1, 1}, GemmCase{130, 33, 77, true, true, -2, 0.5f},
+                      GemmCase{256, 3100, 40, false, false, 1, 1}, GemmCase{24, 64, 1024, false, true, 1, 0},
+                      GemmCase{13, 31, 64, false, false, 1, 0}, GemmCase{300, 257, 0, false, false, 1, 0.25f}));
+
+TEST(Gemm, NanInOutputIsIgnoredWhenBetaIsZero) {
+  // beta = 0 means C is write-only (BLAS semantics): garbage there must not leak in.
+  const Tensor a = testing::RandomTensor({64, 64}, 4), b = testing::RandomTensor({64, 64}, 5);
+  Tensor c = Tensor::Full({64, 64}, std::numeric_limits<float>::quiet_NaN());
+  Gemm<float>(false, false, 64, 64, 64, 1.0f, a.data(), 64, b.data(), 64, 0.0f, c.data(), 64);
+  for (float v : c.ToVector()) ASSERT_FALSE(std::isnan(v));
+}
+
+TEST(Gemm, IdenticalBitsForAnyThreadCount) {
+  const Tensor a = testing::RandomTensor({500, 700}, 6), b = testing::RandomTensor({700, 300}, 7);
+  auto run = [&](int threads) {
+    ThreadLimit limit(threads);
+    Tensor c = Tensor::Empty({500, 300});
+    Gemm<float>(false, false, 500, 300, 700, 1.0f, a.data(), 700, b.data(), 300, 0.0f, c.data(), 300);
+    return c.ToVector();
+  };
+  EXPECT_EQ(run(1), run(2));
+}
+
+}  // namespace
+}  // namespace g2p
