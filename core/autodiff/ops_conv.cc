@@ -73,16 +73,20 @@ struct ConvCore {
     std::vector<TensorT<T>> partial(chunks);
     ParallelFor(n, kSamplesPerChunk, [&](int64_t lo, int64_t hi) {
       TensorT<T>& acc = partial[lo / kSamplesPerChunk];
-      acc = TensorT<T>::Zeros({wsize + o});
+      acc = TensorT<T>::Empty({wsize + o});
       TensorT<T> scratch;
       for (int64_t i = lo; i < hi; ++i) {
         const T* gi = gy + i * out_size();
+        const T beta = i == lo ? T(0) : T(1);  // the chunk's first sample initialises the sum
         if (dw)
-          GemmSerial<T>(false, true, o, g.rows(), g.cols(), T(1), gi, g.cols(), Columns(x, i, scratch), g.cols(), T(1),
+          GemmSerial<T>(false, true, o, g.rows(), g.cols(), T(1), gi, g.cols(), Columns(x, i, scratch), g.cols(), beta,
                         acc.data(), g.rows());
         if (db)
-          for (int64_t oc = 0; oc < o; ++oc)
-            for (int64_t p = 0; p < g.cols(); ++p) acc.data()[wsize + oc] += gi[oc * g.cols() + p];
+          for (int64_t oc = 0; oc < o; ++oc) {
+            T s = i == lo ? T(0) : acc.data()[wsize + oc];  // (never read the uninitialised sum)
+            for (int64_t p = 0; p < g.cols(); ++p) s += gi[oc * g.cols() + p];
+            acc.data()[wsize + oc] = s;
+          }
       }
     });
     if (dw) std::fill(dw, dw + wsize, T(0));

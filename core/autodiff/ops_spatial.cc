@@ -14,25 +14,31 @@ namespace {
 template <typename T>
 using In = std::vector<VarT<T>>;
 
-// Source taps for one axis of ×2 upsampling with align_corners=False (PyTorch's rule:
-// src = (dst + 0.5) / 2 − 0.5, clamped at 0; the upper tap clamps at the border).
-struct Taps {
-  std::vector<int64_t> i0, i1;
-  std::vector<double> w0, w1;
-};
-Taps UpsampleTaps(int64_t in) {
-  Taps t;
-  for (int64_t o = 0; o < 2 * in; ++o) {
-    const double src = std::max(0.0, (o + 0.5) / 2.0 - 0.5);
-    const int64_t i0 = std::min<int64_t>(static_cast<int64_t>(src), in - 1);
-    const int64_t i1 = std::min<int64_t>(i0 + 1, in - 1);
-    const double l1 = src - i0;
-    t.i0.push_back(i0);
-    t.i1.push_back(i1);
-    t.w0.push_back(1.0 - l1);
-    t.w1.push_back(l1);
+// Bilinear ×2 with align_corners=False is separable with constant weights: output 2i samples
+// src = i − ¼ (¾·x[i] + ¼·x[i−1]), output 2i+1 samples i + ¼ (¾·x[i] + ¼·x[i+1]), indices
+// clamped at the borders as PyTorch clamps src. Each pass is a contiguous, vectorisable loop.
+template <typename T>
+void Upsample2xLine(const T* x, int64_t n, T* y) {  // y[2n] from x[n]
+  for (int64_t i = 0; i < n; ++i) {
+    const T lo = x[i > 0 ? i - 1 : 0], hi = x[i + 1 < n ? i + 1 : n - 1];
+    y[2 * i] = T(0.75) * x[i] + T(0.25) * lo;
+    y[2 * i + 1] = T(0.75) * x[i] + T(0.25) * hi;
   }
-  return t;
+}
+
+template <typename T>
+void Upsample2xLineAdjoint(const T* g, int64_t n, T* dx) {  // dx[n] += adjoint of g[2n]
+  for (int64_t i = 0; i < n; ++i) {
+    dx[i] += T(0.75) * (g[2 * i] + g[2 * i + 1]);
+    dx[i > 0 ? i - 1 : 0] += T(0.25) * g[2 * i];
+    dx[i + 1 < n ? i + 1 : n - 1] += T(0.25) * g[2 * i + 1];
+  }
+}
+
+// dst = a·p + b·q over n elements.
+template <typename T>
+void Blend(const T* p, T a, const T* q, T b, int64_t n, T* dst) {
+  for (int64_t j = 0; j < n; ++j) dst[j] = a * p[j] + b * q[j];
 }
 
 }  // namespace
@@ -40,46 +46,49 @@ Taps UpsampleTaps(int64_t in) {
 template <typename T>
 VarT<T> UpsampleBilinear2x(const VarT<T>& x) {
   G2P_CHECK(x.dim() == 4, ToString(x.shape()));
-  const int64_t planes = x.size(0) * x.size(1), h = x.size(2), w = x.size(3);
-  const Taps ty = UpsampleTaps(h), tx = UpsampleTaps(w);
+  const int64_t planes = x.size(0) * x.size(1), h = x.size(2), w = x.size(3), w2 = 2 * w;
   const TensorT<T> xv = x.value().Contiguous();
-  TensorT<T> y = TensorT<T>::Empty({x.size(0), x.size(1), 2 * h, 2 * w});
+  TensorT<T> y = TensorT<T>::Empty({x.size(0), x.size(1), 2 * h, w2});
   ParallelFor(planes, 8, [&](int64_t lo, int64_t hi) {
+    TensorT<T> rows = TensorT<T>::Empty({h, w2});  // the plane widened, then blended vertically
     for (int64_t p = lo; p < hi; ++p) {
       const T* src = xv.data() + p * h * w;
-      T* dst = y.data() + p * 4 * h * w;
-      for (int64_t oy = 0; oy < 2 * h; ++oy) {
-        const T* r0 = src + ty.i0[oy] * w;
-        const T* r1 = src + ty.i1[oy] * w;
-        const T a = static_cast<T>(ty.w0[oy]), b = static_cast<T>(ty.w1[oy]);
-        for (int64_t ox = 0; ox < 2 * w; ++ox) {
-          const T c = static_cast<T>(tx.w0[ox]), d = static_cast<T>(tx.w1[ox]);
-          dst[oy * 2 * w + ox] =
-              a * (c * r0[tx.i0[ox]] + d * r0[tx.i1[ox]]) + b * (c * r1[tx.i0[ox]] + d * r1[tx.i1[ox]]);
-        }
+      T* dst = y.data() + p * 2 * h * w2;
+      T* r = rows.data();
+      for (int64_t i = 0; i < h; ++i) Upsample2xLine(src + i * w, w, r + i * w2);
+      for (int64_t i = 0; i < h; ++i) {
+        const T* up = r + (i > 0 ? i - 1 : 0) * w2;
+        const T* down = r + (i + 1 < h ? i + 1 : h - 1) * w2;
+        Blend(r + i * w2, T(0.75), up, T(0.25), w2, dst + 2 * i * w2);
+        Blend(r + i * w2, T(0.75), down, T(0.25), w2, dst + (2 * i + 1) * w2);
       }
     }
   });
   return MakeVar<T>(Op::kUpsampleBilinear2x, y, {x},
-                    [ty, tx, planes, h, w, xs = x.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
+                    [planes, h, w, w2, xs = x.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
                       TensorT<T> dx = TensorT<T>::Zeros(xs);
                       ParallelFor(planes, 8, [&](int64_t lo, int64_t hi) {
+                        TensorT<T> rows = TensorT<T>::Empty({h, w2});
                         for (int64_t p = lo; p < hi; ++p) {
-                          const T* gp = g.data() + p * 4 * h * w;
-                          T* dp = dx.data() + p * h * w;
-                          for (int64_t oy = 0; oy < 2 * h; ++oy) {
-                            T* r0 = dp + ty.i0[oy] * w;
-                            T* r1 = dp + ty.i1[oy] * w;
-                            const T a = static_cast<T>(ty.w0[oy]), b = static_cast<T>(ty.w1[oy]);
-                            for (int64_t ox = 0; ox < 2 * w; ++ox) {
-                              const T v = gp[oy * 2 * w + ox];
-                              const T c = static_cast<T>(tx.w0[ox]), d = static_cast<T>(tx.w1[ox]);
-                              r0[tx.i0[ox]] += a * c * v;
-                              r0[tx.i1[ox]] += a * d * v;
-                              r1[tx.i0[ox]] += b * c * v;
-                              r1[tx.i1[ox]] += b * d * v;
+                          const T* gp = g.data() + p * 2 * h * w2;
+                          T* r = rows.data();
+                          // Vertical adjoint: each input row collects ¾ of its two output rows
+                          // and ¼ of its neighbours' (clamped at the borders).
+                          std::fill(r, r + h * w2, T(0));
+                          for (int64_t i = 0; i < h; ++i) {
+                            const T* g0 = gp + 2 * i * w2;
+                            const T* g1 = g0 + w2;
+                            T* up = r + (i > 0 ? i - 1 : 0) * w2;
+                            T* down = r + (i + 1 < h ? i + 1 : h - 1) * w2;
+                            T* mid = r + i * w2;
+                            for (int64_t j = 0; j < w2; ++j) {
+                              mid[j] += T(0.75) * (g0[j] + g1[j]);
+                              up[j] += T(0.25) * g0[j];
+                              down[j] += T(0.25) * g1[j];
                             }
                           }
+                          for (int64_t i = 0; i < h; ++i)
+                            Upsample2xLineAdjoint(r + i * w2, w, dx.data() + (p * h + i) * w);
                         }
                       });
                       out.Take(0, std::move(dx));

@@ -33,39 +33,38 @@ struct Operand {
 };
 
 // Packs rows [i0, i0+mc) × K range [k0, k0+kc) of op(A) into panels of kMr rows, k-major,
-// zero-padding the last panel.
+// zero-padding the last panel. Loops run along the stored rows so reads are contiguous.
 void PackA(const Operand& a, int64_t i0, int64_t mc, int64_t k0, int64_t kc, float* dst) {
   for (int64_t p = 0; p < mc; p += kMr) {
     const int64_t rows = std::min(kMr, mc - p);
     float* panel = dst + p * kc;
-    for (int64_t r = 0; r < kMr; ++r) {
-      if (r >= rows) {
-        for (int64_t k = 0; k < kc; ++k) panel[k * kMr + r] = 0.0f;
-        continue;
-      }
-      const int64_t i = i0 + p + r;
-      if (!a.trans) {
-        const float* src = a.p + i * a.ld + k0;
+    if (!a.trans) {
+      for (int64_t r = 0; r < rows; ++r) {
+        const float* src = a.p + (i0 + p + r) * a.ld + k0;
         for (int64_t k = 0; k < kc; ++k) panel[k * kMr + r] = src[k];
-      } else {
-        for (int64_t k = 0; k < kc; ++k) panel[k * kMr + r] = a.p[(k0 + k) * a.ld + i];
       }
+    } else {
+      for (int64_t k = 0; k < kc; ++k)
+        std::memcpy(panel + k * kMr, a.p + (k0 + k) * a.ld + i0 + p, rows * sizeof(float));
     }
+    for (int64_t r = rows; r < kMr; ++r)
+      for (int64_t k = 0; k < kc; ++k) panel[k * kMr + r] = 0.0f;
   }
 }
 
-// Packs panel q (columns [j0 + q·kNr, +kNr)) of op(B) rows [k0, k0+kc), zero-padding columns ≥ n.
+// Packs panel q (columns [j, j+kNr)) of op(B) rows [k0, k0+kc), zero-padding columns ≥ n.
 void PackBPanel(const Operand& b, int64_t k0, int64_t kc, int64_t j, int64_t n, float* dst) {
   const int64_t cols = std::min(kNr, n - j);
-  for (int64_t k = 0; k < kc; ++k) {
-    float* row = dst + k * kNr;
-    if (!b.trans) {
-      std::memcpy(row, b.p + (k0 + k) * b.ld + j, cols * sizeof(float));
-    } else {
-      for (int64_t c = 0; c < cols; ++c) row[c] = b.p[(j + c) * b.ld + k0 + k];
+  if (!b.trans) {
+    for (int64_t k = 0; k < kc; ++k) std::memcpy(dst + k * kNr, b.p + (k0 + k) * b.ld + j, cols * sizeof(float));
+  } else {
+    for (int64_t c = 0; c < cols; ++c) {  // stored row j+c holds column j+c of op(B)
+      const float* src = b.p + (j + c) * b.ld + k0;
+      for (int64_t k = 0; k < kc; ++k) dst[k * kNr + c] = src[k];
     }
-    for (int64_t c = cols; c < kNr; ++c) row[c] = 0.0f;
   }
+  if (cols < kNr)
+    for (int64_t k = 0; k < kc; ++k) std::fill(dst + k * kNr + cols, dst + (k + 1) * kNr, 0.0f);
 }
 
 // acc[12][2] += Σ_k a[k][i] · b[k][0..31]
