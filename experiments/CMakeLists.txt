@@ -11,10 +11,16 @@ add_library(g2p_experiments
   ${CMAKE_CURRENT_BINARY_DIR}/version.cc
 )
 add_dependencies(g2p_experiments g2p_git_version)
-target_link_libraries(g2p_experiments PUBLIC g2p_learners g2p_core Boost::program_options
+target_link_libraries(g2p_experiments PUBLIC g2p_learners g2p_sim g2p_core Boost::program_options
                       PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(g2p cli/main.cc)
 target_link_libraries(g2p PRIVATE g2p_experiments)
 # The program is build/g2p, not build/experiments/g2p.
 set_target_properties(g2p PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# Google Benchmark micro-benchmarks of single kernels (not run by ctest: speed is not a test).
+find_package(benchmark REQUIRED)
+add_executable(g2p_kernels_bench bench/kernels_bench.cc)
+target_link_libraries(g2p_kernels_bench PRIVATE g2p_core benchmark::benchmark)
+set_target_properties(g2p_kernels_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
