@@ -21,3 +21,6 @@ g2p_test(learners_tests LIBS g2p_learners SOURCES
 # The g2p program as a user runs it: exit codes and messages.
 add_test(NAME cli.exit_codes_and_messages
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/cli_test.sh $<TARGET_FILE:g2p>)
+g2p_test(sim_tests LIBS g2p_sim SOURCES
+  sim_bullet/render_test.cc
+)
