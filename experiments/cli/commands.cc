@@ -3,6 +3,7 @@
 
 #include "core/util/check.h"
 #include "experiments/bench/core_workloads.h"
+#include "experiments/bench/render_workloads.h"
 #include "experiments/cli/command.h"
 
 namespace g2p::cli {
@@ -10,10 +11,15 @@ namespace {
 
 int RunBench(const po::variables_map& vm) {
   const std::string suite = vm["suite"].as<std::string>();
+  if (suite == "render") {
+    const bench::RenderResults r = bench::RunRenderWorkloads(vm["seconds"].as<double>());
+    std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
+    return 0;
+  }
   if (suite != "core") {
-    const std::string guess = DidYouMean(suite, {"core"});
+    const std::string guess = DidYouMean(suite, {"core", "render"});
     throw UsageError("unknown bench suite '" + suite + "'." + (guess.empty() ? "" : " Did you mean '" + guess + "'?") +
-                     " Available: core.");
+                     " Available: core, render.");
   }
   bench::CoreResults r;
   try {
@@ -29,10 +35,10 @@ int RunBench(const po::variables_map& vm) {
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
-      {"bench", "measure throughput of a subsystem (suites: core)",
+      {"bench", "measure throughput of a subsystem (suites: core, render)",
        "g2p bench SUITE [--threads N] [--json] [--seconds S] [--only KEY]",
        [](po::options_description& d, po::positional_options_description& p) {
-         d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core")(
+         d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core, render")(
              "json", "print one JSON object instead of a table")("seconds", po::value<double>()->default_value(3.0),
                                                                  "minimum timed seconds per workload")(
              "only", po::value<std::string>()->default_value(""), "run one workload, by its JSON key");
