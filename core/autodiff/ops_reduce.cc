@@ -34,19 +34,6 @@ ReducedShapes Reduced(const Shape& in, std::vector<int> axes, bool keepdim) {
   return r;
 }
 
-// Views x as [outer, n, inner] around `axis`.
-struct AxisSplit {
-  int64_t outer = 1, n = 1, inner = 1;
-};
-AxisSplit SplitAt(const Shape& s, int axis) {
-  AxisSplit a;
-  const int ax = NormalizeAxis(axis, static_cast<int>(s.size()));
-  for (int d = 0; d < ax; ++d) a.outer *= s[d];
-  a.n = s[ax];
-  for (size_t d = ax + 1; d < s.size(); ++d) a.inner *= s[d];
-  return a;
-}
-
 template <typename T>
 VarT<T> SumImpl(Op op, const VarT<T>& x, std::vector<int> axes, bool keepdim, double scale) {
   const ReducedShapes r = Reduced(x.shape(), std::move(axes), keepdim);

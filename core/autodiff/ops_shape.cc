@@ -12,17 +12,6 @@ namespace {
 template <typename T>
 using In = std::vector<VarT<T>>;
 
-struct AxisSplit {
-  int64_t outer = 1, n = 1, inner = 1;
-};
-AxisSplit SplitAt(const Shape& s, int ax) {
-  AxisSplit a;
-  for (int d = 0; d < ax; ++d) a.outer *= s[d];
-  a.n = s[ax];
-  for (size_t d = ax + 1; d < s.size(); ++d) a.inner *= s[d];
-  return a;
-}
-
 // Concatenates contiguous tensors along `ax` (all other axes equal).
 template <typename T>
 TensorT<T> ConcatTensors(const std::vector<TensorT<T>>& parts, int ax) {

@@ -41,6 +41,15 @@ Shape BroadcastShapes(const Shape& a, const Shape& b) {
   return out;
 }
 
+AxisSplit SplitAt(const Shape& s, int axis) {
+  AxisSplit a;
+  const int ax = NormalizeAxis(axis, static_cast<int>(s.size()));
+  for (int d = 0; d < ax; ++d) a.outer *= s[d];
+  a.n = s[ax];
+  for (size_t d = ax + 1; d < s.size(); ++d) a.inner *= s[d];
+  return a;
+}
+
 std::string ToString(const Shape& shape) {
   std::string s = "(";
   for (size_t i = 0; i < shape.size(); ++i) {

@@ -17,4 +17,11 @@ int NormalizeAxis(int axis, int rank);
 Shape BroadcastShapes(const Shape& a, const Shape& b);
 std::string ToString(const Shape& shape);
 
+// A shape seen as [outer, n, inner] around one axis: how axis-wise ops (softmax, concat,
+// index-select, reductions) walk contiguous data.
+struct AxisSplit {
+  int64_t outer = 1, n = 1, inner = 1;
+};
+AxisSplit SplitAt(const Shape& shape, int axis);  // axis may be negative
+
 }  // namespace g2p
