@@ -1,6 +1,6 @@
 # game2policy: gameplay → affordance priors → few-shot robot policies.
 cmake_minimum_required(VERSION 3.25)
-project(game2policy VERSION 0.1.0 LANGUAGES CXX)
+project(game2policy VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 probes with a C compile
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -10,11 +10,15 @@ add_library(g2p_core
   testing/gradcheck.cc
   nn/module.cc nn/layers.cc nn/transformer.cc
   optim/optimizer.cc
-  io/atomic_file.cc io/safetensors.cc
+  io/atomic_file.cc io/safetensors.cc io/hdf5_util.cc io/recording.cc
   geometry/rotation6d.cc
 )
 target_include_directories(g2p_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(g2p_core PUBLIC TBB::tbb PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
+find_package(HDF5 REQUIRED COMPONENTS C)
+target_link_libraries(g2p_core PUBLIC TBB::tbb PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+# Public so tests (and later formats) can use core/io/hdf5_util.h; only .cc files include it.
+target_include_directories(g2p_core PUBLIC ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(g2p_core PRIVATE ${HDF5_C_DEFINITIONS})
 # GCC 12 reports false "maybe-uninitialized" warnings inside its own AVX-512 intrinsics when
 # inlining Eigen's GEMM kernels (not our code); silence just that file.
 set_source_files_properties(tensor/gemm.cc tensor/sgemm_packed.cc PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

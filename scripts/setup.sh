@@ -17,9 +17,10 @@ packages=(
   nlohmann-json3-dev     # JSON: safetensors headers, results, --json output
   libhdf5-dev            # recordings and datasets
   libgtest-dev libgmock-dev libbenchmark-dev
+  python3-h5py python3-numpy  # independent readers of our HDF5 files in the tests
 )
 reference_packages=(
-  python3-torch python3-h5py python3-numpy python3-onnx libopenblas0-openmp
+  python3-torch python3-onnx libopenblas0-openmp
 )
 if [[ "${1:-}" == "--reference" ]]; then packages+=("${reference_packages[@]}"); fi
 

@@ -1,0 +1,335 @@
+// HDF5 helpers: files, groups, datasets, attributes and compound types with clear errors.
+#include "core/io/hdf5_util.h"
+
+#include <cstring>
+#include <sstream>
+
+#include "core/util/check.h"
+
+namespace g2p::h5 {
+namespace {
+
+// HDF5 prints a stack for every failed call by default; our errors say what went wrong instead.
+struct Silence {
+  Silence() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+};
+void Quiet() {
+  static Silence once;
+}
+
+[[noreturn]] void Fail(const Location& loc, const std::string& path, const std::string& what) {
+  G2P_FAIL(loc.file, ": ", path, ": ", what);
+}
+
+template <typename T>
+hid_t NativeType();
+template <>
+hid_t NativeType<float>() {
+  return H5T_NATIVE_FLOAT;
+}
+template <>
+hid_t NativeType<double>() {
+  return H5T_NATIVE_DOUBLE;
+}
+template <>
+hid_t NativeType<uint8_t>() {
+  return H5T_NATIVE_UINT8;
+}
+template <>
+hid_t NativeType<int16_t>() {
+  return H5T_NATIVE_INT16;
+}
+template <>
+hid_t NativeType<int32_t>() {
+  return H5T_NATIVE_INT32;
+}
+template <>
+hid_t NativeType<uint32_t>() {
+  return H5T_NATIVE_UINT32;
+}
+template <>
+hid_t NativeType<int64_t>() {
+  return H5T_NATIVE_INT64;
+}
+
+Handle OpenDataset(const Location& loc, const std::string& path) {
+  Quiet();
+  if (!Exists(loc, path)) Fail(loc, path, "missing dataset");
+  Handle d(H5Dopen2(loc.id, path.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!d.valid()) Fail(loc, path, "cannot open dataset");
+  return d;
+}
+
+Handle OpenObject(const Location& loc, const std::string& path) {
+  Quiet();
+  if (path != "/" && !Exists(loc, path)) Fail(loc, path, "missing");
+  Handle o(H5Oopen(loc.id, path.c_str(), H5P_DEFAULT), H5Oclose);
+  if (!o.valid()) Fail(loc, path, "cannot open");
+  return o;
+}
+
+Handle SimpleSpace(const Shape& dims) {
+  std::vector<hsize_t> d(dims.begin(), dims.end());
+  return Handle(H5Screate_simple(static_cast<int>(d.size()), d.data(), nullptr), H5Sclose);
+}
+
+Handle NewDataset(const Location& loc, const std::string& path, hid_t file_type, const Shape& dims) {
+  Quiet();
+  const auto slash = path.rfind('/');
+  if (slash != std::string::npos && slash > 0) CreateGroups(loc, path.substr(0, slash));
+  Handle space = SimpleSpace(dims);
+  Handle d(H5Dcreate2(loc.id, path.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (!d.valid()) Fail(loc, path, "cannot create dataset");
+  return d;
+}
+
+Handle StringType() {
+  Handle t(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(t.get(), H5T_VARIABLE);
+  H5Tset_cset(t.get(), H5T_CSET_UTF8);
+  return t;
+}
+
+Handle NewAttribute(const Location& loc, const std::string& path, const std::string& name, hid_t type,
+                    const Shape& dims) {
+  Handle obj = OpenObject(loc, path);
+  if (H5Aexists(obj.get(), name.c_str()) > 0) H5Adelete(obj.get(), name.c_str());
+  Handle space = dims.empty() ? Handle(H5Screate(H5S_SCALAR), H5Sclose) : SimpleSpace(dims);
+  Handle a(H5Acreate2(obj.get(), name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!a.valid()) Fail(loc, path, "cannot create attribute '" + name + "'");
+  return a;
+}
+
+Handle OpenAttribute(const Location& loc, const std::string& path, const std::string& name) {
+  Handle obj = OpenObject(loc, path);
+  if (H5Aexists(obj.get(), name.c_str()) <= 0) Fail(loc, path, "missing attribute '" + name + "'");
+  return Handle(H5Aopen(obj.get(), name.c_str(), H5P_DEFAULT), H5Aclose);
+}
+
+}  // namespace
+
+Handle CreateFile(const std::string& path) {
+  Quiet();
+  Handle f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  if (!f.valid()) G2P_FAIL(path, ": cannot create HDF5 file");
+  return f;
+}
+
+Handle OpenFile(const std::string& path) {
+  Quiet();
+  if (H5Fis_hdf5(path.c_str()) <= 0) G2P_FAIL(path, ": not an HDF5 file (missing, truncated or another format)");
+  Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!f.valid()) G2P_FAIL(path, ": cannot open HDF5 file (truncated or damaged)");
+  return f;
+}
+
+bool Exists(const Location& loc, const std::string& path) {
+  Quiet();
+  std::string prefix;
+  std::stringstream ss(path);
+  std::string part;
+  while (std::getline(ss, part, '/')) {
+    if (part.empty()) continue;
+    prefix += (prefix.empty() && path[0] != '/' ? "" : "/") + part;
+    if (H5Lexists(loc.id, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+  }
+  return true;
+}
+
+Handle CreateGroups(const Location& loc, const std::string& path) {
+  Quiet();
+  std::string prefix;
+  std::stringstream ss(path);
+  std::string part;
+  Handle last;
+  while (std::getline(ss, part, '/')) {
+    if (part.empty()) continue;
+    prefix += "/" + part;
+    if (H5Lexists(loc.id, prefix.c_str(), H5P_DEFAULT) > 0) {
+      last = Handle(H5Gopen2(loc.id, prefix.c_str(), H5P_DEFAULT), H5Gclose);
+    } else {
+      last = Handle(H5Gcreate2(loc.id, prefix.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    }
+    if (!last.valid()) Fail(loc, prefix, "cannot create group");
+  }
+  return last;
+}
+
+Shape Dims(const Location& loc, const std::string& dataset) {
+  Handle d = OpenDataset(loc, dataset);
+  Handle space(H5Dget_space(d.get()), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  std::vector<hsize_t> dims(std::max(rank, 0));
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return Shape(dims.begin(), dims.end());
+}
+
+template <typename T>
+void Write(const Location& loc, const std::string& path, const Shape& dims, const T* data) {
+  G2P_CHECK(static_cast<int64_t>(NumElements(dims)) >= 0, ToString(dims));
+  Handle d = NewDataset(loc, path, NativeType<T>(), dims);
+  if (NumElements(dims) > 0 && H5Dwrite(d.get(), NativeType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+    Fail(loc, path, "write failed");
+}
+
+template <typename T>
+std::vector<T> Read(const Location& loc, const std::string& path, Shape* dims) {
+  const Shape shape = Dims(loc, path);
+  Handle d = OpenDataset(loc, path);
+  Handle type(H5Dget_type(d.get()), H5Tclose);
+  const H5T_class_t cls = H5Tget_class(type.get());
+  if (cls != H5T_INTEGER && cls != H5T_FLOAT) Fail(loc, path, "holds non-numeric data");
+  std::vector<T> out(NumElements(shape));
+  if (!out.empty() && H5Dread(d.get(), NativeType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    Fail(loc, path, "read failed (truncated or damaged data)");
+  if (dims) *dims = shape;
+  return out;
+}
+
+void WriteStrings(const Location& loc, const std::string& path, const std::vector<std::string>& values) {
+  Handle type = StringType();
+  Handle d = NewDataset(loc, path, type.get(), {static_cast<int64_t>(values.size())});
+  std::vector<const char*> ptrs;
+  for (const auto& v : values) ptrs.push_back(v.c_str());
+  if (!ptrs.empty() && H5Dwrite(d.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) < 0)
+    Fail(loc, path, "write failed");
+}
+
+std::vector<std::string> ReadStrings(const Location& loc, const std::string& path) {
+  const Shape shape = Dims(loc, path);
+  if (shape.size() != 1) Fail(loc, path, "has shape " + ToString(shape) + ", expected (N) strings");
+  Handle d = OpenDataset(loc, path);
+  Handle ftype(H5Dget_type(d.get()), H5Tclose);
+  if (H5Tget_class(ftype.get()) != H5T_STRING) Fail(loc, path, "does not hold strings");
+  std::vector<std::string> out;
+  if (H5Tis_variable_str(ftype.get()) > 0) {
+    Handle type = StringType();
+    std::vector<char*> ptrs(shape[0], nullptr);
+    if (!ptrs.empty() && H5Dread(d.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) < 0)
+      Fail(loc, path, "read failed");
+    for (char* p : ptrs) out.emplace_back(p ? p : "");
+    Handle space(H5Dget_space(d.get()), H5Sclose);
+    if (!ptrs.empty()) H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, ptrs.data());
+  } else {  // fixed-length strings, as some writers (numpy 'S' arrays) produce
+    const size_t len = H5Tget_size(ftype.get());
+    std::vector<char> buf(shape[0] * len);
+    if (!buf.empty() && H5Dread(d.get(), ftype.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0)
+      Fail(loc, path, "read failed");
+    for (int64_t i = 0; i < shape[0]; ++i) out.emplace_back(buf.data() + i * len, strnlen(buf.data() + i * len, len));
+  }
+  return out;
+}
+
+void WriteAttribute(const Location& loc, const std::string& path, const std::string& name, const std::string& value) {
+  Handle type = StringType();
+  Handle a = NewAttribute(loc, path, name, type.get(), {});
+  const char* p = value.c_str();
+  H5Awrite(a.get(), type.get(), &p);
+}
+
+void WriteAttribute(const Location& loc, const std::string& path, const std::string& name, double value) {
+  Handle a = NewAttribute(loc, path, name, H5T_NATIVE_DOUBLE, {});
+  H5Awrite(a.get(), H5T_NATIVE_DOUBLE, &value);
+}
+
+void WriteAttribute(const Location& loc, const std::string& path, const std::string& name, int64_t value) {
+  Handle a = NewAttribute(loc, path, name, H5T_NATIVE_INT64, {});
+  H5Awrite(a.get(), H5T_NATIVE_INT64, &value);
+}
+
+void WriteAttribute(const Location& loc, const std::string& path, const std::string& name,
+                    const std::vector<float>& values) {
+  Handle a = NewAttribute(loc, path, name, H5T_NATIVE_FLOAT, {static_cast<int64_t>(values.size())});
+  if (!values.empty()) H5Awrite(a.get(), H5T_NATIVE_FLOAT, values.data());
+}
+
+bool HasAttribute(const Location& loc, const std::string& path, const std::string& name) {
+  Handle obj = OpenObject(loc, path);
+  return H5Aexists(obj.get(), name.c_str()) > 0;
+}
+
+std::string ReadStringAttribute(const Location& loc, const std::string& path, const std::string& name) {
+  Handle a = OpenAttribute(loc, path, name);
+  Handle ftype(H5Aget_type(a.get()), H5Tclose);
+  if (H5Tget_class(ftype.get()) != H5T_STRING) Fail(loc, path, "attribute '" + name + "' is not a string");
+  if (H5Tis_variable_str(ftype.get()) > 0) {
+    Handle type = StringType();
+    char* p = nullptr;
+    H5Aread(a.get(), type.get(), &p);
+    std::string s = p ? p : "";
+    H5free_memory(p);
+    return s;
+  }
+  std::vector<char> buf(H5Tget_size(ftype.get()) + 1, '\0');
+  H5Aread(a.get(), ftype.get(), buf.data());
+  return std::string(buf.data());
+}
+
+double ReadNumberAttribute(const Location& loc, const std::string& path, const std::string& name) {
+  Handle a = OpenAttribute(loc, path, name);
+  Handle ftype(H5Aget_type(a.get()), H5Tclose);
+  const H5T_class_t cls = H5Tget_class(ftype.get());
+  if (cls != H5T_INTEGER && cls != H5T_FLOAT) Fail(loc, path, "attribute '" + name + "' is not a number");
+  double v = 0;
+  H5Aread(a.get(), H5T_NATIVE_DOUBLE, &v);
+  return v;
+}
+
+std::vector<float> ReadFloatsAttribute(const Location& loc, const std::string& path, const std::string& name) {
+  Handle a = OpenAttribute(loc, path, name);
+  Handle space(H5Aget_space(a.get()), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  std::vector<float> out(std::max<hssize_t>(n, 0));
+  if (!out.empty()) H5Aread(a.get(), H5T_NATIVE_FLOAT, out.data());
+  return out;
+}
+
+Handle CompoundType(size_t size, const std::vector<Field>& fields) {
+  Handle t(H5Tcreate(H5T_COMPOUND, size), H5Tclose);
+  for (const auto& f : fields) H5Tinsert(t.get(), f.name, f.offset, f.type);
+  return t;
+}
+
+Handle ArrayType(hid_t base, hsize_t length) {
+  return Handle(H5Tarray_create2(base, 1, &length), H5Tclose);
+}
+
+void WriteCompound(const Location& loc, const std::string& path, hid_t type, size_t count, const void* data) {
+  Handle d = NewDataset(loc, path, type, {static_cast<int64_t>(count)});
+  if (count > 0 && H5Dwrite(d.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) Fail(loc, path, "write failed");
+}
+
+std::vector<char> ReadCompound(const Location& loc, const std::string& path, hid_t type, size_t size, size_t* count) {
+  const Shape shape = Dims(loc, path);
+  if (shape.size() != 1) Fail(loc, path, "has shape " + ToString(shape) + ", expected a 1-D table");
+  Handle d = OpenDataset(loc, path);
+  Handle ftype(H5Dget_type(d.get()), H5Tclose);
+  if (H5Tget_class(ftype.get()) != H5T_COMPOUND) Fail(loc, path, "is not a compound (table) dataset");
+  const int want = H5Tget_nmembers(type);
+  for (int i = 0; i < want; ++i) {
+    char* name = H5Tget_member_name(type, static_cast<unsigned>(i));
+    const bool present = H5Tget_member_index(ftype.get(), name) >= 0;
+    const std::string field = name;
+    H5free_memory(name);
+    if (!present) Fail(loc, path, "lacks field '" + field + "'");
+  }
+  std::vector<char> buf(shape[0] * size);
+  if (!buf.empty() && H5Dread(d.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0)
+    Fail(loc, path, "read failed");
+  *count = static_cast<size_t>(shape[0]);
+  return buf;
+}
+
+#define G2P_H5_INST(T)                                                                 \
+  template void Write<T>(const Location&, const std::string&, const Shape&, const T*); \
+  template std::vector<T> Read<T>(const Location&, const std::string&, Shape*);
+G2P_H5_INST(float)
+G2P_H5_INST(double)
+G2P_H5_INST(uint8_t)
+G2P_H5_INST(int16_t)
+G2P_H5_INST(int32_t)
+G2P_H5_INST(uint32_t)
+G2P_H5_INST(int64_t)
+#undef G2P_H5_INST
+
+}  // namespace g2p::h5
