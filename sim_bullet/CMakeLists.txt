@@ -2,5 +2,6 @@
 # they share. Depends on core only.
 add_library(g2p_sim
   render/mesh.cc render/renderer.cc
+  kitchen/hand_model.cc
 )
 target_link_libraries(g2p_sim PUBLIC g2p_core Eigen3::Eigen)
