@@ -2,6 +2,8 @@
 # they share. Depends on core only.
 add_library(g2p_sim
   render/mesh.cc render/renderer.cc
-  kitchen/hand_model.cc
+  kitchen/hand_model.cc kitchen/objects.cc kitchen/layout.cc kitchen/world.cc
 )
-target_link_libraries(g2p_sim PUBLIC g2p_core Eigen3::Eigen)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
+target_link_libraries(g2p_sim PUBLIC g2p_core Eigen3::Eigen PRIVATE PkgConfig::BULLET)

@@ -1,0 +1,55 @@
+// A kitchen in Bullet: the layout's fixtures as static boxes, the objects as dynamic compound
+// bodies that obey physics whenever no hand holds them. A held object is kinematic and follows
+// the hand exactly; on release it becomes dynamic again with the hand's last velocity.
+// Deterministic: the same layout, objects and calls give the same poses, bit for bit.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <vector>
+
+#include "sim_bullet/kitchen/layout.h"
+#include "sim_bullet/kitchen/objects.h"
+#include "sim_bullet/render/renderer.h"
+
+namespace g2p::kitchen {
+
+class KitchenWorld {
+ public:
+  static constexpr double kPhysicsHz = 240.0;
+
+  KitchenWorld(const Layout& layout, std::vector<ObjectSpec> objects);
+  ~KitchenWorld();
+  KitchenWorld(const KitchenWorld&) = delete;
+  KitchenWorld& operator=(const KitchenWorld&) = delete;
+
+  void Step(double seconds);  // advances in fixed 1/240 s substeps
+  double time() const { return time_; }
+
+  const Layout& layout() const { return layout_; }
+  int objects() const { return static_cast<int>(specs_.size()); }
+  const ObjectSpec& spec(int i) const { return specs_[i]; }
+  const ObjectKind& kind(int i) const { return *kinds_[i]; }
+  int Find(const std::string& kind, int nth = 0) const;  // index of the nth object of a kind, or −1
+
+  Eigen::Isometry3f Pose(int i) const;  // object frame (bottom centre) → world
+  Eigen::Vector3f Velocity(int i) const;
+  void Hold(int i, const Eigen::Isometry3f& pose);  // kinematic at pose until Release
+  void Release(int i);
+  bool held(int i) const;
+
+  // Fixtures then objects, ids: fixtures 1000+k, objects their index, for the renderer.
+  std::vector<render::Instance> Scene() const;
+
+ private:
+  struct Bullet;
+  const Layout& layout_;
+  std::vector<ObjectSpec> specs_;
+  std::vector<const ObjectKind*> kinds_;
+  std::vector<render::Mesh> meshes_;  // scaled visual meshes, one per object
+  std::vector<render::Mesh> fixture_meshes_;
+  std::unique_ptr<Bullet> bullet_;
+  double time_ = 0.0;
+};
+
+}  // namespace g2p::kitchen
