@@ -93,6 +93,12 @@ void ValidateRecording(const Recording& r, const std::string& source) {
     if (r.done[i].frame >= t || r.done[i].predicate > 2 || r.done[i].success > 1)
       Bad(source, "/progress/done",
           Str("row ", i, " (frame ", r.done[i].frame, ", predicate ", int(r.done[i].predicate), ") is out of range"));
+  for (size_t i = 0; i < r.game.size(); ++i)
+    if (r.game[i].frame >= t || r.game[i].kind > GameEvent::kFeedback ||
+        (i > 0 && r.game[i].frame < r.game[i - 1].frame))
+      Bad(source, "/game",
+          Str("event ", i, " (frame ", r.game[i].frame, ", kind ", int(r.game[i].kind),
+              ") is out of range or out of frame order"));
   for (size_t i = 0; i < r.true_contacts.size(); ++i) {
     const TrueContact& c = r.true_contacts[i];
     if (c.hand > 1 || c.t_contact > c.t_release || c.t_release >= t || !std::isfinite(c.point[0]) ||
@@ -194,6 +200,22 @@ void WriteRecording(const std::string& path, const Recording& r) {
       h5::WriteCompound(loc, "/truth/contacts", ContactType(point).get(), r.true_contacts.size(),
                         r.true_contacts.data());
     }
+    if (!r.game.empty()) {
+      std::vector<uint32_t> frames;
+      std::vector<uint8_t> kinds;
+      std::vector<std::string> en, zh;
+      for (const GameEvent& e : r.game) {
+        frames.push_back(e.frame);
+        kinds.push_back(e.kind);
+        en.push_back(e.en);
+        zh.push_back(e.zh);
+      }
+      const int64_t m = static_cast<int64_t>(r.game.size());
+      h5::Write(loc, "/game/frame", {m}, frames.data());
+      h5::Write(loc, "/game/kind", {m}, kinds.data());
+      h5::WriteStrings(loc, "/game/en", en);
+      h5::WriteStrings(loc, "/game/zh", zh);
+    }
     if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) G2P_FAIL(path, ": flush failed (disk full?)");
   });
 }
@@ -233,6 +255,14 @@ Recording ReadRecording(const std::string& path) {
   if (h5::Exists(loc, "/truth/contacts")) {
     const h5::Handle point = h5::ArrayType(H5T_NATIVE_DOUBLE, 3);
     r.true_contacts = ReadTable<TrueContact>(loc, "/truth/contacts", ContactType(point).get());
+  }
+  if (h5::Exists(loc, "/game/frame")) {
+    const auto frames = h5::Read<uint32_t>(loc, "/game/frame");
+    const auto kinds = h5::Read<uint8_t>(loc, "/game/kind");
+    const auto en = h5::ReadStrings(loc, "/game/en"), zh = h5::ReadStrings(loc, "/game/zh");
+    if (kinds.size() != frames.size() || en.size() != frames.size() || zh.size() != frames.size())
+      Bad(path, "/game", "frame, kind, en and zh differ in length");
+    for (size_t i = 0; i < frames.size(); ++i) r.game.push_back({frames[i], kinds[i], en[i], zh[i]});
   }
   ValidateRecording(r, path);
   return r;

@@ -38,6 +38,14 @@ struct TrueContact {  // /truth/contacts
   std::array<double, 3> point{};  // world contact point
 };
 
+// The game layer's stream (/game): prompts, unlocks, story beats and feedback, each at a frame.
+struct GameEvent {
+  enum Kind : uint8_t { kPrompt = 0, kUnlock = 1, kStory = 2, kFeedback = 3 };
+  uint32_t frame = 0;
+  uint8_t kind = kPrompt;
+  std::string en, zh;
+};
+
 struct HandStream {
   std::vector<float> joints;      // [T, 26, 7]: position xyz + quaternion wxyz per joint
   std::vector<uint8_t> tracked;   // [T]
@@ -63,6 +71,7 @@ struct Recording {
   std::vector<int16_t> subtask;  // [T]
   std::vector<SubtaskDone> done;
   std::vector<TrueContact> true_contacts;  // optional (simulator only)
+  std::vector<GameEvent> game;             // optional: /game/{frame, kind, en, zh}
 
   int64_t frames() const { return static_cast<int64_t>(time.size()); }
   int64_t objects() const { return static_cast<int64_t>(object_names.size()); }

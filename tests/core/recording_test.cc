@@ -72,6 +72,9 @@ TEST_F(RecordingFile, RoundTripKeepsEveryField) {
   EXPECT_EQ(q.subtask, r.subtask);
   ASSERT_EQ(q.true_contacts.size(), 1u);
   EXPECT_EQ(q.true_contacts[0].point[2], 0.93);
+  ASSERT_EQ(q.game.size(), 2u);
+  EXPECT_EQ(q.game[0].zh, "把番茄放进锅里。");  // UTF-8 through HDF5
+  EXPECT_EQ(q.game[1].kind, GameEvent::kFeedback);
   for (const auto& e : fs::directory_iterator(dir_)) EXPECT_EQ(e.path().filename(), "r.h5");  // no temp left
 }
 

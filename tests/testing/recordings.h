@@ -46,6 +46,8 @@ inline Recording SmallRecording(int64_t t = 12) {
             {1, static_cast<uint32_t>(t - 2), 1, 1},
             {1, static_cast<uint32_t>(t - 1), 2, 0}};
   r.true_contacts = {{1, 0, 2, 8, {0.01, 0.02, 0.93}}};
+  r.game = {{0, GameEvent::kPrompt, "Put the tomato in the pot.", "把番茄放进锅里。"},
+            {static_cast<uint32_t>(t - 1), GameEvent::kFeedback, "Well done!", "做得好！"}};
   return r;
 }
 
