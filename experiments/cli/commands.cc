@@ -34,18 +34,22 @@ int RunBench(const po::variables_map& vm) {
 }  // namespace
 
 const std::vector<Command>& Commands() {
-  static const std::vector<Command> commands = {
-      {"bench", "measure throughput of a subsystem (suites: core, render)",
-       "g2p bench SUITE [--threads N] [--json] [--seconds S] [--only KEY]",
-       [](po::options_description& d, po::positional_options_description& p) {
-         d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core, render")(
-             "json", "print one JSON object instead of a table")("seconds", po::value<double>()->default_value(3.0),
-                                                                 "minimum timed seconds per workload")(
-             "only", po::value<std::string>()->default_value(""), "run one workload, by its JSON key");
-         p.add("suite", 1);
-       },
-       RunBench},
-  };
+  static const std::vector<Command> commands = [] {
+    std::vector<Command> all = {
+        {"bench", "measure throughput of a subsystem (suites: core, render)",
+         "g2p bench SUITE [--threads N] [--json] [--seconds S] [--only KEY]",
+         [](po::options_description& d, po::positional_options_description& p) {
+           d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core, render")(
+               "json", "print one JSON object instead of a table")("seconds", po::value<double>()->default_value(3.0),
+                                                                   "minimum timed seconds per workload")(
+               "only", po::value<std::string>()->default_value(""), "run one workload, by its JSON key");
+           p.add("suite", 1);
+         },
+         RunBench},
+    };
+    for (auto& c : KitchenCommands()) all.push_back(std::move(c));
+    return all;
+  }();
   return commands;
 }
 

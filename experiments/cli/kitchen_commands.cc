@@ -1,0 +1,118 @@
+// `g2p play` and `g2p inspect`: simulated gameplay sessions and a human summary of a recording.
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+
+#include "core/io/recording.h"
+#include "core/parallel/parallel.h"
+#include "experiments/cli/command.h"
+#include "sim_bullet/kitchen/session.h"
+
+namespace g2p::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+int RunPlay(const po::variables_map& vm) {
+  const int players = vm["players"].as<int>();
+  const double minutes = vm["minutes"].as<double>();
+  const uint64_t seed = vm["seed"].as<uint64_t>();
+  const std::string out = vm["out"].as<std::string>();
+  if (players <= 0) throw UsageError("--players must be ≥ 1, got " + std::to_string(players));
+  if (!(minutes > 0)) throw UsageError("--minutes must be > 0");
+  fs::create_directories(out);
+  std::atomic<int> done{0};
+  std::atomic<int64_t> frames{0};
+  std::mutex print;
+  const auto start = std::chrono::steady_clock::now();
+  // One session per task: each is deterministic on its own, so files are identical for any --threads.
+  ParallelFor(players, 1, [&](int64_t lo, int64_t hi) {
+    for (int64_t p = lo; p < hi; ++p) {
+      kitchen::SessionConfig c;
+      c.player = static_cast<int>(p);
+      c.seed = seed;
+      c.minutes = minutes;
+      c.layout = vm["layout"].as<std::string>();
+      const Recording r = kitchen::PlaySession(c);
+      char name[64];
+      std::snprintf(name, sizeof(name), "kitchen_s%llu_p%02d.h5", static_cast<unsigned long long>(seed),
+                    static_cast<int>(p));
+      WriteRecording((fs::path(out) / name).string(), r);
+      frames += r.frames();
+      const int n = ++done;
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::lock_guard<std::mutex> lock(print);
+      std::cerr << "\rplay: " << n << "/" << players << " sessions, " << frames << " frames, "
+                << static_cast<int>(s * (players - n) / n) << " s left   " << std::flush;
+    }
+  });
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cerr << "\n";
+  std::printf("played %d sessions × %.2f min in %.1f s (%.0f× real time), recordings in %s\n", players, minutes, s,
+              players * minutes * 60.0 / s, out.c_str());
+  return 0;
+}
+
+int RunInspect(const po::variables_map& vm) {
+  for (const std::string& path : vm["files"].as<std::vector<std::string>>()) {
+    const Recording r = ReadRecording(path);
+    std::printf("%s\n  player %s, scene %s, seed %lld, language %s\n  %.1f s, %lld frames at %.0f Hz, %lld objects\n",
+                path.c_str(), r.player.c_str(), r.scene.c_str(), static_cast<long long>(r.seed), r.language.c_str(),
+                r.time.back() - r.time.front() + 1.0 / r.fps, static_cast<long long>(r.frames()), r.fps,
+                static_cast<long long>(r.objects()));
+    std::printf("  recipes: %s\n", r.recipe.c_str());
+    int ok[3] = {0, 0, 0}, all[3] = {0, 0, 0};
+    for (const auto& d : r.done) {
+      ++all[d.predicate];
+      ok[d.predicate] += d.success;
+    }
+    std::printf("  subtasks done: %d/%d spatial, %d/%d count, %d/%d volume\n", ok[0], all[0], ok[1], all[1], ok[2],
+                all[2]);
+    int grasps[2] = {0, 0};
+    for (const auto& e : r.events) grasps[e.hand] += e.kind == 0;
+    std::printf("  grasps: %d left, %d right (%zu true contacts)\n", grasps[0], grasps[1], r.true_contacts.size());
+    for (int h = 0; h < 2; ++h) {
+      const auto& t = r.hand(h).tracked;
+      int drops = 0, tracked = 0;
+      for (size_t f = 0; f < t.size(); ++f) {
+        tracked += t[f];
+        drops += f > 0 && t[f - 1] && !t[f];
+      }
+      std::printf("  %s hand: tracked %.1f%% of frames, %d dropouts (%.2f/s)\n", h ? "right" : "left",
+                  100.0 * tracked / t.size(), drops, drops / (r.frames() / r.fps));
+    }
+    int kinds[4] = {0, 0, 0, 0};
+    for (const auto& g : r.game) ++kinds[g.kind];
+    std::printf("  game: %d prompts, %d unlocks, %d story beats, %d feedback\n", kinds[0], kinds[1], kinds[2],
+                kinds[3]);
+  }
+  return 0;
+}
+
+}  // namespace
+
+std::vector<Command> KitchenCommands() {
+  return {
+      {"play", "simulated players play the kitchen replica; one g2p.recording/1 per session",
+       "g2p play --players P --minutes M --seed S --out DIR [--layout L] [--threads N]",
+       [](po::options_description& d, po::positional_options_description&) {
+         d.add_options()("players", po::value<int>()->default_value(2), "sessions, one player each")(
+             "minutes", po::value<double>()->default_value(1.0), "minutes of play per session")(
+             "seed", po::value<uint64_t>()->default_value(0), "seed of the whole run")(
+             "out", po::value<std::string>()->required(), "directory for the recordings")(
+             "layout", po::value<std::string>()->default_value(""), "kitchen layout (default: varies by player)");
+       },
+       RunPlay},
+      {"inspect", "summarise recordings: duration, recipes, subtasks, grasps, dropouts", "g2p inspect FILE.h5 ...",
+       [](po::options_description& d, po::positional_options_description& p) {
+         d.add_options()("files", po::value<std::vector<std::string>>()->required()->multitoken(), "recordings");
+         p.add("files", -1);
+       },
+       RunInspect},
+  };
+}
+
+}  // namespace g2p::cli
