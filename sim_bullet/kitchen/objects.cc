@@ -35,8 +35,11 @@ std::vector<CollisionPart> VesselParts(float radius, float height, float wall, f
   const float chord = 2.0f * radius * std::sin(std::numbers::pi_v<float> / kWalls);
   for (int k = 0; k < kWalls; ++k) {
     const float a = 2.0f * std::numbers::pi_v<float> * k / kWalls;
-    parts.push_back(BoxPart({wall / 2, chord / 2, height / 2},
-                            {(radius - wall / 2) * std::cos(a), (radius - wall / 2) * std::sin(a), height / 2}, a));
+    // Walls stand on the base, not on the table: a resting vessel then touches its support
+    // with one part instead of eleven (a large share of the physics cost, measured).
+    const float h = 0.5f * (height - base);
+    parts.push_back(BoxPart({wall / 2, chord / 2, h},
+                            {(radius - wall / 2) * std::cos(a), (radius - wall / 2) * std::sin(a), base + h}, a));
   }
   return parts;
 }

@@ -43,6 +43,7 @@ struct Player::Action {
   // tilt-until: tilt about `axis` (world) at `rate` rad/s up to max_angle while keeping the
   // spout of `object` over `spout_goal`; stop when `until` holds, or after `seconds`.
   Vector3d axis = Vector3d::UnitY(), spout_goal = Vector3d::Zero();
+  int receiver = -1;  // tilt-until: the spout goal follows this container's live rim
   double rate = 1.0, max_angle = 1.9;
   std::function<bool(const KitchenWorld&, const Liquids&)> until;
   // runtime
@@ -232,6 +233,7 @@ void Player::PlanPour(const Subtask& s, const KitchenWorld& w, const Liquids& l,
       origin + Vector3d(0, 0, 0.5 * k.height) - Vector3d(a.x(), a.y(), 0).normalized() * (k.rim_radius + 0.015);
   GraspAt(hand, source, w, grasp, a);
   const Quaterniond q = PalmFacing(a, Vector3d(0, 0, -1), hand);
+  Reach(hand, grasp + Vector3d(0, 0, Jitter(0.12, 0.2)), q, 0.5, style_.grip_curl);  // lift before walking
   const Vector3d rim = V(w.Pose(receiver).translation()) + Vector3d(0, 0, w.kind(receiver).height);
   WalkTo(rim);
   const Vector3d offset = grasp - origin;
@@ -239,8 +241,12 @@ void Player::PlanPour(const Subtask& s, const KitchenWorld& w, const Liquids& l,
   const Vector2d to_player = (state_.body - rim.head<2>()).normalized();
   const Vector3d beside =
       rim + Vector3d(to_player.x(), to_player.y(), 0) * (0.06 + k.height * 0.4) + Vector3d(0, 0, 0.04);
-  Reach(hand, beside + offset, q, 0.8, style_.grip_curl);
+  // Up and over, then down beside the receiver: carried low, the vessel would sweep it away.
+  Reach(hand, Vector3d(beside.x(), beside.y(), std::max(beside.z(), grasp.z()) + 0.15) + offset, q, 0.8,
+        style_.grip_curl);
+  Reach(hand, beside + offset, q, 0.5, style_.grip_curl);
   Action t;
+  t.receiver = receiver;
   t.kind = Action::Kind::kTiltUntil;
   t.hand = hand;
   t.object = source;
@@ -287,6 +293,7 @@ void Player::PlanLadle(const Subtask& s, const KitchenWorld& w, int ladle, int s
     t.object = ladle;
     t.axis = (pose.linear() * Vector3d::UnitX()).normalized();
     t.spout_goal = bowl + Vector3d(0, 0, w.kind(receiver).height + 0.03);
+    t.receiver = receiver;
     t.rate = 1.6 * style_.speed;
     t.seconds = 2.0;
     const double want = s.volume_ml;
@@ -454,7 +461,14 @@ void Player::Tick(uint32_t frame, KitchenWorld& w, Liquids& l, std::vector<Inter
           const ObjectKind& k = w.kind(a.object);
           const Vector3d opening = k.category == Category::kTool ? obj * Vector3d(0.03, 0, 0) : obj.translation();
           const Vector3d spout = opening + up * (k.category == Category::kTool ? 0.03 : k.height) + lean * k.rim_radius;
-          set_palm(a.hand, palm_of(a.hand) + 0.3 * (a.spout_goal - spout), q);
+          // Horizontally toward the goal; vertically only up (a person never lowers the lip
+          // into the receiver, nor the vessel into the counter).
+          if (a.receiver >= 0)
+            a.spout_goal = V(w.Pose(a.receiver).translation()) + Vector3d(0, 0, w.kind(a.receiver).height + 0.03);
+          Vector3d error = a.spout_goal - spout;
+          error.z() = std::max(0.0, error.z());
+          set_palm(a.hand, palm_of(a.hand) + 0.3 * error, q);
+          if (l.volume_ml(a.object) <= 1e-6) done = true;  // nothing left to pour
         }
         if (a.until && a.until(w, l)) done = true;
         if (done) a.seconds = a.t;

@@ -59,6 +59,9 @@ KitchenWorld::KitchenWorld(const Layout& layout, std::vector<ObjectSpec> objects
     : layout_(layout), specs_(std::move(objects)), bullet_(std::make_unique<Bullet>()) {
   Bullet& b = *bullet_;
   b.world.setGravity(btVector3(0, 0, -9.81f));
+  // 6 solver iterations instead of 10: resting stacks stay put (tests) at 120 Hz, and play
+  // needs the time (measured: 90× → ~130× real time).
+  b.world.getSolverInfo().m_numIterations = 6;
   for (const Fixture& f : layout_.fixtures) {
     btCollisionShape* shape = b.Own(std::make_unique<btBoxShape>(Bt(f.half_extents)));
     shape->setMargin(0.004f);
@@ -104,8 +107,8 @@ KitchenWorld::KitchenWorld(const Layout& layout, std::vector<ObjectSpec> objects
     btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, shape, inertia);
     info.m_startWorldTransform = Bt(s.pose * Eigen::Translation3f(com));
     info.m_friction = 0.8f;
-    info.m_rollingFriction = 0.01f;
     info.m_linearDamping = 0.05f;
+    info.m_rollingFriction = 0.01f;  // keeps a cup on its side from rolling off the counter
     info.m_angularDamping = 0.2f;
     b.bodies.push_back(std::make_unique<btRigidBody>(info));
     b.bodies.back()->setActivationState(DISABLE_DEACTIVATION);
@@ -160,6 +163,7 @@ void KitchenWorld::Hold(int i, const Eigen::Isometry3f& pose) {
     body.setMassProps(0.0f, btVector3(0, 0, 0));
     body.setLinearVelocity(btVector3(0, 0, 0));
     body.setAngularVelocity(btVector3(0, 0, 0));
+    body.setActivationState(DISABLE_DEACTIVATION);  // a held object is always awake, and wakes what it touches
     b.held[i] = true;
     b.last_held[i] = pose;
   }
@@ -182,6 +186,7 @@ void KitchenWorld::Release(int i) {
   body.updateInertiaTensor();
   body.setLinearVelocity(Bt(b.held_velocity[i]));
   body.setAngularVelocity(btVector3(0, 0, 0));
+  body.forceActivationState(ACTIVE_TAG);
   body.activate(true);
   b.held[i] = false;
 }

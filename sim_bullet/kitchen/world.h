@@ -16,14 +16,16 @@ namespace g2p::kitchen {
 
 class KitchenWorld {
  public:
-  static constexpr double kPhysicsHz = 240.0;
+  // 120 Hz: stable for kitchen-sized objects with CCD and small margins (tests), and twice as
+  // fast as 240 Hz, which play at 120× real time needs.
+  static constexpr double kPhysicsHz = 120.0;
 
   KitchenWorld(const Layout& layout, std::vector<ObjectSpec> objects);
   ~KitchenWorld();
   KitchenWorld(const KitchenWorld&) = delete;
   KitchenWorld& operator=(const KitchenWorld&) = delete;
 
-  void Step(double seconds);  // advances in fixed 1/240 s substeps
+  void Step(double seconds);  // advances in fixed 1/120 s substeps
   double time() const { return time_; }
 
   const Layout& layout() const { return layout_; }
