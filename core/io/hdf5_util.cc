@@ -17,6 +17,14 @@ void Quiet() {
   static Silence once;
 }
 
+// Object creation properties without timestamps: HDF5 stores creation and modification
+// times by default, so the same content written twice would differ byte for byte.
+Handle UntimedProperties(hid_t cls) {
+  Handle p(H5Pcreate(cls), H5Pclose);
+  H5Pset_obj_track_times(p.get(), false);
+  return p;
+}
+
 [[noreturn]] void Fail(const Location& loc, const std::string& path, const std::string& what) {
   G2P_FAIL(loc.file, ": ", path, ": ", what);
 }
@@ -78,7 +86,8 @@ Handle NewDataset(const Location& loc, const std::string& path, hid_t file_type,
   const auto slash = path.rfind('/');
   if (slash != std::string::npos && slash > 0) CreateGroups(loc, path.substr(0, slash));
   Handle space = SimpleSpace(dims);
-  Handle d(H5Dcreate2(loc.id, path.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  const Handle dcpl = UntimedProperties(H5P_DATASET_CREATE);
+  Handle d(H5Dcreate2(loc.id, path.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
   if (!d.valid()) Fail(loc, path, "cannot create dataset");
   return d;
 }
@@ -110,7 +119,10 @@ Handle OpenAttribute(const Location& loc, const std::string& path, const std::st
 
 Handle CreateFile(const std::string& path) {
   Quiet();
-  Handle f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  // The root group, too, without timestamps (see UntimedProperties).
+  Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+  H5Pset_obj_track_times(fcpl.get(), false);
+  Handle f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT), H5Fclose);
   if (!f.valid()) G2P_FAIL(path, ": cannot create HDF5 file");
   return f;
 }
@@ -148,7 +160,8 @@ Handle CreateGroups(const Location& loc, const std::string& path) {
     if (H5Lexists(loc.id, prefix.c_str(), H5P_DEFAULT) > 0) {
       last = Handle(H5Gopen2(loc.id, prefix.c_str(), H5P_DEFAULT), H5Gclose);
     } else {
-      last = Handle(H5Gcreate2(loc.id, prefix.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      const Handle gcpl = UntimedProperties(H5P_GROUP_CREATE);
+      last = Handle(H5Gcreate2(loc.id, prefix.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose);
     }
     if (!last.valid()) Fail(loc, prefix, "cannot create group");
   }
@@ -295,7 +308,11 @@ Handle ArrayType(hid_t base, hsize_t length) {
 }
 
 void WriteCompound(const Location& loc, const std::string& path, hid_t type, size_t count, const void* data) {
-  Handle d = NewDataset(loc, path, type, {static_cast<int64_t>(count)});
+  // Stored packed: HDF5 then converts field by field, so a struct's padding bytes (whatever
+  // memory held) never reach the file and equal content gives equal files.
+  Handle packed(H5Tcopy(type), H5Tclose);
+  H5Tpack(packed.get());
+  Handle d = NewDataset(loc, path, packed.get(), {static_cast<int64_t>(count)});
   if (count > 0 && H5Dwrite(d.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) Fail(loc, path, "write failed");
 }
 

@@ -198,9 +198,18 @@ void Player::ReleaseAt(int hand, const Vector3d& palm, const Quaterniond& q) {
   Reach(hand, palm + Vector3d(0, 0, 0.08), q, 0.35, kOpenCurl);  // the hand opens and withdraws
 }
 
+int Player::ChooseHand(const Vector3d& object) {
+  // People reach with the nearer hand for things well off to one side, else mostly their dominant one.
+  const Vector2d f(std::cos(state_.yaw), std::sin(state_.yaw)), left(-f.y(), f.x());
+  const double side = (object.head<2>() - state_.body).dot(left);
+  if (side > 0.15 && rng_.Uniform() < 0.7) return 0;
+  if (side < -0.15 && rng_.Uniform() < 0.7) return 1;
+  return rng_.Uniform() < 0.85 ? dominant_ : 1 - dominant_;
+}
+
 void Player::PlanPickPlace(const Subtask& s, const KitchenWorld& w, int object, const Vector3d& goal, bool mistake) {
   (void)s;
-  const int hand = dominant_;
+  const int hand = ChooseHand(V(w.Pose(object).translation()));
   const ObjectKind& k = w.kind(object);
   const Vector3d origin = V(w.Pose(object).translation());
   const double radius = (k.rim_radius > 0 ? k.rim_radius + 0.01 : 0.03) * w.spec(object).scale;
@@ -224,7 +233,7 @@ void Player::PlanPickPlace(const Subtask& s, const KitchenWorld& w, int object, 
 }
 
 void Player::PlanPour(const Subtask& s, const KitchenWorld& w, const Liquids& l, int source, int receiver) {
-  const int hand = dominant_;
+  const int hand = ChooseHand(V(w.Pose(source).translation()));
   const ObjectKind& k = w.kind(source);
   const Vector3d origin = V(w.Pose(source).translation());
   WalkTo(origin);
@@ -267,7 +276,7 @@ void Player::PlanPour(const Subtask& s, const KitchenWorld& w, const Liquids& l,
   ReleaseAt(hand, origin + offset + Vector3d(0, 0, 0.01), q);
 }
 
-void Player::PlanLadle(const Subtask& s, const KitchenWorld& w, int ladle, int source, int receiver) {
+void Player::PlanLadle(const Subtask& s, const KitchenWorld& w, const Liquids& l, int ladle, int source, int receiver) {
   const int hand = dominant_;
   const Eigen::Isometry3d pose = w.Pose(ladle).cast<double>();
   WalkTo(pose.translation());
@@ -280,7 +289,10 @@ void Player::PlanLadle(const Subtask& s, const KitchenWorld& w, int ladle, int s
   WalkTo(pot);
   for (int scoop = 0; scoop < 3; ++scoop) {
     Reach(hand, pot + Vector3d(0, 0, w.kind(source).height + 0.08) + head_offset, q, 0.7, style_.grip_curl);
-    Reach(hand, pot + Vector3d(Jitter(-0.03, 0.03), Jitter(-0.03, 0.03), 0.02) + head_offset, q, 0.6, style_.grip_curl);
+    // Dip just under the surface, wherever it is: a nearly empty pot needs a low scoop.
+    const double depth = std::max(0.008, l.fill(source) * w.kind(source).height * w.spec(source).scale - 0.008);
+    Reach(hand, pot + Vector3d(Jitter(-0.03, 0.03), Jitter(-0.03, 0.03), depth) + head_offset, q, 0.6,
+          style_.grip_curl);
     Action wait;
     wait.kind = Action::Kind::kWait;
     wait.seconds = Jitter(0.4, 0.7);
@@ -382,7 +394,7 @@ void Player::Begin(const Subtask& s, const KitchenWorld& w, const Liquids& l) {
       break;
     case Primitive::kToolUse:
       if (s.object == "ladle" && object >= 0 && target >= 0) {
-        PlanLadle(s, w, object, ObjectOf(w, s.source), target);
+        PlanLadle(s, w, l, object, ObjectOf(w, s.source), target);
       } else if (object >= 0 && target >= 0) {
         PlanStir(w, object, target);
       }

@@ -72,7 +72,7 @@ class Player {
   struct Action;
   void PlanPickPlace(const Subtask& s, const KitchenWorld& w, int object, const Eigen::Vector3d& goal, bool mistake);
   void PlanPour(const Subtask& s, const KitchenWorld& w, const Liquids& l, int source, int receiver);
-  void PlanLadle(const Subtask& s, const KitchenWorld& w, int ladle, int source, int receiver);
+  void PlanLadle(const Subtask& s, const KitchenWorld& w, const Liquids& l, int ladle, int source, int receiver);
   void PlanStir(const KitchenWorld& w, int tool, int target);
   void PlanExplore(const KitchenWorld& w);
   void WalkTo(const Eigen::Vector3d& work);
@@ -83,6 +83,7 @@ class Player {
   Eigen::Vector3d ApproachDirection(const Eigen::Vector3d& object, bool top_ok);
   Eigen::Quaterniond PalmFacing(const Eigen::Vector3d& approach, const Eigen::Vector3d& fingers, int hand) const;
   Eigen::Vector3d RestPalm(int hand) const;
+  int ChooseHand(const Eigen::Vector3d& object);  // the side's hand for things off to one side
   double Jitter(double lo, double hi) { return rng_.Uniform(lo, hi); }
 
   PlayerStyle style_;
