@@ -36,6 +36,7 @@ int RunPlay(const po::variables_map& vm) {
       c.seed = seed;
       c.minutes = minutes;
       c.layout = vm["layout"].as<std::string>();
+      c.recipe = vm["recipe"].as<std::string>();
       const Recording r = kitchen::PlaySession(c);
       char name[64];
       std::snprintf(name, sizeof(name), "kitchen_s%llu_p%02d.h5", static_cast<unsigned long long>(seed),
@@ -103,7 +104,9 @@ std::vector<Command> KitchenCommands() {
              "minutes", po::value<double>()->default_value(1.0), "minutes of play per session")(
              "seed", po::value<uint64_t>()->default_value(0), "seed of the whole run")(
              "out", po::value<std::string>()->required(), "directory for the recordings")(
-             "layout", po::value<std::string>()->default_value(""), "kitchen layout (default: varies by player)");
+             "layout", po::value<std::string>()->default_value(""), "kitchen layout (default: varies by player)")(
+             "recipe", po::value<std::string>()->default_value(""),
+             "play only this recipe (default: the campaign picks)");
        },
        RunPlay},
       {"inspect", "summarise recordings: duration, recipes, subtasks, grasps, dropouts", "g2p inspect FILE.h5 ...",

@@ -290,12 +290,12 @@ void Player::PlanLadle(const Subtask& s, const KitchenWorld& w, const Liquids& l
   for (int scoop = 0; scoop < 3; ++scoop) {
     Reach(hand, pot + Vector3d(0, 0, w.kind(source).height + 0.08) + head_offset, q, 0.7, style_.grip_curl);
     // Dip just under the surface, wherever it is: a nearly empty pot needs a low scoop.
-    const double depth = std::max(0.008, l.fill(source) * w.kind(source).height * w.spec(source).scale - 0.008);
+    const double depth = std::max(0.004, l.fill(source) * w.kind(source).height * w.spec(source).scale - 0.02);
     Reach(hand, pot + Vector3d(Jitter(-0.03, 0.03), Jitter(-0.03, 0.03), depth) + head_offset, q, 0.6,
           style_.grip_curl);
     Action wait;
     wait.kind = Action::Kind::kWait;
-    wait.seconds = Jitter(0.4, 0.7);
+    wait.seconds = Jitter(0.6, 1.0);
     actions_.push_back(wait);
     Reach(hand, pot + Vector3d(0, 0, w.kind(source).height + 0.1) + head_offset, q, 0.6, style_.grip_curl);
     WalkTo(bowl);

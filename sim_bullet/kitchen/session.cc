@@ -225,7 +225,7 @@ Recording PlaySession(const SessionConfig& c) {
   uint32_t frame = 0;
   std::vector<Interaction> log;
   while (frame < total) {
-    const Recipe& recipe = FindRecipe(campaign.NextRecipe());
+    const Recipe& recipe = FindRecipe(c.recipe.empty() ? campaign.NextRecipe() : c.recipe);
     r.recipe += (r.recipe.empty() ? "" : ",") + recipe.name;
     ResetScene(layout, recipe, scene_rng, specs);
     KitchenWorld world(layout, specs);

@@ -16,6 +16,7 @@ struct SessionConfig {
   uint64_t seed = 0;
   double minutes = 1.0;
   std::string layout;  // empty: chosen by seed and player
+  std::string recipe;  // empty: the campaign's story picks; else this recipe, over and over
   int width = 224, height = 224;
   double vertical_fov_deg = 90.0;  // the head camera
 };

@@ -164,6 +164,13 @@ void KitchenWorld::Hold(int i, const Eigen::Isometry3f& pose) {
     body.setLinearVelocity(btVector3(0, 0, 0));
     body.setAngularVelocity(btVector3(0, 0, 0));
     body.setActivationState(DISABLE_DEACTIVATION);  // a held object is always awake, and wakes what it touches
+    if (kinds_[i]->category == Category::kTool) {
+      // A held tool works inside containers; its straight stand-in for a bent neck would sweep
+      // their walls and shove them away. It collides with the static kitchen only.
+      btBroadphaseProxy* proxy = body.getBroadphaseHandle();
+      proxy->m_collisionFilterMask = btBroadphaseProxy::StaticFilter;
+      b.world.getBroadphase()->getOverlappingPairCache()->cleanProxyFromPairs(proxy, b.world.getDispatcher());
+    }
     b.held[i] = true;
     b.last_held[i] = pose;
   }
@@ -186,6 +193,7 @@ void KitchenWorld::Release(int i) {
   body.updateInertiaTensor();
   body.setLinearVelocity(Bt(b.held_velocity[i]));
   body.setAngularVelocity(btVector3(0, 0, 0));
+  body.getBroadphaseHandle()->m_collisionFilterMask = btBroadphaseProxy::AllFilter;
   body.forceActivationState(ACTIVE_TAG);
   body.activate(true);
   b.held[i] = false;
