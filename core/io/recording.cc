@@ -80,6 +80,7 @@ void ValidateRecording(const Recording& r, const std::string& source) {
       Bad(source, "/objects/fill",
           Str("object ", i % n, " fill ", r.fill[i], " outside [0, 1] (first bad frame ", i / n, ")"));
   ExpectSize(source, "/objects/fill (attr capacity_ml)", r.capacity_ml.size(), n, "(N)");
+  if (!r.object_scale.empty()) ExpectSize(source, "/objects/poses (attr scale)", r.object_scale.size(), n, "(N)");
   for (size_t i = 0; i < r.events.size(); ++i) {
     const GraspEvent& e = r.events[i];
     if (e.frame >= t || e.hand > 1 || e.kind > 1 || e.object < -1 || e.object >= static_cast<int32_t>(n) ||
@@ -192,6 +193,7 @@ void WriteRecording(const std::string& path, const Recording& r) {
     h5::Write(loc, "/objects/poses", {t, n, 7}, r.object_poses.data());
     h5::Write(loc, "/objects/fill", {t, n}, r.fill.data());
     h5::WriteAttribute(loc, "/objects/fill", "capacity_ml", r.capacity_ml);
+    if (!r.object_scale.empty()) h5::WriteAttribute(loc, "/objects/poses", "scale", r.object_scale);
     h5::WriteCompound(loc, "/events", EventType().get(), r.events.size(), r.events.data());
     h5::Write(loc, "/progress/subtask", {t}, r.subtask.data());
     h5::WriteCompound(loc, "/progress/done", DoneType().get(), r.done.size(), r.done.data());
@@ -249,6 +251,7 @@ Recording ReadRecording(const std::string& path) {
   r.object_poses = ReadShaped<float>(loc, "/objects/poses", {t, n, 7}, "(T,N,7)");
   r.fill = ReadShaped<float>(loc, "/objects/fill", {t, n}, "(T,N)");
   r.capacity_ml = h5::ReadFloatsAttribute(loc, "/objects/fill", "capacity_ml");
+  if (h5::HasAttribute(loc, "/objects/poses", "scale")) r.object_scale = h5::ReadFloatsAttribute(loc, "/objects/poses", "scale");
   r.events = ReadTable<GraspEvent>(loc, "/events", EventType().get());
   r.subtask = ReadShaped<int16_t>(loc, "/progress/subtask", {t}, "(T)");
   r.done = ReadTable<SubtaskDone>(loc, "/progress/done", DoneType().get());

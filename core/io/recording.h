@@ -67,6 +67,7 @@ struct Recording {
   std::vector<float> object_poses;        // [T, N, 7]
   std::vector<float> fill;                // [T, N], NaN for non-vessels
   std::vector<float> capacity_ml;         // [N]
+  std::vector<float> object_scale;        // [N] optional (attr scale of /objects/poses): size vs the catalogue
   std::vector<GraspEvent> events;
   std::vector<int16_t> subtask;  // [T]
   std::vector<SubtaskDone> done;

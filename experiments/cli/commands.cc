@@ -48,6 +48,7 @@ const std::vector<Command>& Commands() {
          RunBench},
     };
     for (auto& c : KitchenCommands()) all.push_back(std::move(c));
+    all.push_back(RenderCommand());
     return all;
   }();
   return commands;

@@ -219,6 +219,7 @@ Recording PlaySession(const SessionConfig& c) {
   for (const ObjectSpec& s : specs) {
     r.object_names.push_back(s.kind);
     r.capacity_ml.push_back(FindKind(s.kind).capacity_ml * s.scale * s.scale * s.scale);
+    r.object_scale.push_back(s.scale);
   }
 
   const uint32_t total = static_cast<uint32_t>(std::lround(c.minutes * 60.0 * kFps));
