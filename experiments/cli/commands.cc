@@ -3,6 +3,7 @@
 
 #include "core/util/check.h"
 #include "experiments/bench/core_workloads.h"
+#include "experiments/bench/kitchen_workloads.h"
 #include "experiments/bench/render_workloads.h"
 #include "experiments/cli/command.h"
 
@@ -11,15 +12,20 @@ namespace {
 
 int RunBench(const po::variables_map& vm) {
   const std::string suite = vm["suite"].as<std::string>();
+  if (suite == "kitchen") {
+    const bench::KitchenResults r = bench::RunKitchenWorkloads(vm["seconds"].as<double>());
+    std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
+    return 0;
+  }
   if (suite == "render") {
     const bench::RenderResults r = bench::RunRenderWorkloads(vm["seconds"].as<double>());
     std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
     return 0;
   }
   if (suite != "core") {
-    const std::string guess = DidYouMean(suite, {"core", "render"});
+    const std::string guess = DidYouMean(suite, {"core", "kitchen", "render"});
     throw UsageError("unknown bench suite '" + suite + "'." + (guess.empty() ? "" : " Did you mean '" + guess + "'?") +
-                     " Available: core, render.");
+                     " Available: core, kitchen, render.");
   }
   bench::CoreResults r;
   try {
@@ -36,10 +42,10 @@ int RunBench(const po::variables_map& vm) {
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = [] {
     std::vector<Command> all = {
-        {"bench", "measure throughput of a subsystem (suites: core, render)",
+        {"bench", "measure throughput of a subsystem (suites: core, kitchen, render)",
          "g2p bench SUITE [--threads N] [--json] [--seconds S] [--only KEY]",
          [](po::options_description& d, po::positional_options_description& p) {
-           d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core, render")(
+           d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core, kitchen, render")(
                "json", "print one JSON object instead of a table")("seconds", po::value<double>()->default_value(3.0),
                                                                    "minimum timed seconds per workload")(
                "only", po::value<std::string>()->default_value(""), "run one workload, by its JSON key");

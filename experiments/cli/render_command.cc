@@ -8,8 +8,7 @@
 #include "core/io/recording.h"
 #include "core/util/check.h"
 #include "experiments/cli/command.h"
-#include "sim_bullet/kitchen/objects.h"
-#include "sim_bullet/kitchen/layout.h"
+#include "sim_bullet/kitchen/replay.h"
 #include "sim_bullet/render/renderer.h"
 
 namespace g2p::cli {
@@ -21,40 +20,20 @@ constexpr int kParent[26] = {1, -1, 1, 2, 3, 4, 1, 6, 7, 8, 9, 1, 11, 12, 13, 14
 int RunRender(const po::variables_map& vm) {
   const std::string in = vm["file"].as<std::string>(), out = vm["out"].as<std::string>();
   const Recording r = ReadRecording(in);
-  const kitchen::Layout& layout = kitchen::FindLayout(r.scene);
-  std::vector<render::Mesh> fixtures, objects;
-  for (const auto& f : layout.fixtures) fixtures.push_back(render::Box(f.half_extents));
-  for (int i = 0; i < r.objects(); ++i) {
-    render::Mesh m = kitchen::FindKind(r.object_names[i]).mesh;
-    const float s = r.object_scale.empty() ? 1.0f : r.object_scale[i];
-    for (auto& v : m.vertices) v *= s;
-    objects.push_back(std::move(m));
-  }
+  const kitchen::Replay replay(r);
   const int64_t from = std::max<int64_t>(0, static_cast<int64_t>(vm["from"].as<double>() * r.fps));
   const int64_t to = std::min<int64_t>(r.frames(), static_cast<int64_t>(vm["to"].as<double>() * r.fps));
   if (from >= to) throw UsageError("--from must be before --to and inside the recording");
   const int scale = 3;  // draw at 3× so the overlay is legible
-  cv::VideoWriter video(out, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), r.fps, cv::Size(r.width * scale, r.height * scale));
+  cv::VideoWriter video(out, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), r.fps,
+                        cv::Size(r.width * scale, r.height * scale));
   if (!video.isOpened()) G2P_FAIL(out, ": cannot open for writing an mp4 video");
   render::Rasterizer raster;
   render::Frame frame;
-  render::Camera cam;
-  cam.width = static_cast<int>(r.width);
-  cam.height = static_cast<int>(r.height);
-  for (int i = 0; i < 9; ++i) cam.K(i / 3, i % 3) = static_cast<float>(r.K[i]);
   size_t prompt = 0;
   for (int64_t t = from; t < to; ++t) {
-    Eigen::Matrix4f T;
-    for (int i = 0; i < 16; ++i) T(i / 4, i % 4) = static_cast<float>(r.T_wc[t * 16 + i]);
-    cam.T_wc = Eigen::Isometry3f(T);
-    std::vector<render::Instance> scene;
-    for (size_t k = 0; k < fixtures.size(); ++k)
-      scene.push_back({&fixtures[k], Eigen::Isometry3f(Eigen::Translation3f(layout.fixtures[k].centre)), layout.fixtures[k].colour, 1000 + int(k)});
-    for (int i = 0; i < r.objects(); ++i) {
-      const float* p = &r.object_poses[(t * r.objects() + i) * 7];
-      const Eigen::Isometry3f pose = Eigen::Translation3f(p[0], p[1], p[2]) * Eigen::Quaternionf(p[3], p[4], p[5], p[6]);
-      scene.push_back({&objects[i], pose, kitchen::FindKind(r.object_names[i]).colour, i});
-    }
+    const render::Camera cam = replay.Camera(t);
+    const std::vector<render::Instance> scene = replay.Scene(t);
     raster.Render(scene, cam, render::Lighting{}, frame, {0.6f, 0.7f, 0.8f});
     cv::Mat rgb(frame.height, frame.width, CV_8UC3, frame.rgb.data()), bgr, big;
     cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
@@ -72,23 +51,27 @@ int RunRender(const po::variables_map& vm) {
                           static_cast<int>(scale * (cam.K(1, 1) * c.y() / c.z() + cam.K(1, 2))));
         visible[j] = true;
       }
-      const cv::Scalar colour = !tracked ? cv::Scalar(128, 128, 128) : h == 0 ? cv::Scalar(255, 160, 60) : cv::Scalar(60, 200, 255);
+      const cv::Scalar colour = !tracked ? cv::Scalar(128, 128, 128)
+                                : h == 0 ? cv::Scalar(255, 160, 60)
+                                         : cv::Scalar(60, 200, 255);
       for (int j = 0; j < 26; ++j)
-        if (kParent[j] >= 0 && visible[j] && visible[kParent[j]]) cv::line(big, px[j], px[kParent[j]], colour, 2, cv::LINE_AA);
+        if (kParent[j] >= 0 && visible[j] && visible[kParent[j]])
+          cv::line(big, px[j], px[kParent[j]], colour, 2, cv::LINE_AA);
     }
     while (prompt + 1 < r.game.size() && r.game[prompt + 1].frame <= t) ++prompt;
     std::string text;
     for (size_t g = 0; g <= prompt && g < r.game.size(); ++g)
       if (r.game[g].kind == GameEvent::kPrompt && r.game[g].frame <= t) text = r.game[g].en;
     cv::rectangle(big, cv::Point(0, big.rows - 30), cv::Point(big.cols, big.rows), cv::Scalar(0, 0, 0), cv::FILLED);
-    cv::putText(big, text, cv::Point(8, big.rows - 10), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+    cv::putText(big, text, cv::Point(8, big.rows - 10), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1,
+                cv::LINE_AA);
     char clock[32];
     std::snprintf(clock, sizeof(clock), "%.1f s", r.time[t]);
     cv::putText(big, clock, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
     video.write(big);
   }
-  std::printf("wrote %s: %lld frames, %d×%d\n", out.c_str(), static_cast<long long>(to - from), static_cast<int>(r.width * scale),
-              static_cast<int>(r.height * scale));
+  std::printf("wrote %s: %lld frames, %d×%d\n", out.c_str(), static_cast<long long>(to - from),
+              static_cast<int>(r.width * scale), static_cast<int>(r.height * scale));
   return 0;
 }
 

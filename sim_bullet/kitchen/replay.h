@@ -1,0 +1,26 @@
+// Re-rendering a recorded session: the kitchen's fixtures and the recorded objects (catalogue
+// meshes at their recorded sizes) as renderer instances at any frame, with that frame's camera.
+#pragma once
+
+#include <vector>
+
+#include "core/io/recording.h"
+#include "sim_bullet/kitchen/layout.h"
+#include "sim_bullet/render/renderer.h"
+
+namespace g2p::kitchen {
+
+class Replay {
+ public:
+  explicit Replay(const Recording& r);  // the recording must outlive the Replay
+  int64_t frames() const { return r_.frames(); }
+  std::vector<render::Instance> Scene(int64_t frame) const;
+  render::Camera Camera(int64_t frame, int width = 0, int height = 0) const;  // 0: the recorded size
+
+ private:
+  const Recording& r_;
+  const Layout& layout_;
+  std::vector<render::Mesh> fixtures_, objects_;
+};
+
+}  // namespace g2p::kitchen
