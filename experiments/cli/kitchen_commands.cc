@@ -6,9 +6,11 @@
 #include <iostream>
 #include <mutex>
 
+#include "core/gameplay/segment.h"
 #include "core/io/recording.h"
 #include "core/parallel/parallel.h"
 #include "experiments/cli/command.h"
+#include "sim_bullet/kitchen/recipes.h"
 #include "sim_bullet/kitchen/session.h"
 
 namespace g2p::cli {
@@ -93,6 +95,25 @@ int RunInspect(const po::variables_map& vm) {
   return 0;
 }
 
+int RunSegment(const po::variables_map& vm) {
+  const PrimitiveLookup lookup = [](const std::string& recipe, int k) -> std::string {
+    const auto& subtasks = kitchen::FindRecipe(recipe).subtasks;
+    if (k < 0 || k >= static_cast<int>(subtasks.size())) return "unknown";
+    static const char* kNames[] = {"pick_place", "pour", "tool_use"};
+    return kNames[static_cast<int>(subtasks[k].primitive)];
+  };
+  for (const std::string& path : vm["files"].as<std::vector<std::string>>()) {
+    const Recording r = ReadRecording(path);
+    const std::vector<Segment> segments = SegmentRecording(r, lookup);
+    const std::string out = fs::path(path).replace_extension(".segments.csv").string();
+    WriteSegmentsCsv(out, fs::path(path).filename().string(), segments);
+    int ok = 0;
+    for (const auto& s : segments) ok += s.success;
+    std::printf("%s: %zu segments (%d successful) -> %s\n", path.c_str(), segments.size(), ok, out.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 std::vector<Command> KitchenCommands() {
@@ -115,6 +136,13 @@ std::vector<Command> KitchenCommands() {
          p.add("files", -1);
        },
        RunInspect},
+      {"segment", "gameplay-driven segmentation: a CSV of subtask segments beside each recording",
+       "g2p segment FILE.h5 ...",
+       [](po::options_description& d, po::positional_options_description& p) {
+         d.add_options()("files", po::value<std::vector<std::string>>()->required()->multitoken(), "recordings");
+         p.add("files", -1);
+       },
+       RunSegment},
   };
 }
 

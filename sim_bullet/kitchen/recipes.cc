@@ -102,8 +102,12 @@ std::vector<Recipe> Book() {
       {"garden_salad",
        "田园沙拉",
        "mediterranean",
-       {{"bowl", "counter"}, {"tomato", "counter"}, {"carrot", "board_area"}, {"onion", "counter"}, {"plate", "shelf"}},
-       {Place("carrot", "bowl"), Gather("ingredient", 3, "bowl"), Place("bowl", "counter")}},
+       {{"bowl", "counter"},
+        {"tomato", "counter"},
+        {"carrot", "board_area"},
+        {"onion", "counter"},
+        {"plate", "counter"}},
+       {Place("carrot", "bowl"), Gather("ingredient", 3, "bowl"), Place("bowl", "plate")}},
       {"wine_service",
        "酒水服务",
        "french",
@@ -191,8 +195,15 @@ bool Satisfied(const Subtask& s, const PredicateContext& c) {
     case PredicateKind::kSpatial: {
       const int i = ObjectOf(w, s.object);
       if (i < 0 || w.held(i) || w.Velocity(i).norm() > 0.2f) return false;  // placed, not in flight
-      if (IsRegion(s.target))
-        return w.layout().region(s.target).Contains(w.Pose(i).translation() + Eigen::Vector3f(0, 0, 0.01f));
+      if (IsRegion(s.target)) {
+        const Eigen::Vector3f p = w.Pose(i).translation() + Eigen::Vector3f(0, 0, 0.01f);
+        if (!w.layout().region(s.target).Contains(p)) return false;
+        // The stove, sink and cutting area are part of the counter top: "on the counter" means off them.
+        if (s.target == "counter")
+          for (const char* a : {"stove", "sink", "board_area"})
+            if (w.layout().region(a).Contains(p)) return false;
+        return true;
+      }
       return InContainer(w, i, ObjectOf(w, s.target));
     }
     case PredicateKind::kCount: {

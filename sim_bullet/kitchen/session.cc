@@ -182,6 +182,14 @@ void ResetScene(const Layout& layout, const Recipe& recipe, Rng& rng, std::vecto
                    where.min.z() + 0.012f);
       bool free =
           !layout.region("cabinet_top").Contains(Vector3f(p.x(), p.y(), layout.region("cabinet_top").min.z() + 0.05f));
+      // "On the counter" means off the stove, sink and cutting area, which are part of the
+      // counter top: else a subtask like "put the bowl in the sink" could start already done.
+      if (where.name == "counter")
+        for (const char* appliance : {"stove", "sink", "board_area"}) {
+          const Region& a = layout.region(appliance);
+          free = free && !(p.x() > a.min.x() - radius && p.x() < a.max.x() + radius && p.y() > a.min.y() - radius &&
+                           p.y() < a.max.y() + radius);
+        }
       for (const auto& [q, rq] : taken) free = free && (p - q).head<2>().norm() > radius + rq;
       if (free) break;
     }

@@ -61,10 +61,16 @@ TEST(Predicates, SpatialCountAndVolumeFollowTheScene) {
   in_bowl.object = "onion";
   EXPECT_FALSE(Satisfied(in_bowl, ctx));
   Subtask on_counter;
-  on_counter.object = "onion";
+  on_counter.object = "carrot";
   on_counter.target = "counter";
   EXPECT_TRUE(Satisfied(on_counter, ctx));
   on_counter.target = "stove";
+  EXPECT_FALSE(Satisfied(on_counter, ctx));
+  // The onion lies on the cutting area: part of the counter top, but not "on the counter".
+  on_counter.object = "onion";
+  on_counter.target = "board_area";
+  EXPECT_TRUE(Satisfied(on_counter, ctx));
+  on_counter.target = "counter";
   EXPECT_FALSE(Satisfied(on_counter, ctx));
   Subtask count;
   count.predicate = PredicateKind::kCount;
