@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "core/util/check.h"
+#include "core/util/find_named.h"
 
 namespace g2p::kitchen {
 namespace {
@@ -113,21 +114,11 @@ Layout Island() {  // a central island with the stove, sink on the wall counter
 }  // namespace
 
 const Region& Layout::region(const std::string& n) const {
-  std::string names;
-  for (const auto& r : regions) {
-    if (r.name == n) return r;
-    names += (names.empty() ? "" : ", ") + r.name;
-  }
-  G2P_FAIL("layout '", name, "' has no region '", n, "'. Available: ", names, ".");
+  return FindNamed(regions, n, "region of layout '" + name + "'");
 }
 
 const Station& Layout::station(const std::string& n) const {
-  std::string names;
-  for (const auto& s : stations) {
-    if (s.name == n) return s;
-    names += (names.empty() ? "" : ", ") + s.name;
-  }
-  G2P_FAIL("layout '", name, "' has no station '", n, "'. Available: ", names, ".");
+  return FindNamed(stations, n, "station of layout '" + name + "'");
 }
 
 const std::vector<Layout>& Layouts() {
@@ -136,12 +127,7 @@ const std::vector<Layout>& Layouts() {
 }
 
 const Layout& FindLayout(const std::string& name) {
-  std::string names;
-  for (const auto& l : Layouts()) {
-    if (l.name == name) return l;
-    names += (names.empty() ? "" : ", ") + l.name;
-  }
-  G2P_FAIL("unknown kitchen layout '", name, "'. Available: ", names, ".");
+  return FindNamed(Layouts(), name, "kitchen layout");
 }
 
 }  // namespace g2p::kitchen

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "core/util/check.h"
+#include "core/util/find_named.h"
 
 namespace g2p::kitchen {
 namespace {
@@ -155,12 +156,7 @@ const std::vector<ObjectKind>& Catalog() {
 }
 
 const ObjectKind& FindKind(const std::string& name) {
-  std::string names;
-  for (const auto& k : Catalog()) {
-    if (k.name == name) return k;
-    names += (names.empty() ? "" : ", ") + k.name;
-  }
-  G2P_FAIL("unknown object kind '", name, "'. Available: ", names, ".");
+  return FindNamed(Catalog(), name, "object kind");
 }
 
 }  // namespace g2p::kitchen

@@ -4,6 +4,7 @@
 #include <map>
 
 #include "core/util/check.h"
+#include "core/util/find_named.h"
 
 namespace g2p::kitchen {
 namespace {
@@ -167,12 +168,7 @@ const std::vector<Recipe>& Recipes() {
 }
 
 const Recipe& FindRecipe(const std::string& name) {
-  std::string names;
-  for (const auto& r : Recipes()) {
-    if (r.name == name) return r;
-    names += (names.empty() ? "" : ", ") + r.name;
-  }
-  G2P_FAIL("unknown recipe '", name, "'. Available: ", names, ".");
+  return FindNamed(Recipes(), name, "recipe");
 }
 
 int ObjectOf(const KitchenWorld& w, const std::string& kind) {

@@ -242,6 +242,15 @@ Recording PlaySession(const SessionConfig& c) {
     for (const auto& o : recipe.objects)
       if (o.fill > 0) liquids.Set(world.Find(o.kind), o.fill * liquids.capacity_ml(world.Find(o.kind)));
     world.Step(0.3);  // let the reset scene settle before the player looks
+    // One 30 Hz frame: the player acts, physics and liquids advance, the frame is recorded.
+    auto advance = [&](size_t subtask) {
+      player.Tick(frame, world, liquids, log);
+      world.Step(1.0 / kFps);
+      liquids.Step(world, 1.0 / kFps);
+      RecordFrame(rec, frame, player, world, liquids, headset, static_cast<int16_t>(subtask),
+                  HeadCamera(player.state(), style.eye_height, c));
+      LogInteractions(rec, log);
+    };
     const uint32_t recipe_start = frame;
     bool all_done = true;
     for (size_t k = 0; k < recipe.subtasks.size() && frame < total; ++k) {
@@ -260,12 +269,7 @@ Recording PlaySession(const SessionConfig& c) {
           ++attempts;
           if (!player.Busy()) attempts = kMaxAttempts;  // nothing the player can do
         }
-        player.Tick(frame, world, liquids, log);
-        world.Step(1.0 / kFps);
-        liquids.Step(world, 1.0 / kFps);
-        RecordFrame(rec, frame, player, world, liquids, headset, static_cast<int16_t>(k),
-                    HeadCamera(player.state(), style.eye_height, c));
-        LogInteractions(rec, log);
+        advance(k);
         if (!satisfied && Satisfied(s, {world, liquids, inflow0})) {
           satisfied = true;
           r.done.push_back({static_cast<int16_t>(k), frame, static_cast<uint8_t>(s.predicate), 1});
@@ -278,12 +282,7 @@ Recording PlaySession(const SessionConfig& c) {
       }
       // A player still mid-action finishes it before the scene resets.
       while (player.Busy() && frame < total) {
-        player.Tick(frame, world, liquids, log);
-        world.Step(1.0 / kFps);
-        liquids.Step(world, 1.0 / kFps);
-        RecordFrame(rec, frame, player, world, liquids, headset, static_cast<int16_t>(k),
-                    HeadCamera(player.state(), style.eye_height, c));
-        LogInteractions(rec, log);
+        advance(k);
         ++frame;
       }
     }

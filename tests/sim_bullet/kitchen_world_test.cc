@@ -1,6 +1,8 @@
 // The kitchen world: layouts, the catalogue, and physics that holds objects where they belong.
 #include <gtest/gtest.h>
 
+#include "tests/testing/kitchen.h"
+
 #include "core/util/check.h"
 #include "sim_bullet/kitchen/world.h"
 
@@ -9,12 +11,7 @@ namespace {
 
 using Eigen::Vector3f;
 
-ObjectSpec At(const std::string& kind, const Vector3f& p) {
-  ObjectSpec s;
-  s.kind = kind;
-  s.pose = Eigen::Isometry3f(Eigen::Translation3f(p));
-  return s;
-}
+using testing::At;
 
 TEST(Catalogue, CollisionStartsAtTheOriginLikeTheMesh) {
   // Object frames put the origin at the bottom centre: the lowest collision point and the

@@ -1,6 +1,8 @@
 // Liquids: pour angles, where poured volume goes, ladling, and exact conservation.
 #include <gtest/gtest.h>
 
+#include "tests/testing/kitchen.h"
+
 #include <numbers>
 
 #include "core/random/rng.h"
@@ -11,12 +13,7 @@ namespace {
 
 using Eigen::Vector3f;
 
-ObjectSpec At(const std::string& kind, const Vector3f& p) {
-  ObjectSpec s;
-  s.kind = kind;
-  s.pose = Eigen::Isometry3f(Eigen::Translation3f(p));
-  return s;
-}
+using testing::At;
 
 // Holds object i at p tilted by angle about +y (leaning toward +x) for `seconds` at 30 Hz.
 void HoldTilted(KitchenWorld& w, Liquids& l, int i, const Vector3f& p, float angle, double seconds) {

@@ -1,6 +1,8 @@
 // Recipes, predicates and the campaign.
 #include <gtest/gtest.h>
 
+#include "tests/testing/kitchen.h"
+
 #include <set>
 
 #include "sim_bullet/kitchen/game.h"
@@ -39,12 +41,7 @@ TEST(Recipes, EightOrMoreOverAllPrimitivesAndPredicates) {
   EXPECT_EQ(FindRecipe("tomato_soup").subtasks[1].prompt_zh, "把番茄放进锅里。");
 }
 
-ObjectSpec At(const std::string& kind, const Vector3f& p) {
-  ObjectSpec s;
-  s.kind = kind;
-  s.pose = Eigen::Isometry3f(Eigen::Translation3f(p));
-  return s;
-}
+using testing::At;
 
 TEST(Predicates, SpatialCountAndVolumeFollowTheScene) {
   const Layout& l = FindLayout("galley");
