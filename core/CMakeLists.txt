@@ -22,4 +22,4 @@ target_include_directories(g2p_core PUBLIC ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(g2p_core PRIVATE ${HDF5_C_DEFINITIONS})
 # GCC 12 reports false "maybe-uninitialized" warnings inside its own AVX-512 intrinsics when
 # inlining Eigen's GEMM kernels (not our code; "uninitialized" in RelWithDebInfo); silence just that file.
-set_source_files_properties(tensor/gemm.cc tensor/sgemm_packed.cc PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+set_source_files_properties(tensor/gemm.cc PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
