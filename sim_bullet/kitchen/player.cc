@@ -171,10 +171,12 @@ void Player::Reach(int hand, const Vector3d& palm, const Quaterniond& q, double 
   actions_.push_back(a);
 }
 
-void Player::GraspAt(int hand, int object, const KitchenWorld& w, const Vector3d& grasp, const Vector3d& approach) {
-  const Vector3d fingers =
-      approach.z() < -0.7 ? Vector3d(std::cos(state_.yaw), std::sin(state_.yaw), 0) : Vector3d(0, 0, -1);
-  const Quaterniond q = PalmFacing(approach, fingers, hand);
+Quaterniond Player::GraspAt(int hand, int object, const KitchenWorld& w, const Vector3d& grasp,
+                            const Vector3d& approach, const Vector3d* fingers) {
+  const Vector3d f =
+      fingers ? *fingers
+              : (approach.z() < -0.7 ? Vector3d(std::cos(state_.yaw), std::sin(state_.yaw), 0) : Vector3d(0, 0, -1));
+  const Quaterniond q = PalmFacing(approach, f, hand);
   const double dist = (grasp - RestPalm(hand)).norm();
   // Via a pre-grasp point 9–13 cm back along the approach: the last stretch is the approach.
   Reach(hand, grasp - approach * Jitter(0.09, 0.13), q, 0.45 + 0.5 * dist, 0.25);
@@ -186,6 +188,7 @@ void Player::GraspAt(int hand, int object, const KitchenWorld& w, const Vector3d
   g.seconds = kFrame;
   actions_.push_back(g);
   (void)w;
+  return q;
 }
 
 void Player::ReleaseAt(int hand, const Vector3d& palm, const Quaterniond& q) {
@@ -220,9 +223,7 @@ void Player::PlanPickPlace(const Subtask& s, const KitchenWorld& w, int object, 
   const Vector3d grasp =
       top ? Vector3d(origin + Vector3d(0, 0, height + 0.02))
           : Vector3d(origin + Vector3d(0, 0, 0.6 * height) - Vector3d(a.x(), a.y(), 0).normalized() * radius);
-  GraspAt(hand, object, w, grasp, a);
-  const Quaterniond q =
-      PalmFacing(a, top ? Vector3d(std::cos(state_.yaw), std::sin(state_.yaw), 0) : Vector3d(0, 0, -1), hand);
+  const Quaterniond q = GraspAt(hand, object, w, grasp, a);
   const Vector3d offset = grasp - origin;  // palm relative to the object's origin, kept while carried
   Reach(hand, grasp + Vector3d(0, 0, Jitter(0.12, 0.2)), q, 0.5, style_.grip_curl);  // lift
   Vector3d place = goal;
@@ -240,8 +241,7 @@ void Player::PlanPour(const Subtask& s, const KitchenWorld& w, const Liquids& l,
   const Vector3d a = ApproachDirection(origin, false);
   const Vector3d grasp =
       origin + Vector3d(0, 0, 0.5 * k.height) - Vector3d(a.x(), a.y(), 0).normalized() * (k.rim_radius + 0.015);
-  GraspAt(hand, source, w, grasp, a);
-  const Quaterniond q = PalmFacing(a, Vector3d(0, 0, -1), hand);
+  const Quaterniond q = GraspAt(hand, source, w, grasp, a);
   Reach(hand, grasp + Vector3d(0, 0, Jitter(0.12, 0.2)), q, 0.5, style_.grip_curl);  // lift before walking
   const Vector3d rim = V(w.Pose(receiver).translation()) + Vector3d(0, 0, w.kind(receiver).height);
   WalkTo(rim);
@@ -282,8 +282,8 @@ void Player::PlanLadle(const Subtask& s, const KitchenWorld& w, const Liquids& l
   WalkTo(pose.translation());
   const Vector3d handle = pose * Vector3d(-0.15, 0, 0.012);
   const Vector3d a = (Vector3d(0, 0, -1) + 0.3 * (pose.linear() * Vector3d::UnitY())).normalized();
-  GraspAt(hand, ladle, w, handle + Vector3d(0, 0, 0.02), a);
-  const Quaterniond q = PalmFacing(a, pose.linear() * Vector3d::UnitX(), hand);
+  const Vector3d along = pose.linear() * Vector3d::UnitX();
+  const Quaterniond q = GraspAt(hand, ladle, w, handle + Vector3d(0, 0, 0.02), a, &along);
   const Vector3d head_offset = (handle + Vector3d(0, 0, 0.02)) - pose * Vector3d(0.03, 0, 0);  // palm − ladle head
   const Vector3d pot = V(w.Pose(source).translation()), bowl = V(w.Pose(receiver).translation());
   WalkTo(pot);
@@ -328,8 +328,8 @@ void Player::PlanStir(const KitchenWorld& w, int tool, int target) {
   WalkTo(pose.translation());
   const Vector3d handle = pose * Vector3d(-0.12, 0, 0.012);
   const Vector3d a = (Vector3d(0, 0, -1) + 0.25 * (pose.linear() * Vector3d::UnitY())).normalized();
-  GraspAt(hand, tool, w, handle + Vector3d(0, 0, 0.02), a);
-  const Quaterniond q = PalmFacing(a, pose.linear() * Vector3d::UnitX(), hand);
+  const Vector3d along = pose.linear() * Vector3d::UnitX();
+  const Quaterniond q = GraspAt(hand, tool, w, handle + Vector3d(0, 0, 0.02), a, &along);
   const Vector3d tip_offset = (handle + Vector3d(0, 0, 0.02)) - pose * Vector3d(0.05, 0, 0);
   const Vector3d into = V(w.Pose(target).translation()) + Vector3d(0, 0, 0.03);
   WalkTo(into);

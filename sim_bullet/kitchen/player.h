@@ -77,8 +77,10 @@ class Player {
   void PlanExplore(const KitchenWorld& w);
   void WalkTo(const Eigen::Vector3d& work);
   void Reach(int hand, const Eigen::Vector3d& palm, const Eigen::Quaterniond& orientation, double seconds, double curl);
-  void GraspAt(int hand, int object, const KitchenWorld& w, const Eigen::Vector3d& grasp,
-               const Eigen::Vector3d& approach);
+  // Reaches and grasps; returns the hand orientation it grasped with, which plans must carry
+  // with (a held object turns with the hand). fingers: their direction, or null for the default.
+  Eigen::Quaterniond GraspAt(int hand, int object, const KitchenWorld& w, const Eigen::Vector3d& grasp,
+                             const Eigen::Vector3d& approach, const Eigen::Vector3d* fingers = nullptr);
   void ReleaseAt(int hand, const Eigen::Vector3d& palm, const Eigen::Quaterniond& q);
   Eigen::Vector3d ApproachDirection(const Eigen::Vector3d& object, bool top_ok);
   Eigen::Quaterniond PalmFacing(const Eigen::Vector3d& approach, const Eigen::Vector3d& fingers, int hand) const;
