@@ -382,9 +382,20 @@ void Player::Begin(const Subtask& s, const KitchenWorld& w, const Liquids& l) {
       if (target >= 0) {
         goal = V(w.Pose(target).translation()) + Vector3d(0, 0, 0.04);
       } else {
+        // A free spot in the region; "the counter" is the part off the appliances and the cabinet.
         const Region& r = layout_.region(s.target);
-        goal = Vector3d(Jitter(r.min.x() + 0.08, r.max.x() - 0.08), Jitter(r.min.y() + 0.08, r.max.y() - 0.08),
-                        r.min.z() + 0.015);
+        for (int attempt = 0; attempt < 30; ++attempt) {
+          goal = Vector3d(Jitter(r.min.x() + 0.08, r.max.x() - 0.08), Jitter(r.min.y() + 0.08, r.max.y() - 0.08),
+                          r.min.z() + 0.015);
+          bool clear = true;
+          if (s.target == "counter")
+            for (const char* other : {"stove", "sink", "board_area", "cabinet_top"}) {
+              const Region& o = layout_.region(other);
+              clear = clear && !(goal.x() > o.min.x() - 0.1 && goal.x() < o.max.x() + 0.1 &&
+                                 goal.y() > o.min.y() - 0.1 && goal.y() < o.max.y() + 0.1);
+            }
+          if (clear) break;
+        }
       }
       PlanPickPlace(s, w, item, goal, rng_.Uniform() < style_.mistake_rate);
       break;

@@ -276,7 +276,7 @@ Recording PlaySession(const SessionConfig& c) {
         }
         ++frame;
       }
-      if (!satisfied) {
+      if (!satisfied && frame < total) {  // a subtask the session's end cut short is not a failure
         all_done = false;
         r.done.push_back({static_cast<int16_t>(k), frame - 1, static_cast<uint8_t>(s.predicate), 0});
       }
