@@ -1,0 +1,156 @@
+// Grasp intervals from finger curl.
+#include "core/gameplay/grasp_intervals.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/gameplay/finger_curl.h"
+#include "core/util/check.h"
+
+namespace g2p {
+namespace {
+
+using V3 = std::array<double, 3>;
+
+V3 Palm(const HandStream& h, int64_t t) {  // joint 0 of the tracked stream
+  const float* p = &h.joints[t * kHandJoints * 7];
+  return {p[0], p[1], p[2]};
+}
+double Distance(const V3& a, const V3& b) {
+  return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+}
+
+// Camera centre of frame t from world→camera T: c = −Rᵀ t.
+V3 CameraCentre(const Recording& r, int64_t t) {
+  const double* m = &r.T_wc[t * 16];
+  V3 c{};
+  for (int i = 0; i < 3; ++i) c[i] = -(m[0 + i] * m[3] + m[4 + i] * m[7] + m[8 + i] * m[11]);
+  return c;
+}
+
+}  // namespace
+
+double Percentile(std::vector<double> v, double p) {
+  G2P_CHECK(!v.empty() && p >= 0 && p <= 100, v.size(), p);
+  std::sort(v.begin(), v.end());
+  const double rank = p / 100.0 * static_cast<double>(v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(rank)), hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (rank - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+std::pair<double, double> BimodalMeans(const std::vector<double>& v) {
+  // Otsu on the sorted values: the split maximising the between-class variance.
+  std::vector<double> s = v;
+  std::sort(s.begin(), s.end());
+  const size_t n = s.size();
+  std::vector<double> prefix(n + 1, 0.0);
+  for (size_t i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + s[i];
+  double best = -1, lo = s.front(), hi = s.back();
+  for (size_t k = 1; k < n; ++k) {
+    const double w0 = static_cast<double>(k) / n, m0 = prefix[k] / k, m1 = (prefix[n] - prefix[k]) / (n - k);
+    const double between = w0 * (1 - w0) * (m1 - m0) * (m1 - m0);
+    if (between > best) {
+      best = between;
+      lo = m0;
+      hi = m1;
+    }
+  }
+  return {lo, hi};
+}
+
+std::vector<GraspInterval> DetectGraspIntervals(const Recording& r, const GraspConfig& c, GraspRuleCounts* counts) {
+  GraspRuleCounts local;
+  GraspRuleCounts& n = counts ? *counts : local;
+  const int64_t T = r.frames();
+  const double fps = r.fps;
+  std::vector<GraspInterval> out;
+  for (int h = 0; h < 2; ++h) {
+    const HandStream& hs = r.hand(h);
+    std::vector<double> curl(T, NAN), tracked_curls;
+    for (int64_t t = 0; t < T; ++t)
+      if (hs.tracked[t]) tracked_curls.push_back(curl[t] = FingerCurl(&hs.joints[t * kHandJoints * 7]));
+    if (tracked_curls.size() < 2) continue;
+    double low = Percentile(tracked_curls, c.low_percentile), high = Percentile(tracked_curls, c.high_percentile);
+    if (c.thresholds == GraspConfig::Thresholds::kBimodal) {
+      const auto [open, closed] = BimodalMeans(tracked_curls);
+      low = open + c.low_percentile / 100.0 * (closed - open);
+      high = open + c.high_percentile / 100.0 * (closed - open);
+    }
+    n.low_threshold[h] = low;
+    n.high_threshold[h] = high;
+    // Hysteresis: closed above `high`, open again below `low`; a dropout ends a closure.
+    int64_t t = 0;
+    while (t < T) {
+      if (!hs.tracked[t] || curl[t] <= high) {
+        ++t;
+        continue;
+      }
+      const int64_t onset = t;
+      int64_t end = t;
+      bool dropout = false;
+      while (end + 1 < T) {
+        if (!hs.tracked[end + 1]) {
+          dropout = true;
+          break;
+        }
+        if (curl[end + 1] < low) break;
+        ++end;
+      }
+      t = end + 1;
+      ++n.candidates;
+      // The fingers close while the hand decelerates onto the object: t_c is the slowest frame
+      // in the half second up to the coarse onset (tracked frames only).
+      int64_t tc = onset;
+      double slowest = 1e30;
+      for (int64_t s = std::max<int64_t>(1, onset - static_cast<int64_t>(c.onset_search_s * fps)); s <= onset; ++s) {
+        if (s + 1 >= T || !hs.tracked[s - 1] || !hs.tracked[s + 1]) continue;
+        const double speed = Distance(Palm(hs, s + 1), Palm(hs, s - 1)) * fps / 2.0;
+        if (speed < slowest) {
+          slowest = speed;
+          tc = s;
+        }
+      }
+      GraspInterval g{h, static_cast<uint32_t>(tc), static_cast<uint32_t>(end), 0, false, dropout};
+      if (end - tc + 1 < c.min_frames) {
+        ++n.too_short;
+        continue;
+      }
+      const int64_t max_frames = static_cast<int64_t>(std::lround(c.max_seconds * fps));
+      if (end - tc + 1 > max_frames) {
+        g.t_r = static_cast<uint32_t>(tc + max_frames - 1);
+        g.truncated = true;
+      }
+      // Pre-contact motion: where the palm was H_r before (the earliest tracked frame there).
+      int64_t before = std::max<int64_t>(0, tc - static_cast<int64_t>(std::lround(c.lookback_s * fps)));
+      while (before < tc && !hs.tracked[before]) ++before;
+      if (Distance(Palm(hs, before), Palm(hs, tc)) < c.min_precontact_m) {
+        ++n.low_motion;
+        continue;
+      }
+      // t_r^kp: back from the end to the first frame with a plausible displacement and a still camera.
+      int64_t kp = -1;
+      for (int64_t s = g.t_r; s > tc; --s) {
+        const double cam = s > 0 ? Distance(CameraCentre(r, s), CameraCentre(r, s - 1)) * fps : 0.0;
+        if (cam <= c.kp_max_camera_speed && Distance(Palm(hs, s), Palm(hs, tc)) <= c.kp_max_displacement_m) {
+          kp = s;
+          break;
+        }
+      }
+      if (kp < 0) {
+        ++n.no_keypoint;
+        continue;
+      }
+      g.t_r_kp = static_cast<uint32_t>(kp);
+      n.truncated += g.truncated;
+      n.cut_by_dropout += g.cut_by_dropout;
+      ++n.kept;
+      out.push_back(g);
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const GraspInterval& a, const GraspInterval& b) {
+    return a.t_c != b.t_c ? a.t_c < b.t_c : a.hand < b.hand;
+  });
+  return out;
+}
+
+}  // namespace g2p
