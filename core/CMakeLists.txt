@@ -12,7 +12,7 @@ add_library(g2p_core
   optim/optimizer.cc
   io/atomic_file.cc io/safetensors.cc io/hdf5_util.cc io/recording.cc
   geometry/rotation6d.cc
-  gameplay/finger_curl.cc gameplay/segment.cc gameplay/grasp_intervals.cc gameplay/label_quality.cc
+  gameplay/finger_curl.cc gameplay/segment.cc gameplay/grasp_intervals.cc gameplay/label_quality.cc gameplay/affordance_labels.cc
 )
 target_include_directories(g2p_core PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(HDF5 REQUIRED COMPONENTS C)

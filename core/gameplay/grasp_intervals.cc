@@ -99,10 +99,12 @@ std::vector<GraspInterval> DetectGraspIntervals(const Recording& r, const GraspC
       t = end + 1;
       ++n.candidates;
       // The fingers close while the hand decelerates onto the object: t_c is the slowest frame
-      // in the half second up to the coarse onset (tracked frames only).
+      // near the coarse onset (tracked frames only).
       int64_t tc = onset;
       double slowest = 1e30;
-      for (int64_t s = std::max<int64_t>(1, onset - static_cast<int64_t>(c.onset_search_s * fps)); s <= onset; ++s) {
+      const int64_t last = std::min<int64_t>(end, onset + static_cast<int64_t>(c.onset_search_after_s * fps));
+      for (int64_t s = std::max<int64_t>(1, onset - static_cast<int64_t>(c.onset_search_before_s * fps)); s <= last;
+           ++s) {
         if (s + 1 >= T || !hs.tracked[s - 1] || !hs.tracked[s + 1]) continue;
         const double speed = Distance(Palm(hs, s + 1), Palm(hs, s - 1)) * fps / 2.0;
         if (speed < slowest) {

@@ -26,9 +26,12 @@ struct GraspConfig {  // every threshold named, the paper's defaults
   double max_seconds = 3.0;                              // longer intervals are truncated
   double min_precontact_m = 0.06;                        // palm displacement over the lookback before t_c
   double lookback_s = 1.5;                               // H_r of Eq. 1
-  double onset_search_s = 0.5;                           // how far back the onset may move to the palm-speed minimum
-  double kp_max_displacement_m = 0.6;                    // a plausible sub-goal displacement from the contact
-  double kp_max_camera_speed = 0.25;                     // m/s: above this the player is walking
+  // The onset moves to the palm-speed minimum within [onset − before, onset + after]: the hand
+  // comes to rest on the object just after the fingers start closing; searching only backward
+  // finds the stop at a pre-grasp via point instead (measured on the replica).
+  double onset_search_before_s = 0.15, onset_search_after_s = 0.5;
+  double kp_max_displacement_m = 0.6;  // a plausible sub-goal displacement from the contact
+  double kp_max_camera_speed = 0.25;   // m/s: above this the player is walking
 };
 
 struct GraspInterval {

@@ -55,6 +55,7 @@ const std::vector<Command>& Commands() {
     };
     for (auto& c : KitchenCommands()) all.push_back(std::move(c));
     all.push_back(RenderCommand());
+    all.push_back(ExtractCommand());
     return all;
   }();
   return commands;

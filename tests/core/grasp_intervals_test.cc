@@ -82,8 +82,12 @@ TEST(GraspIntervals, FindsAClosureWithItsOnsetAtThePalmSpeedMinimum) {
 TEST(GraspIntervals, FourFramesAreJitterFiveAreAGrasp) {
   GraspConfig c;
   c.thresholds = GraspConfig::Thresholds::kBimodal;  // the closures are brief: percentiles would sit at rest
-  EXPECT_EQ(DetectGraspIntervals(Scripted({{100, 104}, {300, 500}}), c).size(), 1u);
-  EXPECT_EQ(DetectGraspIntervals(Scripted({{100, 105}, {300, 500}}), c).size(), 2u);
+  // The palm stops one frame into each scripted closure (central differences), so t_c is the
+  // closure's second frame: a closure of n frames is an interval of n − 1.
+  EXPECT_EQ(DetectGraspIntervals(Scripted({{100, 105}, {300, 500}}), c).size(), 1u);  // 4 frames: jitter
+  const auto g = DetectGraspIntervals(Scripted({{100, 106}, {300, 500}}), c);
+  ASSERT_EQ(g.size(), 2u);
+  EXPECT_EQ(g[0].t_r - g[0].t_c + 1, 5u);  // exactly the minimum: kept
 }
 
 TEST(GraspIntervals, TooLittlePreContactMotionIsRejected) {

@@ -1,0 +1,239 @@
+// Eq. 1 contact labels, Eq. 2 sub-goals, and the labels file.
+#include "core/gameplay/affordance_labels.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "core/io/atomic_file.h"
+#include "core/io/hdf5_util.h"
+#include "core/util/check.h"
+
+namespace g2p {
+namespace {
+
+std::array<double, 7> PalmPose(const HandStream& h, int64_t t) {
+  const float* p = &h.joints[t * kHandJoints * 7];
+  return {p[0], p[1], p[2], p[3], p[4], p[5], p[6]};
+}
+
+Eigen::Matrix3d Rotation(const std::array<double, 7>& pose) {
+  return Eigen::Quaterniond(pose[3], pose[4], pose[5], pose[6]).normalized().toRotationMatrix();
+}
+
+// π(K, T_wc · p): pixels and the camera-frame depth.
+Eigen::Vector3d Project(const Recording& r, int64_t t, const Eigen::Vector3d& p) {
+  Eigen::Matrix4d T;
+  for (int i = 0; i < 16; ++i) T(i / 4, i % 4) = r.T_wc[t * 16 + i];
+  const Eigen::Vector3d c = T.topLeftCorner<3, 3>() * p + T.topRightCorner<3, 1>();
+  return {r.K[0] * c.x() / c.z() + r.K[2], r.K[4] * c.y() / c.z() + r.K[5], c.z()};
+}
+
+bool InImage(const Recording& r, const Eigen::Vector3d& uvz) {
+  return uvz.z() > 0 && uvz.x() >= 0 && uvz.x() < r.width && uvz.y() >= 0 && uvz.y() < r.height;
+}
+
+int32_t GameObject(const Recording& r, int hand, uint32_t t_c) {
+  int32_t best = -1;
+  int64_t gap = 16;  // within half a second of the kinematic contact
+  for (const GraspEvent& e : r.events)
+    if (e.kind == 0 && e.hand == hand && std::abs(static_cast<int64_t>(e.frame) - t_c) < gap) {
+      gap = std::abs(static_cast<int64_t>(e.frame) - t_c);
+      best = e.object;
+    }
+  return best;
+}
+
+}  // namespace
+
+std::array<float, 9> Subgoal(const std::array<double, 7>& c, const std::array<double, 7>& k) {
+  const Eigen::Matrix3d Rc = Rotation(c), Rk = Rotation(k);
+  const Eigen::Vector3d d = Rc.transpose() * (Eigen::Vector3d(k[0], k[1], k[2]) - Eigen::Vector3d(c[0], c[1], c[2]));
+  const Eigen::Matrix3d rel = Rc.transpose() * Rk;
+  return {float(d.x()),     float(d.y()),     float(d.z()),     float(rel(0, 0)), float(rel(1, 0)),
+          float(rel(2, 0)), float(rel(0, 1)), float(rel(1, 1)), float(rel(2, 1))};  // ρ: columns 1 and 2, stacked
+}
+
+void AppendLabels(const Recording& r, uint32_t rec, const std::vector<GraspInterval>& intervals, Labels& labels) {
+  if (labels.image_width == 0) {
+    labels.image_width = r.width;
+    labels.image_height = r.height;
+  }
+  G2P_CHECK(labels.image_width == r.width && labels.image_height == r.height,
+            "recordings of one labels file share a camera size", r.width, r.height, labels.image_width,
+            labels.image_height);
+  const int64_t lookback = static_cast<int64_t>(std::lround(labels.H_r_s * r.fps));
+  for (const GraspInterval& g : intervals) {
+    const HandStream& h = r.hand(g.hand);
+    GraspLabel gl;
+    gl.recording = rec;
+    gl.hand = static_cast<uint8_t>(g.hand);
+    gl.t_c = g.t_c;
+    gl.t_r = g.t_r;
+    gl.t_r_kp = g.t_r_kp;
+    gl.object = GameObject(r, g.hand, g.t_c);
+    gl.palm_c = PalmPose(h, g.t_c);
+    gl.palm_kp = PalmPose(h, g.t_r_kp);
+    gl.subgoal = Subgoal(gl.palm_c, gl.palm_kp);
+    const uint32_t index = static_cast<uint32_t>(labels.grasps.size());
+    labels.grasps.push_back(gl);
+    const Eigen::Vector3d anchor(gl.palm_c[0], gl.palm_c[1], gl.palm_c[2]);  // p_{t_c}
+    for (int64_t t = std::max<int64_t>(0, g.t_c - lookback); t <= g.t_r; ++t) {
+      const bool after = t > g.t_c;
+      if (after && !h.tracked[t]) {  // the current palm is unknown: a masked frame, not a guess
+        labels.frames.push_back({rec, static_cast<uint32_t>(t), index, 0, 0, 0});
+        continue;
+      }
+      const std::array<double, 7> now = PalmPose(h, t);
+      const Eigen::Vector3d uvz = Project(r, t, after ? Eigen::Vector3d(now[0], now[1], now[2]) : anchor);
+      const bool valid = InImage(r, uvz);
+      labels.frames.push_back({rec, static_cast<uint32_t>(t), index, valid ? float(uvz.x()) : 0.0f,
+                               valid ? float(uvz.y()) : 0.0f, static_cast<uint8_t>(valid)});
+    }
+  }
+}
+
+void WriteLabels(const std::string& path, const Labels& l) {
+  WriteAtomically(path, [&](const std::string& tmp) {
+    h5::Handle file = h5::CreateFile(tmp);
+    const h5::Location loc{file.get(), path};
+    h5::WriteAttribute(loc, "/", "schema", std::string(kLabelsSchema));
+    h5::WriteAttribute(loc, "/", "H_r_s", l.H_r_s);
+    h5::WriteAttribute(loc, "/", "heatmap", static_cast<int64_t>(l.heatmap));
+    h5::WriteAttribute(loc, "/", "image_width", l.image_width);
+    h5::WriteAttribute(loc, "/", "image_height", l.image_height);
+    h5::WriteStrings(loc, "/recordings", l.recordings);
+    const int64_t g = static_cast<int64_t>(l.grasps.size()), f = static_cast<int64_t>(l.frames.size());
+    std::vector<uint32_t> rec, tc, tr, tkp;
+    std::vector<uint8_t> hand;
+    std::vector<int32_t> object;
+    std::vector<double> palm_c, palm_kp;
+    std::vector<float> subgoal;
+    for (const GraspLabel& x : l.grasps) {
+      rec.push_back(x.recording);
+      hand.push_back(x.hand);
+      tc.push_back(x.t_c);
+      tr.push_back(x.t_r);
+      tkp.push_back(x.t_r_kp);
+      object.push_back(x.object);
+      palm_c.insert(palm_c.end(), x.palm_c.begin(), x.palm_c.end());
+      palm_kp.insert(palm_kp.end(), x.palm_kp.begin(), x.palm_kp.end());
+      subgoal.insert(subgoal.end(), x.subgoal.begin(), x.subgoal.end());
+    }
+    h5::Write(loc, "/grasps/recording", {g}, rec.data());
+    h5::Write(loc, "/grasps/hand", {g}, hand.data());
+    h5::Write(loc, "/grasps/t_c", {g}, tc.data());
+    h5::Write(loc, "/grasps/t_r", {g}, tr.data());
+    h5::Write(loc, "/grasps/t_r_kp", {g}, tkp.data());
+    h5::Write(loc, "/grasps/object", {g}, object.data());
+    h5::Write(loc, "/grasps/palm_c", {g, 7}, palm_c.data());
+    h5::Write(loc, "/grasps/palm_kp", {g, 7}, palm_kp.data());
+    h5::Write(loc, "/grasps/subgoal", {g, 9}, subgoal.data());
+    std::vector<uint32_t> frec, frame, fgrasp;
+    std::vector<float> uv;
+    std::vector<uint8_t> valid;
+    for (const FrameLabel& x : l.frames) {
+      frec.push_back(x.recording);
+      frame.push_back(x.frame);
+      fgrasp.push_back(x.grasp);
+      uv.push_back(x.u);
+      uv.push_back(x.v);
+      valid.push_back(x.valid);
+    }
+    h5::Write(loc, "/frames/recording", {f}, frec.data());
+    h5::Write(loc, "/frames/frame", {f}, frame.data());
+    h5::Write(loc, "/frames/grasp", {f}, fgrasp.data());
+    h5::Write(loc, "/frames/uv", {f, 2}, uv.data());
+    h5::Write(loc, "/frames/valid", {f}, valid.data());
+  });
+}
+
+Labels ReadLabels(const std::string& path) {
+  h5::Handle file = h5::OpenFile(path);
+  const h5::Location loc{file.get(), path};
+  const std::string schema = h5::HasAttribute(loc, "/", "schema") ? h5::ReadStringAttribute(loc, "/", "schema") : "";
+  if (schema != kLabelsSchema) G2P_FAIL(path, ": / (attr schema): '", schema, "', expected '", kLabelsSchema, "'");
+  Labels l;
+  l.H_r_s = h5::ReadNumberAttribute(loc, "/", "H_r_s");
+  l.heatmap = static_cast<int>(h5::ReadNumberAttribute(loc, "/", "heatmap"));
+  l.image_width = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/", "image_width"));
+  l.image_height = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/", "image_height"));
+  l.recordings = h5::ReadStrings(loc, "/recordings");
+  Shape dims;
+  const auto rec = h5::Read<uint32_t>(loc, "/grasps/recording", &dims);
+  const size_t g = rec.size();
+  auto need = [&](const std::string& ds, const Shape& want) {
+    if (h5::Dims(loc, ds) != want)
+      G2P_FAIL(path, ": ", ds, ": has shape ", ToString(h5::Dims(loc, ds)), ", expected ", ToString(want));
+  };
+  const int64_t G = static_cast<int64_t>(g);
+  for (const char* ds : {"/grasps/hand", "/grasps/t_c", "/grasps/t_r", "/grasps/t_r_kp", "/grasps/object"})
+    need(ds, {G});
+  need("/grasps/palm_c", {G, 7});
+  need("/grasps/palm_kp", {G, 7});
+  need("/grasps/subgoal", {G, 9});
+  const auto hand = h5::Read<uint8_t>(loc, "/grasps/hand");
+  const auto tc = h5::Read<uint32_t>(loc, "/grasps/t_c"), tr = h5::Read<uint32_t>(loc, "/grasps/t_r"),
+             tkp = h5::Read<uint32_t>(loc, "/grasps/t_r_kp");
+  const auto object = h5::Read<int32_t>(loc, "/grasps/object");
+  const auto pc = h5::Read<double>(loc, "/grasps/palm_c"), pk = h5::Read<double>(loc, "/grasps/palm_kp");
+  const auto sg = h5::Read<float>(loc, "/grasps/subgoal");
+  for (size_t i = 0; i < g; ++i) {
+    GraspLabel x;
+    x.recording = rec[i];
+    x.hand = hand[i];
+    x.t_c = tc[i];
+    x.t_r = tr[i];
+    x.t_r_kp = tkp[i];
+    x.object = object[i];
+    std::copy_n(&pc[7 * i], 7, x.palm_c.begin());
+    std::copy_n(&pk[7 * i], 7, x.palm_kp.begin());
+    std::copy_n(&sg[9 * i], 9, x.subgoal.begin());
+    if (x.recording >= l.recordings.size())
+      G2P_FAIL(path, ": /grasps/recording: row ", i, " names recording ", x.recording, " of ", l.recordings.size());
+    l.grasps.push_back(x);
+  }
+  const auto frec = h5::Read<uint32_t>(loc, "/frames/recording");
+  const int64_t F = static_cast<int64_t>(frec.size());
+  for (const char* ds : {"/frames/frame", "/frames/grasp", "/frames/valid"}) need(ds, {F});
+  need("/frames/uv", {F, 2});
+  const auto frame = h5::Read<uint32_t>(loc, "/frames/frame"), fg = h5::Read<uint32_t>(loc, "/frames/grasp");
+  const auto uv = h5::Read<float>(loc, "/frames/uv");
+  const auto valid = h5::Read<uint8_t>(loc, "/frames/valid");
+  for (int64_t i = 0; i < F; ++i) {
+    if (fg[i] >= g) G2P_FAIL(path, ": /frames/grasp: row ", i, " names grasp ", fg[i], " of ", g);
+    l.frames.push_back({frec[i], frame[i], fg[i], uv[2 * i], uv[2 * i + 1], valid[i]});
+  }
+  return l;
+}
+
+ContactScores ScoreContacts(const Recording& r, uint32_t rec, const Labels& labels, double grid_px) {
+  ContactScores s;
+  const double scale = static_cast<double>(labels.heatmap) / r.width;
+  for (const FrameLabel& f : labels.frames) {
+    if (f.recording != rec || !f.valid) continue;
+    const GraspLabel& g = labels.grasps[f.grasp];
+    if (f.frame > g.t_c) continue;  // lookback labels only
+    // The true contact this grasp is, by temporal IoU ≥ 0.5 on the same hand.
+    const TrueContact* truth = nullptr;
+    double best = 0.5;
+    for (const TrueContact& t : r.true_contacts) {
+      if (t.hand != g.hand) continue;
+      const double inter =
+          std::max<double>(0, std::min<double>(g.t_r, t.t_release) - std::max<double>(g.t_c, t.t_contact) + 1);
+      const double iou = inter / (std::max<double>(g.t_r, t.t_release) - std::min<double>(g.t_c, t.t_contact) + 1);
+      if (iou >= best) {
+        best = iou;
+        truth = &t;
+      }
+    }
+    if (!truth) continue;
+    const double* p = &r.hand(g.hand).true_palm[truth->t_contact * 7];
+    const Eigen::Vector3d uvz = Project(r, f.frame, Eigen::Vector3d(p[0], p[1], p[2]));
+    if (uvz.z() <= 0) continue;
+    ++s.labels;
+    s.hits += std::hypot(uvz.x() - f.u, uvz.y() - f.v) * scale <= grid_px;
+  }
+  return s;
+}
+
+}  // namespace g2p

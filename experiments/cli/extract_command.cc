@@ -1,0 +1,100 @@
+// `g2p extract`: grasp intervals, Eq. 1 contact labels and Eq. 2 sub-goals from recordings into
+// one g2p.labels/1 file, with a summary of what every rule kept and rejected and, where the
+// recordings carry simulator truth, how good the labels are.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+
+#include "core/gameplay/affordance_labels.h"
+#include "core/gameplay/label_quality.h"
+#include "core/parallel/parallel.h"
+#include "experiments/cli/command.h"
+
+namespace g2p::cli {
+namespace {
+
+int RunExtract(const po::variables_map& vm) {
+  const auto files = vm["files"].as<std::vector<std::string>>();
+  GraspConfig config;
+  const std::string mode = vm["thresholds"].as<std::string>();
+  if (mode == "bimodal") {
+    config.thresholds = GraspConfig::Thresholds::kBimodal;
+  } else if (mode != "percentile") {
+    throw UsageError("--thresholds must be percentile (the paper's) or bimodal, got '" + mode + "'");
+  }
+  struct PerFile {
+    Recording r;
+    std::vector<GraspInterval> intervals;
+    GraspRuleCounts counts;
+  };
+  std::vector<PerFile> per(files.size());
+  std::mutex print;
+  int done = 0;
+  ParallelFor(static_cast<int64_t>(files.size()), 1, [&](int64_t lo, int64_t hi) {
+    for (int64_t i = lo; i < hi; ++i) {
+      per[i].r = ReadRecording(files[i]);
+      per[i].intervals = DetectGraspIntervals(per[i].r, config, &per[i].counts);
+      std::lock_guard<std::mutex> lock(print);
+      std::cerr << "\rextract: " << ++done << "/" << files.size() << " recordings" << std::flush;
+    }
+  });
+  std::cerr << "\n";
+  Labels labels;
+  GraspRuleCounts total;
+  IntervalScores scores;
+  ContactScores contacts;
+  for (size_t i = 0; i < files.size(); ++i) {
+    labels.recordings.push_back(std::filesystem::path(files[i]).filename().string());
+    AppendLabels(per[i].r, static_cast<uint32_t>(i), per[i].intervals, labels);
+    const GraspRuleCounts& c = per[i].counts;
+    total.candidates += c.candidates;
+    total.too_short += c.too_short;
+    total.truncated += c.truncated;
+    total.low_motion += c.low_motion;
+    total.no_keypoint += c.no_keypoint;
+    total.cut_by_dropout += c.cut_by_dropout;
+    total.kept += c.kept;
+    if (!per[i].r.true_contacts.empty()) {
+      const IntervalScores s = ScoreIntervals(per[i].r, per[i].intervals);
+      scores.detected += s.detected;
+      scores.truth += s.truth;
+      scores.matched += s.matched;
+      const ContactScores k = ScoreContacts(per[i].r, static_cast<uint32_t>(i), labels);
+      contacts.labels += k.labels;
+      contacts.hits += k.hits;
+    }
+  }
+  WriteLabels(vm["out"].as<std::string>(), labels);
+  int valid = 0;
+  for (const auto& f : labels.frames) valid += f.valid;
+  std::printf("thresholds: %s\n", mode.c_str());
+  std::printf(
+      "candidates %d: %d too short (<%d frames), %d with <%.0f cm pre-contact motion, %d without a still keypoint\n",
+      total.candidates, total.too_short, config.min_frames, total.low_motion, config.min_precontact_m * 100,
+      total.no_keypoint);
+  std::printf("kept %d grasps (%d truncated at %.0f s, %d ended by a dropout), %zu labelled frames (%d valid)\n",
+              total.kept, total.truncated, config.max_seconds, total.cut_by_dropout, labels.frames.size(), valid);
+  if (scores.truth > 0)
+    std::printf("against /truth: interval recall %.3f, precision %.3f; contact PCK@2 %.1f%% of %d lookback labels\n",
+                scores.recall(), scores.precision(), 100 * contacts.pck(), contacts.labels);
+  std::printf("wrote %s\n", vm["out"].as<std::string>().c_str());
+  return 0;
+}
+
+}  // namespace
+
+Command ExtractCommand() {
+  return {"extract", "grasp intervals, contact labels (Eq. 1) and sub-goals (Eq. 2) into a g2p.labels/1 file",
+          "g2p extract --out LABELS.h5 REC.h5 ... [--thresholds percentile|bimodal] [--threads N]",
+          [](po::options_description& d, po::positional_options_description& p) {
+            d.add_options()("out", po::value<std::string>()->required(), "labels file to write")(
+                "files", po::value<std::vector<std::string>>()->required()->multitoken(), "recordings")(
+                "thresholds", po::value<std::string>()->default_value("percentile"),
+                "curl thresholds: percentile (the paper's 35th/55th) or bimodal (see README)");
+            p.add("files", -1);
+          },
+          RunExtract};
+}
+
+}  // namespace g2p::cli
