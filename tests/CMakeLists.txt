@@ -28,3 +28,5 @@ g2p_test(sim_tests LIBS g2p_sim SOURCES
 )
 add_test(NAME kitchen.play_recordings
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/play_test.sh $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})
+add_test(NAME gameplay.extract_labels
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/extract_test.sh $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# `g2p extract` on fresh play: labels an independent numpy reader recomputes (Eq. 1, Eq. 2,
+# the validity mask), and malformed input refused with no labels file left behind.
+# Usage: extract_test.sh PATH/TO/g2p SOURCE_DIR
+set -u
+g2p=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+ok() { echo "ok   $1"; }
+bad() { echo "FAIL $1"; fail=$((fail + 1)); }
+"$g2p" play --players 2 --minutes 1 --seed 3 --out "$tmp/rec" >/dev/null 2>&1 || bad "play"
+"$g2p" extract --thresholds bimodal --out "$tmp/labels.h5" "$tmp/rec"/*.h5 >"$tmp/out.txt" 2>&1 && ok "extract exits 0" || bad "extract exits 0"
+grep -q "against /truth: interval recall" "$tmp/out.txt" && ok "reports label quality against /truth" || bad "reports label quality"
+if /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null; then
+  /usr/bin/python3 "$src/tests/reference/check_labels.py" "$tmp/labels.h5" "$tmp/rec" && ok "Eq. 1 and Eq. 2 recomputed independently" || bad "independent recomputation"
+else
+  echo "skip recomputation: python3-h5py not installed"
+fi
+cp "$tmp/rec/kitchen_s3_p00.h5" "$tmp/cut.h5" && truncate -s 100000 "$tmp/cut.h5"
+"$g2p" extract --out "$tmp/bad.h5" "$tmp/cut.h5" >"$tmp/err.txt" 2>&1
+rc=$?
+[[ $rc -ne 0 && ! -e "$tmp/bad.h5" ]] && grep -q "cut.h5" "$tmp/err.txt" && ok "a truncated recording: error naming it, no labels file" || bad "truncated recording refused (rc=$rc)"
+"$g2p" extract --thresholds median --out "$tmp/x.h5" "$tmp/rec"/*.h5 >/dev/null 2>&1
+[[ $? -eq 2 ]] && ok "unknown --thresholds is a usage error" || bad "unknown --thresholds"
+echo "$((5 - fail)) passed, $fail failed"
+[[ $fail -eq 0 ]]
