@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "core/gameplay/label_quality.h"
 #include "core/io/atomic_file.h"
 #include "core/io/hdf5_util.h"
 #include "core/util/check.h"
@@ -218,9 +219,7 @@ ContactScores ScoreContacts(const Recording& r, uint32_t rec, const Labels& labe
     double best = 0.5;
     for (const TrueContact& t : r.true_contacts) {
       if (t.hand != g.hand) continue;
-      const double inter =
-          std::max<double>(0, std::min<double>(g.t_r, t.t_release) - std::max<double>(g.t_c, t.t_contact) + 1);
-      const double iou = inter / (std::max<double>(g.t_r, t.t_release) - std::min<double>(g.t_c, t.t_contact) + 1);
+      const double iou = TemporalIoU(g.t_c, g.t_r, t.t_contact, t.t_release);
       if (iou >= best) {
         best = iou;
         truth = &t;

@@ -6,6 +6,11 @@
 
 namespace g2p {
 
+double TemporalIoU(uint32_t a0, uint32_t a1, uint32_t b0, uint32_t b1) {
+  const double inter = std::max<double>(0, std::min<double>(a1, b1) - std::max<double>(a0, b0) + 1);
+  return inter / (std::max<double>(a1, b1) - std::min<double>(a0, b0) + 1);
+}
+
 IntervalScores ScoreIntervals(const Recording& r, const std::vector<GraspInterval>& detected, double min_iou) {
   IntervalScores s;
   s.detected = static_cast<int>(detected.size());
@@ -16,10 +21,8 @@ IntervalScores ScoreIntervals(const Recording& r, const std::vector<GraspInterva
       const GraspInterval& d = detected[i];
       const TrueContact& t = r.true_contacts[j];
       if (d.hand != t.hand) continue;
-      const double inter =
-          std::max<double>(0, std::min<double>(d.t_r, t.t_release) - std::max<double>(d.t_c, t.t_contact) + 1);
-      const double uni = std::max<double>(d.t_r, t.t_release) - std::min<double>(d.t_c, t.t_contact) + 1;
-      if (inter / uni >= min_iou) pairs.emplace_back(inter / uni, static_cast<int>(i), static_cast<int>(j));
+      const double iou = TemporalIoU(d.t_c, d.t_r, t.t_contact, t.t_release);
+      if (iou >= min_iou) pairs.emplace_back(iou, static_cast<int>(i), static_cast<int>(j));
     }
   std::sort(pairs.rbegin(), pairs.rend());
   std::vector<bool> used_d(detected.size()), used_t(r.true_contacts.size());

@@ -5,11 +5,7 @@
 set -u
 g2p=$1
 src=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-ok() { echo "ok   $1"; }
-bad() { echo "FAIL $1"; fail=$((fail + 1)); }
+source "$(dirname "$0")/lib.sh"
 "$g2p" play --players 2 --minutes 1 --seed 3 --out "$tmp/rec" >/dev/null 2>&1 || bad "play"
 "$g2p" extract --thresholds bimodal --out "$tmp/labels.h5" "$tmp/rec"/*.h5 >"$tmp/out.txt" 2>&1 && ok "extract exits 0" || bad "extract exits 0"
 grep -q "against /truth: interval recall" "$tmp/out.txt" && ok "reports label quality against /truth" || bad "reports label quality"

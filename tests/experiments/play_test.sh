@@ -5,11 +5,7 @@
 set -u
 g2p=$1
 src=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-ok() { echo "ok   $1"; }
-bad() { echo "FAIL $1"; fail=$((fail + 1)); }
+source "$(dirname "$0")/lib.sh"
 
 "$g2p" play --players 2 --minutes 1 --seed 0 --out "$tmp/a" --threads 1 >/dev/null 2>&1 || bad "play exits 0"
 "$g2p" play --players 2 --minutes 1 --seed 0 --out "$tmp/b" --threads 2 >/dev/null 2>&1 || bad "play exits 0 (2 threads)"
