@@ -98,6 +98,10 @@ std::vector<GraspInterval> DetectGraspIntervals(const Recording& r, const GraspC
       }
       t = end + 1;
       ++n.candidates;
+      if (onset > 0 && !hs.tracked[onset - 1]) {  // reappeared closed: the closure happened unseen
+        ++n.resumed_closed;
+        continue;
+      }
       // The fingers close while the hand decelerates onto the object: t_c is the slowest frame
       // near the coarse onset (tracked frames only).
       int64_t tc = onset;

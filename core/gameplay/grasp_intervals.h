@@ -42,6 +42,7 @@ struct GraspInterval {
 
 struct GraspRuleCounts {  // what happened to every candidate closure, per rule
   int candidates = 0, too_short = 0, truncated = 0, low_motion = 0, no_keypoint = 0, cut_by_dropout = 0, kept = 0;
+  int resumed_closed = 0;  // the hand came back from a dropout already closed: no onset seen, not a grasp
   double low_threshold[2] = {0, 0}, high_threshold[2] = {0, 0};
 };
 

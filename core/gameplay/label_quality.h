@@ -17,7 +17,9 @@ struct IntervalScores {
 // Temporal IoU of two inclusive frame intervals.
 double TemporalIoU(uint32_t a0, uint32_t a1, uint32_t b0, uint32_t b1);
 
-// One-to-one matching, same hand, temporal IoU of [t_c, t_r] ≥ min_iou, greedy by IoU.
-IntervalScores ScoreIntervals(const Recording& r, const std::vector<GraspInterval>& detected, double min_iou = 0.5);
+// One-to-one matching, same hand: a detected interval is a true grasp when its contact frame is
+// within `max_onset_s` of the true one and the two overlap (greedy by onset gap). Onsets, not
+// IoU: the labelling truncates intervals at 3 s by design, and true holds can last a minute.
+IntervalScores ScoreIntervals(const Recording& r, const std::vector<GraspInterval>& detected, double max_onset_s = 0.5);
 
 }  // namespace g2p

@@ -55,6 +55,7 @@ int RunExtract(const po::variables_map& vm) {
     total.no_keypoint += c.no_keypoint;
     total.cut_by_dropout += c.cut_by_dropout;
     total.kept += c.kept;
+    total.resumed_closed += c.resumed_closed;
     if (!per[i].r.true_contacts.empty()) {
       const IntervalScores s = ScoreIntervals(per[i].r, per[i].intervals);
       scores.detected += s.detected;
@@ -70,9 +71,10 @@ int RunExtract(const po::variables_map& vm) {
   for (const auto& f : labels.frames) valid += f.valid;
   std::printf("thresholds: %s\n", mode.c_str());
   std::printf(
-      "candidates %d: %d too short (<%d frames), %d with <%.0f cm pre-contact motion, %d without a still keypoint\n",
-      total.candidates, total.too_short, config.min_frames, total.low_motion, config.min_precontact_m * 100,
-      total.no_keypoint);
+      "candidates %d: %d reappeared closed after a dropout, %d too short (<%d frames), %d with <%.0f cm pre-contact "
+      "motion, %d without a still keypoint\n",
+      total.candidates, total.resumed_closed, total.too_short, config.min_frames, total.low_motion,
+      config.min_precontact_m * 100, total.no_keypoint);
   std::printf("kept %d grasps (%d truncated at %.0f s, %d ended by a dropout), %zu labelled frames (%d valid)\n",
               total.kept, total.truncated, config.max_seconds, total.cut_by_dropout, labels.frames.size(), valid);
   if (scores.truth > 0)

@@ -123,5 +123,16 @@ TEST(GraspIntervals, ADropoutEndsTheIntervalWithoutBridging) {
   for (const auto& i : g) EXPECT_FALSE(i.t_c < 160 && i.t_r >= 150) << "an interval bridges the dropout";
 }
 
+TEST(GraspIntervals, AHandReappearingClosedIsNotANewGrasp) {
+  // Lost mid-hold and found again still closed: the onset was never seen, so no second grasp.
+  Recording r = Scripted({{100, 300}});
+  for (int t = 150; t < 160; ++t) r.right.tracked[t] = 0;
+  GraspConfig c;
+  c.thresholds = GraspConfig::Thresholds::kBimodal;
+  GraspRuleCounts n;
+  EXPECT_EQ(DetectGraspIntervals(r, c, &n).size(), 1u);
+  EXPECT_EQ(n.resumed_closed, 1);
+}
+
 }  // namespace
 }  // namespace g2p
