@@ -12,11 +12,12 @@ add_library(g2p_core
   optim/optimizer.cc
   io/atomic_file.cc io/safetensors.cc io/hdf5_util.cc io/recording.cc
   geometry/rotation6d.cc
-  gameplay/finger_curl.cc gameplay/segment.cc gameplay/grasp_intervals.cc gameplay/label_quality.cc gameplay/affordance_labels.cc
+  gameplay/finger_curl.cc gameplay/segment.cc gameplay/grasp_intervals.cc gameplay/label_quality.cc gameplay/affordance_labels.cc gameplay/palm_refinement.cc
 )
 target_include_directories(g2p_core PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(HDF5 REQUIRED COMPONENTS C)
-target_link_libraries(g2p_core PUBLIC TBB::tbb PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+find_package(Ceres REQUIRED)
+target_link_libraries(g2p_core PUBLIC TBB::tbb PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json Ceres::ceres ${HDF5_C_LIBRARIES})
 # Public so tests (and later formats) can use core/io/hdf5_util.h; only .cc files include it.
 target_include_directories(g2p_core PUBLIC ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(g2p_core PRIVATE ${HDF5_C_DEFINITIONS})

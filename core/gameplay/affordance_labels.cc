@@ -2,9 +2,11 @@
 #include "core/gameplay/affordance_labels.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 #include "core/gameplay/label_quality.h"
+#include "core/gameplay/palm_refinement.h"
 #include "core/io/atomic_file.h"
 #include "core/io/hdf5_util.h"
 #include "core/util/check.h"
@@ -54,7 +56,9 @@ std::array<float, 9> Subgoal(const std::array<double, 7>& c, const std::array<do
           float(rel(2, 0)), float(rel(0, 1)), float(rel(1, 1)), float(rel(2, 1))};  // ρ: columns 1 and 2, stacked
 }
 
-void AppendLabels(const Recording& r, uint32_t rec, const std::vector<GraspInterval>& intervals, Labels& labels) {
+void AppendLabels(const Recording& r, uint32_t rec, const std::vector<GraspInterval>& intervals, Labels& labels,
+                  bool refine) {
+  const std::array<HandTemplate, 2> templates = {BuildHandTemplate(r.left), BuildHandTemplate(r.right)};
   if (labels.image_width == 0) {
     labels.image_width = r.width;
     labels.image_height = r.height;
@@ -72,8 +76,8 @@ void AppendLabels(const Recording& r, uint32_t rec, const std::vector<GraspInter
     gl.t_r = g.t_r;
     gl.t_r_kp = g.t_r_kp;
     gl.object = GameObject(r, g.hand, g.t_c);
-    gl.palm_c = PalmPose(h, g.t_c);
-    gl.palm_kp = PalmPose(h, g.t_r_kp);
+    gl.palm_c = refine ? RefinePalm(h, g.t_c, templates[g.hand]) : PalmPose(h, g.t_c);
+    gl.palm_kp = refine ? RefinePalm(h, g.t_r_kp, templates[g.hand]) : PalmPose(h, g.t_r_kp);
     gl.subgoal = Subgoal(gl.palm_c, gl.palm_kp);
     const uint32_t index = static_cast<uint32_t>(labels.grasps.size());
     labels.grasps.push_back(gl);
@@ -233,6 +237,42 @@ ContactScores ScoreContacts(const Recording& r, uint32_t rec, const Labels& labe
     s.hits += std::hypot(uvz.x() - f.u, uvz.y() - f.v) * scale <= grid_px;
   }
   return s;
+}
+
+SubgoalErrors ScoreSubgoals(const Recording& r, uint32_t rec, const Labels& labels) {
+  SubgoalErrors e;
+  // Relative motion (position in the contact frame, rotation) between two poses.
+  auto relative = [](const std::array<double, 7>& c, const std::array<double, 7>& k) {
+    const Eigen::Matrix3d Rc = Rotation(c);
+    return std::make_pair(
+        Eigen::Vector3d(Rc.transpose() * (Eigen::Vector3d(k[0], k[1], k[2]) - Eigen::Vector3d(c[0], c[1], c[2]))),
+        Eigen::Matrix3d(Rc.transpose() * Rotation(k)));
+  };
+  auto geodesic = [](const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+    return std::acos(std::clamp(((a * b.transpose()).trace() - 1.0) / 2.0, -1.0, 1.0));
+  };
+  for (const GraspLabel& g : labels.grasps) {
+    if (g.recording != rec) continue;
+    const HandStream& h = r.hand(g.hand);
+    if (h.true_palm.empty()) return e;
+    std::array<double, 7> tc{}, tk{};
+    std::copy_n(&h.true_palm[g.t_c * 7], 7, tc.begin());
+    std::copy_n(&h.true_palm[g.t_r_kp * 7], 7, tk.begin());
+    const auto truth = relative(tc, tk), est = relative(g.palm_c, g.palm_kp),
+               raw = relative(PalmPose(h, g.t_c), PalmPose(h, g.t_r_kp));
+    e.position += (est.first - truth.first).norm();
+    e.rotation += geodesic(est.second, truth.second);
+    e.raw_position += (raw.first - truth.first).norm();
+    e.raw_rotation += geodesic(raw.second, truth.second);
+    ++e.grasps;
+  }
+  if (e.grasps) {
+    e.position /= e.grasps;
+    e.rotation /= e.grasps;
+    e.raw_position /= e.grasps;
+    e.raw_rotation /= e.grasps;
+  }
+  return e;
 }
 
 }  // namespace g2p

@@ -4,8 +4,9 @@
 // Eq. 1: u_t = π(K, T_wc,t · p_τ(t)), τ(t) = t_c on [t_c − H_r, t_c] and t after t_c; each frame
 // uses its own camera; z ≤ 0 or outside the image ⇒ masked (and frames after t_c whose hand is
 // untracked, whose palm is unknown). Eq. 2: δ = [R_tcᵀ(p_kp − p_tc), ρ(R_tcᵀ R_kp)] with ρ the
-// first two columns stacked. Palm poses here are the tracked palm joint; the Ceres refinement
-// replaces them when it lands.
+// first two columns stacked. With `refine`, the palm poses at t_c and t_r^kp are refined with
+// Ceres (palm_refinement.h) and p_tc of Eq. 1 is the refined position; off by default because
+// on the replica's headset model it measured worse than the tracked palm joint (README).
 #pragma once
 
 #include <array>
@@ -45,7 +46,16 @@ struct Labels {
 };
 
 // Appends the labels of one recording (index `rec` in labels.recordings).
-void AppendLabels(const Recording& r, uint32_t rec, const std::vector<GraspInterval>& intervals, Labels& labels);
+void AppendLabels(const Recording& r, uint32_t rec, const std::vector<GraspInterval>& intervals, Labels& labels,
+                  bool refine = false);
+
+// Sub-goal error against /truth (the true palm poses at the same t_c and t_r^kp): mean position
+// error (m) and geodesic rotation error (rad), for the labels' poses and for the raw palm joint.
+struct SubgoalErrors {
+  int grasps = 0;
+  double position = 0, rotation = 0, raw_position = 0, raw_rotation = 0;
+};
+SubgoalErrors ScoreSubgoals(const Recording& r, uint32_t rec, const Labels& labels);
 
 // δ of Eq. 2 from two palm poses (position + quaternion wxyz).
 std::array<float, 9> Subgoal(const std::array<double, 7>& contact, const std::array<double, 7>& keypoint);

@@ -69,10 +69,16 @@ void WriteSegmentsCsv(const std::string& path, const std::string& recording, con
     static const char* kPredicates[] = {"spatial", "count", "volume"};
     for (size_t i = 0; i < segments.size(); ++i) {
       const Segment& s = segments[i];
-      std::string anchors;  // "g:frame:hand:object" / "r:…", ';'-separated
-      for (const GraspEvent& g : s.anchors)
-        anchors += (anchors.empty() ? "" : ";") + std::string(g.kind == 0 ? "g:" : "r:") + std::to_string(g.frame) +
-                   ":" + std::to_string(g.hand) + ":" + std::to_string(g.object);
+      std::string anchors;                     // "g:frame:hand:object" / "r:…", ';'-separated
+      for (const GraspEvent& g : s.anchors) {  // appends, not a chain of temporaries
+        if (!anchors.empty()) anchors += ';';
+        anchors += g.kind == 0 ? "g:" : "r:";
+        anchors += std::to_string(g.frame);
+        anchors += ':';
+        anchors += std::to_string(g.hand);
+        anchors += ':';
+        anchors += std::to_string(g.object);
+      }
       out << Quoted(recording) << ',' << i << ',' << s.start << ',' << s.end << ',' << Quoted(s.recipe) << ','
           << s.subtask << ',' << s.primitive << ',' << (s.predicate >= 0 ? kPredicates[s.predicate] : "none") << ','
           << (s.success ? 1 : 0) << ',' << s.success_frame << ',' << Quoted(anchors) << ',' << Quoted(s.prompt_en)

@@ -44,9 +44,10 @@ int RunExtract(const po::variables_map& vm) {
   GraspRuleCounts total;
   IntervalScores scores;
   ContactScores contacts;
+  SubgoalErrors subgoals;
   for (size_t i = 0; i < files.size(); ++i) {
     labels.recordings.push_back(std::filesystem::path(files[i]).filename().string());
-    AppendLabels(per[i].r, static_cast<uint32_t>(i), per[i].intervals, labels);
+    AppendLabels(per[i].r, static_cast<uint32_t>(i), per[i].intervals, labels, vm.count("refine") > 0);
     const GraspRuleCounts& c = per[i].counts;
     total.candidates += c.candidates;
     total.too_short += c.too_short;
@@ -64,6 +65,12 @@ int RunExtract(const po::variables_map& vm) {
       const ContactScores k = ScoreContacts(per[i].r, static_cast<uint32_t>(i), labels);
       contacts.labels += k.labels;
       contacts.hits += k.hits;
+      const SubgoalErrors e = ScoreSubgoals(per[i].r, static_cast<uint32_t>(i), labels);
+      subgoals.position += e.position * e.grasps;
+      subgoals.rotation += e.rotation * e.grasps;
+      subgoals.raw_position += e.raw_position * e.grasps;
+      subgoals.raw_rotation += e.raw_rotation * e.grasps;
+      subgoals.grasps += e.grasps;
     }
   }
   WriteLabels(vm["out"].as<std::string>(), labels);
@@ -80,6 +87,13 @@ int RunExtract(const po::variables_map& vm) {
   if (scores.truth > 0)
     std::printf("against /truth: interval recall %.3f, precision %.3f; contact PCK@2 %.1f%% of %d lookback labels\n",
                 scores.recall(), scores.precision(), 100 * contacts.pck(), contacts.labels);
+  if (subgoals.grasps > 0) {
+    const double n = subgoals.grasps;
+    std::printf("sub-goal error vs /truth over %d grasps: raw palm joint %.1f mm / %.2f°, %s %.1f mm / %.2f°\n",
+                subgoals.grasps, 1000 * subgoals.raw_position / n, subgoals.raw_rotation / n * 57.2958,
+                vm.count("refine") ? "Ceres-refined" : "labels (raw, as the default)", 1000 * subgoals.position / n,
+                subgoals.rotation / n * 57.2958);
+  }
   std::printf("wrote %s\n", vm["out"].as<std::string>().c_str());
   return 0;
 }
@@ -87,16 +101,19 @@ int RunExtract(const po::variables_map& vm) {
 }  // namespace
 
 Command ExtractCommand() {
-  return {"extract", "grasp intervals, contact labels (Eq. 1) and sub-goals (Eq. 2) into a g2p.labels/1 file",
-          "g2p extract --out LABELS.h5 REC.h5 ... [--thresholds percentile|bimodal] [--threads N]",
-          [](po::options_description& d, po::positional_options_description& p) {
-            d.add_options()("out", po::value<std::string>()->required(), "labels file to write")(
-                "files", po::value<std::vector<std::string>>()->required()->multitoken(), "recordings")(
-                "thresholds", po::value<std::string>()->default_value("percentile"),
-                "curl thresholds: percentile (the paper's 35th/55th) or bimodal (see README)");
-            p.add("files", -1);
-          },
-          RunExtract};
+  return {
+      "extract", "grasp intervals, contact labels (Eq. 1) and sub-goals (Eq. 2) into a g2p.labels/1 file",
+      "g2p extract --out LABELS.h5 REC.h5 ... [--thresholds percentile|bimodal] [--threads N]",
+      [](po::options_description& d, po::positional_options_description& p) {
+        d.add_options()("out", po::value<std::string>()->required(), "labels file to write")(
+            "files", po::value<std::vector<std::string>>()->required()->multitoken(), "recordings")(
+            "thresholds", po::value<std::string>()->default_value("percentile"),
+            "curl thresholds: percentile (the paper's 35th/55th) or bimodal (see README)")(
+            "refine",
+            "refine the palm poses of Eq. 2 with Ceres (off by default: on the replica it measured worse, see README)");
+        p.add("files", -1);
+      },
+      RunExtract};
 }
 
 }  // namespace g2p::cli

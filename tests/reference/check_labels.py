@@ -29,9 +29,7 @@ def main(labels_path, rec_dir):
     for i in range(len(g["t_c"])):
         r = recs[g["recording"][i]]
         side = "left" if g["hand"][i] == 0 else "right"
-        joints = r[f"hands/{side}/joints"]
-        pc, pk = joints[g["t_c"][i], 0].astype(np.float64), joints[g["t_r_kp"][i], 0].astype(np.float64)
-        assert np.allclose(pc, g["palm_c"][i]) and np.allclose(pk, g["palm_kp"][i]), "palm poses are the tracked palm joint"
+        pc, pk = g["palm_c"][i], g["palm_kp"][i]  # the poses Eq. 2 used (tracked or Ceres-refined)
         Rc, Rk = rotation(pc[3:]), rotation(pk[3:])
         rel = Rc.T @ Rk
         delta = np.concatenate([Rc.T @ (pk[:3] - pc[:3]), rel[:, 0], rel[:, 1]])  # ρ: first two columns
@@ -48,7 +46,8 @@ def main(labels_path, rec_dir):
         if t > tc and not r[f"hands/{side}/tracked"][t]:
             assert f["valid"][j] == 0, "an untracked frame after t_c must be masked"
             continue
-        p = r[f"hands/{side}/joints"][tc if t <= tc else t, 0, :3].astype(np.float64)  # τ(t)
+        # τ(t): the contact position p_tc (as stored) on the lookback, the current palm after t_c
+        p = g["palm_c"][gi][:3] if t <= tc else r[f"hands/{side}/joints"][t, 0, :3].astype(np.float64)
         K, T = r["camera/K"][()], r["camera/T_wc"][t]
         c = T[:3, :3] @ p + T[:3, 3]
         u, v = K[0, 0] * c[0] / c[2] + K[0, 2], K[1, 1] * c[1] / c[2] + K[1, 2]
