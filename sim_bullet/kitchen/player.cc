@@ -73,13 +73,6 @@ PlayerStyle PlayerStyle::Sample(Rng& rng) {
   return s;
 }
 
-Eigen::Isometry3d PlayerState::Head() const {
-  // Head above the feet, looking at the gaze point.
-  Eigen::Isometry3d head = Eigen::Isometry3d::Identity();
-  head.translation() = Vector3d(body.x(), body.y(), 0.0);
-  return head;
-}
-
 Player::Player(PlayerStyle style, uint64_t seed, const Layout& layout)
     : style_(style), rng_(seed, 0x91a7), layout_(layout), models_{HandModel(Side::kLeft), HandModel(Side::kRight)} {
   dominant_ = style.dominant == Side::kLeft ? 0 : 1;
@@ -90,7 +83,7 @@ Player::Player(PlayerStyle style, uint64_t seed, const Layout& layout)
   for (int h = 0; h < 2; ++h) {
     state_.hands[h].curl.fill(0.15);
     state_.hands[h].wrist.linear() =
-        PalmFacing(Vector3d(0, 0, -1), Vector3d(std::cos(state_.yaw), std::sin(state_.yaw), 0), h).toRotationMatrix();
+        PalmFacing(Vector3d(0, 0, -1), Vector3d(std::cos(state_.yaw), std::sin(state_.yaw), 0)).toRotationMatrix();
     const Vector3d palm = RestPalm(h);
     state_.hands[h].wrist.translation() =
         palm - state_.hands[h].wrist.linear() * Vector3d(h == 0 ? -0.004 : 0.004, 0, -0.055);
@@ -107,7 +100,7 @@ Vector3d Player::RestPalm(int hand) const {
   return Vector3d(xy.x(), xy.y(), style_.eye_height - 0.62);
 }
 
-Quaterniond Player::PalmFacing(const Vector3d& approach, const Vector3d& fingers, int hand) const {
+Quaterniond Player::PalmFacing(const Vector3d& approach, const Vector3d& fingers) const {
   // Hand frame: +y dorsal, −z along the fingers; the palm (−y) faces along the approach.
   const Vector3d y = -approach.normalized();
   Vector3d z = -(fingers - fingers.dot(y) * y);
@@ -115,7 +108,6 @@ Quaterniond Player::PalmFacing(const Vector3d& approach, const Vector3d& fingers
   z.normalize();
   Eigen::Matrix3d r;
   r << y.cross(z), y, z;
-  (void)hand;
   return Quaterniond(r);
 }
 
@@ -171,12 +163,12 @@ void Player::Reach(int hand, const Vector3d& palm, const Quaterniond& q, double 
   actions_.push_back(a);
 }
 
-Quaterniond Player::GraspAt(int hand, int object, const KitchenWorld& w, const Vector3d& grasp,
-                            const Vector3d& approach, const Vector3d* fingers) {
+Quaterniond Player::GraspAt(int hand, int object, const Vector3d& grasp, const Vector3d& approach,
+                            const Vector3d* fingers) {
   const Vector3d f =
       fingers ? *fingers
               : (approach.z() < -0.7 ? Vector3d(std::cos(state_.yaw), std::sin(state_.yaw), 0) : Vector3d(0, 0, -1));
-  const Quaterniond q = PalmFacing(approach, f, hand);
+  const Quaterniond q = PalmFacing(approach, f);
   const double dist = (grasp - RestPalm(hand)).norm();
   // Via a pre-grasp point 9–13 cm back along the approach: the last stretch is the approach.
   Reach(hand, grasp - approach * Jitter(0.09, 0.13), q, 0.45 + 0.5 * dist, 0.25);
@@ -187,7 +179,6 @@ Quaterniond Player::GraspAt(int hand, int object, const KitchenWorld& w, const V
   g.object = object;
   g.seconds = kFrame;
   actions_.push_back(g);
-  (void)w;
   return q;
 }
 
@@ -210,8 +201,7 @@ int Player::ChooseHand(const Vector3d& object) {
   return rng_.Uniform() < 0.85 ? dominant_ : 1 - dominant_;
 }
 
-void Player::PlanPickPlace(const Subtask& s, const KitchenWorld& w, int object, const Vector3d& goal, bool mistake) {
-  (void)s;
+void Player::PlanPickPlace(const KitchenWorld& w, int object, const Vector3d& goal, bool mistake) {
   const int hand = ChooseHand(V(w.Pose(object).translation()));
   const ObjectKind& k = w.kind(object);
   const Vector3d origin = V(w.Pose(object).translation());
@@ -223,7 +213,7 @@ void Player::PlanPickPlace(const Subtask& s, const KitchenWorld& w, int object, 
   const Vector3d grasp =
       top ? Vector3d(origin + Vector3d(0, 0, height + 0.02))
           : Vector3d(origin + Vector3d(0, 0, 0.6 * height) - Vector3d(a.x(), a.y(), 0).normalized() * radius);
-  const Quaterniond q = GraspAt(hand, object, w, grasp, a);
+  const Quaterniond q = GraspAt(hand, object, grasp, a);
   const Vector3d offset = grasp - origin;  // palm relative to the object's origin, kept while carried
   Reach(hand, grasp + Vector3d(0, 0, Jitter(0.12, 0.2)), q, 0.5, style_.grip_curl);  // lift
   Vector3d place = goal;
@@ -241,7 +231,7 @@ void Player::PlanPour(const Subtask& s, const KitchenWorld& w, const Liquids& l,
   const Vector3d a = ApproachDirection(origin, false);
   const Vector3d grasp =
       origin + Vector3d(0, 0, 0.5 * k.height) - Vector3d(a.x(), a.y(), 0).normalized() * (k.rim_radius + 0.015);
-  const Quaterniond q = GraspAt(hand, source, w, grasp, a);
+  const Quaterniond q = GraspAt(hand, source, grasp, a);
   Reach(hand, grasp + Vector3d(0, 0, Jitter(0.12, 0.2)), q, 0.5, style_.grip_curl);  // lift before walking
   const Vector3d rim = V(w.Pose(receiver).translation()) + Vector3d(0, 0, w.kind(receiver).height);
   WalkTo(rim);
@@ -283,7 +273,7 @@ void Player::PlanLadle(const Subtask& s, const KitchenWorld& w, const Liquids& l
   const Vector3d handle = pose * Vector3d(-0.15, 0, 0.012);
   const Vector3d a = (Vector3d(0, 0, -1) + 0.3 * (pose.linear() * Vector3d::UnitY())).normalized();
   const Vector3d along = pose.linear() * Vector3d::UnitX();
-  const Quaterniond q = GraspAt(hand, ladle, w, handle + Vector3d(0, 0, 0.02), a, &along);
+  const Quaterniond q = GraspAt(hand, ladle, handle + Vector3d(0, 0, 0.02), a, &along);
   const Vector3d head_offset = (handle + Vector3d(0, 0, 0.02)) - pose * Vector3d(0.03, 0, 0);  // palm − ladle head
   const Vector3d pot = V(w.Pose(source).translation()), bowl = V(w.Pose(receiver).translation());
   WalkTo(pot);
@@ -329,7 +319,7 @@ void Player::PlanStir(const KitchenWorld& w, int tool, int target) {
   const Vector3d handle = pose * Vector3d(-0.12, 0, 0.012);
   const Vector3d a = (Vector3d(0, 0, -1) + 0.25 * (pose.linear() * Vector3d::UnitY())).normalized();
   const Vector3d along = pose.linear() * Vector3d::UnitX();
-  const Quaterniond q = GraspAt(hand, tool, w, handle + Vector3d(0, 0, 0.02), a, &along);
+  const Quaterniond q = GraspAt(hand, tool, handle + Vector3d(0, 0, 0.02), a, &along);
   const Vector3d tip_offset = (handle + Vector3d(0, 0, 0.02)) - pose * Vector3d(0.05, 0, 0);
   const Vector3d into = V(w.Pose(target).translation()) + Vector3d(0, 0, 0.03);
   WalkTo(into);
@@ -351,8 +341,7 @@ void Player::PlanExplore(const KitchenWorld& w) {
   const int i = static_cast<int>(rng_.Integer(0, w.objects()));
   if (w.held(i) || w.kind(i).mass_kg > 1.0f) return;
   const Vector3d origin = V(w.Pose(i).translation());
-  Subtask none;
-  PlanPickPlace(none, w, i, origin + Vector3d(Jitter(-0.05, 0.05), Jitter(-0.05, 0.05), 0), false);
+  PlanPickPlace(w, i, origin + Vector3d(Jitter(-0.05, 0.05), Jitter(-0.05, 0.05), 0), false);
 }
 
 void Player::Begin(const Subtask& s, const KitchenWorld& w, const Liquids& l) {
@@ -397,7 +386,7 @@ void Player::Begin(const Subtask& s, const KitchenWorld& w, const Liquids& l) {
           if (clear) break;
         }
       }
-      PlanPickPlace(s, w, item, goal, rng_.Uniform() < style_.mistake_rate);
+      PlanPickPlace(w, item, goal, rng_.Uniform() < style_.mistake_rate);
       break;
     }
     case Primitive::kPour:

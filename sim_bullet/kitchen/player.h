@@ -38,7 +38,6 @@ struct PlayerState {
   Eigen::Vector3d gaze = Eigen::Vector3d::UnitX();  // the point the head looks at
   std::array<HandPose, 2> hands;                    // 0 left, 1 right
   std::array<int, 2> holding = {-1, -1};            // object per hand
-  Eigen::Isometry3d Head() const;                   // head → world (x forward, z up)
 };
 
 // A grasp/release as the game logs it (the recording's /events) and as it truly happened
@@ -70,7 +69,7 @@ class Player {
 
  private:
   struct Action;
-  void PlanPickPlace(const Subtask& s, const KitchenWorld& w, int object, const Eigen::Vector3d& goal, bool mistake);
+  void PlanPickPlace(const KitchenWorld& w, int object, const Eigen::Vector3d& goal, bool mistake);
   void PlanPour(const Subtask& s, const KitchenWorld& w, const Liquids& l, int source, int receiver);
   void PlanLadle(const Subtask& s, const KitchenWorld& w, const Liquids& l, int ladle, int source, int receiver);
   void PlanStir(const KitchenWorld& w, int tool, int target);
@@ -79,11 +78,11 @@ class Player {
   void Reach(int hand, const Eigen::Vector3d& palm, const Eigen::Quaterniond& orientation, double seconds, double curl);
   // Reaches and grasps; returns the hand orientation it grasped with, which plans must carry
   // with (a held object turns with the hand). fingers: their direction, or null for the default.
-  Eigen::Quaterniond GraspAt(int hand, int object, const KitchenWorld& w, const Eigen::Vector3d& grasp,
-                             const Eigen::Vector3d& approach, const Eigen::Vector3d* fingers = nullptr);
+  Eigen::Quaterniond GraspAt(int hand, int object, const Eigen::Vector3d& grasp, const Eigen::Vector3d& approach,
+                             const Eigen::Vector3d* fingers = nullptr);
   void ReleaseAt(int hand, const Eigen::Vector3d& palm, const Eigen::Quaterniond& q);
   Eigen::Vector3d ApproachDirection(const Eigen::Vector3d& object, bool top_ok);
-  Eigen::Quaterniond PalmFacing(const Eigen::Vector3d& approach, const Eigen::Vector3d& fingers, int hand) const;
+  Eigen::Quaterniond PalmFacing(const Eigen::Vector3d& approach, const Eigen::Vector3d& fingers) const;
   Eigen::Vector3d RestPalm(int hand) const;
   int ChooseHand(const Eigen::Vector3d& object);  // the side's hand for things off to one side
   double Jitter(double lo, double hi) { return rng_.Uniform(lo, hi); }

@@ -8,7 +8,9 @@ namespace g2p::kitchen {
 Replay::Replay(const Recording& r) : r_(r), layout_(FindLayout(r.scene)) {
   for (const auto& f : layout_.fixtures) fixtures_.push_back(render::Box(f.half_extents));
   for (int i = 0; i < r.objects(); ++i) {
-    render::Mesh m = FindKind(r.object_names[i]).mesh;
+    const ObjectKind& kind = FindKind(r.object_names[i]);
+    colours_.push_back(kind.colour);
+    render::Mesh m = kind.mesh;
     const float s = r.object_scale.empty() ? 1.0f : r.object_scale[i];
     for (auto& v : m.vertices) v *= s;
     objects_.push_back(std::move(m));
@@ -23,7 +25,7 @@ std::vector<render::Instance> Replay::Scene(int64_t t) const {
   for (int i = 0; i < r_.objects(); ++i) {
     const float* p = &r_.object_poses[(t * r_.objects() + i) * 7];
     const Eigen::Isometry3f pose = Eigen::Translation3f(p[0], p[1], p[2]) * Eigen::Quaternionf(p[3], p[4], p[5], p[6]);
-    scene.push_back({&objects_[i], pose, FindKind(r_.object_names[i]).colour, i});
+    scene.push_back({&objects_[i], pose, colours_[i], i});
   }
   return scene;
 }

@@ -21,6 +21,7 @@ class Replay {
   const Recording& r_;
   const Layout& layout_;
   std::vector<render::Mesh> fixtures_, objects_;
+  std::vector<Eigen::Vector3f> colours_;  // per object, looked up once (Scene runs per frame)
 };
 
 }  // namespace g2p::kitchen
