@@ -58,6 +58,49 @@ std::pair<double, double> BimodalMeans(const std::vector<double>& v) {
   return {lo, hi};
 }
 
+namespace {
+
+// The fingers close while the hand decelerates onto the object: t_c is the palm-speed local
+// minimum nearest the coarse onset (speed centred and averaged over 5 tracked frames, then the
+// raw minimum within 2 frames of it). Nearest, not lowest: a lift that ends in a pause half a second later is often slower still on noisy
+// tracking, and it is not the contact.
+int64_t ContactFrame(const HandStream& hs, int64_t onset, int64_t end, const GraspConfig& c, double fps) {
+  const int64_t T = static_cast<int64_t>(hs.tracked.size());
+  const int64_t first = std::max<int64_t>(1, onset - static_cast<int64_t>(c.onset_search_before_s * fps));
+  const int64_t last = std::min<int64_t>(end, onset + static_cast<int64_t>(c.onset_search_after_s * fps));
+  auto speed = [&](int64_t s) -> double {  // centred difference, NaN where a neighbour is untracked
+    if (s < 1 || s + 1 >= T || !hs.tracked[s - 1] || !hs.tracked[s + 1]) return std::nan("");
+    return Distance(Palm(hs, s + 1), Palm(hs, s - 1)) * fps / 2.0;
+  };
+  std::vector<double> smooth;  // over [first − 1, last + 1]
+  for (int64_t s = first - 1; s <= last + 1; ++s) {
+    double sum = 0;
+    int k = 0;
+    for (int64_t d = -2; d <= 2; ++d)
+      if (const double v = speed(s + d); !std::isnan(v)) sum += v, ++k;
+    smooth.push_back(k > 0 ? sum / k : NAN);
+  }
+  int64_t tc = onset, slowest_at = onset;
+  double slowest = INFINITY;
+  int64_t best_gap = INT64_MAX;
+  for (int64_t s = first; s <= last; ++s) {
+    const double v = smooth[s - first + 1], before = smooth[s - first], after = smooth[s - first + 2];
+    if (std::isnan(v)) continue;
+    if (v < slowest) slowest = v, slowest_at = s;
+    const bool minimum = !(before < v) && !(after < v);  // NaN neighbours do not disqualify
+    if (minimum && std::abs(s - onset) < best_gap) best_gap = std::abs(s - onset), tc = s;
+  }
+  if (best_gap == INT64_MAX) tc = slowest_at;
+  // Averaging blurs where the hand stops; the raw speed's first minimum nearby says it exactly.
+  int64_t exact = tc;
+  double exact_speed = INFINITY;
+  for (int64_t s = std::max(first, tc - 2); s <= std::min(last, tc + 2); ++s)
+    if (const double v = speed(s); v < exact_speed) exact = s, exact_speed = v;  // NaN compares false
+  return exact;
+}
+
+}  // namespace
+
 std::vector<GraspInterval> DetectGraspIntervals(const Recording& r, const GraspConfig& c, GraspRuleCounts* counts) {
   GraspRuleCounts local;
   GraspRuleCounts& n = counts ? *counts : local;
@@ -102,20 +145,7 @@ std::vector<GraspInterval> DetectGraspIntervals(const Recording& r, const GraspC
         ++n.resumed_closed;
         continue;
       }
-      // The fingers close while the hand decelerates onto the object: t_c is the slowest frame
-      // near the coarse onset (tracked frames only).
-      int64_t tc = onset;
-      double slowest = 1e30;
-      const int64_t last = std::min<int64_t>(end, onset + static_cast<int64_t>(c.onset_search_after_s * fps));
-      for (int64_t s = std::max<int64_t>(1, onset - static_cast<int64_t>(c.onset_search_before_s * fps)); s <= last;
-           ++s) {
-        if (s + 1 >= T || !hs.tracked[s - 1] || !hs.tracked[s + 1]) continue;
-        const double speed = Distance(Palm(hs, s + 1), Palm(hs, s - 1)) * fps / 2.0;
-        if (speed < slowest) {
-          slowest = speed;
-          tc = s;
-        }
-      }
+      const int64_t tc = ContactFrame(hs, onset, end, c, fps);
       GraspInterval g{h, static_cast<uint32_t>(tc), static_cast<uint32_t>(end), 0, false, dropout};
       if (end - tc + 1 < c.min_frames) {
         ++n.too_short;

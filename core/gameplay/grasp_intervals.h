@@ -16,11 +16,13 @@
 namespace g2p {
 
 struct GraspConfig {  // every threshold named, the paper's defaults
-  // kPercentile (the paper): thresholds at the 35th/55th percentiles of the recording's curl.
-  // kBimodal: the same fractions of the way from the open-hand mode to the closed-hand mode of an
-  // Otsu split, for data where hands are closed in far fewer than 45% of frames (the percentile
-  // rule then lands inside the open mode and chatters on tracking noise; see the README).
-  enum class Thresholds { kPercentile, kBimodal } thresholds = Thresholds::kPercentile;
+  // kPercentile (the paper's literal rule): thresholds at the 35th/55th percentiles of the
+  // recording's curl. kBimodal (the default): the same fractions of the way from the open-hand
+  // mode to the closed-hand mode of an Otsu split. The percentile rule presumes hands closed in
+  // about half the frames; in gameplay they hold something in 13–42% of frames, the 55th
+  // percentile lands inside the open mode and the detector chatters on tracking noise
+  // (measured in the README: interval precision 0.17 against 1.00).
+  enum class Thresholds { kPercentile, kBimodal } thresholds = Thresholds::kBimodal;
   double low_percentile = 35.0, high_percentile = 55.0;  // curl thresholds, per recording and hand
   int min_frames = 5;                                    // shorter closures are jitter
   double max_seconds = 3.0;                              // longer intervals are truncated

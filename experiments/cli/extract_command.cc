@@ -18,10 +18,11 @@ int RunExtract(const po::variables_map& vm) {
   const auto files = vm["files"].as<std::vector<std::string>>();
   GraspConfig config;
   const std::string mode = vm["thresholds"].as<std::string>();
-  if (mode == "bimodal") {
-    config.thresholds = GraspConfig::Thresholds::kBimodal;
-  } else if (mode != "percentile") {
-    throw UsageError("--thresholds must be percentile (the paper's) or bimodal, got '" + mode + "'");
+  if (mode == "percentile") {
+    config.thresholds = GraspConfig::Thresholds::kPercentile;
+  } else if (mode != "bimodal") {
+    throw UsageError("--thresholds must be bimodal (the default) or percentile (the paper's literal rule), got '" +
+                     mode + "'");
   }
   struct PerFile {
     Recording r;
@@ -103,12 +104,13 @@ int RunExtract(const po::variables_map& vm) {
 Command ExtractCommand() {
   return {
       "extract", "grasp intervals, contact labels (Eq. 1) and sub-goals (Eq. 2) into a g2p.labels/1 file",
-      "g2p extract --out LABELS.h5 REC.h5 ... [--thresholds percentile|bimodal] [--threads N]",
+      "g2p extract --out LABELS.h5 REC.h5 ... [--thresholds bimodal|percentile] [--refine] [--threads N]",
       [](po::options_description& d, po::positional_options_description& p) {
         d.add_options()("out", po::value<std::string>()->required(), "labels file to write")(
             "files", po::value<std::vector<std::string>>()->required()->multitoken(), "recordings")(
-            "thresholds", po::value<std::string>()->default_value("percentile"),
-            "curl thresholds: percentile (the paper's 35th/55th) or bimodal (see README)")(
+            "thresholds", po::value<std::string>()->default_value("bimodal"),
+            "curl thresholds: bimodal (35%/55% between the open and closed modes) or percentile (the paper's "
+            "35th/55th percentiles; see README)")(
             "refine",
             "refine the palm poses of Eq. 2 with Ceres (off by default: on the replica it measured worse, see README)");
         p.add("files", -1);

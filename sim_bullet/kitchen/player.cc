@@ -2,6 +2,7 @@
 #include "sim_bullet/kitchen/player.h"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "core/util/check.h"
@@ -15,6 +16,11 @@ using Eigen::Vector3d;
 
 constexpr double kFrame = 1.0 / 30.0;
 constexpr double kOpenCurl = 0.08;
+// A standing person works within about 55 cm of the feet, the torso a hand's width from a
+// counter's edge, leaning further only when nothing nearer is free; the eyes come within 95 cm
+// of the work by bending or crouching, down to 85 cm above the floor.
+constexpr double kReachM = 0.55, kEyeToWorkM = 0.95, kLowestEyeM = 0.85;
+constexpr double kBodyRadiusM = 0.15;
 
 // Minimum-jerk profile s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (Flash & Hogan), τ ∈ [0, 1].
 double MinJerk(double t) {
@@ -36,7 +42,7 @@ struct Player::Action {
   Quaterniond q = Quaterniond::Identity();
   double curl_to = kOpenCurl, curl_from_fraction = 0.6;  // the curl changes over the last part of a reach
   Vector2d body = Vector2d::Zero();
-  double yaw = 0;
+  double yaw = 0, crouch = 0;  // walk: where to stand, facing, how far the eyes drop
   Vector3d gaze = Vector3d::Zero();
   bool has_gaze = false;
   int object = -1;
@@ -53,7 +59,7 @@ struct Player::Action {
   Quaterniond from_q;
   double from_curl = 0, angle = 0;
   Vector2d from_body;
-  double from_yaw = 0;
+  double from_yaw = 0, from_crouch = 0;
 };
 
 PlayerStyle PlayerStyle::Sample(Rng& rng) {
@@ -97,7 +103,7 @@ Vector3d Player::RestPalm(int hand) const {
   const Vector2d f(std::cos(state_.yaw), std::sin(state_.yaw)), left(-f.y(), f.x());
   const double side = hand == 0 ? 0.2 : -0.2;
   const Vector2d xy = state_.body + 0.3 * f + side * left;
-  return Vector3d(xy.x(), xy.y(), style_.eye_height - 0.62);
+  return Vector3d(xy.x(), xy.y(), style_.eye_height - state_.crouch - 0.62);
 }
 
 Quaterniond Player::PalmFacing(const Vector3d& approach, const Vector3d& fingers) const {
@@ -136,18 +142,54 @@ void Player::WalkTo(const Vector3d& work) {
   const Station* best = &layout_.stations[0];
   for (const Station& s : layout_.stations)
     if ((V(s.work) - work).head<2>().norm() < (V(best->work) - work).head<2>().norm()) best = &s;
-  // Stand a little differently at the station each time.
-  const Vector2d stand = best->stand.cast<double>() + Vector2d(Jitter(-0.12, 0.12), Jitter(-0.12, 0.12));
+  // Stand a little differently at the station each time, within reach of the work.
+  const Vector2d stand =
+      StandWithinReach(best->stand.cast<double>() + Vector2d(Jitter(-0.12, 0.12), Jitter(-0.12, 0.12)), work);
   const double dist = (stand - state_.body).norm();
   Action a;
   a.kind = Action::Kind::kWalk;
   a.body = stand;
   const Vector2d d = work.head<2>() - stand;
+  // Bend or crouch for low work (a pot on the floor, a shelf's bottom board).
+  const double eye_to_work = std::sqrt(std::max(0.0, kEyeToWorkM * kEyeToWorkM - d.squaredNorm()));
+  a.crouch = std::clamp(style_.eye_height - work.z() - eye_to_work, 0.0, style_.eye_height - kLowestEyeM);
   a.yaw = std::atan2(d.y(), d.x());
   a.seconds = (dist < 0.05 ? 0.3 : 0.6 + dist / 1.1) / style_.speed;
   a.gaze = work;
   a.has_gaze = true;
   actions_.push_back(a);
+}
+
+bool Player::BodyClear(const Vector2d& p) const {
+  for (const Fixture& f : layout_.fixtures) {
+    if (f.name == "floor" || f.centre.z() - f.half_extents.z() > 1.0f) continue;  // nothing to bump into
+    const Vector2d lo = (f.centre - f.half_extents).head<2>().cast<double>();
+    const Vector2d hi = (f.centre + f.half_extents).head<2>().cast<double>();
+    if ((p.cwiseMax(lo).cwiseMin(hi) - p).norm() < kBodyRadiusM) return false;
+  }
+  return true;
+}
+
+Vector2d Player::StandWithinReach(const Vector2d& stand, const Vector3d& work) const {
+  // The station's spot when the work is within reach from it; else the free spot nearest to it
+  // on the smallest circle around the work that has one (stations are a counter long, and the
+  // things on it are not all in front).
+  const Vector2d target = work.head<2>();
+  if ((target - stand).norm() <= kReachM) return stand;
+  for (const double r : {0.85 * kReachM, kReachM, 1.2 * kReachM, 1.4 * kReachM}) {
+    Vector2d best = stand;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 32; ++k) {
+      const double phi = 2 * std::numbers::pi * k / 32;
+      const Vector2d p = target + r * Vector2d(std::cos(phi), std::sin(phi));
+      if ((p - stand).norm() < best_d && BodyClear(p)) {
+        best = p;
+        best_d = (p - stand).norm();
+      }
+    }
+    if (std::isfinite(best_d)) return best;
+  }
+  return stand;
 }
 
 void Player::Reach(int hand, const Vector3d& palm, const Quaterniond& q, double seconds, double curl) {
@@ -419,6 +461,7 @@ void Player::Tick(uint32_t frame, KitchenWorld& w, Liquids& l, std::vector<Inter
       a.from_curl = state_.hands[a.hand].curl[1];
       a.from_body = state_.body;
       a.from_yaw = state_.yaw;
+      a.from_crouch = state_.crouch;
     }
     a.t += kFrame;
     const double tau = std::min(1.0, a.t / std::max(kFrame, a.seconds)), s = MinJerk(tau);
@@ -426,11 +469,12 @@ void Player::Tick(uint32_t frame, KitchenWorld& w, Liquids& l, std::vector<Inter
     switch (a.kind) {
       case Action::Kind::kWalk: {
         const Vector2d body0 = state_.body;
-        const double yaw0 = state_.yaw;
+        const double yaw0 = state_.yaw, crouch0 = state_.crouch;
         state_.body = a.from_body + s * (a.body - a.from_body);
         state_.yaw = a.from_yaw + s * std::remainder(a.yaw - a.from_yaw, 2 * std::numbers::pi);
+        state_.crouch = a.from_crouch + s * (a.crouch - a.from_crouch);
         // The arms come along: both hands (and whatever they hold) move with the body.
-        const Eigen::Isometry3d step = Eigen::Translation3d(state_.body.x(), state_.body.y(), 0) *
+        const Eigen::Isometry3d step = Eigen::Translation3d(state_.body.x(), state_.body.y(), crouch0 - state_.crouch) *
                                        Eigen::AngleAxisd(state_.yaw - yaw0, Vector3d::UnitZ()) *
                                        Eigen::Translation3d(-body0.x(), -body0.y(), 0);
         for (auto& hand : state_.hands) hand.wrist = step * hand.wrist;

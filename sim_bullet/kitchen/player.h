@@ -35,6 +35,7 @@ struct PlayerStyle {
 struct PlayerState {
   Eigen::Vector2d body = Eigen::Vector2d::Zero();  // floor position
   double yaw = 0;
+  double crouch = 0;                                // m the eyes are lowered by bending or crouching
   Eigen::Vector3d gaze = Eigen::Vector3d::UnitX();  // the point the head looks at
   std::array<HandPose, 2> hands;                    // 0 left, 1 right
   std::array<int, 2> holding = {-1, -1};            // object per hand
@@ -75,6 +76,8 @@ class Player {
   void PlanStir(const KitchenWorld& w, int tool, int target);
   void PlanExplore(const KitchenWorld& w);
   void WalkTo(const Eigen::Vector3d& work);
+  Eigen::Vector2d StandWithinReach(const Eigen::Vector2d& stand, const Eigen::Vector3d& work) const;
+  bool BodyClear(const Eigen::Vector2d& floor_point) const;  // no counter or wall where the body would be
   void Reach(int hand, const Eigen::Vector3d& palm, const Eigen::Quaterniond& orientation, double seconds, double curl);
   // Reaches and grasps; returns the hand orientation it grasped with, which plans must carry
   // with (a held object turns with the hand). fingers: their direction, or null for the default.

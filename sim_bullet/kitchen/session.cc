@@ -88,7 +88,7 @@ struct Recorder {
 
 render::Camera HeadCamera(const PlayerState& p, double eye_height, const SessionConfig& c) {
   const Vector3d forward(std::cos(p.yaw), std::sin(p.yaw), 0);
-  const Vector3d eye = Vector3d(p.body.x(), p.body.y(), eye_height) + 0.08 * forward;
+  const Vector3d eye = Vector3d(p.body.x(), p.body.y(), eye_height - p.crouch) + 0.08 * forward;
   return render::MakeCamera(c.width, c.height, static_cast<float>(c.vertical_fov_deg),
                             render::LookAt(eye.cast<float>(), p.gaze.cast<float>()));
 }

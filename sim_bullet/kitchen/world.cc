@@ -138,6 +138,21 @@ void KitchenWorld::Step(double seconds) {
   for (int i = 0; i < steps; ++i)
     bullet_->world.stepSimulation(static_cast<btScalar>(dt), 0, static_cast<btScalar>(dt));
   time_ += steps * dt;
+  RespawnFallen();
+}
+
+void KitchenWorld::RespawnFallen() {
+  // Games put back what leaves the playable space; without it a plate knocked through a gap
+  // falls for ever and players walk off to grasp it 30 m below the floor.
+  for (int i = 0; i < objects(); ++i) {
+    btRigidBody& body = *bullet_->bodies[i];
+    if (bullet_->held[i] || body.getWorldTransform().getOrigin().z() > kFallenBelowZ) continue;
+    body.setWorldTransform(Bt(specs_[i].pose * Eigen::Translation3f(bullet_->com[i])));
+    body.setInterpolationWorldTransform(body.getWorldTransform());
+    body.setLinearVelocity(btVector3(0, 0, 0));
+    body.setAngularVelocity(btVector3(0, 0, 0));
+    ++respawns_;
+  }
 }
 
 int KitchenWorld::Find(const std::string& kind, int nth) const {

@@ -25,8 +25,12 @@ class KitchenWorld {
   KitchenWorld(const KitchenWorld&) = delete;
   KitchenWorld& operator=(const KitchenWorld&) = delete;
 
-  void Step(double seconds);  // advances in fixed 1/120 s substeps
+  static constexpr float kFallenBelowZ = -0.3f;  // m: an object this far under the floor has left the kitchen
+
+  // Advances in fixed 1/120 s substeps; objects that fell out of the kitchen reappear where they started.
+  void Step(double seconds);
   double time() const { return time_; }
+  int respawns() const { return respawns_; }
 
   const Layout& layout() const { return layout_; }
   int objects() const { return static_cast<int>(specs_.size()); }
@@ -50,8 +54,10 @@ class KitchenWorld {
   std::vector<const ObjectKind*> kinds_;
   std::vector<render::Mesh> meshes_;  // scaled visual meshes, one per object
   std::vector<render::Mesh> fixture_meshes_;
+  void RespawnFallen();
   std::unique_ptr<Bullet> bullet_;
   double time_ = 0.0;
+  int respawns_ = 0;
 };
 
 }  // namespace g2p::kitchen

@@ -2,6 +2,7 @@
 // hysteresis, the 5-frame, 3-second and 6-cm rules, and dropouts.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -70,7 +71,9 @@ TEST(GraspIntervals, FindsAClosureWithItsOnsetAtThePalmSpeedMinimum) {
   // Closed half the time: the paper's percentile thresholds fall between open and closed.
   const Recording r = Scripted({{100, 400}}, 0.2);
   GraspRuleCounts n;
-  const auto g = DetectGraspIntervals(r, GraspConfig{}, &n);
+  GraspConfig c;
+  c.thresholds = GraspConfig::Thresholds::kPercentile;
+  const auto g = DetectGraspIntervals(r, c, &n);
   ASSERT_EQ(g.size(), 1u);
   EXPECT_EQ(g[0].hand, 1);
   EXPECT_NEAR(static_cast<double>(g[0].t_c), 100, 2);  // the palm stops as the fingers close
@@ -79,9 +82,23 @@ TEST(GraspIntervals, FindsAClosureWithItsOnsetAtThePalmSpeedMinimum) {
   EXPECT_GT(n.high_threshold[1], 0.5);
 }
 
+TEST(GraspIntervals, ContactIsTheStopNearestTheClosureNotTheSlowestLater) {
+  // The palm stops on the object at frame 100 with a little tremor, lifts 8 cm over frames
+  // 103–111 and then rests perfectly still: the slowest frame in the search window is the
+  // second stop, but the contact is the first.
+  Recording r = Scripted({{100, 400}});
+  for (int64_t t = 100; t < 400; ++t) {
+    const double lift = std::clamp((t - 103) / 8.0, 0.0, 1.0) * 0.08;
+    const double tremor = t < 103 ? 0.001 * (t % 2) : 0.0;
+    SetHand(r.right, t, 1.0 + 0.001 * std::sin(0.37 * t), {0.2 + tremor, 0.0, 1.0 + lift});
+  }
+  const auto g = DetectGraspIntervals(r, GraspConfig{});
+  ASSERT_EQ(g.size(), 1u);
+  EXPECT_NEAR(static_cast<double>(g[0].t_c), 100, 2);
+}
+
 TEST(GraspIntervals, FourFramesAreJitterFiveAreAGrasp) {
-  GraspConfig c;
-  c.thresholds = GraspConfig::Thresholds::kBimodal;  // the closures are brief: percentiles would sit at rest
+  const GraspConfig c;  // bimodal thresholds: the closures are brief, percentiles would sit at rest
   // The palm stops one frame into each scripted closure (central differences), so t_c is the
   // closure's second frame: a closure of n frames is an interval of n − 1.
   EXPECT_EQ(DetectGraspIntervals(Scripted({{100, 105}, {300, 500}}), c).size(), 1u);  // 4 frames: jitter
@@ -91,8 +108,7 @@ TEST(GraspIntervals, FourFramesAreJitterFiveAreAGrasp) {
 }
 
 TEST(GraspIntervals, TooLittlePreContactMotionIsRejected) {
-  GraspConfig c;
-  c.thresholds = GraspConfig::Thresholds::kBimodal;
+  const GraspConfig c;
   GraspRuleCounts n;
   EXPECT_TRUE(DetectGraspIntervals(Scripted({{100, 200}}, 0.05), c, &n).empty());
   EXPECT_EQ(n.low_motion, 1);
@@ -102,8 +118,7 @@ TEST(GraspIntervals, TooLittlePreContactMotionIsRejected) {
 TEST(GraspIntervals, HysteresisKeepsOneIntervalThroughChatter) {
   // Inside the closure the curl dips between the thresholds every other frame: still one grasp.
   Recording r = Scripted({{100, 200}});
-  GraspConfig c;
-  c.thresholds = GraspConfig::Thresholds::kBimodal;
+  const GraspConfig c;
   GraspRuleCounts n;
   DetectGraspIntervals(r, c, &n);
   const double mid = 0.5 * (n.low_threshold[1] + n.high_threshold[1]);
@@ -114,8 +129,7 @@ TEST(GraspIntervals, HysteresisKeepsOneIntervalThroughChatter) {
 TEST(GraspIntervals, ADropoutEndsTheIntervalWithoutBridging) {
   Recording r = Scripted({{100, 200}});
   for (int t = 150; t < 160; ++t) r.right.tracked[t] = 0;
-  GraspConfig c;
-  c.thresholds = GraspConfig::Thresholds::kBimodal;
+  const GraspConfig c;
   const auto g = DetectGraspIntervals(r, c);
   ASSERT_GE(g.size(), 1u);
   EXPECT_EQ(g[0].t_r, 149u);  // ends at the last tracked frame
@@ -127,8 +141,7 @@ TEST(GraspIntervals, AHandReappearingClosedIsNotANewGrasp) {
   // Lost mid-hold and found again still closed: the onset was never seen, so no second grasp.
   Recording r = Scripted({{100, 300}});
   for (int t = 150; t < 160; ++t) r.right.tracked[t] = 0;
-  GraspConfig c;
-  c.thresholds = GraspConfig::Thresholds::kBimodal;
+  const GraspConfig c;
   GraspRuleCounts n;
   EXPECT_EQ(DetectGraspIntervals(r, c, &n).size(), 1u);
   EXPECT_EQ(n.resumed_closed, 1);

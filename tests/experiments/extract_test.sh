@@ -7,7 +7,7 @@ g2p=$1
 src=$2
 source "$(dirname "$0")/lib.sh"
 "$g2p" play --players 2 --minutes 1 --seed 3 --out "$tmp/rec" >/dev/null 2>&1 || bad "play"
-"$g2p" extract --thresholds bimodal --out "$tmp/labels.h5" "$tmp/rec"/*.h5 >"$tmp/out.txt" 2>&1 && ok "extract exits 0" || bad "extract exits 0"
+"$g2p" extract --out "$tmp/labels.h5" "$tmp/rec"/*.h5 >"$tmp/out.txt" 2>&1 && ok "extract exits 0" || bad "extract exits 0"
 grep -q "against /truth: interval recall" "$tmp/out.txt" && ok "reports label quality against /truth" || bad "reports label quality"
 if /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null; then
   /usr/bin/python3 "$src/tests/reference/check_labels.py" "$tmp/labels.h5" "$tmp/rec" && ok "Eq. 1 and Eq. 2 recomputed independently" || bad "independent recomputation"

@@ -103,6 +103,23 @@ TEST(KitchenWorld, HeldObjectsFollowTheHandThenFall) {
   EXPECT_NEAR(w.Pose(0).translation().z(), 0.9f, 0.1f);
 }
 
+TEST(KitchenWorld, AnObjectThatLeavesTheKitchenComesBackWhereItStarted) {
+  const Layout& l = FindLayout("galley");
+  const Vector3f start = l.spawn_points[2] + Vector3f(0, 0, 0.005f);
+  KitchenWorld w(l, {At("plate", start)});
+  // Carried off the floor's edge and let go: it falls past the floor, then respawns.
+  w.Hold(0, Eigen::Isometry3f(Eigen::Translation3f(3.0f, 0.0f, 0.5f)));
+  w.Step(1.0 / 30);
+  w.Release(0);
+  for (int k = 0; k < 60 && w.respawns() == 0; ++k) {
+    EXPECT_GT(w.Pose(0).translation().z(), KitchenWorld::kFallenBelowZ - 0.2f);
+    w.Step(1.0 / 30);
+  }
+  EXPECT_EQ(w.respawns(), 1);
+  w.Step(1.0);
+  EXPECT_LT((w.Pose(0).translation() - start).norm(), 0.02f);
+}
+
 TEST(KitchenWorld, SameInputsSameBits) {
   const Layout& l = FindLayout("l_shape");
   auto run = [&] {

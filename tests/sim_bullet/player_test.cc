@@ -2,6 +2,7 @@
 // and their grasps look like grasps to a kinematics-only detector (issue 4's input).
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 
 #include "core/gameplay/finger_curl.h"
@@ -68,6 +69,31 @@ TEST(Players, GraspsCloseTheFingersAfterAReach) {
     ++checked;
   }
   EXPECT_GE(checked, 4);
+}
+
+TEST(Players, GraspWithinArmsReachAndInViewOfTheHeadset) {
+  // People walk up to what they pick up and bend for low things: at every true contact the
+  // palm is within a metre of the eyes, and the headset tracks the hand (it loses hands beyond
+  // 1.05 m, so players who grasped from afar made grasps no camera could see).
+  int contacts = 0, tracked = 0;
+  for (int player = 0; player < 3; ++player) {
+    SessionConfig c;
+    c.seed = 21;
+    c.player = player;
+    c.minutes = 1.5;
+    const Recording r = PlaySession(c);
+    for (const TrueContact& t : r.true_contacts) {
+      Eigen::Matrix4d T;
+      for (int i = 0; i < 16; ++i) T(i / 4, i % 4) = r.T_wc[t.t_contact * 16 + i];
+      const Eigen::Vector3d eye = -T.topLeftCorner<3, 3>().transpose() * T.topRightCorner<3, 1>();
+      const double* p = &r.hand(t.hand).true_palm[t.t_contact * 7];
+      EXPECT_LT((Eigen::Vector3d(p[0], p[1], p[2]) - eye).norm(), 1.0) << r.player << " frame " << t.t_contact;
+      ++contacts;
+      tracked += r.hand(t.hand).tracked[t.t_contact];
+    }
+  }
+  ASSERT_GE(contacts, 15);
+  EXPECT_GE(tracked, 0.9 * contacts) << tracked << "/" << contacts;
 }
 
 }  // namespace
