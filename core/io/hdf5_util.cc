@@ -81,12 +81,20 @@ Handle SimpleSpace(const Shape& dims) {
   return Handle(H5Screate_simple(static_cast<int>(d.size()), d.data(), nullptr), H5Sclose);
 }
 
-Handle NewDataset(const Location& loc, const std::string& path, hid_t file_type, const Shape& dims) {
+Handle NewDataset(const Location& loc, const std::string& path, hid_t file_type, const Shape& dims,
+                  bool compressed = false) {
   Quiet();
   const auto slash = path.rfind('/');
   if (slash != std::string::npos && slash > 0) CreateGroups(loc, path.substr(0, slash));
   Handle space = SimpleSpace(dims);
   const Handle dcpl = UntimedProperties(H5P_DATASET_CREATE);
+  if (compressed && !dims.empty() && NumElements(dims) > 0) {
+    // One chunk per leading index (a frame of images): readers that want one frame read one chunk.
+    std::vector<hsize_t> chunk(dims.begin(), dims.end());
+    chunk[0] = 1;
+    H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data());
+    H5Pset_deflate(dcpl.get(), 1);
+  }
   Handle d(H5Dcreate2(loc.id, path.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
   if (!d.valid()) Fail(loc, path, "cannot create dataset");
   return d;
@@ -178,9 +186,9 @@ Shape Dims(const Location& loc, const std::string& dataset) {
 }
 
 template <typename T>
-void Write(const Location& loc, const std::string& path, const Shape& dims, const T* data) {
+void Write(const Location& loc, const std::string& path, const Shape& dims, const T* data, bool compressed) {
   G2P_CHECK(static_cast<int64_t>(NumElements(dims)) >= 0, ToString(dims));
-  Handle d = NewDataset(loc, path, NativeType<T>(), dims);
+  Handle d = NewDataset(loc, path, NativeType<T>(), dims, compressed);
   if (NumElements(dims) > 0 && H5Dwrite(d.get(), NativeType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
     Fail(loc, path, "write failed");
 }
@@ -338,7 +346,7 @@ std::vector<char> ReadCompound(const Location& loc, const std::string& path, hid
 }
 
 #define G2P_H5_INST(T)                                                                 \
-  template void Write<T>(const Location&, const std::string&, const Shape&, const T*); \
+  template void Write<T>(const Location&, const std::string&, const Shape&, const T*, bool); \
   template std::vector<T> Read<T>(const Location&, const std::string&, Shape*);
 G2P_H5_INST(float)
 G2P_H5_INST(double)

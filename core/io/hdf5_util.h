@@ -56,9 +56,10 @@ bool Exists(const Location& loc, const std::string& path);          // "a/b/c": 
 Handle CreateGroups(const Location& loc, const std::string& path);  // like mkdir -p; returns the last
 Shape Dims(const Location& loc, const std::string& dataset);        // throws if missing
 
-// Numeric datasets, converted to/from the memory type T by HDF5.
+// Numeric datasets, converted to/from the memory type T by HDF5. compressed: chunked one leading
+// index per chunk with deflate level 1 (for images; h5py reads it transparently).
 template <typename T>
-void Write(const Location& loc, const std::string& path, const Shape& dims, const T* data);
+void Write(const Location& loc, const std::string& path, const Shape& dims, const T* data, bool compressed = false);
 template <typename T>
 std::vector<T> Read(const Location& loc, const std::string& path, Shape* dims = nullptr);
 

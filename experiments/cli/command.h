@@ -22,8 +22,9 @@ struct Command {
 // Every command of the program, in the order `g2p --help` lists them.
 const std::vector<Command>& Commands();
 std::vector<Command> KitchenCommands();  // kitchen_commands.cc: play, inspect, segment
-Command RenderCommand();
-Command ExtractCommand();  // extract_command.cc                 // render_command.cc (the one file that includes OpenCV)
+Command RenderCommand();   // render_command.cc (the one file that includes OpenCV)
+Command ExtractCommand();  // extract_command.cc
+Command AnalyzeCommand();  // analyze_command.cc
 
 // The closest of `candidates` to `word` by edit distance, or "" if none is close.
 std::string DidYouMean(const std::string& word, const std::vector<std::string>& candidates);

@@ -56,6 +56,7 @@ const std::vector<Command>& Commands() {
     for (auto& c : KitchenCommands()) all.push_back(std::move(c));
     all.push_back(RenderCommand());
     all.push_back(ExtractCommand());
+    all.push_back(AnalyzeCommand());
     return all;
   }();
   return commands;

@@ -20,5 +20,15 @@ rc=$?
 [[ $rc -ne 0 && ! -e "$tmp/bad.h5" ]] && grep -q "cut.h5" "$tmp/err.txt" && ok "a truncated recording: error naming it, no labels file" || bad "truncated recording refused (rc=$rc)"
 "$g2p" extract --thresholds median --out "$tmp/x.h5" "$tmp/rec"/*.h5 >/dev/null 2>&1
 [[ $? -eq 2 ]] && ok "unknown --thresholds is a usage error" || bad "unknown --thresholds"
-echo "$((5 - fail)) passed, $fail failed"
+"$g2p" analyze "$tmp/rec"/*.h5 >"$tmp/table.txt" 2>/dev/null && grep -q "occupancy entropy" "$tmp/table.txt" && grep -q "contact PCK@2" "$tmp/table.txt" \
+  && ok "analyze prints Table V" || bad "analyze prints Table V"
+"$g2p" analyze --json "$tmp/rec"/*.h5 2>/dev/null | /usr/bin/python3 -c '
+import json, sys
+j = json.load(sys.stdin)["gameplay"]
+assert j["recordings"] == 2 and 0 <= j["hand_coverage_percent"] <= 100 and j["manual_labels"] == 0, j
+assert 0 <= j["diversity"]["occupancy_entropy"] <= 1, j
+' && ok "analyze --json holds the rows" || bad "analyze --json"
+"$g2p" analyze --demos "$tmp/labels.h5" >"$tmp/err.txt" 2>&1
+[[ $? -eq 1 ]] && grep -q "labels.h5: /data" "$tmp/err.txt" && ok "a labels file is not a demos file" || bad "analyze --demos on a non-demos file"
+echo "$((8 - fail)) passed, $fail failed"
 [[ $fail -eq 0 ]]

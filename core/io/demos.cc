@@ -1,0 +1,197 @@
+// Robomimic/LIBERO-layout demonstrations: validation, atomic writing, reading.
+#include "core/io/demos.h"
+
+#include <cmath>
+
+#include "core/io/atomic_file.h"
+#include "core/io/hdf5_util.h"
+#include "core/util/check.h"
+
+namespace g2p {
+namespace {
+
+[[noreturn]] void Bad(const std::string& where, const std::string& what) {
+  G2P_FAIL(where, ": ", what);
+}
+
+void ExpectCount(const std::string& where, const std::string& name, size_t got, int64_t rows, int64_t cols) {
+  if (got != static_cast<size_t>(rows * cols))
+    Bad(where + "/" + name, Str("holds ", got, " values, expected (", rows, ",", cols, ") = ", rows * cols));
+}
+
+void ExpectFinite(const std::string& where, const std::string& name, const std::vector<double>& v, int64_t cols) {
+  for (size_t i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v[i])) Bad(where + "/" + name, Str("non-finite value at step ", i / cols));
+}
+
+std::string DemoPath(size_t i) {
+  return "/data/demo_" + std::to_string(i);
+}
+
+template <typename T>
+std::vector<T> ReadRows(const h5::Location& loc, const std::string& path, int64_t rows, int64_t cols,
+                        const std::string& spec) {
+  Shape dims;
+  std::vector<T> v = h5::Read<T>(loc, path, &dims);
+  const bool matrix = dims.size() == 2 && dims[0] == rows && (cols < 0 || dims[1] == cols);
+  const bool vector = cols == 1 && dims.size() == 1 && dims[0] == rows;
+  if (!matrix && !vector) Bad(loc.file + ": " + path, "has shape " + ToString(dims) + ", expected " + spec);
+  return v;
+}
+
+void WriteGrasps(const h5::Location& loc, const std::string& base, const Demo& d) {
+  const int64_t g = static_cast<int64_t>(d.grasps.size());
+  std::vector<uint32_t> frame;
+  std::vector<double> contact, pose;
+  std::vector<float> uv;
+  std::vector<uint8_t> valid;
+  for (const DemoGrasp& x : d.grasps) {
+    frame.push_back(x.frame);
+    contact.insert(contact.end(), x.contact.begin(), x.contact.end());
+    uv.insert(uv.end(), x.uv.begin(), x.uv.end());
+    valid.push_back(x.valid);
+    pose.insert(pose.end(), x.object_pose.begin(), x.object_pose.end());
+  }
+  h5::Write(loc, base + "/frame", {g}, frame.data());
+  h5::Write(loc, base + "/contact", {g, 3}, contact.data());
+  h5::Write(loc, base + "/uv", {g, 2}, uv.data());
+  h5::Write(loc, base + "/valid", {g}, valid.data());
+  h5::Write(loc, base + "/object_pose", {g, 7}, pose.data());
+  h5::WriteAttribute(loc, base, "camera", d.camera);
+}
+
+std::vector<DemoGrasp> ReadGrasps(const h5::Location& loc, const std::string& base, int64_t steps) {
+  Shape dims;
+  const auto frame = h5::Read<uint32_t>(loc, base + "/frame", &dims);
+  const int64_t g = dims.empty() ? 0 : dims[0];
+  const auto contact = ReadRows<double>(loc, base + "/contact", g, 3, "(G,3)");
+  const auto uv = ReadRows<float>(loc, base + "/uv", g, 2, "(G,2)");
+  const auto valid = ReadRows<uint8_t>(loc, base + "/valid", g, 1, "(G)");
+  const auto pose = ReadRows<double>(loc, base + "/object_pose", g, 7, "(G,7)");
+  std::vector<DemoGrasp> out(g);
+  for (int64_t i = 0; i < g; ++i) {
+    if (frame[i] >= static_cast<uint64_t>(steps))
+      Bad(loc.file + ": " + base + "/frame", Str("grasp ", i, " at step ", frame[i], " of a ", steps, "-step demo"));
+    out[i].frame = frame[i];
+    std::copy_n(&contact[3 * i], 3, out[i].contact.begin());
+    std::copy_n(&uv[2 * i], 2, out[i].uv.begin());
+    out[i].valid = valid[i];
+    std::copy_n(&pose[7 * i], 7, out[i].object_pose.begin());
+  }
+  return out;
+}
+
+}  // namespace
+
+void ValidateDemo(const Demo& d, const std::string& where) {
+  const int64_t t = d.steps;
+  if (t <= 0) Bad(where, "has no steps");
+  ExpectCount(where, "actions", d.actions.size(), t, kActionDim);
+  ExpectCount(where, "rewards", d.rewards.size(), t, 1);
+  ExpectCount(where, "dones", d.dones.size(), t, 1);
+  ExpectCount(where, "states", d.states.size(), t, d.state_dim);
+  ExpectCount(where, "obs/ee_pos", d.ee_pos.size(), t, 3);
+  ExpectCount(where, "obs/ee_ori", d.ee_ori.size(), t, 3);
+  ExpectCount(where, "obs/gripper_states", d.gripper_states.size(), t, 2);
+  ExpectCount(where, "obs/joint_states", d.joint_states.size(), t, d.joints);
+  if (d.image_size > 0) {
+    ExpectCount(where, "obs/agentview_rgb", d.agentview_rgb.size(), t, d.image_size * d.image_size * 3);
+    ExpectCount(where, "obs/eye_in_hand_rgb", d.eye_in_hand_rgb.size(), t, d.image_size * d.image_size * 3);
+  }
+  ExpectFinite(where, "actions", d.actions, kActionDim);
+  for (size_t i = 0; i < d.actions.size(); ++i)
+    if (std::abs(d.actions[i]) > 1.0 + 1e-9)
+      Bad(where + "/actions", Str("step ", i / kActionDim, " dimension ", i % kActionDim, " is ", d.actions[i],
+                                  ", expected a value in [-1, 1]"));
+  ExpectFinite(where, "obs/ee_pos", d.ee_pos, 3);
+  ExpectFinite(where, "obs/joint_states", d.joint_states, d.joints);
+  for (const DemoGrasp& g : d.grasps)
+    if (g.frame >= static_cast<uint64_t>(t)) Bad(where + "/affordance/frame", Str("grasp at step ", g.frame));
+}
+
+void WriteDemos(const std::string& path, const DemosFile& f) {
+  for (size_t i = 0; i < f.demos.size(); ++i) ValidateDemo(f.demos[i], path + ": " + DemoPath(i));
+  WriteAtomically(path, [&](const std::string& tmp) {
+    h5::Handle file = h5::CreateFile(tmp);
+    const h5::Location loc{file.get(), path};
+    h5::CreateGroups(loc, "/data");
+    int64_t total = 0;
+    for (size_t i = 0; i < f.demos.size(); ++i) {
+      const Demo& d = f.demos[i];
+      const std::string base = DemoPath(i);
+      const int64_t t = d.steps;
+      h5::Write(loc, base + "/actions", {t, kActionDim}, d.actions.data());
+      h5::Write(loc, base + "/rewards", {t}, d.rewards.data());
+      h5::Write(loc, base + "/dones", {t}, d.dones.data());
+      h5::Write(loc, base + "/states", {t, d.state_dim}, d.states.data());
+      if (d.image_size > 0) {
+        const int64_t s = d.image_size;
+        h5::Write(loc, base + "/obs/agentview_rgb", {t, s, s, 3}, d.agentview_rgb.data(), true);
+        h5::Write(loc, base + "/obs/eye_in_hand_rgb", {t, s, s, 3}, d.eye_in_hand_rgb.data(), true);
+      }
+      h5::Write(loc, base + "/obs/ee_pos", {t, 3}, d.ee_pos.data());
+      h5::Write(loc, base + "/obs/ee_ori", {t, 3}, d.ee_ori.data());
+      h5::Write(loc, base + "/obs/gripper_states", {t, 2}, d.gripper_states.data());
+      h5::Write(loc, base + "/obs/joint_states", {t, d.joints}, d.joint_states.data());
+      WriteGrasps(loc, base + "/affordance", d);
+      h5::WriteAttribute(loc, base, "num_samples", t);
+      total += t;
+    }
+    h5::WriteAttribute(loc, "/data", "total", total);
+    h5::WriteAttribute(loc, "/data", "env_args", f.env_args);
+    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) G2P_FAIL(path, ": flush failed (disk full?)");
+  });
+}
+
+DemosFile ReadDemos(const std::string& path, bool images) {
+  h5::Handle file = h5::OpenFile(path);
+  const h5::Location loc{file.get(), path};
+  if (!h5::Exists(loc, "/data")) Bad(path + ": /data", "missing: not a robomimic-layout demos file");
+  DemosFile f;
+  f.env_args = h5::HasAttribute(loc, "/data", "env_args") ? h5::ReadStringAttribute(loc, "/data", "env_args") : "{}";
+  int64_t total = 0;
+  for (size_t i = 0; h5::Exists(loc, DemoPath(i)); ++i) {
+    const std::string base = DemoPath(i);
+    Demo d;
+    Shape dims;
+    d.actions = h5::Read<double>(loc, base + "/actions", &dims);
+    if (dims.size() != 2 || dims[1] != kActionDim)
+      Bad(path + ": " + base + "/actions", "has shape " + ToString(dims) + ", expected (T,7)");
+    const int64_t t = d.steps = dims[0];
+    if (!h5::HasAttribute(loc, base, "num_samples")) Bad(path + ": " + base, "attribute num_samples missing");
+    if (static_cast<int64_t>(h5::ReadNumberAttribute(loc, base, "num_samples")) != t)
+      Bad(path + ": " + base, Str("num_samples disagrees with actions' ", t, " steps"));
+    d.rewards = ReadRows<double>(loc, base + "/rewards", t, 1, "(T)");
+    d.dones = ReadRows<int64_t>(loc, base + "/dones", t, 1, "(T)");
+    d.states = ReadRows<double>(loc, base + "/states", t, -1, "(T,S)");
+    d.state_dim = t > 0 ? static_cast<int64_t>(d.states.size()) / t : 0;
+    d.ee_pos = ReadRows<double>(loc, base + "/obs/ee_pos", t, 3, "(T,3)");
+    d.ee_ori = ReadRows<double>(loc, base + "/obs/ee_ori", t, 3, "(T,3)");
+    d.gripper_states = ReadRows<double>(loc, base + "/obs/gripper_states", t, 2, "(T,2)");
+    d.joint_states = ReadRows<double>(loc, base + "/obs/joint_states", t, -1, "(T,J)");
+    d.joints = t > 0 ? static_cast<int64_t>(d.joint_states.size()) / t : 0;
+    if (images && h5::Exists(loc, base + "/obs/agentview_rgb")) {
+      d.agentview_rgb = h5::Read<uint8_t>(loc, base + "/obs/agentview_rgb", &dims);
+      if (dims.size() != 4 || dims[0] != t || dims[1] != dims[2] || dims[3] != 3)
+        Bad(path + ": " + base + "/obs/agentview_rgb", "has shape " + ToString(dims) + ", expected (T,H,H,3)");
+      d.image_size = dims[1];
+      d.eye_in_hand_rgb = h5::Read<uint8_t>(loc, base + "/obs/eye_in_hand_rgb", &dims);
+      if (dims != Shape{t, d.image_size, d.image_size, 3})
+        Bad(path + ": " + base + "/obs/eye_in_hand_rgb", "has shape " + ToString(dims) + ", expected as agentview_rgb");
+    }
+    if (h5::Exists(loc, base + "/affordance")) {
+      d.grasps = ReadGrasps(loc, base + "/affordance", t);
+      d.camera = h5::ReadStringAttribute(loc, base + "/affordance", "camera");
+    }
+    ValidateDemo(d, path + ": " + base);
+    total += t;
+    f.demos.push_back(std::move(d));
+  }
+  if (f.demos.empty()) Bad(path + ": /data", "holds no demo_0");
+  if (h5::HasAttribute(loc, "/data", "total") &&
+      static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/data", "total")) != total)
+    Bad(path + ": /data", Str("attribute total disagrees with the demos' ", total, " samples"));
+  return f;
+}
+
+}  // namespace g2p

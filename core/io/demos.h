@@ -1,0 +1,61 @@
+// Robot demonstrations in the robomimic/LIBERO HDF5 layout (DESIGN.md), so h5py- and
+// robomimic-style readers open our files unchanged:
+//   data/                      attrs total (Σ num_samples), env_args (JSON)
+//   data/demo_<i>/             attr num_samples (T)
+//     actions (T,7) f64        Δxyz, Δaxis-angle in [−1, 1], gripper −1 open / +1 close
+//     rewards (T) f64, dones (T) i64, states (T,S) f64
+//     obs/agentview_rgb, obs/eye_in_hand_rgb (T,H,W,3) u8 (deflate-compressed per frame)
+//     obs/ee_pos (T,3), obs/ee_ori (T,3) axis-angle, obs/gripper_states (T,2), obs/joint_states (T,J) f64
+//     affordance/ (ours)       one row per grasp: frame (G) u32, contact (G,3) f64 world,
+//                              uv (G,2) f32 pixels in the policy camera, valid (G) u8,
+//                              object_pose (G,7) f64 (grasped object, position + quaternion wxyz);
+//                              attr camera (the policy camera's name)
+// Writing is atomic; reading validates shapes and values and names the file and dataset.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace g2p {
+
+inline constexpr int kActionDim = 7;
+
+struct DemoGrasp {  // target-domain affordance ground truth at one grasp
+  uint32_t frame = 0;
+  std::array<double, 3> contact{};
+  std::array<float, 2> uv{};
+  uint8_t valid = 0;  // the contact projects in front of the camera and inside the image
+  std::array<double, 7> object_pose{0, 0, 0, 1, 0, 0, 0};
+};
+
+struct Demo {
+  int64_t steps = 0;                      // T
+  std::vector<double> actions;            // T × 7
+  std::vector<double> rewards;            // T
+  std::vector<int64_t> dones;             // T
+  std::vector<double> states;             // T × state_dim
+  int64_t state_dim = 0;
+  int64_t image_size = 0;                 // H = W; 0 when images were not read or not recorded
+  std::vector<uint8_t> agentview_rgb;     // T × H × W × 3
+  std::vector<uint8_t> eye_in_hand_rgb;   // T × H × W × 3
+  std::vector<double> ee_pos, ee_ori;     // T × 3 each
+  std::vector<double> gripper_states;     // T × 2
+  std::vector<double> joint_states;       // T × joints
+  int64_t joints = 7;
+  std::vector<DemoGrasp> grasps;
+  std::string camera = "agentview";  // the camera `grasps[].uv` is in
+};
+
+struct DemosFile {
+  std::string env_args;  // JSON
+  std::vector<Demo> demos;
+};
+
+void ValidateDemo(const Demo& d, const std::string& where);
+void WriteDemos(const std::string& path, const DemosFile& f);
+// images = false skips the two image datasets (analysis needs only the low-dimensional streams).
+DemosFile ReadDemos(const std::string& path, bool images = true);
+
+}  // namespace g2p

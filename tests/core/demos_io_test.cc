@@ -1,0 +1,157 @@
+// The robomimic-layout demos file: round trip, the layout other readers expect, and bad input.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/io/demos.h"
+#include "core/io/hdf5_util.h"
+#include "tests/testing/demos.h"
+
+namespace g2p {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TempPath(const std::string& name) {
+  return (fs::temp_directory_path() / ("g2p_demos_" + std::to_string(::getpid()) + "_" + name)).string();
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Demos, RoundTripKeepsEveryStreamAndTheAffordanceTruth) {
+  const DemosFile f = testing::SmallDemos();
+  const std::string path = TempPath("rt.h5");
+  WriteDemos(path, f);
+  const DemosFile g = ReadDemos(path);
+  ASSERT_EQ(g.demos.size(), 2u);
+  EXPECT_EQ(g.env_args, f.env_args);
+  for (size_t i = 0; i < 2; ++i) {
+    const Demo &a = f.demos[i], &b = g.demos[i];
+    EXPECT_EQ(b.steps, a.steps);
+    EXPECT_EQ(b.actions, a.actions);
+    EXPECT_EQ(b.rewards, a.rewards);
+    EXPECT_EQ(b.dones, a.dones);
+    EXPECT_EQ(b.states, a.states);
+    EXPECT_EQ(b.state_dim, a.state_dim);
+    EXPECT_EQ(b.agentview_rgb, a.agentview_rgb);
+    EXPECT_EQ(b.eye_in_hand_rgb, a.eye_in_hand_rgb);
+    EXPECT_EQ(b.ee_pos, a.ee_pos);
+    EXPECT_EQ(b.ee_ori, a.ee_ori);
+    EXPECT_EQ(b.gripper_states, a.gripper_states);
+    EXPECT_EQ(b.joint_states, a.joint_states);
+    ASSERT_EQ(b.grasps.size(), 1u);
+    EXPECT_EQ(b.grasps[0].frame, a.grasps[0].frame);
+    EXPECT_EQ(b.grasps[0].contact, a.grasps[0].contact);
+    EXPECT_EQ(b.grasps[0].uv, a.grasps[0].uv);
+    EXPECT_EQ(b.grasps[0].object_pose, a.grasps[0].object_pose);
+    EXPECT_EQ(b.camera, "agentview");
+  }
+  const DemosFile no_images = ReadDemos(path, false);
+  EXPECT_TRUE(no_images.demos[0].agentview_rgb.empty());
+  fs::remove(path);
+}
+
+TEST(Demos, LayoutIsRobomimics) {
+  const std::string path = TempPath("layout.h5");
+  WriteDemos(path, testing::SmallDemos(3, 10, 4));
+  h5::Handle file = h5::OpenFile(path);
+  const h5::Location loc{file.get(), path};
+  EXPECT_EQ(h5::ReadNumberAttribute(loc, "/data", "total"), 30);
+  EXPECT_EQ(h5::ReadNumberAttribute(loc, "/data/demo_2", "num_samples"), 10);
+  EXPECT_EQ(h5::Dims(loc, "/data/demo_0/actions"), (Shape{10, 7}));
+  EXPECT_EQ(h5::Dims(loc, "/data/demo_0/obs/agentview_rgb"), (Shape{10, 4, 4, 3}));
+  EXPECT_EQ(h5::Dims(loc, "/data/demo_1/obs/joint_states"), (Shape{10, 7}));
+  EXPECT_TRUE(h5::Exists(loc, "/data/demo_1/affordance/uv"));
+  fs::remove(path);
+}
+
+TEST(Demos, ActionsOutsideTheUnitBoxAreRefusedBeforeAnythingIsWritten) {
+  const std::string path = TempPath("bad_action.h5");
+  WriteDemos(path, testing::SmallDemos(1));
+  DemosFile f = testing::SmallDemos(2);
+  f.demos[1].actions[3 * 7 + 2] = 1.5;
+  const std::string e = ErrorOf([&] { WriteDemos(path, f); });
+  EXPECT_NE(e.find("demo_1/actions"), std::string::npos) << e;
+  EXPECT_NE(e.find("step 3"), std::string::npos) << e;
+  EXPECT_EQ(ReadDemos(path).demos.size(), 1u);  // the previous file is intact
+  fs::remove(path);
+}
+
+// Edits one dataset of a valid file in place with the HDF5 C API.
+void Mutate(const std::string& path, const std::function<void(hid_t)>& edit) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  edit(f);
+  H5Fclose(f);
+}
+
+TEST(Demos, MalformedFilesNameTheFileAndTheDataset) {
+  struct Case {
+    std::string name, expect;
+    std::function<void(hid_t)> edit;
+  };
+  const std::vector<Case> cases = {
+      {"missing_obs", "demo_0/obs/ee_pos", [](hid_t f) { H5Ldelete(f, "/data/demo_0/obs/ee_pos", H5P_DEFAULT); }},
+      {"num_samples", "num_samples",
+       [](hid_t f) {
+         const hid_t g = H5Gopen2(f, "/data/demo_1", H5P_DEFAULT);
+         H5Adelete(g, "num_samples");
+         H5Gclose(g);
+       }},
+      {"short_rewards", "demo_0/rewards",
+       [](hid_t f) {
+         H5Ldelete(f, "/data/demo_0/rewards", H5P_DEFAULT);
+         const hsize_t n = 3;
+         const hid_t s = H5Screate_simple(1, &n, nullptr);
+         const hid_t d = H5Dcreate2(f, "/data/demo_0/rewards", H5T_NATIVE_DOUBLE, s, H5P_DEFAULT, H5P_DEFAULT,
+                                    H5P_DEFAULT);
+         const double v[3] = {0, 0, 1};
+         H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
+         H5Dclose(d);
+         H5Sclose(s);
+       }},
+      {"total", "attribute total",
+       [](hid_t f) {
+         const hid_t g = H5Gopen2(f, "/data", H5P_DEFAULT);
+         H5Adelete(g, "total");
+         const hid_t s = H5Screate(H5S_SCALAR);
+         const hid_t a = H5Acreate2(g, "total", H5T_NATIVE_INT64, s, H5P_DEFAULT, H5P_DEFAULT);
+         const int64_t v = 999;
+         H5Awrite(a, H5T_NATIVE_INT64, &v);
+         H5Aclose(a);
+         H5Sclose(s);
+         H5Gclose(g);
+       }},
+  };
+  for (const Case& c : cases) {
+    const std::string path = TempPath(c.name + ".h5");
+    WriteDemos(path, testing::SmallDemos(2, 20, 4));
+    Mutate(path, c.edit);
+    const std::string e = ErrorOf([&] { ReadDemos(path); });
+    EXPECT_NE(e.find(path), std::string::npos) << c.name << ": " << e;
+    EXPECT_NE(e.find(c.expect), std::string::npos) << c.name << ": " << e;
+    fs::remove(path);
+  }
+}
+
+TEST(Demos, TruncatedAndForeignFilesAreRefused) {
+  const std::string path = TempPath("trunc.h5");
+  WriteDemos(path, testing::SmallDemos(2, 20, 8));
+  fs::resize_file(path, fs::file_size(path) / 2);
+  EXPECT_NE(ErrorOf([&] { ReadDemos(path); }).find(path), std::string::npos);
+  std::ofstream(path, std::ios::trunc) << "not hdf5";
+  EXPECT_NE(ErrorOf([&] { ReadDemos(path); }).find(path), std::string::npos);
+  fs::remove(path);
+}
+
+}  // namespace
+}  // namespace g2p
