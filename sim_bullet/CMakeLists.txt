@@ -3,7 +3,12 @@
 add_library(g2p_sim
   render/mesh.cc render/renderer.cc
   kitchen/hand_model.cc kitchen/objects.cc kitchen/layout.cc kitchen/world.cc kitchen/liquid.cc kitchen/recipes.cc kitchen/game.cc kitchen/player.cc kitchen/session.cc kitchen/replay.cc
+  robot/panda.cc robot/arm.cc
+  tasks/task_instance.cc tasks/predicates.cc tasks/demonstrator.cc tasks/pick_place_plan.cc tasks/libero_goal.cc tasks/registry.cc
 )
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
 target_link_libraries(g2p_sim PUBLIC g2p_core Eigen3::Eigen PRIVATE PkgConfig::BULLET)
+# GCC 12's false "maybe-uninitialized" inside its AVX-512 intrinsics when inlining Eigen's
+# fixed-size 6×7 products (as core/tensor/gemm.cc): silence just that file.
+set_source_files_properties(robot/panda.cc PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")

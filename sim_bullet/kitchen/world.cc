@@ -42,7 +42,7 @@ struct KitchenWorld::Bullet {
   btSequentialImpulseConstraintSolver solver;
   btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
   std::vector<std::unique_ptr<btCollisionShape>> shapes;  // owned, including compound children
-  std::vector<std::unique_ptr<btRigidBody>> fixtures, bodies;
+  std::vector<std::unique_ptr<btRigidBody>> fixtures, bodies, boxes;
   std::vector<Eigen::Vector3f> com;  // per object: centre of mass in the object frame
   std::vector<float> mass;
   std::vector<bool> held;
@@ -128,6 +128,7 @@ KitchenWorld::KitchenWorld(const Layout& layout, std::vector<ObjectSpec> objects
 }
 
 KitchenWorld::~KitchenWorld() {
+  for (auto& body : bullet_->boxes) bullet_->world.removeRigidBody(body.get());
   for (auto& body : bullet_->bodies) bullet_->world.removeRigidBody(body.get());
   for (auto& body : bullet_->fixtures) bullet_->world.removeRigidBody(body.get());
 }
@@ -212,6 +213,53 @@ void KitchenWorld::Release(int i) {
   body.forceActivationState(ACTIVE_TAG);
   body.activate(true);
   b.held[i] = false;
+}
+
+int KitchenWorld::AddKinematicBox(const Eigen::Vector3f& half_extents) {
+  Bullet& b = *bullet_;
+  btCollisionShape* shape = b.Own(std::make_unique<btBoxShape>(Bt(half_extents)));
+  shape->setMargin(std::min(0.002f, 0.2f * half_extents.minCoeff()));
+  btRigidBody::btRigidBodyConstructionInfo info(0.0f, nullptr, shape);
+  info.m_friction = 1.0f;
+  b.boxes.push_back(std::make_unique<btRigidBody>(info));
+  btRigidBody& body = *b.boxes.back();
+  body.setCollisionFlags(body.getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+  body.setActivationState(DISABLE_DEACTIVATION);
+  b.world.addRigidBody(&body);
+  return static_cast<int>(b.boxes.size()) - 1;
+}
+
+void KitchenWorld::MoveKinematic(int box, const Eigen::Isometry3f& pose) {
+  // Only the world transform: Bullet derives the box's velocity from the interpolation
+  // transform it saved last step, so a moving finger pushes rather than teleports.
+  bullet_->boxes.at(box)->setWorldTransform(Bt(pose));
+}
+
+bool KitchenWorld::Touch(const void* a, const void* b, float slop) const {
+  btCollisionDispatcher& d = const_cast<btCollisionDispatcher&>(bullet_->dispatcher);
+  for (int m = 0; m < d.getNumManifolds(); ++m) {
+    const btPersistentManifold* pm = d.getManifoldByIndexInternal(m);
+    const void *x = pm->getBody0(), *y = pm->getBody1();
+    if (!((x == a && y == b) || (x == b && y == a))) continue;
+    for (int c = 0; c < pm->getNumContacts(); ++c)
+      if (pm->getContactPoint(c).getDistance() < slop) return true;
+  }
+  return false;
+}
+
+bool KitchenWorld::BoxTouches(int box, int object, float slop) const {
+  return Touch(bullet_->boxes.at(box).get(), bullet_->bodies.at(object).get(), slop);
+}
+
+bool KitchenWorld::ObjectsTouch(int a, int b, float slop) const {
+  return Touch(bullet_->bodies.at(a).get(), bullet_->bodies.at(b).get(), slop);
+}
+
+bool KitchenWorld::TouchesFixture(int object, const std::string& fixture, float slop) const {
+  for (size_t k = 0; k < layout_.fixtures.size(); ++k)
+    if (layout_.fixtures[k].name == fixture && Touch(bullet_->bodies.at(object).get(), bullet_->fixtures[k].get(), slop))
+      return true;
+  return false;
 }
 
 bool KitchenWorld::held(int i) const {

@@ -44,6 +44,15 @@ class KitchenWorld {
   void Release(int i);
   bool held(int i) const;
 
+  // Kinematic boxes that push objects and are moved by their owner (a robot's hand and fingers);
+  // moving one sets its velocity for the contact solver from the previous pose.
+  int AddKinematicBox(const Eigen::Vector3f& half_extents);
+  void MoveKinematic(int box, const Eigen::Isometry3f& pose);
+  // Whether two bodies have a contact point (within `slop` metres) after the last step.
+  bool BoxTouches(int box, int object, float slop = 0.002f) const;
+  bool ObjectsTouch(int a, int b, float slop = 0.002f) const;
+  bool TouchesFixture(int object, const std::string& fixture, float slop = 0.002f) const;
+
   // Fixtures then objects, ids: fixtures 1000+k, objects their index, for the renderer.
   std::vector<render::Instance> Scene() const;
 
@@ -55,6 +64,7 @@ class KitchenWorld {
   std::vector<render::Mesh> meshes_;  // scaled visual meshes, one per object
   std::vector<render::Mesh> fixture_meshes_;
   void RespawnFallen();
+  bool Touch(const void* a, const void* b, float slop) const;  // btCollisionObject*
   std::unique_ptr<Bullet> bullet_;
   double time_ = 0.0;
   int respawns_ = 0;

@@ -1,0 +1,50 @@
+// Waypoints to delta actions.
+#include "sim_bullet/tasks/demonstrator.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+
+namespace g2p::tasks {
+
+Eigen::Matrix3d TopDown(double yaw) {
+  Eigen::Matrix3d r;
+  const Eigen::Vector3d y(-std::sin(yaw), std::cos(yaw), 0), z(0, 0, -1);
+  r << y.cross(z), y, z;
+  return r;
+}
+
+ScriptedPolicy::ScriptedPolicy(const TaskInstance& env, uint64_t seed) : rng_(seed, 0xd3e0) {
+  plan_ = env.spec().Plan(env, rng_);
+  speed_ = rng_.Uniform(0.55, 0.95);  // a steadier or a hastier operator
+}
+
+robot::Action ScriptedPolicy::Act(const TaskInstance& env) {
+  robot::Action a{};
+  if (done()) {
+    a[6] = -1;
+    return a;
+  }
+  const Waypoint& w = plan_[next_];
+  const Eigen::Isometry3d tcp = env.arm().Tcp();
+  const Eigen::Vector3d dp = w.tcp.translation() - tcp.translation();
+  const Eigen::AngleAxisd err(w.tcp.linear() * tcp.linear().transpose());
+  const Eigen::Vector3d dr = err.angle() * err.axis();
+  // Smooth noise (an Ornstein–Uhlenbeck process), fading near the target so placements land.
+  const double fade = std::clamp(dp.norm() / 0.05, 0.0, 1.0);
+  for (double& n : noise_) n = 0.88 * n + 0.05 * rng_.Normal();
+  Eigen::Vector3d move = dp / robot::kMaxStepM, turn = dr / robot::kMaxStepRad;
+  if (move.norm() > speed_) move *= speed_ / move.norm();
+  if (turn.norm() > speed_) turn *= speed_ / turn.norm();
+  for (int k = 0; k < 3; ++k) {
+    a[k] = std::clamp(move[k] + fade * noise_[k], -1.0, 1.0);
+    a[3 + k] = std::clamp(turn[k] + 0.3 * fade * noise_[3 + k], -1.0, 1.0);
+  }
+  a[6] = w.gripper;
+  if (dp.norm() < w.tolerance && err.angle() < 0.1 && ++settled_ > w.settle_steps) {
+    ++next_;
+    settled_ = 0;
+  }
+  return a;
+}
+
+}  // namespace g2p::tasks

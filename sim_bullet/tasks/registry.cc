@@ -1,0 +1,15 @@
+// Every task replica, in the order `g2p eval --help` lists them.
+#include "sim_bullet/tasks/pick_place_plan.h"
+#include "sim_bullet/tasks/task.h"
+
+namespace g2p::tasks {
+
+const std::vector<std::unique_ptr<TaskSpec>>& Tasks() {
+  static const std::vector<std::unique_ptr<TaskSpec>> all = [] {
+    std::vector<std::unique_ptr<TaskSpec>> t = LiberoGoalTasks();
+    return t;
+  }();
+  return all;
+}
+
+}  // namespace g2p::tasks

@@ -1,0 +1,89 @@
+// One rollout's world: the scene, the arm, the cameras, the step.
+#include "sim_bullet/tasks/task.h"
+
+#include <Eigen/Dense>
+
+#include "core/util/check.h"
+
+namespace g2p::tasks {
+
+TaskInstance::TaskInstance(const TaskSpec& spec, uint64_t seed) : spec_(spec), seed_(seed) {
+  Rng rng(seed, 0x7a5c);
+  scene_ = spec_.Sample(rng);
+  world_ = std::make_unique<kitchen::KitchenWorld>(spec_.layout(), scene_.objects);
+  arm_ = std::make_unique<robot::PandaArm>(*world_, scene_.robot_base);
+  world_->Step(0.3);  // the scene settles before the first observation, as LIBERO's reset does
+  success_ = spec_.Success(*this);
+}
+
+bool TaskInstance::Step(const robot::Action& action) {
+  arm_->Command(action);
+  const int substeps = static_cast<int>(kitchen::KitchenWorld::kPhysicsHz / robot::kControlHz);
+  for (int k = 0; k < substeps; ++k) {
+    arm_->Step(1.0 / kitchen::KitchenWorld::kPhysicsHz);
+    world_->Step(1.0 / kitchen::KitchenWorld::kPhysicsHz);
+  }
+  ++steps_;
+  return success_ = spec_.Success(*this);
+}
+
+render::Camera TaskInstance::HandCamera() const {
+  // On the wrist, 12 cm behind the pads and 5 cm off the fingers' plane, looking along them.
+  const Eigen::Isometry3d tcp = arm_->Tcp();
+  Eigen::Isometry3d cam = tcp * Eigen::Translation3d(0.05, 0, -0.12) * Eigen::AngleAxisd(-0.35, Eigen::Vector3d::UnitY());
+  return render::MakeCamera(kImageSize, kImageSize, 75.0f, cam.inverse().cast<float>());
+}
+
+std::vector<render::Instance> TaskInstance::Instances() const {
+  std::vector<render::Instance> scene = world_->Scene();
+  const auto robot = arm_->Instances();
+  scene.insert(scene.end(), robot.begin(), robot.end());
+  return scene;
+}
+
+void TaskInstance::Render(const render::Camera& camera, render::Frame& frame) {
+  raster_.Render(Instances(), camera, render::Lighting{}, frame, Eigen::Vector3f(0.62f, 0.66f, 0.72f));
+}
+
+Observation TaskInstance::Observe(bool images) {
+  Observation o;
+  const Eigen::Isometry3d tcp = arm_->Tcp();
+  const Eigen::AngleAxisd aa(tcp.linear());
+  for (int k = 0; k < 3; ++k) {
+    o.ee_pos[k] = tcp.translation()[k];
+    o.ee_ori[k] = aa.angle() * aa.axis()[k];
+  }
+  o.gripper_states = {arm_->width() / 2, -arm_->width() / 2};
+  o.joint_states = arm_->q();
+  if (images) {
+    render::Frame f;
+    Render(spec_.PolicyCamera(*this), f);
+    o.agentview_rgb = f.rgb;
+    Render(HandCamera(), f);
+    o.eye_in_hand_rgb = f.rgb;
+  }
+  return o;
+}
+
+std::vector<double> TaskInstance::State() const {
+  std::vector<double> s(arm_->q().data(), arm_->q().data() + robot::kArmJoints);
+  s.push_back(arm_->width());
+  for (int i = 0; i < world_->objects(); ++i) {
+    const Eigen::Isometry3f p = world_->Pose(i);
+    const Eigen::Quaternionf q(p.linear());
+    for (float v : {p.translation().x(), p.translation().y(), p.translation().z(), q.w(), q.x(), q.y(), q.z()})
+      s.push_back(v);
+  }
+  return s;
+}
+
+const TaskSpec& FindTask(const std::string& name) {
+  std::string names;
+  for (const auto& t : Tasks()) {
+    if (t->name() == name) return *t;
+    names += (names.empty() ? "" : ", ") + t->name();
+  }
+  G2P_FAIL("unknown task '", name, "'. Available: ", names, ".");
+}
+
+}  // namespace g2p::tasks
