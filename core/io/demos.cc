@@ -135,6 +135,7 @@ void WriteDemos(const std::string& path, const DemosFile& f) {
       h5::Write(loc, base + "/obs/joint_states", {t, d.joints}, d.joint_states.data());
       WriteGrasps(loc, base + "/affordance", d);
       h5::WriteAttribute(loc, base, "num_samples", t);
+      h5::WriteAttribute(loc, base, "seed", d.seed);
       total += t;
     }
     h5::WriteAttribute(loc, "/data", "total", total);
@@ -161,6 +162,7 @@ DemosFile ReadDemos(const std::string& path, bool images) {
     if (!h5::HasAttribute(loc, base, "num_samples")) Bad(path + ": " + base, "attribute num_samples missing");
     if (static_cast<int64_t>(h5::ReadNumberAttribute(loc, base, "num_samples")) != t)
       Bad(path + ": " + base, Str("num_samples disagrees with actions' ", t, " steps"));
+    if (h5::HasAttribute(loc, base, "seed")) d.seed = static_cast<int64_t>(h5::ReadNumberAttribute(loc, base, "seed"));
     d.rewards = ReadRows<double>(loc, base + "/rewards", t, 1, "(T)");
     d.dones = ReadRows<int64_t>(loc, base + "/dones", t, 1, "(T)");
     d.states = ReadRows<double>(loc, base + "/states", t, -1, "(T,S)");

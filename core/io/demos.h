@@ -1,7 +1,7 @@
 // Robot demonstrations in the robomimic/LIBERO HDF5 layout (DESIGN.md), so h5py- and
 // robomimic-style readers open our files unchanged:
 //   data/                      attrs total (Σ num_samples), env_args (JSON)
-//   data/demo_<i>/             attr num_samples (T)
+//   data/demo_<i>/             attrs num_samples (T), seed (ours: the task instance's)
 //     actions (T,7) f64        Δxyz, Δaxis-angle in [−1, 1], gripper −1 open / +1 close
 //     rewards (T) f64, dones (T) i64, states (T,S) f64
 //     obs/agentview_rgb, obs/eye_in_hand_rgb (T,H,W,3) u8 (deflate-compressed per frame)
@@ -46,6 +46,7 @@ struct Demo {
   int64_t joints = 7;
   std::vector<DemoGrasp> grasps;
   std::string camera = "agentview";  // the camera `grasps[].uv` is in
+  int64_t seed = -1;                 // the task instance's seed (attr `seed`), so a replay starts where it did
 };
 
 struct DemosFile {

@@ -57,6 +57,7 @@ const std::vector<Command>& Commands() {
     all.push_back(RenderCommand());
     all.push_back(ExtractCommand());
     all.push_back(AnalyzeCommand());
+    for (Command& c : RobotCommands()) all.push_back(std::move(c));
     return all;
   }();
   return commands;

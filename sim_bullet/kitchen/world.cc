@@ -4,6 +4,7 @@
 #include <btBulletDynamicsCommon.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/util/check.h"
 
@@ -235,20 +236,26 @@ void KitchenWorld::MoveKinematic(int box, const Eigen::Isometry3f& pose) {
   bullet_->boxes.at(box)->setWorldTransform(Bt(pose));
 }
 
-bool KitchenWorld::Touch(const void* a, const void* b, float slop) const {
+bool KitchenWorld::Touch(const void* a, const void* b, float slop, const Eigen::Vector3f* axis, float min_cos) const {
   btCollisionDispatcher& d = const_cast<btCollisionDispatcher&>(bullet_->dispatcher);
   for (int m = 0; m < d.getNumManifolds(); ++m) {
     const btPersistentManifold* pm = d.getManifoldByIndexInternal(m);
     const void *x = pm->getBody0(), *y = pm->getBody1();
     if (!((x == a && y == b) || (x == b && y == a))) continue;
-    for (int c = 0; c < pm->getNumContacts(); ++c)
-      if (pm->getContactPoint(c).getDistance() < slop) return true;
+    for (int c = 0; c < pm->getNumContacts(); ++c) {
+      const btManifoldPoint& p = pm->getContactPoint(c);
+      if (p.getDistance() < slop && (!axis || std::abs(Ei(p.m_normalWorldOnB).dot(*axis)) >= min_cos)) return true;
+    }
   }
   return false;
 }
 
 bool KitchenWorld::BoxTouches(int box, int object, float slop) const {
   return Touch(bullet_->boxes.at(box).get(), bullet_->bodies.at(object).get(), slop);
+}
+
+bool KitchenWorld::BoxTouches(int box, int object, const Eigen::Vector3f& axis, float min_cos, float slop) const {
+  return Touch(bullet_->boxes.at(box).get(), bullet_->bodies.at(object).get(), slop, &axis, min_cos);
 }
 
 bool KitchenWorld::ObjectsTouch(int a, int b, float slop) const {

@@ -48,8 +48,11 @@ class KitchenWorld {
   // moving one sets its velocity for the contact solver from the previous pose.
   int AddKinematicBox(const Eigen::Vector3f& half_extents);
   void MoveKinematic(int box, const Eigen::Isometry3f& pose);
-  // Whether two bodies have a contact point (within `slop` metres) after the last step.
+  // Whether two bodies have a contact point (within `slop` metres) after the last step; for a
+  // box, optionally only contacts whose normal lies within acos(min_cos) of ±axis (a finger's
+  // pad, not its tip).
   bool BoxTouches(int box, int object, float slop = 0.002f) const;
+  bool BoxTouches(int box, int object, const Eigen::Vector3f& axis, float min_cos, float slop = 0.002f) const;
   bool ObjectsTouch(int a, int b, float slop = 0.002f) const;
   bool TouchesFixture(int object, const std::string& fixture, float slop = 0.002f) const;
 
@@ -64,7 +67,8 @@ class KitchenWorld {
   std::vector<render::Mesh> meshes_;  // scaled visual meshes, one per object
   std::vector<render::Mesh> fixture_meshes_;
   void RespawnFallen();
-  bool Touch(const void* a, const void* b, float slop) const;  // btCollisionObject*
+  // a, b: btCollisionObject*; axis: null for any contact normal.
+  bool Touch(const void* a, const void* b, float slop, const Eigen::Vector3f* axis = nullptr, float min_cos = 0) const;
   std::unique_ptr<Bullet> bullet_;
   double time_ = 0.0;
   int respawns_ = 0;

@@ -72,10 +72,12 @@ void PandaArm::Step(double dt) {
   const Joints dq = (kServoGain * (q_target_ - q_)).cwiseMax(-kMaxJointSpeed).cwiseMin(kMaxJointSpeed) * dt;
   q_ += dq;
   if (closing_) {
-    // Both pads on one object: the grasp assist attaches it and the fingers stop there.
+    // Both pads on one object, pressing across the closing direction (fingertips resting on a
+    // top face do not count): the grasp assist attaches it and the fingers stop there.
+    const Eigen::Vector3f closing = Tcp().linear().col(1).cast<float>();
     if (grasped_ < 0)
       for (int o = 0; o < world_.objects(); ++o)
-        if (world_.BoxTouches(finger_box_[0], o) && world_.BoxTouches(finger_box_[1], o)) {
+        if (world_.BoxTouches(finger_box_[0], o, closing, 0.7f) && world_.BoxTouches(finger_box_[1], o, closing, 0.7f)) {
           grasped_ = o;
           grip_ = Tcp().inverse() * world_.Pose(o).cast<double>();
           break;

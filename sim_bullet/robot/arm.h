@@ -5,8 +5,9 @@
 //
 // What is simulated and what is not: the hand and the two fingers are kinematic Bullet boxes
 // that push objects; the arm's links are drawn but do not collide (the demonstrators keep
-// clear of the scene). The grasp assist: when the gripper is closing and *both* fingers touch
-// the same object, the object is attached to the hand until the gripper opens. It is the same
+// clear of the scene). The grasp assist: when the gripper is closing and *both* fingers' pads
+// touch the same object (contact normals within 45° of the closing direction), the object is
+// attached to the hand until the gripper opens. It is the same
 // for every policy, scripted or learned.
 #pragma once
 

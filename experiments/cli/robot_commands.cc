@@ -1,0 +1,245 @@
+// `g2p demos` (scripted demonstrations into a robomimic-layout file) and `g2p eval` (rollouts
+// of a policy in a task replica, in parallel, with success rate, steps and optional videos).
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+#include "core/io/demos.h"
+#include "core/parallel/parallel.h"
+#include "core/util/check.h"
+#include "experiments/cli/command.h"
+#include "experiments/video/mp4_writer.h"
+#include "sim_bullet/tasks/rollout.h"
+
+namespace g2p::cli {
+namespace {
+
+using tasks::TaskSpec;
+
+std::vector<std::string> TaskNames() {
+  std::vector<std::string> names;
+  for (const auto& t : tasks::Tasks()) names.push_back(t->name());
+  return names;
+}
+
+const TaskSpec& TaskOption(const po::variables_map& vm) {
+  const std::string name = vm["task"].as<std::string>();
+  for (const auto& t : tasks::Tasks())
+    if (t->name() == name) return *t;
+  std::string list;
+  for (const auto& n : TaskNames()) list += (list.empty() ? "" : ", ") + n;
+  const std::string near = DidYouMean(name, TaskNames());
+  throw UsageError("unknown task '" + name + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+                   ". Tasks: " + list);
+}
+
+std::string EnvArgs(const TaskSpec& t, uint64_t seed) {
+  const nlohmann::json j = {
+      {"env_name", t.name()},
+      {"task", t.name()},
+      {"prompt", t.prompt()},
+      {"seed", seed},
+      {"horizon", t.horizon()},
+      {"controller",
+       {{"type", "OSC_POSE"},
+        {"control_freq", robot::kControlHz},
+        {"output_max", {robot::kMaxStepM, robot::kMaxStepM, robot::kMaxStepM, robot::kMaxStepRad, robot::kMaxStepRad,
+                        robot::kMaxStepRad}},
+        {"gripper", "-1 open, +1 close; grasp assist when both fingers touch one object while closing"}}},
+      {"cameras", {t.policy_camera(), "eye_in_hand"}},
+      {"camera_size", tasks::kImageSize},
+      {"simulator", "g2p sim_bullet (Bullet 120 Hz)"}};
+  return j.dump();
+}
+
+// FNV-1a of the run's defining arguments: results say which configuration made them.
+std::string ConfigHash(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  char buf[17];
+  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+int RunDemos(const po::variables_map& vm) {
+  const TaskSpec& task = TaskOption(vm);
+  const int n = vm["num"].as<int>();
+  const uint64_t seed = vm["seed"].as<uint64_t>();
+  const std::string out = vm["out"].as<std::string>();
+  if (n <= 0) throw UsageError("--num must be positive");
+  DemosFile file;
+  file.env_args = EnvArgs(task, seed);
+  const int batch = 8, max_attempts = 3 * n + 10;
+  int attempts = 0;
+  // Seeds seed, seed+1, … in order; successes kept in seed order, so the file depends on the
+  // arguments only, never on the thread count.
+  while (static_cast<int>(file.demos.size()) < n && attempts < max_attempts) {
+    std::vector<Demo> demos(batch);
+    std::vector<char> ok(batch, 0);
+    ParallelFor(batch, 1, [&](int64_t lo, int64_t hi) {
+      for (int64_t i = lo; i < hi; ++i) {
+        tasks::TaskInstance env(task, seed + attempts + i);
+        tasks::ScriptedTaskPolicy policy(env, seed + attempts + i);
+        tasks::RolloutOptions options;
+        options.record = true;
+        ok[i] = tasks::Rollout(env, policy, options, &demos[i]).success;
+      }
+    });
+    for (int i = 0; i < batch && static_cast<int>(file.demos.size()) < n; ++i)
+      if (ok[i]) file.demos.push_back(std::move(demos[i]));
+    attempts += batch;
+    std::cerr << "\rdemos: " << file.demos.size() << "/" << n << " kept of " << attempts << " attempts" << std::flush;
+  }
+  std::cerr << "\n";
+  if (static_cast<int>(file.demos.size()) < n)
+    G2P_FAIL(task.name(), ": only ", file.demos.size(), " of ", n, " scripted attempts succeeded in ", attempts,
+             " tries; nothing written");
+  WriteDemos(out, file);
+  int64_t steps = 0;
+  for (const Demo& d : file.demos) steps += d.steps;
+  std::printf("wrote %s: %d demos of %s, %lld steps (%.0f per demo)\n", out.c_str(), n, task.name().c_str(),
+              static_cast<long long>(steps), static_cast<double>(steps) / n);
+  return 0;
+}
+
+struct PolicyFactory {
+  std::string kind;  // scripted, zero, replay
+  DemosFile replay;
+  std::unique_ptr<tasks::Policy> Make(const tasks::TaskInstance& env, int rollout) const {
+    if (kind == "scripted") return std::make_unique<tasks::ScriptedTaskPolicy>(env, env.seed());
+    if (kind == "zero") return std::make_unique<tasks::ZeroPolicy>();
+    const Demo& d = replay.demos[rollout % replay.demos.size()];
+    std::vector<robot::Action> actions(d.steps);
+    for (int64_t t = 0; t < d.steps; ++t) std::copy_n(&d.actions[t * kActionDim], kActionDim, actions[t].begin());
+    return std::make_unique<tasks::ReplayPolicy>(std::move(actions));
+  }
+  uint64_t Seed(uint64_t seed, int rollout) const {
+    if (kind != "replay") return seed + rollout;
+    const Demo& d = replay.demos[rollout % replay.demos.size()];
+    if (d.seed < 0) G2P_FAIL("replay: demo ", rollout % replay.demos.size(), " has no seed attribute to start from");
+    return static_cast<uint64_t>(d.seed);
+  }
+};
+
+PolicyFactory PolicyOption(const std::string& spec, const TaskSpec& task) {
+  PolicyFactory f;
+  if (spec == "scripted" || spec == "zero") {
+    f.kind = spec;
+  } else if (spec.rfind("replay:", 0) == 0) {
+    f.kind = "replay";
+    f.replay = ReadDemos(spec.substr(7), /*images=*/false);
+    const auto args = nlohmann::json::parse(f.replay.env_args, nullptr, false);
+    if (args.is_object() && args.value("task", task.name()) != task.name())
+      throw UsageError(spec.substr(7) + " holds demos of " + args.value("task", std::string("?")) + ", not " +
+                       task.name());
+  } else if (std::filesystem::exists(spec)) {
+    throw UsageError("--policy " + spec +
+                     ": learned policies (ACT, Diffusion Policy, SmolVLA-like) are evaluated once the learners "
+                     "exist; for now: scripted, zero or replay:DEMOS.h5");
+  } else {
+    throw UsageError("--policy must be scripted, zero, replay:DEMOS.h5 or a checkpoint file, got '" + spec + "'");
+  }
+  return f;
+}
+
+int RunEval(const po::variables_map& vm) {
+  const TaskSpec& task = TaskOption(vm);
+  const std::string policy_spec = vm["policy"].as<std::string>();
+  const PolicyFactory factory = PolicyOption(policy_spec, task);
+  const int rollouts = vm["rollouts"].as<int>();
+  const uint64_t seed = vm["seed"].as<uint64_t>();
+  if (rollouts <= 0) throw UsageError("--rollouts must be positive");
+  const std::string video_dir = vm.count("video") ? vm["video"].as<std::string>() : "";
+  if (!video_dir.empty()) std::filesystem::create_directories(video_dir);
+  std::vector<tasks::RolloutResult> results(rollouts);
+  std::vector<uint64_t> seeds(rollouts);
+  std::mutex print;
+  std::atomic<int> done{0}, successes{0};
+  ParallelFor(rollouts, 1, [&](int64_t lo, int64_t hi) {
+    for (int64_t i = lo; i < hi; ++i) {
+      seeds[i] = factory.Seed(seed, static_cast<int>(i));
+      tasks::TaskInstance env(task, seeds[i]);
+      auto policy = factory.Make(env, static_cast<int>(i));
+      tasks::RolloutOptions options;
+      std::unique_ptr<video::Mp4Writer> mp4;
+      if (!video_dir.empty()) {
+        mp4 = std::make_unique<video::Mp4Writer>(video_dir + "/" + task.name() + "_" + std::to_string(i) + ".mp4",
+                                                 tasks::kImageSize, tasks::kImageSize, robot::kControlHz);
+        options.on_frame = [&](const render::Frame& f, const tasks::TaskInstance& e) {
+          mp4->Write(f.rgb, {{task.prompt(), false},
+                             {"step " + std::to_string(e.steps()), false},
+                             {e.success() ? "success" : "", true}});
+        };
+      }
+      results[i] = tasks::Rollout(env, *policy, options);
+      std::lock_guard<std::mutex> lock(print);
+      successes += results[i].success;
+      std::cerr << "\reval: " << ++done << "/" << rollouts << " rollouts, " << successes << " successes" << std::flush;
+    }
+  });
+  std::cerr << "\n";
+  int ok = 0;
+  double steps = 0;
+  for (const auto& r : results)
+    if (r.success) ++ok, steps += r.steps;
+  const double rate = static_cast<double>(ok) / rollouts;
+  const double mean_steps = ok ? steps / ok : 0.0;
+  const std::string hash = ConfigHash(task.name() + "|" + policy_spec + "|" + std::to_string(rollouts) + "|" +
+                                      std::to_string(seed));
+  if (vm.count("json")) {
+    nlohmann::json per = nlohmann::json::array();
+    for (int i = 0; i < rollouts; ++i)
+      per.push_back({{"seed", seeds[i]}, {"success", results[i].success}, {"steps", results[i].steps}});
+    const nlohmann::json j = {{"task", task.name()},       {"policy", policy_spec},
+                              {"rollouts", rollouts},      {"seed", seed},
+                              {"success_rate", rate},      {"successes", ok},
+                              {"mean_steps_to_success", ok ? nlohmann::json(mean_steps) : nlohmann::json()},
+                              {"horizon", task.horizon()}, {"config_hash", hash},
+                              {"per_rollout", per}};
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::printf("%s, policy %s: success %d/%d (%.1f%%), mean steps to success %.1f, config %s\n", task.name().c_str(),
+                policy_spec.c_str(), ok, rollouts, 100 * rate, mean_steps, hash.c_str());
+    if (!video_dir.empty()) std::printf("videos in %s\n", video_dir.c_str());
+  }
+  return 0;
+}
+
+std::string TaskList() {
+  std::string s;
+  for (const auto& n : TaskNames()) s += (s.empty() ? "" : "|") + n;
+  return s;
+}
+
+}  // namespace
+
+std::vector<Command> RobotCommands() {
+  return {
+      {"demos", "scripted demonstrations of a task replica into a robomimic-layout HDF5 file",
+       "g2p demos --task " + TaskList() + " --num N --seed S --out FILE.h5 [--threads N]",
+       [](po::options_description& d, po::positional_options_description&) {
+         d.add_options()("task", po::value<std::string>()->required(), "task replica")(
+             "num", po::value<int>()->default_value(50), "successful demos to keep")(
+             "seed", po::value<uint64_t>()->default_value(0), "first task-instance seed")(
+             "out", po::value<std::string>()->required(), "demos file to write");
+       },
+       RunDemos},
+      {"eval", "rollouts of a policy in a task replica: success rate, steps, videos",
+       "g2p eval --task T --policy scripted|zero|replay:FILE.h5|CHECKPOINT --rollouts R --seed S [--video DIR] "
+       "[--json] [--threads N]",
+       [](po::options_description& d, po::positional_options_description&) {
+         d.add_options()("task", po::value<std::string>()->required(), "task replica")(
+             "policy", po::value<std::string>()->default_value("scripted"), "what acts")(
+             "rollouts", po::value<int>()->default_value(50), "rollouts, one world each, in parallel")(
+             "seed", po::value<uint64_t>()->default_value(1000), "rollout i runs task-instance seed S+i")(
+             "video", po::value<std::string>(), "write an mp4 per rollout into this folder")(
+             "json", "print JSON (success_rate, rollouts, mean_steps_to_success, per rollout)");
+       },
+       RunEval},
+  };
+}
+
+}  // namespace g2p::cli

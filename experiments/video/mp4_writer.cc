@@ -1,0 +1,42 @@
+// OpenCV's VideoWriter with captions.
+#include "experiments/video/mp4_writer.h"
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "core/util/check.h"
+
+namespace g2p::video {
+
+struct Mp4Writer::Impl {
+  cv::VideoWriter writer;
+  int width, height, scale;
+};
+
+Mp4Writer::Mp4Writer(const std::string& path, int width, int height, double fps, int scale)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->width = width;
+  impl_->height = height;
+  impl_->scale = scale;
+  impl_->writer.open(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, cv::Size(width * scale, height * scale));
+  if (!impl_->writer.isOpened()) G2P_FAIL(path, ": cannot open for writing an mp4 video");
+}
+
+Mp4Writer::~Mp4Writer() = default;
+
+void Mp4Writer::Write(const std::vector<uint8_t>& rgb, const std::vector<Caption>& captions) {
+  G2P_CHECK(rgb.size() == static_cast<size_t>(impl_->width * impl_->height * 3), rgb.size());
+  cv::Mat in(impl_->height, impl_->width, CV_8UC3, const_cast<uint8_t*>(rgb.data())), bgr, big;
+  cv::cvtColor(in, bgr, cv::COLOR_RGB2BGR);
+  cv::resize(bgr, big, cv::Size(), impl_->scale, impl_->scale, cv::INTER_NEAREST);
+  int y = 18;
+  for (const Caption& c : captions) {
+    const cv::Scalar colour = c.good ? cv::Scalar(80, 220, 80) : cv::Scalar(255, 255, 255);
+    cv::putText(big, c.text, cv::Point(6, y), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+    cv::putText(big, c.text, cv::Point(6, y), cv::FONT_HERSHEY_SIMPLEX, 0.45, colour, 1, cv::LINE_AA);
+    y += 18;
+  }
+  impl_->writer.write(big);
+}
+
+}  // namespace g2p::video

@@ -1,0 +1,78 @@
+// The rollout loop and what a demo records.
+#include "sim_bullet/tasks/rollout.h"
+
+#include <Eigen/Dense>
+
+namespace g2p::tasks {
+namespace {
+
+void Append(Demo& d, const Observation& o, const robot::Action& a, const std::vector<double>& state) {
+  d.actions.insert(d.actions.end(), a.begin(), a.end());
+  d.states.insert(d.states.end(), state.begin(), state.end());
+  d.state_dim = static_cast<int64_t>(state.size());
+  d.ee_pos.insert(d.ee_pos.end(), o.ee_pos.begin(), o.ee_pos.end());
+  d.ee_ori.insert(d.ee_ori.end(), o.ee_ori.begin(), o.ee_ori.end());
+  d.gripper_states.insert(d.gripper_states.end(), o.gripper_states.begin(), o.gripper_states.end());
+  d.joint_states.insert(d.joint_states.end(), o.joint_states.data(), o.joint_states.data() + robot::kArmJoints);
+  d.agentview_rgb.insert(d.agentview_rgb.end(), o.agentview_rgb.begin(), o.agentview_rgb.end());
+  d.eye_in_hand_rgb.insert(d.eye_in_hand_rgb.end(), o.eye_in_hand_rgb.begin(), o.eye_in_hand_rgb.end());
+}
+
+// The grasp that just happened: where the pads closed, seen from the policy camera.
+DemoGrasp GraspTruth(const TaskInstance& env, uint32_t step) {
+  DemoGrasp g;
+  g.frame = step;
+  const Eigen::Vector3d c = env.arm().PadCentre();
+  g.contact = {c.x(), c.y(), c.z()};
+  g.valid = ProjectToImage(env.spec().PolicyCamera(env), c, &g.uv);
+  const Eigen::Isometry3f pose = env.world().Pose(env.arm().grasped());
+  const Eigen::Quaternionf q(pose.linear());
+  g.object_pose = {pose.translation().x(), pose.translation().y(), pose.translation().z(), q.w(), q.x(), q.y(), q.z()};
+  return g;
+}
+
+}  // namespace
+
+bool ProjectToImage(const render::Camera& camera, const Eigen::Vector3d& p, std::array<float, 2>* uv) {
+  const Eigen::Vector3f c = camera.T_wc * p.cast<float>();
+  if (c.z() <= 0) return false;
+  (*uv)[0] = camera.K(0, 0) * c.x() / c.z() + camera.K(0, 2);
+  (*uv)[1] = camera.K(1, 1) * c.y() / c.z() + camera.K(1, 2);
+  return (*uv)[0] >= 0 && (*uv)[0] < camera.width && (*uv)[1] >= 0 && (*uv)[1] < camera.height;
+}
+
+RolloutResult Rollout(TaskInstance& env, Policy& policy, const RolloutOptions& options, Demo* demo) {
+  RolloutResult r;
+  const int horizon = options.horizon > 0 ? options.horizon : env.spec().horizon();
+  const bool images = options.record || policy.needs_images();
+  if (demo) *demo = Demo{};
+  Observation obs = env.Observe(images);
+  for (int t = 0; t < horizon && !r.success; ++t) {
+    const int held_before = env.arm().grasped();
+    const robot::Action a = policy.Act(env, obs);
+    const std::vector<double> state = options.record ? env.State() : std::vector<double>{};
+    r.success = env.Step(a);
+    r.steps = t + 1;
+    if (options.record && demo) {
+      Append(*demo, obs, a, state);
+      demo->rewards.push_back(r.success ? 1.0 : 0.0);
+      demo->dones.push_back(r.success ? 1 : 0);
+      if (held_before < 0 && env.arm().grasped() >= 0) demo->grasps.push_back(GraspTruth(env, static_cast<uint32_t>(t)));
+    }
+    obs = env.Observe(images || static_cast<bool>(options.on_frame));
+    if (options.on_frame) {
+      render::Frame f;
+      env.Render(env.spec().PolicyCamera(env), f);
+      options.on_frame(f, env);
+    }
+  }
+  if (options.record && demo) {
+    demo->steps = r.steps;
+    demo->image_size = kImageSize;
+    demo->camera = env.spec().policy_camera();
+    demo->seed = env.seed();
+  }
+  return r;
+}
+
+}  // namespace g2p::tasks

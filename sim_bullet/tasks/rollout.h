@@ -1,0 +1,30 @@
+// One rollout of a policy in a task: up to the task's horizon, stopping at success, optionally
+// recording everything a robomimic demo holds (observations with images, actions, rewards,
+// states) and the target-domain affordance truth at each grasp.
+#pragma once
+
+#include <functional>
+
+#include "core/io/demos.h"
+#include "sim_bullet/tasks/policy.h"
+
+namespace g2p::tasks {
+
+struct RolloutResult {
+  bool success = false;
+  int steps = 0;  // control steps taken (to success, or the horizon)
+};
+
+struct RolloutOptions {
+  bool record = false;                          // fill `demo`
+  int horizon = 0;                              // 0: the task's
+  // Called with the policy camera's frame after every step (for videos); may be empty.
+  std::function<void(const render::Frame&, const TaskInstance&)> on_frame;
+};
+
+RolloutResult Rollout(TaskInstance& env, Policy& policy, const RolloutOptions& options, Demo* demo = nullptr);
+
+// The projection of a world point in a camera: pixels, and whether it is in front and in view.
+bool ProjectToImage(const render::Camera& camera, const Eigen::Vector3d& p, std::array<float, 2>* uv);
+
+}  // namespace g2p::tasks

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# The task replicas as a user drives them: `g2p demos` writes a file h5py reads in the
+# robomimic layout; `g2p eval` scores scripted, zero and replayed policies, the same for any
+# --threads; bad arguments are usage errors naming what exists.
+# Usage: robot_test.sh PATH/TO/g2p SOURCE_DIR
+set -u
+g2p=$1
+src=$2
+source "$(dirname "$0")/lib.sh"
+"$g2p" demos --task bowl_on_plate --num 4 --seed 3 --out "$tmp/demos.h5" >"$tmp/out.txt" 2>&1 && ok "demos exits 0" || bad "demos exits 0"
+if /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null; then
+  /usr/bin/python3 "$src/tests/reference/check_demos.py" "$tmp/demos.h5" 4 && ok "h5py reads the robomimic layout" || bad "demos layout"
+else
+  echo "skip layout check: python3-h5py not installed"
+fi
+"$g2p" eval --task bowl_on_plate --policy "replay:$tmp/demos.h5" --rollouts 4 --json 2>/dev/null >"$tmp/replay.json"
+/usr/bin/python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["success_rate"] == 1.0, j' "$tmp/replay.json" \
+  && ok "replaying the demos reproduces their success" || bad "replay"
+"$g2p" eval --task cheese_in_bowl --policy zero --rollouts 3 --json 2>/dev/null \
+  | /usr/bin/python3 -c 'import json,sys; j=json.load(sys.stdin); assert j["success_rate"] == 0 and j["rollouts"] == 3, j' \
+  && ok "a zero policy scores 0" || bad "zero policy"
+"$g2p" --threads 1 eval --task bottle_on_cabinet --rollouts 4 --json 2>/dev/null >"$tmp/t1.json"
+"$g2p" --threads 2 eval --task bottle_on_cabinet --rollouts 4 --json 2>/dev/null >"$tmp/t2.json"
+cmp -s "$tmp/t1.json" "$tmp/t2.json" && grep -q '"mean_steps_to_success"' "$tmp/t1.json" \
+  && ok "same seed, same outcome for any --threads" || bad "thread invariance"
+"$g2p" eval --task bowl_on_plates --rollouts 1 >"$tmp/err.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q "bowl_on_plate" "$tmp/err.txt" && ok "an unknown task names the tasks" || bad "unknown task"
+"$g2p" eval --task bowl_on_plate --policy "replay:$tmp/missing.h5" --rollouts 1 >"$tmp/err.txt" 2>&1
+[[ $? -ne 0 ]] && grep -q "missing.h5" "$tmp/err.txt" && ok "a missing replay file is named" || bad "missing replay file"
+"$g2p" eval --task bowl_on_plate --rollouts 1 --video "$tmp/videos" >/dev/null 2>&1 && [[ -s "$tmp/videos/bowl_on_plate_0.mp4" ]] \
+  && ok "--video writes an mp4 per rollout" || bad "--video"
+echo "$((8 - fail)) passed, $fail failed"
+[[ $fail -eq 0 ]]

@@ -1,0 +1,80 @@
+// The task replicas: LIBERO's On predicate, scripted demonstrators that succeed, a zero policy
+// that does not, replays that reproduce, and determinism.
+#include <gtest/gtest.h>
+
+#include "sim_bullet/tasks/predicates.h"
+#include "sim_bullet/tasks/rollout.h"
+#include "tests/testing/kitchen.h"
+
+namespace g2p::tasks {
+namespace {
+
+TEST(Predicates, OnNeedsContactAboveAndWithinThreeCentimetres) {
+  const kitchen::Layout& l = kitchen::FindLayout("galley");
+  const Eigen::Vector3f spot = l.spawn_points[3];
+  // Centred: on. Six centimetres off: resting on the plate's rim, above it and touching, not on.
+  for (const float dx : {0.0f, 0.06f}) {
+    kitchen::KitchenWorld w(l, {testing::At("plate", spot + Eigen::Vector3f(0, 0, 0.002f)),
+                                testing::At("bowl", spot + Eigen::Vector3f(dx, 0, 0.03f))});
+    w.Step(1.0);
+    const bool on = OnObject(w, 1, 0);
+    EXPECT_EQ(on, dx < 0.03f) << "offset " << dx;
+    EXPECT_TRUE(w.ObjectsTouch(1, 0)) << "offset " << dx;  // so only the distance decides
+    EXPECT_FALSE(OnObject(w, 0, 1));  // the plate is under the bowl, not on it
+  }
+}
+
+TEST(Tasks, SixNamesAndLiberoGoalsOnOneScene) {
+  EXPECT_EQ(FindTask("bowl_on_plate").layout().name, "libero_goal");
+  EXPECT_EQ(FindTask("cheese_in_bowl").prompt(), "put the cream cheese in the bowl");
+  EXPECT_THROW(FindTask("bowl_on_plates"), std::exception);
+}
+
+RolloutResult RunPolicy(const TaskSpec& t, uint64_t seed, Policy& p, Demo* demo = nullptr) {
+  TaskInstance env(t, seed);
+  RolloutOptions o;
+  o.record = demo != nullptr;
+  return Rollout(env, p, o, demo);
+}
+
+TEST(Tasks, ScriptedDemonstratorsSucceedAndZeroActionsDoNot) {
+  for (const auto& t : Tasks()) {
+    int ok = 0, zero_ok = 0;
+    for (uint64_t seed = 0; seed < 20; ++seed) {
+      TaskInstance env(*t, seed);
+      ScriptedTaskPolicy scripted(env, seed);
+      ok += Rollout(env, scripted, {}).success;
+      ZeroPolicy zero;
+      zero_ok += RunPolicy(*t, seed, zero).success;
+    }
+    EXPECT_GE(ok, 18) << t->name();
+    EXPECT_EQ(zero_ok, 0) << t->name();
+  }
+}
+
+TEST(Tasks, ReplayingADemoReproducesItAndItsGraspTruth) {
+  const TaskSpec& t = FindTask("cheese_in_bowl");
+  TaskInstance env(t, 5);
+  ScriptedTaskPolicy scripted(env, 5);
+  Demo demo;
+  RolloutOptions o;
+  o.record = true;
+  const RolloutResult first = Rollout(env, scripted, o, &demo);
+  ASSERT_TRUE(first.success);
+  EXPECT_EQ(demo.steps, first.steps);
+  EXPECT_EQ(demo.seed, 5);
+  EXPECT_EQ(demo.agentview_rgb.size(), static_cast<size_t>(first.steps * kImageSize * kImageSize * 3));
+  ASSERT_EQ(demo.grasps.size(), 1u);  // the cheese, once
+  EXPECT_TRUE(demo.grasps[0].valid);
+  std::vector<robot::Action> actions(demo.steps);
+  for (int64_t s = 0; s < demo.steps; ++s) std::copy_n(&demo.actions[s * 7], 7, actions[s].begin());
+  ReplayPolicy replay(actions);
+  Demo again;
+  const RolloutResult second = RunPolicy(t, 5, replay, &again);
+  EXPECT_TRUE(second.success);
+  EXPECT_EQ(second.steps, first.steps);
+  EXPECT_EQ(again.states, demo.states);  // bit for bit: the same seed and actions, the same world
+}
+
+}  // namespace
+}  // namespace g2p::tasks
