@@ -3,10 +3,16 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 
 namespace g2p::tasks {
 
 Eigen::Matrix3d TopDown(double yaw) {
+  // A parallel gripper is symmetric under a half turn: take the yaw within ±90° of the home
+  // pose's (π), so the last joint never winds into its limit.
+  yaw -= 2 * std::numbers::pi * std::floor((yaw - std::numbers::pi / 2) / (2 * std::numbers::pi));
+  if (yaw > 1.5 * std::numbers::pi) yaw -= std::numbers::pi;
   Eigen::Matrix3d r;
   const Eigen::Vector3d y(-std::sin(yaw), std::cos(yaw), 0), z(0, 0, -1);
   r << y.cross(z), y, z;

@@ -10,7 +10,8 @@
 
 namespace g2p::tasks {
 
-// A top-down TCP orientation (fingers pointing down) whose closing direction is at `yaw`.
+// A top-down TCP orientation (fingers pointing down) whose closing direction is ±(−sin yaw, cos yaw),
+// the sign chosen for the arm's comfortable range.
 Eigen::Matrix3d TopDown(double yaw);
 
 class ScriptedPolicy {

@@ -2,8 +2,6 @@
 #include "sim_bullet/tasks/pick_place_plan.h"
 
 #include <algorithm>
-#include <cmath>
-#include <numbers>
 
 #include "sim_bullet/tasks/demonstrator.h"
 
@@ -13,10 +11,7 @@ std::vector<Waypoint> PickPlacePlan(const TaskInstance& env, const PickPlace& p,
   const Eigen::Vector3d origin = env.world().Pose(p.object).translation().cast<double>();
   const Eigen::Vector3d grasp = origin + p.grasp_offset;
   const Eigen::Vector3d drop = p.place + p.grasp_offset;
-  // A parallel gripper is symmetric under a half turn: take the yaw within ±90° of the home
-  // pose's (π), so the last joint never winds into its limit.
-  const double yaw = p.yaw - 2 * std::numbers::pi * std::floor((p.yaw - std::numbers::pi / 2) / (2 * std::numbers::pi));
-  const Eigen::Matrix3d r = TopDown(yaw > 1.5 * std::numbers::pi ? yaw - std::numbers::pi : yaw);
+  const Eigen::Matrix3d r = TopDown(p.yaw);
   auto at = [&](const Eigen::Vector3d& x, double gripper, double tolerance = 0.012, int settle = 0) {
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
     t.linear() = r;

@@ -21,5 +21,6 @@ struct PickPlace {
 std::vector<Waypoint> PickPlacePlan(const TaskInstance& env, const PickPlace& p, Rng& rng);
 
 std::vector<std::unique_ptr<TaskSpec>> LiberoGoalTasks();  // libero_goal.cc
+std::vector<std::unique_ptr<TaskSpec>> PrimitiveTasks();   // primitives.cc
 
 }  // namespace g2p::tasks

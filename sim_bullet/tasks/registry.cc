@@ -7,6 +7,7 @@ namespace g2p::tasks {
 const std::vector<std::unique_ptr<TaskSpec>>& Tasks() {
   static const std::vector<std::unique_ptr<TaskSpec>> all = [] {
     std::vector<std::unique_ptr<TaskSpec>> t = LiberoGoalTasks();
+    for (auto& p : PrimitiveTasks()) t.push_back(std::move(p));
     return t;
   }();
   return all;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/random/rng.h"
+#include "sim_bullet/kitchen/liquid.h"
 #include "sim_bullet/kitchen/world.h"
 #include "sim_bullet/render/renderer.h"
 #include "sim_bullet/robot/arm.h"
@@ -18,6 +19,7 @@ inline constexpr int kImageSize = 128;
 
 struct Scene {
   std::vector<kitchen::ObjectSpec> objects;
+  std::vector<std::pair<int, double>> fills;  // (object, ml) of liquid at the start
   Eigen::Isometry3d robot_base = Eigen::Isometry3d::Identity();
 };
 
@@ -60,16 +62,18 @@ struct Observation {
 class TaskInstance {
  public:
   TaskInstance(const TaskSpec& spec, uint64_t seed);
-  // One 20 Hz control step (6 physics steps at 120 Hz); returns whether the goal holds now.
+  // One 20 Hz control step (6 physics steps at 120 Hz, liquids with them); returns whether the
+  // goal holds now.
   bool Step(const robot::Action& action);
   Observation Observe(bool images = true);
-  std::vector<double> State() const;  // joints, width, every object's pose: robomimic's `states`
+  std::vector<double> State() const;  // joints, width, object poses, container volumes: robomimic's `states`
 
   const TaskSpec& spec() const { return spec_; }
   uint64_t seed() const { return seed_; }
   int steps() const { return steps_; }
   bool success() const { return success_; }
   const kitchen::KitchenWorld& world() const { return *world_; }
+  const kitchen::Liquids& liquids() const { return *liquids_; }
   const robot::PandaArm& arm() const { return *arm_; }
   int Find(const std::string& kind) const { return world_->Find(kind); }
   render::Camera HandCamera() const;
@@ -82,6 +86,7 @@ class TaskInstance {
   Scene scene_;
   std::unique_ptr<kitchen::KitchenWorld> world_;
   std::unique_ptr<robot::PandaArm> arm_;
+  std::unique_ptr<kitchen::Liquids> liquids_;
   render::Rasterizer raster_;
   int steps_ = 0;
   bool success_ = false;

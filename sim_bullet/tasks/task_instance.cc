@@ -12,6 +12,8 @@ TaskInstance::TaskInstance(const TaskSpec& spec, uint64_t seed) : spec_(spec), s
   scene_ = spec_.Sample(rng);
   world_ = std::make_unique<kitchen::KitchenWorld>(spec_.layout(), scene_.objects);
   arm_ = std::make_unique<robot::PandaArm>(*world_, scene_.robot_base);
+  liquids_ = std::make_unique<kitchen::Liquids>(*world_);
+  for (const auto& [object, ml] : scene_.fills) liquids_->Set(object, ml);
   world_->Step(0.3);  // the scene settles before the first observation, as LIBERO's reset does
   success_ = spec_.Success(*this);
 }
@@ -22,6 +24,7 @@ bool TaskInstance::Step(const robot::Action& action) {
   for (int k = 0; k < substeps; ++k) {
     arm_->Step(1.0 / kitchen::KitchenWorld::kPhysicsHz);
     world_->Step(1.0 / kitchen::KitchenWorld::kPhysicsHz);
+    liquids_->Step(*world_, 1.0 / kitchen::KitchenWorld::kPhysicsHz);
   }
   ++steps_;
   return success_ = spec_.Success(*this);
@@ -74,6 +77,8 @@ std::vector<double> TaskInstance::State() const {
     for (float v : {p.translation().x(), p.translation().y(), p.translation().z(), q.w(), q.x(), q.y(), q.z()})
       s.push_back(v);
   }
+  for (int i = 0; i < world_->objects(); ++i)
+    if (liquids_->is_container(i)) s.push_back(liquids_->volume_ml(i));
   return s;
 }
 
