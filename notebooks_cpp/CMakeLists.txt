@@ -1,4 +1,10 @@
 # notebooks_cpp: one small program per paper table/figure, writing its report section.
-# No programs yet; they will depend on experiments (the top of the dependency order).
 add_library(g2p_notebooks INTERFACE)
 target_link_libraries(g2p_notebooks INTERFACE g2p_experiments)
+
+# The first and last frames of every task replica (docs/media/task_gallery.png).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+add_executable(g2p_task_gallery task_gallery/task_gallery.cc)
+target_include_directories(g2p_task_gallery PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(g2p_task_gallery PRIVATE g2p_sim ${OpenCV_LIBS})
+set_target_properties(g2p_task_gallery PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

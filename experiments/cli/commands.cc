@@ -5,6 +5,7 @@
 #include "experiments/bench/core_workloads.h"
 #include "experiments/bench/kitchen_workloads.h"
 #include "experiments/bench/render_workloads.h"
+#include "experiments/bench/sim_workloads.h"
 #include "experiments/cli/command.h"
 
 namespace g2p::cli {
@@ -22,10 +23,15 @@ int RunBench(const po::variables_map& vm) {
     std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
     return 0;
   }
+  if (suite == "sim") {
+    const bench::SimResults r = bench::RunSimWorkloads(vm["seconds"].as<double>());
+    std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
+    return 0;
+  }
   if (suite != "core") {
-    const std::string guess = DidYouMean(suite, {"core", "kitchen", "render"});
+    const std::string guess = DidYouMean(suite, {"core", "kitchen", "render", "sim"});
     throw UsageError("unknown bench suite '" + suite + "'." + (guess.empty() ? "" : " Did you mean '" + guess + "'?") +
-                     " Available: core, kitchen, render.");
+                     " Available: core, kitchen, render, sim.");
   }
   bench::CoreResults r;
   try {
@@ -42,10 +48,10 @@ int RunBench(const po::variables_map& vm) {
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = [] {
     std::vector<Command> all = {
-        {"bench", "measure throughput of a subsystem (suites: core, kitchen, render)",
+        {"bench", "measure throughput of a subsystem (suites: core, kitchen, render, sim)",
          "g2p bench SUITE [--threads N] [--json] [--seconds S] [--only KEY]",
          [](po::options_description& d, po::positional_options_description& p) {
-           d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core, kitchen, render")(
+           d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core, kitchen, render, sim")(
                "json", "print one JSON object instead of a table")("seconds", po::value<double>()->default_value(3.0),
                                                                    "minimum timed seconds per workload")(
                "only", po::value<std::string>()->default_value(""), "run one workload, by its JSON key");

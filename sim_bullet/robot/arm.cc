@@ -34,7 +34,7 @@ PandaArm::PandaArm(kitchen::KitchenWorld& world, const Isometry3d& base, const J
     const Vector3d p = frames[i].translation();
     const double len = (p - prev).norm();
     if (len > 0.02 && i < kArmJoints) {
-      link_meshes_.push_back(render::Cylinder(0.055f, static_cast<float>(len / 2), 16));
+      link_meshes_.push_back(render::Cylinder(0.045f, static_cast<float>(len / 2), 16));
       // In frame i−1 (or the base), the segment runs from its origin to p: express it there.
       const Isometry3d parent = i == 0 ? Isometry3d::Identity() : frames[i - 1];
       const Vector3d a = parent.inverse() * prev, b = parent.inverse() * p;

@@ -60,10 +60,11 @@ class PrimitiveTask : public TaskSpec {
   const kitchen::Layout& layout() const override { return CounterScene(); }
   std::string policy_camera() const override { return "head"; }
   render::Camera PolicyCamera(const TaskInstance& env) const override {
-    // The head: 55 cm above the arm's base and 12 cm behind it, looking down at the workspace.
+    // The head: the arm is the humanoid's right arm, so the eyes are 22 cm to its left, 30 cm
+    // behind and 70 cm above its base, looking down at the workspace.
     const Vector3f base = env.arm().base().translation().cast<float>();
-    return render::MakeCamera(kImageSize, kImageSize, 70.0f,
-                              render::LookAt(base + Vector3f(-0.12f, 0, 0.55f), base + Vector3f(0.6f, 0, 0)));
+    return render::MakeCamera(kImageSize, kImageSize, 65.0f,
+                              render::LookAt(base + Vector3f(-0.3f, 0.22f, 0.7f), base + Vector3f(0.7f, 0.02f, -0.05f)));
   }
 };
 
