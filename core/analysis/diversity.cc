@@ -133,7 +133,8 @@ DiversityInput GameplayDiversity(const Recording& r, uint32_t rec, const Labels&
   out.grasps_per_episode.assign(resets.size(), 0);
   for (const GraspLabel& g : labels.grasps) {
     if (g.recording != rec) continue;
-    const auto episode = std::upper_bound(resets.begin(), resets.end(), static_cast<int64_t>(g.t_c)) - resets.begin() - 1;
+    const auto episode =
+        std::upper_bound(resets.begin(), resets.end(), static_cast<int64_t>(g.t_c)) - resets.begin() - 1;
     ++out.grasps_per_episode[episode];
     Vector3d dir;
     if (!ApproachDirection(palm[g.hand], valid[g.hand], g.t_c, kApproachLengthM, &dir)) continue;

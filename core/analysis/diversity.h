@@ -24,7 +24,7 @@ namespace g2p::analysis {
 
 struct DiversityInput {
   std::map<std::string, std::vector<Eigen::Vector3d>> approaches;  // group → unit directions
-  std::vector<Eigen::Vector3d> positions;                           // workspace samples
+  std::vector<Eigen::Vector3d> positions;                          // workspace samples
   std::vector<int> grasps_per_episode;
   void Add(const DiversityInput& o);
 };

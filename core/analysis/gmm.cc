@@ -90,8 +90,7 @@ double RunEm(const std::vector<Vector3d>& pts, std::vector<Component>& comp, dou
 
 }  // namespace
 
-MixtureFit FitMixture(const std::vector<Vector3d>& points, int components, uint64_t seed, int restarts,
-                      double ridge) {
+MixtureFit FitMixture(const std::vector<Vector3d>& points, int components, uint64_t seed, int restarts, double ridge) {
   G2P_CHECK(components >= 1 && static_cast<size_t>(components) <= points.size(), components, points.size());
   Rng rng(seed, 0x6d6d);
   MixtureFit best;

@@ -17,8 +17,8 @@ struct MixtureFit {
 
 // Full-covariance EM from k-means++ starts (seeded: the same points give the same fit), best of
 // `restarts`; `ridge` is added to every covariance's diagonal so tight clusters stay proper.
-MixtureFit FitMixture(const std::vector<Eigen::Vector3d>& points, int components, uint64_t seed = 0,
-                      int restarts = 4, double ridge = 1e-4);
+MixtureFit FitMixture(const std::vector<Eigen::Vector3d>& points, int components, uint64_t seed = 0, int restarts = 4,
+                      double ridge = 1e-4);
 
 // The k in [1, max_components] with the lowest BIC.
 int ComponentsByBic(const std::vector<Eigen::Vector3d>& points, int max_components = 3);

@@ -11,7 +11,7 @@ namespace g2p::analysis {
 struct TrackingCounts {
   double hand_seconds = 0;  // Σ over hands of the recording's duration
   int64_t dropouts = 0;
-  int64_t both_tracked = 0, flips = 0;   // frame pairs with both hands tracked, and those that swapped
+  int64_t both_tracked = 0, flips = 0;     // frame pairs with both hands tracked, and those that swapped
   int64_t in_view = 0, in_view_valid = 0;  // hand-frames inside the frustum, and with a valid pose
   void Add(const TrackingCounts& o);
   double dropouts_per_s() const { return hand_seconds > 0 ? dropouts / hand_seconds : 0; }

@@ -62,8 +62,8 @@ namespace {
 
 // The fingers close while the hand decelerates onto the object: t_c is the palm-speed local
 // minimum nearest the coarse onset (speed centred and averaged over 5 tracked frames, then the
-// raw minimum within 2 frames of it). Nearest, not lowest: a lift that ends in a pause half a second later is often slower still on noisy
-// tracking, and it is not the contact.
+// raw minimum within 2 frames of it). Nearest, not lowest: a lift that ends in a pause half a second later is often
+// slower still on noisy tracking, and it is not the contact.
 int64_t ContactFrame(const HandStream& hs, int64_t onset, int64_t end, const GraspConfig& c, double fps) {
   const int64_t T = static_cast<int64_t>(hs.tracked.size());
   const int64_t first = std::max<int64_t>(1, onset - static_cast<int64_t>(c.onset_search_before_s * fps));

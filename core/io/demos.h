@@ -31,18 +31,18 @@ struct DemoGrasp {  // target-domain affordance ground truth at one grasp
 };
 
 struct Demo {
-  int64_t steps = 0;                      // T
-  std::vector<double> actions;            // T × 7
-  std::vector<double> rewards;            // T
-  std::vector<int64_t> dones;             // T
-  std::vector<double> states;             // T × state_dim
+  int64_t steps = 0;            // T
+  std::vector<double> actions;  // T × 7
+  std::vector<double> rewards;  // T
+  std::vector<int64_t> dones;   // T
+  std::vector<double> states;   // T × state_dim
   int64_t state_dim = 0;
-  int64_t image_size = 0;                 // H = W; 0 when images were not read or not recorded
-  std::vector<uint8_t> agentview_rgb;     // T × H × W × 3
-  std::vector<uint8_t> eye_in_hand_rgb;   // T × H × W × 3
-  std::vector<double> ee_pos, ee_ori;     // T × 3 each
-  std::vector<double> gripper_states;     // T × 2
-  std::vector<double> joint_states;       // T × joints
+  int64_t image_size = 0;                // H = W; 0 when images were not read or not recorded
+  std::vector<uint8_t> agentview_rgb;    // T × H × W × 3
+  std::vector<uint8_t> eye_in_hand_rgb;  // T × H × W × 3
+  std::vector<double> ee_pos, ee_ori;    // T × 3 each
+  std::vector<double> gripper_states;    // T × 2
+  std::vector<double> joint_states;      // T × joints
   int64_t joints = 7;
   std::vector<DemoGrasp> grasps;
   std::string camera = "agentview";  // the camera `grasps[].uv` is in

@@ -345,7 +345,7 @@ std::vector<char> ReadCompound(const Location& loc, const std::string& path, hid
   return buf;
 }
 
-#define G2P_H5_INST(T)                                                                 \
+#define G2P_H5_INST(T)                                                                       \
   template void Write<T>(const Location&, const std::string&, const Shape&, const T*, bool); \
   template std::vector<T> Read<T>(const Location&, const std::string&, Shape*);
 G2P_H5_INST(float)

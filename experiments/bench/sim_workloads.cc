@@ -46,7 +46,8 @@ std::string ToTable(const SimResults& r) {
   std::ostringstream os;
   os.precision(0);
   os << std::fixed << "g2p bench sim (1 thread: physics + two 128×128 renders + observation per step)\n";
-  for (const auto& [task, v] : r.per_task) os << "  " << task << std::string(20 - task.size(), ' ') << v << "  steps/s\n";
+  for (const auto& [task, v] : r.per_task)
+    os << "  " << task << std::string(20 - task.size(), ' ') << v << "  steps/s\n";
   os << "  control_steps_per_s_per_core  " << r.control_steps_per_s_per_core << "\n";
   return os.str();
 }

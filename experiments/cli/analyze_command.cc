@@ -77,8 +77,11 @@ std::string Groups(const Diversity& d) {
 }
 
 nlohmann::json DiversityJson(const Diversity& d) {
-  return {{"approach_spread", d.approach_spread}, {"unimodal_groups", d.unimodal_groups}, {"groups", d.groups},
-          {"small_groups", d.small_groups},       {"occupancy_entropy", d.occupancy_entropy},
+  return {{"approach_spread", d.approach_spread},
+          {"unimodal_groups", d.unimodal_groups},
+          {"groups", d.groups},
+          {"small_groups", d.small_groups},
+          {"occupancy_entropy", d.occupancy_entropy},
           {"contact_chain_length", d.chain_length}};
 }
 
@@ -121,8 +124,12 @@ int RunAnalyze(const po::variables_map& vm) {
     std::printf("  contact PCK@2                   n/a (no /truth)                100%% / 97.5%%\n");
   std::printf("  manual labels              %8d                              0 / 89,977\n\n", 0);
   // A column with no data prints a dash, not a zero that reads like a measurement.
-  auto cell = [](bool have, const std::string& v) { return have ? v : std::string("-"); };
-  auto num = [](double v, int decimals) { return Str(std::fixed, std::setprecision(decimals), v); };
+  auto cell = [](bool have, const std::string& v) {
+    return have ? v : std::string("-");
+  };
+  auto num = [](double v, int decimals) {
+    return Str(std::fixed, std::setprecision(decimals), v);
+  };
   const bool have_game = !files.empty(), have_demos = demos > 0;
   std::printf("Table V (b) diversity        gameplay   scripted demos (%d)   paper: ours / LIBERO-Goal\n", demos);
   const auto row = [&](const char* name, const std::string& a, const std::string& b, const char* paper) {
@@ -144,8 +151,7 @@ int RunAnalyze(const po::variables_map& vm) {
 }  // namespace
 
 Command AnalyzeCommand() {
-  return {"analyze",
-          "Table V: label quality and behavioural diversity of gameplay, beside scripted robot demos",
+  return {"analyze", "Table V: label quality and behavioural diversity of gameplay, beside scripted robot demos",
           "g2p analyze [--demos DEMOS.h5 ...] REC.h5 ... [--json] [--threads N]",
           [](po::options_description& d, po::positional_options_description& p) {
             d.add_options()("files", po::value<std::vector<std::string>>()->multitoken(), "gameplay recordings")(

@@ -22,10 +22,10 @@ struct Command {
 // Every command of the program, in the order `g2p --help` lists them.
 const std::vector<Command>& Commands();
 std::vector<Command> KitchenCommands();  // kitchen_commands.cc: play, inspect, segment
-Command RenderCommand();   // render_command.cc (the one file that includes OpenCV)
-Command ExtractCommand();  // extract_command.cc
-Command AnalyzeCommand();  // analyze_command.cc
-std::vector<Command> RobotCommands();  // robot_commands.cc: demos, eval
+Command RenderCommand();                 // render_command.cc (the one file that includes OpenCV)
+Command ExtractCommand();                // extract_command.cc
+Command AnalyzeCommand();                // analyze_command.cc
+std::vector<Command> RobotCommands();    // robot_commands.cc: demos, eval
 
 // The closest of `candidates` to `word` by edit distance, or "" if none is close.
 std::string DidYouMean(const std::string& word, const std::vector<std::string>& candidates);

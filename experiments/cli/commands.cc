@@ -51,7 +51,8 @@ const std::vector<Command>& Commands() {
         {"bench", "measure throughput of a subsystem (suites: core, kitchen, render, sim)",
          "g2p bench SUITE [--threads N] [--json] [--seconds S] [--only KEY]",
          [](po::options_description& d, po::positional_options_description& p) {
-           d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core, kitchen, render, sim")(
+           d.add_options()("suite", po::value<std::string>()->required(),
+                           "what to measure: core, kitchen, render, sim")(
                "json", "print one JSON object instead of a table")("seconds", po::value<double>()->default_value(3.0),
                                                                    "minimum timed seconds per workload")(
                "only", po::value<std::string>()->default_value(""), "run one workload, by its JSON key");

@@ -46,8 +46,9 @@ std::string EnvArgs(const TaskSpec& t, uint64_t seed) {
       {"controller",
        {{"type", "OSC_POSE"},
         {"control_freq", robot::kControlHz},
-        {"output_max", {robot::kMaxStepM, robot::kMaxStepM, robot::kMaxStepM, robot::kMaxStepRad, robot::kMaxStepRad,
-                        robot::kMaxStepRad}},
+        {"output_max",
+         {robot::kMaxStepM, robot::kMaxStepM, robot::kMaxStepM, robot::kMaxStepRad, robot::kMaxStepRad,
+          robot::kMaxStepRad}},
         {"gripper", "-1 open, +1 close; grasp assist when both fingers touch one object while closing"}}},
       {"cameras", {t.policy_camera(), "eye_in_hand"}},
       {"camera_size", tasks::kImageSize},
@@ -187,17 +188,21 @@ int RunEval(const po::variables_map& vm) {
     if (r.success) ++ok, steps += r.steps;
   const double rate = static_cast<double>(ok) / rollouts;
   const double mean_steps = ok ? steps / ok : 0.0;
-  const std::string hash = ConfigHash(task.name() + "|" + policy_spec + "|" + std::to_string(rollouts) + "|" +
-                                      std::to_string(seed));
+  const std::string hash =
+      ConfigHash(task.name() + "|" + policy_spec + "|" + std::to_string(rollouts) + "|" + std::to_string(seed));
   if (vm.count("json")) {
     nlohmann::json per = nlohmann::json::array();
     for (int i = 0; i < rollouts; ++i)
       per.push_back({{"seed", seeds[i]}, {"success", results[i].success}, {"steps", results[i].steps}});
-    const nlohmann::json j = {{"task", task.name()},       {"policy", policy_spec},
-                              {"rollouts", rollouts},      {"seed", seed},
-                              {"success_rate", rate},      {"successes", ok},
+    const nlohmann::json j = {{"task", task.name()},
+                              {"policy", policy_spec},
+                              {"rollouts", rollouts},
+                              {"seed", seed},
+                              {"success_rate", rate},
+                              {"successes", ok},
                               {"mean_steps_to_success", ok ? nlohmann::json(mean_steps) : nlohmann::json()},
-                              {"horizon", task.horizon()}, {"config_hash", hash},
+                              {"horizon", task.horizon()},
+                              {"config_hash", hash},
                               {"per_rollout", per}};
     std::cout << j.dump(2) << "\n";
   } else {

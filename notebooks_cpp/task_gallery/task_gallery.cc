@@ -50,7 +50,8 @@ int main(int argc, char** argv) {
     const tasks::RolloutResult r = tasks::Rollout(env, policy, {});
     cv::Mat last = Shot(env);
     Label(first, task->name() + ": start", cv::Scalar(255, 255, 255));
-    Label(last, r.success ? "success at step " + std::to_string(r.steps) : "no success", r.success ? cv::Scalar(80, 220, 80) : cv::Scalar(80, 80, 255));
+    Label(last, r.success ? "success at step " + std::to_string(r.steps) : "no success",
+          r.success ? cv::Scalar(80, 220, 80) : cv::Scalar(80, 80, 255));
     cv::Mat row;
     cv::hconcat(first, last, row);
     cv::Mat caption(24, row.cols, CV_8UC3, cv::Scalar(30, 30, 30));

@@ -264,7 +264,8 @@ bool KitchenWorld::ObjectsTouch(int a, int b, float slop) const {
 
 bool KitchenWorld::TouchesFixture(int object, const std::string& fixture, float slop) const {
   for (size_t k = 0; k < layout_.fixtures.size(); ++k)
-    if (layout_.fixtures[k].name == fixture && Touch(bullet_->bodies.at(object).get(), bullet_->fixtures[k].get(), slop))
+    if (layout_.fixtures[k].name == fixture &&
+        Touch(bullet_->bodies.at(object).get(), bullet_->fixtures[k].get(), slop))
       return true;
   return false;
 }

@@ -77,7 +77,8 @@ void PandaArm::Step(double dt) {
     const Eigen::Vector3f closing = Tcp().linear().col(1).cast<float>();
     if (grasped_ < 0)
       for (int o = 0; o < world_.objects(); ++o)
-        if (world_.BoxTouches(finger_box_[0], o, closing, 0.7f) && world_.BoxTouches(finger_box_[1], o, closing, 0.7f)) {
+        if (world_.BoxTouches(finger_box_[0], o, closing, 0.7f) &&
+            world_.BoxTouches(finger_box_[1], o, closing, 0.7f)) {
           grasped_ = o;
           grip_ = Tcp().inverse() * world_.Pose(o).cast<double>();
           break;
@@ -113,12 +114,12 @@ std::vector<render::Instance> PandaArm::Instances() const {
                    2000 + static_cast<int32_t>(k)});
   }
   const Isometry3d tcp = Tcp();
-  out.push_back({&hand_mesh_, F(tcp * Eigen::Translation3d(0, 0, -kHandBehindTcp)), Eigen::Vector3f(0.25f, 0.25f, 0.27f),
-                 2100});
+  out.push_back(
+      {&hand_mesh_, F(tcp * Eigen::Translation3d(0, 0, -kHandBehindTcp)), Eigen::Vector3f(0.25f, 0.25f, 0.27f), 2100});
   for (int s = 0; s < 2; ++s) {
     const double side = (s == 0 ? 1 : -1) * (width_ / 2 + kFingerHalf.y());
-    out.push_back({&finger_mesh_, F(tcp * Eigen::Translation3d(0, side, 0)), Eigen::Vector3f(0.3f, 0.3f, 0.32f),
-                   2101 + s});
+    out.push_back(
+        {&finger_mesh_, F(tcp * Eigen::Translation3d(0, side, 0)), Eigen::Vector3f(0.3f, 0.3f, 0.32f), 2101 + s});
   }
   return out;
 }

@@ -25,7 +25,7 @@ using Action = std::array<double, 7>;
 
 inline constexpr double kControlHz = 20.0;
 inline constexpr double kMaxStepM = 0.05, kMaxStepRad = 0.5;  // per unit action
-inline constexpr double kFingerSpeed = 0.2;                  // m/s of opening width
+inline constexpr double kFingerSpeed = 0.2;                   // m/s of opening width
 
 class PandaArm {
  public:

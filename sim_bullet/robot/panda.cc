@@ -17,13 +17,13 @@ struct Dh {
 };
 // Franka's published parameters (frankaemika.github.io, "Robot and interface specifications").
 constexpr std::array<Dh, kArmJoints + 1> kDh = {{{0, 0.333, 0},
-                                                {0, 0, -kPi / 2},
-                                                {0, 0.316, kPi / 2},
-                                                {0.0825, 0, kPi / 2},
-                                                {-0.0825, 0.384, -kPi / 2},
-                                                {0, 0, kPi / 2},
-                                                {0.088, 0, kPi / 2},
-                                                {0, 0.107, 0}}};  // the flange
+                                                 {0, 0, -kPi / 2},
+                                                 {0, 0.316, kPi / 2},
+                                                 {0.0825, 0, kPi / 2},
+                                                 {-0.0825, 0.384, -kPi / 2},
+                                                 {0, 0, kPi / 2},
+                                                 {0.088, 0, kPi / 2},
+                                                 {0, 0.107, 0}}};  // the flange
 
 Isometry3d Link(const Dh& p, double theta) {
   return Isometry3d(Eigen::AngleAxisd(p.alpha, Vector3d::UnitX())) * Eigen::Translation3d(p.a, 0, 0) *
@@ -88,8 +88,10 @@ IkResult SolvePandaIk(const Joints& seed, const Isometry3d& target, int iteratio
     e << dp, dr;
     const auto j = PandaJacobian(r.q);
     constexpr double kDamping = 0.02;
-    const Eigen::Matrix<double, 6, 6> jjt = j * j.transpose() + kDamping * kDamping * Eigen::Matrix<double, 6, 6>::Identity();
-    const Eigen::Matrix<double, kArmJoints, 6> pinv = j.transpose() * jjt.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
+    const Eigen::Matrix<double, 6, 6> jjt =
+        j * j.transpose() + kDamping * kDamping * Eigen::Matrix<double, 6, 6>::Identity();
+    const Eigen::Matrix<double, kArmJoints, 6> pinv =
+        j.transpose() * jjt.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
     const Joints null = (Eigen::Matrix<double, kArmJoints, kArmJoints>::Identity() - pinv * j) * (0.1 * (seed - r.q));
     r.q = (r.q + pinv * e + null).cwiseMax(lim.lower).cwiseMin(lim.upper);
   }

@@ -19,7 +19,7 @@ const JointLimits& PandaLimits();
 // robosuite's Panda start: elbow up, gripper pointing down in front of the base.
 Joints PandaHome();
 
-inline constexpr double kFlangeToTcp = 0.1034;   // m, flange to the middle of the finger pads
+inline constexpr double kFlangeToTcp = 0.1034;    // m, flange to the middle of the finger pads
 inline constexpr double kMaxGripperWidth = 0.08;  // m between the fingers
 
 // frames[i]: base → joint i+1's frame (its z is the joint axis), i = 0..6; frames[7]: the TCP

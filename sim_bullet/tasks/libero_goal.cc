@@ -24,13 +24,14 @@ const kitchen::Layout& GoalScene() {
   static const kitchen::Layout l = [] {
     kitchen::Layout s;
     s.name = "libero_goal";
-    s.fixtures = {{"floor", Vector3f(0, 0, -0.02f), Vector3f(2.0f, 2.0f, 0.02f), Vector3f(0.45f, 0.4f, 0.35f)},
-                  {"table", Vector3f(0, 0, kTable / 2), Vector3f(0.45f, 0.65f, kTable / 2), Vector3f(0.6f, 0.45f, 0.3f)},
-                  {"cabinet", kCabinetCentre, kCabinetHalf, Vector3f(0.55f, 0.36f, 0.2f)},
-                  {"stove", Vector3f(0.2f, 0.32f, kTable + 0.005f), Vector3f(0.11f, 0.11f, 0.005f),
-                   Vector3f(0.12f, 0.12f, 0.12f)},
-                  {"wine_rack", Vector3f(0.33f, -0.02f, kTable + 0.08f), Vector3f(0.05f, 0.1f, 0.08f),
-                   Vector3f(0.35f, 0.22f, 0.12f)}};
+    s.fixtures = {
+        {"floor", Vector3f(0, 0, -0.02f), Vector3f(2.0f, 2.0f, 0.02f), Vector3f(0.45f, 0.4f, 0.35f)},
+        {"table", Vector3f(0, 0, kTable / 2), Vector3f(0.45f, 0.65f, kTable / 2), Vector3f(0.6f, 0.45f, 0.3f)},
+        {"cabinet", kCabinetCentre, kCabinetHalf, Vector3f(0.55f, 0.36f, 0.2f)},
+        {"stove", Vector3f(0.2f, 0.32f, kTable + 0.005f), Vector3f(0.11f, 0.11f, 0.005f),
+         Vector3f(0.12f, 0.12f, 0.12f)},
+        {"wine_rack", Vector3f(0.33f, -0.02f, kTable + 0.08f), Vector3f(0.05f, 0.1f, 0.08f),
+         Vector3f(0.35f, 0.22f, 0.12f)}};
     return s;
   }();
   return l;
@@ -105,7 +106,8 @@ class CheeseInBowl : public GoalTask {
     p.grasp_offset = Vector3d(rng.Uniform(-0.02, 0.02), 0, rng.Uniform(0.018, 0.026));
     p.yaw = yaw + (rng.Bernoulli(0.5) ? 0 : std::numbers::pi) + rng.Uniform(-0.12, 0.12);  // across the short side
     p.place = env.world().Pose(env.Find("bowl")).translation().cast<double>() +
-              Vector3d(rng.Uniform(-0.01, 0.01), rng.Uniform(-0.01, 0.01), rng.Uniform(0.065, 0.08));  // dropped in from over the rim
+              Vector3d(rng.Uniform(-0.01, 0.01), rng.Uniform(-0.01, 0.01),
+                       rng.Uniform(0.065, 0.08));  // dropped in from over the rim
     return PickPlacePlan(env, p, rng);
   }
 };

@@ -20,6 +20,12 @@ struct PickPlace {
 
 std::vector<Waypoint> PickPlacePlan(const TaskInstance& env, const PickPlace& p, Rng& rng);
 
+Waypoint WaypointAt(const Eigen::Vector3d& p, const Eigen::Matrix3d& r, double gripper, double tolerance = 0.012,
+                    int settle = 0);
+// The start of every plan: up from where the hand is, over the grasp, down, close, lift to `carry`.
+std::vector<Waypoint> ApproachAndGrasp(const TaskInstance& env, const Eigen::Vector3d& grasp, const Eigen::Matrix3d& r,
+                                       double above, double carry);
+
 std::vector<std::unique_ptr<TaskSpec>> LiberoGoalTasks();  // libero_goal.cc
 std::vector<std::unique_ptr<TaskSpec>> PrimitiveTasks();   // primitives.cc
 

@@ -44,13 +44,6 @@ kitchen::ObjectSpec Put(const std::string& kind, double x, double y, double yaw,
   return s;
 }
 
-Waypoint At(const Vector3d& p, const Matrix3d& r, double gripper, double tolerance = 0.012, int settle = 0) {
-  Isometry3d t = Isometry3d::Identity();
-  t.linear() = r;
-  t.translation() = p;
-  return {t, gripper, tolerance, settle};
-}
-
 double YawFor(const Vector3d& closing) {  // TopDown(yaw)'s closing direction (−sin, cos) = closing
   return std::atan2(-closing.x(), closing.y());
 }
@@ -63,8 +56,9 @@ class PrimitiveTask : public TaskSpec {
     // The head: the arm is the humanoid's right arm, so the eyes are 22 cm to its left, 30 cm
     // behind and 70 cm above its base, looking down at the workspace.
     const Vector3f base = env.arm().base().translation().cast<float>();
-    return render::MakeCamera(kImageSize, kImageSize, 65.0f,
-                              render::LookAt(base + Vector3f(-0.3f, 0.22f, 0.7f), base + Vector3f(0.7f, 0.02f, -0.05f)));
+    return render::MakeCamera(
+        kImageSize, kImageSize, 65.0f,
+        render::LookAt(base + Vector3f(-0.3f, 0.22f, 0.7f), base + Vector3f(0.7f, 0.02f, -0.05f)));
   }
 };
 
@@ -100,14 +94,23 @@ void AppendTilt(std::vector<Waypoint>& plan, const std::function<Vector3d(double
                 const Vector3d& axis, double max_tilt, int hold) {
   for (const double f : {0.4, 0.75, 1.0}) {
     const Matrix3d r = Eigen::AngleAxisd(f * max_tilt, axis).toRotationMatrix() * upright;
-    plan.push_back(At(tcp_at(f * max_tilt), r, 1, 0.015, f == 1.0 ? hold : 0));
+    plan.push_back(WaypointAt(tcp_at(f * max_tilt), r, 1, 0.015, f == 1.0 ? hold : 0));
   }
-  plan.push_back(At(tcp_at(0) + Vector3d(0, 0, 0.05), upright, 1, 0.02));
+  plan.push_back(WaypointAt(tcp_at(0) + Vector3d(0, 0, 0.05), upright, 1, 0.02));
 }
 
-class PourTask : public PrimitiveTask {
+// Judged by the liquid the bowl has received, the kitchen replica's volume abstraction.
+class ServeTask : public PrimitiveTask {
  public:
-  static constexpr double kTargetMl = 80;
+  virtual double target_ml() const = 0;
+  bool Success(const TaskInstance& env) const override {
+    return env.liquids().volume_ml(env.Find("bowl")) >= target_ml();
+  }
+};
+
+class PourTask : public ServeTask {
+ public:
+  double target_ml() const override { return 80; }
   std::string name() const override { return "pour"; }
   std::string prompt() const override { return "pour the water from the cup into the bowl"; }
   Scene Sample(Rng& rng) const override {
@@ -117,9 +120,6 @@ class PourTask : public PrimitiveTask {
     s.fills = {{0, rng.Uniform(140, 170)}};
     s.robot_base = Eigen::Translation3d(-0.55, 0, kTop);
     return s;
-  }
-  bool Success(const TaskInstance& env) const override {
-    return env.liquids().volume_ml(env.Find("bowl")) >= kTargetMl;
   }
   std::vector<Waypoint> Plan(const TaskInstance& env, Rng& rng) const override {
     const kitchen::KitchenWorld& w = env.world();
@@ -148,26 +148,21 @@ class PourTask : public PrimitiveTask {
     };
     const Vector3d pour_at = pour_tcp(0);
     const double carry = std::max(grasp.z(), pour_at.z()) + rng.Uniform(0.1, 0.15);
-    const Vector3d start = env.arm().Tcp().translation();
-    std::vector<Waypoint> plan = {At(Vector3d(start.x(), start.y(), std::max(start.z(), carry)), upright, -1, 0.03),
-                                  At(grasp + Vector3d(0, 0, rng.Uniform(0.1, 0.15)), upright, -1, 0.02),
-                                  At(grasp, upright, -1, 0.006),
-                                  At(grasp, upright, 1, 0.01, 8),
-                                  At(Vector3d(grasp.x(), grasp.y(), carry), upright, 1, 0.03),
-                                  At(Vector3d(pour_at.x(), pour_at.y(), carry), upright, 1, 0.02)};
+    std::vector<Waypoint> plan = ApproachAndGrasp(env, grasp, upright, rng.Uniform(0.1, 0.15), carry);
+    plan.push_back(WaypointAt(Vector3d(pour_at.x(), pour_at.y(), carry), upright, 1, 0.02));
     // No straight descent beside the bowl: upright and low, the cup would sweep the bowl away.
     AppendTilt(plan, pour_tcp, upright, axis, tilt, rng.Integer(25, 40));
-    plan.push_back(At(grasp + Vector3d(0, 0, 0.1), upright, 1, 0.03));
-    plan.push_back(At(grasp + Vector3d(0, 0, 0.005), upright, 1, 0.01));
-    plan.push_back(At(grasp + Vector3d(0, 0, 0.005), upright, -1, 0.02, 6));
-    plan.push_back(At(grasp + Vector3d(0, 0, 0.1), upright, -1, 0.03));
+    plan.push_back(WaypointAt(grasp + Vector3d(0, 0, 0.1), upright, 1, 0.03));
+    plan.push_back(WaypointAt(grasp + Vector3d(0, 0, 0.005), upright, 1, 0.01));
+    plan.push_back(WaypointAt(grasp + Vector3d(0, 0, 0.005), upright, -1, 0.02, 6));
+    plan.push_back(WaypointAt(grasp + Vector3d(0, 0, 0.1), upright, -1, 0.03));
     return plan;
   }
 };
 
-class ToolUseTask : public PrimitiveTask {
+class ToolUseTask : public ServeTask {
  public:
-  static constexpr double kTargetMl = 20;  // a third of a ladle: some always drips on the way
+  double target_ml() const override { return 20; }  // a third of a ladle: some always drips on the way
   std::string name() const override { return "tool_use"; }
   std::string prompt() const override { return "use the ladle to serve soup from the pot into the bowl"; }
   int horizon() const override { return 400; }
@@ -175,15 +170,13 @@ class ToolUseTask : public PrimitiveTask {
     Scene s;
     // The ladle lies with its handle toward the robot, the pot to the right, the bowl to the left:
     // with its head in the pot or over the bowl, the 20-cm-wide hand stays clear of the pot's rim.
-    s.objects = {Put("ladle", 0.1 + rng.Uniform(-0.02, 0.02), 0.09 + rng.Uniform(-0.02, 0.02), rng.Uniform(-0.15, 0.15)),
-                 Put("pot", 0.23 + rng.Uniform(-0.02, 0.02), -0.11 + rng.Uniform(-0.02, 0.02), 0),
-                 Put("bowl", 0.22 + rng.Uniform(-0.02, 0.02), 0.21 + rng.Uniform(-0.02, 0.02), 0)};
+    s.objects = {
+        Put("ladle", 0.1 + rng.Uniform(-0.02, 0.02), 0.09 + rng.Uniform(-0.02, 0.02), rng.Uniform(-0.15, 0.15)),
+        Put("pot", 0.23 + rng.Uniform(-0.02, 0.02), -0.11 + rng.Uniform(-0.02, 0.02), 0),
+        Put("bowl", 0.22 + rng.Uniform(-0.02, 0.02), 0.21 + rng.Uniform(-0.02, 0.02), 0)};
     s.fills = {{1, rng.Uniform(1200, 1600)}};
     s.robot_base = Eigen::Translation3d(-0.55, 0, kTop);
     return s;
-  }
-  bool Success(const TaskInstance& env) const override {
-    return env.liquids().volume_ml(env.Find("bowl")) >= kTargetMl;
   }
   std::vector<Waypoint> Plan(const TaskInstance& env, Rng& rng) const override {
     const kitchen::KitchenWorld& w = env.world();
@@ -200,19 +193,16 @@ class ToolUseTask : public PrimitiveTask {
     const Vector3d dip = Vector3d(p.x(), p.y(), surface - rng.Uniform(0.02, 0.03)) - head_from_tcp;
     const Vector3d serve =
         Vector3d(b.x(), b.y(), b.z() + w.kind(bowl).height + rng.Uniform(0.03, 0.05)) - head_from_tcp;
-    const Vector3d start = env.arm().Tcp().translation();
-    std::vector<Waypoint> plan = {At(Vector3d(start.x(), start.y(), std::max(start.z(), carry)), upright, -1, 0.03),
-                                  At(grasp + Vector3d(0, 0, rng.Uniform(0.08, 0.12)), upright, -1, 0.02),
-                                  At(grasp, upright, -1, 0.006),
-                                  At(grasp, upright, 1, 0.01, 8),
-                                  At(Vector3d(grasp.x(), grasp.y(), carry), upright, 1, 0.03),
-                                  At(Vector3d(dip.x(), dip.y(), carry), upright, 1, 0.02),
-                                  At(dip, upright, 1, 0.01, rng.Integer(6, 12)),  // scoop
-                                  At(Vector3d(dip.x(), dip.y(), carry), upright, 1, 0.02),
-                                  At(Vector3d(serve.x(), serve.y(), carry), upright, 1, 0.02),
-                                  At(serve, upright, 1, 0.012)};
+    std::vector<Waypoint> plan = ApproachAndGrasp(env, grasp, upright, rng.Uniform(0.08, 0.12), carry);
+    for (const Waypoint& x :
+         {WaypointAt(Vector3d(dip.x(), dip.y(), carry), upright, 1, 0.02),
+          WaypointAt(dip, upright, 1, 0.01, rng.Integer(6, 12)),  // scoop
+          WaypointAt(Vector3d(dip.x(), dip.y(), carry), upright, 1, 0.02),
+          WaypointAt(Vector3d(serve.x(), serve.y(), carry), upright, 1, 0.02), WaypointAt(serve, upright, 1, 0.012)})
+      plan.push_back(x);
     // Roll the head over about the handle so it empties into the bowl.
-    AppendTilt(plan, [serve](double) { return serve; }, upright, along, rng.Uniform(1.6, 1.9), rng.Integer(10, 20));
+    AppendTilt(
+        plan, [serve](double) { return serve; }, upright, along, rng.Uniform(1.6, 1.9), rng.Integer(10, 20));
     return plan;
   }
 };

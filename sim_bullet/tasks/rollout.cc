@@ -57,7 +57,8 @@ RolloutResult Rollout(TaskInstance& env, Policy& policy, const RolloutOptions& o
       Append(*demo, obs, a, state);
       demo->rewards.push_back(r.success ? 1.0 : 0.0);
       demo->dones.push_back(r.success ? 1 : 0);
-      if (held_before < 0 && env.arm().grasped() >= 0) demo->grasps.push_back(GraspTruth(env, static_cast<uint32_t>(t)));
+      if (held_before < 0 && env.arm().grasped() >= 0)
+        demo->grasps.push_back(GraspTruth(env, static_cast<uint32_t>(t)));
     }
     obs = env.Observe(images || static_cast<bool>(options.on_frame));
     if (options.on_frame) {

@@ -16,8 +16,8 @@ struct RolloutResult {
 };
 
 struct RolloutOptions {
-  bool record = false;                          // fill `demo`
-  int horizon = 0;                              // 0: the task's
+  bool record = false;  // fill `demo`
+  int horizon = 0;      // 0: the task's
   // Called with the policy camera's frame after every step (for videos); may be empty.
   std::function<void(const render::Frame&, const TaskInstance&)> on_frame;
 };

@@ -26,7 +26,7 @@ struct Scene {
 // A scripted demonstrator's waypoint: a TCP pose to reach with the gripper held open or closed.
 struct Waypoint {
   Eigen::Isometry3d tcp;
-  double gripper = -1;     // −1 open, +1 closed while moving to it
+  double gripper = -1;      // −1 open, +1 closed while moving to it
   double tolerance = 0.01;  // m: reached when this close (and 0.1 rad)
   int settle_steps = 0;     // steps to wait once reached (the gripper closing, say)
 };
@@ -54,8 +54,8 @@ const TaskSpec& FindTask(const std::string& name);  // throws, listing the tasks
 
 struct Observation {
   std::vector<uint8_t> agentview_rgb, eye_in_hand_rgb;  // 128×128×3 each (empty when not rendered)
-  std::array<double, 3> ee_pos{}, ee_ori{};              // ee_ori: axis-angle
-  std::array<double, 2> gripper_states{};                // finger positions, ±width/2
+  std::array<double, 3> ee_pos{}, ee_ori{};             // ee_ori: axis-angle
+  std::array<double, 2> gripper_states{};               // finger positions, ±width/2
   robot::Joints joint_states;
 };
 

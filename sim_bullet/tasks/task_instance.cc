@@ -33,7 +33,8 @@ bool TaskInstance::Step(const robot::Action& action) {
 render::Camera TaskInstance::HandCamera() const {
   // On the wrist, 12 cm behind the pads and 5 cm off the fingers' plane, looking along them.
   const Eigen::Isometry3d tcp = arm_->Tcp();
-  Eigen::Isometry3d cam = tcp * Eigen::Translation3d(0.05, 0, -0.12) * Eigen::AngleAxisd(-0.35, Eigen::Vector3d::UnitY());
+  Eigen::Isometry3d cam =
+      tcp * Eigen::Translation3d(0.05, 0, -0.12) * Eigen::AngleAxisd(-0.35, Eigen::Vector3d::UnitY());
   return render::MakeCamera(kImageSize, kImageSize, 75.0f, cam.inverse().cast<float>());
 }
 

@@ -98,7 +98,8 @@ TEST(Tracking, CountsDropoutsFlipsAndCoverage) {
   // Put the right hand 30 cm to the side, then swap the two tracks' positions at frame 8 only.
   for (int64_t t = 0; t < 10; ++t)
     for (int j = 0; j < kHandJoints; ++j) r.right.joints[(t * kHandJoints + j) * 7] += 0.3f;
-  for (int j = 0; j < kHandJoints; ++j) std::swap(r.left.joints[(8 * kHandJoints + j) * 7], r.right.joints[(8 * kHandJoints + j) * 7]);
+  for (int j = 0; j < kHandJoints; ++j)
+    std::swap(r.left.joints[(8 * kHandJoints + j) * 7], r.right.joints[(8 * kHandJoints + j) * 7]);
   const TrackingCounts c = MeasureTracking(r);
   EXPECT_EQ(c.dropouts, 2);
   EXPECT_NEAR(c.dropouts_per_s(), 2 / (2 * 10 / 30.0), 1e-12);

@@ -100,7 +100,10 @@ TEST(Demos, MalformedFilesNameTheFileAndTheDataset) {
     std::function<void(hid_t)> edit;
   };
   const std::vector<Case> cases = {
-      {"missing_obs", "demo_0/obs/ee_pos", [](hid_t f) { H5Ldelete(f, "/data/demo_0/obs/ee_pos", H5P_DEFAULT); }},
+      {"missing_obs", "demo_0/obs/ee_pos",
+       [](hid_t f) {
+         H5Ldelete(f, "/data/demo_0/obs/ee_pos", H5P_DEFAULT);
+       }},
       {"num_samples", "num_samples",
        [](hid_t f) {
          const hid_t g = H5Gopen2(f, "/data/demo_1", H5P_DEFAULT);
@@ -112,8 +115,8 @@ TEST(Demos, MalformedFilesNameTheFileAndTheDataset) {
          H5Ldelete(f, "/data/demo_0/rewards", H5P_DEFAULT);
          const hsize_t n = 3;
          const hid_t s = H5Screate_simple(1, &n, nullptr);
-         const hid_t d = H5Dcreate2(f, "/data/demo_0/rewards", H5T_NATIVE_DOUBLE, s, H5P_DEFAULT, H5P_DEFAULT,
-                                    H5P_DEFAULT);
+         const hid_t d =
+             H5Dcreate2(f, "/data/demo_0/rewards", H5T_NATIVE_DOUBLE, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
          const double v[3] = {0, 0, 1};
          H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
          H5Dclose(d);

@@ -50,7 +50,8 @@ TEST(Panda, IkReachesPosesOfRandomConfigurationsWithinTheLimits) {
     for (int i = 0; i < kArmJoints; ++i) q[i] += rng.Uniform(-0.4, 0.4);
     q = q.cwiseMax(PandaLimits().lower).cwiseMin(PandaLimits().upper);
     const IkResult r = SolvePandaIk(PandaHome(), PandaTcp(q), 200);
-    EXPECT_TRUE((r.q.array() >= PandaLimits().lower.array()).all() && (r.q.array() <= PandaLimits().upper.array()).all());
+    EXPECT_TRUE((r.q.array() >= PandaLimits().lower.array()).all() &&
+                (r.q.array() <= PandaLimits().upper.array()).all());
     solved += r.position_error < 1e-3 && r.rotation_error < 1e-2;
   }
   EXPECT_GE(solved, 19);

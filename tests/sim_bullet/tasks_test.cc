@@ -20,7 +20,7 @@ TEST(Predicates, OnNeedsContactAboveAndWithinThreeCentimetres) {
     const bool on = OnObject(w, 1, 0);
     EXPECT_EQ(on, dx < 0.03f) << "offset " << dx;
     EXPECT_TRUE(w.ObjectsTouch(1, 0)) << "offset " << dx;  // so only the distance decides
-    EXPECT_FALSE(OnObject(w, 0, 1));  // the plate is under the bowl, not on it
+    EXPECT_FALSE(OnObject(w, 0, 1));                       // the plate is under the bowl, not on it
   }
 }
 
