@@ -8,5 +8,5 @@ add_executable(g2p_task_gallery task_gallery/task_gallery.cc)
 target_include_directories(g2p_task_gallery PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(g2p_task_gallery PRIVATE g2p_sim ${OpenCV_LIBS})
 set_target_properties(g2p_task_gallery PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-# GCC 12's known false -Wrestrict on inlined std::string concatenation (GCC bug 105329).
+# GCC 12 reports a false -Wrestrict inside libstdc++ for inlined std::string concatenation.
 target_compile_options(g2p_task_gallery PRIVATE -Wno-restrict)
