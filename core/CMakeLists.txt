@@ -10,10 +10,11 @@ add_library(g2p_core
   testing/gradcheck.cc
   nn/module.cc nn/layers.cc nn/transformer.cc
   optim/optimizer.cc
-  io/atomic_file.cc io/safetensors.cc io/hdf5_util.cc io/recording.cc io/demos.cc
+  io/atomic_file.cc io/safetensors.cc io/hdf5_util.cc io/recording.cc io/demos.cc io/npy.cc
   geometry/rotation6d.cc
   gameplay/finger_curl.cc gameplay/segment.cc gameplay/grasp_intervals.cc gameplay/label_quality.cc gameplay/affordance_labels.cc gameplay/palm_refinement.cc
   analysis/gmm.cc analysis/tracking_quality.cc analysis/diversity.cc
+  backbone/embedded.cc
 )
 target_include_directories(g2p_core PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(HDF5 REQUIRED COMPONENTS C)

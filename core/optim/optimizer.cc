@@ -55,6 +55,34 @@ Adam::Adam(std::vector<ParamGroup> groups, AdamOptions options) : Optimizer(std:
   for (size_t i = 0; i < groups_.size(); ++i) state_[i].resize(groups_[i].params.size());
 }
 
+std::map<std::string, Tensor> Adam::StateTensors() const {
+  std::map<std::string, Tensor> out;
+  for (size_t gi = 0; gi < state_.size(); ++gi)
+    for (size_t pi = 0; pi < state_[gi].size(); ++pi) {
+      const State& st = state_[gi][pi];
+      if (!st.m.defined()) continue;
+      const std::string base = "adam." + std::to_string(gi) + "." + std::to_string(pi) + ".";
+      out[base + "m"] = st.m;
+      out[base + "v"] = st.v;
+      out[base + "step"] = Tensor::Full({1}, static_cast<float>(st.step));  // exact below 2^24 steps
+    }
+  return out;
+}
+
+void Adam::LoadStateTensors(const std::map<std::string, Tensor>& tensors) {
+  for (size_t gi = 0; gi < state_.size(); ++gi)
+    for (size_t pi = 0; pi < state_[gi].size(); ++pi) {
+      const std::string base = "adam." + std::to_string(gi) + "." + std::to_string(pi) + ".";
+      const auto m = tensors.find(base + "m"), v = tensors.find(base + "v"), step = tensors.find(base + "step");
+      if (m == tensors.end() || v == tensors.end() || step == tensors.end()) continue;
+      const Shape& want = groups_[gi].params[pi].shape();
+      G2P_CHECK(m->second.shape() == want && v->second.shape() == want, "optimizer state ", base, " has shape ",
+                ToString(m->second.shape()), ", the parameter ", ToString(want));
+      state_[gi][pi] = {m->second.Contiguous().Clone(), v->second.Contiguous().Clone(),
+                        static_cast<int64_t>(step->second.data()[0])};
+    }
+}
+
 void Adam::Step() {
   for (size_t gi = 0; gi < groups_.size(); ++gi) {
     const double lr = this->lr(static_cast<int>(gi)), wd = groups_[gi].weight_decay;

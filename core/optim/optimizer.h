@@ -6,6 +6,7 @@
 // Parameters whose grad is undefined are skipped, as PyTorch skips p.grad is None.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,10 @@ class Adam final : public Optimizer {
  public:
   Adam(std::vector<ParamGroup> groups, AdamOptions options = {});
   void Step() override;
+  // The moments and step counts as named tensors ("adam.<group>.<index>.m|v|step"), for
+  // checkpoints that resume training exactly; Load refuses shapes that do not match.
+  std::map<std::string, Tensor> StateTensors() const;
+  void LoadStateTensors(const std::map<std::string, Tensor>& tensors);
 
  private:
   struct State {

@@ -26,6 +26,7 @@ Command RenderCommand();                 // render_command.cc (the one file that
 Command ExtractCommand();                // extract_command.cc
 Command AnalyzeCommand();                // analyze_command.cc
 std::vector<Command> RobotCommands();    // robot_commands.cc: demos, eval
+std::vector<Command> AffordanceCommands();  // affordance_commands.cc: features, pretrain, affordance
 
 // The closest of `candidates` to `word` by edit distance, or "" if none is close.
 std::string DidYouMean(const std::string& word, const std::vector<std::string>& candidates);

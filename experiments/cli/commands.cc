@@ -65,6 +65,7 @@ const std::vector<Command>& Commands() {
     all.push_back(ExtractCommand());
     all.push_back(AnalyzeCommand());
     for (Command& c : RobotCommands()) all.push_back(std::move(c));
+    for (Command& c : AffordanceCommands()) all.push_back(std::move(c));
     return all;
   }();
   return commands;

@@ -15,9 +15,11 @@ Replay::Replay(const Recording& r) : r_(r), layout_(FindLayout(r.scene)) {
     for (auto& v : m.vertices) v *= s;
     objects_.push_back(std::move(m));
   }
+  joint_ = render::Sphere(0.009f, 4, 6);
+  palm_ = render::Sphere(0.028f, 6, 8);
 }
 
-std::vector<render::Instance> Replay::Scene(int64_t t) const {
+std::vector<render::Instance> Replay::Scene(int64_t t, bool hands) const {
   std::vector<render::Instance> scene;
   for (size_t k = 0; k < fixtures_.size(); ++k)
     scene.push_back({&fixtures_[k], Eigen::Isometry3f(Eigen::Translation3f(layout_.fixtures[k].centre)),
@@ -27,6 +29,17 @@ std::vector<render::Instance> Replay::Scene(int64_t t) const {
     const Eigen::Isometry3f pose = Eigen::Translation3f(p[0], p[1], p[2]) * Eigen::Quaternionf(p[3], p[4], p[5], p[6]);
     scene.push_back({&objects_[i], pose, colours_[i], i});
   }
+  // The hands as the game draws them: where the headset reports them, hidden while untracked.
+  if (hands)
+    for (int h = 0; h < 2; ++h) {
+      const HandStream& hs = r_.hand(h);
+      if (!hs.tracked[t]) continue;
+      for (int j = 0; j < kHandJoints; ++j) {
+        const float* p = &hs.joints[(t * kHandJoints + j) * 7];
+        scene.push_back({j == 0 ? &palm_ : &joint_, Eigen::Isometry3f(Eigen::Translation3f(p[0], p[1], p[2])),
+                         Eigen::Vector3f(0.86f, 0.66f, 0.52f), kHandId + h});
+      }
+    }
   return scene;
 }
 

@@ -14,7 +14,9 @@ class Replay {
  public:
   explicit Replay(const Recording& r);  // the recording must outlive the Replay
   int64_t frames() const { return r_.frames(); }
-  std::vector<render::Instance> Scene(int64_t frame) const;
+  static constexpr int32_t kHandId = 3000;  // mask ids of the left (3000) and right (3001) hand
+  // Fixtures, objects and (unless hands = false) the tracked hands' joints as the game draws them.
+  std::vector<render::Instance> Scene(int64_t frame, bool hands = true) const;
   render::Camera Camera(int64_t frame, int width = 0, int height = 0) const;  // 0: the recorded size
 
  private:
@@ -22,6 +24,7 @@ class Replay {
   const Layout& layout_;
   std::vector<render::Mesh> fixtures_, objects_;
   std::vector<Eigen::Vector3f> colours_;  // per object, looked up once (Scene runs per frame)
+  render::Mesh joint_, palm_;
 };
 
 }  // namespace g2p::kitchen

@@ -1,0 +1,33 @@
+// The frozen image backbone: an RGB image → a feature map [C, 16, 16]. The affordance heads are
+// trained on its output and never change it.
+//   embedded (the default, embedded.cc): deterministic hand-designed features that ship with the
+//     project, no weights; what it is and is not is in the README.
+//   onnx (onnx.cc, experiments): any ONNX model through OpenCV's dnn module.
+//   npy: features computed elsewhere, read from .npy (the feature cache reads those directly).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "core/tensor/tensor.h"
+
+namespace g2p {
+
+inline constexpr int kFeatureGrid = 16;
+
+class Backbone {
+ public:
+  virtual ~Backbone() = default;
+  virtual std::string name() const = 0;
+  virtual int64_t channels() const = 0;
+  // rgb: height × width × 3 bytes, row-major. Returns [C, 16, 16]. Thread-safe.
+  virtual Tensor Features(const uint8_t* rgb, int width, int height) const = 0;
+};
+
+// Multi-scale colour statistics, oriented-gradient histograms and a small fixed filter bank per
+// 8×8-pixel patch of the image resampled to 128×128, plus the patch's position.
+std::unique_ptr<Backbone> MakeEmbeddedBackbone();
+inline constexpr int64_t kEmbeddedChannels = 40;
+
+}  // namespace g2p

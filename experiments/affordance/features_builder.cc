@@ -1,0 +1,192 @@
+// Feature caches from gameplay labels and from robot demos.
+#include "experiments/affordance/features_builder.h"
+
+#include <filesystem>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+#include "core/gameplay/affordance_labels.h"
+#include "core/io/demos.h"
+#include "core/io/recording.h"
+#include "core/parallel/parallel.h"
+#include "core/util/check.h"
+#include "experiments/affordance/domain_randomization.h"
+#include "learners/affordance/feature_cache.h"
+#include "sim_bullet/kitchen/replay.h"
+
+namespace g2p::affordance {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr int kRender = 128;
+
+// Opens (resuming) or creates the cache at dir for these settings; refuses a cache made otherwise.
+CacheIndex OpenCache(const std::string& dir, const Backbone& backbone, StorageType storage,
+                     const nlohmann::json& settings) {
+  fs::create_directories(dir);
+  if (CacheExists(dir)) {
+    CacheIndex x = ReadCacheIndex(dir);
+    if (x.settings != settings.dump() || x.backbone != backbone.name())
+      G2P_FAIL(dir, ": holds a feature cache made with other settings (", x.backbone, " ", x.settings,
+               "); use another --out or remove it");
+    return x;
+  }
+  CacheIndex x;
+  x.backbone = backbone.name();
+  x.channels = backbone.channels();
+  x.storage = storage;
+  x.settings = settings.dump();
+  return x;
+}
+
+bool HasShard(const CacheIndex& x, const std::string& key) {
+  for (const auto& s : x.shards)
+    if (s.key == key) return true;
+  return false;
+}
+
+int EpisodeId(CacheIndex& x, const std::string& name) {
+  for (size_t i = 0; i < x.episodes.size(); ++i)
+    if (x.episodes[i] == name) return static_cast<int>(i);
+  x.episodes.push_back(name);
+  return static_cast<int>(x.episodes.size()) - 1;
+}
+
+std::vector<int32_t> WallAndFloorIds(const kitchen::Layout& l) {
+  std::vector<int32_t> ids;
+  for (size_t k = 0; k < l.fixtures.size(); ++k)
+    if (l.fixtures[k].name == "floor" || l.fixtures[k].name.rfind("wall", 0) == 0) ids.push_back(1000 + static_cast<int32_t>(k));
+  return ids;
+}
+
+}  // namespace
+
+int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
+                          const std::function<void(int, int)>& progress) {
+  const Labels labels = ReadLabels(o.labels);
+  const std::string rec_dir = o.recordings_dir.empty() ? fs::path(o.labels).parent_path().string() : o.recordings_dir;
+  const nlohmann::json settings = {{"kind", "gameplay"},
+                                   {"labels", fs::absolute(o.labels).string()},
+                                   {"recordings_dir", fs::absolute(rec_dir).string()},
+                                   {"variants", o.variants},   {"stride", o.stride},
+                                   {"seed", o.seed},           {"lookback_only", o.lookback_only},
+                                   {"image", kRender}};
+  CacheIndex index = OpenCache(o.out, backbone, o.storage, settings);
+  const int total = static_cast<int>(labels.recordings.size()) * (1 + o.variants);
+  int done = 0;
+  int64_t samples = 0;
+  for (const auto& s : index.shards) samples += s.rows;
+  for (uint32_t rec = 0; rec < labels.recordings.size(); ++rec) {
+    // The frames to use, in the labels' order.
+    std::vector<const FrameLabel*> frames;
+    int64_t seen = 0;
+    for (const FrameLabel& f : labels.frames) {
+      if (f.recording != rec || !f.valid) continue;
+      if (o.lookback_only && f.frame > labels.grasps[f.grasp].t_c) continue;
+      if (seen++ % o.stride == 0) frames.push_back(&f);
+    }
+    const std::string name = labels.recordings[rec];
+    bool loaded = false;
+    Recording r;
+    for (int variant = 0; variant <= o.variants; ++variant, ++done) {
+      const std::string key = name + "#" + std::to_string(variant);
+      if (HasShard(index, key) || frames.empty()) continue;
+      if (!loaded) r = ReadRecording((fs::path(rec_dir) / name).string()), loaded = true;
+      const kitchen::Replay replay(r);
+      const std::vector<int32_t> walls = WallAndFloorIds(kitchen::FindLayout(r.scene));
+      const int episode = EpisodeId(index, name);
+      const int64_t n = static_cast<int64_t>(frames.size()), per = backbone.channels() * kFeatureGrid * kFeatureGrid;
+      Tensor features = Tensor::Empty({n, backbone.channels(), kFeatureGrid, kFeatureGrid});
+      Tensor targets = Tensor::Zeros({n, kTargetColumns});
+      ParallelFor(n, 8, [&](int64_t lo, int64_t hi) {
+        render::Rasterizer raster;
+        render::Frame frame;
+        for (int64_t i = lo; i < hi; ++i) {
+          const FrameLabel& f = *frames[i];
+          // Each (recording, frame, variant) draws from its own stream: any thread order, same cache.
+          Rng rng(o.seed, (static_cast<uint64_t>(rec) << 40) ^ (static_cast<uint64_t>(f.frame) << 8) ^ variant);
+          const render::Lighting light = variant == 0 ? render::Lighting{} : RandomLighting(rng);
+          raster.Render(replay.Scene(f.frame), replay.Camera(f.frame, kRender, kRender), light, frame,
+                        {0.6f, 0.7f, 0.8f});
+          if (variant > 0) {
+            RandomBackground(frame, walls, rng);
+            ColourJitter(frame, rng);
+          }
+          const Tensor x = backbone.Features(frame.rgb.data(), frame.width, frame.height);
+          std::copy(x.data(), x.data() + per, features.data() + i * per);
+          float* t = targets.data() + i * kTargetColumns;
+          const GraspLabel& g = labels.grasps[f.grasp];
+          t[kU] = f.u / static_cast<float>(labels.image_width);
+          t[kV] = f.v / static_cast<float>(labels.image_height);
+          t[kContactValid] = 1;
+          std::copy(g.subgoal.begin(), g.subgoal.end(), t + kSubgoal);
+          t[kSubgoalValid] = f.frame <= g.t_c ? 1.0f : 0.0f;  // the sub-goal is predicted before contact
+          t[kEpisode] = static_cast<float>(episode);
+          t[kFrame] = static_cast<float>(f.frame);
+          t[kVariant] = static_cast<float>(variant);
+        }
+      });
+      AppendShard(o.out, index, key, features, targets);
+      samples += n;
+      if (progress) progress(done + 1, total);
+    }
+  }
+  WriteCacheIndex(o.out, index);
+  return samples;
+}
+
+int64_t BuildDemoFeatures(const Backbone& backbone, const DemoFeatureOptions& o) {
+  nlohmann::json files = nlohmann::json::array();
+  for (const auto& d : o.demos) files.push_back(fs::absolute(d).string());
+  const nlohmann::json settings = {
+      {"kind", "demos"}, {"demos", files}, {"lookback_steps", o.lookback_steps}, {"stride", o.stride}};
+  CacheIndex index = OpenCache(o.out, backbone, o.storage, settings);
+  int64_t samples = 0;
+  for (const auto& s : index.shards) samples += s.rows;
+  for (const std::string& path : o.demos) {
+    const std::string key = fs::path(path).filename().string();
+    if (HasShard(index, key)) continue;
+    const DemosFile f = ReadDemos(path);
+    struct Row {
+      int demo;
+      int64_t step;
+      const DemoGrasp* g;
+    };
+    std::vector<Row> rows;
+    for (size_t d = 0; d < f.demos.size(); ++d)
+      for (const DemoGrasp& g : f.demos[d].grasps) {
+        if (!g.valid) continue;
+        for (int64_t s = std::max<int64_t>(0, g.frame - o.lookback_steps); s <= g.frame; s += o.stride)
+          rows.push_back({static_cast<int>(d), s, &g});
+      }
+    std::vector<int> episode(f.demos.size());
+    for (size_t d = 0; d < f.demos.size(); ++d) episode[d] = EpisodeId(index, key + "/demo_" + std::to_string(d));
+    const int64_t n = static_cast<int64_t>(rows.size()), per = backbone.channels() * kFeatureGrid * kFeatureGrid;
+    if (n == 0) G2P_FAIL(path, ": no demo has a valid grasp projection in data/demo_*/affordance");
+    Tensor features = Tensor::Empty({n, backbone.channels(), kFeatureGrid, kFeatureGrid});
+    Tensor targets = Tensor::Zeros({n, kTargetColumns});
+    ParallelFor(n, 8, [&](int64_t lo, int64_t hi) {
+      for (int64_t i = lo; i < hi; ++i) {
+        const Demo& d = f.demos[rows[i].demo];
+        const int64_t s = d.image_size;
+        const Tensor x = backbone.Features(&d.agentview_rgb[rows[i].step * s * s * 3], static_cast<int>(s),
+                                           static_cast<int>(s));
+        std::copy(x.data(), x.data() + per, features.data() + i * per);
+        float* t = targets.data() + i * kTargetColumns;
+        // The policy cameras are fixed: the contact's projection at the grasp holds for the
+        // frames before it.
+        t[kU] = rows[i].g->uv[0] / static_cast<float>(s);
+        t[kV] = rows[i].g->uv[1] / static_cast<float>(s);
+        t[kContactValid] = 1;
+        t[kEpisode] = static_cast<float>(episode[rows[i].demo]);
+        t[kFrame] = static_cast<float>(rows[i].step);
+      }
+    });
+    AppendShard(o.out, index, key, features, targets);
+    samples += n;
+  }
+  WriteCacheIndex(o.out, index);
+  return samples;
+}
+
+}  // namespace g2p::affordance

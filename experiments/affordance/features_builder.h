@@ -1,0 +1,41 @@
+// Building feature caches (learners/affordance/feature_cache.h):
+//  - from gameplay labels: re-render the labelled frames of each recording at 128×128 (hands as
+//    the game draws them), optionally domain-randomised, run the backbone, store features and
+//    the Eq. 1 / Eq. 2 targets; one shard per recording and variant, resumable;
+//  - from robot demos: the stored policy-camera frames before each grasp, with the demo's
+//    contact ground truth (target-domain evaluation; no sub-goal truth).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/backbone/backbone.h"
+#include "core/io/safetensors.h"
+
+namespace g2p::affordance {
+
+struct GameFeatureOptions {
+  std::string labels, recordings_dir;  // recordings_dir: where the labels' recordings are ("" = beside the labels)
+  std::string out;
+  int variants = 0;      // domain-randomised copies per frame, besides the plain one
+  int stride = 2;        // every stride-th labelled frame
+  uint64_t seed = 0;
+  StorageType storage = StorageType::kF32;
+  bool lookback_only = false;  // only frames before contact (Eq. 1's lookback)
+};
+
+// progress(done, total) after each shard. Returns the number of samples in the cache.
+int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
+                          const std::function<void(int, int)>& progress = {});
+
+struct DemoFeatureOptions {
+  std::vector<std::string> demos;
+  std::string out;
+  int lookback_steps = 30;  // frames before each grasp (1.5 s at 20 Hz), as Eq. 1's H_r
+  int stride = 3;
+  StorageType storage = StorageType::kF32;
+};
+int64_t BuildDemoFeatures(const Backbone& backbone, const DemoFeatureOptions& o);
+
+}  // namespace g2p::affordance

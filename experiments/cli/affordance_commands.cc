@@ -1,0 +1,230 @@
+// The affordance model's commands: `g2p features` (feature caches from gameplay labels or robot
+// demos), `g2p pretrain` (the heads on a gameplay cache) and `g2p affordance eval|predict`.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "core/backbone/backbone.h"
+#include "core/io/npy.h"
+#include "core/random/rng.h"
+#include "core/util/check.h"
+#include "experiments/affordance/features_builder.h"
+#include "experiments/affordance/overlays.h"
+#include "experiments/cli/command.h"
+#include "learners/affordance/pretrain.h"
+
+namespace g2p::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::unique_ptr<Backbone> BackboneOption(const std::string& name) {
+  if (name == "embedded") return MakeEmbeddedBackbone();
+  throw UsageError("--backbone must be embedded (onnx and npy caches: see the README), got '" + name + "'");
+}
+
+int RunFeatures(const po::variables_map& vm) {
+  const auto backbone = BackboneOption(vm["backbone"].as<std::string>());
+  const StorageType storage = vm.count("fp16") ? StorageType::kF16 : StorageType::kF32;
+  const std::string out = vm["out"].as<std::string>();
+  int64_t n = 0;
+  if (vm.count("demos")) {
+    affordance::DemoFeatureOptions o;
+    o.demos = vm["demos"].as<std::vector<std::string>>();
+    o.out = out;
+    o.storage = storage;
+    n = affordance::BuildDemoFeatures(*backbone, o);
+  } else if (vm.count("labels")) {
+    affordance::GameFeatureOptions o;
+    o.labels = vm["labels"].as<std::string>();
+    o.recordings_dir = vm.count("recordings") ? vm["recordings"].as<std::string>() : "";
+    o.out = out;
+    o.variants = vm["dr"].as<int>();
+    o.stride = vm["stride"].as<int>();
+    o.seed = vm["seed"].as<uint64_t>();
+    o.storage = storage;
+    if (o.variants < 0 || o.stride < 1) throw UsageError("--dr must be ≥ 0 and --stride ≥ 1");
+    n = affordance::BuildGameFeatures(*backbone, o, [](int done, int total) {
+      std::cerr << "\rfeatures: " << done << "/" << total << " recording × variant shards" << std::flush;
+    });
+    std::cerr << "\n";
+  } else {
+    throw UsageError("features needs --labels LABELS.h5 (gameplay) or --demos DEMOS.h5 ... (task replicas)");
+  }
+  std::printf("%s: %lld samples of %s features [%lld, 16, 16]\n", out.c_str(), static_cast<long long>(n),
+              backbone->name().c_str(), static_cast<long long>(backbone->channels()));
+  return 0;
+}
+
+int RunPretrain(const po::variables_map& vm) {
+  const affordance::CachedSet data = affordance::LoadCache(vm["features"].as<std::string>());
+  affordance::PretrainOptions o;
+  o.out = vm["out"].as<std::string>();
+  o.steps = vm["steps"].as<int64_t>();
+  o.batch = vm["batch"].as<int64_t>();
+  o.lr = vm["lr"].as<double>();
+  o.seed = vm["seed"].as<uint64_t>();
+  o.eval_every = vm["eval-every"].as<int64_t>();
+  if (o.steps <= 0 || o.batch <= 0 || o.eval_every <= 0) throw UsageError("--steps, --batch and --eval-every must be positive");
+  const affordance::PretrainResult r = affordance::Pretrain(data, o, [](const affordance::PretrainProgress& p) {
+    if (p.step % 10 != 0 && p.step != p.steps) return;
+    const double eta = p.seconds / p.step * (p.steps - p.step);
+    std::fprintf(stderr, "\rpretrain: step %lld/%lld  loss %.3f (hm %.3f, uv %.4f, pos %.4f, rot %.3f)  val PCK@8 %s  ETA %.0f s ",
+                 static_cast<long long>(p.step), static_cast<long long>(p.steps), p.loss, p.heatmap, p.coord,
+                 p.position, p.rotation, p.val_pck8 < 0 ? "-" : (std::to_string(100 * p.val_pck8).substr(0, 4) + "%").c_str(),
+                 eta);
+  });
+  std::fprintf(stderr, "\n");
+  std::printf("%s: best at step %lld, validation PCK@2/4/8 %.1f/%.1f/%.1f%% (image centre %.1f/%.1f/%.1f%%), "
+              "sub-goal %.1f mm / %.1f°; %lld train and %lld validation rows; %.0f samples/s%s\n",
+              o.out.c_str(), static_cast<long long>(r.best_step), 100 * r.best.pck2, 100 * r.best.pck4, 100 * r.best.pck8,
+              100 * r.best.centre_pck2, 100 * r.best.centre_pck4, 100 * r.best.centre_pck8, 1000 * r.best.position_error_m,
+              r.best.rotation_error_deg, static_cast<long long>(r.train_rows), static_cast<long long>(r.val_rows),
+              r.samples_per_s, r.resumed ? " (resumed)" : "");
+  return 0;
+}
+
+nlohmann::json MetricsJson(const affordance::AffordanceMetrics& m) {
+  return {{"rows", m.contacts},         {"pck2", m.pck2},
+          {"pck4", m.pck4},             {"pck8", m.pck8},
+          {"centre_pck2", m.centre_pck2}, {"centre_pck4", m.centre_pck4},
+          {"centre_pck8", m.centre_pck8}, {"subgoal_rows", m.subgoals},
+          {"position_error_m", m.position_error_m}, {"rotation_error_deg", m.rotation_error_deg}};
+}
+
+void PrintRow(const std::string& name, const affordance::AffordanceMetrics& m, bool subgoal) {
+  std::printf("  %-22s %6.1f %6.1f %6.1f", name.c_str(), 100 * m.pck2, 100 * m.pck4, 100 * m.pck8);
+  if (subgoal && m.subgoals)
+    std::printf("   %7.1f mm %6.1f°", 1000 * m.position_error_m, m.rotation_error_deg);
+  std::printf("\n");
+}
+
+int RunAffordanceEval(const po::variables_map& vm) {
+  const std::string ckpt = vm["checkpoint"].as<std::string>();
+  const affordance::CachedSet game = affordance::LoadCache(vm["features"].as<std::string>());
+  std::vector<int64_t> train, val;
+  affordance::SplitByEpisode(game, 0.2, &train, &val);
+  Rng init(vm["seed"].as<uint64_t>(), 1);
+  affordance::AffordanceHeads trained(game.features.size(1), init), random(game.features.size(1), init);
+  LoadModule(trained, ckpt);
+  nlohmann::json j;
+  const auto game_trained = affordance::Evaluate(trained, game.features, game.targets, val);
+  const auto game_random = affordance::Evaluate(random, game.features, game.targets, val);
+  j["game_validation"] = {{"pretrained", MetricsJson(game_trained)}, {"random_init", MetricsJson(game_random)}};
+  affordance::CachedSet target;
+  std::vector<int64_t> all_target;
+  affordance::AffordanceMetrics target_trained, target_random;
+  if (vm.count("target")) {
+    target = affordance::LoadCache(vm["target"].as<std::string>());
+    for (int64_t i = 0; i < target.targets.size(0); ++i) all_target.push_back(i);
+    target_trained = affordance::Evaluate(trained, target.features, target.targets, all_target);
+    target_random = affordance::Evaluate(random, target.features, target.targets, all_target);
+    j["task_replicas"] = {{"pretrained", MetricsJson(target_trained)}, {"random_init", MetricsJson(target_random)}};
+  }
+  if (vm.count("viz")) {
+    const std::string dir = vm["viz"].as<std::string>();
+    j["overlays"] = affordance::WriteOverlays(trained, game, val, vm["features"].as<std::string>(), dir, "game", 12);
+  }
+  if (vm.count("json")) {
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("contact PCK (%% of rows within 2/4/8 cells of 64)   PCK@2  PCK@4  PCK@8   sub-goal error\n");
+  std::printf("held-out game episodes (%lld rows)\n", static_cast<long long>(game_trained.contacts));
+  PrintRow("pre-trained", game_trained, true);
+  PrintRow("random init", game_random, true);
+  affordance::AffordanceMetrics centre = game_trained;
+  centre.pck2 = centre.centre_pck2, centre.pck4 = centre.centre_pck4, centre.pck8 = centre.centre_pck8;
+  PrintRow("image centre", centre, false);
+  if (vm.count("target")) {
+    std::printf("task-replica demo frames (%lld rows)\n", static_cast<long long>(target_trained.contacts));
+    PrintRow("pre-trained", target_trained, false);
+    PrintRow("random init", target_random, false);
+    affordance::AffordanceMetrics tc = target_trained;
+    tc.pck2 = tc.centre_pck2, tc.pck4 = tc.centre_pck4, tc.pck8 = tc.centre_pck8;
+    PrintRow("image centre", tc, false);
+  }
+  if (j.contains("overlays")) std::printf("overlays: %s\n", j["overlays"].dump().c_str());
+  return 0;
+}
+
+int RunAffordancePredict(const po::variables_map& vm) {
+  const Tensor features = LoadNpy(vm["features-npy"].as<std::string>());
+  if (features.dim() != 4 || features.size(2) != kFeatureGrid || features.size(3) != kFeatureGrid)
+    G2P_FAIL(vm["features-npy"].as<std::string>(), ": shape ", ToString(features.shape()), ", expected (N, C, 16, 16)");
+  Rng init(0, 1);
+  affordance::AffordanceHeads heads(features.size(1), init);
+  LoadModule(heads, vm["checkpoint"].as<std::string>());
+  NoGradGuard no_grad;
+  const affordance::HeadsOutput out = heads(Var(features));
+  const std::string dir = vm["out"].as<std::string>();
+  fs::create_directories(dir);
+  SaveNpy((fs::path(dir) / "heatmap.npy").string(), out.heatmap.value());
+  SaveNpy((fs::path(dir) / "subgoal.npy").string(), out.subgoal.value());
+  std::printf("wrote %s/heatmap.npy (%lld, 64, 64) and subgoal.npy (%lld, 9)\n", dir.c_str(),
+              static_cast<long long>(features.size(0)), static_cast<long long>(features.size(0)));
+  return 0;
+}
+
+int RunAffordance(const po::variables_map& vm) {
+  const std::string action = vm["action"].as<std::string>();
+  if (action == "eval") return RunAffordanceEval(vm);
+  if (action == "predict") {
+    if (!vm.count("features-npy") || !vm.count("out")) throw UsageError("affordance predict needs --features-npy F.npy and --out DIR");
+    return RunAffordancePredict(vm);
+  }
+  throw UsageError("affordance ACTION must be eval or predict, got '" + action + "'");
+}
+
+}  // namespace
+
+std::vector<Command> AffordanceCommands() {
+  return {
+      {"features", "frozen-backbone feature caches of labelled gameplay frames (or of task-replica demos)",
+       "g2p features --backbone embedded (--labels LABELS.h5 [--recordings DIR] [--dr N] [--stride S] | --demos "
+       "DEMOS.h5 ...) --out DIR [--fp16]",
+       [](po::options_description& d, po::positional_options_description&) {
+         d.add_options()("backbone", po::value<std::string>()->default_value("embedded"), "image backbone")(
+             "labels", po::value<std::string>(), "g2p.labels/1 file (recordings beside it, or --recordings)")(
+             "recordings", po::value<std::string>(), "folder of the labels' recordings")(
+             "demos", po::value<std::vector<std::string>>()->multitoken(), "robomimic-layout demos files")(
+             "out", po::value<std::string>()->required(), "cache folder (resumed if it exists)")(
+             "dr", po::value<int>()->default_value(0), "domain-randomised variants per frame")(
+             "stride", po::value<int>()->default_value(2), "every stride-th labelled frame")(
+             "seed", po::value<uint64_t>()->default_value(0), "domain-randomisation seed")(
+             "fp16", "store features as float16");
+       },
+       RunFeatures},
+      {"pretrain", "pre-train the affordance heads on a gameplay feature cache",
+       "g2p pretrain --features DIR --out CKPT.safetensors [--steps N] [--batch B] [--lr LR] [--seed S]",
+       [](po::options_description& d, po::positional_options_description&) {
+         d.add_options()("features", po::value<std::string>()->required(), "gameplay feature cache")(
+             "out", po::value<std::string>()->required(), "best checkpoint (and OUT.last.safetensors, OUT.jsonl)")(
+             "steps", po::value<int64_t>()->default_value(2000), "optimiser steps")(
+             "batch", po::value<int64_t>()->default_value(64), "samples per step")(
+             "lr", po::value<double>()->default_value(1e-3), "peak learning rate (AdamW, warm-up + cosine)")(
+             "seed", po::value<uint64_t>()->default_value(0), "initialisation and batches")(
+             "eval-every", po::value<int64_t>()->default_value(200), "validation interval, steps");
+       },
+       RunPretrain},
+      {"affordance", "evaluate (PCK, sub-goal errors, overlays) or run the affordance heads",
+       "g2p affordance eval --checkpoint CKPT --features DIR [--target DIR] [--viz DIR] [--json]\n"
+       "       g2p affordance predict --checkpoint CKPT --features-npy F.npy --out DIR",
+       [](po::options_description& d, po::positional_options_description& p) {
+         d.add_options()("action", po::value<std::string>()->required(), "eval or predict")(
+             "checkpoint", po::value<std::string>()->required(), "heads checkpoint (.safetensors)")(
+             "features", po::value<std::string>(), "gameplay feature cache (eval: its validation episodes)")(
+             "target", po::value<std::string>(), "task-replica feature cache (g2p features --demos)")(
+             "features-npy", po::value<std::string>(), "predict: features [N, C, 16, 16] as .npy")(
+             "out", po::value<std::string>(), "predict: folder for heatmap.npy and subgoal.npy")(
+             "viz", po::value<std::string>(), "eval: write overlay pictures here")(
+             "seed", po::value<uint64_t>()->default_value(0), "seed of the random-init comparison")(
+             "json", "print JSON");
+         p.add("action", 1);
+       },
+       RunAffordance},
+  };
+}
+
+}  // namespace g2p::cli

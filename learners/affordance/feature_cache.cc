@@ -1,0 +1,133 @@
+// The feature cache's index and shards.
+#include "learners/affordance/feature_cache.h"
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/io/atomic_file.h"
+#include "core/io/npy.h"
+#include "core/util/check.h"
+
+namespace g2p::affordance {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string IndexPath(const std::string& dir) {
+  return (fs::path(dir) / "index.json").string();
+}
+
+template <typename T>
+T Field(const nlohmann::json& j, const char* key, const std::string& path) {
+  if (!j.contains(key)) G2P_FAIL(path, ": field '", key, "' missing");
+  try {
+    return j.at(key).get<T>();
+  } catch (const std::exception& e) {
+    G2P_FAIL(path, ": field '", key, "': ", e.what());
+  }
+}
+
+}  // namespace
+
+bool CacheExists(const std::string& dir) {
+  return fs::exists(IndexPath(dir));
+}
+
+CacheIndex ReadCacheIndex(const std::string& dir) {
+  const std::string path = IndexPath(dir);
+  std::ifstream in(path);
+  if (!in) G2P_FAIL(path, ": cannot open (not a feature cache?)");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    G2P_FAIL(path, ": not valid JSON: ", e.what());
+  }
+  if (Field<std::string>(j, "schema", path) != kFeaturesSchema)
+    G2P_FAIL(path, ": schema '", j["schema"].get<std::string>(), "', expected '", kFeaturesSchema, "'");
+  CacheIndex x;
+  x.backbone = Field<std::string>(j, "backbone", path);
+  x.channels = Field<int64_t>(j, "channels", path);
+  x.grid = Field<int64_t>(j, "grid", path);
+  const std::string storage = Field<std::string>(j, "storage", path);
+  if (storage != "f32" && storage != "f16") G2P_FAIL(path, ": field 'storage' is '", storage, "', expected f32 or f16");
+  x.storage = storage == "f16" ? StorageType::kF16 : StorageType::kF32;
+  x.settings = Field<nlohmann::json>(j, "settings", path).dump();
+  x.episodes = Field<std::vector<std::string>>(j, "episodes", path);
+  for (const auto& s : Field<nlohmann::json>(j, "shards", path))
+    x.shards.push_back({Field<std::string>(s, "features", path), Field<std::string>(s, "targets", path),
+                        Field<int64_t>(s, "rows", path), Field<std::string>(s, "key", path)});
+  return x;
+}
+
+void WriteCacheIndex(const std::string& dir, const CacheIndex& x) {
+  nlohmann::json shards = nlohmann::json::array();
+  for (const auto& s : x.shards)
+    shards.push_back({{"features", s.features}, {"targets", s.targets}, {"rows", s.rows}, {"key", s.key}});
+  const nlohmann::json j = {{"schema", kFeaturesSchema},
+                            {"backbone", x.backbone},
+                            {"channels", x.channels},
+                            {"grid", x.grid},
+                            {"storage", x.storage == StorageType::kF16 ? "f16" : "f32"},
+                            {"settings", nlohmann::json::parse(x.settings.empty() ? "{}" : x.settings)},
+                            {"episodes", x.episodes},
+                            {"shards", shards}};
+  WriteAtomically(IndexPath(dir), [&](const std::string& tmp) {
+    std::ofstream out(tmp);
+    out << j.dump(1) << "\n";
+    if (!out.flush()) G2P_FAIL(dir, ": cannot write the index");
+  });
+}
+
+void AppendShard(const std::string& dir, CacheIndex& index, const std::string& key, const Tensor& features,
+                 const Tensor& targets) {
+  G2P_CHECK(features.size(0) == targets.size(0) && targets.size(1) == kTargetColumns, ToString(features.shape()),
+            ToString(targets.shape()));
+  char name[32];
+  std::snprintf(name, sizeof(name), "%05zu", index.shards.size());
+  const CacheIndex::Shard s{std::string("features_") + name + ".npy", std::string("targets_") + name + ".npy",
+                            features.size(0), key};
+  SaveNpy((fs::path(dir) / s.features).string(), features, index.storage);
+  SaveNpy((fs::path(dir) / s.targets).string(), targets);
+  index.shards.push_back(s);
+  WriteCacheIndex(dir, index);
+}
+
+CachedSet LoadCache(const std::string& dir) {
+  const CacheIndex x = ReadCacheIndex(dir);
+  int64_t rows = 0;
+  for (const auto& s : x.shards) rows += s.rows;
+  CachedSet out;
+  out.features = Tensor::Empty({rows, x.channels, x.grid, x.grid});
+  out.targets = Tensor::Empty({rows, kTargetColumns});
+  out.episodes = x.episodes;
+  int64_t at = 0;
+  const int64_t per = x.channels * x.grid * x.grid;
+  for (const auto& s : x.shards) {
+    const std::string fpath = (fs::path(dir) / s.features).string(), tpath = (fs::path(dir) / s.targets).string();
+    const Tensor f = LoadNpy(fpath), t = LoadNpy(tpath);
+    if (f.shape() != Shape{s.rows, x.channels, x.grid, x.grid})
+      G2P_FAIL(fpath, ": shape ", ToString(f.shape()), ", expected (", s.rows, ", ", x.channels, ", ", x.grid, ", ",
+               x.grid, ") per the index");
+    if (t.shape() != Shape{s.rows, kTargetColumns})
+      G2P_FAIL(tpath, ": shape ", ToString(t.shape()), ", expected (", s.rows, ", ", kTargetColumns, ")");
+    std::copy(f.data(), f.data() + s.rows * per, out.features.data() + at * per);
+    std::copy(t.data(), t.data() + s.rows * kTargetColumns, out.targets.data() + at * kTargetColumns);
+    for (int64_t r = 0; r < s.rows; ++r) {
+      const double e = t.data()[r * kTargetColumns + kEpisode];
+      if (e < 0 || e >= static_cast<double>(x.episodes.size()))
+        G2P_FAIL(tpath, ": row ", r, " names episode ", e, " of ", x.episodes.size());
+    }
+    at += s.rows;
+  }
+  return out;
+}
+
+bool IsValidationEpisode(const std::string& name, double fraction) {
+  uint64_t h = 1469598103934665603ull;  // FNV-1a
+  for (unsigned char c : name) h = (h ^ c) * 1099511628211ull;
+  return static_cast<double>(h % 10000) / 10000.0 < fraction;
+}
+
+}  // namespace g2p::affordance
