@@ -15,10 +15,10 @@ g2p_test(core_tests LIBS g2p_core SOURCES
   core/gradcheck_ops_test.cc core/tensor_test.cc core/ops_values_test.cc core/nn_test.cc core/optim_test.cc
   core/safetensors_test.cc core/rng_test.cc core/geometry_test.cc core/training_test.cc core/gemm_test.cc
   core/recording_test.cc core/segment_test.cc core/grasp_intervals_test.cc core/palm_refinement_test.cc
-  core/demos_io_test.cc core/analysis_test.cc
+  core/demos_io_test.cc core/analysis_test.cc core/npy_test.cc
 )
 g2p_test(learners_tests LIBS g2p_learners SOURCES
-  learners/affordance_heads_test.cc
+  learners/affordance_heads_test.cc learners/pretrain_test.cc
 )
 
 # The g2p program as a user runs it: exit codes and messages.
@@ -33,3 +33,5 @@ add_test(NAME gameplay.extract_labels
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/extract_test.sh $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})
 add_test(NAME tasks.demos_and_eval
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/robot_test.sh $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})
+add_test(NAME affordance.features_pretrain_eval
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/affordance_test.sh $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})

@@ -189,11 +189,85 @@ VarT<T> SpatialSoftArgmax(const VarT<T>& x) {
       });
 }
 
+template <typename T>
+VarT<T> TopKReadout(const VarT<T>& x, int k, int window, int nms) {
+  G2P_CHECK(x.dim() == 3 && k >= 1 && window >= 0 && nms >= 0, ToString(x.shape()), k, window, nms);
+  const int64_t n = x.size(0), h = x.size(1), w = x.size(2), area = h * w;
+  const TensorT<T> xv = x.value().Contiguous();
+  TensorT<T> prob = TensorT<T>::Empty(xv.shape());
+  TensorT<T> y = TensorT<T>::Empty({n, k, 3});
+  std::vector<int64_t> peaks(static_cast<size_t>(n * k));
+  ParallelFor(n, 4, [&](int64_t lo, int64_t hi) {
+    std::vector<char> suppressed(static_cast<size_t>(area));
+    for (int64_t m = lo; m < hi; ++m) {
+      const T* in = xv.data() + m * area;
+      T* p = prob.data() + m * area;
+      const T mx = *std::max_element(in, in + area);
+      T sum = 0;
+      for (int64_t i = 0; i < area; ++i) sum += (p[i] = std::exp(in[i] - mx));
+      for (int64_t i = 0; i < area; ++i) p[i] /= sum;
+      std::fill(suppressed.begin(), suppressed.end(), 0);
+      for (int i = 0; i < k; ++i) {
+        int64_t best = -1;
+        for (int64_t c = 0; c < area; ++c)
+          if (!suppressed[c] && (best < 0 || in[c] > in[best])) best = c;
+        if (best < 0) best = peaks[m * k + i - 1];  // everything suppressed: repeat the last peak
+        peaks[m * k + i] = best;
+        const int64_t py = best / w, px = best % w;
+        for (int64_t yy = std::max<int64_t>(0, py - nms); yy <= std::min<int64_t>(h - 1, py + nms); ++yy)
+          for (int64_t xx = std::max<int64_t>(0, px - nms); xx <= std::min<int64_t>(w - 1, px + nms); ++xx)
+            suppressed[yy * w + xx] = 1;
+        T s = 0, u = 0, v = 0;
+        for (int64_t yy = std::max<int64_t>(0, py - window); yy <= std::min<int64_t>(h - 1, py + window); ++yy)
+          for (int64_t xx = std::max<int64_t>(0, px - window); xx <= std::min<int64_t>(w - 1, px + window); ++xx) {
+            const T q = p[yy * w + xx];
+            s += q;
+            u += q * (static_cast<T>(xx) + T(0.5)) / static_cast<T>(w);
+            v += q * (static_cast<T>(yy) + T(0.5)) / static_cast<T>(h);
+          }
+        T* out = y.data() + (m * k + i) * 3;
+        out[0] = u / s;
+        out[1] = v / s;
+        out[2] = s;
+      }
+    }
+  });
+  return MakeVar<T>(Op::kTopKReadout, y, {x},
+                    [prob, y, peaks, n, h, w, area, k, window](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
+                      // dL/dp_j over each window, then through the softmax: dx_c = p_c (q_c − Σ p q).
+                      TensorT<T> dx = TensorT<T>::Zeros(prob.shape());
+                      ParallelFor(n, 4, [&](int64_t lo, int64_t hi) {
+                        std::vector<T> q(static_cast<size_t>(area));
+                        for (int64_t m = lo; m < hi; ++m) {
+                          std::fill(q.begin(), q.end(), T(0));
+                          for (int i = 0; i < k; ++i) {
+                            const T* yi = y.data() + (m * k + i) * 3;
+                            const T* gi = g.data() + (m * k + i) * 3;
+                            const int64_t py = peaks[m * k + i] / w, px = peaks[m * k + i] % w;
+                            for (int64_t yy = std::max<int64_t>(0, py - window); yy <= std::min<int64_t>(h - 1, py + window); ++yy)
+                              for (int64_t xx = std::max<int64_t>(0, px - window); xx <= std::min<int64_t>(w - 1, px + window);
+                                   ++xx) {
+                                const T uc = (static_cast<T>(xx) + T(0.5)) / static_cast<T>(w);
+                                const T vc = (static_cast<T>(yy) + T(0.5)) / static_cast<T>(h);
+                                q[yy * w + xx] += gi[2] + (gi[0] * (uc - yi[0]) + gi[1] * (vc - yi[1])) / yi[2];
+                              }
+                          }
+                          const T* p = prob.data() + m * area;
+                          T pq = 0;
+                          for (int64_t c = 0; c < area; ++c) pq += p[c] * q[c];
+                          for (int64_t c = 0; c < area; ++c) dx.data()[m * area + c] = p[c] * (q[c] - pq);
+                        }
+                      });
+                      out.Take(0, std::move(dx));
+                    });
+}
+
 #define G2P_INST(T)                                          \
   template VarT<T> UpsampleBilinear2x(const VarT<T>&);       \
   template VarT<T> AvgPool2d(const VarT<T>&, int, int, int); \
   template VarT<T> GlobalAvgPool(const VarT<T>&);            \
-  template VarT<T> SpatialSoftArgmax(const VarT<T>&);
+  template VarT<T> SpatialSoftArgmax(const VarT<T>&);        \
+  template VarT<T> TopKReadout(const VarT<T>&, int, int, int);
 G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)
 #undef G2P_INST
 

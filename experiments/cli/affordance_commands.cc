@@ -5,6 +5,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "core/autodiff/ops.h"
 #include "core/backbone/backbone.h"
 #include "core/io/npy.h"
 #include "core/random/rng.h"
@@ -18,6 +19,8 @@ namespace g2p::cli {
 namespace {
 
 namespace fs = std::filesystem;
+// The readout's window and suppression radii, in cells of the 64×64 heatmap.
+constexpr int kReadoutWindow = 2, kReadoutNms = 4;
 
 std::unique_ptr<Backbone> BackboneOption(const std::string& name) {
   if (name == "embedded") return MakeEmbeddedBackbone();
@@ -162,8 +165,12 @@ int RunAffordancePredict(const po::variables_map& vm) {
   fs::create_directories(dir);
   SaveNpy((fs::path(dir) / "heatmap.npy").string(), out.heatmap.value());
   SaveNpy((fs::path(dir) / "subgoal.npy").string(), out.subgoal.value());
-  std::printf("wrote %s/heatmap.npy (%lld, 64, 64) and subgoal.npy (%lld, 9)\n", dir.c_str(),
-              static_cast<long long>(features.size(0)), static_cast<long long>(features.size(0)));
+  const int k = vm["k"].as<int>();
+  if (k < 1) throw UsageError("--k must be at least 1");
+  SaveNpy((fs::path(dir) / "peaks.npy").string(), TopKReadout(out.heatmap, k, kReadoutWindow, kReadoutNms).value());
+  std::printf("wrote %s/heatmap.npy (%lld, 64, 64), subgoal.npy (%lld, 9) and peaks.npy (%lld, %d, 3: u, v, s)\n",
+              dir.c_str(), static_cast<long long>(features.size(0)), static_cast<long long>(features.size(0)),
+              static_cast<long long>(features.size(0)), k);
   return 0;
 }
 
@@ -219,6 +226,7 @@ std::vector<Command> AffordanceCommands() {
              "features-npy", po::value<std::string>(), "predict: features [N, C, 16, 16] as .npy")(
              "out", po::value<std::string>(), "predict: folder for heatmap.npy and subgoal.npy")(
              "viz", po::value<std::string>(), "eval: write overlay pictures here")(
+             "k", po::value<int>()->default_value(3), "predict: readout peaks per heatmap (K = 1 is an ablation)")(
              "seed", po::value<uint64_t>()->default_value(0), "seed of the random-init comparison")(
              "json", "print JSON");
          p.add("action", 1);

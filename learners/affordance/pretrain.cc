@@ -1,6 +1,7 @@
 // The pre-training loop.
 #include "learners/affordance/pretrain.h"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -42,7 +43,12 @@ void SplitByEpisode(const CachedSet& data, double val_fraction, std::vector<int6
   std::vector<bool> held(data.episodes.size());
   bool any = false;
   for (size_t e = 0; e < held.size(); ++e) any |= held[e] = IsValidationEpisode(data.episodes[e], val_fraction);
-  if (!any && held.size() > 1) held.back() = true;  // too few episodes for the hash: hold out the last
+  // Too few episodes for the hash to split: hold out the last one, train on the rest.
+  const bool all = std::find(held.begin(), held.end(), false) == held.end();
+  if (held.size() > 1 && (!any || all)) {
+    std::fill(held.begin(), held.end(), false);
+    held.back() = true;
+  }
   for (int64_t i = 0; i < data.targets.size(0); ++i)
     (held[static_cast<size_t>(data.targets.data()[i * kTargetColumns + kEpisode])] ? val : train)->push_back(i);
 }
@@ -52,8 +58,9 @@ PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
   PretrainResult result;
   std::vector<int64_t> train, val;
   SplitByEpisode(data, o.val_fraction, &train, &val);
-  G2P_CHECK(!train.empty() && !val.empty(), "pre-training needs train and validation episodes; episodes: ",
-            data.episodes.size());
+  if (train.empty() || val.empty())
+    G2P_FAIL("pre-training needs at least two episodes (one held out for validation); the cache has ",
+             data.episodes.size());
   result.train_rows = static_cast<int64_t>(train.size());
   result.val_rows = static_cast<int64_t>(val.size());
   Rng init(o.seed, 1);

@@ -281,6 +281,11 @@ std::vector<Case> Cases() {
        [](const In& x) {
          return SpatialSoftArgmax(x[0]);
        }},
+      {"topk_readout_three_peaks_overlapping_windows",
+       {{2, 8, 8}},
+       [](const In& x) {
+         return TopKReadout(x[0], 3, 2, 1);
+       }},
       {"attention_causal",
        {{1, 4, 6}, {1, 4, 6}, {1, 4, 4}},
        [](const In& x) {

@@ -190,5 +190,33 @@ TEST(Autodiff, NoGradAndDetachRecordNothing) {
   EXPECT_EQ(w.grad().ToVector(), std::vector<float>({1, 1, 1}));
 }
 
+TEST(TopKReadout, FindsBothBlobsWithTheirSoftmaxMass) {
+  // Two Gaussian bumps of logits on a 16×16 map: the taller at (row 4, col 11), the other at
+  // (12, 3). K = 2 with NMS finds both, strongest first; each (u, v, s) is the window's softmax
+  // mass and its centroid, computed here independently.
+  Tensor x = Tensor::Zeros({1, 16, 16});
+  for (int r = 0; r < 16; ++r)
+    for (int c = 0; c < 16; ++c)
+      x.data()[r * 16 + c] = static_cast<float>(6.0 * std::exp(-((r - 4) * (r - 4) + (c - 11) * (c - 11)) / 2.0) +
+                                                4.0 * std::exp(-((r - 12) * (r - 12) + (c - 3) * (c - 3)) / 2.0));
+  const Tensor y = TopKReadout(Var(x), 2, 2, 3).value();
+  double total = 0;
+  for (int i = 0; i < 256; ++i) total += std::exp(x.data()[i]);
+  const int centre[2][2] = {{4, 11}, {12, 3}};
+  for (int k = 0; k < 2; ++k) {
+    double s = 0, u = 0, v = 0;
+    for (int r = centre[k][0] - 2; r <= centre[k][0] + 2; ++r)
+      for (int c = centre[k][1] - 2; c <= centre[k][1] + 2; ++c) {
+        const double p = std::exp(x.data()[r * 16 + c]) / total;
+        s += p, u += p * (c + 0.5) / 16, v += p * (r + 0.5) / 16;
+      }
+    EXPECT_NEAR(y.data()[3 * k + 0], u / s, 1e-5) << k;
+    EXPECT_NEAR(y.data()[3 * k + 1], v / s, 1e-5) << k;
+    EXPECT_NEAR(y.data()[3 * k + 2], s, 1e-5) << k;
+  }
+  EXPECT_NEAR(y.data()[0], 11.5 / 16, 1e-3);  // symmetric bump: the centroid is the cell centre
+  EXPECT_GT(y.data()[2], y.data()[5]);        // the taller bump carries more mass
+}
+
 }  // namespace
 }  // namespace g2p

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The affordance chain as a user runs it: play → extract → features (resumable) → pretrain
+# (resumable) → eval and predict; PyTorch parity where python3-torch is installed; bad input.
+# Usage: affordance_test.sh PATH/TO/g2p SOURCE_DIR
+set -u
+g2p=$1
+src=$2
+source "$(dirname "$0")/lib.sh"
+"$g2p" play --players 2 --minutes 1 --seed 5 --out "$tmp/rec" >/dev/null 2>&1 || bad "play"
+"$g2p" extract --out "$tmp/rec/labels.h5" "$tmp/rec"/kitchen_*.h5 >/dev/null 2>&1 || bad "extract"
+"$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat" --dr 1 --stride 4 >"$tmp/f1.txt" 2>&1 \
+  && grep -q "samples of embedded features \[40, 16, 16\]" "$tmp/f1.txt" && ok "features builds a cache" || bad "features"
+cp "$tmp/feat/index.json" "$tmp/index_before.json"
+"$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat" --dr 1 --stride 4 >/dev/null 2>&1
+cmp -s "$tmp/feat/index.json" "$tmp/index_before.json" && ok "a finished cache is resumed, not rebuilt" || bad "resume features"
+"$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat" --dr 2 --stride 4 >"$tmp/err.txt" 2>&1
+[[ $? -ne 0 ]] && grep -q "other settings" "$tmp/err.txt" && ok "a cache made otherwise is refused" || bad "settings mismatch"
+"$g2p" pretrain --features "$tmp/feat" --out "$tmp/ck.safetensors" --steps 30 --batch 8 --eval-every 10 >"$tmp/p1.txt" 2>/dev/null \
+  && [[ -s "$tmp/ck.safetensors" && $(wc -l <"$tmp/ck.safetensors.jsonl") -eq 30 ]] && ok "pretrain writes the best checkpoint and a JSONL log" || bad "pretrain"
+"$g2p" pretrain --features "$tmp/feat" --out "$tmp/ck.safetensors" --steps 40 --batch 8 --eval-every 10 >"$tmp/p2.txt" 2>/dev/null \
+  && grep -q "(resumed)" "$tmp/p2.txt" && [[ $(wc -l <"$tmp/ck.safetensors.jsonl") -eq 40 ]] && ok "pretrain resumes from its last checkpoint" || bad "pretrain resume"
+"$g2p" affordance eval --checkpoint "$tmp/ck.safetensors" --features "$tmp/feat" --viz "$tmp/viz" --json 2>/dev/null >"$tmp/eval.json"
+/usr/bin/python3 -c '
+import json, sys
+j = json.load(open(sys.argv[1]))
+g = j["game_validation"]
+assert set(g) == {"pretrained", "random_init"} and 0 <= g["pretrained"]["pck8"] <= 1, g
+assert len(j["overlays"]) > 0, j
+' "$tmp/eval.json" && [[ -s "$tmp/viz/game_0.png" ]] && ok "affordance eval reports PCK and writes overlays" || bad "affordance eval"
+if /usr/bin/python3 -c 'import torch, numpy' 2>/dev/null; then
+  /usr/bin/python3 "$src/tests/reference/check_heads_parity.py" "$g2p" "$src" "$tmp" && ok "predict matches PyTorch on a PyTorch checkpoint" || bad "PyTorch parity"
+else
+  echo "skip PyTorch parity: python3-torch not installed (scripts/setup.sh --reference)"
+fi
+"$g2p" pretrain --features "$tmp/rec" --out "$tmp/x.safetensors" >"$tmp/err.txt" 2>&1
+[[ $? -ne 0 ]] && grep -q "index.json" "$tmp/err.txt" && ok "pretrain on a folder that is no cache names index.json" || bad "no cache"
+echo "$((8 - fail)) passed, $fail failed"
+[[ $fail -eq 0 ]]

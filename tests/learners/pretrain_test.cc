@@ -1,0 +1,113 @@
+// Pre-training: the feature cache round trip and its checks, the episode split, learning on a
+// synthetic task, and exact resumption.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <set>
+
+#include "core/io/safetensors.h"
+#include "core/random/rng.h"
+#include "learners/affordance/pretrain.h"
+
+namespace g2p::affordance {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TempDir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("g2p_pretrain_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p.string();
+}
+
+// A synthetic cache: 8 episodes of 24 rows; one bright 1×1 patch in channel 0 marks the contact.
+CachedSet Synthetic() {
+  CachedSet d;
+  const int64_t n = 192, c = 8;
+  d.features = Tensor::Zeros({n, c, 16, 16});
+  d.targets = Tensor::Zeros({n, kTargetColumns});
+  Rng rng(3);
+  for (int e = 0; e < 8; ++e) d.episodes.push_back("episode_" + std::to_string(e));
+  for (int64_t i = 0; i < n; ++i) {
+    const int64_t px = rng.Integer(1, 15), py = rng.Integer(1, 15);
+    d.features.data()[((i * c) * 16 + py) * 16 + px] = 1.0f;
+    for (int64_t k = 1; k < c; ++k) d.features.data()[(i * c + k) * 256 + rng.Integer(0, 256)] = 0.2f;
+    float* t = d.targets.data() + i * kTargetColumns;
+    t[kU] = (px + 0.5f) / 16, t[kV] = (py + 0.5f) / 16, t[kContactValid] = 1;
+    t[kSubgoal + 3] = 1, t[kSubgoal + 7] = 1;  // identity rotation; zero displacement
+    t[kSubgoalValid] = 1, t[kEpisode] = static_cast<float>(i / 24);
+  }
+  return d;
+}
+
+TEST(FeatureCache, ShardsRoundTripAndABrokenIndexIsNamed) {
+  const std::string dir = TempDir("cache");
+  const CachedSet d = Synthetic();
+  CacheIndex x;
+  x.backbone = "test";
+  x.channels = 8;
+  x.episodes = d.episodes;
+  AppendShard(dir, x, "a", d.features, d.targets);
+  const CachedSet back = LoadCache(dir);
+  EXPECT_EQ(back.features.shape(), d.features.shape());
+  EXPECT_EQ(back.targets.ToVector(), d.targets.ToVector());
+  EXPECT_EQ(back.episodes, d.episodes);
+  x.channels = 9;  // an index that disagrees with its shards
+  WriteCacheIndex(dir, x);
+  try {
+    LoadCache(dir);
+    ADD_FAILURE() << "a shard of the wrong shape was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("features_00000.npy"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Pretrain, EpisodesNeverStraddleTheSplit) {
+  const CachedSet d = Synthetic();
+  std::vector<int64_t> train, val;
+  SplitByEpisode(d, 0.25, &train, &val);
+  ASSERT_FALSE(val.empty());
+  ASSERT_FALSE(train.empty());
+  std::set<float> train_eps, val_eps;
+  for (int64_t r : train) train_eps.insert(d.targets.data()[r * kTargetColumns + kEpisode]);
+  for (int64_t r : val) val_eps.insert(d.targets.data()[r * kTargetColumns + kEpisode]);
+  for (float e : val_eps) EXPECT_EQ(train_eps.count(e), 0u) << e;
+}
+
+TEST(Pretrain, LearnsTheContactAndResumesExactly) {
+  const CachedSet d = Synthetic();
+  const std::string dir = TempDir("runs");
+  PretrainOptions o;
+  o.steps = 80;
+  o.batch = 12;
+  o.eval_every = 20;
+  o.lr = 3e-3;
+  o.warmup = 10;
+  o.out = dir + "/straight.safetensors";
+  const PretrainResult straight = Pretrain(d, o);
+  EXPECT_GT(straight.best.pck2, 0.8) << "validation PCK@2";
+  EXPECT_LT(straight.best.centre_pck2, 0.3);
+  // The same run killed after step 50 (its last checkpoint at 40) and started again: the
+  // resumed run redoes 41–50 and ends with the uninterrupted run's weights and moments, bit for bit.
+  PretrainOptions again = o;
+  again.out = dir + "/resumed.safetensors";
+  try {
+    Pretrain(d, again, [](const PretrainProgress& p) {
+      if (p.step == 50) throw std::runtime_error("killed");
+    });
+  } catch (const std::runtime_error&) {
+  }
+  const PretrainResult resumed = Pretrain(d, again);
+  EXPECT_TRUE(resumed.resumed);
+  const auto a = LoadSafetensors(dir + "/straight.safetensors.last.safetensors").tensors;
+  const auto b = LoadSafetensors(dir + "/resumed.safetensors.last.safetensors").tensors;
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [name, t] : a) EXPECT_EQ(t.ToVector(), b.at(name).ToVector()) << name;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace g2p::affordance
