@@ -6,8 +6,8 @@ add_custom_target(g2p_git_version
   COMMENT "Recording the git hash")
 
 add_library(g2p_experiments
-  cli/did_you_mean.cc cli/commands.cc cli/kitchen_commands.cc cli/render_command.cc cli/extract_command.cc cli/analyze_command.cc cli/robot_commands.cc cli/affordance_commands.cc
-  video/mp4_writer.cc affordance/domain_randomization.cc affordance/features_builder.cc affordance/overlays.cc
+  cli/did_you_mean.cc cli/commands.cc cli/kitchen_commands.cc cli/render_command.cc cli/extract_command.cc cli/analyze_command.cc cli/robot_commands.cc cli/affordance_commands.cc cli/reproduce_command.cc
+  pipeline/stages.cc video/mp4_writer.cc affordance/domain_randomization.cc affordance/features_builder.cc affordance/overlays.cc
   bench/measure.cc bench/core_workloads.cc bench/render_workloads.cc bench/kitchen_workloads.cc bench/sim_workloads.cc
   ${CMAKE_CURRENT_BINARY_DIR}/version.cc
 )

@@ -156,7 +156,8 @@ int64_t BuildDemoFeatures(const Backbone& backbone, const DemoFeatureOptions& o)
     for (size_t d = 0; d < f.demos.size(); ++d)
       for (const DemoGrasp& g : f.demos[d].grasps) {
         if (!g.valid) continue;
-        for (int64_t s = std::max<int64_t>(0, g.frame - o.lookback_steps); s <= g.frame; s += o.stride)
+        for (int64_t s = std::max<int64_t>(0, static_cast<int64_t>(g.frame) - o.lookback_steps); s <= g.frame;
+             s += o.stride)
           rows.push_back({static_cast<int>(d), s, &g});
       }
     std::vector<int> episode(f.demos.size());

@@ -27,6 +27,7 @@ Command ExtractCommand();                // extract_command.cc
 Command AnalyzeCommand();                // analyze_command.cc
 std::vector<Command> RobotCommands();    // robot_commands.cc: demos, eval
 std::vector<Command> AffordanceCommands();  // affordance_commands.cc: features, pretrain, affordance
+Command ReproduceCommand();  // reproduce_command.cc: the main job
 
 // The closest of `candidates` to `word` by edit distance, or "" if none is close.
 std::string DidYouMean(const std::string& word, const std::vector<std::string>& candidates);

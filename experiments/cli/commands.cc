@@ -66,6 +66,7 @@ const std::vector<Command>& Commands() {
     all.push_back(AnalyzeCommand());
     for (Command& c : RobotCommands()) all.push_back(std::move(c));
     for (Command& c : AffordanceCommands()) all.push_back(std::move(c));
+    all.push_back(ReproduceCommand());
     return all;
   }();
   return commands;

@@ -10,6 +10,7 @@
 #include "core/gameplay/label_quality.h"
 #include "core/parallel/parallel.h"
 #include "experiments/cli/command.h"
+#include "experiments/pipeline/stages.h"
 
 namespace g2p::cli {
 namespace {
@@ -24,56 +25,15 @@ int RunExtract(const po::variables_map& vm) {
     throw UsageError("--thresholds must be bimodal (the default) or percentile (the paper's literal rule), got '" +
                      mode + "'");
   }
-  struct PerFile {
-    Recording r;
-    std::vector<GraspInterval> intervals;
-    GraspRuleCounts counts;
-  };
-  std::vector<PerFile> per(files.size());
-  std::mutex print;
-  int done = 0;
-  ParallelFor(static_cast<int64_t>(files.size()), 1, [&](int64_t lo, int64_t hi) {
-    for (int64_t i = lo; i < hi; ++i) {
-      per[i].r = ReadRecording(files[i]);
-      per[i].intervals = DetectGraspIntervals(per[i].r, config, &per[i].counts);
-      std::lock_guard<std::mutex> lock(print);
-      std::cerr << "\rextract: " << ++done << "/" << files.size() << " recordings" << std::flush;
-    }
+  const pipeline::ExtractResult x = pipeline::Extract(files, config, vm.count("refine") > 0, [](int done, int total) {
+    std::cerr << "\rextract: " << done << "/" << total << " recordings" << std::flush;
   });
   std::cerr << "\n";
-  Labels labels;
-  GraspRuleCounts total;
-  IntervalScores scores;
-  ContactScores contacts;
-  SubgoalErrors subgoals;
-  for (size_t i = 0; i < files.size(); ++i) {
-    labels.recordings.push_back(std::filesystem::path(files[i]).filename().string());
-    AppendLabels(per[i].r, static_cast<uint32_t>(i), per[i].intervals, labels, vm.count("refine") > 0);
-    const GraspRuleCounts& c = per[i].counts;
-    total.candidates += c.candidates;
-    total.too_short += c.too_short;
-    total.truncated += c.truncated;
-    total.low_motion += c.low_motion;
-    total.no_keypoint += c.no_keypoint;
-    total.cut_by_dropout += c.cut_by_dropout;
-    total.kept += c.kept;
-    total.resumed_closed += c.resumed_closed;
-    if (!per[i].r.true_contacts.empty()) {
-      const IntervalScores s = ScoreIntervals(per[i].r, per[i].intervals);
-      scores.detected += s.detected;
-      scores.truth += s.truth;
-      scores.matched += s.matched;
-      const ContactScores k = ScoreContacts(per[i].r, static_cast<uint32_t>(i), labels);
-      contacts.labels += k.labels;
-      contacts.hits += k.hits;
-      const SubgoalErrors e = ScoreSubgoals(per[i].r, static_cast<uint32_t>(i), labels);
-      subgoals.position += e.position * e.grasps;
-      subgoals.rotation += e.rotation * e.grasps;
-      subgoals.raw_position += e.raw_position * e.grasps;
-      subgoals.raw_rotation += e.raw_rotation * e.grasps;
-      subgoals.grasps += e.grasps;
-    }
-  }
+  const Labels& labels = x.labels;
+  const GraspRuleCounts& total = x.counts;
+  const IntervalScores& scores = x.intervals;
+  const ContactScores& contacts = x.contacts;
+  const SubgoalErrors& subgoals = x.subgoals;
   WriteLabels(vm["out"].as<std::string>(), labels);
   int valid = 0;
   for (const auto& f : labels.frames) valid += f.valid;

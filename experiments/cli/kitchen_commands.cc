@@ -10,6 +10,7 @@
 #include "core/io/recording.h"
 #include "core/parallel/parallel.h"
 #include "experiments/cli/command.h"
+#include "experiments/pipeline/stages.h"
 #include "sim_bullet/kitchen/recipes.h"
 #include "sim_bullet/kitchen/session.h"
 
@@ -25,32 +26,12 @@ int RunPlay(const po::variables_map& vm) {
   const std::string out = vm["out"].as<std::string>();
   if (players <= 0) throw UsageError("--players must be ≥ 1, got " + std::to_string(players));
   if (!(minutes > 0)) throw UsageError("--minutes must be > 0");
-  fs::create_directories(out);
-  std::atomic<int> done{0};
-  std::atomic<int64_t> frames{0};
-  std::mutex print;
   const auto start = std::chrono::steady_clock::now();
-  // One session per task: each is deterministic on its own, so files are identical for any --threads.
-  ParallelFor(players, 1, [&](int64_t lo, int64_t hi) {
-    for (int64_t p = lo; p < hi; ++p) {
-      kitchen::SessionConfig c;
-      c.player = static_cast<int>(p);
-      c.seed = seed;
-      c.minutes = minutes;
-      c.layout = vm["layout"].as<std::string>();
-      c.recipe = vm["recipe"].as<std::string>();
-      const Recording r = kitchen::PlaySession(c);
-      char name[64];
-      std::snprintf(name, sizeof(name), "kitchen_s%llu_p%02d.h5", static_cast<unsigned long long>(seed),
-                    static_cast<int>(p));
-      WriteRecording((fs::path(out) / name).string(), r);
-      frames += r.frames();
-      const int n = ++done;
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::lock_guard<std::mutex> lock(print);
-      std::cerr << "\rplay: " << n << "/" << players << " sessions, " << frames << " frames, "
-                << static_cast<int>(s * (players - n) / n) << " s left   " << std::flush;
-    }
+  pipeline::PlayOptions o{players, minutes, seed, out, vm["layout"].as<std::string>(), vm["recipe"].as<std::string>()};
+  pipeline::Play(o, [&](int n, int total, int64_t frames) {
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::cerr << "\rplay: " << n << "/" << total << " sessions, " << frames << " frames, "
+              << static_cast<int>(s * (total - n) / n) << " s left   " << std::flush;
   });
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cerr << "\n";

@@ -11,6 +11,7 @@
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"
 #include "experiments/cli/command.h"
+#include "experiments/pipeline/stages.h"
 #include "experiments/video/mp4_writer.h"
 #include "sim_bullet/tasks/rollout.h"
 
@@ -36,26 +37,6 @@ const TaskSpec& TaskOption(const po::variables_map& vm) {
                    ". Tasks: " + list);
 }
 
-std::string EnvArgs(const TaskSpec& t, uint64_t seed) {
-  const nlohmann::json j = {
-      {"env_name", t.name()},
-      {"task", t.name()},
-      {"prompt", t.prompt()},
-      {"seed", seed},
-      {"horizon", t.horizon()},
-      {"controller",
-       {{"type", "OSC_POSE"},
-        {"control_freq", robot::kControlHz},
-        {"output_max",
-         {robot::kMaxStepM, robot::kMaxStepM, robot::kMaxStepM, robot::kMaxStepRad, robot::kMaxStepRad,
-          robot::kMaxStepRad}},
-        {"gripper", "-1 open, +1 close; grasp assist when both fingers touch one object while closing"}}},
-      {"cameras", {t.policy_camera(), "eye_in_hand"}},
-      {"camera_size", tasks::kImageSize},
-      {"simulator", "g2p sim_bullet (Bullet 120 Hz)"}};
-  return j.dump();
-}
-
 // FNV-1a of the run's defining arguments: results say which configuration made them.
 std::string ConfigHash(const std::string& s) {
   uint64_t h = 1469598103934665603ull;
@@ -71,36 +52,11 @@ int RunDemos(const po::variables_map& vm) {
   const uint64_t seed = vm["seed"].as<uint64_t>();
   const std::string out = vm["out"].as<std::string>();
   if (n <= 0) throw UsageError("--num must be positive");
-  DemosFile file;
-  file.env_args = EnvArgs(task, seed);
-  const int batch = 8, max_attempts = 3 * n + 10;
-  int attempts = 0;
-  // Seeds seed, seed+1, … in order; successes kept in seed order, so the file depends on the
-  // arguments only, never on the thread count.
-  while (static_cast<int>(file.demos.size()) < n && attempts < max_attempts) {
-    std::vector<Demo> demos(batch);
-    std::vector<char> ok(batch, 0);
-    ParallelFor(batch, 1, [&](int64_t lo, int64_t hi) {
-      for (int64_t i = lo; i < hi; ++i) {
-        tasks::TaskInstance env(task, seed + attempts + i);
-        tasks::ScriptedTaskPolicy policy(env, seed + attempts + i);
-        tasks::RolloutOptions options;
-        options.record = true;
-        ok[i] = tasks::Rollout(env, policy, options, &demos[i]).success;
-      }
-    });
-    for (int i = 0; i < batch && static_cast<int>(file.demos.size()) < n; ++i)
-      if (ok[i]) file.demos.push_back(std::move(demos[i]));
-    attempts += batch;
-    std::cerr << "\rdemos: " << file.demos.size() << "/" << n << " kept of " << attempts << " attempts" << std::flush;
-  }
+  const pipeline::DemosResult r = pipeline::ScriptedDemos(task, n, seed, out, [n](int kept, int attempts) {
+    std::cerr << "\rdemos: " << kept << "/" << n << " kept of " << attempts << " attempts" << std::flush;
+  });
   std::cerr << "\n";
-  if (static_cast<int>(file.demos.size()) < n)
-    G2P_FAIL(task.name(), ": only ", file.demos.size(), " of ", n, " scripted attempts succeeded in ", attempts,
-             " tries; nothing written");
-  WriteDemos(out, file);
-  int64_t steps = 0;
-  for (const Demo& d : file.demos) steps += d.steps;
+  const int64_t steps = r.steps;
   std::printf("wrote %s: %d demos of %s, %lld steps (%.0f per demo)\n", out.c_str(), n, task.name().c_str(),
               static_cast<long long>(steps), static_cast<double>(steps) / n);
   return 0;

@@ -34,5 +34,10 @@ else
 fi
 "$g2p" pretrain --features "$tmp/rec" --out "$tmp/x.safetensors" >"$tmp/err.txt" 2>&1
 [[ $? -ne 0 ]] && grep -q "index.json" "$tmp/err.txt" && ok "pretrain on a folder that is no cache names index.json" || bad "no cache"
-echo "$((8 - fail)) passed, $fail failed"
+"$g2p" reproduce --profile smoke --out "$tmp/runs" >"$tmp/rep.txt" 2>/dev/null && grep -q "image centre" "$tmp/rep.txt" \
+  && [[ -s "$tmp/runs/smoke/results.json" ]] && ls "$tmp/runs/smoke/overlays"/tasks_*.png >/dev/null 2>&1 \
+  && ok "reproduce runs the chain end to end (smoke profile)" || bad "reproduce smoke"
+"$g2p" reproduce --profile smoke --out "$tmp/runs" >"$tmp/rep2.txt" 2>/dev/null && grep -q "resumed from finished checkpoints" "$tmp/rep2.txt" \
+  && ok "reproduce again resumes instead of redoing" || bad "reproduce resume"
+echo "$((10 - fail)) passed, $fail failed"
 [[ $fail -eq 0 ]]

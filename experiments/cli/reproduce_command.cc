@@ -1,0 +1,220 @@
+// `g2p reproduce --profile quick`: the chain built so far on small defaults, ending in a table
+// and pictures. play → extract → features (with and without domain randomisation) → pre-train
+// (both, the same budget) → scripted demos of the six task replicas → their features → evaluation
+// on held-out game episodes and task-replica frames against random initialisation and the image
+// centre → overlays. Every stage skips work whose output exists (caches and pre-training resume),
+// so an interrupted run continues; results carry the profile's config hash.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "core/backbone/backbone.h"
+#include "core/random/rng.h"
+#include "core/util/check.h"
+#include "experiments/affordance/features_builder.h"
+#include "experiments/affordance/overlays.h"
+#include "experiments/cli/command.h"
+#include "experiments/pipeline/stages.h"
+#include "learners/affordance/pretrain.h"
+
+namespace g2p::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Profile {
+  std::string name;
+  int players = 4;
+  double minutes = 3;
+  int stride = 3, dr = 1, demos_per_task = 8;
+  int64_t steps = 500, batch = 32;
+  uint64_t seed = 0;
+  nlohmann::json Json() const {
+    return {{"profile", name}, {"players", players}, {"minutes", minutes}, {"stride", stride}, {"dr", dr},
+            {"demos_per_task", demos_per_task}, {"steps", steps}, {"batch", batch}, {"seed", seed}};
+  }
+};
+
+Profile FindProfile(const std::string& name) {
+  if (name == "quick") return Profile{"quick"};
+  if (name == "smoke") return Profile{"smoke", 2, 0.75, 4, 1, 2, 30, 16, 0};  // the test suite's: seconds
+  if (name == "full") return Profile{"full", 12, 10, 2, 2, 50, 4000, 64, 0};  // about 2 hours of play
+  throw UsageError("unknown profile '" + name + "'. Available: quick (minutes), full (hours), smoke (seconds)");
+}
+
+std::string Hash(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  char buf[17];
+  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+class Clock {
+ public:
+  void Stage(const std::string& what) {
+    std::cerr << "[" << static_cast<int>(Seconds()) << " s] " << what << "\n";
+  }
+  double Seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+std::vector<std::string> Recordings(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".h5" && e.path().filename().string().rfind("kitchen_", 0) == 0)
+      out.push_back(e.path().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+int RunReproduce(const po::variables_map& vm) {
+  const Profile p = FindProfile(vm["profile"].as<std::string>());
+  const std::string dir = vm["out"].as<std::string>() + "/" + p.name;
+  const std::string hash = Hash(p.Json().dump());
+  fs::create_directories(dir);
+  Clock clock;
+  const auto backbone = MakeEmbeddedBackbone();
+
+  // 1. Play.
+  const std::string rec_dir = dir + "/recordings";
+  if (!fs::exists(rec_dir) || Recordings(rec_dir).size() != static_cast<size_t>(p.players)) {
+    clock.Stage("play: " + std::to_string(p.players) + " players × " + std::to_string(p.minutes).substr(0, 4) + " min");
+    pipeline::Play({p.players, p.minutes, p.seed, rec_dir, "", ""});
+  }
+  // 2. Extract.
+  clock.Stage("extract: grasp intervals, Eq. 1 contacts, Eq. 2 sub-goals");
+  const std::string labels_path = rec_dir + "/labels.h5";
+  const pipeline::ExtractResult x = pipeline::Extract(Recordings(rec_dir), GraspConfig{}, false);
+  WriteLabels(labels_path, x.labels);
+  // 3. Features: plain and domain-randomised.
+  clock.Stage("features: embedded backbone on re-rendered labelled frames");
+  affordance::GameFeatureOptions plain;
+  plain.labels = labels_path;
+  plain.out = dir + "/features_plain";
+  plain.stride = p.stride;
+  plain.seed = p.seed;
+  affordance::GameFeatureOptions randomised = plain;
+  randomised.out = dir + "/features_dr";
+  randomised.variants = p.dr;
+  affordance::BuildGameFeatures(*backbone, plain);
+  affordance::BuildGameFeatures(*backbone, randomised);
+  // 4. Pre-train both on the same budget.
+  const affordance::CachedSet plain_set = affordance::LoadCache(plain.out), dr_set = affordance::LoadCache(randomised.out);
+  affordance::PretrainOptions po_;
+  po_.steps = p.steps;
+  po_.batch = p.batch;
+  po_.eval_every = std::max<int64_t>(50, p.steps / 5);
+  po_.seed = p.seed;
+  auto progress = [](const affordance::PretrainProgress& s) {
+    if (s.step % 25 == 0 || s.step == s.steps)
+      std::fprintf(stderr, "\r  step %lld/%lld loss %.3f val PCK@8 %s ", static_cast<long long>(s.step),
+                   static_cast<long long>(s.steps), s.loss,
+                   s.val_pck8 < 0 ? "-" : (std::to_string(100 * s.val_pck8).substr(0, 4) + "%").c_str());
+  };
+  clock.Stage("pretrain: with domain randomisation");
+  po_.out = dir + "/heads_dr.safetensors";
+  const affordance::PretrainResult with_dr = affordance::Pretrain(dr_set, po_, progress);
+  std::fprintf(stderr, "\n");
+  clock.Stage("pretrain: without domain randomisation (same steps and batch)");
+  po_.out = dir + "/heads_plain.safetensors";
+  const affordance::PretrainResult without_dr = affordance::Pretrain(plain_set, po_, progress);
+  std::fprintf(stderr, "\n");
+  // 5. Task-replica demos and their features.
+  clock.Stage("demos: " + std::to_string(p.demos_per_task) + " scripted per task replica");
+  std::vector<std::string> demo_files;
+  for (const auto& t : tasks::Tasks()) {
+    const std::string f = dir + "/demos/" + t->name() + ".h5";
+    fs::create_directories(dir + "/demos");
+    if (!fs::exists(f)) pipeline::ScriptedDemos(*t, p.demos_per_task, 100000 + p.seed, f);
+    demo_files.push_back(f);
+  }
+  affordance::DemoFeatureOptions target_o;
+  target_o.demos = demo_files;
+  target_o.out = dir + "/features_tasks";
+  affordance::BuildDemoFeatures(*backbone, target_o);
+  const affordance::CachedSet target = affordance::LoadCache(target_o.out);
+  // 6. Evaluate.
+  clock.Stage("evaluate");
+  std::vector<int64_t> train, val, all_target;
+  affordance::SplitByEpisode(plain_set, po_.val_fraction, &train, &val);
+  for (int64_t i = 0; i < target.targets.size(0); ++i) all_target.push_back(i);
+  Rng init(p.seed, 1);
+  affordance::AffordanceHeads dr_heads(backbone->channels(), init), plain_heads(backbone->channels(), init);
+  Rng other(p.seed + 1, 1);
+  affordance::AffordanceHeads random(backbone->channels(), other);
+  LoadModule(dr_heads, dir + "/heads_dr.safetensors");
+  LoadModule(plain_heads, dir + "/heads_plain.safetensors");
+  struct Row {
+    std::string name;
+    affordance::AffordanceMetrics game, tasks;
+  };
+  std::vector<Row> rows = {
+      {"pre-trained, DR", affordance::Evaluate(dr_heads, plain_set.features, plain_set.targets, val),
+       affordance::Evaluate(dr_heads, target.features, target.targets, all_target)},
+      {"pre-trained, no DR", affordance::Evaluate(plain_heads, plain_set.features, plain_set.targets, val),
+       affordance::Evaluate(plain_heads, target.features, target.targets, all_target)},
+      {"random init", affordance::Evaluate(random, plain_set.features, plain_set.targets, val),
+       affordance::Evaluate(random, target.features, target.targets, all_target)}};
+  Row centre = rows[0];
+  centre.name = "image centre";
+  for (auto* m : {&centre.game, &centre.tasks}) m->pck2 = m->centre_pck2, m->pck4 = m->centre_pck4, m->pck8 = m->centre_pck8;
+  rows.push_back(centre);
+  const nlohmann::json game_pics = affordance::WriteOverlays(dr_heads, plain_set, val, plain.out, dir + "/overlays", "game", 6);
+  const nlohmann::json task_pics =
+      affordance::WriteOverlays(dr_heads, target, all_target, target_o.out, dir + "/overlays", "tasks", 6);
+  // 7. Report.
+  nlohmann::json results = {{"config", p.Json()}, {"config_hash", hash}, {"seconds", clock.Seconds()}};
+  results["extraction"] = {{"recall", x.intervals.recall()}, {"precision", x.intervals.precision()},
+                           {"contact_pck2", x.contacts.pck()}, {"grasps", x.counts.kept}};
+  for (const Row& r : rows)
+    results["affordance"][r.name] = {{"game_pck2", r.game.pck2}, {"game_pck8", r.game.pck8},
+                                     {"tasks_pck2", r.tasks.pck2}, {"tasks_pck8", r.tasks.pck8},
+                                     {"subgoal_position_error_m", r.game.position_error_m},
+                                     {"subgoal_rotation_error_deg", r.game.rotation_error_deg}};
+  results["pretrain_samples_per_s"] = {{"dr", with_dr.samples_per_s}, {"plain", without_dr.samples_per_s}};
+  results["overlays"] = {{"game", game_pics}, {"tasks", task_pics}};
+  std::ofstream(dir + "/results.json") << results.dump(2) << "\n";
+
+  std::printf("\ng2p reproduce --profile %s (config %s), %.1f min\n", p.name.c_str(), hash.c_str(), clock.Seconds() / 60);
+  std::printf("gameplay: %d players × %.0f min; %d grasps kept; vs /truth: interval recall %.3f, precision %.3f, "
+              "contact PCK@2 %.1f%%\n",
+              p.players, p.minutes, x.counts.kept, x.intervals.recall(), x.intervals.precision(), 100 * x.contacts.pck());
+  std::printf("features: %lld game samples (%lld with DR), %lld task-replica samples; held-out game rows %lld\n\n",
+              static_cast<long long>(plain_set.targets.size(0)), static_cast<long long>(dr_set.targets.size(0)),
+              static_cast<long long>(target.targets.size(0)), static_cast<long long>(rows[0].game.contacts));
+  std::printf("contact PCK (%%)          held-out game          task replicas      sub-goal (game)\n");
+  std::printf("                         @2     @4     @8      @2     @4     @8\n");
+  for (const Row& r : rows) {
+    std::printf("  %-20s %5.1f  %5.1f  %5.1f   %5.1f  %5.1f  %5.1f", r.name.c_str(), 100 * r.game.pck2, 100 * r.game.pck4,
+                100 * r.game.pck8, 100 * r.tasks.pck2, 100 * r.tasks.pck4, 100 * r.tasks.pck8);
+    if (r.name != "image centre") std::printf("   %5.0f mm %5.1f°", 1000 * r.game.position_error_m, r.game.rotation_error_deg);
+    std::printf("\n");
+  }
+  if (with_dr.samples_per_s > 0)
+    std::printf("\npre-training throughput from the cache: %.0f samples/s (batch %lld)\n", with_dr.samples_per_s,
+                static_cast<long long>(p.batch));
+  else
+    std::printf("\npre-training: resumed from finished checkpoints (delete %s to train again)\n", dir.c_str());
+  std::printf("pictures: %s/overlays/ (game_*.png, tasks_*.png)\nresults: %s/results.json\n", dir.c_str(), dir.c_str());
+  return 0;
+}
+
+}  // namespace
+
+Command ReproduceCommand() {
+  return {"reproduce", "run the pipeline end to end on a profile and report (the main job)",
+          "g2p reproduce --profile quick|full|smoke [--out DIR] [--threads N]",
+          [](po::options_description& d, po::positional_options_description&) {
+            d.add_options()("profile", po::value<std::string>()->default_value("quick"), "quick (minutes), full (hours) or smoke (seconds)")(
+                "out", po::value<std::string>()->default_value("runs"), "results go to OUT/PROFILE");
+          },
+          RunReproduce};
+}
+
+}  // namespace g2p::cli

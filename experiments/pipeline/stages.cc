@@ -1,0 +1,141 @@
+// Pipeline stages.
+#include "experiments/pipeline/stages.h"
+
+#include <atomic>
+#include <filesystem>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+#include "core/io/demos.h"
+#include "core/io/recording.h"
+#include "core/parallel/parallel.h"
+#include "core/util/check.h"
+#include "sim_bullet/kitchen/session.h"
+#include "sim_bullet/tasks/rollout.h"
+
+namespace g2p::pipeline {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> Play(const PlayOptions& o, const std::function<void(int, int, int64_t)>& progress) {
+  fs::create_directories(o.out);
+  std::vector<std::string> paths(o.players);
+  std::atomic<int> done{0};
+  std::atomic<int64_t> frames{0};
+  std::mutex print;
+  // One session per task: each is deterministic on its own, so files are identical for any --threads.
+  ParallelFor(o.players, 1, [&](int64_t lo, int64_t hi) {
+    for (int64_t p = lo; p < hi; ++p) {
+      kitchen::SessionConfig c;
+      c.player = static_cast<int>(p);
+      c.seed = o.seed;
+      c.minutes = o.minutes;
+      c.layout = o.layout;
+      c.recipe = o.recipe;
+      const Recording r = kitchen::PlaySession(c);
+      char name[64];
+      std::snprintf(name, sizeof(name), "kitchen_s%llu_p%02d.h5", static_cast<unsigned long long>(o.seed),
+                    static_cast<int>(p));
+      paths[p] = (fs::path(o.out) / name).string();
+      WriteRecording(paths[p], r);
+      frames += r.frames();
+      const int n = ++done;
+      std::lock_guard<std::mutex> lock(print);
+      if (progress) progress(n, o.players, frames);
+    }
+  });
+  return paths;
+}
+
+ExtractResult Extract(const std::vector<std::string>& files, const GraspConfig& config, bool refine,
+                      const std::function<void(int, int)>& progress) {
+  struct PerFile {
+    Recording r;
+    std::vector<GraspInterval> intervals;
+    GraspRuleCounts counts;
+  };
+  std::vector<PerFile> per(files.size());
+  std::mutex print;
+  int done = 0;
+  ParallelFor(static_cast<int64_t>(files.size()), 1, [&](int64_t lo, int64_t hi) {
+    for (int64_t i = lo; i < hi; ++i) {
+      per[i].r = ReadRecording(files[i]);
+      per[i].intervals = DetectGraspIntervals(per[i].r, config, &per[i].counts);
+      std::lock_guard<std::mutex> lock(print);
+      if (progress) progress(++done, static_cast<int>(files.size()));
+    }
+  });
+  ExtractResult x;
+  GraspRuleCounts& t = x.counts;
+  for (size_t i = 0; i < files.size(); ++i) {
+    x.labels.recordings.push_back(fs::path(files[i]).filename().string());
+    AppendLabels(per[i].r, static_cast<uint32_t>(i), per[i].intervals, x.labels, refine);
+    const GraspRuleCounts& c = per[i].counts;
+    t.candidates += c.candidates, t.too_short += c.too_short, t.truncated += c.truncated;
+    t.low_motion += c.low_motion, t.no_keypoint += c.no_keypoint, t.cut_by_dropout += c.cut_by_dropout;
+    t.kept += c.kept, t.resumed_closed += c.resumed_closed;
+    if (per[i].r.true_contacts.empty()) continue;
+    const IntervalScores s = ScoreIntervals(per[i].r, per[i].intervals);
+    x.intervals.detected += s.detected, x.intervals.truth += s.truth, x.intervals.matched += s.matched;
+    const ContactScores k = ScoreContacts(per[i].r, static_cast<uint32_t>(i), x.labels);
+    x.contacts.labels += k.labels, x.contacts.hits += k.hits;
+    const SubgoalErrors e = ScoreSubgoals(per[i].r, static_cast<uint32_t>(i), x.labels);
+    x.subgoals.position += e.position * e.grasps, x.subgoals.rotation += e.rotation * e.grasps;
+    x.subgoals.raw_position += e.raw_position * e.grasps, x.subgoals.raw_rotation += e.raw_rotation * e.grasps;
+    x.subgoals.grasps += e.grasps;
+  }
+  return x;
+}
+
+std::string EnvArgs(const tasks::TaskSpec& t, uint64_t seed) {
+  const nlohmann::json j = {
+      {"env_name", t.name()},
+      {"task", t.name()},
+      {"prompt", t.prompt()},
+      {"seed", seed},
+      {"horizon", t.horizon()},
+      {"controller",
+       {{"type", "OSC_POSE"},
+        {"control_freq", robot::kControlHz},
+        {"output_max", {robot::kMaxStepM, robot::kMaxStepM, robot::kMaxStepM, robot::kMaxStepRad, robot::kMaxStepRad,
+                        robot::kMaxStepRad}},
+        {"gripper", "-1 open, +1 close; grasp assist when both fingers touch one object while closing"}}},
+      {"cameras", {t.policy_camera(), "eye_in_hand"}},
+      {"camera_size", tasks::kImageSize},
+      {"simulator", "g2p sim_bullet (Bullet 120 Hz)"}};
+  return j.dump();
+}
+
+DemosResult ScriptedDemos(const tasks::TaskSpec& task, int n, uint64_t seed, const std::string& out,
+                          const std::function<void(int, int)>& progress) {
+  DemosFile file;
+  file.env_args = EnvArgs(task, seed);
+  const int batch = 8, max_attempts = 3 * n + 10;
+  DemosResult r;
+  while (static_cast<int>(file.demos.size()) < n && r.attempts < max_attempts) {
+    std::vector<Demo> demos(batch);
+    std::vector<char> ok(batch, 0);
+    ParallelFor(batch, 1, [&](int64_t lo, int64_t hi) {
+      for (int64_t i = lo; i < hi; ++i) {
+        tasks::TaskInstance env(task, seed + r.attempts + i);
+        tasks::ScriptedTaskPolicy policy(env, seed + r.attempts + i);
+        tasks::RolloutOptions options;
+        options.record = true;
+        ok[i] = tasks::Rollout(env, policy, options, &demos[i]).success;
+      }
+    });
+    for (int i = 0; i < batch && static_cast<int>(file.demos.size()) < n; ++i)
+      if (ok[i]) file.demos.push_back(std::move(demos[i]));
+    r.attempts += batch;
+    if (progress) progress(static_cast<int>(file.demos.size()), r.attempts);
+  }
+  if (static_cast<int>(file.demos.size()) < n)
+    G2P_FAIL(task.name(), ": only ", file.demos.size(), " of ", n, " scripted attempts succeeded in ", r.attempts,
+             " tries; nothing written");
+  WriteDemos(out, file);
+  r.demos = n;
+  for (const Demo& d : file.demos) r.steps += d.steps;
+  return r;
+}
+
+}  // namespace g2p::pipeline
