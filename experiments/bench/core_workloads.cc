@@ -12,6 +12,7 @@
 #include "core/random/rng.h"
 #include "core/util/check.h"
 #include "experiments/bench/measure.h"
+#include "core/backbone/backbone.h"
 #include "learners/affordance/heads.h"
 
 namespace g2p::bench {
@@ -38,11 +39,10 @@ affordance::HeadsTargets RandomTargets(int64_t n, Rng& rng) {
   return t;
 }
 
-double HeadsTrain(const MeasureOptions& m) {
-  constexpr int64_t kBatch = 64;
+double HeadsTrain(const MeasureOptions& m, int64_t channels = 384, int64_t kBatch = 64) {
   Rng rng(0);
-  affordance::AffordanceHeads heads(384, rng);
-  const Var features = Constant(RandomNormal({kBatch, 384, 16, 16}, rng));
+  affordance::AffordanceHeads heads(channels, rng);
+  const Var features = Constant(RandomNormal({kBatch, channels, 16, 16}, rng));
   const affordance::HeadsTargets targets = RandomTargets(kBatch, rng);
   Adam opt({{"heads", heads.Parameters(), 1e-4}});
   return ItemsPerSecond(
@@ -130,6 +130,10 @@ CoreResults RunCoreWorkloads(double min_seconds, const std::string& only) {
        [&] {
          r.heads_train_sps = HeadsTrain(m);
        }},
+      {"heads_train_embedded_sps",  // the pipeline's shape: the embedded backbone's 40 channels, batch 32
+       [&] {
+         r.heads_train_embedded_sps = HeadsTrain(m, kEmbeddedChannels, 32);
+       }},
       {"heads_infer_sps",
        [&] {
          r.heads_infer_sps = HeadsInfer(m);
@@ -151,12 +155,14 @@ CoreResults RunCoreWorkloads(double min_seconds, const std::string& only) {
     }
   if (!found)
     G2P_FAIL("unknown workload '", only,
-             "'. Available: heads_train_sps, heads_infer_sps, transformer_train_sps, gemm_gflops.");
+             "'. Available: heads_train_sps, heads_train_embedded_sps, heads_infer_sps, transformer_train_sps, "
+             "gemm_gflops.");
   return r;
 }
 
 std::string ToJson(const CoreResults& r) {
   const nlohmann::json j = {{"heads_train_sps", r.heads_train_sps},
+                            {"heads_train_embedded_sps", r.heads_train_embedded_sps},
                             {"heads_infer_sps", r.heads_infer_sps},
                             {"transformer_train_sps", r.transformer_train_sps},
                             {"gemm_gflops", r.gemm_gflops},
@@ -169,6 +175,7 @@ std::string ToTable(const CoreResults& r) {
   os.precision(1);
   os << std::fixed << "g2p bench core (" << r.threads << " threads)\n"
      << "  heads_train_sps        " << r.heads_train_sps << "  samples/s\n"
+     << "  heads_train_embedded_sps " << r.heads_train_embedded_sps << "  samples/s (C=40, batch 32)\n"
      << "  heads_infer_sps        " << r.heads_infer_sps << "  samples/s\n"
      << "  transformer_train_sps  " << r.transformer_train_sps << "  samples/s\n"
      << "  gemm_gflops            " << r.gemm_gflops << "  GFLOP/s\n";

@@ -2,6 +2,8 @@
 // the two can be held side by side:
 //   heads_train_sps        affordance heads (C=384), batch 64 of [384,16,16] features, the four
 //                          pre-training loss terms, Adam;
+//   heads_train_embedded_sps  the same at the pipeline's shape (the embedded backbone's C=40,
+//                          batch 32): what `g2p pretrain` is held against (g2p only);
 //   heads_infer_sps        the same heads, forward only, batch 64;
 //   transformer_train_sps  TransformerEncoder, 4 post-norm layers, d_model 256, 8 heads, ff 1024,
 //                          74 tokens, batch 32, dropout 0, a linear head on the first 20 tokens to
@@ -14,7 +16,8 @@
 namespace g2p::bench {
 
 struct CoreResults {
-  double heads_train_sps = 0, heads_infer_sps = 0, transformer_train_sps = 0, gemm_gflops = 0;
+  double heads_train_sps = 0, heads_train_embedded_sps = 0, heads_infer_sps = 0, transformer_train_sps = 0,
+         gemm_gflops = 0;
   int threads = 0;
 };
 

@@ -172,11 +172,12 @@ int RunReproduce(const po::variables_map& vm) {
   nlohmann::json results = {{"config", p.Json()}, {"config_hash", hash}, {"seconds", clock.Seconds()}};
   results["extraction"] = {{"recall", x.intervals.recall()}, {"precision", x.intervals.precision()},
                            {"contact_pck2", x.contacts.pck()}, {"grasps", x.counts.kept}};
-  for (const Row& r : rows)
-    results["affordance"][r.name] = {{"game_pck2", r.game.pck2}, {"game_pck8", r.game.pck8},
-                                     {"tasks_pck2", r.tasks.pck2}, {"tasks_pck8", r.tasks.pck8},
-                                     {"subgoal_position_error_m", r.game.position_error_m},
-                                     {"subgoal_rotation_error_deg", r.game.rotation_error_deg}};
+  for (const Row& r : rows) {
+    nlohmann::json& j = results["affordance"][r.name];
+    j = {{"game_pck2", r.game.pck2}, {"game_pck8", r.game.pck8}, {"tasks_pck2", r.tasks.pck2}, {"tasks_pck8", r.tasks.pck8}};
+    if (r.name != "image centre")  // a baseline of contacts only
+      j["subgoal_position_error_m"] = r.game.position_error_m, j["subgoal_rotation_error_deg"] = r.game.rotation_error_deg;
+  }
   results["pretrain_samples_per_s"] = {{"dr", with_dr.samples_per_s}, {"plain", without_dr.samples_per_s}};
   results["overlays"] = {{"game", game_pics}, {"tasks", task_pics}};
   std::ofstream(dir + "/results.json") << results.dump(2) << "\n";
