@@ -11,6 +11,16 @@
 namespace g2p {
 namespace {
 
+// A map's softmax into p (max-subtracted, so large logits do not overflow).
+template <typename T>
+void SoftmaxMap(const T* in, T* p, int64_t area) {
+  const T mx = *std::max_element(in, in + area);
+  T sum = 0;
+  for (int64_t i = 0; i < area; ++i) sum += (p[i] = std::exp(in[i] - mx));
+  for (int64_t i = 0; i < area; ++i) p[i] /= sum;
+}
+
+
 template <typename T>
 using In = std::vector<VarT<T>>;
 
@@ -158,12 +168,9 @@ VarT<T> SpatialSoftArgmax(const VarT<T>& x) {
     for (int64_t m = lo; m < hi; ++m) {
       const T* in = xv.data() + m * area;
       T* p = prob.data() + m * area;
-      const T mx = *std::max_element(in, in + area);
-      T sum = 0;
-      for (int64_t i = 0; i < area; ++i) sum += (p[i] = std::exp(in[i] - mx));
+      SoftmaxMap(in, p, area);
       T u = 0, v = 0;
       for (int64_t i = 0; i < area; ++i) {
-        p[i] /= sum;
         u += p[i] * (static_cast<T>(i % w) + T(0.5)) / static_cast<T>(w);
         v += p[i] * (static_cast<T>(i / w) + T(0.5)) / static_cast<T>(h);
       }
@@ -202,10 +209,7 @@ VarT<T> TopKReadout(const VarT<T>& x, int k, int window, int nms) {
     for (int64_t m = lo; m < hi; ++m) {
       const T* in = xv.data() + m * area;
       T* p = prob.data() + m * area;
-      const T mx = *std::max_element(in, in + area);
-      T sum = 0;
-      for (int64_t i = 0; i < area; ++i) sum += (p[i] = std::exp(in[i] - mx));
-      for (int64_t i = 0; i < area; ++i) p[i] /= sum;
+      SoftmaxMap(in, p, area);
       std::fill(suppressed.begin(), suppressed.end(), 0);
       for (int i = 0; i < k; ++i) {
         int64_t best = -1;
@@ -244,9 +248,10 @@ VarT<T> TopKReadout(const VarT<T>& x, int k, int window, int nms) {
                             const T* yi = y.data() + (m * k + i) * 3;
                             const T* gi = g.data() + (m * k + i) * 3;
                             const int64_t py = peaks[m * k + i] / w, px = peaks[m * k + i] % w;
-                            for (int64_t yy = std::max<int64_t>(0, py - window); yy <= std::min<int64_t>(h - 1, py + window); ++yy)
-                              for (int64_t xx = std::max<int64_t>(0, px - window); xx <= std::min<int64_t>(w - 1, px + window);
-                                   ++xx) {
+                            for (int64_t yy = std::max<int64_t>(0, py - window);
+                                 yy <= std::min<int64_t>(h - 1, py + window); ++yy)
+                              for (int64_t xx = std::max<int64_t>(0, px - window);
+                                   xx <= std::min<int64_t>(w - 1, px + window); ++xx) {
                                 const T uc = (static_cast<T>(xx) + T(0.5)) / static_cast<T>(w);
                                 const T vc = (static_cast<T>(yy) + T(0.5)) / static_cast<T>(h);
                                 q[yy * w + xx] += gi[2] + (gi[0] * (uc - yi[0]) + gi[1] * (vc - yi[1])) / yi[2];

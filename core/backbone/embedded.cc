@@ -88,7 +88,9 @@ class EmbeddedBackbone final : public Backbone {
     constexpr int G = kFeatureGrid * kFeatureGrid;
     Tensor out = Tensor::Zeros({kEmbeddedChannels, kFeatureGrid, kFeatureGrid});
     float* f = out.data();
-    auto put = [&](int channel, const std::vector<float>& grid) { std::copy(grid.begin(), grid.end(), f + channel * G); };
+    auto put = [&](int channel, const std::vector<float>& grid) {
+      std::copy(grid.begin(), grid.end(), f + channel * G);
+    };
     std::vector<float> lum(kSize * kSize), sat(kSize * kSize), rg(kSize * kSize), by(kSize * kSize);
     for (int i = 0; i < kSize * kSize; ++i) {
       const float r = planes[0][i], g = planes[1][i], b = planes[2][i];

@@ -40,7 +40,8 @@ std::string DictValue(const std::string& dict, const std::string& key, const std
 
 Header ReadHeader(std::istream& in, const std::string& path) {
   char magic[6];
-  if (!in.read(magic, 6) || std::memcmp(magic, kMagic, 6) != 0) G2P_FAIL(path, ": not a .npy file (no \\x93NUMPY magic)");
+  if (!in.read(magic, 6) || std::memcmp(magic, kMagic, 6) != 0)
+    G2P_FAIL(path, ": not a .npy file (no \\x93NUMPY magic)");
   unsigned char version[2];
   in.read(reinterpret_cast<char*>(version), 2);
   uint32_t len = 0;
@@ -74,8 +75,8 @@ Header ReadHeader(std::istream& in, const std::string& path) {
 void SaveNpy(const std::string& path, const Tensor& t, StorageType storage) {
   const Tensor c = t.Contiguous();
   const bool half = storage == StorageType::kF16;
-  std::string dict = std::string("{'descr': '") + (half ? "<f2" : "<f4") + "', 'fortran_order': False, 'shape': " +
-                     ShapeTuple(c.shape()) + ", }";
+  std::string dict = std::string("{'descr': '") + (half ? "<f2" : "<f4") +
+                     "', 'fortran_order': False, 'shape': " + ShapeTuple(c.shape()) + ", }";
   // Pad so the data starts on a 64-byte boundary, the header ending in '\n' (NumPy's layout).
   const size_t unpadded = 10 + dict.size() + 1;
   dict += std::string((64 - unpadded % 64) % 64, ' ') + "\n";
@@ -117,8 +118,8 @@ Tensor LoadNpy(const std::string& path) {
   in.seekg(0, std::ios::end);
   const size_t size = static_cast<size_t>(in.tellg());
   if (size != h.data_offset + bytes)
-    G2P_FAIL(path, ": holds ", size - h.data_offset, " data bytes, expected ", bytes, " for shape ", ShapeTuple(h.shape),
-             " (truncated?)");
+    G2P_FAIL(path, ": holds ", size - h.data_offset, " data bytes, expected ", bytes, " for shape ",
+             ShapeTuple(h.shape), " (truncated?)");
   in.seekg(static_cast<std::streamoff>(h.data_offset));
   if (h.dtype == "<f4") {
     in.read(reinterpret_cast<char*>(t.data()), static_cast<std::streamsize>(bytes));

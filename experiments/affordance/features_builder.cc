@@ -55,7 +55,8 @@ int EpisodeId(CacheIndex& x, const std::string& name) {
 std::vector<int32_t> WallAndFloorIds(const kitchen::Layout& l) {
   std::vector<int32_t> ids;
   for (size_t k = 0; k < l.fixtures.size(); ++k)
-    if (l.fixtures[k].name == "floor" || l.fixtures[k].name.rfind("wall", 0) == 0) ids.push_back(1000 + static_cast<int32_t>(k));
+    if (l.fixtures[k].name == "floor" || l.fixtures[k].name.rfind("wall", 0) == 0)
+      ids.push_back(1000 + static_cast<int32_t>(k));
   return ids;
 }
 
@@ -68,8 +69,10 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
   const nlohmann::json settings = {{"kind", "gameplay"},
                                    {"labels", fs::absolute(o.labels).string()},
                                    {"recordings_dir", fs::absolute(rec_dir).string()},
-                                   {"variants", o.variants},   {"stride", o.stride},
-                                   {"seed", o.seed},           {"lookback_only", o.lookback_only},
+                                   {"variants", o.variants},
+                                   {"stride", o.stride},
+                                   {"seed", o.seed},
+                                   {"lookback_only", o.lookback_only},
                                    {"image", kRender}};
   CacheIndex index = OpenCache(o.out, backbone, o.storage, settings);
   const int total = static_cast<int>(labels.recordings.size()) * (1 + o.variants);
@@ -170,8 +173,8 @@ int64_t BuildDemoFeatures(const Backbone& backbone, const DemoFeatureOptions& o)
       for (int64_t i = lo; i < hi; ++i) {
         const Demo& d = f.demos[rows[i].demo];
         const int64_t s = d.image_size;
-        const Tensor x = backbone.Features(&d.agentview_rgb[rows[i].step * s * s * 3], static_cast<int>(s),
-                                           static_cast<int>(s));
+        const Tensor x =
+            backbone.Features(&d.agentview_rgb[rows[i].step * s * s * 3], static_cast<int>(s), static_cast<int>(s));
         std::copy(x.data(), x.data() + per, features.data() + i * per);
         float* t = targets.data() + i * kTargetColumns;
         // The policy cameras are fixed: the contact's projection at the grasp holds for the

@@ -18,8 +18,8 @@ namespace g2p::affordance {
 struct GameFeatureOptions {
   std::string labels, recordings_dir;  // recordings_dir: where the labels' recordings are ("" = beside the labels)
   std::string out;
-  int variants = 0;      // domain-randomised copies per frame, besides the plain one
-  int stride = 2;        // every stride-th labelled frame
+  int variants = 0;  // domain-randomised copies per frame, besides the plain one
+  int stride = 2;    // every stride-th labelled frame
   uint64_t seed = 0;
   StorageType storage = StorageType::kF32;
   bool lookback_only = false;  // only frames before contact (Eq. 1's lookback)

@@ -50,7 +50,8 @@ std::vector<uint8_t> FrameOf(const nlohmann::json& settings, const std::string& 
 }  // namespace
 
 nlohmann::json WriteOverlays(const AffordanceHeads& heads, const CachedSet& data, const std::vector<int64_t>& rows,
-                             const std::string& cache_dir, const std::string& dir, const std::string& prefix, int count) {
+                             const std::string& cache_dir, const std::string& dir, const std::string& prefix,
+                             int count) {
   fs::create_directories(dir);
   const nlohmann::json settings = nlohmann::json::parse(ReadCacheIndex(cache_dir).settings);
   std::map<std::string, Recording> recordings;
@@ -97,7 +98,8 @@ nlohmann::json WriteOverlays(const AffordanceHeads& heads, const CachedSet& data
     if (t[kSubgoalValid] > 0) {
       const float* d = out.subgoal.value().data();
       std::snprintf(text, sizeof(text), "sub-goal |d| label %.0f mm, predicted %.0f mm",
-                    1000 * std::hypot(t[kSubgoal], t[kSubgoal + 1], t[kSubgoal + 2]), 1000 * std::hypot(d[0], d[1], d[2]));
+                    1000 * std::hypot(t[kSubgoal], t[kSubgoal + 1], t[kSubgoal + 2]),
+                    1000 * std::hypot(d[0], d[1], d[2]));
       cv::putText(big, text, cv::Point(6, kShow - 10), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1,
                   cv::LINE_AA);
     }

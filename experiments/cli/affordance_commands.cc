@@ -69,37 +69,44 @@ int RunPretrain(const po::variables_map& vm) {
   o.lr = vm["lr"].as<double>();
   o.seed = vm["seed"].as<uint64_t>();
   o.eval_every = vm["eval-every"].as<int64_t>();
-  if (o.steps <= 0 || o.batch <= 0 || o.eval_every <= 0) throw UsageError("--steps, --batch and --eval-every must be positive");
+  if (o.steps <= 0 || o.batch <= 0 || o.eval_every <= 0)
+    throw UsageError("--steps, --batch and --eval-every must be positive");
   const affordance::PretrainResult r = affordance::Pretrain(data, o, [](const affordance::PretrainProgress& p) {
     if (p.step % 10 != 0 && p.step != p.steps) return;
     const double eta = p.seconds / p.step * (p.steps - p.step);
-    std::fprintf(stderr, "\rpretrain: step %lld/%lld  loss %.3f (hm %.3f, uv %.4f, pos %.4f, rot %.3f)  val PCK@8 %s  ETA %.0f s ",
-                 static_cast<long long>(p.step), static_cast<long long>(p.steps), p.loss, p.heatmap, p.coord,
-                 p.position, p.rotation, p.val_pck8 < 0 ? "-" : (std::to_string(100 * p.val_pck8).substr(0, 4) + "%").c_str(),
-                 eta);
+    std::fprintf(
+        stderr,
+        "\rpretrain: step %lld/%lld  loss %.3f (hm %.3f, uv %.4f, pos %.4f, rot %.3f)  val PCK@8 %s  ETA %.0f s ",
+        static_cast<long long>(p.step), static_cast<long long>(p.steps), p.loss, p.heatmap, p.coord, p.position,
+        p.rotation, p.val_pck8 < 0 ? "-" : (std::to_string(100 * p.val_pck8).substr(0, 4) + "%").c_str(), eta);
   });
   std::fprintf(stderr, "\n");
-  std::printf("%s: best at step %lld, validation PCK@2/4/8 %.1f/%.1f/%.1f%% (image centre %.1f/%.1f/%.1f%%), "
-              "sub-goal %.1f mm / %.1f°; %lld train and %lld validation rows; %.0f samples/s%s\n",
-              o.out.c_str(), static_cast<long long>(r.best_step), 100 * r.best.pck2, 100 * r.best.pck4, 100 * r.best.pck8,
-              100 * r.best.centre_pck2, 100 * r.best.centre_pck4, 100 * r.best.centre_pck8, 1000 * r.best.position_error_m,
-              r.best.rotation_error_deg, static_cast<long long>(r.train_rows), static_cast<long long>(r.val_rows),
-              r.samples_per_s, r.resumed ? " (resumed)" : "");
+  std::printf(
+      "%s: best at step %lld, validation PCK@2/4/8 %.1f/%.1f/%.1f%% (image centre %.1f/%.1f/%.1f%%), "
+      "sub-goal %.1f mm / %.1f°; %lld train and %lld validation rows; %.0f samples/s%s\n",
+      o.out.c_str(), static_cast<long long>(r.best_step), 100 * r.best.pck2, 100 * r.best.pck4, 100 * r.best.pck8,
+      100 * r.best.centre_pck2, 100 * r.best.centre_pck4, 100 * r.best.centre_pck8, 1000 * r.best.position_error_m,
+      r.best.rotation_error_deg, static_cast<long long>(r.train_rows), static_cast<long long>(r.val_rows),
+      r.samples_per_s, r.resumed ? " (resumed)" : "");
   return 0;
 }
 
 nlohmann::json MetricsJson(const affordance::AffordanceMetrics& m) {
-  return {{"rows", m.contacts},         {"pck2", m.pck2},
-          {"pck4", m.pck4},             {"pck8", m.pck8},
-          {"centre_pck2", m.centre_pck2}, {"centre_pck4", m.centre_pck4},
-          {"centre_pck8", m.centre_pck8}, {"subgoal_rows", m.subgoals},
-          {"position_error_m", m.position_error_m}, {"rotation_error_deg", m.rotation_error_deg}};
+  return {{"rows", m.contacts},
+          {"pck2", m.pck2},
+          {"pck4", m.pck4},
+          {"pck8", m.pck8},
+          {"centre_pck2", m.centre_pck2},
+          {"centre_pck4", m.centre_pck4},
+          {"centre_pck8", m.centre_pck8},
+          {"subgoal_rows", m.subgoals},
+          {"position_error_m", m.position_error_m},
+          {"rotation_error_deg", m.rotation_error_deg}};
 }
 
 void PrintRow(const std::string& name, const affordance::AffordanceMetrics& m, bool subgoal) {
   std::printf("  %-22s %6.1f %6.1f %6.1f", name.c_str(), 100 * m.pck2, 100 * m.pck4, 100 * m.pck8);
-  if (subgoal && m.subgoals)
-    std::printf("   %7.1f mm %6.1f°", 1000 * m.position_error_m, m.rotation_error_deg);
+  if (subgoal && m.subgoals) std::printf("   %7.1f mm %6.1f°", 1000 * m.position_error_m, m.rotation_error_deg);
   std::printf("\n");
 }
 
@@ -178,7 +185,8 @@ int RunAffordance(const po::variables_map& vm) {
   const std::string action = vm["action"].as<std::string>();
   if (action == "eval") return RunAffordanceEval(vm);
   if (action == "predict") {
-    if (!vm.count("features-npy") || !vm.count("out")) throw UsageError("affordance predict needs --features-npy F.npy and --out DIR");
+    if (!vm.count("features-npy") || !vm.count("out"))
+      throw UsageError("affordance predict needs --features-npy F.npy and --out DIR");
     return RunAffordancePredict(vm);
   }
   throw UsageError("affordance ACTION must be eval or predict, got '" + action + "'");
@@ -199,8 +207,8 @@ std::vector<Command> AffordanceCommands() {
              "out", po::value<std::string>()->required(), "cache folder (resumed if it exists)")(
              "dr", po::value<int>()->default_value(0), "domain-randomised variants per frame")(
              "stride", po::value<int>()->default_value(2), "every stride-th labelled frame")(
-             "seed", po::value<uint64_t>()->default_value(0), "domain-randomisation seed")(
-             "fp16", "store features as float16");
+             "seed", po::value<uint64_t>()->default_value(0), "domain-randomisation seed")("fp16",
+                                                                                           "store features as float16");
        },
        RunFeatures},
       {"pretrain", "pre-train the affordance heads on a gameplay feature cache",
@@ -227,8 +235,8 @@ std::vector<Command> AffordanceCommands() {
              "out", po::value<std::string>(), "predict: folder for heatmap.npy and subgoal.npy")(
              "viz", po::value<std::string>(), "eval: write overlay pictures here")(
              "k", po::value<int>()->default_value(3), "predict: readout peaks per heatmap (K = 1 is an ablation)")(
-             "seed", po::value<uint64_t>()->default_value(0), "seed of the random-init comparison")(
-             "json", "print JSON");
+             "seed", po::value<uint64_t>()->default_value(0), "seed of the random-init comparison")("json",
+                                                                                                    "print JSON");
          p.add("action", 1);
        },
        RunAffordance},

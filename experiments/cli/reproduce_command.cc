@@ -14,6 +14,7 @@
 #include "core/backbone/backbone.h"
 #include "core/random/rng.h"
 #include "core/util/check.h"
+#include "core/util/hash.h"
 #include "experiments/affordance/features_builder.h"
 #include "experiments/affordance/overlays.h"
 #include "experiments/cli/command.h"
@@ -33,8 +34,9 @@ struct Profile {
   int64_t steps = 500, batch = 32;
   uint64_t seed = 0;
   nlohmann::json Json() const {
-    return {{"profile", name}, {"players", players}, {"minutes", minutes}, {"stride", stride}, {"dr", dr},
-            {"demos_per_task", demos_per_task}, {"steps", steps}, {"batch", batch}, {"seed", seed}};
+    return {{"profile", name},  {"players", players}, {"minutes", minutes},
+            {"stride", stride}, {"dr", dr},           {"demos_per_task", demos_per_task},
+            {"steps", steps},   {"batch", batch},     {"seed", seed}};
   }
 };
 
@@ -45,19 +47,9 @@ Profile FindProfile(const std::string& name) {
   throw UsageError("unknown profile '" + name + "'. Available: quick (minutes), full (hours), smoke (seconds)");
 }
 
-std::string Hash(const std::string& s) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
-  char buf[17];
-  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
-
 class Clock {
  public:
-  void Stage(const std::string& what) {
-    std::cerr << "[" << static_cast<int>(Seconds()) << " s] " << what << "\n";
-  }
+  void Stage(const std::string& what) { std::cerr << "[" << static_cast<int>(Seconds()) << " s] " << what << "\n"; }
   double Seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
 
  private:
@@ -76,7 +68,7 @@ std::vector<std::string> Recordings(const std::string& dir) {
 int RunReproduce(const po::variables_map& vm) {
   const Profile p = FindProfile(vm["profile"].as<std::string>());
   const std::string dir = vm["out"].as<std::string>() + "/" + p.name;
-  const std::string hash = Hash(p.Json().dump());
+  const std::string hash = HashHex(p.Json().dump());
   fs::create_directories(dir);
   Clock clock;
   const auto backbone = MakeEmbeddedBackbone();
@@ -105,7 +97,8 @@ int RunReproduce(const po::variables_map& vm) {
   affordance::BuildGameFeatures(*backbone, plain);
   affordance::BuildGameFeatures(*backbone, randomised);
   // 4. Pre-train both on the same budget.
-  const affordance::CachedSet plain_set = affordance::LoadCache(plain.out), dr_set = affordance::LoadCache(randomised.out);
+  const affordance::CachedSet plain_set = affordance::LoadCache(plain.out),
+                              dr_set = affordance::LoadCache(randomised.out);
   affordance::PretrainOptions po_;
   po_.steps = p.steps;
   po_.batch = p.batch;
@@ -163,38 +156,49 @@ int RunReproduce(const po::variables_map& vm) {
        affordance::Evaluate(random, target.features, target.targets, all_target)}};
   Row centre = rows[0];
   centre.name = "image centre";
-  for (auto* m : {&centre.game, &centre.tasks}) m->pck2 = m->centre_pck2, m->pck4 = m->centre_pck4, m->pck8 = m->centre_pck8;
+  for (auto* m : {&centre.game, &centre.tasks})
+    m->pck2 = m->centre_pck2, m->pck4 = m->centre_pck4, m->pck8 = m->centre_pck8;
   rows.push_back(centre);
-  const nlohmann::json game_pics = affordance::WriteOverlays(dr_heads, plain_set, val, plain.out, dir + "/overlays", "game", 6);
+  const nlohmann::json game_pics =
+      affordance::WriteOverlays(dr_heads, plain_set, val, plain.out, dir + "/overlays", "game", 6);
   const nlohmann::json task_pics =
       affordance::WriteOverlays(dr_heads, target, all_target, target_o.out, dir + "/overlays", "tasks", 6);
   // 7. Report.
   nlohmann::json results = {{"config", p.Json()}, {"config_hash", hash}, {"seconds", clock.Seconds()}};
-  results["extraction"] = {{"recall", x.intervals.recall()}, {"precision", x.intervals.precision()},
-                           {"contact_pck2", x.contacts.pck()}, {"grasps", x.counts.kept}};
+  results["extraction"] = {{"recall", x.intervals.recall()},
+                           {"precision", x.intervals.precision()},
+                           {"contact_pck2", x.contacts.pck()},
+                           {"grasps", x.counts.kept}};
   for (const Row& r : rows) {
     nlohmann::json& j = results["affordance"][r.name];
-    j = {{"game_pck2", r.game.pck2}, {"game_pck8", r.game.pck8}, {"tasks_pck2", r.tasks.pck2}, {"tasks_pck8", r.tasks.pck8}};
+    j = {{"game_pck2", r.game.pck2},
+         {"game_pck8", r.game.pck8},
+         {"tasks_pck2", r.tasks.pck2},
+         {"tasks_pck8", r.tasks.pck8}};
     if (r.name != "image centre")  // a baseline of contacts only
-      j["subgoal_position_error_m"] = r.game.position_error_m, j["subgoal_rotation_error_deg"] = r.game.rotation_error_deg;
+      j["subgoal_position_error_m"] = r.game.position_error_m,
+      j["subgoal_rotation_error_deg"] = r.game.rotation_error_deg;
   }
   results["pretrain_samples_per_s"] = {{"dr", with_dr.samples_per_s}, {"plain", without_dr.samples_per_s}};
   results["overlays"] = {{"game", game_pics}, {"tasks", task_pics}};
   std::ofstream(dir + "/results.json") << results.dump(2) << "\n";
 
-  std::printf("\ng2p reproduce --profile %s (config %s), %.1f min\n", p.name.c_str(), hash.c_str(), clock.Seconds() / 60);
-  std::printf("gameplay: %d players × %.0f min; %d grasps kept; vs /truth: interval recall %.3f, precision %.3f, "
-              "contact PCK@2 %.1f%%\n",
-              p.players, p.minutes, x.counts.kept, x.intervals.recall(), x.intervals.precision(), 100 * x.contacts.pck());
+  std::printf("\ng2p reproduce --profile %s (config %s), %.1f min\n", p.name.c_str(), hash.c_str(),
+              clock.Seconds() / 60);
+  std::printf(
+      "gameplay: %d players × %.0f min; %d grasps kept; vs /truth: interval recall %.3f, precision %.3f, "
+      "contact PCK@2 %.1f%%\n",
+      p.players, p.minutes, x.counts.kept, x.intervals.recall(), x.intervals.precision(), 100 * x.contacts.pck());
   std::printf("features: %lld game samples (%lld with DR), %lld task-replica samples; held-out game rows %lld\n\n",
               static_cast<long long>(plain_set.targets.size(0)), static_cast<long long>(dr_set.targets.size(0)),
               static_cast<long long>(target.targets.size(0)), static_cast<long long>(rows[0].game.contacts));
   std::printf("contact PCK (%%)          held-out game          task replicas      sub-goal (game)\n");
   std::printf("                         @2     @4     @8      @2     @4     @8\n");
   for (const Row& r : rows) {
-    std::printf("  %-20s %5.1f  %5.1f  %5.1f   %5.1f  %5.1f  %5.1f", r.name.c_str(), 100 * r.game.pck2, 100 * r.game.pck4,
-                100 * r.game.pck8, 100 * r.tasks.pck2, 100 * r.tasks.pck4, 100 * r.tasks.pck8);
-    if (r.name != "image centre") std::printf("   %5.0f mm %5.1f°", 1000 * r.game.position_error_m, r.game.rotation_error_deg);
+    std::printf("  %-20s %5.1f  %5.1f  %5.1f   %5.1f  %5.1f  %5.1f", r.name.c_str(), 100 * r.game.pck2,
+                100 * r.game.pck4, 100 * r.game.pck8, 100 * r.tasks.pck2, 100 * r.tasks.pck4, 100 * r.tasks.pck8);
+    if (r.name != "image centre")
+      std::printf("   %5.0f mm %5.1f°", 1000 * r.game.position_error_m, r.game.rotation_error_deg);
     std::printf("\n");
   }
   if (with_dr.samples_per_s > 0)
@@ -212,7 +216,8 @@ Command ReproduceCommand() {
   return {"reproduce", "run the pipeline end to end on a profile and report (the main job)",
           "g2p reproduce --profile quick|full|smoke [--out DIR] [--threads N]",
           [](po::options_description& d, po::positional_options_description&) {
-            d.add_options()("profile", po::value<std::string>()->default_value("quick"), "quick (minutes), full (hours) or smoke (seconds)")(
+            d.add_options()("profile", po::value<std::string>()->default_value("quick"),
+                            "quick (minutes), full (hours) or smoke (seconds)")(
                 "out", po::value<std::string>()->default_value("runs"), "results go to OUT/PROFILE");
           },
           RunReproduce};

@@ -10,6 +10,7 @@
 #include "core/io/demos.h"
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"
+#include "core/util/hash.h"
 #include "experiments/cli/command.h"
 #include "experiments/pipeline/stages.h"
 #include "experiments/video/mp4_writer.h"
@@ -35,15 +36,6 @@ const TaskSpec& TaskOption(const po::variables_map& vm) {
   const std::string near = DidYouMean(name, TaskNames());
   throw UsageError("unknown task '" + name + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
                    ". Tasks: " + list);
-}
-
-// FNV-1a of the run's defining arguments: results say which configuration made them.
-std::string ConfigHash(const std::string& s) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
-  char buf[17];
-  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
-  return buf;
 }
 
 int RunDemos(const po::variables_map& vm) {
@@ -145,7 +137,7 @@ int RunEval(const po::variables_map& vm) {
   const double rate = static_cast<double>(ok) / rollouts;
   const double mean_steps = ok ? steps / ok : 0.0;
   const std::string hash =
-      ConfigHash(task.name() + "|" + policy_spec + "|" + std::to_string(rollouts) + "|" + std::to_string(seed));
+      HashHex(task.name() + "|" + policy_spec + "|" + std::to_string(rollouts) + "|" + std::to_string(seed));
   if (vm.count("json")) {
     nlohmann::json per = nlohmann::json::array();
     for (int i = 0; i < rollouts; ++i)

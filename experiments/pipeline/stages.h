@@ -26,9 +26,9 @@ std::vector<std::string> Play(const PlayOptions& o, const std::function<void(int
 struct ExtractResult {
   Labels labels;
   GraspRuleCounts counts;
-  IntervalScores intervals;      // against /truth, where the recordings have it
+  IntervalScores intervals;  // against /truth, where the recordings have it
   ContactScores contacts;
-  SubgoalErrors subgoals;        // summed; divide by subgoals.grasps
+  SubgoalErrors subgoals;  // summed; divide by subgoals.grasps
 };
 ExtractResult Extract(const std::vector<std::string>& files, const GraspConfig& config, bool refine,
                       const std::function<void(int, int)>& progress = {});

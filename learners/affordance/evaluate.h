@@ -11,7 +11,7 @@ namespace g2p::affordance {
 
 struct AffordanceMetrics {
   int64_t contacts = 0, subgoals = 0;
-  double pck2 = 0, pck4 = 0, pck8 = 0;             // fractions of contact rows
+  double pck2 = 0, pck4 = 0, pck8 = 0;  // fractions of contact rows
   double centre_pck2 = 0, centre_pck4 = 0, centre_pck8 = 0;
   double position_error_m = 0, rotation_error_deg = 0;  // means over sub-goal rows
 };

@@ -8,6 +8,7 @@
 #include "core/io/atomic_file.h"
 #include "core/io/npy.h"
 #include "core/util/check.h"
+#include "core/util/hash.h"
 
 namespace g2p::affordance {
 namespace {
@@ -125,9 +126,7 @@ CachedSet LoadCache(const std::string& dir) {
 }
 
 bool IsValidationEpisode(const std::string& name, double fraction) {
-  uint64_t h = 1469598103934665603ull;  // FNV-1a
-  for (unsigned char c : name) h = (h ^ c) * 1099511628211ull;
-  return static_cast<double>(h % 10000) / 10000.0 < fraction;
+  return static_cast<double>(Fnv1a64(name) % 10000) / 10000.0 < fraction;
 }
 
 }  // namespace g2p::affordance

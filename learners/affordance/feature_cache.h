@@ -22,14 +22,21 @@ namespace g2p::affordance {
 inline constexpr const char* kFeaturesSchema = "g2p.features/1";
 inline constexpr int64_t kTargetColumns = 16;
 enum TargetColumn : int64_t {
-  kU = 0, kV = 1, kContactValid = 2, kSubgoal = 3, kSubgoalValid = 12, kEpisode = 13, kFrame = 14, kVariant = 15
+  kU = 0,
+  kV = 1,
+  kContactValid = 2,
+  kSubgoal = 3,
+  kSubgoalValid = 12,
+  kEpisode = 13,
+  kFrame = 14,
+  kVariant = 15
 };
 
 struct CacheIndex {
   std::string backbone;
   int64_t channels = 0, grid = 16;
   StorageType storage = StorageType::kF32;
-  std::string settings;  // what made it (JSON text); a resume must match it
+  std::string settings;               // what made it (JSON text); a resume must match it
   std::vector<std::string> episodes;  // episode id → name (a recording or a demo)
   struct Shard {
     std::string features, targets;
@@ -39,7 +46,7 @@ struct CacheIndex {
   std::vector<Shard> shards;
 };
 
-CacheIndex ReadCacheIndex(const std::string& dir);              // throws if missing or malformed
+CacheIndex ReadCacheIndex(const std::string& dir);  // throws if missing or malformed
 bool CacheExists(const std::string& dir);
 void WriteCacheIndex(const std::string& dir, const CacheIndex& index);  // atomic
 // Appends one shard (files first, then the index).

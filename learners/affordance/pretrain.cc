@@ -26,14 +26,19 @@ void LoadModuleTensors(Module& m, const std::map<std::string, Tensor>& t, const 
     const auto it = t.find(name);
     if (it == t.end()) G2P_FAIL(path, ": tensor '", name, "' missing");
     if (it->second.shape() != p.shape())
-      G2P_FAIL(path, ": tensor '", name, "' has shape ", ToString(it->second.shape()), ", expected ", ToString(p.shape()));
+      G2P_FAIL(path, ": tensor '", name, "' has shape ", ToString(it->second.shape()), ", expected ",
+               ToString(p.shape()));
     std::copy(it->second.data(), it->second.data() + it->second.numel(), p.mutable_value().data());
   }
 }
 
 nlohmann::json MetricsJson(const AffordanceMetrics& m) {
-  return {{"pck2", m.pck2}, {"pck4", m.pck4}, {"pck8", m.pck8}, {"position_error_m", m.position_error_m},
-          {"rotation_error_deg", m.rotation_error_deg}, {"contacts", m.contacts}};
+  return {{"pck2", m.pck2},
+          {"pck4", m.pck4},
+          {"pck8", m.pck8},
+          {"position_error_m", m.position_error_m},
+          {"rotation_error_deg", m.rotation_error_deg},
+          {"contacts", m.contacts}};
 }
 
 }  // namespace
@@ -102,8 +107,12 @@ PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
     p.rotation = loss.rotation.value().data()[0];
     p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const bool evaluate = p.step % o.eval_every == 0 || p.step == o.steps;
-    nlohmann::json line = {{"step", p.step},         {"loss", p.loss},         {"heatmap", p.heatmap},
-                           {"coord", p.coord},       {"position", p.position}, {"rotation", p.rotation},
+    nlohmann::json line = {{"step", p.step},
+                           {"loss", p.loss},
+                           {"heatmap", p.heatmap},
+                           {"coord", p.coord},
+                           {"position", p.position},
+                           {"rotation", p.rotation},
                            {"lr_factor", schedule.Factor(step)}};
     if (evaluate) {
       const AffordanceMetrics m = Evaluate(heads, data.features, data.targets, val);
@@ -114,7 +123,8 @@ PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
         result.best = m;
         result.best_step = p.step;
         SaveModule(heads, o.out, StorageType::kF32,
-                   {{"step", std::to_string(p.step)}, {"val_pck8", std::to_string(m.pck8)},
+                   {{"step", std::to_string(p.step)},
+                    {"val_pck8", std::to_string(m.pck8)},
                     {"channels", std::to_string(data.features.size(1))}});
       }
       std::map<std::string, Tensor> state = ModuleTensors(heads);

@@ -14,13 +14,13 @@
 namespace g2p::affordance {
 
 struct PretrainOptions {
-  std::string out;        // best checkpoint (.safetensors); OUT.last.safetensors for resuming; OUT.jsonl log
+  std::string out;  // best checkpoint (.safetensors); OUT.last.safetensors for resuming; OUT.jsonl log
   int64_t steps = 2000;
   int64_t batch = 64;
   double lr = 1e-3, weight_decay = 1e-4;
   int64_t warmup = 100;
-  double sigma_cells = 1.5;     // of the Gaussian heatmap target, in 64-grid cells
-  double val_fraction = 0.2;    // of episodes
+  double sigma_cells = 1.5;   // of the Gaussian heatmap target, in 64-grid cells
+  double val_fraction = 0.2;  // of episodes
   int64_t eval_every = 200;
   uint64_t seed = 0;
 };
@@ -40,8 +40,7 @@ struct PretrainResult {
 };
 
 // The split used by pre-training: rows of validation episodes, rows of the rest.
-void SplitByEpisode(const CachedSet& data, double val_fraction, std::vector<int64_t>* train,
-                    std::vector<int64_t>* val);
+void SplitByEpisode(const CachedSet& data, double val_fraction, std::vector<int64_t>* train, std::vector<int64_t>* val);
 
 PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
                         const std::function<void(const PretrainProgress&)>& progress = {});

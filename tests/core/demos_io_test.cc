@@ -9,6 +9,8 @@
 #include "core/io/hdf5_util.h"
 #include "tests/testing/demos.h"
 
+#include "tests/testing/errors.h"
+
 namespace g2p {
 namespace {
 
@@ -18,14 +20,7 @@ std::string TempPath(const std::string& name) {
   return (fs::temp_directory_path() / ("g2p_demos_" + std::to_string(::getpid()) + "_" + name)).string();
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ErrorOf;
 
 TEST(Demos, RoundTripKeepsEveryStreamAndTheAffordanceTruth) {
   const DemosFile f = testing::SmallDemos();

@@ -7,6 +7,8 @@
 
 #include "core/io/npy.h"
 
+#include "tests/testing/errors.h"
+
 namespace g2p {
 namespace {
 
@@ -14,14 +16,7 @@ std::string Temp(const std::string& name) {
   return (std::filesystem::temp_directory_path() / ("g2p_npy_" + std::to_string(::getpid()) + "_" + name)).string();
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ErrorOf;
 
 TEST(Npy, RoundTripsFloat32ExactlyAndFloat16ToHalfPrecision) {
   Tensor t = Tensor::Empty({2, 3, 4});
