@@ -43,8 +43,8 @@ struct Profile {
 Profile FindProfile(const std::string& name) {
   if (name == "quick") return Profile{"quick"};
   if (name == "smoke") return Profile{"smoke", 2, 0.75, 4, 1, 2, 30, 16, 0};  // the test suite's: seconds
-  if (name == "full") return Profile{"full", 12, 10, 2, 2, 50, 4000, 64, 0};  // about 2 hours of play
-  throw UsageError("unknown profile '" + name + "'. Available: quick (minutes), full (hours), smoke (seconds)");
+  if (name == "full") return Profile{"full", 6, 10, 2, 1, 20, 3000, 64, 0};  // an hour of play
+  throw UsageError("unknown profile '" + name + "'. Available: quick (minutes), full (an hour of play; about half an hour), smoke (seconds)");
 }
 
 class Clock {
@@ -217,7 +217,7 @@ Command ReproduceCommand() {
           "g2p reproduce --profile quick|full|smoke [--out DIR] [--threads N]",
           [](po::options_description& d, po::positional_options_description&) {
             d.add_options()("profile", po::value<std::string>()->default_value("quick"),
-                            "quick (minutes), full (hours) or smoke (seconds)")(
+                            "quick (minutes), full (an hour of play; about half an hour) or smoke (seconds)")(
                 "out", po::value<std::string>()->default_value("runs"), "results go to OUT/PROFILE");
           },
           RunReproduce};
