@@ -7,12 +7,12 @@ add_custom_target(g2p_git_version
 
 add_library(g2p_experiments
   cli/did_you_mean.cc cli/commands.cc cli/kitchen_commands.cc cli/render_command.cc cli/extract_command.cc cli/analyze_command.cc cli/robot_commands.cc cli/affordance_commands.cc cli/reproduce_command.cc
-  pipeline/stages.cc video/mp4_writer.cc affordance/domain_randomization.cc affordance/features_builder.cc affordance/overlays.cc
+  pipeline/stages.cc video/mp4_writer.cc affordance/domain_randomization.cc affordance/features_builder.cc affordance/overlays.cc affordance/onnx_backbone.cc
   bench/measure.cc bench/core_workloads.cc bench/render_workloads.cc bench/kitchen_workloads.cc bench/sim_workloads.cc
   ${CMAKE_CURRENT_BINARY_DIR}/version.cc
 )
 add_dependencies(g2p_experiments g2p_git_version)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio dnn)
 target_include_directories(g2p_experiments PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(g2p_experiments PRIVATE ${OpenCV_LIBS})
 target_link_libraries(g2p_experiments PUBLIC g2p_learners g2p_sim g2p_core Boost::program_options

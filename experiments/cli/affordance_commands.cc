@@ -11,6 +11,7 @@
 #include "core/random/rng.h"
 #include "core/util/check.h"
 #include "experiments/affordance/features_builder.h"
+#include "experiments/affordance/onnx_backbone.h"
 #include "experiments/affordance/overlays.h"
 #include "experiments/cli/command.h"
 #include "learners/affordance/pretrain.h"
@@ -22,13 +23,25 @@ namespace fs = std::filesystem;
 // The readout's window and suppression radii, in cells of the 64×64 heatmap.
 constexpr int kReadoutWindow = 2, kReadoutNms = 4;
 
-std::unique_ptr<Backbone> BackboneOption(const std::string& name) {
+std::unique_ptr<Backbone> BackboneOption(const po::variables_map& vm) {
+  const std::string name = vm["backbone"].as<std::string>();
   if (name == "embedded") return MakeEmbeddedBackbone();
-  throw UsageError("--backbone must be embedded (onnx and npy caches: see the README), got '" + name + "'");
+  if (name.rfind("onnx:", 0) == 0) {
+    affordance::OnnxBackboneConfig c;
+    c.model = name.substr(5);
+    c.input_size = vm["onnx-size"].as<int>();
+    c.layout = vm["onnx-layout"].as<std::string>();
+    const auto mean = vm["onnx-mean"].as<std::vector<double>>(), std = vm["onnx-std"].as<std::vector<double>>();
+    if (mean.size() != 3 || std.size() != 3) throw UsageError("--onnx-mean and --onnx-std take three values (R G B)");
+    std::copy(mean.begin(), mean.end(), c.mean.begin());
+    std::copy(std.begin(), std.end(), c.std.begin());
+    return affordance::MakeOnnxBackbone(c);
+  }
+  throw UsageError("--backbone must be embedded or onnx:MODEL.onnx, got '" + name + "'");
 }
 
 int RunFeatures(const po::variables_map& vm) {
-  const auto backbone = BackboneOption(vm["backbone"].as<std::string>());
+  const auto backbone = BackboneOption(vm);
   const StorageType storage = vm.count("fp16") ? StorageType::kF16 : StorageType::kF32;
   const std::string out = vm["out"].as<std::string>();
   int64_t n = 0;
@@ -197,7 +210,7 @@ int RunAffordance(const po::variables_map& vm) {
 std::vector<Command> AffordanceCommands() {
   return {
       {"features", "frozen-backbone feature caches of labelled gameplay frames (or of task-replica demos)",
-       "g2p features --backbone embedded (--labels LABELS.h5 [--recordings DIR] [--dr N] [--stride S] | --demos "
+       "g2p features --backbone embedded|onnx:MODEL.onnx (--labels LABELS.h5 [--recordings DIR] [--dr N] [--stride S] | --demos "
        "DEMOS.h5 ...) --out DIR [--fp16]",
        [](po::options_description& d, po::positional_options_description&) {
          d.add_options()("backbone", po::value<std::string>()->default_value("embedded"), "image backbone")(
@@ -207,8 +220,16 @@ std::vector<Command> AffordanceCommands() {
              "out", po::value<std::string>()->required(), "cache folder (resumed if it exists)")(
              "dr", po::value<int>()->default_value(0), "domain-randomised variants per frame")(
              "stride", po::value<int>()->default_value(2), "every stride-th labelled frame")(
-             "seed", po::value<uint64_t>()->default_value(0), "domain-randomisation seed")("fp16",
-                                                                                           "store features as float16");
+             "seed", po::value<uint64_t>()->default_value(0), "domain-randomisation seed")(
+             "fp16", "store features as float16")(
+             "onnx-size", po::value<int>()->default_value(224), "onnx: square input side")(
+             "onnx-mean",
+             po::value<std::vector<double>>()->multitoken()->default_value({123.675, 116.28, 103.53}, "ImageNet"),
+             "onnx: per-channel mean on 0-255 RGB")(
+             "onnx-std",
+             po::value<std::vector<double>>()->multitoken()->default_value({58.395, 57.12, 57.375}, "ImageNet"),
+             "onnx: per-channel std on 0-255 RGB")(
+             "onnx-layout", po::value<std::string>()->default_value("tokens"), "onnx: nchw or tokens");
        },
        RunFeatures},
       {"pretrain", "pre-train the affordance heads on a gameplay feature cache",

@@ -32,6 +32,11 @@ if /usr/bin/python3 -c 'import torch, numpy' 2>/dev/null; then
 else
   echo "skip PyTorch parity: python3-torch not installed (scripts/setup.sh --reference)"
 fi
+if /usr/bin/python3 -c 'import onnx, h5py, numpy' 2>/dev/null; then
+  /usr/bin/python3 "$src/tests/reference/check_onnx_backbone.py" "$g2p" "$tmp" && ok "the onnx backbone equals NumPy on a tiny ONNX model" || bad "onnx backbone"
+else
+  echo "skip onnx backbone: python3-onnx not installed (scripts/setup.sh --reference)"
+fi
 "$g2p" pretrain --features "$tmp/rec" --out "$tmp/x.safetensors" >"$tmp/err.txt" 2>&1
 [[ $? -ne 0 ]] && grep -q "index.json" "$tmp/err.txt" && ok "pretrain on a folder that is no cache names index.json" || bad "no cache"
 "$g2p" reproduce --profile smoke --out "$tmp/runs" >"$tmp/rep.txt" 2>/dev/null && grep -q "image centre" "$tmp/rep.txt" \
@@ -39,5 +44,5 @@ fi
   && ok "reproduce runs the chain end to end (smoke profile)" || bad "reproduce smoke"
 "$g2p" reproduce --profile smoke --out "$tmp/runs" >"$tmp/rep2.txt" 2>/dev/null && grep -q "resumed from finished checkpoints" "$tmp/rep2.txt" \
   && ok "reproduce again resumes instead of redoing" || bad "reproduce resume"
-echo "$((10 - fail)) passed, $fail failed"
+echo "$((11 - fail)) passed, $fail failed"
 [[ $fail -eq 0 ]]
