@@ -14,7 +14,7 @@ add_library(g2p_core
   geometry/rotation6d.cc
   gameplay/finger_curl.cc gameplay/segment.cc gameplay/grasp_intervals.cc gameplay/label_quality.cc gameplay/affordance_labels.cc gameplay/palm_refinement.cc
   analysis/gmm.cc analysis/tracking_quality.cc analysis/diversity.cc
-  backbone/embedded.cc
+  backbone/embedded.cc backbone/precomputed.cc
 )
 target_include_directories(g2p_core PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(HDF5 REQUIRED COMPONENTS C)

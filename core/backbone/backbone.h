@@ -30,4 +30,21 @@ class Backbone {
 std::unique_ptr<Backbone> MakeEmbeddedBackbone();
 inline constexpr int64_t kEmbeddedChannels = 40;
 
+// `npy`: features computed elsewhere, [N, C, 16, 16] in one .npy file, one row per frame in the
+// order the feature cache selects frames (README). It maps rows, not images: Features() throws.
+class PrecomputedBackbone final : public Backbone {
+ public:
+  explicit PrecomputedBackbone(const std::string& path);
+  std::string name() const override { return "npy:" + path_; }
+  int64_t channels() const override { return features_.size(1); }
+  Tensor Features(const uint8_t*, int, int) const override;
+  int64_t rows() const { return features_.size(0); }
+  const float* Row(int64_t i) const { return features_.data() + i * features_.numel() / features_.size(0); }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  Tensor features_;
+};
+
 }  // namespace g2p

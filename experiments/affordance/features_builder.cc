@@ -75,6 +75,10 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
                                    {"lookback_only", o.lookback_only},
                                    {"image", kRender}};
   CacheIndex index = OpenCache(o.out, backbone, o.storage, settings);
+  const auto* precomputed = dynamic_cast<const PrecomputedBackbone*>(&backbone);
+  if (precomputed && o.variants > 0)
+    G2P_FAIL(precomputed->path(), ": precomputed features have no DR variants (use --dr 0)");
+  int64_t next_row = 0;  // precomputed: the first row of this recording's frames
   const int total = static_cast<int>(labels.recordings.size()) * (1 + o.variants);
   int done = 0;
   int64_t samples = 0;
@@ -89,14 +93,20 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
       if (seen++ % o.stride == 0) frames.push_back(&f);
     }
     const std::string name = labels.recordings[rec];
+    const int64_t first_row = next_row;
+    next_row += static_cast<int64_t>(frames.size());
+    if (precomputed && next_row > precomputed->rows())
+      G2P_FAIL(precomputed->path(), ": holds ", precomputed->rows(), " rows; the labels select more (at least ",
+               next_row, ") — rows must follow the cache's frame order (README)");
     bool loaded = false;
     Recording r;
     for (int variant = 0; variant <= o.variants; ++variant, ++done) {
       const std::string key = name + "#" + std::to_string(variant);
       if (HasShard(index, key) || frames.empty()) continue;
-      if (!loaded) r = ReadRecording((fs::path(rec_dir) / name).string()), loaded = true;
-      const kitchen::Replay replay(r);
-      const std::vector<int32_t> walls = WallAndFloorIds(kitchen::FindLayout(r.scene));
+      if (!loaded && !precomputed) r = ReadRecording((fs::path(rec_dir) / name).string()), loaded = true;
+      const std::unique_ptr<kitchen::Replay> replay = precomputed ? nullptr : std::make_unique<kitchen::Replay>(r);
+      const std::vector<int32_t> walls =
+          precomputed ? std::vector<int32_t>{} : WallAndFloorIds(kitchen::FindLayout(r.scene));
       const int episode = EpisodeId(index, name);
       const int64_t n = static_cast<int64_t>(frames.size()), per = backbone.channels() * kFeatureGrid * kFeatureGrid;
       Tensor features = Tensor::Empty({n, backbone.channels(), kFeatureGrid, kFeatureGrid});
@@ -106,17 +116,21 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
         render::Frame frame;
         for (int64_t i = lo; i < hi; ++i) {
           const FrameLabel& f = *frames[i];
-          // Each (recording, frame, variant) draws from its own stream: any thread order, same cache.
-          Rng rng(o.seed, (static_cast<uint64_t>(rec) << 40) ^ (static_cast<uint64_t>(f.frame) << 8) ^ variant);
-          const render::Lighting light = variant == 0 ? render::Lighting{} : RandomLighting(rng);
-          raster.Render(replay.Scene(f.frame), replay.Camera(f.frame, kRender, kRender), light, frame,
-                        {0.6f, 0.7f, 0.8f});
-          if (variant > 0) {
-            RandomBackground(frame, walls, rng);
-            ColourJitter(frame, rng);
+          if (precomputed) {
+            std::copy_n(precomputed->Row(first_row + i), per, features.data() + i * per);
+          } else {
+            // Each (recording, frame, variant) draws from its own stream: any thread order, same cache.
+            Rng rng(o.seed, (static_cast<uint64_t>(rec) << 40) ^ (static_cast<uint64_t>(f.frame) << 8) ^ variant);
+            const render::Lighting light = variant == 0 ? render::Lighting{} : RandomLighting(rng);
+            raster.Render(replay->Scene(f.frame), replay->Camera(f.frame, kRender, kRender), light, frame,
+                          {0.6f, 0.7f, 0.8f});
+            if (variant > 0) {
+              RandomBackground(frame, walls, rng);
+              ColourJitter(frame, rng);
+            }
+            const Tensor x = backbone.Features(frame.rgb.data(), frame.width, frame.height);
+            std::copy(x.data(), x.data() + per, features.data() + i * per);
           }
-          const Tensor x = backbone.Features(frame.rgb.data(), frame.width, frame.height);
-          std::copy(x.data(), x.data() + per, features.data() + i * per);
           float* t = targets.data() + i * kTargetColumns;
           const GraspLabel& g = labels.grasps[f.grasp];
           t[kU] = f.u / static_cast<float>(labels.image_width);
@@ -134,6 +148,9 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
       if (progress) progress(done + 1, total);
     }
   }
+  if (precomputed && next_row != precomputed->rows())
+    G2P_FAIL(precomputed->path(), ": holds ", precomputed->rows(), " rows, the labels select ", next_row,
+             " frames (the cache's frame order: README)");
   WriteCacheIndex(o.out, index);
   return samples;
 }

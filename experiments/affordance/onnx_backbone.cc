@@ -50,7 +50,8 @@ class OnnxBackbone final : public Backbone {
     const float* data = out.ptr<float>();
     if (c_.layout == "nchw") {
       if (dims.size() != 4 || dims[0] != 1 || dims[2] != kFeatureGrid || dims[3] != kFeatureGrid)
-        G2P_FAIL(c_.model, ": output shape ", ToString(Shape(dims.begin(), dims.end())), ", expected (1, C, 16, 16) for layout nchw");
+        G2P_FAIL(c_.model, ": output shape ", ToString(Shape(dims.begin(), dims.end())),
+                 ", expected (1, C, 16, 16) for layout nchw");
       Tensor t = Tensor::Empty({dims[1], kFeatureGrid, kFeatureGrid});
       std::copy(data, data + t.numel(), t.data());
       return t;

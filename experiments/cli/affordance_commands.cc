@@ -26,6 +26,7 @@ constexpr int kReadoutWindow = 2, kReadoutNms = 4;
 std::unique_ptr<Backbone> BackboneOption(const po::variables_map& vm) {
   const std::string name = vm["backbone"].as<std::string>();
   if (name == "embedded") return MakeEmbeddedBackbone();
+  if (name.rfind("npy:", 0) == 0) return std::make_unique<PrecomputedBackbone>(name.substr(4));
   if (name.rfind("onnx:", 0) == 0) {
     affordance::OnnxBackboneConfig c;
     c.model = name.substr(5);
@@ -37,7 +38,7 @@ std::unique_ptr<Backbone> BackboneOption(const po::variables_map& vm) {
     std::copy(std.begin(), std.end(), c.std.begin());
     return affordance::MakeOnnxBackbone(c);
   }
-  throw UsageError("--backbone must be embedded or onnx:MODEL.onnx, got '" + name + "'");
+  throw UsageError("--backbone must be embedded, onnx:MODEL.onnx or npy:FEATURES.npy, got '" + name + "'");
 }
 
 int RunFeatures(const po::variables_map& vm) {
@@ -210,7 +211,8 @@ int RunAffordance(const po::variables_map& vm) {
 std::vector<Command> AffordanceCommands() {
   return {
       {"features", "frozen-backbone feature caches of labelled gameplay frames (or of task-replica demos)",
-       "g2p features --backbone embedded|onnx:MODEL.onnx (--labels LABELS.h5 [--recordings DIR] [--dr N] [--stride S] | --demos "
+       "g2p features --backbone embedded|onnx:MODEL.onnx|npy:F.npy (--labels LABELS.h5 [--recordings DIR] [--dr N] "
+       "[--stride S] | --demos "
        "DEMOS.h5 ...) --out DIR [--fp16]",
        [](po::options_description& d, po::positional_options_description&) {
          d.add_options()("backbone", po::value<std::string>()->default_value("embedded"), "image backbone")(
@@ -221,15 +223,15 @@ std::vector<Command> AffordanceCommands() {
              "dr", po::value<int>()->default_value(0), "domain-randomised variants per frame")(
              "stride", po::value<int>()->default_value(2), "every stride-th labelled frame")(
              "seed", po::value<uint64_t>()->default_value(0), "domain-randomisation seed")(
-             "fp16", "store features as float16")(
-             "onnx-size", po::value<int>()->default_value(224), "onnx: square input side")(
+             "fp16", "store features as float16")("onnx-size", po::value<int>()->default_value(224),
+                                                  "onnx: square input side")(
              "onnx-mean",
              po::value<std::vector<double>>()->multitoken()->default_value({123.675, 116.28, 103.53}, "ImageNet"),
              "onnx: per-channel mean on 0-255 RGB")(
              "onnx-std",
              po::value<std::vector<double>>()->multitoken()->default_value({58.395, 57.12, 57.375}, "ImageNet"),
-             "onnx: per-channel std on 0-255 RGB")(
-             "onnx-layout", po::value<std::string>()->default_value("tokens"), "onnx: nchw or tokens");
+             "onnx: per-channel std on 0-255 RGB")("onnx-layout", po::value<std::string>()->default_value("tokens"),
+                                                   "onnx: nchw or tokens");
        },
        RunFeatures},
       {"pretrain", "pre-train the affordance heads on a gameplay feature cache",

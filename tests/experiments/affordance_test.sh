@@ -15,6 +15,25 @@ cp "$tmp/feat/index.json" "$tmp/index_before.json"
 cmp -s "$tmp/feat/index.json" "$tmp/index_before.json" && ok "a finished cache is resumed, not rebuilt" || bad "resume features"
 "$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat" --dr 2 --stride 4 >"$tmp/err.txt" 2>&1
 [[ $? -ne 0 ]] && grep -q "other settings" "$tmp/err.txt" && ok "a cache made otherwise is refused" || bad "settings mismatch"
+# Features computed elsewhere: the embedded cache's rows written as one .npy come back identical.
+"$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat_plain" --stride 4 >/dev/null 2>&1
+/usr/bin/python3 -c '
+import json, sys, numpy as np
+d = sys.argv[1]; idx = json.load(open(d + "/index.json"))
+np.save(sys.argv[2], np.concatenate([np.load(d + "/" + s["features"]) for s in idx["shards"]]))
+' "$tmp/feat_plain" "$tmp/elsewhere.npy"
+"$g2p" features --backbone "npy:$tmp/elsewhere.npy" --labels "$tmp/rec/labels.h5" --out "$tmp/feat_npy" --stride 4 >/dev/null 2>&1
+/usr/bin/python3 -c '
+import json, sys, numpy as np
+a, b = sys.argv[1], sys.argv[2]
+ia, ib = json.load(open(a + "/index.json")), json.load(open(b + "/index.json"))
+for x, y in zip(ia["shards"], ib["shards"]):
+    for k in ("features", "targets"):
+        assert np.array_equal(np.load(a + "/" + x[k]), np.load(b + "/" + y[k])), k
+assert ib["backbone"].startswith("npy:")
+' "$tmp/feat_plain" "$tmp/feat_npy" && ok "npy: features computed elsewhere make the same cache" || bad "npy backbone"
+"$g2p" features --backbone "npy:$tmp/elsewhere.npy" --labels "$tmp/rec/labels.h5" --out "$tmp/feat_bad" --stride 3 >"$tmp/err.txt" 2>&1
+[[ $? -ne 0 ]] && grep -q "elsewhere.npy: holds" "$tmp/err.txt" && ok "npy rows that do not match the frames are refused" || bad "npy row count"
 "$g2p" pretrain --features "$tmp/feat" --out "$tmp/ck.safetensors" --steps 30 --batch 8 --eval-every 10 >"$tmp/p1.txt" 2>/dev/null \
   && [[ -s "$tmp/ck.safetensors" && $(wc -l <"$tmp/ck.safetensors.jsonl") -eq 30 ]] && ok "pretrain writes the best checkpoint and a JSONL log" || bad "pretrain"
 "$g2p" pretrain --features "$tmp/feat" --out "$tmp/ck.safetensors" --steps 40 --batch 8 --eval-every 10 >"$tmp/p2.txt" 2>/dev/null \
@@ -44,5 +63,5 @@ fi
   && ok "reproduce runs the chain end to end (smoke profile)" || bad "reproduce smoke"
 "$g2p" reproduce --profile smoke --out "$tmp/runs" >"$tmp/rep2.txt" 2>/dev/null && grep -q "resumed from finished checkpoints" "$tmp/rep2.txt" \
   && ok "reproduce again resumes instead of redoing" || bad "reproduce resume"
-echo "$((11 - fail)) passed, $fail failed"
+echo "$((13 - fail)) passed, $fail failed"
 [[ $fail -eq 0 ]]
