@@ -196,6 +196,7 @@ int RunAffordancePredict(const po::variables_map& vm) {
 }
 
 int RunAffordance(const po::variables_map& vm) {
+  if (!vm.count("action")) throw UsageError("affordance needs an action: eval or predict");
   const std::string action = vm["action"].as<std::string>();
   if (action == "eval") return RunAffordanceEval(vm);
   if (action == "predict") {
@@ -250,7 +251,7 @@ std::vector<Command> AffordanceCommands() {
        "g2p affordance eval --checkpoint CKPT --features DIR [--target DIR] [--viz DIR] [--json]\n"
        "       g2p affordance predict --checkpoint CKPT --features-npy F.npy --out DIR",
        [](po::options_description& d, po::positional_options_description& p) {
-         d.add_options()("action", po::value<std::string>()->required(), "eval or predict")(
+         d.add_options()("action", po::value<std::string>(), "eval or predict")(
              "checkpoint", po::value<std::string>()->required(), "heads checkpoint (.safetensors)")(
              "features", po::value<std::string>(), "gameplay feature cache (eval: its validation episodes)")(
              "target", po::value<std::string>(), "task-replica feature cache (g2p features --demos)")(
