@@ -66,8 +66,9 @@ std::vector<std::string> Recordings(const std::string& dir) {
 }
 
 int RunReproduce(const po::variables_map& vm) {
-  const Profile p = FindProfile(vm["profile"].as<std::string>());
-  const std::string dir = vm["out"].as<std::string>() + "/" + p.name;
+  Profile p = FindProfile(vm["profile"].as<std::string>());
+  p.seed = vm["seed"].as<uint64_t>();
+  const std::string dir = vm["out"].as<std::string>() + "/" + p.name + (p.seed ? "_seed" + std::to_string(p.seed) : "");
   const std::string hash = HashHex(p.Json().dump());
   fs::create_directories(dir);
   Clock clock;
@@ -214,11 +215,12 @@ int RunReproduce(const po::variables_map& vm) {
 
 Command ReproduceCommand() {
   return {"reproduce", "run the pipeline end to end on a profile and report (the main job)",
-          "g2p reproduce --profile quick|full|smoke [--out DIR] [--threads N]",
+          "g2p reproduce --profile quick|full|smoke [--seed S] [--out DIR] [--threads N]",
           [](po::options_description& d, po::positional_options_description&) {
             d.add_options()("profile", po::value<std::string>()->default_value("quick"),
                             "quick (minutes), full (an hour of play; about half an hour) or smoke (seconds)")(
-                "out", po::value<std::string>()->default_value("runs"), "results go to OUT/PROFILE");
+                "out", po::value<std::string>()->default_value("runs"), "results go to OUT/PROFILE[_seedS]")(
+                "seed", po::value<uint64_t>()->default_value(0), "play, domain randomisation, initialisation, demos");
           },
           RunReproduce};
 }
