@@ -24,5 +24,6 @@ target_link_libraries(g2p_core PUBLIC TBB::tbb PRIVATE Eigen3::Eigen nlohmann_js
 target_include_directories(g2p_core PUBLIC ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(g2p_core PRIVATE ${HDF5_C_DEFINITIONS})
 # GCC 12 reports false "maybe-uninitialized" warnings inside its own AVX-512 intrinsics when
-# inlining Eigen's GEMM kernels (not our code; "uninitialized" in RelWithDebInfo); silence just that file.
-set_source_files_properties(tensor/gemm.cc PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
+# inlining Eigen's GEMM kernels and fixed-size reductions (not our code; "uninitialized" in RelWithDebInfo);
+# silence just those files.
+set_source_files_properties(tensor/gemm.cc analysis/gmm.cc PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")

@@ -35,3 +35,5 @@ add_test(NAME tasks.demos_and_eval
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/robot_test.sh $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})
 add_test(NAME affordance.features_pretrain_eval
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/affordance_test.sh $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})
+# GCC 12's AVX-512 false positive inside Eigen's fixed-size products (see core/CMakeLists.txt).
+set_source_files_properties(sim_bullet/robot_test.cc PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
