@@ -98,15 +98,18 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
     if (precomputed && next_row > precomputed->rows())
       G2P_FAIL(precomputed->path(), ": holds ", precomputed->rows(), " rows; the labels select more (at least ",
                next_row, ") — rows must follow the cache's frame order (README)");
-    bool loaded = false;
+    // The recording, its replay and its walls, once per recording and only if a shard needs them.
     Recording r;
+    std::unique_ptr<kitchen::Replay> replay;
+    std::vector<int32_t> walls;
     for (int variant = 0; variant <= o.variants; ++variant, ++done) {
       const std::string key = name + "#" + std::to_string(variant);
       if (HasShard(index, key) || frames.empty()) continue;
-      if (!loaded && !precomputed) r = ReadRecording((fs::path(rec_dir) / name).string()), loaded = true;
-      const std::unique_ptr<kitchen::Replay> replay = precomputed ? nullptr : std::make_unique<kitchen::Replay>(r);
-      const std::vector<int32_t> walls =
-          precomputed ? std::vector<int32_t>{} : WallAndFloorIds(kitchen::FindLayout(r.scene));
+      if (!replay && !precomputed) {
+        r = ReadRecording((fs::path(rec_dir) / name).string());
+        replay = std::make_unique<kitchen::Replay>(r);
+        walls = WallAndFloorIds(kitchen::FindLayout(r.scene));
+      }
       const int episode = EpisodeId(index, name);
       const int64_t n = static_cast<int64_t>(frames.size()), per = backbone.channels() * kFeatureGrid * kFeatureGrid;
       Tensor features = Tensor::Empty({n, backbone.channels(), kFeatureGrid, kFeatureGrid});

@@ -128,7 +128,7 @@ int RunAffordanceEval(const po::variables_map& vm) {
   const std::string ckpt = vm["checkpoint"].as<std::string>();
   const affordance::CachedSet game = affordance::LoadCache(vm["features"].as<std::string>());
   std::vector<int64_t> train, val;
-  affordance::SplitByEpisode(game, 0.2, &train, &val);
+  affordance::SplitByEpisode(game, affordance::PretrainOptions{}.val_fraction, &train, &val);
   Rng init(vm["seed"].as<uint64_t>(), 1);
   affordance::AffordanceHeads trained(game.features.size(1), init), random(game.features.size(1), init);
   LoadModule(trained, ckpt);
@@ -158,16 +158,12 @@ int RunAffordanceEval(const po::variables_map& vm) {
   std::printf("held-out game episodes (%lld rows)\n", static_cast<long long>(game_trained.contacts));
   PrintRow("pre-trained", game_trained, true);
   PrintRow("random init", game_random, true);
-  affordance::AffordanceMetrics centre = game_trained;
-  centre.pck2 = centre.centre_pck2, centre.pck4 = centre.centre_pck4, centre.pck8 = centre.centre_pck8;
-  PrintRow("image centre", centre, false);
+  PrintRow("image centre", affordance::CentreBaseline(game_trained), false);
   if (vm.count("target")) {
     std::printf("task-replica demo frames (%lld rows)\n", static_cast<long long>(target_trained.contacts));
     PrintRow("pre-trained", target_trained, false);
     PrintRow("random init", target_random, false);
-    affordance::AffordanceMetrics tc = target_trained;
-    tc.pck2 = tc.centre_pck2, tc.pck4 = tc.centre_pck4, tc.pck8 = tc.centre_pck8;
-    PrintRow("image centre", tc, false);
+    PrintRow("image centre", affordance::CentreBaseline(target_trained), false);
   }
   if (j.contains("overlays")) std::printf("overlays: %s\n", j["overlays"].dump().c_str());
   return 0;

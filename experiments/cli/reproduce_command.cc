@@ -43,8 +43,9 @@ struct Profile {
 Profile FindProfile(const std::string& name) {
   if (name == "quick") return Profile{"quick"};
   if (name == "smoke") return Profile{"smoke", 2, 0.75, 4, 1, 2, 30, 16, 0};  // the test suite's: seconds
-  if (name == "full") return Profile{"full", 6, 10, 2, 1, 20, 3000, 64, 0};  // an hour of play
-  throw UsageError("unknown profile '" + name + "'. Available: quick (minutes), full (an hour of play; about half an hour), smoke (seconds)");
+  if (name == "full") return Profile{"full", 6, 10, 2, 1, 20, 3000, 64, 0};   // an hour of play
+  throw UsageError("unknown profile '" + name +
+                   "'. Available: quick (minutes), full (an hour of play; about half an hour), smoke (seconds)");
 }
 
 class Clock {
@@ -155,11 +156,7 @@ int RunReproduce(const po::variables_map& vm) {
        affordance::Evaluate(plain_heads, target.features, target.targets, all_target)},
       {"random init", affordance::Evaluate(random, plain_set.features, plain_set.targets, val),
        affordance::Evaluate(random, target.features, target.targets, all_target)}};
-  Row centre = rows[0];
-  centre.name = "image centre";
-  for (auto* m : {&centre.game, &centre.tasks})
-    m->pck2 = m->centre_pck2, m->pck4 = m->centre_pck4, m->pck8 = m->centre_pck8;
-  rows.push_back(centre);
+  rows.push_back({"image centre", affordance::CentreBaseline(rows[0].game), affordance::CentreBaseline(rows[0].tasks)});
   const nlohmann::json game_pics =
       affordance::WriteOverlays(dr_heads, plain_set, val, plain.out, dir + "/overlays", "game", 6);
   const nlohmann::json task_pics =

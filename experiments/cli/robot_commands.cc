@@ -117,10 +117,10 @@ int RunEval(const po::variables_map& vm) {
       if (!video_dir.empty()) {
         mp4 = std::make_unique<video::Mp4Writer>(video_dir + "/" + task.name() + "_" + std::to_string(i) + ".mp4",
                                                  tasks::kImageSize, tasks::kImageSize, robot::kControlHz);
-        options.on_frame = [&](const render::Frame& f, const tasks::TaskInstance& e) {
-          mp4->Write(f.rgb, {{task.prompt(), false},
-                             {"step " + std::to_string(e.steps()), false},
-                             {e.success() ? "success" : "", true}});
+        options.on_frame = [&](const std::vector<uint8_t>& rgb, const tasks::TaskInstance& e) {
+          mp4->Write(rgb, {{task.prompt(), false},
+                           {"step " + std::to_string(e.steps()), false},
+                           {e.success() ? "success" : "", true}});
         };
       }
       results[i] = tasks::Rollout(env, *policy, options);

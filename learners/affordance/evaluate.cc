@@ -41,6 +41,15 @@ HeadsTargets GatherTargets(const Tensor& targets, const std::vector<int64_t>& ro
   return t;
 }
 
+AffordanceMetrics CentreBaseline(const AffordanceMetrics& m) {
+  AffordanceMetrics c;
+  c.contacts = m.contacts;
+  c.pck2 = c.centre_pck2 = m.centre_pck2;
+  c.pck4 = c.centre_pck4 = m.centre_pck4;
+  c.pck8 = c.centre_pck8 = m.centre_pck8;
+  return c;
+}
+
 AffordanceMetrics Evaluate(const AffordanceHeads& heads, const Tensor& features, const Tensor& targets,
                            const std::vector<int64_t>& rows) {
   AffordanceMetrics m;

@@ -16,6 +16,9 @@ struct AffordanceMetrics {
   double position_error_m = 0, rotation_error_deg = 0;  // means over sub-goal rows
 };
 
+// The image-centre baseline's contact PCK in the pck fields (for printing it as a row); no sub-goal.
+AffordanceMetrics CentreBaseline(const AffordanceMetrics& m);
+
 // rows: indices into features [N, C, 16, 16] / targets [N, 16] (feature_cache.h columns).
 AffordanceMetrics Evaluate(const AffordanceHeads& heads, const Tensor& features, const Tensor& targets,
                            const std::vector<int64_t>& rows);

@@ -26,7 +26,4 @@ Waypoint WaypointAt(const Eigen::Vector3d& p, const Eigen::Matrix3d& r, double g
 std::vector<Waypoint> ApproachAndGrasp(const TaskInstance& env, const Eigen::Vector3d& grasp, const Eigen::Matrix3d& r,
                                        double above, double carry);
 
-std::vector<std::unique_ptr<TaskSpec>> LiberoGoalTasks();  // libero_goal.cc
-std::vector<std::unique_ptr<TaskSpec>> PrimitiveTasks();   // primitives.cc
-
 }  // namespace g2p::tasks

@@ -1,5 +1,4 @@
 // Every task replica, in the order `g2p eval --help` lists them.
-#include "sim_bullet/tasks/pick_place_plan.h"
 #include "sim_bullet/tasks/task.h"
 
 namespace g2p::tasks {

@@ -60,12 +60,9 @@ RolloutResult Rollout(TaskInstance& env, Policy& policy, const RolloutOptions& o
       if (held_before < 0 && env.arm().grasped() >= 0)
         demo->grasps.push_back(GraspTruth(env, static_cast<uint32_t>(t)));
     }
+    // A video reuses the observation's policy-camera image instead of rendering it again.
     obs = env.Observe(images || static_cast<bool>(options.on_frame));
-    if (options.on_frame) {
-      render::Frame f;
-      env.Render(env.spec().PolicyCamera(env), f);
-      options.on_frame(f, env);
-    }
+    if (options.on_frame) options.on_frame(obs.agentview_rgb, env);
   }
   if (options.record && demo) {
     demo->steps = r.steps;

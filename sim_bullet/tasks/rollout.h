@@ -18,8 +18,8 @@ struct RolloutResult {
 struct RolloutOptions {
   bool record = false;  // fill `demo`
   int horizon = 0;      // 0: the task's
-  // Called with the policy camera's frame after every step (for videos); may be empty.
-  std::function<void(const render::Frame&, const TaskInstance&)> on_frame;
+  // Called with the policy camera's 128×128 RGB after every step (for videos); may be empty.
+  std::function<void(const std::vector<uint8_t>& rgb, const TaskInstance&)> on_frame;
 };
 
 RolloutResult Rollout(TaskInstance& env, Policy& policy, const RolloutOptions& options, Demo* demo = nullptr);

@@ -10,9 +10,10 @@ source "$(dirname "$0")/lib.sh"
 "$g2p" extract --out "$tmp/rec/labels.h5" "$tmp/rec"/kitchen_*.h5 >/dev/null 2>&1 || bad "extract"
 "$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat" --dr 1 --stride 4 >"$tmp/f1.txt" 2>&1 \
   && grep -q "samples of embedded features \[40, 16, 16\]" "$tmp/f1.txt" && ok "features builds a cache" || bad "features"
-cp "$tmp/feat/index.json" "$tmp/index_before.json"
+# A rebuilt shard would be a new file (writes are atomic renames), so its inode tells.
+inode_before=$(stat -c %i "$tmp/feat/features_00000.npy")
 "$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat" --dr 1 --stride 4 >/dev/null 2>&1
-cmp -s "$tmp/feat/index.json" "$tmp/index_before.json" && ok "a finished cache is resumed, not rebuilt" || bad "resume features"
+[[ $(stat -c %i "$tmp/feat/features_00000.npy") == "$inode_before" ]] && ok "a finished cache is resumed, not rebuilt" || bad "resume features"
 "$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat" --dr 2 --stride 4 >"$tmp/err.txt" 2>&1
 [[ $? -ne 0 ]] && grep -q "other settings" "$tmp/err.txt" && ok "a cache made otherwise is refused" || bad "settings mismatch"
 # Features computed elsewhere: the embedded cache's rows written as one .npy come back identical.

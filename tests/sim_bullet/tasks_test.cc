@@ -25,6 +25,10 @@ TEST(Predicates, OnNeedsContactAboveAndWithinThreeCentimetres) {
 }
 
 TEST(Tasks, SixNamesAndLiberoGoalsOnOneScene) {
+  std::vector<std::string> names;
+  for (const auto& t : Tasks()) names.push_back(t->name());
+  EXPECT_EQ(names, (std::vector<std::string>{"bottle_on_cabinet", "cheese_in_bowl", "bowl_on_plate", "pick_place",
+                                             "pour", "tool_use"}));
   EXPECT_EQ(FindTask("bowl_on_plate").layout().name, "libero_goal");
   EXPECT_EQ(FindTask("cheese_in_bowl").prompt(), "put the cream cheese in the bowl");
   EXPECT_THROW(FindTask("bowl_on_plates"), std::exception);
