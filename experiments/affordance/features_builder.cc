@@ -72,7 +72,6 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
                                    {"variants", o.variants},
                                    {"stride", o.stride},
                                    {"seed", o.seed},
-                                   {"lookback_only", o.lookback_only},
                                    {"image", kRender}};
   CacheIndex index = OpenCache(o.out, backbone, o.storage, settings);
   const auto* precomputed = dynamic_cast<const PrecomputedBackbone*>(&backbone);
@@ -89,7 +88,6 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
     int64_t seen = 0;
     for (const FrameLabel& f : labels.frames) {
       if (f.recording != rec || !f.valid) continue;
-      if (o.lookback_only && f.frame > labels.grasps[f.grasp].t_c) continue;
       if (seen++ % o.stride == 0) frames.push_back(&f);
     }
     const std::string name = labels.recordings[rec];

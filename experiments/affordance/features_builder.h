@@ -22,7 +22,6 @@ struct GameFeatureOptions {
   int stride = 2;    // every stride-th labelled frame
   uint64_t seed = 0;
   StorageType storage = StorageType::kF32;
-  bool lookback_only = false;  // only frames before contact (Eq. 1's lookback)
 };
 
 // progress(done, total) after each shard. Returns the number of samples in the cache.

@@ -250,10 +250,6 @@ bool KitchenWorld::Touch(const void* a, const void* b, float slop, const Eigen::
   return false;
 }
 
-bool KitchenWorld::BoxTouches(int box, int object, float slop) const {
-  return Touch(bullet_->boxes.at(box).get(), bullet_->bodies.at(object).get(), slop);
-}
-
 bool KitchenWorld::BoxTouches(int box, int object, const Eigen::Vector3f& axis, float min_cos, float slop) const {
   return Touch(bullet_->boxes.at(box).get(), bullet_->bodies.at(object).get(), slop, &axis, min_cos);
 }

@@ -49,9 +49,7 @@ class KitchenWorld {
   int AddKinematicBox(const Eigen::Vector3f& half_extents);
   void MoveKinematic(int box, const Eigen::Isometry3f& pose);
   // Whether two bodies have a contact point (within `slop` metres) after the last step; for a
-  // box, optionally only contacts whose normal lies within acos(min_cos) of ±axis (a finger's
-  // pad, not its tip).
-  bool BoxTouches(int box, int object, float slop = 0.002f) const;
+  // box, only contacts whose normal lies within acos(min_cos) of ±axis (a finger's pad, not its tip).
   bool BoxTouches(int box, int object, const Eigen::Vector3f& axis, float min_cos, float slop = 0.002f) const;
   bool ObjectsTouch(int a, int b, float slop = 0.002f) const;
   bool TouchesFixture(int object, const std::string& fixture, float slop = 0.002f) const;

@@ -39,7 +39,6 @@ class PandaArm {
   const Joints& q() const { return q_; }
   double width() const { return width_; }
   int grasped() const { return grasped_; }  // object index, or −1
-  bool closing() const { return closing_; }
   // The fingers' contact point with what they hold: the middle of the pads, world.
   Eigen::Vector3d PadCentre() const { return Tcp().translation(); }
   std::vector<render::Instance> Instances() const;  // links, hand and fingers, ids 2000+
