@@ -31,11 +31,10 @@ find_package(TBB REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(nlohmann_json 3 REQUIRED)
 
-# Dependency direction (DESIGN.md): core ← learners, sim_bullet ← experiments ← the g2p program.
+# Dependency direction (docs/design.md): core ← learners, sim_bullet ← experiments ← the g2p program.
 add_subdirectory(core)
 add_subdirectory(learners)
 add_subdirectory(sim_bullet)
-add_subdirectory(ablations)
 add_subdirectory(experiments)
 add_subdirectory(notebooks_cpp)
 

@@ -6,8 +6,8 @@ add_custom_target(g2p_git_version
   COMMENT "Recording the git hash")
 
 add_library(g2p_experiments
-  cli/did_you_mean.cc cli/commands.cc cli/kitchen_commands.cc cli/render_command.cc cli/extract_command.cc cli/analyze_command.cc cli/robot_commands.cc cli/affordance_commands.cc cli/reproduce_command.cc
-  pipeline/stages.cc video/mp4_writer.cc affordance/domain_randomization.cc affordance/features_builder.cc affordance/overlays.cc affordance/onnx_backbone.cc
+  cli/commands.cc cli/learners_command.cc cli/kitchen_commands.cc cli/render_command.cc cli/extract_command.cc cli/analyze_command.cc cli/robot_commands.cc cli/affordance_commands.cc cli/reproduce_command.cc
+  pipeline/stages.cc policy/frame_adapter.cc video/mp4_writer.cc affordance/domain_randomization.cc affordance/features_builder.cc affordance/overlays.cc affordance/onnx_backbone.cc
   bench/measure.cc bench/core_workloads.cc bench/render_workloads.cc bench/kitchen_workloads.cc bench/sim_workloads.cc
   ${CMAKE_CURRENT_BINARY_DIR}/version.cc
 )
@@ -15,11 +15,14 @@ add_dependencies(g2p_experiments g2p_git_version)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio dnn)
 target_include_directories(g2p_experiments PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(g2p_experiments PRIVATE ${OpenCV_LIBS})
-target_link_libraries(g2p_experiments PUBLIC g2p_learners g2p_sim g2p_core Boost::program_options
+target_link_libraries(g2p_experiments PUBLIC g2p_learners_whole g2p_sim g2p_data Boost::program_options
                       PRIVATE nlohmann_json::nlohmann_json)
+# Commands and the onnx backbone register themselves from objects nothing references: link whole.
+add_library(g2p_experiments_whole INTERFACE)
+target_link_libraries(g2p_experiments_whole INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,g2p_experiments>")
 
 add_executable(g2p cli/main.cc)
-target_link_libraries(g2p PRIVATE g2p_experiments)
+target_link_libraries(g2p PRIVATE g2p_experiments_whole)
 # The program is build/g2p, not build/experiments/g2p.
 set_target_properties(g2p PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 

@@ -1,6 +1,4 @@
 # notebooks_cpp: one small program per paper table/figure, writing its report section.
-add_library(g2p_notebooks INTERFACE)
-target_link_libraries(g2p_notebooks INTERFACE g2p_experiments)
 
 # The first and last frames of every task replica (docs/media/task_gallery.png).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)

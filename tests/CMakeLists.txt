@@ -11,14 +11,26 @@ function(g2p_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# The tensor core alone (links no HDF5, Ceres, OpenCV or Bullet), then the data library.
 g2p_test(core_tests LIBS g2p_core SOURCES
   core/gradcheck_ops_test.cc core/tensor_test.cc core/ops_values_test.cc core/nn_test.cc core/optim_test.cc
   core/safetensors_test.cc core/rng_test.cc core/geometry_test.cc core/training_test.cc core/gemm_test.cc
-  core/recording_test.cc core/segment_test.cc core/grasp_intervals_test.cc core/palm_refinement_test.cc
-  core/demos_io_test.cc core/analysis_test.cc core/npy_test.cc
+  core/npy_test.cc core/registry_config_test.cc core/checkpoint_test.cc
 )
-g2p_test(learners_tests LIBS g2p_learners SOURCES
-  learners/affordance_heads_test.cc learners/pretrain_test.cc
+g2p_test(data_tests LIBS g2p_data SOURCES
+  core/recording_test.cc core/segment_test.cc core/grasp_intervals_test.cc core/palm_refinement_test.cc
+  core/demos_io_test.cc core/analysis_test.cc
+)
+g2p_test(learners_tests LIBS g2p_learners_whole SOURCES
+  learners/affordance_heads_test.cc learners/pretrain_test.cc learners/frame_test.cc
+)
+# A learner registered by macro from a static library of its own (as a user's learner would be),
+# seen by the registry and by `g2p learners`.
+add_library(g2p_test_learner STATIC testing/test_learner.cc)
+target_link_libraries(g2p_test_learner PRIVATE g2p_learners_whole)
+target_include_directories(g2p_test_learner PRIVATE ${PROJECT_SOURCE_DIR})
+g2p_test(experiments_tests LIBS g2p_experiments_whole "$<LINK_LIBRARY:WHOLE_ARCHIVE,g2p_test_learner>" SOURCES
+  experiments/frame_adapter_test.cc experiments/learner_registry_test.cc
 )
 
 # The g2p program as a user runs it: exit codes and messages.
@@ -37,3 +49,7 @@ add_test(NAME affordance.features_pretrain_eval
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/affordance_test.sh $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})
 # GCC 12's AVX-512 false positive inside Eigen's fixed-size products (see core/CMakeLists.txt).
 set_source_files_properties(sim_bullet/robot_test.cc PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
+# The command-line tests exit 77 when a check was skipped (tests/experiments/lib.sh): ctest then
+# reports the test as skipped, never as passed.
+set_tests_properties(cli.exit_codes_and_messages kitchen.play_recordings gameplay.extract_labels tasks.demos_and_eval
+                     affordance.features_pretrain_eval PROPERTIES SKIP_RETURN_CODE 77)

@@ -7,10 +7,13 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <memory>
 #include <string>
 
 #include "core/tensor/tensor.h"
+#include "core/util/registry.h"
 
 namespace g2p {
 
@@ -45,6 +48,18 @@ class PrecomputedBackbone final : public Backbone {
  private:
   std::string path_;
   Tensor features_;
+};
+
+// Backbones by spec, "KIND" or "KIND:ARGUMENT": embedded, npy:FEATURES.npy, and onnx:MODEL.onnx
+// (registered by experiments/, which links OpenCV). `options` carries a kind's settings by key
+// (onnx: size, mean, std, layout); a kind refuses keys it does not know.
+using BackboneOptions = std::map<std::string, std::string>;
+using BackboneFactory = std::function<std::unique_ptr<Backbone>(const std::string& argument, const BackboneOptions&)>;
+Registry<BackboneFactory>& Backbones();
+std::unique_ptr<Backbone> MakeBackbone(const std::string& spec, const BackboneOptions& options = {});
+
+struct BackboneRegistrar {
+  BackboneRegistrar(const std::string& kind, BackboneFactory factory) { Backbones().Add(kind, std::move(factory)); }
 };
 
 }  // namespace g2p

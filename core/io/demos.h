@@ -20,7 +20,10 @@
 
 namespace g2p {
 
+// LIBERO's OSC_POSE action, the one definition every part uses: Δxyz (3) and Δaxis-angle (3) in
+// [−1, 1], gripper −1 open / +1 close.
 inline constexpr int kActionDim = 7;
+using Action = std::array<double, kActionDim>;
 
 struct DemoGrasp {  // target-domain affordance ground truth at one grasp
   uint32_t frame = 0;

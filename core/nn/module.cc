@@ -13,6 +13,11 @@ Var& Module::RegisterParameter(const std::string& name, Tensor init) {
   return params_.back().second;
 }
 
+Tensor& Module::RegisterBuffer(const std::string& name, Tensor init) {
+  buffers_.emplace_back(name, std::move(init));
+  return buffers_.back().second;
+}
+
 void Module::RegisterModule(const std::string& name, Module* child) {
   children_.emplace_back(name, child);
 }
@@ -20,6 +25,17 @@ void Module::RegisterModule(const std::string& name, Module* child) {
 void Module::Collect(const std::string& prefix, std::vector<std::pair<std::string, Var>>& out) const {
   for (const auto& [name, p] : params_) out.emplace_back(prefix + name, p);
   for (const auto& [name, child] : children_) child->Collect(prefix + name + ".", out);
+}
+
+void Module::CollectBuffers(const std::string& prefix, std::vector<std::pair<std::string, Tensor>>& out) const {
+  for (const auto& [name, b] : buffers_) out.emplace_back(prefix + name, b);
+  for (const auto& [name, child] : children_) child->CollectBuffers(prefix + name + ".", out);
+}
+
+std::vector<std::pair<std::string, Tensor>> Module::NamedBuffers() const {
+  std::vector<std::pair<std::string, Tensor>> out;
+  CollectBuffers("", out);
+  return out;
 }
 
 std::vector<std::pair<std::string, Var>> Module::NamedParameters() const {
@@ -49,20 +65,29 @@ void Module::ZeroGrad() {
   for (auto& p : Parameters()) p.ZeroGrad();
 }
 
+namespace {
+
+const Tensor& StateTensor(const std::map<std::string, Tensor>& state, const std::string& name, const Shape& shape,
+                          const std::string& source) {
+  const auto it = state.find(name);
+  if (it == state.end()) G2P_FAIL(source, ": missing tensor '", name, "' (shape ", ToString(shape), ")");
+  if (it->second.shape() != shape)
+    G2P_FAIL(source, ": tensor '", name, "' has shape ", ToString(it->second.shape()), ", expected ", ToString(shape));
+  return it->second;
+}
+
+}  // namespace
+
 void Module::LoadState(const std::map<std::string, Tensor>& state, const std::string& source) {
-  for (auto& [name, p] : NamedParameters()) {
-    const auto it = state.find(name);
-    if (it == state.end()) G2P_FAIL(source, ": missing tensor '", name, "' (shape ", ToString(p.shape()), ")");
-    if (it->second.shape() != p.shape())
-      G2P_FAIL(source, ": tensor '", name, "' has shape ", ToString(it->second.shape()), ", expected ",
-               ToString(p.shape()));
-    p.mutable_value().CopyFrom(it->second);
-  }
+  for (auto& [name, p] : NamedParameters()) p.mutable_value().CopyFrom(StateTensor(state, name, p.shape(), source));
+  // Buffers are handles onto the modules' own storage: copy into them in place.
+  for (auto& [name, b] : NamedBuffers()) b.CopyFrom(StateTensor(state, name, b.shape(), source));
 }
 
 std::map<std::string, Tensor> Module::State() const {
   std::map<std::string, Tensor> out;
   for (const auto& [name, p] : NamedParameters()) out[name] = p.value();
+  for (const auto& [name, b] : NamedBuffers()) out[name] = b;
   return out;
 }
 

@@ -1,5 +1,7 @@
-// Module: a tree of named parameters and submodules, with PyTorch's state-dict naming
+// Module: a tree of named parameters, buffers and submodules, with PyTorch's state-dict naming
 // ("contact.conv1.weight"), so checkpoints load in a PyTorch re-implementation unchanged.
+// Buffers (torch's register_buffer) are state that is saved but not trained: normaliser
+// statistics, EMA weights.
 //
 // Modules own their submodules as members and register them by pointer in the constructor, so
 // a Module is neither copyable nor movable (hold one in a unique_ptr to move it).
@@ -32,18 +34,25 @@ class Module {
   bool training() const { return training_; }
   void ZeroGrad();
 
-  // Copies tensors by name into the parameters; every parameter must be present, shapes equal.
-  // `source` names the origin (a file) in error messages.
+  // Buffers in registration order, depth first, with dotted names (views of the module's own).
+  std::vector<std::pair<std::string, Tensor>> NamedBuffers() const;
+
+  // Copies tensors by name into the parameters and buffers; every one must be present, shapes
+  // equal. `source` names the origin (a file) in error messages.
   void LoadState(const std::map<std::string, Tensor>& state, const std::string& source);
-  std::map<std::string, Tensor> State() const;
+  std::map<std::string, Tensor> State() const;  // parameters and buffers
 
  protected:
   Var& RegisterParameter(const std::string& name, Tensor init);
+  // The returned tensor is the module's: write into it (normaliser fits, EMA updates).
+  Tensor& RegisterBuffer(const std::string& name, Tensor init);
   void RegisterModule(const std::string& name, Module* child);
 
  private:
   void Collect(const std::string& prefix, std::vector<std::pair<std::string, Var>>& out) const;
+  void CollectBuffers(const std::string& prefix, std::vector<std::pair<std::string, Tensor>>& out) const;
   std::vector<std::pair<std::string, Var>> params_;
+  std::vector<std::pair<std::string, Tensor>> buffers_;
   std::vector<std::pair<std::string, Module*>> children_;
   bool training_ = true;
 };

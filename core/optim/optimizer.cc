@@ -50,6 +50,29 @@ void Sgd::Step() {
   }
 }
 
+std::map<std::string, Tensor> Sgd::StateTensors() const {
+  std::map<std::string, Tensor> out;
+  for (size_t gi = 0; gi < buffers_.size(); ++gi)
+    for (size_t pi = 0; pi < buffers_[gi].size(); ++pi)
+      if (buffers_[gi][pi].defined())
+        out["sgd." + std::to_string(gi) + "." + std::to_string(pi) + ".momentum"] = buffers_[gi][pi];
+  return out;
+}
+
+void Sgd::LoadStateTensors(const std::map<std::string, Tensor>& tensors, const std::string& source) {
+  for (size_t gi = 0; gi < buffers_.size(); ++gi)
+    for (size_t pi = 0; pi < buffers_[gi].size(); ++pi) {
+      const std::string name = "sgd." + std::to_string(gi) + "." + std::to_string(pi) + ".momentum";
+      const auto it = tensors.find(name);
+      if (it == tensors.end()) continue;  // no step taken yet for this parameter
+      const Shape& want = groups_[gi].params[pi].shape();
+      if (it->second.shape() != want)
+        G2P_FAIL(source, ": optimiser state '", name, "' has shape ", ToString(it->second.shape()), ", its parameter ",
+                 ToString(want));
+      buffers_[gi][pi] = it->second.Contiguous().Clone();
+    }
+}
+
 Adam::Adam(std::vector<ParamGroup> groups, AdamOptions options) : Optimizer(std::move(groups)), o_(options) {
   state_.resize(groups_.size());
   for (size_t i = 0; i < groups_.size(); ++i) state_[i].resize(groups_[i].params.size());
@@ -69,15 +92,16 @@ std::map<std::string, Tensor> Adam::StateTensors() const {
   return out;
 }
 
-void Adam::LoadStateTensors(const std::map<std::string, Tensor>& tensors) {
+void Adam::LoadStateTensors(const std::map<std::string, Tensor>& tensors, const std::string& source) {
   for (size_t gi = 0; gi < state_.size(); ++gi)
     for (size_t pi = 0; pi < state_[gi].size(); ++pi) {
       const std::string base = "adam." + std::to_string(gi) + "." + std::to_string(pi) + ".";
       const auto m = tensors.find(base + "m"), v = tensors.find(base + "v"), step = tensors.find(base + "step");
       if (m == tensors.end() || v == tensors.end() || step == tensors.end()) continue;
       const Shape& want = groups_[gi].params[pi].shape();
-      G2P_CHECK(m->second.shape() == want && v->second.shape() == want, "optimizer state ", base, " has shape ",
-                ToString(m->second.shape()), ", the parameter ", ToString(want));
+      if (m->second.shape() != want || v->second.shape() != want)
+        G2P_FAIL(source, ": optimiser state '", base, "m' has shape ", ToString(m->second.shape()),
+                 ", its parameter ", ToString(want));
       state_[gi][pi] = {m->second.Contiguous().Clone(), v->second.Contiguous().Clone(),
                         static_cast<int64_t>(step->second.data()[0])};
     }

@@ -28,6 +28,10 @@ class Optimizer {
 
   virtual void Step() = 0;
   void ZeroGrad();
+  // The optimiser's state (moments, momentum buffers, step counts) as named tensors, so a
+  // checkpoint resumes training exactly; Load refuses tensors whose shapes do not match.
+  virtual std::map<std::string, Tensor> StateTensors() const = 0;
+  virtual void LoadStateTensors(const std::map<std::string, Tensor>& tensors, const std::string& source) = 0;
   // Scales every group's base learning rate (what a schedule sets each step).
   void SetLrFactor(double factor) { lr_factor_ = factor; }
   double lr(int group) const { return groups_[group].lr * lr_factor_; }
@@ -42,6 +46,8 @@ class Sgd final : public Optimizer {
  public:
   Sgd(std::vector<ParamGroup> groups, double momentum = 0.0);
   void Step() override;
+  std::map<std::string, Tensor> StateTensors() const override;  // "sgd.<group>.<index>.momentum"
+  void LoadStateTensors(const std::map<std::string, Tensor>& tensors, const std::string& source) override;
 
  private:
   double momentum_;
@@ -53,14 +59,12 @@ struct AdamOptions {
   bool decoupled_weight_decay = false;  // true: AdamW
 };
 
-class Adam final : public Optimizer {
+class Adam : public Optimizer {
  public:
   Adam(std::vector<ParamGroup> groups, AdamOptions options = {});
   void Step() override;
-  // The moments and step counts as named tensors ("adam.<group>.<index>.m|v|step"), for
-  // checkpoints that resume training exactly; Load refuses shapes that do not match.
-  std::map<std::string, Tensor> StateTensors() const;
-  void LoadStateTensors(const std::map<std::string, Tensor>& tensors);
+  std::map<std::string, Tensor> StateTensors() const override;  // "adam.<group>.<index>.m|v|step"
+  void LoadStateTensors(const std::map<std::string, Tensor>& tensors, const std::string& source) override;
 
  private:
   struct State {
@@ -73,10 +77,16 @@ class Adam final : public Optimizer {
 
 // AdamW: Adam with decoupled weight decay (PyTorch's default weight_decay for AdamW is 1e-2;
 // set it per group).
-inline Adam AdamW(std::vector<ParamGroup> groups, AdamOptions options = {}) {
-  options.decoupled_weight_decay = true;
-  return Adam(std::move(groups), options);
-}
+class AdamW final : public Adam {
+ public:
+  AdamW(std::vector<ParamGroup> groups, AdamOptions options = {}) : Adam(std::move(groups), Decoupled(options)) {}
+
+ private:
+  static AdamOptions Decoupled(AdamOptions o) {
+    o.decoupled_weight_decay = true;
+    return o;
+  }
+};
 
 // Rescales all gradients so their joint L2 norm is at most max_norm (torch's
 // clip_grad_norm_: factor max_norm / (norm + 1e-6)); returns the norm before clipping.

@@ -1,22 +1,23 @@
-// Lookup by name in a table, failing with the table's names: "unknown recipe 'x'. Available: …".
+// Lookup by name in a static table (layouts, recipes, object kinds), failing as a Registry does:
+// "unknown recipe 'x'; did you mean 'y'? Available: …".
 #pragma once
 
 #include <string>
+#include <vector>
 
-#include "core/util/check.h"
+#include "core/util/registry.h"
 
 namespace g2p {
 
-// items: a range of things with a `name` member; what: "recipe", "object kind", …; context:
-// prefixes the message ("layout 'galley' has no region 'x'" uses FindNamedIn).
+// items: a range of things with a `name` member; what: "recipe", "object kind", ….
 template <typename Range>
 const auto& FindNamed(const Range& items, const std::string& name, const std::string& what) {
-  std::string names;
+  std::vector<std::string> names;
   for (const auto& item : items) {
     if (item.name == name) return item;
-    names += (names.empty() ? "" : ", ") + item.name;
+    names.push_back(item.name);
   }
-  G2P_FAIL("unknown ", what, " '", name, "'. Available: ", names, ".");
+  FailUnknownName(what, name, names);
 }
 
 }  // namespace g2p

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <mutex>
+#include <sstream>
 
 #include "core/util/check.h"
 
@@ -77,5 +78,39 @@ class OnnxBackbone final : public Backbone {
 std::unique_ptr<Backbone> MakeOnnxBackbone(const OnnxBackboneConfig& c) {
   return std::make_unique<OnnxBackbone>(c);
 }
+
+namespace {
+
+std::array<double, 3> ThreeValues(const std::string& key, const std::string& text) {
+  std::array<double, 3> v{};
+  std::istringstream in(text);
+  for (double& x : v)
+    if (!(in >> x)) G2P_FAIL("backbone onnx: option ", key, " takes three numbers (R G B), got '", text, "'");
+  return v;
+}
+
+std::unique_ptr<Backbone> OnnxFromOptions(const std::string& model, const BackboneOptions& options) {
+  if (model.empty()) G2P_FAIL("backbone 'onnx' needs a model: onnx:MODEL.onnx");
+  OnnxBackboneConfig c;
+  c.model = model;
+  for (const auto& [key, value] : options) {
+    if (key == "size") {
+      c.input_size = std::stoi(value);
+    } else if (key == "layout") {
+      c.layout = value;
+    } else if (key == "mean") {
+      c.mean = ThreeValues(key, value);
+    } else if (key == "std") {
+      c.std = ThreeValues(key, value);
+    } else {
+      FailUnknownName("option of backbone onnx", key, {"size", "layout", "mean", "std"});
+    }
+  }
+  return MakeOnnxBackbone(c);
+}
+
+const BackboneRegistrar kOnnx("onnx", OnnxFromOptions);
+
+}  // namespace
 
 }  // namespace g2p::affordance

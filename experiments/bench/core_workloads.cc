@@ -95,7 +95,7 @@ double TransformerTrain(const MeasureOptions& m) {
   ChunkTransformer model(rng);
   const Var tokens = Constant(RandomNormal({kBatch, 74, 256}, rng));
   const Var target = Constant(RandomNormal({kBatch, 20, 7}, rng));
-  Adam opt = AdamW({{"model", model.Parameters(), 1e-4, 1e-2}});
+  AdamW opt({{"model", model.Parameters(), 1e-4, 1e-2}});
   Rng dropout_rng(3);
   return ItemsPerSecond(
       [&] {

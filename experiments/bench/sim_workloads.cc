@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "core/parallel/parallel.h"
-#include "sim_bullet/tasks/policy.h"
+#include "sim_bullet/tasks/demonstrator.h"
 
 namespace g2p::bench {
 
@@ -19,11 +19,11 @@ SimResults RunSimWorkloads(double min_seconds) {
     double wall = 0;
     for (uint64_t seed = 0; wall < min_seconds / tasks::Tasks().size() || seed < 2; ++seed) {
       tasks::TaskInstance env(*task, 500 + seed);
-      tasks::ScriptedTaskPolicy policy(env, 500 + seed);
+      tasks::ScriptedDemonstrator policy(env, 500 + seed);
       const auto start = std::chrono::steady_clock::now();
       tasks::Observation obs = env.Observe(true);
       for (int t = 0; t < task->horizon() && !env.success(); ++t) {
-        env.Step(policy.Act(env, obs));
+        env.Step(policy.Act(obs));
         obs = env.Observe(true);
         ++steps;
       }

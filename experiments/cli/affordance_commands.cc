@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "core/autodiff/ops.h"
 #include "core/backbone/backbone.h"
@@ -11,7 +12,6 @@
 #include "core/random/rng.h"
 #include "core/util/check.h"
 #include "experiments/affordance/features_builder.h"
-#include "experiments/affordance/onnx_backbone.h"
 #include "experiments/affordance/overlays.h"
 #include "experiments/cli/command.h"
 #include "learners/affordance/pretrain.h"
@@ -23,22 +23,25 @@ namespace fs = std::filesystem;
 // The readout's window and suppression radii, in cells of the 64×64 heatmap.
 constexpr int kReadoutWindow = 2, kReadoutNms = 4;
 
+// --backbone SPEC, with the --onnx-* options handed to the onnx kind only.
 std::unique_ptr<Backbone> BackboneOption(const po::variables_map& vm) {
-  const std::string name = vm["backbone"].as<std::string>();
-  if (name == "embedded") return MakeEmbeddedBackbone();
-  if (name.rfind("npy:", 0) == 0) return std::make_unique<PrecomputedBackbone>(name.substr(4));
-  if (name.rfind("onnx:", 0) == 0) {
-    affordance::OnnxBackboneConfig c;
-    c.model = name.substr(5);
-    c.input_size = vm["onnx-size"].as<int>();
-    c.layout = vm["onnx-layout"].as<std::string>();
+  const std::string spec = vm["backbone"].as<std::string>();
+  BackboneOptions options;
+  if (spec.rfind("onnx:", 0) == 0) {
     const auto mean = vm["onnx-mean"].as<std::vector<double>>(), std = vm["onnx-std"].as<std::vector<double>>();
     if (mean.size() != 3 || std.size() != 3) throw UsageError("--onnx-mean and --onnx-std take three values (R G B)");
-    std::copy(mean.begin(), mean.end(), c.mean.begin());
-    std::copy(std.begin(), std.end(), c.std.begin());
-    return affordance::MakeOnnxBackbone(c);
+    const auto text = [](const std::vector<double>& v) {
+      std::ostringstream os;
+      os.precision(17);
+      os << v[0] << " " << v[1] << " " << v[2];
+      return os.str();
+    };
+    options = {{"size", std::to_string(vm["onnx-size"].as<int>())},
+               {"layout", vm["onnx-layout"].as<std::string>()},
+               {"mean", text(mean)},
+               {"std", text(std)}};
   }
-  throw UsageError("--backbone must be embedded, onnx:MODEL.onnx or npy:FEATURES.npy, got '" + name + "'");
+  return MakeBackbone(spec, options);
 }
 
 int RunFeatures(const po::variables_map& vm) {
@@ -126,7 +129,7 @@ void PrintRow(const std::string& name, const affordance::AffordanceMetrics& m, b
 
 int RunAffordanceEval(const po::variables_map& vm) {
   const std::string ckpt = vm["checkpoint"].as<std::string>();
-  const affordance::CachedSet game = affordance::LoadCache(vm["features"].as<std::string>());
+  const affordance::CachedSet game = affordance::LoadCache(Required<std::string>(vm, "features", "for affordance eval"));
   std::vector<int64_t> train, val;
   affordance::SplitByEpisode(game, affordance::PretrainOptions{}.val_fraction, &train, &val);
   Rng init(vm["seed"].as<uint64_t>(), 1);
@@ -208,9 +211,6 @@ int RunAffordance(const po::variables_map& vm) {
 std::vector<Command> AffordanceCommands() {
   return {
       {"features", "frozen-backbone feature caches of labelled gameplay frames (or of task-replica demos)",
-       "g2p features --backbone embedded|onnx:MODEL.onnx|npy:F.npy (--labels LABELS.h5 [--recordings DIR] [--dr N] "
-       "[--stride S] | --demos "
-       "DEMOS.h5 ...) --out DIR [--fp16]",
        [](po::options_description& d, po::positional_options_description&) {
          d.add_options()("backbone", po::value<std::string>()->default_value("embedded"), "image backbone")(
              "labels", po::value<std::string>(), "g2p.labels/1 file (recordings beside it, or --recordings)")(
@@ -232,7 +232,6 @@ std::vector<Command> AffordanceCommands() {
        },
        RunFeatures},
       {"pretrain", "pre-train the affordance heads on a gameplay feature cache",
-       "g2p pretrain --features DIR --out CKPT.safetensors [--steps N] [--batch B] [--lr LR] [--seed S]",
        [](po::options_description& d, po::positional_options_description&) {
          d.add_options()("features", po::value<std::string>()->required(), "gameplay feature cache")(
              "out", po::value<std::string>()->required(), "best checkpoint (and OUT.last.safetensors, OUT.jsonl)")(
@@ -244,8 +243,6 @@ std::vector<Command> AffordanceCommands() {
        },
        RunPretrain},
       {"affordance", "evaluate (PCK, sub-goal errors, overlays) or run the affordance heads",
-       "g2p affordance eval --checkpoint CKPT --features DIR [--target DIR] [--viz DIR] [--json]\n"
-       "       g2p affordance predict --checkpoint CKPT --features-npy F.npy --out DIR",
        [](po::options_description& d, po::positional_options_description& p) {
          d.add_options()("action", po::value<std::string>(), "eval or predict")(
              "checkpoint", po::value<std::string>()->required(), "heads checkpoint (.safetensors)")(
@@ -262,5 +259,7 @@ std::vector<Command> AffordanceCommands() {
        RunAffordance},
   };
 }
+
+G2P_REGISTER_COMMANDS(AffordanceCommands);
 
 }  // namespace g2p::cli

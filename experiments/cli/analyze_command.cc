@@ -152,7 +152,6 @@ int RunAnalyze(const po::variables_map& vm) {
 
 Command AnalyzeCommand() {
   return {"analyze", "Table V: label quality and behavioural diversity of gameplay, beside scripted robot demos",
-          "g2p analyze [--demos DEMOS.h5 ...] REC.h5 ... [--json] [--threads N]",
           [](po::options_description& d, po::positional_options_description& p) {
             d.add_options()("files", po::value<std::vector<std::string>>()->multitoken(), "gameplay recordings")(
                 "demos", po::value<std::vector<std::string>>()->multitoken(), "robomimic-layout demos files")(
@@ -161,5 +160,7 @@ Command AnalyzeCommand() {
           },
           RunAnalyze};
 }
+
+G2P_REGISTER_COMMANDS(AnalyzeCommand);
 
 }  // namespace g2p::cli

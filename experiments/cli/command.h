@@ -1,10 +1,14 @@
-// A `g2p` subcommand: its name, one-line summary, its options and what it runs.
+// A `g2p` subcommand: its name, one-line summary, its options and what it runs. Each command's
+// file registers it (G2P_REGISTER_COMMANDS at the bottom), so adding a command touches one file;
+// its usage line is generated from its option table, so the two cannot drift apart.
 #pragma once
 
 #include <boost/program_options.hpp>
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "core/util/registry.h"
 
 namespace g2p::cli {
 
@@ -13,24 +17,29 @@ namespace po = boost::program_options;
 struct Command {
   std::string name;
   std::string summary;
-  std::string usage;  // e.g. "g2p bench SUITE [--threads N] [--json]"
   // Adds the command's options and positional arguments (--help and --threads are added for it).
   std::function<void(po::options_description&, po::positional_options_description&)> options;
   std::function<int(const po::variables_map&)> run;  // returns the exit code
 };
 
-// Every command of the program, in the order `g2p --help` lists them.
-const std::vector<Command>& Commands();
-std::vector<Command> KitchenCommands();  // kitchen_commands.cc: play, inspect, segment
-Command RenderCommand();                 // render_command.cc (the one file that includes OpenCV)
-Command ExtractCommand();                // extract_command.cc
-Command AnalyzeCommand();                // analyze_command.cc
-std::vector<Command> RobotCommands();    // robot_commands.cc: demos, eval
-std::vector<Command> AffordanceCommands();  // affordance_commands.cc: features, pretrain, affordance
-Command ReproduceCommand();  // reproduce_command.cc: the main job
+// Every registered command, listed by `g2p --help` in name order.
+Registry<Command>& Commands();
 
-// The closest of `candidates` to `word` by edit distance, or "" if none is close.
-std::string DidYouMean(const std::string& word, const std::vector<std::string>& candidates);
+// "g2p NAME POSITIONAL... --required ARG [--optional ARG] [--flag]", from the option table.
+std::string Synopsis(const std::string& name, const po::options_description& desc,
+                     const po::positional_options_description& positional);
+
+struct CommandRegistrar {
+  explicit CommandRegistrar(std::vector<Command> commands);
+  explicit CommandRegistrar(Command command) : CommandRegistrar(std::vector<Command>{std::move(command)}) {}
+};
+#define G2P_CLI_CONCAT2(a, b) a##b
+#define G2P_CLI_CONCAT(a, b) G2P_CLI_CONCAT2(a, b)
+// At namespace scope in the command's file: G2P_REGISTER_COMMANDS(RobotCommands) registers what
+// RobotCommands() returns (one Command or a vector of them). The g2p program links its library
+// whole, so a registration nothing else references is kept.
+#define G2P_REGISTER_COMMANDS(factory) \
+  static const ::g2p::cli::CommandRegistrar G2P_CLI_CONCAT(g2p_command_registrar_, __LINE__)(factory())
 
 // Exit codes: 0 success, 1 a failure while running, 2 a usage error (unknown command, option or value).
 inline constexpr int kExitUsage = 2;
@@ -39,5 +48,13 @@ inline constexpr int kExitUsage = 2;
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+// A required value of `vm`, or a UsageError naming the option (instead of boost::bad_any_cast).
+template <typename T>
+const T& Required(const po::variables_map& vm, const std::string& option, const std::string& context = "") {
+  if (!vm.count(option) || vm[option].empty())
+    throw UsageError("--" + option + " is required" + (context.empty() ? "" : " " + context));
+  return vm[option].as<T>();
+}
 
 }  // namespace g2p::cli

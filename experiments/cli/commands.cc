@@ -1,4 +1,6 @@
-// The table of `g2p` commands.
+// The command registry, generated usage lines, and `g2p bench`.
+#include <algorithm>
+#include <cctype>
 #include <iostream>
 
 #include "core/util/check.h"
@@ -29,9 +31,7 @@ int RunBench(const po::variables_map& vm) {
     return 0;
   }
   if (suite != "core") {
-    const std::string guess = DidYouMean(suite, {"core", "kitchen", "render", "sim"});
-    throw UsageError("unknown bench suite '" + suite + "'." + (guess.empty() ? "" : " Did you mean '" + guess + "'?") +
-                     " Available: core, kitchen, render, sim.");
+    FailUnknownName("bench suite", suite, {"core", "kitchen", "render", "sim"});
   }
   bench::CoreResults r;
   try {
@@ -43,33 +43,59 @@ int RunBench(const po::variables_map& vm) {
   return 0;
 }
 
+
+Command BenchCommand() {
+  return {"bench", "measure throughput of a subsystem (suites: core, kitchen, render, sim)",
+          [](po::options_description& d, po::positional_options_description& p) {
+            d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core, kitchen, render, sim")(
+                "json", "print one JSON object instead of a table")(
+                "seconds", po::value<double>()->default_value(3.0), "minimum timed seconds per workload")(
+                "only", po::value<std::string>()->default_value(""), "run one workload, by its JSON key");
+            p.add("suite", 1);
+          },
+          RunBench};
+}
+
 }  // namespace
 
-const std::vector<Command>& Commands() {
-  static const std::vector<Command> commands = [] {
-    std::vector<Command> all = {
-        {"bench", "measure throughput of a subsystem (suites: core, kitchen, render, sim)",
-         "g2p bench SUITE [--threads N] [--json] [--seconds S] [--only KEY]",
-         [](po::options_description& d, po::positional_options_description& p) {
-           d.add_options()("suite", po::value<std::string>()->required(),
-                           "what to measure: core, kitchen, render, sim")(
-               "json", "print one JSON object instead of a table")("seconds", po::value<double>()->default_value(3.0),
-                                                                   "minimum timed seconds per workload")(
-               "only", po::value<std::string>()->default_value(""), "run one workload, by its JSON key");
-           p.add("suite", 1);
-         },
-         RunBench},
-    };
-    for (auto& c : KitchenCommands()) all.push_back(std::move(c));
-    all.push_back(RenderCommand());
-    all.push_back(ExtractCommand());
-    all.push_back(AnalyzeCommand());
-    for (Command& c : RobotCommands()) all.push_back(std::move(c));
-    for (Command& c : AffordanceCommands()) all.push_back(std::move(c));
-    all.push_back(ReproduceCommand());
-    return all;
-  }();
+Registry<Command>& Commands() {
+  static Registry<Command> commands("command");
   return commands;
 }
+
+CommandRegistrar::CommandRegistrar(std::vector<Command> commands) {
+  for (Command& c : commands) {
+    const std::string name = c.name;  // Add takes the entry by value: read the name before the move
+    Commands().Add(name, std::move(c));
+  }
+}
+
+std::string Synopsis(const std::string& name, const po::options_description& desc,
+                     const po::positional_options_description& positional) {
+  std::string s = "g2p " + name;
+  std::vector<std::string> positional_names;
+  for (unsigned i = 0; i < positional.max_total_count() && i < 8; ++i) {
+    const std::string& p = positional.name_for_position(i);
+    if (positional_names.empty() || positional_names.back() != p) positional_names.push_back(p);
+  }
+  const bool unbounded = positional.max_total_count() > 8;
+  const auto placeholder = [](std::string n) {
+    for (char& c : n) c = c == '-' ? '_' : static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    return n;
+  };
+  for (const auto& p : positional_names)
+    s += " " + placeholder(p) + (unbounded && p == positional_names.back() ? " ..." : "");
+  for (const auto& o : desc.options()) {
+    const std::string& n = o->long_name();
+    if (n == "help" || std::find(positional_names.begin(), positional_names.end(), n) != positional_names.end())
+      continue;
+    const auto* sem = o->semantic().get();
+    const std::string arg = sem->max_tokens() > 0 ? " " + placeholder(n) : "";
+    s += sem->is_required() ? " --" + n + arg : " [--" + n + arg + "]";
+  }
+  return s;
+}
+
+G2P_REGISTER_COMMANDS(BenchCommand);
 
 }  // namespace g2p::cli

@@ -64,7 +64,6 @@ int RunExtract(const po::variables_map& vm) {
 Command ExtractCommand() {
   return {
       "extract", "grasp intervals, contact labels (Eq. 1) and sub-goals (Eq. 2) into a g2p.labels/1 file",
-      "g2p extract --out LABELS.h5 REC.h5 ... [--thresholds bimodal|percentile] [--refine] [--threads N]",
       [](po::options_description& d, po::positional_options_description& p) {
         d.add_options()("out", po::value<std::string>()->required(), "labels file to write")(
             "files", po::value<std::vector<std::string>>()->required()->multitoken(), "recordings")(
@@ -77,5 +76,7 @@ Command ExtractCommand() {
       },
       RunExtract};
 }
+
+G2P_REGISTER_COMMANDS(ExtractCommand);
 
 }  // namespace g2p::cli

@@ -100,7 +100,6 @@ int RunSegment(const po::variables_map& vm) {
 std::vector<Command> KitchenCommands() {
   return {
       {"play", "simulated players play the kitchen replica; one g2p.recording/1 per session",
-       "g2p play --players P --minutes M --seed S --out DIR [--layout L] [--threads N]",
        [](po::options_description& d, po::positional_options_description&) {
          d.add_options()("players", po::value<int>()->default_value(2), "sessions, one player each")(
              "minutes", po::value<double>()->default_value(1.0), "minutes of play per session")(
@@ -111,14 +110,13 @@ std::vector<Command> KitchenCommands() {
              "play only this recipe (default: the campaign picks)");
        },
        RunPlay},
-      {"inspect", "summarise recordings: duration, recipes, subtasks, grasps, dropouts", "g2p inspect FILE.h5 ...",
+      {"inspect", "summarise recordings: duration, recipes, subtasks, grasps, dropouts",
        [](po::options_description& d, po::positional_options_description& p) {
          d.add_options()("files", po::value<std::vector<std::string>>()->required()->multitoken(), "recordings");
          p.add("files", -1);
        },
        RunInspect},
       {"segment", "gameplay-driven segmentation: a CSV of subtask segments beside each recording",
-       "g2p segment FILE.h5 ...",
        [](po::options_description& d, po::positional_options_description& p) {
          d.add_options()("files", po::value<std::vector<std::string>>()->required()->multitoken(), "recordings");
          p.add("files", -1);
@@ -126,5 +124,7 @@ std::vector<Command> KitchenCommands() {
        RunSegment},
   };
 }
+
+G2P_REGISTER_COMMANDS(KitchenCommands);
 
 }  // namespace g2p::cli

@@ -1,4 +1,5 @@
 // g2p: the command-line program. Global options, subcommand dispatch and usage errors.
+#include <algorithm>
 #include <iostream>
 #include <sstream>
 
@@ -10,38 +11,28 @@
 namespace g2p::cli {
 namespace {
 
-std::string CommandList() {
-  std::ostringstream os;
-  for (const auto& c : Commands())
-    os << "  " << c.name << std::string(12 - std::min<size_t>(11, c.name.size()), ' ') << c.summary << "\n";
-  return os.str();
-}
-
 std::vector<std::string> CommandNames() {
-  std::vector<std::string> names;
-  for (const auto& c : Commands()) names.push_back(c.name);
+  std::vector<std::string> names = Commands().Names();
+  std::sort(names.begin(), names.end());
   return names;
 }
 
 void PrintUsage(std::ostream& os) {
   os << "g2p " << Version() << ": gameplay to robot-policy priors (game2policy)\n\n"
      << "usage: g2p [--threads N] COMMAND [options]\n       g2p COMMAND --help\n       g2p --version\n\n"
-     << "commands:\n"
-     << CommandList()
-     << "\nglobal options:\n  --threads N  bound the whole process to N threads (default: all cores)\n";
-}
-
-std::string Join(const std::vector<std::string>& v) {
-  std::string s;
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
-  return s;
+     << "commands:\n";
+  for (const auto& name : CommandNames())
+    os << "  " << name << std::string(12 - std::min<size_t>(11, name.size()), ' ') << Commands().Get(name).summary
+       << "\n";
+  os << "\nglobal options:\n  --threads N  bound the whole process to N threads (default: all cores)\n";
 }
 
 int UnknownCommand(const std::string& name) {
-  std::cerr << "g2p: unknown command '" << name << "'.";
-  const std::string guess = DidYouMean(name, CommandNames());
-  if (!guess.empty()) std::cerr << " Did you mean '" << guess << "'?";
-  std::cerr << " Available: " << Join(CommandNames()) << ".\nRun 'g2p --help' for usage.\n";
+  try {
+    FailUnknownName("command", name, CommandNames());
+  } catch (const UnknownName& e) {
+    std::cerr << "g2p: " << e.what() << "\nRun 'g2p --help' for usage.\n";
+  }
   return kExitUsage;
 }
 
@@ -61,18 +52,18 @@ int RunCommand(const Command& cmd, const std::vector<std::string>& args, int glo
   try {
     po::store(po::command_line_parser(args).options(desc).positional(positional).run(), vm);
     if (vm.count("help")) {
-      std::cout << "usage: " << cmd.usage << "\n" << cmd.summary << "\n\n" << desc;
+      std::cout << "usage: " << Synopsis(cmd.name, desc, positional) << "\n" << cmd.summary << "\n\n" << desc;
       return 0;
     }
     po::notify(vm);
   } catch (const po::unknown_option& e) {
     const std::string guess = DidYouMean(e.get_option_name(), OptionNames(desc));
-    std::cerr << "g2p " << cmd.name << ": unknown option '" << e.get_option_name() << "'."
-              << (guess.empty() ? "" : " Did you mean '" + guess + "'?") << "\n"
+    std::cerr << "g2p " << cmd.name << ": unknown option '" << e.get_option_name() << "'"
+              << (guess.empty() ? "." : "; did you mean '" + guess + "'?") << "\n"
               << desc;
     return kExitUsage;
   } catch (const po::error& e) {
-    std::cerr << "g2p " << cmd.name << ": " << e.what() << "\nusage: " << cmd.usage << "\n";
+    std::cerr << "g2p " << cmd.name << ": " << e.what() << "\nusage: " << Synopsis(cmd.name, desc, positional) << "\n";
     return kExitUsage;
   }
   const int threads = vm["threads"].as<int>();
@@ -84,6 +75,9 @@ int RunCommand(const Command& cmd, const std::vector<std::string>& args, int glo
   try {
     return cmd.run(vm);
   } catch (const UsageError& e) {
+    std::cerr << "g2p " << cmd.name << ": " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const UnknownName& e) {  // a wrong task, learner, backbone… name given as a value
     std::cerr << "g2p " << cmd.name << ": " << e.what() << "\n";
     return kExitUsage;
   } catch (const std::exception& e) {
@@ -125,8 +119,7 @@ int Main(int argc, char** argv) {
     PrintUsage(std::cerr);
     return kExitUsage;
   }
-  for (const auto& c : Commands())
-    if (c.name == args[0]) return RunCommand(c, {args.begin() + 1, args.end()}, threads);
+  if (const Command* c = Commands().Find(args[0])) return RunCommand(*c, {args.begin() + 1, args.end()}, threads);
   return UnknownCommand(args[0]);
 }
 

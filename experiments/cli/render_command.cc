@@ -79,7 +79,6 @@ int RunRender(const po::variables_map& vm) {
 
 Command RenderCommand() {
   return {"render", "egocentric video of a recording with hand skeletons and prompts (mp4)",
-          "g2p render FILE.h5 --out FILE.mp4 [--from S --to S]",
           [](po::options_description& d, po::positional_options_description& p) {
             d.add_options()("file", po::value<std::string>()->required(), "recording")(
                 "out", po::value<std::string>()->required(), "video to write (.mp4)")(
@@ -89,5 +88,7 @@ Command RenderCommand() {
           },
           RunRender};
 }
+
+G2P_REGISTER_COMMANDS(RenderCommand);
 
 }  // namespace g2p::cli

@@ -212,7 +212,6 @@ int RunReproduce(const po::variables_map& vm) {
 
 Command ReproduceCommand() {
   return {"reproduce", "run the pipeline end to end on a profile and report (the main job)",
-          "g2p reproduce --profile quick|full|smoke [--seed S] [--out DIR] [--threads N]",
           [](po::options_description& d, po::positional_options_description&) {
             d.add_options()("profile", po::value<std::string>()->default_value("quick"),
                             "quick (minutes), full (an hour of play; about half an hour) or smoke (seconds)")(
@@ -221,5 +220,7 @@ Command ReproduceCommand() {
           },
           RunReproduce};
 }
+
+G2P_REGISTER_COMMANDS(ReproduceCommand);
 
 }  // namespace g2p::cli

@@ -14,28 +14,17 @@
 #include "experiments/cli/command.h"
 #include "experiments/pipeline/stages.h"
 #include "experiments/video/mp4_writer.h"
+#include "sim_bullet/tasks/demonstrator.h"
 #include "sim_bullet/tasks/rollout.h"
 
 namespace g2p::cli {
 namespace {
 
 using tasks::TaskSpec;
-
-std::vector<std::string> TaskNames() {
-  std::vector<std::string> names;
-  for (const auto& t : tasks::Tasks()) names.push_back(t->name());
-  return names;
-}
+using tasks::TaskNames;
 
 const TaskSpec& TaskOption(const po::variables_map& vm) {
-  const std::string name = vm["task"].as<std::string>();
-  for (const auto& t : tasks::Tasks())
-    if (t->name() == name) return *t;
-  std::string list;
-  for (const auto& n : TaskNames()) list += (list.empty() ? "" : ", ") + n;
-  const std::string near = DidYouMean(name, TaskNames());
-  throw UsageError("unknown task '" + name + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
-                   ". Tasks: " + list);
+  return tasks::FindTask(vm["task"].as<std::string>());
 }
 
 int RunDemos(const po::variables_map& vm) {
@@ -58,7 +47,7 @@ struct PolicyFactory {
   std::string kind;  // scripted, zero, replay
   DemosFile replay;
   std::unique_ptr<tasks::Policy> Make(const tasks::TaskInstance& env, int rollout) const {
-    if (kind == "scripted") return std::make_unique<tasks::ScriptedTaskPolicy>(env, env.seed());
+    if (kind == "scripted") return std::make_unique<tasks::ScriptedDemonstrator>(env, env.seed());
     if (kind == "zero") return std::make_unique<tasks::ZeroPolicy>();
     const Demo& d = replay.demos[rollout % replay.demos.size()];
     std::vector<robot::Action> actions(d.steps);
@@ -161,30 +150,22 @@ int RunEval(const po::variables_map& vm) {
   return 0;
 }
 
-std::string TaskList() {
-  std::string s;
-  for (const auto& n : TaskNames()) s += (s.empty() ? "" : "|") + n;
-  return s;
-}
 
 }  // namespace
 
 std::vector<Command> RobotCommands() {
   return {
       {"demos", "scripted demonstrations of a task replica into a robomimic-layout HDF5 file",
-       "g2p demos --task " + TaskList() + " --num N --seed S --out FILE.h5 [--threads N]",
        [](po::options_description& d, po::positional_options_description&) {
-         d.add_options()("task", po::value<std::string>()->required(), "task replica")(
+         d.add_options()("task", po::value<std::string>()->required(), ("task replica: " + JoinNames(TaskNames())).c_str())(
              "num", po::value<int>()->default_value(50), "successful demos to keep")(
              "seed", po::value<uint64_t>()->default_value(0), "first task-instance seed")(
              "out", po::value<std::string>()->required(), "demos file to write");
        },
        RunDemos},
       {"eval", "rollouts of a policy in a task replica: success rate, steps, videos",
-       "g2p eval --task T --policy scripted|zero|replay:FILE.h5|CHECKPOINT --rollouts R --seed S [--video DIR] "
-       "[--json] [--threads N]",
        [](po::options_description& d, po::positional_options_description&) {
-         d.add_options()("task", po::value<std::string>()->required(), "task replica")(
+         d.add_options()("task", po::value<std::string>()->required(), ("task replica: " + JoinNames(TaskNames())).c_str())(
              "policy", po::value<std::string>()->default_value("scripted"), "what acts")(
              "rollouts", po::value<int>()->default_value(50), "rollouts, one world each, in parallel")(
              "seed", po::value<uint64_t>()->default_value(1000), "rollout i runs task-instance seed S+i")(
@@ -194,5 +175,7 @@ std::vector<Command> RobotCommands() {
        RunEval},
   };
 }
+
+G2P_REGISTER_COMMANDS(RobotCommands);
 
 }  // namespace g2p::cli

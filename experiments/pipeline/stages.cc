@@ -11,6 +11,7 @@
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"
 #include "sim_bullet/kitchen/session.h"
+#include "sim_bullet/tasks/demonstrator.h"
 #include "sim_bullet/tasks/rollout.h"
 
 namespace g2p::pipeline {
@@ -119,7 +120,7 @@ DemosResult ScriptedDemos(const tasks::TaskSpec& task, int n, uint64_t seed, con
     ParallelFor(batch, 1, [&](int64_t lo, int64_t hi) {
       for (int64_t i = lo; i < hi; ++i) {
         tasks::TaskInstance env(task, seed + r.attempts + i);
-        tasks::ScriptedTaskPolicy policy(env, seed + r.attempts + i);
+        tasks::ScriptedDemonstrator policy(env, seed + r.attempts + i);
         tasks::RolloutOptions options;
         options.record = true;
         ok[i] = tasks::Rollout(env, policy, options, &demos[i]).success;

@@ -11,11 +11,21 @@ namespace {
 
 constexpr Conv2dArgs kSame3x3{.pad_h = 1, .pad_w = 1};
 
-// Σ_i mask_i · v_i / max(1, Σ mask): the mean over valid frames, 0 when none are valid.
-Var MaskedMean(const Var& per_frame, const Tensor& mask) {
-  double count = 0;
-  for (int64_t i = 0; i < mask.numel(); ++i) count += mask.data()[i];
-  return Scale(Sum(per_frame * Constant(mask)), 1.0 / std::max(1.0, count));
+// The rows whose mask is 1. Masked terms select these rows *before* computing anything: a
+// masked-out row may hold targets no term is defined on (a zero 6-D rotation, whose
+// Gram–Schmidt is NaN), and Σ mask·v would let 0·NaN = NaN through to the loss and gradients.
+std::vector<int64_t> ValidRows(const Tensor& mask) {
+  std::vector<int64_t> rows;
+  for (int64_t i = 0; i < mask.numel(); ++i)
+    if (mask.data()[i] > 0.5f) rows.push_back(i);
+  return rows;
+}
+
+Var Rows(const Var& x, const std::vector<int64_t>& rows) {
+  return IndexSelect(x, 0, rows);
+}
+Var Rows(const Tensor& x, const std::vector<int64_t>& rows) {
+  return IndexSelect(Constant(x.Contiguous()), 0, rows);
 }
 
 }  // namespace
@@ -59,16 +69,24 @@ LossTerms AffordanceLoss(const HeadsOutput& out, const HeadsTargets& t) {
       t.heatmap.shape() == out.heatmap.shape() && t.uv.shape() == Shape({n, 2}) && t.subgoal.shape() == Shape({n, 9}),
       ToString(t.heatmap.shape()), ToString(out.heatmap.shape()), ToString(t.uv.shape()), ToString(t.subgoal.shape()));
   LossTerms l;
-  // Softmax cross-entropy over the cells against the normalised Gaussian.
-  const Var logp = LogSoftmax(Reshape(out.heatmap, {n, cells}), 1);
-  l.heatmap = MaskedMean(Neg(Sum(logp * Constant(t.heatmap.Reshape({n, cells})), {1})), t.contact_valid);
-  const Var duv = SpatialSoftArgmax(out.heatmap) - Constant(t.uv);
-  l.coord = MaskedMean(Sum(duv * duv, {1}), t.contact_valid);
-  const Var dpos = Slice(out.subgoal, 1, 0, 3) - Constant(t.subgoal.Slice(1, 0, 3).Contiguous());
-  l.position = MaskedMean(Sum(dpos * dpos, {1}), t.subgoal_valid);
-  l.rotation =
-      MaskedMean(GeodesicDistance6d(Slice(out.subgoal, 1, 3, 9), Constant(t.subgoal.Slice(1, 3, 9).Contiguous())),
-                 t.subgoal_valid);
+  const Var zero = Constant(Tensor::Zeros({}));
+  const std::vector<int64_t> contact = ValidRows(t.contact_valid), subgoal = ValidRows(t.subgoal_valid);
+  l.heatmap = l.coord = l.position = l.rotation = zero;  // a term with no valid row is 0
+  if (!contact.empty()) {
+    const Var logits = Rows(out.heatmap, contact);  // [n_c, 64, 64]
+    const int64_t nc = static_cast<int64_t>(contact.size());
+    // Softmax cross-entropy over the cells against the normalised Gaussian.
+    const Var logp = LogSoftmax(Reshape(logits, {nc, cells}), 1);
+    l.heatmap = Mean(Neg(Sum(logp * Reshape(Rows(t.heatmap, contact), {nc, cells}), {1})));
+    const Var duv = SpatialSoftArgmax(logits) - Rows(t.uv, contact);
+    l.coord = Mean(Sum(duv * duv, {1}));
+  }
+  if (!subgoal.empty()) {
+    const Var pred = Rows(out.subgoal, subgoal), target = Rows(t.subgoal, subgoal);  // [n_s, 9]
+    const Var dpos = Slice(pred, 1, 0, 3) - Slice(target, 1, 0, 3);
+    l.position = Mean(Sum(dpos * dpos, {1}));
+    l.rotation = Mean(GeodesicDistance6d(Slice(pred, 1, 3, 9), Slice(target, 1, 3, 9)));
+  }
   l.total = l.heatmap + l.coord + l.position + l.rotation;
   return l;
 }

@@ -3,34 +3,23 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "core/io/safetensors.h"
+#include "core/nn/checkpoint.h"
 #include "core/optim/optimizer.h"
 #include "core/random/rng.h"
 #include "core/util/check.h"
+#include "core/util/hash.h"
+#include "core/util/registry.h"
 
 namespace g2p::affordance {
 namespace {
 
-std::map<std::string, Tensor> ModuleTensors(const Module& m) {
-  std::map<std::string, Tensor> out;
-  for (const auto& [name, p] : m.NamedParameters()) out[name] = p.value();
-  return out;
-}
-
-void LoadModuleTensors(Module& m, const std::map<std::string, Tensor>& t, const std::string& path) {
-  for (auto& [name, p] : m.NamedParameters()) {
-    const auto it = t.find(name);
-    if (it == t.end()) G2P_FAIL(path, ": tensor '", name, "' missing");
-    if (it->second.shape() != p.shape())
-      G2P_FAIL(path, ": tensor '", name, "' has shape ", ToString(it->second.shape()), ", expected ",
-               ToString(p.shape()));
-    std::copy(it->second.data(), it->second.data() + it->second.numel(), p.mutable_value().data());
-  }
-}
+constexpr const char* kLearnerName = "affordance";
 
 nlohmann::json MetricsJson(const AffordanceMetrics& m) {
   return {{"pck2", m.pck2},
@@ -41,7 +30,128 @@ nlohmann::json MetricsJson(const AffordanceMetrics& m) {
           {"contacts", m.contacts}};
 }
 
+// A non-finite loss or gradient would poison every weight through Adam's moments (and clipping
+// does not catch NaN): stop with the step and the term instead.
+void CheckFinite(int64_t step, const LossTerms& l, double grad_norm) {
+  const std::pair<const char*, const Var*> terms[] = {
+      {"heatmap", &l.heatmap}, {"coord", &l.coord}, {"position", &l.position}, {"rotation", &l.rotation}};
+  for (const auto& [name, v] : terms)
+    if (!std::isfinite(v->value().data()[0]))
+      G2P_FAIL("pre-training step ", step + 1, ": loss term '", name, "' is ", v->value().data()[0],
+               " (non-finite features or targets?)");
+  if (!std::isfinite(grad_norm))
+    G2P_FAIL("pre-training step ", step + 1, ": the gradient norm is ", grad_norm, " (non-finite gradient)");
+}
+
+// The run's state between steps.
+struct Run {
+  Rng init;  // declared first: the heads draw their initial weights from it
+  AffordanceHeads heads;
+  AdamW opt;
+  CheckpointInfo info;  // learner, config, step; extra: best_val_pck8, best_step
+  double best = -1;
+
+  Run(int64_t channels, const PretrainOptions& o, std::string config)
+      : init(o.seed, 1), heads(channels, init), opt({{"heads", heads.Parameters(), o.lr, o.weight_decay}}) {
+    info.learner = kLearnerName;
+    info.config = std::move(config);
+  }
+};
+
+// Resumes from `last` if it holds this run; refuses a checkpoint of another run.
+bool Resume(const std::string& last, Run& run, PretrainResult& result) {
+  if (!std::filesystem::exists(last)) return false;
+  const CheckpointInfo stored = ReadCheckpointInfo(last);
+  CheckSameRun(last, stored, kLearnerName, run.info.config,
+               JoinNames(CanonicalDifferences(run.info.config, stored.config), "; "));
+  run.info = LoadCheckpoint(last, run.heads, &run.opt, kLearnerName);
+  run.best = std::stod(run.info.extra.at("best_val_pck8"));
+  result.best_step = std::stoll(run.info.extra.at("best_step"));
+  result.resumed = true;
+  return true;
+}
+
+LossTerms TrainStep(const CachedSet& data, const std::vector<int64_t>& train, const PretrainOptions& o,
+                    const Schedule& schedule, int64_t step, Run& run) {
+  Rng rng(o.seed, 1000 + static_cast<uint64_t>(step));  // the batch depends on (seed, step) only
+  std::vector<int64_t> rows(o.batch);
+  for (auto& r : rows) r = train[static_cast<size_t>(rng.Integer(0, static_cast<int64_t>(train.size())))];
+  const LossTerms loss =
+      AffordanceLoss(run.heads(Var(GatherFeatures(data.features, rows))), GatherTargets(data.targets, rows, o.sigma_cells));
+  run.opt.ZeroGrad();
+  loss.total.Backward();
+  CheckFinite(step, loss, ClipGradNorm(run.heads.Parameters(), 1.0));
+  run.opt.SetLrFactor(schedule.Factor(step));
+  run.opt.Step();
+  return loss;
+}
+
+// Validation, the best checkpoint (o.out) when it improves, and the resumable one (OUT.last).
+void Validate(const CachedSet& data, const std::vector<int64_t>& val, const PretrainOptions& o, Run& run,
+              PretrainResult& result, PretrainProgress& p, nlohmann::json& line) {
+  const AffordanceMetrics m = Evaluate(run.heads, data.features, data.targets, val);
+  p.val_pck8 = m.pck8;
+  line["val"] = MetricsJson(m);
+  run.info.step = p.step;
+  if (m.pck8 > run.best) {
+    run.best = m.pck8;
+    result.best = m;
+    result.best_step = p.step;
+    CheckpointInfo best = run.info;
+    best.extra = {{"val_pck8", std::to_string(m.pck8)}, {"channels", std::to_string(data.features.size(1))}};
+    SaveCheckpoint(o.out, run.heads, nullptr, best);
+  }
+  run.info.extra = {{"best_val_pck8", std::to_string(run.best)}, {"best_step", std::to_string(result.best_step)}};
+  SaveCheckpoint(o.out + ".last.safetensors", run.heads, &run.opt, run.info);
+}
+
+// The JSONL log, opened for this run: on resume the lines past the checkpoint's step (written
+// before a kill, redone now) are dropped, so the log holds every step once.
+std::ofstream OpenLog(const std::string& path, int64_t start) {
+  if (start == 0) return std::ofstream(path, std::ios::trunc);
+  std::vector<std::string> kept;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line, nullptr, false);
+    if (j.is_object() && j.value("step", int64_t{0}) <= start) kept.push_back(line);
+  }
+  in.close();
+  std::ofstream out(path, std::ios::trunc);
+  for (const auto& line : kept) out << line << "\n";
+  return out;
+}
+
+void Record(PretrainProgress& p, const LossTerms& loss) {
+  p.loss = loss.total.value().data()[0];
+  p.heatmap = loss.heatmap.value().data()[0];
+  p.coord = loss.coord.value().data()[0];
+  p.position = loss.position.value().data()[0];
+  p.rotation = loss.rotation.value().data()[0];
+}
+
 }  // namespace
+
+ConfigSchema PretrainSchema(PretrainOptions& o) {
+  ConfigSchema s("pretrain");
+  s.Add("steps", &o.steps, "optimiser steps");
+  s.Add("batch", &o.batch, "samples per step");
+  s.Add("lr", &o.lr, "peak learning rate (AdamW)");
+  s.Add("weight_decay", &o.weight_decay, "AdamW's decoupled weight decay");
+  s.Add("warmup", &o.warmup, "linear warm-up steps before the cosine decay");
+  s.Add("sigma_cells", &o.sigma_cells, "σ of the Gaussian heatmap target, in cells of 64");
+  s.Add("val_fraction", &o.val_fraction, "fraction of episodes held out for validation");
+  s.Add("eval_every", &o.eval_every, "steps between validations (and checkpoints)");
+  s.Add("seed", &o.seed, "initialisation and batch draws");
+  return s;
+}
+
+std::string PretrainConfig(const CachedSet& data, const PretrainOptions& o) {
+  PretrainOptions copy = o;
+  uint64_t h = HashBytes(data.features.data(), static_cast<size_t>(data.features.numel()) * sizeof(float));
+  h = HashBytes(data.targets.data(), static_cast<size_t>(data.targets.numel()) * sizeof(float), h);
+  return PretrainSchema(copy).Canonical() + "data_content_hash=" + Hex64(h) + "\nchannels=" +
+         std::to_string(data.features.size(1)) + "\n";
+}
 
 void SplitByEpisode(const CachedSet& data, double val_fraction, std::vector<int64_t>* train,
                     std::vector<int64_t>* val) {
@@ -68,81 +178,30 @@ PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
              data.episodes.size());
   result.train_rows = static_cast<int64_t>(train.size());
   result.val_rows = static_cast<int64_t>(val.size());
-  Rng init(o.seed, 1);
-  AffordanceHeads heads(data.features.size(1), init);
-  Adam opt = AdamW({{"heads", heads.Parameters(), o.lr, o.weight_decay}});
+  Run run(data.features.size(1), o, PretrainConfig(data, o));
+  const int64_t start = Resume(o.out + ".last.safetensors", run, result) ? run.info.step : 0;
   const Schedule schedule{Schedule::Kind::kWarmupCosine, o.warmup, o.steps};
-  const std::string last = o.out + ".last.safetensors", log_path = o.out + ".jsonl";
-  int64_t start = 0;
-  double best = -1;
-  if (std::filesystem::exists(last)) {  // resume
-    const SafetensorsFile f = LoadSafetensors(last);
-    LoadModuleTensors(heads, f.tensors, last);
-    opt.LoadStateTensors(f.tensors);
-    start = std::stoll(f.metadata.at("step"));
-    best = std::stod(f.metadata.at("best_val_pck8"));
-    result.best_step = std::stoll(f.metadata.at("best_step"));
-    result.resumed = true;
-  }
-  std::ofstream log(log_path, start > 0 ? std::ios::app : std::ios::trunc);
+  std::ofstream log = OpenLog(o.out + ".jsonl", start);
   const auto t0 = std::chrono::steady_clock::now();
   PretrainProgress p;
   p.steps = o.steps;
   for (int64_t step = start; step < o.steps; ++step) {
-    Rng rng(o.seed, 1000 + static_cast<uint64_t>(step));  // the batch depends on (seed, step) only
-    std::vector<int64_t> rows(o.batch);
-    for (auto& r : rows) r = train[static_cast<size_t>(rng.Integer(0, static_cast<int64_t>(train.size())))];
-    const LossTerms loss = AffordanceLoss(heads(Var(GatherFeatures(data.features, rows))),
-                                          GatherTargets(data.targets, rows, o.sigma_cells));
-    opt.ZeroGrad();
-    loss.total.Backward();
-    ClipGradNorm(heads.Parameters(), 1.0);
-    opt.SetLrFactor(schedule.Factor(step));
-    opt.Step();
+    Record(p, TrainStep(data, train, o, schedule, step, run));
     p.step = step + 1;
-    p.loss = loss.total.value().data()[0];
-    p.heatmap = loss.heatmap.value().data()[0];
-    p.coord = loss.coord.value().data()[0];
-    p.position = loss.position.value().data()[0];
-    p.rotation = loss.rotation.value().data()[0];
     p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const bool evaluate = p.step % o.eval_every == 0 || p.step == o.steps;
-    nlohmann::json line = {{"step", p.step},
-                           {"loss", p.loss},
-                           {"heatmap", p.heatmap},
-                           {"coord", p.coord},
-                           {"position", p.position},
-                           {"rotation", p.rotation},
+    nlohmann::json line = {{"step", p.step},         {"loss", p.loss},         {"heatmap", p.heatmap},
+                           {"coord", p.coord},       {"position", p.position}, {"rotation", p.rotation},
                            {"lr_factor", schedule.Factor(step)}};
-    if (evaluate) {
-      const AffordanceMetrics m = Evaluate(heads, data.features, data.targets, val);
-      p.val_pck8 = m.pck8;
-      line["val"] = MetricsJson(m);
-      if (m.pck8 > best) {
-        best = m.pck8;
-        result.best = m;
-        result.best_step = p.step;
-        SaveModule(heads, o.out, StorageType::kF32,
-                   {{"step", std::to_string(p.step)},
-                    {"val_pck8", std::to_string(m.pck8)},
-                    {"channels", std::to_string(data.features.size(1))}});
-      }
-      std::map<std::string, Tensor> state = ModuleTensors(heads);
-      for (auto& [k, v] : opt.StateTensors()) state[k] = v;
-      SaveSafetensors(last, state, StorageType::kF32,
-                      {{"step", std::to_string(p.step)},
-                       {"best_val_pck8", std::to_string(best)},
-                       {"best_step", std::to_string(result.best_step)}});
-    }
+    if (p.step % o.eval_every == 0 || p.step == o.steps) Validate(data, val, o, run, result, p, line);
     log << line.dump() << "\n" << std::flush;
     if (progress) progress(p);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.samples_per_s = seconds > 0 ? (o.steps - start) * o.batch / seconds : 0;
   if (result.resumed && result.best.contacts == 0) {  // the best was found before the restart
-    AffordanceHeads kept(data.features.size(1), init);
-    LoadModule(kept, o.out);
-    result.best = Evaluate(kept, data.features, data.targets, val);
+    Run kept(data.features.size(1), o, run.info.config);
+    LoadModule(kept.heads, o.out);
+    result.best = Evaluate(kept.heads, data.features, data.targets, val);
   }
   return result;
 }

@@ -2,12 +2,16 @@
 // warm-up + cosine schedule and gradient clipping, an episode-level train/validation split,
 // validation PCK@8 every few hundred steps, a JSONL metrics log, the best checkpoint kept, and
 // exact resumption from the last checkpoint (weights, optimiser moments, step; batches are drawn
-// from (seed, step) so a resumed run sees the batches an uninterrupted one would).
+// from (seed, step) so a resumed run sees the batches an uninterrupted one would). Resuming is an
+// identity check: the last checkpoint must hold this run (same options, same data by content),
+// or it is refused with the keys that differ. A non-finite loss term or gradient stops training
+// with an error naming the step and the term.
 #pragma once
 
 #include <functional>
 #include <string>
 
+#include "core/util/config.h"
 #include "learners/affordance/evaluate.h"
 #include "learners/affordance/feature_cache.h"
 
@@ -24,6 +28,11 @@ struct PretrainOptions {
   int64_t eval_every = 200;
   uint64_t seed = 0;
 };
+
+// Every option but `out`, by name (the keys a config file or --set may set); the run's identity.
+ConfigSchema PretrainSchema(PretrainOptions& o);
+// What a checkpoint of this run records as its config: the options and the data's content hash.
+std::string PretrainConfig(const CachedSet& data, const PretrainOptions& o);
 
 struct PretrainProgress {
   int64_t step = 0, steps = 0;

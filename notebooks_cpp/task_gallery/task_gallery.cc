@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <string>
 
-#include "sim_bullet/tasks/policy.h"
+#include "sim_bullet/tasks/demonstrator.h"
 #include "sim_bullet/tasks/rollout.h"
 
 using namespace g2p;
@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   for (const auto& task : tasks::Tasks()) {
     tasks::TaskInstance env(*task, seed);
     cv::Mat first = Shot(env);
-    tasks::ScriptedTaskPolicy policy(env, seed);
+    tasks::ScriptedDemonstrator policy(env, seed);
     const tasks::RolloutResult r = tasks::Rollout(env, policy, {});
     cv::Mat last = Shot(env);
     Label(first, task->name() + ": start", cv::Scalar(255, 255, 255));

@@ -15,13 +15,14 @@
 #include <memory>
 #include <vector>
 
+#include "core/io/demos.h"
 #include "sim_bullet/kitchen/world.h"
 #include "sim_bullet/render/mesh.h"
 #include "sim_bullet/robot/panda.h"
 
 namespace g2p::robot {
 
-using Action = std::array<double, 7>;
+using Action = g2p::Action;  // core/io/demos.h
 
 inline constexpr double kControlHz = 20.0;
 inline constexpr double kMaxStepM = 0.05, kMaxStepRad = 0.5;  // per unit action

@@ -19,19 +19,19 @@ Eigen::Matrix3d TopDown(double yaw) {
   return r;
 }
 
-ScriptedPolicy::ScriptedPolicy(const TaskInstance& env, uint64_t seed) : rng_(seed, 0xd3e0) {
+ScriptedDemonstrator::ScriptedDemonstrator(const TaskInstance& env, uint64_t seed) : env_(env), rng_(seed, 0xd3e0) {
   plan_ = env.spec().Plan(env, rng_);
   speed_ = rng_.Uniform(0.55, 0.95);  // a steadier or a hastier operator
 }
 
-robot::Action ScriptedPolicy::Act(const TaskInstance& env) {
+robot::Action ScriptedDemonstrator::Act(const Observation&) {
   robot::Action a{};
   if (done()) {
     a[6] = -1;
     return a;
   }
   const Waypoint& w = plan_[next_];
-  const Eigen::Isometry3d tcp = env.arm().Tcp();
+  const Eigen::Isometry3d tcp = env_.arm().Tcp();
   const Eigen::Vector3d dp = w.tcp.translation() - tcp.translation();
   const Eigen::AngleAxisd err(w.tcp.linear() * tcp.linear().transpose());
   const Eigen::Vector3d dr = err.angle() * err.axis();

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "core/random/rng.h"
-#include "sim_bullet/tasks/task.h"
+#include "sim_bullet/tasks/policy.h"
 
 namespace g2p::tasks {
 
@@ -14,13 +14,16 @@ namespace g2p::tasks {
 // the sign chosen for the arm's comfortable range.
 Eigen::Matrix3d TopDown(double yaw);
 
-class ScriptedPolicy {
+// Privileged: it reads the world it was made for (the TCP pose, through the plan), which is what
+// makes it a demonstrator and not a policy that could be learned from observations.
+class ScriptedDemonstrator final : public Policy {
  public:
-  ScriptedPolicy(const TaskInstance& env, uint64_t seed);
-  robot::Action Act(const TaskInstance& env);
+  ScriptedDemonstrator(const TaskInstance& env, uint64_t seed);
+  robot::Action Act(const Observation&) override;
   bool done() const { return next_ >= plan_.size(); }
 
  private:
+  const TaskInstance& env_;
   Rng rng_;
   std::vector<Waypoint> plan_;
   size_t next_ = 0;

@@ -1,11 +1,12 @@
 // What acts in a task: the scripted demonstrator, a zero policy, a replay of recorded actions,
-// and (from the learners) trained policies. One instance per rollout: policies keep state.
+// and (through experiments/policy/) trained policies. One instance per rollout: policies keep
+// state. A policy acts on the observation alone; the scripted demonstrator, the one privileged
+// actor, is given its rollout's world when it is made.
 #pragma once
 
 #include <memory>
 #include <vector>
 
-#include "sim_bullet/tasks/demonstrator.h"
 #include "sim_bullet/tasks/task.h"
 
 namespace g2p::tasks {
@@ -13,28 +14,20 @@ namespace g2p::tasks {
 class Policy {
  public:
   virtual ~Policy() = default;
-  virtual robot::Action Act(const TaskInstance& env, const Observation& obs) = 0;
+  virtual robot::Action Act(const Observation& obs) = 0;
   virtual bool needs_images() const { return false; }
 };
 
-class ScriptedTaskPolicy : public Policy {
- public:
-  ScriptedTaskPolicy(const TaskInstance& env, uint64_t seed) : script_(env, seed) {}
-  robot::Action Act(const TaskInstance& env, const Observation&) override { return script_.Act(env); }
-
- private:
-  ScriptedPolicy script_;
-};
 
 class ZeroPolicy : public Policy {  // all zeros: the arm holds still with the gripper half-commanded
  public:
-  robot::Action Act(const TaskInstance&, const Observation&) override { return {}; }
+  robot::Action Act(const Observation&) override { return {}; }
 };
 
 class ReplayPolicy : public Policy {  // the recorded actions, then zeros
  public:
   explicit ReplayPolicy(std::vector<robot::Action> actions) : actions_(std::move(actions)) {}
-  robot::Action Act(const TaskInstance&, const Observation&) override {
+  robot::Action Act(const Observation&) override {
     return next_ < actions_.size() ? actions_[next_++] : robot::Action{};
   }
 

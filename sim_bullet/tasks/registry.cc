@@ -12,4 +12,10 @@ const std::vector<std::unique_ptr<TaskSpec>>& Tasks() {
   return all;
 }
 
+std::vector<std::string> TaskNames() {
+  std::vector<std::string> names;
+  for (const auto& t : Tasks()) names.push_back(t->name());
+  return names;
+}
+
 }  // namespace g2p::tasks

@@ -49,7 +49,7 @@ RolloutResult Rollout(TaskInstance& env, Policy& policy, const RolloutOptions& o
   Observation obs = env.Observe(images);
   for (int t = 0; t < horizon && !r.success; ++t) {
     const int held_before = env.arm().grasped();
-    const robot::Action a = policy.Act(env, obs);
+    const robot::Action a = policy.Act(obs);
     const std::vector<double> state = options.record ? env.State() : std::vector<double>{};
     r.success = env.Step(a);
     r.steps = t + 1;

@@ -52,7 +52,8 @@ class TaskSpec {
 const std::vector<std::unique_ptr<TaskSpec>>& Tasks();     // registry.cc: the two families below, in order
 std::vector<std::unique_ptr<TaskSpec>> LiberoGoalTasks();  // libero_goal.cc
 std::vector<std::unique_ptr<TaskSpec>> PrimitiveTasks();   // primitives.cc
-const TaskSpec& FindTask(const std::string& name);         // throws, listing the tasks, if unknown
+const TaskSpec& FindTask(const std::string& name);         // throws UnknownName, listing the tasks
+std::vector<std::string> TaskNames();                      // in registry order
 
 struct Observation {
   std::vector<uint8_t> agentview_rgb, eye_in_hand_rgb;  // 128×128×3 each (empty when not rendered)

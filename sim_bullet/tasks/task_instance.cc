@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 
 #include "core/util/check.h"
+#include "core/util/registry.h"
 
 namespace g2p::tasks {
 
@@ -84,12 +85,12 @@ std::vector<double> TaskInstance::State() const {
 }
 
 const TaskSpec& FindTask(const std::string& name) {
-  std::string names;
+  std::vector<std::string> names;
   for (const auto& t : Tasks()) {
     if (t->name() == name) return *t;
-    names += (names.empty() ? "" : ", ") + t->name();
+    names.push_back(t->name());
   }
-  G2P_FAIL("unknown task '", name, "'. Available: ", names, ".");
+  FailUnknownName("task", name, names);
 }
 
 }  // namespace g2p::tasks

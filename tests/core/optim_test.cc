@@ -45,7 +45,7 @@ TEST(Adam, FirstStepsMatchClosedForm) {
 
 TEST(AdamW, DecaysWeightsDecoupledFromTheGradient) {
   Var a = Param({2.0f}), b = Param({2.0f});
-  Adam adamw = AdamW({{"all", {a}, 0.1, 0.5}});
+  AdamW adamw({{"all", {a}, 0.1, 0.5}});
   Adam adam_l2({{"all", {b}, 0.1, 0.5}});
   SetGrad(a, {0.0f});
   SetGrad(b, {0.0f});

@@ -37,8 +37,20 @@ assert ib["backbone"].startswith("npy:")
 [[ $? -ne 0 ]] && grep -q "elsewhere.npy: holds" "$tmp/err.txt" && ok "npy rows that do not match the frames are refused" || bad "npy row count"
 "$g2p" pretrain --features "$tmp/feat" --out "$tmp/ck.safetensors" --steps 30 --batch 8 --eval-every 10 >"$tmp/p1.txt" 2>/dev/null \
   && [[ -s "$tmp/ck.safetensors" && $(wc -l <"$tmp/ck.safetensors.jsonl") -eq 30 ]] && ok "pretrain writes the best checkpoint and a JSONL log" || bad "pretrain"
-"$g2p" pretrain --features "$tmp/feat" --out "$tmp/ck.safetensors" --steps 40 --batch 8 --eval-every 10 >"$tmp/p2.txt" 2>/dev/null \
-  && grep -q "(resumed)" "$tmp/p2.txt" && [[ $(wc -l <"$tmp/ck.safetensors.jsonl") -eq 40 ]] && ok "pretrain resumes from its last checkpoint" || bad "pretrain resume"
+"$g2p" pretrain --features "$tmp/feat" --out "$tmp/ck.safetensors" --steps 30 --batch 8 --eval-every 10 >"$tmp/p2.txt" 2>/dev/null \
+  && grep -q "(resumed)" "$tmp/p2.txt" && [[ $(wc -l <"$tmp/ck.safetensors.jsonl") -eq 30 ]] && ok "the same pretrain again resumes (nothing left to do)" || bad "pretrain resume"
+# Another run into the same output (other data, learning rate and length) is refused, saying so.
+"$g2p" pretrain --features "$tmp/feat_plain" --out "$tmp/ck.safetensors" --steps 30 --lr 0.5 --batch 8 --eval-every 10 >"$tmp/err.txt" 2>&1
+[[ $? -eq 1 ]] && grep -q "holds another run" "$tmp/err.txt" && grep -q "lr: 0.5 here, 0.001 there" "$tmp/err.txt" \
+  && grep -q "data_content_hash" "$tmp/err.txt" && ok "resuming another run is refused with what differs" || bad "resume mismatch: $(cat "$tmp/err.txt")"
+# kill -9 after the first checkpoint, then the same command: it resumes, and the log holds every step once.
+"$g2p" pretrain --features "$tmp/feat" --out "$tmp/killed.safetensors" --steps 150 --batch 8 --eval-every 20 >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 300); do [[ -s "$tmp/killed.safetensors.last.safetensors" ]] && break; sleep 0.05; done
+kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
+"$g2p" pretrain --features "$tmp/feat" --out "$tmp/killed.safetensors" --steps 150 --batch 8 --eval-every 20 >"$tmp/p3.txt" 2>/dev/null
+grep -q "(resumed)" "$tmp/p3.txt" && [[ "$(/usr/bin/python3 -c 'import json,sys; print([json.loads(l)["step"] for l in open(sys.argv[1])] == list(range(1, 151)))' "$tmp/killed.safetensors.jsonl")" == True ]] \
+  && ok "a killed pretrain resumes; its log holds steps 1..150 once each" || bad "killed pretrain resume"
 "$g2p" affordance eval --checkpoint "$tmp/ck.safetensors" --features "$tmp/feat" --viz "$tmp/viz" --json 2>/dev/null >"$tmp/eval.json"
 /usr/bin/python3 -c '
 import json, sys
@@ -50,12 +62,12 @@ assert len(j["overlays"]) > 0, j
 if /usr/bin/python3 -c 'import torch, numpy' 2>/dev/null; then
   /usr/bin/python3 "$src/tests/reference/check_heads_parity.py" "$g2p" "$src" "$tmp" && ok "predict matches PyTorch on a PyTorch checkpoint" || bad "PyTorch parity"
 else
-  echo "skip PyTorch parity: python3-torch not installed (scripts/setup.sh --reference)"
+  skip "PyTorch parity: python3-torch not installed (scripts/setup.sh --reference)"
 fi
 if /usr/bin/python3 -c 'import onnx, h5py, numpy' 2>/dev/null; then
   /usr/bin/python3 "$src/tests/reference/check_onnx_backbone.py" "$g2p" "$tmp" && ok "the onnx backbone equals NumPy on a tiny ONNX model" || bad "onnx backbone"
 else
-  echo "skip onnx backbone: python3-onnx not installed (scripts/setup.sh --reference)"
+  skip "onnx backbone: python3-onnx not installed (scripts/setup.sh --reference)"
 fi
 "$g2p" pretrain --features "$tmp/rec" --out "$tmp/x.safetensors" >"$tmp/err.txt" 2>&1
 [[ $? -ne 0 ]] && grep -q "index.json" "$tmp/err.txt" && ok "pretrain on a folder that is no cache names index.json" || bad "no cache"
@@ -64,5 +76,4 @@ fi
   && ok "reproduce runs the chain end to end (smoke profile)" || bad "reproduce smoke"
 "$g2p" reproduce --profile smoke --out "$tmp/runs" >"$tmp/rep2.txt" 2>/dev/null && grep -q "resumed from finished checkpoints" "$tmp/rep2.txt" \
   && ok "reproduce again resumes instead of redoing" || bad "reproduce resume"
-echo "$((13 - fail)) passed, $fail failed"
-[[ $fail -eq 0 ]]
+finish

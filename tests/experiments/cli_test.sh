@@ -3,7 +3,7 @@
 # names the mistake and lists what exists. Usage: cli_test.sh PATH/TO/g2p
 set -u
 g2p=$1
-fail=0
+source "$(dirname "$0")/lib.sh"
 check() {  # check NAME WANT_RC NEEDLE -- ARGS...
   local name=$1 want=$2 needle=$3
   shift 4
@@ -11,24 +11,27 @@ check() {  # check NAME WANT_RC NEEDLE -- ARGS...
   out=$("$g2p" "$@" 2>&1)
   rc=$?
   if [[ $rc -ne $want || "$out" != *"$needle"* ]]; then
-    echo "FAIL $name: rc=$rc (want $want), output lacks '$needle':"
+    bad "$name: rc=$rc (want $want), output lacks '$needle':"
     echo "$out" | head -5
-    fail=$((fail + 1))
   else
-    echo "ok   $name"
+    ok "$name"
   fi
 }
 check help 0 "commands:" -- --help
 check help_lists_bench 0 "bench" -- --help
 check version 0 "(git " -- --version
 check no_command 2 "usage:" --
-check unknown_command 2 "unknown command 'bnch'. Did you mean 'bench'? Available: bench" -- bnch
+check unknown_command 2 "unknown command 'bnch'; did you mean 'bench'? Available: affordance, analyze, bench" -- bnch
 check unknown_global_option 2 "unknown option '--thread'" -- --thread 2 bench core
 check command_help 0 "--json" -- bench --help
-check unknown_option 2 "unknown option '--jsn'. Did you mean '--json'?" -- bench core --jsn
-check unknown_suite 2 "unknown bench suite 'cor'. Did you mean 'core'? Available: core, kitchen, render, sim." -- bench cor
+check unknown_option 2 "unknown option '--jsn'; did you mean '--json'?" -- bench core --jsn
+check unknown_suite 2 "unknown bench suite 'cor'; did you mean 'core'? Available: core, kitchen, render, sim." -- bench cor
 check missing_suite 2 "suite" -- bench
 check bad_threads 2 "--threads" -- bench core --threads -1
-total=11
-echo "$((total - fail)) passed, $fail failed"
-[[ $fail -eq 0 ]]
+check usage_from_options 0 "usage: g2p eval [--threads THREADS] --task TASK [--policy POLICY]" -- eval --help
+check unknown_task 2 "unknown task 'bottle_on_cabnet'; did you mean 'bottle_on_cabinet'?" -- eval --task bottle_on_cabnet
+check unknown_backbone 2 "unknown backbone 'dino'. Available: embedded, npy, onnx." -- features --backbone dino --labels x.h5 --out y
+check affordance_eval_needs_features 2 "--features is required for affordance eval" -- affordance eval --checkpoint x.safetensors
+check learners_listed 0 "" -- learners
+check unknown_learner 2 "unknown learner 'nope'" -- learners nope
+finish

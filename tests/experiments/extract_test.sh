@@ -12,7 +12,7 @@ grep -q "against /truth: interval recall" "$tmp/out.txt" && ok "reports label qu
 if /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null; then
   /usr/bin/python3 "$src/tests/reference/check_labels.py" "$tmp/labels.h5" "$tmp/rec" && ok "Eq. 1 and Eq. 2 recomputed independently" || bad "independent recomputation"
 else
-  echo "skip recomputation: python3-h5py not installed"
+  skip "recomputation: python3-h5py not installed"
 fi
 cp "$tmp/rec/kitchen_s3_p00.h5" "$tmp/cut.h5" && truncate -s 100000 "$tmp/cut.h5"
 "$g2p" extract --out "$tmp/bad.h5" "$tmp/cut.h5" >"$tmp/err.txt" 2>&1
@@ -30,5 +30,4 @@ assert 0 <= j["diversity"]["occupancy_entropy"] <= 1, j
 ' && ok "analyze --json holds the rows" || bad "analyze --json"
 "$g2p" analyze --demos "$tmp/labels.h5" >"$tmp/err.txt" 2>&1
 [[ $? -eq 1 ]] && grep -q "labels.h5: /data" "$tmp/err.txt" && ok "a labels file is not a demos file" || bad "analyze --demos on a non-demos file"
-echo "$((8 - fail)) passed, $fail failed"
-[[ $fail -eq 0 ]]
+finish

@@ -32,8 +32,7 @@ for p in glob.glob(sys.argv[1] + "/*.h5"):
     assert len(f["progress/done"]) >= 2 and len(f["game/en"]) >= 2
 PY
 else
-  echo "skip h5py checks: python3-h5py not installed"
+  skip "h5py checks: python3-h5py not installed"
 fi
 "$g2p" inspect "$tmp/a"/*.h5 | grep -q "subtasks done" && ok "inspect summarises" || bad "inspect summarises"
-echo "$((6 - fail)) passed, $fail failed"
-[[ $fail -eq 0 ]]
+finish

@@ -11,7 +11,7 @@ source "$(dirname "$0")/lib.sh"
 if /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null; then
   /usr/bin/python3 "$src/tests/reference/check_demos.py" "$tmp/demos.h5" 4 && ok "h5py reads the robomimic layout" || bad "demos layout"
 else
-  echo "skip layout check: python3-h5py not installed"
+  skip "layout check: python3-h5py not installed"
 fi
 "$g2p" eval --task bowl_on_plate --policy "replay:$tmp/demos.h5" --rollouts 4 --json 2>/dev/null >"$tmp/replay.json"
 /usr/bin/python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["success_rate"] == 1.0, j' "$tmp/replay.json" \
@@ -29,5 +29,4 @@ cmp -s "$tmp/t1.json" "$tmp/t2.json" && grep -q '"mean_steps_to_success"' "$tmp/
 [[ $? -ne 0 ]] && grep -q "missing.h5" "$tmp/err.txt" && ok "a missing replay file is named" || bad "missing replay file"
 "$g2p" eval --task bowl_on_plate --rollouts 1 --video "$tmp/videos" >/dev/null 2>&1 && [[ -s "$tmp/videos/bowl_on_plate_0.mp4" ]] \
   && ok "--video writes an mp4 per rollout" || bad "--video"
-echo "$((8 - fail)) passed, $fail failed"
-[[ $fail -eq 0 ]]
+finish

@@ -4,10 +4,12 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <cmath>
 #include <set>
 
 #include "core/io/safetensors.h"
 #include "core/random/rng.h"
+#include "core/util/check.h"
 #include "learners/affordance/pretrain.h"
 
 namespace g2p::affordance {
@@ -106,6 +108,89 @@ TEST(Pretrain, LearnsTheContactAndResumesExactly) {
   const auto b = LoadSafetensors(dir + "/resumed.safetensors.last.safetensors").tensors;
   ASSERT_EQ(a.size(), b.size());
   for (const auto& [name, t] : a) EXPECT_EQ(t.ToVector(), b.at(name).ToVector()) << name;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace g2p::affordance
+
+namespace g2p::affordance {
+namespace {
+
+// A task-replica cache: contacts only; the sub-goal targets are zeros and masked out (a zero
+// 6-D rotation has no Gram–Schmidt: NaN wherever it is computed).
+CachedSet TaskReplicaLike() {
+  CachedSet d = Synthetic();
+  for (int64_t i = 0; i < d.targets.size(0); ++i) {
+    float* t = d.targets.data() + i * kTargetColumns;
+    std::fill(t + kSubgoal, t + kSubgoal + 9, 0.0f);
+    t[kSubgoalValid] = 0;
+  }
+  return d;
+}
+
+TEST(Pretrain, TrainsOnATaskReplicaCacheWithAFiniteLoss) {
+  const std::string dir = TempDir("task_cache");
+  PretrainOptions o;
+  o.steps = 20;
+  o.batch = 8;
+  o.eval_every = 10;
+  o.out = dir + "/heads.safetensors";
+  double last = 0;
+  Pretrain(TaskReplicaLike(), o, [&](const PretrainProgress& p) {
+    EXPECT_TRUE(std::isfinite(p.loss)) << "step " << p.step;
+    EXPECT_EQ(p.rotation, 0.0) << "no valid sub-goal: the term is 0";
+    last = p.loss;
+  });
+  EXPECT_GT(last, 0.0);
+  fs::remove_all(dir);
+}
+
+TEST(Pretrain, ANonFiniteFeatureStopsTrainingNamingTheStep) {
+  const std::string dir = TempDir("nan");
+  CachedSet d = Synthetic();
+  for (int64_t i = 0; i < d.features.size(0); ++i) d.features.data()[i * d.features.numel() / d.features.size(0)] = NAN;
+  PretrainOptions o;
+  o.steps = 5;
+  o.batch = 4;
+  o.out = dir + "/heads.safetensors";
+  try {
+    Pretrain(d, o);
+    ADD_FAILURE() << "trained on NaN features";
+  } catch (const Error& e) {
+    // ReLU stops the NaN in the forward pass (NaN > 0 is false), not in the weight gradient
+    // (NaN · 0): the gradient check is what catches it here.
+    const std::string m = e.what();
+    EXPECT_NE(m.find("pre-training step 1: "), std::string::npos) << m;
+    EXPECT_NE(m.find("nan"), std::string::npos) << m;
+  }
+  EXPECT_FALSE(fs::exists(o.out + ".last.safetensors")) << "nothing is checkpointed from a poisoned step";
+  fs::remove_all(dir);
+}
+
+TEST(Pretrain, RefusesToResumeAnotherRunSayingWhatDiffers) {
+  const std::string dir = TempDir("mismatch");
+  PretrainOptions o;
+  o.steps = 20;
+  o.batch = 8;
+  o.eval_every = 10;
+  o.out = dir + "/x.safetensors";
+  Pretrain(Synthetic(), o);
+  PretrainOptions other = o;
+  other.lr = 0.5;
+  other.steps = 30;
+  try {
+    Pretrain(TaskReplicaLike(), other);
+    ADD_FAILURE() << "resumed another run's checkpoint";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("holds another run"), std::string::npos) << m;
+    EXPECT_NE(m.find("lr: 0.5 here, 0.001 there"), std::string::npos) << m;
+    EXPECT_NE(m.find("steps: 30 here, 20 there"), std::string::npos) << m;
+    EXPECT_NE(m.find("data_content_hash"), std::string::npos) << m;
+  }
+  // The same run again resumes (and has nothing left to do).
+  EXPECT_TRUE(Pretrain(Synthetic(), o).resumed);
   fs::remove_all(dir);
 }
 

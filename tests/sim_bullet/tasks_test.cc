@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "sim_bullet/tasks/predicates.h"
+#include "sim_bullet/tasks/demonstrator.h"
 #include "sim_bullet/tasks/rollout.h"
 #include "tests/testing/kitchen.h"
 
@@ -46,7 +47,7 @@ TEST(Tasks, ScriptedDemonstratorsSucceedAndZeroActionsDoNot) {
     int ok = 0, zero_ok = 0;
     for (uint64_t seed = 0; seed < 20; ++seed) {
       TaskInstance env(*t, seed);
-      ScriptedTaskPolicy scripted(env, seed);
+      ScriptedDemonstrator scripted(env, seed);
       ok += Rollout(env, scripted, {}).success;
       ZeroPolicy zero;
       zero_ok += RunPolicy(*t, seed, zero).success;
@@ -59,7 +60,7 @@ TEST(Tasks, ScriptedDemonstratorsSucceedAndZeroActionsDoNot) {
 TEST(Tasks, ReplayingADemoReproducesItAndItsGraspTruth) {
   const TaskSpec& t = FindTask("cheese_in_bowl");
   TaskInstance env(t, 5);
-  ScriptedTaskPolicy scripted(env, 5);
+  ScriptedDemonstrator scripted(env, 5);
   Demo demo;
   RolloutOptions o;
   o.record = true;

@@ -1,0 +1,63 @@
+// ConfigSchema: a settings struct's fields registered by name, with their type, default and help,
+// so INI files and `--set key=value` can set any of them, an unknown key is refused with a
+// did-you-mean, and a run's identity is the canonical text of every key (its config hash).
+//
+//   struct PretrainOptions { int64_t steps = 2000; double lr = 1e-3; };
+//   ConfigSchema s("pretrain");
+//   s.Add("steps", &o.steps, "optimiser steps");
+//   s.Add("lr", &o.lr, "peak learning rate");
+//   s.Set("lr", "3e-4", "--set");   // parses, or throws naming the key, the value and the type
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace g2p {
+
+class ConfigSchema {
+ public:
+  struct Key {
+    std::string name, type, default_value, help;
+    std::function<void(const std::string&)> set;  // parses text into the field, throws on bad text
+    std::function<std::string()> get;             // the field as canonical text
+  };
+
+  explicit ConfigSchema(std::string what) : what_(std::move(what)) {}
+
+  // The field's current value becomes its documented default.
+  void Add(const std::string& name, bool* field, const std::string& help);
+  void Add(const std::string& name, int* field, const std::string& help);
+  void Add(const std::string& name, int64_t* field, const std::string& help);
+  void Add(const std::string& name, uint64_t* field, const std::string& help);
+  void Add(const std::string& name, double* field, const std::string& help);
+  void Add(const std::string& name, std::string* field, const std::string& help);
+
+  // `where` names the origin in errors ("experiments/configs/quick.ini:7", "--set").
+  void Set(const std::string& name, const std::string& value, const std::string& where = "");
+  // "key=value" (as --set takes it).
+  void SetAssignment(const std::string& assignment, const std::string& where = "");
+  std::string Get(const std::string& name) const;
+  bool Has(const std::string& name) const { return Find(name) != nullptr; }
+  const std::vector<Key>& keys() const { return keys_; }
+  const std::string& what() const { return what_; }
+
+  // "name=value" lines in key order: what a config hash is computed over.
+  std::string Canonical() const;
+
+ private:
+  const Key* Find(const std::string& name) const;
+  void AddKey(Key key);
+  std::string what_;
+  std::vector<Key> keys_;
+};
+
+// The keys whose values differ between two canonical texts ("name=value" lines, as Canonical()
+// writes them), as "lr: 0.001 here, 0.5 there"; empty when identical.
+std::vector<std::string> CanonicalDifferences(const std::string& here, const std::string& there);
+
+// Text of a double that reads back to the same value (17 significant digits, trimmed).
+std::string CanonicalDouble(double v);
+
+}  // namespace g2p

@@ -1,0 +1,90 @@
+// The contract every policy learner meets (ACT, Diffusion Policy, the SmolVLA-like VLA, a
+// user's own), as MuJoCo separates mjModel from mjData:
+//   Learner  the model: configured by key, trained on demos, saved and loaded; once trained it
+//            is const and shared by every rollout thread.
+//   Policy   one rollout's state (action queue, temporal-ensembling buffer, observation
+//            history) over a const Learner, made by NewPolicy(); it acts on Frames only, so a
+//            policy cannot see the simulator (the types have no way to reach it).
+//
+// A learner registers itself in its folder, learners/NAME/, with
+//   G2P_REGISTER_LEARNER("act", ActLearner, "Action Chunking with Transformers");
+// the build globs every learners/*/ folder and links the library whole, so a registration that
+// nothing references is kept (a static library would silently drop it).
+#pragma once
+
+#include <array>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/io/demos.h"
+#include "core/util/config.h"
+#include "core/util/registry.h"
+#include "learners/policy/frame.h"
+
+namespace g2p::learners {
+
+class Policy {
+ public:
+  virtual ~Policy() = default;
+  // The action for this step; frames arrive in order from the rollout's first.
+  virtual Action Act(const Frame& frame) = 0;
+};
+
+// What a learner trains on: demos of one task, with images, and the task's instruction.
+struct TrainSet {
+  std::string task, instruction;
+  std::vector<Demo> demos;
+};
+
+struct TrainProgress {
+  int64_t step = 0, steps = 0;
+  double loss = 0, seconds = 0, samples_per_s = 0;
+  std::vector<std::pair<std::string, double>> terms;  // the loss's parts, by name
+};
+
+struct TrainOptions {
+  std::string out_dir;  // checkpoints and the JSONL log go here; a rerun resumes from it
+  uint64_t seed = 0;
+  std::function<void(const TrainProgress&)> progress;
+};
+
+class Learner {
+ public:
+  virtual ~Learner() = default;
+  virtual std::string name() const = 0;
+  // The learner's settings by key, with defaults and help; set them before Train or Load.
+  virtual ConfigSchema& config() = 0;
+  virtual void Train(const TrainSet& data, const TrainOptions& options) = 0;
+  virtual std::unique_ptr<Policy> NewPolicy(uint64_t seed) const = 0;
+  // A checkpoint of another learner, of another shape, or truncated is refused naming the
+  // file and the tensor.
+  virtual void Save(const std::string& path) const = 0;
+  virtual void Load(const std::string& path) = 0;
+};
+
+struct LearnerEntry {
+  std::string summary;
+  std::string source;  // the registering file, so a test can check every folder registers
+  std::function<std::unique_ptr<Learner>()> make;
+};
+
+Registry<LearnerEntry>& Learners();
+std::unique_ptr<Learner> MakeLearner(const std::string& name);  // throws UnknownName
+
+// Folders under learners/ that are shared pieces the learners use, not learners themselves.
+inline constexpr std::array<std::string_view, 2> kSharedFolders = {"affordance", "policy"};
+
+struct LearnerRegistrar {
+  LearnerRegistrar(const std::string& name, LearnerEntry entry) { Learners().Add(name, std::move(entry)); }
+};
+
+#define G2P_LEARNER_CONCAT2(a, b) a##b
+#define G2P_LEARNER_CONCAT(a, b) G2P_LEARNER_CONCAT2(a, b)
+#define G2P_REGISTER_LEARNER(name, Class, summary)                                          \
+  static const ::g2p::learners::LearnerRegistrar G2P_LEARNER_CONCAT(g2p_learner_, __LINE__)( \
+      name, ::g2p::learners::LearnerEntry{summary, __FILE__, [] { return std::make_unique<Class>(); }})
+
+}  // namespace g2p::learners

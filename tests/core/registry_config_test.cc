@@ -1,0 +1,108 @@
+// Registry<T> and ConfigSchema: the errors users see for wrong names, keys and values; canonical
+// text and its differences (what a resume check reports).
+#include <gtest/gtest.h>
+
+#include "core/util/config.h"
+#include "core/util/find_named.h"
+#include "core/util/registry.h"
+#include "tests/testing/errors.h"
+
+namespace g2p {
+namespace {
+
+using testing::ErrorOf;
+
+TEST(Registry, UnknownNameSuggestsAndListsInRegistrationOrder) {
+  Registry<int> r("learner");
+  r.Add("act", 1);
+  r.Add("dp", 2);
+  r.Add("smolvla", 3);
+  EXPECT_EQ(r.Get("dp"), 2);
+  EXPECT_EQ(r.Names(), (std::vector<std::string>{"act", "dp", "smolvla"}));
+  EXPECT_EQ(ErrorOf([&] { r.Get("akt"); }),
+            "unknown learner 'akt'; did you mean 'act'? Available: act, dp, smolvla.");
+  EXPECT_EQ(ErrorOf([&] { r.Get("transformer"); }), "unknown learner 'transformer'. Available: act, dp, smolvla.");
+  EXPECT_THROW(r.Get("x"), UnknownName);
+  EXPECT_NE(ErrorOf([&] { r.Add("dp", 4); }), "") << "a second entry of one name is refused";
+}
+
+TEST(Registry, StaticTablesFailTheSameWay) {
+  struct Item {
+    std::string name;
+  };
+  const std::vector<Item> items = {{"galley"}, {"island"}};
+  EXPECT_EQ(FindNamed(items, "island", "layout").name, "island");
+  EXPECT_EQ(ErrorOf([&] { FindNamed(items, "galey", "layout"); }),
+            "unknown layout 'galey'; did you mean 'galley'? Available: galley, island.");
+}
+
+struct Options {
+  int64_t steps = 100;
+  double lr = 1e-3;
+  bool contact = true;
+  std::string backbone = "embedded";
+  uint64_t seed = 0;
+};
+
+ConfigSchema Schema(Options& o) {
+  ConfigSchema s("act");
+  s.Add("steps", &o.steps, "optimiser steps");
+  s.Add("lr", &o.lr, "learning rate");
+  s.Add("affordance.contact", &o.contact, "contact tokens");
+  s.Add("backbone", &o.backbone, "image backbone");
+  s.Add("seed", &o.seed, "seed");
+  return s;
+}
+
+TEST(ConfigSchema, SetsTypedFieldsAndDocumentsDefaults) {
+  Options o;
+  ConfigSchema s = Schema(o);
+  s.Set("steps", "250");
+  s.SetAssignment("lr=3e-4");
+  s.Set("affordance.contact", "false");
+  s.Set("backbone", "onnx:m.onnx");
+  EXPECT_EQ(o.steps, 250);
+  EXPECT_DOUBLE_EQ(o.lr, 3e-4);
+  EXPECT_FALSE(o.contact);
+  EXPECT_EQ(o.backbone, "onnx:m.onnx");
+  EXPECT_EQ(s.keys()[0].default_value, "100");
+  EXPECT_EQ(s.keys()[1].default_value, "0.001");
+  EXPECT_EQ(s.Get("lr"), "0.0003");
+}
+
+TEST(ConfigSchema, RefusesUnknownKeysAndBadValuesNamingWhere) {
+  Options o;
+  ConfigSchema s = Schema(o);
+  EXPECT_EQ(ErrorOf([&] { s.Set("step", "5", "quick.ini:7"); }),
+            "quick.ini:7: unknown act key 'step'; did you mean 'steps'? Available: steps, lr, affordance.contact, "
+            "backbone, seed.");
+  EXPECT_EQ(ErrorOf([&] { s.Set("steps", "5x", "--set"); }), "--set: act key 'steps' expects an integer, got '5x'");
+  EXPECT_EQ(ErrorOf([&] { s.Set("lr", "", "--set"); }), "--set: act key 'lr' expects a number, got ''");
+  EXPECT_EQ(ErrorOf([&] { s.Set("seed", "-1"); }), "act key 'seed' expects a non-negative integer, got '-1'");
+  EXPECT_EQ(ErrorOf([&] { s.Set("affordance.contact", "maybe"); }),
+            "act key 'affordance.contact' expects true or false, got 'maybe'");
+  EXPECT_EQ(ErrorOf([&] { s.SetAssignment("steps"); }), "expected key=value, got 'steps'");
+  EXPECT_EQ(o.steps, 100) << "a refused value leaves the field as it was";
+}
+
+TEST(ConfigSchema, CanonicalTextIsSortedAndItsDifferencesNamed) {
+  Options a, b;
+  b.lr = 0.5;
+  b.steps = 30;
+  const std::string ca = Schema(a).Canonical(), cb = Schema(b).Canonical();
+  EXPECT_EQ(ca, "affordance.contact=true\nbackbone=embedded\nlr=0.001\nseed=0\nsteps=100\n");
+  EXPECT_TRUE(CanonicalDifferences(ca, ca).empty());
+  EXPECT_EQ(CanonicalDifferences(ca, cb),
+            (std::vector<std::string>{"lr: 0.001 here, 0.5 there", "steps: 100 here, 30 there"}));
+  EXPECT_EQ(CanonicalDifferences("x=1\n", "y=2\n"),
+            (std::vector<std::string>{"x: 1 here, absent there", "y: absent here, 2 there"}));
+}
+
+TEST(ConfigSchema, CanonicalDoublesReadBackExactly) {
+  for (double v : {0.1, 1.0 / 3.0, 1e-300, 123456789.125, -2.5e-7, 0.0})
+    EXPECT_EQ(std::strtod(CanonicalDouble(v).c_str(), nullptr), v) << CanonicalDouble(v);
+  EXPECT_EQ(CanonicalDouble(0.1), "0.1");
+}
+
+}  // namespace
+}  // namespace g2p
