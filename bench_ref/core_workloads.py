@@ -15,7 +15,7 @@ import torch.nn.functional as F
 
 
 class AffordanceHeads(nn.Module):
-    """DESIGN.md's heads, with the checkpoint names of learners/affordance/heads.h."""
+    """The heads of docs/design.md, with the checkpoint names of learners/affordance/heads.h."""
 
     def __init__(self, c):
         super().__init__()

@@ -1,4 +1,4 @@
-// Table V (b), behavioural diversity, as DESIGN.md defines it, on gameplay and on robot demos
+// Table V (b), behavioural diversity, as docs/protocol.md defines it, on gameplay and on robot demos
 // alike: approach spread, unimodal groups (BIC), occupancy entropy, contact-chain length.
 //
 // Choices the definitions leave open, made once here for both kinds of data:

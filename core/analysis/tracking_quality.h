@@ -1,4 +1,4 @@
-// Table V (a), label quality of a hand-tracking stream, as DESIGN.md defines it:
+// Table V (a), label quality of a hand-tracking stream, as docs/protocol.md defines it:
 // dropouts/s (tracked → untracked transitions per hand per second), L/R flips (% of frames
 // where the two tracks swap identity), hand coverage (% of frames with a hand inside the camera
 // frustum that have a valid pose). Counts are kept so several recordings add up exactly.

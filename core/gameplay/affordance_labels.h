@@ -1,5 +1,5 @@
 // Affordance labels from grasp intervals (Sec. III-C): contact points by Eq. 1 and sub-goals by
-// Eq. 2, and the g2p.labels/1 file (DESIGN.md) that holds them.
+// Eq. 2, and the g2p.labels/1 file (docs/formats.md) that holds them.
 //
 // Eq. 1: u_t = π(K, T_wc,t · p_τ(t)), τ(t) = t_c on [t_c − H_r, t_c] and t after t_c; each frame
 // uses its own camera; z ≤ 0 or outside the image ⇒ masked (and frames after t_c whose hand is

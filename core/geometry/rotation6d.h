@@ -1,7 +1,7 @@
 // The 6-D rotation representation of Eq. 2 (Zhou et al. 2019) and the geodesic distance, as
 // differentiable functions of Vars for losses.
 //
-// Convention (DESIGN.md): ρ(R) = the first two COLUMNS of R stacked [c1; c2]; back to R by
+// Convention (docs/formats.md): ρ(R) = the first two COLUMNS of R stacked [c1; c2]; back to R by
 // Gram–Schmidt b1 = a1/‖a1‖, b2 = normalise(a2 − (b1·a2) b1), b3 = b1 × b2, as columns.
 // (pytorch3d keeps rows instead; a test pins ours.)
 #pragma once

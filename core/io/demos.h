@@ -1,4 +1,4 @@
-// Robot demonstrations in the robomimic/LIBERO HDF5 layout (DESIGN.md), so h5py- and
+// Robot demonstrations in the robomimic/LIBERO HDF5 layout (docs/formats.md), so h5py- and
 // robomimic-style readers open our files unchanged:
 //   data/                      attrs total (Σ num_samples), env_args (JSON)
 //   data/demo_<i>/             attrs num_samples (T), seed (ours: the task instance's)

@@ -1,5 +1,5 @@
 // NumPy .npy files (format version 1.0/2.0, C order, little-endian float32 '<f4' or float16
-// '<f2'), the feature-cache format DESIGN.md names so features computed elsewhere drop in.
+// '<f2'), the feature-cache format of docs/formats.md so features computed elsewhere drop in.
 // Writing is atomic; reading refuses anything else with a message naming the file and what
 // was expected (dtype, order, shape, size).
 #pragma once

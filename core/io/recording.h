@@ -1,4 +1,4 @@
-// Gameplay recordings, schema g2p.recording/1 (DESIGN.md): one HDF5 file per play session at
+// Gameplay recordings, schema g2p.recording/1 (docs/formats.md): one HDF5 file per play session at
 // 30 Hz with head camera, two 26-joint OpenXR hands, object poses and fill levels, game-side
 // grasp events, recipe progress, and (from the simulator only) ground truth.
 //

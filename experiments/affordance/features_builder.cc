@@ -9,6 +9,7 @@
 #include "core/io/demos.h"
 #include "core/io/recording.h"
 #include "core/parallel/parallel.h"
+#include "core/io/file_hash.h"
 #include "core/util/check.h"
 #include "experiments/affordance/domain_randomization.h"
 #include "learners/affordance/feature_cache.h"
@@ -27,8 +28,8 @@ CacheIndex OpenCache(const std::string& dir, const Backbone& backbone, StorageTy
   if (CacheExists(dir)) {
     CacheIndex x = ReadCacheIndex(dir);
     if (x.settings != settings.dump() || x.backbone != backbone.name())
-      G2P_FAIL(dir, ": holds a feature cache made with other settings (", x.backbone, " ", x.settings,
-               "); use another --out or remove it");
+      G2P_FAIL(dir, ": holds a feature cache made with other settings or inputs (", x.backbone, " ", x.settings,
+               "; this build: ", backbone.name(), " ", settings.dump(), "); use another --out or remove it");
     return x;
   }
   CacheIndex x;
@@ -66,9 +67,13 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
                           const std::function<void(int, int)>& progress) {
   const Labels labels = ReadLabels(o.labels);
   const std::string rec_dir = o.recordings_dir.empty() ? fs::path(o.labels).parent_path().string() : o.recordings_dir;
+  // The inputs by content, not by path: a moved folder is still the same cache, an edited
+  // labels file or recording is not.
+  nlohmann::json recordings = nlohmann::json::object();
+  for (const std::string& name : labels.recordings) recordings[name] = FileContentHash((fs::path(rec_dir) / name).string());
   const nlohmann::json settings = {{"kind", "gameplay"},
-                                   {"labels", fs::absolute(o.labels).string()},
-                                   {"recordings_dir", fs::absolute(rec_dir).string()},
+                                   {"labels_content", FileContentHash(o.labels)},
+                                   {"recordings_content", recordings},
                                    {"variants", o.variants},
                                    {"stride", o.stride},
                                    {"seed", o.seed},
@@ -157,10 +162,10 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
 }
 
 int64_t BuildDemoFeatures(const Backbone& backbone, const DemoFeatureOptions& o) {
-  nlohmann::json files = nlohmann::json::array();
-  for (const auto& d : o.demos) files.push_back(fs::absolute(d).string());
+  nlohmann::json files = nlohmann::json::object();
+  for (const auto& d : o.demos) files[fs::path(d).filename().string()] = FileContentHash(d);
   const nlohmann::json settings = {
-      {"kind", "demos"}, {"demos", files}, {"lookback_steps", o.lookback_steps}, {"stride", o.stride}};
+      {"kind", "demos"}, {"demos_content", files}, {"lookback_steps", o.lookback_steps}, {"stride", o.stride}};
   CacheIndex index = OpenCache(o.out, backbone, o.storage, settings);
   int64_t samples = 0;
   for (const auto& s : index.shards) samples += s.rows;

@@ -1,4 +1,4 @@
-// The affordance heads of DESIGN.md on frozen backbone features [N, C, 16, 16]:
+// The affordance heads (docs/design.md) on frozen backbone features [N, C, 16, 16]:
 //   contact: conv1 (C→128, 3×3) → ReLU → ×2 → conv2 (128→64, 3×3) → ReLU → ×2 → head (64→1, 1×1)
 //            = 64×64 logits;
 //   subgoal: global average pool → fc1 (C→256) → ReLU → fc2 (256→256) → ReLU → fc3 (256→9).

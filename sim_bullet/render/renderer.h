@@ -13,7 +13,7 @@
 
 namespace g2p::render {
 
-// Camera frame: x right, y down, z forward (DESIGN.md's T_wc convention).
+// Camera frame: x right, y down, z forward (docs/formats.md's T_wc convention).
 struct Camera {
   Eigen::Matrix3f K = Eigen::Matrix3f::Identity();
   Eigen::Isometry3f T_wc = Eigen::Isometry3f::Identity();  // world → camera

@@ -1,5 +1,5 @@
 // The LIBERO-Goal replicas: one scene (table, wooden cabinet, flat stove, wine rack; black bowl,
-// plate, cream cheese, wine bottle) and three goals with LIBERO's On predicate (DESIGN.md).
+// plate, cream cheese, wine bottle) and three goals with LIBERO's On predicate (docs/formats.md).
 #include <Eigen/Dense>
 #include <numbers>
 

@@ -1,4 +1,4 @@
-// LIBERO's goal predicates on our world (DESIGN.md): On(a, b) between objects, and On a site.
+// LIBERO's goal predicates on our world (docs/formats.md): On(a, b) between objects, and On a site.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Independent validation of g2p.recording/1 files with h5py (DESIGN.md's table), so the C++
+"""Independent validation of g2p.recording/1 files with h5py (docs/formats.md's table), so the C++
 writer is checked by code that shares nothing with it. Exit 0 if every file conforms.
 Usage: check_recording.py FILE.h5 ...
 """
