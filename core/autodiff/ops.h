@@ -121,7 +121,7 @@ VarT<T> GlobalAvgPool(const VarT<T>& x);  // [N, C, H, W] → [N, C]
 template <typename T>
 VarT<T> SpatialSoftArgmax(const VarT<T>& x);
 
-// The affordance readout (docs/formats.md): per heatmap of logits x [N, H, W], K peaks by non-maximum
+// The affordance readout (docs/design.md): per heatmap of logits x [N, H, W], K peaks by non-maximum
 // suppression (each peak suppresses cells within `nms` cells, Chebyshev), then around each the
 // windowed soft-argmax of the *global* softmax p over the (2·window+1)² cells: strength
 // s_i = Σ_window p, (u_i, v_i) = Σ_window p·(cell centre) / s_i in (0, 1). Returns [N, K, 3]

@@ -13,7 +13,7 @@ Var& Module::RegisterParameter(const std::string& name, Tensor init) {
   return params_.back().second;
 }
 
-Tensor& Module::RegisterBuffer(const std::string& name, Tensor init) {
+Tensor Module::RegisterBuffer(const std::string& name, Tensor init) {
   buffers_.emplace_back(name, std::move(init));
   return buffers_.back().second;
 }

@@ -44,8 +44,9 @@ class Module {
 
  protected:
   Var& RegisterParameter(const std::string& name, Tensor init);
-  // The returned tensor is the module's: write into it (normaliser fits, EMA updates).
-  Tensor& RegisterBuffer(const std::string& name, Tensor init);
+  // Returns a handle on the buffer's storage (tensors share storage): keep it as a member and
+  // write into it (normaliser fits, EMA updates); loading copies into the same storage.
+  Tensor RegisterBuffer(const std::string& name, Tensor init);
   void RegisterModule(const std::string& name, Module* child);
 
  private:

@@ -14,6 +14,8 @@
 #include "experiments/cli/command.h"
 #include "experiments/pipeline/stages.h"
 #include "experiments/video/mp4_writer.h"
+#include "core/nn/checkpoint.h"
+#include "experiments/policy/frame_adapter.h"
 #include "sim_bullet/tasks/demonstrator.h"
 #include "sim_bullet/tasks/rollout.h"
 
@@ -44,11 +46,15 @@ int RunDemos(const po::variables_map& vm) {
 }
 
 struct PolicyFactory {
-  std::string kind;  // scripted, zero, replay
+  std::string kind;  // scripted, zero, replay, learned
   DemosFile replay;
+  std::shared_ptr<learners::Learner> learner;  // const once loaded: shared by every rollout
+  std::string learned_hash;                    // the checkpoint's config hash
   std::unique_ptr<tasks::Policy> Make(const tasks::TaskInstance& env, int rollout) const {
     if (kind == "scripted") return std::make_unique<tasks::ScriptedDemonstrator>(env, env.seed());
     if (kind == "zero") return std::make_unique<tasks::ZeroPolicy>();
+    if (kind == "learned")
+      return std::make_unique<experiments::LearnedTaskPolicy>(learner->NewPolicy(env.seed()), env.spec().prompt());
     const Demo& d = replay.demos[rollout % replay.demos.size()];
     std::vector<robot::Action> actions(d.steps);
     for (int64_t t = 0; t < d.steps; ++t) std::copy_n(&d.actions[t * kActionDim], kActionDim, actions[t].begin());
@@ -73,12 +79,17 @@ PolicyFactory PolicyOption(const std::string& spec, const TaskSpec& task) {
     if (args.is_object() && args.value("task", task.name()) != task.name())
       throw UsageError(spec.substr(7) + " holds demos of " + args.value("task", std::string("?")) + ", not " +
                        task.name());
-  } else if (std::filesystem::exists(spec)) {
-    throw UsageError("--policy " + spec +
-                     ": learned policies (ACT, Diffusion Policy, SmolVLA-like) are evaluated once the learners "
-                     "exist; for now: scripted, zero or replay:DEMOS.h5");
+  } else if (std::filesystem::exists(spec)) {  // a run directory of g2p train, or its policy file
+    const std::string file =
+        std::filesystem::is_directory(spec) ? (std::filesystem::path(spec) / "policy.safetensors").string() : spec;
+    const CheckpointInfo info = ReadCheckpointInfo(file);
+    f.kind = "learned";
+    f.learner = learners::MakeLearner(info.learner);
+    f.learner->Load(file);
+    f.learned_hash = info.config_hash;
   } else {
-    throw UsageError("--policy must be scripted, zero, replay:DEMOS.h5 or a checkpoint file, got '" + spec + "'");
+    throw UsageError("--policy must be scripted, zero, replay:DEMOS.h5 or a run directory of g2p train, got '" + spec +
+                     "'");
   }
   return f;
 }
@@ -126,7 +137,8 @@ int RunEval(const po::variables_map& vm) {
   const double rate = static_cast<double>(ok) / rollouts;
   const double mean_steps = ok ? steps / ok : 0.0;
   const std::string hash =
-      HashHex(task.name() + "|" + policy_spec + "|" + std::to_string(rollouts) + "|" + std::to_string(seed));
+      HashHex(task.name() + "|" + (factory.kind == "learned" ? "learned:" + factory.learned_hash : policy_spec) + "|" +
+              std::to_string(rollouts) + "|" + std::to_string(seed));
   if (vm.count("json")) {
     nlohmann::json per = nlohmann::json::array();
     for (int i = 0; i < rollouts; ++i)
@@ -166,7 +178,8 @@ std::vector<Command> RobotCommands() {
       {"eval", "rollouts of a policy in a task replica: success rate, steps, videos",
        [](po::options_description& d, po::positional_options_description&) {
          d.add_options()("task", po::value<std::string>()->required(), ("task replica: " + JoinNames(TaskNames())).c_str())(
-             "policy", po::value<std::string>()->default_value("scripted"), "what acts")(
+             "policy", po::value<std::string>()->default_value("scripted"),
+             "what acts: scripted, zero, replay:DEMOS.h5, or RUN_DIR of g2p train")(
              "rollouts", po::value<int>()->default_value(50), "rollouts, one world each, in parallel")(
              "seed", po::value<uint64_t>()->default_value(1000), "rollout i runs task-instance seed S+i")(
              "video", po::value<std::string>(), "write an mp4 per rollout into this folder")(

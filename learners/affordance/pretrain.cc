@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/io/safetensors.h"
+#include "core/io/step_log.h"
 #include "core/nn/checkpoint.h"
 #include "core/optim/optimizer.h"
 #include "core/random/rng.h"
@@ -105,22 +106,6 @@ void Validate(const CachedSet& data, const std::vector<int64_t>& val, const Pret
   SaveCheckpoint(o.out + ".last.safetensors", run.heads, &run.opt, run.info);
 }
 
-// The JSONL log, opened for this run: on resume the lines past the checkpoint's step (written
-// before a kill, redone now) are dropped, so the log holds every step once.
-std::ofstream OpenLog(const std::string& path, int64_t start) {
-  if (start == 0) return std::ofstream(path, std::ios::trunc);
-  std::vector<std::string> kept;
-  std::ifstream in(path);
-  for (std::string line; std::getline(in, line);) {
-    const auto j = nlohmann::json::parse(line, nullptr, false);
-    if (j.is_object() && j.value("step", int64_t{0}) <= start) kept.push_back(line);
-  }
-  in.close();
-  std::ofstream out(path, std::ios::trunc);
-  for (const auto& line : kept) out << line << "\n";
-  return out;
-}
-
 void Record(PretrainProgress& p, const LossTerms& loss) {
   p.loss = loss.total.value().data()[0];
   p.heatmap = loss.heatmap.value().data()[0];
@@ -181,7 +166,7 @@ PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
   Run run(data.features.size(1), o, PretrainConfig(data, o));
   const int64_t start = Resume(o.out + ".last.safetensors", run, result) ? run.info.step : 0;
   const Schedule schedule{Schedule::Kind::kWarmupCosine, o.warmup, o.steps};
-  std::ofstream log = OpenLog(o.out + ".jsonl", start);
+  std::ofstream log = OpenStepLog(o.out + ".jsonl", start);
   const auto t0 = std::chrono::steady_clock::now();
   PretrainProgress p;
   p.steps = o.steps;

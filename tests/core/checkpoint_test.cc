@@ -24,8 +24,7 @@ class Normalised final : public Module {
  public:
   explicit Normalised(Rng& rng, int64_t in = 3) : fc_(in, 2, rng) {
     RegisterModule("fc", &fc_);
-    Tensor& m = RegisterBuffer("mean", Tensor::Zeros({in}));
-    mean_ = m;
+    mean_ = RegisterBuffer("mean", Tensor::Zeros({in}));
   }
   Tensor mean_;  // a handle on the buffer
   Var operator()(const Var& x) const { return fc_(x - Constant(mean_)); }

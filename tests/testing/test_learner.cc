@@ -11,7 +11,7 @@ namespace {
 class MeanAction final : public Module {
  public:
   MeanAction() : mean_(RegisterBuffer("mean_action", Tensor::Zeros({kActionDim}))) {}
-  Tensor& mean_;
+  Tensor mean_;  // a handle on the buffer
 };
 
 class MeanActionLearner final : public learners::Learner {

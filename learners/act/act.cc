@@ -1,0 +1,349 @@
+// The ACT learner: configuration, training, checkpoints and the rollout policy.
+#include "learners/act/act.h"
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/autodiff/ops.h"
+#include "core/io/safetensors.h"
+#include "core/io/step_log.h"
+#include "core/nn/checkpoint.h"
+#include "core/optim/optimizer.h"
+#include "core/random/rng.h"
+#include "core/util/check.h"
+#include "core/util/hash.h"
+
+namespace g2p::act {
+namespace {
+
+namespace fs = std::filesystem;
+using learners::EncodedDemos;
+using learners::kProprioDim;
+
+// Demos by content (actions, proprio, images), so a resumed run checks it sees the same data.
+std::string DemosHash(const learners::TrainSet& data) {
+  uint64_t h = kFnvOffset;
+  for (const Demo& d : data.demos) {
+    h = HashBytes(d.actions.data(), d.actions.size() * sizeof(double), h);
+    h = HashBytes(d.ee_pos.data(), d.ee_pos.size() * sizeof(double), h);
+    h = HashBytes(d.joint_states.data(), d.joint_states.size() * sizeof(double), h);
+    h = HashBytes(d.agentview_rgb.data(), d.agentview_rgb.size(), h);
+    h = HashBytes(d.eye_in_hand_rgb.data(), d.eye_in_hand_rgb.size(), h);
+  }
+  return Hex64(Fnv1a64(data.instruction, h));
+}
+
+// Rows `rows` of a [N, …] tensor.
+Tensor GatherRows(const Tensor& x, const std::vector<int64_t>& rows) {
+  Shape shape = x.shape();
+  const int64_t per = x.numel() / shape[0];
+  shape[0] = static_cast<int64_t>(rows.size());
+  Tensor out = Tensor::Empty(shape);
+  for (size_t i = 0; i < rows.size(); ++i)
+    std::copy(x.data() + rows[i] * per, x.data() + (rows[i] + 1) * per, out.data() + i * per);
+  return out;
+}
+
+}  // namespace
+
+void ActConfig::Register(ConfigSchema& s) {
+  s.Add("chunk", &chunk, "actions predicted per step (the chunk, 20 Hz steps)");
+  s.Add("n_action_steps", &n_action_steps, "actions of each chunk executed before predicting again");
+  s.Add("temporal_ensemble", &temporal_ensemble, "average overlapping chunks with weights exp(-m·i) every step");
+  s.Add("ensemble_m", &ensemble_m, "the temporal-ensembling m");
+  s.Add("d_model", &d_model, "transformer width");
+  s.Add("heads", &heads, "attention heads");
+  s.Add("feedforward", &feedforward, "feed-forward width");
+  s.Add("encoder_layers", &encoder_layers, "transformer encoder layers");
+  s.Add("decoder_layers", &decoder_layers, "transformer decoder layers (the original's effective 1)");
+  s.Add("vae_layers", &vae_layers, "CVAE encoder layers");
+  s.Add("latent", &latent, "CVAE latent size");
+  s.Add("dropout", &dropout, "dropout in the transformer layers");
+  s.Add("kl_weight", &kl_weight, "weight of the KL term");
+  s.Add("steps", &steps, "optimiser steps");
+  s.Add("batch", &batch, "samples per step");
+  s.Add("warmup", &warmup, "linear warm-up steps before the cosine decay");
+  s.Add("save_every", &save_every, "steps between resumable checkpoints");
+  s.Add("lr", &lr, "peak learning rate of the policy (AdamW)");
+  s.Add("weight_decay", &weight_decay, "AdamW's decoupled weight decay");
+  s.Add("grad_clip", &grad_clip, "gradient-norm clipping");
+  s.Add("method", &method, "target_only, scratch or ours");
+  s.Add("affordance.checkpoint", &affordance_checkpoint, "pre-trained heads (g2p pretrain) for method ours");
+  s.Add("affordance.lr_scale", &affordance_lr_scale, "the heads' learning rate as a fraction of the policy's");
+  s.Add("affordance.freeze", &affordance_freeze, "keep the heads fixed instead of fine-tuning them");
+  injection.Register(s, "affordance.");
+  observation.Register(s);
+}
+
+void ActConfig::Validate() const {
+  const auto positive = [](const char* key, int64_t v) {
+    if (v <= 0) G2P_FAIL("act key '", key, "' must be positive, got ", v);
+  };
+  positive("chunk", chunk);
+  positive("steps", steps);
+  positive("batch", batch);
+  positive("d_model", d_model);
+  if (n_action_steps < 1 || n_action_steps > chunk)
+    G2P_FAIL("act key 'n_action_steps' must be in [1, chunk = ", chunk, "], got ", n_action_steps);
+  if (d_model % heads != 0) G2P_FAIL("act key 'd_model' (", d_model, ") must be a multiple of 'heads' (", heads, ")");
+  if (method != "target_only" && method != "scratch" && method != "ours")
+    FailUnknownName("act method", method, {"target_only", "scratch", "ours"});
+  if (method == "ours" && affordance_checkpoint.empty())
+    G2P_FAIL("act method 'ours' needs affordance.checkpoint (pre-trained heads from g2p pretrain)");
+  if (method != "target_only" && injection.tokens() == 0)
+    G2P_FAIL("act method '", method, "' with neither affordance.contact nor affordance.subgoal injects nothing");
+}
+
+ActLearner::ActLearner() {
+  config_.Register(schema_);
+}
+
+void ActLearner::Build(uint64_t seed) {
+  encoder_ = std::make_unique<learners::ObservationEncoder>(config_.observation);
+  ActShape s;
+  s.channels = encoder_->channels();
+  s.image_tokens = encoder_->tokens();
+  s.chunk = config_.chunk;
+  s.d_model = config_.d_model;
+  s.heads = config_.heads;
+  s.feedforward = config_.feedforward;
+  s.encoder_layers = config_.encoder_layers;
+  s.decoder_layers = config_.decoder_layers;
+  s.vae_layers = config_.vae_layers;
+  s.latent = config_.latent;
+  s.dropout = config_.dropout;
+  s.affordance = config_.method != "target_only";
+  s.injection = config_.injection;
+  Rng init(seed, 1);
+  model_ = std::make_unique<ActModel>(s, init);
+  proprio_norm_ = std::make_unique<learners::Normalizer>(kProprioDim);
+  action_norm_ = std::make_unique<learners::Normalizer>(kActionDim);
+  state_ = std::make_unique<Container>();
+  state_->Adopt("model", model_.get());
+  state_->Adopt("proprio_normalizer", proprio_norm_.get());
+  state_->Adopt("action_normalizer", action_norm_.get());
+}
+
+namespace {
+
+// What one training run needs besides the learner: the encoded demos and the batches drawn from them.
+struct TrainData {
+  EncodedDemos encoded;
+  std::vector<Action> actions;  // per row
+  std::vector<int64_t> last_row;  // per row: the last row of its demo
+};
+
+TrainData Prepare(const learners::TrainSet& data, const learners::ObservationEncoder& encoder, bool affordance,
+                  learners::Normalizer& proprio, learners::Normalizer& action) {
+  TrainData t;
+  t.encoded = learners::EncodeDemos(data, encoder, affordance);
+  std::vector<double> p, a;
+  for (const auto& row : t.encoded.proprio) p.insert(p.end(), row.begin(), row.end());
+  for (size_t r = 0; r < t.encoded.index.size(); ++r) {
+    const auto [d, s] = t.encoded.index[r];
+    const Demo& demo = data.demos[d];
+    Action x;
+    std::copy_n(&demo.actions[s * kActionDim], kActionDim, x.begin());
+    t.actions.push_back(x);
+    a.insert(a.end(), x.begin(), x.end());
+    t.last_row.push_back(t.encoded.first_row[d] + demo.steps - 1);
+  }
+  proprio.Fit(p, 1e-2);
+  action.Fit(a, 1e-2);
+  return t;
+}
+
+ActBatch MakeBatch(const TrainData& t, const std::vector<int64_t>& rows, int64_t chunk, bool affordance,
+                   const learners::Normalizer& proprio, const learners::Normalizer& action) {
+  const int64_t n = static_cast<int64_t>(rows.size());
+  ActBatch b;
+  b.tokens = GatherRows(t.encoded.tokens, rows);
+  if (affordance) b.policy_features = GatherRows(t.encoded.policy_features, rows);
+  b.proprio = Tensor::Empty({n, kProprioDim});
+  b.actions = Tensor::Empty({n, chunk, kActionDim});
+  b.action_pad = Tensor::Zeros({n, chunk});
+  for (int64_t i = 0; i < n; ++i) {
+    const int64_t r = rows[i];
+    proprio.Normalize(t.encoded.proprio[r].data(), b.proprio.data() + i * kProprioDim);
+    for (int64_t k = 0; k < chunk; ++k) {
+      const bool past = r + k > t.last_row[r];  // beyond the demo's end: its last action, padded
+      action.Normalize(t.actions[past ? t.last_row[r] : r + k].data(), b.actions.data() + (i * chunk + k) * kActionDim);
+      b.action_pad.data()[i * chunk + k] = past ? 1.0f : 0.0f;
+    }
+  }
+  return b;
+}
+
+}  // namespace
+
+void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOptions& o) {
+  config_.Validate();
+  Build(o.seed);
+  const bool affordance = model_->injection() != nullptr;
+  const TrainData t = Prepare(data, *encoder_, affordance, *proprio_norm_, *action_norm_);
+  if (config_.method == "ours") LoadModule(model_->injection()->heads(), config_.affordance_checkpoint);
+  // Two parameter groups: the policy, and the affordance heads at a lower rate (or none: frozen).
+  std::vector<Var> policy, heads;
+  const std::vector<Var> head_params = affordance ? model_->injection()->heads().Parameters() : std::vector<Var>{};
+  for (const Var& p : model_->Parameters())
+    (std::find_if(head_params.begin(), head_params.end(), [&](const Var& h) { return h.node() == p.node(); }) !=
+             head_params.end()
+         ? heads
+         : policy)
+        .push_back(p);
+  std::vector<ParamGroup> groups = {{"policy", policy, config_.lr, config_.weight_decay}};
+  if (!heads.empty() && !config_.affordance_freeze)
+    groups.push_back({"affordance", heads, config_.lr * config_.affordance_lr_scale, config_.weight_decay});
+  AdamW opt(groups);
+  const Schedule schedule{Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps};
+
+  CheckpointInfo info{name(), schema_.Canonical() + "seed=" + std::to_string(o.seed) + "\ndemos_content_hash=" +
+                                  DemosHash(data) + "\n",
+                      "", 0, {}};
+  const std::string last = (fs::path(o.out_dir) / "last.safetensors").string();
+  fs::create_directories(o.out_dir);
+  int64_t start = 0;
+  if (fs::exists(last)) {
+    const CheckpointInfo stored = ReadCheckpointInfo(last);
+    CheckSameRun(last, stored, name(), info.config, JoinNames(CanonicalDifferences(info.config, stored.config), "; "));
+    start = LoadCheckpoint(last, *state_, &opt, name()).step;
+  }
+  std::ofstream log = OpenStepLog((fs::path(o.out_dir) / "train.jsonl").string(), start);
+  const int64_t rows = static_cast<int64_t>(t.actions.size());
+  model_->Train(true);
+  const auto t0 = std::chrono::steady_clock::now();
+  learners::TrainProgress p;
+  p.steps = config_.steps;
+  for (int64_t step = start; step < config_.steps; ++step) {
+    Rng draw(o.seed, 1000 + static_cast<uint64_t>(step)), dropout(o.seed, 2000 + static_cast<uint64_t>(step));
+    std::vector<int64_t> batch_rows(config_.batch);
+    for (auto& r : batch_rows) r = draw.Integer(0, rows);
+    const ActBatch b = MakeBatch(t, batch_rows, config_.chunk, affordance, *proprio_norm_, *action_norm_);
+    Tensor noise = Tensor::Empty({config_.batch, config_.latent});
+    Rng(o.seed, 3000 + static_cast<uint64_t>(step)).FillNormal(noise, 0.0, 1.0);
+    const ActLoss loss = ActLossOf((*model_)(b, noise, dropout), b, config_.kl_weight);
+    opt.ZeroGrad();
+    loss.total.Backward();
+    const double norm = ClipGradNorm(model_->Parameters(), config_.grad_clip);
+    p.loss = loss.total.value().data()[0];
+    if (!std::isfinite(p.loss) || !std::isfinite(norm))
+      G2P_FAIL("act training step ", step + 1, ": the ", std::isfinite(p.loss) ? "gradient norm" : "loss", " is ",
+               std::isfinite(p.loss) ? norm : p.loss, " (non-finite demos or a diverging learning rate?)");
+    opt.SetLrFactor(schedule.Factor(step));
+    opt.Step();
+    p.step = step + 1;
+    p.terms = {{"l1", loss.l1.value().data()[0]}, {"kl", loss.kl.value().data()[0]}};
+    p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    p.samples_per_s = (p.step - start) * config_.batch / std::max(1e-9, p.seconds);
+    log << nlohmann::json({{"step", p.step}, {"loss", p.loss}, {"l1", p.terms[0].second}, {"kl", p.terms[1].second},
+                           {"grad_norm", norm}, {"lr_factor", schedule.Factor(step)}})
+               .dump()
+        << "\n"
+        << std::flush;
+    if (p.step % config_.save_every == 0 || p.step == config_.steps) {
+      info.step = p.step;
+      SaveCheckpoint(last, *state_, &opt, info);
+    }
+    if (o.progress) o.progress(p);
+  }
+  model_->Train(false);
+}
+
+std::vector<Action> ActLearner::PredictChunk(const learners::Frame& frame, Tensor* peaks, Tensor* subgoal) const {
+  G2P_CHECK(model_ != nullptr, "ACT: Train or Load before acting");
+  Tensor full, tokens;
+  const bool affordance = model_->injection() != nullptr;
+  encoder_->Encode(frame, affordance ? &full : nullptr, &tokens);
+  ActBatch b;
+  b.tokens = tokens.Reshape({1, tokens.size(0), tokens.size(1)});
+  b.proprio = Tensor::Empty({1, kProprioDim});
+  const auto proprio = learners::Proprio(frame);
+  proprio_norm_->Normalize(proprio.data(), b.proprio.data());
+  if (affordance) b.policy_features = full.Reshape({1, full.size(0), full.size(1), full.size(2)});
+  NoGradGuard no_grad;
+  Rng unused(0);
+  const ActOutput out = (*model_)(b, Tensor(), unused);
+  if (affordance && (peaks || subgoal)) {
+    Var pk, sg;
+    model_->injection()->Readout(Var(b.policy_features), &pk, &sg);
+    if (peaks) *peaks = pk.value();
+    if (subgoal) *subgoal = sg.value();
+  }
+  std::vector<Action> chunk(config_.chunk);
+  for (int64_t k = 0; k < config_.chunk; ++k) action_norm_->Unnormalize(out.actions.value().data() + k * kActionDim, chunk[k].data());
+  return chunk;
+}
+
+namespace {
+
+// One rollout: a queue of the current chunk's actions, or the temporal ensemble's history.
+class ActPolicy final : public learners::Policy {
+ public:
+  explicit ActPolicy(const ActLearner& learner) : l_(learner) {}
+  Action Act(const learners::Frame& frame) override {
+    const ActConfig& c = l_.settings();
+    if (!c.temporal_ensemble) {
+      if (queue_.empty()) {
+        const std::vector<Action> chunk = l_.PredictChunk(frame);
+        queue_.assign(chunk.begin(), chunk.begin() + c.n_action_steps);
+      }
+      const Action a = queue_.front();
+      queue_.pop_front();
+      return a;
+    }
+    // ACT's temporal ensembling: every chunk predicted in the last H steps votes for this step,
+    // the oldest with weight exp(−m·0), newer ones exp(−m·i).
+    history_.push_back(l_.PredictChunk(frame));
+    if (static_cast<int64_t>(history_.size()) > c.chunk) history_.pop_front();
+    Action sum{};
+    double total = 0;
+    const int64_t n = static_cast<int64_t>(history_.size());
+    for (int64_t i = 0; i < n; ++i) {
+      const double w = std::exp(-c.ensemble_m * static_cast<double>(i));
+      const Action& a = history_[i][n - 1 - i];  // chunk i was predicted n−1−i steps ago
+      for (int k = 0; k < kActionDim; ++k) sum[k] += w * a[k];
+      total += w;
+    }
+    for (double& v : sum) v /= total;
+    return sum;
+  }
+
+ private:
+  const ActLearner& l_;
+  std::deque<Action> queue_;
+  std::deque<std::vector<Action>> history_;
+};
+
+}  // namespace
+
+std::unique_ptr<learners::Policy> ActLearner::NewPolicy(uint64_t) const {
+  G2P_CHECK(model_ != nullptr, "ACT: Train or Load before making a policy");
+  return std::make_unique<ActPolicy>(*this);
+}
+
+void ActLearner::Save(const std::string& path) const {
+  G2P_CHECK(model_ != nullptr, "ACT: nothing trained to save");
+  SaveCheckpoint(path, *state_, nullptr, {name(), schema_.Canonical(), "", 0, {}});
+}
+
+void ActLearner::Load(const std::string& path) {
+  const CheckpointInfo info = ReadCheckpointInfo(path);
+  if (info.learner != name()) G2P_FAIL(path, ": a checkpoint of '", info.learner, "', not of '", name(), "'");
+  std::istringstream lines(info.config);
+  for (std::string line; std::getline(lines, line);) {
+    const size_t eq = line.find('=');
+    if (eq != std::string::npos && schema_.Has(line.substr(0, eq)))
+      schema_.Set(line.substr(0, eq), line.substr(eq + 1), path);
+  }
+  Build(0);
+  LoadCheckpoint(path, *state_, nullptr, name());
+  model_->Train(false);
+}
+
+G2P_REGISTER_LEARNER("act", ActLearner, "ACT: a CVAE transformer predicting action chunks (Zhao et al. 2023)");
+
+}  // namespace g2p::act

@@ -1,0 +1,65 @@
+// The ACT learner: configuration by key, the observation pipeline, affordance injection for the
+// Scratch and Ours methods, joint fine-tuning, resumable training, and the per-rollout policy
+// (a chunk queue, or temporal ensembling with weights exp(−m·i)).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "learners/act/act_model.h"
+#include "learners/policy/learner.h"
+
+namespace g2p::act {
+
+struct ActConfig {
+  // Policy (LeRobot's configuration_act.py, scaled to a CPU).
+  int64_t chunk = 20, n_action_steps = 10;
+  bool temporal_ensemble = false;
+  double ensemble_m = 0.01;
+  int64_t d_model = 128, heads = 8, feedforward = 512, encoder_layers = 4, decoder_layers = 1, vae_layers = 2,
+          latent = 32;
+  double dropout = 0.1, kl_weight = 10.0;
+  // Training.
+  int64_t steps = 2000, batch = 32, warmup = 100, save_every = 500;
+  double lr = 2e-4, weight_decay = 1e-4, grad_clip = 10.0;
+  // Method: target_only (no affordance branch), scratch (randomly initialised heads, joint),
+  // ours (heads from a pre-training checkpoint, joint at lr · lr_scale, or frozen).
+  std::string method = "target_only";
+  std::string affordance_checkpoint;
+  double affordance_lr_scale = 0.1;
+  bool affordance_freeze = false;
+  affordance::InjectionConfig injection;
+  learners::ObservationConfig observation;
+
+  void Register(ConfigSchema& s);
+  void Validate() const;  // throws naming the key, its value and the constraint
+};
+
+class ActLearner final : public learners::Learner {
+ public:
+  ActLearner();
+  std::string name() const override { return "act"; }
+  ConfigSchema& config() override { return schema_; }
+  void Train(const learners::TrainSet& data, const learners::TrainOptions& options) override;
+  std::unique_ptr<learners::Policy> NewPolicy(uint64_t seed) const override;
+  void Save(const std::string& path) const override;
+  void Load(const std::string& path) override;
+
+  // For the policy and tests.
+  const ActConfig& settings() const { return config_; }
+  ActModel& model() { return *model_; }
+  // One chunk [H] of unnormalised actions for a frame (z = 0); the readout for drawing if asked.
+  std::vector<Action> PredictChunk(const learners::Frame& frame, Tensor* peaks = nullptr,
+                                   Tensor* subgoal = nullptr) const;
+
+ private:
+  void Build(uint64_t seed);  // the encoder, the model and the normalisers, from config_
+  ActConfig config_;
+  ConfigSchema schema_{"act"};
+  std::unique_ptr<learners::ObservationEncoder> encoder_;
+  std::unique_ptr<ActModel> model_;
+  std::unique_ptr<learners::Normalizer> proprio_norm_, action_norm_;
+  std::unique_ptr<Container> state_;  // model + normalisers under one name tree, as the checkpoint holds them
+};
+
+}  // namespace g2p::act
