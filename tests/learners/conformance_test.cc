@@ -1,0 +1,149 @@
+// The conformance suite every registered learner passes without a test of its own: it trains a
+// few steps on a tiny demos set and the loss falls; save → load gives bit-identical actions; the
+// same seed gives the same actions for 1 and 2 threads; another learner's, a reshaped or a
+// truncated checkpoint is refused naming the file (and the tensor); a new policy per rollout
+// makes two rollouts over the same frames identical.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "core/io/safetensors.h"
+#include "core/nn/checkpoint.h"
+#include "core/nn/layers.h"
+#include "core/parallel/parallel.h"
+#include "core/random/rng.h"
+#include "learners/policy/learner.h"
+#include "tests/testing/demos.h"
+#include "tests/testing/errors.h"
+
+namespace g2p::learners {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ErrorOf;
+
+std::string Temp(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("g2p_conformance_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return (dir / name).string();
+}
+
+TrainSet TinySet() {
+  TrainSet s;
+  s.task = "bowl_on_plate";
+  s.instruction = "put the bowl on the plate";
+  s.demos = testing::SmallDemos(3, 16, 16).demos;
+  return s;
+}
+
+// A learner made small and short by the keys every learner has (steps, batch) and, where it has
+// them, the usual width keys.
+std::unique_ptr<Learner> Small(const std::string& name, int64_t steps = 40) {
+  auto l = MakeLearner(name);
+  ConfigSchema& c = l->config();
+  c.Set("steps", std::to_string(steps));
+  c.Set("batch", "8");
+  for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{
+           {"d_model", "32"}, {"feedforward", "64"}, {"heads", "4"}, {"encoder_layers", "1"}, {"warmup", "5"},
+           {"save_every", "1000"}, {"lr", "1e-3"}, {"dropout", "0"}})
+    if (c.Has(key)) c.Set(key, value);
+  return l;
+}
+
+std::vector<Action> Rollout(const Learner& l, uint64_t seed, const TrainSet& s, int steps) {
+  auto policy = l.NewPolicy(seed);
+  std::vector<Action> out;
+  for (int t = 0; t < steps; ++t) out.push_back(policy->Act(FrameFromDemo(s.demos[0], t, s.instruction)));
+  return out;
+}
+
+class Conformance : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Conformance, TrainsAndTheLossFalls) {
+  auto l = Small(GetParam(), 60);
+  std::vector<double> losses;
+  TrainOptions o;
+  o.out_dir = Temp(GetParam() + "_falls");
+  o.progress = [&](const TrainProgress& p) { losses.push_back(p.loss); };
+  l->Train(TinySet(), o);
+  ASSERT_EQ(losses.size(), 60u);
+  const auto mean = [&](size_t a, size_t b) {
+    double s = 0;
+    for (size_t i = a; i < b; ++i) s += losses[i];
+    return s / (b - a);
+  };
+  EXPECT_LT(mean(50, 60), 0.7 * mean(0, 10)) << GetParam();
+}
+
+TEST_P(Conformance, SaveLoadGivesBitIdenticalActions) {
+  auto a = Small(GetParam());
+  const TrainSet s = TinySet();
+  a->Train(s, {Temp(GetParam() + "_save"), 3, {}});
+  const std::string path = Temp(GetParam() + "_policy.safetensors");
+  a->Save(path);
+  auto b = MakeLearner(GetParam());
+  b->Load(path);
+  EXPECT_EQ(Rollout(*a, 7, s, 12), Rollout(*b, 7, s, 12));
+}
+
+TEST_P(Conformance, SameSeedSameActionsForOneAndTwoThreads) {
+  const TrainSet s = TinySet();
+  std::vector<Action> runs[2];
+  for (int threads : {1, 2}) {
+    ThreadLimit limit(threads);
+    auto l = Small(GetParam());
+    l->Train(s, {Temp(GetParam() + "_threads" + std::to_string(threads)), 5, {}});
+    runs[threads - 1] = Rollout(*l, 1, s, 12);
+  }
+  EXPECT_EQ(runs[0], runs[1]);
+}
+
+TEST_P(Conformance, RefusesAnotherLearnersReshapedOrTruncatedCheckpoints) {
+  auto l = Small(GetParam(), 2);
+  l->Train(TinySet(), {Temp(GetParam() + "_refuse"), 0, {}});
+  const std::string good = Temp(GetParam() + "_good.safetensors");
+  l->Save(good);
+  // Another learner's checkpoint.
+  Rng rng(0);
+  nn::Linear other(3, 2, rng);
+  const std::string foreign = Temp("foreign.safetensors");
+  SaveCheckpoint(foreign, other, nullptr, {"someone_else", "", "", 0, {}});
+  const std::string e1 = ErrorOf([&] { MakeLearner(GetParam())->Load(foreign); });
+  EXPECT_NE(e1.find(foreign), std::string::npos) << e1;
+  EXPECT_NE(e1.find("someone_else"), std::string::npos) << e1;
+  // A tensor of another shape, under the right learner's name.
+  SafetensorsFile f = LoadSafetensors(good);
+  const std::string victim = f.tensors.begin()->first;
+  f.tensors[victim] = Tensor::Zeros({1, 1, 1, 1, 1});
+  const std::string reshaped = Temp(GetParam() + "_reshaped.safetensors");
+  SaveSafetensors(reshaped, f.tensors, StorageType::kF32, f.metadata);
+  const std::string e2 = ErrorOf([&] { MakeLearner(GetParam())->Load(reshaped); });
+  EXPECT_NE(e2.find(reshaped), std::string::npos) << e2;
+  EXPECT_NE(e2.find("'" + victim + "'"), std::string::npos) << e2;
+  // A truncated file.
+  fs::copy_file(good, Temp("cut.safetensors"), fs::copy_options::overwrite_existing);
+  fs::resize_file(Temp("cut.safetensors"), fs::file_size(good) / 2);
+  const std::string e3 = ErrorOf([&] { MakeLearner(GetParam())->Load(Temp("cut.safetensors")); });
+  EXPECT_NE(e3.find(Temp("cut.safetensors")), std::string::npos) << e3;
+}
+
+TEST_P(Conformance, ANewPolicyPerRolloutMakesRolloutsIdentical) {
+  auto l = Small(GetParam());
+  const TrainSet s = TinySet();
+  l->Train(s, {Temp(GetParam() + "_reset"), 9, {}});
+  const auto first = Rollout(*l, 4, s, 14);
+  EXPECT_EQ(first, Rollout(*l, 4, s, 14));
+  EXPECT_FALSE(first.empty());
+}
+
+std::vector<std::string> RegisteredLearners() {
+  return Learners().Names();
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryLearner, Conformance, ::testing::ValuesIn(RegisteredLearners()),
+                         [](const auto& info) { return info.param; });
+
+}  // namespace
+}  // namespace g2p::learners
