@@ -6,6 +6,7 @@
 #include "core/util/check.h"
 #include "experiments/bench/core_workloads.h"
 #include "experiments/bench/kitchen_workloads.h"
+#include "experiments/bench/learner_workloads.h"
 #include "experiments/bench/render_workloads.h"
 #include "experiments/bench/sim_workloads.h"
 #include "experiments/cli/command.h"
@@ -25,13 +26,18 @@ int RunBench(const po::variables_map& vm) {
     std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
     return 0;
   }
+  if (suite == "learners") {
+    const bench::LearnerResults r = bench::RunLearnerWorkloads(vm["seconds"].as<double>());
+    std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
+    return 0;
+  }
   if (suite == "sim") {
     const bench::SimResults r = bench::RunSimWorkloads(vm["seconds"].as<double>());
     std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
     return 0;
   }
   if (suite != "core") {
-    FailUnknownName("bench suite", suite, {"core", "kitchen", "render", "sim"});
+    FailUnknownName("bench suite", suite, {"core", "kitchen", "learners", "render", "sim"});
   }
   bench::CoreResults r;
   try {
@@ -45,9 +51,9 @@ int RunBench(const po::variables_map& vm) {
 
 
 Command BenchCommand() {
-  return {"bench", "measure throughput of a subsystem (suites: core, kitchen, render, sim)",
+  return {"bench", "measure throughput of a subsystem (suites: core, kitchen, learners, render, sim)",
           [](po::options_description& d, po::positional_options_description& p) {
-            d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core, kitchen, render, sim")(
+            d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core, kitchen, learners, render, sim")(
                 "json", "print one JSON object instead of a table")(
                 "seconds", po::value<double>()->default_value(3.0), "minimum timed seconds per workload")(
                 "only", po::value<std::string>()->default_value(""), "run one workload, by its JSON key");

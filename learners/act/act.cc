@@ -62,6 +62,7 @@ void ActConfig::Register(ConfigSchema& s) {
   s.Add("decoder_layers", &decoder_layers, "transformer decoder layers (the original's effective 1)");
   s.Add("vae_layers", &vae_layers, "CVAE encoder layers");
   s.Add("latent", &latent, "CVAE latent size");
+  s.Add("keypoints", &keypoints, "learned spatial-softmax keypoint tokens per camera (0: pooled tokens only)");
   s.Add("dropout", &dropout, "dropout in the transformer layers");
   s.Add("kl_weight", &kl_weight, "weight of the KL term");
   s.Add("steps", &steps, "optimiser steps");
@@ -115,6 +116,7 @@ void ActLearner::Build(uint64_t seed) {
   s.decoder_layers = config_.decoder_layers;
   s.vae_layers = config_.vae_layers;
   s.latent = config_.latent;
+  s.keypoints = config_.keypoints;
   s.dropout = config_.dropout;
   s.affordance = config_.method != "target_only";
   s.injection = config_.injection;
@@ -137,10 +139,10 @@ struct TrainData {
   std::vector<int64_t> last_row;  // per row: the last row of its demo
 };
 
-TrainData Prepare(const learners::TrainSet& data, const learners::ObservationEncoder& encoder, bool affordance,
+TrainData Prepare(const learners::TrainSet& data, const learners::ObservationEncoder& encoder, bool full,
                   learners::Normalizer& proprio, learners::Normalizer& action) {
   TrainData t;
-  t.encoded = learners::EncodeDemos(data, encoder, affordance);
+  t.encoded = learners::EncodeDemos(data, encoder, full);
   std::vector<double> p, a;
   for (const auto& row : t.encoded.proprio) p.insert(p.end(), row.begin(), row.end());
   for (size_t r = 0; r < t.encoded.index.size(); ++r) {
@@ -157,12 +159,15 @@ TrainData Prepare(const learners::TrainSet& data, const learners::ObservationEnc
   return t;
 }
 
-ActBatch MakeBatch(const TrainData& t, const std::vector<int64_t>& rows, int64_t chunk, bool affordance,
+ActBatch MakeBatch(const TrainData& t, const std::vector<int64_t>& rows, int64_t chunk, bool full,
                    const learners::Normalizer& proprio, const learners::Normalizer& action) {
   const int64_t n = static_cast<int64_t>(rows.size());
   ActBatch b;
   b.tokens = GatherRows(t.encoded.tokens, rows);
-  if (affordance) b.policy_features = GatherRows(t.encoded.policy_features, rows);
+  if (full) {
+    b.policy_features = GatherRows(t.encoded.policy_features, rows);
+    b.wrist_features = GatherRows(t.encoded.wrist_features, rows);
+  }
   b.proprio = Tensor::Empty({n, kProprioDim});
   b.actions = Tensor::Empty({n, chunk, kActionDim});
   b.action_pad = Tensor::Zeros({n, chunk});
@@ -183,8 +188,8 @@ ActBatch MakeBatch(const TrainData& t, const std::vector<int64_t>& rows, int64_t
 void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOptions& o) {
   config_.Validate();
   Build(o.seed);
-  const bool affordance = model_->injection() != nullptr;
-  const TrainData t = Prepare(data, *encoder_, affordance, *proprio_norm_, *action_norm_);
+  const bool affordance = model_->injection() != nullptr, full = affordance || config_.keypoints > 0;
+  const TrainData t = Prepare(data, *encoder_, full, *proprio_norm_, *action_norm_);
   if (config_.method == "ours") LoadModule(model_->injection()->heads(), config_.affordance_checkpoint);
   // Two parameter groups: the policy, and the affordance heads at a lower rate (or none: frozen).
   std::vector<Var> policy, heads;
@@ -222,7 +227,7 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
     Rng draw(o.seed, 1000 + static_cast<uint64_t>(step)), dropout(o.seed, 2000 + static_cast<uint64_t>(step));
     std::vector<int64_t> batch_rows(config_.batch);
     for (auto& r : batch_rows) r = draw.Integer(0, rows);
-    const ActBatch b = MakeBatch(t, batch_rows, config_.chunk, affordance, *proprio_norm_, *action_norm_);
+    const ActBatch b = MakeBatch(t, batch_rows, config_.chunk, full, *proprio_norm_, *action_norm_);
     Tensor noise = Tensor::Empty({config_.batch, config_.latent});
     Rng(o.seed, 3000 + static_cast<uint64_t>(step)).FillNormal(noise, 0.0, 1.0);
     const ActLoss loss = ActLossOf((*model_)(b, noise, dropout), b, config_.kl_weight);
@@ -255,15 +260,16 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
 
 std::vector<Action> ActLearner::PredictChunk(const learners::Frame& frame, Tensor* peaks, Tensor* subgoal) const {
   G2P_CHECK(model_ != nullptr, "ACT: Train or Load before acting");
-  Tensor full, tokens;
-  const bool affordance = model_->injection() != nullptr;
-  encoder_->Encode(frame, affordance ? &full : nullptr, &tokens);
+  Tensor full, wrist, tokens;
+  const bool affordance = model_->injection() != nullptr, keypoints = config_.keypoints > 0;
+  encoder_->Encode(frame, affordance || keypoints ? &full : nullptr, keypoints ? &wrist : nullptr, &tokens);
   ActBatch b;
   b.tokens = tokens.Reshape({1, tokens.size(0), tokens.size(1)});
   b.proprio = Tensor::Empty({1, kProprioDim});
   const auto proprio = learners::Proprio(frame);
   proprio_norm_->Normalize(proprio.data(), b.proprio.data());
-  if (affordance) b.policy_features = full.Reshape({1, full.size(0), full.size(1), full.size(2)});
+  if (affordance || keypoints) b.policy_features = full.Reshape({1, full.size(0), full.size(1), full.size(2)});
+  if (keypoints) b.wrist_features = wrist.Reshape({1, wrist.size(0), wrist.size(1), wrist.size(2)});
   NoGradGuard no_grad;
   Rng unused(0);
   const ActOutput out = (*model_)(b, Tensor(), unused);

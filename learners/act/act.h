@@ -17,7 +17,7 @@ struct ActConfig {
   bool temporal_ensemble = false;
   double ensemble_m = 0.01;
   int64_t d_model = 128, heads = 8, feedforward = 512, encoder_layers = 4, decoder_layers = 1, vae_layers = 2,
-          latent = 32;
+          latent = 32, keypoints = 16;
   double dropout = 0.1, kl_weight = 10.0;
   // Training.
   int64_t steps = 2000, batch = 32, warmup = 100, save_every = 500;

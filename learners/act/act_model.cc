@@ -53,7 +53,7 @@ ActModel::ActModel(const ActShape& s, Rng& rng)
   RegisterModule("vae_encoder", &vae_container_);
   RegisterModule("encoder", &encoder_container_);
   RegisterModule("decoder", &decoder_container_);
-  const int64_t extra = s.affordance ? s.injection.tokens() : 0;
+  const int64_t extra = (s.affordance ? s.injection.tokens() : 0) + 2 * s.keypoints;
   const auto normal = [&](Shape shape) {  // LeRobot: nn.Embedding's N(0, 1) for learned positions
     Tensor t = Tensor::Empty(shape);
     rng.FillNormal(t, 0.0, 1.0);
@@ -70,6 +70,15 @@ ActModel::ActModel(const ActShape& s, Rng& rng)
   RegisterModule("encoder_latent_input_proj", &latent_proj_);
   RegisterModule("encoder_img_feat_input_proj", &image_proj_);
   RegisterModule("action_head", &action_head_);
+  if (s.keypoints > 0) {
+    const char* names[2] = {"encoder_keypoints_policy", "encoder_keypoints_wrist"};
+    for (int c = 0; c < 2; ++c) {
+      keypoint_conv_[c] = std::make_unique<nn::Conv2d>(s.channels, s.keypoints, 1, rng);
+      RegisterModule(names[c], keypoint_conv_[c].get());
+    }
+    keypoint_proj_ = std::make_unique<nn::Linear>(3, s.d_model, rng);  // (x, y, camera)
+    RegisterModule("encoder_keypoint_input_proj", keypoint_proj_.get());
+  }
   if (s.affordance) {
     affordance_proj_ = std::make_unique<nn::Linear>(affordance::kTokenWidth, s.d_model, rng);
     injection_ = std::make_unique<affordance::AffordanceInjection>(s.channels, s.injection, rng);
@@ -97,12 +106,24 @@ Var ActModel::Latent(const ActBatch& b, const Tensor& noise, Rng& dropout_rng, V
   return *mu + Exp(Scale(*logvar, 0.5)) * Constant(noise);  // reparameterisation
 }
 
+Var ActModel::Keypoints(const Tensor& features, int camera) const {
+  const int64_t n = features.size(0), k = shape_.keypoints;
+  const Var maps = (*keypoint_conv_[camera])(Var(features));  // [B, K, 16, 16]
+  const Var xy = Reshape(SpatialSoftArgmax(Reshape(maps, {n * k, kFeatureGrid, kFeatureGrid})), {n, k, 2});
+  const Var which = Constant(Tensor::Full({n, k, 1}, static_cast<float>(camera)));
+  return (*keypoint_proj_)(Concat(std::vector<Var>{xy, which}, 2));  // [B, K, d]
+}
+
 ActOutput ActModel::operator()(const ActBatch& b, const Tensor& noise, Rng& dropout_rng) const {
   const int64_t n = b.proprio.size(0), d = shape_.d_model;
   ActOutput out;
   const Var z = Latent(b, noise, dropout_rng, &out.mu, &out.logvar);
   std::vector<Var> tokens = {Reshape(latent_proj_(z), {n, 1, d}), Reshape(state_proj_(Var(b.proprio)), {n, 1, d}),
                              image_proj_(Var(b.tokens))};
+  if (shape_.keypoints > 0) {
+    tokens.push_back(Keypoints(b.policy_features, 0));
+    tokens.push_back(Keypoints(b.wrist_features, 1));
+  }
   if (injection_) tokens.push_back((*affordance_proj_)(injection_->Tokens(Var(b.policy_features))));
   Var memory = WithPositions(Concat(tokens, 1), encoder_pos_);
   for (const auto& layer : encoder_layers_) memory = (*layer)(memory, Tensor(), dropout_rng);

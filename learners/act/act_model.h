@@ -20,6 +20,10 @@ struct ActShape {
   int64_t d_model = 128, heads = 8, feedforward = 512, encoder_layers = 4, decoder_layers = 1, vae_layers = 2,
           latent = 32;
   double dropout = 0.1;
+  // Learned keypoints per camera (robomimic's spatial softmax on the 16×16 feature map): a 1×1
+  // conv to K maps, soft-argmax of each → K (x, y) tokens per camera. They localise below a
+  // pooled token's 32-pixel cell, which the grasps need. 0: pooled tokens only.
+  int64_t keypoints = 16;
   bool affordance = false;  // the injection branch exists (Scratch, Ours)
   affordance::InjectionConfig injection;
 };
@@ -28,7 +32,8 @@ struct ActShape {
 struct ActBatch {
   Tensor tokens;            // [B, T, C] image tokens (both cameras)
   Tensor proprio;           // [B, 15]
-  Tensor policy_features;   // [B, C, 16, 16] (affordance only)
+  Tensor policy_features;   // [B, C, 16, 16] (affordance or keypoints)
+  Tensor wrist_features;    // [B, C, 16, 16] (keypoints)
   Tensor actions;           // [B, H, 7] (training only)
   Tensor action_pad;        // [B, H] 1 where the chunk runs past the demo's end
 };
@@ -55,6 +60,9 @@ class ActModel final : public Module {
   Var vae_cls_, vae_pos_, encoder_pos_, decoder_queries_;
   nn::Linear vae_state_proj_, vae_action_proj_, vae_latent_out_;
   nn::Linear state_proj_, latent_proj_, image_proj_, action_head_;
+  std::unique_ptr<nn::Conv2d> keypoint_conv_[2];  // policy camera, wrist camera
+  std::unique_ptr<nn::Linear> keypoint_proj_;
+  Var Keypoints(const Tensor& features, int camera) const;  // [B, K, d]
   std::unique_ptr<nn::Linear> affordance_proj_;
   std::unique_ptr<affordance::AffordanceInjection> injection_;
 };

@@ -25,13 +25,14 @@ int64_t ObservationEncoder::tokens() const {
   return 2 * side * side;
 }
 
-void ObservationEncoder::Encode(const Frame& f, Tensor* policy_features, Tensor* tokens) const {
+void ObservationEncoder::Encode(const Frame& f, Tensor* policy_features, Tensor* wrist_features, Tensor* tokens) const {
   G2P_CHECK(f.image_size > 0, "a frame without images", f.image_size);
   const int s = static_cast<int>(f.image_size);
   const Tensor policy = backbone_->Features(f.policy_rgb.data(), s, s);  // [C, 16, 16]
   const Tensor wrist = backbone_->Features(f.wrist_rgb.data(), s, s);
   const int64_t c = channels(), side = kFeatureGrid / config_.pool;
   if (policy_features) *policy_features = policy;
+  if (wrist_features) *wrist_features = wrist;
   if (!tokens) return;
   NoGradGuard no_grad;
   std::vector<Var> pooled;
@@ -66,7 +67,7 @@ void Normalizer::Unnormalize(const float* y, double* x) const {
   for (int64_t k = 0; k < dim(); ++k) x[k] = static_cast<double>(y[k]) * std_.data()[k] + mean_.data()[k];
 }
 
-EncodedDemos EncodeDemos(const TrainSet& data, const ObservationEncoder& encoder, bool policy_features) {
+EncodedDemos EncodeDemos(const TrainSet& data, const ObservationEncoder& encoder, bool full_features) {
   EncodedDemos e;
   for (size_t d = 0; d < data.demos.size(); ++d) {
     if (data.demos[d].image_size == 0) G2P_FAIL("demo ", d, " of ", data.task, " has no images to train on");
@@ -76,15 +77,21 @@ EncodedDemos EncodeDemos(const TrainSet& data, const ObservationEncoder& encoder
   const int64_t n = static_cast<int64_t>(e.index.size()), c = encoder.channels(), k = encoder.tokens();
   const int64_t cells = c * kFeatureGrid * kFeatureGrid;
   e.tokens = Tensor::Empty({n, k, c});
-  if (policy_features) e.policy_features = Tensor::Empty({n, c, kFeatureGrid, kFeatureGrid});
+  if (full_features) {
+    e.policy_features = Tensor::Empty({n, c, kFeatureGrid, kFeatureGrid});
+    e.wrist_features = Tensor::Empty({n, c, kFeatureGrid, kFeatureGrid});
+  }
   e.proprio.resize(n);
   ParallelFor(n, 16, [&](int64_t lo, int64_t hi) {
     for (int64_t r = lo; r < hi; ++r) {
       const Frame f = FrameFromDemo(data.demos[e.index[r].first], e.index[r].second, data.instruction);
-      Tensor full, tokens;
-      encoder.Encode(f, policy_features ? &full : nullptr, &tokens);
+      Tensor policy, wrist, tokens;
+      encoder.Encode(f, full_features ? &policy : nullptr, full_features ? &wrist : nullptr, &tokens);
       std::copy(tokens.data(), tokens.data() + k * c, e.tokens.data() + r * k * c);
-      if (policy_features) std::copy(full.data(), full.data() + cells, e.policy_features.data() + r * cells);
+      if (full_features) {
+        std::copy(policy.data(), policy.data() + cells, e.policy_features.data() + r * cells);
+        std::copy(wrist.data(), wrist.data() + cells, e.wrist_features.data() + r * cells);
+      }
       e.proprio[r] = Proprio(f);
     }
   });

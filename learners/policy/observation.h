@@ -28,8 +28,8 @@ class ObservationEncoder {
   explicit ObservationEncoder(const ObservationConfig& config);
   int64_t channels() const { return backbone_->channels(); }
   int64_t tokens() const;  // both cameras
-  // policy_features [C, 16, 16] (may be null), tokens [tokens(), C].
-  void Encode(const Frame& frame, Tensor* policy_features, Tensor* tokens) const;
+  // policy_features and wrist_features [C, 16, 16] (either may be null), tokens [tokens(), C].
+  void Encode(const Frame& frame, Tensor* policy_features, Tensor* wrist_features, Tensor* tokens) const;
 
  private:
   ObservationConfig config_;
@@ -52,12 +52,13 @@ class Normalizer final : public Module {
 
 // Every frame of a training set, encoded once. Row r is step index[r].second of demo index[r].first.
 struct EncodedDemos {
-  Tensor policy_features;  // [N, C, 16, 16] (only when asked for: the affordance heads need it)
+  // [N, C, 16, 16] each, only when asked for: the affordance heads and keypoint tokens need them.
+  Tensor policy_features, wrist_features;
   Tensor tokens;           // [N, T, C]
   std::vector<std::array<double, kProprioDim>> proprio;
   std::vector<std::pair<int, int64_t>> index;
   std::vector<int64_t> first_row;  // per demo
 };
-EncodedDemos EncodeDemos(const TrainSet& data, const ObservationEncoder& encoder, bool policy_features);
+EncodedDemos EncodeDemos(const TrainSet& data, const ObservationEncoder& encoder, bool full_features);
 
 }  // namespace g2p::learners

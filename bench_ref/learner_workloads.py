@@ -1,0 +1,133 @@
+#!/usr/bin/env python3
+"""PyTorch reference for `g2p bench learners`' act_train_sps: the same ACT training step (the
+same widths, tokens, batch, affordance injection and loss) as learners/act/act_model.cc.
+
+    OPENBLAS_CORETYPE=SkylakeX /usr/bin/python3 bench_ref/learner_workloads.py --threads 2
+"""
+import argparse
+import json
+import time
+
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+
+from core_workloads import AffordanceHeads
+
+B, T, C, H, D, HEADS, FF, LATENT, K = 32, 32, 40, 20, 128, 8, 512, 32, 3
+
+
+def layer():
+    return nn.TransformerEncoderLayer(D, HEADS, FF, dropout=0.1, batch_first=True)
+
+
+def topk_readout(logits, k=K, window=2, nms=4):
+    """The readout's values: K NMS peaks of the logits, the global softmax's mass and mean cell
+    in a window around each (positions held fixed: no gradient through the arg-max)."""
+    n, h, w = logits.shape
+    p = F.softmax(logits.reshape(n, -1), 1).reshape(n, h, w)
+    out = []
+    with torch.no_grad():
+        flat = logits.detach().clone().reshape(n, -1)
+    for _ in range(k):
+        idx = flat.argmax(1)
+        r, c = idx // w, idx % w
+        rows, cols = [], []
+        peaks = []
+        for i in range(n):
+            r0, r1, c0, c1 = max(0, r[i] - window), min(h, r[i] + window + 1), max(0, c[i] - window), min(w, c[i] + window + 1)
+            win = p[i, r0:r1, c0:c1]
+            s = win.sum()
+            ys = (torch.arange(r0, r1, dtype=p.dtype) + 0.5) / h
+            xs = (torch.arange(c0, c1, dtype=p.dtype) + 0.5) / w
+            u = (win.sum(0) * xs).sum() / s
+            v = (win.sum(1) * ys).sum() / s
+            peaks.append(torch.stack([u, v, s]))
+            flat[i].view(h, w)[max(0, r[i] - nms):r[i] + nms + 1, max(0, c[i] - nms):c[i] + nms + 1] = -1e30
+        out.append(torch.stack(peaks))
+    return torch.stack(out, 1)  # [n, K, 3]
+
+
+class Act(nn.Module):
+    def __init__(self, affordance):
+        super().__init__()
+        self.vae = nn.ModuleList([layer() for _ in range(2)])
+        self.encoder = nn.ModuleList([layer() for _ in range(4)])
+        self.decoder = nn.TransformerDecoderLayer(D, HEADS, FF, dropout=0.1, batch_first=True)
+        self.cls = nn.Parameter(torch.randn(D))
+        self.vae_pos = nn.Parameter(torch.randn(2 + H, D))
+        extra = K + 1 if affordance else 0
+        self.enc_pos = nn.Parameter(torch.randn(2 + T + extra, D))
+        self.queries = nn.Parameter(torch.randn(H, D))
+        self.vae_state, self.vae_action = nn.Linear(15, D), nn.Linear(7, D)
+        self.vae_out = nn.Linear(D, 2 * LATENT)
+        self.state, self.latent, self.image = nn.Linear(15, D), nn.Linear(LATENT, D), nn.Linear(C, D)
+        self.head = nn.Linear(D, 7)
+        self.affordance = affordance
+        if affordance:
+            self.heads = AffordanceHeads(C)
+            self.aff_proj = nn.Linear(12, D)
+
+    def forward(self, tokens, proprio, features, actions, noise):
+        n = tokens.shape[0]
+        x = torch.cat([self.cls.expand(n, 1, D), self.vae_state(proprio)[:, None], self.vae_action(actions)], 1)
+        x = x + self.vae_pos
+        for l in self.vae:
+            x = l(x)
+        stats = self.vae_out(x[:, 0])
+        mu, logvar = stats[:, :LATENT], stats[:, LATENT:]
+        z = mu + torch.exp(0.5 * logvar) * noise
+        parts = [self.latent(z)[:, None], self.state(proprio)[:, None], self.image(tokens)]
+        if self.affordance:
+            heatmap, delta = self.heads(features)
+            peaks = topk_readout(heatmap)
+            a = torch.cat([peaks, torch.zeros(n, K, 9)], 2)
+            sg = torch.cat([torch.zeros(n, 3), delta], 1)[:, None]
+            parts.append(self.aff_proj(torch.cat([a, sg], 1)))
+        m = torch.cat(parts, 1) + self.enc_pos
+        for l in self.encoder:
+            m = l(m)
+        y = self.decoder(torch.zeros(n, H, D) + self.queries, m)
+        pred = self.head(y)
+        l1 = (pred - actions).abs().mean()
+        kl = -0.5 * (1 + logvar - mu * mu - logvar.exp()).sum() / n
+        return l1 + 10 * kl
+
+
+def measure(step, items, seconds):
+    for _ in range(2):
+        step()
+    n, t0 = 0, time.perf_counter()
+    while n < 3 or time.perf_counter() - t0 < seconds:
+        step()
+        n += 1
+    return n * items / (time.perf_counter() - t0)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--seconds", type=float, default=3.0)
+    a = ap.parse_args()
+    torch.set_num_threads(a.threads)
+    torch.manual_seed(0)
+    out = {"threads": a.threads, "torch": torch.__version__}
+    for key, aff in (("act_train_sps", True), ("act_target_only_train_sps", False)):
+        model = Act(aff)
+        opt = torch.optim.AdamW(model.parameters(), lr=1e-4, weight_decay=1e-4)
+        tokens, proprio = torch.randn(B, T, C), torch.randn(B, 15)
+        features, actions, noise = torch.rand(B, C, 16, 16), torch.randn(B, H, 7), torch.zeros(B, LATENT)
+
+        def step():
+            loss = model(tokens, proprio, features, actions, noise)
+            opt.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(model.parameters(), 10.0)
+            opt.step()
+
+        out[key] = measure(step, B, a.seconds)
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()

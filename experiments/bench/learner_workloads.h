@@ -1,0 +1,27 @@
+// `g2p bench learners`: the learners' speed.
+//   act_train_sps            ACT training samples/s with affordance injection (the Scratch/Ours
+//                            shape: heads on the policy camera's 16×16 features, K = 3 tokens +
+//                            the sub-goal token), batch 32, the default widths, features given
+//                            (as training reads them from the encoded demos)
+//   act_target_only_train_sps  the same without the affordance branch
+//   act_infer_ms             one policy step: the backbone on both 128×128 frames + ACT with
+//                            injection, batch 1 (milliseconds)
+//   rollout_steps_per_s      20-Hz control steps/s of a learned ACT policy with injection acting in
+//                            bottle_on_cabinet on one thread (physics, renders, backbone, policy)
+// bench_ref/learner_workloads.py runs act_train_sps' step in PyTorch with the same shapes.
+#pragma once
+
+#include <string>
+
+namespace g2p::bench {
+
+struct LearnerResults {
+  double act_train_sps = 0, act_target_only_train_sps = 0, act_infer_ms = 0, rollout_steps_per_s = 0;
+  int threads = 0;
+};
+
+LearnerResults RunLearnerWorkloads(double min_seconds);
+std::string ToJson(const LearnerResults& r);
+std::string ToTable(const LearnerResults& r);
+
+}  // namespace g2p::bench
