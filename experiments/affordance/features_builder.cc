@@ -21,15 +21,20 @@ namespace {
 namespace fs = std::filesystem;
 constexpr int kRender = 128;
 
-// Opens (resuming) or creates the cache at dir for these settings; refuses a cache made otherwise.
+// Opens (resuming) or creates the cache at dir; refuses a cache made otherwise. settings =
+// {"identity": what made it (settings and inputs by content: compared), "sources": where the
+// inputs were (paths, for overlays: not compared, so a moved folder is the same cache)}.
 CacheIndex OpenCache(const std::string& dir, const Backbone& backbone, StorageType storage,
                      const nlohmann::json& settings) {
   fs::create_directories(dir);
   if (CacheExists(dir)) {
     CacheIndex x = ReadCacheIndex(dir);
-    if (x.settings != settings.dump() || x.backbone != backbone.name())
-      G2P_FAIL(dir, ": holds a feature cache made with other settings or inputs (", x.backbone, " ", x.settings,
-               "; this build: ", backbone.name(), " ", settings.dump(), "); use another --out or remove it");
+    const auto stored = nlohmann::json::parse(x.settings, nullptr, false);
+    if (!stored.is_object() || stored.value("identity", nlohmann::json()) != settings["identity"] ||
+        x.backbone != backbone.name())
+      G2P_FAIL(dir, ": holds a feature cache made with other settings or inputs (", x.backbone, " ",
+               stored.is_object() ? stored.value("identity", nlohmann::json()).dump() : x.settings, "; this build: ",
+               backbone.name(), " ", settings["identity"].dump(), "); use another --out or remove it");
     return x;
   }
   CacheIndex x;
@@ -72,12 +77,16 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
   nlohmann::json recordings = nlohmann::json::object();
   for (const std::string& name : labels.recordings) recordings[name] = FileContentHash((fs::path(rec_dir) / name).string());
   const nlohmann::json settings = {{"kind", "gameplay"},
-                                   {"labels_content", FileContentHash(o.labels)},
-                                   {"recordings_content", recordings},
-                                   {"variants", o.variants},
-                                   {"stride", o.stride},
-                                   {"seed", o.seed},
-                                   {"image", kRender}};
+                                   {"identity",
+                                    {{"labels_content", FileContentHash(o.labels)},
+                                     {"recordings_content", recordings},
+                                     {"variants", o.variants},
+                                     {"stride", o.stride},
+                                     {"seed", o.seed},
+                                     {"image", kRender}}},
+                                   {"sources",
+                                    {{"labels", fs::absolute(o.labels).string()},
+                                     {"recordings_dir", fs::absolute(rec_dir).string()}}}};
   CacheIndex index = OpenCache(o.out, backbone, o.storage, settings);
   const auto* precomputed = dynamic_cast<const PrecomputedBackbone*>(&backbone);
   if (precomputed && o.variants > 0)
@@ -162,10 +171,15 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
 }
 
 int64_t BuildDemoFeatures(const Backbone& backbone, const DemoFeatureOptions& o) {
-  nlohmann::json files = nlohmann::json::object();
-  for (const auto& d : o.demos) files[fs::path(d).filename().string()] = FileContentHash(d);
+  nlohmann::json content = nlohmann::json::object(), paths = nlohmann::json::array();
+  for (const auto& d : o.demos) {
+    content[fs::path(d).filename().string()] = FileContentHash(d);
+    paths.push_back(fs::absolute(d).string());
+  }
   const nlohmann::json settings = {
-      {"kind", "demos"}, {"demos_content", files}, {"lookback_steps", o.lookback_steps}, {"stride", o.stride}};
+      {"kind", "demos"},
+      {"identity", {{"demos_content", content}, {"lookback_steps", o.lookback_steps}, {"stride", o.stride}}},
+      {"sources", {{"demos", paths}}}};
   CacheIndex index = OpenCache(o.out, backbone, o.storage, settings);
   int64_t samples = 0;
   for (const auto& s : index.shards) samples += s.rows;

@@ -24,7 +24,7 @@ constexpr int kShow = 384;  // pixels of the picture
 std::vector<uint8_t> FrameOf(const nlohmann::json& settings, const std::string& episode, int64_t frame,
                              std::map<std::string, Recording>& recordings, std::map<std::string, DemosFile>& demos) {
   if (settings.value("kind", "") == "gameplay") {
-    const std::string path = (fs::path(settings["recordings_dir"].get<std::string>()) / episode).string();
+    const std::string path = (fs::path(settings["sources"]["recordings_dir"].get<std::string>()) / episode).string();
     if (!recordings.count(path)) recordings[path] = ReadRecording(path);
     const kitchen::Replay replay(recordings[path]);
     render::Rasterizer raster;
@@ -37,7 +37,7 @@ std::vector<uint8_t> FrameOf(const nlohmann::json& settings, const std::string& 
   const std::string file = episode.substr(0, slash);
   const int d = std::stoi(episode.substr(slash + 6));
   std::string path;
-  for (const auto& p : settings["demos"])
+  for (const auto& p : settings["sources"]["demos"])
     if (fs::path(p.get<std::string>()).filename() == file) path = p.get<std::string>();
   G2P_CHECK(!path.empty(), "the cache's settings do not name demos file ", file);
   if (!demos.count(path)) demos[path] = ReadDemos(path);
