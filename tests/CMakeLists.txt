@@ -50,7 +50,12 @@ add_test(NAME affordance.features_pretrain_eval
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/affordance_test.sh $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})
 # GCC 12's AVX-512 false positive inside Eigen's fixed-size products (see core/CMakeLists.txt).
 set_source_files_properties(sim_bullet/robot_test.cc PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
+foreach(check heads_parity onnx_backbone)
+  add_test(NAME reference.${check}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/reference_test.sh ${check} $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})
+endforeach()
 # The command-line tests exit 77 when a check was skipped (tests/experiments/lib.sh): ctest then
 # reports the test as skipped, never as passed.
 set_tests_properties(cli.exit_codes_and_messages kitchen.play_recordings gameplay.extract_labels tasks.demos_and_eval
-                     affordance.features_pretrain_eval PROPERTIES SKIP_RETURN_CODE 77)
+                     affordance.features_pretrain_eval reference.heads_parity reference.onnx_backbone
+                     PROPERTIES SKIP_RETURN_CODE 77)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The affordance chain as a user runs it: play → extract → features (resumable) → pretrain
-# (resumable) → eval and predict; PyTorch parity where python3-torch is installed; bad input.
+# (resumable) → eval and predict; bad input. (The PyTorch and ONNX checks: reference_test.sh.)
 # Usage: affordance_test.sh PATH/TO/g2p SOURCE_DIR
 set -u
 g2p=$1
@@ -59,16 +59,6 @@ g = j["game_validation"]
 assert set(g) == {"pretrained", "random_init"} and 0 <= g["pretrained"]["pck8"] <= 1, g
 assert len(j["overlays"]) > 0, j
 ' "$tmp/eval.json" && [[ -s "$tmp/viz/game_0.png" ]] && ok "affordance eval reports PCK and writes overlays" || bad "affordance eval"
-if /usr/bin/python3 -c 'import torch, numpy' 2>/dev/null; then
-  /usr/bin/python3 "$src/tests/reference/check_heads_parity.py" "$g2p" "$src" "$tmp" && ok "predict matches PyTorch on a PyTorch checkpoint" || bad "PyTorch parity"
-else
-  skip "PyTorch parity: python3-torch not installed (scripts/setup.sh --reference)"
-fi
-if /usr/bin/python3 -c 'import onnx, h5py, numpy' 2>/dev/null; then
-  /usr/bin/python3 "$src/tests/reference/check_onnx_backbone.py" "$g2p" "$tmp" && ok "the onnx backbone equals NumPy on a tiny ONNX model" || bad "onnx backbone"
-else
-  skip "onnx backbone: python3-onnx not installed (scripts/setup.sh --reference)"
-fi
 "$g2p" pretrain --features "$tmp/rec" --out "$tmp/x.safetensors" >"$tmp/err.txt" 2>&1
 [[ $? -ne 0 ]] && grep -q "index.json" "$tmp/err.txt" && ok "pretrain on a folder that is no cache names index.json" || bad "no cache"
 "$g2p" reproduce --profile smoke --out "$tmp/runs" >"$tmp/rep.txt" 2>/dev/null && grep -q "image centre" "$tmp/rep.txt" \
