@@ -1,11 +1,15 @@
 // Checkpoint files: module state + optimiser state + identity metadata.
 #include "core/nn/checkpoint.h"
 
+#include <filesystem>
+
 #include "core/io/safetensors.h"
 #include "core/nn/module.h"
 #include "core/optim/optimizer.h"
 #include "core/util/check.h"
+#include "core/util/config.h"
 #include "core/util/hash.h"
+#include "core/util/registry.h"
 
 namespace g2p {
 namespace {
@@ -74,6 +78,14 @@ void CheckSameRun(const std::string& path, const CheckpointInfo& stored, const s
   if (stored.config_hash == HashHex(config)) return;
   G2P_FAIL(path, ": holds another run (config ", stored.config_hash, ", this run's is ", HashHex(config),
            "); it differs in: ", what_differs, ". Use another output, or remove it to start over");
+}
+
+std::optional<CheckpointInfo> ResumeSameRun(const std::string& path, Module& module, Optimizer* optimizer,
+                                            const CheckpointInfo& run) {
+  if (!std::filesystem::exists(path)) return std::nullopt;
+  const CheckpointInfo stored = ReadCheckpointInfo(path);
+  CheckSameRun(path, stored, run.learner, run.config, JoinNames(CanonicalDifferences(run.config, stored.config), "; "));
+  return LoadCheckpoint(path, module, optimizer, run.learner);
 }
 
 }  // namespace g2p

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 
 namespace g2p {
@@ -40,5 +41,11 @@ CheckpointInfo LoadCheckpoint(const std::string& path, Module& module, Optimizer
 // message lists the keys that differ ("lr: 0.5 here, 0.001 there") from the stored config.
 void CheckSameRun(const std::string& path, const CheckpointInfo& stored, const std::string& learner,
                   const std::string& config, const std::string& what_differs);
+
+// The resume step of every training loop: nothing when `path` does not exist; otherwise refuses
+// it unless it holds the same run (CheckSameRun against `run`'s learner and config, listing the
+// keys that differ), then loads the module's and optimiser's state and returns what was stored.
+std::optional<CheckpointInfo> ResumeSameRun(const std::string& path, Module& module, Optimizer* optimizer,
+                                            const CheckpointInfo& run);
 
 }  // namespace g2p

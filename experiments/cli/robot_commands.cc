@@ -117,10 +117,21 @@ int RunEval(const po::variables_map& vm) {
       if (!video_dir.empty()) {
         mp4 = std::make_unique<video::Mp4Writer>(video_dir + "/" + task.name() + "_" + std::to_string(i) + ".mp4",
                                                  tasks::kImageSize, tasks::kImageSize, robot::kControlHz);
-        options.on_frame = [&](const std::vector<uint8_t>& rgb, const tasks::TaskInstance& e) {
-          mp4->Write(rgb, {{task.prompt(), false},
-                           {"step " + std::to_string(e.steps()), false},
-                           {e.success() ? "success" : "", true}});
+        const auto* learned = dynamic_cast<const experiments::LearnedTaskPolicy*>(policy.get());
+        options.on_frame = [&, learned](const std::vector<uint8_t>& rgb, const tasks::TaskInstance& e) {
+          std::vector<video::Caption> captions = {{task.prompt(), false},
+                                                  {"step " + std::to_string(e.steps()), false},
+                                                  {e.success() ? "success" : "", true}};
+          std::vector<video::Marker> markers;
+          if (learned) {  // the affordance readout the policy was conditioned on: peaks, and δ's displacement
+            const learners::Readout r = learned->policy().LastReadout();
+            for (const auto& p : r.peaks) markers.push_back({p[0], p[1], p[2]});
+            if (!r.peaks.empty() || r.subgoal != std::array<float, 9>{})
+              captions.push_back({Str("subgoal dp (mm) ", static_cast<int>(1000 * r.subgoal[0]), " ",
+                                      static_cast<int>(1000 * r.subgoal[1]), " ", static_cast<int>(1000 * r.subgoal[2])),
+                                  false});
+          }
+          mp4->Write(rgb, captions, markers);
         };
       }
       results[i] = tasks::Rollout(env, *policy, options);

@@ -134,6 +134,7 @@ DemosResult ScriptedDemos(const tasks::TaskSpec& task, int n, uint64_t seed, con
   if (static_cast<int>(file.demos.size()) < n)
     G2P_FAIL(task.name(), ": only ", file.demos.size(), " of ", n, " scripted attempts succeeded in ", r.attempts,
              " tries; nothing written");
+  if (fs::path(out).has_parent_path()) fs::create_directories(fs::path(out).parent_path());
   WriteDemos(out, file);
   r.demos = n;
   for (const Demo& d : file.demos) r.steps += d.steps;

@@ -21,6 +21,7 @@ class LearnedTaskPolicy final : public tasks::Policy {
       : policy_(std::move(policy)), instruction_(std::move(instruction)) {}
   robot::Action Act(const tasks::Observation& obs) override { return policy_->Act(ToFrame(obs, instruction_)); }
   bool needs_images() const override { return true; }
+  const learners::Policy& policy() const { return *policy_; }
 
  private:
   std::unique_ptr<learners::Policy> policy_;

@@ -14,12 +14,19 @@ struct Caption {
   bool good = false;  // drawn green (else white); for a success flag
 };
 
+// A point on the frame: (u, v) in [0, 1] of width and height; drawn as a ring whose radius grows
+// with `strength` in [0, 1] (a readout peak's probability mass).
+struct Marker {
+  float u = 0, v = 0, strength = 1;
+};
+
 class Mp4Writer {
  public:
   // scale: frames are enlarged (nearest neighbour) so 128-pixel frames and their text are legible.
   Mp4Writer(const std::string& path, int width, int height, double fps, int scale = 3);
   ~Mp4Writer();
-  void Write(const std::vector<uint8_t>& rgb, const std::vector<Caption>& captions);
+  void Write(const std::vector<uint8_t>& rgb, const std::vector<Caption>& captions,
+             const std::vector<Marker>& markers = {});
 
  private:
   struct Impl;

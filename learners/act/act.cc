@@ -211,12 +211,8 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
                       "", 0, {}};
   const std::string last = (fs::path(o.out_dir) / "last.safetensors").string();
   fs::create_directories(o.out_dir);
-  int64_t start = 0;
-  if (fs::exists(last)) {
-    const CheckpointInfo stored = ReadCheckpointInfo(last);
-    CheckSameRun(last, stored, name(), info.config, JoinNames(CanonicalDifferences(info.config, stored.config), "; "));
-    start = LoadCheckpoint(last, *state_, &opt, name()).step;
-  }
+  const auto resumed = ResumeSameRun(last, *state_, &opt, info);
+  const int64_t start = resumed ? resumed->step : 0;
   std::ofstream log = OpenStepLog((fs::path(o.out_dir) / "train.jsonl").string(), start);
   const int64_t rows = static_cast<int64_t>(t.actions.size());
   model_->Train(true);
@@ -294,7 +290,7 @@ class ActPolicy final : public learners::Policy {
     const ActConfig& c = l_.settings();
     if (!c.temporal_ensemble) {
       if (queue_.empty()) {
-        const std::vector<Action> chunk = l_.PredictChunk(frame);
+        const std::vector<Action> chunk = Predict(frame);
         queue_.assign(chunk.begin(), chunk.begin() + c.n_action_steps);
       }
       const Action a = queue_.front();
@@ -303,7 +299,7 @@ class ActPolicy final : public learners::Policy {
     }
     // ACT's temporal ensembling: every chunk predicted in the last H steps votes for this step,
     // the oldest with weight exp(−m·0), newer ones exp(−m·i).
-    history_.push_back(l_.PredictChunk(frame));
+    history_.push_back(Predict(frame));
     if (static_cast<int64_t>(history_.size()) > c.chunk) history_.pop_front();
     Action sum{};
     double total = 0;
@@ -317,9 +313,21 @@ class ActPolicy final : public learners::Policy {
     for (double& v : sum) v /= total;
     return sum;
   }
+  learners::Readout LastReadout() const override { return readout_; }
 
  private:
+  std::vector<Action> Predict(const learners::Frame& frame) {
+    Tensor peaks, subgoal;  // filled only when the policy has the affordance branch
+    const std::vector<Action> chunk = l_.PredictChunk(frame, &peaks, &subgoal);
+    readout_ = {};
+    if (peaks.defined())
+      for (int64_t k = 0; k < peaks.size(1); ++k)
+        readout_.peaks.push_back({peaks.data()[k * 3], peaks.data()[k * 3 + 1], peaks.data()[k * 3 + 2]});
+    if (subgoal.defined()) std::copy_n(subgoal.data(), 9, readout_.subgoal.begin());
+    return chunk;
+  }
   const ActLearner& l_;
+  learners::Readout readout_;
   std::deque<Action> queue_;
   std::deque<std::vector<Action>> history_;
 };

@@ -61,11 +61,9 @@ struct Run {
 
 // Resumes from `last` if it holds this run; refuses a checkpoint of another run.
 bool Resume(const std::string& last, Run& run, PretrainResult& result) {
-  if (!std::filesystem::exists(last)) return false;
-  const CheckpointInfo stored = ReadCheckpointInfo(last);
-  CheckSameRun(last, stored, kLearnerName, run.info.config,
-               JoinNames(CanonicalDifferences(run.info.config, stored.config), "; "));
-  run.info = LoadCheckpoint(last, run.heads, &run.opt, kLearnerName);
+  const auto stored = ResumeSameRun(last, run.heads, &run.opt, run.info);
+  if (!stored) return false;
+  run.info = *stored;
   run.best = std::stod(run.info.extra.at("best_val_pck8"));
   result.best_step = std::stoll(run.info.extra.at("best_step"));
   result.resumed = true;

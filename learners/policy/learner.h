@@ -26,11 +26,19 @@
 
 namespace g2p::learners {
 
+// What an affordance-conditioned policy read out at its last prediction, for drawing: the top-K
+// peaks (u, v in [0, 1], strength s) and the sub-goal δ (9-D). Empty for other policies.
+struct Readout {
+  std::vector<std::array<float, 3>> peaks;
+  std::array<float, 9> subgoal{};
+};
+
 class Policy {
  public:
   virtual ~Policy() = default;
   // The action for this step; frames arrive in order from the rollout's first.
   virtual Action Act(const Frame& frame) = 0;
+  virtual Readout LastReadout() const { return {}; }
 };
 
 // What a learner trains on: demos of one task, with images, and the task's instruction.
