@@ -54,7 +54,8 @@ struct PolicyFactory {
     if (kind == "scripted") return std::make_unique<tasks::ScriptedDemonstrator>(env, env.seed());
     if (kind == "zero") return std::make_unique<tasks::ZeroPolicy>();
     if (kind == "learned")
-      return std::make_unique<experiments::LearnedTaskPolicy>(learner->NewPolicy(env.seed()), env.spec().prompt());
+      return std::make_unique<experiments::LearnedTaskPolicy>(learner->NewPolicy(env.seed()), env.spec().prompt(),
+                                                              learner->privileged());
     const Demo& d = replay.demos[rollout % replay.demos.size()];
     std::vector<robot::Action> actions(d.steps);
     for (int64_t t = 0; t < d.steps; ++t) std::copy_n(&d.actions[t * kActionDim], kActionDim, actions[t].begin());

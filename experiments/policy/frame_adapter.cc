@@ -15,6 +15,7 @@ learners::Frame ToFrame(const tasks::Observation& obs, const std::string& instru
   f.ee_ori = obs.ee_ori;
   f.gripper = obs.gripper_states;
   std::copy(obs.joint_states.data(), obs.joint_states.data() + learners::kJoints, f.joints.begin());
+  f.privileged_state = obs.privileged_state;
   return f;
 }
 

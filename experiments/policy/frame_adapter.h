@@ -17,15 +17,17 @@ learners::Frame ToFrame(const tasks::Observation& obs, const std::string& instru
 // the TaskInstance.
 class LearnedTaskPolicy final : public tasks::Policy {
  public:
-  LearnedTaskPolicy(std::unique_ptr<learners::Policy> policy, std::string instruction)
-      : policy_(std::move(policy)), instruction_(std::move(instruction)) {}
+  LearnedTaskPolicy(std::unique_ptr<learners::Policy> policy, std::string instruction, bool privileged = false)
+      : policy_(std::move(policy)), instruction_(std::move(instruction)), privileged_(privileged) {}
   robot::Action Act(const tasks::Observation& obs) override { return policy_->Act(ToFrame(obs, instruction_)); }
   bool needs_images() const override { return true; }
+  bool needs_privileged_state() const override { return privileged_; }
   const learners::Policy& policy() const { return *policy_; }
 
  private:
   std::unique_ptr<learners::Policy> policy_;
   std::string instruction_;
+  bool privileged_;
 };
 
 }  // namespace g2p::experiments

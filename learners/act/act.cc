@@ -77,6 +77,9 @@ void ActConfig::Register(ConfigSchema& s) {
   s.Add("affordance.lr_scale", &affordance_lr_scale, "the heads' learning rate as a fraction of the policy's");
   s.Add("affordance.freeze", &affordance_freeze, "keep the heads fixed instead of fine-tuning them");
   injection.Register(s, "affordance.");
+  s.Add("privileged_state", &privileged_state,
+        "diagnostic: observe the simulator's state (object poses) instead of images (target_only only)");
+  s.Add("state_dim", &state_dim, "size of the privileged state (set from the demos when training)");
   observation.Register(s);
 }
 
@@ -95,6 +98,8 @@ void ActConfig::Validate() const {
     FailUnknownName("act method", method, {"target_only", "scratch", "ours"});
   if (method == "ours" && affordance_checkpoint.empty())
     G2P_FAIL("act method 'ours' needs affordance.checkpoint (pre-trained heads from g2p pretrain)");
+  if (privileged_state && method != "target_only")
+    G2P_FAIL("act key 'privileged_state' is a diagnostic of target_only, not of method '", method, "'");
   if (method != "target_only" && injection.tokens() == 0)
     G2P_FAIL("act method '", method, "' with neither affordance.contact nor affordance.subgoal injects nothing");
 }
@@ -116,7 +121,9 @@ void ActLearner::Build(uint64_t seed) {
   s.decoder_layers = config_.decoder_layers;
   s.vae_layers = config_.vae_layers;
   s.latent = config_.latent;
-  s.keypoints = config_.keypoints;
+  s.keypoints = config_.privileged_state ? 0 : config_.keypoints;
+  s.state_dim = config_.privileged_state ? config_.state_dim : 0;
+  if (config_.privileged_state) s.image_tokens = 0;
   s.dropout = config_.dropout;
   s.affordance = config_.method != "target_only";
   s.injection = config_.injection;
@@ -128,6 +135,10 @@ void ActLearner::Build(uint64_t seed) {
   state_->Adopt("model", model_.get());
   state_->Adopt("proprio_normalizer", proprio_norm_.get());
   state_->Adopt("action_normalizer", action_norm_.get());
+  if (s.state_dim > 0) {
+    state_norm_ = std::make_unique<learners::Normalizer>(s.state_dim);
+    state_->Adopt("state_normalizer", state_norm_.get());
+  }
 }
 
 namespace {
@@ -140,9 +151,14 @@ struct TrainData {
 };
 
 TrainData Prepare(const learners::TrainSet& data, const learners::ObservationEncoder& encoder, bool full,
-                  learners::Normalizer& proprio, learners::Normalizer& action) {
+                  learners::Normalizer& proprio, learners::Normalizer& action, learners::Normalizer* state) {
   TrainData t;
-  t.encoded = learners::EncodeDemos(data, encoder, full);
+  t.encoded = learners::EncodeDemos(data, encoder, full, state != nullptr);
+  if (state) {
+    std::vector<double> rows;
+    for (const auto& row : t.encoded.privileged_state) rows.insert(rows.end(), row.begin(), row.end());
+    state->Fit(rows, 1e-3);
+  }
   std::vector<double> p, a;
   for (const auto& row : t.encoded.proprio) p.insert(p.end(), row.begin(), row.end());
   for (size_t r = 0; r < t.encoded.index.size(); ++r) {
@@ -160,9 +176,15 @@ TrainData Prepare(const learners::TrainSet& data, const learners::ObservationEnc
 }
 
 ActBatch MakeBatch(const TrainData& t, const std::vector<int64_t>& rows, int64_t chunk, bool full,
-                   const learners::Normalizer& proprio, const learners::Normalizer& action) {
+                   const learners::Normalizer& proprio, const learners::Normalizer& action,
+                   const learners::Normalizer* state) {
   const int64_t n = static_cast<int64_t>(rows.size());
   ActBatch b;
+  if (state) {
+    b.state = Tensor::Empty({n, state->dim()});
+    for (int64_t i = 0; i < n; ++i)
+      state->Normalize(t.encoded.privileged_state[rows[i]].data(), b.state.data() + i * state->dim());
+  }
   b.tokens = GatherRows(t.encoded.tokens, rows);
   if (full) {
     b.policy_features = GatherRows(t.encoded.policy_features, rows);
@@ -187,9 +209,13 @@ ActBatch MakeBatch(const TrainData& t, const std::vector<int64_t>& rows, int64_t
 
 void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOptions& o) {
   config_.Validate();
+  if (config_.privileged_state) {
+    if (data.demos.empty() || data.demos[0].state_dim == 0) G2P_FAIL("privileged_state: the demos hold no states");
+    schema_.Set("state_dim", std::to_string(data.demos[0].state_dim));
+  }
   Build(o.seed);
-  const bool affordance = model_->injection() != nullptr, full = affordance || config_.keypoints > 0;
-  const TrainData t = Prepare(data, *encoder_, full, *proprio_norm_, *action_norm_);
+  const bool affordance = model_->injection() != nullptr, full = affordance || model_->shape().keypoints > 0;
+  const TrainData t = Prepare(data, *encoder_, full, *proprio_norm_, *action_norm_, state_norm_.get());
   if (config_.method == "ours") LoadModule(model_->injection()->heads(), config_.affordance_checkpoint);
   // Two parameter groups: the policy, and the affordance heads at a lower rate (or none: frozen).
   std::vector<Var> policy, heads;
@@ -223,7 +249,7 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
     Rng draw(o.seed, 1000 + static_cast<uint64_t>(step)), dropout(o.seed, 2000 + static_cast<uint64_t>(step));
     std::vector<int64_t> batch_rows(config_.batch);
     for (auto& r : batch_rows) r = draw.Integer(0, rows);
-    const ActBatch b = MakeBatch(t, batch_rows, config_.chunk, full, *proprio_norm_, *action_norm_);
+    const ActBatch b = MakeBatch(t, batch_rows, config_.chunk, full, *proprio_norm_, *action_norm_, state_norm_.get());
     Tensor noise = Tensor::Empty({config_.batch, config_.latent});
     Rng(o.seed, 3000 + static_cast<uint64_t>(step)).FillNormal(noise, 0.0, 1.0);
     const ActLoss loss = ActLossOf((*model_)(b, noise, dropout), b, config_.kl_weight);
@@ -257,7 +283,7 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
 std::vector<Action> ActLearner::PredictChunk(const learners::Frame& frame, Tensor* peaks, Tensor* subgoal) const {
   G2P_CHECK(model_ != nullptr, "ACT: Train or Load before acting");
   Tensor full, wrist, tokens;
-  const bool affordance = model_->injection() != nullptr, keypoints = config_.keypoints > 0;
+  const bool affordance = model_->injection() != nullptr, keypoints = model_->shape().keypoints > 0;
   encoder_->Encode(frame, affordance || keypoints ? &full : nullptr, keypoints ? &wrist : nullptr, &tokens);
   ActBatch b;
   b.tokens = tokens.Reshape({1, tokens.size(0), tokens.size(1)});
@@ -266,6 +292,13 @@ std::vector<Action> ActLearner::PredictChunk(const learners::Frame& frame, Tenso
   proprio_norm_->Normalize(proprio.data(), b.proprio.data());
   if (affordance || keypoints) b.policy_features = full.Reshape({1, full.size(0), full.size(1), full.size(2)});
   if (keypoints) b.wrist_features = wrist.Reshape({1, wrist.size(0), wrist.size(1), wrist.size(2)});
+  if (state_norm_) {
+    if (static_cast<int64_t>(frame.privileged_state.size()) != state_norm_->dim())
+      G2P_FAIL("ACT privileged_state: the frame carries ", frame.privileged_state.size(), " state values, expected ",
+               state_norm_->dim());
+    b.state = Tensor::Empty({1, state_norm_->dim()});
+    state_norm_->Normalize(frame.privileged_state.data(), b.state.data());
+  }
   NoGradGuard no_grad;
   Rng unused(0);
   const ActOutput out = (*model_)(b, Tensor(), unused);

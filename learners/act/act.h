@@ -30,6 +30,10 @@ struct ActConfig {
   bool affordance_freeze = false;
   affordance::InjectionConfig injection;
   learners::ObservationConfig observation;
+  // Diagnostics: observe the simulator's state (object poses, …) instead of the images, to tell
+  // perception from behaviour cloning. Not a policy a robot could run.
+  bool privileged_state = false;
+  int64_t state_dim = 0;  // set from the demos when training with privileged_state
 
   void Register(ConfigSchema& s);
   void Validate() const;  // throws naming the key, its value and the constraint
@@ -42,6 +46,7 @@ class ActLearner final : public learners::Learner {
   ConfigSchema& config() override { return schema_; }
   void Train(const learners::TrainSet& data, const learners::TrainOptions& options) override;
   std::unique_ptr<learners::Policy> NewPolicy(uint64_t seed) const override;
+  bool privileged() const override { return config_.privileged_state; }
   void Save(const std::string& path) const override;
   void Load(const std::string& path) override;
 
@@ -58,7 +63,7 @@ class ActLearner final : public learners::Learner {
   ConfigSchema schema_{"act"};
   std::unique_ptr<learners::ObservationEncoder> encoder_;
   std::unique_ptr<ActModel> model_;
-  std::unique_ptr<learners::Normalizer> proprio_norm_, action_norm_;
+  std::unique_ptr<learners::Normalizer> proprio_norm_, action_norm_, state_norm_;
   std::unique_ptr<Container> state_;  // model + normalisers under one name tree, as the checkpoint holds them
 };
 

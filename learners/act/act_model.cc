@@ -53,7 +53,7 @@ ActModel::ActModel(const ActShape& s, Rng& rng)
   RegisterModule("vae_encoder", &vae_container_);
   RegisterModule("encoder", &encoder_container_);
   RegisterModule("decoder", &decoder_container_);
-  const int64_t extra = (s.affordance ? s.injection.tokens() : 0) + 2 * s.keypoints;
+  const int64_t extra = (s.affordance ? s.injection.tokens() : 0) + 2 * s.keypoints + (s.state_dim > 0 ? 1 : 0);
   const auto normal = [&](Shape shape) {  // LeRobot: nn.Embedding's N(0, 1) for learned positions
     Tensor t = Tensor::Empty(shape);
     rng.FillNormal(t, 0.0, 1.0);
@@ -70,6 +70,10 @@ ActModel::ActModel(const ActShape& s, Rng& rng)
   RegisterModule("encoder_latent_input_proj", &latent_proj_);
   RegisterModule("encoder_img_feat_input_proj", &image_proj_);
   RegisterModule("action_head", &action_head_);
+  if (s.state_dim > 0) {
+    state_token_proj_ = std::make_unique<nn::Linear>(s.state_dim, s.d_model, rng);
+    RegisterModule("encoder_env_state_input_proj", state_token_proj_.get());
+  }
   if (s.keypoints > 0) {
     const char* names[2] = {"encoder_keypoints_policy", "encoder_keypoints_wrist"};
     for (int c = 0; c < 2; ++c) {
@@ -118,8 +122,9 @@ ActOutput ActModel::operator()(const ActBatch& b, const Tensor& noise, Rng& drop
   const int64_t n = b.proprio.size(0), d = shape_.d_model;
   ActOutput out;
   const Var z = Latent(b, noise, dropout_rng, &out.mu, &out.logvar);
-  std::vector<Var> tokens = {Reshape(latent_proj_(z), {n, 1, d}), Reshape(state_proj_(Var(b.proprio)), {n, 1, d}),
-                             image_proj_(Var(b.tokens))};
+  std::vector<Var> tokens = {Reshape(latent_proj_(z), {n, 1, d}), Reshape(state_proj_(Var(b.proprio)), {n, 1, d})};
+  if (shape_.image_tokens > 0) tokens.push_back(image_proj_(Var(b.tokens)));
+  if (state_token_proj_) tokens.push_back(Reshape((*state_token_proj_)(Var(b.state)), {n, 1, d}));
   if (shape_.keypoints > 0) {
     tokens.push_back(Keypoints(b.policy_features, 0));
     tokens.push_back(Keypoints(b.wrist_features, 1));

@@ -24,6 +24,8 @@ struct ActShape {
   // conv to K maps, soft-argmax of each → K (x, y) tokens per camera. They localise below a
   // pooled token's 32-pixel cell, which the grasps need. 0: pooled tokens only.
   int64_t keypoints = 16;
+  // The privileged diagnostic: one token of the simulator's state (S values) instead of images.
+  int64_t state_dim = 0;
   bool affordance = false;  // the injection branch exists (Scratch, Ours)
   affordance::InjectionConfig injection;
 };
@@ -34,6 +36,7 @@ struct ActBatch {
   Tensor proprio;           // [B, 15]
   Tensor policy_features;   // [B, C, 16, 16] (affordance or keypoints)
   Tensor wrist_features;    // [B, C, 16, 16] (keypoints)
+  Tensor state;             // [B, S] (the privileged diagnostic)
   Tensor actions;           // [B, H, 7] (training only)
   Tensor action_pad;        // [B, H] 1 where the chunk runs past the demo's end
 };
@@ -61,7 +64,7 @@ class ActModel final : public Module {
   nn::Linear vae_state_proj_, vae_action_proj_, vae_latent_out_;
   nn::Linear state_proj_, latent_proj_, image_proj_, action_head_;
   std::unique_ptr<nn::Conv2d> keypoint_conv_[2];  // policy camera, wrist camera
-  std::unique_ptr<nn::Linear> keypoint_proj_;
+  std::unique_ptr<nn::Linear> keypoint_proj_, state_token_proj_;
   Var Keypoints(const Tensor& features, int camera) const;  // [B, K, d]
   std::unique_ptr<nn::Linear> affordance_proj_;
   std::unique_ptr<affordance::AffordanceInjection> injection_;

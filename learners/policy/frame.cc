@@ -16,7 +16,7 @@ std::array<double, kProprioDim> Proprio(const Frame& f) {
   return p;
 }
 
-Frame FrameFromDemo(const Demo& d, int64_t t, const std::string& instruction) {
+Frame FrameFromDemo(const Demo& d, int64_t t, const std::string& instruction, bool privileged) {
   G2P_CHECK(t >= 0 && t < d.steps, t, d.steps);
   G2P_CHECK(d.joints == kJoints, d.joints);
   Frame f;
@@ -31,6 +31,7 @@ Frame FrameFromDemo(const Demo& d, int64_t t, const std::string& instruction) {
   std::copy_n(&d.ee_ori[t * 3], 3, f.ee_ori.begin());
   std::copy_n(&d.gripper_states[t * 2], 2, f.gripper.begin());
   std::copy_n(&d.joint_states[t * kJoints], kJoints, f.joints.begin());
+  if (privileged) f.privileged_state.assign(d.states.begin() + t * d.state_dim, d.states.begin() + (t + 1) * d.state_dim);
   return f;
 }
 

@@ -25,6 +25,9 @@ struct Frame {
   std::array<double, 2> gripper{};
   std::array<double, kJoints> joints{};
   std::string instruction;
+  // Diagnostics only (the privileged low-dimensional baseline): the simulator's state, filled
+  // only for a learner that asks for it (Learner::privileged()).
+  std::vector<double> privileged_state;
 
   bool operator==(const Frame&) const = default;
 };
@@ -32,7 +35,8 @@ struct Frame {
 // The proprio vector, in the order of kProprioDim's comment.
 std::array<double, kProprioDim> Proprio(const Frame& f);
 
-// Step t of a demo as a frame (images included when the demo was read with them).
-Frame FrameFromDemo(const Demo& demo, int64_t t, const std::string& instruction);
+// Step t of a demo as a frame (images included when the demo was read with them; the recorded
+// simulator state only when `privileged`).
+Frame FrameFromDemo(const Demo& demo, int64_t t, const std::string& instruction, bool privileged = false);
 
 }  // namespace g2p::learners

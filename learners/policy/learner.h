@@ -67,6 +67,8 @@ class Learner {
   virtual ConfigSchema& config() = 0;
   virtual void Train(const TrainSet& data, const TrainOptions& options) = 0;
   virtual std::unique_ptr<Policy> NewPolicy(uint64_t seed) const = 0;
+  // True for the privileged low-dimensional diagnostic: its frames carry the simulator's state.
+  virtual bool privileged() const { return false; }
   // A checkpoint of another learner, of another shape, or truncated is refused naming the
   // file and the tensor.
   virtual void Save(const std::string& path) const = 0;

@@ -67,7 +67,8 @@ void Normalizer::Unnormalize(const float* y, double* x) const {
   for (int64_t k = 0; k < dim(); ++k) x[k] = static_cast<double>(y[k]) * std_.data()[k] + mean_.data()[k];
 }
 
-EncodedDemos EncodeDemos(const TrainSet& data, const ObservationEncoder& encoder, bool full_features) {
+EncodedDemos EncodeDemos(const TrainSet& data, const ObservationEncoder& encoder, bool full_features,
+                         bool privileged_state) {
   EncodedDemos e;
   for (size_t d = 0; d < data.demos.size(); ++d) {
     if (data.demos[d].image_size == 0) G2P_FAIL("demo ", d, " of ", data.task, " has no images to train on");
@@ -82,9 +83,12 @@ EncodedDemos EncodeDemos(const TrainSet& data, const ObservationEncoder& encoder
     e.wrist_features = Tensor::Empty({n, c, kFeatureGrid, kFeatureGrid});
   }
   e.proprio.resize(n);
+  if (privileged_state) e.privileged_state.resize(n);
   ParallelFor(n, 16, [&](int64_t lo, int64_t hi) {
     for (int64_t r = lo; r < hi; ++r) {
-      const Frame f = FrameFromDemo(data.demos[e.index[r].first], e.index[r].second, data.instruction);
+      const Frame f =
+          FrameFromDemo(data.demos[e.index[r].first], e.index[r].second, data.instruction, privileged_state);
+      if (privileged_state) e.privileged_state[r] = f.privileged_state;
       Tensor policy, wrist, tokens;
       encoder.Encode(f, full_features ? &policy : nullptr, full_features ? &wrist : nullptr, &tokens);
       std::copy(tokens.data(), tokens.data() + k * c, e.tokens.data() + r * k * c);

@@ -56,9 +56,11 @@ struct EncodedDemos {
   Tensor policy_features, wrist_features;
   Tensor tokens;           // [N, T, C]
   std::vector<std::array<double, kProprioDim>> proprio;
+  std::vector<std::vector<double>> privileged_state;  // per row, only when asked for (diagnostics)
   std::vector<std::pair<int, int64_t>> index;
   std::vector<int64_t> first_row;  // per demo
 };
-EncodedDemos EncodeDemos(const TrainSet& data, const ObservationEncoder& encoder, bool full_features);
+EncodedDemos EncodeDemos(const TrainSet& data, const ObservationEncoder& encoder, bool full_features,
+                         bool privileged_state = false);
 
 }  // namespace g2p::learners

@@ -16,6 +16,7 @@ class Policy {
   virtual ~Policy() = default;
   virtual robot::Action Act(const Observation& obs) = 0;
   virtual bool needs_images() const { return false; }
+  virtual bool needs_privileged_state() const { return false; }  // diagnostics only (Observation)
 };
 
 

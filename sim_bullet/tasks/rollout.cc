@@ -46,7 +46,8 @@ RolloutResult Rollout(TaskInstance& env, Policy& policy, const RolloutOptions& o
   const int horizon = options.horizon > 0 ? options.horizon : env.spec().horizon();
   const bool images = options.record || policy.needs_images();
   if (demo) *demo = Demo{};
-  Observation obs = env.Observe(images);
+  const bool privileged = policy.needs_privileged_state();
+  Observation obs = env.Observe(images, privileged);
   for (int t = 0; t < horizon && !r.success; ++t) {
     const int held_before = env.arm().grasped();
     const robot::Action a = policy.Act(obs);
@@ -61,7 +62,7 @@ RolloutResult Rollout(TaskInstance& env, Policy& policy, const RolloutOptions& o
         demo->grasps.push_back(GraspTruth(env, static_cast<uint32_t>(t)));
     }
     // A video reuses the observation's policy-camera image instead of rendering it again.
-    obs = env.Observe(images || static_cast<bool>(options.on_frame));
+    obs = env.Observe(images || static_cast<bool>(options.on_frame), privileged);
     if (options.on_frame) options.on_frame(obs.agentview_rgb, env);
   }
   if (options.record && demo) {

@@ -60,6 +60,10 @@ struct Observation {
   std::array<double, 3> ee_pos{}, ee_ori{};             // ee_ori: axis-angle
   std::array<double, 2> gripper_states{};               // finger positions, ±width/2
   robot::Joints joint_states;
+  // Diagnostics only, empty unless asked for: the simulator's state (robomimic's `states`:
+  // joints, width, object poses, volumes), for the privileged low-dimensional baseline that
+  // separates perception from behaviour cloning. A real robot has no such observation.
+  std::vector<double> privileged_state;
 };
 
 class TaskInstance {
@@ -68,7 +72,7 @@ class TaskInstance {
   // One 20 Hz control step (6 physics steps at 120 Hz, liquids with them); returns whether the
   // goal holds now.
   bool Step(const robot::Action& action);
-  Observation Observe(bool images = true);
+  Observation Observe(bool images = true, bool privileged_state = false);
   std::vector<double> State() const;  // joints, width, object poses, container volumes: robomimic's `states`
 
   const TaskSpec& spec() const { return spec_; }

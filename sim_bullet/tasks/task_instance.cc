@@ -50,7 +50,7 @@ void TaskInstance::Render(const render::Camera& camera, render::Frame& frame) {
   raster_.Render(Instances(), camera, render::Lighting{}, frame, Eigen::Vector3f(0.62f, 0.66f, 0.72f));
 }
 
-Observation TaskInstance::Observe(bool images) {
+Observation TaskInstance::Observe(bool images, bool privileged_state) {
   Observation o;
   const Eigen::Isometry3d tcp = arm_->Tcp();
   const Eigen::AngleAxisd aa(tcp.linear());
@@ -67,6 +67,7 @@ Observation TaskInstance::Observe(bool images) {
     Render(HandCamera(), f);
     o.eye_in_hand_rgb = f.rgb;
   }
+  if (privileged_state) o.privileged_state = State();
   return o;
 }
 

@@ -113,3 +113,28 @@ TEST(Act, AKilledRunResumesBitForBit) {
 
 }  // namespace
 }  // namespace g2p::act
+
+namespace g2p::act {
+namespace {
+
+TEST(Act, ThePrivilegedStateDiagnosticTrainsAndActsOnStates) {
+  auto l = Small("target_only", 4);
+  l->config().Set("privileged_state", "true");
+  const learners::TrainSet s = TinySet();
+  l->Train(s, {Temp("privileged"), 0, {}});
+  EXPECT_TRUE(l->privileged());
+  EXPECT_EQ(l->config().Get("state_dim"), "5") << "the demos' state width";
+  const learners::Frame with = learners::FrameFromDemo(s.demos[0], 3, s.instruction, true);
+  learners::Frame other = with;
+  other.privileged_state[0] += 10;
+  EXPECT_NE(l->NewPolicy(0)->Act(with), l->NewPolicy(0)->Act(other)) << "the state is an input";
+  const learners::Frame without = learners::FrameFromDemo(s.demos[0], 3, s.instruction);
+  EXPECT_NE(testing::ErrorOf([&] { l->NewPolicy(0)->Act(without); }).find("state values"), std::string::npos);
+  auto scratch = Small("scratch");
+  scratch->config().Set("privileged_state", "true");
+  EXPECT_NE(testing::ErrorOf([&] { scratch->Train(s, {Temp("privileged_scratch"), 0, {}}); }).find("diagnostic"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace g2p::act
