@@ -254,6 +254,19 @@ void TensorT<T>::AddFrom(const TensorT& other) {
 
 template class TensorT<float>;
 template class TensorT<double>;
+
+Tensor GatherRows(const Tensor& x, const std::vector<int64_t>& rows) {
+  const Tensor src = x.Contiguous();
+  const int64_t per = src.numel() / src.size(0);
+  Shape shape = src.shape();
+  shape[0] = static_cast<int64_t>(rows.size());
+  Tensor out = Tensor::Empty(shape);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    G2P_CHECK(rows[i] >= 0 && rows[i] < src.size(0), rows[i], src.size(0));
+    std::copy(src.data() + rows[i] * per, src.data() + (rows[i] + 1) * per, out.data() + i * per);
+  }
+  return out;
+}
 template TensorT<double> TensorT<float>::Cast<double>() const;
 template TensorT<float> TensorT<double>::Cast<float>() const;
 template TensorT<float> TensorT<float>::Cast<float>() const;

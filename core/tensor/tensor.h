@@ -70,4 +70,8 @@ using Tensor64 = TensorT<double>;
 extern template class TensorT<float>;
 extern template class TensorT<double>;
 
+// Rows `rows` of x along its first axis, copied into a new contiguous [rows.size(), …] tensor
+// (a training batch from a cache of samples).
+Tensor GatherRows(const Tensor& x, const std::vector<int64_t>& rows);
+
 }  // namespace g2p

@@ -133,6 +133,11 @@ void ConfigSchema::SetAssignment(const std::string& assignment, const std::strin
   Set(assignment.substr(0, eq), assignment.substr(eq + 1), where);
 }
 
+void ConfigSchema::SetCanonical(const std::string& canonical, const std::string& where) {
+  for (const auto& [key, value] : ParseCanonical(canonical))
+    if (Has(key)) Set(key, value, where);
+}
+
 std::string ConfigSchema::Get(const std::string& name) const {
   const Key* k = Find(name);
   if (!k) throw Error(Str(what_, ": no key '", name, "'"));

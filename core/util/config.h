@@ -38,6 +38,9 @@ class ConfigSchema {
   void Set(const std::string& name, const std::string& value, const std::string& where = "");
   // "key=value" (as --set takes it).
   void SetAssignment(const std::string& assignment, const std::string& where = "");
+  // Sets every key named in canonical text (another run's Canonical()); lines naming no key of
+  // this schema (a run's seed, its data hash) are not settings and are left alone.
+  void SetCanonical(const std::string& canonical, const std::string& where);
   std::string Get(const std::string& name) const;
   bool Has(const std::string& name) const { return Find(name) != nullptr; }
   const std::vector<Key>& keys() const { return keys_; }

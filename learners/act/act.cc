@@ -6,7 +6,6 @@
 #include <deque>
 #include <filesystem>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "core/autodiff/ops.h"
 #include "core/io/safetensors.h"
@@ -35,17 +34,6 @@ std::string DemosHash(const learners::TrainSet& data) {
     h = HashBytes(d.eye_in_hand_rgb.data(), d.eye_in_hand_rgb.size(), h);
   }
   return Hex64(Fnv1a64(data.instruction, h));
-}
-
-// Rows `rows` of a [N, …] tensor.
-Tensor GatherRows(const Tensor& x, const std::vector<int64_t>& rows) {
-  Shape shape = x.shape();
-  const int64_t per = x.numel() / shape[0];
-  shape[0] = static_cast<int64_t>(rows.size());
-  Tensor out = Tensor::Empty(shape);
-  for (size_t i = 0; i < rows.size(); ++i)
-    std::copy(x.data() + rows[i] * per, x.data() + (rows[i] + 1) * per, out.data() + i * per);
-  return out;
 }
 
 }  // namespace
@@ -302,12 +290,8 @@ std::vector<Action> ActLearner::PredictChunk(const learners::Frame& frame, Tenso
   NoGradGuard no_grad;
   Rng unused(0);
   const ActOutput out = (*model_)(b, Tensor(), unused);
-  if (affordance && (peaks || subgoal)) {
-    Var pk, sg;
-    model_->injection()->Readout(Var(b.policy_features), &pk, &sg);
-    if (peaks) *peaks = pk.value();
-    if (subgoal) *subgoal = sg.value();
-  }
+  if (peaks && out.peaks.defined()) *peaks = out.peaks.value();
+  if (subgoal && out.subgoal.defined()) *subgoal = out.subgoal.value();
   std::vector<Action> chunk(config_.chunk);
   for (int64_t k = 0; k < config_.chunk; ++k) action_norm_->Unnormalize(out.actions.value().data() + k * kActionDim, chunk[k].data());
   return chunk;
@@ -380,12 +364,7 @@ void ActLearner::Save(const std::string& path) const {
 void ActLearner::Load(const std::string& path) {
   const CheckpointInfo info = ReadCheckpointInfo(path);
   if (info.learner != name()) G2P_FAIL(path, ": a checkpoint of '", info.learner, "', not of '", name(), "'");
-  std::istringstream lines(info.config);
-  for (std::string line; std::getline(lines, line);) {
-    const size_t eq = line.find('=');
-    if (eq != std::string::npos && schema_.Has(line.substr(0, eq)))
-      schema_.Set(line.substr(0, eq), line.substr(eq + 1), path);
-  }
+  schema_.SetCanonical(info.config, path);  // the run's keys; its seed and data hash are not keys
   Build(0);
   LoadCheckpoint(path, *state_, nullptr, name());
   model_->Train(false);

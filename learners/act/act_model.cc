@@ -129,7 +129,8 @@ ActOutput ActModel::operator()(const ActBatch& b, const Tensor& noise, Rng& drop
     tokens.push_back(Keypoints(b.policy_features, 0));
     tokens.push_back(Keypoints(b.wrist_features, 1));
   }
-  if (injection_) tokens.push_back((*affordance_proj_)(injection_->Tokens(Var(b.policy_features))));
+  if (injection_)
+    tokens.push_back((*affordance_proj_)(injection_->Tokens(Var(b.policy_features), &out.peaks, &out.subgoal)));
   Var memory = WithPositions(Concat(tokens, 1), encoder_pos_);
   for (const auto& layer : encoder_layers_) memory = (*layer)(memory, Tensor(), dropout_rng);
   Var x = WithPositions(Constant(Tensor::Zeros({n, shape_.chunk, d})), decoder_queries_);

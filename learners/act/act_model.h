@@ -44,6 +44,7 @@ struct ActBatch {
 struct ActOutput {
   Var actions;   // [B, H, 7]
   Var mu, logvar;  // [B, latent] (training only)
+  Var peaks, subgoal;  // the injected readout [B, K, 3] and δ [B, 9] (affordance branch only)
 };
 
 class ActModel final : public Module {

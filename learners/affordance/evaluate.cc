@@ -8,16 +8,6 @@
 
 namespace g2p::affordance {
 
-Tensor GatherFeatures(const Tensor& features, const std::vector<int64_t>& rows) {
-  const int64_t per = features.numel() / features.size(0);
-  Shape shape = features.shape();
-  shape[0] = static_cast<int64_t>(rows.size());
-  Tensor out = Tensor::Empty(shape);
-  for (size_t i = 0; i < rows.size(); ++i)
-    std::copy(features.data() + rows[i] * per, features.data() + (rows[i] + 1) * per, out.data() + i * per);
-  return out;
-}
-
 HeadsTargets GatherTargets(const Tensor& targets, const std::vector<int64_t>& rows, double sigma_cells) {
   const int64_t n = static_cast<int64_t>(rows.size());
   HeadsTargets t;
@@ -57,7 +47,7 @@ AffordanceMetrics Evaluate(const AffordanceHeads& heads, const Tensor& features,
   constexpr size_t kBatch = 128;
   for (size_t at = 0; at < rows.size(); at += kBatch) {
     const std::vector<int64_t> batch(rows.begin() + at, rows.begin() + std::min(rows.size(), at + kBatch));
-    const HeadsOutput out = heads(Var(GatherFeatures(features, batch)));
+    const HeadsOutput out = heads(Var(GatherRows(features, batch)));
     const Tensor& hm = out.heatmap.value();
     // Rotation error needs both 6-D vectors; compute per row below from the predicted columns.
     std::vector<int64_t> sub_rows;

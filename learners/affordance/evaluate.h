@@ -24,7 +24,6 @@ AffordanceMetrics Evaluate(const AffordanceHeads& heads, const Tensor& features,
                            const std::vector<int64_t>& rows);
 
 // The rows' features and targets as a batch, the targets as the loss wants them.
-Tensor GatherFeatures(const Tensor& features, const std::vector<int64_t>& rows);
 HeadsTargets GatherTargets(const Tensor& targets, const std::vector<int64_t>& rows, double sigma_cells);
 
 }  // namespace g2p::affordance

@@ -24,10 +24,12 @@ void AffordanceInjection::Readout(const Var& features, Var* peaks, Var* subgoal)
   if (subgoal) *subgoal = out.subgoal;                                                   // [B, 9]
 }
 
-Var AffordanceInjection::Tokens(const Var& features) const {
+Var AffordanceInjection::Tokens(const Var& features, Var* peaks_out, Var* subgoal_out) const {
   const int64_t b = features.size(0), k = config_.k;
   Var peaks, delta;
   Readout(features, config_.contact ? &peaks : nullptr, config_.subgoal ? &delta : nullptr);
+  if (peaks_out) *peaks_out = peaks;  // what was injected, nothing more (undefined when switched off)
+  if (subgoal_out) *subgoal_out = delta;
   std::vector<Var> tokens;
   if (config_.contact)  // a_i = [u_i, v_i, s_i, 0₉]
     tokens.push_back(Concat(std::vector<Var>{peaks, Constant(Tensor::Zeros({b, k, kTokenWidth - 3}))}, 2));

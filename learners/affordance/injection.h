@@ -29,8 +29,10 @@ struct InjectionConfig {
 class AffordanceInjection final : public Module {
  public:
   AffordanceInjection(int64_t channels, const InjectionConfig& config, Rng& rng);
-  // features [B, C, 16, 16] → tokens [B, config.tokens(), 12].
-  Var Tokens(const Var& features) const;
+  // features [B, C, 16, 16] → tokens [B, config.tokens(), 12]; the readout they were made from
+  // is returned through peaks [B, K, 3] and subgoal [B, 9] when asked (for drawing; left undefined
+  // for a part the config switches off).
+  Var Tokens(const Var& features, Var* peaks = nullptr, Var* subgoal = nullptr) const;
   // features [B, C, 16, 16] → [B, config.conditioning_dim()].
   Var Conditioning(const Var& features) const;
   // The readout itself, for drawing: peaks [B, K, 3] (u, v, s) and δ [B, 9].

@@ -76,7 +76,7 @@ LossTerms TrainStep(const CachedSet& data, const std::vector<int64_t>& train, co
   std::vector<int64_t> rows(o.batch);
   for (auto& r : rows) r = train[static_cast<size_t>(rng.Integer(0, static_cast<int64_t>(train.size())))];
   const LossTerms loss =
-      AffordanceLoss(run.heads(Var(GatherFeatures(data.features, rows))), GatherTargets(data.targets, rows, o.sigma_cells));
+      AffordanceLoss(run.heads(Var(GatherRows(data.features, rows))), GatherTargets(data.targets, rows, o.sigma_cells));
   run.opt.ZeroGrad();
   loss.total.Backward();
   CheckFinite(step, loss, ClipGradNorm(run.heads.Parameters(), 1.0));
