@@ -15,10 +15,38 @@ import torch.nn.functional as F
 from core_workloads import AffordanceHeads
 
 B, T, C, H, D, HEADS, FF, LATENT, K = 32, 32, 40, 20, 128, 8, 512, 32, 3
+PROPRIO = 18  # ee_pos 3, the rotation's first two columns 6, gripper 2, joints 7
 
 
-def layer():
-    return nn.TransformerEncoderLayer(D, HEADS, FF, dropout=0.1, batch_first=True)
+class EncoderLayer(nn.Module):
+    """Post-norm, positions added to queries and keys only (DETR's and ACT's layer)."""
+
+    def __init__(self):
+        super().__init__()
+        self.attn = nn.MultiheadAttention(D, HEADS, dropout=0.0, batch_first=True)
+        self.ff = nn.Sequential(nn.Linear(D, FF), nn.ReLU(), nn.Dropout(0.1), nn.Linear(FF, D))
+        self.norm1, self.norm2, self.drop = nn.LayerNorm(D), nn.LayerNorm(D), nn.Dropout(0.1)
+
+    def forward(self, x, pos):
+        q = x + pos
+        x = self.norm1(x + self.drop(self.attn(q, q, x, need_weights=False)[0]))
+        return self.norm2(x + self.drop(self.ff(x)))
+
+
+class DecoderLayer(nn.Module):
+    def __init__(self):
+        super().__init__()
+        self.self_attn = nn.MultiheadAttention(D, HEADS, dropout=0.0, batch_first=True)
+        self.cross_attn = nn.MultiheadAttention(D, HEADS, dropout=0.0, batch_first=True)
+        self.ff = nn.Sequential(nn.Linear(D, FF), nn.ReLU(), nn.Dropout(0.1), nn.Linear(FF, D))
+        self.norm1, self.norm2, self.norm3 = nn.LayerNorm(D), nn.LayerNorm(D), nn.LayerNorm(D)
+        self.drop = nn.Dropout(0.1)
+
+    def forward(self, x, memory, query_pos, pos):
+        q = x + query_pos
+        x = self.norm1(x + self.drop(self.self_attn(q, q, x, need_weights=False)[0]))
+        x = self.norm2(x + self.drop(self.cross_attn(x + query_pos, memory + pos, memory, need_weights=False)[0]))
+        return self.norm3(x + self.drop(self.ff(x)))
 
 
 def topk_readout(logits, k=K, window=2, nms=4):
@@ -51,17 +79,17 @@ def topk_readout(logits, k=K, window=2, nms=4):
 class Act(nn.Module):
     def __init__(self, affordance):
         super().__init__()
-        self.vae = nn.ModuleList([layer() for _ in range(2)])
-        self.encoder = nn.ModuleList([layer() for _ in range(4)])
-        self.decoder = nn.TransformerDecoderLayer(D, HEADS, FF, dropout=0.1, batch_first=True)
+        self.vae = nn.ModuleList([EncoderLayer() for _ in range(2)])
+        self.encoder = nn.ModuleList([EncoderLayer() for _ in range(4)])
+        self.decoder = DecoderLayer()
         self.cls = nn.Parameter(torch.randn(D))
         self.vae_pos = nn.Parameter(torch.randn(2 + H, D))
         extra = K + 1 if affordance else 0
         self.enc_pos = nn.Parameter(torch.randn(2 + T + extra, D))
         self.queries = nn.Parameter(torch.randn(H, D))
-        self.vae_state, self.vae_action = nn.Linear(15, D), nn.Linear(7, D)
+        self.vae_state, self.vae_action = nn.Linear(PROPRIO, D), nn.Linear(7, D)
         self.vae_out = nn.Linear(D, 2 * LATENT)
-        self.state, self.latent, self.image = nn.Linear(15, D), nn.Linear(LATENT, D), nn.Linear(C, D)
+        self.state, self.latent, self.image = nn.Linear(PROPRIO, D), nn.Linear(LATENT, D), nn.Linear(C, D)
         self.head = nn.Linear(D, 7)
         self.affordance = affordance
         if affordance:
@@ -71,9 +99,8 @@ class Act(nn.Module):
     def forward(self, tokens, proprio, features, actions, noise):
         n = tokens.shape[0]
         x = torch.cat([self.cls.expand(n, 1, D), self.vae_state(proprio)[:, None], self.vae_action(actions)], 1)
-        x = x + self.vae_pos
         for l in self.vae:
-            x = l(x)
+            x = l(x, self.vae_pos)
         stats = self.vae_out(x[:, 0])
         mu, logvar = stats[:, :LATENT], stats[:, LATENT:]
         z = mu + torch.exp(0.5 * logvar) * noise
@@ -84,10 +111,10 @@ class Act(nn.Module):
             a = torch.cat([peaks, torch.zeros(n, K, 9)], 2)
             sg = torch.cat([torch.zeros(n, 3), delta], 1)[:, None]
             parts.append(self.aff_proj(torch.cat([a, sg], 1)))
-        m = torch.cat(parts, 1) + self.enc_pos
+        m = torch.cat(parts, 1)
         for l in self.encoder:
-            m = l(m)
-        y = self.decoder(torch.zeros(n, H, D) + self.queries, m)
+            m = l(m, self.enc_pos)
+        y = self.decoder(torch.zeros(n, H, D), m, self.queries, self.enc_pos)
         pred = self.head(y)
         l1 = (pred - actions).abs().mean()
         kl = -0.5 * (1 + logvar - mu * mu - logvar.exp()).sum() / n
@@ -115,7 +142,7 @@ def main():
     for key, aff in (("act_train_sps", True), ("act_target_only_train_sps", False)):
         model = Act(aff)
         opt = torch.optim.AdamW(model.parameters(), lr=1e-4, weight_decay=1e-4)
-        tokens, proprio = torch.randn(B, T, C), torch.randn(B, 15)
+        tokens, proprio = torch.randn(B, T, C), torch.randn(B, PROPRIO)
         features, actions, noise = torch.rand(B, C, 16, 16), torch.randn(B, H, 7), torch.zeros(B, LATENT)
 
         def step():

@@ -5,12 +5,11 @@ add_custom_target(g2p_git_version
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/version.cc
   COMMENT "Recording the git hash")
 
-add_library(g2p_experiments
-  cli/commands.cc cli/learners_command.cc cli/train_command.cc cli/kitchen_commands.cc cli/render_command.cc cli/extract_command.cc cli/analyze_command.cc cli/robot_commands.cc cli/affordance_commands.cc cli/reproduce_command.cc
-  pipeline/stages.cc policy/frame_adapter.cc video/mp4_writer.cc affordance/domain_randomization.cc affordance/features_builder.cc affordance/overlays.cc affordance/onnx_backbone.cc
-  bench/measure.cc bench/core_workloads.cc bench/learner_workloads.cc bench/render_workloads.cc bench/kitchen_workloads.cc bench/sim_workloads.cc
-  ${CMAKE_CURRENT_BINARY_DIR}/version.cc
-)
+# Every .cc of the experiment folders, but the program's main and the kernel benchmarks.
+file(GLOB experiment_sources CONFIGURE_DEPENDS cli/*.cc pipeline/*.cc policy/*.cc video/*.cc affordance/*.cc
+     bench/*.cc registry/*.cc report/*.cc)
+list(REMOVE_ITEM experiment_sources ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cc ${CMAKE_CURRENT_SOURCE_DIR}/bench/kernels_bench.cc)
+add_library(g2p_experiments ${experiment_sources} ${CMAKE_CURRENT_BINARY_DIR}/version.cc)
 add_dependencies(g2p_experiments g2p_git_version)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio dnn)
 target_include_directories(g2p_experiments PRIVATE ${OpenCV_INCLUDE_DIRS})

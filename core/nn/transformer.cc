@@ -26,6 +26,12 @@ Var MultiheadAttention::operator()(const Var& query, const Var& key, const Var& 
     q = Slice(qkv, 2, 0, e);
     k = Slice(qkv, 2, e, 2 * e);
     v = Slice(qkv, 2, 2 * e, 3 * e);
+  } else if (query.node() == key.node()) {
+    // Self-attention with positions on queries and keys: one GEMM for both.
+    const Var qk = g2p::Linear(query, Slice(in_proj_weight, 0, 0, 2 * e), Slice(in_proj_bias, 0, 0, 2 * e));
+    q = Slice(qk, 2, 0, e);
+    k = Slice(qk, 2, e, 2 * e);
+    v = g2p::Linear(value, Slice(in_proj_weight, 0, 2 * e, 3 * e), Slice(in_proj_bias, 0, 2 * e, 3 * e));
   } else {
     q = g2p::Linear(query, Slice(in_proj_weight, 0, 0, e), Slice(in_proj_bias, 0, 0, e));
     k = g2p::Linear(key, Slice(in_proj_weight, 0, e, 2 * e), Slice(in_proj_bias, 0, e, 2 * e));
@@ -62,9 +68,16 @@ Var TransformerEncoderLayer::FeedForward(const Var& x, Rng& r) const {
   return FeedForwardBlock(linear1_, linear2_, o_, training(), x, r);
 }
 
-Var TransformerEncoderLayer::operator()(const Var& x, const Tensor& mask, Rng& r) const {
+namespace {
+
+Var WithPos(const Var& x, const Var& pos) { return pos.defined() ? x + pos : x; }
+
+}  // namespace
+
+Var TransformerEncoderLayer::operator()(const Var& x, const Var& pos, const Tensor& mask, Rng& r) const {
   auto sa = [&](const Var& h) {
-    return Dropout(self_attn_(h, h, h, mask), o_.dropout, r, training());
+    const Var qk = WithPos(h, pos);
+    return Dropout(self_attn_(qk, qk, h, mask), o_.dropout, r, training());
   };
   if (o_.norm_first) {
     const Var h = x + sa(norm1_(x));
@@ -96,13 +109,15 @@ Var TransformerDecoderLayer::FeedForward(const Var& x, Rng& r) const {
   return FeedForwardBlock(linear1_, linear2_, o_, training(), x, r);
 }
 
-Var TransformerDecoderLayer::operator()(const Var& x, const Var& memory, const Tensor& tgt_mask,
-                                        const Tensor& memory_mask, Rng& r) const {
+Var TransformerDecoderLayer::operator()(const Var& x, const Var& memory, const Var& query_pos, const Var& memory_pos,
+                                        const Tensor& tgt_mask, const Tensor& memory_mask, Rng& r) const {
   auto sa = [&](const Var& h) {
-    return Dropout(self_attn_(h, h, h, tgt_mask), o_.dropout, r, training());
+    const Var qk = WithPos(h, query_pos);
+    return Dropout(self_attn_(qk, qk, h, tgt_mask), o_.dropout, r, training());
   };
   auto ca = [&](const Var& h) {
-    return Dropout(multihead_attn_(h, memory, memory, memory_mask), o_.dropout, r, training());
+    return Dropout(multihead_attn_(WithPos(h, query_pos), WithPos(memory, memory_pos), memory, memory_mask), o_.dropout,
+                   r, training());
   };
   if (o_.norm_first) {
     Var h = x + sa(norm1_(x));

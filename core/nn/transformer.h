@@ -35,7 +35,10 @@ struct TransformerOptions {
 class TransformerEncoderLayer final : public Module {
  public:
   TransformerEncoderLayer(const TransformerOptions& o, Rng& rng);
-  Var operator()(const Var& x, const Tensor& mask, Rng& dropout_rng) const;
+  Var operator()(const Var& x, const Tensor& mask, Rng& dropout_rng) const { return (*this)(x, Var(), mask, dropout_rng); }
+  // DETR's form (and ACT's): `pos` [B or 1, S, E] is added to the queries and keys of every
+  // layer's attention, never to the values, so the residual stream carries content only.
+  Var operator()(const Var& x, const Var& pos, const Tensor& mask, Rng& dropout_rng) const;
 
  private:
   Var FeedForward(const Var& x, Rng& r) const;
@@ -49,7 +52,13 @@ class TransformerDecoderLayer final : public Module {
  public:
   TransformerDecoderLayer(const TransformerOptions& o, Rng& rng);
   Var operator()(const Var& x, const Var& memory, const Tensor& tgt_mask, const Tensor& memory_mask,
-                 Rng& dropout_rng) const;
+                 Rng& dropout_rng) const {
+    return (*this)(x, memory, Var(), Var(), tgt_mask, memory_mask, dropout_rng);
+  }
+  // DETR's form: `query_pos` is added to the queries (and the self-attention's keys), `memory_pos`
+  // to the memory's keys; either may be undefined.
+  Var operator()(const Var& x, const Var& memory, const Var& query_pos, const Var& memory_pos, const Tensor& tgt_mask,
+                 const Tensor& memory_mask, Rng& dropout_rng) const;
 
  private:
   Var FeedForward(const Var& x, Rng& r) const;

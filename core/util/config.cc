@@ -126,11 +126,16 @@ void ConfigSchema::Set(const std::string& name, const std::string& value, const 
   }
 }
 
-void ConfigSchema::SetAssignment(const std::string& assignment, const std::string& where) {
+std::pair<std::string, std::string> SplitAssignment(const std::string& assignment, const std::string& where) {
   const size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw Error(Str(where.empty() ? "" : where + ": ", "expected key=value, got '", assignment, "'"));
-  Set(assignment.substr(0, eq), assignment.substr(eq + 1), where);
+  return {assignment.substr(0, eq), assignment.substr(eq + 1)};
+}
+
+void ConfigSchema::SetAssignment(const std::string& assignment, const std::string& where) {
+  const auto [key, value] = SplitAssignment(assignment, where);
+  Set(key, value, where);
 }
 
 void ConfigSchema::SetCanonical(const std::string& canonical, const std::string& where) {

@@ -12,9 +12,13 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace g2p {
+
+// "key=value" split at the first '=' (an error naming `where` otherwise).
+std::pair<std::string, std::string> SplitAssignment(const std::string& assignment, const std::string& where = "");
 
 class ConfigSchema {
  public:

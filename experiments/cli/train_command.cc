@@ -6,50 +6,13 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "core/io/atomic_file.h"
 #include "core/util/check.h"
+#include "core/util/config.h"
 #include "experiments/cli/command.h"
-#include "learners/policy/learner.h"
-#include "sim_bullet/tasks/task.h"
+#include "experiments/pipeline/policy_stages.h"
 
 namespace g2p::cli {
 namespace {
-
-namespace fs = std::filesystem;
-
-struct TrainArgs {
-  std::string learner, demos, method, affordance, out;
-  int num_demos = 0;
-  int64_t steps = 0;
-  uint64_t seed = 0;
-  std::vector<std::string> set;
-};
-
-// The demos' task (env_args), its instruction, and the first n demos in file order (so 5 ⊂ 50).
-learners::TrainSet ReadTrainSet(const std::string& path, int n) {
-  DemosFile f = ReadDemos(path);
-  const auto args = nlohmann::json::parse(f.env_args, nullptr, false);
-  if (!args.is_object() || !args.contains("task"))
-    G2P_FAIL(path, ": data attribute env_args has no \"task\" (expected JSON naming the task replica)");
-  learners::TrainSet set;
-  set.task = args["task"].get<std::string>();
-  set.instruction = tasks::FindTask(set.task).prompt();
-  if (n > static_cast<int>(f.demos.size()))
-    throw UsageError("--num-demos " + std::to_string(n) + ": " + path + " holds " + std::to_string(f.demos.size()));
-  f.demos.resize(n > 0 ? n : f.demos.size());
-  set.demos = std::move(f.demos);
-  return set;
-}
-
-void WriteConfig(const std::string& dir, const TrainArgs& a, const learners::TrainSet& set,
-                 learners::Learner& learner) {
-  std::string ini = "# g2p train: the resolved configuration of this run\nlearner = " + a.learner +
-                    "\ntask = " + set.task + "\ndemos = " + fs::absolute(a.demos).string() +
-                    "\nnum_demos = " + std::to_string(set.demos.size()) + "\nseed = " + std::to_string(a.seed) +
-                    "\n\n[" + a.learner + "]\n";
-  for (const auto& k : learner.config().keys()) ini += k.name + " = " + k.get() + "\n";
-  WriteAtomically((fs::path(dir) / "config.ini").string(), [&](const std::string& tmp) { std::ofstream(tmp) << ini; });
-}
 
 void PrintProgress(const learners::TrainProgress& p) {
   if (p.step % 10 != 0 && p.step != p.steps) return;
@@ -61,29 +24,25 @@ void PrintProgress(const learners::TrainProgress& p) {
 }
 
 int RunTrain(const po::variables_map& vm) {
-  TrainArgs a;
-  a.learner = vm["learner"].as<std::string>();
-  a.demos = vm["demos"].as<std::string>();
-  a.out = vm["out"].as<std::string>();
-  a.num_demos = vm["num-demos"].as<int>();
-  a.seed = vm["seed"].as<uint64_t>();
-  auto learner = learners::MakeLearner(a.learner);
-  ConfigSchema& config = learner->config();
-  if (!vm["method"].as<std::string>().empty()) config.Set("method", vm["method"].as<std::string>(), "--method");
-  if (vm.count("affordance")) config.Set("affordance.checkpoint", vm["affordance"].as<std::string>(), "--affordance");
-  if (vm["steps"].as<int64_t>() > 0) config.Set("steps", std::to_string(vm["steps"].as<int64_t>()), "--steps");
+  pipeline::TrainRequest r;
+  r.learner = vm["learner"].as<std::string>();
+  r.demos = vm["demos"].as<std::string>();
+  r.out = vm["out"].as<std::string>();
+  r.num_demos = vm["num-demos"].as<int>();
+  r.seed = vm["seed"].as<uint64_t>();
+  if (r.num_demos < 0) throw UsageError("--num-demos must be 0 (all) or positive");
+  if (!vm["method"].as<std::string>().empty()) r.keys.push_back({"method", vm["method"].as<std::string>(), "--method"});
+  if (vm.count("affordance")) r.keys.push_back({"affordance.checkpoint", vm["affordance"].as<std::string>(), "--affordance"});
+  if (vm["steps"].as<int64_t>() > 0) r.keys.push_back({"steps", std::to_string(vm["steps"].as<int64_t>()), "--steps"});
   if (vm.count("set"))
-    for (const auto& kv : vm["set"].as<std::vector<std::string>>()) config.SetAssignment(kv, "--set");
-  const learners::TrainSet set = ReadTrainSet(a.demos, a.num_demos);
-  fs::create_directories(a.out);
-  WriteConfig(a.out, a, set, *learner);
-  const auto t0 = std::chrono::steady_clock::now();
-  learner->Train(set, {a.out, a.seed, PrintProgress});
-  const std::string policy = (fs::path(a.out) / "policy.safetensors").string();
-  learner->Save(policy);
+    for (const auto& kv : vm["set"].as<std::vector<std::string>>()) {
+      const auto [key, value] = SplitAssignment(kv, "--set");
+      r.keys.push_back({key, value, "--set"});
+    }
+  const pipeline::TrainSummary s = pipeline::TrainPolicy(r, PrintProgress);
   std::fprintf(stderr, "\n");
-  std::printf("trained %s on %zu demos of %s in %.0f s: %s\n", a.learner.c_str(), set.demos.size(), set.task.c_str(),
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), policy.c_str());
+  std::printf("trained %s on %zu demos of %s in %.0f s: %s\n", r.learner.c_str(), s.demos, s.task.c_str(), s.seconds,
+              s.policy.c_str());
   return 0;
 }
 

@@ -16,10 +16,11 @@ nn::TransformerOptions LayerOptions(const ActShape& s) {
   return o;  // post-norm and ReLU, as the original ACT (pre_norm = False)
 }
 
-// x [B, S, d] + a learned [S, d] embedding (broadcast over the batch).
-Var WithPositions(const Var& x, const Var& pos) {
-  return x + Reshape(pos, {1, pos.size(0), pos.size(1)});
-}
+// A learned [S, d] embedding as [1, S, d], broadcast over the batch. As in DETR and ACT, the
+// layers add it to their attention's queries and keys, not to the tokens: added once to the
+// input, N(0, 1) positions (norm ≈ √d) swamp the projected content in the residual stream and
+// the policy learns to ignore its observations.
+Var Positions(const Var& pos) { return Reshape(pos, {1, pos.size(0), pos.size(1)}); }
 
 // A [d] vector repeated for every batch row: [B, 1, d].
 Var Repeat(const Var& v, int64_t b) {
@@ -98,12 +99,11 @@ Var ActModel::Latent(const ActBatch& b, const Tensor& noise, Rng& dropout_rng, V
   Var x = Concat(std::vector<Var>{Repeat(vae_cls_, n), Reshape(vae_state_proj_(Var(b.proprio)), {n, 1, d}),
                                   vae_action_proj_(Var(b.actions))},
                  1);
-  x = WithPositions(x, vae_pos_);
   Tensor mask = Tensor::Zeros({n, 1, 1, 2 + h});
   for (int64_t i = 0; i < n; ++i)
     for (int64_t t = 0; t < h; ++t)
       if (b.action_pad.data()[i * h + t] > 0.5f) mask.data()[i * (2 + h) + 2 + t] = -1e9f;
-  for (const auto& layer : vae_layers_) x = (*layer)(x, mask, dropout_rng);
+  for (const auto& layer : vae_layers_) x = (*layer)(x, Positions(vae_pos_), mask, dropout_rng);
   const Var stats = vae_latent_out_(Reshape(Slice(x, 1, 0, 1), {n, d}));  // [B, 2·latent]
   *mu = Slice(stats, 1, 0, shape_.latent);
   *logvar = Slice(stats, 1, shape_.latent, 2 * shape_.latent);
@@ -131,10 +131,11 @@ ActOutput ActModel::operator()(const ActBatch& b, const Tensor& noise, Rng& drop
   }
   if (injection_)
     tokens.push_back((*affordance_proj_)(injection_->Tokens(Var(b.policy_features), &out.peaks, &out.subgoal)));
-  Var memory = WithPositions(Concat(tokens, 1), encoder_pos_);
-  for (const auto& layer : encoder_layers_) memory = (*layer)(memory, Tensor(), dropout_rng);
-  Var x = WithPositions(Constant(Tensor::Zeros({n, shape_.chunk, d})), decoder_queries_);
-  for (const auto& layer : decoder_layers_) x = (*layer)(x, memory, Tensor(), Tensor(), dropout_rng);
+  const Var pos = Positions(encoder_pos_), queries = Positions(decoder_queries_);
+  Var memory = Concat(tokens, 1);
+  for (const auto& layer : encoder_layers_) memory = (*layer)(memory, pos, Tensor(), dropout_rng);
+  Var x = Constant(Tensor::Zeros({n, shape_.chunk, d}));
+  for (const auto& layer : decoder_layers_) x = (*layer)(x, memory, queries, pos, Tensor(), Tensor(), dropout_rng);
   out.actions = action_head_(x);  // [B, H, 7]
   return out;
 }

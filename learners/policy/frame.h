@@ -14,8 +14,12 @@
 namespace g2p::learners {
 
 inline constexpr int kJoints = 7;
-// ee_pos (3) + ee_ori (3, axis-angle) + gripper (2) + joints (7).
-inline constexpr int kProprioDim = 15;
+// ee_pos (3) + ee_ori as the rotation's first two columns (6) + gripper (2) + joints (7).
+// Not the recorded axis-angle: a fingers-down hand sits at a rotation angle near π, where the
+// axis-angle vector flips sign between consecutive steps (a jump of 2π in one coordinate); the
+// two columns are continuous everywhere (Zhou et al., "On the continuity of rotation
+// representations", CVPR 2019).
+inline constexpr int kProprioDim = 18;
 
 struct Frame {
   int64_t image_size = 0;          // H = W (0: no images in this frame)

@@ -83,6 +83,25 @@ TEST(TransformerEncoderLayer, PreAndPostNormDiffer) {
   EXPECT_NEAR(m / 8, 0.0, 1e-5);
 }
 
+// DETR's positions go into the attention's queries and keys only: with one token the attention
+// weight is 1 whatever the queries and keys are, so positions cannot change the output, and with
+// two tokens they do. Added to the values (or the tokens), they would change both.
+TEST(TransformerLayers, PositionsEnterQueriesAndKeysOnly) {
+  Rng r1(4), r2(4), drop(0);
+  const nn::TransformerOptions o{.d_model = 8, .nhead = 2, .dim_feedforward = 16, .dropout = 0.0};
+  nn::TransformerEncoderLayer enc(o, r1);
+  nn::TransformerDecoderLayer dec(o, r2);
+  const Var one = Constant(testing::RandomTensor({2, 1, 8}, 5)), two = Constant(testing::RandomTensor({2, 2, 8}, 6));
+  const Var pos1 = Constant(testing::RandomTensor({1, 1, 8}, 7)), pos2 = Constant(testing::RandomTensor({1, 2, 8}, 8));
+  EXPECT_TRUE(testing::AllClose(enc(one, pos1, Tensor(), drop).value(), enc(one, Tensor(), drop).value(), 1e-5));
+  EXPECT_FALSE(testing::AllClose(enc(two, pos2, Tensor(), drop).value(), enc(two, Tensor(), drop).value(), 1e-3));
+  // A single query over a single memory token: neither position can matter.
+  EXPECT_TRUE(testing::AllClose(dec(one, one, pos1, pos1, Tensor(), Tensor(), drop).value(),
+                                dec(one, one, Tensor(), Tensor(), drop).value(), 1e-5));
+  EXPECT_FALSE(testing::AllClose(dec(one, two, Var(), pos2, Tensor(), Tensor(), drop).value(),
+                                 dec(one, two, Tensor(), Tensor(), drop).value(), 1e-3));
+}
+
 TEST(MLP, SequentialNamesAndShapes) {
   Rng rng(6);
   nn::MLP mlp({4, 8, 8, 2}, rng);

@@ -1,0 +1,161 @@
+// Training and rollouts of policies.
+#include "experiments/pipeline/policy_stages.h"
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+#include "core/io/atomic_file.h"
+#include "core/io/demos.h"
+#include "core/nn/checkpoint.h"
+#include "core/parallel/parallel.h"
+#include "core/util/check.h"
+#include "experiments/policy/frame_adapter.h"
+#include "sim_bullet/tasks/demonstrator.h"
+
+namespace g2p::pipeline {
+
+namespace fs = std::filesystem;
+
+learners::TrainSet ReadTrainSet(const std::string& path, int n) {
+  DemosFile f = ReadDemos(path);
+  const auto args = nlohmann::json::parse(f.env_args, nullptr, false);
+  if (!args.is_object() || !args.contains("task"))
+    G2P_FAIL(path, ": data attribute env_args has no \"task\" (expected JSON naming the task replica)");
+  learners::TrainSet set;
+  set.task = args["task"].get<std::string>();
+  set.instruction = tasks::FindTask(set.task).prompt();
+  if (n < 0 || n > static_cast<int>(f.demos.size()))
+    G2P_FAIL(path, " holds ", f.demos.size(), " demos; ", n, " were asked for");
+  f.demos.resize(n > 0 ? n : f.demos.size());
+  set.demos = std::move(f.demos);
+  return set;
+}
+
+namespace {
+
+void WriteConfig(const std::string& dir, const TrainRequest& r, const learners::TrainSet& set,
+                 learners::Learner& learner) {
+  std::string ini = "# g2p train: the resolved configuration of this run\nlearner = " + r.learner +
+                    "\ntask = " + set.task + "\ndemos = " + fs::absolute(r.demos).string() +
+                    "\nnum_demos = " + std::to_string(set.demos.size()) + "\nseed = " + std::to_string(r.seed) +
+                    "\n\n[" + r.learner + "]\n";
+  for (const auto& k : learner.config().keys()) ini += k.name + " = " + k.get() + "\n";
+  WriteAtomically((fs::path(dir) / "config.ini").string(), [&](const std::string& tmp) { std::ofstream(tmp) << ini; });
+}
+
+}  // namespace
+
+TrainSummary TrainPolicy(const TrainRequest& r, const std::function<void(const learners::TrainProgress&)>& progress) {
+  auto learner = learners::MakeLearner(r.learner);
+  for (const auto& k : r.keys) learner->config().Set(k.key, k.value, k.where);
+  const learners::TrainSet set = ReadTrainSet(r.demos, r.num_demos);
+  fs::create_directories(r.out);
+  WriteConfig(r.out, r, set, *learner);
+  TrainSummary s;
+  const auto t0 = std::chrono::steady_clock::now();
+  learners::TrainProgress last;
+  learner->Train(set, {r.out, r.seed, [&](const learners::TrainProgress& p) {
+                         last = p;
+                         if (progress) progress(p);
+                       }});
+  s.policy = (fs::path(r.out) / "policy.safetensors").string();
+  learner->Save(s.policy);
+  s.task = set.task;
+  s.demos = set.demos.size();
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s.samples_per_s = last.samples_per_s;
+  s.steps = last.steps;
+  s.final_loss = last.loss;
+  s.config_hash = ReadCheckpointInfo(s.policy).config_hash;
+  return s;
+}
+
+std::unique_ptr<tasks::Policy> PolicySource::Make(const tasks::TaskInstance& env, int rollout) const {
+  if (kind == "scripted") return std::make_unique<tasks::ScriptedDemonstrator>(env, env.seed());
+  if (kind == "zero") return std::make_unique<tasks::ZeroPolicy>();
+  if (kind == "learned")
+    return std::make_unique<experiments::LearnedTaskPolicy>(learner->NewPolicy(env.seed()), env.spec().prompt(),
+                                                            learner->privileged());
+  return std::make_unique<tasks::ReplayPolicy>(replay[rollout % replay.size()]);
+}
+
+uint64_t PolicySource::Seed(uint64_t seed, int rollout) const {
+  if (kind != "replay") return seed + rollout;
+  const int64_t s = replay_seeds[rollout % replay.size()];
+  if (s < 0) G2P_FAIL("replay: demo ", rollout % replay.size(), " has no seed attribute to start from");
+  return static_cast<uint64_t>(s);
+}
+
+PolicySource MakePolicySource(const std::string& spec, const tasks::TaskSpec& task) {
+  PolicySource f;
+  if (spec == "scripted" || spec == "zero") {
+    f.kind = spec;
+  } else if (spec.rfind("replay:", 0) == 0) {
+    f.kind = "replay";
+    const DemosFile demos = ReadDemos(spec.substr(7), /*images=*/false);
+    const auto args = nlohmann::json::parse(demos.env_args, nullptr, false);
+    if (args.is_object() && args.value("task", task.name()) != task.name())
+      G2P_FAIL(spec.substr(7), " holds demos of ", args.value("task", std::string("?")), ", not ", task.name());
+    if (demos.demos.empty()) G2P_FAIL(spec.substr(7), " holds no demos to replay");
+    for (const Demo& d : demos.demos) {
+      std::vector<robot::Action> actions(d.steps);
+      for (int64_t t = 0; t < d.steps; ++t) std::copy_n(&d.actions[t * kActionDim], kActionDim, actions[t].begin());
+      f.replay.push_back(std::move(actions));
+      f.replay_seeds.push_back(d.seed);
+    }
+  } else if (fs::exists(spec)) {  // a run directory of g2p train, or its policy file
+    const std::string file = fs::is_directory(spec) ? (fs::path(spec) / "policy.safetensors").string() : spec;
+    if (!fs::is_regular_file(file)) G2P_FAIL(spec, ": no policy.safetensors (expected a run directory of g2p train)");
+    const CheckpointInfo info = ReadCheckpointInfo(file);
+    f.kind = "learned";
+    f.learner = learners::MakeLearner(info.learner);
+    f.learner->Load(file);
+    f.learned_hash = info.config_hash;
+  } else {
+    G2P_FAIL("policy must be scripted, zero, replay:DEMOS.h5 or a run directory of g2p train, got '", spec, "'");
+  }
+  return f;
+}
+
+int Rollouts::successes() const {
+  int ok = 0;
+  for (const auto& r : results) ok += r.success;
+  return ok;
+}
+
+double Rollouts::mean_steps_to_success() const {
+  double steps = 0;
+  for (const auto& r : results)
+    if (r.success) steps += r.steps;
+  return successes() ? steps / successes() : 0.0;
+}
+
+Rollouts RunRollouts(const tasks::TaskSpec& task, const PolicySource& source, int rollouts, uint64_t seed,
+                     const std::function<tasks::RolloutOptions(int, const tasks::Policy&)>& options,
+                     const std::function<void(int, int)>& progress) {
+  G2P_CHECK(rollouts > 0, rollouts);
+  Rollouts out;
+  out.results.resize(rollouts);
+  out.seeds.resize(rollouts);
+  std::mutex report;
+  std::atomic<int> done{0}, successes{0};
+  ParallelFor(rollouts, 1, [&](int64_t lo, int64_t hi) {
+    for (int64_t i = lo; i < hi; ++i) {
+      out.seeds[i] = source.Seed(seed, static_cast<int>(i));
+      tasks::TaskInstance env(task, out.seeds[i]);
+      const auto policy = source.Make(env, static_cast<int>(i));
+      out.results[i] = tasks::Rollout(env, *policy, options ? options(static_cast<int>(i), *policy) : tasks::RolloutOptions{});
+      std::lock_guard<std::mutex> lock(report);
+      successes += out.results[i].success;
+      ++done;
+      if (progress) progress(done, successes);
+    }
+  });
+  return out;
+}
+
+}  // namespace g2p::pipeline

@@ -1,0 +1,66 @@
+// The task side of the pipeline as functions: train a learner on the first N demos of a demos
+// file, and roll a policy out in a task replica. `g2p train` / `g2p eval` and the experiment
+// registry's train and eval stages are these same calls.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "learners/policy/learner.h"
+#include "sim_bullet/tasks/rollout.h"
+#include "sim_bullet/tasks/task.h"
+
+namespace g2p::pipeline {
+
+// The demos' task (from env_args), its instruction and the first n demos in file order (so
+// 5 ⊂ 50; n = 0: all).
+learners::TrainSet ReadTrainSet(const std::string& demos_path, int n);
+
+struct TrainRequest {
+  std::string learner, demos, out;  // out: the run directory (resumes what is there)
+  int num_demos = 0;
+  uint64_t seed = 0;
+  // Learner keys in the order they apply (later wins), each with where it came from, for errors.
+  struct Key {
+    std::string key, value, where;
+  };
+  std::vector<Key> keys;
+};
+struct TrainSummary {
+  std::string task, policy, config_hash;
+  size_t demos = 0;
+  double seconds = 0, samples_per_s = 0;
+  int64_t steps = 0;
+  double final_loss = 0;
+};
+// Writes out/{config.ini, train.jsonl, last.safetensors, policy.safetensors}.
+TrainSummary TrainPolicy(const TrainRequest& r, const std::function<void(const learners::TrainProgress&)>& progress);
+
+// What acts in a rollout, made per rollout (a learned policy's per-rollout state is created here).
+struct PolicySource {
+  std::string kind;  // scripted, zero, replay, learned
+  std::vector<std::vector<robot::Action>> replay;  // per demo
+  std::vector<int64_t> replay_seeds;
+  std::shared_ptr<learners::Learner> learner;  // const once loaded: shared by every rollout
+  std::string learned_hash;                    // the checkpoint's config hash
+  std::unique_ptr<tasks::Policy> Make(const tasks::TaskInstance& env, int rollout) const;
+  uint64_t Seed(uint64_t seed, int rollout) const;  // the task-instance seed of rollout i
+};
+// "scripted", "zero", "replay:DEMOS.h5" or a run directory (or policy file) of g2p train.
+PolicySource MakePolicySource(const std::string& spec, const tasks::TaskSpec& task);
+
+struct Rollouts {
+  std::vector<uint64_t> seeds;
+  std::vector<tasks::RolloutResult> results;
+  int successes() const;
+  double mean_steps_to_success() const;
+};
+// Rollouts in parallel, one world each; options(i, policy) may add a frame hook (videos).
+Rollouts RunRollouts(const tasks::TaskSpec& task, const PolicySource& source, int rollouts, uint64_t seed,
+                     const std::function<tasks::RolloutOptions(int, const tasks::Policy&)>& options = {},
+                     const std::function<void(int done, int successes)>& progress = {});
+
+}  // namespace g2p::pipeline
