@@ -48,6 +48,8 @@ add_test(NAME tasks.demos_and_eval
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/robot_test.sh $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})
 add_test(NAME affordance.features_pretrain_eval
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/affordance_test.sh $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})
+add_test(NAME registry.run_resume_fail_report
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/registry_test.sh $<TARGET_FILE:g2p>)
 # GCC 12's AVX-512 false positive inside Eigen's fixed-size products (see core/CMakeLists.txt).
 set_source_files_properties(sim_bullet/robot_test.cc PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
 foreach(check heads_parity onnx_backbone)
@@ -56,6 +58,6 @@ foreach(check heads_parity onnx_backbone)
 endforeach()
 # The command-line tests exit 77 when a check was skipped (tests/experiments/lib.sh): ctest then
 # reports the test as skipped, never as passed.
-set_tests_properties(cli.exit_codes_and_messages kitchen.play_recordings gameplay.extract_labels tasks.demos_and_eval
+set_tests_properties(cli.exit_codes_and_messages registry.run_resume_fail_report kitchen.play_recordings gameplay.extract_labels tasks.demos_and_eval
                      affordance.features_pretrain_eval reference.heads_parity reference.onnx_backbone
                      PROPERTIES SKIP_RETURN_CODE 77)

@@ -3,6 +3,9 @@
 
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
 
 namespace g2p {
 
@@ -34,7 +37,10 @@ ThreadLimit::ThreadLimit(int threads) : impl_(std::make_unique<Impl>()) {
 ThreadLimit::~ThreadLimit() = default;
 
 int MaxThreads() {
-  return static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  // Inside a task arena (the experiment runner gives each concurrent stage one) its size bounds
+  // the work too, not only the process-wide limit.
+  return std::min(static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)),
+                  tbb::this_task_arena::max_concurrency());
 }
 
 }  // namespace g2p

@@ -32,6 +32,6 @@ class ThreadLimit {
   std::unique_ptr<Impl> impl_;
 };
 
-int MaxThreads();  // the parallelism currently allowed
+int MaxThreads();  // the parallelism currently allowed (the process bound, and the task arena's)
 
 }  // namespace g2p

@@ -1,0 +1,119 @@
+// `g2p run EXPERIMENT.ini`: an experiment's stage graph, run in parallel and resumably into the
+// results store, then its report. `g2p runs ls|show|rm` inspects the store.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "core/util/check.h"
+#include "experiments/cli/command.h"
+#include "experiments/registry/experiment.h"
+#include "experiments/registry/plan.h"
+#include "experiments/registry/runner.h"
+#include "experiments/registry/store.h"
+#include "experiments/report/report.h"
+
+namespace g2p::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> Strings(const po::variables_map& vm, const char* key) {
+  return vm.count(key) ? vm[key].as<std::vector<std::string>>() : std::vector<std::string>{};
+}
+
+void PrintKeys() {
+  for (const auto& k : registry::ExperimentKeyTable())
+    std::printf("  %-34s %-7s %-14s %s\n", k.name.c_str(), k.type.c_str(), k.default_value.c_str(), k.help.c_str());
+}
+
+int RunRun(const po::variables_map& vm) {
+  if (vm.count("keys")) {
+    PrintKeys();
+    return 0;
+  }
+  const std::string file = Required<std::string>(vm, "experiment", "(an experiment INI file, e.g. experiments/configs/quick.ini)");
+  const registry::Experiment e = registry::LoadExperiment(file, Strings(vm, "overlay"), Strings(vm, "set"));
+  const std::string store = vm["store"].as<std::string>();
+  const registry::Plan plan = registry::BuildPlan(e);
+  registry::RunOptions o;
+  o.jobs = vm["jobs"].as<int>();
+  o.threads = vm["threads"].as<int>();
+  if (o.jobs < 1) throw UsageError("--jobs must be at least 1");
+  if (vm.count("dry-run")) {
+    registry::PrintDryRun(plan, store, o, std::cout);
+    return 0;
+  }
+  const registry::RunReport r = registry::RunPlan(plan, store, o, std::cerr);
+  registry::WriteResults(e, plan, r, store);
+  if (r.ran == 0 && r.failed == 0)
+    std::printf("%s: nothing to do: all %zu stages were already done (%s/stages)\n", e.name.c_str(), plan.stages.size(),
+                store.c_str());
+  else
+    std::printf("%s: %d stages ran, %d were done before, %d failed, %d skipped, in %.1f min\n", e.name.c_str(), r.ran,
+                r.already_done, r.failed, r.skipped, r.seconds / 60);
+  const report::Written w = report::WriteReport(store, e.name, (fs::path(store) / e.name / "report").string());
+  std::printf("\n%s\nreport: %s\n", w.markdown.c_str(), w.html.c_str());
+  return r.failed > 0 || r.skipped > 0 ? 1 : 0;
+}
+
+int RunRuns(const po::variables_map& vm) {
+  const std::string store = vm["store"].as<std::string>(), what = Required<std::string>(vm, "action", "(ls, show or rm)");
+  const std::string name = vm.count("name") ? vm["name"].as<std::string>() : "";
+  if (what == "ls") {
+    for (const std::string& n : registry::ListExperiments(store)) {
+      const auto j = registry::ReadExperimentIndex(store, n);
+      int done = 0;
+      for (const auto& c : j["cells"]) done += c["status"] == "done";
+      std::printf("%-16s %3d/%-3zu cells done  config %s  %s\n", n.c_str(), done, j["cells"].size(),
+                  j.value("config_hash", "").c_str(), j.value("file", "").c_str());
+    }
+    return 0;
+  }
+  if (name.empty()) throw UsageError("g2p runs " + what + " needs an experiment name (g2p runs ls lists them)");
+  const auto j = registry::ReadExperimentIndex(store, name);
+  if (what == "show") {
+    std::printf("%s (%s), config %s\n", name.c_str(), j.value("file", "").c_str(), j.value("config_hash", "").c_str());
+    for (const auto& c : j["cells"])
+      std::printf("  %-52s %-8s %s\n", c["path"].get<std::string>().c_str(), c["status"].get<std::string>().c_str(),
+                  c.contains("success_rate") ? Str(100 * c["success_rate"].get<double>(), " %").c_str()
+                                             : c.value("error", "").c_str());
+    return 0;
+  }
+  if (what == "rm") {
+    // The experiment's index and cells only: stage outputs may be shared by other experiments.
+    fs::remove_all(fs::path(store) / name);
+    std::printf("removed %s/%s (its stages stay in %s/stages, shared with other experiments)\n", store.c_str(),
+                name.c_str(), store.c_str());
+    return 0;
+  }
+  throw UsageError("g2p runs: unknown action '" + what + "' (expected ls, show or rm)");
+}
+
+std::vector<Command> RunCommands() {
+  return {{"run", "run an experiment (INI): its stages in parallel and resumably, into the store; then its report",
+           [](po::options_description& d, po::positional_options_description& p) {
+             d.add_options()("experiment", po::value<std::string>(), "experiment file (experiments/configs/*.ini)")(
+                 "overlay", po::value<std::vector<std::string>>()->multitoken(), "INI files laid over it, in order")(
+                 "set", po::value<std::vector<std::string>>()->multitoken(), "key=value overriding any key (seeds=0,1,2)")(
+                 "jobs", po::value<int>()->default_value(1), "stages at once (the cores are divided among them)")(
+                 "store", po::value<std::string>()->default_value("runs"), "results store")(
+                 "dry-run", "print the stage graph: done, to run, estimated time")(
+                 "keys", "list every key an experiment file may set");
+             p.add("experiment", 1);
+           },
+           RunRun},
+          {"runs", "the results store: ls (experiments), show NAME (its cells), rm NAME",
+           [](po::options_description& d, po::positional_options_description& p) {
+             d.add_options()("action", po::value<std::string>(), "ls, show or rm")(
+                 "name", po::value<std::string>(), "an experiment in the store")(
+                 "store", po::value<std::string>()->default_value("runs"), "results store");
+             p.add("action", 1).add("name", 1);
+           },
+           RunRuns}};
+}
+
+}  // namespace
+
+G2P_REGISTER_COMMANDS(RunCommands);
+
+}  // namespace g2p::cli

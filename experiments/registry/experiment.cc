@@ -1,0 +1,358 @@
+// Experiment files: Boost.Program_options parses them; ConfigSchema types and validates values.
+#include "experiments/registry/experiment.h"
+
+#include <algorithm>
+#include <boost/program_options.hpp>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "core/util/check.h"
+#include "core/util/registry.h"
+#include "learners/affordance/pretrain.h"
+#include "learners/policy/learner.h"
+#include "sim_bullet/tasks/task.h"
+
+#ifndef G2P_SOURCE_DIR
+#define G2P_SOURCE_DIR "."
+#endif
+
+namespace g2p::registry {
+namespace {
+
+namespace fs = std::filesystem;
+namespace po = boost::program_options;
+
+const std::vector<std::string> kMethods = {"target_only", "scratch", "ours"};
+
+// "; did you mean 'x'?" or "".
+std::string Suggest(const std::string& word, const std::vector<std::string>& candidates) {
+  const std::string guess = DidYouMean(word, candidates);
+  return guess.empty() ? "" : "; did you mean '" + guess + "'?";
+}
+
+
+// The fields of [experiment], [pretrain] and [demos], registered by their INI names.
+struct Fields {
+  std::string name, tasks = "bottle_on_cabinet, cheese_in_bowl, bowl_on_plate", learners = "act",
+                    methods = "target_only, scratch, ours", demos = "5", seeds = "0", ablations, table;
+  int rollouts = 50;
+  uint64_t eval_seed = 1000;
+  PlayFeatureSettings play;
+  affordance::PretrainOptions pretrain;
+  int demos_num = 0;
+  uint64_t demos_seed = 0;
+  ConfigSchema schema{"experiment"};
+  ConfigSchema pretrain_schema = affordance::PretrainSchema(pretrain);
+
+  Fields() {
+    pretrain.steps = 500;
+    pretrain.batch = 32;
+    pretrain_schema = affordance::PretrainSchema(pretrain);
+    ConfigSchema& s = schema;
+    s.Add("experiment.name", &name, "the experiment's name (default: the file's stem); runs/NAME holds its results");
+    s.Add("experiment.tasks", &tasks, "task replicas, comma-separated (g2p eval --help lists them)");
+    s.Add("experiment.learners", &learners, "registered learners, comma-separated (g2p learners)");
+    s.Add("experiment.methods", &methods, "target_only, scratch, ours (comma-separated)");
+    s.Add("experiment.demos", &demos, "numbers of demos, comma-separated (the first N of one demos file per task)");
+    s.Add("experiment.seeds", &seeds, "training seeds, comma-separated");
+    s.Add("experiment.rollouts", &rollouts, "evaluation rollouts per run");
+    s.Add("experiment.eval_seed", &eval_seed, "rollout i runs task-instance seed eval_seed + i (the same for every run)");
+    s.Add("experiment.ablations", &ablations, "ablation overlays (ablations/NAME.ini) laid over method ours");
+    s.Add("experiment.table", &table, "the paper's table the report compares with: 2, 3, 4 (empty: none)");
+    s.Add("pretrain.players", &play.players, "simulated players (one recording each)");
+    s.Add("pretrain.minutes", &play.minutes, "minutes of play per player");
+    s.Add("pretrain.stride", &play.stride, "every stride-th labelled frame becomes a training sample");
+    s.Add("pretrain.dr", &play.dr, "domain-randomised copies per frame, besides the plain one");
+    for (const auto& k : pretrain_schema.keys()) {
+      ConfigSchema::Key copy = k;
+      copy.name = "pretrain." + k.name;
+      keys_from_pretrain.push_back(copy);
+    }
+    s.Add("demos.num", &demos_num, "scripted demos per task file (0: the largest of experiment.demos)");
+    s.Add("demos.seed", &demos_seed, "first task-instance seed of the scripted demos");
+  }
+  std::vector<ConfigSchema::Key> keys_from_pretrain;
+};
+
+// Every learner key once, with the learners that have it, for [learner] and [NAME] sections.
+std::map<std::string, ConfigSchema::Key> LearnerKeyTable(std::map<std::string, std::set<std::string>>* owners) {
+  std::map<std::string, ConfigSchema::Key> all;
+  for (const std::string& name : learners::Learners().Names()) {
+    const auto learner = learners::MakeLearner(name);
+    for (const auto& k : learner->config().keys()) {
+      all.emplace(k.name, k);
+      (*owners)[k.name].insert(name);
+    }
+  }
+  return all;
+}
+
+struct KeyTable {
+  Fields fields;
+  std::map<std::string, std::set<std::string>> owners;  // learner key → learners having it
+  std::map<std::string, ConfigSchema::Key> learner_keys = LearnerKeyTable(&owners);
+  po::options_description desc{"experiment keys"};
+  std::vector<std::string> names;
+
+  KeyTable() {
+    auto add = [&](const std::string& name, const std::string& help) {
+      desc.add_options()(name.c_str(), po::value<std::string>(), help.c_str());
+      names.push_back(name);
+    };
+    for (const auto& k : fields.schema.keys()) add(k.name, k.help);
+    for (const auto& k : fields.keys_from_pretrain) add(k.name, k.help);
+    for (const auto& [name, k] : learner_keys) {
+      add("learner." + name, k.help);
+      for (const std::string& l : owners[name]) add(l + "." + name, k.help);
+    }
+  }
+};
+
+// The line of "key =" in its [section] (1-based; 0 if not found), for errors.
+int KeyLine(const std::string& file, const std::string& dotted) {
+  std::ifstream in(file);
+  std::string line, section;
+  for (int n = 1; std::getline(in, line); ++n) {
+    const size_t a = line.find_first_not_of(" \t");
+    if (a == std::string::npos || line[a] == '#' || line[a] == ';') continue;
+    if (line[a] == '[') {
+      section = line.substr(a + 1, line.find(']') - a - 1);
+      continue;
+    }
+    std::string key = line.substr(a, line.find('=') - a);
+    key.erase(key.find_last_not_of(" \t") + 1);
+    if ((section.empty() ? key : section + "." + key) == dotted) return n;
+  }
+  return 0;
+}
+
+std::string Where(const std::string& file, const std::string& key) {
+  const int line = KeyLine(file, key);
+  return line > 0 ? file + ":" + std::to_string(line) : file;
+}
+
+struct Parsed {
+  std::string key;
+  Setting setting;
+};
+
+std::vector<Parsed> ParseFile(const std::string& file, const KeyTable& table) {
+  std::ifstream in(file);
+  if (!in) G2P_FAIL(file, ": cannot open (expected an experiment or overlay INI file)");
+  po::parsed_options parsed(&table.desc);
+  try {
+    parsed = po::parse_config_file(in, table.desc, /*allow_unregistered=*/false);
+  } catch (const po::unknown_option& e) {
+    const std::string key = e.get_option_name();
+    const size_t dot = key.find('.');
+    const std::string section = dot == std::string::npos ? "" : key.substr(0, dot);
+    G2P_FAIL(Where(file, key), ": unknown key '", dot == std::string::npos ? key : key.substr(dot + 1), "'",
+             section.empty() ? " outside any [section]" : " in [" + section + "]", Suggest(key, table.names),
+             " (g2p run --keys lists every key)");
+  } catch (const po::error& e) {
+    G2P_FAIL(file, ": ", e.what(), " (expected 'key = value' lines under [experiment], [pretrain], [demos], "
+             "[learner] or [LEARNER] sections)");
+  }
+  std::vector<Parsed> out;
+  for (const auto& o : parsed.options) {
+    if (o.value.size() != 1) G2P_FAIL(Where(file, o.string_key), ": key '", o.string_key, "' expects one value");
+    out.push_back({o.string_key, {o.value[0], Where(file, o.string_key)}});
+  }
+  return out;
+}
+
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) {
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+template <typename T>
+std::vector<T> NumberList(const std::string& key, const Setting& s, T minimum) {
+  std::vector<T> out;
+  for (const std::string& item : SplitList(s.value)) {
+    size_t used = 0;
+    long long v = 0;
+    try {
+      v = std::stoll(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || v < static_cast<long long>(minimum))
+      G2P_FAIL(s.where, ": key '", key, "' expects integers ≥ ", minimum, " separated by commas, got '", item, "'");
+    out.push_back(static_cast<T>(v));
+  }
+  if (out.empty()) G2P_FAIL(s.where, ": key '", key, "' is empty (expected at least one value)");
+  return out;
+}
+
+// The final setting of `key`: the last file or --set that named it, else its default.
+Setting Final(const std::map<std::string, Setting>& settings, const std::string& key, const std::string& fallback) {
+  const auto it = settings.find(key);
+  return it != settings.end() ? it->second : Setting{fallback, "the default"};
+}
+
+void CheckNames(const std::string& key, const Setting& s, const std::vector<std::string>& names,
+                const std::vector<std::string>& known, const std::string& what) {
+  if (names.empty()) G2P_FAIL(s.where, ": key '", key, "' is empty (expected at least one ", what, ")");
+  for (const std::string& n : names)
+    if (std::find(known.begin(), known.end(), n) == known.end())
+      G2P_FAIL(s.where, ": key '", key, "': unknown ", what, " '", n, "'", Suggest(n, known), " Available: ",
+               JoinNames(known));
+}
+
+// An ablation file: learner keys only, laid over method ours.
+Variant LoadAblation(const std::string& dir, const std::string& name, const KeyTable& table) {
+  const std::string file = (fs::path(dir) / (name + ".ini")).string();
+  if (!fs::exists(file)) {
+    std::vector<std::string> known;
+    if (fs::is_directory(dir))
+      for (const auto& e : fs::directory_iterator(dir))
+        if (e.path().extension() == ".ini") known.push_back(e.path().stem().string());
+    std::sort(known.begin(), known.end());
+    G2P_FAIL("ablation '", name, "': no ", file, Suggest(name, known), " Available: ", JoinNames(known));
+  }
+  Variant v{name, name, {{"method", {"ours", "ablation " + name}}}};
+  for (const Parsed& p : ParseFile(file, table)) {
+    if (p.key.rfind("learner.", 0) != 0)
+      G2P_FAIL(p.setting.where, ": an ablation sets learner keys only, under [learner]; got '", p.key, "'");
+    v.keys[p.key.substr(8)] = p.setting;
+  }
+  return v;
+}
+
+std::string ResolvedIni(const Fields& f, const std::map<std::string, Setting>& settings,
+                        const std::map<std::string, LearnerKeys>& learner_keys) {
+  std::string ini = "# the fully resolved experiment: every key and where its value came from\n";
+  std::string section;
+  auto line = [&](const std::string& dotted, const std::string& value) {
+    const std::string s = dotted.substr(0, dotted.find('.')), k = dotted.substr(dotted.find('.') + 1);
+    if (s != section) ini += "\n[" + (section = s) + "]\n";
+    const auto it = settings.find(dotted);
+    ini += k + " = " + value + "  # " + (it == settings.end() ? "default" : it->second.where) + "\n";
+  };
+  for (const auto& k : f.schema.keys()) line(k.name, k.get());
+  for (const auto& k : f.pretrain_schema.keys()) line("pretrain." + k.name, k.get());
+  for (const auto& [learner, keys] : learner_keys)
+    for (const auto& [k, s] : keys) line(learner + "." + k, s.value);
+  return ini;
+}
+
+// Learner keys parse as their types now, naming the file and line; a value a learner refuses
+// only when it trains (a range its Validate checks) fails that cell's stage instead.
+void CheckLearnerValues(const std::string& section, const LearnerKeys& keys,
+                        const std::map<std::string, std::set<std::string>>& owners) {
+  for (const auto& [k, s] : keys) {
+    const auto it = owners.find(k);
+    if (it == owners.end()) continue;  // refused by the parser already
+    for (const std::string& learner : it->second)
+      if (section == "learner" || section == learner) learners::MakeLearner(learner)->config().Set(k, s.value, s.where);
+  }
+}
+
+}  // namespace
+
+std::string AblationsDir(const std::string& experiment_file) {
+  for (fs::path p = fs::absolute(experiment_file).parent_path(); !p.empty(); p = p.parent_path()) {
+    if (fs::is_directory(p / "ablations")) return (p / "ablations").string();
+    if (p == p.root_path()) break;
+  }
+  return (fs::path(G2P_SOURCE_DIR) / "ablations").string();
+}
+
+LearnerKeys Experiment::CellKeys(const std::string& learner, const Variant& v) const {
+  LearnerKeys keys;
+  const auto owned = learners::MakeLearner(learner);
+  for (const std::string& section : {std::string("learner"), learner}) {
+    const auto it = learner_keys.find(section);
+    if (it == learner_keys.end()) continue;
+    for (const auto& [k, s] : it->second)
+      if (owned->config().Has(k)) keys[k] = s;
+  }
+  if (v.ablation.empty()) keys["method"] = {v.name, "experiment.methods"};
+  for (const auto& [k, s] : v.keys)
+    if (owned->config().Has(k)) keys[k] = s;
+  return keys;
+}
+
+Experiment LoadExperiment(const std::string& file, const std::vector<std::string>& overlays,
+                          const std::vector<std::string>& sets) {
+  KeyTable table;
+  std::map<std::string, Setting> settings;
+  for (const Parsed& p : ParseFile(file, table)) settings[p.key] = p.setting;
+  for (const std::string& o : overlays)
+    for (const Parsed& p : ParseFile(o, table)) settings[p.key] = p.setting;
+  for (const std::string& kv : sets) {
+    auto [key, value] = SplitAssignment(kv, "--set");
+    if (key.find('.') == std::string::npos) key = "experiment." + key;  // --set seeds=0,1,2
+    if (std::find(table.names.begin(), table.names.end(), key) == table.names.end())
+      G2P_FAIL("--set ", kv, ": unknown key '", key, "'", Suggest(key, table.names));
+    settings[key] = {value, "--set"};
+  }
+  Fields& f = table.fields;
+  Experiment e;
+  for (const auto& [key, s] : settings) {
+    if (f.schema.Has(key)) {
+      f.schema.Set(key, s.value, s.where);
+    } else if (key.rfind("pretrain.", 0) == 0) {
+      f.pretrain_schema.Set(key.substr(9), s.value, s.where);
+    } else {  // a learner key: [learner] or [NAME]
+      const size_t dot = key.find('.');
+      e.learner_keys[key.substr(0, dot)][key.substr(dot + 1)] = s;
+    }
+  }
+  for (const auto& [section, keys] : e.learner_keys) CheckLearnerValues(section, keys, table.owners);
+  e.file = file;
+  e.name = f.name.empty() ? fs::path(file).stem().string() : f.name;
+  e.tasks = SplitList(f.tasks);
+  CheckNames("experiment.tasks", Final(settings, "experiment.tasks", f.tasks), e.tasks, tasks::TaskNames(), "task");
+  e.learners = SplitList(f.learners);
+  CheckNames("experiment.learners", Final(settings, "experiment.learners", f.learners), e.learners,
+             learners::Learners().Names(), "learner");
+  const std::vector<std::string> methods = SplitList(f.methods);
+  if (!methods.empty())
+    CheckNames("experiment.methods", Final(settings, "experiment.methods", f.methods), methods, kMethods, "method");
+  for (const std::string& m : methods) e.variants.push_back({m, "", {}});
+  for (const std::string& a : SplitList(f.ablations)) {
+    e.variants.push_back(LoadAblation(AblationsDir(file), a, table));
+    CheckLearnerValues("learner", e.variants.back().keys, table.owners);
+  }
+  if (e.variants.empty()) G2P_FAIL(file, ": no methods and no ablations: nothing to run");
+  e.demos = NumberList<int>("experiment.demos", Final(settings, "experiment.demos", f.demos), 1);
+  e.seeds = NumberList<uint64_t>("experiment.seeds", Final(settings, "experiment.seeds", f.seeds), 0);
+  if (f.rollouts <= 0) G2P_FAIL(Final(settings, "experiment.rollouts", "").where, ": rollouts must be positive");
+  e.rollouts = f.rollouts;
+  e.eval_seed = f.eval_seed;
+  e.table = f.table;
+  e.play = f.play;
+  e.play.seed = f.pretrain.seed;
+  e.pretrain_canonical = f.pretrain_schema.Canonical();
+  e.demos_num = f.demos_num > 0 ? f.demos_num : *std::max_element(e.demos.begin(), e.demos.end());
+  if (e.demos_num < *std::max_element(e.demos.begin(), e.demos.end()))
+    G2P_FAIL(Final(settings, "demos.num", "").where, ": demos.num (", e.demos_num, ") is below the largest of experiment.demos");
+  e.demos_seed = f.demos_seed;
+  e.resolved_ini = ResolvedIni(f, settings, e.learner_keys);
+  return e;
+}
+
+std::vector<ConfigSchema::Key> ExperimentKeyTable() {
+  KeyTable t;
+  std::vector<ConfigSchema::Key> out = t.fields.schema.keys();
+  out.insert(out.end(), t.fields.keys_from_pretrain.begin(), t.fields.keys_from_pretrain.end());
+  for (const auto& [name, k] : t.learner_keys) {
+    ConfigSchema::Key copy = k;
+    copy.name = "learner." + name;
+    copy.help += " (learners: " + JoinNames(std::vector<std::string>(t.owners[name].begin(), t.owners[name].end())) + ")";
+    out.push_back(copy);
+  }
+  return out;
+}
+
+}  // namespace g2p::registry

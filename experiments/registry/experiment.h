@@ -1,0 +1,75 @@
+// An experiment declared in an INI file: its grid (tasks × learners × variants × demos × seeds),
+// rollouts, the gameplay side's settings and any learner key, with ablations as overlay files.
+//
+//   [experiment]                      [pretrain]            [act]          [learner]
+//   tasks = bottle_on_cabinet, …      players = 4           steps = 300    affordance.k = 3
+//   methods = target_only, scratch, ours                    (ACT's keys)   (every learner's)
+//   ablations = k1, no_contact        (ablations/k1.ini laid over method ours: one more variant)
+//
+// Parsed with Boost.Program_options (every key registered with its type, default and help); an
+// unknown key, a bad value or a missing file is an error naming the file, the line and the key.
+// Later settings win: the experiment file, then each --overlay file, then each --set.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/util/config.h"
+
+namespace g2p::registry {
+
+struct Setting {
+  std::string value, where;  // where: "file:line" or "--set"
+};
+// Learner keys by name ("method", "affordance.k"), each with where it was set.
+using LearnerKeys = std::map<std::string, Setting>;
+
+// A column of the grid: a method, or an ablation (an overlay on method ours).
+struct Variant {
+  std::string name;      // "target_only", "scratch", "ours", or the ablation's ("k1")
+  std::string ablation;  // "" for a plain method
+  LearnerKeys keys;      // the overlay's learner keys (method ours, then the file's)
+};
+
+struct PlayFeatureSettings {
+  int players = 4;
+  double minutes = 3;
+  int stride = 3, dr = 1;
+  uint64_t seed = 0;
+};
+
+struct Experiment {
+  std::string name, file;
+  std::vector<std::string> tasks, learners;
+  std::vector<Variant> variants;
+  std::vector<int> demos;
+  std::vector<uint64_t> seeds;
+  int rollouts = 50;
+  uint64_t eval_seed = 1000;
+  std::string table;  // the paper's table the report lays this out as ("2", "3", "4"; "" none)
+  PlayFeatureSettings play;
+  std::string pretrain_canonical;  // the pre-training's keys (PretrainSchema), canonical text
+  int demos_num = 0;               // demos per file (0: the largest of `demos`)
+  uint64_t demos_seed = 0;
+  // [learner] keys for every learner, [NAME] keys for learner NAME (applied after [learner]).
+  std::map<std::string, LearnerKeys> learner_keys;  // by learner name; "learner" for all
+  std::string resolved_ini;  // every key with its final value, as an INI file
+
+  // The learner keys of one cell, in the order they apply.
+  LearnerKeys CellKeys(const std::string& learner, const Variant& v) const;
+};
+
+// Throws g2p::Error naming the file, line and key for anything malformed.
+Experiment LoadExperiment(const std::string& file, const std::vector<std::string>& overlays = {},
+                          const std::vector<std::string>& sets = {});
+
+// The folder ablation names resolve in: `ablations/` beside the experiment file or in one of its
+// parent folders (the repository's), else the build's source tree.
+std::string AblationsDir(const std::string& experiment_file);
+
+// Every key an experiment file may hold, with type, default and help (for `g2p run --keys`).
+std::vector<ConfigSchema::Key> ExperimentKeyTable();
+
+}  // namespace g2p::registry

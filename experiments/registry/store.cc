@@ -1,0 +1,124 @@
+// Writing and reading the results store.
+#include "experiments/registry/store.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/io/atomic_file.h"
+#include "core/util/check.h"
+#include "core/util/hash.h"
+#include "core/util/registry.h"
+#include "experiments/cli/version.h"
+
+namespace g2p::registry {
+namespace {
+
+namespace fs = std::filesystem;
+
+void WriteText(const std::string& path, const std::string& text) {
+  WriteAtomically(path, [&](const std::string& tmp) { std::ofstream(tmp) << text; });
+}
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return nullptr;
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+const char* StateName(StageState s) {
+  switch (s) {
+    case StageState::kDone: return "done";
+    case StageState::kFailed: return "failed";
+    case StageState::kSkipped: return "skipped";
+    default: return "pending";
+  }
+}
+
+void Link(const std::string& target, const std::string& link) {
+  std::error_code ec;
+  fs::remove(link, ec);
+  fs::create_directory_symlink(fs::relative(target, fs::path(link).parent_path()), link, ec);
+}
+
+}  // namespace
+
+void WriteResults(const Experiment& e, const Plan& plan, const RunReport& report, const std::string& store) {
+  const fs::path root = fs::path(store) / e.name;
+  fs::create_directories(root);
+  WriteText((root / "config.ini").string(), e.resolved_ini);
+  nlohmann::json cells = nlohmann::json::array();
+  for (const Cell& c : plan.cells) {
+    const Stage &train = plan.stages[c.train], &eval = plan.stages[c.eval];
+    const StageState state = report.states[c.eval] == StageState::kDone ? StageState::kDone
+                             : report.states[c.train] == StageState::kFailed ? StageState::kFailed
+                                                                              : report.states[c.eval];
+    std::string error = report.errors[c.train].empty() ? report.errors[c.eval] : report.errors[c.train];
+    nlohmann::json j = {{"task", c.task},       {"learner", c.learner}, {"variant", c.variant},
+                        {"method", c.method},   {"ablation", c.ablation}, {"demos", c.demos},
+                        {"seed", c.seed},       {"path", c.Path()},      {"status", StateName(state)},
+                        {"train_stage", train.hash}, {"eval_stage", eval.hash}};
+    if (!error.empty()) j["error"] = error;
+    const fs::path dir = root / "cells" / c.Path();
+    fs::create_directories(dir);
+    nlohmann::json result = j;
+    result["config_hash"] = train.hash;  // the training run's identity: its settings and its inputs'
+    result["experiment_config_hash"] = HashHex(e.resolved_ini);
+    if (state == StageState::kDone) {
+      const auto t = ReadJson(StageDir(store, train) + "/result.json");
+      const auto v = ReadJson(StageDir(store, eval) + "/result.json");
+      if (v.is_object() && t.is_object()) {
+        result["metrics"] = {{"success_rate", v["result"]["success_rate"]},
+                             {"successes", v["result"]["successes"]},
+                             {"rollouts", v["result"]["rollouts"]},
+                             {"per_rollout", v["result"]["per_rollout"]},
+                             {"final_loss", t["result"]["final_loss"]}};
+        result["git"] = t["git"];
+        result["timings"] = {{"train_s", t["seconds"]}, {"eval_s", v["seconds"]},
+                             {"train_samples_per_s", t["result"]["samples_per_s"]}};
+        j["success_rate"] = v["result"]["success_rate"];
+      }
+      if (fs::exists(StageDir(store, train) + "/config.ini"))
+        fs::copy_file(StageDir(store, train) + "/config.ini", dir / "config.ini", fs::copy_options::overwrite_existing);
+      Link(StageDir(store, train), (dir / "train").string());
+      Link(StageDir(store, eval), (dir / "eval").string());
+    }
+    WriteText((dir / "result.json").string(), result.dump(2) + "\n");
+    cells.push_back(j);
+  }
+  const nlohmann::json index = {{"name", e.name},
+                                {"file", e.file},
+                                {"table", e.table},
+                                {"config_hash", HashHex(e.resolved_ini)},
+                                {"git", cli::GitHash()},
+                                {"rollouts", e.rollouts},
+                                {"stages", plan.stages.size()},
+                                {"failed", report.failed},
+                                {"skipped", report.skipped},
+                                {"cells", cells}};
+  WriteText((root / "experiment.json").string(), index.dump(2) + "\n");
+}
+
+std::vector<std::string> ListExperiments(const std::string& store) {
+  std::vector<std::string> out;
+  if (!fs::is_directory(store)) return out;
+  for (const auto& e : fs::directory_iterator(store))
+    if (fs::exists(e.path() / "experiment.json")) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+nlohmann::json ReadExperimentIndex(const std::string& store, const std::string& name) {
+  const std::string path = (fs::path(store) / name / "experiment.json").string();
+  if (!fs::exists(path)) {
+    FailUnknownName("experiment in " + store, name, ListExperiments(store));
+  }
+  const auto j = ReadJson(path);
+  if (!j.is_object() || !j.contains("cells") || !j["cells"].is_array())
+    G2P_FAIL(path, ": not an experiment index (expected a JSON object with a \"cells\" array; rerun g2p run to rewrite it)");
+  for (const auto& c : j["cells"])
+    for (const char* k : {"task", "learner", "variant", "demos", "seed", "status", "path"})
+      if (!c.contains(k)) G2P_FAIL(path, ": a cell has no \"", k, "\"");
+  return j;
+}
+
+}  // namespace g2p::registry

@@ -1,0 +1,391 @@
+// Tables, claims and pages from the results store.
+#include "experiments/report/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "core/io/atomic_file.h"
+#include "core/random/rng.h"
+#include "core/util/check.h"
+#include "experiments/registry/store.h"
+#include "experiments/report/charts.h"
+#include "experiments/report/paper_values.h"
+
+namespace g2p::report {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// One cell's per-rollout outcomes (1 success, 0 failure), or none when it did not finish.
+struct Outcome {
+  json cell;
+  std::vector<double> rollouts;
+  bool done = false;
+};
+
+struct Key {  // a table entry: (learner, variant, demos, task)
+  std::string learner, variant;
+  int demos;
+  std::string task;
+  auto operator<=>(const Key&) const = default;
+};
+
+struct Data {
+  json index;
+  std::string name;
+  std::vector<std::string> learners, variants, tasks;
+  std::vector<int> demos;
+  std::map<Key, std::map<uint64_t, Outcome>> by_seed;  // entry → seed → outcome
+  std::vector<json> failures;
+};
+
+template <typename T>
+void AddUnique(std::vector<T>& v, const T& x) {
+  if (std::find(v.begin(), v.end(), x) == v.end()) v.push_back(x);
+}
+
+Data Load(const std::string& store, const std::string& name) {
+  Data d;
+  d.name = name;
+  d.index = registry::ReadExperimentIndex(store, name);
+  for (const json& c : d.index["cells"]) {
+    Outcome o{c, {}, false};
+    const std::string path = (fs::path(store) / name / "cells" / c["path"].get<std::string>() / "result.json").string();
+    std::ifstream in(path);
+    const json r = in ? json::parse(in, nullptr, false) : json();
+    if (c["status"] == "done" && r.is_object() && r.contains("metrics")) {
+      for (const json& p : r["metrics"]["per_rollout"]) o.rollouts.push_back(p["success"].get<bool>() ? 1.0 : 0.0);
+      o.done = true;
+    } else {
+      d.failures.push_back(c);
+    }
+    const Key k{c["learner"], c["variant"], c["demos"], c["task"]};
+    AddUnique(d.learners, k.learner);
+    AddUnique(d.variants, k.variant);
+    AddUnique(d.tasks, k.task);
+    AddUnique(d.demos, k.demos);
+    d.by_seed[k][c["seed"].get<uint64_t>()] = o;
+  }
+  return d;
+}
+
+double Mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0 : s / v.size();
+}
+
+double Std(const std::vector<double>& v) {  // sample standard deviation, as the paper's ± over seeds
+  if (v.size() < 2) return 0;
+  const double m = Mean(v);
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / (v.size() - 1));
+}
+
+// Success (%) per finished seed of an entry.
+std::vector<double> SeedRates(const Data& d, const Key& k) {
+  std::vector<double> out;
+  const auto it = d.by_seed.find(k);
+  if (it == d.by_seed.end()) return out;
+  for (const auto& [seed, o] : it->second)
+    if (o.done) out.push_back(100 * Mean(o.rollouts));
+  return out;
+}
+
+// The paper's value of an entry, if it reports one: [mean, std] in %.
+bool PaperEntry(const std::string& table, const Key& k, double* mean, double* std) {
+  const json& p = PaperValues();
+  const json* v = nullptr;
+  if (table == "3" && p["table3"].contains(k.learner) && p["table3"][k.learner].contains(k.variant) &&
+      p["table3"][k.learner][k.variant].contains(std::to_string(k.demos)))
+    v = &p["table3"][k.learner][k.variant][std::to_string(k.demos)];
+  if (table == "4" && k.learner == "act" && k.demos == 5)
+    v = &p["table4"][p["table4"].contains(k.variant) ? k.variant : k.variant == "ours" ? "ours" : "none"];
+  if (table == "2" && k.learner == "act" && p["table2"].contains(k.variant)) {
+    const json& t = p["table2"][k.variant];
+    if (!t.contains(k.task)) return false;
+    *mean = 100.0 * t[k.task][0].get<double>() / t[k.task][1].get<double>();
+    *std = -1;  // reported as counts, without a spread
+    return true;
+  }
+  if (!v || v->is_null() || !v->contains(k.task)) return false;
+  *mean = (*v)[k.task][0];
+  *std = (*v)[k.task][1];
+  return true;
+}
+
+std::string Fixed(double v, int digits = 1) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+std::string MeanStd(const std::vector<double>& rates) {
+  if (rates.empty()) return "–";
+  return Fixed(Mean(rates)) + " ± " + Fixed(Std(rates)) + (rates.size() < 2 ? " (1 seed)" : "");
+}
+
+// The pooled per-rollout outcomes of an entry over seeds both entries finished, paired.
+void Pairs(const Data& d, const Key& a, const Key& b, std::vector<double>* xa, std::vector<double>* xb) {
+  const auto ia = d.by_seed.find(a), ib = d.by_seed.find(b);
+  if (ia == d.by_seed.end() || ib == d.by_seed.end()) return;
+  for (const auto& [seed, oa] : ia->second) {
+    const auto ob = ib->second.find(seed);
+    if (!oa.done || ob == ib->second.end() || !ob->second.done) continue;
+    const size_t n = std::min(oa.rollouts.size(), ob->second.rollouts.size());
+    xa->insert(xa->end(), oa.rollouts.begin(), oa.rollouts.begin() + n);
+    xb->insert(xb->end(), ob->second.rollouts.begin(), ob->second.rollouts.begin() + n);
+  }
+}
+
+std::vector<Claim> Claims(const Data& d, const std::string& table) {
+  std::vector<std::pair<std::string, std::string>> pairs;
+  const auto has = [&](const std::string& v) { return std::find(d.variants.begin(), d.variants.end(), v) != d.variants.end(); };
+  if (has("ours") && has("target_only")) pairs.push_back({"ours", "target_only"});
+  if (has("ours") && has("scratch")) pairs.push_back({"ours", "scratch"});
+  if (has("scratch") && has("target_only")) pairs.push_back({"scratch", "target_only"});
+  for (const std::string& v : d.variants)
+    if (v != "ours" && v != "scratch" && v != "target_only" && has("ours")) pairs.push_back({v, "ours"});
+  std::vector<Claim> out;
+  for (const std::string& learner : d.learners)
+    for (int n : d.demos)
+      for (const auto& [a, b] : pairs) {
+        std::vector<std::string> scopes = d.tasks;
+        scopes.push_back("all");
+        for (const std::string& task : scopes) {
+          std::vector<double> xa, xb;
+          double pa = 0, pb = 0, sa, sb;
+          bool known = true;
+          for (const std::string& t : d.tasks) {
+            if (task != "all" && t != task) continue;
+            Pairs(d, {learner, a, n, t}, {learner, b, n, t}, &xa, &xb);
+            double ma, mb;
+            if (PaperEntry(table, {learner, a, n, t}, &ma, &sa) && PaperEntry(table, {learner, b, n, t}, &mb, &sb))
+              pa += ma, pb += mb;
+            else
+              known = false;
+          }
+          const int tasks = task == "all" ? static_cast<int>(d.tasks.size()) : 1;
+          Claim c{learner, a + " − " + b, n, task};
+          c.pairs = static_cast<int>(xa.size());
+          c.paper_known = known;
+          c.paper = known ? (pa - pb) / tasks : 0;
+          if (c.pairs > 0) {
+            const Interval i = PairedBootstrap(xa, xb);
+            c.ours = 100 * i.mean, c.lo = 100 * i.lo, c.hi = 100 * i.hi;
+            c.verdict = known ? Verdict(c.paper, {c.ours, c.lo, c.hi}) : "no paper value";
+          } else {
+            c.verdict = "no finished pairs";
+          }
+          out.push_back(c);
+        }
+      }
+  return out;
+}
+
+std::string VariantName(const std::string& v) {
+  static const std::map<std::string, std::string> names = {
+      {"target_only", "Target-Only"}, {"scratch", "Scratch"}, {"ours", "Ours"}, {"k1", "K = 1 (unimodal)"},
+      {"no_contact", "w/o contact point"}, {"no_subgoal", "w/o sub-goal state"}, {"no_pretrain", "w/o pre-training"}};
+  const auto it = names.find(v);
+  return it == names.end() ? v : it->second;
+}
+
+struct Tables {
+  std::string md, csv, html;
+};
+
+Tables MakeTables(const Data& d, const std::string& table) {
+  Tables t;
+  t.csv = "learner,variant,demos,task,seeds,mean,std,paper_mean,paper_std\n";
+  for (const std::string& learner : d.learners)
+    for (int n : d.demos) {
+      std::string head = "| " + learner + ", " + std::to_string(n) + " demos |", rule = "|---|";
+      std::string hhead = "<tr><th>" + learner + ", " + std::to_string(n) + " demos</th>";
+      for (const std::string& task : d.tasks) head += " " + task + " |", rule += "---|", hhead += "<th>" + task + "</th>";
+      head += " avg |";
+      rule += "---|";
+      hhead += "<th>avg</th></tr>";
+      t.md += head + "\n" + rule + "\n";
+      t.html += "<table>\n" + hhead + "\n";
+      for (const std::string& v : d.variants) {
+        std::string row = "| " + VariantName(v) + " |", hrow = "<tr><td>" + VariantName(v) + "</td>";
+        std::vector<double> ours_avg, paper_avg;
+        for (const std::string& task : d.tasks) {
+          const Key k{learner, v, n, task};
+          const std::vector<double> rates = SeedRates(d, k);
+          double pm = 0, ps = 0;
+          const bool paper = PaperEntry(table, k, &pm, &ps);
+          const std::string p = paper ? " [paper " + Fixed(pm) + (ps >= 0 ? " ± " + Fixed(ps) : "") + "]" : "";
+          row += " " + MeanStd(rates) + p + " |";
+          hrow += "<td>" + MeanStd(rates) + (paper ? "<br><small>paper " + Fixed(pm) + (ps >= 0 ? " ± " + Fixed(ps) : "") + "</small>" : "") + "</td>";
+          if (!rates.empty()) ours_avg.push_back(Mean(rates));
+          if (paper) paper_avg.push_back(pm);
+          t.csv += Str(learner, ",", v, ",", n, ",", task, ",", rates.size(), ",", rates.empty() ? "" : Fixed(Mean(rates), 2),
+                       ",", rates.empty() ? "" : Fixed(Std(rates), 2), ",", paper ? Fixed(pm, 1) : "", ",",
+                       paper && ps >= 0 ? Fixed(ps, 1) : "", "\n");
+        }
+        const bool full = ours_avg.size() == d.tasks.size(), pfull = paper_avg.size() == d.tasks.size();
+        const std::string avg = (full ? Fixed(Mean(ours_avg)) : "–") + (pfull ? " [paper " + Fixed(Mean(paper_avg)) + "]" : "");
+        t.md += row + " " + avg + " |\n";
+        t.html += hrow + "<td>" + avg + "</td></tr>\n";
+      }
+      t.md += "\n";
+      t.html += "</table>\n";
+    }
+  return t;
+}
+
+std::string ClaimsMarkdown(const std::vector<Claim>& claims, std::string* html) {
+  std::string md = "| learner | demos | difference | task | ours (points, 95 % CI) | paper | pairs | verdict |\n"
+                   "|---|---|---|---|---|---|---|---|\n";
+  *html = "<table>\n<tr><th>learner</th><th>demos</th><th>difference</th><th>task</th><th>ours (points, 95 % CI)</th>"
+          "<th>paper</th><th>pairs</th><th>verdict</th></tr>\n";
+  for (const Claim& c : claims) {
+    const std::string ours = c.pairs ? Fixed(c.ours) + " [" + Fixed(c.lo) + ", " + Fixed(c.hi) + "]" : "–";
+    const std::string paper = c.paper_known ? Fixed(c.paper) : "–";
+    md += Str("| ", c.learner, " | ", c.demos, " | ", c.what, " | ", c.task, " | ", ours, " | ", paper, " | ", c.pairs, " | ",
+              c.verdict, " |\n");
+    *html += Str("<tr><td>", c.learner, "</td><td>", c.demos, "</td><td>", c.what, "</td><td>", c.task, "</td><td>", ours,
+                 "</td><td>", paper, "</td><td>", c.pairs, "</td><td class=\"", c.verdict == "reproduced" ? "ok" : "no", "\">",
+                 c.verdict, "</td></tr>\n");
+  }
+  *html += "</table>\n";
+  return md;
+}
+
+std::string Escape(const std::string& s) {
+  std::string out;
+  for (char ch : s) out += ch == '<' ? "&lt;" : ch == '>' ? "&gt;" : ch == '&' ? "&amp;" : std::string(1, ch);
+  return out;
+}
+
+std::vector<Bar> SuccessBars(const Data& d, const std::string& table) {
+  std::vector<Bar> bars;
+  for (const std::string& learner : d.learners)
+    for (int n : d.demos)
+      for (const std::string& task : d.tasks)
+        for (const std::string& v : d.variants) {
+          const std::vector<double> r = SeedRates(d, {learner, v, n, task});
+          Bar b{task + (d.demos.size() > 1 ? " n" + std::to_string(n) : ""), VariantName(v), r.empty() ? 0 : Mean(r),
+                Std(r), -1};
+          double pm, ps;
+          if (PaperEntry(table, {learner, v, n, task}, &pm, &ps)) b.paper = pm;
+          bars.push_back(b);
+        }
+  return bars;
+}
+
+// Training loss per variant (mean over its cells) against step, from the train stages' logs.
+std::vector<Curve> LossCurves(const Data& d, const std::string& store) {
+  std::map<std::string, std::map<int64_t, std::pair<double, int>>> sums;
+  for (const auto& [k, seeds] : d.by_seed)
+    for (const auto& [seed, o] : seeds) {
+      if (!o.done) continue;
+      std::ifstream in(fs::path(store) / d.name / "cells" / o.cell["path"].get<std::string>() / "train" / "train.jsonl");
+      for (std::string line; std::getline(in, line);) {
+        const json j = json::parse(line, nullptr, false);
+        if (!j.is_object() || !j.contains("step") || !j.contains("loss")) continue;
+        auto& [s, c] = sums[VariantName(k.variant)][j["step"].get<int64_t>()];
+        s += j["loss"].get<double>();
+        ++c;
+      }
+    }
+  std::vector<Curve> curves;
+  for (const auto& [name, points] : sums) {
+    Curve c{name, {}};
+    for (const auto& [step, sc] : points) c.points.push_back({static_cast<double>(step), sc.first / sc.second});
+    curves.push_back(c);
+  }
+  return curves;
+}
+
+void WriteText(const std::string& path, const std::string& text) {
+  WriteAtomically(path, [&](const std::string& tmp) { std::ofstream(tmp) << text; });
+}
+
+}  // namespace
+
+Interval PairedBootstrap(const std::vector<double>& a, const std::vector<double>& b, int resamples, uint64_t seed) {
+  G2P_CHECK(a.size() == b.size() && !a.empty(), a.size(), b.size());
+  std::vector<double> d(a.size());
+  for (size_t i = 0; i < a.size(); ++i) d[i] = a[i] - b[i];
+  Rng rng(seed, 0xb007);
+  std::vector<double> means(resamples);
+  for (double& m : means) {
+    double s = 0;
+    for (size_t i = 0; i < d.size(); ++i) s += d[rng.Integer(0, static_cast<int64_t>(d.size()))];
+    m = s / d.size();
+  }
+  std::sort(means.begin(), means.end());
+  const auto at = [&](double q) { return means[std::min<size_t>(means.size() - 1, static_cast<size_t>(q * means.size()))]; };
+  return {Mean(d), at(0.025), at(0.975)};
+}
+
+std::string Verdict(double paper, const Interval& i) {
+  if (std::abs(paper) < 3) {  // the paper claims no difference
+    if (i.lo > 0 || i.hi < 0) return "not reproduced";
+    return i.lo >= -10 && i.hi <= 10 ? "reproduced" : "inconclusive";
+  }
+  const double lo = paper > 0 ? i.lo : -i.hi, hi = paper > 0 ? i.hi : -i.lo;  // as if the claim were positive
+  if (lo > 0) return "reproduced";
+  if (hi < 0) return "not reproduced";
+  return "inconclusive";
+}
+
+Written WriteReport(const std::string& store, const std::string& experiment, const std::string& out_dir) {
+  const Data d = Load(store, experiment);
+  const std::string table = d.index.value("table", "");
+  fs::create_directories(out_dir);
+  const Tables t = MakeTables(d, table);
+  std::string claims_html;
+  const std::string claims_md = ClaimsMarkdown(Claims(d, table), &claims_html);
+  int done = 0;
+  for (const auto& c : d.index["cells"]) done += c["status"] == "done";
+  std::string title = "# " + experiment + (table.empty() ? "" : " (the paper's Table " + table + ")") + "\n\n";
+  std::string meta = Str("config ", d.index.value("config_hash", ""), ", git ", d.index.value("git", ""), "; ", done, "/",
+                         d.index["cells"].size(), " cells finished; success (%) mean ± std over seeds, ",
+                         d.index.value("rollouts", 0), " rollouts per run\n\n");
+  std::string failures_md, failures_html;
+  for (const json& f : d.failures) {
+    failures_md += "- " + f["path"].get<std::string>() + ": " + f["status"].get<std::string>() + ": " +
+                   f.value("error", "") + "\n";
+    failures_html += "<li>" + Escape(f["path"].get<std::string>() + ": " + f["status"].get<std::string>() + ": " +
+                                     f.value("error", "")) + "</li>\n";
+  }
+  Written w;
+  w.markdown = title + meta + t.md + "## Claimed differences (paired bootstrap over seeds × rollouts)\n\n" + claims_md +
+               (failures_md.empty() ? "" : "\n## Failed or skipped cells\n\n" + failures_md);
+  const std::string success_png = (fs::path(out_dir) / "success.png").string();
+  const std::string curves_png = (fs::path(out_dir) / "curves.png").string();
+  DrawBars(SuccessBars(d, table), "success (%) per task and method; markers: the paper", success_png);
+  DrawCurves(LossCurves(d, store), "training loss (mean over cells)", curves_png);
+  const std::string html =
+      "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" + experiment + " report</title><style>"
+      "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;margin:1em 0}"
+      "td,th{border:1px solid #bbb;padding:4px 8px;text-align:center}.ok{background:#d8f5d8}.no{background:#f8e0e0}"
+      "</style></head><body>\n<h1>" + Escape(experiment) + (table.empty() ? "" : " (the paper's Table " + table + ")") +
+      "</h1>\n<p>" + Escape(meta) + "</p>\n" + t.html + "<h2>Claimed differences</h2>\n" + claims_html +
+      (failures_html.empty() ? "" : "<h2>Failed or skipped cells</h2>\n<ul>\n" + failures_html + "</ul>\n") +
+      "<h2>Success</h2>\n<img alt=\"success\" src=\"data:image/png;base64," + Base64File(success_png) + "\">\n" +
+      "<h2>Learning curves</h2>\n<img alt=\"curves\" src=\"data:image/png;base64," + Base64File(curves_png) + "\">\n" +
+      "</body></html>\n";
+  w.html = (fs::path(out_dir) / "report.html").string();
+  w.csv = (fs::path(out_dir) / "report.csv").string();
+  WriteText(w.html, html);
+  WriteText(w.csv, t.csv);
+  WriteText((fs::path(out_dir) / "report.md").string(), w.markdown);
+  return w;
+}
+
+}  // namespace g2p::report

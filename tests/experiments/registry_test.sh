@@ -1,0 +1,83 @@
+# The experiment registry as a user drives it: g2p run on a small experiment, a rerun that does
+# nothing, new seeds that run only what is new, a failing grid cell that leaves the rest complete
+# and shows in the report, and kill -9 at five random moments followed by reruns ending in the
+# same results as an uninterrupted run, no stage completing twice, no half-written stage left.
+set -u
+g2p="$1"
+source "$(dirname "$0")/lib.sh"
+mkdir -p "$tmp/ablations"
+printf '[learner]\nchunk = 0\n' >"$tmp/ablations/broken.ini"
+cat >"$tmp/small.ini" <<'INI'
+[experiment]
+tasks = bowl_on_plate
+learners = act
+methods = target_only, ours
+demos = 2
+seeds = 0
+rollouts = 3
+table = 3
+[pretrain]
+players = 2
+minutes = 0.5
+stride = 4
+dr = 0
+steps = 20
+batch = 8
+[demos]
+num = 3
+[act]
+steps = 30
+batch = 8
+save_every = 5
+INI
+# The metrics of every cell (not the timings, which differ run to run), one line per cell.
+metrics() {
+  /usr/bin/python3 - "$1" <<'PY'
+import json, sys, pathlib
+for p in sorted(pathlib.Path(sys.argv[1]).glob("small/cells/**/result.json")):
+    r = json.load(open(p))
+    print(r["path"], r["status"], json.dumps(r.get("metrics"), sort_keys=True), r["config_hash"])
+PY
+}
+
+"$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" >"$tmp/a.txt" 2>&1 \
+  && grep -q "| Target-Only |" "$tmp/a.txt" && [ -f "$tmp/a/small/report/report.html" ] \
+  && ok "g2p run writes the store and the report" || { bad "g2p run"; cat "$tmp/a.txt"; }
+"$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" 2>/dev/null | grep -q "nothing to do" \
+  && ok "a rerun does nothing and says so" || bad "rerun"
+"$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" --dry-run --set seeds=0,1 | grep -q "train     4 stages: 2 done, 2 to run" \
+  && ok "--dry-run shows what is done and what the new seed adds" || bad "dry run"
+"$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" --set seeds=0,1 2>/dev/null | grep -q "4 stages ran" \
+  && ok "--set seeds=0,1 runs only the new seed's train and eval stages" || bad "new seeds"
+"$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" --set ablations=broken >"$tmp/f.txt" 2>&1
+status=$?
+[ "$status" = 1 ] && grep -q "broken/n2/seed0: failed: act key 'chunk' must be positive" "$tmp/f.txt" \
+  && grep -q "act key 'chunk' must be positive" "$tmp/a/small/report/report.html" \
+  && [ "$(grep -c ' done ' <("$g2p" runs show small --store "$tmp/a"))" = 2 ] \
+  && ok "a failing cell exits 1, its error is in the report, the other cells are complete" \
+  || { bad "failure injection (exit $status)"; cat "$tmp/f.txt"; }
+
+# Interrupted five times, then completed: the same results as the uninterrupted store.
+"$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/ref" >/dev/null 2>&1
+for i in 1 2 3 4 5; do
+  "$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/b" >/dev/null 2>&1 &
+  pid=$!
+  sleep "$(/usr/bin/python3 -c "import random; random.seed($i); print(round(random.uniform(0.3, 4.0), 2))")"
+  kill -9 "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+done
+"$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/b" >/dev/null 2>&1
+[ "$(metrics "$tmp/b")" = "$(metrics "$tmp/ref")" ] && [ -n "$(metrics "$tmp/ref")" ] \
+  && ok "after five kill -9 and a rerun the results equal an uninterrupted run's" \
+  || { bad "interrupted results differ"; diff <(metrics "$tmp/b") <(metrics "$tmp/ref"); }
+dupes=$(/usr/bin/python3 -c "
+import json, collections
+c = collections.Counter(json.loads(l)['hash'] for l in open('$tmp/b/journal.jsonl'))
+print(sum(1 for v in c.values() if v > 1))")
+[ "$dupes" = 0 ] && ok "no stage completed twice" || bad "$dupes stages completed twice"
+[ -z "$(find "$tmp/b/stages" -name '*.partial')" ] && ok "no half-written stage directory remains" \
+  || bad "partial directories left: $(find "$tmp/b/stages" -name '*.partial')"
+printf '[experiment]\nrolouts = 3\n' >"$tmp/typo.ini"
+"$g2p" run "$tmp/typo.ini" --dry-run 2>&1 | grep -q "typo.ini:2: unknown key 'rolouts' in \[experiment\]; did you mean 'experiment.rollouts'" \
+  && ok "an unknown key names the file, line and a suggestion" || bad "unknown key message"
+finish
