@@ -2,7 +2,8 @@
 # Installs, idempotently, the Debian 12 packages game2policy builds and tests with.
 # Usage: scripts/setup.sh [--reference]
 #   --reference  also installs the Python stack the reference checks use
-#                (PyTorch, h5py, numpy, onnx) and the OpenMP OpenBLAS PyTorch runs best on.
+#                (PyTorch, h5py, numpy, onnx), the OpenMP OpenBLAS PyTorch runs best on, and
+#                Chromium, which the suite renders the experiment report's HTML page in.
 set -euo pipefail
 
 packages=(
@@ -21,6 +22,7 @@ packages=(
 )
 reference_packages=(
   python3-torch python3-onnx libopenblas0-openmp
+  chromium               # headless: the report page renders (tests), its screenshot (docs)
 )
 if [[ "${1:-}" == "--reference" ]]; then packages+=("${reference_packages[@]}"); fi
 

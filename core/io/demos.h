@@ -24,6 +24,9 @@ namespace g2p {
 // [−1, 1], gripper −1 open / +1 close.
 inline constexpr int kActionDim = 7;
 using Action = std::array<double, kActionDim>;
+// What one unit of action moves the hand by in one control step (robosuite's OSC_POSE scaling as
+// our arm uses it): 5 cm of translation, 0.5 rad of rotation.
+inline constexpr double kActionMetresPerUnit = 0.05, kActionRadiansPerUnit = 0.5;
 
 struct DemoGrasp {  // target-domain affordance ground truth at one grasp
   uint32_t frame = 0;

@@ -2,6 +2,7 @@
 // results store, then its report. `g2p runs ls|show|rm` inspects the store.
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "core/util/check.h"
@@ -89,6 +90,25 @@ int RunRuns(const po::variables_map& vm) {
   throw UsageError("g2p runs: unknown action '" + what + "' (expected ls, show or rm)");
 }
 
+int RunReport(const po::variables_map& vm) {
+  const fs::path dir = fs::path(Required<std::string>(vm, "runs", "(an experiment's folder in the store, e.g. runs/quick)"));
+  const std::string format = vm["format"].as<std::string>();
+  const fs::path clean = dir.filename().empty() ? dir.parent_path() : dir;  // runs/quick/ as runs/quick
+  const std::string store = clean.parent_path().empty() ? "." : clean.parent_path().string();
+  const report::Written w = report::WriteReport(store, clean.filename().string(), (clean / "report").string());
+  if (format == "md") {
+    std::printf("%s", w.markdown.c_str());
+  } else if (format == "csv") {
+    std::ifstream in(w.csv);
+    std::cout << in.rdbuf();
+  } else if (format == "html") {
+    std::printf("%s\n", w.html.c_str());
+  } else {
+    throw UsageError("--format must be md, csv or html, got '" + format + "'");
+  }
+  return 0;
+}
+
 std::vector<Command> RunCommands() {
   return {{"run", "run an experiment (INI): its stages in parallel and resumably, into the store; then its report",
            [](po::options_description& d, po::positional_options_description& p) {
@@ -109,7 +129,15 @@ std::vector<Command> RunCommands() {
                  "store", po::value<std::string>()->default_value("runs"), "results store");
              p.add("action", 1).add("name", 1);
            },
-           RunRuns}};
+           RunRuns},
+          {"report", "an experiment's report: its table beside the paper's, the claims' verdicts, charts",
+           [](po::options_description& d, po::positional_options_description& p) {
+             d.add_options()("runs", po::value<std::string>(), "the experiment's folder in the store (runs/NAME)")(
+                 "format", po::value<std::string>()->default_value("md"),
+                 "md or csv to standard output; html: write RUNS/report/report.html and print its path");
+             p.add("runs", 1);
+           },
+           RunReport}};
 }
 
 }  // namespace

@@ -96,7 +96,7 @@ class Builder {
   int Demos(const std::string& task) {
     const int n = e_.demos_num;
     const uint64_t seed = e_.demos_seed;
-    return Add({"demos", Str("demos ", task, " ×", n), Str("demos\ntask=", task, "\nnum=", n, "\nseed=", seed), "", {}, n,
+    return Add({"demos", Str("demos ", task, " ×", n), Str("demos\ntask=", task, "\nnum=", n, "\nseed=", seed), "", {}, static_cast<double>(n),
                 false, [task, n, seed](const StageContext& c) {
                   const auto r = pipeline::ScriptedDemos(tasks::FindTask(task), n, seed, c.dir + "/demos.h5");
                   return nlohmann::json{{"demos", r.demos}, {"attempts", r.attempts}, {"steps", r.steps}};
@@ -149,7 +149,7 @@ class Builder {
     const uint64_t eval_seed = e_.eval_seed;
     cell.eval = Add({"eval", "eval " + label,
                      Str("eval\ntrain=", HashOf(cell.train), "\ntask=", task, "\nrollouts=", rollouts, "\nseed=", eval_seed),
-                     "", {cell.train}, rollouts, false, [=](const StageContext& c) {
+                     "", {cell.train}, static_cast<double>(rollouts), false, [=](const StageContext& c) {
                        const auto& spec = tasks::FindTask(task);
                        const auto r = pipeline::RunRollouts(spec, pipeline::MakePolicySource(c.inputs[0], spec), rollouts,
                                                             eval_seed);

@@ -142,12 +142,13 @@ RunReport RunPlan(const Plan& plan, const std::string& store, const RunOptions& 
   std::condition_variable changed;
   std::vector<bool> taken(plan.stages.size(), false);
   int running = 0;
-  double left_estimate = 0;
-  for (size_t i = 0; i < plan.stages.size(); ++i)
-    if (report.states[i] != StageState::kDone) left_estimate += timings.Estimate(plan.stages[i]);
   const auto show = [&] {  // under m
     int done = 0, left = 0;
-    for (StageState s : report.states) done += s == StageState::kDone, left += s == StageState::kPending;
+    double left_estimate = 0;  // the stages not finished, at the rates measured so far
+    for (size_t i = 0; i < plan.stages.size(); ++i) {
+      done += report.states[i] == StageState::kDone;
+      if (report.states[i] == StageState::kPending) ++left, left_estimate += timings.Estimate(plan.stages[i]);
+    }
     progress << "\rrun: " << done << "/" << plan.stages.size() << " stages done, " << running << " running, "
              << left - running << " waiting, " << report.failed << " failed, " << report.skipped
              << " skipped; ETA about " << Minutes(left_estimate / jobs) << "    " << std::flush;
@@ -167,7 +168,6 @@ RunReport RunPlan(const Plan& plan, const std::string& store, const RunOptions& 
           report.states[i] = StageState::kSkipped;
           report.errors[i] = "skipped: an input stage failed";
           ++report.skipped;
-          left_estimate -= timings.Estimate(plan.stages[i]);
           again = true;
         } else if (ready) {
           return static_cast<int>(i);
@@ -232,7 +232,6 @@ RunReport RunPlan(const Plan& plan, const std::string& store, const RunOptions& 
       run_one(i);
       g.lock();
       --running;
-      left_estimate -= timings.Estimate(plan.stages[i]);
       show();
       changed.notify_all();
     }

@@ -107,8 +107,10 @@ bool PaperEntry(const std::string& table, const Key& k, double* mean, double* st
   if (table == "3" && p["table3"].contains(k.learner) && p["table3"][k.learner].contains(k.variant) &&
       p["table3"][k.learner][k.variant].contains(std::to_string(k.demos)))
     v = &p["table3"][k.learner][k.variant][std::to_string(k.demos)];
-  if (table == "4" && k.learner == "act" && k.demos == 5)
-    v = &p["table4"][p["table4"].contains(k.variant) ? k.variant : k.variant == "ours" ? "ours" : "none"];
+  // Ablations are the paper's Table IV (ACT, 5 demos), whichever table the experiment follows.
+  const bool ablation = p["table4"].contains(k.variant) && k.variant != "ours";
+  if ((table == "4" || (table == "3" && ablation)) && k.learner == "act" && k.demos == 5 && p["table4"].contains(k.variant))
+    v = &p["table4"][k.variant];
   if (table == "2" && k.learner == "act" && p["table2"].contains(k.variant)) {
     const json& t = p["table2"][k.variant];
     if (!t.contains(k.task)) return false;
@@ -176,7 +178,8 @@ std::vector<Claim> Claims(const Data& d, const std::string& table) {
               known = false;
           }
           const int tasks = task == "all" ? static_cast<int>(d.tasks.size()) : 1;
-          Claim c{learner, a + " − " + b, n, task};
+          Claim c;
+          c.learner = learner, c.what = a + " − " + b, c.demos = n, c.task = task;
           c.pairs = static_cast<int>(xa.size());
           c.paper_known = known;
           c.paper = known ? (pa - pb) / tasks : 0;
@@ -184,6 +187,10 @@ std::vector<Claim> Claims(const Data& d, const std::string& table) {
             const Interval i = PairedBootstrap(xa, xb);
             c.ours = 100 * i.mean, c.lo = 100 * i.lo, c.hi = 100 * i.hi;
             c.verdict = known ? Verdict(c.paper, {c.ours, c.lo, c.hi}) : "no paper value";
+            // Both arms all failures (or all successes): no rollout can tell them apart.
+            const double ma = Mean(xa), mb = Mean(xb);
+            if ((ma == 0 && mb == 0) || (ma == 1 && mb == 1))
+              c.verdict = Str("inconclusive (both at ", ma == 0 ? 0 : 100, " %)");
           } else {
             c.verdict = "no finished pairs";
           }

@@ -1,6 +1,7 @@
 // The ACT learner: configuration, training, checkpoints and the rollout policy.
 #include "learners/act/act.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -43,6 +44,8 @@ void ActConfig::Register(ConfigSchema& s) {
   s.Add("n_action_steps", &n_action_steps, "actions of each chunk executed before predicting again");
   s.Add("temporal_ensemble", &temporal_ensemble, "average overlapping chunks with weights exp(-m·i) every step");
   s.Add("ensemble_m", &ensemble_m, "the temporal-ensembling m");
+  s.Add("position_targets", &position_targets,
+        "predict hand positions (ee_pos + Δ·5 cm) and command the Δ to them when executed, not the Δ itself");
   s.Add("d_model", &d_model, "transformer width");
   s.Add("heads", &heads, "attention heads");
   s.Add("feedforward", &feedforward, "feed-forward width");
@@ -139,7 +142,8 @@ struct TrainData {
 };
 
 TrainData Prepare(const learners::TrainSet& data, const learners::ObservationEncoder& encoder, bool full,
-                  learners::Normalizer& proprio, learners::Normalizer& action, learners::Normalizer* state) {
+                  bool position_targets, learners::Normalizer& proprio, learners::Normalizer& action,
+                  learners::Normalizer* state) {
   TrainData t;
   t.encoded = learners::EncodeDemos(data, encoder, full, state != nullptr);
   if (state) {
@@ -154,6 +158,8 @@ TrainData Prepare(const learners::TrainSet& data, const learners::ObservationEnc
     const Demo& demo = data.demos[d];
     Action x;
     std::copy_n(&demo.actions[s * kActionDim], kActionDim, x.begin());
+    if (position_targets)  // where the recorded Δ sent the hand from where it was
+      for (int k = 0; k < 3; ++k) x[k] = demo.ee_pos[s * 3 + k] + x[k] * kActionMetresPerUnit;
     t.actions.push_back(x);
     a.insert(a.end(), x.begin(), x.end());
     t.last_row.push_back(t.encoded.first_row[d] + demo.steps - 1);
@@ -203,7 +209,7 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
   }
   Build(o.seed);
   const bool affordance = model_->injection() != nullptr, full = affordance || model_->shape().keypoints > 0;
-  const TrainData t = Prepare(data, *encoder_, full, *proprio_norm_, *action_norm_, state_norm_.get());
+  const TrainData t = Prepare(data, *encoder_, full, config_.position_targets, *proprio_norm_, *action_norm_, state_norm_.get());
   if (config_.method == "ours") LoadModule(model_->injection()->heads(), config_.affordance_checkpoint);
   // Two parameter groups: the policy, and the affordance heads at a lower rate (or none: frozen).
   std::vector<Var> policy, heads;
@@ -312,7 +318,7 @@ class ActPolicy final : public learners::Policy {
       }
       const Action a = queue_.front();
       queue_.pop_front();
-      return a;
+      return Command(a, frame);
     }
     // ACT's temporal ensembling: every chunk predicted in the last H steps votes for this step,
     // the oldest with weight exp(−m·0), newer ones exp(−m·i).
@@ -328,11 +334,18 @@ class ActPolicy final : public learners::Policy {
       total += w;
     }
     for (double& v : sum) v /= total;
-    return sum;
+    return Command(sum, frame);
   }
   learners::Readout LastReadout() const override { return readout_; }
 
  private:
+  // A predicted action as the command to send now: a position target becomes the Δ from the
+  // hand's current position (clipped to the action range).
+  Action Command(Action a, const learners::Frame& frame) const {
+    if (!l_.settings().position_targets) return a;
+    for (int k = 0; k < 3; ++k) a[k] = std::clamp((a[k] - frame.ee_pos[k]) / kActionMetresPerUnit, -1.0, 1.0);
+    return a;
+  }
   std::vector<Action> Predict(const learners::Frame& frame) {
     Tensor peaks, subgoal;  // filled only when the policy has the affordance branch
     const std::vector<Action> chunk = l_.PredictChunk(frame, &peaks, &subgoal);

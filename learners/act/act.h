@@ -16,6 +16,11 @@ struct ActConfig {
   int64_t chunk = 20, n_action_steps = 10;
   bool temporal_ensemble = false;
   double ensemble_m = 0.01;
+  // Predict where the hand should be (ee_pos + Δxyz·5 cm of each recorded action) instead of the
+  // Δxyz itself, and turn each target into the Δ from the hand's position when it is executed:
+  // position rather than velocity control (Chi et al., Diffusion Policy, §V), so an error in
+  // one step is corrected by the next instead of integrated, even within an open-loop chunk.
+  bool position_targets = true;
   int64_t d_model = 128, heads = 8, feedforward = 512, encoder_layers = 4, decoder_layers = 1, vae_layers = 2,
           latent = 32, keypoints = 16;
   double dropout = 0.1, kl_weight = 10.0;

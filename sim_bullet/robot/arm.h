@@ -25,7 +25,7 @@ namespace g2p::robot {
 using Action = g2p::Action;  // core/io/demos.h
 
 inline constexpr double kControlHz = 20.0;
-inline constexpr double kMaxStepM = 0.05, kMaxStepRad = 0.5;  // per unit action
+inline constexpr double kMaxStepM = g2p::kActionMetresPerUnit, kMaxStepRad = g2p::kActionRadiansPerUnit;
 inline constexpr double kFingerSpeed = 0.2;                   // m/s of opening width
 
 class PandaArm {

@@ -77,6 +77,15 @@ print(sum(1 for v in c.values() if v > 1))")
 [ "$dupes" = 0 ] && ok "no stage completed twice" || bad "$dupes stages completed twice"
 [ -z "$(find "$tmp/b/stages" -name '*.partial')" ] && ok "no half-written stage directory remains" \
   || bad "partial directories left: $(find "$tmp/b/stages" -name '*.partial')"
+# The HTML page as a browser renders it: its tables are in the rendered document.
+if command -v chromium >/dev/null; then
+  tables=$(timeout 120 chromium --headless --no-sandbox --disable-gpu --dump-dom \
+    "file://$tmp/a/small/report/report.html" 2>/dev/null | grep -c "<table")
+  [ "${tables:-0}" -ge 2 ] && ok "the report's HTML renders in headless Chromium with its $tables tables" \
+    || bad "headless Chromium rendered ${tables:-0} tables"
+else
+  skip "chromium is not installed (scripts/setup.sh --reference installs it)"
+fi
 printf '[experiment]\nrolouts = 3\n' >"$tmp/typo.ini"
 "$g2p" run "$tmp/typo.ini" --dry-run 2>&1 | grep -q "typo.ini:2: unknown key 'rolouts' in \[experiment\]; did you mean 'experiment.rollouts'" \
   && ok "an unknown key names the file, line and a suggestion" || bad "unknown key message"

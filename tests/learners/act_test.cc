@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "core/io/safetensors.h"
@@ -111,11 +112,6 @@ TEST(Act, AKilledRunResumesBitForBit) {
   EXPECT_NE(e.find("lr: 0.5 here, 0.0002 there"), std::string::npos) << e;
 }
 
-}  // namespace
-}  // namespace g2p::act
-
-namespace g2p::act {
-namespace {
 
 TEST(Act, ThePrivilegedStateDiagnosticTrainsAndActsOnStates) {
   auto l = Small("target_only", 4);
@@ -134,6 +130,29 @@ TEST(Act, ThePrivilegedStateDiagnosticTrainsAndActsOnStates) {
   scratch->config().Set("privileged_state", "true");
   EXPECT_NE(testing::ErrorOf([&] { scratch->Train(s, {Temp("privileged_scratch"), 0, {}}); }).find("diagnostic"),
             std::string::npos);
+}
+
+// Position targets: the chunk holds hand positions, and the command sent is the Δ from where the
+// hand is now, in action units (5 cm), clipped to ±1; rotation and gripper pass through.
+TEST(Act, PositionTargetsAreCommandedAsTheDeltaFromTheHand) {
+  auto l = Small("target_only", 3);
+  ASSERT_EQ(l->config().Get("position_targets"), "true");
+  const learners::TrainSet s = TinySet();
+  l->Train(s, {Temp("targets"), 0, {}});
+  learners::Frame f = learners::FrameFromDemo(s.demos[0], 5, s.instruction);
+  for (double shift : {0.0, 0.01, 0.3}) {  // 0.3 m away: the command saturates
+    f.ee_pos[1] = s.demos[0].ee_pos[5 * 3 + 1] + shift;
+    const std::vector<Action> chunk = l->PredictChunk(f);
+    const Action a = l->NewPolicy(0)->Act(f);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(a[k], std::clamp((chunk[0][k] - f.ee_pos[k]) / 0.05, -1.0, 1.0), 1e-9) << shift << " " << k;
+    for (int k = 3; k < kActionDim; ++k) EXPECT_EQ(a[k], chunk[0][k]);
+  }
+  // Off: the chunk is the command.
+  auto delta = Small("target_only", 3);
+  delta->config().Set("position_targets", "false");
+  delta->Train(s, {Temp("deltas"), 0, {}});
+  EXPECT_EQ(delta->NewPolicy(0)->Act(f), delta->PredictChunk(f)[0]);
 }
 
 }  // namespace
