@@ -123,6 +123,7 @@ DemosResult ScriptedDemos(const tasks::TaskSpec& task, int n, uint64_t seed, con
         tasks::ScriptedDemonstrator policy(env, seed + r.attempts + i);
         tasks::RolloutOptions options;
         options.record = true;
+        options.after_success = kDemoStepsAfterSuccess;
         ok[i] = tasks::Rollout(env, policy, options, &demos[i]).success;
       }
     });

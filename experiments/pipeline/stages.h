@@ -33,6 +33,10 @@ struct ExtractResult {
 ExtractResult Extract(const std::vector<std::string>& files, const GraspConfig& config, bool refine,
                       const std::function<void(int, int)>& progress = {});
 
+// Steps a scripted demo records past the task's first success (the release and the retreat, half
+// a second at 20 Hz); the demo counts only if the task still holds at its end.
+inline constexpr int kDemoStepsAfterSuccess = 10;
+
 // Scripted demonstrations of a task: seeds seed, seed+1, … until n succeed (successes in seed
 // order, so the file depends on the arguments only); throws if too few succeed.
 struct DemosResult {

@@ -2,6 +2,7 @@
 #include "experiments/report/charts.h"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <iterator>
 #include <opencv2/imgcodecs.hpp>
@@ -73,19 +74,27 @@ void DrawBars(const std::vector<Bar>& bars, const std::string& title, const std:
 }
 
 void DrawCurves(const std::vector<Curve>& curves, const std::string& title, const std::string& png) {
+  // Losses span decades (ACT's KL term starts near 100), so the y axis is logarithmic.
   cv::Mat m(kH, kW, CV_8UC3, cv::Scalar(255, 255, 255));
-  Text(m, title, {kLeft, 24}, 0.55);
-  double x_max = 1, y_max = 1e-9;
+  Text(m, title + " (log scale)", {kLeft, 24}, 0.55);
+  double x_max = 1, lo = 1e30, hi = -1e30;
   for (const Curve& c : curves)
-    for (const auto& [x, y] : c.points) x_max = std::max(x_max, x), y_max = std::max(y_max, std::min(y, 5.0));
+    for (const auto& [x, y] : c.points)
+      if (y > 0) x_max = std::max(x_max, x), lo = std::min(lo, std::log10(y)), hi = std::max(hi, std::log10(y));
+  if (lo > hi) lo = -1, hi = 1;
+  lo = std::floor(lo), hi = std::max(lo + 1, std::ceil(hi));
   const int plot_h = kH - kTop - kBottom, y0 = kTop + plot_h, plot_w = kW - kLeft - kRight;
   const auto at = [&](double x, double y) {
-    return cv::Point(kLeft + static_cast<int>(plot_w * x / x_max), y0 - static_cast<int>(plot_h * std::min(y, y_max) / y_max));
+    const double l = std::log10(std::max(y, 1e-30));
+    return cv::Point(kLeft + static_cast<int>(plot_w * x / x_max), y0 - static_cast<int>(plot_h * (l - lo) / (hi - lo)));
   };
+  for (double d = lo; d <= hi; ++d) {
+    const int y = y0 - static_cast<int>(plot_h * (d - lo) / (hi - lo));
+    cv::line(m, {kLeft, y}, {kW - kRight, y}, {225, 225, 225});
+    Text(m, "1e" + std::to_string(static_cast<int>(d)), {8, y + 4});
+  }
   cv::line(m, {kLeft, y0}, {kW - kRight, y0}, {0, 0, 0});
-  cv::line(m, {kLeft, kTop}, {kLeft, y0}, {0, 0, 0});
   Text(m, "step " + std::to_string(static_cast<long long>(x_max)), {kW - kRight - 90, y0 + 18});
-  Text(m, Str(y_max), {4, kTop + 4});
   std::vector<std::string> names;
   for (size_t i = 0; i < curves.size(); ++i) {
     names.push_back(curves[i].name);

@@ -48,16 +48,19 @@ RolloutResult Rollout(TaskInstance& env, Policy& policy, const RolloutOptions& o
   if (demo) *demo = Demo{};
   const bool privileged = policy.needs_privileged_state();
   Observation obs = env.Observe(images, privileged);
-  for (int t = 0; t < horizon && !r.success; ++t) {
+  int after = -1;  // steps taken since the first success
+  for (int t = 0; t < horizon && after < options.after_success; ++t) {
     const int held_before = env.arm().grasped();
     const robot::Action a = policy.Act(obs);
     const std::vector<double> state = options.record ? env.State() : std::vector<double>{};
-    r.success = env.Step(a);
-    r.steps = t + 1;
+    const bool holds = env.Step(a);
+    if (after < 0) r.steps = t + 1;  // every step until the first success, then the steps to it
+    if (after >= 0 || holds) ++after;
+    r.success = after >= 0 && holds;  // and still holding now
     if (options.record && demo) {
       Append(*demo, obs, a, state);
-      demo->rewards.push_back(r.success ? 1.0 : 0.0);
-      demo->dones.push_back(r.success ? 1 : 0);
+      demo->rewards.push_back(holds ? 1.0 : 0.0);
+      demo->dones.push_back(after == options.after_success && holds ? 1 : 0);
       if (held_before < 0 && env.arm().grasped() >= 0)
         demo->grasps.push_back(GraspTruth(env, static_cast<uint32_t>(t)));
     }
@@ -66,7 +69,7 @@ RolloutResult Rollout(TaskInstance& env, Policy& policy, const RolloutOptions& o
     if (options.on_frame) options.on_frame(obs.agentview_rgb, env);
   }
   if (options.record && demo) {
-    demo->steps = r.steps;
+    demo->steps = static_cast<int64_t>(demo->rewards.size());
     demo->image_size = kImageSize;
     demo->camera = env.spec().policy_camera();
     demo->seed = env.seed();

@@ -18,6 +18,11 @@ struct RolloutResult {
 struct RolloutOptions {
   bool record = false;  // fill `demo`
   int horizon = 0;      // 0: the task's
+  // Steps to keep acting (and recording) once the task succeeds; the result stays a success only
+  // if the task still holds at the end. Demonstrations use it: an operator's recording goes on
+  // through the release and the retreat, and a demo cut at the success step holds the release
+  // in a single step, which a cloned policy never learns to take.
+  int after_success = 0;
   // Called with the policy camera's 128×128 RGB after every step (for videos); may be empty.
   std::function<void(const std::vector<uint8_t>& rgb, const TaskInstance&)> on_frame;
 };

@@ -81,5 +81,33 @@ TEST(Tasks, ReplayingADemoReproducesItAndItsGraspTruth) {
   EXPECT_EQ(again.states, demo.states);  // bit for bit: the same seed and actions, the same world
 }
 
+// A demo recorded past success holds the release and the retreat: the same steps to success,
+// `after_success` more steps recorded, done only at the last, and the gripper open through them.
+TEST(Tasks, RecordingPastSuccessKeepsTheReleaseAndTheRetreat) {
+  const TaskSpec& t = FindTask("bottle_on_cabinet");
+  Demo cut, full;
+  RolloutOptions o;
+  o.record = true;
+  TaskInstance a(t, 3), b(t, 3);
+  ScriptedDemonstrator da(a, 3), db(b, 3);
+  const RolloutResult at = Rollout(a, da, o, &cut);
+  o.after_success = 10;
+  const RolloutResult past = Rollout(b, db, o, &full);
+  ASSERT_TRUE(at.success);
+  EXPECT_TRUE(past.success) << "the bottle stays on the cabinet after the retreat";
+  EXPECT_EQ(past.steps, at.steps) << "steps to the first success";
+  EXPECT_EQ(cut.steps, at.steps);
+  EXPECT_EQ(full.steps, at.steps + 10);
+  EXPECT_EQ(cut.dones.back(), 1);
+  EXPECT_EQ(full.dones[at.steps - 1], 0);
+  EXPECT_EQ(full.dones.back(), 1);
+  int open = 0;
+  for (int64_t s = at.steps - 1; s < full.steps; ++s) open += full.actions[s * 7 + 6] < 0;
+  EXPECT_EQ(open, 11) << "the step that released, and every one after it";
+  int open_in_cut = 0;
+  for (int64_t s = 0; s + 1 < cut.steps; ++s) open_in_cut += cut.actions[s * 7 + 6] < 0 && s > cut.steps / 2;
+  EXPECT_EQ(open_in_cut, 0) << "cut at success, the demo's only release is its last step";
+}
+
 }  // namespace
 }  // namespace g2p::tasks
