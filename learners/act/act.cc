@@ -44,8 +44,8 @@ void ActConfig::Register(ConfigSchema& s) {
   s.Add("n_action_steps", &n_action_steps, "actions of each chunk executed before predicting again");
   s.Add("temporal_ensemble", &temporal_ensemble, "average overlapping chunks with weights exp(-m·i) every step");
   s.Add("ensemble_m", &ensemble_m, "the temporal-ensembling m");
-  s.Add("position_targets", &position_targets,
-        "predict hand positions (ee_pos + Δ·5 cm) and command the Δ to them when executed, not the Δ itself");
+  s.Add("pose_targets", &pose_targets,
+        "predict where each action sends the hand (position, orientation) and command the Δ to it when executed");
   s.Add("d_model", &d_model, "transformer width");
   s.Add("heads", &heads, "attention heads");
   s.Add("feedforward", &feedforward, "feed-forward width");
@@ -126,6 +126,11 @@ void ActLearner::Build(uint64_t seed) {
   state_->Adopt("model", model_.get());
   state_->Adopt("proprio_normalizer", proprio_norm_.get());
   state_->Adopt("action_normalizer", action_norm_.get());
+  pose_reference_.reset();
+  if (config_.pose_targets) {
+    pose_reference_ = std::make_unique<learners::PoseReference>();
+    state_->Adopt("pose_reference", pose_reference_.get());
+  }
   if (s.state_dim > 0) {
     state_norm_ = std::make_unique<learners::Normalizer>(s.state_dim);
     state_->Adopt("state_normalizer", state_norm_.get());
@@ -142,7 +147,7 @@ struct TrainData {
 };
 
 TrainData Prepare(const learners::TrainSet& data, const learners::ObservationEncoder& encoder, bool full,
-                  bool position_targets, learners::Normalizer& proprio, learners::Normalizer& action,
+                  const learners::PoseReference* pose, learners::Normalizer& proprio, learners::Normalizer& action,
                   learners::Normalizer* state) {
   TrainData t;
   t.encoded = learners::EncodeDemos(data, encoder, full, state != nullptr);
@@ -158,8 +163,9 @@ TrainData Prepare(const learners::TrainSet& data, const learners::ObservationEnc
     const Demo& demo = data.demos[d];
     Action x;
     std::copy_n(&demo.actions[s * kActionDim], kActionDim, x.begin());
-    if (position_targets)  // where the recorded Δ sent the hand from where it was
-      for (int k = 0; k < 3; ++k) x[k] = demo.ee_pos[s * 3 + k] + x[k] * kActionMetresPerUnit;
+    if (pose)  // where the recorded Δ sent the hand from where it was
+      x = pose->targets().ToTarget(x, {demo.ee_pos[s * 3], demo.ee_pos[s * 3 + 1], demo.ee_pos[s * 3 + 2]},
+                                   {demo.ee_ori[s * 3], demo.ee_ori[s * 3 + 1], demo.ee_ori[s * 3 + 2]});
     t.actions.push_back(x);
     a.insert(a.end(), x.begin(), x.end());
     t.last_row.push_back(t.encoded.first_row[d] + demo.steps - 1);
@@ -209,7 +215,8 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
   }
   Build(o.seed);
   const bool affordance = model_->injection() != nullptr, full = affordance || model_->shape().keypoints > 0;
-  const TrainData t = Prepare(data, *encoder_, full, config_.position_targets, *proprio_norm_, *action_norm_, state_norm_.get());
+  if (pose_reference_) pose_reference_->Fit(data.demos);
+  const TrainData t = Prepare(data, *encoder_, full, pose_reference_.get(), *proprio_norm_, *action_norm_, state_norm_.get());
   if (config_.method == "ours") LoadModule(model_->injection()->heads(), config_.affordance_checkpoint);
   // Two parameter groups: the policy, and the affordance heads at a lower rate (or none: frozen).
   std::vector<Var> policy, heads;
@@ -341,10 +348,8 @@ class ActPolicy final : public learners::Policy {
  private:
   // A predicted action as the command to send now: a position target becomes the Δ from the
   // hand's current position (clipped to the action range).
-  Action Command(Action a, const learners::Frame& frame) const {
-    if (!l_.settings().position_targets) return a;
-    for (int k = 0; k < 3; ++k) a[k] = std::clamp((a[k] - frame.ee_pos[k]) / kActionMetresPerUnit, -1.0, 1.0);
-    return a;
+  Action Command(const Action& a, const learners::Frame& frame) const {
+    return l_.settings().pose_targets ? l_.pose_targets().ToCommand(a, frame.ee_pos, frame.ee_ori) : a;
   }
   std::vector<Action> Predict(const learners::Frame& frame) {
     Tensor peaks, subgoal;  // filled only when the policy has the affordance branch

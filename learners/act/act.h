@@ -7,6 +7,7 @@
 #include <string>
 
 #include "learners/act/act_model.h"
+#include "learners/policy/pose_targets.h"
 #include "learners/policy/learner.h"
 
 namespace g2p::act {
@@ -16,11 +17,9 @@ struct ActConfig {
   int64_t chunk = 20, n_action_steps = 10;
   bool temporal_ensemble = false;
   double ensemble_m = 0.01;
-  // Predict where the hand should be (ee_pos + Δxyz·5 cm of each recorded action) instead of the
-  // Δxyz itself, and turn each target into the Δ from the hand's position when it is executed:
-  // position rather than velocity control (Chi et al., Diffusion Policy, §V), so an error in
-  // one step is corrected by the next instead of integrated, even within an open-loop chunk.
-  bool position_targets = true;
+  // Predict where each action sends the hand (position and orientation) rather than the Δ, and
+  // command the Δ to it when executed (learners/policy/pose_targets.h).
+  bool pose_targets = true;
   int64_t d_model = 128, heads = 8, feedforward = 512, encoder_layers = 4, decoder_layers = 1, vae_layers = 2,
           latent = 32, keypoints = 16;
   double dropout = 0.1, kl_weight = 10.0;
@@ -57,6 +56,8 @@ class ActLearner final : public learners::Learner {
 
   // For the policy and tests.
   const ActConfig& settings() const { return config_; }
+  // How predicted actions become commands (only with pose_targets).
+  learners::PoseTargets pose_targets() const { return pose_reference_->targets(); }
   ActModel& model() { return *model_; }
   // One chunk [H] of unnormalised actions for a frame (z = 0); the readout for drawing if asked.
   std::vector<Action> PredictChunk(const learners::Frame& frame, Tensor* peaks = nullptr,
@@ -69,6 +70,7 @@ class ActLearner final : public learners::Learner {
   std::unique_ptr<learners::ObservationEncoder> encoder_;
   std::unique_ptr<ActModel> model_;
   std::unique_ptr<learners::Normalizer> proprio_norm_, action_norm_, state_norm_;
+  std::unique_ptr<learners::PoseReference> pose_reference_;  // with pose_targets
   std::unique_ptr<Container> state_;  // model + normalisers under one name tree, as the checkpoint holds them
 };
 

@@ -132,27 +132,31 @@ TEST(Act, ThePrivilegedStateDiagnosticTrainsAndActsOnStates) {
             std::string::npos);
 }
 
-// Position targets: the chunk holds hand positions, and the command sent is the Δ from where the
-// hand is now, in action units (5 cm), clipped to ±1; rotation and gripper pass through.
-TEST(Act, PositionTargetsAreCommandedAsTheDeltaFromTheHand) {
+// Pose targets: the chunk holds where the hand should be; the command sent is the Δ from where
+// it is now, in action units, clipped to ±1; the gripper passes through. Checked against the
+// arm's own arithmetic: a target made from a recorded Δ at the recorded pose commands that Δ.
+TEST(Act, PoseTargetsAreCommandedAsTheDeltaFromTheHand) {
   auto l = Small("target_only", 3);
-  ASSERT_EQ(l->config().Get("position_targets"), "true");
+  ASSERT_EQ(l->config().Get("pose_targets"), "true");
   const learners::TrainSet s = TinySet();
   l->Train(s, {Temp("targets"), 0, {}});
+  const learners::PoseTargets targets = l->pose_targets();
   learners::Frame f = learners::FrameFromDemo(s.demos[0], 5, s.instruction);
-  for (double shift : {0.0, 0.01, 0.3}) {  // 0.3 m away: the command saturates
+  const Action recorded = {0.3, -0.2, 0.1, 0.2, -0.1, 0.4, 1};
+  const Action back = targets.ToCommand(targets.ToTarget(recorded, f.ee_pos, f.ee_ori), f.ee_pos, f.ee_ori);
+  for (int k = 0; k < kActionDim; ++k) EXPECT_NEAR(back[k], recorded[k], 1e-9) << k;
+  for (double shift : {0.0, 0.01, 0.3}) {  // 0.3 m away: the position command saturates
     f.ee_pos[1] = s.demos[0].ee_pos[5 * 3 + 1] + shift;
     const std::vector<Action> chunk = l->PredictChunk(f);
     const Action a = l->NewPolicy(0)->Act(f);
-    for (int k = 0; k < 3; ++k)
-      EXPECT_NEAR(a[k], std::clamp((chunk[0][k] - f.ee_pos[k]) / 0.05, -1.0, 1.0), 1e-9) << shift << " " << k;
-    for (int k = 3; k < kActionDim; ++k) EXPECT_EQ(a[k], chunk[0][k]);
+    EXPECT_EQ(a, targets.ToCommand(chunk[0], f.ee_pos, f.ee_ori));
+    EXPECT_NEAR(a[1], std::clamp((chunk[0][1] - f.ee_pos[1]) / 0.05, -1.0, 1.0), 1e-9) << shift;
+    EXPECT_EQ(a[6], chunk[0][6]);
   }
-  // Off: the chunk is the command.
   auto delta = Small("target_only", 3);
-  delta->config().Set("position_targets", "false");
+  delta->config().Set("pose_targets", "false");
   delta->Train(s, {Temp("deltas"), 0, {}});
-  EXPECT_EQ(delta->NewPolicy(0)->Act(f), delta->PredictChunk(f)[0]);
+  EXPECT_EQ(delta->NewPolicy(0)->Act(f), delta->PredictChunk(f)[0]) << "off: the chunk is the command";
 }
 
 }  // namespace
