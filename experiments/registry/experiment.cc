@@ -39,6 +39,7 @@ struct Fields {
                     methods = "target_only, scratch, ours", demos = "5", seeds = "0", ablations, table;
   int rollouts = 50;
   uint64_t eval_seed = 1000;
+  bool analyze = false;
   PlayFeatureSettings play;
   affordance::PretrainOptions pretrain;
   int demos_num = 0;
@@ -60,7 +61,9 @@ struct Fields {
     s.Add("experiment.rollouts", &rollouts, "evaluation rollouts per run");
     s.Add("experiment.eval_seed", &eval_seed, "rollout i runs task-instance seed eval_seed + i (the same for every run)");
     s.Add("experiment.ablations", &ablations, "ablation overlays (ablations/NAME.ini) laid over method ours");
-    s.Add("experiment.table", &table, "the paper's table the report compares with: 2, 3, 4 (empty: none)");
+    s.Add("experiment.table", &table, "the paper's table the report compares with: 2, 3, 4, 5 (empty: none)");
+    s.Add("experiment.analyze", &analyze,
+          "run the data-level analysis (Table V) on the play recordings and each task's demos");
     s.Add("pretrain.players", &play.players, "simulated players (one recording each)");
     s.Add("pretrain.minutes", &play.minutes, "minutes of play per player");
     s.Add("pretrain.stride", &play.stride, "every stride-th labelled frame becomes a training sample");
@@ -324,7 +327,8 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
     e.variants.push_back(LoadAblation(AblationsDir(file), a, table));
     CheckLearnerValues("learner", e.variants.back().keys, table.owners);
   }
-  if (e.variants.empty()) G2P_FAIL(file, ": no methods and no ablations: nothing to run");
+  e.analyze = f.analyze;
+  if (e.variants.empty() && !e.analyze) G2P_FAIL(file, ": no methods, no ablations and no analysis: nothing to run");
   e.demos = NumberList<int>("experiment.demos", Final(settings, "experiment.demos", f.demos), 1);
   e.seeds = NumberList<uint64_t>("experiment.seeds", Final(settings, "experiment.seeds", f.seeds), 0);
   if (f.rollouts <= 0) G2P_FAIL(Final(settings, "experiment.rollouts", "").where, ": rollouts must be positive");
@@ -335,7 +339,7 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
   e.play.seed = f.pretrain.seed;
   e.pretrain_canonical = f.pretrain_schema.Canonical();
   e.demos_num = f.demos_num > 0 ? f.demos_num : *std::max_element(e.demos.begin(), e.demos.end());
-  if (e.demos_num < *std::max_element(e.demos.begin(), e.demos.end()))
+  if (!e.variants.empty() && e.demos_num < *std::max_element(e.demos.begin(), e.demos.end()))
     G2P_FAIL(Final(settings, "demos.num", "").where, ": demos.num (", e.demos_num, ") is below the largest of experiment.demos");
   e.demos_seed = f.demos_seed;
   e.resolved_ini = ResolvedIni(f, settings, e.learner_keys);

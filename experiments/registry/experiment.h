@@ -48,7 +48,8 @@ struct Experiment {
   std::vector<uint64_t> seeds;
   int rollouts = 50;
   uint64_t eval_seed = 1000;
-  std::string table;  // the paper's table the report lays this out as ("2", "3", "4"; "" none)
+  std::string table;  // the paper's table the report lays this out as ("2", "3", "4", "5"; "" none)
+  bool analyze = false;  // the data-level analysis (Table V) of the play recordings and the tasks' demos
   PlayFeatureSettings play;
   std::string pretrain_canonical;  // the pre-training's keys (PretrainSchema), canonical text
   int demos_num = 0;               // demos per file (0: the largest of `demos`)

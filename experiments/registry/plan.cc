@@ -9,6 +9,7 @@
 #include "core/util/check.h"
 #include "core/util/hash.h"
 #include "experiments/affordance/features_builder.h"
+#include "experiments/pipeline/analysis_stage.h"
 #include "experiments/pipeline/policy_stages.h"
 #include "experiments/pipeline/stages.h"
 #include "learners/affordance/feature_cache.h"
@@ -24,6 +25,7 @@ class Builder {
   explicit Builder(const Experiment& e) : e_(e) {}
 
   Plan Build() {
+    if (e_.analyze) plan_.analysis = Analysis();
     for (const std::string& task : e_.tasks)
       for (const std::string& learner : e_.learners)
         for (const Variant& v : e_.variants)
@@ -43,14 +45,38 @@ class Builder {
   }
   const std::string& HashOf(int i) const { return plan_.stages[i].hash; }
 
-  int Pretrain() {
+  int PlayStage() {
     const PlayFeatureSettings p = e_.play;
     const std::string play_key = Str("play\nplayers=", p.players, "\nminutes=", CanonicalDouble(p.minutes), "\nseed=", p.seed);
-    const int play = Add({"play", Str("play ", p.players, " players × ", p.minutes, " min"), play_key, "", {},
-                          p.players * p.minutes, false, [p](const StageContext& c) {
-                            const auto files = pipeline::Play({p.players, p.minutes, p.seed, c.dir, "", ""});
-                            return nlohmann::json{{"recordings", files.size()}};
-                          }});
+    return Add({"play", Str("play ", p.players, " players × ", p.minutes, " min"), play_key, "", {},
+                p.players * p.minutes, false, [p](const StageContext& c) {
+                  const auto files = pipeline::Play({p.players, p.minutes, p.seed, c.dir, "", ""});
+                  return nlohmann::json{{"recordings", files.size()}};
+                }});
+  }
+
+  // Table V: the recordings' label quality, and their diversity beside the tasks' demos.
+  int Analysis() {
+    std::vector<int> deps = {PlayStage()};
+    std::string key = "analyze\nplay=" + HashOf(deps[0]);
+    for (const std::string& task : e_.tasks) {
+      deps.push_back(Demos(task));
+      key += "\ndemos=" + HashOf(deps.back());
+    }
+    return Add({"analyze", "analyze (Table V)", key, "", deps, e_.play.players * e_.play.minutes, false,
+                [](const StageContext& c) {
+                  std::vector<std::string> recordings, demos;
+                  for (const auto& f : fs::directory_iterator(c.inputs[0]))
+                    if (f.path().extension() == ".h5") recordings.push_back(f.path().string());
+                  std::sort(recordings.begin(), recordings.end());
+                  for (size_t i = 1; i < c.inputs.size(); ++i) demos.push_back(c.inputs[i] + "/demos.h5");
+                  return pipeline::AnalyzeData(recordings, demos);
+                }});
+  }
+
+  int Pretrain() {
+    const PlayFeatureSettings p = e_.play;
+    const int play = PlayStage();
     const int extract = Add({"extract", "extract labels", "extract\nplay=" + HashOf(play), "", {play},
                              p.players * p.minutes, false, [](const StageContext& c) {
                                std::vector<std::string> files;

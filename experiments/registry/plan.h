@@ -46,6 +46,7 @@ struct Cell {
 struct Plan {
   std::vector<Stage> stages;
   std::vector<Cell> cells;
+  int analysis = -1;  // the analyze stage, when the experiment asks for it
 };
 
 Plan BuildPlan(const Experiment& e);

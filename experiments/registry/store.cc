@@ -85,6 +85,14 @@ void WriteResults(const Experiment& e, const Plan& plan, const RunReport& report
     WriteText((dir / "result.json").string(), result.dump(2) + "\n");
     cells.push_back(j);
   }
+  nlohmann::json analysis;
+  if (plan.analysis >= 0) {
+    const Stage& a = plan.stages[plan.analysis];
+    analysis = {{"stage", a.hash}, {"status", StateName(report.states[plan.analysis])}};
+    if (!report.errors[plan.analysis].empty()) analysis["error"] = report.errors[plan.analysis];
+    const auto r = ReadJson(StageDir(store, a) + "/result.json");
+    if (r.is_object()) analysis["result"] = r["result"];
+  }
   const nlohmann::json index = {{"name", e.name},
                                 {"file", e.file},
                                 {"table", e.table},
@@ -94,6 +102,7 @@ void WriteResults(const Experiment& e, const Plan& plan, const RunReport& report
                                 {"stages", plan.stages.size()},
                                 {"failed", report.failed},
                                 {"skipped", report.skipped},
+                                {"analysis", analysis},
                                 {"cells", cells}};
   WriteText((root / "experiment.json").string(), index.dump(2) + "\n");
 }

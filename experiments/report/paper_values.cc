@@ -2,7 +2,9 @@
 //   table3: "Simulation results on LIBERO-Goal" (label tab:exp2_main): learner → method →
 //           demos → task → [mean, std];
 //   table4: "Ablation study on key components" (tab:ablation), ACT with 5 demos: variant → task;
-//   table2: "Real-world experiment results" (tab:real_world), ACT with 10 demos: successes of 20.
+//   table2: "Real-world experiment results" (tab:real_world), ACT with 10 demos: successes of 20;
+//   table5: "Data quality" (tab:data_quality): (a) label quality, ours / human video (EPIC);
+//           (b) behavioural diversity, ours / LIBERO-Spatial / LIBERO-Goal.
 // The report's table numbers follow the experiment files (table2.ini is the real-robot
 // primitives, table3.ini LIBERO-Goal), whatever a typeset copy numbers them.
 #include "experiments/report/paper_values.h"
@@ -40,6 +42,19 @@ const nlohmann::json& PaperValues() {
     "no_subgoal":  {"bottle_on_cabinet": [78.0, 3.2], "cheese_in_bowl": [65.2, 3.0], "bowl_on_plate": [76.8, 4.6]},
     "no_pretrain": {"bottle_on_cabinet": [66.8, 4.1], "cheese_in_bowl": [56.0, 5.5], "bowl_on_plate": [76.0, 4.5]},
     "ours":        {"bottle_on_cabinet": [80.0, 6.3], "cheese_in_bowl": [67.6, 3.8], "bowl_on_plate": [81.6, 2.6]}
+  },
+  "table5": {
+    "label_quality": [
+      ["signal dropouts /s", "dropouts_per_s", 0.05, 0.48],
+      ["L/R label flips (%)", "lr_flip_percent", 0.0, 3.4],
+      ["hand coverage (%)", "hand_coverage_percent", 98.8, 91.7],
+      ["contact PCK@2 (%)", "contact_pck2_percent", 100.0, 97.5],
+      ["manual labels", "manual_labels", 0, 89977]],
+    "diversity": [
+      ["approach spread", "approach_spread", 0.801, 0.304, 0.353],
+      ["unimodal groups", "unimodal_groups", "0/11", "5/10", "5/10"],
+      ["occupancy entropy", "occupancy_entropy", 0.81, 0.47, 0.28],
+      ["contact chain length", "contact_chain_length", 17.7, 1.04, 0.98]]
   },
   "table2": {
     "target_only": {"pick_place": [10, 20], "pour": [8, 20], "tool_use": [12, 20]},

@@ -317,6 +317,36 @@ std::vector<Curve> LossCurves(const Data& d, const std::string& store) {
   return curves;
 }
 
+// Table V: the analyze stage's numbers beside the paper's, as Markdown and HTML rows.
+std::string AnalysisSection(const json& analysis, std::string* html) {
+  if (!analysis.is_object() || !analysis.contains("result")) return "";
+  const json& r = analysis["result"];
+  const json& p = PaperValues()["table5"];
+  const auto value = [](const json& v) { return v.is_null() ? std::string("–") : v.is_number_float() ? Fixed(v.get<double>(), 3) : v.dump(); };
+  std::string md = "## Table V (a): label quality\n\n| metric | our gameplay | paper: ours | paper: human video |\n|---|---|---|---|\n";
+  *html = "<h2>Table V (a): label quality</h2>\n<table><tr><th>metric</th><th>our gameplay</th><th>paper: ours</th><th>paper: human video</th></tr>\n";
+  for (const json& row : p["label_quality"]) {
+    const std::string ours = value(r["gameplay"].value(row[1].get<std::string>(), json()));
+    md += Str("| ", row[0].get<std::string>(), " | ", ours, " | ", value(row[2]), " | ", value(row[3]), " |\n");
+    *html += Str("<tr><td>", row[0].get<std::string>(), "</td><td>", ours, "</td><td>", value(row[2]), "</td><td>", value(row[3]), "</td></tr>\n");
+  }
+  md += "\n## Table V (b): behavioural diversity\n\n| metric | our gameplay | our scripted demos | paper: ours | paper: LIBERO-Spatial | paper: LIBERO-Goal |\n|---|---|---|---|---|---|\n";
+  *html += "</table>\n<h2>Table V (b): behavioural diversity</h2>\n<table><tr><th>metric</th><th>our gameplay</th><th>our scripted demos</th><th>paper: ours</th><th>paper: LIBERO-Spatial</th><th>paper: LIBERO-Goal</th></tr>\n";
+  const auto diversity = [&](const json& d, const std::string& key) {
+    if (key == "unimodal_groups") return Str(d.value("unimodal_groups", 0), "/", d.value("groups", 0));
+    return value(d.value(key, json()));
+  };
+  for (const json& row : p["diversity"]) {
+    const std::string key = row[1], game = diversity(r["gameplay"]["diversity"], key), demos = diversity(r["demos"]["diversity"], key);
+    const auto paper = [&](int i) { return row[i].is_string() ? row[i].get<std::string>() : value(row[i]); };
+    md += Str("| ", row[0].get<std::string>(), " | ", game, " | ", demos, " | ", paper(2), " | ", paper(3), " | ", paper(4), " |\n");
+    *html += Str("<tr><td>", row[0].get<std::string>(), "</td><td>", game, "</td><td>", demos, "</td><td>", paper(2), "</td><td>",
+                 paper(3), "</td><td>", paper(4), "</td></tr>\n");
+  }
+  *html += "</table>\n";
+  return md + "\n";
+}
+
 void WriteText(const std::string& path, const std::string& text) {
   WriteAtomically(path, [&](const std::string& tmp) { std::ofstream(tmp) << text; });
 }
@@ -356,7 +386,8 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
   fs::create_directories(out_dir);
   const Tables t = MakeTables(d, table);
   std::string claims_html;
-  const std::string claims_md = ClaimsMarkdown(Claims(d, table), &claims_html);
+  const std::vector<Claim> claims = Claims(d, table);
+  const std::string claims_md = claims.empty() ? "" : ClaimsMarkdown(claims, &claims_html);
   int done = 0;
   for (const auto& c : d.index["cells"]) done += c["status"] == "done";
   std::string title = "# " + experiment + (table.empty() ? "" : " (the paper's Table " + table + ")") + "\n\n";
@@ -370,8 +401,11 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
     failures_html += "<li>" + Escape(f["path"].get<std::string>() + ": " + f["status"].get<std::string>() + ": " +
                                      f.value("error", "")) + "</li>\n";
   }
+  std::string analysis_html;
+  const std::string analysis_md = AnalysisSection(d.index.value("analysis", json()), &analysis_html);
   Written w;
-  w.markdown = title + meta + t.md + "## Claimed differences (paired bootstrap over seeds × rollouts)\n\n" + claims_md +
+  w.markdown = title + meta + analysis_md + t.md +
+               (claims.empty() ? "" : "## Claimed differences (paired bootstrap over seeds × rollouts)\n\n" + claims_md) +
                (failures_md.empty() ? "" : "\n## Failed or skipped cells\n\n" + failures_md);
   const std::string success_png = (fs::path(out_dir) / "success.png").string();
   const std::string curves_png = (fs::path(out_dir) / "curves.png").string();
@@ -382,7 +416,7 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
       "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;margin:1em 0}"
       "td,th{border:1px solid #bbb;padding:4px 8px;text-align:center}.ok{background:#d8f5d8}.no{background:#f8e0e0}"
       "</style></head><body>\n<h1>" + Escape(experiment) + (table.empty() ? "" : " (the paper's Table " + table + ")") +
-      "</h1>\n<p>" + Escape(meta) + "</p>\n" + t.html + "<h2>Claimed differences</h2>\n" + claims_html +
+      "</h1>\n<p>" + Escape(meta) + "</p>\n" + analysis_html + t.html + (claims.empty() ? "" : "<h2>Claimed differences</h2>\n" + claims_html) +
       (failures_html.empty() ? "" : "<h2>Failed or skipped cells</h2>\n<ul>\n" + failures_html + "</ul>\n") +
       "<h2>Success</h2>\n<img alt=\"success\" src=\"data:image/png;base64," + Base64File(success_png) + "\">\n" +
       "<h2>Learning curves</h2>\n<img alt=\"curves\" src=\"data:image/png;base64," + Base64File(curves_png) + "\">\n" +

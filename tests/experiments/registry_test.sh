@@ -86,6 +86,10 @@ if command -v chromium >/dev/null; then
 else
   skip "chromium is not installed (scripts/setup.sh --reference installs it)"
 fi
+# Table V: an analysis-only experiment reports label quality and diversity beside the paper's.
+printf '[experiment]\ntasks = bowl_on_plate\nmethods =\nanalyze = true\ntable = 5\n[pretrain]\nplayers = 2\nminutes = 0.5\n[demos]\nnum = 3\n' >"$tmp/t5.ini"
+"$g2p" run "$tmp/t5.ini" --store "$tmp/a" 2>/dev/null | grep -q "| hand coverage (%) | [0-9.]* | 98.800 | 91.700 |" \
+  && ok "an analyze stage puts Table V beside the paper's" || bad "Table V analysis"
 printf '[experiment]\nrolouts = 3\n' >"$tmp/typo.ini"
 "$g2p" run "$tmp/typo.ini" --dry-run 2>&1 | grep -q "typo.ini:2: unknown key 'rolouts' in \[experiment\]; did you mean 'experiment.rollouts'" \
   && ok "an unknown key names the file, line and a suggestion" || bad "unknown key message"
