@@ -32,7 +32,8 @@ int RunRun(const po::variables_map& vm) {
     PrintKeys();
     return 0;
   }
-  const std::string file = Required<std::string>(vm, "experiment", "(an experiment INI file, e.g. experiments/configs/quick.ini)");
+  const std::string file =
+      Required<std::string>(vm, "experiment", "(an experiment INI file, e.g. experiments/configs/quick.ini)");
   const registry::Experiment e = registry::LoadExperiment(file, Strings(vm, "overlay"), Strings(vm, "set"));
   const std::string store = vm["store"].as<std::string>();
   const registry::Plan plan = registry::BuildPlan(e);
@@ -58,7 +59,8 @@ int RunRun(const po::variables_map& vm) {
 }
 
 int RunRuns(const po::variables_map& vm) {
-  const std::string store = vm["store"].as<std::string>(), what = Required<std::string>(vm, "action", "(ls, show or rm)");
+  const std::string store = vm["store"].as<std::string>(),
+                    what = Required<std::string>(vm, "action", "(ls, show or rm)");
   const std::string name = vm.count("name") ? vm["name"].as<std::string>() : "";
   if (what == "ls") {
     for (const std::string& n : registry::ListExperiments(store)) {
@@ -91,7 +93,8 @@ int RunRuns(const po::variables_map& vm) {
 }
 
 int RunReport(const po::variables_map& vm) {
-  const fs::path dir = fs::path(Required<std::string>(vm, "runs", "(an experiment's folder in the store, e.g. runs/quick)"));
+  const fs::path dir =
+      fs::path(Required<std::string>(vm, "runs", "(an experiment's folder in the store, e.g. runs/quick)"));
   const std::string format = vm["format"].as<std::string>();
   const fs::path clean = dir.filename().empty() ? dir.parent_path() : dir;  // runs/quick/ as runs/quick
   const std::string store = clean.parent_path().empty() ? "." : clean.parent_path().string();
@@ -114,8 +117,9 @@ std::vector<Command> RunCommands() {
            [](po::options_description& d, po::positional_options_description& p) {
              d.add_options()("experiment", po::value<std::string>(), "experiment file (experiments/configs/*.ini)")(
                  "overlay", po::value<std::vector<std::string>>()->multitoken(), "INI files laid over it, in order")(
-                 "set", po::value<std::vector<std::string>>()->multitoken(), "key=value overriding any key (seeds=0,1,2)")(
-                 "jobs", po::value<int>()->default_value(1), "stages at once (the cores are divided among them)")(
+                 "set", po::value<std::vector<std::string>>()->multitoken(),
+                 "key=value overriding any key (seeds=0,1,2)")("jobs", po::value<int>()->default_value(1),
+                                                               "stages at once (the cores are divided among them)")(
                  "store", po::value<std::string>()->default_value("runs"), "results store")(
                  "dry-run", "print the stage graph: done, to run, estimated time")(
                  "keys", "list every key an experiment file may set");
@@ -124,8 +128,8 @@ std::vector<Command> RunCommands() {
            RunRun},
           {"runs", "the results store: ls (experiments), show NAME (its cells), rm NAME",
            [](po::options_description& d, po::positional_options_description& p) {
-             d.add_options()("action", po::value<std::string>(), "ls, show or rm")(
-                 "name", po::value<std::string>(), "an experiment in the store")(
+             d.add_options()("action", po::value<std::string>(), "ls, show or rm")("name", po::value<std::string>(),
+                                                                                   "an experiment in the store")(
                  "store", po::value<std::string>()->default_value("runs"), "results store");
              p.add("action", 1).add("name", 1);
            },

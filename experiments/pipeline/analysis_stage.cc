@@ -84,14 +84,15 @@ nlohmann::json AnalyzeData(const std::vector<std::string>& files, const std::vec
   const DiversityInput demo_input = AnalyzeDemos(demo_files, &demos);
   const Diversity game = analysis::MeasureDiversity(g.diversity), demo = analysis::MeasureDiversity(demo_input);
   nlohmann::json j;
-  j["gameplay"] = {{"recordings", files.size()},
-                   {"minutes", g.minutes},
-                   {"dropouts_per_s", g.tracking.dropouts_per_s()},
-                   {"lr_flip_percent", g.tracking.flip_percent()},
-                   {"hand_coverage_percent", g.tracking.coverage_percent()},
-                   {"contact_pck2_percent", g.contacts.labels > 0 ? nlohmann::json(100 * g.contacts.pck()) : nlohmann::json()},
-                   {"manual_labels", 0},
-                   {"diversity", DiversityJson(game)}};
+  j["gameplay"] = {
+      {"recordings", files.size()},
+      {"minutes", g.minutes},
+      {"dropouts_per_s", g.tracking.dropouts_per_s()},
+      {"lr_flip_percent", g.tracking.flip_percent()},
+      {"hand_coverage_percent", g.tracking.coverage_percent()},
+      {"contact_pck2_percent", g.contacts.labels > 0 ? nlohmann::json(100 * g.contacts.pck()) : nlohmann::json()},
+      {"manual_labels", 0},
+      {"diversity", DiversityJson(game)}};
   j["demos"] = {{"files", demo_files.size()}, {"demos", demos}, {"diversity", DiversityJson(demo)}};
   return j;
 }

@@ -148,7 +148,8 @@ Rollouts RunRollouts(const tasks::TaskSpec& task, const PolicySource& source, in
       out.seeds[i] = source.Seed(seed, static_cast<int>(i));
       tasks::TaskInstance env(task, out.seeds[i]);
       const auto policy = source.Make(env, static_cast<int>(i));
-      out.results[i] = tasks::Rollout(env, *policy, options ? options(static_cast<int>(i), *policy) : tasks::RolloutOptions{});
+      out.results[i] =
+          tasks::Rollout(env, *policy, options ? options(static_cast<int>(i), *policy) : tasks::RolloutOptions{});
       std::lock_guard<std::mutex> lock(report);
       successes += out.results[i].success;
       ++done;

@@ -41,7 +41,7 @@ TrainSummary TrainPolicy(const TrainRequest& r, const std::function<void(const l
 
 // What acts in a rollout, made per rollout (a learned policy's per-rollout state is created here).
 struct PolicySource {
-  std::string kind;  // scripted, zero, replay, learned
+  std::string kind;                                // scripted, zero, replay, learned
   std::vector<std::vector<robot::Action>> replay;  // per demo
   std::vector<int64_t> replay_seeds;
   std::shared_ptr<learners::Learner> learner;  // const once loaded: shared by every rollout

@@ -32,7 +32,6 @@ std::string Suggest(const std::string& word, const std::vector<std::string>& can
   return guess.empty() ? "" : "; did you mean '" + guess + "'?";
 }
 
-
 // The fields of [experiment], [pretrain] and [demos], registered by their INI names.
 struct Fields {
   std::string name, tasks = "bottle_on_cabinet, cheese_in_bowl, bowl_on_plate", learners = "act",
@@ -59,7 +58,8 @@ struct Fields {
     s.Add("experiment.demos", &demos, "numbers of demos, comma-separated (the first N of one demos file per task)");
     s.Add("experiment.seeds", &seeds, "training seeds, comma-separated");
     s.Add("experiment.rollouts", &rollouts, "evaluation rollouts per run");
-    s.Add("experiment.eval_seed", &eval_seed, "rollout i runs task-instance seed eval_seed + i (the same for every run)");
+    s.Add("experiment.eval_seed", &eval_seed,
+          "rollout i runs task-instance seed eval_seed + i (the same for every run)");
     s.Add("experiment.ablations", &ablations, "ablation overlays (ablations/NAME.ini) laid over method ours");
     s.Add("experiment.table", &table, "the paper's table the report compares with: 2, 3, 4, 5 (empty: none)");
     s.Add("experiment.analyze", &analyze,
@@ -155,7 +155,8 @@ std::vector<Parsed> ParseFile(const std::string& file, const KeyTable& table) {
              section.empty() ? " outside any [section]" : " in [" + section + "]", Suggest(key, table.names),
              " (g2p run --keys lists every key)");
   } catch (const po::error& e) {
-    G2P_FAIL(file, ": ", e.what(), " (expected 'key = value' lines under [experiment], [pretrain], [demos], "
+    G2P_FAIL(file, ": ", e.what(),
+             " (expected 'key = value' lines under [experiment], [pretrain], [demos], "
              "[learner] or [LEARNER] sections)");
   }
   std::vector<Parsed> out;
@@ -207,8 +208,8 @@ void CheckNames(const std::string& key, const Setting& s, const std::vector<std:
   if (names.empty()) G2P_FAIL(s.where, ": key '", key, "' is empty (expected at least one ", what, ")");
   for (const std::string& n : names)
     if (std::find(known.begin(), known.end(), n) == known.end())
-      G2P_FAIL(s.where, ": key '", key, "': unknown ", what, " '", n, "'", Suggest(n, known), " Available: ",
-               JoinNames(known));
+      G2P_FAIL(s.where, ": key '", key, "': unknown ", what, " '", n, "'", Suggest(n, known),
+               " Available: ", JoinNames(known));
 }
 
 // An ablation file: learner keys only, laid over method ours.
@@ -340,7 +341,8 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
   e.pretrain_canonical = f.pretrain_schema.Canonical();
   e.demos_num = f.demos_num > 0 ? f.demos_num : *std::max_element(e.demos.begin(), e.demos.end());
   if (!e.variants.empty() && e.demos_num < *std::max_element(e.demos.begin(), e.demos.end()))
-    G2P_FAIL(Final(settings, "demos.num", "").where, ": demos.num (", e.demos_num, ") is below the largest of experiment.demos");
+    G2P_FAIL(Final(settings, "demos.num", "").where, ": demos.num (", e.demos_num,
+             ") is below the largest of experiment.demos");
   e.demos_seed = f.demos_seed;
   e.resolved_ini = ResolvedIni(f, settings, e.learner_keys);
   return e;
@@ -353,7 +355,8 @@ std::vector<ConfigSchema::Key> ExperimentKeyTable() {
   for (const auto& [name, k] : t.learner_keys) {
     ConfigSchema::Key copy = k;
     copy.name = "learner." + name;
-    copy.help += " (learners: " + JoinNames(std::vector<std::string>(t.owners[name].begin(), t.owners[name].end())) + ")";
+    copy.help +=
+        " (learners: " + JoinNames(std::vector<std::string>(t.owners[name].begin(), t.owners[name].end())) + ")";
     out.push_back(copy);
   }
   return out;

@@ -48,7 +48,7 @@ struct Experiment {
   std::vector<uint64_t> seeds;
   int rollouts = 50;
   uint64_t eval_seed = 1000;
-  std::string table;  // the paper's table the report lays this out as ("2", "3", "4", "5"; "" none)
+  std::string table;     // the paper's table the report lays this out as ("2", "3", "4", "5"; "" none)
   bool analyze = false;  // the data-level analysis (Table V) of the play recordings and the tasks' demos
   PlayFeatureSettings play;
   std::string pretrain_canonical;  // the pre-training's keys (PretrainSchema), canonical text
@@ -56,7 +56,7 @@ struct Experiment {
   uint64_t demos_seed = 0;
   // [learner] keys for every learner, [NAME] keys for learner NAME (applied after [learner]).
   std::map<std::string, LearnerKeys> learner_keys;  // by learner name; "learner" for all
-  std::string resolved_ini;  // every key with its final value, as an INI file
+  std::string resolved_ini;                         // every key with its final value, as an INI file
 
   // The learner keys of one cell, in the order they apply.
   LearnerKeys CellKeys(const std::string& learner, const Variant& v) const;

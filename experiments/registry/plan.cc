@@ -20,6 +20,31 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// A cell's learner as its stage key sees it: the canonical text of its full configuration (so
+// an ablation equal to a method — no pre-training is method scratch — shares that method's runs),
+// the samples it trains on (for estimates), or the error its keys raise: a key the learner refuses
+// fails that cell's stage when it runs, not the experiment.
+struct LearnerIdentity {
+  std::string canonical, error;
+  double samples = 0;
+};
+
+LearnerIdentity Identify(const std::string& learner, const LearnerKeys& keys, const std::string& pretrain_hash) {
+  LearnerIdentity id;
+  try {
+    auto l = learners::MakeLearner(learner);
+    for (const auto& [k, s] : keys) l->config().Set(k, s.value, s.where);
+    if (!pretrain_hash.empty()) l->config().Set("affordance.checkpoint", "pretrain:" + pretrain_hash);
+    id.canonical = l->config().Canonical();
+    if (l->config().Has("steps") && l->config().Has("batch"))
+      id.samples = std::stod(l->config().Get("steps")) * std::stod(l->config().Get("batch"));
+  } catch (const Error& err) {
+    id.error = err.what();
+    for (const auto& [k, s] : keys) id.canonical += k + "=" + s.value + "\n";
+  }
+  return id;
+}
+
 class Builder {
  public:
   explicit Builder(const Experiment& e) : e_(e) {}
@@ -47,9 +72,16 @@ class Builder {
 
   int PlayStage() {
     const PlayFeatureSettings p = e_.play;
-    const std::string play_key = Str("play\nplayers=", p.players, "\nminutes=", CanonicalDouble(p.minutes), "\nseed=", p.seed);
-    return Add({"play", Str("play ", p.players, " players × ", p.minutes, " min"), play_key, "", {},
-                p.players * p.minutes, false, [p](const StageContext& c) {
+    const std::string play_key =
+        Str("play\nplayers=", p.players, "\nminutes=", CanonicalDouble(p.minutes), "\nseed=", p.seed);
+    return Add({"play",
+                Str("play ", p.players, " players × ", p.minutes, " min"),
+                play_key,
+                "",
+                {},
+                p.players * p.minutes,
+                false,
+                [p](const StageContext& c) {
                   const auto files = pipeline::Play({p.players, p.minutes, p.seed, c.dir, "", ""});
                   return nlohmann::json{{"recordings", files.size()}};
                 }});
@@ -77,8 +109,14 @@ class Builder {
   int Pretrain() {
     const PlayFeatureSettings p = e_.play;
     const int play = PlayStage();
-    const int extract = Add({"extract", "extract labels", "extract\nplay=" + HashOf(play), "", {play},
-                             p.players * p.minutes, false, [](const StageContext& c) {
+    const int extract = Add({"extract",
+                             "extract labels",
+                             "extract\nplay=" + HashOf(play),
+                             "",
+                             {play},
+                             p.players * p.minutes,
+                             false,
+                             [](const StageContext& c) {
                                std::vector<std::string> files;
                                for (const auto& f : fs::directory_iterator(c.inputs[0]))
                                  if (f.path().extension() == ".h5") files.push_back(f.path().string());
@@ -90,43 +128,89 @@ class Builder {
                                                      {"interval_precision", x.intervals.precision()},
                                                      {"contact_pck2", x.contacts.pck()}};
                              }});
-    const int features = Add({"features", Str("features stride ", p.stride, " dr ", p.dr),
-                              Str("features\nextract=", HashOf(extract), "\nstride=", p.stride, "\ndr=", p.dr, "\nseed=", p.seed),
-                              "", {extract, play}, p.players * p.minutes * (1 + p.dr) / p.stride, false,
-                              [p](const StageContext& c) {
-                                affordance::GameFeatureOptions o;
-                                o.labels = c.inputs[0] + "/labels.h5";
-                                o.recordings_dir = c.inputs[1];
-                                o.out = c.dir + "/cache";
-                                o.stride = p.stride;
-                                o.variants = p.dr;
-                                o.seed = p.seed;
-                                return nlohmann::json{{"samples", affordance::BuildGameFeatures(*MakeEmbeddedBackbone(), o)}};
-                              }});
+    const int features =
+        Add({"features",
+             Str("features stride ", p.stride, " dr ", p.dr),
+             Str("features\nextract=", HashOf(extract), "\nstride=", p.stride, "\ndr=", p.dr, "\nseed=", p.seed),
+             "",
+             {extract, play},
+             p.players * p.minutes * (1 + p.dr) / p.stride,
+             false,
+             [p](const StageContext& c) {
+               affordance::GameFeatureOptions o;
+               o.labels = c.inputs[0] + "/labels.h5";
+               o.recordings_dir = c.inputs[1];
+               o.out = c.dir + "/cache";
+               o.stride = p.stride;
+               o.variants = p.dr;
+               o.seed = p.seed;
+               return nlohmann::json{{"samples", affordance::BuildGameFeatures(*MakeEmbeddedBackbone(), o)}};
+             }});
     const std::string canonical = e_.pretrain_canonical;
     affordance::PretrainOptions probe;
     ConfigSchema probe_schema = affordance::PretrainSchema(probe);
     probe_schema.SetCanonical(canonical, "pretrain");
-    return Add({"pretrain", Str("pretrain ", probe.steps, " steps"), "pretrain\nfeatures=" + HashOf(features) + "\n" + canonical,
-                "", {features}, static_cast<double>(probe.steps * probe.batch), true, [canonical](const StageContext& c) {
+    return Add({"pretrain",
+                Str("pretrain ", probe.steps, " steps"),
+                "pretrain\nfeatures=" + HashOf(features) + "\n" + canonical,
+                "",
+                {features},
+                static_cast<double>(probe.steps * probe.batch),
+                true,
+                [canonical](const StageContext& c) {
                   affordance::PretrainOptions o;
                   ConfigSchema s = affordance::PretrainSchema(o);
                   s.SetCanonical(canonical, "pretrain");
                   o.out = c.dir + "/heads.safetensors";
                   const auto r = affordance::Pretrain(affordance::LoadCache(c.inputs[0] + "/cache"), o);
-                  return nlohmann::json{{"val_pck2", r.best.pck2}, {"val_pck8", r.best.pck8},
-                                        {"best_step", r.best_step}, {"samples_per_s", r.samples_per_s}};
+                  return nlohmann::json{{"val_pck2", r.best.pck2},
+                                        {"val_pck8", r.best.pck8},
+                                        {"best_step", r.best_step},
+                                        {"samples_per_s", r.samples_per_s}};
                 }});
   }
 
   int Demos(const std::string& task) {
     const int n = e_.demos_num;
     const uint64_t seed = e_.demos_seed;
-    return Add({"demos", Str("demos ", task, " ×", n), Str("demos\ntask=", task, "\nnum=", n, "\nseed=", seed), "", {}, static_cast<double>(n),
-                false, [task, n, seed](const StageContext& c) {
+    const std::string key =
+        Str("demos\ntask=", task, "\nnum=", n, "\nseed=", seed, "\nafter_success=", pipeline::kDemoStepsAfterSuccess);
+    return Add({"demos",
+                Str("demos ", task, " ×", n),
+                key,
+                "",
+                {},
+                static_cast<double>(n),
+                false,
+                [task, n, seed](const StageContext& c) {
                   const auto r = pipeline::ScriptedDemos(tasks::FindTask(task), n, seed, c.dir + "/demos.h5");
                   return nlohmann::json{{"demos", r.demos}, {"attempts", r.attempts}, {"steps", r.steps}};
                 }});
+  }
+
+  int Eval(const std::string& task, int train, const std::string& label) {
+    const int rollouts = e_.rollouts;
+    const uint64_t eval_seed = e_.eval_seed;
+    return Add(
+        {"eval",
+         "eval " + label,
+         Str("eval\ntrain=", HashOf(train), "\ntask=", task, "\nrollouts=", rollouts, "\nseed=", eval_seed),
+         "",
+         {train},
+         static_cast<double>(rollouts),
+         false,
+         [=](const StageContext& c) {
+           const auto& spec = tasks::FindTask(task);
+           const auto r =
+               pipeline::RunRollouts(spec, pipeline::MakePolicySource(c.inputs[0], spec), rollouts, eval_seed);
+           nlohmann::json per = nlohmann::json::array();
+           for (size_t i = 0; i < r.results.size(); ++i)
+             per.push_back({{"seed", r.seeds[i]}, {"success", r.results[i].success}, {"steps", r.results[i].steps}});
+           return nlohmann::json{{"successes", r.successes()},
+                                 {"rollouts", rollouts},
+                                 {"success_rate", static_cast<double>(r.successes()) / rollouts},
+                                 {"per_rollout", per}};
+         }});
   }
 
   void AddCell(const std::string& task, const std::string& learner, const Variant& v, int n, uint64_t seed) {
@@ -135,57 +219,33 @@ class Builder {
     cell.method = keys.count("method") ? keys.at("method").value : "target_only";
     std::vector<int> deps = {Demos(task)};
     if (cell.method == "ours") deps.push_back(Pretrain());
-    // The learner's canonical config decides the stage's identity, so an ablation equal to a
-    // method (no pre-training is method scratch) shares its runs. A key the learner refuses
-    // fails this stage when it runs, not the experiment.
-    std::string canonical, bad;
-    double samples = 0;
-    try {
-      auto l = learners::MakeLearner(learner);
-      for (const auto& [k, s] : keys) l->config().Set(k, s.value, s.where);
-      if (cell.method == "ours") l->config().Set("affordance.checkpoint", "pretrain:" + HashOf(deps[1]));
-      canonical = l->config().Canonical();
-      if (l->config().Has("steps") && l->config().Has("batch"))
-        samples = std::stod(l->config().Get("steps")) * std::stod(l->config().Get("batch"));
-    } catch (const Error& err) {
-      bad = err.what();
-      for (const auto& [k, s] : keys) canonical += k + "=" + s.value + "\n";
-    }
+    const LearnerIdentity id = Identify(learner, keys, cell.method == "ours" ? HashOf(deps[1]) : "");
     const std::string train_key = Str("train\nlearner=", learner, "\ndemos=", HashOf(deps[0]), "\nnum_demos=", n,
-                                      "\nseed=", seed, "\n", canonical);
+                                      "\nseed=", seed, "\n", id.canonical);
     const std::string label = Str(learner, " ", task, " ", v.name, " n", n, " s", seed);
     std::vector<pipeline::TrainRequest::Key> request_keys;
     for (const auto& [k, s] : keys) request_keys.push_back({k, s.value, s.where});
     const bool ours = cell.method == "ours";
-    cell.train = Add({"train", "train " + label, train_key, "", deps, samples, true,
-                      [=](const StageContext& c) {
-                        if (!bad.empty()) throw Error(bad);
-                        pipeline::TrainRequest r{learner, c.inputs[0] + "/demos.h5", c.dir, n, seed, request_keys};
-                        if (ours) r.keys.push_back({"affordance.checkpoint", c.inputs[1] + "/heads.safetensors", "pretrain stage"});
-                        const auto s = pipeline::TrainPolicy(r, [&](const learners::TrainProgress& p) {
-                          if (p.step % 50 == 0 || p.step == p.steps)
-                            *c.log << "step " << p.step << "/" << p.steps << " loss " << p.loss << " " << p.samples_per_s
-                                   << " samples/s\n" << std::flush;
-                        });
-                        return nlohmann::json{{"seconds", s.seconds}, {"samples_per_s", s.samples_per_s},
-                                              {"final_loss", s.final_loss}, {"steps", s.steps},
-                                              {"policy_config_hash", s.config_hash}};
-                      }});
-    const int rollouts = e_.rollouts;
-    const uint64_t eval_seed = e_.eval_seed;
-    cell.eval = Add({"eval", "eval " + label,
-                     Str("eval\ntrain=", HashOf(cell.train), "\ntask=", task, "\nrollouts=", rollouts, "\nseed=", eval_seed),
-                     "", {cell.train}, static_cast<double>(rollouts), false, [=](const StageContext& c) {
-                       const auto& spec = tasks::FindTask(task);
-                       const auto r = pipeline::RunRollouts(spec, pipeline::MakePolicySource(c.inputs[0], spec), rollouts,
-                                                            eval_seed);
-                       nlohmann::json per = nlohmann::json::array();
-                       for (size_t i = 0; i < r.results.size(); ++i)
-                         per.push_back({{"seed", r.seeds[i]}, {"success", r.results[i].success}, {"steps", r.results[i].steps}});
-                       return nlohmann::json{{"successes", r.successes()}, {"rollouts", rollouts},
-                                             {"success_rate", static_cast<double>(r.successes()) / rollouts},
-                                             {"per_rollout", per}};
-                     }});
+    const std::string bad = id.error;
+    cell.train =
+        Add({"train", "train " + label, train_key, "", deps, id.samples, true, [=](const StageContext& c) {
+               if (!bad.empty()) throw Error(bad);
+               pipeline::TrainRequest r{learner, c.inputs[0] + "/demos.h5", c.dir, n, seed, request_keys};
+               if (ours)
+                 r.keys.push_back({"affordance.checkpoint", c.inputs[1] + "/heads.safetensors", "pretrain stage"});
+               const auto s = pipeline::TrainPolicy(r, [&](const learners::TrainProgress& p) {
+                 if (p.step % 50 == 0 || p.step == p.steps)
+                   *c.log << "step " << p.step << "/" << p.steps << " loss " << p.loss << " " << p.samples_per_s
+                          << " samples/s\n"
+                          << std::flush;
+               });
+               return nlohmann::json{{"seconds", s.seconds},
+                                     {"samples_per_s", s.samples_per_s},
+                                     {"final_loss", s.final_loss},
+                                     {"steps", s.steps},
+                                     {"policy_config_hash", s.config_hash}};
+             }});
+    cell.eval = Eval(task, cell.train, label);
     plan_.cells.push_back(cell);
   }
 
@@ -196,9 +256,13 @@ class Builder {
 
 }  // namespace
 
-std::string Cell::Path() const { return Str(task, "/", learner, "/", variant, "/n", demos, "/seed", seed); }
+std::string Cell::Path() const {
+  return Str(task, "/", learner, "/", variant, "/n", demos, "/seed", seed);
+}
 
-Plan BuildPlan(const Experiment& e) { return Builder(e).Build(); }
+Plan BuildPlan(const Experiment& e) {
+  return Builder(e).Build();
+}
 
 std::string StageDir(const std::string& store, const Stage& s) {
   return (fs::path(store) / "stages" / s.kind / s.hash).string();

@@ -29,7 +29,7 @@ struct Stage {
   std::string key;    // canonical text of what it depends on
   std::string hash;   // HashHex(key)
   std::vector<int> deps;
-  double work = 0;  // units the time estimate scales with (samples trained, rollouts, …)
+  double work = 0;         // units the time estimate scales with (samples trained, rollouts, …)
   bool resumable = false;  // a partial output resumes (training) instead of starting over
   std::function<nlohmann::json(const StageContext&)> run;  // returns the stage's result
 };

@@ -3,8 +3,8 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
-#include <unistd.h>
 #include <tbb/task_arena.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <condition_variable>
@@ -54,7 +54,7 @@ class StoreLock {
 // Defaults (seconds per unit) measured on a 2-core machine, until this store has measured its own.
 double DefaultRate(const std::string& kind) {
   static const std::map<std::string, double> rates = {
-      {"play", 4.0}, {"extract", 1.0}, {"features", 6.0}, {"pretrain", 1.0 / 900},
+      {"play", 4.0},   {"extract", 1.0},     {"features", 6.0}, {"pretrain", 1.0 / 900},
       {"demos", 0.25}, {"train", 1.0 / 150}, {"eval", 0.3}};
   const auto it = rates.find(kind);
   return it == rates.end() ? 1.0 : it->second;
@@ -73,8 +73,8 @@ Timings::Timings(std::string store) : path_((fs::path(store) / "timings.json").s
 
 double Timings::Estimate(const Stage& s) const {
   const auto it = per_kind_.find(s.kind);
-  const double rate = it != per_kind_.end() && it->second.first > 0 ? it->second.second / it->second.first
-                                                                     : DefaultRate(s.kind);
+  const double rate =
+      it != per_kind_.end() && it->second.first > 0 ? it->second.second / it->second.first : DefaultRate(s.kind);
   return rate * s.work;
 }
 
@@ -120,9 +120,8 @@ void PrintDryRun(const Plan& plan, const std::string& store, const RunOptions& o
         << Minutes(k[2]) << " of work)\n";
   }
   const int jobs = std::max(1, o.jobs);
-  out << "estimated wall time with --jobs " << jobs << ": about " << Minutes(total / jobs)
-      << " (per-stage rates from " << (fs::exists(fs::path(store) / "timings.json") ? "this store's earlier runs"
-                                                                                     : "defaults for a 2-core machine")
+  out << "estimated wall time with --jobs " << jobs << ": about " << Minutes(total / jobs) << " (per-stage rates from "
+      << (fs::exists(fs::path(store) / "timings.json") ? "this store's earlier runs" : "defaults for a 2-core machine")
       << ")\n";
 }
 
@@ -153,8 +152,11 @@ RunReport RunPlan(const Plan& plan, const std::string& store, const RunOptions& 
              << left - running << " waiting, " << report.failed << " failed, " << report.skipped
              << " skipped; ETA about " << Minutes(left_estimate / jobs) << "    " << std::flush;
   };
-  // The next stage whose inputs are all done; stages behind a failure become skipped.
+  // The next stage whose inputs are all done, stages that feed many others (play … demos) before
+  // the per-cell train and eval ones, so every task's demos are ready early; stages behind a
+  // failure become skipped.
   const auto next = [&]() -> int {
+    int best = -1;
     for (bool again = true; again;) {
       again = false;
       for (size_t i = 0; i < plan.stages.size(); ++i) {
@@ -170,11 +172,13 @@ RunReport RunPlan(const Plan& plan, const std::string& store, const RunOptions& 
           ++report.skipped;
           again = true;
         } else if (ready) {
-          return static_cast<int>(i);
+          const bool per_cell = plan.stages[i].kind == "train" || plan.stages[i].kind == "eval";
+          if (!per_cell) return static_cast<int>(i);
+          if (best < 0) best = static_cast<int>(i);
         }
       }
     }
-    return -1;
+    return best;
   };
   const auto run_one = [&](int i) {
     const Stage& s = plan.stages[i];
@@ -192,8 +196,13 @@ RunReport RunPlan(const Plan& plan, const std::string& store, const RunOptions& 
       tbb::task_arena arena(threads_per_job);
       arena.execute([&] { result = s.run(c); });
       const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-      WriteJson(partial + "/result.json", {{"stage", s.kind}, {"label", s.label}, {"key", s.key}, {"config_hash", s.hash},
-                                           {"git", cli::GitHash()}, {"seconds", seconds}, {"result", result}});
+      WriteJson(partial + "/result.json", {{"stage", s.kind},
+                                           {"label", s.label},
+                                           {"key", s.key},
+                                           {"config_hash", s.hash},
+                                           {"git", cli::GitHash()},
+                                           {"seconds", seconds},
+                                           {"result", result}});
       log.close();
       fs::remove(failed);
       fs::rename(partial, dir);  // atomic: the stage is done exactly when its directory exists
@@ -207,7 +216,10 @@ RunReport RunPlan(const Plan& plan, const std::string& store, const RunOptions& 
       ++report.ran;
     } catch (const std::exception& e) {
       log << "failed: " << e.what() << "\n";
-      WriteJson(failed, {{"stage", s.kind}, {"label", s.label}, {"config_hash", s.hash}, {"error", e.what()},
+      WriteJson(failed, {{"stage", s.kind},
+                         {"label", s.label},
+                         {"config_hash", s.hash},
+                         {"error", e.what()},
                          {"log", partial + "/log.txt"}});
       std::lock_guard<std::mutex> g(m);
       report.states[i] = StageState::kFailed;

@@ -24,7 +24,7 @@ struct RunOptions {
 };
 
 struct RunReport {
-  std::vector<StageState> states;  // per stage, after the run
+  std::vector<StageState> states;   // per stage, after the run
   std::vector<std::string> errors;  // per stage: the failure's message, or ""
   int already_done = 0, ran = 0, failed = 0, skipped = 0;
   double seconds = 0;

@@ -27,10 +27,14 @@ nlohmann::json ReadJson(const std::string& path) {
 
 const char* StateName(StageState s) {
   switch (s) {
-    case StageState::kDone: return "done";
-    case StageState::kFailed: return "failed";
-    case StageState::kSkipped: return "skipped";
-    default: return "pending";
+    case StageState::kDone:
+      return "done";
+    case StageState::kFailed:
+      return "failed";
+    case StageState::kSkipped:
+      return "skipped";
+    default:
+      return "pending";
   }
 }
 
@@ -49,14 +53,21 @@ void WriteResults(const Experiment& e, const Plan& plan, const RunReport& report
   nlohmann::json cells = nlohmann::json::array();
   for (const Cell& c : plan.cells) {
     const Stage &train = plan.stages[c.train], &eval = plan.stages[c.eval];
-    const StageState state = report.states[c.eval] == StageState::kDone ? StageState::kDone
+    const StageState state = report.states[c.eval] == StageState::kDone      ? StageState::kDone
                              : report.states[c.train] == StageState::kFailed ? StageState::kFailed
-                                                                              : report.states[c.eval];
+                                                                             : report.states[c.eval];
     std::string error = report.errors[c.train].empty() ? report.errors[c.eval] : report.errors[c.train];
-    nlohmann::json j = {{"task", c.task},       {"learner", c.learner}, {"variant", c.variant},
-                        {"method", c.method},   {"ablation", c.ablation}, {"demos", c.demos},
-                        {"seed", c.seed},       {"path", c.Path()},      {"status", StateName(state)},
-                        {"train_stage", train.hash}, {"eval_stage", eval.hash}};
+    nlohmann::json j = {{"task", c.task},
+                        {"learner", c.learner},
+                        {"variant", c.variant},
+                        {"method", c.method},
+                        {"ablation", c.ablation},
+                        {"demos", c.demos},
+                        {"seed", c.seed},
+                        {"path", c.Path()},
+                        {"status", StateName(state)},
+                        {"train_stage", train.hash},
+                        {"eval_stage", eval.hash}};
     if (!error.empty()) j["error"] = error;
     const fs::path dir = root / "cells" / c.Path();
     fs::create_directories(dir);
@@ -73,8 +84,8 @@ void WriteResults(const Experiment& e, const Plan& plan, const RunReport& report
                              {"per_rollout", v["result"]["per_rollout"]},
                              {"final_loss", t["result"]["final_loss"]}};
         result["git"] = t["git"];
-        result["timings"] = {{"train_s", t["seconds"]}, {"eval_s", v["seconds"]},
-                             {"train_samples_per_s", t["result"]["samples_per_s"]}};
+        result["timings"] = {
+            {"train_s", t["seconds"]}, {"eval_s", v["seconds"]}, {"train_samples_per_s", t["result"]["samples_per_s"]}};
         j["success_rate"] = v["result"]["success_rate"];
       }
       if (fs::exists(StageDir(store, train) + "/config.ini"))
@@ -123,7 +134,8 @@ nlohmann::json ReadExperimentIndex(const std::string& store, const std::string& 
   }
   const auto j = ReadJson(path);
   if (!j.is_object() || !j.contains("cells") || !j["cells"].is_array())
-    G2P_FAIL(path, ": not an experiment index (expected a JSON object with a \"cells\" array; rerun g2p run to rewrite it)");
+    G2P_FAIL(path,
+             ": not an experiment index (expected a JSON object with a \"cells\" array; rerun g2p run to rewrite it)");
   for (const auto& c : j["cells"])
     for (const char* k : {"task", "learner", "variant", "demos", "seed", "status", "path"})
       if (!c.contains(k)) G2P_FAIL(path, ": a cell has no \"", k, "\"");

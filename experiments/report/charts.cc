@@ -13,8 +13,8 @@
 namespace g2p::report {
 namespace {
 
-const cv::Scalar kColours[] = {{180, 119, 31}, {14, 127, 255}, {44, 160, 44}, {40, 39, 214}, {189, 103, 148},
-                               {75, 86, 140},  {194, 119, 227}, {127, 127, 127}};
+const cv::Scalar kColours[] = {{180, 119, 31},  {14, 127, 255}, {44, 160, 44},   {40, 39, 214},
+                               {189, 103, 148}, {75, 86, 140},  {194, 119, 227}, {127, 127, 127}};
 constexpr int kW = 960, kH = 420, kLeft = 60, kRight = 20, kTop = 40, kBottom = 90;
 
 void Text(cv::Mat& m, const std::string& s, cv::Point p, double scale = 0.45, cv::Scalar c = {0, 0, 0}) {
@@ -49,7 +49,9 @@ void DrawBars(const std::vector<Bar>& bars, const std::string& title, const std:
   Text(m, title, {kLeft, 24}, 0.55);
   const std::vector<std::string> groups = Distinct(bars, &Bar::group), series = Distinct(bars, &Bar::series);
   const int plot_h = kH - kTop - kBottom, y0 = kTop + plot_h;
-  const auto y_of = [&](double v) { return y0 - static_cast<int>(plot_h * std::clamp(v, 0.0, 100.0) / 100.0); };
+  const auto y_of = [&](double v) {
+    return y0 - static_cast<int>(plot_h * std::clamp(v, 0.0, 100.0) / 100.0);
+  };
   for (int v = 0; v <= 100; v += 25) {
     cv::line(m, {kLeft, y_of(v)}, {kW - kRight, y_of(v)}, {225, 225, 225});
     Text(m, std::to_string(v), {kLeft - 32, y_of(v) + 4});
@@ -86,7 +88,8 @@ void DrawCurves(const std::vector<Curve>& curves, const std::string& title, cons
   const int plot_h = kH - kTop - kBottom, y0 = kTop + plot_h, plot_w = kW - kLeft - kRight;
   const auto at = [&](double x, double y) {
     const double l = std::log10(std::max(y, 1e-30));
-    return cv::Point(kLeft + static_cast<int>(plot_w * x / x_max), y0 - static_cast<int>(plot_h * (l - lo) / (hi - lo)));
+    return cv::Point(kLeft + static_cast<int>(plot_w * x / x_max),
+                     y0 - static_cast<int>(plot_h * (l - lo) / (hi - lo)));
   };
   for (double d = lo; d <= hi; ++d) {
     const int y = y0 - static_cast<int>(plot_h * (d - lo) / (hi - lo));

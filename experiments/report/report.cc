@@ -109,7 +109,8 @@ bool PaperEntry(const std::string& table, const Key& k, double* mean, double* st
     v = &p["table3"][k.learner][k.variant][std::to_string(k.demos)];
   // Ablations are the paper's Table IV (ACT, 5 demos), whichever table the experiment follows.
   const bool ablation = p["table4"].contains(k.variant) && k.variant != "ours";
-  if ((table == "4" || (table == "3" && ablation)) && k.learner == "act" && k.demos == 5 && p["table4"].contains(k.variant))
+  if ((table == "4" || (table == "3" && ablation)) && k.learner == "act" && k.demos == 5 &&
+      p["table4"].contains(k.variant))
     v = &p["table4"][k.variant];
   if (table == "2" && k.learner == "act" && p["table2"].contains(k.variant)) {
     const json& t = p["table2"][k.variant];
@@ -152,7 +153,9 @@ void Pairs(const Data& d, const Key& a, const Key& b, std::vector<double>* xa, s
 
 std::vector<Claim> Claims(const Data& d, const std::string& table) {
   std::vector<std::pair<std::string, std::string>> pairs;
-  const auto has = [&](const std::string& v) { return std::find(d.variants.begin(), d.variants.end(), v) != d.variants.end(); };
+  const auto has = [&](const std::string& v) {
+    return std::find(d.variants.begin(), d.variants.end(), v) != d.variants.end();
+  };
   if (has("ours") && has("target_only")) pairs.push_back({"ours", "target_only"});
   if (has("ours") && has("scratch")) pairs.push_back({"ours", "scratch"});
   if (has("scratch") && has("target_only")) pairs.push_back({"scratch", "target_only"});
@@ -201,9 +204,13 @@ std::vector<Claim> Claims(const Data& d, const std::string& table) {
 }
 
 std::string VariantName(const std::string& v) {
-  static const std::map<std::string, std::string> names = {
-      {"target_only", "Target-Only"}, {"scratch", "Scratch"}, {"ours", "Ours"}, {"k1", "K = 1 (unimodal)"},
-      {"no_contact", "w/o contact point"}, {"no_subgoal", "w/o sub-goal state"}, {"no_pretrain", "w/o pre-training"}};
+  static const std::map<std::string, std::string> names = {{"target_only", "Target-Only"},
+                                                           {"scratch", "Scratch"},
+                                                           {"ours", "Ours"},
+                                                           {"k1", "K = 1 (unimodal)"},
+                                                           {"no_contact", "w/o contact point"},
+                                                           {"no_subgoal", "w/o sub-goal state"},
+                                                           {"no_pretrain", "w/o pre-training"}};
   const auto it = names.find(v);
   return it == names.end() ? v : it->second;
 }
@@ -219,7 +226,8 @@ Tables MakeTables(const Data& d, const std::string& table) {
     for (int n : d.demos) {
       std::string head = "| " + learner + ", " + std::to_string(n) + " demos |", rule = "|---|";
       std::string hhead = "<tr><th>" + learner + ", " + std::to_string(n) + " demos</th>";
-      for (const std::string& task : d.tasks) head += " " + task + " |", rule += "---|", hhead += "<th>" + task + "</th>";
+      for (const std::string& task : d.tasks)
+        head += " " + task + " |", rule += "---|", hhead += "<th>" + task + "</th>";
       head += " avg |";
       rule += "---|";
       hhead += "<th>avg</th></tr>";
@@ -235,15 +243,18 @@ Tables MakeTables(const Data& d, const std::string& table) {
           const bool paper = PaperEntry(table, k, &pm, &ps);
           const std::string p = paper ? " [paper " + Fixed(pm) + (ps >= 0 ? " ± " + Fixed(ps) : "") + "]" : "";
           row += " " + MeanStd(rates) + p + " |";
-          hrow += "<td>" + MeanStd(rates) + (paper ? "<br><small>paper " + Fixed(pm) + (ps >= 0 ? " ± " + Fixed(ps) : "") + "</small>" : "") + "</td>";
+          hrow += "<td>" + MeanStd(rates) +
+                  (paper ? "<br><small>paper " + Fixed(pm) + (ps >= 0 ? " ± " + Fixed(ps) : "") + "</small>" : "") +
+                  "</td>";
           if (!rates.empty()) ours_avg.push_back(Mean(rates));
           if (paper) paper_avg.push_back(pm);
-          t.csv += Str(learner, ",", v, ",", n, ",", task, ",", rates.size(), ",", rates.empty() ? "" : Fixed(Mean(rates), 2),
-                       ",", rates.empty() ? "" : Fixed(Std(rates), 2), ",", paper ? Fixed(pm, 1) : "", ",",
-                       paper && ps >= 0 ? Fixed(ps, 1) : "", "\n");
+          t.csv += Str(learner, ",", v, ",", n, ",", task, ",", rates.size(), ",",
+                       rates.empty() ? "" : Fixed(Mean(rates), 2), ",", rates.empty() ? "" : Fixed(Std(rates), 2), ",",
+                       paper ? Fixed(pm, 1) : "", ",", paper && ps >= 0 ? Fixed(ps, 1) : "", "\n");
         }
         const bool full = ours_avg.size() == d.tasks.size(), pfull = paper_avg.size() == d.tasks.size();
-        const std::string avg = (full ? Fixed(Mean(ours_avg)) : "–") + (pfull ? " [paper " + Fixed(Mean(paper_avg)) + "]" : "");
+        const std::string avg =
+            (full ? Fixed(Mean(ours_avg)) : "–") + (pfull ? " [paper " + Fixed(Mean(paper_avg)) + "]" : "");
         t.md += row + " " + avg + " |\n";
         t.html += hrow + "<td>" + avg + "</td></tr>\n";
       }
@@ -254,18 +265,20 @@ Tables MakeTables(const Data& d, const std::string& table) {
 }
 
 std::string ClaimsMarkdown(const std::vector<Claim>& claims, std::string* html) {
-  std::string md = "| learner | demos | difference | task | ours (points, 95 % CI) | paper | pairs | verdict |\n"
-                   "|---|---|---|---|---|---|---|---|\n";
-  *html = "<table>\n<tr><th>learner</th><th>demos</th><th>difference</th><th>task</th><th>ours (points, 95 % CI)</th>"
-          "<th>paper</th><th>pairs</th><th>verdict</th></tr>\n";
+  std::string md =
+      "| learner | demos | difference | task | ours (points, 95 % CI) | paper | pairs | verdict |\n"
+      "|---|---|---|---|---|---|---|---|\n";
+  *html =
+      "<table>\n<tr><th>learner</th><th>demos</th><th>difference</th><th>task</th><th>ours (points, 95 % CI)</th>"
+      "<th>paper</th><th>pairs</th><th>verdict</th></tr>\n";
   for (const Claim& c : claims) {
     const std::string ours = c.pairs ? Fixed(c.ours) + " [" + Fixed(c.lo) + ", " + Fixed(c.hi) + "]" : "–";
     const std::string paper = c.paper_known ? Fixed(c.paper) : "–";
-    md += Str("| ", c.learner, " | ", c.demos, " | ", c.what, " | ", c.task, " | ", ours, " | ", paper, " | ", c.pairs, " | ",
-              c.verdict, " |\n");
-    *html += Str("<tr><td>", c.learner, "</td><td>", c.demos, "</td><td>", c.what, "</td><td>", c.task, "</td><td>", ours,
-                 "</td><td>", paper, "</td><td>", c.pairs, "</td><td class=\"", c.verdict == "reproduced" ? "ok" : "no", "\">",
-                 c.verdict, "</td></tr>\n");
+    md += Str("| ", c.learner, " | ", c.demos, " | ", c.what, " | ", c.task, " | ", ours, " | ", paper, " | ", c.pairs,
+              " | ", c.verdict, " |\n");
+    *html += Str("<tr><td>", c.learner, "</td><td>", c.demos, "</td><td>", c.what, "</td><td>", c.task, "</td><td>",
+                 ours, "</td><td>", paper, "</td><td>", c.pairs, "</td><td class=\"",
+                 c.verdict == "reproduced" ? "ok" : "no", "\">", c.verdict, "</td></tr>\n");
   }
   *html += "</table>\n";
   return md;
@@ -299,7 +312,8 @@ std::vector<Curve> LossCurves(const Data& d, const std::string& store) {
   for (const auto& [k, seeds] : d.by_seed)
     for (const auto& [seed, o] : seeds) {
       if (!o.done) continue;
-      std::ifstream in(fs::path(store) / d.name / "cells" / o.cell["path"].get<std::string>() / "train" / "train.jsonl");
+      std::ifstream in(fs::path(store) / d.name / "cells" / o.cell["path"].get<std::string>() / "train" /
+                       "train.jsonl");
       for (std::string line; std::getline(in, line);) {
         const json j = json::parse(line, nullptr, false);
         if (!j.is_object() || !j.contains("step") || !j.contains("loss")) continue;
@@ -322,26 +336,41 @@ std::string AnalysisSection(const json& analysis, std::string* html) {
   if (!analysis.is_object() || !analysis.contains("result")) return "";
   const json& r = analysis["result"];
   const json& p = PaperValues()["table5"];
-  const auto value = [](const json& v) { return v.is_null() ? std::string("–") : v.is_number_float() ? Fixed(v.get<double>(), 3) : v.dump(); };
-  std::string md = "## Table V (a): label quality\n\n| metric | our gameplay | paper: ours | paper: human video |\n|---|---|---|---|\n";
-  *html = "<h2>Table V (a): label quality</h2>\n<table><tr><th>metric</th><th>our gameplay</th><th>paper: ours</th><th>paper: human video</th></tr>\n";
+  const auto value = [](const json& v) {
+    return v.is_null() ? std::string("–") : v.is_number_float() ? Fixed(v.get<double>(), 3) : v.dump();
+  };
+  std::string md =
+      "## Table V (a): label quality\n\n| metric | our gameplay | paper: ours | paper: human video "
+      "|\n|---|---|---|---|\n";
+  *html =
+      "<h2>Table V (a): label quality</h2>\n<table><tr><th>metric</th><th>our gameplay</th><th>paper: "
+      "ours</th><th>paper: human video</th></tr>\n";
   for (const json& row : p["label_quality"]) {
     const std::string ours = value(r["gameplay"].value(row[1].get<std::string>(), json()));
     md += Str("| ", row[0].get<std::string>(), " | ", ours, " | ", value(row[2]), " | ", value(row[3]), " |\n");
-    *html += Str("<tr><td>", row[0].get<std::string>(), "</td><td>", ours, "</td><td>", value(row[2]), "</td><td>", value(row[3]), "</td></tr>\n");
+    *html += Str("<tr><td>", row[0].get<std::string>(), "</td><td>", ours, "</td><td>", value(row[2]), "</td><td>",
+                 value(row[3]), "</td></tr>\n");
   }
-  md += "\n## Table V (b): behavioural diversity\n\n| metric | our gameplay | our scripted demos | paper: ours | paper: LIBERO-Spatial | paper: LIBERO-Goal |\n|---|---|---|---|---|---|\n";
-  *html += "</table>\n<h2>Table V (b): behavioural diversity</h2>\n<table><tr><th>metric</th><th>our gameplay</th><th>our scripted demos</th><th>paper: ours</th><th>paper: LIBERO-Spatial</th><th>paper: LIBERO-Goal</th></tr>\n";
+  md +=
+      "\n## Table V (b): behavioural diversity\n\n| metric | our gameplay | our scripted demos | paper: ours | paper: "
+      "LIBERO-Spatial | paper: LIBERO-Goal |\n|---|---|---|---|---|---|\n";
+  *html +=
+      "</table>\n<h2>Table V (b): behavioural diversity</h2>\n<table><tr><th>metric</th><th>our gameplay</th><th>our "
+      "scripted demos</th><th>paper: ours</th><th>paper: LIBERO-Spatial</th><th>paper: LIBERO-Goal</th></tr>\n";
   const auto diversity = [&](const json& d, const std::string& key) {
     if (key == "unimodal_groups") return Str(d.value("unimodal_groups", 0), "/", d.value("groups", 0));
     return value(d.value(key, json()));
   };
   for (const json& row : p["diversity"]) {
-    const std::string key = row[1], game = diversity(r["gameplay"]["diversity"], key), demos = diversity(r["demos"]["diversity"], key);
-    const auto paper = [&](int i) { return row[i].is_string() ? row[i].get<std::string>() : value(row[i]); };
-    md += Str("| ", row[0].get<std::string>(), " | ", game, " | ", demos, " | ", paper(2), " | ", paper(3), " | ", paper(4), " |\n");
-    *html += Str("<tr><td>", row[0].get<std::string>(), "</td><td>", game, "</td><td>", demos, "</td><td>", paper(2), "</td><td>",
-                 paper(3), "</td><td>", paper(4), "</td></tr>\n");
+    const std::string key = row[1], game = diversity(r["gameplay"]["diversity"], key),
+                      demos = diversity(r["demos"]["diversity"], key);
+    const auto paper = [&](int i) {
+      return row[i].is_string() ? row[i].get<std::string>() : value(row[i]);
+    };
+    md += Str("| ", row[0].get<std::string>(), " | ", game, " | ", demos, " | ", paper(2), " | ", paper(3), " | ",
+              paper(4), " |\n");
+    *html += Str("<tr><td>", row[0].get<std::string>(), "</td><td>", game, "</td><td>", demos, "</td><td>", paper(2),
+                 "</td><td>", paper(3), "</td><td>", paper(4), "</td></tr>\n");
   }
   *html += "</table>\n";
   return md + "\n";
@@ -365,7 +394,9 @@ Interval PairedBootstrap(const std::vector<double>& a, const std::vector<double>
     m = s / d.size();
   }
   std::sort(means.begin(), means.end());
-  const auto at = [&](double q) { return means[std::min<size_t>(means.size() - 1, static_cast<size_t>(q * means.size()))]; };
+  const auto at = [&](double q) {
+    return means[std::min<size_t>(means.size() - 1, static_cast<size_t>(q * means.size()))];
+  };
   return {Mean(d), at(0.025), at(0.975)};
 }
 
@@ -391,32 +422,37 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
   int done = 0;
   for (const auto& c : d.index["cells"]) done += c["status"] == "done";
   std::string title = "# " + experiment + (table.empty() ? "" : " (the paper's Table " + table + ")") + "\n\n";
-  std::string meta = Str("config ", d.index.value("config_hash", ""), ", git ", d.index.value("git", ""), "; ", done, "/",
-                         d.index["cells"].size(), " cells finished; success (%) mean ± std over seeds, ",
+  std::string meta = Str("config ", d.index.value("config_hash", ""), ", git ", d.index.value("git", ""), "; ", done,
+                         "/", d.index["cells"].size(), " cells finished; success (%) mean ± std over seeds, ",
                          d.index.value("rollouts", 0), " rollouts per run\n\n");
   std::string failures_md, failures_html;
   for (const json& f : d.failures) {
     failures_md += "- " + f["path"].get<std::string>() + ": " + f["status"].get<std::string>() + ": " +
                    f.value("error", "") + "\n";
-    failures_html += "<li>" + Escape(f["path"].get<std::string>() + ": " + f["status"].get<std::string>() + ": " +
-                                     f.value("error", "")) + "</li>\n";
+    failures_html +=
+        "<li>" +
+        Escape(f["path"].get<std::string>() + ": " + f["status"].get<std::string>() + ": " + f.value("error", "")) +
+        "</li>\n";
   }
   std::string analysis_html;
   const std::string analysis_md = AnalysisSection(d.index.value("analysis", json()), &analysis_html);
   Written w;
-  w.markdown = title + meta + analysis_md + t.md +
-               (claims.empty() ? "" : "## Claimed differences (paired bootstrap over seeds × rollouts)\n\n" + claims_md) +
-               (failures_md.empty() ? "" : "\n## Failed or skipped cells\n\n" + failures_md);
+  w.markdown =
+      title + meta + analysis_md + t.md +
+      (claims.empty() ? "" : "## Claimed differences (paired bootstrap over seeds × rollouts)\n\n" + claims_md) +
+      (failures_md.empty() ? "" : "\n## Failed or skipped cells\n\n" + failures_md);
   const std::string success_png = (fs::path(out_dir) / "success.png").string();
   const std::string curves_png = (fs::path(out_dir) / "curves.png").string();
   DrawBars(SuccessBars(d, table), "success (%) per task and method; markers: the paper", success_png);
   DrawCurves(LossCurves(d, store), "training loss (mean over cells)", curves_png);
   const std::string html =
-      "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" + experiment + " report</title><style>"
+      "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" + experiment +
+      " report</title><style>"
       "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;margin:1em 0}"
       "td,th{border:1px solid #bbb;padding:4px 8px;text-align:center}.ok{background:#d8f5d8}.no{background:#f8e0e0}"
-      "</style></head><body>\n<h1>" + Escape(experiment) + (table.empty() ? "" : " (the paper's Table " + table + ")") +
-      "</h1>\n<p>" + Escape(meta) + "</p>\n" + analysis_html + t.html + (claims.empty() ? "" : "<h2>Claimed differences</h2>\n" + claims_html) +
+      "</style></head><body>\n<h1>" +
+      Escape(experiment) + (table.empty() ? "" : " (the paper's Table " + table + ")") + "</h1>\n<p>" + Escape(meta) +
+      "</p>\n" + analysis_html + t.html + (claims.empty() ? "" : "<h2>Claimed differences</h2>\n" + claims_html) +
       (failures_html.empty() ? "" : "<h2>Failed or skipped cells</h2>\n<ul>\n" + failures_html + "</ul>\n") +
       "<h2>Success</h2>\n<img alt=\"success\" src=\"data:image/png;base64," + Base64File(success_png) + "\">\n" +
       "<h2>Learning curves</h2>\n<img alt=\"curves\" src=\"data:image/png;base64," + Base64File(curves_png) + "\">\n" +

@@ -13,7 +13,7 @@ namespace g2p::report {
 struct Claim {
   std::string learner, what;  // what: "ours − target_only", …
   int demos = 0;
-  std::string task;  // or "all" (pooled over tasks)
+  std::string task;                 // or "all" (pooled over tasks)
   double ours = 0, lo = 0, hi = 0;  // points, with the 95 % interval
   double paper = 0;
   bool paper_known = false;

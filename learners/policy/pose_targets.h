@@ -33,7 +33,8 @@ class PoseTargets {
 
   Action ToTarget(const Action& delta, const std::array<double, 3>& ee_pos, const std::array<double, 3>& ee_ori) const;
   // The Δ command to a target from the hand's pose, clipped to the action range; gripper as is.
-  Action ToCommand(const Action& target, const std::array<double, 3>& ee_pos, const std::array<double, 3>& ee_ori) const;
+  Action ToCommand(const Action& target, const std::array<double, 3>& ee_pos,
+                   const std::array<double, 3>& ee_ori) const;
 
   const Eigen::Matrix3d& reference() const { return reference_; }
 
