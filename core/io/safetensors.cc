@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -46,6 +47,9 @@ float Decode(const std::string& dtype, const char* p) {
 }
 
 std::vector<char> ReadAll(const std::string& path) {
+  // An ifstream opens a directory and fails only on reading, with the C library's words.
+  if (std::filesystem::is_directory(path))
+    G2P_FAIL(path, ": is a directory (expected a .safetensors file; a g2p train run keeps RUN_DIR/policy.safetensors)");
   std::ifstream in(path, std::ios::binary);
   if (!in) G2P_FAIL(path, ": cannot open for reading");
   return std::vector<char>(std::istreambuf_iterator<char>(in), {});

@@ -114,6 +114,12 @@ TEST_F(Safetensors, RefusesMalformedFilesNamingFileAndTensor) {
   EXPECT_NE(ErrorOf(Path("missing.safetensors")).find("cannot open"), std::string::npos);
 }
 
+TEST_F(Safetensors, ADirectoryIsRefusedByName) {
+  fs::create_directories(Path("run"));
+  EXPECT_NE(ErrorOf(Path("run")).find("run: is a directory (expected a .safetensors file"), std::string::npos)
+      << ErrorOf(Path("run"));
+}
+
 TEST_F(Safetensors, FailedWriteLeavesThePreviousFileIntact) {
   const std::string p = Path("keep.safetensors");
   SaveSafetensors(p, {{"w", Tensor::Full({2}, 1.0f)}});
