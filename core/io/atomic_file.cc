@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "core/util/check.h"
 
@@ -24,6 +25,15 @@ void WriteAtomically(const std::string& path, const std::function<void(const std
     std::remove(tmp.c_str());
     G2P_FAIL(path, ": cannot move the finished file into place: ", ec.message());
   }
+}
+
+void WriteTextAtomically(const std::string& path, const std::string& text) {
+  WriteAtomically(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    out.close();
+    if (!out) G2P_FAIL(path, ": cannot write (", text.size(), " bytes)");
+  });
 }
 
 }  // namespace g2p

@@ -1,6 +1,8 @@
 // The learner benchmark (see learner_workloads.h).
 #include "experiments/bench/learner_workloads.h"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -69,7 +71,11 @@ std::unique_ptr<act::ActLearner> UntrainedPolicy(const tasks::TaskSpec& task) {
   auto l = std::make_unique<act::ActLearner>();
   l->config().Set("steps", "1");
   l->config().Set("method", "scratch");
-  l->Train(set, {(std::filesystem::temp_directory_path() / "g2p_bench_act").string(), 0, {}});
+  // A run directory of its own, removed after: one left by another build's bench would be a
+  // different run, which training refuses to resume.
+  const auto dir = std::filesystem::temp_directory_path() / ("g2p_bench_act_" + std::to_string(::getpid()));
+  l->Train(set, {dir.string(), 0, {}});
+  std::filesystem::remove_all(dir);
   return l;
 }
 

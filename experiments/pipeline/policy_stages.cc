@@ -1,7 +1,6 @@
 // Training and rollouts of policies.
 #include "experiments/pipeline/policy_stages.h"
 
-#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -44,7 +43,7 @@ void WriteConfig(const std::string& dir, const TrainRequest& r, const learners::
                     "\nnum_demos = " + std::to_string(set.demos.size()) + "\nseed = " + std::to_string(r.seed) +
                     "\n\n[" + r.learner + "]\n";
   for (const auto& k : learner.config().keys()) ini += k.name + " = " + k.get() + "\n";
-  WriteAtomically((fs::path(dir) / "config.ini").string(), [&](const std::string& tmp) { std::ofstream(tmp) << ini; });
+  WriteTextAtomically((fs::path(dir) / "config.ini").string(), ini);
 }
 
 }  // namespace
@@ -142,7 +141,7 @@ Rollouts RunRollouts(const tasks::TaskSpec& task, const PolicySource& source, in
   out.results.resize(rollouts);
   out.seeds.resize(rollouts);
   std::mutex report;
-  std::atomic<int> done{0}, successes{0};
+  int done = 0, successes = 0;  // under `report`
   ParallelFor(rollouts, 1, [&](int64_t lo, int64_t hi) {
     for (int64_t i = lo; i < hi; ++i) {
       out.seeds[i] = source.Seed(seed, static_cast<int>(i));

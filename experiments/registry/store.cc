@@ -15,10 +15,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void WriteText(const std::string& path, const std::string& text) {
-  WriteAtomically(path, [&](const std::string& tmp) { std::ofstream(tmp) << text; });
-}
-
 nlohmann::json ReadJson(const std::string& path) {
   std::ifstream in(path);
   if (!in) return nullptr;
@@ -49,7 +45,7 @@ void Link(const std::string& target, const std::string& link) {
 void WriteResults(const Experiment& e, const Plan& plan, const RunReport& report, const std::string& store) {
   const fs::path root = fs::path(store) / e.name;
   fs::create_directories(root);
-  WriteText((root / "config.ini").string(), e.resolved_ini);
+  WriteTextAtomically((root / "config.ini").string(), e.resolved_ini);
   nlohmann::json cells = nlohmann::json::array();
   for (const Cell& c : plan.cells) {
     const Stage &train = plan.stages[c.train], &eval = plan.stages[c.eval];
@@ -93,7 +89,7 @@ void WriteResults(const Experiment& e, const Plan& plan, const RunReport& report
       Link(StageDir(store, train), (dir / "train").string());
       Link(StageDir(store, eval), (dir / "eval").string());
     }
-    WriteText((dir / "result.json").string(), result.dump(2) + "\n");
+    WriteTextAtomically((dir / "result.json").string(), result.dump(2) + "\n");
     cells.push_back(j);
   }
   nlohmann::json analysis;
@@ -115,7 +111,7 @@ void WriteResults(const Experiment& e, const Plan& plan, const RunReport& report
                                 {"skipped", report.skipped},
                                 {"analysis", analysis},
                                 {"cells", cells}};
-  WriteText((root / "experiment.json").string(), index.dump(2) + "\n");
+  WriteTextAtomically((root / "experiment.json").string(), index.dump(2) + "\n");
 }
 
 std::vector<std::string> ListExperiments(const std::string& store) {

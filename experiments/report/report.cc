@@ -376,10 +376,6 @@ std::string AnalysisSection(const json& analysis, std::string* html) {
   return md + "\n";
 }
 
-void WriteText(const std::string& path, const std::string& text) {
-  WriteAtomically(path, [&](const std::string& tmp) { std::ofstream(tmp) << text; });
-}
-
 }  // namespace
 
 Interval PairedBootstrap(const std::vector<double>& a, const std::vector<double>& b, int resamples, uint64_t seed) {
@@ -459,9 +455,9 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
       "</body></html>\n";
   w.html = (fs::path(out_dir) / "report.html").string();
   w.csv = (fs::path(out_dir) / "report.csv").string();
-  WriteText(w.html, html);
-  WriteText(w.csv, t.csv);
-  WriteText((fs::path(out_dir) / "report.md").string(), w.markdown);
+  WriteTextAtomically(w.html, html);
+  WriteTextAtomically(w.csv, t.csv);
+  WriteTextAtomically((fs::path(out_dir) / "report.md").string(), w.markdown);
   return w;
 }
 

@@ -7,6 +7,7 @@
 #include <deque>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "core/autodiff/ops.h"
 #include "core/io/safetensors.h"
@@ -158,13 +159,15 @@ TrainData Prepare(const learners::TrainSet& data, const learners::ObservationEnc
   }
   std::vector<double> p, a;
   for (const auto& row : t.encoded.proprio) p.insert(p.end(), row.begin(), row.end());
+  const std::optional<learners::PoseTargets> targets =
+      pose ? std::optional<learners::PoseTargets>(pose->targets()) : std::nullopt;
   for (size_t r = 0; r < t.encoded.index.size(); ++r) {
     const auto [d, s] = t.encoded.index[r];
     const Demo& demo = data.demos[d];
     Action x;
     std::copy_n(&demo.actions[s * kActionDim], kActionDim, x.begin());
-    if (pose)  // where the recorded Δ sent the hand from where it was
-      x = pose->targets().ToTarget(x, {demo.ee_pos[s * 3], demo.ee_pos[s * 3 + 1], demo.ee_pos[s * 3 + 2]},
+    if (targets)  // where the recorded Δ sent the hand from where it was
+      x = targets->ToTarget(x, {demo.ee_pos[s * 3], demo.ee_pos[s * 3 + 1], demo.ee_pos[s * 3 + 2]},
                                    {demo.ee_ori[s * 3], demo.ee_ori[s * 3 + 1], demo.ee_ori[s * 3 + 2]});
     t.actions.push_back(x);
     a.insert(a.end(), x.begin(), x.end());
@@ -315,7 +318,8 @@ namespace {
 // One rollout: a queue of the current chunk's actions, or the temporal ensemble's history.
 class ActPolicy final : public learners::Policy {
  public:
-  explicit ActPolicy(const ActLearner& learner) : l_(learner) {}
+  explicit ActPolicy(const ActLearner& learner)
+      : l_(learner), targets_(learner.settings().pose_targets ? std::optional(learner.pose_targets()) : std::nullopt) {}
   Action Act(const learners::Frame& frame) override {
     const ActConfig& c = l_.settings();
     if (!c.temporal_ensemble) {
@@ -349,7 +353,7 @@ class ActPolicy final : public learners::Policy {
   // A predicted action as the command to send now: a position target becomes the Δ from the
   // hand's current position (clipped to the action range).
   Action Command(const Action& a, const learners::Frame& frame) const {
-    return l_.settings().pose_targets ? l_.pose_targets().ToCommand(a, frame.ee_pos, frame.ee_ori) : a;
+    return targets_ ? targets_->ToCommand(a, frame.ee_pos, frame.ee_ori) : a;
   }
   std::vector<Action> Predict(const learners::Frame& frame) {
     Tensor peaks, subgoal;  // filled only when the policy has the affordance branch
@@ -362,6 +366,7 @@ class ActPolicy final : public learners::Policy {
     return chunk;
   }
   const ActLearner& l_;
+  const std::optional<learners::PoseTargets> targets_;  // read once from the checkpoint's buffer
   learners::Readout readout_;
   std::deque<Action> queue_;
   std::deque<std::vector<Action>> history_;

@@ -1,19 +1,17 @@
 // Frames from demos.
 #include "learners/policy/frame.h"
 
-#include <Eigen/Geometry>
 #include <algorithm>
 
 #include "core/util/check.h"
+#include "learners/policy/pose_targets.h"
 
 namespace g2p::learners {
 
 std::array<double, kProprioDim> Proprio(const Frame& f) {
   std::array<double, kProprioDim> p{};
   auto out = std::copy(f.ee_pos.begin(), f.ee_pos.end(), p.begin());
-  const Eigen::Vector3d w(f.ee_ori[0], f.ee_ori[1], f.ee_ori[2]);
-  const Eigen::Matrix3d r =
-      w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w / w.norm()).toRotationMatrix() : Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d r = HandRotation(f.ee_ori);
   for (int c = 0; c < 2; ++c)
     for (int k = 0; k < 3; ++k) *out++ = r(k, c);
   out = std::copy(f.gripper.begin(), f.gripper.end(), out);

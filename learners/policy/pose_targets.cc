@@ -20,6 +20,8 @@ Eigen::Vector3d Log(const Eigen::Matrix3d& r) {
 
 }  // namespace
 
+Eigen::Matrix3d HandRotation(const std::array<double, 3>& ee_ori) { return Exp({ee_ori[0], ee_ori[1], ee_ori[2]}); }
+
 Eigen::Matrix3d PoseTargets::ChordalMean(const std::vector<Eigen::Matrix3d>& rotations) {
   Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
   for (const auto& r : rotations) sum += r;
@@ -28,10 +30,6 @@ Eigen::Matrix3d PoseTargets::ChordalMean(const std::vector<Eigen::Matrix3d>& rot
   Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
   d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;  // a rotation, not a reflection
   return svd.matrixU() * d * svd.matrixV().transpose();
-}
-
-Eigen::Matrix3d PoseTargets::HandRotation(const std::array<double, 3>& ee_ori) {
-  return Exp({ee_ori[0], ee_ori[1], ee_ori[2]});
 }
 
 Eigen::Matrix3d PoseTargets::TargetRotation(const Action& d, const std::array<double, 3>& ee_ori) {

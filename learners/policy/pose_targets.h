@@ -19,6 +19,9 @@
 
 namespace g2p::learners {
 
+// The hand's rotation matrix from the recorded axis-angle ee_ori (proprio's and the targets').
+Eigen::Matrix3d HandRotation(const std::array<double, 3>& ee_ori);
+
 class PoseTargets {
  public:
   PoseTargets() = default;
@@ -26,8 +29,6 @@ class PoseTargets {
 
   // The chordal L2 mean of rotations: the rotation nearest (Frobenius) to their average.
   static Eigen::Matrix3d ChordalMean(const std::vector<Eigen::Matrix3d>& rotations);
-  // The hand's rotation from the recorded axis-angle ee_ori.
-  static Eigen::Matrix3d HandRotation(const std::array<double, 3>& ee_ori);
   // Where a recorded action sent the hand: its target orientation, world frame.
   static Eigen::Matrix3d TargetRotation(const Action& delta, const std::array<double, 3>& ee_ori);
 

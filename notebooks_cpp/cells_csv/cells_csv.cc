@@ -8,18 +8,11 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "notebooks_cpp/store_index.h"
+
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: %s runs/NAME\n", argv[0]);
-    return 2;
-  }
+  const nlohmann::json index = ReadIndexOrExit(argc, argv);
   const std::filesystem::path dir = argv[1];
-  std::ifstream index_file(dir / "experiment.json");
-  const auto index = nlohmann::json::parse(index_file, nullptr, false);
-  if (!index.is_object() || !index.contains("cells")) {
-    std::fprintf(stderr, "%s: no experiment.json with cells (expected a folder of g2p run's store)\n", argv[1]);
-    return 1;
-  }
   std::printf("experiment,task,learner,variant,method,demos,seed,rollout,instance_seed,success,steps\n");
   for (const auto& c : index["cells"]) {
     std::ifstream in(dir / "cells" / c["path"].get<std::string>() / "result.json");
