@@ -23,7 +23,7 @@ g2p_test(data_tests LIBS g2p_data SOURCES
 )
 g2p_test(learners_tests LIBS g2p_learners_whole SOURCES
   learners/affordance_heads_test.cc learners/pretrain_test.cc learners/frame_test.cc learners/conformance_test.cc
-  learners/act_test.cc learners/pose_targets_test.cc
+  learners/act_test.cc learners/pose_targets_test.cc learners/diffusion_test.cc
 )
 # A learner registered by macro from a static library of its own (as a user's learner would be),
 # seen by the registry and by `g2p learners`.
@@ -56,8 +56,14 @@ foreach(check heads_parity onnx_backbone)
   add_test(NAME reference.${check}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/reference_test.sh ${check} $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})
 endforeach()
+# Diffusion Policy's UNet against PyTorch's transcription of the original, weights by name.
+add_executable(unet_parity reference/unet_parity.cc)
+target_link_libraries(unet_parity PRIVATE g2p_learners)
+target_include_directories(unet_parity PRIVATE ${PROJECT_SOURCE_DIR})
+add_test(NAME reference.unet_parity
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/reference_test.sh unet_parity $<TARGET_FILE:unet_parity> ${PROJECT_SOURCE_DIR})
 # The command-line tests exit 77 when a check was skipped (tests/experiments/lib.sh): ctest then
 # reports the test as skipped, never as passed.
 set_tests_properties(cli.exit_codes_and_messages registry.run_resume_fail_report kitchen.play_recordings gameplay.extract_labels tasks.demos_and_eval
-                     affordance.features_pretrain_eval reference.heads_parity reference.onnx_backbone
+                     affordance.features_pretrain_eval reference.heads_parity reference.onnx_backbone reference.unet_parity
                      PROPERTIES SKIP_RETURN_CODE 77)

@@ -24,12 +24,12 @@ void Module::RegisterModule(const std::string& name, Module* child) {
 
 void Module::Collect(const std::string& prefix, std::vector<std::pair<std::string, Var>>& out) const {
   for (const auto& [name, p] : params_) out.emplace_back(prefix + name, p);
-  for (const auto& [name, child] : children_) child->Collect(prefix + name + ".", out);
+  for (const auto& [name, child] : children_) child->Collect(prefix + (name.empty() ? "" : name + "."), out);
 }
 
 void Module::CollectBuffers(const std::string& prefix, std::vector<std::pair<std::string, Tensor>>& out) const {
   for (const auto& [name, b] : buffers_) out.emplace_back(prefix + name, b);
-  for (const auto& [name, child] : children_) child->CollectBuffers(prefix + name + ".", out);
+  for (const auto& [name, child] : children_) child->CollectBuffers(prefix + (name.empty() ? "" : name + "."), out);
 }
 
 std::vector<std::pair<std::string, Tensor>> Module::NamedBuffers() const {

@@ -47,6 +47,8 @@ class Module {
   // Returns a handle on the buffer's storage (tensors share storage): keep it as a member and
   // write into it (normaliser fits, EMA updates); loading copies into the same storage.
   Tensor RegisterBuffer(const std::string& name, Tensor init);
+  // A child registered under "" shares its parent's names (a wrapper that is not a level of the
+  // state dict, as a PyTorch module whose layers are attributes of its parent).
   void RegisterModule(const std::string& name, Module* child);
 
  private:

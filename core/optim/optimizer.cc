@@ -174,6 +174,15 @@ Ema::Ema(const std::vector<Var>& params, Options options) : o_(options) {
   for (const auto& p : params) shadow_.push_back(p.value().Clone());
 }
 
+Ema::Ema(const std::vector<Var>& params, std::vector<Tensor> averaged, Options options)
+    : o_(options), shadow_(std::move(averaged)) {
+  G2P_CHECK(params.size() == shadow_.size(), params.size(), shadow_.size());
+  for (size_t i = 0; i < params.size(); ++i) {
+    G2P_CHECK(params[i].shape() == shadow_[i].shape(), i, ToString(params[i].shape()), ToString(shadow_[i].shape()));
+    std::copy_n(params[i].value().data(), shadow_[i].numel(), shadow_[i].data());
+  }
+}
+
 double Ema::Decay(int64_t optimization_step) const {
   const int64_t s = std::max<int64_t>(0, optimization_step - o_.update_after_step - 1);
   if (s <= 0) return 0.0;
@@ -188,7 +197,9 @@ void Ema::Update(const std::vector<Var>& params) {
   for (size_t i = 0; i < params.size(); ++i) {
     float* e = shadow_[i].data();
     const float* p = params[i].value().data();
-    for (int64_t j = 0; j < shadow_[i].numel(); ++j) e[j] = d * e[j] + (1.0f - d) * p[j];
+    // ema + (1 − d)·(p − ema): the original's d·ema + (1 − d)·p, with an unchanged (frozen)
+    // parameter's average left exactly as it is rather than drifting by rounding.
+    for (int64_t j = 0; j < shadow_[i].numel(); ++j) e[j] += (1.0f - d) * (p[j] - e[j]);
   }
   ++step_;
 }

@@ -111,7 +111,15 @@ class Ema {
   };
   Ema(const std::vector<Var>& params, Options options);
   explicit Ema(const std::vector<Var>& params) : Ema(params, Options{}) {}
+  // Averages into `averaged` (handles on another model's parameters, which start as copies of
+  // `params`): the averaged model is then saved, loaded and run as any model.
+  Ema(const std::vector<Var>& params, std::vector<Tensor> averaged, Options options);
   void Update(const std::vector<Var>& params);
+  // The update after optimisation step `step` (0-based), for a run resumed at that step.
+  void UpdateAt(const std::vector<Var>& params, int64_t step) {
+    step_ = step;
+    Update(params);
+  }
   double Decay(int64_t optimization_step) const;
   const std::vector<Tensor>& averaged() const { return shadow_; }
   double last_decay() const { return last_decay_; }

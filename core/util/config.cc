@@ -101,6 +101,31 @@ void ConfigSchema::Add(const std::string& name, std::string* field, const std::s
   AddKey(std::move(k));
 }
 
+void ConfigSchema::Add(const std::string& name, std::vector<int64_t>* field, const std::string& help) {
+  Key k{name, "a list of integers (a,b,c)", "", help, {}, {}};
+  k.get = [field] {
+    std::string text;
+    for (size_t i = 0; i < field->size(); ++i) text += (i ? "," : "") + std::to_string((*field)[i]);
+    return text;
+  };
+  k.set = [field, name](const std::string& text) {
+    std::vector<int64_t> values;
+    std::istringstream in(text);
+    for (std::string item; std::getline(in, item, ',');) {
+      item.erase(0, item.find_first_not_of(' '));
+      item.erase(item.find_last_not_of(' ') + 1);
+      int64_t v = 0;
+      if (!ParseNumber(item, &v))
+        throw Error(Str("key '", name, "' expects a list of integers (a,b,c), got '", text, "'"));
+      values.push_back(v);
+    }
+    if (values.empty()) throw Error(Str("key '", name, "' expects a list of integers (a,b,c), got '", text, "'"));
+    *field = std::move(values);
+  };
+  k.default_value = k.get();
+  AddKey(std::move(k));
+}
+
 const ConfigSchema::Key* ConfigSchema::Find(const std::string& name) const {
   for (const Key& k : keys_)
     if (k.name == name) return &k;

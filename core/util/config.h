@@ -37,6 +37,8 @@ class ConfigSchema {
   void Add(const std::string& name, uint64_t* field, const std::string& help);
   void Add(const std::string& name, double* field, const std::string& help);
   void Add(const std::string& name, std::string* field, const std::string& help);
+  // A list of integers written "64,128,256" (no spaces needed; an empty list is refused).
+  void Add(const std::string& name, std::vector<int64_t>* field, const std::string& help);
 
   // `where` names the origin in errors ("experiments/configs/quick.ini:7", "--set").
   void Set(const std::string& name, const std::string& value, const std::string& where = "");

@@ -2,42 +2,22 @@
 #include "learners/act/act.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <deque>
-#include <filesystem>
-#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "core/autodiff/ops.h"
 #include "core/io/safetensors.h"
-#include "core/io/step_log.h"
 #include "core/nn/checkpoint.h"
 #include "core/optim/optimizer.h"
 #include "core/random/rng.h"
 #include "core/util/check.h"
-#include "core/util/hash.h"
+#include "learners/policy/demo_rows.h"
+#include "learners/policy/training_loop.h"
 
 namespace g2p::act {
 namespace {
-
-namespace fs = std::filesystem;
-using learners::EncodedDemos;
 using learners::kProprioDim;
-
-// Demos by content (actions, proprio, images), so a resumed run checks it sees the same data.
-std::string DemosHash(const learners::TrainSet& data) {
-  uint64_t h = kFnvOffset;
-  for (const Demo& d : data.demos) {
-    h = HashBytes(d.actions.data(), d.actions.size() * sizeof(double), h);
-    h = HashBytes(d.ee_pos.data(), d.ee_pos.size() * sizeof(double), h);
-    h = HashBytes(d.joint_states.data(), d.joint_states.size() * sizeof(double), h);
-    h = HashBytes(d.agentview_rgb.data(), d.agentview_rgb.size(), h);
-    h = HashBytes(d.eye_in_hand_rgb.data(), d.eye_in_hand_rgb.size(), h);
-  }
-  return Hex64(Fnv1a64(data.instruction, h));
-}
-
 }  // namespace
 
 void ActConfig::Register(ConfigSchema& s) {
@@ -140,45 +120,7 @@ void ActLearner::Build(uint64_t seed) {
 
 namespace {
 
-// What one training run needs besides the learner: the encoded demos and the batches drawn from them.
-struct TrainData {
-  EncodedDemos encoded;
-  std::vector<Action> actions;  // per row
-  std::vector<int64_t> last_row;  // per row: the last row of its demo
-};
-
-TrainData Prepare(const learners::TrainSet& data, const learners::ObservationEncoder& encoder, bool full,
-                  const learners::PoseReference* pose, learners::Normalizer& proprio, learners::Normalizer& action,
-                  learners::Normalizer* state) {
-  TrainData t;
-  t.encoded = learners::EncodeDemos(data, encoder, full, state != nullptr);
-  if (state) {
-    std::vector<double> rows;
-    for (const auto& row : t.encoded.privileged_state) rows.insert(rows.end(), row.begin(), row.end());
-    state->Fit(rows, 1e-3);
-  }
-  std::vector<double> p, a;
-  for (const auto& row : t.encoded.proprio) p.insert(p.end(), row.begin(), row.end());
-  const std::optional<learners::PoseTargets> targets =
-      pose ? std::optional<learners::PoseTargets>(pose->targets()) : std::nullopt;
-  for (size_t r = 0; r < t.encoded.index.size(); ++r) {
-    const auto [d, s] = t.encoded.index[r];
-    const Demo& demo = data.demos[d];
-    Action x;
-    std::copy_n(&demo.actions[s * kActionDim], kActionDim, x.begin());
-    if (targets)  // where the recorded Δ sent the hand from where it was
-      x = targets->ToTarget(x, {demo.ee_pos[s * 3], demo.ee_pos[s * 3 + 1], demo.ee_pos[s * 3 + 2]},
-                                   {demo.ee_ori[s * 3], demo.ee_ori[s * 3 + 1], demo.ee_ori[s * 3 + 2]});
-    t.actions.push_back(x);
-    a.insert(a.end(), x.begin(), x.end());
-    t.last_row.push_back(t.encoded.first_row[d] + demo.steps - 1);
-  }
-  proprio.Fit(p, 1e-2);
-  action.Fit(a, 1e-2);
-  return t;
-}
-
-ActBatch MakeBatch(const TrainData& t, const std::vector<int64_t>& rows, int64_t chunk, bool full,
+ActBatch MakeBatch(const learners::DemoRows& t, const std::vector<int64_t>& rows, int64_t chunk, bool full,
                    const learners::Normalizer& proprio, const learners::Normalizer& action,
                    const learners::Normalizer* state) {
   const int64_t n = static_cast<int64_t>(rows.size());
@@ -200,8 +142,8 @@ ActBatch MakeBatch(const TrainData& t, const std::vector<int64_t>& rows, int64_t
     const int64_t r = rows[i];
     proprio.Normalize(t.encoded.proprio[r].data(), b.proprio.data() + i * kProprioDim);
     for (int64_t k = 0; k < chunk; ++k) {
-      const bool past = r + k > t.last_row[r];  // beyond the demo's end: its last action, padded
-      action.Normalize(t.actions[past ? t.last_row[r] : r + k].data(), b.actions.data() + (i * chunk + k) * kActionDim);
+      const bool past = r + k > t.demo_last[r];  // beyond the demo's end: its last action, padded
+      action.Normalize(t.actions[t.Offset(r, k)].data(), b.actions.data() + (i * chunk + k) * kActionDim);
       b.action_pad.data()[i * chunk + k] = past ? 1.0f : 0.0f;
     }
   }
@@ -219,68 +161,31 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
   Build(o.seed);
   const bool affordance = model_->injection() != nullptr, full = affordance || model_->shape().keypoints > 0;
   if (pose_reference_) pose_reference_->Fit(data.demos);
-  const TrainData t = Prepare(data, *encoder_, full, pose_reference_.get(), *proprio_norm_, *action_norm_, state_norm_.get());
+  const learners::DemoRows t =
+      learners::MakeDemoRows(data, *encoder_, full, pose_reference_.get(), state_norm_ != nullptr);
+  proprio_norm_->Fit(t.ProprioMatrix(), 1e-2);
+  action_norm_->Fit(t.ActionMatrix(), 1e-2);
+  if (state_norm_) state_norm_->Fit(t.StateMatrix(), 1e-3);
   if (config_.method == "ours") LoadModule(model_->injection()->heads(), config_.affordance_checkpoint);
-  // Two parameter groups: the policy, and the affordance heads at a lower rate (or none: frozen).
-  std::vector<Var> policy, heads;
-  const std::vector<Var> head_params = affordance ? model_->injection()->heads().Parameters() : std::vector<Var>{};
-  for (const Var& p : model_->Parameters())
-    (std::find_if(head_params.begin(), head_params.end(), [&](const Var& h) { return h.node() == p.node(); }) !=
-             head_params.end()
-         ? heads
-         : policy)
-        .push_back(p);
-  std::vector<ParamGroup> groups = {{"policy", policy, config_.lr, config_.weight_decay}};
-  if (!heads.empty() && !config_.affordance_freeze)
-    groups.push_back({"affordance", heads, config_.lr * config_.affordance_lr_scale, config_.weight_decay});
-  AdamW opt(groups);
-  const Schedule schedule{Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps};
-
-  CheckpointInfo info{name(), schema_.Canonical() + "seed=" + std::to_string(o.seed) + "\ndemos_content_hash=" +
-                                  DemosHash(data) + "\n",
-                      "", 0, {}};
-  const std::string last = (fs::path(o.out_dir) / "last.safetensors").string();
-  fs::create_directories(o.out_dir);
-  const auto resumed = ResumeSameRun(last, *state_, &opt, info);
-  const int64_t start = resumed ? resumed->step : 0;
-  std::ofstream log = OpenStepLog((fs::path(o.out_dir) / "train.jsonl").string(), start);
-  const int64_t rows = static_cast<int64_t>(t.actions.size());
+  AdamW opt(learners::PolicyAndHeadGroups(*model_, affordance ? &model_->injection()->heads() : nullptr, config_.lr,
+                                          config_.weight_decay, config_.affordance_lr_scale,
+                                          config_.affordance_freeze));
+  const learners::TrainingRun run{name(), config_.steps, config_.batch, config_.save_every, config_.grad_clip,
+                                  {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
+  const CheckpointInfo info{name(), schema_.Canonical() + "seed=" + std::to_string(o.seed) + "\ndemos_content_hash=" +
+                                        learners::DemosContentHash(data) + "\n",
+                            "", 0, {}};
   model_->Train(true);
-  const auto t0 = std::chrono::steady_clock::now();
-  learners::TrainProgress p;
-  p.steps = config_.steps;
-  for (int64_t step = start; step < config_.steps; ++step) {
+  learners::RunTraining(run, o, *state_, opt, model_->Parameters(), info, [&](int64_t step) {
     Rng draw(o.seed, 1000 + static_cast<uint64_t>(step)), dropout(o.seed, 2000 + static_cast<uint64_t>(step));
     std::vector<int64_t> batch_rows(config_.batch);
-    for (auto& r : batch_rows) r = draw.Integer(0, rows);
+    for (auto& r : batch_rows) r = draw.Integer(0, t.size());
     const ActBatch b = MakeBatch(t, batch_rows, config_.chunk, full, *proprio_norm_, *action_norm_, state_norm_.get());
     Tensor noise = Tensor::Empty({config_.batch, config_.latent});
     Rng(o.seed, 3000 + static_cast<uint64_t>(step)).FillNormal(noise, 0.0, 1.0);
     const ActLoss loss = ActLossOf((*model_)(b, noise, dropout), b, config_.kl_weight);
-    opt.ZeroGrad();
-    loss.total.Backward();
-    const double norm = ClipGradNorm(model_->Parameters(), config_.grad_clip);
-    p.loss = loss.total.value().data()[0];
-    if (!std::isfinite(p.loss) || !std::isfinite(norm))
-      G2P_FAIL("act training step ", step + 1, ": the ", std::isfinite(p.loss) ? "gradient norm" : "loss", " is ",
-               std::isfinite(p.loss) ? norm : p.loss, " (non-finite demos or a diverging learning rate?)");
-    opt.SetLrFactor(schedule.Factor(step));
-    opt.Step();
-    p.step = step + 1;
-    p.terms = {{"l1", loss.l1.value().data()[0]}, {"kl", loss.kl.value().data()[0]}};
-    p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    p.samples_per_s = (p.step - start) * config_.batch / std::max(1e-9, p.seconds);
-    log << nlohmann::json({{"step", p.step}, {"loss", p.loss}, {"l1", p.terms[0].second}, {"kl", p.terms[1].second},
-                           {"grad_norm", norm}, {"lr_factor", schedule.Factor(step)}})
-               .dump()
-        << "\n"
-        << std::flush;
-    if (p.step % config_.save_every == 0 || p.step == config_.steps) {
-      info.step = p.step;
-      SaveCheckpoint(last, *state_, &opt, info);
-    }
-    if (o.progress) o.progress(p);
-  }
+    return learners::LossValue{loss.total, {{"l1", loss.l1}, {"kl", loss.kl}}};
+  });
   model_->Train(false);
 }
 
@@ -358,11 +263,7 @@ class ActPolicy final : public learners::Policy {
   std::vector<Action> Predict(const learners::Frame& frame) {
     Tensor peaks, subgoal;  // filled only when the policy has the affordance branch
     const std::vector<Action> chunk = l_.PredictChunk(frame, &peaks, &subgoal);
-    readout_ = {};
-    if (peaks.defined())
-      for (int64_t k = 0; k < peaks.size(1); ++k)
-        readout_.peaks.push_back({peaks.data()[k * 3], peaks.data()[k * 3 + 1], peaks.data()[k * 3 + 2]});
-    if (subgoal.defined()) std::copy_n(subgoal.data(), 9, readout_.subgoal.begin());
+    readout_ = learners::ReadoutOf(peaks, subgoal);
     return chunk;
   }
   const ActLearner& l_;

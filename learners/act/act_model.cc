@@ -78,8 +78,8 @@ ActModel::ActModel(const ActShape& s, Rng& rng)
   if (s.keypoints > 0) {
     const char* names[2] = {"encoder_keypoints_policy", "encoder_keypoints_wrist"};
     for (int c = 0; c < 2; ++c) {
-      keypoint_conv_[c] = std::make_unique<nn::Conv2d>(s.channels, s.keypoints, 1, rng);
-      RegisterModule(names[c], keypoint_conv_[c].get());
+      keypoints_[c] = std::make_unique<learners::SpatialKeypoints>(s.channels, s.keypoints, rng);
+      RegisterModule(names[c], keypoints_[c].get());
     }
     keypoint_proj_ = std::make_unique<nn::Linear>(3, s.d_model, rng);  // (x, y, camera)
     RegisterModule("encoder_keypoint_input_proj", keypoint_proj_.get());
@@ -112,8 +112,7 @@ Var ActModel::Latent(const ActBatch& b, const Tensor& noise, Rng& dropout_rng, V
 
 Var ActModel::Keypoints(const Tensor& features, int camera) const {
   const int64_t n = features.size(0), k = shape_.keypoints;
-  const Var maps = (*keypoint_conv_[camera])(Var(features));  // [B, K, 16, 16]
-  const Var xy = Reshape(SpatialSoftArgmax(Reshape(maps, {n * k, kFeatureGrid, kFeatureGrid})), {n, k, 2});
+  const Var xy = (*keypoints_[camera])(Var(features));  // [B, K, 2]
   const Var which = Constant(Tensor::Full({n, k, 1}, static_cast<float>(camera)));
   return (*keypoint_proj_)(Concat(std::vector<Var>{xy, which}, 2));  // [B, K, d]
 }

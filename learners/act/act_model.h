@@ -11,6 +11,7 @@
 
 #include "core/nn/transformer.h"
 #include "learners/affordance/injection.h"
+#include "learners/policy/keypoints.h"
 #include "learners/policy/observation.h"
 
 namespace g2p::act {
@@ -64,7 +65,7 @@ class ActModel final : public Module {
   Var vae_cls_, vae_pos_, encoder_pos_, decoder_queries_;
   nn::Linear vae_state_proj_, vae_action_proj_, vae_latent_out_;
   nn::Linear state_proj_, latent_proj_, image_proj_, action_head_;
-  std::unique_ptr<nn::Conv2d> keypoint_conv_[2];  // policy camera, wrist camera
+  std::unique_ptr<learners::SpatialKeypoints> keypoints_[2];  // policy camera, wrist camera
   std::unique_ptr<nn::Linear> keypoint_proj_, state_token_proj_;
   Var Keypoints(const Tensor& features, int camera) const;  // [B, K, d]
   std::unique_ptr<nn::Linear> affordance_proj_;

@@ -38,10 +38,12 @@ Var AffordanceInjection::Tokens(const Var& features, Var* peaks_out, Var* subgoa
   return tokens.size() == 1 ? tokens[0] : Concat(tokens, 1);
 }
 
-Var AffordanceInjection::Conditioning(const Var& features) const {
+Var AffordanceInjection::Conditioning(const Var& features, Var* peaks_out, Var* subgoal_out) const {
   const int64_t b = features.size(0);
   Var peaks, delta;
   Readout(features, config_.contact ? &peaks : nullptr, config_.subgoal ? &delta : nullptr);
+  if (peaks_out) *peaks_out = peaks;
+  if (subgoal_out) *subgoal_out = delta;
   std::vector<Var> parts;
   if (config_.contact) parts.push_back(Reshape(peaks, {b, 3 * config_.k}));
   if (config_.subgoal) parts.push_back(delta);

@@ -33,8 +33,9 @@ class AffordanceInjection final : public Module {
   // is returned through peaks [B, K, 3] and subgoal [B, 9] when asked (for drawing; left undefined
   // for a part the config switches off).
   Var Tokens(const Var& features, Var* peaks = nullptr, Var* subgoal = nullptr) const;
-  // features [B, C, 16, 16] → [B, config.conditioning_dim()].
-  Var Conditioning(const Var& features) const;
+  // features [B, C, 16, 16] → [B, config.conditioning_dim()]; the readout through peaks and
+  // subgoal as Tokens gives it.
+  Var Conditioning(const Var& features, Var* peaks = nullptr, Var* subgoal = nullptr) const;
   // The readout itself, for drawing: peaks [B, K, 3] (u, v, s) and δ [B, 9].
   void Readout(const Var& features, Var* peaks, Var* subgoal) const;
   AffordanceHeads& heads() { return heads_; }

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/io/demos.h"
+#include "core/tensor/tensor.h"
 #include "core/util/config.h"
 #include "core/util/registry.h"
 #include "learners/policy/frame.h"
@@ -32,6 +33,10 @@ struct Readout {
   std::vector<std::array<float, 3>> peaks;
   std::array<float, 9> subgoal{};
 };
+
+// The readout of one prediction from its tensors (peaks [1, K, 3], subgoal [1, 9]; either may be
+// undefined: no affordance branch, or a part switched off).
+Readout ReadoutOf(const Tensor& peaks, const Tensor& subgoal);
 
 class Policy {
  public:

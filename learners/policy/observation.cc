@@ -1,6 +1,7 @@
 // Backbone features, token pooling, normalisers and the encoded training set.
 #include "learners/policy/observation.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/autodiff/ops.h"
@@ -56,6 +57,20 @@ void Normalizer::Fit(const std::vector<double>& rows, double min_std) {
     for (int64_t i = 0; i < n; ++i) sq += (rows[i * d + k] - mean) * (rows[i * d + k] - mean);
     mean_.data()[k] = static_cast<float>(mean);
     std_.data()[k] = static_cast<float>(std::max(min_std, std::sqrt(sq / n)));
+  }
+}
+
+void Normalizer::FitRange(const std::vector<double>& rows, double min_half_range) {
+  const int64_t d = dim(), n = static_cast<int64_t>(rows.size()) / d;
+  G2P_CHECK(n > 0 && static_cast<int64_t>(rows.size()) == n * d, rows.size(), d);
+  for (int64_t k = 0; k < d; ++k) {
+    double lo = rows[k], hi = rows[k];
+    for (int64_t i = 1; i < n; ++i) {
+      lo = std::min(lo, rows[i * d + k]);
+      hi = std::max(hi, rows[i * d + k]);
+    }
+    mean_.data()[k] = static_cast<float>((lo + hi) / 2);
+    std_.data()[k] = static_cast<float>(std::max(min_half_range, (hi - lo) / 2));
   }
 }
 

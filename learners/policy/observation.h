@@ -42,6 +42,9 @@ class Normalizer final : public Module {
  public:
   explicit Normalizer(int64_t dim);
   void Fit(const std::vector<double>& rows, double min_std);  // rows: n × dim
+  // Min–max to [−1, 1] instead (Diffusion Policy's action normaliser, whose sampler clips to
+  // that range): mean = the range's centre, std = its half-width, floored at min_half_range.
+  void FitRange(const std::vector<double>& rows, double min_half_range);
   void Normalize(const double* x, float* y) const;             // one row
   void Unnormalize(const float* y, double* x) const;
   int64_t dim() const { return mean_.numel(); }

@@ -230,6 +230,31 @@ std::vector<Case> Cases() {
        [](const In& x) {
          return ConvTranspose1d(x[0], x[1], x[2], 2, 1, 1, 1);
        }},
+      // The 1-D UNet of Diffusion Policy: its same-length k=5 conv, GroupNorm over [N, C, T], the
+      // Upsample1d transposed conv (k 4, stride 2, padding 1) and FiLM (Mish → Linear → scale and
+      // shift per channel).
+      {"conv1d_same_k5",
+       {{2, 3, 8}, {4, 3, 5}, {4}},
+       [](const In& x) {
+         return Conv1d(x[0], x[1], x[2], 1, 2);
+       }},
+      {"group_norm_1d",
+       {{2, 8, 5}, {8}, {8}},
+       [](const In& x) {
+         return GroupNorm(x[0], 4, x[1], x[2], 1e-5);
+       }},
+      {"conv_transpose1d_upsample",
+       {{2, 4, 4}, {4, 4, 4}, {4}},
+       [](const In& x) {
+         return ConvTranspose1d(x[0], x[1], x[2], 2, 1, 0, 1);
+       }},
+      {"film",
+       {{2, 3, 5}, {2, 4}, {6, 4}, {6}},
+       [](const In& x) {
+         const Var64 embed = Linear(Mish(x[1]), x[2], x[3]);  // [N, 2C]
+         const Var64 scale = Reshape(Slice(embed, 1, 0, 3), {2, 3, 1}), shift = Reshape(Slice(embed, 1, 3, 6), {2, 3, 1});
+         return scale * x[0] + shift;
+       }},
       {"upsample_bilinear2x",
        {{2, 2, 3, 4}},
        [](const In& x) {

@@ -85,6 +85,21 @@ TEST(ConfigSchema, RefusesUnknownKeysAndBadValuesNamingWhere) {
   EXPECT_EQ(o.steps, 100) << "a refused value leaves the field as it was";
 }
 
+TEST(ConfigSchema, ListsOfIntegersRoundTripAndBadItemsAreRefused) {
+  std::vector<int64_t> dims = {64, 128, 256};
+  ConfigSchema s("diffusion");
+  s.Add("down_dims", &dims, "UNet widths");
+  EXPECT_EQ(s.keys()[0].default_value, "64,128,256");
+  s.Set("down_dims", "32, 64");
+  EXPECT_EQ(dims, (std::vector<int64_t>{32, 64}));
+  EXPECT_EQ(s.Get("down_dims"), "32,64");
+  EXPECT_EQ(ErrorOf([&] { s.Set("down_dims", "32,x", "--set"); }),
+            "--set: diffusion key 'down_dims' expects a list of integers (a,b,c), got '32,x'");
+  EXPECT_EQ(ErrorOf([&] { s.Set("down_dims", ""); }),
+            "diffusion key 'down_dims' expects a list of integers (a,b,c), got ''");
+  EXPECT_EQ(dims, (std::vector<int64_t>{32, 64})) << "a refused value leaves the field as it was";
+}
+
 TEST(ConfigSchema, CanonicalTextIsSortedAndItsDifferencesNamed) {
   Options a, b;
   b.lr = 0.5;

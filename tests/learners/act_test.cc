@@ -1,6 +1,5 @@
-// ACT beyond the conformance suite: the behaviour-cloning loss reaches the affordance heads
-// through the readout (their weights move under ours and scratch, not when frozen); method
-// checks; exact resumption of a killed training run.
+// ACT beyond the conformance suite (which holds the methods, resumption and checkpoints of every
+// learner): the privileged-state diagnostic and pose targets.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -40,78 +39,6 @@ std::unique_ptr<ActLearner> Small(const std::string& method, int64_t steps = 6) 
     l->config().Set(k, v);
   return l;
 }
-
-// Pre-trained heads for method ours: any heads checkpoint of the embedded backbone's width.
-std::string HeadsCheckpoint() {
-  Rng rng(42);
-  affordance::AffordanceHeads heads(kEmbeddedChannels, rng);
-  const std::string path = Temp("heads.safetensors");
-  SaveModule(heads, path);
-  return path;
-}
-
-std::map<std::string, Tensor> Heads(ActLearner& l) {
-  return l.model().injection()->heads().State();
-}
-
-bool Same(const std::map<std::string, Tensor>& a, const std::map<std::string, Tensor>& b) {
-  for (const auto& [k, v] : a)
-    if (v.ToVector() != b.at(k).ToVector()) return false;
-  return true;
-}
-
-TEST(Act, BehaviourCloningFineTunesTheHeadsUnlessFrozen) {
-  const std::string ckpt = HeadsCheckpoint();
-  const auto pretrained = LoadSafetensors(ckpt).tensors;
-  for (const bool freeze : {false, true}) {
-    auto l = Small("ours");
-    l->config().Set("affordance.checkpoint", ckpt);
-    l->config().Set("affordance.freeze", freeze ? "true" : "false");
-    l->Train(TinySet(), {Temp(freeze ? "frozen" : "ours"), 0, {}});
-    EXPECT_EQ(Same(Heads(*l), pretrained), freeze) << (freeze ? "frozen heads moved" : "ours left the heads as loaded");
-  }
-  // Scratch: the heads start random and move; with their learning rate at 0 they do not.
-  std::map<std::string, Tensor> moved, still;
-  for (const char* scale : {"0.1", "0"}) {
-    auto l = Small("scratch");
-    l->config().Set("affordance.lr_scale", scale);
-    l->Train(TinySet(), {Temp(std::string("scratch") + scale), 0, {}});
-    (std::string(scale) == "0" ? still : moved) = Heads(*l);
-  }
-  EXPECT_FALSE(Same(moved, still));
-}
-
-TEST(Act, OursWithoutPretrainedHeadsIsRefused) {
-  auto l = Small("ours");
-  EXPECT_EQ(testing::ErrorOf([&] { l->Train(TinySet(), {Temp("none"), 0, {}}); }),
-            "act method 'ours' needs affordance.checkpoint (pre-trained heads from g2p pretrain)");
-  EXPECT_NE(testing::ErrorOf([&] { l->config().Set("method", "ourz"); l->Train(TinySet(), {Temp("x"), 0, {}}); })
-                .find("did you mean 'ours'"),
-            std::string::npos);
-}
-
-TEST(Act, AKilledRunResumesBitForBit) {
-  const learners::TrainSet s = TinySet();
-  auto straight = Small("target_only", 9);
-  straight->Train(s, {Temp("straight"), 2, {}});
-  auto killed = Small("target_only", 9);
-  learners::TrainOptions o{Temp("killed"), 2, [](const learners::TrainProgress& p) {
-                             if (p.step == 7) throw std::runtime_error("killed");  // last checkpoint at 6
-                           }};
-  EXPECT_THROW(killed->Train(s, o), std::runtime_error);
-  auto resumed = Small("target_only", 9);
-  resumed->Train(s, {Temp("killed"), 2, {}});
-  const auto a = LoadSafetensors(Temp("straight") + "/last.safetensors").tensors;
-  const auto b = LoadSafetensors(Temp("killed") + "/last.safetensors").tensors;
-  ASSERT_EQ(a.size(), b.size());
-  for (const auto& [k, v] : a) EXPECT_EQ(v.ToVector(), b.at(k).ToVector()) << k;
-  // Another run into the same directory is refused, naming what differs.
-  auto other = Small("target_only", 9);
-  other->config().Set("lr", "0.5");
-  const std::string e = testing::ErrorOf([&] { other->Train(s, {Temp("killed"), 2, {}}); });
-  EXPECT_NE(e.find("lr: 0.5 here, 0.0002 there"), std::string::npos) << e;
-}
-
 
 TEST(Act, ThePrivilegedStateDiagnosticTrainsAndActsOnStates) {
   auto l = Small("target_only", 4);

@@ -14,6 +14,8 @@
 #include "core/nn/layers.h"
 #include "core/parallel/parallel.h"
 #include "core/random/rng.h"
+#include "core/backbone/backbone.h"
+#include "learners/affordance/heads.h"
 #include "learners/policy/learner.h"
 #include "tests/testing/demos.h"
 #include "tests/testing/errors.h"
@@ -47,7 +49,7 @@ std::unique_ptr<Learner> Small(const std::string& name, int64_t steps = 40) {
   c.Set("batch", "8");
   for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{
            {"d_model", "32"}, {"feedforward", "64"}, {"heads", "4"}, {"encoder_layers", "1"}, {"warmup", "5"},
-           {"save_every", "1000"}, {"lr", "1e-3"}, {"dropout", "0"}})
+           {"save_every", "1000"}, {"lr", "1e-3"}, {"dropout", "0"}, {"down_dims", "32,64"}})
     if (c.Has(key)) c.Set(key, value);
   return l;
 }
@@ -61,20 +63,23 @@ std::vector<Action> Rollout(const Learner& l, uint64_t seed, const TrainSet& s, 
 
 class Conformance : public ::testing::TestWithParam<std::string> {};
 
+// 150 steps, and the last ten's mean below 0.8 of the first ten's: a denoising loss (Diffusion
+// Policy's ε-prediction, a flow-matching velocity) has a floor far above zero and falls slower
+// than a regression's, so the bar is the one both kinds clear.
 TEST_P(Conformance, TrainsAndTheLossFalls) {
-  auto l = Small(GetParam(), 60);
+  auto l = Small(GetParam(), 150);
   std::vector<double> losses;
   TrainOptions o;
   o.out_dir = Temp(GetParam() + "_falls");
   o.progress = [&](const TrainProgress& p) { losses.push_back(p.loss); };
   l->Train(TinySet(), o);
-  ASSERT_EQ(losses.size(), 60u);
+  ASSERT_EQ(losses.size(), 150u);
   const auto mean = [&](size_t a, size_t b) {
     double s = 0;
     for (size_t i = a; i < b; ++i) s += losses[i];
     return s / (b - a);
   };
-  EXPECT_LT(mean(50, 60), 0.7 * mean(0, 10)) << GetParam();
+  EXPECT_LT(mean(140, 150), 0.8 * mean(0, 10)) << GetParam();
 }
 
 TEST_P(Conformance, SaveLoadGivesBitIdenticalActions) {
@@ -136,6 +141,89 @@ TEST_P(Conformance, ANewPolicyPerRolloutMakesRolloutsIdentical) {
   const auto first = Rollout(*l, 4, s, 14);
   EXPECT_EQ(first, Rollout(*l, 4, s, 14));
   EXPECT_FALSE(first.empty());
+}
+
+// Resuming: a run killed after its checkpoint at step 6 and rerun into the same directory ends
+// with the same weights and optimiser state, bit for bit, as a run never killed; another
+// configuration in that directory is refused, naming the key that differs.
+TEST_P(Conformance, AKilledRunResumesBitForBit) {
+  const TrainSet s = TinySet();
+  const auto run = [&](const std::string& dir, const std::function<void(const TrainProgress&)>& progress) {
+    auto l = Small(GetParam(), 9);
+    l->config().Set("save_every", "3");
+    l->Train(s, {Temp(GetParam() + dir), 2, progress});
+  };
+  run("_straight", {});
+  EXPECT_THROW(run("_killed",
+                   [](const TrainProgress& p) {
+                     if (p.step == 7) throw std::runtime_error("killed");
+                   }),
+               std::runtime_error);
+  run("_killed", {});
+  const auto a = LoadSafetensors(Temp(GetParam() + "_straight") + "/last.safetensors").tensors;
+  const auto b = LoadSafetensors(Temp(GetParam() + "_killed") + "/last.safetensors").tensors;
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [k, v] : a) EXPECT_EQ(v.ToVector(), b.at(k).ToVector()) << GetParam() << " " << k;
+  auto other = Small(GetParam(), 9);
+  other->config().Set("save_every", "3");
+  other->config().Set("steps", "11");
+  const std::string e = ErrorOf([&] { other->Train(s, {Temp(GetParam() + "_killed"), 2, {}}); });
+  EXPECT_NE(e.find("steps: 11 here, 9 there"), std::string::npos) << e;
+}
+
+// The methods (for a learner that has them): ours starts from the pre-trained heads and
+// fine-tunes them through the behaviour-cloning loss unless frozen; ours without heads is
+// refused. The heads are the checkpoint's tensors under "affordance.heads.".
+std::map<std::string, Tensor> HeadTensors(const Learner& l, const std::string& path) {
+  l.Save(path);
+  std::map<std::string, Tensor> heads;
+  for (const auto& [name, t] : LoadSafetensors(path).tensors) {
+    const size_t at = name.find("affordance.heads.");
+    if (at != std::string::npos) heads[name.substr(at + std::string("affordance.heads.").size())] = t;
+  }
+  return heads;
+}
+
+TEST_P(Conformance, OursFineTunesThePretrainedHeadsUnlessFrozen) {
+  if (!MakeLearner(GetParam())->config().Has("method")) GTEST_SKIP() << GetParam() << " has no methods";
+  Rng rng(42);
+  affordance::AffordanceHeads pretrained(g2p::kEmbeddedChannels, rng);
+  const std::string ckpt = Temp("pretrained_heads.safetensors");
+  SaveModule(pretrained, ckpt);
+  const auto loaded = LoadSafetensors(ckpt).tensors;
+  for (const bool freeze : {false, true}) {
+    auto l = Small(GetParam(), 4);
+    l->config().Set("method", "ours");
+    l->config().Set("affordance.checkpoint", ckpt);
+    l->config().Set("affordance.freeze", freeze ? "true" : "false");
+    l->Train(TinySet(), {Temp(GetParam() + (freeze ? "_frozen" : "_ours")), 0, {}});
+    const auto heads = HeadTensors(*l, Temp(GetParam() + "_heads.safetensors"));
+    ASSERT_EQ(heads.size(), loaded.size()) << GetParam();
+    bool same = true;
+    for (const auto& [k, v] : loaded) same = same && v.ToVector() == heads.at(k).ToVector();
+    EXPECT_EQ(same, freeze) << GetParam() << (freeze ? ": frozen heads moved" : ": ours left the heads as loaded");
+  }
+  // Scratch: the heads start random and move, unless their learning rate is 0.
+  std::map<std::string, Tensor> moved, still;
+  for (const char* scale : {"0.1", "0"}) {
+    auto l = Small(GetParam(), 4);
+    l->config().Set("method", "scratch");
+    l->config().Set("affordance.lr_scale", scale);
+    l->Train(TinySet(), {Temp(GetParam() + "_scratch" + scale), 0, {}});
+    (std::string(scale) == "0" ? still : moved) = HeadTensors(*l, Temp(GetParam() + "_heads.safetensors"));
+  }
+  bool same = true;
+  for (const auto& [k, v] : moved) same = same && v.ToVector() == still.at(k).ToVector();
+  EXPECT_FALSE(same) << GetParam() << ": scratch heads did not train";
+  auto l = Small(GetParam(), 4);
+  l->config().Set("method", "ours");
+  const std::string e = ErrorOf([&] { l->Train(TinySet(), {Temp(GetParam() + "_none"), 0, {}}); });
+  EXPECT_NE(e.find("method 'ours' needs affordance.checkpoint"), std::string::npos) << e;
+  EXPECT_NE(ErrorOf([&] {
+              l->config().Set("method", "ourz");
+              l->Train(TinySet(), {Temp(GetParam() + "_x"), 0, {}});
+            }).find("did you mean 'ours'"),
+            std::string::npos);
 }
 
 std::vector<std::string> RegisteredLearners() {

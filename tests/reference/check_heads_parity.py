@@ -2,9 +2,7 @@
 """Issue 6's parity check: PyTorch's re-implementation of the heads of docs/design.md (the one in
 bench_ref/core_workloads.py) writes a checkpoint as safetensors, `g2p affordance predict` loads it,
 and the heatmap logits and sub-goals agree to 1e-4 relative. Usage: check_heads_parity.py G2P SRC TMP"""
-import json
 import os
-import struct
 import subprocess
 import sys
 
@@ -14,23 +12,8 @@ import torch
 g2p, src, tmp = sys.argv[1], sys.argv[2], sys.argv[3]
 sys.path.insert(0, os.path.join(src, "bench_ref"))
 from core_workloads import AffordanceHeads  # noqa: E402
-
-
-def save_safetensors(path, tensors):
-    """The format by hand (8-byte header length, JSON header, raw little-endian buffers)."""
-    header, blobs, offset = {}, [], 0
-    for name, t in tensors.items():
-        data = t.detach().contiguous().numpy().astype("<f4").tobytes()
-        header[name] = {"dtype": "F32", "shape": list(t.shape), "data_offsets": [offset, offset + len(data)]}
-        blobs.append(data)
-        offset += len(data)
-    raw = json.dumps(header).encode()
-    raw += b" " * ((8 - len(raw) % 8) % 8)
-    with open(path, "wb") as f:
-        f.write(struct.pack("<Q", len(raw)))
-        f.write(raw)
-        for b in blobs:
-            f.write(b)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from safetensors_io import save_safetensors  # noqa: E402
 
 
 torch.manual_seed(0)

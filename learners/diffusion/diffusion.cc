@@ -1,0 +1,320 @@
+// The Diffusion Policy learner: configuration, training, checkpoints and the rollout policy.
+#include "learners/diffusion/diffusion.h"
+
+#include <algorithm>
+#include <deque>
+#include <optional>
+
+#include "core/autodiff/ops.h"
+#include "core/io/safetensors.h"
+#include "core/nn/checkpoint.h"
+#include "core/optim/optimizer.h"
+#include "core/random/rng.h"
+#include "core/util/check.h"
+#include "learners/policy/demo_rows.h"
+#include "learners/policy/training_loop.h"
+
+namespace g2p::diffusion {
+namespace {
+using learners::kProprioDim;
+}  // namespace
+
+void DiffusionConfig::Register(ConfigSchema& s) {
+  s.Add("horizon", &horizon, "actions in each sampled sequence (a multiple of 2^(levels-1))");
+  s.Add("n_obs_steps", &n_obs_steps, "frames of observation history the policy is conditioned on");
+  s.Add("n_action_steps", &n_action_steps, "actions executed from the current step before sampling again");
+  s.Add("down_dims", &down_dims, "UNet widths per level (the original's 256,512,1024)");
+  s.Add("step_embed_dim", &step_embed_dim, "diffusion-step embedding width");
+  s.Add("kernel", &kernel, "temporal convolution width");
+  s.Add("groups", &groups, "GroupNorm groups");
+  s.Add("keypoints", &keypoints, "learned spatial-softmax keypoints per camera");
+  s.Add("obs_feature_dim", &obs_feature_dim, "features per camera and frame");
+  s.Add("train_timesteps", &train_timesteps, "diffusion steps of the noise schedule (squaredcos_cap_v2)");
+  s.Add("inference_steps", &inference_steps, "DDIM steps when sampling");
+  s.Add("sampler", &sampler, "ddim (inference_steps) or ddpm (every train_timesteps step)");
+  s.Add("pose_targets", &pose_targets,
+        "predict where each action sends the hand (position, orientation) and command the Δ to it when executed");
+  s.Add("steps", &steps, "optimiser steps");
+  s.Add("batch", &batch, "samples per step");
+  s.Add("warmup", &warmup, "linear warm-up steps before the cosine decay");
+  s.Add("save_every", &save_every, "steps between resumable checkpoints");
+  s.Add("lr", &lr, "peak learning rate of the policy (AdamW)");
+  s.Add("weight_decay", &weight_decay, "AdamW's decoupled weight decay");
+  s.Add("beta1", &beta1, "AdamW's β1");
+  s.Add("beta2", &beta2, "AdamW's β2");
+  s.Add("grad_clip", &grad_clip, "gradient-norm clipping (0: none, as the original)");
+  s.Add("ema", &ema, "act with an exponential moving average of the weights");
+  s.Add("ema_power", &ema_power, "the EMA's decay power: decay = 1 - (1 + step)^-power");
+  s.Add("method", &method, "target_only, scratch or ours");
+  s.Add("affordance.checkpoint", &affordance_checkpoint, "pre-trained heads (g2p pretrain) for method ours");
+  s.Add("affordance.lr_scale", &affordance_lr_scale, "the heads' learning rate as a fraction of the policy's");
+  s.Add("affordance.freeze", &affordance_freeze, "keep the heads fixed instead of fine-tuning them");
+  injection.Register(s, "affordance.");
+  observation.Register(s);
+}
+
+void DiffusionConfig::Validate() const {
+  const auto positive = [](const char* key, int64_t v) {
+    if (v <= 0) G2P_FAIL("diffusion key '", key, "' must be positive, got ", v);
+  };
+  for (const auto& [key, v] : std::vector<std::pair<const char*, int64_t>>{
+           {"horizon", horizon}, {"n_obs_steps", n_obs_steps}, {"steps", steps}, {"batch", batch},
+           {"step_embed_dim", step_embed_dim}, {"kernel", kernel}, {"groups", groups}, {"keypoints", keypoints},
+           {"obs_feature_dim", obs_feature_dim}, {"train_timesteps", train_timesteps}, {"save_every", save_every}})
+    positive(key, v);
+  for (int64_t d : down_dims)
+    if (d <= 0 || d % groups != 0)
+      G2P_FAIL("diffusion key 'down_dims': every width must be a positive multiple of 'groups' (", groups, "), got ", d);
+  if (kernel % 2 == 0) G2P_FAIL("diffusion key 'kernel' must be odd (same-length convolutions), got ", kernel);
+  if (step_embed_dim % 2 != 0 || step_embed_dim < 4)
+    G2P_FAIL("diffusion key 'step_embed_dim' must be even and at least 4, got ", step_embed_dim);
+  const int64_t multiple = int64_t{1} << (down_dims.size() - 1);
+  if (horizon % multiple != 0)
+    G2P_FAIL("diffusion key 'horizon' (", horizon, ") must be a multiple of ", multiple, " for ", down_dims.size(),
+             " UNet levels");
+  if (n_action_steps < 1 || n_obs_steps - 1 + n_action_steps > horizon)
+    G2P_FAIL("diffusion key 'n_action_steps' must be in [1, horizon - n_obs_steps + 1 = ", horizon - n_obs_steps + 1,
+             "], got ", n_action_steps);
+  if (inference_steps < 1 || inference_steps > train_timesteps)
+    G2P_FAIL("diffusion key 'inference_steps' must be in [1, train_timesteps = ", train_timesteps, "], got ",
+             inference_steps);
+  if (sampler != "ddim" && sampler != "ddpm") FailUnknownName("diffusion sampler", sampler, {"ddim", "ddpm"});
+  if (method != "target_only" && method != "scratch" && method != "ours")
+    FailUnknownName("diffusion method", method, {"target_only", "scratch", "ours"});
+  if (method == "ours" && affordance_checkpoint.empty())
+    G2P_FAIL("diffusion method 'ours' needs affordance.checkpoint (pre-trained heads from g2p pretrain)");
+  if (method != "target_only" && injection.tokens() == 0)
+    G2P_FAIL("diffusion method '", method, "' with neither affordance.contact nor affordance.subgoal injects nothing");
+}
+
+DiffusionLearner::DiffusionLearner() {
+  config_.Register(schema_);
+}
+
+DiffusionShape DiffusionLearner::Shape() const {
+  DiffusionShape s;
+  s.channels = encoder_->channels();
+  s.n_obs_steps = config_.n_obs_steps;
+  s.keypoints = config_.keypoints;
+  s.obs_feature_dim = config_.obs_feature_dim;
+  s.unet.input_dim = kActionDim;
+  s.unet.step_embed_dim = config_.step_embed_dim;
+  s.unet.down_dims = config_.down_dims;
+  s.unet.kernel = static_cast<int>(config_.kernel);
+  s.unet.groups = static_cast<int>(config_.groups);
+  s.affordance = config_.method != "target_only";
+  s.injection = config_.injection;
+  return s;
+}
+
+void DiffusionLearner::Build(uint64_t seed) {
+  config_.Validate();
+  encoder_ = std::make_unique<learners::ObservationEncoder>(config_.observation);
+  schedule_ = std::make_unique<NoiseSchedule>(config_.train_timesteps);
+  Rng init(seed, 1);
+  model_ = std::make_unique<DiffusionModel>(Shape(), init);
+  model_->Train(false);
+  proprio_norm_ = std::make_unique<learners::Normalizer>(kProprioDim);
+  action_norm_ = std::make_unique<learners::Normalizer>(kActionDim);
+  state_ = std::make_unique<Container>();
+  state_->Adopt("model", model_.get());
+  state_->Adopt("proprio_normalizer", proprio_norm_.get());
+  state_->Adopt("action_normalizer", action_norm_.get());
+  pose_reference_.reset();
+  if (config_.pose_targets) {
+    pose_reference_ = std::make_unique<learners::PoseReference>();
+    state_->Adopt("pose_reference", pose_reference_.get());
+  }
+}
+
+namespace {
+
+// The frames of a sample whose current step is row r: rows r − (n_obs − 1) … r, clamped to the
+// demo (the original repeats the first frame before a demo's start).
+std::vector<int64_t> ObsRows(const learners::DemoRows& t, const std::vector<int64_t>& rows, int64_t n_obs) {
+  std::vector<int64_t> out;
+  for (int64_t r : rows)
+    for (int64_t i = 0; i < n_obs; ++i) out.push_back(t.Offset(r, i - (n_obs - 1)));
+  return out;
+}
+
+DiffusionBatch MakeBatch(const learners::DemoRows& t, const std::vector<int64_t>& rows, int64_t n_obs, bool affordance,
+                         const learners::Normalizer& proprio) {
+  const int64_t n = static_cast<int64_t>(rows.size());
+  const std::vector<int64_t> obs = ObsRows(t, rows, n_obs);
+  DiffusionBatch b;
+  b.policy_features = GatherRows(t.encoded.policy_features, obs);
+  b.wrist_features = GatherRows(t.encoded.wrist_features, obs);
+  if (affordance) b.current_features = GatherRows(t.encoded.policy_features, rows);
+  b.proprio = Tensor::Empty({n, n_obs * kProprioDim});
+  for (size_t i = 0; i < obs.size(); ++i) proprio.Normalize(t.encoded.proprio[obs[i]].data(), b.proprio.data() + i * kProprioDim);
+  return b;
+}
+
+// The action window of each sample: rows r − (n_obs − 1) … r − (n_obs − 1) + H − 1, clamped to
+// the demo (its last action repeats past the end), min–max normalised. Every row is a sample's
+// current step; the original's pad_after = n_action_steps − 1 leaves a demo's last steps out,
+// but ours end past success, where holding still is part of the lesson.
+Tensor ActionWindows(const learners::DemoRows& t, const std::vector<int64_t>& rows, int64_t n_obs, int64_t horizon,
+                     const learners::Normalizer& action) {
+  const int64_t n = static_cast<int64_t>(rows.size());
+  Tensor a = Tensor::Empty({n, horizon, kActionDim});
+  for (int64_t i = 0; i < n; ++i)
+    for (int64_t k = 0; k < horizon; ++k)
+      action.Normalize(t.actions[t.Offset(rows[i], k - (n_obs - 1))].data(), a.data() + (i * horizon + k) * kActionDim);
+  return a;
+}
+
+}  // namespace
+
+void DiffusionLearner::Train(const learners::TrainSet& data, const learners::TrainOptions& o) {
+  Build(o.seed);
+  const DiffusionShape shape = Shape();
+  // The model that trains; model_ acts, as the EMA of its weights (or their copy).
+  Rng init(o.seed, 1);
+  DiffusionModel trained(shape, init);
+  if (pose_reference_) pose_reference_->Fit(data.demos);
+  const learners::DemoRows t = learners::MakeDemoRows(data, *encoder_, true, pose_reference_.get(), false);
+  proprio_norm_->Fit(t.ProprioMatrix(), 1e-2);
+  action_norm_->FitRange(t.ActionMatrix(), 1e-2);
+  if (config_.method == "ours") LoadModule(trained.injection()->heads(), config_.affordance_checkpoint);
+  AdamW opt(learners::PolicyAndHeadGroups(trained, shape.affordance ? &trained.injection()->heads() : nullptr,
+                                          config_.lr, config_.weight_decay, config_.affordance_lr_scale,
+                                          config_.affordance_freeze),
+            {.beta1 = config_.beta1, .beta2 = config_.beta2});
+  const std::vector<Var> params = trained.Parameters();
+  std::vector<Tensor> acting;
+  for (const Var& p : model_->Parameters()) acting.push_back(p.value());
+  Ema ema(params, acting, {.power = config_.ema_power});
+  Container resumable;  // the policy checkpoint's tensors and the trained weights
+  resumable.Adopt("", state_.get());
+  resumable.Adopt("trained", &trained);
+  const learners::TrainingRun run{name(), config_.steps, config_.batch, config_.save_every, config_.grad_clip,
+                                  {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
+  const CheckpointInfo info{name(), schema_.Canonical() + "seed=" + std::to_string(o.seed) + "\ndemos_content_hash=" +
+                                        learners::DemosContentHash(data) + "\n",
+                            "", 0, {}};
+  trained.Train(true);
+  const int64_t h = config_.horizon, n_obs = config_.n_obs_steps;
+  learners::RunTraining(
+      run, o, resumable, opt, params, info,
+      [&](int64_t step) {
+        Rng draw(o.seed, 1000 + static_cast<uint64_t>(step));
+        std::vector<int64_t> rows(config_.batch), timesteps(config_.batch);
+        for (auto& r : rows) r = draw.Integer(0, t.size());
+        for (auto& k : timesteps) k = draw.Integer(0, config_.train_timesteps);
+        const DiffusionBatch b = MakeBatch(t, rows, n_obs, shape.affordance, *proprio_norm_);
+        const Tensor actions = ActionWindows(t, rows, n_obs, h, *action_norm_);
+        Tensor noise = Tensor::Empty(actions.shape());
+        Rng(o.seed, 3000 + static_cast<uint64_t>(step)).FillNormal(noise, 0.0, 1.0);
+        const Var noisy = Constant(schedule_->AddNoise(actions, noise, timesteps));
+        const Var predicted = trained.PredictNoise(noisy, timesteps, trained.Conditioning(b));
+        const Var mse = Mean(Pow(predicted - Constant(noise), 2.0));
+        return learners::LossValue{mse, {{"mse", mse}}};
+      },
+      // Without the EMA, the update at step 0 (decay 0) copies the trained weights every step.
+      [&](int64_t step) { ema.UpdateAt(params, config_.ema ? step : 0); });
+}
+
+std::vector<Action> DiffusionLearner::PredictSequence(const std::vector<learners::Frame>& frames, Rng& rng, Tensor* peaks,
+                                                      Tensor* subgoal) const {
+  G2P_CHECK(model_ != nullptr, "Diffusion Policy: Train or Load before acting");
+  const int64_t n_obs = config_.n_obs_steps, h = config_.horizon;
+  G2P_CHECK(static_cast<int64_t>(frames.size()) == n_obs, frames.size(), n_obs);
+  const int64_t c = encoder_->channels(), cells = c * kFeatureGrid * kFeatureGrid;
+  DiffusionBatch b;
+  b.policy_features = Tensor::Empty({n_obs, c, kFeatureGrid, kFeatureGrid});
+  b.wrist_features = Tensor::Empty({n_obs, c, kFeatureGrid, kFeatureGrid});
+  b.proprio = Tensor::Empty({1, n_obs * kProprioDim});
+  for (int64_t i = 0; i < n_obs; ++i) {
+    Tensor policy, wrist;
+    encoder_->Encode(frames[i], &policy, &wrist, nullptr);
+    std::copy_n(policy.data(), cells, b.policy_features.data() + i * cells);
+    std::copy_n(wrist.data(), cells, b.wrist_features.data() + i * cells);
+    const auto proprio = learners::Proprio(frames[i]);
+    proprio_norm_->Normalize(proprio.data(), b.proprio.data() + i * kProprioDim);
+  }
+  if (model_->injection()) b.current_features = Slice(Var(b.policy_features), 0, n_obs - 1, n_obs).value().Contiguous();
+  NoGradGuard no_grad;
+  Var p, g;
+  const Var cond = model_->Conditioning(b, peaks ? &p : nullptr, subgoal ? &g : nullptr);  // once per sequence
+  if (peaks && p.defined()) *peaks = p.value();
+  if (subgoal && g.defined()) *subgoal = g.value();
+  Tensor x = Tensor::Empty({1, h, kActionDim});
+  rng.FillNormal(x, 0.0, 1.0);
+  // ε̂ as a contiguous tensor (the UNet's output is a transposed view).
+  const auto epsilon = [&](int64_t step) { return model_->PredictNoise(Var(x), {step}, cond).value().Contiguous(); };
+  if (config_.sampler == "ddim") {
+    const int64_t stride = config_.train_timesteps / config_.inference_steps;
+    for (int64_t step : schedule_->DdimTimesteps(config_.inference_steps))
+      x = schedule_->DdimStep(epsilon(step), step, stride, x);
+  } else {
+    for (int64_t step = config_.train_timesteps - 1; step >= 0; --step)
+      x = schedule_->DdpmStep(epsilon(step), step, x, rng);
+  }
+  std::vector<Action> sequence(h);
+  for (int64_t k = 0; k < h; ++k) action_norm_->Unnormalize(x.data() + k * kActionDim, sequence[k].data());
+  return sequence;
+}
+
+namespace {
+
+// One rollout: the last n_obs_steps frames and the queue of the current sequence's actions.
+class DiffusionPolicy final : public learners::Policy {
+ public:
+  DiffusionPolicy(const DiffusionLearner& learner, uint64_t seed)
+      : l_(learner),
+        targets_(learner.settings().pose_targets ? std::optional(learner.pose_targets()) : std::nullopt),
+        rng_(seed, 7) {}
+  Action Act(const learners::Frame& frame) override {
+    const DiffusionConfig& c = l_.settings();
+    if (history_.empty()) history_.assign(c.n_obs_steps, frame);  // the first frame, repeated
+    history_.pop_front();
+    history_.push_back(frame);
+    if (queue_.empty()) {
+      Tensor peaks, subgoal;
+      const std::vector<Action> seq =
+          l_.PredictSequence({history_.begin(), history_.end()}, rng_, &peaks, &subgoal);
+      readout_ = learners::ReadoutOf(peaks, subgoal);
+      // Executed from the current step, index n_obs − 1 of the sequence.
+      queue_.assign(seq.begin() + (c.n_obs_steps - 1), seq.begin() + (c.n_obs_steps - 1) + c.n_action_steps);
+    }
+    const Action a = queue_.front();
+    queue_.pop_front();
+    return targets_ ? targets_->ToCommand(a, frame.ee_pos, frame.ee_ori) : a;
+  }
+  learners::Readout LastReadout() const override { return readout_; }
+
+ private:
+  const DiffusionLearner& l_;
+  const std::optional<learners::PoseTargets> targets_;
+  Rng rng_;
+  std::deque<learners::Frame> history_;
+  std::deque<Action> queue_;
+  learners::Readout readout_;
+};
+
+}  // namespace
+
+std::unique_ptr<learners::Policy> DiffusionLearner::NewPolicy(uint64_t seed) const {
+  G2P_CHECK(model_ != nullptr, "Diffusion Policy: Train or Load before making a policy");
+  return std::make_unique<DiffusionPolicy>(*this, seed);
+}
+
+void DiffusionLearner::Save(const std::string& path) const {
+  G2P_CHECK(model_ != nullptr, "Diffusion Policy: nothing trained to save");
+  SaveCheckpoint(path, *state_, nullptr, {name(), schema_.Canonical(), "", 0, {}});
+}
+
+void DiffusionLearner::Load(const std::string& path) {
+  const CheckpointInfo info = ReadCheckpointInfo(path);
+  if (info.learner != name()) G2P_FAIL(path, ": a checkpoint of '", info.learner, "', not of '", name(), "'");
+  schema_.SetCanonical(info.config, path);
+  Build(0);
+  LoadCheckpoint(path, *state_, nullptr, name());
+}
+
+G2P_REGISTER_LEARNER("diffusion", DiffusionLearner,
+                     "Diffusion Policy: a conditional 1-D UNet denoising action sequences (Chi et al. 2023)");
+
+}  // namespace g2p::diffusion

@@ -1,0 +1,76 @@
+// The Diffusion Policy learner (Chi et al. 2023; real-stanford/diffusion_policy's
+// DiffusionUnetHybridImagePolicy at a CPU width): configuration by key, the observation history,
+// affordance injection into the FiLM conditioning for the Scratch and Ours methods, ε-prediction
+// training with AdamW, a warm-up cosine schedule and an EMA of the weights (the EMA acts), and
+// the per-rollout policy: every n_action_steps it samples an action sequence by DDIM (or DDPM)
+// from noise and executes it from the current step.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "learners/diffusion/diffusion_model.h"
+#include "learners/diffusion/noise_schedule.h"
+#include "learners/policy/learner.h"
+#include "learners/policy/observation.h"
+#include "learners/policy/pose_targets.h"
+
+namespace g2p::diffusion {
+
+struct DiffusionConfig {
+  // Policy (the original's DDIM image config: horizon 16, 2 observation steps, 8 actions executed).
+  int64_t horizon = 16, n_obs_steps = 2, n_action_steps = 8;
+  std::vector<int64_t> down_dims = {64, 128, 256};  // the original's 256/512/1024, at a CPU scale
+  int64_t step_embed_dim = 128, kernel = 5, groups = 8, keypoints = 16, obs_feature_dim = 64;
+  int64_t train_timesteps = 100, inference_steps = 8;
+  std::string sampler = "ddim";  // or ddpm (all train_timesteps steps)
+  bool pose_targets = true;      // as ACT's (learners/policy/pose_targets.h)
+  // Training (the original's AdamW, cosine schedule with warm-up, EMA power 0.75).
+  int64_t steps = 3000, batch = 64, warmup = 500, save_every = 500;
+  double lr = 1e-4, weight_decay = 1e-6, beta1 = 0.95, beta2 = 0.999, grad_clip = 0.0;
+  bool ema = true;
+  double ema_power = 0.75;
+  // Method, as ACT's.
+  std::string method = "target_only";
+  std::string affordance_checkpoint;
+  double affordance_lr_scale = 0.1;
+  bool affordance_freeze = false;
+  affordance::InjectionConfig injection;
+  learners::ObservationConfig observation;
+
+  void Register(ConfigSchema& s);
+  void Validate() const;  // throws naming the key, its value and the constraint
+};
+
+class DiffusionLearner final : public learners::Learner {
+ public:
+  DiffusionLearner();
+  std::string name() const override { return "diffusion"; }
+  ConfigSchema& config() override { return schema_; }
+  void Train(const learners::TrainSet& data, const learners::TrainOptions& options) override;
+  std::unique_ptr<learners::Policy> NewPolicy(uint64_t seed) const override;
+  void Save(const std::string& path) const override;
+  void Load(const std::string& path) override;
+
+  const DiffusionConfig& settings() const { return config_; }
+  learners::PoseTargets pose_targets() const { return pose_reference_->targets(); }
+  // The horizon's unnormalised actions [H] sampled for the last n_obs_steps frames (oldest
+  // first) from the noise of `rng`; the readout for drawing if asked.
+  std::vector<Action> PredictSequence(const std::vector<learners::Frame>& frames, Rng& rng, Tensor* peaks = nullptr,
+                                      Tensor* subgoal = nullptr) const;
+
+ private:
+  void Build(uint64_t seed);
+  DiffusionShape Shape() const;
+  DiffusionConfig config_;
+  ConfigSchema schema_{"diffusion"};
+  std::unique_ptr<learners::ObservationEncoder> encoder_;
+  std::unique_ptr<NoiseSchedule> schedule_;
+  std::unique_ptr<DiffusionModel> model_;  // the weights that act: the EMA's when ema is on
+  std::unique_ptr<learners::Normalizer> proprio_norm_, action_norm_;
+  std::unique_ptr<learners::PoseReference> pose_reference_;
+  std::unique_ptr<Container> state_;  // what a policy checkpoint holds
+};
+
+}  // namespace g2p::diffusion

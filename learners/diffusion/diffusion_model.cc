@@ -1,0 +1,57 @@
+#include "learners/diffusion/diffusion_model.h"
+
+#include "core/util/check.h"
+#include "learners/policy/observation.h"
+
+namespace g2p::diffusion {
+
+int64_t DiffusionShape::ObsDim() const {
+  return 2 * obs_feature_dim + learners::kProprioDim;
+}
+
+int64_t DiffusionShape::ConditioningDim() const {
+  return n_obs_steps * ObsDim() + (affordance ? injection.conditioning_dim() : 0);
+}
+
+DiffusionModel::DiffusionModel(const DiffusionShape& s, Rng& rng) : shape_(s) {
+  const char* names[2] = {"policy", "wrist"};
+  for (int c = 0; c < 2; ++c) {
+    keypoints_[c] = std::make_unique<learners::SpatialKeypoints>(s.channels, s.keypoints, rng);
+    camera_proj_[c] = std::make_unique<nn::Linear>(2 * s.keypoints + s.channels, s.obs_feature_dim, rng);
+    obs_encoder_.Adopt(std::string(names[c]) + "_keypoints", keypoints_[c].get());
+    obs_encoder_.Adopt(std::string(names[c]) + "_proj", camera_proj_[c].get());
+  }
+  RegisterModule("obs_encoder", &obs_encoder_);
+  if (s.affordance) {
+    injection_ = std::make_unique<affordance::AffordanceInjection>(s.channels, s.injection, rng);
+    RegisterModule("affordance", injection_.get());
+  }
+  UnetShape u = s.unet;
+  u.global_cond_dim = s.ConditioningDim();
+  unet_ = std::make_unique<ConditionalUnet1D>(u, rng);
+  RegisterModule("model", unet_.get());  // the original policy's name for its UNet
+}
+
+Var DiffusionModel::Camera(const Tensor& features, int camera) const {
+  const int64_t n = features.size(0);
+  const Var f(features);
+  const Var kp = Reshape((*keypoints_[camera])(f), {n, 2 * shape_.keypoints});
+  return (*camera_proj_[camera])(Concat(std::vector<Var>{kp, GlobalAvgPool(f)}, 1));
+}
+
+Var DiffusionModel::Conditioning(const DiffusionBatch& b, Var* peaks, Var* subgoal) const {
+  const int64_t n = b.proprio.size(0), steps = shape_.n_obs_steps, d = shape_.obs_feature_dim;
+  G2P_CHECK(b.policy_features.size(0) == n * steps && b.proprio.size(1) == steps * learners::kProprioDim,
+            ToString(b.policy_features.shape()), ToString(b.proprio.shape()), steps);
+  const Var per_step = Concat(std::vector<Var>{Reshape(Camera(b.policy_features, 0), {n, steps, d}),
+                                               Reshape(Camera(b.wrist_features, 1), {n, steps, d}),
+                                               Constant(b.proprio.Reshape({n, steps, learners::kProprioDim}))},
+                              2);
+  std::vector<Var> parts = {Reshape(per_step, {n, steps * shape_.ObsDim()})};
+  if (injection_) {
+    parts.push_back(injection_->Conditioning(Var(b.current_features), peaks, subgoal));
+  }
+  return parts.size() == 1 ? parts[0] : Concat(parts, 1);
+}
+
+}  // namespace g2p::diffusion

@@ -1,0 +1,59 @@
+// Diffusion Policy's network (Chi et al. 2023, the CNN-based variant with observations as global
+// conditioning), over our frozen backbone:
+//   per camera and observation step: learned spatial-softmax keypoints and the mean of the
+//   backbone features → Linear → obs_feature_dim (robomimic's image encoder ends the same way);
+//   c_obs = [camera features, proprio] of the n_obs_steps frames, concatenated;
+//   c = [c_obs, u₁, v₁, s₁, …, u_K, v_K, s_K, δ] with the affordance readout of the current frame
+//   (Scratch, Ours), the paper's FiLM injection;
+//   the conditional UNet predicts the noise ε of a noisy action sequence given c and the step.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "learners/affordance/injection.h"
+#include "learners/diffusion/unet1d.h"
+#include "learners/policy/keypoints.h"
+
+namespace g2p::diffusion {
+
+struct DiffusionShape {
+  int64_t channels = 40, n_obs_steps = 2, keypoints = 16, obs_feature_dim = 64;
+  UnetShape unet;  // its global_cond_dim is set from the rest
+  bool affordance = false;
+  affordance::InjectionConfig injection;
+  int64_t ObsDim() const;  // per observation step
+  int64_t ConditioningDim() const;
+};
+
+// One batch, normalised. B samples of n_obs_steps frames each, frame-major within a sample.
+struct DiffusionBatch {
+  Tensor policy_features, wrist_features;  // [B·n_obs, C, 16, 16]
+  Tensor proprio;                          // [B, n_obs·18]
+  Tensor current_features;                 // [B, C, 16, 16]: the last frame's (affordance)
+};
+
+class DiffusionModel final : public Module {
+ public:
+  DiffusionModel(const DiffusionShape& shape, Rng& rng);
+  // c [B, ConditioningDim()]; the readout it holds through peaks [B, K, 3] and subgoal [B, 9]
+  // when asked (the affordance branch only).
+  Var Conditioning(const DiffusionBatch& batch, Var* peaks = nullptr, Var* subgoal = nullptr) const;
+  // ε̂ for noisy actions [B, H, 7] at one diffusion step per row.
+  Var PredictNoise(const Var& noisy, const std::vector<int64_t>& timesteps, const Var& conditioning) const {
+    return (*unet_)(noisy, timesteps, conditioning);
+  }
+  affordance::AffordanceInjection* injection() { return injection_.get(); }
+  const DiffusionShape& shape() const { return shape_; }
+
+ private:
+  Var Camera(const Tensor& features, int camera) const;  // [B·n_obs, obs_feature_dim]
+  DiffusionShape shape_;
+  std::unique_ptr<learners::SpatialKeypoints> keypoints_[2];
+  std::unique_ptr<nn::Linear> camera_proj_[2];
+  std::unique_ptr<affordance::AffordanceInjection> injection_;
+  std::unique_ptr<ConditionalUnet1D> unet_;
+  Container obs_encoder_;
+};
+
+}  // namespace g2p::diffusion

@@ -1,0 +1,77 @@
+#include "learners/policy/training_loop.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "core/io/step_log.h"
+#include "core/nn/module.h"
+#include "core/util/check.h"
+
+namespace g2p::learners {
+
+namespace fs = std::filesystem;
+
+void RunTraining(const TrainingRun& run, const TrainOptions& o, Module& state, Optimizer& opt,
+                 const std::vector<Var>& params, CheckpointInfo info,
+                 const std::function<LossValue(int64_t)>& loss_at, const std::function<void(int64_t)>& after_step) {
+  const std::string last = (fs::path(o.out_dir) / "last.safetensors").string();
+  fs::create_directories(o.out_dir);
+  const auto resumed = ResumeSameRun(last, state, &opt, info);
+  const int64_t start = resumed ? resumed->step : 0;
+  std::ofstream log = OpenStepLog((fs::path(o.out_dir) / "train.jsonl").string(), start);
+  const double clip = run.grad_clip > 0 ? run.grad_clip : std::numeric_limits<double>::infinity();
+  const auto t0 = std::chrono::steady_clock::now();
+  TrainProgress p;
+  p.steps = run.steps;
+  for (int64_t step = start; step < run.steps; ++step) {
+    const LossValue loss = loss_at(step);
+    opt.ZeroGrad();
+    loss.total.Backward();
+    const double norm = ClipGradNorm(params, clip);
+    p.loss = loss.total.value().data()[0];
+    if (!std::isfinite(p.loss) || !std::isfinite(norm))
+      G2P_FAIL(run.learner, " training step ", step + 1, ": the ", std::isfinite(p.loss) ? "gradient norm" : "loss",
+               " is ", std::isfinite(p.loss) ? norm : p.loss, " (non-finite demos or a diverging learning rate?)");
+    opt.SetLrFactor(run.schedule.Factor(step));
+    opt.Step();
+    if (after_step) after_step(step);
+    p.step = step + 1;
+    p.terms.clear();
+    nlohmann::json line = {{"step", p.step}, {"loss", p.loss}};
+    for (const auto& [name, value] : loss.terms) {
+      p.terms.emplace_back(name, value.value().data()[0]);
+      line[name] = p.terms.back().second;
+    }
+    line["grad_norm"] = norm;
+    line["lr_factor"] = run.schedule.Factor(step);
+    p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    p.samples_per_s = (p.step - start) * run.batch / std::max(1e-9, p.seconds);
+    log << line.dump() << "\n" << std::flush;
+    if (p.step % run.save_every == 0 || p.step == run.steps) {
+      info.step = p.step;
+      SaveCheckpoint(last, state, &opt, info);
+    }
+    if (o.progress) o.progress(p);
+  }
+}
+
+std::vector<ParamGroup> PolicyAndHeadGroups(const Module& model, const Module* heads, double lr, double weight_decay,
+                                            double heads_lr_scale, bool freeze_heads) {
+  std::vector<Var> policy, head_group;
+  const std::vector<Var> head_params = heads ? heads->Parameters() : std::vector<Var>{};
+  for (const Var& p : model.Parameters()) {
+    const bool is_head = std::any_of(head_params.begin(), head_params.end(),
+                                     [&](const Var& h) { return h.node() == p.node(); });
+    (is_head ? head_group : policy).push_back(p);
+  }
+  std::vector<ParamGroup> groups = {{"policy", policy, lr, weight_decay}};
+  if (!head_group.empty() && !freeze_heads)
+    groups.push_back({"affordance", head_group, lr * heads_lr_scale, weight_decay});
+  return groups;
+}
+
+}  // namespace g2p::learners

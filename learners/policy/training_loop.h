@@ -1,0 +1,45 @@
+// The optimisation loop every policy learner runs, so resuming, logging, checkpoints and the
+// refusal of a diverging run behave the same for all of them: steps from the resumed checkpoint
+// (or 0) to the end; per step the learner's loss, backward, gradient clipping, a stop naming the
+// step when the loss or the gradient is non-finite, the schedule's learning rate, the optimiser
+// step, the learner's after-step hook (an EMA), one JSONL line, a resumable checkpoint every
+// save_every steps and at the end.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/autodiff/var.h"
+#include "core/nn/checkpoint.h"
+#include "core/optim/optimizer.h"
+#include "learners/policy/learner.h"
+
+namespace g2p::learners {
+
+struct LossValue {
+  Var total;
+  std::vector<std::pair<std::string, Var>> terms;  // logged by name
+};
+
+struct TrainingRun {
+  std::string learner;  // names the run in errors
+  int64_t steps = 0, batch = 0, save_every = 0;
+  double grad_clip = 0;  // ≤ 0: no clipping (the norm is still logged)
+  Schedule schedule;
+};
+
+// `state` is what last.safetensors in options.out_dir holds besides the optimiser; `run_info`
+// names the run (learner, canonical config with seed and data hash) for the resume check.
+void RunTraining(const TrainingRun& run, const TrainOptions& options, Module& state, Optimizer& optimizer,
+                 const std::vector<Var>& params, CheckpointInfo run_info,
+                 const std::function<LossValue(int64_t step)>& loss_at,
+                 const std::function<void(int64_t step)>& after_step = nullptr);
+
+// Two AdamW groups for joint fine-tuning: the policy's parameters at lr, the affordance heads' at
+// lr · heads_lr_scale (none when frozen). heads may be null (no affordance branch).
+std::vector<ParamGroup> PolicyAndHeadGroups(const Module& model, const Module* heads, double lr, double weight_decay,
+                                            double heads_lr_scale, bool freeze_heads);
+
+}  // namespace g2p::learners

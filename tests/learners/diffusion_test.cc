@@ -1,0 +1,178 @@
+// Diffusion Policy beyond the conformance suite: the noise schedule against the closed form of
+// its cosine ᾱ, the samplers recover x₀ from an oracle ε, the UNet's names and shapes are the
+// original's, the policy executes each sampled sequence from the current step, the EMA acts, and
+// configurations the UNet cannot run are refused by key.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "core/io/safetensors.h"
+#include "core/random/rng.h"
+#include "learners/diffusion/diffusion.h"
+#include "tests/testing/demos.h"
+#include "tests/testing/errors.h"
+
+namespace g2p::diffusion {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Temp(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("g2p_diffusion_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return (dir / name).string();
+}
+
+// ᾱ_t = ∏_{i≤t} (1 − β_i) telescopes to ᾱ((t+1)/T)/ᾱ(0) while no β is capped: the schedule's
+// product checked against the cosine it was made from.
+TEST(NoiseSchedule, SquaredCosCapV2MatchesTheClosedForm) {
+  const NoiseSchedule s(100);
+  const auto cosine = [](double x) { return std::pow(std::cos((x + 0.008) / 1.008 * std::numbers::pi / 2), 2); };
+  for (int64_t t = 0; t < 99; ++t) EXPECT_NEAR(s.alpha_cumprod(t), cosine((t + 1) / 100.0) / cosine(0), 1e-12) << t;
+  EXPECT_DOUBLE_EQ(s.beta(99), 0.999) << "the last β is capped (ᾱ(1) = 0)";
+  EXPECT_NEAR(s.alpha_cumprod(99), s.alpha_cumprod(98) * 0.001, 1e-15);
+  EXPECT_LT(s.beta(0), s.beta(50)) << "noise grows along the chain";
+}
+
+TEST(NoiseSchedule, DdimTimestepsAreLeadingSpaced) {
+  const NoiseSchedule s(100);
+  EXPECT_EQ(s.DdimTimesteps(8), (std::vector<int64_t>{84, 72, 60, 48, 36, 24, 12, 0}));
+  EXPECT_EQ(s.DdimTimesteps(10), (std::vector<int64_t>{90, 80, 70, 60, 50, 40, 30, 20, 10, 0}));
+}
+
+// With the true ε of x_t = √ᾱ_t·x₀ + √(1−ᾱ_t)·ε the DDIM chain stays on that x₀'s trajectory and
+// ends at x₀; the DDPM chain's last step (t = 0, no noise) returns x₀ exactly too.
+TEST(NoiseSchedule, SamplersRecoverTheSampleFromAnOracleNoise) {
+  const NoiseSchedule s(100);
+  Tensor x0 = Tensor::Empty({1, 16, 7});
+  Rng rng(3);
+  rng.FillUniform(x0, -0.9, 0.9);
+  const auto oracle = [&](const Tensor& x, int64_t t) {
+    Tensor eps = Tensor::Empty(x.shape());
+    for (int64_t j = 0; j < x.numel(); ++j)
+      eps.data()[j] = static_cast<float>((x.data()[j] - std::sqrt(s.alpha_cumprod(t)) * x0.data()[j]) /
+                                         std::sqrt(1 - s.alpha_cumprod(t)));
+    return eps;
+  };
+  Tensor x = Tensor::Empty(x0.shape());
+  rng.FillNormal(x, 0.0, 1.0);
+  for (int64_t t : s.DdimTimesteps(8)) x = s.DdimStep(oracle(x, t), t, 12, x);
+  for (int64_t j = 0; j < x.numel(); ++j) ASSERT_NEAR(x.data()[j], x0.data()[j], 1e-4) << j;
+  Tensor y = Tensor::Empty(x0.shape());
+  rng.FillNormal(y, 0.0, 1.0);
+  for (int64_t t = 99; t >= 0; --t) y = s.DdpmStep(oracle(y, t), t, y, rng);
+  for (int64_t j = 0; j < y.numel(); ++j) ASSERT_NEAR(y.data()[j], x0.data()[j], 1e-4) << j;
+}
+
+TEST(Unet, HasTheOriginalsNamesAndShapes) {
+  Rng rng(0);
+  UnetShape shape;
+  shape.global_cond_dim = 10;
+  const ConditionalUnet1D unet(shape, rng);
+  std::map<std::string, Shape> names;
+  for (const auto& [name, p] : unet.NamedParameters()) names[name] = p.shape();
+  const std::vector<std::pair<std::string, Shape>> expected = {
+      {"diffusion_step_encoder.1.weight", {512, 128}},
+      {"diffusion_step_encoder.3.weight", {128, 512}},
+      {"down_modules.0.0.blocks.0.block.0.weight", {64, 7, 5}},
+      {"down_modules.0.0.blocks.0.block.1.weight", {64}},
+      {"down_modules.0.0.cond_encoder.1.weight", {128, 138}},
+      {"down_modules.0.0.residual_conv.weight", {64, 7, 1}},
+      {"down_modules.0.2.conv.weight", {64, 64, 3}},
+      {"down_modules.2.1.blocks.1.block.0.weight", {256, 256, 5}},
+      {"mid_modules.1.cond_encoder.1.bias", {512}},
+      {"up_modules.0.0.blocks.0.block.0.weight", {128, 512, 5}},
+      {"up_modules.0.2.conv.weight", {128, 128, 4}},
+      {"up_modules.1.0.residual_conv.weight", {64, 256, 1}},
+      {"up_modules.1.2.conv.weight", {64, 64, 4}},
+      {"final_conv.0.block.0.weight", {64, 64, 5}},
+      {"final_conv.1.weight", {7, 64, 1}},
+  };
+  for (const auto& [name, s] : expected) {
+    ASSERT_TRUE(names.count(name)) << name;
+    EXPECT_EQ(names[name], s) << name;
+  }
+  EXPECT_FALSE(names.count("down_modules.2.2.conv.weight")) << "the last level does not downsample";
+  EXPECT_FALSE(names.count("up_modules.2.0.blocks.0.block.0.weight")) << "two up levels for three down";
+  Tensor x = Tensor::Empty({2, 16, 7}), c = Tensor::Empty({2, 10});
+  rng.FillNormal(x, 0.0, 1.0);
+  rng.FillNormal(c, 0.0, 1.0);
+  EXPECT_EQ(unet(Var(x), {3, 70}, Var(c)).shape(), (Shape{2, 16, 7}));
+}
+
+learners::TrainSet TinySet() {
+  learners::TrainSet s;
+  s.task = "bowl_on_plate";
+  s.instruction = "put the bowl on the plate";
+  s.demos = testing::SmallDemos(2, 16, 16).demos;
+  return s;
+}
+
+std::unique_ptr<DiffusionLearner> Small(int64_t steps = 4) {
+  auto l = std::make_unique<DiffusionLearner>();
+  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
+           {"steps", std::to_string(steps)}, {"batch", "4"}, {"down_dims", "16,32"}, {"warmup", "1"},
+           {"save_every", "100"}})
+    l->config().Set(k, v);
+  return l;
+}
+
+// The first action of a rollout is the sequence sampled for [f₀, f₀] (the first frame repeated)
+// at index n_obs − 1, commanded as the Δ to that pose target; the next n_action_steps − 1 follow
+// from the same sequence without sampling again.
+TEST(DiffusionPolicy, ExecutesEachSequenceFromTheCurrentStep) {
+  auto l = Small();
+  const learners::TrainSet s = TinySet();
+  l->Train(s, {Temp("exec"), 0, {}});
+  const learners::PoseTargets targets = l->pose_targets();
+  std::vector<learners::Frame> frames;
+  for (int t = 0; t < 9; ++t) frames.push_back(learners::FrameFromDemo(s.demos[0], t, s.instruction));
+  Rng rng(5, 7);  // the policy's sampling stream for seed 5
+  const std::vector<Action> seq = l->PredictSequence({frames[0], frames[0]}, rng);
+  auto policy = l->NewPolicy(5);
+  for (int t = 0; t < 8; ++t)
+    EXPECT_EQ(policy->Act(frames[t]), targets.ToCommand(seq[1 + t], frames[t].ee_pos, frames[t].ee_ori)) << t;
+  const std::vector<Action> next = l->PredictSequence({frames[7], frames[8]}, rng);
+  EXPECT_EQ(policy->Act(frames[8]), targets.ToCommand(next[1], frames[8].ee_pos, frames[8].ee_ori));
+}
+
+// The checkpoint's acting weights ("model.") are the EMA of the trained ones ("trained." in the
+// resumable checkpoint); with ema off they are the trained weights themselves.
+TEST(DiffusionPolicy, TheEmaOfTheWeightsActs) {
+  const learners::TrainSet s = TinySet();
+  for (const bool ema : {true, false}) {
+    auto l = Small(6);
+    l->config().Set("ema", ema ? "true" : "false");
+    const std::string dir = Temp(ema ? "ema" : "no_ema");
+    l->Train(s, {dir, 0, {}});
+    l->Save(dir + "/policy.safetensors");
+    const auto last = LoadSafetensors(dir + "/last.safetensors").tensors;
+    const auto policy = LoadSafetensors(dir + "/policy.safetensors").tensors;
+    const std::string unet = "model.final_conv.1.weight", acting = "model." + unet, trained = "trained." + unet;
+    ASSERT_TRUE(last.count(trained) && policy.count(acting));
+    EXPECT_EQ(policy.at(acting).ToVector() == last.at(trained).ToVector(), !ema) << "ema " << ema;
+    EXPECT_EQ(policy.at(acting).ToVector(), last.at(acting).ToVector());
+  }
+}
+
+TEST(DiffusionPolicy, RefusesWhatTheUnetCannotRunByKey) {
+  const learners::TrainSet s = TinySet();
+  const auto refused = [&](const std::string& key, const std::string& value) {
+    auto l = Small();
+    l->config().Set(key, value);
+    return testing::ErrorOf([&] { l->Train(s, {Temp("refused"), 0, {}}); });
+  };
+  EXPECT_EQ(refused("horizon", "15"), "diffusion key 'horizon' (15) must be a multiple of 2 for 2 UNet levels");
+  EXPECT_EQ(refused("down_dims", "16,20"),
+            "diffusion key 'down_dims': every width must be a positive multiple of 'groups' (8), got 20");
+  EXPECT_EQ(refused("n_action_steps", "16"), "diffusion key 'n_action_steps' must be in [1, horizon - n_obs_steps + 1 = 15], got 16");
+  EXPECT_NE(refused("sampler", "ddpn").find("did you mean 'ddpm'"), std::string::npos);
+  EXPECT_EQ(refused("kernel", "4"), "diffusion key 'kernel' must be odd (same-length convolutions), got 4");
+}
+
+}  // namespace
+}  // namespace g2p::diffusion
