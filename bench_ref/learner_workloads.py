@@ -1,11 +1,14 @@
 #!/usr/bin/env python3
-"""PyTorch reference for `g2p bench learners`' act_train_sps: the same ACT training step (the
-same widths, tokens, batch, affordance injection and loss) as learners/act/act_model.cc.
+"""PyTorch reference for `g2p bench learners`: the same ACT training step (the same widths,
+tokens, batch, affordance injection and loss) as learners/act/act_model.cc, and the same Diffusion
+Policy training step (UNet, observation encoder, AdamW, EMA) and DDIM sampling loop as
+learners/diffusion/.
 
     OPENBLAS_CORETYPE=SkylakeX /usr/bin/python3 bench_ref/learner_workloads.py --threads 2
 """
 import argparse
 import json
+import math
 import time
 
 import torch
@@ -13,6 +16,7 @@ import torch.nn as nn
 import torch.nn.functional as F
 
 from core_workloads import AffordanceHeads
+from diffusion_unet import ConditionalUnet1D
 
 B, T, C, H, D, HEADS, FF, LATENT, K = 32, 32, 40, 20, 128, 8, 512, 32, 3
 PROPRIO = 18  # ee_pos 3, the rotation's first two columns 6, gripper 2, joints 7
@@ -121,6 +125,81 @@ class Act(nn.Module):
         return l1 + 10 * kl
 
 
+class DiffusionObs(nn.Module):
+    """learners/diffusion/diffusion_model.cc's conditioning: per camera and frame, 16 spatial-
+    softmax keypoints and the mean feature → Linear → 64; then proprio; two frames."""
+
+    def __init__(self, kp=16, feat=64):
+        super().__init__()
+        self.kp = nn.ModuleList([nn.Conv2d(C, kp, 1) for _ in range(2)])
+        self.proj = nn.ModuleList([nn.Linear(2 * kp + C, feat) for _ in range(2)])
+
+    def camera(self, f, i):
+        n = f.shape[0]
+        maps = F.softmax(self.kp[i](f).flatten(2), -1).reshape(n, -1, 16, 16)
+        centres = (torch.arange(16, dtype=f.dtype) + 0.5) / 16
+        u, v = (maps.sum(2) * centres).sum(-1), (maps.sum(3) * centres).sum(-1)
+        return self.proj[i](torch.cat([torch.stack([u, v], -1).flatten(1), f.mean((2, 3))], 1))
+
+    def forward(self, policy, wrist, proprio):
+        n = proprio.shape[0]
+        return torch.cat([self.camera(policy, 0).reshape(n, 2, -1), self.camera(wrist, 1).reshape(n, 2, -1),
+                          proprio.reshape(n, 2, -1)], 2).reshape(n, -1)
+
+
+def cosine_alphas_cumprod(steps=100):
+    t = torch.arange(steps + 1, dtype=torch.float64) / steps
+    bar = torch.cos((t + 0.008) / 1.008 * math.pi / 2) ** 2
+    return torch.cumprod(1 - torch.clamp(1 - bar[1:] / bar[:-1], max=0.999), 0).float()
+
+
+def diffusion_workloads(seconds):
+    """diffusion_train_sps (batch 64, 2 threads as set) and diffusion_infer_ms (1 thread)."""
+    obs, unet = DiffusionObs(), ConditionalUnet1D(7, 2 * (2 * 64 + PROPRIO))
+    params = list(obs.parameters()) + list(unet.parameters())
+    ema = [p.detach().clone() for p in params]
+    opt = torch.optim.AdamW(params, lr=1e-4, betas=(0.95, 0.999), weight_decay=1e-6)
+    acp = cosine_alphas_cumprod()
+    n = 64
+    policy, wrist, proprio = torch.rand(2 * n, C, 16, 16), torch.rand(2 * n, C, 16, 16), torch.randn(n, 2 * PROPRIO)
+    actions, noise, t = torch.rand(n, 16, 7) * 2 - 1, torch.randn(n, 16, 7), torch.randint(0, 100, (n,))
+    a = acp[t][:, None, None]
+    noisy = a.sqrt() * actions + (1 - a).sqrt() * noise
+    count = [0]
+
+    def train_step():
+        loss = F.mse_loss(unet(noisy, t, obs(policy, wrist, proprio)), noise)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        count[0] += 1
+        decay = min(0.9999, 1 - (1 + max(0, count[0] - 1)) ** -0.75)
+        with torch.no_grad():
+            for e, p in zip(ema, params):
+                e.mul_(decay).add_(p, alpha=1 - decay)
+
+    out = {"diffusion_train_sps": measure(train_step, n, seconds)}
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    p1, w1, q1 = policy[:2], wrist[:2], proprio[:1]
+
+    @torch.no_grad()
+    def sample():  # DDIM, 8 steps, η = 0, x̂₀ clipped to [−1, 1]
+        cond = obs(p1, w1, q1)
+        x = torch.randn(1, 16, 7)
+        for step in range(84, -1, -12):
+            eps = unet(x, torch.tensor([step]), cond)
+            a_t, a_prev = acp[step], acp[step - 12] if step >= 12 else torch.tensor(1.0)
+            x0 = ((x - (1 - a_t).sqrt() * eps) / a_t.sqrt()).clamp(-1, 1)
+            x = a_prev.sqrt() * x0 + (1 - a_prev).sqrt() * eps
+        return x
+
+    unet.eval()
+    out["diffusion_infer_ms"] = 1000.0 / measure(sample, 1, seconds)
+    torch.set_num_threads(threads)
+    return out
+
+
 def measure(step, items, seconds):
     for _ in range(2):
         step()
@@ -153,6 +232,7 @@ def main():
             opt.step()
 
         out[key] = measure(step, B, a.seconds)
+    out.update(diffusion_workloads(a.seconds))
     print(json.dumps(out))
 
 

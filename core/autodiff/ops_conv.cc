@@ -1,7 +1,7 @@
-// Convolutions as per-sample GEMMs over im2col columns: conv2d, conv1d (h = 1) and
-// conv-transpose1d (the adjoint of conv1d). Samples run in parallel in fixed chunks; weight
-// gradients are summed per chunk and then across chunks in order, so results do not depend on
-// the thread count.
+// Convolutions as GEMMs over im2col columns, a chunk of samples per GEMM: conv2d, conv1d (h = 1)
+// and conv-transpose1d (the adjoint of conv1d). Chunks run in parallel; weight gradients are
+// summed per chunk and then across chunks in order, so results do not depend on the thread count.
+#include <algorithm>
 #include <vector>
 
 #include "core/autodiff/im2col.h"
@@ -17,9 +17,10 @@ namespace {
 template <typename T>
 using In = std::vector<VarT<T>>;
 
-constexpr int64_t kSamplesPerChunk = 4;
-
 // One convolution of n samples: x [n, c, h, w] → y [n, o, ho, wo] with weight [o, c·kh·kw].
+// Samples are taken in chunks whose columns sit side by side, [c·kh·kw, m·ho·wo], so one GEMM
+// serves a chunk: a 1-D conv over 16 steps is otherwise a GEMM 16 columns wide per sample, all
+// overhead. The chunk size depends on the geometry only, never on the thread count.
 template <typename T>
 struct ConvCore {
   ConvGeometry g;
@@ -27,67 +28,93 @@ struct ConvCore {
 
   int64_t in_size() const { return g.c * g.h * g.w; }
   int64_t out_size() const { return o * g.cols(); }
+  int64_t chunk() const { return std::clamp<int64_t>((256 + g.cols() - 1) / g.cols(), 4, 16); }
 
-  // Columns of sample i: the image itself for a 1×1 conv, else unfolded into scratch.
-  const T* Columns(const T* x, int64_t i, TensorT<T>& scratch) const {
-    if (g.identity()) return x + i * in_size();
-    if (!scratch.defined()) scratch = TensorT<T>::Empty({g.rows() * g.cols()});
-    Im2Col(x + i * in_size(), g, scratch.data());
-    return scratch.data();
+  // The columns of samples lo…hi−1 side by side: [rows, m·cols].
+  void Columns(const T* x, int64_t lo, int64_t hi, TensorT<T>& cols, TensorT<T>& scratch) const {
+    const int64_t m = hi - lo, width = m * g.cols();
+    cols = TensorT<T>::Empty({g.rows(), width});
+    if (!g.identity() && !scratch.defined()) scratch = TensorT<T>::Empty({g.rows() * g.cols()});
+    for (int64_t j = 0; j < m; ++j) {
+      const T* src = x + (lo + j) * in_size();
+      if (!g.identity()) {
+        Im2Col(src, g, scratch.data());
+        src = scratch.data();
+      }
+      for (int64_t r = 0; r < g.rows(); ++r)
+        std::copy_n(src + r * g.cols(), g.cols(), cols.data() + r * width + j * g.cols());
+    }
+  }
+
+  // Per-sample blocks [o, cols] of samples lo…hi−1 side by side, [o, m·cols], and back.
+  void Gather(const T* per_sample, int64_t lo, int64_t hi, T* side_by_side) const {
+    const int64_t m = hi - lo, width = m * g.cols();
+    for (int64_t j = 0; j < m; ++j)
+      for (int64_t oc = 0; oc < o; ++oc)
+        std::copy_n(per_sample + (lo + j) * out_size() + oc * g.cols(), g.cols(), side_by_side + oc * width + j * g.cols());
   }
 
   void Forward(const T* x, const T* w, const T* b, T* y) const {
-    ParallelFor(n, kSamplesPerChunk, [&](int64_t lo, int64_t hi) {
-      TensorT<T> scratch;
-      for (int64_t i = lo; i < hi; ++i) {
-        T* yi = y + i * out_size();
-        GemmSerial<T>(false, false, o, g.cols(), g.rows(), T(1), w, g.rows(), Columns(x, i, scratch), g.cols(), T(0),
-                      yi, g.cols());
-        if (b)
-          for (int64_t oc = 0; oc < o; ++oc)
-            for (int64_t p = 0; p < g.cols(); ++p) yi[oc * g.cols() + p] += b[oc];
-      }
+    ParallelFor(n, chunk(), [&](int64_t lo, int64_t hi) {
+      TensorT<T> cols, scratch;
+      Columns(x, lo, hi, cols, scratch);
+      const int64_t width = (hi - lo) * g.cols();
+      TensorT<T> out = TensorT<T>::Empty({o, width});
+      GemmSerial<T>(false, false, o, width, g.rows(), T(1), w, g.rows(), cols.data(), width, T(0), out.data(), width);
+      for (int64_t j = 0; j < hi - lo; ++j)
+        for (int64_t oc = 0; oc < o; ++oc) {
+          T* yi = y + (lo + j) * out_size() + oc * g.cols();
+          const T* src = out.data() + oc * width + j * g.cols();
+          const T bias = b ? b[oc] : T(0);
+          for (int64_t p = 0; p < g.cols(); ++p) yi[p] = src[p] + bias;
+        }
     });
   }
 
   // dx = fold(wᵀ·gy) per sample.
   void BackwardData(const T* w, const T* gy, T* dx) const {
-    ParallelFor(n, kSamplesPerChunk, [&](int64_t lo, int64_t hi) {
-      TensorT<T> cols = g.identity() ? TensorT<T>() : TensorT<T>::Empty({g.rows() * g.cols()});
-      for (int64_t i = lo; i < hi; ++i) {
-        T* dxi = dx + i * in_size();
-        T* target = g.identity() ? dxi : cols.data();
-        GemmSerial<T>(true, false, g.rows(), g.cols(), o, T(1), w, g.rows(), gy + i * out_size(), g.cols(), T(0),
-                      target, g.cols());
+    ParallelFor(n, chunk(), [&](int64_t lo, int64_t hi) {
+      const int64_t width = (hi - lo) * g.cols();
+      TensorT<T> grads = TensorT<T>::Empty({o, width}), cols = TensorT<T>::Empty({g.rows(), width});
+      Gather(gy, lo, hi, grads.data());
+      GemmSerial<T>(true, false, g.rows(), width, o, T(1), w, g.rows(), grads.data(), width, T(0), cols.data(), width);
+      TensorT<T> sample = g.identity() ? TensorT<T>() : TensorT<T>::Empty({g.rows() * g.cols()});
+      for (int64_t j = 0; j < hi - lo; ++j) {
+        T* dxi = dx + (lo + j) * in_size();
+        T* target = g.identity() ? dxi : sample.data();
+        for (int64_t r = 0; r < g.rows(); ++r)
+          std::copy_n(cols.data() + r * width + j * g.cols(), g.cols(), target + r * g.cols());
         if (!g.identity()) {
           std::fill(dxi, dxi + in_size(), T(0));
-          Col2ImAdd(cols.data(), g, dxi);
+          Col2ImAdd(sample.data(), g, dxi);
         }
       }
     });
   }
 
-  // dw = Σ_i gy_i·cols_iᵀ, db = Σ_i Σ_p gy_i (either may be null).
+  // dw = Σ_i gy_i·cols_iᵀ, db = Σ_i Σ_p gy_i (either may be null): one GEMM per chunk, then the
+  // chunks' sums in order.
   void BackwardWeight(const T* x, const T* gy, T* dw, T* db) const {
-    const int64_t chunks = NumChunks(n, kSamplesPerChunk), wsize = o * g.rows();
+    const int64_t chunks = NumChunks(n, chunk()), wsize = o * g.rows();
     std::vector<TensorT<T>> partial(chunks);
-    ParallelFor(n, kSamplesPerChunk, [&](int64_t lo, int64_t hi) {
-      TensorT<T>& acc = partial[lo / kSamplesPerChunk];
+    ParallelFor(n, chunk(), [&](int64_t lo, int64_t hi) {
+      TensorT<T>& acc = partial[lo / chunk()];
       acc = TensorT<T>::Empty({wsize + o});
-      TensorT<T> scratch;
-      for (int64_t i = lo; i < hi; ++i) {
-        const T* gi = gy + i * out_size();
-        const T beta = i == lo ? T(0) : T(1);  // the chunk's first sample initialises the sum
-        if (dw)
-          GemmSerial<T>(false, true, o, g.rows(), g.cols(), T(1), gi, g.cols(), Columns(x, i, scratch), g.cols(), beta,
-                        acc.data(), g.rows());
-        if (db)
-          for (int64_t oc = 0; oc < o; ++oc) {
-            T s = i == lo ? T(0) : acc.data()[wsize + oc];  // (never read the uninitialised sum)
-            for (int64_t p = 0; p < g.cols(); ++p) s += gi[oc * g.cols() + p];
-            acc.data()[wsize + oc] = s;
-          }
+      const int64_t width = (hi - lo) * g.cols();
+      TensorT<T> grads = TensorT<T>::Empty({o, width});
+      Gather(gy, lo, hi, grads.data());
+      if (dw) {
+        TensorT<T> cols, scratch;
+        Columns(x, lo, hi, cols, scratch);
+        GemmSerial<T>(false, true, o, g.rows(), width, T(1), grads.data(), width, cols.data(), width, T(0), acc.data(),
+                      g.rows());
       }
+      if (db)
+        for (int64_t oc = 0; oc < o; ++oc) {
+          T s = 0;
+          for (int64_t p = 0; p < width; ++p) s += grads.data()[oc * width + p];
+          acc.data()[wsize + oc] = s;
+        }
     });
     if (dw) std::fill(dw, dw + wsize, T(0));
     if (db) std::fill(db, db + o, T(0));

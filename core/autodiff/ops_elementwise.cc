@@ -199,11 +199,21 @@ VarT<T> Gelu(const VarT<T>& x) {
 
 template <typename T>
 VarT<T> Mish(const VarT<T>& x) {
+  // tanh(softplus(v)) = n/(n + 2) with n = eᵛ(eᵛ + 2): one exp instead of exp, log1p and tanh
+  // (Mish is most of a 1-D UNet's elementwise time). Above 20 the ratio is 1 to float precision
+  // and eᵛ would overflow on the way.
+  const auto ratio = [](T v) {
+    if (v > T(20)) return T(1);
+    const T e = std::exp(v), n = e * (e + T(2));
+    return n / (n + T(2));
+  };
   return Unary(
-      Op::kMish, x, [](T v) { return v * std::tanh(SoftplusOf(v)); },
-      [](T v, T) {
-        const T t = std::tanh(SoftplusOf(v));
-        return t + v * (T(1) - t * t) * SigmoidOf(v);
+      Op::kMish, x, [ratio](T v) { return v * ratio(v); },
+      [ratio](T v, T) {
+        if (v > T(20)) return T(1);
+        const T e = std::exp(v), n = e * (e + T(2)), d = n + T(2);
+        // d/dv [v·n/(n+2)] = n/(n+2) + v·2n′/(n+2)², n′ = 2eᵛ(eᵛ + 1)
+        return n / d + v * T(4) * e * (e + T(1)) / (d * d);
       });
 }
 

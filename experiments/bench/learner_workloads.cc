@@ -3,16 +3,21 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <tuple>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/optim/optimizer.h"
 #include "core/parallel/parallel.h"
+#include "core/util/registry.h"
 #include "experiments/bench/measure.h"
 #include "experiments/policy/frame_adapter.h"
 #include "learners/act/act.h"
+#include "learners/diffusion/diffusion_model.h"
+#include "learners/diffusion/noise_schedule.h"
 #include "sim_bullet/tasks/demonstrator.h"
 #include "sim_bullet/tasks/rollout.h"
 
@@ -57,6 +62,69 @@ double TrainSps(bool affordance, double seconds) {
       kBatch, {2, 3, seconds});
 }
 
+// Diffusion Policy at its defaults (DiffusionConfig: UNet 64/128/256, 2 observation steps, 16
+// keypoints a camera, horizon 16), Target-Only, batch 64: one optimiser step of ε-prediction
+// with the EMA update, features given (as training reads them from the encoded demos).
+constexpr int64_t kDiffusionBatch = 64;
+
+diffusion::DiffusionBatch RandomDiffusionBatch(const diffusion::DiffusionShape& s, int64_t n, Rng& rng) {
+  diffusion::DiffusionBatch b;
+  for (Tensor* t : {&b.policy_features, &b.wrist_features}) {
+    *t = Tensor::Empty({n * s.n_obs_steps, s.channels, kFeatureGrid, kFeatureGrid});
+    rng.FillUniform(*t, 0.0, 1.0);
+  }
+  b.proprio = Tensor::Empty({n, s.n_obs_steps * learners::kProprioDim});
+  rng.FillNormal(b.proprio, 0.0, 1.0);
+  return b;
+}
+
+double DiffusionTrainSps(double seconds) {
+  const diffusion::DiffusionShape s;
+  Rng init(0, 1), rng(7);
+  diffusion::DiffusionModel model(s, init), averaged(s, init);
+  const std::vector<Var> params = model.Parameters();
+  std::vector<Tensor> into;
+  for (const Var& p : averaged.Parameters()) into.push_back(p.value());
+  AdamW opt({{"all", params, 1e-4, 1e-6}}, {.beta1 = 0.95, .beta2 = 0.999});
+  Ema ema(params, into, {.power = 0.75});
+  const diffusion::NoiseSchedule schedule(100);
+  const diffusion::DiffusionBatch b = RandomDiffusionBatch(s, kDiffusionBatch, rng);
+  Tensor actions = Tensor::Empty({kDiffusionBatch, 16, kActionDim}), noise = actions.Clone();  // horizon 16
+  rng.FillUniform(actions, -1.0, 1.0);
+  rng.FillNormal(noise, 0.0, 1.0);
+  std::vector<int64_t> t(kDiffusionBatch);
+  for (auto& k : t) k = rng.Integer(0, 100);
+  const Tensor noisy = schedule.AddNoise(actions, noise, t);
+  int64_t step = 0;
+  return ItemsPerSecond(
+      [&] {
+        const Var mse = Mean(Pow(model.PredictNoise(Var(noisy), t, model.Conditioning(b)) - Constant(noise), 2.0));
+        opt.ZeroGrad();
+        mse.Backward();
+        opt.Step();
+        ema.UpdateAt(params, step++);
+      },
+      kDiffusionBatch, {2, 3, seconds});
+}
+
+// One action sequence at inference on one core: the conditioning from given features, then the
+// default 8 DDIM steps of the UNet at batch 1.
+double DiffusionInferMs(double seconds) {
+  const ThreadLimit one_core(1);
+  const diffusion::DiffusionShape s;
+  Rng init(0, 1), rng(8);
+  diffusion::DiffusionModel model(s, init);
+  model.Train(false);
+  const diffusion::NoiseSchedule schedule(100);
+  const diffusion::DiffusionBatch b = RandomDiffusionBatch(s, 1, rng);
+  return 1000.0 / ItemsPerSecond(
+                      [&] {
+                        NoGradGuard no_grad;
+                        diffusion::SampleSequence(model, schedule, model.Conditioning(b), {}, rng);
+                      },
+                      1, {2, 5, seconds});
+}
+
 // An ACT policy with injection, trained for one step on one scripted demo: its speed, not its skill.
 std::unique_ptr<act::ActLearner> UntrainedPolicy(const tasks::TaskSpec& task) {
   tasks::TaskInstance env(task, 3);
@@ -81,16 +149,25 @@ std::unique_ptr<act::ActLearner> UntrainedPolicy(const tasks::TaskSpec& task) {
 
 }  // namespace
 
-LearnerResults RunLearnerWorkloads(double seconds) {
+LearnerResults RunLearnerWorkloads(double seconds, const std::string& only) {
+  const std::vector<std::string> keys = {"act_train_sps",       "act_target_only_train_sps", "act_infer_ms",
+                                         "diffusion_train_sps", "diffusion_infer_ms",        "rollout_steps_per_s"};
+  const auto want = [&](const std::string& key) { return only.empty() || key.rfind(only, 0) == 0; };
+  if (std::none_of(keys.begin(), keys.end(), want)) FailUnknownName("learners workload", only, keys);
   LearnerResults r;
   r.threads = MaxThreads();
-  r.act_train_sps = TrainSps(true, seconds);
-  r.act_target_only_train_sps = TrainSps(false, seconds);
+  if (want("act_train_sps")) r.act_train_sps = TrainSps(true, seconds);
+  if (want("act_target_only_train_sps")) r.act_target_only_train_sps = TrainSps(false, seconds);
+  if (want("diffusion_train_sps")) r.diffusion_train_sps = DiffusionTrainSps(seconds);
+  if (want("diffusion_infer_ms")) r.diffusion_infer_ms = DiffusionInferMs(seconds);
+  if (!want("act_infer_ms") && !want("rollout_steps_per_s")) return r;
   const tasks::TaskSpec& task = tasks::FindTask("bottle_on_cabinet");
   const auto learner = UntrainedPolicy(task);
   tasks::TaskInstance env(task, 9);
   const learners::Frame frame = experiments::ToFrame(env.Observe(true), task.prompt());
-  r.act_infer_ms = 1000.0 / ItemsPerSecond([&] { learner->PredictChunk(frame); }, 1, {2, 5, seconds});
+  if (want("act_infer_ms"))
+    r.act_infer_ms = 1000.0 / ItemsPerSecond([&] { learner->PredictChunk(frame); }, 1, {2, 5, seconds});
+  if (!want("rollout_steps_per_s")) return r;
   const ThreadLimit one_core(1);
   int64_t steps = 0;
   double wall = 0;
@@ -107,23 +184,34 @@ LearnerResults RunLearnerWorkloads(double seconds) {
   return r;
 }
 
+namespace {
+// The measured workloads (a skipped one stays 0), with their units for the table.
+std::vector<std::tuple<std::string, double, std::string>> Measured(const LearnerResults& r) {
+  std::vector<std::tuple<std::string, double, std::string>> rows = {
+      {"act_train_sps", r.act_train_sps, "samples/s (batch 32, with affordance injection)"},
+      {"act_target_only_train_sps", r.act_target_only_train_sps, "samples/s (batch 32)"},
+      {"act_infer_ms", r.act_infer_ms, "ms per policy step (backbone + ACT + heads)"},
+      {"diffusion_train_sps", r.diffusion_train_sps, "samples/s (batch 64, Target-Only, with the EMA)"},
+      {"diffusion_infer_ms", r.diffusion_infer_ms, "ms per action sequence (8 DDIM steps, 1 thread)"},
+      {"rollout_steps_per_s", r.rollout_steps_per_s, "control steps/s, learned ACT, 1 thread"}};
+  std::erase_if(rows, [](const auto& row) { return std::get<1>(row) == 0; });
+  return rows;
+}
+}  // namespace
+
 std::string ToJson(const LearnerResults& r) {
-  return nlohmann::json({{"act_train_sps", r.act_train_sps},
-                         {"act_target_only_train_sps", r.act_target_only_train_sps},
-                         {"act_infer_ms", r.act_infer_ms},
-                         {"rollout_steps_per_s", r.rollout_steps_per_s},
-                         {"threads", r.threads}})
-      .dump();
+  nlohmann::json j = {{"threads", r.threads}};
+  for (const auto& [key, value, unit] : Measured(r)) j[key] = value;
+  return j.dump();
 }
 
 std::string ToTable(const LearnerResults& r) {
   std::ostringstream os;
   os.precision(1);
-  os << std::fixed << "g2p bench learners (" << r.threads << " threads; the rollout on 1)\n"
-     << "  act_train_sps              " << r.act_train_sps << "  samples/s (batch 32, with affordance injection)\n"
-     << "  act_target_only_train_sps  " << r.act_target_only_train_sps << "  samples/s (batch 32)\n"
-     << "  act_infer_ms               " << r.act_infer_ms << "  ms per policy step (backbone + ACT + heads)\n"
-     << "  rollout_steps_per_s        " << r.rollout_steps_per_s << "  control steps/s, learned ACT, 1 thread\n";
+  os << std::fixed << "g2p bench learners (" << r.threads << " threads; inference and the rollout on 1)\n";
+  for (const auto& [key, value, unit] : Measured(r)) {
+    os << "  " << key << std::string(std::max<size_t>(1, 27 - key.size()), ' ') << value << "  " << unit << "\n";
+  }
   return os.str();
 }
 

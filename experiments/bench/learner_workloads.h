@@ -6,9 +6,14 @@
 //   act_target_only_train_sps  the same without the affordance branch
 //   act_infer_ms             one policy step: the backbone on both 128×128 frames + ACT with
 //                            injection, batch 1 (milliseconds)
+//   diffusion_train_sps      Diffusion Policy training samples/s at its defaults, Target-Only,
+//                            batch 64, features given; one AdamW step and the EMA update
+//   diffusion_infer_ms       one action sequence on one thread: the conditioning from given
+//                            features, then 8 DDIM steps of the UNet at batch 1 (milliseconds)
 //   rollout_steps_per_s      20-Hz control steps/s of a learned ACT policy with injection acting in
 //                            bottle_on_cabinet on one thread (physics, renders, backbone, policy)
-// bench_ref/learner_workloads.py runs act_train_sps' step in PyTorch with the same shapes.
+// bench_ref/learner_workloads.py runs the ACT and Diffusion Policy workloads in PyTorch with the
+// same shapes.
 #pragma once
 
 #include <string>
@@ -17,10 +22,12 @@ namespace g2p::bench {
 
 struct LearnerResults {
   double act_train_sps = 0, act_target_only_train_sps = 0, act_infer_ms = 0, rollout_steps_per_s = 0;
+  double diffusion_train_sps = 0, diffusion_infer_ms = 0;
   int threads = 0;
 };
 
-LearnerResults RunLearnerWorkloads(double min_seconds);
+// only: run the workloads whose key starts with it ("diffusion": both diffusion keys); "" all.
+LearnerResults RunLearnerWorkloads(double min_seconds, const std::string& only = "");
 std::string ToJson(const LearnerResults& r);
 std::string ToTable(const LearnerResults& r);
 

@@ -27,7 +27,12 @@ int RunBench(const po::variables_map& vm) {
     return 0;
   }
   if (suite == "learners") {
-    const bench::LearnerResults r = bench::RunLearnerWorkloads(vm["seconds"].as<double>());
+    bench::LearnerResults r;
+    try {
+      r = bench::RunLearnerWorkloads(vm["seconds"].as<double>(), vm["only"].as<std::string>());
+    } catch (const Error& e) {
+      throw UsageError(e.what());
+    }
     std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
     return 0;
   }
@@ -56,7 +61,7 @@ Command BenchCommand() {
             d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core, kitchen, learners, render, sim")(
                 "json", "print one JSON object instead of a table")(
                 "seconds", po::value<double>()->default_value(3.0), "minimum timed seconds per workload")(
-                "only", po::value<std::string>()->default_value(""), "run one workload, by its JSON key");
+                "only", po::value<std::string>()->default_value(""), "run the workloads whose JSON key starts with this (core: one key)");
             p.add("suite", 1);
           },
           RunBench};

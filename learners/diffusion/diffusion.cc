@@ -240,18 +240,7 @@ std::vector<Action> DiffusionLearner::PredictSequence(const std::vector<learners
   const Var cond = model_->Conditioning(b, peaks ? &p : nullptr, subgoal ? &g : nullptr);  // once per sequence
   if (peaks && p.defined()) *peaks = p.value();
   if (subgoal && g.defined()) *subgoal = g.value();
-  Tensor x = Tensor::Empty({1, h, kActionDim});
-  rng.FillNormal(x, 0.0, 1.0);
-  // ε̂ as a contiguous tensor (the UNet's output is a transposed view).
-  const auto epsilon = [&](int64_t step) { return model_->PredictNoise(Var(x), {step}, cond).value().Contiguous(); };
-  if (config_.sampler == "ddim") {
-    const int64_t stride = config_.train_timesteps / config_.inference_steps;
-    for (int64_t step : schedule_->DdimTimesteps(config_.inference_steps))
-      x = schedule_->DdimStep(epsilon(step), step, stride, x);
-  } else {
-    for (int64_t step = config_.train_timesteps - 1; step >= 0; --step)
-      x = schedule_->DdpmStep(epsilon(step), step, x, rng);
-  }
+  const Tensor x = SampleSequence(*model_, *schedule_, cond, {config_.sampler, config_.inference_steps, h}, rng);
   std::vector<Action> sequence(h);
   for (int64_t k = 0; k < h; ++k) action_norm_->Unnormalize(x.data() + k * kActionDim, sequence[k].data());
   return sequence;

@@ -1,6 +1,8 @@
 #include "learners/diffusion/diffusion_model.h"
 
+#include "core/random/rng.h"
 #include "core/util/check.h"
+#include "learners/diffusion/noise_schedule.h"
 #include "learners/policy/observation.h"
 
 namespace g2p::diffusion {
@@ -52,6 +54,22 @@ Var DiffusionModel::Conditioning(const DiffusionBatch& b, Var* peaks, Var* subgo
     parts.push_back(injection_->Conditioning(Var(b.current_features), peaks, subgoal));
   }
   return parts.size() == 1 ? parts[0] : Concat(parts, 1);
+}
+
+Tensor SampleSequence(const DiffusionModel& model, const NoiseSchedule& schedule, const Var& c,
+                      const SamplerSpec& spec, Rng& rng) {
+  NoGradGuard no_grad;
+  Tensor x = Tensor::Empty({1, spec.horizon, kActionDim});
+  rng.FillNormal(x, 0.0, 1.0);
+  // ε̂ as a contiguous tensor (the UNet's output is a transposed view).
+  const auto epsilon = [&](int64_t step) { return model.PredictNoise(Var(x), {step}, c).value().Contiguous(); };
+  if (spec.sampler == "ddim") {
+    const int64_t stride = schedule.train_steps() / spec.inference_steps;
+    for (int64_t step : schedule.DdimTimesteps(spec.inference_steps)) x = schedule.DdimStep(epsilon(step), step, stride, x);
+  } else {
+    for (int64_t step = schedule.train_steps() - 1; step >= 0; --step) x = schedule.DdpmStep(epsilon(step), step, x, rng);
+  }
+  return x;
 }
 
 }  // namespace g2p::diffusion

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "learners/affordance/injection.h"
@@ -55,5 +56,17 @@ class DiffusionModel final : public Module {
   std::unique_ptr<ConditionalUnet1D> unet_;
   Container obs_encoder_;
 };
+
+class NoiseSchedule;
+
+struct SamplerSpec {
+  std::string sampler = "ddim";  // or "ddpm": every training step
+  int64_t inference_steps = 8, horizon = 16;
+};
+
+// A normalised action sequence [1, H, 7]: noise from rng, denoised by the model's ε̂ under the
+// conditioning c [1, ConditioningDim()] (computed once, shared by every step).
+Tensor SampleSequence(const DiffusionModel& model, const NoiseSchedule& schedule, const Var& c,
+                      const SamplerSpec& spec, Rng& rng);
 
 }  // namespace g2p::diffusion

@@ -121,6 +121,14 @@ TEST(Activations, KnownValues) {
   EXPECT_TRUE(AllClose(Gelu(x).value(), Tensor::FromVector({3}, {-0.158655f, 0.0f, 1.954500f}), 1e-5));
   // Mish(x) = x·tanh(ln(1 + eˣ)); Mish(2) = 1.943959
   EXPECT_NEAR(Mish(x).value().at({2}), 1.943959, 1e-5);
+  // Across the range, in double, against x·tanh(log1p(eˣ)) as PyTorch's Mish computes it.
+  std::vector<double> grid;
+  for (double v = -30; v <= 30; v += 0.37) grid.push_back(v);
+  const Var64 xs = Constant(Tensor64::FromVector({static_cast<int64_t>(grid.size())}, grid));
+  const Tensor64 mish = Mish(xs).value();
+  for (size_t i = 0; i < grid.size(); ++i)
+    EXPECT_NEAR(mish.data()[i], grid[i] * std::tanh(std::log1p(std::exp(grid[i]))), 1e-12 * (1 + std::abs(grid[i])))
+        << grid[i];
   EXPECT_NEAR(Softplus(Constant(Tensor::FromVector({1}, {30.0f}))).value().item(), 30.0, 1e-6);
   EXPECT_NEAR(Silu(x).value().at({0}), -1.0 / (1.0 + std::exp(1.0)), 1e-6);
 }
