@@ -5,7 +5,10 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "core/parallel/parallel.h"
 #include "core/tensor/sgemm_packed.h"
@@ -20,10 +23,52 @@ using ConstMap = Eigen::Map<const RowMat<T>, 0, Eigen::OuterStride<>>;
 template <typename T>
 using MutMap = Eigen::Map<RowMat<T>, 0, Eigen::OuterStride<>>;
 
+// C = αA·B + βC for a narrow B (n ≤ 16 columns, neither operand transposed): a convolution over
+// a few time steps at batch 1. Eigen would pack A — the weights, the big operand — on every call
+// and spend more time packing than multiplying. Here each C[i, j] is a dot product of A's row i
+// with B's column j (copied out once, contiguous), summed in 16 independent lanes so the loop
+// vectorises, with the N columns interleaved so N accumulator chains hide the FMA latency.
+template <typename T, int N>
+void NarrowRows(int64_t r0, int64_t r1, int64_t k, T alpha, const T* a, int64_t lda, const T* b, int64_t ldb, T beta,
+                T* c, int64_t ldc) {
+  constexpr int kLanes = 16;
+  std::vector<T> bt(static_cast<size_t>(N) * k);  // Bᵀ: column j contiguous
+  for (int64_t p = 0; p < k; ++p)
+    for (int j = 0; j < N; ++j) bt[j * k + p] = b[p * ldb + j];
+  const int64_t body = k / kLanes * kLanes;
+  for (int64_t i = r0; i < r1; ++i) {
+    const T* ai = a + i * lda;
+    T acc[N][kLanes] = {};
+    for (int64_t p = 0; p < body; p += kLanes)
+      for (int j = 0; j < N; ++j) {
+        const T* bj = bt.data() + j * k + p;
+        for (int l = 0; l < kLanes; ++l) acc[j][l] += ai[p + l] * bj[l];
+      }
+    T* ci = c + i * ldc;
+    for (int j = 0; j < N; ++j) {
+      T sum = 0;
+      for (int l = 0; l < kLanes; ++l) sum += acc[j][l];
+      for (int64_t p = body; p < k; ++p) sum += ai[p] * bt[j * k + p];
+      ci[j] = alpha * sum + (beta == T(0) ? T(0) : beta * ci[j]);
+    }
+  }
+}
+
+constexpr int64_t kNarrow = 16;
+
+template <typename T, size_t... W>
+constexpr auto NarrowTable(std::index_sequence<W...>) {
+  return std::array{&NarrowRows<T, static_cast<int>(W) + 1>...};
+}
+
 // C rows [r0, r1) of the product.
 template <typename T>
 void GemmRows(bool ta, bool tb, int64_t r0, int64_t r1, int64_t n, int64_t k, T alpha, const T* a, int64_t lda,
               const T* b, int64_t ldb, T beta, T* c, int64_t ldc) {
+  if (!ta && !tb && n <= kNarrow) {
+    static constexpr auto table = NarrowTable<T>(std::make_index_sequence<kNarrow>());
+    return table[n - 1](r0, r1, k, alpha, a, lda, b, ldb, beta, c, ldc);
+  }
   const int64_t m = r1 - r0;
   MutMap<T> C(c + r0 * ldc, m, n, Eigen::OuterStride<>(ldc));
   if (beta == T(0)) {
