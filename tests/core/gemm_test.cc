@@ -51,7 +51,11 @@ INSTANTIATE_TEST_SUITE_P(
                       GemmCase{37, 45, 300, false, false, 1, 0}, GemmCase{100, 70, 513, false, true, 0.5f, 0},
                       GemmCase{97, 129, 260, true, false, 1, 1}, GemmCase{130, 33, 77, true, true, -2, 0.5f},
                       GemmCase{256, 3100, 40, false, false, 1, 1}, GemmCase{24, 64, 1024, false, true, 1, 0},
-                      GemmCase{13, 31, 64, false, false, 1, 0}, GemmCase{300, 257, 0, false, false, 1, 0.25f}));
+                      GemmCase{13, 31, 64, false, false, 1, 0}, GemmCase{300, 257, 0, false, false, 1, 0.25f},
+                      // Narrow products (n ≤ 16: lane-parallel dot products), with a tail past
+                      // the 16-lane body and β.
+                      GemmCase{256, 4, 1283, false, false, 1, 0}, GemmCase{64, 16, 640, false, false, 0.5f, 1},
+                      GemmCase{9, 13, 37, false, false, -1, 0.25f}, GemmCase{3, 8, 15, false, false, 1, 0}));
 
 TEST(Gemm, NanInOutputIsIgnoredWhenBetaIsZero) {
   // beta = 0 means C is write-only (BLAS semantics): garbage there must not leak in.
