@@ -29,6 +29,7 @@ void DiffusionConfig::Register(ConfigSchema& s) {
   s.Add("groups", &groups, "GroupNorm groups");
   s.Add("keypoints", &keypoints, "learned spatial-softmax keypoints per camera");
   s.Add("obs_feature_dim", &obs_feature_dim, "features per camera and frame");
+  s.Add("grid_pool", &grid_pool, "backbone cells per side of the pooled grid in each camera's feature (0: none)");
   s.Add("train_timesteps", &train_timesteps, "diffusion steps of the noise schedule (squaredcos_cap_v2)");
   s.Add("inference_steps", &inference_steps, "DDIM steps when sampling");
   s.Add("sampler", &sampler, "ddim (inference_steps) or ddpm (every train_timesteps step)");
@@ -65,6 +66,8 @@ void DiffusionConfig::Validate() const {
   for (int64_t d : down_dims)
     if (d <= 0 || d % groups != 0)
       G2P_FAIL("diffusion key 'down_dims': every width must be a positive multiple of 'groups' (", groups, "), got ", d);
+  if (grid_pool < 0 || (grid_pool > 0 && kFeatureGrid % grid_pool != 0))
+    G2P_FAIL("diffusion key 'grid_pool' must be 0 or divide ", kFeatureGrid, ", got ", grid_pool);
   if (kernel % 2 == 0) G2P_FAIL("diffusion key 'kernel' must be odd (same-length convolutions), got ", kernel);
   if (step_embed_dim % 2 != 0 || step_embed_dim < 4)
     G2P_FAIL("diffusion key 'step_embed_dim' must be even and at least 4, got ", step_embed_dim);
@@ -97,6 +100,7 @@ DiffusionShape DiffusionLearner::Shape() const {
   s.n_obs_steps = config_.n_obs_steps;
   s.keypoints = config_.keypoints;
   s.obs_feature_dim = config_.obs_feature_dim;
+  s.grid_pool = config_.grid_pool;
   s.unet.input_dim = kActionDim;
   s.unet.step_embed_dim = config_.step_embed_dim;
   s.unet.down_dims = config_.down_dims;

@@ -11,6 +11,11 @@ int64_t DiffusionShape::ObsDim() const {
   return 2 * obs_feature_dim + learners::kProprioDim;
 }
 
+int64_t DiffusionShape::CameraInputs() const {
+  const int64_t side = grid_pool > 0 ? kFeatureGrid / grid_pool : 0;
+  return 2 * keypoints + channels + side * side * channels;
+}
+
 int64_t DiffusionShape::ConditioningDim() const {
   return n_obs_steps * ObsDim() + (affordance ? injection.conditioning_dim() : 0);
 }
@@ -19,7 +24,7 @@ DiffusionModel::DiffusionModel(const DiffusionShape& s, Rng& rng) : shape_(s) {
   const char* names[2] = {"policy", "wrist"};
   for (int c = 0; c < 2; ++c) {
     keypoints_[c] = std::make_unique<learners::SpatialKeypoints>(s.channels, s.keypoints, rng);
-    camera_proj_[c] = std::make_unique<nn::Linear>(2 * s.keypoints + s.channels, s.obs_feature_dim, rng);
+    camera_proj_[c] = std::make_unique<nn::Linear>(s.CameraInputs(), s.obs_feature_dim, rng);
     obs_encoder_.Adopt(std::string(names[c]) + "_keypoints", keypoints_[c].get());
     obs_encoder_.Adopt(std::string(names[c]) + "_proj", camera_proj_[c].get());
   }
@@ -38,7 +43,12 @@ Var DiffusionModel::Camera(const Tensor& features, int camera) const {
   const int64_t n = features.size(0);
   const Var f(features);
   const Var kp = Reshape((*keypoints_[camera])(f), {n, 2 * shape_.keypoints});
-  return (*camera_proj_[camera])(Concat(std::vector<Var>{kp, GlobalAvgPool(f)}, 1));
+  std::vector<Var> parts = {kp, GlobalAvgPool(f)};
+  if (shape_.grid_pool > 0) {
+    const Var grid = AvgPool2d(f, static_cast<int>(shape_.grid_pool), static_cast<int>(shape_.grid_pool));
+    parts.push_back(Reshape(grid, {n, grid.value().numel() / n}));
+  }
+  return (*camera_proj_[camera])(Concat(parts, 1));
 }
 
 Var DiffusionModel::Conditioning(const DiffusionBatch& b, Var* peaks, Var* subgoal) const {

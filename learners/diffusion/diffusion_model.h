@@ -1,7 +1,9 @@
 // Diffusion Policy's network (Chi et al. 2023, the CNN-based variant with observations as global
 // conditioning), over our frozen backbone:
-//   per camera and observation step: learned spatial-softmax keypoints and the mean of the
-//   backbone features → Linear → obs_feature_dim (robomimic's image encoder ends the same way);
+//   per camera and observation step: learned spatial-softmax keypoints, the mean of the backbone
+//   features and their pooled grid (4×4 by default) → Linear → obs_feature_dim (robomimic's image
+//   encoder ends in keypoints and a Linear the same way; the grid says what is where, which
+//   keypoints alone left unsaid: see the README);
 //   c_obs = [camera features, proprio] of the n_obs_steps frames, concatenated;
 //   c = [c_obs, u₁, v₁, s₁, …, u_K, v_K, s_K, δ] with the affordance readout of the current frame
 //   (Scratch, Ours), the paper's FiLM injection;
@@ -20,6 +22,8 @@ namespace g2p::diffusion {
 
 struct DiffusionShape {
   int64_t channels = 40, n_obs_steps = 2, keypoints = 16, obs_feature_dim = 64;
+  int64_t grid_pool = 4;  // backbone cells per grid token side (0: no grid)
+  int64_t CameraInputs() const;
   UnetShape unet;  // its global_cond_dim is set from the rest
   bool affordance = false;
   affordance::InjectionConfig injection;
