@@ -104,10 +104,15 @@ FiLM::FiLM(int64_t cond_dim, int64_t channels, Rng& rng) : channels_(channels), 
   cond_encoder_.Adopt("1", &proj_);  // index 1 of Sequential(Mish, Linear)
 }
 
-Var FiLM::operator()(const Var& x, const Var& cond) const {
-  G2P_CHECK(x.dim() >= 2 && x.size(1) == channels_ && cond.dim() == 2 && cond.size(0) == x.size(0), ToString(x.shape()),
-            ToString(cond.shape()), channels_);
-  const Var embed = proj_(Mish(cond));  // [N, 2C]
+Var FiLM::Embed(const Var& cond) const {
+  G2P_CHECK(cond.dim() == 2, ToString(cond.shape()));
+  return proj_(Mish(cond));
+}
+
+Var FiLM::Modulate(const Var& x, const Var& embed) const {
+  G2P_CHECK(x.dim() >= 2 && x.size(1) == channels_ && embed.dim() == 2 && embed.size(0) == x.size(0) &&
+                embed.size(1) == 2 * channels_,
+            ToString(x.shape()), ToString(embed.shape()), channels_);
   Shape bshape(x.dim(), 1);
   bshape[0] = x.size(0);
   bshape[1] = channels_;

@@ -108,7 +108,10 @@ class MLP final : public Module {
 class FiLM final : public Module {
  public:
   FiLM(int64_t cond_dim, int64_t channels, Rng& rng);
-  Var operator()(const Var& x, const Var& cond) const;
+  Var operator()(const Var& x, const Var& cond) const { return Modulate(x, Embed(cond)); }
+  Var Embed(const Var& cond) const;                        // [N, 2C] = Linear(Mish(cond))
+  Var Modulate(const Var& x, const Var& embed) const;      // scale ⊙ x + shift
+  const Linear& projection() const { return proj_; }
 
  private:
   int64_t channels_;

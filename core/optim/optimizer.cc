@@ -148,7 +148,8 @@ double ClipGradNorm(std::vector<Var> params, double max_norm) {
   for (const auto& p : params) {
     if (!p.grad().defined()) continue;
     const float* g = p.grad().data();
-    for (int64_t i = 0; i < p.grad().numel(); ++i) sq += static_cast<double>(g[i]) * g[i];
+    const int64_t n = p.grad().numel();  // hoisted: the compiler cannot, through the float data
+    for (int64_t i = 0; i < n; ++i) sq += static_cast<double>(g[i]) * g[i];
   }
   const double norm = std::sqrt(sq);
   const double factor = max_norm / (norm + 1e-6);
@@ -156,7 +157,8 @@ double ClipGradNorm(std::vector<Var> params, double max_norm) {
     for (auto& p : params) {
       if (!p.grad().defined()) continue;
       float* g = p.mutable_grad().data();
-      for (int64_t i = 0; i < p.grad().numel(); ++i) g[i] = static_cast<float>(g[i] * factor);
+      const int64_t n = p.grad().numel();
+      for (int64_t i = 0; i < n; ++i) g[i] = static_cast<float>(g[i] * factor);
     }
   }
   return norm;
@@ -199,7 +201,8 @@ void Ema::Update(const std::vector<Var>& params) {
     const float* p = params[i].value().data();
     // ema + (1 − d)·(p − ema): the original's d·ema + (1 − d)·p, with an unchanged (frozen)
     // parameter's average left exactly as it is rather than drifting by rounding.
-    for (int64_t j = 0; j < shadow_[i].numel(); ++j) e[j] += (1.0f - d) * (p[j] - e[j]);
+    const int64_t n = shadow_[i].numel();  // hoisted: the writes to e could alias the shape
+    for (int64_t j = 0; j < n; ++j) e[j] += (1.0f - d) * (p[j] - e[j]);
   }
   ++step_;
 }

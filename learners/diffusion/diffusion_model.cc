@@ -71,8 +71,10 @@ Tensor SampleSequence(const DiffusionModel& model, const NoiseSchedule& schedule
   NoGradGuard no_grad;
   Tensor x = Tensor::Empty({1, spec.horizon, kActionDim});
   rng.FillNormal(x, 0.0, 1.0);
-  // ε̂ as a contiguous tensor (the UNet's output is a transposed view).
-  const auto epsilon = [&](int64_t step) { return model.PredictNoise(Var(x), {step}, c).value().Contiguous(); };
+  // The observation's part of every FiLM vector once; ε̂ as a contiguous tensor (the UNet's
+  // output is a transposed view).
+  const BoundConditioning bound = model.Bind(c);
+  const auto epsilon = [&](int64_t step) { return model.PredictNoise(Var(x), step, bound).value().Contiguous(); };
   if (spec.sampler == "ddim") {
     const int64_t stride = schedule.train_steps() / spec.inference_steps;
     for (int64_t step : schedule.DdimTimesteps(spec.inference_steps)) x = schedule.DdimStep(epsilon(step), step, stride, x);

@@ -48,6 +48,11 @@ class DiffusionModel final : public Module {
   Var PredictNoise(const Var& noisy, const std::vector<int64_t>& timesteps, const Var& conditioning) const {
     return (*unet_)(noisy, timesteps, conditioning);
   }
+  // One sample's ε̂ with the conditioning bound once (inference: see ConditionalUnet1D::Bind).
+  BoundConditioning Bind(const Var& conditioning) const { return unet_->Bind(conditioning); }
+  Var PredictNoise(const Var& noisy, int64_t timestep, const BoundConditioning& bound) const {
+    return (*unet_)(noisy, timestep, bound);
+  }
   affordance::AffordanceInjection* injection() { return injection_.get(); }
   const DiffusionShape& shape() const { return shape_; }
 

@@ -27,8 +27,8 @@ ConditionalResidualBlock1D::ConditionalResidualBlock1D(int64_t in, int64_t out, 
   }
 }
 
-Var ConditionalResidualBlock1D::operator()(const Var& x, const Var& cond) const {
-  const Var out = second_(film_(first_(x), cond));
+Var ConditionalResidualBlock1D::Forward(const Var& x, const Var& embed) const {
+  const Var out = second_(film_.Modulate(first_(x), embed));
   return out + (residual_ ? (*residual_)(x) : x);
 }
 
@@ -102,6 +102,9 @@ ConditionalUnet1D::ConditionalUnet1D(const UnetShape& s, Rng& rng)
   final_conv_ = std::make_unique<nn::Conv1d>(s.down_dims[0], s.input_dim, 1, rng);
   final_container_.Adopt("0", final_block_.get());
   final_container_.Adopt("1", final_conv_.get());
+  for (const Level& l : down_) blocks_.insert(blocks_.end(), {l.first.get(), l.second.get()});
+  blocks_.insert(blocks_.end(), {mid_[0].get(), mid_[1].get()});
+  for (const Level& l : up_) blocks_.insert(blocks_.end(), {l.first.get(), l.second.get()});
   // Registration order = the original's attribute order (its state dict's key order).
   RegisterModule("mid_modules", &mid_container_);
   RegisterModule("up_modules", &up_container_);
@@ -115,28 +118,56 @@ Var ConditionalUnet1D::Step(const std::vector<int64_t>& timesteps) const {
 }
 
 Var ConditionalUnet1D::operator()(const Var& sample, const std::vector<int64_t>& timesteps, const Var& global_cond) const {
-  const int64_t b = sample.size(0), horizon = sample.size(1);
-  G2P_CHECK(sample.dim() == 3 && sample.size(2) == shape_.input_dim && static_cast<int64_t>(timesteps.size()) == b,
-            ToString(sample.shape()), timesteps.size());
-  G2P_CHECK(horizon % (int64_t{1} << (down_.size() - 1)) == 0, "horizon", horizon, "levels", down_.size());
+  const int64_t b = sample.size(0);
+  G2P_CHECK(sample.dim() == 3 && static_cast<int64_t>(timesteps.size()) == b, ToString(sample.shape()), timesteps.size());
   Var cond = Step(timesteps);
   if (shape_.global_cond_dim > 0) {
     G2P_CHECK(global_cond.defined() && global_cond.shape() == (Shape{b, shape_.global_cond_dim}),
               ToString(global_cond.shape()), shape_.global_cond_dim);
     cond = Concat(std::vector<Var>{cond, global_cond}, 1);
   }
+  return Run(sample, [&](size_t i) { return blocks_[i]->film().Embed(cond); });
+}
+
+BoundConditioning ConditionalUnet1D::Bind(const Var& global_cond) const {
+  const int64_t dt = shape_.step_embed_dim, dg = shape_.global_cond_dim;
+  G2P_CHECK(dg == 0 || (global_cond.defined() && global_cond.shape() == (Shape{1, dg})), ToString(global_cond.shape()), dg);
+  NoGradGuard no_grad;
+  BoundConditioning bound;
+  for (const ConditionalResidualBlock1D* block : blocks_) {
+    const nn::Linear& proj = block->film().projection();
+    bound.step_weights.push_back(proj.weight.value().Slice(1, 0, dt).Contiguous());
+    Var constant = Reshape(proj.bias, {1, proj.bias.size(0)});
+    if (dg > 0) constant = constant + Linear(Mish(global_cond), Constant(proj.weight.value().Slice(1, dt, dt + dg).Contiguous()), Var());
+    bound.constant.push_back(constant);
+  }
+  return bound;
+}
+
+Var ConditionalUnet1D::operator()(const Var& sample, int64_t timestep, const BoundConditioning& bound) const {
+  G2P_CHECK(sample.dim() == 3 && sample.size(0) == 1 && bound.constant.size() == blocks_.size(), ToString(sample.shape()));
+  const Var step = Mish(Step({timestep}));
+  return Run(sample, [&](size_t i) { return Linear(step, Constant(bound.step_weights[i]), Var()) + bound.constant[i]; });
+}
+
+Var ConditionalUnet1D::Run(const Var& sample, const std::function<Var(size_t)>& embed_of) const {
+  const int64_t horizon = sample.size(1);
+  G2P_CHECK(sample.size(2) == shape_.input_dim, ToString(sample.shape()), shape_.input_dim);
+  G2P_CHECK(horizon % (int64_t{1} << (down_.size() - 1)) == 0, "horizon", horizon, "levels", down_.size());
+  size_t block = 0;
+  const auto apply = [&](const ConditionalResidualBlock1D& b, const Var& x) { return b.Forward(x, embed_of(block++)); };
   Var x = Transpose(sample, 1, 2);  // [B, C, T]
   std::vector<Var> skips;
   for (const Level& l : down_) {
-    x = (*l.second)((*l.first)(x, cond), cond);
+    x = apply(*l.second, apply(*l.first, x));
     skips.push_back(x);
     if (l.down) x = (*l.down)(x);
   }
-  for (const auto& m : mid_) x = (*m)(x, cond);
+  for (const auto& m : mid_) x = apply(*m, x);
   for (const Level& l : up_) {
     x = Concat(std::vector<Var>{x, skips.back()}, 1);
     skips.pop_back();
-    x = (*l.second)((*l.first)(x, cond), cond);
+    x = apply(*l.second, apply(*l.first, x));
     if (l.up) x = (*l.up)(x);
   }
   return Transpose((*final_conv_)((*final_block_)(x)), 1, 2);

@@ -13,6 +13,7 @@
 // As in the original, the up path consumes all skips but the first level's.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -42,7 +43,10 @@ class Conv1dBlock final : public Module {
 class ConditionalResidualBlock1D final : public Module {
  public:
   ConditionalResidualBlock1D(int64_t in, int64_t out, int64_t cond_dim, int kernel, int groups, Rng& rng);
-  Var operator()(const Var& x, const Var& cond) const;  // x [B, in, T], cond [B, cond_dim]
+  Var operator()(const Var& x, const Var& cond) const { return Forward(x, film_.Embed(cond)); }
+  // With the FiLM vector given ([B, 2·out]: see ConditionalUnet1D::Bind).
+  Var Forward(const Var& x, const Var& embed) const;
+  const nn::FiLM& film() const { return film_; }
 
  private:
   Conv1dBlock first_, second_;
@@ -55,12 +59,23 @@ class ConditionalResidualBlock1D final : public Module {
 // t·10000^(−i/(dim/2 − 1)).
 Tensor SinusoidalEmbedding(const std::vector<int64_t>& t, int64_t dim);
 
+// The conditioning's constant part folded in (a sampler's observation is fixed over its steps;
+// only the step embedding changes): per block, the FiLM weight's step columns, contiguous, and
+// W_obs·Mish(c_obs) + b, computed once. Mish acts per element, so the split is exact.
+struct BoundConditioning {
+  std::vector<Tensor> step_weights;  // per block [2C, step_embed_dim]
+  std::vector<Var> constant;         // per block [1, 2C]
+};
+
 class ConditionalUnet1D final : public Module {
  public:
   ConditionalUnet1D(const UnetShape& shape, Rng& rng);
   // sample [B, T, input_dim] (T divisible by 2^(levels−1)), one diffusion step per row,
   // global_cond [B, global_cond_dim] → ε̂ [B, T, input_dim].
   Var operator()(const Var& sample, const std::vector<int64_t>& timesteps, const Var& global_cond) const;
+  // The same for one sample [1, T, input_dim] under a bound conditioning (inference).
+  BoundConditioning Bind(const Var& global_cond) const;  // global_cond [1, global_cond_dim]
+  Var operator()(const Var& sample, int64_t timestep, const BoundConditioning& bound) const;
   const UnetShape& shape() const { return shape_; }
 
  private:
@@ -71,6 +86,9 @@ class ConditionalUnet1D final : public Module {
     std::unique_ptr<Container> modules, resample;  // "i" and "i.2"
   };
   Var Step(const std::vector<int64_t>& timesteps) const;  // [B, step_embed_dim]
+  // The network given each block's FiLM vector by its index in forward order.
+  Var Run(const Var& sample, const std::function<Var(size_t)>& embed_of) const;
+  std::vector<const ConditionalResidualBlock1D*> blocks_;  // forward order
   UnetShape shape_;
   nn::Linear step_in_, step_out_;
   Container step_encoder_, down_container_, mid_container_, up_container_, final_container_;

@@ -102,6 +102,12 @@ TEST(Unet, HasTheOriginalsNamesAndShapes) {
   rng.FillNormal(x, 0.0, 1.0);
   rng.FillNormal(c, 0.0, 1.0);
   EXPECT_EQ(unet(Var(x), {3, 70}, Var(c)).shape(), (Shape{2, 16, 7}));
+  // Inference binds the conditioning once; the split FiLM (step columns + a constant) gives the
+  // full network's ε̂.
+  const Tensor x1 = x.Slice(0, 1, 2).Contiguous(), c1 = c.Slice(0, 1, 2).Contiguous();
+  const Tensor full = unet(Var(x1), {70}, Var(c1)).value().Contiguous();
+  const Tensor bound = unet(Var(x1), 70, unet.Bind(Var(c1))).value().Contiguous();
+  for (int64_t i = 0; i < full.numel(); ++i) EXPECT_NEAR(bound.data()[i], full.data()[i], 1e-5) << i;
 }
 
 learners::TrainSet TinySet() {
