@@ -1,5 +1,6 @@
 // The paper's success rates (%), mean ± std over 3 seeds × 50 rollouts, as printed:
-//   table3: "Simulation results on LIBERO-Goal" (label tab:exp2_main): learner → method →
+//   table3: "Simulation results on LIBERO-Goal" (label tab:exp2_main): learner (by its registered
+//           name: act, diffusion, smolvla) → method →
 //           demos → task → [mean, std];
 //   table4: "Ablation study on key components" (tab:ablation), ACT with 5 demos: variant → task;
 //   table2: "Real-world experiment results" (tab:real_world), ACT with 10 demos: successes of 20;
@@ -21,7 +22,7 @@ const nlohmann::json& PaperValues() {
                       "50": {"bottle_on_cabinet": [77.6, 3.3], "cheese_in_bowl": [64.4, 5.5], "bowl_on_plate": [79.2, 8.3]}},
       "ours":        {"5":  {"bottle_on_cabinet": [80.0, 6.3], "cheese_in_bowl": [67.6, 3.8], "bowl_on_plate": [81.6, 2.6]},
                       "50": {"bottle_on_cabinet": [83.2, 6.4], "cheese_in_bowl": [69.2, 5.8], "bowl_on_plate": [84.8, 2.7]}}},
-    "diffusion_policy": {
+    "diffusion": {
       "target_only": {"5":  {"bottle_on_cabinet": [64.8, 3.0], "cheese_in_bowl": [44.4, 1.5], "bowl_on_plate": [78.8, 1.6]},
                       "50": {"bottle_on_cabinet": [76.4, 1.5], "cheese_in_bowl": [64.8, 6.0], "bowl_on_plate": [90.8, 3.7]}},
       "scratch":     {"5":  {"bottle_on_cabinet": [60.8, 6.8], "cheese_in_bowl": [41.2, 4.1], "bowl_on_plate": [78.4, 5.1]},

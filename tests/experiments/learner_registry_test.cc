@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "experiments/cli/command.h"
+#include "experiments/report/paper_values.h"
 #include "learners/policy/learner.h"
 #include "tests/testing/demos.h"
 #include "tests/testing/errors.h"
@@ -50,6 +51,17 @@ TEST(LearnerRegistry, EveryLearnerFolderRegistersUnderItsName) {
     ASSERT_NE(e, nullptr) << "learners/" << folder << "/ registers no learner named '" << folder << "'";
     EXPECT_NE(e->source.find("learners/" + folder + "/"), std::string::npos) << e->source;
   }
+}
+
+// The paper's Table III is keyed by registered learner names, so a report finds the paper's
+// numbers beside ours (a "diffusion_policy" key once left Diffusion Policy's column empty).
+TEST(LearnerRegistry, ThePapersTableThreeNamesRegisteredLearners) {
+  for (const std::string name : {"act", "diffusion"}) {
+    EXPECT_NE(learners::Learners().Find(name), nullptr) << name;
+    EXPECT_TRUE(report::PaperValues()["table3"].contains(name)) << name;
+  }
+  for (const auto& [name, values] : report::PaperValues()["table3"].items())
+    EXPECT_TRUE(learners::Learners().Find(name) != nullptr || name == "smolvla") << name << " is no learner (smolvla: not built yet)";
 }
 
 TEST(LearnerRegistry, TheTestLearnerTrainsSavesAndLoads) {
