@@ -44,11 +44,7 @@ void ActConfig::Register(ConfigSchema& s) {
   s.Add("lr", &lr, "peak learning rate of the policy (AdamW)");
   s.Add("weight_decay", &weight_decay, "AdamW's decoupled weight decay");
   s.Add("grad_clip", &grad_clip, "gradient-norm clipping");
-  s.Add("method", &method, "target_only, scratch or ours");
-  s.Add("affordance.checkpoint", &affordance_checkpoint, "pre-trained heads (g2p pretrain) for method ours");
-  s.Add("affordance.lr_scale", &affordance_lr_scale, "the heads' learning rate as a fraction of the policy's");
-  s.Add("affordance.freeze", &affordance_freeze, "keep the heads fixed instead of fine-tuning them");
-  injection.Register(s, "affordance.");
+  method.Register(s);
   s.Add("privileged_state", &privileged_state,
         "diagnostic: observe the simulator's state (object poses) instead of images (target_only only)");
   s.Add("state_dim", &state_dim, "size of the privileged state (set from the demos when training)");
@@ -66,14 +62,9 @@ void ActConfig::Validate() const {
   if (n_action_steps < 1 || n_action_steps > chunk)
     G2P_FAIL("act key 'n_action_steps' must be in [1, chunk = ", chunk, "], got ", n_action_steps);
   if (d_model % heads != 0) G2P_FAIL("act key 'd_model' (", d_model, ") must be a multiple of 'heads' (", heads, ")");
-  if (method != "target_only" && method != "scratch" && method != "ours")
-    FailUnknownName("act method", method, {"target_only", "scratch", "ours"});
-  if (method == "ours" && affordance_checkpoint.empty())
-    G2P_FAIL("act method 'ours' needs affordance.checkpoint (pre-trained heads from g2p pretrain)");
-  if (privileged_state && method != "target_only")
-    G2P_FAIL("act key 'privileged_state' is a diagnostic of target_only, not of method '", method, "'");
-  if (method != "target_only" && injection.tokens() == 0)
-    G2P_FAIL("act method '", method, "' with neither affordance.contact nor affordance.subgoal injects nothing");
+  method.Validate("act");
+  if (privileged_state && method.has_branch())
+    G2P_FAIL("act key 'privileged_state' is a diagnostic of target_only, not of method '", method.name, "'");
 }
 
 ActLearner::ActLearner() {
@@ -97,8 +88,8 @@ void ActLearner::Build(uint64_t seed) {
   s.state_dim = config_.privileged_state ? config_.state_dim : 0;
   if (config_.privileged_state) s.image_tokens = 0;
   s.dropout = config_.dropout;
-  s.affordance = config_.method != "target_only";
-  s.injection = config_.injection;
+  s.affordance = config_.method.has_branch();
+  s.injection = config_.method.injection;
   Rng init(seed, 1);
   model_ = std::make_unique<ActModel>(s, init);
   proprio_norm_ = std::make_unique<learners::Normalizer>(kProprioDim);
@@ -166,10 +157,8 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
   proprio_norm_->Fit(t.ProprioMatrix(), 1e-2);
   action_norm_->Fit(t.ActionMatrix(), 1e-2);
   if (state_norm_) state_norm_->Fit(t.StateMatrix(), 1e-3);
-  if (config_.method == "ours") LoadModule(model_->injection()->heads(), config_.affordance_checkpoint);
-  AdamW opt(learners::PolicyAndHeadGroups(*model_, affordance ? &model_->injection()->heads() : nullptr, config_.lr,
-                                          config_.weight_decay, config_.affordance_lr_scale,
-                                          config_.affordance_freeze));
+  config_.method.LoadPretrained(model_->injection());
+  AdamW opt(config_.method.Groups(*model_, model_->injection(), config_.lr, config_.weight_decay));
   const learners::TrainingRun run{name(), config_.steps, config_.batch, config_.save_every, config_.grad_clip,
                                   {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
   const CheckpointInfo info{name(), schema_.Canonical() + "seed=" + std::to_string(o.seed) + "\ndemos_content_hash=" +

@@ -9,6 +9,7 @@
 #include "learners/act/act_model.h"
 #include "learners/policy/pose_targets.h"
 #include "learners/policy/learner.h"
+#include "learners/policy/method.h"
 
 namespace g2p::act {
 
@@ -26,13 +27,7 @@ struct ActConfig {
   // Training.
   int64_t steps = 2000, batch = 32, warmup = 100, save_every = 500;
   double lr = 2e-4, weight_decay = 1e-4, grad_clip = 10.0;
-  // Method: target_only (no affordance branch), scratch (randomly initialised heads, joint),
-  // ours (heads from a pre-training checkpoint, joint at lr · lr_scale, or frozen).
-  std::string method = "target_only";
-  std::string affordance_checkpoint;
-  double affordance_lr_scale = 0.1;
-  bool affordance_freeze = false;
-  affordance::InjectionConfig injection;
+  learners::AffordanceMethod method;  // target_only, scratch or ours, and the readout's switches
   learners::ObservationConfig observation;
   // Diagnostics: observe the simulator's state (object poses, …) instead of the images, to tell
   // perception from behaviour cloning. Not a policy a robot could run.

@@ -39,6 +39,7 @@ class AffordanceInjection final : public Module {
   // The readout itself, for drawing: peaks [B, K, 3] (u, v, s) and δ [B, 9].
   void Readout(const Var& features, Var* peaks, Var* subgoal) const;
   AffordanceHeads& heads() { return heads_; }
+  const AffordanceHeads& heads() const { return heads_; }
   const InjectionConfig& config() const { return config_; }
 
  private:

@@ -46,11 +46,7 @@ void DiffusionConfig::Register(ConfigSchema& s) {
   s.Add("grad_clip", &grad_clip, "gradient-norm clipping (0: none, as the original)");
   s.Add("ema", &ema, "act with an exponential moving average of the weights");
   s.Add("ema_power", &ema_power, "the EMA's decay power: decay = 1 - (1 + step)^-power");
-  s.Add("method", &method, "target_only, scratch or ours");
-  s.Add("affordance.checkpoint", &affordance_checkpoint, "pre-trained heads (g2p pretrain) for method ours");
-  s.Add("affordance.lr_scale", &affordance_lr_scale, "the heads' learning rate as a fraction of the policy's");
-  s.Add("affordance.freeze", &affordance_freeze, "keep the heads fixed instead of fine-tuning them");
-  injection.Register(s, "affordance.");
+  method.Register(s);
   observation.Register(s);
 }
 
@@ -82,12 +78,7 @@ void DiffusionConfig::Validate() const {
     G2P_FAIL("diffusion key 'inference_steps' must be in [1, train_timesteps = ", train_timesteps, "], got ",
              inference_steps);
   if (sampler != "ddim" && sampler != "ddpm") FailUnknownName("diffusion sampler", sampler, {"ddim", "ddpm"});
-  if (method != "target_only" && method != "scratch" && method != "ours")
-    FailUnknownName("diffusion method", method, {"target_only", "scratch", "ours"});
-  if (method == "ours" && affordance_checkpoint.empty())
-    G2P_FAIL("diffusion method 'ours' needs affordance.checkpoint (pre-trained heads from g2p pretrain)");
-  if (method != "target_only" && injection.tokens() == 0)
-    G2P_FAIL("diffusion method '", method, "' with neither affordance.contact nor affordance.subgoal injects nothing");
+  method.Validate("diffusion");
 }
 
 DiffusionLearner::DiffusionLearner() {
@@ -106,8 +97,8 @@ DiffusionShape DiffusionLearner::Shape() const {
   s.unet.down_dims = config_.down_dims;
   s.unet.kernel = static_cast<int>(config_.kernel);
   s.unet.groups = static_cast<int>(config_.groups);
-  s.affordance = config_.method != "target_only";
-  s.injection = config_.injection;
+  s.affordance = config_.method.has_branch();
+  s.injection = config_.method.injection;
   return s;
 }
 
@@ -181,10 +172,8 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
   const learners::DemoRows t = learners::MakeDemoRows(data, *encoder_, true, pose_reference_.get(), false);
   proprio_norm_->Fit(t.ProprioMatrix(), 1e-2);
   action_norm_->FitRange(t.ActionMatrix(), 1e-2);
-  if (config_.method == "ours") LoadModule(trained.injection()->heads(), config_.affordance_checkpoint);
-  AdamW opt(learners::PolicyAndHeadGroups(trained, shape.affordance ? &trained.injection()->heads() : nullptr,
-                                          config_.lr, config_.weight_decay, config_.affordance_lr_scale,
-                                          config_.affordance_freeze),
+  config_.method.LoadPretrained(trained.injection());
+  AdamW opt(config_.method.Groups(trained, trained.injection(), config_.lr, config_.weight_decay),
             {.beta1 = config_.beta1, .beta2 = config_.beta2});
   const std::vector<Var> params = trained.Parameters();
   std::vector<Tensor> acting;

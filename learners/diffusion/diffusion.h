@@ -13,6 +13,7 @@
 #include "learners/diffusion/diffusion_model.h"
 #include "learners/diffusion/noise_schedule.h"
 #include "learners/policy/learner.h"
+#include "learners/policy/method.h"
 #include "learners/policy/observation.h"
 #include "learners/policy/pose_targets.h"
 
@@ -31,12 +32,7 @@ struct DiffusionConfig {
   double lr = 1e-4, weight_decay = 1e-6, beta1 = 0.95, beta2 = 0.999, grad_clip = 0.0;
   bool ema = true;
   double ema_power = 0.75;
-  // Method, as ACT's.
-  std::string method = "target_only";
-  std::string affordance_checkpoint;
-  double affordance_lr_scale = 0.1;
-  bool affordance_freeze = false;
-  affordance::InjectionConfig injection;
+  learners::AffordanceMethod method;  // target_only, scratch or ours, and the readout's switches
   learners::ObservationConfig observation;
 
   void Register(ConfigSchema& s);

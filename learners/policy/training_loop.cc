@@ -59,19 +59,4 @@ void RunTraining(const TrainingRun& run, const TrainOptions& o, Module& state, O
   }
 }
 
-std::vector<ParamGroup> PolicyAndHeadGroups(const Module& model, const Module* heads, double lr, double weight_decay,
-                                            double heads_lr_scale, bool freeze_heads) {
-  std::vector<Var> policy, head_group;
-  const std::vector<Var> head_params = heads ? heads->Parameters() : std::vector<Var>{};
-  for (const Var& p : model.Parameters()) {
-    const bool is_head = std::any_of(head_params.begin(), head_params.end(),
-                                     [&](const Var& h) { return h.node() == p.node(); });
-    (is_head ? head_group : policy).push_back(p);
-  }
-  std::vector<ParamGroup> groups = {{"policy", policy, lr, weight_decay}};
-  if (!head_group.empty() && !freeze_heads)
-    groups.push_back({"affordance", head_group, lr * heads_lr_scale, weight_decay});
-  return groups;
-}
-
 }  // namespace g2p::learners

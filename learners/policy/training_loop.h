@@ -37,9 +37,4 @@ void RunTraining(const TrainingRun& run, const TrainOptions& options, Module& st
                  const std::function<LossValue(int64_t step)>& loss_at,
                  const std::function<void(int64_t step)>& after_step = nullptr);
 
-// Two AdamW groups for joint fine-tuning: the policy's parameters at lr, the affordance heads' at
-// lr · heads_lr_scale (none when frozen). heads may be null (no affordance branch).
-std::vector<ParamGroup> PolicyAndHeadGroups(const Module& model, const Module* heads, double lr, double weight_decay,
-                                            double heads_lr_scale, bool freeze_heads);
-
 }  // namespace g2p::learners

@@ -9,7 +9,7 @@
 
 #include "core/io/safetensors.h"
 #include "learners/act/act.h"
-#include "tests/testing/demos.h"
+#include "tests/testing/learners.h"
 #include "tests/testing/errors.h"
 
 namespace g2p::act {
@@ -18,17 +18,11 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string Temp(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("g2p_act_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return (dir / name).string();
+  return testing::ScratchPath("act", name);
 }
 
 learners::TrainSet TinySet() {
-  learners::TrainSet s;
-  s.task = "bowl_on_plate";
-  s.instruction = "put the bowl on the plate";
-  s.demos = testing::SmallDemos(2, 16, 16).demos;
-  return s;
+  return testing::TinyTrainSet(2);
 }
 
 std::unique_ptr<ActLearner> Small(const std::string& method, int64_t steps = 6) {

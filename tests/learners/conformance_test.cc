@@ -17,7 +17,7 @@
 #include "core/backbone/backbone.h"
 #include "learners/affordance/heads.h"
 #include "learners/policy/learner.h"
-#include "tests/testing/demos.h"
+#include "tests/testing/learners.h"
 #include "tests/testing/errors.h"
 
 namespace g2p::learners {
@@ -27,17 +27,11 @@ namespace fs = std::filesystem;
 using testing::ErrorOf;
 
 std::string Temp(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("g2p_conformance_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return (dir / name).string();
+  return testing::ScratchPath("conformance", name);
 }
 
 TrainSet TinySet() {
-  TrainSet s;
-  s.task = "bowl_on_plate";
-  s.instruction = "put the bowl on the plate";
-  s.demos = testing::SmallDemos(3, 16, 16).demos;
-  return s;
+  return testing::TinyTrainSet(3);
 }
 
 // A learner made small and short by the keys every learner has (steps, batch) and, where it has

@@ -13,7 +13,7 @@
 #include "core/io/safetensors.h"
 #include "core/random/rng.h"
 #include "learners/diffusion/diffusion.h"
-#include "tests/testing/demos.h"
+#include "tests/testing/learners.h"
 #include "tests/testing/errors.h"
 
 namespace g2p::diffusion {
@@ -22,9 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string Temp(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("g2p_diffusion_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return (dir / name).string();
+  return testing::ScratchPath("diffusion", name);
 }
 
 // ᾱ_t = ∏_{i≤t} (1 − β_i) telescopes to ᾱ((t+1)/T)/ᾱ(0) while no β is capped: the schedule's
@@ -111,11 +109,7 @@ TEST(Unet, HasTheOriginalsNamesAndShapes) {
 }
 
 learners::TrainSet TinySet() {
-  learners::TrainSet s;
-  s.task = "bowl_on_plate";
-  s.instruction = "put the bowl on the plate";
-  s.demos = testing::SmallDemos(2, 16, 16).demos;
-  return s;
+  return testing::TinyTrainSet(2);
 }
 
 std::unique_ptr<DiffusionLearner> Small(int64_t steps = 4) {
