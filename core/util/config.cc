@@ -174,9 +174,23 @@ std::string ConfigSchema::Get(const std::string& name) const {
   return k->get();
 }
 
-std::string ConfigSchema::Canonical() const {
+void ConfigSchema::MarkInference(const std::vector<std::string>& names) {
+  for (const std::string& name : names) {
+    auto it = std::find_if(keys_.begin(), keys_.end(), [&](const Key& k) { return k.name == name; });
+    if (it == keys_.end()) throw Error(Str(what_, ": cannot mark unregistered key '", name, "' inference-time"));
+    it->inference = true;
+  }
+}
+
+bool ConfigSchema::IsInference(const std::string& name) const {
+  const Key* k = Find(name);
+  return k && k->inference;
+}
+
+std::string ConfigSchema::Canonical(Part part) const {
   std::vector<std::pair<std::string, std::string>> kv;
-  for (const Key& k : keys_) kv.emplace_back(k.name, k.get());
+  for (const Key& k : keys_)
+    if (part == Part::kAll || (part == Part::kInference) == k.inference) kv.emplace_back(k.name, k.get());
   std::sort(kv.begin(), kv.end());
   std::string s;
   for (const auto& [k, v] : kv) s += k + "=" + v + "\n";

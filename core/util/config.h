@@ -20,13 +20,24 @@ namespace g2p {
 // "key=value" split at the first '=' (an error naming `where` otherwise).
 std::pair<std::string, std::string> SplitAssignment(const std::string& assignment, const std::string& where = "");
 
+// One key's value as given, with where it came from (a file and line, "--set"), for errors.
+struct Setting {
+  std::string key, value, where;
+};
+
 class ConfigSchema {
  public:
   struct Key {
     std::string name, type, default_value, help;
     std::function<void(const std::string&)> set;  // parses text into the field, throws on bad text
     std::function<std::string()> get;             // the field as canonical text
+    bool inference = false;                       // how a trained model acts, not what it learns
   };
+
+  // Which keys a canonical text holds: all, those that decide what training learns (a training
+  // run's identity), or those marked inference-time (a sampler, the actions executed per chunk),
+  // which an evaluation may set on a trained model without retraining it.
+  enum class Part { kAll, kTraining, kInference };
 
   explicit ConfigSchema(std::string what) : what_(std::move(what)) {}
 
@@ -39,6 +50,10 @@ class ConfigSchema {
   void Add(const std::string& name, std::string* field, const std::string& help);
   // A list of integers written "64,128,256" (no spaces needed; an empty list is refused).
   void Add(const std::string& name, std::vector<int64_t>* field, const std::string& help);
+
+  // Marks registered keys as inference-time (see Part); an unregistered name is a programming error.
+  void MarkInference(const std::vector<std::string>& names);
+  bool IsInference(const std::string& name) const;
 
   // `where` names the origin in errors ("experiments/configs/quick.ini:7", "--set").
   void Set(const std::string& name, const std::string& value, const std::string& where = "");
@@ -53,7 +68,7 @@ class ConfigSchema {
   const std::string& what() const { return what_; }
 
   // "name=value" lines in key order: what a config hash is computed over.
-  std::string Canonical() const;
+  std::string Canonical(Part part = Part::kAll) const;
 
  private:
   const Key* Find(const std::string& name) const;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/util/config.h"
 #include "core/util/registry.h"
 
 namespace g2p::cli {
@@ -56,5 +57,8 @@ const T& Required(const po::variables_map& vm, const std::string& option, const 
     throw UsageError("--" + option + " is required" + (context.empty() ? "" : " " + context));
   return vm[option].as<T>();
 }
+
+// The values of a repeatable "--set key=value" option, each naming "--set" as where it came from.
+std::vector<Setting> Settings(const po::variables_map& vm, const std::string& option = "set");
 
 }  // namespace g2p::cli

@@ -69,6 +69,16 @@ Command BenchCommand() {
 
 }  // namespace
 
+std::vector<Setting> Settings(const po::variables_map& vm, const std::string& option) {
+  std::vector<Setting> out;
+  if (vm.count(option))
+    for (const auto& kv : vm[option].as<std::vector<std::string>>()) {
+      const auto [key, value] = SplitAssignment(kv, "--" + option);
+      out.push_back({key, value, "--" + option});
+    }
+  return out;
+}
+
 Registry<Command>& Commands() {
   static Registry<Command> commands("command");
   return commands;

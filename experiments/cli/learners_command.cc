@@ -9,7 +9,8 @@ namespace {
 
 void PrintKeys(learners::Learner& learner) {
   for (const auto& k : learner.config().keys())
-    std::printf("    %-24s %-12s %s (%s)\n", k.name.c_str(), k.default_value.c_str(), k.help.c_str(), k.type.c_str());
+    std::printf("    %-24s %-12s %s (%s%s)\n", k.name.c_str(), k.default_value.c_str(), k.help.c_str(), k.type.c_str(),
+                k.inference ? "; inference-time: g2p eval --set can change it" : "");
 }
 
 int RunLearners(const po::variables_map& vm) {

@@ -75,7 +75,7 @@ std::function<void(const std::vector<uint8_t>&, const tasks::TaskInstance&)> Vid
 int RunEval(const po::variables_map& vm) {
   const TaskSpec& task = TaskOption(vm);
   const std::string policy_spec = vm["policy"].as<std::string>();
-  const pipeline::PolicySource source = pipeline::MakePolicySource(policy_spec, task);
+  const pipeline::PolicySource source = pipeline::MakePolicySource(policy_spec, task, Settings(vm));
   const int rollouts = vm["rollouts"].as<int>();
   const uint64_t seed = vm["seed"].as<uint64_t>();
   if (rollouts <= 0) throw UsageError("--rollouts must be positive");
@@ -140,6 +140,8 @@ std::vector<Command> RobotCommands() {
              "rollouts", po::value<int>()->default_value(50), "rollouts, one world each, in parallel")(
              "seed", po::value<uint64_t>()->default_value(1000), "rollout i runs task-instance seed S+i")(
              "video", po::value<std::string>(), "write an mp4 per rollout into this folder")(
+             "set", po::value<std::vector<std::string>>()->multitoken(),
+             "key=value for a trained policy's inference-time keys (a sampler, actions per chunk)")(
              "json", "print JSON (success_rate, rollouts, mean_steps_to_success, per rollout)");
        },
        RunEval},

@@ -34,11 +34,7 @@ int RunTrain(const po::variables_map& vm) {
   if (!vm["method"].as<std::string>().empty()) r.keys.push_back({"method", vm["method"].as<std::string>(), "--method"});
   if (vm.count("affordance")) r.keys.push_back({"affordance.checkpoint", vm["affordance"].as<std::string>(), "--affordance"});
   if (vm["steps"].as<int64_t>() > 0) r.keys.push_back({"steps", std::to_string(vm["steps"].as<int64_t>()), "--steps"});
-  if (vm.count("set"))
-    for (const auto& kv : vm["set"].as<std::vector<std::string>>()) {
-      const auto [key, value] = SplitAssignment(kv, "--set");
-      r.keys.push_back({key, value, "--set"});
-    }
+  for (Setting& s : Settings(vm)) r.keys.push_back(std::move(s));
   const pipeline::TrainSummary s = pipeline::TrainPolicy(r, PrintProgress);
   std::fprintf(stderr, "\n");
   std::printf("trained %s on %zu demos of %s in %.0f s: %s\n", r.learner.c_str(), s.demos, s.task.c_str(), s.seconds,

@@ -12,6 +12,7 @@
 #include "core/nn/checkpoint.h"
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"
+#include "core/util/hash.h"
 #include "experiments/policy/frame_adapter.h"
 #include "sim_bullet/tasks/demonstrator.h"
 
@@ -89,8 +90,12 @@ uint64_t PolicySource::Seed(uint64_t seed, int rollout) const {
   return static_cast<uint64_t>(s);
 }
 
-PolicySource MakePolicySource(const std::string& spec, const tasks::TaskSpec& task) {
+PolicySource MakePolicySource(const std::string& spec, const tasks::TaskSpec& task,
+                              const std::vector<Setting>& inference) {
   PolicySource f;
+  if (!inference.empty() && !fs::exists(spec))
+    G2P_FAIL(inference.front().where, ": learner key '", inference.front().key, "' applies to a trained policy, not to '",
+             spec, "'");
   if (spec == "scripted" || spec == "zero") {
     f.kind = spec;
   } else if (spec.rfind("replay:", 0) == 0) {
@@ -113,7 +118,10 @@ PolicySource MakePolicySource(const std::string& spec, const tasks::TaskSpec& ta
     f.kind = "learned";
     f.learner = learners::MakeLearner(info.learner);
     f.learner->Load(file);
-    f.learned_hash = info.config_hash;
+    f.learner->SetInferenceKeys(inference);
+    f.learned_hash = inference.empty() ? info.config_hash
+                                       : HashHex(info.config_hash + "\n" +
+                                                 f.learner->config().Canonical(ConfigSchema::Part::kInference));
   } else {
     G2P_FAIL("policy must be scripted, zero, replay:DEMOS.h5 or a run directory of g2p train, got '", spec, "'");
   }

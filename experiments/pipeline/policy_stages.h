@@ -24,10 +24,7 @@ struct TrainRequest {
   int num_demos = 0;
   uint64_t seed = 0;
   // Learner keys in the order they apply (later wins), each with where it came from, for errors.
-  struct Key {
-    std::string key, value, where;
-  };
-  std::vector<Key> keys;
+  std::vector<Setting> keys;
 };
 struct TrainSummary {
   std::string task, policy, config_hash;
@@ -45,12 +42,14 @@ struct PolicySource {
   std::vector<std::vector<robot::Action>> replay;  // per demo
   std::vector<int64_t> replay_seeds;
   std::shared_ptr<learners::Learner> learner;  // const once loaded: shared by every rollout
-  std::string learned_hash;                    // the checkpoint's config hash
+  std::string learned_hash;  // the checkpoint's config hash, and the inference keys set on it
   std::unique_ptr<tasks::Policy> Make(const tasks::TaskInstance& env, int rollout) const;
   uint64_t Seed(uint64_t seed, int rollout) const;  // the task-instance seed of rollout i
 };
-// "scripted", "zero", "replay:DEMOS.h5" or a run directory (or policy file) of g2p train.
-PolicySource MakePolicySource(const std::string& spec, const tasks::TaskSpec& task);
+// "scripted", "zero", "replay:DEMOS.h5" or a run directory (or policy file) of g2p train; a
+// learned policy's inference-time keys (Learner::SetInferenceKeys) may be set on it.
+PolicySource MakePolicySource(const std::string& spec, const tasks::TaskSpec& task,
+                              const std::vector<Setting>& inference = {});
 
 struct Rollouts {
   std::vector<uint64_t> seeds;

@@ -138,7 +138,7 @@ std::string Where(const std::string& file, const std::string& key) {
 
 struct Parsed {
   std::string key;
-  Setting setting;
+  SourcedValue setting;
 };
 
 std::vector<Parsed> ParseFile(const std::string& file, const KeyTable& table) {
@@ -179,7 +179,7 @@ std::vector<std::string> SplitList(const std::string& text) {
 }
 
 template <typename T>
-std::vector<T> NumberList(const std::string& key, const Setting& s, T minimum) {
+std::vector<T> NumberList(const std::string& key, const SourcedValue& s, T minimum) {
   std::vector<T> out;
   for (const std::string& item : SplitList(s.value)) {
     size_t used = 0;
@@ -198,12 +198,12 @@ std::vector<T> NumberList(const std::string& key, const Setting& s, T minimum) {
 }
 
 // The final setting of `key`: the last file or --set that named it, else its default.
-Setting Final(const std::map<std::string, Setting>& settings, const std::string& key, const std::string& fallback) {
+SourcedValue Final(const std::map<std::string, SourcedValue>& settings, const std::string& key, const std::string& fallback) {
   const auto it = settings.find(key);
-  return it != settings.end() ? it->second : Setting{fallback, "the default"};
+  return it != settings.end() ? it->second : SourcedValue{fallback, "the default"};
 }
 
-void CheckNames(const std::string& key, const Setting& s, const std::vector<std::string>& names,
+void CheckNames(const std::string& key, const SourcedValue& s, const std::vector<std::string>& names,
                 const std::vector<std::string>& known, const std::string& what) {
   if (names.empty()) G2P_FAIL(s.where, ": key '", key, "' is empty (expected at least one ", what, ")");
   for (const std::string& n : names)
@@ -232,7 +232,7 @@ Variant LoadAblation(const std::string& dir, const std::string& name, const KeyT
   return v;
 }
 
-std::string ResolvedIni(const Fields& f, const std::map<std::string, Setting>& settings,
+std::string ResolvedIni(const Fields& f, const std::map<std::string, SourcedValue>& settings,
                         const std::map<std::string, LearnerKeys>& learner_keys) {
   std::string ini = "# the fully resolved experiment: every key and where its value came from\n";
   std::string section;
@@ -289,7 +289,7 @@ LearnerKeys Experiment::CellKeys(const std::string& learner, const Variant& v) c
 Experiment LoadExperiment(const std::string& file, const std::vector<std::string>& overlays,
                           const std::vector<std::string>& sets) {
   KeyTable table;
-  std::map<std::string, Setting> settings;
+  std::map<std::string, SourcedValue> settings;
   for (const Parsed& p : ParseFile(file, table)) settings[p.key] = p.setting;
   for (const std::string& o : overlays)
     for (const Parsed& p : ParseFile(o, table)) settings[p.key] = p.setting;

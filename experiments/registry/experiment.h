@@ -20,11 +20,12 @@
 
 namespace g2p::registry {
 
-struct Setting {
+// A value as given and where it was given.
+struct SourcedValue {
   std::string value, where;  // where: "file:line" or "--set"
 };
 // Learner keys by name ("method", "affordance.k"), each with where it was set.
-using LearnerKeys = std::map<std::string, Setting>;
+using LearnerKeys = std::map<std::string, SourcedValue>;
 
 // A column of the grid: a method, or an ablation (an overlay on method ours).
 struct Variant {

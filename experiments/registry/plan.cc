@@ -20,12 +20,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A cell's learner as its stage key sees it: the canonical text of its full configuration (so
-// an ablation equal to a method — no pre-training is method scratch — shares that method's runs),
-// the samples it trains on (for estimates), or the error its keys raise: a key the learner refuses
-// fails that cell's stage when it runs, not the experiment.
+// A cell's learner as its stage keys see it: the canonical text of the configuration training
+// learns from (so an ablation equal to a method — no pre-training is method scratch — shares that
+// method's runs), the inference-time keys its evaluation sets on the trained policy (cells that
+// differ only in a sampler share one training), the samples it trains on (for estimates), or the
+// error its keys raise: a key the learner refuses fails that cell's stage when it runs, not the
+// experiment.
 struct LearnerIdentity {
-  std::string canonical, error;
+  std::string canonical, inference, error;
+  std::vector<Setting> train_keys, inference_keys;
   double samples = 0;
 };
 
@@ -33,13 +36,19 @@ LearnerIdentity Identify(const std::string& learner, const LearnerKeys& keys, co
   LearnerIdentity id;
   try {
     auto l = learners::MakeLearner(learner);
-    for (const auto& [k, s] : keys) l->config().Set(k, s.value, s.where);
+    for (const auto& [k, s] : keys) {
+      l->config().Set(k, s.value, s.where);
+      (l->config().IsInference(k) ? id.inference_keys : id.train_keys).push_back({k, s.value, s.where});
+    }
     if (!pretrain_hash.empty()) l->config().Set("affordance.checkpoint", "pretrain:" + pretrain_hash);
-    id.canonical = l->config().Canonical();
+    id.canonical = l->config().Canonical(ConfigSchema::Part::kTraining);
+    id.inference = l->config().Canonical(ConfigSchema::Part::kInference);
     if (l->config().Has("steps") && l->config().Has("batch"))
       id.samples = std::stod(l->config().Get("steps")) * std::stod(l->config().Get("batch"));
   } catch (const Error& err) {
     id.error = err.what();
+    id.train_keys.clear();
+    id.inference_keys.clear();
     for (const auto& [k, s] : keys) id.canonical += k + "=" + s.value + "\n";
   }
   return id;
@@ -188,13 +197,15 @@ class Builder {
                 }});
   }
 
-  int Eval(const std::string& task, int train, const std::string& label) {
+  int Eval(const std::string& task, int train, const LearnerIdentity& id, const std::string& label) {
     const int rollouts = e_.rollouts;
     const uint64_t eval_seed = e_.eval_seed;
+    const std::vector<Setting> inference = id.inference_keys;
     return Add(
         {"eval",
          "eval " + label,
-         Str("eval\ntrain=", HashOf(train), "\ntask=", task, "\nrollouts=", rollouts, "\nseed=", eval_seed),
+         Str("eval\ntrain=", HashOf(train), "\ntask=", task, "\nrollouts=", rollouts, "\nseed=", eval_seed, "\n",
+             id.inference),
          "",
          {train},
          static_cast<double>(rollouts),
@@ -202,7 +213,7 @@ class Builder {
          [=](const StageContext& c) {
            const auto& spec = tasks::FindTask(task);
            const auto r =
-               pipeline::RunRollouts(spec, pipeline::MakePolicySource(c.inputs[0], spec), rollouts, eval_seed);
+               pipeline::RunRollouts(spec, pipeline::MakePolicySource(c.inputs[0], spec, inference), rollouts, eval_seed);
            nlohmann::json per = nlohmann::json::array();
            for (size_t i = 0; i < r.results.size(); ++i)
              per.push_back({{"seed", r.seeds[i]}, {"success", r.results[i].success}, {"steps", r.results[i].steps}});
@@ -223,8 +234,7 @@ class Builder {
     const std::string train_key = Str("train\nlearner=", learner, "\ndemos=", HashOf(deps[0]), "\nnum_demos=", n,
                                       "\nseed=", seed, "\n", id.canonical);
     const std::string label = Str(learner, " ", task, " ", v.name, " n", n, " s", seed);
-    std::vector<pipeline::TrainRequest::Key> request_keys;
-    for (const auto& [k, s] : keys) request_keys.push_back({k, s.value, s.where});
+    const std::vector<Setting> request_keys = id.train_keys;
     const bool ours = cell.method == "ours";
     const std::string bad = id.error;
     cell.train =
@@ -245,7 +255,7 @@ class Builder {
                                      {"steps", s.steps},
                                      {"policy_config_hash", s.config_hash}};
              }});
-    cell.eval = Eval(task, cell.train, label);
+    cell.eval = Eval(task, cell.train, id, label);
     plan_.cells.push_back(cell);
   }
 

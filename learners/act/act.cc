@@ -49,6 +49,7 @@ void ActConfig::Register(ConfigSchema& s) {
         "diagnostic: observe the simulator's state (object poses) instead of images (target_only only)");
   s.Add("state_dim", &state_dim, "size of the privileged state (set from the demos when training)");
   observation.Register(s);
+  s.MarkInference({"n_action_steps", "temporal_ensemble", "ensemble_m"});
 }
 
 void ActConfig::Validate() const {
@@ -161,7 +162,7 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
   AdamW opt(config_.method.Groups(*model_, model_->injection(), config_.lr, config_.weight_decay));
   const learners::TrainingRun run{name(), config_.steps, config_.batch, config_.save_every, config_.grad_clip,
                                   {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
-  const CheckpointInfo info{name(), schema_.Canonical() + "seed=" + std::to_string(o.seed) + "\ndemos_content_hash=" +
+  const CheckpointInfo info{name(), schema_.Canonical(ConfigSchema::Part::kTraining) + "seed=" + std::to_string(o.seed) + "\ndemos_content_hash=" +
                                         learners::DemosContentHash(data) + "\n",
                             "", 0, {}};
   model_->Train(true);

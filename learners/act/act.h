@@ -58,6 +58,9 @@ class ActLearner final : public learners::Learner {
   std::vector<Action> PredictChunk(const learners::Frame& frame, Tensor* peaks = nullptr,
                                    Tensor* subgoal = nullptr) const;
 
+ protected:
+  void ValidateConfig() const override { config_.Validate(); }
+
  private:
   void Build(uint64_t seed);  // the encoder, the model and the normalisers, from config_
   ActConfig config_;

@@ -48,6 +48,7 @@ void DiffusionConfig::Register(ConfigSchema& s) {
   s.Add("ema_power", &ema_power, "the EMA's decay power: decay = 1 - (1 + step)^-power");
   method.Register(s);
   observation.Register(s);
+  s.MarkInference({"n_action_steps", "inference_steps", "sampler"});
 }
 
 void DiffusionConfig::Validate() const {
@@ -184,7 +185,7 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
   resumable.Adopt("trained", &trained);
   const learners::TrainingRun run{name(), config_.steps, config_.batch, config_.save_every, config_.grad_clip,
                                   {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
-  const CheckpointInfo info{name(), schema_.Canonical() + "seed=" + std::to_string(o.seed) + "\ndemos_content_hash=" +
+  const CheckpointInfo info{name(), schema_.Canonical(ConfigSchema::Part::kTraining) + "seed=" + std::to_string(o.seed) + "\ndemos_content_hash=" +
                                         learners::DemosContentHash(data) + "\n",
                             "", 0, {}};
   trained.Train(true);

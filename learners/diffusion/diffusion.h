@@ -56,6 +56,9 @@ class DiffusionLearner final : public learners::Learner {
   std::vector<Action> PredictSequence(const std::vector<learners::Frame>& frames, Rng& rng, Tensor* peaks = nullptr,
                                       Tensor* subgoal = nullptr) const;
 
+ protected:
+  void ValidateConfig() const override { config_.Validate(); }
+
  private:
   void Build(uint64_t seed);
   DiffusionShape Shape() const;

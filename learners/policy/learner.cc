@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "core/util/check.h"
+
 namespace g2p::learners {
 
 Registry<LearnerEntry>& Learners() {
@@ -17,6 +19,21 @@ Readout ReadoutOf(const Tensor& peaks, const Tensor& subgoal) {
       r.peaks.push_back({peaks.data()[k * 3], peaks.data()[k * 3 + 1], peaks.data()[k * 3 + 2]});
   if (subgoal.defined()) std::copy_n(subgoal.data(), 9, r.subgoal.begin());
   return r;
+}
+
+void Learner::SetInferenceKeys(const std::vector<Setting>& settings) {
+  ConfigSchema& c = config();
+  for (const Setting& s : settings) {
+    if (c.Has(s.key) && !c.IsInference(s.key)) {
+      std::string settable;
+      for (const auto& k : c.keys())
+        if (k.inference) settable += (settable.empty() ? "" : ", ") + k.name;
+      G2P_FAIL(s.where.empty() ? "" : s.where + ": ", name(), " key '", s.key,
+               "' is fixed by training; an evaluation can set only ", settable.empty() ? "none" : settable);
+    }
+    c.Set(s.key, s.value, s.where);  // an unknown key: a did-you-mean
+  }
+  ValidateConfig();
 }
 
 std::unique_ptr<Learner> MakeLearner(const std::string& name) {

@@ -78,6 +78,16 @@ class Learner {
   // file and the tensor.
   virtual void Save(const std::string& path) const = 0;
   virtual void Load(const std::string& path) = 0;
+
+  // Sets inference-time keys (ConfigSchema::MarkInference: a sampler, the actions executed per
+  // chunk) on a trained or loaded learner and checks the result: how its policies act changes,
+  // what it learned does not, so one training is evaluated under several. A training key is
+  // refused naming the keys an evaluation may set.
+  void SetInferenceKeys(const std::vector<Setting>& settings);
+
+ protected:
+  // Throws naming a key whose value breaks a constraint (run after inference keys change).
+  virtual void ValidateConfig() const {}
 };
 
 struct LearnerEntry {

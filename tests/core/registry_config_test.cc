@@ -113,6 +113,19 @@ TEST(ConfigSchema, CanonicalTextIsSortedAndItsDifferencesNamed) {
             (std::vector<std::string>{"x: 1 here, absent there", "y: absent here, 2 there"}));
 }
 
+TEST(ConfigSchema, InferenceKeysSplitTheCanonicalText) {
+  Options o;
+  ConfigSchema s = Schema(o);
+  s.MarkInference({"backbone", "seed"});
+  EXPECT_TRUE(s.IsInference("seed"));
+  EXPECT_FALSE(s.IsInference("lr"));
+  EXPECT_FALSE(s.IsInference("no_such_key"));
+  EXPECT_EQ(s.Canonical(ConfigSchema::Part::kTraining), "affordance.contact=true\nlr=0.001\nsteps=100\n");
+  EXPECT_EQ(s.Canonical(ConfigSchema::Part::kInference), "backbone=embedded\nseed=0\n");
+  EXPECT_EQ(s.Canonical(), "affordance.contact=true\nbackbone=embedded\nlr=0.001\nseed=0\nsteps=100\n");
+  EXPECT_EQ(ErrorOf([&] { s.MarkInference({"sampler"}); }), "act: cannot mark unregistered key 'sampler' inference-time");
+}
+
 TEST(ConfigSchema, CanonicalDoublesReadBackExactly) {
   for (double v : {0.1, 1.0 / 3.0, 1e-300, 123456789.125, -2.5e-7, 0.0})
     EXPECT_EQ(std::strtod(CanonicalDouble(v).c_str(), nullptr), v) << CanonicalDouble(v);

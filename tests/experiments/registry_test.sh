@@ -57,6 +57,12 @@ status=$?
   && ok "a failing cell exits 1, its error is in the report, the other cells are complete" \
   || { bad "failure injection (exit $status)"; cat "$tmp/f.txt"; }
 
+# An inference-time key (how a trained policy acts) re-runs the evaluations, not the trainings.
+"$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" --dry-run --set act.n_action_steps=5 >"$tmp/inf.txt" 2>&1
+grep -q "train     2 stages: 2 done, 0 to run" "$tmp/inf.txt" && grep -q "eval      2 stages: 0 done, 2 to run" "$tmp/inf.txt" \
+  && ok "an inference-time key shares the trainings and re-runs only the evaluations" \
+  || { bad "inference-time key plan"; cat "$tmp/inf.txt"; }
+
 # Interrupted five times, then completed: the same results as the uninterrupted store.
 "$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/ref" >/dev/null 2>&1
 for i in 1 2 3 4 5; do

@@ -29,4 +29,14 @@ cmp -s "$tmp/t1.json" "$tmp/t2.json" && grep -q '"mean_steps_to_success"' "$tmp/
 [[ $? -ne 0 ]] && grep -q "missing.h5" "$tmp/err.txt" && ok "a missing replay file is named" || bad "missing replay file"
 "$g2p" eval --task bowl_on_plate --rollouts 1 --video "$tmp/videos" >/dev/null 2>&1 && [[ -s "$tmp/videos/bowl_on_plate_0.mp4" ]] \
   && ok "--video writes an mp4 per rollout" || bad "--video"
+# A trained policy's inference-time keys are set at evaluation; its training keys are not.
+"$g2p" train --learner act --demos "$tmp/demos.h5" --out "$tmp/act" --steps 2 --set batch=4 >/dev/null 2>&1
+"$g2p" eval --task bowl_on_plate --policy "$tmp/act" --rollouts 1 --set n_action_steps=1 >"$tmp/inf.txt" 2>&1 \
+  && ok "eval --set changes a trained policy's inference-time key" || { bad "eval --set n_action_steps"; cat "$tmp/inf.txt"; }
+"$g2p" eval --task bowl_on_plate --policy "$tmp/act" --rollouts 1 --set chunk=5 >"$tmp/err.txt" 2>&1
+[[ $? -eq 1 ]] && grep -q "\-\-set: act key 'chunk' is fixed by training; an evaluation can set only n_action_steps" "$tmp/err.txt" \
+  && ok "eval --set refuses a training key, naming those it can set" || { bad "eval --set chunk"; cat "$tmp/err.txt"; }
+"$g2p" eval --task bowl_on_plate --rollouts 1 --set n_action_steps=1 >"$tmp/err.txt" 2>&1
+[[ $? -eq 1 ]] && grep -q "applies to a trained policy, not to 'scripted'" "$tmp/err.txt" \
+  && ok "eval --set on a scripted policy is refused" || { bad "eval --set scripted"; cat "$tmp/err.txt"; }
 finish

@@ -165,6 +165,33 @@ TEST_P(Conformance, AKilledRunResumesBitForBit) {
   EXPECT_NE(e.find("steps: 11 here, 9 there"), std::string::npos) << e;
 }
 
+// Inference-time keys (for a learner whose policies execute chunks, n_action_steps among them):
+// set on a loaded policy they change how it acts, not what it learned; a bad value is refused by
+// the learner's own checks, a training key by name; a resumed training does not count them as
+// part of its identity.
+TEST_P(Conformance, InferenceKeysChangeHowItActsNotWhatItLearned) {
+  auto a = Small(GetParam(), 9);
+  if (!a->config().IsInference("n_action_steps")) GTEST_SKIP() << GetParam() << " has no n_action_steps";
+  const TrainSet s = TinySet();
+  a->Train(s, {Temp(GetParam() + "_inference"), 5, {}});
+  const std::string path = Temp(GetParam() + "_inference.safetensors");
+  a->Save(path);
+  auto b = MakeLearner(GetParam());
+  b->Load(path);
+  b->SetInferenceKeys({{"n_action_steps", "1", "--set"}});
+  EXPECT_NE(Rollout(*a, 7, s, 12), Rollout(*b, 7, s, 12)) << "re-planning every step acted as the default";
+  b->SetInferenceKeys({{"n_action_steps", a->config().Get("n_action_steps"), "--set"}});
+  EXPECT_EQ(Rollout(*a, 7, s, 12), Rollout(*b, 7, s, 12)) << "the default restored acted otherwise";
+  const std::string fixed = ErrorOf([&] { b->SetInferenceKeys({{"steps", "3", "--set"}}); });
+  EXPECT_NE(fixed.find("--set: " + GetParam() + " key 'steps' is fixed by training"), std::string::npos) << fixed;
+  EXPECT_NE(fixed.find("n_action_steps"), std::string::npos) << fixed;
+  const std::string zero = ErrorOf([&] { b->SetInferenceKeys({{"n_action_steps", "0", "--set"}}); });
+  EXPECT_NE(zero.find("'n_action_steps' must be"), std::string::npos) << zero;
+  auto resumed = Small(GetParam(), 9);
+  resumed->config().Set("n_action_steps", "1");
+  EXPECT_NO_THROW(resumed->Train(s, {Temp(GetParam() + "_inference"), 5, {}}));
+}
+
 // The methods (for a learner that has them): ours starts from the pre-trained heads and
 // fine-tunes them through the behaviour-cloning loss unless frozen; ours without heads is
 // refused. The heads are the checkpoint's tensors under "affordance.heads.".
