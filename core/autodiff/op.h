@@ -20,7 +20,7 @@ namespace g2p {
   /* ops_reduce.cc */                                                               \
   X(Sum) X(Mean) X(Max) X(Softmax) X(LogSoftmax)                                    \
   /* ops_norm.cc */                                                                 \
-  X(LayerNorm) X(GroupNorm)                                                         \
+  X(LayerNorm) X(GroupNorm) X(RmsNorm)                                              \
   /* ops_conv.cc */                                                                 \
   X(Conv1d) X(Conv2d) X(ConvTranspose1d)                                            \
   /* ops_spatial.cc */                                                              \
@@ -30,7 +30,7 @@ namespace g2p {
   X(Reshape) X(Permute) X(Slice) X(Concat) X(Stack) X(IndexSelect) X(Gather)        \
   X(Embedding)                                                                      \
   /* ops_attention.cc */                                                            \
-  X(Attention)
+  X(Attention) X(Rope)
 // clang-format on
 
 enum class Op : uint8_t {
@@ -47,7 +47,7 @@ inline constexpr std::array<std::string_view, kNumOps> kOpNames = {
     G2P_OPS(G2P_OP_NAME)
 #undef G2P_OP_NAME
 };
-static_assert(kOpNames.size() == 50, "op added or removed: update the gradient-check table");
+static_assert(kOpNames.size() == 52, "op added or removed: update the gradient-check table");
 
 inline std::string_view OpName(Op op) {
   return kOpNames[static_cast<int>(op)];

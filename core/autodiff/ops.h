@@ -90,6 +90,9 @@ VarT<T> LogSoftmax(const VarT<T>& x, int axis);
 template <typename T>
 VarT<T> LayerNorm(const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, double eps);
 // x [N, C, *]; w, b [C].
+// LLaMA's RMS norm over the last axis: x / √(mean(x²) + eps) · w, w [D] (no centring, no bias).
+template <typename T>
+VarT<T> RmsNorm(const VarT<T>& x, const VarT<T>& w, double eps);
 template <typename T>
 VarT<T> GroupNorm(const VarT<T>& x, int groups, const VarT<T>& w, const VarT<T>& b, double eps);
 
@@ -159,6 +162,11 @@ VarT<T> Embedding(const VarT<T>& weight, const std::vector<int64_t>& ids, const 
 // additive (−inf blocks), broadcastable to [B, H, S, L], or undefined.
 template <typename T>
 VarT<T> Attention(const VarT<T>& q, const VarT<T>& k, const VarT<T>& v, int heads, const TensorT<T>& mask);
+// Rotary position embedding (RoFormer; the split-half form of SmolVLA's apply_rope): x [B, L, H·D],
+// each head's first and second halves (x₁, x₂) rotated by the angles p/θ^(2i/D) of the token's
+// position p (positions: B·L of them): [x₁ cos − x₂ sin, x₂ cos + x₁ sin].
+template <typename T>
+VarT<T> Rope(const VarT<T>& x, const std::vector<int64_t>& positions, int heads, double max_wavelength = 10000.0);
 
 // --- operators -------------------------------------------------------------------------------
 template <typename T>

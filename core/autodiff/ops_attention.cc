@@ -121,7 +121,66 @@ VarT<T> Attention(const VarT<T>& q, const VarT<T>& k, const VarT<T>& v, int head
   });
 }
 
-#define G2P_INST(T) template VarT<T> Attention(const VarT<T>&, const VarT<T>&, const VarT<T>&, int, const TensorT<T>&);
+namespace {
+
+// The rotation angles' cos and sin of each token, [tokens, D/2] each.
+template <typename T>
+void RopeTables(const std::vector<int64_t>& positions, int64_t half, double max_wavelength, TensorT<T>* cos_t,
+                TensorT<T>* sin_t) {
+  const int64_t n = static_cast<int64_t>(positions.size());
+  *cos_t = TensorT<T>::Empty({n, half});
+  *sin_t = TensorT<T>::Empty({n, half});
+  for (int64_t t = 0; t < n; ++t)
+    for (int64_t i = 0; i < half; ++i) {
+      const double radians =
+          static_cast<double>(positions[t]) / std::pow(max_wavelength, 2.0 * static_cast<double>(i) / (2.0 * half));
+      cos_t->data()[t * half + i] = static_cast<T>(std::cos(radians));
+      sin_t->data()[t * half + i] = static_cast<T>(std::sin(radians));
+    }
+}
+
+// y = R(±θ)·x per head and pair (x₁ᵢ, x₂ᵢ): sign +1 rotates forward, −1 back (the backward pass,
+// Rᵀ = R(−θ)).
+template <typename T>
+void Rotate(const T* x, const TensorT<T>& cos_t, const TensorT<T>& sin_t, int64_t tokens, int64_t heads, int64_t half,
+            T sign, T* y) {
+  for (int64_t t = 0; t < tokens; ++t) {
+    const T* c = cos_t.data() + t * half;
+    const T* s = sin_t.data() + t * half;
+    for (int64_t h = 0; h < heads; ++h) {
+      const int64_t o = (t * heads + h) * 2 * half;
+      for (int64_t i = 0; i < half; ++i) {
+        const T x1 = x[o + i], x2 = x[o + half + i];
+        y[o + i] = x1 * c[i] - sign * x2 * s[i];
+        y[o + half + i] = x2 * c[i] + sign * x1 * s[i];
+      }
+    }
+  }
+}
+
+}  // namespace
+
+template <typename T>
+VarT<T> Rope(const VarT<T>& x, const std::vector<int64_t>& positions, int heads, double max_wavelength) {
+  G2P_CHECK(x.dim() == 3 && heads > 0 && x.size(2) % (2 * heads) == 0, ToString(x.shape()), heads);
+  const int64_t tokens = x.size(0) * x.size(1), half = x.size(2) / heads / 2;
+  G2P_CHECK(static_cast<int64_t>(positions.size()) == tokens, positions.size(), tokens);
+  TensorT<T> cos_t, sin_t;
+  RopeTables(positions, half, max_wavelength, &cos_t, &sin_t);
+  const TensorT<T> xv = x.value().Contiguous();
+  TensorT<T> y = TensorT<T>::Empty(xv.shape());
+  Rotate(xv.data(), cos_t, sin_t, tokens, heads, half, T(1), y.data());
+  return MakeVar<T>(Op::kRope, y, {x}, [cos_t, sin_t, tokens, heads, half](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
+    const TensorT<T> gc = g.Contiguous();
+    TensorT<T> dx = TensorT<T>::Empty(gc.shape());
+    Rotate(gc.data(), cos_t, sin_t, tokens, static_cast<int64_t>(heads), half, T(-1), dx.data());
+    out.Take(0, std::move(dx));
+  });
+}
+
+#define G2P_INST(T)                                                                                     \
+  template VarT<T> Attention(const VarT<T>&, const VarT<T>&, const VarT<T>&, int, const TensorT<T>&); \
+  template VarT<T> Rope(const VarT<T>&, const std::vector<int64_t>&, int, double);
 G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)
 #undef G2P_INST
 

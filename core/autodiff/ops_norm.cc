@@ -1,4 +1,4 @@
-// Normalisation layers: layer norm over trailing axes, group norm over channel groups.
+// Normalisation layers: layer norm over trailing axes, RMS norm over the last, group norm over channel groups.
 #include <cmath>
 
 #include "core/autodiff/instantiate.h"
@@ -91,6 +91,51 @@ VarT<T> LayerNorm(const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, double e
 }
 
 template <typename T>
+VarT<T> RmsNorm(const VarT<T>& x, const VarT<T>& w, double eps) {
+  G2P_CHECK(w.dim() == 1 && x.dim() >= 1 && x.size(x.dim() - 1) == w.size(0), ToString(x.shape()), ToString(w.shape()));
+  const TensorT<T> xv = x.value().Contiguous();
+  const int64_t len = w.size(0), rows = xv.numel() / len;
+  TensorT<T> y = TensorT<T>::Empty(xv.shape()), rrms = TensorT<T>::Empty({rows});
+  const T* px = xv.data();
+  const T* pw = w.value().data();
+  ParallelFor(rows, std::max<int64_t>(1, 8192 / len), [&](int64_t lo, int64_t hi) {
+    for (int64_t r = lo; r < hi; ++r) {
+      double ms = 0;
+      for (int64_t j = 0; j < len; ++j) ms += static_cast<double>(px[r * len + j]) * px[r * len + j];
+      const T rr = static_cast<T>(1.0 / std::sqrt(ms / len + eps));
+      rrms.data()[r] = rr;
+      for (int64_t j = 0; j < len; ++j) y.data()[r * len + j] = px[r * len + j] * rr * pw[j];
+    }
+  });
+  // dx = r·(g⊙w) − r³/D · x · Σ(g⊙w⊙x); dw = Σ_rows g⊙x·r.
+  return MakeVar<T>(Op::kRmsNorm, y, {x, w}, [xv, rrms, rows, len](const TensorT<T>& g, const In<T>& in, GradSink<T>& out) {
+    const T* pw = in[1].value().data();
+    const T* px = xv.data();
+    const TensorT<T> gc = g.Contiguous();
+    const T* pg = gc.data();
+    if (out.needs(0)) {
+      TensorT<T> dx = TensorT<T>::Empty(xv.shape());
+      ParallelFor(rows, std::max<int64_t>(1, 8192 / len), [&](int64_t lo, int64_t hi) {
+        for (int64_t r = lo; r < hi; ++r) {
+          const T rr = rrms.data()[r];
+          T dot = 0;
+          for (int64_t j = 0; j < len; ++j) dot += pg[r * len + j] * pw[j] * px[r * len + j];
+          const T k = rr * rr * rr * dot / static_cast<T>(len);
+          for (int64_t j = 0; j < len; ++j) dx.data()[r * len + j] = rr * pg[r * len + j] * pw[j] - k * px[r * len + j];
+        }
+      });
+      out.Take(0, std::move(dx));
+    }
+    if (out.needs(1)) {
+      TensorT<T> dw = TensorT<T>::Zeros({len});
+      for (int64_t r = 0; r < rows; ++r)
+        for (int64_t j = 0; j < len; ++j) dw.data()[j] += pg[r * len + j] * px[r * len + j] * rrms.data()[r];
+      out.Take(1, std::move(dw));
+    }
+  });
+}
+
+template <typename T>
 VarT<T> GroupNorm(const VarT<T>& x, int groups, const VarT<T>& w, const VarT<T>& b, double eps) {
   G2P_CHECK(x.dim() >= 2 && groups > 0 && x.size(1) % groups == 0, ToString(x.shape()), groups);
   const int64_t n = x.size(0), c = x.size(1);
@@ -134,6 +179,7 @@ VarT<T> GroupNorm(const VarT<T>& x, int groups, const VarT<T>& w, const VarT<T>&
 
 #define G2P_INST(T)                                                                   \
   template VarT<T> LayerNorm(const VarT<T>&, const VarT<T>&, const VarT<T>&, double); \
+  template VarT<T> RmsNorm(const VarT<T>&, const VarT<T>&, double);                   \
   template VarT<T> GroupNorm(const VarT<T>&, int, const VarT<T>&, const VarT<T>&, double);
 G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)
 #undef G2P_INST

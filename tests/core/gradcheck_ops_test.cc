@@ -238,6 +238,16 @@ std::vector<Case> Cases() {
        [](const In& x) {
          return Conv1d(x[0], x[1], x[2], 1, 2);
        }},
+      {"rms_norm",
+       {{3, 5}, {5}},
+       [](const In& x) {
+         return RmsNorm(x[0], x[1], 1e-6);
+       }},
+      {"rms_norm_3d_small_eps_dominates",
+       {{2, 2, 4}, {4}},
+       [](const In& x) {
+         return RmsNorm(Scale(x[0], 0.01), x[1], 1e-2);
+       }},
       {"group_norm_1d",
        {{2, 8, 5}, {8}, {8}},
        [](const In& x) {
@@ -320,6 +330,16 @@ std::vector<Case> Cases() {
        {{2, 3, 12}},
        [](const In& x) {
          return Attention(Slice(x[0], 2, 0, 4), Slice(x[0], 2, 4, 8), Slice(x[0], 2, 8, 12), 2, CausalMask(3));
+       }},
+      {"rope_two_heads_positions_per_token",
+       {{2, 3, 8}},
+       [](const In& x) {
+         return Rope(x[0], {0, 1, 2, 5, 6, 9}, 2, 10.0);
+       }},
+      {"rope_on_a_packed_qkv_view",
+       {{1, 4, 12}},
+       [](const In& x) {
+         return Rope(Slice(x[0], 2, 4, 8), {3, 2, 1, 0}, 1);
        }},
       {"attention_cross_unmasked",
        {{2, 3, 2}, {2, 5, 2}, {2, 5, 3}},

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <limits>
 
 #include "core/autodiff/ops.h"
@@ -113,6 +114,52 @@ TEST(LayerNorm, OutputHasZeroMeanUnitVariancePerRow) {
     EXPECT_NEAR(m, 0.0, 1e-5);
     EXPECT_NEAR(v / 16, 1.0, 1e-3);
   }
+}
+
+// RMS norm: with unit weights every row has mean square 1 (up to eps), and scaling a row does not
+// change it; the weight multiplies each column.
+TEST(RmsNorm, RowsHaveUnitMeanSquareAndTheWeightScalesColumns) {
+  const Tensor xt = RandomTensor({3, 8}, 11, -2, 4);
+  Tensor w = Tensor::Full({8}, 1.0f);
+  const Tensor y = RmsNorm(Constant(xt), Constant(w), 1e-8).value();
+  const Tensor y10 = RmsNorm(Constant(xt) * 10.0, Constant(w), 1e-8).value();
+  for (int64_t r = 0; r < 3; ++r) {
+    double ms = 0;
+    for (int64_t j = 0; j < 8; ++j) ms += y.at({r, j}) * y.at({r, j});
+    EXPECT_NEAR(ms / 8, 1.0, 1e-5);
+  }
+  EXPECT_TRUE(AllClose(y, y10, 1e-5));
+  w.data()[2] = 3.0f;
+  const Tensor yw = RmsNorm(Constant(xt), Constant(w), 1e-8).value();
+  EXPECT_NEAR(yw.at({1, 2}), 3.0 * y.at({1, 2}), 1e-5);
+}
+
+// RoPE as complex multiplication: each pair (x₁ᵢ, x₂ᵢ) is z = x₁ + i·x₂, rotated by e^{iθ} with
+// θ = p / 10000^(2i/D), an independent computation of the split-half formula.
+TEST(Rope, IsAComplexRotationPerPairAndPreservesDotProductsOfEqualOffsets) {
+  const int64_t heads = 2, d = 8, half = d / 2;
+  const Tensor x = RandomTensor({1, 3, heads * d}, 12, -1, 1);
+  const std::vector<int64_t> pos = {0, 4, 17};
+  const Tensor y = Rope(Constant(x), pos, heads).value();
+  for (int64_t t = 0; t < 3; ++t)
+    for (int64_t h = 0; h < heads; ++h)
+      for (int64_t i = 0; i < half; ++i) {
+        const double theta = pos[t] / std::pow(10000.0, 2.0 * i / d);
+        const std::complex<double> z(x.at({0, t, h * d + i}), x.at({0, t, h * d + half + i}));
+        const std::complex<double> r = z * std::polar(1.0, theta);
+        EXPECT_NEAR(y.at({0, t, h * d + i}), r.real(), 1e-5);
+        EXPECT_NEAR(y.at({0, t, h * d + half + i}), r.imag(), 1e-5);
+      }
+  // Relative positions: q at p+k and k at p give the same score for any p.
+  const Tensor q = RandomTensor({1, 1, d}, 13, -1, 1), k = RandomTensor({1, 1, d}, 14, -1, 1);
+  const auto score = [&](int64_t pq, int64_t pk) {
+    const Tensor a = Rope(Constant(q), {pq}, 1).value(), b = Rope(Constant(k), {pk}, 1).value();
+    double s = 0;
+    for (int64_t j = 0; j < d; ++j) s += a.data()[j] * b.data()[j];
+    return s;
+  };
+  EXPECT_NEAR(score(5, 2), score(33, 30), 1e-5);
+  EXPECT_GT(std::abs(score(5, 2) - score(5, 4)), 1e-4);
 }
 
 TEST(Activations, KnownValues) {
