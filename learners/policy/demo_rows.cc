@@ -53,7 +53,9 @@ std::string DemosContentHash(const TrainSet& data) {
     h = HashBytes(d.agentview_rgb.data(), d.agentview_rgb.size(), h);
     h = HashBytes(d.eye_in_hand_rgb.data(), d.eye_in_hand_rgb.size(), h);
   }
-  return Hex64(Fnv1a64(data.instruction, h));
+  h = Fnv1a64(data.instruction, h);
+  for (const std::string& s : data.instructions) h = Fnv1a64(s, h);
+  return Hex64(h);
 }
 
 }  // namespace g2p::learners

@@ -46,10 +46,15 @@ class Policy {
   virtual Readout LastReadout() const { return {}; }
 };
 
-// What a learner trains on: demos of one task, with images, and the task's instruction.
+// What a learner trains on: demos with images and the task's instruction; or, for a
+// multi-task model, demos of several tasks with each demo's own instruction.
 struct TrainSet {
   std::string task, instruction;
   std::vector<Demo> demos;
+  std::vector<std::string> instructions;  // per demo; empty: every demo's is `instruction`
+  const std::string& InstructionOf(size_t demo) const {
+    return instructions.empty() ? instruction : instructions.at(demo);
+  }
 };
 
 struct TrainProgress {

@@ -102,7 +102,8 @@ EncodedDemos EncodeDemos(const TrainSet& data, const ObservationEncoder& encoder
   ParallelFor(n, 16, [&](int64_t lo, int64_t hi) {
     for (int64_t r = lo; r < hi; ++r) {
       const Frame f =
-          FrameFromDemo(data.demos[e.index[r].first], e.index[r].second, data.instruction, privileged_state);
+          FrameFromDemo(data.demos[e.index[r].first], e.index[r].second, data.InstructionOf(e.index[r].first),
+                        privileged_state);
       if (privileged_state) e.privileged_state[r] = f.privileged_state;
       Tensor policy, wrist, tokens;
       encoder.Encode(f, full_features ? &policy : nullptr, full_features ? &wrist : nullptr, &tokens);

@@ -56,12 +56,12 @@ TEST(LearnerRegistry, EveryLearnerFolderRegistersUnderItsName) {
 // The paper's Table III is keyed by registered learner names, so a report finds the paper's
 // numbers beside ours (a "diffusion_policy" key once left Diffusion Policy's column empty).
 TEST(LearnerRegistry, ThePapersTableThreeNamesRegisteredLearners) {
-  for (const std::string name : {"act", "diffusion"}) {
+  for (const std::string name : {"act", "diffusion", "smolvla"}) {
     EXPECT_NE(learners::Learners().Find(name), nullptr) << name;
     EXPECT_TRUE(report::PaperValues()["table3"].contains(name)) << name;
   }
   for (const auto& [name, values] : report::PaperValues()["table3"].items())
-    EXPECT_TRUE(learners::Learners().Find(name) != nullptr || name == "smolvla") << name << " is no learner (smolvla: not built yet)";
+    EXPECT_NE(learners::Learners().Find(name), nullptr) << name << " is no learner";
 }
 
 TEST(LearnerRegistry, TheTestLearnerTrainsSavesAndLoads) {
