@@ -163,8 +163,8 @@ void ActionChunks(const learners::DemoRows& t, const std::vector<int64_t>& rows,
 
 void SmolVlaLearner::Train(const learners::TrainSet& data, const learners::TrainOptions& o) {
   config_.Validate();
-  std::vector<std::string> texts = {data.instruction};
-  texts.insert(texts.end(), data.instructions.begin(), data.instructions.end());
+  std::vector<std::string> texts;  // the instructions the demos were recorded under
+  for (size_t d = 0; d < data.demos.size(); ++d) texts.push_back(data.InstructionOf(d));
   schema_.Set("vocabulary", Vocabulary::Build(texts).Text());
   Build(o.seed);
   if (pose_reference_) pose_reference_->Fit(data.demos);
