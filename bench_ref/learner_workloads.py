@@ -2,7 +2,8 @@
 """PyTorch reference for `g2p bench learners`: the same ACT training step (the same widths,
 tokens, batch, affordance injection and loss) as learners/act/act_model.cc, and the same Diffusion
 Policy training step (UNet, observation encoder, AdamW, EMA) and DDIM sampling loop as
-learners/diffusion/.
+learners/diffusion/, and the SmolVLA-like model's flow-matching step and cached sampling loop
+(smolvla.py, as learners/smolvla/).
 
     OPENBLAS_CORETYPE=SkylakeX /usr/bin/python3 bench_ref/learner_workloads.py --threads 2
 """
@@ -17,6 +18,7 @@ import torch.nn.functional as F
 
 from core_workloads import AffordanceHeads
 from diffusion_unet import ConditionalUnet1D
+from smolvla import smolvla_workloads
 
 B, T, C, H, D, HEADS, FF, LATENT, K = 32, 32, 40, 20, 128, 8, 512, 32, 3
 PROPRIO = 18  # ee_pos 3, the rotation's first two columns 6, gripper 2, joints 7
@@ -233,6 +235,7 @@ def main():
 
         out[key] = measure(step, B, a.seconds)
     out.update(diffusion_workloads(a.seconds))
+    out.update(smolvla_workloads(a.seconds, measure))
     print(json.dumps(out))
 
 

@@ -62,8 +62,15 @@ target_link_libraries(unet_parity PRIVATE g2p_learners)
 target_include_directories(unet_parity PRIVATE ${PROJECT_SOURCE_DIR})
 add_test(NAME reference.unet_parity
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/reference_test.sh unet_parity $<TARGET_FILE:unet_parity> ${PROJECT_SOURCE_DIR})
+# The SmolVLA-like model against the PyTorch transcription the speed comparison runs.
+add_executable(vla_parity reference/vla_parity.cc)
+target_link_libraries(vla_parity PRIVATE g2p_learners)
+target_include_directories(vla_parity PRIVATE ${PROJECT_SOURCE_DIR})
+add_test(NAME reference.vla_parity
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/reference_test.sh vla_parity $<TARGET_FILE:vla_parity> ${PROJECT_SOURCE_DIR})
 # The command-line tests exit 77 when a check was skipped (tests/experiments/lib.sh): ctest then
 # reports the test as skipped, never as passed.
 set_tests_properties(cli.exit_codes_and_messages registry.run_resume_fail_report kitchen.play_recordings gameplay.extract_labels tasks.demos_and_eval
                      affordance.features_pretrain_eval reference.heads_parity reference.onnx_backbone reference.unet_parity
+                     reference.vla_parity
                      PROPERTIES SKIP_RETURN_CODE 77)

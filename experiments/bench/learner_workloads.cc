@@ -18,6 +18,7 @@
 #include "learners/act/act.h"
 #include "learners/diffusion/diffusion_model.h"
 #include "learners/diffusion/noise_schedule.h"
+#include "learners/smolvla/vla_model.h"
 #include "sim_bullet/tasks/demonstrator.h"
 #include "sim_bullet/tasks/rollout.h"
 
@@ -125,6 +126,65 @@ double DiffusionInferMs(double seconds) {
                       1, {2, 5, seconds});
 }
 
+// The SmolVLA-like model at SmolVlaConfig's defaults (width 128, 4 + 4 layers, expert 0.75×,
+// chunk 50, 16 keypoints a camera, a 6-word instruction), Target-Only, features given.
+smolvla::VlaBatch RandomVlaBatch(const smolvla::VlaShape& s, int64_t n, Rng& rng) {
+  smolvla::VlaBatch b;
+  b.tokens = Tensor::Empty({n, s.image_tokens, s.channels});
+  b.state = Tensor::Zeros({n, s.state_dim});
+  rng.FillNormal(b.tokens, 0.0, 1.0);
+  for (int64_t i = 0; i < n * learners::kProprioDim; ++i) b.state.data()[(i / learners::kProprioDim) * s.state_dim + i % learners::kProprioDim] = static_cast<float>(rng.Normal());
+  for (Tensor* t : {&b.policy_features, &b.wrist_features}) {
+    *t = Tensor::Empty({n, s.channels, kFeatureGrid, kFeatureGrid});
+    rng.FillUniform(*t, 0.0, 1.0);
+  }
+  b.words.assign(n, {2, 3, 4, 5, 3, 6});
+  return b;
+}
+
+smolvla::VlaShape VlaDefaults() {
+  smolvla::VlaShape s;
+  s.vocabulary = 8;
+  return s;
+}
+
+// One AdamW step of flow matching at batch 32: prefix, velocity, loss, backward.
+double SmolVlaTrainSps(double seconds) {
+  const smolvla::VlaShape s = VlaDefaults();
+  Rng init(0, 1), rng(7);
+  smolvla::VlaModel model(s, init);
+  AdamW opt({{"all", model.Parameters(), 1e-4, 1e-10}}, {.beta1 = 0.9, .beta2 = 0.95});
+  const smolvla::VlaBatch b = RandomVlaBatch(s, kBatch, rng);
+  Tensor x_t = Tensor::Empty({kBatch, s.chunk, s.action_dim}), target = x_t.Clone(), pad = Tensor::Zeros({kBatch, s.chunk});
+  rng.FillNormal(x_t, 0.0, 1.0);
+  rng.FillNormal(target, 0.0, 1.0);
+  std::vector<double> t(kBatch);
+  for (double& v : t) v = smolvla::FlowTime(rng.Uniform());
+  return ItemsPerSecond(
+      [&] {
+        const Var loss = smolvla::FlowMatchingLoss(model.Velocity(model.Prefix(b), Constant(x_t), t), target, pad, kActionDim);
+        opt.ZeroGrad();
+        loss.Backward();
+        ClipGradNorm(model.Parameters(), 10.0);
+        opt.Step();
+      },
+      kBatch, {2, 3, seconds});
+}
+
+// One chunk at inference on one core: the prefix once (or, cache = false, at every step), then
+// 10 Euler steps of the expert at batch 1.
+double SmolVlaInferMs(double seconds, bool cache) {
+  const ThreadLimit one_core(1);
+  const smolvla::VlaShape s = VlaDefaults();
+  Rng init(0, 1), rng(8);
+  smolvla::VlaModel model(s, init);
+  model.Train(false);
+  const smolvla::VlaBatch b = RandomVlaBatch(s, 1, rng);
+  Tensor noise = Tensor::Empty({1, s.chunk, s.action_dim});
+  rng.FillNormal(noise, 0.0, 1.0);
+  return 1000.0 / ItemsPerSecond([&] { model.Sample(b, noise, 10, cache); }, 1, {2, 5, seconds});
+}
+
 // An ACT policy with injection, trained for one step on one scripted demo: its speed, not its skill.
 std::unique_ptr<act::ActLearner> UntrainedPolicy(const tasks::TaskSpec& task) {
   tasks::TaskInstance env(task, 3);
@@ -151,7 +211,8 @@ std::unique_ptr<act::ActLearner> UntrainedPolicy(const tasks::TaskSpec& task) {
 
 LearnerResults RunLearnerWorkloads(double seconds, const std::string& only) {
   const std::vector<std::string> keys = {"act_train_sps",       "act_target_only_train_sps", "act_infer_ms",
-                                         "diffusion_train_sps", "diffusion_infer_ms",        "rollout_steps_per_s"};
+                                         "diffusion_train_sps", "diffusion_infer_ms",        "smolvla_train_sps",
+                                         "smolvla_infer_ms",    "smolvla_infer_nocache_ms",  "rollout_steps_per_s"};
   const auto want = [&](const std::string& key) { return only.empty() || key.rfind(only, 0) == 0; };
   if (std::none_of(keys.begin(), keys.end(), want)) FailUnknownName("learners workload", only, keys);
   LearnerResults r;
@@ -160,6 +221,9 @@ LearnerResults RunLearnerWorkloads(double seconds, const std::string& only) {
   if (want("act_target_only_train_sps")) r.act_target_only_train_sps = TrainSps(false, seconds);
   if (want("diffusion_train_sps")) r.diffusion_train_sps = DiffusionTrainSps(seconds);
   if (want("diffusion_infer_ms")) r.diffusion_infer_ms = DiffusionInferMs(seconds);
+  if (want("smolvla_train_sps")) r.smolvla_train_sps = SmolVlaTrainSps(seconds);
+  if (want("smolvla_infer_ms")) r.smolvla_infer_ms = SmolVlaInferMs(seconds, true);
+  if (want("smolvla_infer_nocache_ms")) r.smolvla_infer_nocache_ms = SmolVlaInferMs(seconds, false);
   if (!want("act_infer_ms") && !want("rollout_steps_per_s")) return r;
   const tasks::TaskSpec& task = tasks::FindTask("bottle_on_cabinet");
   const auto learner = UntrainedPolicy(task);
@@ -193,6 +257,9 @@ std::vector<std::tuple<std::string, double, std::string>> Measured(const Learner
       {"act_infer_ms", r.act_infer_ms, "ms per policy step (backbone + ACT + heads)"},
       {"diffusion_train_sps", r.diffusion_train_sps, "samples/s (batch 64, Target-Only, with the EMA)"},
       {"diffusion_infer_ms", r.diffusion_infer_ms, "ms per action sequence (8 DDIM steps, 1 thread)"},
+      {"smolvla_train_sps", r.smolvla_train_sps, "samples/s (batch 32, Target-Only, chunk 50)"},
+      {"smolvla_infer_ms", r.smolvla_infer_ms, "ms per chunk (prefix cached, 10 Euler steps, 1 thread)"},
+      {"smolvla_infer_nocache_ms", r.smolvla_infer_nocache_ms, "ms per chunk recomputing the prefix every step"},
       {"rollout_steps_per_s", r.rollout_steps_per_s, "control steps/s, learned ACT, 1 thread"}};
   std::erase_if(rows, [](const auto& row) { return std::get<1>(row) == 0; });
   return rows;

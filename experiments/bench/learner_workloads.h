@@ -10,9 +10,14 @@
 //                            batch 64, features given; one AdamW step and the EMA update
 //   diffusion_infer_ms       one action sequence on one thread: the conditioning from given
 //                            features, then 8 DDIM steps of the UNet at batch 1 (milliseconds)
+//   smolvla_train_sps        the SmolVLA-like model's flow-matching training samples/s at its
+//                            defaults, Target-Only, batch 32, features given; one AdamW step
+//   smolvla_infer_ms         one chunk on one thread: the prefix once, 10 Euler steps of the
+//                            action expert over its cached keys/values (milliseconds)
+//   smolvla_infer_nocache_ms the same recomputing the prefix at every step (what the cache saves)
 //   rollout_steps_per_s      20-Hz control steps/s of a learned ACT policy with injection acting in
 //                            bottle_on_cabinet on one thread (physics, renders, backbone, policy)
-// bench_ref/learner_workloads.py runs the ACT and Diffusion Policy workloads in PyTorch with the
+// bench_ref/learner_workloads.py runs the ACT, Diffusion Policy and SmolVLA workloads in PyTorch with the
 // same shapes.
 #pragma once
 
@@ -23,6 +28,7 @@ namespace g2p::bench {
 struct LearnerResults {
   double act_train_sps = 0, act_target_only_train_sps = 0, act_infer_ms = 0, rollout_steps_per_s = 0;
   double diffusion_train_sps = 0, diffusion_infer_ms = 0;
+  double smolvla_train_sps = 0, smolvla_infer_ms = 0, smolvla_infer_nocache_ms = 0;
   int threads = 0;
 };
 
