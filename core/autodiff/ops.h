@@ -167,6 +167,16 @@ VarT<T> Attention(const VarT<T>& q, const VarT<T>& k, const VarT<T>& v, int head
 // position p (positions: B·L of them): [x₁ cos − x₂ sin, x₂ cos + x₁ sin].
 template <typename T>
 VarT<T> Rope(const VarT<T>& x, const std::vector<int64_t>& positions, int heads, double max_wavelength = 10000.0);
+// The same rotation from angles computed once (MakeRopeTable) for every Rope over the same
+// positions: a layer stack's queries and keys, a sampler's steps.
+template <typename T>
+struct RopeTable {
+  TensorT<T> cos, sin;  // [tokens, head_dim / 2]
+};
+template <typename T>
+RopeTable<T> MakeRopeTable(const std::vector<int64_t>& positions, int64_t head_dim, double max_wavelength = 10000.0);
+template <typename T>
+VarT<T> Rope(const VarT<T>& x, const RopeTable<T>& table, int heads);
 
 // --- operators -------------------------------------------------------------------------------
 template <typename T>

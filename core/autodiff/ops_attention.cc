@@ -9,6 +9,7 @@
 #include "core/autodiff/ops.h"
 #include "core/parallel/parallel.h"
 #include "core/tensor/broadcast.h"
+#include "core/tensor/fast_exp.h"
 #include "core/tensor/gemm.h"
 #include "core/util/check.h"
 
@@ -36,8 +37,15 @@ struct HeadView {
 template <typename T>
 void AddMask(const TensorT<T>& mask, const Shape& mstr, int64_t b, int64_t h, int64_t s, int64_t l, T* scores) {
   const T* m = mask.data() + b * mstr[0] + h * mstr[1];
-  for (int64_t i = 0; i < s; ++i)
-    for (int64_t j = 0; j < l; ++j) scores[i * l + j] += m[i * mstr[2] + j * mstr[3]];
+  for (int64_t i = 0; i < s; ++i) {
+    const T* row = m + i * mstr[2];
+    T* out = scores + i * l;
+    if (mstr[3] == 1) {  // a contiguous mask row: a loop the compiler vectorises
+      for (int64_t j = 0; j < l; ++j) out[j] += row[j];
+    } else {
+      for (int64_t j = 0; j < l; ++j) out[j] += row[j * mstr[3]];
+    }
+  }
 }
 
 // Row softmax in place; a row masked everywhere (all −inf) becomes zeros rather than NaN.
@@ -51,8 +59,9 @@ void SoftmaxRows(T* x, int64_t rows, int64_t cols) {
       std::fill(r, r + cols, T(0));
       continue;
     }
+    for (int64_t j = 0; j < cols; ++j) r[j] = ExpOf(r[j] - mx);  // vectorised, then summed in order
     T sum = 0;
-    for (int64_t j = 0; j < cols; ++j) sum += (r[j] = std::exp(r[j] - mx));
+    for (int64_t j = 0; j < cols; ++j) sum += r[j];
     const T inv = T(1) / sum;
     for (int64_t j = 0; j < cols; ++j) r[j] *= inv;
   }
@@ -123,22 +132,6 @@ VarT<T> Attention(const VarT<T>& q, const VarT<T>& k, const VarT<T>& v, int head
 
 namespace {
 
-// The rotation angles' cos and sin of each token, [tokens, D/2] each.
-template <typename T>
-void RopeTables(const std::vector<int64_t>& positions, int64_t half, double max_wavelength, TensorT<T>* cos_t,
-                TensorT<T>* sin_t) {
-  const int64_t n = static_cast<int64_t>(positions.size());
-  *cos_t = TensorT<T>::Empty({n, half});
-  *sin_t = TensorT<T>::Empty({n, half});
-  for (int64_t t = 0; t < n; ++t)
-    for (int64_t i = 0; i < half; ++i) {
-      const double radians =
-          static_cast<double>(positions[t]) / std::pow(max_wavelength, 2.0 * static_cast<double>(i) / (2.0 * half));
-      cos_t->data()[t * half + i] = static_cast<T>(std::cos(radians));
-      sin_t->data()[t * half + i] = static_cast<T>(std::sin(radians));
-    }
-}
-
 // y = R(±θ)·x per head and pair (x₁ᵢ, x₂ᵢ): sign +1 rotates forward, −1 back (the backward pass,
 // Rᵀ = R(−θ)).
 template <typename T>
@@ -161,12 +154,34 @@ void Rotate(const T* x, const TensorT<T>& cos_t, const TensorT<T>& sin_t, int64_
 }  // namespace
 
 template <typename T>
+RopeTable<T> MakeRopeTable(const std::vector<int64_t>& positions, int64_t head_dim, double max_wavelength) {
+  G2P_CHECK(head_dim > 0 && head_dim % 2 == 0, head_dim);
+  const int64_t n = static_cast<int64_t>(positions.size()), half = head_dim / 2;
+  RopeTable<T> t{TensorT<T>::Empty({n, half}), TensorT<T>::Empty({n, half})};
+  std::vector<double> inverse(half);
+  for (int64_t i = 0; i < half; ++i) inverse[i] = std::pow(max_wavelength, -2.0 * static_cast<double>(i) / head_dim);
+  for (int64_t k = 0; k < n; ++k)
+    for (int64_t i = 0; i < half; ++i) {
+      const double radians = static_cast<double>(positions[k]) * inverse[i];
+      t.cos.data()[k * half + i] = static_cast<T>(std::cos(radians));
+      t.sin.data()[k * half + i] = static_cast<T>(std::sin(radians));
+    }
+  return t;
+}
+
+template <typename T>
 VarT<T> Rope(const VarT<T>& x, const std::vector<int64_t>& positions, int heads, double max_wavelength) {
   G2P_CHECK(x.dim() == 3 && heads > 0 && x.size(2) % (2 * heads) == 0, ToString(x.shape()), heads);
+  return Rope(x, MakeRopeTable<T>(positions, x.size(2) / heads, max_wavelength), heads);
+}
+
+template <typename T>
+VarT<T> Rope(const VarT<T>& x, const RopeTable<T>& table, int heads) {
+  G2P_CHECK(x.dim() == 3 && heads > 0 && x.size(2) % (2 * heads) == 0, ToString(x.shape()), heads);
   const int64_t tokens = x.size(0) * x.size(1), half = x.size(2) / heads / 2;
-  G2P_CHECK(static_cast<int64_t>(positions.size()) == tokens, positions.size(), tokens);
-  TensorT<T> cos_t, sin_t;
-  RopeTables(positions, half, max_wavelength, &cos_t, &sin_t);
+  G2P_CHECK(table.cos.dim() == 2 && table.cos.size(0) == tokens && table.cos.size(1) == half,
+            ToString(table.cos.shape()), tokens, half);
+  const TensorT<T> cos_t = table.cos, sin_t = table.sin;
   const TensorT<T> xv = x.value().Contiguous();
   TensorT<T> y = TensorT<T>::Empty(xv.shape());
   Rotate(xv.data(), cos_t, sin_t, tokens, heads, half, T(1), y.data());
@@ -180,7 +195,9 @@ VarT<T> Rope(const VarT<T>& x, const std::vector<int64_t>& positions, int heads,
 
 #define G2P_INST(T)                                                                                     \
   template VarT<T> Attention(const VarT<T>&, const VarT<T>&, const VarT<T>&, int, const TensorT<T>&); \
-  template VarT<T> Rope(const VarT<T>&, const std::vector<int64_t>&, int, double);
+  template VarT<T> Rope(const VarT<T>&, const std::vector<int64_t>&, int, double);                      \
+  template RopeTable<T> MakeRopeTable(const std::vector<int64_t>&, int64_t, double);                  \
+  template VarT<T> Rope(const VarT<T>&, const RopeTable<T>&, int);
 G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)
 #undef G2P_INST
 

@@ -4,6 +4,7 @@
 
 #include "core/autodiff/instantiate.h"
 #include "core/autodiff/ops.h"
+#include "core/tensor/fast_exp.h"
 #include "core/random/rng.h"
 #include "core/tensor/broadcast.h"
 #include "core/util/check.h"
@@ -63,7 +64,7 @@ VarT<T> Unary(Op op, const VarT<T>& x, F f, D dfdx) {
 
 template <typename T>
 T SigmoidOf(T x) {
-  return T(1) / (T(1) + std::exp(-x));
+  return T(1) / (T(1) + ExpOf(-x));
 }
 template <typename T>
 T SoftplusOf(T x) {
@@ -204,14 +205,14 @@ VarT<T> Mish(const VarT<T>& x) {
   // and eᵛ would overflow on the way.
   const auto ratio = [](T v) {
     if (v > T(20)) return T(1);
-    const T e = std::exp(v), n = e * (e + T(2));
+    const T e = ExpOf(v), n = e * (e + T(2));
     return n / (n + T(2));
   };
   return Unary(
       Op::kMish, x, [ratio](T v) { return v * ratio(v); },
       [ratio](T v, T) {
         if (v > T(20)) return T(1);
-        const T e = std::exp(v), n = e * (e + T(2)), d = n + T(2);
+        const T e = ExpOf(v), n = e * (e + T(2)), d = n + T(2);
         // d/dv [v·n/(n+2)] = n/(n+2) + v·2n′/(n+2)², n′ = 2eᵛ(eᵛ + 1)
         return n / d + v * T(4) * e * (e + T(1)) / (d * d);
       });

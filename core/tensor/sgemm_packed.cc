@@ -57,6 +57,17 @@ void PackBPanel(const Operand& b, int64_t k0, int64_t kc, int64_t j, int64_t n, 
   const int64_t cols = std::min(kNr, n - j);
   if (!b.trans) {
     for (int64_t k = 0; k < kc; ++k) std::memcpy(dst + k * kNr, b.p + (k0 + k) * b.ld + j, cols * sizeof(float));
+  } else if (cols == kNr && 16 * b.ld < (int64_t{1} << 31)) {
+    // A full panel of x·Wᵀ's weights: each k gathers the 32 rows' values into two vectors (the
+    // scalar transpose below was a sixth of a small-batch linear layer's time).
+    const __m512i rows = _mm512_mullo_epi32(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+                                            _mm512_set1_epi32(static_cast<int32_t>(b.ld)));
+    const float* lo = b.p + j * b.ld + k0;
+    const float* hi = lo + 16 * b.ld;
+    for (int64_t k = 0; k < kc; ++k) {
+      _mm512_storeu_ps(dst + k * kNr, _mm512_i32gather_ps(rows, lo + k, 4));
+      _mm512_storeu_ps(dst + k * kNr + 16, _mm512_i32gather_ps(rows, hi + k, 4));
+    }
   } else {
     for (int64_t c = 0; c < cols; ++c) {  // stored row j+c holds column j+c of op(B)
       const float* src = b.p + (j + c) * b.ld + k0;

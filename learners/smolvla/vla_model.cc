@@ -183,10 +183,20 @@ VlaPrefix VlaModel::Prefix(const VlaBatch& b) const {
         if (real[q] > 0 && real[k] > 0 && block[k] <= block[q]) mask.data()[(i * len + q) * len + k] = 0.0f;
   }
   const int heads = static_cast<int>(shape_.heads);
+  const int64_t head_dim = shape_.width / shape_.heads, chunk = shape_.chunk;
+  std::vector<int64_t> joint_pos(n * chunk), cross_pos(n * chunk);
+  for (int64_t i = 0; i < n; ++i)
+    for (int64_t q = 0; q < chunk; ++q) {
+      joint_pos[i * chunk + q] = p.valid[i] + q;
+      cross_pos[i * chunk + q] = q;
+    }
+  p.joint_rope = MakeRopeTable<float>(joint_pos, head_dim);
+  p.cross_rope = MakeRopeTable<float>(cross_pos, head_dim);
+  const RopeTable<float> rope = MakeRopeTable<float>(positions, head_dim);
   for (int64_t l = 0; l < shape_.layers; ++l) {
     const LlamaLayer& layer = *vlm_layers_[l];
     const Var h = layer.Norm(x);
-    const Var k = Rope(layer.k_proj(h), positions, heads), v = layer.v_proj(h);
+    const Var k = Rope(layer.k_proj(h), rope, heads), v = layer.v_proj(h);
     if (Joint(l)) {
       p.keys.push_back(k);
       p.values.push_back(v);
@@ -195,7 +205,7 @@ VlaPrefix VlaModel::Prefix(const VlaBatch& b) const {
       p.values.push_back(expert_layers_[l]->v_proj(v));
     }
     // The last layer's output feeds nothing (only its keys and values are read), so it is skipped.
-    if (l + 1 < shape_.layers) x = layer.Finish(x, Attention(Rope(layer.q_proj(h), positions, heads), k, v, heads, mask));
+    if (l + 1 < shape_.layers) x = layer.Finish(x, Attention(Rope(layer.q_proj(h), rope, heads), k, v, heads, mask));
   }
   return p;
 }
@@ -225,19 +235,16 @@ Var VlaModel::Velocity(const VlaPrefix& p, const Var& x_t, const std::vector<dou
   // Joint layers: the actions see the real prefix and the actions up to their own (SmolVLA's
   // suffix opens a block per action), at positions after the prefix's. Cross layers: the real
   // prefix, at positions from 0.
+  G2P_CHECK(h == shape_.chunk, h, shape_.chunk);
   Tensor joint = Tensor::Full({n, 1, h, len + h}, kBlocked), cross = Tensor::Full({n, 1, 1, len}, kBlocked);
-  std::vector<int64_t> joint_pos(n * h), cross_pos(n * h);
   for (int64_t i = 0; i < n; ++i) {
     for (int64_t k = 0; k < len; ++k)
       if (p.pad.data()[i * len + k] > 0) {
         cross.data()[i * len + k] = 0.0f;
         for (int64_t q = 0; q < h; ++q) joint.data()[(i * h + q) * (len + h) + k] = 0.0f;
       }
-    for (int64_t q = 0; q < h; ++q) {
+    for (int64_t q = 0; q < h; ++q)
       for (int64_t k = 0; k <= q; ++k) joint.data()[(i * h + q) * (len + h) + len + k] = 0.0f;
-      joint_pos[i * h + q] = p.valid[i] + q;
-      cross_pos[i * h + q] = q;
-    }
   }
   const int heads = static_cast<int>(shape_.heads);
   for (int64_t l = 0; l < shape_.layers; ++l) {
@@ -245,12 +252,12 @@ Var VlaModel::Velocity(const VlaPrefix& p, const Var& x_t, const std::vector<dou
     const Var hn = layer.Norm(y);
     Var attended;
     if (Joint(l)) {
-      const Var q = Rope(layer.q_proj(hn), joint_pos, heads);
-      const Var k = Concat(std::vector<Var>{p.keys[l], Rope(layer.k_proj(hn), joint_pos, heads)}, 1);
+      const Var q = Rope(layer.q_proj(hn), p.joint_rope, heads);
+      const Var k = Concat(std::vector<Var>{p.keys[l], Rope(layer.k_proj(hn), p.joint_rope, heads)}, 1);
       const Var v = Concat(std::vector<Var>{p.values[l], layer.v_proj(hn)}, 1);
       attended = Attention(q, k, v, heads, joint);
     } else {
-      attended = Attention(Rope(layer.q_proj(hn), cross_pos, heads), p.keys[l], p.values[l], heads, cross);
+      attended = Attention(Rope(layer.q_proj(hn), p.cross_rope, heads), p.keys[l], p.values[l], heads, cross);
     }
     y = layer.Finish(y, attended);
   }

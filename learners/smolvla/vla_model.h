@@ -18,6 +18,7 @@
 #include <memory>
 #include <vector>
 
+#include "core/autodiff/ops.h"
 #include "core/nn/layers.h"
 #include "learners/affordance/injection.h"
 #include "learners/policy/keypoints.h"
@@ -54,6 +55,9 @@ struct VlaPrefix {
   std::vector<Var> keys, values;  // per layer, [B, P, heads·head_dim]
   std::vector<int64_t> valid;     // per sample: real prefix tokens (the actions' first position)
   Tensor pad;                     // [B, P]: 1 real, 0 padding
+  // The actions' rotary angles (joint layers: after the real prefix; cross layers: from 0),
+  // computed once for every step.
+  RopeTable<float> joint_rope, cross_rope;
   Var peaks, subgoal;             // the affordance readout (branch only)
 };
 

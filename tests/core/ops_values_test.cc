@@ -7,6 +7,7 @@
 
 #include "core/autodiff/ops.h"
 #include "core/parallel/parallel.h"
+#include "core/tensor/fast_exp.h"
 #include "core/random/rng.h"
 #include "tests/testing/tensors.h"
 
@@ -160,6 +161,25 @@ TEST(Rope, IsAComplexRotationPerPairAndPreservesDotProductsOfEqualOffsets) {
   };
   EXPECT_NEAR(score(5, 2), score(33, 30), 1e-5);
   EXPECT_GT(std::abs(score(5, 2) - score(5, 4)), 1e-4);
+}
+
+// The vectorisable expf against libm over its range, and at its edges: −∞ gives an exact 0 (a
+// masked attention score), NaN stays NaN (a diverging run is still caught), large values saturate
+// finite.
+TEST(ExpOf, FloatIsWithinTwoUlpOfLibmAndKeepsItsEdges) {
+  double worst = 0;
+  for (float x = -87.0f; x <= 88.0f; x += 0.0137f) {
+    const double exact = std::exp(static_cast<double>(x));
+    worst = std::max(worst, std::abs(ExpOf(x) - exact) / exact);
+  }
+  EXPECT_LT(worst, 2.5e-7);
+  EXPECT_EQ(ExpOf(-std::numeric_limits<float>::infinity()), 0.0f);
+  EXPECT_EQ(ExpOf(-100.0f), 0.0f);
+  EXPECT_EQ(ExpOf(0.0f), 1.0f);
+  EXPECT_TRUE(std::isnan(ExpOf(std::numeric_limits<float>::quiet_NaN())));
+  EXPECT_TRUE(std::isfinite(ExpOf(1000.0f)));
+  EXPECT_GT(ExpOf(1000.0f), 1e38f);
+  EXPECT_EQ(ExpOf(0.5), std::exp(0.5)) << "double is libm's";
 }
 
 TEST(Activations, KnownValues) {
