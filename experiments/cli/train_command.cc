@@ -26,7 +26,7 @@ void PrintProgress(const learners::TrainProgress& p) {
 int RunTrain(const po::variables_map& vm) {
   pipeline::TrainRequest r;
   r.learner = vm["learner"].as<std::string>();
-  r.demos = vm["demos"].as<std::string>();
+  r.demos = vm["demos"].as<std::vector<std::string>>();
   r.out = vm["out"].as<std::string>();
   r.num_demos = vm["num-demos"].as<int>();
   r.seed = vm["seed"].as<uint64_t>();
@@ -46,8 +46,9 @@ Command TrainCommand() {
   return {"train", "train a policy learner on task-replica demos (resumable; g2p eval --policy RUN_DIR)",
           [](po::options_description& d, po::positional_options_description&) {
             d.add_options()("learner", po::value<std::string>()->required(), "a registered learner (g2p learners)")(
-                "demos", po::value<std::string>()->required(), "robomimic-layout demos file (g2p demos)")(
-                "num-demos", po::value<int>()->default_value(0), "use the first N demos in file order (0: all)")(
+                "demos", po::value<std::vector<std::string>>()->multitoken()->required(),
+                "robomimic-layout demos file (g2p demos); several files train one multi-task model")(
+                "num-demos", po::value<int>()->default_value(0), "use the first N demos of each file (0: all)")(
                 "method", po::value<std::string>()->default_value(""), "target_only, scratch or ours")(
                 "affordance", po::value<std::string>(), "pre-trained heads for method ours (g2p pretrain)")(
                 "steps", po::value<int64_t>()->default_value(0), "optimiser steps (0: the learner's default)")(

@@ -35,12 +35,28 @@ learners::TrainSet ReadTrainSet(const std::string& path, int n) {
   return set;
 }
 
+learners::TrainSet ReadTrainSet(const std::vector<std::string>& paths, int n) {
+  if (paths.empty()) G2P_FAIL("no demos files to train on");
+  if (paths.size() == 1) return ReadTrainSet(paths[0], n);
+  learners::TrainSet set;
+  for (const std::string& path : paths) {
+    learners::TrainSet one = ReadTrainSet(path, n);
+    set.task += (set.task.empty() ? "" : "+") + one.task;
+    if (set.instruction.empty()) set.instruction = one.instruction;
+    set.instructions.insert(set.instructions.end(), one.demos.size(), one.instruction);
+    for (Demo& d : one.demos) set.demos.push_back(std::move(d));
+  }
+  return set;
+}
+
 namespace {
 
 void WriteConfig(const std::string& dir, const TrainRequest& r, const learners::TrainSet& set,
                  learners::Learner& learner) {
+  std::string demos;
+  for (const std::string& d : r.demos) demos += (demos.empty() ? "" : ", ") + fs::absolute(d).string();
   std::string ini = "# g2p train: the resolved configuration of this run\nlearner = " + r.learner +
-                    "\ntask = " + set.task + "\ndemos = " + fs::absolute(r.demos).string() +
+                    "\ntask = " + set.task + "\ndemos = " + demos +
                     "\nnum_demos = " + std::to_string(set.demos.size()) + "\nseed = " + std::to_string(r.seed) +
                     "\n\n[" + r.learner + "]\n";
   for (const auto& k : learner.config().keys()) ini += k.name + " = " + k.get() + "\n";
@@ -64,6 +80,7 @@ TrainSummary TrainPolicy(const TrainRequest& r, const std::function<void(const l
                        }});
   s.policy = (fs::path(r.out) / "policy.safetensors").string();
   learner->Save(s.policy);
+  WriteConfig(r.out, r, set, *learner);  // again: training sets keys from the data (a vocabulary, a state size)
   s.task = set.task;
   s.demos = set.demos.size();
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

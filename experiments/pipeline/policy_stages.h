@@ -16,11 +16,15 @@
 namespace g2p::pipeline {
 
 // The demos' task (from env_args), its instruction and the first n demos in file order (so
-// 5 ⊂ 50; n = 0: all).
+// 5 ⊂ 50; n = 0: all). Several files make a multi-task set: the first n demos of each, every
+// demo with its own task's instruction, the task named "a+b+c".
 learners::TrainSet ReadTrainSet(const std::string& demos_path, int n);
+learners::TrainSet ReadTrainSet(const std::vector<std::string>& demos_paths, int n);
 
 struct TrainRequest {
-  std::string learner, demos, out;  // out: the run directory (resumes what is there)
+  std::string learner;
+  std::vector<std::string> demos;  // one demos file per task (several: a multi-task model)
+  std::string out;                 // the run directory (resumes what is there)
   int num_demos = 0;
   uint64_t seed = 0;
   // Learner keys in the order they apply (later wins), each with where it came from, for errors.

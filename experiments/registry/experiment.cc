@@ -38,7 +38,7 @@ struct Fields {
                     methods = "target_only, scratch, ours", demos = "5", seeds = "0", ablations, table;
   int rollouts = 50;
   uint64_t eval_seed = 1000;
-  bool analyze = false;
+  bool analyze = false, multitask = false;
   PlayFeatureSettings play;
   affordance::PretrainOptions pretrain;
   int demos_num = 0;
@@ -62,6 +62,9 @@ struct Fields {
           "rollout i runs task-instance seed eval_seed + i (the same for every run)");
     s.Add("experiment.ablations", &ablations, "ablation overlays (ablations/NAME.ini) laid over method ours");
     s.Add("experiment.table", &table, "the paper's table the report compares with: 2, 3, 4, 5 (empty: none)");
+    s.Add("experiment.multitask", &multitask,
+          "train one model per learner, method, demos count and seed on every task's demos at once (each demo "
+          "with its task's instruction) and evaluate it on each task");
     s.Add("experiment.analyze", &analyze,
           "run the data-level analysis (Table V) on the play recordings and each task's demos");
     s.Add("pretrain.players", &play.players, "simulated players (one recording each)");
@@ -329,6 +332,7 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
     CheckLearnerValues("learner", e.variants.back().keys, table.owners);
   }
   e.analyze = f.analyze;
+  e.multitask = f.multitask;
   if (e.variants.empty() && !e.analyze) G2P_FAIL(file, ": no methods, no ablations and no analysis: nothing to run");
   e.demos = NumberList<int>("experiment.demos", Final(settings, "experiment.demos", f.demos), 1);
   e.seeds = NumberList<uint64_t>("experiment.seeds", Final(settings, "experiment.seeds", f.seeds), 0);

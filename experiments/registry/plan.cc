@@ -228,21 +228,33 @@ class Builder {
     Cell cell{task, learner, v.name, "", v.ablation, n, seed};
     const LearnerKeys keys = e_.CellKeys(learner, v);
     cell.method = keys.count("method") ? keys.at("method").value : "target_only";
-    std::vector<int> deps = {Demos(task)};
+    // The demos trained on: the cell's task's, or (multitask) every task's, so the cells of one
+    // learner, variant, demos count and seed share one training and evaluate it per task.
+    std::vector<int> deps;
+    std::string demos_key;
+    for (const std::string& t : e_.multitask ? e_.tasks : std::vector<std::string>{task}) {
+      deps.push_back(Demos(t));
+      demos_key += "\ndemos=" + HashOf(deps.back());
+    }
+    const size_t n_demos = deps.size();
     if (cell.method == "ours") deps.push_back(Pretrain());
-    const LearnerIdentity id = Identify(learner, keys, cell.method == "ours" ? HashOf(deps[1]) : "");
-    const std::string train_key = Str("train\nlearner=", learner, "\ndemos=", HashOf(deps[0]), "\nnum_demos=", n,
-                                      "\nseed=", seed, "\n", id.canonical);
+    const LearnerIdentity id = Identify(learner, keys, cell.method == "ours" ? HashOf(deps.back()) : "");
+    const std::string train_key = Str("train\nlearner=", learner, demos_key, "\nnum_demos=", n, "\nseed=", seed, "\n",
+                                      id.canonical);
+    const std::string trained_on = e_.multitask ? "multitask" : task;
     const std::string label = Str(learner, " ", task, " ", v.name, " n", n, " s", seed);
+    const std::string train_label = Str(learner, " ", trained_on, " ", v.name, " n", n, " s", seed);
     const std::vector<Setting> request_keys = id.train_keys;
     const bool ours = cell.method == "ours";
     const std::string bad = id.error;
     cell.train =
-        Add({"train", "train " + label, train_key, "", deps, id.samples, true, [=](const StageContext& c) {
+        Add({"train", "train " + train_label, train_key, "", deps, id.samples, true, [=](const StageContext& c) {
                if (!bad.empty()) throw Error(bad);
-               pipeline::TrainRequest r{learner, c.inputs[0] + "/demos.h5", c.dir, n, seed, request_keys};
+               std::vector<std::string> demos;
+               for (size_t i = 0; i < n_demos; ++i) demos.push_back(c.inputs[i] + "/demos.h5");
+               pipeline::TrainRequest r{learner, demos, c.dir, n, seed, request_keys};
                if (ours)
-                 r.keys.push_back({"affordance.checkpoint", c.inputs[1] + "/heads.safetensors", "pretrain stage"});
+                 r.keys.push_back({"affordance.checkpoint", c.inputs.back() + "/heads.safetensors", "pretrain stage"});
                const auto s = pipeline::TrainPolicy(r, [&](const learners::TrainProgress& p) {
                  if (p.step % 50 == 0 || p.step == p.steps)
                    *c.log << "step " << p.step << "/" << p.steps << " loss " << p.loss << " " << p.samples_per_s

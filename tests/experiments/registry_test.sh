@@ -63,6 +63,13 @@ grep -q "train     2 stages: 2 done, 0 to run" "$tmp/inf.txt" && grep -q "eval  
   && ok "an inference-time key shares the trainings and re-runs only the evaluations" \
   || { bad "inference-time key plan"; cat "$tmp/inf.txt"; }
 
+# A multi-task experiment trains one model per method on both tasks' demos and evaluates it on each.
+"$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" --dry-run --set tasks=bowl_on_plate,cheese_in_bowl \
+  --set multitask=true >"$tmp/mt.txt" 2>&1
+grep -q "train     2 stages" "$tmp/mt.txt" && grep -q "eval      4 stages" "$tmp/mt.txt" && grep -q "demos     2 stages" "$tmp/mt.txt" \
+  && ok "multitask = true shares one training per method across the tasks and evaluates it on each" \
+  || { bad "multitask plan"; cat "$tmp/mt.txt"; }
+
 # Interrupted five times, then completed: the same results as the uninterrupted store.
 "$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/ref" >/dev/null 2>&1
 for i in 1 2 3 4 5; do

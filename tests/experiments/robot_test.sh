@@ -29,6 +29,14 @@ cmp -s "$tmp/t1.json" "$tmp/t2.json" && grep -q '"mean_steps_to_success"' "$tmp/
 [[ $? -ne 0 ]] && grep -q "missing.h5" "$tmp/err.txt" && ok "a missing replay file is named" || bad "missing replay file"
 "$g2p" eval --task bowl_on_plate --rollouts 1 --video "$tmp/videos" >/dev/null 2>&1 && [[ -s "$tmp/videos/bowl_on_plate_0.mp4" ]] \
   && ok "--video writes an mp4 per rollout" || bad "--video"
+# Two demos files train one multi-task model, each demo under its own task's instruction.
+"$g2p" demos --task cheese_in_bowl --num 2 --seed 4 --out "$tmp/cheese.h5" >/dev/null 2>&1
+"$g2p" train --learner smolvla --demos "$tmp/demos.h5" "$tmp/cheese.h5" --out "$tmp/vla" --steps 2 \
+  --set batch=4 --set width=32 --set layers=2 >"$tmp/mt.txt" 2>&1 \
+  && grep -q "task = bowl_on_plate+cheese_in_bowl" "$tmp/vla/config.ini" && grep -q "vocabulary = .*cheese" "$tmp/vla/config.ini" \
+  && "$g2p" eval --task cheese_in_bowl --policy "$tmp/vla" --rollouts 1 >/dev/null 2>&1 \
+  && ok "train --demos A B trains one multi-task model that eval runs on either task" \
+  || { bad "multi-task train"; cat "$tmp/mt.txt"; }
 # A trained policy's inference-time keys are set at evaluation; its training keys are not.
 "$g2p" train --learner act --demos "$tmp/demos.h5" --out "$tmp/act" --steps 2 --set batch=4 >/dev/null 2>&1
 "$g2p" eval --task bowl_on_plate --policy "$tmp/act" --rollouts 1 --set n_action_steps=1 >"$tmp/inf.txt" 2>&1 \
