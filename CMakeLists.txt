@@ -15,6 +15,9 @@ option(G2P_NATIVE "Tune for this machine's CPU (-march=native): the kernels want
 option(G2P_BUILD_TESTS "Build the GoogleTest suites" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-sign-compare)
+# Nothing reads errno after a math call; with errno semantics GCC keeps sqrt (the optimisers',
+# the norms') behind a scalar branch and cannot vectorise those loops. IEEE results are unchanged.
+add_compile_options(-fno-math-errno)
 if(G2P_NATIVE)
   add_compile_options(-march=native)
 endif()

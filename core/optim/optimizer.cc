@@ -130,13 +130,18 @@ void Adam::Step() {
       float* w = p.mutable_value().data();
       const float* g = p.grad().data();
       float *m = s.m.data(), *v = s.v.data();
-      ParallelFor(p.value().numel(), 1 << 16, [&](int64_t lo, int64_t hi) {
+      // Captured by value: through references the stores to w, m, v could alias the captures, so
+      // GCC reloaded them every element and kept the loop scalar.
+      ParallelFor(p.value().numel(), 1 << 16, [=](int64_t lo, int64_t hi) {
+        const float keep = decoupled ? decay : 1.0f;
         for (int64_t i = lo; i < hi; ++i) {
-          if (decoupled) w[i] *= decay;
-          const float gi2 = g[i] + l2 * w[i];
-          m[i] = b1 * m[i] + (1.0f - b1) * gi2;
-          v[i] = b2 * v[i] + (1.0f - b2) * gi2 * gi2;
-          w[i] -= step_size * m[i] / (std::sqrt(v[i]) * inv_sqrt_bc2 + eps);
+          const float wi = w[i] * keep;
+          const float gi2 = g[i] + l2 * wi;
+          const float mi = b1 * m[i] + (1.0f - b1) * gi2;
+          const float vi = b2 * v[i] + (1.0f - b2) * gi2 * gi2;
+          m[i] = mi;
+          v[i] = vi;
+          w[i] = wi - step_size * mi / (std::sqrt(vi) * inv_sqrt_bc2 + eps);
         }
       });
     }
