@@ -161,37 +161,51 @@ Var VlaModel::Embed(const VlaBatch& b, Tensor* pad, std::vector<int64_t>* att, V
   return Concat(parts, 1);
 }
 
-VlaPrefix VlaModel::Prefix(const VlaBatch& b) const {
-  VlaPrefix p;
-  std::vector<int64_t> att;
-  Var x = Embed(b, &p.pad, &att, &p);
-  const int64_t n = x.size(0), len = x.size(1);
-  // make_att_2d_masks: q sees k when cumsum(att)[k] ≤ cumsum(att)[q] and both are real;
-  // positions count real tokens (cumsum(pad) − 1).
-  std::vector<int64_t> block(len), positions(n * len);
+namespace {
+
+// SmolVLA's make_att_2d_masks as an additive mask [B, 1, P, P]: q sees k when
+// cumsum(att)[k] ≤ cumsum(att)[q] and both are real tokens. Also each token's position
+// (cumsum(pad) − 1: padding does not advance it) and each sample's count of real tokens.
+Tensor PrefixMask(const Tensor& pad, const std::vector<int64_t>& att, std::vector<int64_t>* positions,
+                  std::vector<int64_t>* valid) {
+  const int64_t n = pad.size(0), len = pad.size(1);
+  std::vector<int64_t> block(len);
   for (int64_t j = 0, c = 0; j < len; ++j) block[j] = c += att[j];
   Tensor mask = Tensor::Full({n, 1, len, len}, kBlocked);
-  p.valid.assign(n, 0);
+  positions->assign(n * len, 0);
+  valid->assign(n, 0);
   for (int64_t i = 0; i < n; ++i) {
-    const float* real = p.pad.data() + i * len;
+    const float* real = pad.data() + i * len;
     for (int64_t j = 0; j < len; ++j) {
-      positions[i * len + j] = std::max<int64_t>(0, p.valid[i] + static_cast<int64_t>(real[j]) - 1);
-      p.valid[i] += static_cast<int64_t>(real[j]);
+      (*positions)[i * len + j] = std::max<int64_t>(0, (*valid)[i] + static_cast<int64_t>(real[j]) - 1);
+      (*valid)[i] += static_cast<int64_t>(real[j]);
     }
     for (int64_t q = 0; q < len; ++q)
       for (int64_t k = 0; k < len; ++k)
         if (real[q] > 0 && real[k] > 0 && block[k] <= block[q]) mask.data()[(i * len + q) * len + k] = 0.0f;
   }
+  return mask;
+}
+
+// The actions' positions: after each sample's real prefix (joint layers) or from 0 (cross layers).
+std::vector<int64_t> ActionPositions(const std::vector<int64_t>& valid, int64_t chunk, bool after_prefix) {
+  std::vector<int64_t> out;
+  for (const int64_t v : valid)
+    for (int64_t q = 0; q < chunk; ++q) out.push_back((after_prefix ? v : 0) + q);
+  return out;
+}
+
+}  // namespace
+
+VlaPrefix VlaModel::Prefix(const VlaBatch& b) const {
+  VlaPrefix p;
+  std::vector<int64_t> att, positions;
+  Var x = Embed(b, &p.pad, &att, &p);
+  const Tensor mask = PrefixMask(p.pad, att, &positions, &p.valid);
   const int heads = static_cast<int>(shape_.heads);
-  const int64_t head_dim = shape_.width / shape_.heads, chunk = shape_.chunk;
-  std::vector<int64_t> joint_pos(n * chunk), cross_pos(n * chunk);
-  for (int64_t i = 0; i < n; ++i)
-    for (int64_t q = 0; q < chunk; ++q) {
-      joint_pos[i * chunk + q] = p.valid[i] + q;
-      cross_pos[i * chunk + q] = q;
-    }
-  p.joint_rope = MakeRopeTable<float>(joint_pos, head_dim);
-  p.cross_rope = MakeRopeTable<float>(cross_pos, head_dim);
+  const int64_t head_dim = shape_.width / shape_.heads;
+  p.joint_rope = MakeRopeTable<float>(ActionPositions(p.valid, shape_.chunk, true), head_dim);
+  p.cross_rope = MakeRopeTable<float>(ActionPositions(p.valid, shape_.chunk, false), head_dim);
   const RopeTable<float> rope = MakeRopeTable<float>(positions, head_dim);
   for (int64_t l = 0; l < shape_.layers; ++l) {
     const LlamaLayer& layer = *vlm_layers_[l];
