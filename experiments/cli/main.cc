@@ -50,7 +50,10 @@ int RunCommand(const Command& cmd, const std::vector<std::string>& args, int glo
   if (cmd.options) cmd.options(desc, positional);
   po::variables_map vm;
   try {
-    po::store(po::command_line_parser(args).options(desc).positional(positional).run(), vm);
+    // Boost's default style guesses an abbreviated option (--player for --players, --s for
+    // --seed); a typo must be a usage error, not a silently different option.
+    const int style = po::command_line_style::default_style & ~po::command_line_style::allow_guessing;
+    po::store(po::command_line_parser(args).options(desc).positional(positional).style(style).run(), vm);
     if (vm.count("help")) {
       std::cout << "usage: " << Synopsis(cmd.name, desc, positional) << "\n" << cmd.summary << "\n\n" << desc;
       return 0;

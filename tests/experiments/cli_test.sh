@@ -25,6 +25,7 @@ check unknown_command 2 "unknown command 'bnch'; did you mean 'bench'? Available
 check unknown_global_option 2 "unknown option '--thread'" -- --thread 2 bench core
 check command_help 0 "--json" -- bench --help
 check unknown_option 2 "unknown option '--jsn'; did you mean '--json'?" -- bench core --jsn
+check abbreviated_option 2 "unknown option '--player'; did you mean '--players'?" -- play --player 2 --minutes 0.1 --out "$tmp/abbrev"
 check unknown_suite 2 "unknown bench suite 'cor'; did you mean 'core'? Available: core, kitchen, learners, render, sim." -- bench cor
 check missing_suite 2 "suite" -- bench
 check bad_threads 2 "--threads" -- bench core --threads -1
