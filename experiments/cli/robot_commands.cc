@@ -75,7 +75,11 @@ std::function<void(const std::vector<uint8_t>&, const tasks::TaskInstance&)> Vid
 int RunEval(const po::variables_map& vm) {
   const TaskSpec& task = TaskOption(vm);
   const std::string policy_spec = vm["policy"].as<std::string>();
-  const pipeline::PolicySource source = pipeline::MakePolicySource(policy_spec, task, Settings(vm));
+  pipeline::PolicySource source = pipeline::MakePolicySource(policy_spec, task, Settings(vm));
+  if (vm.count("instruction")) {
+    if (source.kind != "learned") throw UsageError("--instruction is for a learned policy, not '" + policy_spec + "'");
+    source.instruction = vm["instruction"].as<std::string>();
+  }
   const int rollouts = vm["rollouts"].as<int>();
   const uint64_t seed = vm["seed"].as<uint64_t>();
   if (rollouts <= 0) throw UsageError("--rollouts must be positive");
@@ -96,13 +100,15 @@ int RunEval(const po::variables_map& vm) {
   const double rate = static_cast<double>(ok) / rollouts;
   const std::string hash =
       HashHex(task.name() + "|" + (source.kind == "learned" ? "learned:" + source.learned_hash : policy_spec) + "|" +
-              std::to_string(rollouts) + "|" + std::to_string(seed));
+              std::to_string(rollouts) + "|" + std::to_string(seed) +
+              (source.instruction.empty() ? "" : "|instruction:" + source.instruction));
   if (vm.count("json")) {
     nlohmann::json per = nlohmann::json::array();
     for (int i = 0; i < rollouts; ++i)
       per.push_back({{"seed", r.seeds[i]}, {"success", r.results[i].success}, {"steps", r.results[i].steps}});
     const nlohmann::json j = {{"task", task.name()},
                               {"policy", policy_spec},
+                              {"instruction", source.instruction.empty() ? task.prompt() : source.instruction},
                               {"rollouts", rollouts},
                               {"seed", seed},
                               {"success_rate", rate},
@@ -142,6 +148,8 @@ std::vector<Command> RobotCommands() {
              "video", po::value<std::string>(), "write an mp4 per rollout into this folder")(
              "set", po::value<std::vector<std::string>>()->multitoken(),
              "key=value for a trained policy's inference-time keys (a sampler, actions per chunk)")(
+             "instruction", po::value<std::string>(),
+             "tell a learned policy this instead of the task's prompt (success is still the task's)")(
              "json", "print JSON (success_rate, rollouts, mean_steps_to_success, per rollout)");
        },
        RunEval},

@@ -95,7 +95,8 @@ std::unique_ptr<tasks::Policy> PolicySource::Make(const tasks::TaskInstance& env
   if (kind == "scripted") return std::make_unique<tasks::ScriptedDemonstrator>(env, env.seed());
   if (kind == "zero") return std::make_unique<tasks::ZeroPolicy>();
   if (kind == "learned")
-    return std::make_unique<experiments::LearnedTaskPolicy>(learner->NewPolicy(env.seed()), env.spec().prompt(),
+    return std::make_unique<experiments::LearnedTaskPolicy>(learner->NewPolicy(env.seed()),
+                                                            instruction.empty() ? env.spec().prompt() : instruction,
                                                             learner->privileged());
   return std::make_unique<tasks::ReplayPolicy>(replay[rollout % replay.size()]);
 }

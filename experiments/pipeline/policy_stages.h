@@ -47,6 +47,9 @@ struct PolicySource {
   std::vector<int64_t> replay_seeds;
   std::shared_ptr<learners::Learner> learner;  // const once loaded: shared by every rollout
   std::string learned_hash;  // the checkpoint's config hash, and the inference keys set on it
+  // What a learned policy is told to do; empty: the task's own prompt. Another task's prompt in
+  // a shared scene measures whether the instruction, not the scene, decides the goal.
+  std::string instruction;
   std::unique_ptr<tasks::Policy> Make(const tasks::TaskInstance& env, int rollout) const;
   uint64_t Seed(uint64_t seed, int rollout) const;  // the task-instance seed of rollout i
 };

@@ -37,6 +37,12 @@ cmp -s "$tmp/t1.json" "$tmp/t2.json" && grep -q '"mean_steps_to_success"' "$tmp/
   && "$g2p" eval --task cheese_in_bowl --policy "$tmp/vla" --rollouts 1 >/dev/null 2>&1 \
   && ok "train --demos A B trains one multi-task model that eval runs on either task" \
   || { bad "multi-task train"; cat "$tmp/mt.txt"; }
+"$g2p" eval --task cheese_in_bowl --policy "$tmp/vla" --rollouts 1 --json --instruction "put the bowl on the plate" 2>/dev/null \
+  | /usr/bin/python3 -c 'import json,sys; j=json.load(sys.stdin); assert j["instruction"] == "put the bowl on the plate", j' \
+  && "$g2p" eval --task cheese_in_bowl --rollouts 1 --instruction "x" >"$tmp/err.txt" 2>&1; [[ $? -eq 2 ]] \
+  && grep -q "instruction is for a learned policy" "$tmp/err.txt" \
+  && ok "eval --instruction tells a learned policy another instruction (and is refused for a scripted one)" \
+  || bad "eval --instruction"
 # A trained policy's inference-time keys are set at evaluation; its training keys are not.
 "$g2p" train --learner act --demos "$tmp/demos.h5" --out "$tmp/act" --steps 2 --set batch=4 >/dev/null 2>&1
 "$g2p" eval --task bowl_on_plate --policy "$tmp/act" --rollouts 1 --set n_action_steps=1 >"$tmp/inf.txt" 2>&1 \
