@@ -15,6 +15,8 @@ namespace g2p::cli {
 namespace {
 
 int RunBench(const po::variables_map& vm) {
+  const double seconds = vm["seconds"].as<double>();
+  if (!(seconds > 0)) throw UsageError("--seconds must be positive, got " + CanonicalDouble(seconds));
   const std::string suite = vm["suite"].as<std::string>();
   if (suite == "kitchen") {
     const bench::KitchenResults r = bench::RunKitchenWorkloads(vm["seconds"].as<double>());

@@ -1,5 +1,6 @@
 // g2p: the command-line program. Global options, subcommand dispatch and usage errors.
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <sstream>
 
@@ -42,6 +43,20 @@ std::vector<std::string> OptionNames(const po::options_description& desc) {
   return names;
 }
 
+// Values no option of g2p means: a negative number for an unsigned option (Boost wraps "-1" to
+// 2⁶⁴ − 1 and a seed of -1 ran as 18446744073709551615) and a NaN or infinite number.
+void CheckNumbers(const po::parsed_options& parsed, const po::variables_map& vm) {
+  for (const auto& o : parsed.options) {
+    if (o.value.empty() || !vm.count(o.string_key)) continue;
+    const auto& v = vm[o.string_key].value();
+    const std::string& text = o.value.front();
+    if (v.type() == typeid(uint64_t) && text.find('-') != std::string::npos)
+      throw UsageError("--" + o.string_key + " must be a non-negative integer, got '" + text + "'");
+    if (v.type() == typeid(double) && !std::isfinite(boost::any_cast<double>(v)))
+      throw UsageError("--" + o.string_key + " must be a finite number, got '" + text + "'");
+  }
+}
+
 int RunCommand(const Command& cmd, const std::vector<std::string>& args, int global_threads) {
   po::options_description desc("options of 'g2p " + cmd.name + "'");
   po::positional_options_description positional;
@@ -53,7 +68,9 @@ int RunCommand(const Command& cmd, const std::vector<std::string>& args, int glo
     // Boost's default style guesses an abbreviated option (--player for --players, --s for
     // --seed); a typo must be a usage error, not a silently different option.
     const int style = po::command_line_style::default_style & ~po::command_line_style::allow_guessing;
-    po::store(po::command_line_parser(args).options(desc).positional(positional).style(style).run(), vm);
+    const po::parsed_options parsed = po::command_line_parser(args).options(desc).positional(positional).style(style).run();
+    po::store(parsed, vm);
+    CheckNumbers(parsed, vm);
     if (vm.count("help")) {
       std::cout << "usage: " << Synopsis(cmd.name, desc, positional) << "\n" << cmd.summary << "\n\n" << desc;
       return 0;
@@ -67,6 +84,9 @@ int RunCommand(const Command& cmd, const std::vector<std::string>& args, int glo
     return kExitUsage;
   } catch (const po::error& e) {
     std::cerr << "g2p " << cmd.name << ": " << e.what() << "\nusage: " << Synopsis(cmd.name, desc, positional) << "\n";
+    return kExitUsage;
+  } catch (const UsageError& e) {
+    std::cerr << "g2p " << cmd.name << ": " << e.what() << "\n";
     return kExitUsage;
   }
   const int threads = vm["threads"].as<int>();

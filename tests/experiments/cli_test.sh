@@ -25,6 +25,9 @@ check unknown_command 2 "unknown command 'bnch'; did you mean 'bench'? Available
 check unknown_global_option 2 "unknown option '--thread'" -- --thread 2 bench core
 check command_help 0 "--json" -- bench --help
 check unknown_option 2 "unknown option '--jsn'; did you mean '--json'?" -- bench core --jsn
+check negative_seed 2 "--seed must be a non-negative integer, got '-1'" -- demos --task bowl_on_plate --num 1 --seed -1 --out "$tmp/neg.h5"
+check nan_lr 2 "--lr must be a finite number, got 'nan'" -- pretrain --features "$tmp/none" --out "$tmp/p.safetensors" --lr nan
+check nonpositive_seconds 2 "--seconds must be positive, got -1" -- bench learners --seconds -1 --only smolvla_infer_ms
 check abbreviated_option 2 "unknown option '--player'; did you mean '--players'?" -- play --player 2 --minutes 0.1 --out "$tmp/abbrev"
 check unknown_suite 2 "unknown bench suite 'cor'; did you mean 'core'? Available: core, kitchen, learners, render, sim." -- bench cor
 check missing_suite 2 "suite" -- bench
