@@ -49,6 +49,8 @@ int RunFeatures(const po::variables_map& vm) {
   const StorageType storage = vm.count("fp16") ? StorageType::kF16 : StorageType::kF32;
   const std::string out = vm["out"].as<std::string>();
   int64_t n = 0;
+  if (vm.count("demos") && (vm.count("labels") || vm.count("recordings")))
+    throw UsageError("--demos (task replicas) and --labels/--recordings (gameplay) make different caches: give one");
   if (vm.count("demos")) {
     affordance::DemoFeatureOptions o;
     o.demos = vm["demos"].as<std::vector<std::string>>();
@@ -181,12 +183,15 @@ int RunAffordancePredict(const po::variables_map& vm) {
   LoadModule(heads, vm["checkpoint"].as<std::string>());
   NoGradGuard no_grad;
   const affordance::HeadsOutput out = heads(Var(features));
+  // Beyond the heatmap's cell count a K cannot mean anything; checked before anything is written.
+  const int k = vm["k"].as<int>();
+  const int64_t cells = out.heatmap.size(1) * out.heatmap.size(2);
+  if (k < 1 || k > cells)
+    throw UsageError("--k must be in [1, " + std::to_string(cells) + "] (the heatmap's cells), got " + std::to_string(k));
   const std::string dir = vm["out"].as<std::string>();
   fs::create_directories(dir);
   SaveNpy((fs::path(dir) / "heatmap.npy").string(), out.heatmap.value());
   SaveNpy((fs::path(dir) / "subgoal.npy").string(), out.subgoal.value());
-  const int k = vm["k"].as<int>();
-  if (k < 1) throw UsageError("--k must be at least 1");
   SaveNpy((fs::path(dir) / "peaks.npy").string(), TopKReadout(out.heatmap, k, kReadoutWindow, kReadoutNms).value());
   std::printf("wrote %s/heatmap.npy (%lld, 64, 64), subgoal.npy (%lld, 9) and peaks.npy (%lld, %d, 3: u, v, s)\n",
               dir.c_str(), static_cast<long long>(features.size(0)), static_cast<long long>(features.size(0)),
