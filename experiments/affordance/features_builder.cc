@@ -75,7 +75,14 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
   // The inputs by content, not by path: a moved folder is still the same cache, an edited
   // labels file or recording is not.
   nlohmann::json recordings = nlohmann::json::object();
-  for (const std::string& name : labels.recordings) recordings[name] = FileContentHash((fs::path(rec_dir) / name).string());
+  for (const std::string& name : labels.recordings) {
+    const fs::path path = fs::path(rec_dir) / name;
+    if (!fs::is_regular_file(path))
+      G2P_FAIL(o.labels, ": its recording ", name, " is not in ", rec_dir.empty() ? "." : rec_dir,
+               o.recordings_dir.empty() ? " (the labels' folder; --recordings DIR says where the recordings are)"
+                                        : " (--recordings)");
+    recordings[name] = FileContentHash(path.string());
+  }
   const nlohmann::json settings = {{"kind", "gameplay"},
                                    {"identity",
                                     {{"labels_content", FileContentHash(o.labels)},

@@ -16,6 +16,13 @@ inode_before=$(stat -c %i "$tmp/feat/features_00000.npy")
 [[ $(stat -c %i "$tmp/feat/features_00000.npy") == "$inode_before" ]] && ok "a finished cache is resumed, not rebuilt" || bad "resume features"
 "$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat" --dr 2 --stride 4 >"$tmp/err.txt" 2>&1
 [[ $? -ne 0 ]] && grep -q "other settings" "$tmp/err.txt" && ok "a cache made otherwise is refused" || bad "settings mismatch"
+# Labels moved away from their recordings: the error names the missing recording and --recordings.
+mkdir -p "$tmp/moved" && cp "$tmp/rec/labels.h5" "$tmp/moved/"
+"$g2p" features --labels "$tmp/moved/labels.h5" --out "$tmp/feat_moved" >"$tmp/err.txt" 2>&1
+[[ $? -eq 1 ]] && grep -q "its recording kitchen_s5_p00.h5 is not in .*moved (the labels' folder; --recordings DIR" "$tmp/err.txt" \
+  && "$g2p" features --labels "$tmp/moved/labels.h5" --recordings "$tmp/rec" --out "$tmp/feat_moved" --stride 8 >/dev/null 2>&1 \
+  && ok "labels away from their recordings: the error says which and where; --recordings finds them" \
+  || { bad "moved labels"; cat "$tmp/err.txt"; }
 # Features computed elsewhere: the embedded cache's rows written as one .npy come back identical.
 "$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat_plain" --stride 4 >/dev/null 2>&1
 /usr/bin/python3 -c '
