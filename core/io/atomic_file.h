@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace g2p {
 
@@ -12,5 +13,12 @@ void WriteAtomically(const std::string& path, const std::function<void(const std
 
 // Writes `text` as the whole file, atomically; a failed write (a full disk) is an error naming it.
 void WriteTextAtomically(const std::string& path, const std::string& text);
+
+// No command writes over its input. Throws naming both when one of `outputs` (files a command is
+// about to write) is one of `inputs` (files or folders it reads), or lies inside an input folder
+// (a checkpoint written into the feature cache it trains on). Paths that do not exist yet cannot
+// be an input, so only existing ones are compared, by identity (fs::equivalent: links and
+// relative spellings count).
+void RefuseOverwritingInputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs);
 
 }  // namespace g2p

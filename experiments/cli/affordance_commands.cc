@@ -13,6 +13,7 @@
 #include "core/util/check.h"
 #include "experiments/affordance/features_builder.h"
 #include "experiments/affordance/overlays.h"
+#include "core/io/atomic_file.h"
 #include "experiments/cli/command.h"
 #include "learners/affordance/pretrain.h"
 
@@ -49,6 +50,14 @@ int RunFeatures(const po::variables_map& vm) {
   const StorageType storage = vm.count("fp16") ? StorageType::kF16 : StorageType::kF32;
   const std::string out = vm["out"].as<std::string>();
   int64_t n = 0;
+  {  // the cache's folder must not hold what it is built from (its shards would land beside them)
+    std::vector<std::string> inputs = vm.count("demos") ? vm["demos"].as<std::vector<std::string>>() : std::vector<std::string>{};
+    if (vm.count("labels")) inputs.push_back(vm["labels"].as<std::string>());
+    std::error_code ec;
+    for (const std::string& in : inputs)
+      if (fs::exists(out, ec) && fs::exists(in, ec) && fs::equivalent(fs::absolute(in).parent_path(), out, ec))
+        throw UsageError("--out " + out + " holds the input " + in + ": a feature cache goes in a folder of its own");
+  }
   if (vm.count("demos") && (vm.count("labels") || vm.count("recordings")))
     throw UsageError("--demos (task replicas) and --labels/--recordings (gameplay) make different caches: give one");
   if (vm.count("demos")) {
@@ -80,6 +89,8 @@ int RunFeatures(const po::variables_map& vm) {
 }
 
 int RunPretrain(const po::variables_map& vm) {
+  const std::string out = vm["out"].as<std::string>();
+  RefuseOverwritingInputs({out, out + ".last.safetensors", out + ".jsonl"}, {vm["features"].as<std::string>()});
   const affordance::CachedSet data = affordance::LoadCache(vm["features"].as<std::string>());
   affordance::PretrainOptions o;
   o.out = vm["out"].as<std::string>();
@@ -189,6 +200,8 @@ int RunAffordancePredict(const po::variables_map& vm) {
   if (k < 1 || k > cells)
     throw UsageError("--k must be in [1, " + std::to_string(cells) + "] (the heatmap's cells), got " + std::to_string(k));
   const std::string dir = vm["out"].as<std::string>();
+  RefuseOverwritingInputs({dir + "/heatmap.npy", dir + "/subgoal.npy", dir + "/peaks.npy"},
+                          {vm["features-npy"].as<std::string>(), vm["checkpoint"].as<std::string>()});
   fs::create_directories(dir);
   SaveNpy((fs::path(dir) / "heatmap.npy").string(), out.heatmap.value());
   SaveNpy((fs::path(dir) / "subgoal.npy").string(), out.subgoal.value());

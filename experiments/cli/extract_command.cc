@@ -9,6 +9,7 @@
 #include "core/gameplay/affordance_labels.h"
 #include "core/gameplay/label_quality.h"
 #include "core/parallel/parallel.h"
+#include "core/io/atomic_file.h"
 #include "experiments/cli/command.h"
 #include "experiments/pipeline/stages.h"
 
@@ -17,6 +18,7 @@ namespace {
 
 int RunExtract(const po::variables_map& vm) {
   const auto files = vm["files"].as<std::vector<std::string>>();
+  RefuseOverwritingInputs({vm["out"].as<std::string>()}, files);
   GraspConfig config;
   const std::string mode = vm["thresholds"].as<std::string>();
   if (mode == "percentile") {

@@ -16,6 +16,19 @@ inode_before=$(stat -c %i "$tmp/feat/features_00000.npy")
 [[ $(stat -c %i "$tmp/feat/features_00000.npy") == "$inode_before" ]] && ok "a finished cache is resumed, not rebuilt" || bad "resume features"
 "$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat" --dr 2 --stride 4 >"$tmp/err.txt" 2>&1
 [[ $? -ne 0 ]] && grep -q "other settings" "$tmp/err.txt" && ok "a cache made otherwise is refused" || bad "settings mismatch"
+# No command writes over its input: extract onto a recording, pretrain into its feature cache, a
+# cache into its labels' folder, predict onto its features; each refused, the input intact.
+rec0=$(ls "$tmp/rec"/kitchen_*.h5 | head -1)
+sum_before=$(md5sum <"$rec0")
+"$g2p" extract --out "$rec0" "$tmp/rec"/kitchen_*.h5 >"$tmp/err.txt" 2>&1
+[[ $? -eq 1 ]] && grep -q "is also an input" "$tmp/err.txt" && [[ "$(md5sum <"$rec0")" == "$sum_before" ]] \
+  && ok "extract --out onto one of its recordings is refused, the recording intact" || { bad "extract over input"; cat "$tmp/err.txt"; }
+"$g2p" pretrain --features "$tmp/feat" --out "$tmp/feat/ck.safetensors" --steps 2 >"$tmp/err.txt" 2>&1
+[[ $? -eq 1 ]] && grep -q "lies inside the input folder" "$tmp/err.txt" && [[ ! -e "$tmp/feat/ck.safetensors" ]] \
+  && ok "pretrain --out inside its feature cache is refused" || { bad "pretrain into its cache"; cat "$tmp/err.txt"; }
+"$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/rec" >"$tmp/err.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q "holds the input" "$tmp/err.txt" \
+  && ok "features --out the labels' own folder is refused" || { bad "features into its input folder"; cat "$tmp/err.txt"; }
 # Labels moved away from their recordings: the error names the missing recording and --recordings.
 mkdir -p "$tmp/moved" && cp "$tmp/rec/labels.h5" "$tmp/moved/"
 "$g2p" features --labels "$tmp/moved/labels.h5" --out "$tmp/feat_moved" >"$tmp/err.txt" 2>&1
@@ -68,6 +81,14 @@ assert len(j["overlays"]) > 0, j
 ' "$tmp/eval.json" && [[ -s "$tmp/viz/game_0.png" ]] && ok "affordance eval reports PCK and writes overlays" || bad "affordance eval"
 "$g2p" pretrain --features "$tmp/rec" --out "$tmp/x.safetensors" >"$tmp/err.txt" 2>&1
 [[ $? -ne 0 ]] && grep -q "index.json" "$tmp/err.txt" && ok "pretrain on a folder that is no cache names index.json" || bad "no cache"
+"$g2p" render "$rec0" --out "$rec0" >"$tmp/err.txt" 2>&1
+[[ $? -eq 1 ]] && grep -q "is also an input" "$tmp/err.txt" && [[ "$(md5sum <"$rec0")" == "$sum_before" ]] \
+  && ok "render --out onto its recording is refused" || { bad "render over input"; cat "$tmp/err.txt"; }
+mkdir -p "$tmp/pd" && /usr/bin/python3 -c 'import numpy as np, sys; np.save(sys.argv[1], np.load(sys.argv[2])[:2])' \
+  "$tmp/pd/heatmap.npy" "$tmp/elsewhere.npy" 2>/dev/null
+"$g2p" affordance predict --checkpoint "$tmp/ck.safetensors" --features-npy "$tmp/pd/heatmap.npy" --out "$tmp/pd" >"$tmp/err.txt" 2>&1
+[[ $? -eq 1 ]] && grep -q "is also an input" "$tmp/err.txt" \
+  && ok "affordance predict onto an input named like its output is refused" || { bad "predict over input"; cat "$tmp/err.txt"; }
 "$g2p" reproduce --profile smoke --out "$tmp/runs" >"$tmp/rep.txt" 2>/dev/null && grep -q "image centre" "$tmp/rep.txt" \
   && [[ -s "$tmp/runs/smoke/results.json" ]] && ls "$tmp/runs/smoke/overlays"/tasks_*.png >/dev/null 2>&1 \
   && ok "reproduce runs the chain end to end (smoke profile)" || bad "reproduce smoke"
