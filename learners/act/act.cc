@@ -162,9 +162,7 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
   AdamW opt(config_.method.Groups(*model_, model_->injection(), config_.lr, config_.weight_decay));
   const learners::TrainingRun run{name(), config_.steps, config_.batch, config_.save_every, config_.grad_clip,
                                   {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
-  const CheckpointInfo info{name(), schema_.Canonical(ConfigSchema::Part::kTraining) + "seed=" + std::to_string(o.seed) + "\ndemos_content_hash=" +
-                                        learners::DemosContentHash(data) + "\n",
-                            "", 0, {}};
+  const CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
   model_->Train(true);
   learners::RunTraining(run, o, *state_, opt, model_->Parameters(), info, [&](int64_t step) {
     Rng draw(o.seed, 1000 + static_cast<uint64_t>(step)), dropout(o.seed, 2000 + static_cast<uint64_t>(step));
@@ -276,9 +274,7 @@ void ActLearner::Save(const std::string& path) const {
 }
 
 void ActLearner::Load(const std::string& path) {
-  const CheckpointInfo info = ReadCheckpointInfo(path);
-  if (info.learner != name()) G2P_FAIL(path, ": a checkpoint of '", info.learner, "', not of '", name(), "'");
-  schema_.SetCanonical(info.config, path);  // the run's keys; its seed and data hash are not keys
+  learners::ConfigFromCheckpoint(path, name(), schema_);
   Build(0);
   LoadCheckpoint(path, *state_, nullptr, name());
   model_->Train(false);

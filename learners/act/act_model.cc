@@ -111,10 +111,7 @@ Var ActModel::Latent(const ActBatch& b, const Tensor& noise, Rng& dropout_rng, V
 }
 
 Var ActModel::Keypoints(const Tensor& features, int camera) const {
-  const int64_t n = features.size(0), k = shape_.keypoints;
-  const Var xy = (*keypoints_[camera])(Var(features));  // [B, K, 2]
-  const Var which = Constant(Tensor::Full({n, k, 1}, static_cast<float>(camera)));
-  return (*keypoint_proj_)(Concat(std::vector<Var>{xy, which}, 2));  // [B, K, d]
+  return learners::KeypointTokens(*keypoints_[camera], *keypoint_proj_, features, camera);  // [B, K, d]
 }
 
 ActOutput ActModel::operator()(const ActBatch& b, const Tensor& noise, Rng& dropout_rng) const {

@@ -185,9 +185,7 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
   resumable.Adopt("trained", &trained);
   const learners::TrainingRun run{name(), config_.steps, config_.batch, config_.save_every, config_.grad_clip,
                                   {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
-  const CheckpointInfo info{name(), schema_.Canonical(ConfigSchema::Part::kTraining) + "seed=" + std::to_string(o.seed) + "\ndemos_content_hash=" +
-                                        learners::DemosContentHash(data) + "\n",
-                            "", 0, {}};
+  const CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
   trained.Train(true);
   const int64_t h = config_.horizon, n_obs = config_.n_obs_steps;
   learners::RunTraining(
@@ -290,9 +288,7 @@ void DiffusionLearner::Save(const std::string& path) const {
 }
 
 void DiffusionLearner::Load(const std::string& path) {
-  const CheckpointInfo info = ReadCheckpointInfo(path);
-  if (info.learner != name()) G2P_FAIL(path, ": a checkpoint of '", info.learner, "', not of '", name(), "'");
-  schema_.SetCanonical(info.config, path);
+  learners::ConfigFromCheckpoint(path, name(), schema_);
   Build(0);
   LoadCheckpoint(path, *state_, nullptr, name());
 }

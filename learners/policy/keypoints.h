@@ -18,4 +18,8 @@ class SpatialKeypoints final : public Module {
   nn::Conv2d conv_;  // its "weight" and "bias" are this module's own
 };
 
+// One camera's keypoints as transformer tokens: each (u, v) with the camera's index, projected
+// by `proj` (a Linear from 3) → [B, K, d]. ACT and the VLA share it.
+Var KeypointTokens(const SpatialKeypoints& keypoints, const nn::Linear& proj, const Tensor& features, int camera);
+
 }  // namespace g2p::learners

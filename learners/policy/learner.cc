@@ -3,6 +3,7 @@
 
 #include <algorithm>
 
+#include "core/nn/checkpoint.h"
 #include "core/util/check.h"
 
 namespace g2p::learners {
@@ -34,6 +35,12 @@ void Learner::SetInferenceKeys(const std::vector<Setting>& settings) {
     c.Set(s.key, s.value, s.where);  // an unknown key: a did-you-mean
   }
   ValidateConfig();
+}
+
+void ConfigFromCheckpoint(const std::string& path, const std::string& learner, ConfigSchema& schema) {
+  const CheckpointInfo info = ReadCheckpointInfo(path);
+  if (info.learner != learner) G2P_FAIL(path, ": a checkpoint of '", info.learner, "', not of '", learner, "'");
+  schema.SetCanonical(info.config, path);
 }
 
 std::unique_ptr<Learner> MakeLearner(const std::string& name) {

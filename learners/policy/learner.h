@@ -95,6 +95,10 @@ class Learner {
   virtual void ValidateConfig() const {}
 };
 
+// Sets a policy checkpoint's keys on `schema` (its seed and data hash are not keys), after
+// checking the checkpoint is `learner`'s: what Load does before building the model it fills.
+void ConfigFromCheckpoint(const std::string& path, const std::string& learner, ConfigSchema& schema);
+
 struct LearnerEntry {
   std::string summary;
   std::string source;  // the registering file, so a test can check every folder registers

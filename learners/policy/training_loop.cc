@@ -1,5 +1,7 @@
 #include "learners/policy/training_loop.h"
 
+#include "learners/policy/demo_rows.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -57,6 +59,13 @@ void RunTraining(const TrainingRun& run, const TrainOptions& o, Module& state, O
     }
     if (o.progress) o.progress(p);
   }
+}
+
+CheckpointInfo RunIdentity(const std::string& learner, const ConfigSchema& schema, uint64_t seed, const TrainSet& data) {
+  return {learner,
+          schema.Canonical(ConfigSchema::Part::kTraining) + "seed=" + std::to_string(seed) +
+              "\ndemos_content_hash=" + DemosContentHash(data) + "\n",
+          "", 0, {}};
 }
 
 }  // namespace g2p::learners

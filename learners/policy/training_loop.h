@@ -30,6 +30,10 @@ struct TrainingRun {
   Schedule schedule;
 };
 
+// A training run's identity for the resume check: the learner, its training keys (not the
+// inference-time ones), the seed and the demos' content hash.
+CheckpointInfo RunIdentity(const std::string& learner, const ConfigSchema& schema, uint64_t seed, const TrainSet& data);
+
 // `state` is what last.safetensors in options.out_dir holds besides the optimiser; `run_info`
 // names the run (learner, canonical config with seed and data hash) for the resume check.
 void RunTraining(const TrainingRun& run, const TrainOptions& options, Module& state, Optimizer& optimizer,

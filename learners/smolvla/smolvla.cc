@@ -150,7 +150,6 @@ void ActionChunks(const learners::DemoRows& t, const std::vector<int64_t>& rows,
   const int64_t n = static_cast<int64_t>(rows.size());
   *actions = Tensor::Zeros({n, chunk, width});
   *pad = Tensor::Zeros({n, chunk});
-  std::vector<float> a(kActionDim);
   for (int64_t i = 0; i < n; ++i)
     for (int64_t k = 0; k < chunk; ++k) {
       const int64_t r = rows[i];
@@ -176,10 +175,7 @@ void SmolVlaLearner::Train(const learners::TrainSet& data, const learners::Train
             {.beta1 = config_.beta1, .beta2 = config_.beta2});
   const learners::TrainingRun run{name(), config_.steps, config_.batch, config_.save_every, config_.grad_clip,
                                   {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
-  const CheckpointInfo info{name(),
-                            schema_.Canonical(ConfigSchema::Part::kTraining) + "seed=" + std::to_string(o.seed) +
-                                "\ndemos_content_hash=" + learners::DemosContentHash(data) + "\n",
-                            "", 0, {}};
+  const CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
   model_->Train(true);
   learners::RunTraining(run, o, *state_, opt, model_->Parameters(), info, [&](int64_t step) {
     Rng draw(o.seed, 1000 + static_cast<uint64_t>(step));
@@ -283,9 +279,7 @@ void SmolVlaLearner::Save(const std::string& path) const {
 }
 
 void SmolVlaLearner::Load(const std::string& path) {
-  const CheckpointInfo info = ReadCheckpointInfo(path);
-  if (info.learner != name()) G2P_FAIL(path, ": a checkpoint of '", info.learner, "', not of '", name(), "'");
-  schema_.SetCanonical(info.config, path);
+  learners::ConfigFromCheckpoint(path, name(), schema_);
   Build(0);
   LoadCheckpoint(path, *state_, nullptr, name());
 }

@@ -120,10 +120,7 @@ VlaModel::VlaModel(const VlaShape& s, Rng& rng)
 VlaModel::~VlaModel() = default;
 
 Var VlaModel::Keypoints(const Tensor& features, int camera) const {
-  const int64_t n = features.size(0), k = shape_.keypoints;
-  const Var uv = (*keypoints_[camera])(Var(features));  // [B, K, 2]
-  const Var which = Constant(Tensor::Full({n, k, 1}, static_cast<float>(camera)));
-  return (*keypoint_proj_)(Concat(std::vector<Var>{uv, which}, 2));
+  return learners::KeypointTokens(*keypoints_[camera], *keypoint_proj_, features, camera);
 }
 
 // The prefix tokens [images, language, state, affordance] with SmolVLA's block flags (att: 1
@@ -187,6 +184,23 @@ Tensor PrefixMask(const Tensor& pad, const std::vector<int64_t>& att, std::vecto
   return mask;
 }
 
+// The actions' masks. Joint layers [B, 1, H, P + H]: the real prefix and the actions up to their
+// own (SmolVLA's suffix opens a block per action). Cross layers [B, 1, 1, P]: the real prefix.
+void ActionMasks(const Tensor& pad, int64_t h, Tensor* joint, Tensor* cross) {
+  const int64_t n = pad.size(0), len = pad.size(1);
+  *joint = Tensor::Full({n, 1, h, len + h}, kBlocked);
+  *cross = Tensor::Full({n, 1, 1, len}, kBlocked);
+  for (int64_t i = 0; i < n; ++i) {
+    for (int64_t k = 0; k < len; ++k)
+      if (pad.data()[i * len + k] > 0) {
+        cross->data()[i * len + k] = 0.0f;
+        for (int64_t q = 0; q < h; ++q) joint->data()[(i * h + q) * (len + h) + k] = 0.0f;
+      }
+    for (int64_t q = 0; q < h; ++q)
+      for (int64_t k = 0; k <= q; ++k) joint->data()[(i * h + q) * (len + h) + len + k] = 0.0f;
+  }
+}
+
 // The actions' positions: after each sample's real prefix (joint layers) or from 0 (cross layers).
 std::vector<int64_t> ActionPositions(const std::vector<int64_t>& valid, int64_t chunk, bool after_prefix) {
   std::vector<int64_t> out;
@@ -204,6 +218,7 @@ VlaPrefix VlaModel::Prefix(const VlaBatch& b) const {
   const Tensor mask = PrefixMask(p.pad, att, &positions, &p.valid);
   const int heads = static_cast<int>(shape_.heads);
   const int64_t head_dim = shape_.width / shape_.heads;
+  ActionMasks(p.pad, shape_.chunk, &p.joint_mask, &p.cross_mask);
   p.joint_rope = MakeRopeTable<float>(ActionPositions(p.valid, shape_.chunk, true), head_dim);
   p.cross_rope = MakeRopeTable<float>(ActionPositions(p.valid, shape_.chunk, false), head_dim);
   const RopeTable<float> rope = MakeRopeTable<float>(positions, head_dim);
@@ -245,21 +260,8 @@ Var VlaModel::Suffix(const Var& x_t, const std::vector<double>& t) const {
 
 Var VlaModel::Velocity(const VlaPrefix& p, const Var& x_t, const std::vector<double>& t) const {
   Var y = Suffix(x_t, t);
-  const int64_t n = y.size(0), h = y.size(1), len = p.pad.size(1);
-  // Joint layers: the actions see the real prefix and the actions up to their own (SmolVLA's
-  // suffix opens a block per action), at positions after the prefix's. Cross layers: the real
-  // prefix, at positions from 0.
-  G2P_CHECK(h == shape_.chunk, h, shape_.chunk);
-  Tensor joint = Tensor::Full({n, 1, h, len + h}, kBlocked), cross = Tensor::Full({n, 1, 1, len}, kBlocked);
-  for (int64_t i = 0; i < n; ++i) {
-    for (int64_t k = 0; k < len; ++k)
-      if (p.pad.data()[i * len + k] > 0) {
-        cross.data()[i * len + k] = 0.0f;
-        for (int64_t q = 0; q < h; ++q) joint.data()[(i * h + q) * (len + h) + k] = 0.0f;
-      }
-    for (int64_t q = 0; q < h; ++q)
-      for (int64_t k = 0; k <= q; ++k) joint.data()[(i * h + q) * (len + h) + len + k] = 0.0f;
-  }
+  G2P_CHECK(y.size(1) == shape_.chunk, y.size(1), shape_.chunk);
+  const Tensor &joint = p.joint_mask, &cross = p.cross_mask;
   const int heads = static_cast<int>(shape_.heads);
   for (int64_t l = 0; l < shape_.layers; ++l) {
     const LlamaLayer& layer = *expert_layers_[l];

@@ -55,8 +55,9 @@ struct VlaPrefix {
   std::vector<Var> keys, values;  // per layer, [B, P, heads·head_dim]
   std::vector<int64_t> valid;     // per sample: real prefix tokens (the actions' first position)
   Tensor pad;                     // [B, P]: 1 real, 0 padding
-  // The actions' rotary angles (joint layers: after the real prefix; cross layers: from 0),
-  // computed once for every step.
+  // The actions' attention masks and rotary angles (joint layers: after the real prefix; cross
+  // layers: from 0), computed once for every step.
+  Tensor joint_mask, cross_mask;
   RopeTable<float> joint_rope, cross_rope;
   Var peaks, subgoal;             // the affordance readout (branch only)
 };

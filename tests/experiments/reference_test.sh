@@ -11,35 +11,28 @@ check=$1
 g2p=$2
 src=$3
 source "$(dirname "$0")/lib.sh"
+# reference CHECK_SCRIPT "MODULES" "what passing shows" "name" ARGS...: runs a Python check, or skips
+# naming the package when its modules are missing.
+reference() {
+  local script=$1 modules=$2 shows=$3 name=$4
+  shift 4
+  if /usr/bin/python3 -c "import $modules" 2>/dev/null; then
+    /usr/bin/python3 "$src/tests/reference/$script" "$@" && ok "$shows" || bad "$name"
+  else
+    skip "$name: python3-${modules%%,*} not installed (scripts/setup.sh --reference)"
+  fi
+}
 case $check in
-  heads_parity)
-    if /usr/bin/python3 -c 'import torch, numpy' 2>/dev/null; then
-      /usr/bin/python3 "$src/tests/reference/check_heads_parity.py" "$g2p" "$src" "$tmp" \
-        && ok "predict matches PyTorch on a PyTorch checkpoint" || bad "PyTorch parity"
-    else
-      skip "PyTorch parity: python3-torch not installed (scripts/setup.sh --reference)"
-    fi ;;
+  heads_parity) reference check_heads_parity.py "torch, numpy" "predict matches PyTorch on a PyTorch checkpoint" \
+    "PyTorch parity" "$g2p" "$src" "$tmp" ;;
   unet_parity)  # $2 is the unet_parity program here
-    if /usr/bin/python3 -c 'import torch' 2>/dev/null; then
-      /usr/bin/python3 "$src/tests/reference/check_unet_parity.py" "$g2p" "$src" "$tmp" \
-        && ok "Diffusion Policy's UNet matches PyTorch's on PyTorch's weights" || bad "UNet parity"
-    else
-      skip "UNet parity: python3-torch not installed (scripts/setup.sh --reference)"
-    fi ;;
+    reference check_unet_parity.py torch "Diffusion Policy's UNet matches PyTorch's on PyTorch's weights" \
+      "UNet parity" "$g2p" "$src" "$tmp" ;;
   vla_parity)  # $2 is the vla_parity program here
-    if /usr/bin/python3 -c 'import torch' 2>/dev/null; then
-      /usr/bin/python3 "$src/tests/reference/check_vla_parity.py" "$g2p" "$src" "$tmp" \
-        && ok "the SmolVLA-like model matches its PyTorch transcription on PyTorch's weights" || bad "SmolVLA parity"
-    else
-      skip "SmolVLA parity: python3-torch not installed (scripts/setup.sh --reference)"
-    fi ;;
-  onnx_backbone)
-    if /usr/bin/python3 -c 'import onnx, h5py, numpy' 2>/dev/null; then
-      /usr/bin/python3 "$src/tests/reference/check_onnx_backbone.py" "$g2p" "$tmp" \
-        && ok "the onnx backbone equals NumPy on a tiny ONNX model" || bad "onnx backbone"
-    else
-      skip "onnx backbone: python3-onnx not installed (scripts/setup.sh --reference)"
-    fi ;;
+    reference check_vla_parity.py torch "the SmolVLA-like model matches its PyTorch transcription on PyTorch's weights" \
+      "SmolVLA parity" "$g2p" "$src" "$tmp" ;;
+  onnx_backbone) reference check_onnx_backbone.py "onnx, h5py, numpy" "the onnx backbone equals NumPy on a tiny ONNX model" \
+    "onnx backbone" "$g2p" "$tmp" ;;
   *) bad "unknown reference check '$check'" ;;
 esac
 finish

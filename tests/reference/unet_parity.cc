@@ -10,6 +10,7 @@
 #include "core/io/safetensors.h"
 #include "core/random/rng.h"
 #include "learners/diffusion/unet1d.h"
+#include "tests/reference/parity.h"
 
 int main(int argc, char** argv) {
   using namespace g2p;
@@ -40,18 +41,7 @@ int main(int argc, char** argv) {
     for (int64_t i = 0; i < ts.numel(); ++i) t.push_back(static_cast<int64_t>(ts.data()[i]));
     NoGradGuard no_grad;
     const Tensor out = unet(Var(f.tensors.at("input.sample")), t, Var(f.tensors.at("input.global_cond"))).value().Contiguous();
-    const Tensor& expected = f.tensors.at("expected");
-    if (out.shape() != expected.shape()) {
-      std::cerr << "shape " << ToString(out.shape()) << " vs PyTorch's " << ToString(expected.shape()) << "\n";
-      return 1;
-    }
-    double err = 0, scale = 1e-12;
-    for (int64_t i = 0; i < out.numel(); ++i) {
-      err = std::max(err, static_cast<double>(std::abs(out.data()[i] - expected.data()[i])));
-      scale = std::max(scale, static_cast<double>(std::abs(expected.data()[i])));
-    }
-    std::printf("UNet output max relative error %.2e over %zu tensors\n", err / scale, weights.size());
-    return err / scale < 1e-4 ? 0 : 1;
+    return testing::CompareWithPytorch(out, f.tensors.at("expected"), "UNet output", weights.size());
   } catch (const std::exception& e) {
     std::cerr << e.what() << "\n";
     return 1;

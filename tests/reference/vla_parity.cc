@@ -10,6 +10,7 @@
 #include "core/io/safetensors.h"
 #include "core/random/rng.h"
 #include "learners/smolvla/vla_model.h"
+#include "tests/reference/parity.h"
 
 int main(int argc, char** argv) {
   using namespace g2p;
@@ -53,18 +54,7 @@ int main(int argc, char** argv) {
     for (float v : f.tensors.at("input.t").ToVector()) t.push_back(v);
     NoGradGuard no_grad;
     const Tensor out = model.Velocity(model.Prefix(b), Var(x_t), t).value().Contiguous();
-    const Tensor& expected = f.tensors.at("expected");
-    if (out.shape() != expected.shape()) {
-      std::cerr << "shape " << ToString(out.shape()) << " vs PyTorch's " << ToString(expected.shape()) << "\n";
-      return 1;
-    }
-    double err = 0, scale = 1e-12;
-    for (int64_t i = 0; i < out.numel(); ++i) {
-      err = std::max(err, static_cast<double>(std::abs(out.data()[i] - expected.data()[i])));
-      scale = std::max(scale, static_cast<double>(std::abs(expected.data()[i])));
-    }
-    std::printf("SmolVLA velocity max relative error %.2e over %zu tensors\n", err / scale, weights.size());
-    return err / scale < 1e-4 ? 0 : 1;
+    return testing::CompareWithPytorch(out, f.tensors.at("expected"), "SmolVLA velocity", weights.size());
   } catch (const std::exception& e) {
     std::cerr << e.what() << "\n";
     return 1;
