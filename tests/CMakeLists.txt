@@ -19,7 +19,7 @@ g2p_test(core_tests LIBS g2p_core SOURCES
 )
 g2p_test(data_tests LIBS g2p_data SOURCES
   core/recording_test.cc core/segment_test.cc core/grasp_intervals_test.cc core/palm_refinement_test.cc
-  core/demos_io_test.cc core/analysis_test.cc
+  core/demos_io_test.cc core/analysis_test.cc core/labels_io_test.cc
 )
 g2p_test(learners_tests LIBS g2p_learners_whole SOURCES
   learners/affordance_heads_test.cc learners/pretrain_test.cc learners/frame_test.cc learners/conformance_test.cc
@@ -48,6 +48,10 @@ add_test(NAME tasks.demos_and_eval
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/robot_test.sh $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})
 add_test(NAME affordance.features_pretrain_eval
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/affordance_test.sh $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})
+foreach(campaign hostile_inputs kill_campaign)
+  add_test(NAME io.${campaign}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/campaign_test.sh ${campaign} $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})
+endforeach()
 add_test(NAME registry.run_resume_fail_report
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/registry_test.sh $<TARGET_FILE:g2p>)
 # GCC 12's AVX-512 false positive inside Eigen's fixed-size products (see core/CMakeLists.txt).
@@ -70,7 +74,7 @@ add_test(NAME reference.vla_parity
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/reference_test.sh vla_parity $<TARGET_FILE:vla_parity> ${PROJECT_SOURCE_DIR})
 # The command-line tests exit 77 when a check was skipped (tests/experiments/lib.sh): ctest then
 # reports the test as skipped, never as passed.
-set_tests_properties(cli.exit_codes_and_messages registry.run_resume_fail_report kitchen.play_recordings gameplay.extract_labels tasks.demos_and_eval
+set_tests_properties(cli.exit_codes_and_messages io.hostile_inputs io.kill_campaign registry.run_resume_fail_report kitchen.play_recordings gameplay.extract_labels tasks.demos_and_eval
                      affordance.features_pretrain_eval reference.heads_parity reference.onnx_backbone reference.unet_parity
                      reference.vla_parity
                      PROPERTIES SKIP_RETURN_CODE 77)

@@ -97,6 +97,64 @@ void AppendLabels(const Recording& r, uint32_t rec, const std::vector<GraspInter
   }
 }
 
+namespace {
+
+void WriteSources(const h5::Location& loc, const Labels& l) {
+  if (l.sources.empty()) return;
+  G2P_CHECK(l.sources.size() == l.recordings.size(), "one identity per recording");
+  std::vector<std::string> content;
+  std::vector<int64_t> frames, seed;
+  for (const RecordingIdentity& s : l.sources) {
+    content.push_back(s.content);
+    frames.push_back(s.frames);
+    seed.push_back(s.seed);
+  }
+  const int64_t n = static_cast<int64_t>(l.sources.size());
+  h5::WriteStrings(loc, "/recordings_content", content);
+  h5::Write(loc, "/recordings_frames", {n}, frames.data());
+  h5::Write(loc, "/recordings_seed", {n}, seed.data());
+}
+
+// The three identity datasets come together (or not at all, in files written before them), one
+// row per recording.
+std::vector<RecordingIdentity> ReadSources(const h5::Location& loc, const std::string& path, size_t recordings) {
+  const bool any = h5::Exists(loc, "/recordings_content") || h5::Exists(loc, "/recordings_frames") ||
+                   h5::Exists(loc, "/recordings_seed");
+  if (!any) return {};
+  const int64_t R = static_cast<int64_t>(recordings);
+  const auto content = h5::ReadStrings(loc, "/recordings_content");
+  if (content.size() != recordings)
+    G2P_FAIL(path, ": /recordings_content: holds ", content.size(), " rows, expected one per recording (", R, ")");
+  for (const char* ds : {"/recordings_frames", "/recordings_seed"})
+    if (h5::Dims(loc, ds) != Shape{R})
+      G2P_FAIL(path, ": ", ds, ": has shape ", ToString(h5::Dims(loc, ds)), ", expected ", ToString(Shape{R}));
+  const auto frames = h5::Read<int64_t>(loc, "/recordings_frames");
+  const auto seed = h5::Read<int64_t>(loc, "/recordings_seed");
+  std::vector<RecordingIdentity> out;
+  for (size_t i = 0; i < recordings; ++i) {
+    if (frames[i] <= 0) G2P_FAIL(path, ": /recordings_frames: row ", i, " is ", frames[i], ", expected > 0");
+    out.push_back({content[i], frames[i], seed[i]});
+  }
+  return out;
+}
+
+// A frame index beyond its recording's length (known only when the file records the lengths).
+void CheckFrame(const std::string& path, const char* ds, size_t row, uint32_t rec, int64_t frame,
+                const std::vector<RecordingIdentity>& sources) {
+  if (sources.empty() || frame < sources[rec].frames) return;
+  G2P_FAIL(path, ": ", ds, ": row ", row, " is frame ", frame, " of recording ", rec, ", which has ",
+           sources[rec].frames, " frames");
+}
+
+// A NaN label would train the heads into NaNs (or, clamped, into a wrong target) silently.
+template <typename T, size_t N>
+void CheckFinite(const std::string& path, const char* ds, size_t row, const std::array<T, N>& v) {
+  for (size_t k = 0; k < N; ++k)
+    if (!std::isfinite(v[k])) G2P_FAIL(path, ": ", ds, ": row ", row, " holds ", v[k], " (expected finite values)");
+}
+
+}  // namespace
+
 void WriteLabels(const std::string& path, const Labels& l) {
   WriteAtomically(path, [&](const std::string& tmp) {
     h5::Handle file = h5::CreateFile(tmp);
@@ -107,6 +165,7 @@ void WriteLabels(const std::string& path, const Labels& l) {
     h5::WriteAttribute(loc, "/", "image_width", l.image_width);
     h5::WriteAttribute(loc, "/", "image_height", l.image_height);
     h5::WriteStrings(loc, "/recordings", l.recordings);
+    WriteSources(loc, l);
     const int64_t g = static_cast<int64_t>(l.grasps.size()), f = static_cast<int64_t>(l.frames.size());
     std::vector<uint32_t> rec, tc, tr, tkp;
     std::vector<uint8_t> hand;
@@ -163,6 +222,7 @@ Labels ReadLabels(const std::string& path) {
   l.image_width = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/", "image_width"));
   l.image_height = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/", "image_height"));
   l.recordings = h5::ReadStrings(loc, "/recordings");
+  l.sources = ReadSources(loc, path, l.recordings.size());
   Shape dims;
   const auto rec = h5::Read<uint32_t>(loc, "/grasps/recording", &dims);
   const size_t g = rec.size();
@@ -195,6 +255,14 @@ Labels ReadLabels(const std::string& path) {
     std::copy_n(&sg[9 * i], 9, x.subgoal.begin());
     if (x.recording >= l.recordings.size())
       G2P_FAIL(path, ": /grasps/recording: row ", i, " names recording ", x.recording, " of ", l.recordings.size());
+    if (x.hand > 1) G2P_FAIL(path, ": /grasps/hand: row ", i, " is ", int(x.hand), ", expected 0 (left) or 1 (right)");
+    if (x.object < -1) G2P_FAIL(path, ": /grasps/object: row ", i, " is ", x.object, ", expected −1 (unknown) or ≥ 0");
+    CheckFinite(path, "/grasps/palm_c", i, x.palm_c);
+    CheckFinite(path, "/grasps/palm_kp", i, x.palm_kp);
+    CheckFinite(path, "/grasps/subgoal", i, x.subgoal);
+    CheckFrame(path, "/grasps/t_c", i, x.recording, x.t_c, l.sources);
+    CheckFrame(path, "/grasps/t_r", i, x.recording, x.t_r, l.sources);
+    CheckFrame(path, "/grasps/t_r_kp", i, x.recording, x.t_r_kp, l.sources);
     l.grasps.push_back(x);
   }
   const auto frec = h5::Read<uint32_t>(loc, "/frames/recording");
@@ -206,6 +274,11 @@ Labels ReadLabels(const std::string& path) {
   const auto valid = h5::Read<uint8_t>(loc, "/frames/valid");
   for (int64_t i = 0; i < F; ++i) {
     if (fg[i] >= g) G2P_FAIL(path, ": /frames/grasp: row ", i, " names grasp ", fg[i], " of ", g);
+    if (valid[i] > 1) G2P_FAIL(path, ": /frames/valid: row ", i, " is ", int(valid[i]), ", expected 0 or 1");
+    if (frec[i] >= l.recordings.size())
+      G2P_FAIL(path, ": /frames/recording: row ", i, " names recording ", frec[i], " of ", l.recordings.size());
+    CheckFrame(path, "/frames/frame", static_cast<size_t>(i), frec[i], frame[i], l.sources);
+    if (valid[i]) CheckFinite(path, "/frames/uv", static_cast<size_t>(i), std::array<float, 2>{uv[2 * i], uv[2 * i + 1]});
     l.frames.push_back({frec[i], frame[i], fg[i], uv[2 * i], uv[2 * i + 1], valid[i]});
   }
   return l;

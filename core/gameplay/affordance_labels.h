@@ -36,11 +36,20 @@ struct FrameLabel {
   uint8_t valid = 0;
 };
 
+// Which recording a labels file was extracted from, beyond its name: a recording of another
+// session (or a shorter one) under the same name must not be rendered with these labels.
+struct RecordingIdentity {
+  std::string content;  // FileContentHash of the file
+  int64_t frames = 0;
+  int64_t seed = 0;
+};
+
 struct Labels {
   double H_r_s = 1.5;
   int heatmap = 64;
   int64_t image_width = 0, image_height = 0;
   std::vector<std::string> recordings;
+  std::vector<RecordingIdentity> sources;  // per recording; empty in files of g2p before it was recorded
   std::vector<GraspLabel> grasps;
   std::vector<FrameLabel> frames;
 };

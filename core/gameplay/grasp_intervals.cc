@@ -101,6 +101,18 @@ int64_t ContactFrame(const HandStream& hs, int64_t onset, int64_t end, const Gra
 
 }  // namespace
 
+namespace {
+
+// Did the game log a grasp (kind 0) by `hand` at a frame in [from, to]?
+bool GameGrasped(const Recording& r, int hand, int64_t from, int64_t to) {
+  for (const GraspEvent& e : r.events)
+    if (e.kind == 0 && e.hand == hand && static_cast<int64_t>(e.frame) >= from && static_cast<int64_t>(e.frame) <= to)
+      return true;
+  return false;
+}
+
+}  // namespace
+
 std::vector<GraspInterval> DetectGraspIntervals(const Recording& r, const GraspConfig& c, GraspRuleCounts* counts) {
   GraspRuleCounts local;
   GraspRuleCounts& n = counts ? *counts : local;
@@ -143,6 +155,11 @@ std::vector<GraspInterval> DetectGraspIntervals(const Recording& r, const GraspC
       ++n.candidates;
       if (onset > 0 && !hs.tracked[onset - 1]) {  // reappeared closed: the closure happened unseen
         ++n.resumed_closed;
+        continue;
+      }
+      if (c.require_game_grasp && !r.events.empty() &&
+          !GameGrasped(r, h, onset - static_cast<int64_t>(std::lround(c.game_grasp_slack_s * fps)), end)) {
+        ++n.no_game_grasp;
         continue;
       }
       const int64_t tc = ContactFrame(hs, onset, end, c, fps);

@@ -34,6 +34,11 @@ struct GraspConfig {  // every threshold named, the paper's defaults
   double onset_search_before_s = 0.15, onset_search_after_s = 0.5;
   double kp_max_displacement_m = 0.6;  // a plausible sub-goal displacement from the contact
   double kp_max_camera_speed = 0.25;   // m/s: above this the player is walking
+  // A closure the game saw grasp nothing is not a grasp: an idle hand curls while the other works.
+  // Kept only when the game logged a grasp by this hand within [onset − slack, end] (recordings
+  // without /events, as from other sources, skip the rule).
+  bool require_game_grasp = true;
+  double game_grasp_slack_s = 0.5;
 };
 
 struct GraspInterval {
@@ -44,6 +49,7 @@ struct GraspInterval {
 
 struct GraspRuleCounts {  // what happened to every candidate closure, per rule
   int candidates = 0, too_short = 0, truncated = 0, low_motion = 0, no_keypoint = 0, cut_by_dropout = 0, kept = 0;
+  int no_game_grasp = 0;  // the game logged no grasp by that hand during the closure
   int resumed_closed = 0;  // the hand came back from a dropout already closed: no onset seen, not a grasp
   double low_threshold[2] = {0, 0}, high_threshold[2] = {0, 0};
 };

@@ -1,20 +1,59 @@
 // Atomic file replacement via a temporary sibling and rename(2).
 #include "core/io/atomic_file.h"
 
+#include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
 #include "core/util/check.h"
 
 namespace g2p {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A writer killed between write and rename leaves PATH.tmp.PID behind; once that PID is gone the
+// file is garbage (its owner can never finish it), so the next writer of PATH removes it. A live
+// PID's temp is left alone: another process may be writing it.
+void RemoveStaleTemps(const std::string& path) {
+  const fs::path p(path);
+  const std::string prefix = p.filename().string() + ".tmp.";
+  std::error_code ec;
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string pid = name.substr(prefix.size());
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long n = std::strtol(pid.c_str(), nullptr, 10);
+    if (n != ::getpid() && ::kill(static_cast<pid_t>(n), 0) != 0 && errno == ESRCH) fs::remove(it->path(), ec);
+  }
+}
+
+// The data on disk before the rename makes it visible: otherwise a power cut can leave the new
+// name pointing at an empty file (ext4's delayed allocation).
+void SyncFile(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return;  // written by a library that already closed it; nothing to sync through
+  const int rc = ::fsync(fd);
+  ::close(fd);
+  if (rc != 0) G2P_FAIL(path, ": fsync failed (disk full or I/O error?)");
+}
+
+}  // namespace
 
 void WriteAtomically(const std::string& path, const std::function<void(const std::string&)>& write) {
+  RemoveStaleTemps(path);
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   try {
     write(tmp);
+    SyncFile(tmp);
   } catch (...) {
     std::remove(tmp.c_str());
     throw;
@@ -55,6 +94,14 @@ void RefuseOverwritingInputs(const std::vector<std::string>& outputs, const std:
             G2P_FAIL(out, " lies inside the input folder ", in, ": refusing to write into it; name another output");
     }
   }
+}
+
+void RefuseRepeatedInputs(const std::vector<std::string>& inputs) {
+  std::error_code ec;
+  for (size_t i = 0; i < inputs.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (inputs[i] == inputs[j] || std::filesystem::equivalent(inputs[i], inputs[j], ec))
+        G2P_FAIL(inputs[i], " is given twice (also as ", inputs[j], "): it would count twice");
 }
 
 }  // namespace g2p

@@ -8,7 +8,8 @@
 
 namespace g2p {
 
-// Calls write(tmp_path) and renames tmp_path to path; on failure removes tmp_path and rethrows.
+// Calls write(tmp_path), fsyncs it and renames tmp_path (PATH.tmp.PID) to path; on failure removes
+// tmp_path and rethrows. Temps of PATH left by writers that died (their PID gone) are removed first.
 void WriteAtomically(const std::string& path, const std::function<void(const std::string& tmp_path)>& write);
 
 // Writes `text` as the whole file, atomically; a failed write (a full disk) is an error naming it.
@@ -20,5 +21,9 @@ void WriteTextAtomically(const std::string& path, const std::string& text);
 // be an input, so only existing ones are compared, by identity (fs::equivalent: links and
 // relative spellings count).
 void RefuseOverwritingInputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs);
+
+// An input given twice (the same file under two spellings, or a shell glob that overlaps another)
+// would count twice in a statistic or a training set: throws naming both spellings.
+void RefuseRepeatedInputs(const std::vector<std::string>& inputs);
 
 }  // namespace g2p

@@ -1,7 +1,12 @@
 // Robomimic/LIBERO-layout demonstrations: validation, atomic writing, reading.
 #include "core/io/demos.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "core/io/atomic_file.h"
 #include "core/io/hdf5_util.h"
@@ -103,11 +108,59 @@ void ValidateDemo(const Demo& d, const std::string& where) {
     if (std::abs(d.actions[i]) > 1.0 + 1e-9)
       Bad(where + "/actions", Str("step ", i / kActionDim, " dimension ", i % kActionDim, " is ", d.actions[i],
                                   ", expected a value in [-1, 1]"));
+  ExpectFinite(where, "rewards", d.rewards, 1);
+  ExpectFinite(where, "states", d.states, d.state_dim);
   ExpectFinite(where, "obs/ee_pos", d.ee_pos, 3);
+  ExpectFinite(where, "obs/ee_ori", d.ee_ori, 3);
+  ExpectFinite(where, "obs/gripper_states", d.gripper_states, 2);
   ExpectFinite(where, "obs/joint_states", d.joint_states, d.joints);
-  for (const DemoGrasp& g : d.grasps)
+  for (size_t i = 0; i < d.dones.size(); ++i)
+    if (d.dones[i] != 0 && d.dones[i] != 1) Bad(where + "/dones", Str("step ", i, " is ", d.dones[i], ", expected 0 or 1"));
+  for (size_t i = 0; i < d.grasps.size(); ++i) {
+    const DemoGrasp& g = d.grasps[i];
     if (g.frame >= static_cast<uint64_t>(t)) Bad(where + "/affordance/frame", Str("grasp at step ", g.frame));
+    if (g.valid > 1) Bad(where + "/affordance/valid", Str("grasp ", i, " is ", int(g.valid), ", expected 0 or 1"));
+    const bool finite = std::all_of(g.contact.begin(), g.contact.end(), [](double v) { return std::isfinite(v); }) &&
+                        std::all_of(g.object_pose.begin(), g.object_pose.end(), [](double v) { return std::isfinite(v); }) &&
+                        std::isfinite(g.uv[0]) && std::isfinite(g.uv[1]);
+    if (!finite) Bad(where + "/affordance", Str("grasp ", i, " holds a non-finite contact, uv or object_pose"));
+  }
 }
+
+namespace {
+
+// One demo as the group data/demo_<i>; num_samples, written last, marks it complete.
+void WriteDemo(const h5::Location& loc, size_t i, const Demo& d) {
+  const std::string base = DemoPath(i);
+  const int64_t t = d.steps;
+  h5::Write(loc, base + "/actions", {t, kActionDim}, d.actions.data());
+  h5::Write(loc, base + "/rewards", {t}, d.rewards.data());
+  h5::Write(loc, base + "/dones", {t}, d.dones.data());
+  h5::Write(loc, base + "/states", {t, d.state_dim}, d.states.data());
+  if (d.image_size > 0) {
+    const int64_t s = d.image_size;
+    h5::Write(loc, base + "/obs/agentview_rgb", {t, s, s, 3}, d.agentview_rgb.data(), true);
+    h5::Write(loc, base + "/obs/eye_in_hand_rgb", {t, s, s, 3}, d.eye_in_hand_rgb.data(), true);
+  }
+  h5::Write(loc, base + "/obs/ee_pos", {t, 3}, d.ee_pos.data());
+  h5::Write(loc, base + "/obs/ee_ori", {t, 3}, d.ee_ori.data());
+  h5::Write(loc, base + "/obs/gripper_states", {t, 2}, d.gripper_states.data());
+  h5::Write(loc, base + "/obs/joint_states", {t, d.joints}, d.joint_states.data());
+  WriteGrasps(loc, base + "/affordance", d);
+  h5::WriteAttribute(loc, base, "seed", d.seed);
+  h5::WriteAttribute(loc, base, "num_samples", t);
+}
+
+void Flush(hid_t file, const std::string& path) {
+  if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) G2P_FAIL(path, ": flush failed (disk full?)");
+}
+
+// The partial file's bookkeeping (on /data): demos committed, attempts that made them, samples.
+constexpr const char* kCommitted = "g2p.committed_demos";
+constexpr const char* kAttempts = "g2p.attempts";
+constexpr const char* kSamples = "g2p.samples";
+
+}  // namespace
 
 void WriteDemos(const std::string& path, const DemosFile& f) {
   for (size_t i = 0; i < f.demos.size(); ++i) ValidateDemo(f.demos[i], path + ": " + DemoPath(i));
@@ -117,31 +170,98 @@ void WriteDemos(const std::string& path, const DemosFile& f) {
     h5::CreateGroups(loc, "/data");
     int64_t total = 0;
     for (size_t i = 0; i < f.demos.size(); ++i) {
-      const Demo& d = f.demos[i];
-      const std::string base = DemoPath(i);
-      const int64_t t = d.steps;
-      h5::Write(loc, base + "/actions", {t, kActionDim}, d.actions.data());
-      h5::Write(loc, base + "/rewards", {t}, d.rewards.data());
-      h5::Write(loc, base + "/dones", {t}, d.dones.data());
-      h5::Write(loc, base + "/states", {t, d.state_dim}, d.states.data());
-      if (d.image_size > 0) {
-        const int64_t s = d.image_size;
-        h5::Write(loc, base + "/obs/agentview_rgb", {t, s, s, 3}, d.agentview_rgb.data(), true);
-        h5::Write(loc, base + "/obs/eye_in_hand_rgb", {t, s, s, 3}, d.eye_in_hand_rgb.data(), true);
-      }
-      h5::Write(loc, base + "/obs/ee_pos", {t, 3}, d.ee_pos.data());
-      h5::Write(loc, base + "/obs/ee_ori", {t, 3}, d.ee_ori.data());
-      h5::Write(loc, base + "/obs/gripper_states", {t, 2}, d.gripper_states.data());
-      h5::Write(loc, base + "/obs/joint_states", {t, d.joints}, d.joint_states.data());
-      WriteGrasps(loc, base + "/affordance", d);
-      h5::WriteAttribute(loc, base, "num_samples", t);
-      h5::WriteAttribute(loc, base, "seed", d.seed);
-      total += t;
+      WriteDemo(loc, i, f.demos[i]);
+      total += f.demos[i].steps;
     }
     h5::WriteAttribute(loc, "/data", "total", total);
     h5::WriteAttribute(loc, "/data", "env_args", f.env_args);
-    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) G2P_FAIL(path, ": flush failed (disk full?)");
+    Flush(file.get(), path);
   });
+}
+
+DemosWriter::DemosWriter(std::string path, std::string env_args)
+    : path_(std::move(path)),
+      partial_(path_ + ".partial"),
+      env_args_(std::move(env_args)),
+      file_(std::make_unique<h5::Handle>()) {
+  if (std::filesystem::exists(partial_) && Resume()) return;
+  *file_ = h5::CreateFile(partial_);
+  const h5::Location loc{file_->get(), partial_};
+  h5::CreateGroups(loc, "/data");
+  h5::WriteAttribute(loc, "/data", "env_args", env_args_);
+  Commit(0);
+}
+
+DemosWriter::~DemosWriter() = default;
+
+// A killed run's partial file: kept when it holds demos of the same task and seed (env_args),
+// the demos past its last commit dropped; one the kill left unreadable is started over.
+bool DemosWriter::Resume() {
+  std::string stored;
+  try {
+    *file_ = h5::OpenFileForUpdate(partial_);
+    const h5::Location loc{file_->get(), partial_};
+    stored = h5::ReadStringAttribute(loc, "/data", "env_args");
+    if (stored == env_args_) {
+      count_ = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/data", kCommitted));
+      attempts_ = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/data", kAttempts));
+      samples_ = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/data", kSamples));
+      for (size_t i = static_cast<size_t>(count_); h5::Exists(loc, DemoPath(i)); ++i) h5::Delete(loc, DemoPath(i));
+    }
+  } catch (const std::exception&) {
+    *file_ = h5::Handle();
+    std::filesystem::remove(partial_);
+    count_ = attempts_ = samples_ = 0;
+    return false;
+  }
+  if (stored != env_args_) {
+    *file_ = h5::Handle();
+    G2P_FAIL(partial_, ": a killed run's demos of another task or seed; remove it, or name another output");
+  }
+  return true;
+}
+
+void DemosWriter::Append(const Demo& d) {
+  const size_t i = static_cast<size_t>(count_ + uncommitted_);
+  ValidateDemo(d, path_ + ": " + DemoPath(i));
+  WriteDemo(h5::Location{file_->get(), partial_}, i, d);
+  ++uncommitted_;
+  pending_samples_ += d.steps;
+}
+
+void DemosWriter::Commit(int64_t attempts) {
+  const h5::Location loc{file_->get(), partial_};
+  count_ += uncommitted_;
+  samples_ += pending_samples_;
+  uncommitted_ = pending_samples_ = 0;
+  attempts_ = attempts;
+  h5::WriteAttribute(loc, "/data", kCommitted, count_);
+  h5::WriteAttribute(loc, "/data", kAttempts, attempts_);
+  h5::WriteAttribute(loc, "/data", kSamples, samples_);
+  Flush(file_->get(), partial_);
+}
+
+int64_t DemosWriter::Finish() {
+  const h5::Location loc{file_->get(), partial_};
+  for (size_t i = static_cast<size_t>(count_); h5::Exists(loc, DemoPath(i)); ++i) h5::Delete(loc, DemoPath(i));
+  h5::WriteAttribute(loc, "/data", "total", samples_);
+  for (const char* a : {kCommitted, kAttempts, kSamples}) h5::DeleteAttribute(loc, "/data", a);
+  Flush(file_->get(), partial_);
+  *file_ = h5::Handle();
+  const int fd = ::open(partial_.c_str(), O_RDONLY | O_CLOEXEC);  // on disk before it takes the name
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+  std::error_code ec;
+  std::filesystem::rename(partial_, path_, ec);
+  if (ec) G2P_FAIL(path_, ": cannot move the finished file into place: ", ec.message());
+  return samples_;
+}
+
+void DemosWriter::Abandon() {
+  *file_ = h5::Handle();
+  std::filesystem::remove(partial_);
 }
 
 DemosFile ReadDemos(const std::string& path, bool images) {
@@ -172,6 +292,9 @@ DemosFile ReadDemos(const std::string& path, bool images) {
     d.gripper_states = ReadRows<double>(loc, base + "/obs/gripper_states", t, 2, "(T,2)");
     d.joint_states = ReadRows<double>(loc, base + "/obs/joint_states", t, -1, "(T,J)");
     d.joints = t > 0 ? static_cast<int64_t>(d.joint_states.size()) / t : 0;
+    // The two cameras come together: one without the other would leave a policy half blind.
+    if (h5::Exists(loc, base + "/obs/agentview_rgb") != h5::Exists(loc, base + "/obs/eye_in_hand_rgb"))
+      Bad(path + ": " + base + "/obs", "holds one of agentview_rgb and eye_in_hand_rgb, expected both or neither");
     if (images && h5::Exists(loc, base + "/obs/agentview_rgb")) {
       d.agentview_rgb = h5::Read<uint8_t>(loc, base + "/obs/agentview_rgb", &dims);
       if (dims.size() != 4 || dims[0] != t || dims[1] != dims[2] || dims[3] != 3)

@@ -16,9 +16,13 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <memory>
 #include <vector>
 
 namespace g2p {
+namespace h5 {
+class Handle;
+}
 
 // LIBERO's OSC_POSE action, the one definition every part uses: Δxyz (3) and Δaxis-angle (3) in
 // [−1, 1], gripper −1 open / +1 close.
@@ -62,6 +66,29 @@ struct DemosFile {
 
 void ValidateDemo(const Demo& d, const std::string& where);
 void WriteDemos(const std::string& path, const DemosFile& f);
+
+// Writes a demos file one demo at a time into PATH.partial, so memory stays flat in the number of
+// demos and a killed run keeps what it had committed: constructed again on the same PATH (and the
+// same env_args) it resumes after the last Commit. Finish() writes the total and renames the file
+// to PATH. The result holds the same demos as one WriteDemos (its bytes may differ after a resume:
+// HDF5 keeps the space of the dropped groups).
+class DemosWriter {
+ public:
+  DemosWriter(std::string path, std::string env_args);
+  ~DemosWriter();  // leaves PATH.partial for a resume unless Finish or Abandon ran
+  int64_t demos() const { return count_; }        // committed (resumed ones included)
+  int64_t attempts() const { return attempts_; }  // the caller's progress as of the last Commit
+  void Append(const Demo& d);                     // validated, written and flushed now
+  void Commit(int64_t attempts);                  // what a resume keeps: the demos so far
+  int64_t Finish();                               // returns the total samples
+  void Abandon();                                 // removes the partial file
+
+ private:
+  bool Resume();
+  std::string path_, partial_, env_args_;
+  std::unique_ptr<h5::Handle> file_;
+  int64_t count_ = 0, uncommitted_ = 0, attempts_ = 0, samples_ = 0, pending_samples_ = 0;
+};
 // images = false skips the two image datasets (analysis needs only the low-dimensional streams).
 DemosFile ReadDemos(const std::string& path, bool images = true);
 

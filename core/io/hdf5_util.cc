@@ -10,11 +10,18 @@ namespace g2p::h5 {
 namespace {
 
 // HDF5 prints a stack for every failed call by default; our errors say what went wrong instead.
+// The thread-safe build keeps that setting per thread, so every thread silences its own.
+// The library's atexit cleanup is declined: an error thrown on one thread of a parallel read
+// leaves that thread's error stack registered, and the cleanup then reports "infinite loop
+// closing library" after our message. Every handle is closed by its owner (Handle), so there is
+// nothing left for it to flush.
 struct Silence {
   Silence() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 };
 void Quiet() {
-  static Silence once;
+  static const bool no_atexit = [] { return H5dont_atexit() >= 0; }();
+  (void)no_atexit;
+  thread_local Silence once;
 }
 
 // Object creation properties without timestamps: HDF5 stores creation and modification
@@ -143,6 +150,18 @@ Handle OpenFile(const std::string& path) {
   return f;
 }
 
+Handle OpenFileForUpdate(const std::string& path) {
+  Quiet();
+  if (H5Fis_hdf5(path.c_str()) <= 0) G2P_FAIL(path, ": not an HDF5 file (missing, truncated or another format)");
+  Handle f(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+  if (!f.valid()) G2P_FAIL(path, ": cannot open HDF5 file for update (truncated, damaged or read-only)");
+  return f;
+}
+
+void Delete(const Location& loc, const std::string& path) {
+  if (H5Ldelete(loc.id, path.c_str(), H5P_DEFAULT) < 0) Fail(loc, path, "cannot delete");
+}
+
 bool Exists(const Location& loc, const std::string& path) {
   Quiet();
   std::string prefix;
@@ -267,6 +286,12 @@ void WriteAttribute(const Location& loc, const std::string& path, const std::str
 bool HasAttribute(const Location& loc, const std::string& path, const std::string& name) {
   Handle obj = OpenObject(loc, path);
   return H5Aexists(obj.get(), name.c_str()) > 0;
+}
+
+void DeleteAttribute(const Location& loc, const std::string& path, const std::string& name) {
+  Handle obj = OpenObject(loc, path);
+  if (H5Aexists(obj.get(), name.c_str()) > 0 && H5Adelete(obj.get(), name.c_str()) < 0)
+    Fail(loc, path, "cannot delete attribute '" + name + "'");
 }
 
 std::string ReadStringAttribute(const Location& loc, const std::string& path, const std::string& name) {

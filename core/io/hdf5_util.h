@@ -51,6 +51,8 @@ struct Location {
 
 Handle CreateFile(const std::string& path);  // truncates
 Handle OpenFile(const std::string& path);    // read-only; a non-HDF5 or truncated file throws
+Handle OpenFileForUpdate(const std::string& path);  // read-write; throws like OpenFile
+void Delete(const Location& loc, const std::string& path);  // unlinks a group or dataset
 
 bool Exists(const Location& loc, const std::string& path);          // "a/b/c": every link along the way
 Handle CreateGroups(const Location& loc, const std::string& path);  // like mkdir -p; returns the last
@@ -73,6 +75,7 @@ void WriteAttribute(const Location& loc, const std::string& path, const std::str
 void WriteAttribute(const Location& loc, const std::string& path, const std::string& name,
                     const std::vector<float>& values);
 bool HasAttribute(const Location& loc, const std::string& path, const std::string& name);
+void DeleteAttribute(const Location& loc, const std::string& path, const std::string& name);  // if present
 std::string ReadStringAttribute(const Location& loc, const std::string& path, const std::string& name);
 double ReadNumberAttribute(const Location& loc, const std::string& path, const std::string& name);
 std::vector<float> ReadFloatsAttribute(const Location& loc, const std::string& path, const std::string& name);

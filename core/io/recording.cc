@@ -36,6 +36,7 @@ void ValidateHand(const Recording& r, const HandStream& h, const std::string& si
   ExpectSize(source, base + "/joints", h.joints.size(), t * kHandJoints * 7, "(T,26,7)");
   ExpectSize(source, base + "/tracked", h.tracked.size(), t, "(T)");
   for (size_t f = 0; f < t; ++f) {
+    if (h.tracked[f] > 1) Bad(source, base + "/tracked", Str("frame ", f, " is ", int(h.tracked[f]), ", expected 0 or 1"));
     if (!h.tracked[f]) continue;  // dropouts may hold anything: they are masked downstream
     for (int j = 0; j < kHandJoints; ++j)
       if (!GoodPose(&h.joints[(f * kHandJoints + j) * 7]))
@@ -90,8 +91,10 @@ void ValidateRecording(const Recording& r, const std::string& source) {
               ") is out of range or out of frame order"));
   }
   ExpectSize(source, "/progress/subtask", r.subtask.size(), t, "(T)");
+  for (size_t f = 0; f < r.subtask.size(); ++f)  // −1 before the first subtask
+    if (r.subtask[f] < -1) Bad(source, "/progress/subtask", Str("frame ", f, " is ", r.subtask[f], ", expected ≥ −1"));
   for (size_t i = 0; i < r.done.size(); ++i)
-    if (r.done[i].frame >= t || r.done[i].predicate > 2 || r.done[i].success > 1)
+    if (r.done[i].frame >= t || r.done[i].subtask < 0 || r.done[i].predicate > 2 || r.done[i].success > 1)
       Bad(source, "/progress/done",
           Str("row ", i, " (frame ", r.done[i].frame, ", predicate ", int(r.done[i].predicate), ") is out of range"));
   for (size_t i = 0; i < r.game.size(); ++i)
@@ -100,11 +103,17 @@ void ValidateRecording(const Recording& r, const std::string& source) {
       Bad(source, "/game",
           Str("event ", i, " (frame ", r.game[i].frame, ", kind ", int(r.game[i].kind),
               ") is out of range or out of frame order"));
+  // Label metrics project the true palm at each true contact: contacts without palms cannot be scored.
+  if (!r.true_contacts.empty() && (r.left.true_palm.empty() || r.right.true_palm.empty()))
+    Bad(source, "/truth/hands", "the true palms of both hands are missing, but /truth/contacts needs them");
   for (size_t i = 0; i < r.true_contacts.size(); ++i) {
     const TrueContact& c = r.true_contacts[i];
-    if (c.hand > 1 || c.t_contact > c.t_release || c.t_release >= t || !std::isfinite(c.point[0]) ||
-        !std::isfinite(c.point[1]) || !std::isfinite(c.point[2]))
-      Bad(source, "/truth/contacts", Str("row ", i, " is out of range or not finite"));
+    if (c.hand > 1 || c.t_contact > c.t_release || c.t_release >= t || c.object < -1 ||
+        c.object >= static_cast<int32_t>(n) || !std::isfinite(c.point[0]) || !std::isfinite(c.point[1]) ||
+        !std::isfinite(c.point[2]))
+      Bad(source, "/truth/contacts",
+          Str("row ", i, " (hand ", int(c.hand), ", object ", c.object, " of ", n, ", frames ", c.t_contact, "–",
+              c.t_release, " of ", t, ") is out of range or not finite"));
   }
 }
 
@@ -222,6 +231,16 @@ void WriteRecording(const std::string& path, const Recording& r) {
   });
 }
 
+RecordingSummary ReadRecordingSummary(const std::string& path) {
+  h5::Handle file = h5::OpenFile(path);
+  const h5::Location loc{file.get(), path};
+  if (!h5::HasAttribute(loc, "/", "schema") || h5::ReadStringAttribute(loc, "/", "schema") != kRecordingSchema)
+    Bad(path, "/ (attr schema)", Str("missing or not '", kRecordingSchema, "': not a g2p recording"));
+  const Shape time = h5::Dims(loc, "/time");
+  if (time.size() != 1) Bad(path, "/time", "expected shape (T)");
+  return {time[0], static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/", "seed"))};
+}
+
 Recording ReadRecording(const std::string& path) {
   h5::Handle file = h5::OpenFile(path);
   const h5::Location loc{file.get(), path};
@@ -259,7 +278,7 @@ Recording ReadRecording(const std::string& path) {
     const h5::Handle point = h5::ArrayType(H5T_NATIVE_DOUBLE, 3);
     r.true_contacts = ReadTable<TrueContact>(loc, "/truth/contacts", ContactType(point).get());
   }
-  if (h5::Exists(loc, "/game/frame")) {
+  if (h5::Exists(loc, "/game")) {  // optional, but whole: frame, kind, en and zh together
     const auto frames = h5::Read<uint32_t>(loc, "/game/frame");
     const auto kinds = h5::Read<uint8_t>(loc, "/game/kind");
     const auto en = h5::ReadStrings(loc, "/game/en"), zh = h5::ReadStrings(loc, "/game/zh");

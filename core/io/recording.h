@@ -83,6 +83,11 @@ struct Recording {
 void ValidateRecording(const Recording& r, const std::string& source);
 
 void WriteRecording(const std::string& path, const Recording& r);
+// A recording's length and seed without reading its streams (the file's schema is checked).
+struct RecordingSummary {
+  int64_t frames = 0, seed = 0;
+};
+RecordingSummary ReadRecordingSummary(const std::string& path);
 Recording ReadRecording(const std::string& path);
 
 }  // namespace g2p

@@ -76,12 +76,26 @@ const Tensor& StateTensor(const std::map<std::string, Tensor>& state, const std:
   return it->second;
 }
 
+// A checkpoint of NaNs (a diverged run saved before the checks existed, a damaged file that still
+// parses) would act as a flat, confident policy: refuse it, naming the tensor. Buffers may hold
+// ±∞ (attention masks), never NaN.
+const Tensor& Finite(const Tensor& t, const std::string& name, const std::string& source, bool allow_inf) {
+  const Tensor c = t.Contiguous();
+  const float* d = c.data();
+  for (int64_t i = 0; i < c.numel(); ++i)
+    if (std::isnan(d[i]) || (!allow_inf && std::isinf(d[i])))
+      G2P_FAIL(source, ": tensor '", name, "' holds ", d[i], " at element ", i, " (expected finite weights)");
+  return t;
+}
+
 }  // namespace
 
 void Module::LoadState(const std::map<std::string, Tensor>& state, const std::string& source) {
-  for (auto& [name, p] : NamedParameters()) p.mutable_value().CopyFrom(StateTensor(state, name, p.shape(), source));
+  for (auto& [name, p] : NamedParameters())
+    p.mutable_value().CopyFrom(Finite(StateTensor(state, name, p.shape(), source), name, source, false));
   // Buffers are handles onto the modules' own storage: copy into them in place.
-  for (auto& [name, b] : NamedBuffers()) b.CopyFrom(StateTensor(state, name, b.shape(), source));
+  for (auto& [name, b] : NamedBuffers())
+    b.CopyFrom(Finite(StateTensor(state, name, b.shape(), source), name, source, true));
 }
 
 std::map<std::string, Tensor> Module::State() const {

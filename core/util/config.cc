@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -18,7 +19,8 @@ bool ParseNumber(const std::string& text, T* out) {
   if constexpr (std::is_floating_point_v<T>) {
     char* stop = nullptr;
     const double v = std::strtod(text.c_str(), &stop);
-    if (text.empty() || stop != end) return false;
+    // NaN and ±∞ parse, but no key means them: a NaN learning rate would train NaNs.
+    if (text.empty() || stop != end || !std::isfinite(v)) return false;
     *out = v;
     return true;
   } else {
@@ -92,7 +94,7 @@ void ConfigSchema::Add(const std::string& name, uint64_t* field, const std::stri
   AddKey(NumberKey(name, field, help, "a non-negative integer"));
 }
 void ConfigSchema::Add(const std::string& name, double* field, const std::string& help) {
-  AddKey(NumberKey(name, field, help, "a number"));
+  AddKey(NumberKey(name, field, help, "a finite number"));
 }
 void ConfigSchema::Add(const std::string& name, std::string* field, const std::string& help) {
   Key k{name, "text", *field, help, {}, {}};
@@ -105,7 +107,10 @@ void ConfigSchema::Add(const std::string& name, std::vector<int64_t>* field, con
   Key k{name, "a list of integers (a,b,c)", "", help, {}, {}};
   k.get = [field] {
     std::string text;
-    for (size_t i = 0; i < field->size(); ++i) text += (i ? "," : "") + std::to_string((*field)[i]);
+    for (size_t i = 0; i < field->size(); ++i) {
+      if (i) text += ',';
+      text += std::to_string((*field)[i]);
+    }
     return text;
   };
   k.set = [field, name](const std::string& text) {

@@ -35,6 +35,7 @@ CacheIndex OpenCache(const std::string& dir, const Backbone& backbone, StorageTy
       G2P_FAIL(dir, ": holds a feature cache made with other settings or inputs (", x.backbone, " ",
                stored.is_object() ? stored.value("identity", nlohmann::json()).dump() : x.settings, "; this build: ",
                backbone.name(), " ", settings["identity"].dump(), "); use another --out or remove it");
+    x.complete = false;  // until this build has finished what it resumes
     return x;
   }
   CacheIndex x;
@@ -66,6 +67,29 @@ std::vector<int32_t> WallAndFloorIds(const kitchen::Layout& l) {
   return ids;
 }
 
+// The recording under a label's name must be the one it was extracted from (by content, length
+// and seed): a shorter recording would be rendered at frames it does not have, another session's
+// at the wrong scenes. Labels of an older g2p carry no identity: their frames are checked against
+// the recording's length instead. All before the cache is opened, so nothing is written.
+void CheckRecording(const std::string& labels_path, const Labels& labels, uint32_t rec, const std::string& path,
+                    const std::string& content) {
+  const RecordingSummary r = ReadRecordingSummary(path);
+  if (!labels.sources.empty()) {
+    const RecordingIdentity& want = labels.sources[rec];
+    if (content != want.content)
+      G2P_FAIL(path, ": is not the recording ", labels_path, " was extracted from (content ", content,
+               ", the labels' ", want.content, "; ", want.frames, " frames, seed ", want.seed,
+               "): re-run g2p extract on it");
+    if (want.frames != r.frames || want.seed != r.seed)
+      G2P_FAIL(labels_path, ": /recordings_frames, /recordings_seed: row ", rec, " says ", want.frames,
+               " frames and seed ", want.seed, "; ", path, " has ", r.frames, " frames and seed ", r.seed);
+  }
+  for (const FrameLabel& f : labels.frames)
+    if (f.recording == rec && f.frame >= r.frames)
+      G2P_FAIL(labels_path, ": /frames/frame: frame ", f.frame, " lies beyond ", path, " (", r.frames,
+               " frames): the labels were extracted from another recording");
+}
+
 }  // namespace
 
 int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
@@ -75,13 +99,15 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
   // The inputs by content, not by path: a moved folder is still the same cache, an edited
   // labels file or recording is not.
   nlohmann::json recordings = nlohmann::json::object();
-  for (const std::string& name : labels.recordings) {
+  for (size_t rec = 0; rec < labels.recordings.size(); ++rec) {
+    const std::string& name = labels.recordings[rec];
     const fs::path path = fs::path(rec_dir) / name;
     if (!fs::is_regular_file(path))
       G2P_FAIL(o.labels, ": its recording ", name, " is not in ", rec_dir.empty() ? "." : rec_dir,
                o.recordings_dir.empty() ? " (the labels' folder; --recordings DIR says where the recordings are)"
                                         : " (--recordings)");
     recordings[name] = FileContentHash(path.string());
+    CheckRecording(o.labels, labels, static_cast<uint32_t>(rec), path.string(), recordings[name]);
   }
   const nlohmann::json settings = {{"kind", "gameplay"},
                                    {"identity",
@@ -173,6 +199,7 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
   if (precomputed && next_row != precomputed->rows())
     G2P_FAIL(precomputed->path(), ": holds ", precomputed->rows(), " rows, the labels select ", next_row,
              " frames (the cache's frame order: README)");
+  index.complete = true;
   WriteCacheIndex(o.out, index);
   return samples;
 }
@@ -194,6 +221,9 @@ int64_t BuildDemoFeatures(const Backbone& backbone, const DemoFeatureOptions& o)
     const std::string key = fs::path(path).filename().string();
     if (HasShard(index, key)) continue;
     const DemosFile f = ReadDemos(path);
+    for (size_t d = 0; d < f.demos.size(); ++d)
+      if (f.demos[d].image_size == 0)
+        G2P_FAIL(path, ": data/demo_", d, "/obs holds no images (agentview_rgb, eye_in_hand_rgb) to compute features of");
     struct Row {
       int demo;
       int64_t step;
@@ -233,6 +263,7 @@ int64_t BuildDemoFeatures(const Backbone& backbone, const DemoFeatureOptions& o)
     AppendShard(o.out, index, key, features, targets);
     samples += n;
   }
+  index.complete = true;
   WriteCacheIndex(o.out, index);
   return samples;
 }

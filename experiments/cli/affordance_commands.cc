@@ -8,12 +8,13 @@
 
 #include "core/autodiff/ops.h"
 #include "core/backbone/backbone.h"
+#include "core/io/atomic_file.h"
 #include "core/io/npy.h"
+#include "core/io/output_lock.h"
 #include "core/random/rng.h"
 #include "core/util/check.h"
 #include "experiments/affordance/features_builder.h"
 #include "experiments/affordance/overlays.h"
-#include "core/io/atomic_file.h"
 #include "experiments/cli/command.h"
 #include "learners/affordance/pretrain.h"
 
@@ -60,9 +61,11 @@ int RunFeatures(const po::variables_map& vm) {
   }
   if (vm.count("demos") && (vm.count("labels") || vm.count("recordings")))
     throw UsageError("--demos (task replicas) and --labels/--recordings (gameplay) make different caches: give one");
+  const OutputLock lock = OutputLock::Folder(out);
   if (vm.count("demos")) {
     affordance::DemoFeatureOptions o;
     o.demos = vm["demos"].as<std::vector<std::string>>();
+    RefuseRepeatedInputs(o.demos);
     o.out = out;
     o.storage = storage;
     n = affordance::BuildDemoFeatures(*backbone, o);
@@ -77,9 +80,9 @@ int RunFeatures(const po::variables_map& vm) {
     o.storage = storage;
     if (o.variants < 0 || o.stride < 1) throw UsageError("--dr must be ≥ 0 and --stride ≥ 1");
     n = affordance::BuildGameFeatures(*backbone, o, [](int done, int total) {
-      std::cerr << "\rfeatures: " << done << "/" << total << " recording × variant shards" << std::flush;
+      ShowProgress(Str("features: ", done, "/", total, " recording × variant shards"));
     });
-    std::cerr << "\n";
+    EndProgress();
   } else {
     throw UsageError("features needs --labels LABELS.h5 (gameplay) or --demos DEMOS.h5 ... (task replicas)");
   }
@@ -91,6 +94,7 @@ int RunFeatures(const po::variables_map& vm) {
 int RunPretrain(const po::variables_map& vm) {
   const std::string out = vm["out"].as<std::string>();
   RefuseOverwritingInputs({out, out + ".last.safetensors", out + ".jsonl"}, {vm["features"].as<std::string>()});
+  const OutputLock lock = OutputLock::File(out);
   const affordance::CachedSet data = affordance::LoadCache(vm["features"].as<std::string>());
   affordance::PretrainOptions o;
   o.out = vm["out"].as<std::string>();
@@ -104,13 +108,15 @@ int RunPretrain(const po::variables_map& vm) {
   const affordance::PretrainResult r = affordance::Pretrain(data, o, [](const affordance::PretrainProgress& p) {
     if (p.step % 10 != 0 && p.step != p.steps) return;
     const double eta = p.seconds / p.step * (p.steps - p.step);
-    std::fprintf(
-        stderr,
-        "\rpretrain: step %lld/%lld  loss %.3f (hm %.3f, uv %.4f, pos %.4f, rot %.3f)  val PCK@8 %s  ETA %.0f s ",
-        static_cast<long long>(p.step), static_cast<long long>(p.steps), p.loss, p.heatmap, p.coord, p.position,
-        p.rotation, p.val_pck8 < 0 ? "-" : (std::to_string(100 * p.val_pck8).substr(0, 4) + "%").c_str(), eta);
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "pretrain: step %lld/%lld  loss %.3f (hm %.3f, uv %.4f, pos %.4f, rot %.3f)  val PCK@8 %s  ETA %.0f s ",
+                  static_cast<long long>(p.step), static_cast<long long>(p.steps), p.loss, p.heatmap, p.coord,
+                  p.position, p.rotation,
+                  p.val_pck8 < 0 ? "-" : (std::to_string(100 * p.val_pck8).substr(0, 4) + "%").c_str(), eta);
+    ShowProgress(line);
   });
-  std::fprintf(stderr, "\n");
+  EndProgress();
   std::printf(
       "%s: best at step %lld, validation PCK@2/4/8 %.1f/%.1f/%.1f%% (image centre %.1f/%.1f/%.1f%%), "
       "sub-goal %.1f mm / %.1f°; %lld train and %lld validation rows; %.0f samples/s%s\n",
@@ -140,14 +146,25 @@ void PrintRow(const std::string& name, const affordance::AffordanceMetrics& m, b
   std::printf("\n");
 }
 
+// Game validation needs labels of play, the task-replica rows need demos: the other kind would
+// be scored against the wrong split (every demo row counted as one held-out episode, or none).
+void RequireCacheKind(const std::string& dir, const std::string& kind, const char* option) {
+  const std::string got = affordance::CacheKind(dir);
+  if (got != kind)
+    throw UsageError(Str(option, " ", dir, ": a feature cache of ", got.empty() ? "unknown kind" : "kind '" + got + "'",
+                         ", expected one of '", kind, "' (g2p features ", kind == "gameplay" ? "--labels" : "--demos", ")"));
+}
+
 int RunAffordanceEval(const po::variables_map& vm) {
   const std::string ckpt = vm["checkpoint"].as<std::string>();
-  const affordance::CachedSet game = affordance::LoadCache(Required<std::string>(vm, "features", "for affordance eval"));
+  RequireCacheKind(Required<std::string>(vm, "features", "for affordance eval"), "gameplay", "--features");
+  if (vm.count("target")) RequireCacheKind(vm["target"].as<std::string>(), "demos", "--target");
+  const affordance::CachedSet game = affordance::LoadCache(vm["features"].as<std::string>());
   std::vector<int64_t> train, val;
   affordance::SplitByEpisode(game, affordance::PretrainOptions{}.val_fraction, &train, &val);
   Rng init(vm["seed"].as<uint64_t>(), 1);
   affordance::AffordanceHeads trained(game.features.size(1), init), random(game.features.size(1), init);
-  LoadModule(trained, ckpt);
+  affordance::LoadHeads(trained, ckpt);
   nlohmann::json j;
   const auto game_trained = affordance::Evaluate(trained, game.features, game.targets, val);
   const auto game_random = affordance::Evaluate(random, game.features, game.targets, val);
@@ -189,9 +206,10 @@ int RunAffordancePredict(const po::variables_map& vm) {
   const Tensor features = LoadNpy(vm["features-npy"].as<std::string>());
   if (features.dim() != 4 || features.size(2) != kFeatureGrid || features.size(3) != kFeatureGrid)
     G2P_FAIL(vm["features-npy"].as<std::string>(), ": shape ", ToString(features.shape()), ", expected (N, C, 16, 16)");
+  affordance::RequireFinite(features, vm["features-npy"].as<std::string>());
   Rng init(0, 1);
   affordance::AffordanceHeads heads(features.size(1), init);
-  LoadModule(heads, vm["checkpoint"].as<std::string>());
+  affordance::LoadHeads(heads, vm["checkpoint"].as<std::string>());
   NoGradGuard no_grad;
   const affordance::HeadsOutput out = heads(Var(features));
   // Beyond the heatmap's cell count a K cannot mean anything; checked before anything is written.

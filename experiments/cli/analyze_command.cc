@@ -12,6 +12,7 @@
 #include "core/analysis/tracking_quality.h"
 #include "core/gameplay/affordance_labels.h"
 #include "core/gameplay/grasp_intervals.h"
+#include "core/io/atomic_file.h"
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"
 #include "experiments/cli/command.h"
@@ -28,8 +29,11 @@ int RunAnalyze(const po::variables_map& vm) {
   const auto files = vm.count("files") ? vm["files"].as<std::vector<std::string>>() : std::vector<std::string>{};
   const auto demo_files = vm.count("demos") ? vm["demos"].as<std::vector<std::string>>() : std::vector<std::string>{};
   if (files.empty() && demo_files.empty()) throw UsageError("analyze needs recordings, --demos files, or both");
+  RefuseRepeatedInputs(files);
+  RefuseRepeatedInputs(demo_files);
   const nlohmann::json j = pipeline::AnalyzeData(files, demo_files, [](int done, int total) {
-    std::cerr << "\ranalyze: " << done << "/" << total << " recordings" << (done == total ? "\n" : "") << std::flush;
+    ShowProgress(Str("analyze: ", done, "/", total, " recordings"));
+    if (done == total) EndProgress();
   });
   if (vm.count("json")) {
     std::cout << j.dump(2) << "\n";

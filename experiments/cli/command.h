@@ -61,4 +61,9 @@ const T& Required(const po::variables_map& vm, const std::string& option, const 
 // The values of a repeatable "--set key=value" option, each naming "--set" as where it came from.
 std::vector<Setting> Settings(const po::variables_map& vm, const std::string& option = "set");
 
+// A progress line on stderr, redrawn in place ("\r"). EndProgress() ends it with a newline if
+// one is open; main calls it before printing an error, so the message starts a line of its own.
+void ShowProgress(const std::string& line);
+void EndProgress();
+
 }  // namespace g2p::cli

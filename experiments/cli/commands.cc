@@ -81,6 +81,20 @@ std::vector<Setting> Settings(const po::variables_map& vm, const std::string& op
   return out;
 }
 
+namespace {
+bool progress_open = false;  // written by the command's own thread only (progress callbacks lock)
+}  // namespace
+
+void ShowProgress(const std::string& line) {
+  std::cerr << '\r' << line << std::flush;
+  progress_open = true;
+}
+
+void EndProgress() {
+  if (progress_open) std::cerr << '\n' << std::flush;
+  progress_open = false;
+}
+
 Registry<Command>& Commands() {
   static Registry<Command> commands("command");
   return commands;

@@ -8,8 +8,9 @@
 
 #include "core/gameplay/affordance_labels.h"
 #include "core/gameplay/label_quality.h"
-#include "core/parallel/parallel.h"
 #include "core/io/atomic_file.h"
+#include "core/io/output_lock.h"
+#include "core/parallel/parallel.h"
 #include "experiments/cli/command.h"
 #include "experiments/pipeline/stages.h"
 
@@ -19,7 +20,10 @@ namespace {
 int RunExtract(const po::variables_map& vm) {
   const auto files = vm["files"].as<std::vector<std::string>>();
   RefuseOverwritingInputs({vm["out"].as<std::string>()}, files);
+  RefuseRepeatedInputs(files);
+  const OutputLock lock = OutputLock::File(vm["out"].as<std::string>());
   GraspConfig config;
+  config.require_game_grasp = !vm.count("ignore-game-grasps");
   const std::string mode = vm["thresholds"].as<std::string>();
   if (mode == "percentile") {
     config.thresholds = GraspConfig::Thresholds::kPercentile;
@@ -28,9 +32,9 @@ int RunExtract(const po::variables_map& vm) {
                      mode + "'");
   }
   const pipeline::ExtractResult x = pipeline::Extract(files, config, vm.count("refine") > 0, [](int done, int total) {
-    std::cerr << "\rextract: " << done << "/" << total << " recordings" << std::flush;
+    ShowProgress(Str("extract: ", done, "/", total, " recordings"));
   });
-  std::cerr << "\n";
+  EndProgress();
   const Labels& labels = x.labels;
   const GraspRuleCounts& total = x.counts;
   const IntervalScores& scores = x.intervals;
@@ -41,9 +45,9 @@ int RunExtract(const po::variables_map& vm) {
   for (const auto& f : labels.frames) valid += f.valid;
   std::printf("thresholds: %s\n", mode.c_str());
   std::printf(
-      "candidates %d: %d reappeared closed after a dropout, %d too short (<%d frames), %d with <%.0f cm pre-contact "
-      "motion, %d without a still keypoint\n",
-      total.candidates, total.resumed_closed, total.too_short, config.min_frames, total.low_motion,
+      "candidates %d: %d reappeared closed after a dropout, %d the game saw grasp nothing, %d too short (<%d frames), "
+      "%d with <%.0f cm pre-contact motion, %d without a still keypoint\n",
+      total.candidates, total.resumed_closed, total.no_game_grasp, total.too_short, config.min_frames, total.low_motion,
       config.min_precontact_m * 100, total.no_keypoint);
   std::printf("kept %d grasps (%d truncated at %.0f s, %d ended by a dropout), %zu labelled frames (%d valid)\n",
               total.kept, total.truncated, config.max_seconds, total.cut_by_dropout, labels.frames.size(), valid);
@@ -73,7 +77,10 @@ Command ExtractCommand() {
             "curl thresholds: bimodal (35%/55% between the open and closed modes) or percentile (the paper's "
             "35th/55th percentiles; see README)")(
             "refine",
-            "refine the palm poses of Eq. 2 with Ceres (off by default: on the replica it measured worse, see README)");
+            "refine the palm poses of Eq. 2 with Ceres (off by default: on the replica it measured worse, see README)")(
+            "ignore-game-grasps",
+            "keep closures the game logged no grasp for (the finger-curl rules alone, as for recordings without "
+            "/events)");
         p.add("files", -1);
       },
       RunExtract};

@@ -7,6 +7,7 @@
 #include <mutex>
 
 #include "core/gameplay/segment.h"
+#include "core/io/output_lock.h"
 #include "core/io/recording.h"
 #include "core/parallel/parallel.h"
 #include "experiments/cli/command.h"
@@ -26,15 +27,16 @@ int RunPlay(const po::variables_map& vm) {
   const std::string out = vm["out"].as<std::string>();
   if (players <= 0) throw UsageError("--players must be ≥ 1, got " + std::to_string(players));
   if (!(minutes > 0)) throw UsageError("--minutes must be > 0");
+  const OutputLock lock = OutputLock::Folder(out);  // two plays into one folder would mix their sessions
   const auto start = std::chrono::steady_clock::now();
   pipeline::PlayOptions o{players, minutes, seed, out, vm["layout"].as<std::string>(), vm["recipe"].as<std::string>()};
   pipeline::Play(o, [&](int n, int total, int64_t frames) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::cerr << "\rplay: " << n << "/" << total << " sessions, " << frames << " frames, "
-              << static_cast<int>(s * (total - n) / n) << " s left   " << std::flush;
+    ShowProgress(Str("play: ", n, "/", total, " sessions, ", frames, " frames, ", static_cast<int>(s * (total - n) / n),
+                     " s left   "));
   });
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::cerr << "\n";
+  EndProgress();
   std::printf("played %d sessions × %.2f min in %.1f s (%.0f× real time), recordings in %s\n", players, minutes, s,
               players * minutes * 60.0 / s, out.c_str());
   return 0;

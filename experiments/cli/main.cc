@@ -98,12 +98,15 @@ int RunCommand(const Command& cmd, const std::vector<std::string>& args, int glo
   try {
     return cmd.run(vm);
   } catch (const UsageError& e) {
+    EndProgress();
     std::cerr << "g2p " << cmd.name << ": " << e.what() << "\n";
     return kExitUsage;
   } catch (const UnknownName& e) {  // a wrong task, learner, backbone… name given as a value
+    EndProgress();
     std::cerr << "g2p " << cmd.name << ": " << e.what() << "\n";
     return kExitUsage;
   } catch (const std::exception& e) {
+    EndProgress();
     std::cerr << "g2p " << cmd.name << ": error: " << e.what() << "\n";
     return 1;
   }

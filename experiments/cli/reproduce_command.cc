@@ -107,19 +107,22 @@ int RunReproduce(const po::variables_map& vm) {
   po_.eval_every = std::max<int64_t>(50, p.steps / 5);
   po_.seed = p.seed;
   auto progress = [](const affordance::PretrainProgress& s) {
-    if (s.step % 25 == 0 || s.step == s.steps)
-      std::fprintf(stderr, "\r  step %lld/%lld loss %.3f val PCK@8 %s ", static_cast<long long>(s.step),
-                   static_cast<long long>(s.steps), s.loss,
-                   s.val_pck8 < 0 ? "-" : (std::to_string(100 * s.val_pck8).substr(0, 4) + "%").c_str());
+    if (s.step % 25 == 0 || s.step == s.steps) {
+      char line[120];
+      std::snprintf(line, sizeof line, "  step %lld/%lld loss %.3f val PCK@8 %s ", static_cast<long long>(s.step),
+                    static_cast<long long>(s.steps), s.loss,
+                    s.val_pck8 < 0 ? "-" : (std::to_string(100 * s.val_pck8).substr(0, 4) + "%").c_str());
+      ShowProgress(line);
+    }
   };
   clock.Stage("pretrain: with domain randomisation");
   po_.out = dir + "/heads_dr.safetensors";
   const affordance::PretrainResult with_dr = affordance::Pretrain(dr_set, po_, progress);
-  std::fprintf(stderr, "\n");
+  EndProgress();
   clock.Stage("pretrain: without domain randomisation (same steps and batch)");
   po_.out = dir + "/heads_plain.safetensors";
   const affordance::PretrainResult without_dr = affordance::Pretrain(plain_set, po_, progress);
-  std::fprintf(stderr, "\n");
+  EndProgress();
   // 5. Task-replica demos and their features.
   clock.Stage("demos: " + std::to_string(p.demos_per_task) + " scripted per task replica");
   std::vector<std::string> demo_files;
@@ -143,8 +146,8 @@ int RunReproduce(const po::variables_map& vm) {
   affordance::AffordanceHeads dr_heads(backbone->channels(), init), plain_heads(backbone->channels(), init);
   Rng other(p.seed + 1, 1);
   affordance::AffordanceHeads random(backbone->channels(), other);
-  LoadModule(dr_heads, dir + "/heads_dr.safetensors");
-  LoadModule(plain_heads, dir + "/heads_plain.safetensors");
+  affordance::LoadHeads(dr_heads, dir + "/heads_dr.safetensors");
+  affordance::LoadHeads(plain_heads, dir + "/heads_plain.safetensors");
   struct Row {
     std::string name;
     affordance::AffordanceMetrics game, tasks;

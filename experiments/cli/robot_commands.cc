@@ -8,15 +8,16 @@
 #include <nlohmann/json.hpp>
 
 #include "core/io/demos.h"
+#include "core/io/output_lock.h"
+#include "core/nn/checkpoint.h"
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"
 #include "core/util/hash.h"
 #include "experiments/cli/command.h"
 #include "experiments/pipeline/policy_stages.h"
 #include "experiments/pipeline/stages.h"
-#include "experiments/video/mp4_writer.h"
-#include "core/nn/checkpoint.h"
 #include "experiments/policy/frame_adapter.h"
+#include "experiments/video/mp4_writer.h"
 #include "sim_bullet/tasks/demonstrator.h"
 #include "sim_bullet/tasks/rollout.h"
 
@@ -36,10 +37,11 @@ int RunDemos(const po::variables_map& vm) {
   const uint64_t seed = vm["seed"].as<uint64_t>();
   const std::string out = vm["out"].as<std::string>();
   if (n <= 0) throw UsageError("--num must be positive");
+  const OutputLock lock = OutputLock::File(out);
   const pipeline::DemosResult r = pipeline::ScriptedDemos(task, n, seed, out, [n](int kept, int attempts) {
-    std::cerr << "\rdemos: " << kept << "/" << n << " kept of " << attempts << " attempts" << std::flush;
+    ShowProgress(Str("demos: ", kept, "/", n, " kept of ", attempts, " attempts"));
   });
-  std::cerr << "\n";
+  EndProgress();
   const int64_t steps = r.steps;
   std::printf("wrote %s: %d demos of %s, %lld steps (%.0f per demo)\n", out.c_str(), n, task.name().c_str(),
               static_cast<long long>(steps), static_cast<double>(steps) / n);
@@ -92,10 +94,10 @@ int RunEval(const po::variables_map& vm) {
     return o;
   };
   const pipeline::Rollouts r = pipeline::RunRollouts(task, source, rollouts, seed, options, [](int done, int ok) {
-    std::cerr << "\reval: " << done << " rollouts, " << ok << " successes" << std::flush;
+    ShowProgress(Str("eval: ", done, " rollouts, ", ok, " successes"));
   });
   videos.clear();  // closes the files
-  std::cerr << "\n";
+  EndProgress();
   const int ok = r.successes();
   const double rate = static_cast<double>(ok) / rollouts;
   const std::string hash =

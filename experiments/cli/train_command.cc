@@ -6,6 +6,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/io/atomic_file.h"
+#include "core/io/output_lock.h"
 #include "core/util/check.h"
 #include "core/util/config.h"
 #include "experiments/cli/command.h"
@@ -17,16 +19,23 @@ namespace {
 void PrintProgress(const learners::TrainProgress& p) {
   if (p.step % 10 != 0 && p.step != p.steps) return;
   const double eta = p.samples_per_s > 0 ? (p.steps - p.step) * (p.seconds / std::max<int64_t>(1, p.step)) : 0;
-  std::fprintf(stderr, "\rtrain: step %lld/%lld  loss %.4f", static_cast<long long>(p.step),
-               static_cast<long long>(p.steps), p.loss);
-  for (const auto& [name, v] : p.terms) std::fprintf(stderr, " %s %.4f", name.c_str(), v);
-  std::fprintf(stderr, "  %.0f samples/s  ETA %.0f s ", p.samples_per_s, eta);
+  char buf[64];
+  std::string line = Str("train: step ", p.step, "/", p.steps);
+  std::snprintf(buf, sizeof buf, "  loss %.4f", p.loss);
+  line += buf;
+  for (const auto& [name, v] : p.terms) {
+    std::snprintf(buf, sizeof buf, " %.4f", v);
+    line += " " + name + buf;
+  }
+  std::snprintf(buf, sizeof buf, "  %.0f samples/s  ETA %.0f s ", p.samples_per_s, eta);
+  ShowProgress(line + buf);
 }
 
 int RunTrain(const po::variables_map& vm) {
   pipeline::TrainRequest r;
   r.learner = vm["learner"].as<std::string>();
   r.demos = vm["demos"].as<std::vector<std::string>>();
+  RefuseRepeatedInputs(r.demos);
   r.out = vm["out"].as<std::string>();
   r.num_demos = vm["num-demos"].as<int>();
   r.seed = vm["seed"].as<uint64_t>();
@@ -35,8 +44,9 @@ int RunTrain(const po::variables_map& vm) {
   if (vm.count("affordance")) r.keys.push_back({"affordance.checkpoint", vm["affordance"].as<std::string>(), "--affordance"});
   if (vm["steps"].as<int64_t>() > 0) r.keys.push_back({"steps", std::to_string(vm["steps"].as<int64_t>()), "--steps"});
   for (Setting& s : Settings(vm)) r.keys.push_back(std::move(s));
+  const OutputLock lock = OutputLock::Folder(r.out);
   const pipeline::TrainSummary s = pipeline::TrainPolicy(r, PrintProgress);
-  std::fprintf(stderr, "\n");
+  EndProgress();
   std::printf("trained %s on %zu demos of %s in %.0f s: %s\n", r.learner.c_str(), s.demos, s.task.c_str(), s.seconds,
               s.policy.c_str());
   return 0;

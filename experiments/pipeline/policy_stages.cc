@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 learners::TrainSet ReadTrainSet(const std::string& path, int n) {
   DemosFile f = ReadDemos(path);
   const auto args = nlohmann::json::parse(f.env_args, nullptr, false);
-  if (!args.is_object() || !args.contains("task"))
+  if (!args.is_object() || !args.contains("task") || !args["task"].is_string())
     G2P_FAIL(path, ": data attribute env_args has no \"task\" (expected JSON naming the task replica)");
   learners::TrainSet set;
   set.task = args["task"].get<std::string>();
@@ -119,9 +119,13 @@ PolicySource MakePolicySource(const std::string& spec, const tasks::TaskSpec& ta
   } else if (spec.rfind("replay:", 0) == 0) {
     f.kind = "replay";
     const DemosFile demos = ReadDemos(spec.substr(7), /*images=*/false);
+    // Actions replayed in another task's worlds mean nothing: the file must say whose they are.
     const auto args = nlohmann::json::parse(demos.env_args, nullptr, false);
-    if (args.is_object() && args.value("task", task.name()) != task.name())
-      G2P_FAIL(spec.substr(7), " holds demos of ", args.value("task", std::string("?")), ", not ", task.name());
+    if (!args.is_object() || !args.contains("task") || !args["task"].is_string())
+      G2P_FAIL(spec.substr(7), ": data attribute env_args names no task (expected JSON with \"task\": \"", task.name(),
+               "\"), so its actions cannot be replayed on ", task.name());
+    if (args["task"].get<std::string>() != task.name())
+      G2P_FAIL(spec.substr(7), " holds demos of ", args["task"].get<std::string>(), ", not ", task.name());
     if (demos.demos.empty()) G2P_FAIL(spec.substr(7), " holds no demos to replay");
     for (const Demo& d : demos.demos) {
       std::vector<robot::Action> actions(d.steps);

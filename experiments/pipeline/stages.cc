@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/io/demos.h"
+#include "core/io/file_hash.h"
 #include "core/io/recording.h"
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"
@@ -70,11 +71,12 @@ ExtractResult Extract(const std::vector<std::string>& files, const GraspConfig& 
   GraspRuleCounts& t = x.counts;
   for (size_t i = 0; i < files.size(); ++i) {
     x.labels.recordings.push_back(fs::path(files[i]).filename().string());
+    x.labels.sources.push_back({FileContentHash(files[i]), per[i].r.frames(), per[i].r.seed});
     AppendLabels(per[i].r, static_cast<uint32_t>(i), per[i].intervals, x.labels, refine);
     const GraspRuleCounts& c = per[i].counts;
     t.candidates += c.candidates, t.too_short += c.too_short, t.truncated += c.truncated;
     t.low_motion += c.low_motion, t.no_keypoint += c.no_keypoint, t.cut_by_dropout += c.cut_by_dropout;
-    t.kept += c.kept, t.resumed_closed += c.resumed_closed;
+    t.kept += c.kept, t.resumed_closed += c.resumed_closed, t.no_game_grasp += c.no_game_grasp;
     if (per[i].r.true_contacts.empty()) continue;
     const IntervalScores s = ScoreIntervals(per[i].r, per[i].intervals);
     x.intervals.detected += s.detected, x.intervals.truth += s.truth, x.intervals.matched += s.matched;
@@ -110,11 +112,14 @@ std::string EnvArgs(const tasks::TaskSpec& t, uint64_t seed) {
 
 DemosResult ScriptedDemos(const tasks::TaskSpec& task, int n, uint64_t seed, const std::string& out,
                           const std::function<void(int, int)>& progress) {
-  DemosFile file;
-  file.env_args = EnvArgs(task, seed);
+  if (fs::path(out).has_parent_path()) fs::create_directories(fs::path(out).parent_path());
+  // Each demo is written when its batch ends, so memory is one batch whatever n is, and a killed
+  // run resumes at the batch it was in (attempt seeds follow the attempt count: the same demos).
+  DemosWriter writer(out, EnvArgs(task, seed));
   const int batch = 8, max_attempts = 3 * n + 10;
   DemosResult r;
-  while (static_cast<int>(file.demos.size()) < n && r.attempts < max_attempts) {
+  r.attempts = static_cast<int>(writer.attempts());
+  while (writer.demos() < n && r.attempts < max_attempts) {
     std::vector<Demo> demos(batch);
     std::vector<char> ok(batch, 0);
     ParallelFor(batch, 1, [&](int64_t lo, int64_t hi) {
@@ -127,18 +132,20 @@ DemosResult ScriptedDemos(const tasks::TaskSpec& task, int n, uint64_t seed, con
         ok[i] = tasks::Rollout(env, policy, options, &demos[i]).success;
       }
     });
-    for (int i = 0; i < batch && static_cast<int>(file.demos.size()) < n; ++i)
-      if (ok[i]) file.demos.push_back(std::move(demos[i]));
+    for (int i = 0, kept = static_cast<int>(writer.demos()); i < batch && kept < n; ++i)
+      if (ok[i]) writer.Append(demos[i]), ++kept;
     r.attempts += batch;
-    if (progress) progress(static_cast<int>(file.demos.size()), r.attempts);
+    writer.Commit(r.attempts);
+    if (progress) progress(static_cast<int>(writer.demos()), r.attempts);
   }
-  if (static_cast<int>(file.demos.size()) < n)
-    G2P_FAIL(task.name(), ": only ", file.demos.size(), " of ", n, " scripted attempts succeeded in ", r.attempts,
+  if (writer.demos() < n) {
+    const int64_t kept = writer.demos();
+    writer.Abandon();
+    G2P_FAIL(task.name(), ": only ", kept, " of ", n, " scripted attempts succeeded in ", r.attempts,
              " tries; nothing written");
-  if (fs::path(out).has_parent_path()) fs::create_directories(fs::path(out).parent_path());
-  WriteDemos(out, file);
+  }
+  r.steps = writer.Finish();
   r.demos = n;
-  for (const Demo& d : file.demos) r.steps += d.steps;
   return r;
 }
 

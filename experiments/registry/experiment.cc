@@ -163,8 +163,12 @@ std::vector<Parsed> ParseFile(const std::string& file, const KeyTable& table) {
              "[learner] or [LEARNER] sections)");
   }
   std::vector<Parsed> out;
+  std::set<std::string> seen;
   for (const auto& o : parsed.options) {
     if (o.value.size() != 1) G2P_FAIL(Where(file, o.string_key), ": key '", o.string_key, "' expects one value");
+    // Boost keeps both lines of a key given twice and the last would win unseen: say so instead.
+    if (!seen.insert(o.string_key).second)
+      G2P_FAIL(file, ": key '", o.string_key, "' is set twice (first at ", Where(file, o.string_key), "); set it once");
     out.push_back({o.string_key, {o.value[0], Where(file, o.string_key)}});
   }
   return out;
@@ -216,7 +220,7 @@ void CheckNames(const std::string& key, const SourcedValue& s, const std::vector
 }
 
 // An ablation file: learner keys only, laid over method ours.
-Variant LoadAblation(const std::string& dir, const std::string& name, const KeyTable& table) {
+Variant LoadAblation(const std::string& dir, const std::string& name, const KeyTable& table, const std::string& where) {
   const std::string file = (fs::path(dir) / (name + ".ini")).string();
   if (!fs::exists(file)) {
     std::vector<std::string> known;
@@ -224,7 +228,7 @@ Variant LoadAblation(const std::string& dir, const std::string& name, const KeyT
       for (const auto& e : fs::directory_iterator(dir))
         if (e.path().extension() == ".ini") known.push_back(e.path().stem().string());
     std::sort(known.begin(), known.end());
-    G2P_FAIL("ablation '", name, "': no ", file, Suggest(name, known), " Available: ", JoinNames(known));
+    G2P_FAIL(where, ": ablation '", name, "': no ", file, Suggest(name, known), " Available: ", JoinNames(known));
   }
   Variant v{name, name, {{"method", {"ours", "ablation " + name}}}};
   for (const Parsed& p : ParseFile(file, table)) {
@@ -294,6 +298,9 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
   KeyTable table;
   std::map<std::string, SourcedValue> settings;
   for (const Parsed& p : ParseFile(file, table)) settings[p.key] = p.setting;
+  if (std::none_of(settings.begin(), settings.end(), [](const auto& kv) { return kv.first.rfind("experiment.", 0) == 0; }))
+    G2P_FAIL(file, ": no [experiment] section (an experiment declares its grid there: tasks, learners, methods, "
+             "demos, seeds, rollouts)");
   for (const std::string& o : overlays)
     for (const Parsed& p : ParseFile(o, table)) settings[p.key] = p.setting;
   for (const std::string& kv : sets) {
@@ -328,7 +335,7 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
     CheckNames("experiment.methods", Final(settings, "experiment.methods", f.methods), methods, kMethods, "method");
   for (const std::string& m : methods) e.variants.push_back({m, "", {}});
   for (const std::string& a : SplitList(f.ablations)) {
-    e.variants.push_back(LoadAblation(AblationsDir(file), a, table));
+    e.variants.push_back(LoadAblation(AblationsDir(file), a, table, Final(settings, "experiment.ablations", "").where));
     CheckLearnerValues("learner", e.variants.back().keys, table.owners);
   }
   e.analyze = f.analyze;

@@ -1,8 +1,6 @@
 // The stage scheduler: workers take ready stages, each inside a oneTBB arena of its share of cores.
 #include "experiments/registry/runner.h"
 
-#include <fcntl.h>
-#include <sys/file.h>
 #include <tbb/task_arena.h>
 #include <unistd.h>
 
@@ -16,6 +14,7 @@
 #include <thread>
 
 #include "core/io/atomic_file.h"
+#include "core/io/output_lock.h"
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"
 #include "experiments/cli/version.h"
@@ -31,23 +30,6 @@ void WriteJson(const std::string& path, const nlohmann::json& j) { WriteTextAtom
 std::string Minutes(double seconds) {
   return seconds < 90 ? Str(static_cast<int>(seconds + 0.5), " s") : Str(static_cast<int>(seconds / 60 + 0.5), " min");
 }
-
-// One `g2p run` per store at a time: two would race for the same stage directories.
-class StoreLock {
- public:
-  explicit StoreLock(const std::string& store) {
-    fs::create_directories(store);
-    fd_ = ::open((fs::path(store) / ".lock").c_str(), O_CREAT | O_RDWR, 0644);
-    if (fd_ < 0 || ::flock(fd_, LOCK_EX | LOCK_NB) != 0)
-      G2P_FAIL(store, ": another g2p run is using this store (", store, "/.lock is held)");
-  }
-  ~StoreLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-
- private:
-  int fd_ = -1;
-};
 
 // Defaults (seconds per unit) measured on a 2-core machine, until this store has measured its own.
 double DefaultRate(const std::string& kind) {
@@ -124,7 +106,7 @@ void PrintDryRun(const Plan& plan, const std::string& store, const RunOptions& o
 }
 
 RunReport RunPlan(const Plan& plan, const std::string& store, const RunOptions& o, std::ostream& progress) {
-  StoreLock lock(store);
+  const OutputLock lock = OutputLock::Folder(store);  // two runs would race for the same stage folders
   const auto t0 = Clock::now();
   RunReport report;
   report.states = Survey(plan, store);

@@ -1,8 +1,10 @@
 // The feature cache's index and shards.
 #include "learners/affordance/feature_cache.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "core/io/atomic_file.h"
@@ -27,6 +29,20 @@ T Field(const nlohmann::json& j, const char* key, const std::string& path) {
   } catch (const std::exception& e) {
     G2P_FAIL(path, ": field '", key, "': ", e.what());
   }
+}
+
+// Each shard once: a shard listed twice (an edited index) would count its rows twice.
+void CheckShards(const CacheIndex& x, const std::string& path) {
+  std::set<std::string> keys, files;
+  for (size_t i = 0; i < x.shards.size(); ++i) {
+    const CacheIndex::Shard& s = x.shards[i];
+    if (s.rows <= 0) G2P_FAIL(path, ": shards[", i, "].rows is ", s.rows, ", expected > 0");
+    if (!keys.insert(s.key).second) G2P_FAIL(path, ": shards[", i, "].key '", s.key, "' is listed twice");
+    for (const std::string& f : {s.features, s.targets})
+      if (!files.insert(f).second) G2P_FAIL(path, ": shards[", i, "]: file '", f, "' is listed twice");
+  }
+  if (x.channels <= 0 || x.grid <= 0)
+    G2P_FAIL(path, ": channels ", x.channels, " and grid ", x.grid, ", expected positive sizes");
 }
 
 }  // namespace
@@ -54,11 +70,15 @@ CacheIndex ReadCacheIndex(const std::string& dir) {
   const std::string storage = Field<std::string>(j, "storage", path);
   if (storage != "f32" && storage != "f16") G2P_FAIL(path, ": field 'storage' is '", storage, "', expected f32 or f16");
   x.storage = storage == "f16" ? StorageType::kF16 : StorageType::kF32;
-  x.settings = Field<nlohmann::json>(j, "settings", path).dump();
+  const nlohmann::json settings = Field<nlohmann::json>(j, "settings", path);
+  if (!settings.is_object()) G2P_FAIL(path, ": field 'settings' is ", settings.type_name(), ", expected an object");
+  x.settings = settings.dump();
   x.episodes = Field<std::vector<std::string>>(j, "episodes", path);
   for (const auto& s : Field<nlohmann::json>(j, "shards", path))
     x.shards.push_back({Field<std::string>(s, "features", path), Field<std::string>(s, "targets", path),
                         Field<int64_t>(s, "rows", path), Field<std::string>(s, "key", path)});
+  x.complete = j.value("complete", true);  // caches of a g2p before the marker were written whole
+  CheckShards(x, path);
   return x;
 }
 
@@ -73,6 +93,7 @@ void WriteCacheIndex(const std::string& dir, const CacheIndex& x) {
                             {"storage", x.storage == StorageType::kF16 ? "f16" : "f32"},
                             {"settings", nlohmann::json::parse(x.settings.empty() ? "{}" : x.settings)},
                             {"episodes", x.episodes},
+                            {"complete", x.complete},
                             {"shards", shards}};
   WriteAtomically(IndexPath(dir), [&](const std::string& tmp) {
     std::ofstream out(tmp);
@@ -97,6 +118,9 @@ void AppendShard(const std::string& dir, CacheIndex& index, const std::string& k
 
 CachedSet LoadCache(const std::string& dir) {
   const CacheIndex x = ReadCacheIndex(dir);
+  if (!x.complete)
+    G2P_FAIL(IndexPath(dir), ": an incomplete cache (its build stopped after ", x.shards.size(),
+             " shards): run the same g2p features command again to finish it");
   int64_t rows = 0;
   for (const auto& s : x.shards) rows += s.rows;
   CachedSet out;
@@ -113,6 +137,8 @@ CachedSet LoadCache(const std::string& dir) {
                x.grid, ") per the index");
     if (t.shape() != Shape{s.rows, kTargetColumns})
       G2P_FAIL(tpath, ": shape ", ToString(t.shape()), ", expected (", s.rows, ", ", kTargetColumns, ")");
+    RequireFinite(f, fpath);
+    RequireFinite(t, tpath);
     std::copy(f.data(), f.data() + s.rows * per, out.features.data() + at * per);
     std::copy(t.data(), t.data() + s.rows * kTargetColumns, out.targets.data() + at * kTargetColumns);
     for (int64_t r = 0; r < s.rows; ++r) {
@@ -123,6 +149,19 @@ CachedSet LoadCache(const std::string& dir) {
     at += s.rows;
   }
   return out;
+}
+
+void RequireFinite(const Tensor& t, const std::string& path) {
+  const int64_t per_row = t.dim() > 0 && t.size(0) > 0 ? t.numel() / t.size(0) : 1;
+  const float* d = t.data();
+  for (int64_t i = 0; i < t.numel(); ++i)
+    if (!std::isfinite(d[i]))
+      G2P_FAIL(path, ": row ", i / per_row, " holds ", d[i], " (element ", i % per_row, "; expected finite values)");
+}
+
+std::string CacheKind(const std::string& dir) {
+  const auto settings = nlohmann::json::parse(ReadCacheIndex(dir).settings, nullptr, false);
+  return settings.is_object() ? settings.value("kind", "") : "";
 }
 
 bool IsValidationEpisode(const std::string& name, double fraction) {

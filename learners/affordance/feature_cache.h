@@ -38,6 +38,7 @@ struct CacheIndex {
   StorageType storage = StorageType::kF32;
   std::string settings;               // what made it (JSON text); a resume must match it
   std::vector<std::string> episodes;  // episode id → name (a recording or a demo)
+  bool complete = false;              // set when the build finished; a partial cache is not loaded
   struct Shard {
     std::string features, targets;
     int64_t rows = 0;
@@ -58,7 +59,14 @@ struct CachedSet {
   Tensor targets;   // [N, 16]
   std::vector<std::string> episodes;
 };
-CachedSet LoadCache(const std::string& dir);
+CachedSet LoadCache(const std::string& dir);  // refuses an incomplete cache and non-finite rows
+
+// A NaN feature or target trains the heads into NaNs or, at inference, reads out as a flat
+// heatmap: refused, naming the file and the row.
+void RequireFinite(const Tensor& t, const std::string& path);
+
+// What a cache was built from: "gameplay" (labels of play) or "demos" (task replicas).
+std::string CacheKind(const std::string& dir);
 
 // Episode-level split: an episode is held out for validation when a hash of its name falls in
 // the lowest `fraction` (deterministic, independent of order and count).

@@ -2,7 +2,9 @@
 #include "learners/affordance/pretrain.h"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -44,13 +46,27 @@ void CheckFinite(int64_t step, const LossTerms& l, double grad_norm) {
     G2P_FAIL("pre-training step ", step + 1, ": the gradient norm is ", grad_norm, " (non-finite gradient)");
 }
 
+// The shortest text that reads back as the same double: a resumed run compares its validations
+// against exactly the best it had (std::to_string keeps 6 decimals).
+std::string Exact(double v) {
+  char buf[32];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
+
 // The run's state between steps.
 struct Run {
   Rng init;  // declared first: the heads draw their initial weights from it
   AffordanceHeads heads;
   AdamW opt;
-  CheckpointInfo info;  // learner, config, step; extra: best_val_pck8, best_step
-  double best = -1;
+  CheckpointInfo info;  // learner, config, step; extra: best_val_pck8, best_val_position_m, best_step
+  double best = -1;                                                // PCK@8 of the best checkpoint
+  double best_position = std::numeric_limits<double>::infinity();  // its sub-goal position error
+
+  // Better by contact PCK@8, ties (PCK 0 early in training, say) broken by the sub-goal error, so
+  // the first validation is not the best merely for being first.
+  bool Improves(const AffordanceMetrics& m) const {
+    return m.pck8 > best || (m.pck8 == best && m.position_error_m < best_position);
+  }
 
   Run(int64_t channels, const PretrainOptions& o, std::string config)
       : init(o.seed, 1), heads(channels, init), opt({{"heads", heads.Parameters(), o.lr, o.weight_decay}}) {
@@ -65,6 +81,7 @@ bool Resume(const std::string& last, Run& run, PretrainResult& result) {
   if (!stored) return false;
   run.info = *stored;
   run.best = std::stod(run.info.extra.at("best_val_pck8"));
+  if (run.info.extra.count("best_val_position_m")) run.best_position = std::stod(run.info.extra.at("best_val_position_m"));
   result.best_step = std::stoll(run.info.extra.at("best_step"));
   result.resumed = true;
   return true;
@@ -92,15 +109,18 @@ void Validate(const CachedSet& data, const std::vector<int64_t>& val, const Pret
   p.val_pck8 = m.pck8;
   line["val"] = MetricsJson(m);
   run.info.step = p.step;
-  if (m.pck8 > run.best) {
+  if (run.Improves(m)) {
     run.best = m.pck8;
+    run.best_position = m.position_error_m;
     result.best = m;
     result.best_step = p.step;
     CheckpointInfo best = run.info;
     best.extra = {{"val_pck8", std::to_string(m.pck8)}, {"channels", std::to_string(data.features.size(1))}};
     SaveCheckpoint(o.out, run.heads, nullptr, best);
   }
-  run.info.extra = {{"best_val_pck8", std::to_string(run.best)}, {"best_step", std::to_string(result.best_step)}};
+  run.info.extra = {{"best_val_pck8", Exact(run.best)},
+                    {"best_val_position_m", Exact(run.best_position)},
+                    {"best_step", std::to_string(result.best_step)}};
   SaveCheckpoint(o.out + ".last.safetensors", run.heads, &run.opt, run.info);
 }
 
@@ -187,6 +207,13 @@ PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
     result.best = Evaluate(kept.heads, data.features, data.targets, val);
   }
   return result;
+}
+
+void LoadHeads(AffordanceHeads& heads, const std::string& path) {
+  const CheckpointInfo info = ReadCheckpointInfo(path);
+  if (!info.learner.empty() && info.learner != kLearnerName)
+    G2P_FAIL(path, ": a checkpoint of learner '", info.learner, "', not affordance heads (g2p pretrain writes those)");
+  LoadModule(heads, path);
 }
 
 }  // namespace g2p::affordance

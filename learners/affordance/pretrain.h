@@ -51,6 +51,10 @@ struct PretrainResult {
 // The split used by pre-training: rows of validation episodes, rows of the rest.
 void SplitByEpisode(const CachedSet& data, double val_fraction, std::vector<int64_t>* train, std::vector<int64_t>* val);
 
+// Loads pre-trained heads from a checkpoint: one written by g2p pretrain, or by another program
+// (PyTorch's, without g2p metadata); a checkpoint another learner wrote is refused by name.
+void LoadHeads(AffordanceHeads& heads, const std::string& path);
+
 PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
                         const std::function<void(const PretrainProgress&)>& progress = {});
 

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 
-#include "core/io/safetensors.h"
 #include "core/util/check.h"
 #include "core/util/registry.h"
+#include "learners/affordance/pretrain.h"
 
 namespace g2p::learners {
 
@@ -26,7 +26,7 @@ void AffordanceMethod::Validate(const std::string& learner) const {
 }
 
 void AffordanceMethod::LoadPretrained(affordance::AffordanceInjection* injection) const {
-  if (name == "ours") LoadModule(injection->heads(), checkpoint);
+  if (name == "ours") affordance::LoadHeads(injection->heads(), checkpoint);
 }
 
 std::vector<ParamGroup> AffordanceMethod::Groups(const Module& model, const affordance::AffordanceInjection* injection,

@@ -151,5 +151,73 @@ TEST(Demos, TruncatedAndForeignFilesAreRefused) {
   fs::remove(path);
 }
 
+// The incremental writer: the same demos as WriteDemos; a writer dropped mid-run (as by a kill)
+// leaves a partial file that the next writer resumes after its last commit.
+void ExpectSameDemos(const DemosFile& a, const DemosFile& b) {
+  ASSERT_EQ(a.demos.size(), b.demos.size());
+  EXPECT_EQ(a.env_args, b.env_args);
+  for (size_t i = 0; i < a.demos.size(); ++i) {
+    EXPECT_EQ(a.demos[i].actions, b.demos[i].actions) << i;
+    EXPECT_EQ(a.demos[i].agentview_rgb, b.demos[i].agentview_rgb) << i;
+    EXPECT_EQ(a.demos[i].seed, b.demos[i].seed) << i;
+  }
+}
+
+TEST(DemosWriter, WritesWhatWriteDemosWrites) {
+  const DemosFile f = testing::SmallDemos(3, 10, 4);
+  const std::string whole = TempPath("whole.h5"), step = TempPath("step.h5");
+  WriteDemos(whole, f);
+  DemosWriter w(step, f.env_args);
+  for (const Demo& d : f.demos) w.Append(d);
+  w.Commit(3);
+  EXPECT_EQ(w.Finish(), 30);
+  ExpectSameDemos(ReadDemos(whole), ReadDemos(step));
+  EXPECT_FALSE(fs::exists(step + ".partial"));
+  h5::Handle file = h5::OpenFile(step);
+  EXPECT_FALSE(h5::HasAttribute({file.get(), step}, "/data", "g2p.attempts"));  // no bookkeeping left
+  fs::remove(whole);
+  fs::remove(step);
+}
+
+TEST(DemosWriter, ResumesAfterItsLastCommitAndDropsTheRest) {
+  const DemosFile f = testing::SmallDemos(3, 10, 4);
+  const std::string path = TempPath("resume.h5");
+  {
+    DemosWriter w(path, f.env_args);
+    w.Append(f.demos[0]);
+    w.Append(f.demos[1]);
+    w.Commit(16);
+    w.Append(f.demos[2]);  // not committed: the run dies here
+  }
+  EXPECT_FALSE(fs::exists(path));
+  ASSERT_TRUE(fs::exists(path + ".partial"));
+  DemosWriter again(path, f.env_args);
+  EXPECT_EQ(again.demos(), 2);
+  EXPECT_EQ(again.attempts(), 16);
+  again.Append(f.demos[2]);
+  again.Commit(24);
+  EXPECT_EQ(again.Finish(), 30);
+  ExpectSameDemos(ReadDemos(path), f);
+  fs::remove(path);
+}
+
+TEST(DemosWriter, RefusesAnotherRunsPartialFileAndStartsOverADamagedOne) {
+  const DemosFile f = testing::SmallDemos(2, 10, 4);
+  const std::string path = TempPath("other.h5");
+  {
+    DemosWriter w(path, f.env_args);
+    w.Append(f.demos[0]);
+    w.Commit(8);
+  }
+  const std::string e = ErrorOf([&] { DemosWriter w(path, "{\"task\": \"another\"}"); });
+  EXPECT_NE(e.find(path + ".partial: a killed run's demos of another task or seed"), std::string::npos) << e;
+  fs::resize_file(path + ".partial", 100);  // what a kill inside HDF5's metadata write can leave
+  DemosWriter fresh(path, f.env_args);
+  EXPECT_EQ(fresh.demos(), 0);
+  EXPECT_EQ(fresh.attempts(), 0);
+  fresh.Abandon();
+  EXPECT_FALSE(fs::exists(path + ".partial"));
+}
+
 }  // namespace
 }  // namespace g2p

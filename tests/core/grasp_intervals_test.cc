@@ -50,6 +50,7 @@ Recording Scripted(const std::vector<std::pair<int, int>>& closures, double appr
     SetHand(r.right, t, c + 0.001 * std::sin(0.37 * t), {x, 0.0, 1.0});  // a little noise so percentiles are strict
     SetHand(r.left, t, 0.1, {0, 0.5, 1.0});
   }
+  r.events.clear();  // the curl rules alone: without game events the game-grasp rule is skipped
   return r;
 }
 
@@ -113,6 +114,24 @@ TEST(GraspIntervals, TooLittlePreContactMotionIsRejected) {
   EXPECT_TRUE(DetectGraspIntervals(Scripted({{100, 200}}, 0.05), c, &n).empty());
   EXPECT_EQ(n.low_motion, 1);
   EXPECT_EQ(DetectGraspIntervals(Scripted({{100, 200}}, 0.07), c).size(), 1u);
+}
+
+// A closure the game logged no grasp for (an idle hand curling) is dropped; one it did is kept,
+// with the event up to the slack before the onset; the rule can be turned off.
+TEST(GraspIntervals, AClosureTheGameSawGraspNothingIsDropped) {
+  Recording r = Scripted({{100, 200}, {300, 400}});
+  r.events = {{90, 1, 2, 0}, {190, 1, 2, 1}, {290, 0, 3, 0}};  // a right-hand grasp before 100 only
+  const GraspConfig c;
+  GraspRuleCounts n;
+  const auto kept = DetectGraspIntervals(r, c, &n);
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_LT(kept[0].t_c, 200u);
+  EXPECT_EQ(n.no_game_grasp, 1);  // the second: only the left hand grasped then
+  r.events[0].frame = 100 - 16;   // 16 frames = 0.53 s before the onset: beyond the 0.5 s slack
+  EXPECT_EQ(DetectGraspIntervals(r, c).size(), 0u);
+  GraspConfig off;
+  off.require_game_grasp = false;
+  EXPECT_EQ(DetectGraspIntervals(r, off).size(), 2u);
 }
 
 TEST(GraspIntervals, HysteresisKeepsOneIntervalThroughChatter) {

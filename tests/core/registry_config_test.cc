@@ -77,7 +77,7 @@ TEST(ConfigSchema, RefusesUnknownKeysAndBadValuesNamingWhere) {
             "quick.ini:7: unknown act key 'step'; did you mean 'steps'? Available: steps, lr, affordance.contact, "
             "backbone, seed.");
   EXPECT_EQ(ErrorOf([&] { s.Set("steps", "5x", "--set"); }), "--set: act key 'steps' expects an integer, got '5x'");
-  EXPECT_EQ(ErrorOf([&] { s.Set("lr", "", "--set"); }), "--set: act key 'lr' expects a number, got ''");
+  EXPECT_EQ(ErrorOf([&] { s.Set("lr", "", "--set"); }), "--set: act key 'lr' expects a finite number, got ''");
   EXPECT_EQ(ErrorOf([&] { s.Set("seed", "-1"); }), "act key 'seed' expects a non-negative integer, got '-1'");
   EXPECT_EQ(ErrorOf([&] { s.Set("affordance.contact", "maybe"); }),
             "act key 'affordance.contact' expects true or false, got 'maybe'");

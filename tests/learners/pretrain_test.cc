@@ -52,6 +52,14 @@ TEST(FeatureCache, ShardsRoundTripAndABrokenIndexIsNamed) {
   x.channels = 8;
   x.episodes = d.episodes;
   AppendShard(dir, x, "a", d.features, d.targets);
+  try {  // appended but not finished: a build under way, or one that was killed
+    LoadCache(dir);
+    ADD_FAILURE() << "an incomplete cache was loaded";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("an incomplete cache"), std::string::npos) << e.what();
+  }
+  x.complete = true;
+  WriteCacheIndex(dir, x);
   const CachedSet back = LoadCache(dir);
   EXPECT_EQ(back.features.shape(), d.features.shape());
   EXPECT_EQ(back.targets.ToVector(), d.targets.ToVector());

@@ -1,0 +1,28 @@
+// One writer per output. Two runs into the same output would interleave their logs and lose one
+// result, both exiting 0: each command takes an exclusive flock(2) on a lock file beside its output
+// for its whole run, and a second writer is refused, naming the holder's PID. The kernel releases
+// the lock when its holder dies (even by kill -9), so a stale lock file never blocks anyone.
+#pragma once
+
+#include <string>
+
+namespace g2p {
+
+class OutputLock {
+ public:
+  // Locks `output` (a file: OUTPUT.lock beside it; a folder: FOLDER/.lock inside it, the folder
+  // made if missing). Throws naming the output and the PID holding it.
+  static OutputLock File(const std::string& output);
+  static OutputLock Folder(const std::string& output);
+
+  OutputLock(OutputLock&& other) noexcept;
+  OutputLock& operator=(OutputLock&&) = delete;
+  OutputLock(const OutputLock&) = delete;
+  ~OutputLock();
+
+ private:
+  OutputLock(const std::string& lock_path, const std::string& output);
+  int fd_ = -1;
+};
+
+}  // namespace g2p
