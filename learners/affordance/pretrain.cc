@@ -181,6 +181,10 @@ PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
              data.episodes.size());
   result.train_rows = static_cast<int64_t>(train.size());
   result.val_rows = static_cast<int64_t>(val.size());
+  // Batches draw rows with replacement, so a batch beyond the training rows repeats them and one
+  // far beyond fails only at allocation: refuse it before anything is written.
+  if (o.batch > result.train_rows)
+    G2P_FAIL("--batch ", o.batch, " exceeds the cache's ", result.train_rows, " training rows");
   Run run(data.features.size(1), o, PretrainConfig(data, o));
   const int64_t start = Resume(o.out + ".last.safetensors", run, result) ? run.info.step : 0;
   const Schedule schedule{Schedule::Kind::kWarmupCosine, o.warmup, o.steps};

@@ -424,6 +424,8 @@ with h5py.File("bad/noargs.h5", "r+") as f:
     del f["data"].attrs["env_args"]
 case("eval: replaying demos whose file names no task", ["eval", "--task", "bottle_on_cabinet", "--policy",
      "replay:bad/noargs.h5", "--rollouts", "1"], "names no task", [])
+case("pretrain: --batch beyond the cache's rows", ["pretrain", "--features", "feat", "--out", "out_b.safetensors",
+     "--steps", "2", "--batch", "100000000000"], "exceeds the cache's", ["out_b.safetensors", "out_b.safetensors.jsonl"])
 case("analyze: one recording given twice", ["analyze", recs[0], "./" + recs[0]], "given twice", [])
 case("eval: a cache of the wrong kind", ["affordance", "eval", "--checkpoint", "ck.safetensors", "--features", "feat",
      "--target", "feat"], "expected one of 'demos'", [])
