@@ -36,17 +36,15 @@ void RemoveStaleTemps(const std::string& path) {
   }
 }
 
-// The data on disk before the rename makes it visible: otherwise a power cut can leave the new
-// name pointing at an empty file (ext4's delayed allocation).
+}  // namespace
+
 void SyncFile(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return;  // written by a library that already closed it; nothing to sync through
+  if (fd < 0) return;  // nothing there to sync
   const int rc = ::fsync(fd);
   ::close(fd);
   if (rc != 0) G2P_FAIL(path, ": fsync failed (disk full or I/O error?)");
 }
-
-}  // namespace
 
 void WriteAtomically(const std::string& path, const std::function<void(const std::string&)>& write) {
   RemoveStaleTemps(path);

@@ -12,6 +12,10 @@ namespace g2p {
 // tmp_path and rethrows. Temps of PATH left by writers that died (their PID gone) are removed first.
 void WriteAtomically(const std::string& path, const std::function<void(const std::string& tmp_path)>& write);
 
+// The file's data on disk before a rename makes it visible: otherwise a power cut can leave the
+// new name pointing at an empty file (ext4's delayed allocation). Throws naming the file.
+void SyncFile(const std::string& path);
+
 // Writes `text` as the whole file, atomically; a failed write (a full disk) is an error naming it.
 void WriteTextAtomically(const std::string& path, const std::string& text);
 

@@ -1,9 +1,6 @@
 // Robomimic/LIBERO-layout demonstrations: validation, atomic writing, reading.
 #include "core/io/demos.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -160,6 +157,11 @@ constexpr const char* kCommitted = "g2p.committed_demos";
 constexpr const char* kAttempts = "g2p.attempts";
 constexpr const char* kSamples = "g2p.samples";
 
+// Demos appended after the last commit (a kill between Append and Commit) are not kept.
+void DropUncommitted(const h5::Location& loc, int64_t committed) {
+  for (size_t i = static_cast<size_t>(committed); h5::Exists(loc, DemoPath(i)); ++i) h5::Delete(loc, DemoPath(i));
+}
+
 }  // namespace
 
 void WriteDemos(const std::string& path, const DemosFile& f) {
@@ -206,7 +208,7 @@ bool DemosWriter::Resume() {
       count_ = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/data", kCommitted));
       attempts_ = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/data", kAttempts));
       samples_ = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/data", kSamples));
-      for (size_t i = static_cast<size_t>(count_); h5::Exists(loc, DemoPath(i)); ++i) h5::Delete(loc, DemoPath(i));
+      DropUncommitted(loc, count_);
     }
   } catch (const std::exception&) {
     *file_ = h5::Handle();
@@ -243,16 +245,12 @@ void DemosWriter::Commit(int64_t attempts) {
 
 int64_t DemosWriter::Finish() {
   const h5::Location loc{file_->get(), partial_};
-  for (size_t i = static_cast<size_t>(count_); h5::Exists(loc, DemoPath(i)); ++i) h5::Delete(loc, DemoPath(i));
+  DropUncommitted(loc, count_);
   h5::WriteAttribute(loc, "/data", "total", samples_);
   for (const char* a : {kCommitted, kAttempts, kSamples}) h5::DeleteAttribute(loc, "/data", a);
   Flush(file_->get(), partial_);
   *file_ = h5::Handle();
-  const int fd = ::open(partial_.c_str(), O_RDONLY | O_CLOEXEC);  // on disk before it takes the name
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
+  SyncFile(partial_);
   std::error_code ec;
   std::filesystem::rename(partial_, path_, ec);
   if (ec) G2P_FAIL(path_, ": cannot move the finished file into place: ", ec.message());

@@ -78,6 +78,7 @@ class DemosWriter {
   ~DemosWriter();  // leaves PATH.partial for a resume unless Finish or Abandon ran
   int64_t demos() const { return count_; }        // committed (resumed ones included)
   int64_t attempts() const { return attempts_; }  // the caller's progress as of the last Commit
+  int64_t pending() const { return uncommitted_; }  // appended since the last Commit
   void Append(const Demo& d);                     // validated, written and flushed now
   void Commit(int64_t attempts);                  // what a resume keeps: the demos so far
   int64_t Finish();                               // returns the total samples

@@ -142,20 +142,24 @@ Handle CreateFile(const std::string& path) {
   return f;
 }
 
-Handle OpenFile(const std::string& path) {
+namespace {
+
+Handle Open(const std::string& path, unsigned mode, const char* damaged) {
   Quiet();
   if (H5Fis_hdf5(path.c_str()) <= 0) G2P_FAIL(path, ": not an HDF5 file (missing, truncated or another format)");
-  Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!f.valid()) G2P_FAIL(path, ": cannot open HDF5 file (truncated or damaged)");
+  Handle f(H5Fopen(path.c_str(), mode, H5P_DEFAULT), H5Fclose);
+  if (!f.valid()) G2P_FAIL(path, damaged);
   return f;
 }
 
+}  // namespace
+
+Handle OpenFile(const std::string& path) {
+  return Open(path, H5F_ACC_RDONLY, ": cannot open HDF5 file (truncated or damaged)");
+}
+
 Handle OpenFileForUpdate(const std::string& path) {
-  Quiet();
-  if (H5Fis_hdf5(path.c_str()) <= 0) G2P_FAIL(path, ": not an HDF5 file (missing, truncated or another format)");
-  Handle f(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
-  if (!f.valid()) G2P_FAIL(path, ": cannot open HDF5 file for update (truncated, damaged or read-only)");
-  return f;
+  return Open(path, H5F_ACC_RDWR, ": cannot open HDF5 file for update (truncated, damaged or read-only)");
 }
 
 void Delete(const Location& loc, const std::string& path) {

@@ -132,8 +132,8 @@ DemosResult ScriptedDemos(const tasks::TaskSpec& task, int n, uint64_t seed, con
         ok[i] = tasks::Rollout(env, policy, options, &demos[i]).success;
       }
     });
-    for (int i = 0, kept = static_cast<int>(writer.demos()); i < batch && kept < n; ++i)
-      if (ok[i]) writer.Append(demos[i]), ++kept;
+    for (int i = 0; i < batch && writer.demos() + writer.pending() < n; ++i)
+      if (ok[i]) writer.Append(demos[i]);
     r.attempts += batch;
     writer.Commit(r.attempts);
     if (progress) progress(static_cast<int>(writer.demos()), r.attempts);

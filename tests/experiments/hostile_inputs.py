@@ -17,6 +17,7 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 
 import h5py
 import numpy as np
@@ -451,14 +452,19 @@ if p.returncode != 0 or os.path.exists("ck2.safetensors.tmp.999999"):
 else:
     counts["refused"] += 1
 
+def wait_for_lock(path):
+    """Until the first writer holds its lock (its PID written), at most 20 s."""
+    for _ in range(400):
+        if os.path.exists(path) and open(path).read().strip():
+            return
+        time.sleep(0.05)
+
+
 # Two writers of one output: the second is refused naming the first's PID; the first finishes.
 first_writer = subprocess.Popen([G2P, "pretrain", "--features", "feat", "--out", "locked.safetensors", "--steps",
                                  "400", "--batch", "8", "--eval-every", "100"], stdout=subprocess.DEVNULL,
                                 stderr=subprocess.DEVNULL)
-for _ in range(400):
-    if os.path.exists("locked.safetensors.lock") and open("locked.safetensors.lock").read().strip():
-        break
-    subprocess.run(["sleep", "0.05"])
+wait_for_lock("locked.safetensors.lock")
 p = run(["pretrain", "--features", "feat", "--out", "locked.safetensors", "--steps", "400", "--batch", "8"])
 first_writer.wait()
 if p.returncode == 1 and f"PID {first_writer.pid}" in p.stderr and first_writer.returncode == 0:
@@ -468,10 +474,7 @@ else:
                     f"first exit {first_writer.returncode}")
 first_play = subprocess.Popen([G2P, "play", "--players", "2", "--minutes", "20", "--out", "play_dir"],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-for _ in range(400):
-    if os.path.exists("play_dir/.lock") and open("play_dir/.lock").read().strip():
-        break
-    subprocess.run(["sleep", "0.05"])
+wait_for_lock("play_dir/.lock")
 p = run(["play", "--players", "1", "--minutes", "0.1", "--seed", "9", "--out", "play_dir"])
 first_play.wait()
 if p.returncode == 1 and "another g2p is writing it" in p.stderr:
