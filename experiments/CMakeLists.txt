@@ -7,13 +7,24 @@ add_custom_target(g2p_git_version
 
 # Every .cc of the experiment folders, but the program's main and the kernel benchmarks.
 file(GLOB experiment_sources CONFIGURE_DEPENDS cli/*.cc pipeline/*.cc policy/*.cc video/*.cc affordance/*.cc
-     bench/*.cc registry/*.cc report/*.cc)
-list(REMOVE_ITEM experiment_sources ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cc ${CMAKE_CURRENT_SOURCE_DIR}/bench/kernels_bench.cc)
+     bench/*.cc registry/*.cc report/*.cc media/*.cc)
+list(REMOVE_ITEM experiment_sources ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cc ${CMAKE_CURRENT_SOURCE_DIR}/bench/kernels_bench.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/media/opencv_module.cc)
 add_library(g2p_experiments ${experiment_sources} ${CMAKE_CURRENT_BINARY_DIR}/version.cc)
 add_dependencies(g2p_experiments g2p_git_version)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio dnn)
+# imgcodecs and videoio (and their ~190 shared libraries) only in the media module, loaded on first
+# use (media/files.h): linked into g2p they cost every command 0.35 s of dynamic loading.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc dnn)
 target_include_directories(g2p_experiments PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(g2p_experiments PRIVATE ${OpenCV_LIBS})
+target_link_libraries(g2p_experiments PRIVATE opencv_core opencv_imgproc opencv_dnn ${CMAKE_DL_LIBS})
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs videoio)
+add_library(g2p_media MODULE media/opencv_module.cc)
+target_include_directories(g2p_media PRIVATE ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(g2p_media PRIVATE opencv_core opencv_imgcodecs opencv_videoio)
+set_target_properties(g2p_media PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
+                      CXX_VISIBILITY_PRESET hidden)
+target_compile_definitions(g2p_experiments PRIVATE G2P_MEDIA_MODULE_BUILD_PATH="$<TARGET_FILE:g2p_media>")
+add_dependencies(g2p_experiments g2p_media)
 target_link_libraries(g2p_experiments PUBLIC g2p_learners_whole g2p_sim g2p_data Boost::program_options
                       PRIVATE nlohmann_json::nlohmann_json)
 # Commands and the onnx backbone register themselves from objects nothing references: link whole.

@@ -1,7 +1,6 @@
 // Overlay pictures.
 #include "experiments/affordance/overlays.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
@@ -11,6 +10,7 @@
 #include "core/io/demos.h"
 #include "core/io/recording.h"
 #include "core/util/check.h"
+#include "experiments/media/files.h"
 #include "learners/affordance/evaluate.h"
 #include "sim_bullet/kitchen/replay.h"
 
@@ -106,7 +106,7 @@ nlohmann::json WriteOverlays(const AffordanceHeads& heads, const CachedSet& data
     std::snprintf(text, sizeof(text), "green: label  red: prediction  (%s)", prefix.c_str());
     cv::putText(big, text, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
     const std::string path = (fs::path(dir) / (prefix + "_" + std::to_string(k) + ".png")).string();
-    if (!cv::imwrite(path, big)) G2P_FAIL(path, ": cannot write");
+    media::WriteImage(path, big);
     paths.push_back(path);
   }
   return paths;

@@ -1,7 +1,6 @@
 // `g2p render`: an egocentric video of a recording, re-rendered from its state, with the hand
 // skeletons, the tracking state and the current prompt drawn on it (OpenCV).
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include <cstdio>
 
@@ -10,6 +9,7 @@
 #include "core/io/recording.h"
 #include "core/util/check.h"
 #include "experiments/cli/command.h"
+#include "experiments/media/files.h"
 #include "sim_bullet/kitchen/replay.h"
 #include "sim_bullet/render/renderer.h"
 
@@ -29,9 +29,7 @@ int RunRender(const po::variables_map& vm) {
   const int64_t to = std::min<int64_t>(r.frames(), static_cast<int64_t>(vm["to"].as<double>() * r.fps));
   if (from >= to) throw UsageError("--from must be before --to and inside the recording");
   const int scale = 3;  // draw at 3× so the overlay is legible
-  cv::VideoWriter video(out, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), r.fps,
-                        cv::Size(r.width * scale, r.height * scale));
-  if (!video.isOpened()) G2P_FAIL(out, ": cannot open for writing an mp4 video");
+  media::VideoFile video(out, r.fps, r.width * scale, r.height * scale);
   render::Rasterizer raster;
   render::Frame frame;
   size_t prompt = 0;
@@ -72,7 +70,7 @@ int RunRender(const po::variables_map& vm) {
     char clock[32];
     std::snprintf(clock, sizeof(clock), "%.1f s", r.time[t]);
     cv::putText(big, clock, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-    video.write(big);
+    video.Write(big);
   }
   std::printf("wrote %s: %lld frames, %d×%d\n", out.c_str(), static_cast<long long>(to - from),
               static_cast<int>(r.width * scale), static_cast<int>(r.height * scale));

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/util/check.h"
+#include "experiments/media/files.h"
 
 namespace g2p::report {
 namespace {
@@ -38,9 +38,7 @@ void Legend(cv::Mat& m, const std::vector<std::string>& names) {
   }
 }
 
-void Write(const cv::Mat& m, const std::string& png) {
-  if (!cv::imwrite(png, m)) G2P_FAIL(png, ": could not write the PNG");
-}
+void Write(const cv::Mat& m, const std::string& png) { media::WriteImage(png, m); }
 
 }  // namespace
 

@@ -1,27 +1,21 @@
-// OpenCV's VideoWriter with captions.
+// Captions and markers drawn with OpenCV, frames written through the media module.
 #include <algorithm>
 #include "experiments/video/mp4_writer.h"
 
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "core/util/check.h"
+#include "experiments/media/files.h"
 
 namespace g2p::video {
 
 struct Mp4Writer::Impl {
-  cv::VideoWriter writer;
+  media::VideoFile video;
   int width, height, scale;
 };
 
 Mp4Writer::Mp4Writer(const std::string& path, int width, int height, double fps, int scale)
-    : impl_(std::make_unique<Impl>()) {
-  impl_->width = width;
-  impl_->height = height;
-  impl_->scale = scale;
-  impl_->writer.open(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, cv::Size(width * scale, height * scale));
-  if (!impl_->writer.isOpened()) G2P_FAIL(path, ": cannot open for writing an mp4 video");
-}
+    : impl_(new Impl{media::VideoFile(path, fps, width * scale, height * scale), width, height, scale}) {}
 
 Mp4Writer::~Mp4Writer() = default;
 
@@ -44,7 +38,7 @@ void Mp4Writer::Write(const std::vector<uint8_t>& rgb, const std::vector<Caption
     cv::putText(big, c.text, cv::Point(6, y), cv::FONT_HERSHEY_SIMPLEX, 0.45, colour, 1, cv::LINE_AA);
     y += 18;
   }
-  impl_->writer.write(big);
+  impl_->video.Write(big);
 }
 
 }  // namespace g2p::video

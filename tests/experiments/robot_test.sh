@@ -29,6 +29,16 @@ cmp -s "$tmp/t1.json" "$tmp/t2.json" && grep -q '"mean_steps_to_success"' "$tmp/
 [[ $? -ne 0 ]] && grep -q "missing.h5" "$tmp/err.txt" && ok "a missing replay file is named" || bad "missing replay file"
 "$g2p" eval --task bowl_on_plate --rollouts 1 --video "$tmp/videos" >/dev/null 2>&1 && [[ -s "$tmp/videos/bowl_on_plate_0.mp4" ]] \
   && ok "--video writes an mp4 per rollout" || bad "--video"
+[[ "$(head -c 8 "$tmp/videos/bowl_on_plate_0.mp4" | tail -c 4)" == "ftyp" ]] && ok "the video is an MPEG-4 file" || bad "mp4 header"
+# Images and videos are written by a module loaded on first use (experiments/media/files.h): the
+# program links neither imgcodecs nor videoio, runs without the module, and names it when it is needed.
+readelf -d "$g2p" | grep -qE "opencv_(imgcodecs|videoio)" && bad "g2p links imgcodecs or videoio" \
+  || ok "g2p links neither imgcodecs nor videoio"
+G2P_MEDIA_MODULE="$tmp/absent.so" "$g2p" eval --task bowl_on_plate --rollouts 1 >/dev/null 2>&1 \
+  && ok "a command writing no picture runs without the media module" || bad "eval needs the media module"
+G2P_MEDIA_MODULE="$tmp/absent.so" "$g2p" eval --task bowl_on_plate --rollouts 1 --video "$tmp/novideo" >"$tmp/err.txt" 2>&1
+[[ $? -eq 1 ]] && grep -q "cannot load libg2p_media.so" "$tmp/err.txt" && grep -q "absent.so" "$tmp/err.txt" \
+  && ok "a missing media module is named with where it was looked for" || { bad "missing media module"; cat "$tmp/err.txt"; }
 # Two demos files train one multi-task model, each demo under its own task's instruction.
 "$g2p" demos --task cheese_in_bowl --num 2 --seed 4 --out "$tmp/cheese.h5" >/dev/null 2>&1
 "$g2p" train --learner smolvla --demos "$tmp/demos.h5" "$tmp/cheese.h5" --out "$tmp/vla" --steps 2 \
