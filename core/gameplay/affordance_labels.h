@@ -4,9 +4,9 @@
 // Eq. 1: u_t = π(K, T_wc,t · p_τ(t)), τ(t) = t_c on [t_c − H_r, t_c] and t after t_c; each frame
 // uses its own camera; z ≤ 0 or outside the image ⇒ masked (and frames after t_c whose hand is
 // untracked, whose palm is unknown). Eq. 2: δ = [R_tcᵀ(p_kp − p_tc), ρ(R_tcᵀ R_kp)] with ρ the
-// first two columns stacked. With `refine`, the palm poses at t_c and t_r^kp are refined with
-// Ceres (palm_refinement.h) and p_tc of Eq. 1 is the refined position; off by default because
-// on the replica's headset model it measured worse than the tracked palm joint (README).
+// first two columns stacked. With `refine` (g2p's default), the palm poses at t_c and t_r^kp are
+// refined with Ceres (palm_refinement.h) and p_tc of Eq. 1 is the refined position; without, they
+// are the tracked palm joint's.
 #pragma once
 
 #include <array>

@@ -5,50 +5,72 @@
 #include <ceres/rotation.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 namespace g2p {
 namespace {
 
 constexpr std::array<int, 7> kRigid = {0, 1, 2, 6, 11, 16, 21};  // palm, wrist, metacarpal bases
+constexpr int kPalm = 0, kWrist = 1;
+constexpr double kSigmaFloor = 1e-5;  // noise-free (synthetic) data must not give infinite weights
 
-// observed joint − (R(q)·template + p)
-struct JointResidual {
-  std::array<double, 3> observed, local;
-  template <typename T>
-  bool operator()(const T* q, const T* p, T* r) const {
-    const T x[3] = {T(local[0]), T(local[1]), T(local[2])};
-    T y[3];
-    ceres::QuaternionRotatePoint(q, x, y);  // q is w, x, y, z: our convention
-    for (int i = 0; i < 3; ++i) r[i] = T(observed[i]) - (y[i] + p[i]);
-    return true;
-  }
-};
+const float* Joint(const HandStream& h, int64_t t, int j) { return &h.joints[(t * kHandJoints + j) * 7]; }
 
-// w · (q − q_observed), both on the same side of the quaternion double cover.
-struct OrientationPrior {
-  std::array<double, 4> observed;
-  double w;
-  template <typename T>
-  bool operator()(const T* q, T* r) const {
-    for (int i = 0; i < 4; ++i) r[i] = T(w) * (q[i] - T(observed[i]));
-    return true;
-  }
-};
-
-struct Smoothness {
-  double wp, wq;
-  template <typename T>
-  bool operator()(const T* q0, const T* p0, const T* q1, const T* p1, T* r) const {
-    for (int i = 0; i < 3; ++i) r[i] = T(wp) * (p1[i] - p0[i]);
-    for (int i = 0; i < 4; ++i) r[3 + i] = T(wq) * (q1[i] - q0[i]);  // neighbours share a hemisphere (see below)
-    return true;
-  }
-};
-
-const float* Joint(const HandStream& h, int64_t t, int j) {
-  return &h.joints[(t * kHandJoints + j) * 7];
+Eigen::Quaterniond Orientation(const HandStream& h, int64_t t, int j) {
+  const float* v = Joint(h, t, j);
+  return Eigen::Quaterniond(v[3], v[4], v[5], v[6]).normalized();
 }
+
+Eigen::Vector3d Position(const HandStream& h, int64_t t, int j) {
+  const float* v = Joint(h, t, j);
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
+// Rotation vector of a unit quaternion (the shorter way round).
+Eigen::Vector3d Log(const Eigen::Quaterniond& q) {
+  const Eigen::AngleAxisd aa(q.w() < 0 ? Eigen::Quaterniond(-q.coeffs()) : q);
+  return aa.angle() * aa.axis();
+}
+
+// A rigid joint's observed position against the window's model, in spreads:
+// observed − (Exp(ω·dt)·R_t·local + p_k), p_k the palm's position at that frame.
+struct RigidPosition {
+  std::array<double, 3> observed, local;
+  double dt, inv_sigma;
+  template <typename T>
+  bool operator()(const T* q, const T* p, const T* w, T* r) const {
+    const T x[3] = {T(local[0]), T(local[1]), T(local[2])};
+    const T turn[3] = {w[0] * T(dt), w[1] * T(dt), w[2] * T(dt)};
+    T y[3], z[3];
+    ceres::QuaternionRotatePoint(q, x, y);  // q is w, x, y, z: our convention
+    ceres::AngleAxisRotatePoint(turn, y, z);
+    for (int i = 0; i < 3; ++i) r[i] = (T(observed[i]) - (z[i] + p[i])) * T(inv_sigma);
+    return true;
+  }
+};
+
+// A rigid joint's observed orientation against the model's, Exp(ω·dt)·R_t·in_palm, as the rotation
+// vector between them (small-angle: twice the vector part), in spreads.
+struct RigidOrientation {
+  std::array<double, 4> observed_inverse, in_palm;
+  double dt, inv_sigma;
+  template <typename T>
+  bool operator()(const T* q, const T* w, T* r) const {
+    const T turn[3] = {w[0] * T(dt), w[1] * T(dt), w[2] * T(dt)};
+    const T in[4] = {T(in_palm[0]), T(in_palm[1]), T(in_palm[2]), T(in_palm[3])};
+    const T obs[4] = {T(observed_inverse[0]), T(observed_inverse[1]), T(observed_inverse[2]), T(observed_inverse[3])};
+    T e[4], palm[4], joint[4], d[4];
+    ceres::AngleAxisToQuaternion(turn, e);
+    ceres::QuaternionProduct(e, q, palm);
+    ceres::QuaternionProduct(palm, in, joint);
+    ceres::QuaternionProduct(obs, joint, d);
+    const T side = d[0] < T(0) ? T(-2) : T(2);  // q and −q are one rotation
+    for (int i = 0; i < 3; ++i) r[i] = side * d[i + 1] * T(inv_sigma);
+    return true;
+  }
+};
 
 }  // namespace
 
@@ -57,28 +79,47 @@ HandTemplate BuildHandTemplate(const HandStream& h) {
   const int64_t frames = static_cast<int64_t>(h.tracked.size());
   std::array<Eigen::Vector3d, 7> sum;
   for (auto& s : sum) s.setZero();
+  Eigen::Vector4d wrist_sum = Eigen::Vector4d::Zero();
   int64_t n = 0;
   for (int64_t t = 0; t < frames; ++t) {
     if (!h.tracked[t]) continue;
-    const float* palm = Joint(h, t, 0);
-    const Eigen::Quaterniond q(palm[3], palm[4], palm[5], palm[6]);
-    const Eigen::Matrix3d Rt = q.normalized().toRotationMatrix().transpose();
-    for (size_t k = 0; k < kRigid.size(); ++k) {
-      const float* j = Joint(h, t, kRigid[k]);
-      sum[k] += Rt * Eigen::Vector3d(j[0] - palm[0], j[1] - palm[1], j[2] - palm[2]);
-    }
+    const Eigen::Quaterniond palm = Orientation(h, t, kPalm);
+    const Eigen::Matrix3d Rt = palm.toRotationMatrix().transpose();
+    for (size_t k = 0; k < kRigid.size(); ++k) sum[k] += Rt * (Position(h, t, kRigid[k]) - Position(h, t, kPalm));
+    Eigen::Quaterniond rel = palm.conjugate() * Orientation(h, t, kWrist);
+    if (rel.w() < 0) rel.coeffs() = -rel.coeffs();  // average on one side of the double cover
+    wrist_sum += Eigen::Vector4d(rel.w(), rel.x(), rel.y(), rel.z());
     ++n;
   }
   if (n < 10) return tmpl;
   for (size_t k = 0; k < kRigid.size(); ++k)
     for (int i = 0; i < 3; ++i) tmpl.points[k][i] = sum[k][i] / n;
+  wrist_sum.normalize();
+  tmpl.wrist_in_palm = {wrist_sum[0], wrist_sum[1], wrist_sum[2], wrist_sum[3]};
+  // The spreads, from the same frames: palm and wrist orientations disagree by two independent
+  // errors (E|Δ|² = 2·3σ² per axis); a joint placed by the tracked palm pose misses by its own and
+  // the palm's position errors (2σ² per axis; the palm's rotation error on the 3–6 cm lever is
+  // counted in, a slight overestimate).
+  const Eigen::Quaterniond wrist_in_palm(wrist_sum[0], wrist_sum[1], wrist_sum[2], wrist_sum[3]);
+  double rotation_sq = 0, position_sq = 0;
+  for (int64_t t = 0; t < frames; ++t) {
+    if (!h.tracked[t]) continue;
+    const Eigen::Quaterniond palm = Orientation(h, t, kPalm);
+    rotation_sq += Log(wrist_in_palm.conjugate() * palm.conjugate() * Orientation(h, t, kWrist)).squaredNorm();
+    for (size_t k = 1; k < kRigid.size(); ++k) {
+      const Eigen::Vector3d local(tmpl.points[k][0], tmpl.points[k][1], tmpl.points[k][2]);
+      position_sq += (Position(h, t, kRigid[k]) - (palm * local + Position(h, t, kPalm))).squaredNorm();
+    }
+  }
+  tmpl.rotation_sigma = std::max(kSigmaFloor, std::sqrt(rotation_sq / (6.0 * n)));
+  tmpl.position_sigma = std::max(kSigmaFloor, std::sqrt(position_sq / (6.0 * n * (kRigid.size() - 1))));
   tmpl.valid = true;
   return tmpl;
 }
 
 std::array<double, 7> RefinePalm(const HandStream& h, int64_t t, const HandTemplate& tmpl,
                                  const PalmRefinementConfig& c) {
-  const float* raw = Joint(h, t, 0);
+  const float* raw = Joint(h, t, kPalm);
   std::array<double, 7> out = {raw[0], raw[1], raw[2], raw[3], raw[4], raw[5], raw[6]};
   if (!tmpl.valid || !h.tracked[t]) return out;
   const int64_t frames = static_cast<int64_t>(h.tracked.size());
@@ -86,37 +127,38 @@ std::array<double, 7> RefinePalm(const HandStream& h, int64_t t, const HandTempl
   int64_t a = t, b = t;
   while (a > 0 && t - a < c.window && h.tracked[a - 1]) --a;
   while (b + 1 < frames && b - t < c.window && h.tracked[b + 1]) ++b;
-  const int64_t m = b - a + 1;
-  std::vector<std::array<double, 4>> q(m);
-  std::vector<std::array<double, 3>> p(m);
-  for (int64_t k = 0; k < m; ++k) {
-    const float* palm = Joint(h, a + k, 0);
-    q[k] = {palm[3], palm[4], palm[5], palm[6]};
-    p[k] = {palm[0], palm[1], palm[2]};
-    if (k > 0) {  // q and −q are one rotation: keep neighbours on the same side for the smoothness term
-      double dot = 0;
-      for (int i = 0; i < 4; ++i) dot += q[k][i] * q[k - 1][i];
-      if (dot < 0)
-        for (double& v : q[k]) v = -v;
-    }
+  const Eigen::Quaterniond q0 = Orientation(h, t, kPalm);
+  std::array<double, 4> q = {q0.w(), q0.x(), q0.y(), q0.z()};
+  std::array<double, 3> w{};
+  std::vector<std::array<double, 3>> p(b - a + 1);
+  for (int64_t k = a; k <= b; ++k) {
+    const Eigen::Vector3d y = Position(h, k, kPalm);
+    p[k - a] = {y.x(), y.y(), y.z()};
   }
   ceres::Problem problem;
-  for (int64_t k = 0; k < m; ++k) {
+  const Eigen::Quaterniond wrist_in_palm(tmpl.wrist_in_palm[0], tmpl.wrist_in_palm[1], tmpl.wrist_in_palm[2],
+                                         tmpl.wrist_in_palm[3]);
+  for (int64_t k = a; k <= b; ++k) {
+    const double dt = static_cast<double>(k - t);
     for (size_t j = 0; j < kRigid.size(); ++j) {
-      const float* obs = Joint(h, a + k, kRigid[j]);
-      auto* cost = new ceres::AutoDiffCostFunction<JointResidual, 3, 4, 3>(
-          new JointResidual{{obs[0], obs[1], obs[2]}, tmpl.points[j]});
-      problem.AddResidualBlock(cost, new ceres::HuberLoss(c.huber_m), q[k].data(), p[k].data());
+      const Eigen::Vector3d y = Position(h, k, kRigid[j]);
+      auto* cost = new ceres::AutoDiffCostFunction<RigidPosition, 3, 4, 3, 3>(
+          new RigidPosition{{y.x(), y.y(), y.z()}, tmpl.points[j], dt, 1.0 / tmpl.position_sigma});
+      problem.AddResidualBlock(cost, new ceres::HuberLoss(c.huber_sigmas), q.data(), p[k - a].data(), w.data());
     }
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<OrientationPrior, 4, 4>(new OrientationPrior{q[k], c.orientation_lever}),
-        nullptr, q[k].data());
-    problem.SetManifold(q[k].data(), new ceres::QuaternionManifold());
-    if (k > 0) {
-      auto* smooth = new ceres::AutoDiffCostFunction<Smoothness, 7, 4, 3, 4, 3>(
-          new Smoothness{c.smooth_position, c.smooth_rotation});
-      problem.AddResidualBlock(smooth, nullptr, q[k - 1].data(), p[k - 1].data(), q[k].data(), p[k].data());
+    for (const auto& [joint, in_palm] : {std::pair{kPalm, Eigen::Quaterniond::Identity()}, {kWrist, wrist_in_palm}}) {
+      const Eigen::Quaterniond inv = Orientation(h, k, joint).conjugate();
+      auto* cost = new ceres::AutoDiffCostFunction<RigidOrientation, 3, 4, 3>(
+          new RigidOrientation{{inv.w(), inv.x(), inv.y(), inv.z()},
+                               {in_palm.w(), in_palm.x(), in_palm.y(), in_palm.z()},
+                               dt,
+                               1.0 / tmpl.rotation_sigma});
+      problem.AddResidualBlock(cost, new ceres::HuberLoss(c.huber_sigmas), q.data(), w.data());
     }
+  }
+  problem.SetManifold(q.data(), new ceres::QuaternionManifold());
+  if (a == b) {  // one frame: no motion to fit
+    problem.SetParameterBlockConstant(w.data());
   }
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
@@ -124,9 +166,9 @@ std::array<double, 7> RefinePalm(const HandStream& h, int64_t t, const HandTempl
   options.num_threads = 1;  // called from parallel extraction already
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
-  const int64_t k = t - a;
-  out = {p[k][0], p[k][1], p[k][2], q[k][0], q[k][1], q[k][2], q[k][3]};
-  return out;
+  const Eigen::Quaterniond fitted = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
+  const std::array<double, 3>& pt = p[t - a];
+  return {pt[0], pt[1], pt[2], fitted.w(), fitted.x(), fitted.y(), fitted.z()};
 }
 
 }  // namespace g2p

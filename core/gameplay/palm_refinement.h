@@ -1,7 +1,20 @@
-// Ceres refinement of palm poses (Sec. III-C): a robust rigid fit of a per-recording canonical
-// hand template (the joints that do not articulate: palm, wrist, the five metacarpal bases) to
-// the tracked joints over a short window around a frame, on the quaternion manifold, with a
-// smoothness term between neighbouring frames. It replaces the raw palm joint in Eq. 2.
+// Ceres refinement of palm poses (Sec. III-C): the palm pose at a frame, fitted to the tracked
+// joints of a short window around it under the headset's noise model.
+//
+// The model. The joints that do not articulate (palm, wrist, the five metacarpal bases) form a
+// rigid body: a per-recording template in the palm frame. Over the window the palm turns with a
+// constant angular velocity (R_k = Exp(ω·(k − t))·R_t) and its position is free per frame. Every
+// rigid joint's position is an observation, and so is the orientation of the two joints whose
+// orientation is rigid too (palm and wrist); each is independent per joint and frame with the
+// spreads the template measures from the recording itself. Huber losses (3σ) keep a glitch, such
+// as the tracker's frames at a dropout's edge, from pulling the fit.
+//
+// Why this shape (measured on play recordings against /truth, README): at a grasp's contact the
+// hand stops and leaves again within ±3 frames (4 mm/frame² of acceleration), so a constant-velocity
+// model of the position over any window, or of the rotation beyond ±1 frame, fits the motion worse
+// than it averages the noise. What it removes is the per-joint jitter (the rotation error halves);
+// an error shared by all joints of a frame (the headset's drift) is indistinguishable from motion
+// of the hand and stays, so the position gains only the jitter's part.
 #pragma once
 
 #include <array>
@@ -12,19 +25,17 @@
 namespace g2p {
 
 struct PalmRefinementConfig {
-  int window = 3;                 // frames on each side
-  double huber_m = 0.005;         // robust loss scale on joint residuals
-  double smooth_position = 0.02;  // weight of ‖p_k − p_k+1‖: weak, a reaching palm moves 1–2 cm a frame
-  double smooth_rotation = 0.002;
-  // The tracked palm orientation is itself an observation: its quaternion difference weighs as
-  // if on a lever of this length (metres), against the joint residuals. Without it the fit's
-  // rotation, from 7 nearly coplanar points 3 cm apart, is worse than the tracker's (measured).
-  double orientation_lever = 0.06;
+  int window = 1;             // tracked frames on each side of the refined one (see above)
+  double huber_sigmas = 3.0;  // residuals beyond this many spreads count linearly
 };
 
-// The rigid joints of one hand in its palm frame, averaged over the recording's tracked frames.
+// The rigid joints of one hand in its palm frame, averaged over the recording's tracked frames,
+// with the tracker's measured noise.
 struct HandTemplate {
   std::array<std::array<double, 3>, 7> points{};
+  std::array<double, 4> wrist_in_palm{1, 0, 0, 0};  // the wrist's orientation in the palm frame, wxyz
+  double position_sigma = 0;                        // per-axis spread of one joint's position, metres
+  double rotation_sigma = 0;                        // per-axis spread of one joint's orientation, radians
   bool valid = false;
 };
 HandTemplate BuildHandTemplate(const HandStream& hand);

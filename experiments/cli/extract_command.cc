@@ -31,7 +31,7 @@ int RunExtract(const po::variables_map& vm) {
     throw UsageError("--thresholds must be bimodal (the default) or percentile (the paper's literal rule), got '" +
                      mode + "'");
   }
-  const pipeline::ExtractResult x = pipeline::Extract(files, config, vm.count("refine") > 0, [](int done, int total) {
+  const pipeline::ExtractResult x = pipeline::Extract(files, config, !vm.count("raw-palms"), [](int done, int total) {
     ShowProgress(Str("extract: ", done, "/", total, " recordings"));
   });
   EndProgress();
@@ -58,7 +58,7 @@ int RunExtract(const po::variables_map& vm) {
     const double n = subgoals.grasps;
     std::printf("sub-goal error vs /truth over %d grasps: raw palm joint %.1f mm / %.2f°, %s %.1f mm / %.2f°\n",
                 subgoals.grasps, 1000 * subgoals.raw_position / n, subgoals.raw_rotation / n * 57.2958,
-                vm.count("refine") ? "Ceres-refined" : "labels (raw, as the default)", 1000 * subgoals.position / n,
+                vm.count("raw-palms") ? "labels (raw, --raw-palms)" : "Ceres-refined", 1000 * subgoals.position / n,
                 subgoals.rotation / n * 57.2958);
   }
   std::printf("wrote %s\n", vm["out"].as<std::string>().c_str());
@@ -76,8 +76,9 @@ Command ExtractCommand() {
             "thresholds", po::value<std::string>()->default_value("bimodal"),
             "curl thresholds: bimodal (35%/55% between the open and closed modes) or percentile (the paper's "
             "35th/55th percentiles; see README)")(
-            "refine",
-            "refine the palm poses of Eq. 2 with Ceres (off by default: on the replica it measured worse, see README)")(
+            "raw-palms",
+            "use the tracked palm joint in Eq. 1/2 as it is, without the Ceres refinement of the palm poses (which "
+            "halves the sub-goals' rotation error on the replica, see README)")(
             "ignore-game-grasps",
             "keep closures the game logged no grasp for (the finger-curl rules alone, as for recordings without "
             "/events)");

@@ -120,7 +120,7 @@ class Builder {
     const int play = PlayStage();
     const int extract = Add({"extract",
                              "extract labels",
-                             "extract\nplay=" + HashOf(play),
+                             "extract\nplay=" + HashOf(play) + "\npalms=refined",
                              "",
                              {play},
                              p.players * p.minutes,
@@ -130,12 +130,17 @@ class Builder {
                                for (const auto& f : fs::directory_iterator(c.inputs[0]))
                                  if (f.path().extension() == ".h5") files.push_back(f.path().string());
                                std::sort(files.begin(), files.end());
-                               const auto x = pipeline::Extract(files, GraspConfig{}, false);
+                               const auto x = pipeline::Extract(files, GraspConfig{}, true);
                                WriteLabels(c.dir + "/labels.h5", x.labels);
+                               const double n = std::max(1, x.subgoals.grasps);  // errors are summed
                                return nlohmann::json{{"grasps", x.counts.kept},
                                                      {"interval_recall", x.intervals.recall()},
                                                      {"interval_precision", x.intervals.precision()},
-                                                     {"contact_pck2", x.contacts.pck()}};
+                                                     {"contact_pck2", x.contacts.pck()},
+                                                     {"subgoal_position_error_mm", 1000 * x.subgoals.position / n},
+                                                     {"subgoal_rotation_error_deg", x.subgoals.rotation / n * 57.2958},
+                                                     {"raw_subgoal_position_error_mm", 1000 * x.subgoals.raw_position / n},
+                                                     {"raw_subgoal_rotation_error_deg", x.subgoals.raw_rotation / n * 57.2958}};
                              }});
     const int features =
         Add({"features",
