@@ -22,7 +22,7 @@ g2p_test(data_tests LIBS g2p_data SOURCES
   core/demos_io_test.cc core/analysis_test.cc core/labels_io_test.cc
 )
 g2p_test(learners_tests LIBS g2p_learners_whole SOURCES
-  learners/affordance_heads_test.cc learners/pretrain_test.cc learners/frame_test.cc learners/conformance_test.cc
+  learners/affordance_heads_test.cc learners/affordance_eval_test.cc learners/pretrain_test.cc learners/frame_test.cc learners/conformance_test.cc
   learners/act_test.cc learners/pose_targets_test.cc learners/diffusion_test.cc learners/smolvla_test.cc
 )
 # A learner registered by macro from a static library of its own (as a user's learner would be),

@@ -51,7 +51,7 @@ std::vector<uint8_t> FrameOf(const nlohmann::json& settings, const std::string& 
 
 nlohmann::json WriteOverlays(const AffordanceHeads& heads, const CachedSet& data, const std::vector<int64_t>& rows,
                              const std::string& cache_dir, const std::string& dir, const std::string& prefix,
-                             int count) {
+                             int count, int peaks) {
   fs::create_directories(dir);
   const nlohmann::json settings = nlohmann::json::parse(ReadCacheIndex(cache_dir).settings);
   std::map<std::string, Recording> recordings;
@@ -93,6 +93,13 @@ nlohmann::json WriteOverlays(const AffordanceHeads& heads, const CachedSet& data
     const cv::Point pred(static_cast<int>((best % 64 + 0.5) * cell), static_cast<int>((best / 64 + 0.5) * cell));
     const cv::Point truth(static_cast<int>(t[kU] * kShow), static_cast<int>(t[kV] * kShow));
     cv::circle(big, truth, 9, cv::Scalar(60, 220, 60), 2, cv::LINE_AA);
+    // The readout's K peaks as yellow rings, the radius growing with the peak's strength.
+    const Tensor readout = TopKReadout(out.heatmap, peaks, kReadoutWindow, kReadoutNms).value();
+    for (int j = 0; j < peaks; ++j) {
+      const float* q = readout.data() + 3 * j;
+      const cv::Point at(static_cast<int>(q[0] * kShow), static_cast<int>(q[1] * kShow));
+      cv::circle(big, at, 5 + static_cast<int>(20 * std::min(1.0f, q[2])), cv::Scalar(40, 230, 255), 1, cv::LINE_AA);
+    }
     cv::drawMarker(big, pred, cv::Scalar(40, 40, 255), cv::MARKER_CROSS, 18, 2, cv::LINE_AA);
     char text[160];
     if (t[kSubgoalValid] > 0) {
@@ -103,7 +110,7 @@ nlohmann::json WriteOverlays(const AffordanceHeads& heads, const CachedSet& data
       cv::putText(big, text, cv::Point(6, kShow - 10), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1,
                   cv::LINE_AA);
     }
-    std::snprintf(text, sizeof(text), "green: label  red: prediction  (%s)", prefix.c_str());
+    std::snprintf(text, sizeof(text), "green: label  red: arg-max  yellow: %d peaks  (%s)", peaks, prefix.c_str());
     cv::putText(big, text, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
     const std::string path = (fs::path(dir) / (prefix + "_" + std::to_string(k) + ".png")).string();
     media::WriteImage(path, big);

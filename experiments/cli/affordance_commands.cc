@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <numeric>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -23,7 +25,6 @@ namespace {
 
 namespace fs = std::filesystem;
 // The readout's window and suppression radii, in cells of the 64×64 heatmap.
-constexpr int kReadoutWindow = 2, kReadoutNms = 4;
 
 // --backbone SPEC, with the --onnx-* options handed to the onnx kind only.
 std::unique_ptr<Backbone> BackboneOption(const po::variables_map& vm) {
@@ -135,14 +136,23 @@ nlohmann::json MetricsJson(const affordance::AffordanceMetrics& m) {
           {"centre_pck2", m.centre_pck2},
           {"centre_pck4", m.centre_pck4},
           {"centre_pck8", m.centre_pck8},
+          {"k", m.k},
+          {"topk_pck2", m.topk_pck2},
+          {"topk_pck4", m.topk_pck4},
+          {"topk_pck8", m.topk_pck8},
+          {"strongest_is_nearest", m.strongest_is_nearest},
           {"subgoal_rows", m.subgoals},
           {"position_error_m", m.position_error_m},
           {"rotation_error_deg", m.rotation_error_deg}};
 }
 
 void PrintRow(const std::string& name, const affordance::AffordanceMetrics& m, bool subgoal) {
-  std::printf("  %-22s %6.1f %6.1f %6.1f", name.c_str(), 100 * m.pck2, 100 * m.pck4, 100 * m.pck8);
-  if (subgoal && m.subgoals) std::printf("   %7.1f mm %6.1f°", 1000 * m.position_error_m, m.rotation_error_deg);
+  std::printf("  %-22s %8.1f %5.1f %5.1f |", name.c_str(), 100 * m.pck2, 100 * m.pck4, 100 * m.pck8);
+  if (subgoal) {  // the baselines have one point, not K peaks
+    std::printf(" %8.1f %5.1f %5.1f | %8.1f%% |", 100 * m.topk_pck2, 100 * m.topk_pck4, 100 * m.topk_pck8,
+                100 * m.strongest_is_nearest);
+    if (m.subgoals) std::printf(" %6.1f mm %5.1f°", 1000 * m.position_error_m, m.rotation_error_deg);
+  }
   std::printf("\n");
 }
 
@@ -155,49 +165,89 @@ void RequireCacheKind(const std::string& dir, const std::string& kind, const cha
                          ", expected one of '", kind, "' (g2p features ", kind == "gameplay" ? "--labels" : "--demos", ")"));
 }
 
+// One domain's rows scored by the trained and the random-init heads, with the trained heads'
+// bootstrap interval over episodes.
+struct DomainScores {
+  std::string name;
+  int64_t episodes = 0;
+  affordance::AffordanceMetrics trained, random;
+  affordance::MetricsInterval interval;
+};
+
+DomainScores ScoreDomain(const std::string& name, const affordance::AffordanceHeads& trained,
+                         const affordance::AffordanceHeads& random, const affordance::CachedSet& set,
+                         const std::vector<int64_t>& rows, int k) {
+  DomainScores d;
+  d.name = name;
+  const std::vector<affordance::RowScore> scores = affordance::ScoreRows(trained, set.features, set.targets, rows, k);
+  std::set<int64_t> episodes;
+  for (const affordance::RowScore& s : scores) episodes.insert(s.episode);
+  d.episodes = static_cast<int64_t>(episodes.size());
+  d.trained = affordance::Summarise(scores, k);
+  d.random = affordance::Evaluate(random, set.features, set.targets, rows, k);
+  d.interval = affordance::BootstrapOverEpisodes(scores, k);
+  return d;
+}
+
+nlohmann::json DomainJson(const DomainScores& d) {
+  nlohmann::json pre = MetricsJson(d.trained);
+  pre["interval95"] = {{"lo", MetricsJson(d.interval.lo)}, {"hi", MetricsJson(d.interval.hi)}};
+  return {{"pretrained", pre}, {"random_init", MetricsJson(d.random)}, {"episodes", d.episodes}};
+}
+
+void PrintDomain(const DomainScores& d) {
+  std::printf("%s (%lld rows, %lld episodes)\n", d.name.c_str(), static_cast<long long>(d.trained.contacts),
+              static_cast<long long>(d.episodes));
+  PrintRow("pre-trained", d.trained, true);
+  std::printf("    95%% over episodes     @8 [%.1f, %.1f]   top-%d @8 [%.1f, %.1f]", 100 * d.interval.lo.pck8,
+              100 * d.interval.hi.pck8, d.trained.k, 100 * d.interval.lo.topk_pck8, 100 * d.interval.hi.topk_pck8);
+  if (d.trained.subgoals)
+    std::printf("   sub-goal [%.1f, %.1f] mm", 1000 * d.interval.lo.position_error_m, 1000 * d.interval.hi.position_error_m);
+  std::printf("\n");
+  PrintRow("random init", d.random, true);
+  PrintRow("image centre", affordance::CentreBaseline(d.trained), false);
+}
+
 int RunAffordanceEval(const po::variables_map& vm) {
   const std::string ckpt = vm["checkpoint"].as<std::string>();
   RequireCacheKind(Required<std::string>(vm, "features", "for affordance eval"), "gameplay", "--features");
-  if (vm.count("target")) RequireCacheKind(vm["target"].as<std::string>(), "demos", "--target");
+  const std::vector<std::string> targets =
+      vm.count("target") ? vm["target"].as<std::vector<std::string>>() : std::vector<std::string>{};
+  for (const std::string& t : targets) RequireCacheKind(t, "demos", "--target");
+  RefuseRepeatedInputs(targets);
+  const int k = vm["k"].as<int>();
+  if (k < 1 || k > 64 * 64) throw UsageError("--k must be in [1, 4096] (the heatmap's cells), got " + std::to_string(k));
   const affordance::CachedSet game = affordance::LoadCache(vm["features"].as<std::string>());
   std::vector<int64_t> train, val;
   affordance::SplitByEpisode(game, affordance::PretrainOptions{}.val_fraction, &train, &val);
   Rng init(vm["seed"].as<uint64_t>(), 1);
   affordance::AffordanceHeads trained(game.features.size(1), init), random(game.features.size(1), init);
   affordance::LoadHeads(trained, ckpt);
+  std::vector<DomainScores> domains = {ScoreDomain("held-out game episodes", trained, random, game, val, k)};
   nlohmann::json j;
-  const auto game_trained = affordance::Evaluate(trained, game.features, game.targets, val);
-  const auto game_random = affordance::Evaluate(random, game.features, game.targets, val);
-  j["game_validation"] = {{"pretrained", MetricsJson(game_trained)}, {"random_init", MetricsJson(game_random)}};
-  affordance::CachedSet target;
-  std::vector<int64_t> all_target;
-  affordance::AffordanceMetrics target_trained, target_random;
-  if (vm.count("target")) {
-    target = affordance::LoadCache(vm["target"].as<std::string>());
-    for (int64_t i = 0; i < target.targets.size(0); ++i) all_target.push_back(i);
-    target_trained = affordance::Evaluate(trained, target.features, target.targets, all_target);
-    target_random = affordance::Evaluate(random, target.features, target.targets, all_target);
-    j["task_replicas"] = {{"pretrained", MetricsJson(target_trained)}, {"random_init", MetricsJson(target_random)}};
+  j["game_validation"] = DomainJson(domains[0]);
+  for (const std::string& t : targets) {
+    const affordance::CachedSet target = affordance::LoadCache(t);
+    std::vector<int64_t> all(static_cast<size_t>(target.targets.size(0)));
+    std::iota(all.begin(), all.end(), 0);
+    const std::string name = fs::path(t).lexically_normal().filename().string();
+    domains.push_back(ScoreDomain("task replicas: " + name, trained, random, target, all, k));
+    j["task_replicas"][name] = DomainJson(domains.back());
   }
   if (vm.count("viz")) {
     const std::string dir = vm["viz"].as<std::string>();
-    j["overlays"] = affordance::WriteOverlays(trained, game, val, vm["features"].as<std::string>(), dir, "game", 12);
+    j["overlays"] = affordance::WriteOverlays(trained, game, val, vm["features"].as<std::string>(), dir, "game", 12, k);
   }
   if (vm.count("json")) {
     std::cout << j.dump(2) << "\n";
     return 0;
   }
-  std::printf("contact PCK (%% of rows within 2/4/8 cells of 64)   PCK@2  PCK@4  PCK@8   sub-goal error\n");
-  std::printf("held-out game episodes (%lld rows)\n", static_cast<long long>(game_trained.contacts));
-  PrintRow("pre-trained", game_trained, true);
-  PrintRow("random init", game_random, true);
-  PrintRow("image centre", affordance::CentreBaseline(game_trained), false);
-  if (vm.count("target")) {
-    std::printf("task-replica demo frames (%lld rows)\n", static_cast<long long>(target_trained.contacts));
-    PrintRow("pre-trained", target_trained, false);
-    PrintRow("random init", target_random, false);
-    PrintRow("image centre", affordance::CentreBaseline(target_trained), false);
-  }
+  std::printf("contact PCK (%% of rows within 2/4/8 cells of 64): top-1 = the heatmap's arg-max, top-%d = the nearest\n"
+              "of the readout's %d peaks; strongest = how often the nearest peak is the strongest (of rows with a\n"
+              "peak within 8 cells)\n",
+              k, k);
+  std::printf("%-26s top-1 @2    @4    @8 | top-%d @2    @4    @8 | strongest | sub-goal error\n", "", k);
+  for (const DomainScores& d : domains) PrintDomain(d);
   if (j.contains("overlays")) std::printf("overlays: %s\n", j["overlays"].dump().c_str());
   return 0;
 }
@@ -223,7 +273,7 @@ int RunAffordancePredict(const po::variables_map& vm) {
   fs::create_directories(dir);
   SaveNpy((fs::path(dir) / "heatmap.npy").string(), out.heatmap.value());
   SaveNpy((fs::path(dir) / "subgoal.npy").string(), out.subgoal.value());
-  SaveNpy((fs::path(dir) / "peaks.npy").string(), TopKReadout(out.heatmap, k, kReadoutWindow, kReadoutNms).value());
+  SaveNpy((fs::path(dir) / "peaks.npy").string(), TopKReadout(out.heatmap, k, affordance::kReadoutWindow, affordance::kReadoutNms).value());
   std::printf("wrote %s/heatmap.npy (%lld, 64, 64), subgoal.npy (%lld, 9) and peaks.npy (%lld, %d, 3: u, v, s)\n",
               dir.c_str(), static_cast<long long>(features.size(0)), static_cast<long long>(features.size(0)),
               static_cast<long long>(features.size(0)), k);
@@ -283,11 +333,12 @@ std::vector<Command> AffordanceCommands() {
          d.add_options()("action", po::value<std::string>(), "eval or predict")(
              "checkpoint", po::value<std::string>()->required(), "heads checkpoint (.safetensors)")(
              "features", po::value<std::string>(), "gameplay feature cache (eval: its validation episodes)")(
-             "target", po::value<std::string>(), "task-replica feature cache (g2p features --demos)")(
+             "target", po::value<std::vector<std::string>>()->multitoken(),
+             "eval: task-replica feature caches (g2p features --demos), each reported under its folder's name")(
              "features-npy", po::value<std::string>(), "predict: features [N, C, 16, 16] as .npy")(
              "out", po::value<std::string>(), "predict: folder for heatmap.npy and subgoal.npy")(
              "viz", po::value<std::string>(), "eval: write overlay pictures here")(
-             "k", po::value<int>()->default_value(3), "predict: readout peaks per heatmap (K = 1 is an ablation)")(
+             "k", po::value<int>()->default_value(3), "readout peaks per heatmap (eval: top-K PCK; K = 1 is an ablation)")(
              "seed", po::value<uint64_t>()->default_value(0), "seed of the random-init comparison")("json",
                                                                                                     "print JSON");
          p.add("action", 1);

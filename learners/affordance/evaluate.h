@@ -1,6 +1,9 @@
-// Scoring the affordance heads on cached features: contact PCK at 2/4/8 cells of the 64×64 grid
-// (the heatmap's arg-max cell centre against the labelled contact), sub-goal position error and
-// geodesic rotation error, and the "predict the image centre" baseline on the same rows.
+// Scoring the affordance heads on cached features, as the prior is used: contact PCK at 2/4/8
+// cells of the 64×64 grid for the heatmap's arg-max (top-1) and for the nearest of the readout's K
+// peaks (top-K: what a policy given K peaks can pick from), whether the peaks' strengths rank the
+// right peak first, sub-goal position and geodesic rotation errors, the image-centre baseline on
+// the same rows, and percentile-bootstrap intervals over episodes (rows of one episode are not
+// independent draws).
 #pragma once
 
 #include <vector>
@@ -9,10 +12,26 @@
 
 namespace g2p::affordance {
 
+// The readout's defaults (injection.h's ReadoutConfig): K peaks, ±2-cell windows, 4-cell suppression.
+inline constexpr int kReadoutPeaks = 3, kReadoutWindow = 2, kReadoutNms = 4;
+
+// One row's scores; distances in cells of the 64 grid.
+struct RowScore {
+  int64_t episode = 0;
+  bool contact = false, subgoal = false;
+  double top1 = 0, topk = 0, centre = 0;  // arg-max cell, nearest readout peak, image centre
+  int nearest_rank = 0;                   // peaks stronger than the nearest one (0: it is the strongest)
+  double position_m = 0, rotation_deg = 0;
+};
+
 struct AffordanceMetrics {
   int64_t contacts = 0, subgoals = 0;
-  double pck2 = 0, pck4 = 0, pck8 = 0;  // fractions of contact rows
+  int k = kReadoutPeaks;
+  double pck2 = 0, pck4 = 0, pck8 = 0;  // fractions of contact rows, top-1
+  double topk_pck2 = 0, topk_pck4 = 0, topk_pck8 = 0;
   double centre_pck2 = 0, centre_pck4 = 0, centre_pck8 = 0;
+  // Of the rows where a peak lies within 8 cells, the fraction where the nearest is the strongest.
+  double strongest_is_nearest = 0;
   double position_error_m = 0, rotation_error_deg = 0;  // means over sub-goal rows
 };
 
@@ -20,8 +39,18 @@ struct AffordanceMetrics {
 AffordanceMetrics CentreBaseline(const AffordanceMetrics& m);
 
 // rows: indices into features [N, C, 16, 16] / targets [N, 16] (feature_cache.h columns).
+std::vector<RowScore> ScoreRows(const AffordanceHeads& heads, const Tensor& features, const Tensor& targets,
+                                const std::vector<int64_t>& rows, int k = kReadoutPeaks);
+AffordanceMetrics Summarise(const std::vector<RowScore>& rows, int k = kReadoutPeaks);
 AffordanceMetrics Evaluate(const AffordanceHeads& heads, const Tensor& features, const Tensor& targets,
-                           const std::vector<int64_t>& rows);
+                           const std::vector<int64_t>& rows, int k = kReadoutPeaks);
+
+// 95 % percentile-bootstrap intervals of the summary, episodes resampled with replacement.
+struct MetricsInterval {
+  AffordanceMetrics lo, hi;
+};
+MetricsInterval BootstrapOverEpisodes(const std::vector<RowScore>& rows, int k, int resamples = 1000,
+                                      uint64_t seed = 0);
 
 // The rows' features and targets as a batch, the targets as the loss wants them.
 HeadsTargets GatherTargets(const Tensor& targets, const std::vector<int64_t>& rows, double sigma_cells);
