@@ -199,11 +199,15 @@ void PrintDomain(const DomainScores& d) {
   std::printf("%s (%lld rows, %lld episodes)\n", d.name.c_str(), static_cast<long long>(d.trained.contacts),
               static_cast<long long>(d.episodes));
   PrintRow("pre-trained", d.trained, true);
-  std::printf("    95%% over episodes     @8 [%.1f, %.1f]   top-%d @8 [%.1f, %.1f]", 100 * d.interval.lo.pck8,
-              100 * d.interval.hi.pck8, d.trained.k, 100 * d.interval.lo.topk_pck8, 100 * d.interval.hi.topk_pck8);
-  if (d.trained.subgoals)
-    std::printf("   sub-goal [%.1f, %.1f] mm", 1000 * d.interval.lo.position_error_m, 1000 * d.interval.hi.position_error_m);
-  std::printf("\n");
+  if (d.episodes < 2) {
+    std::printf("    95%% over episodes: one episode, no interval\n");
+  } else {
+    std::printf("    95%% over episodes     @8 [%.1f, %.1f]   top-%d @8 [%.1f, %.1f]", 100 * d.interval.lo.pck8,
+                100 * d.interval.hi.pck8, d.trained.k, 100 * d.interval.lo.topk_pck8, 100 * d.interval.hi.topk_pck8);
+    if (d.trained.subgoals)
+      std::printf("   sub-goal [%.1f, %.1f] mm", 1000 * d.interval.lo.position_error_m, 1000 * d.interval.hi.position_error_m);
+    std::printf("\n");
+  }
   PrintRow("random init", d.random, true);
   PrintRow("image centre", affordance::CentreBaseline(d.trained), false);
 }
