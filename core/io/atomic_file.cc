@@ -10,6 +10,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <set>
 
 #include "core/util/check.h"
 
@@ -18,21 +20,32 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A writer killed between write and rename leaves PATH.tmp.PID behind; once that PID is gone the
-// file is garbage (its owner can never finish it), so the next writer of PATH removes it. A live
-// PID's temp is left alone: another process may be writing it.
+// A writer killed between write and rename leaves NAME.tmp.PID behind; once that PID is gone the
+// file is garbage (its owner can never finish it). The first atomic write of a process into a
+// folder removes every such temporary there; a live PID's is left alone (another process may be
+// writing it). Later writes into the same folder skip the listing, so writing n files into a
+// folder costs one listing, not n (a feature cache of thousands of shards, say).
 void RemoveStaleTemps(const std::string& path) {
   const fs::path p(path);
-  const std::string prefix = p.filename().string() + ".tmp.";
-  std::error_code ec;
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  static std::mutex mutex;
+  static std::set<std::string> cleaned;
+  {
+    std::error_code ec;
+    const fs::path key = fs::weakly_canonical(dir, ec);
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (!cleaned.insert(ec ? dir.string() : key.string()).second) return;
+  }
+  std::error_code ec;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
-    if (name.rfind(prefix, 0) != 0) continue;
-    const std::string pid = name.substr(prefix.size());
+    const size_t at = name.rfind(".tmp.");
+    if (at == std::string::npos) continue;
+    const std::string pid = name.substr(at + 5);
     if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
     const long n = std::strtol(pid.c_str(), nullptr, 10);
-    if (n != ::getpid() && ::kill(static_cast<pid_t>(n), 0) != 0 && errno == ESRCH) fs::remove(it->path(), ec);
+    std::error_code ignore;
+    if (n != ::getpid() && ::kill(static_cast<pid_t>(n), 0) != 0 && errno == ESRCH) fs::remove(it->path(), ignore);
   }
 }
 

@@ -1,10 +1,13 @@
 // safetensors: byte-level format, round trips (F32, F16), and refusal of malformed files.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "core/io/atomic_file.h"
 #include "core/io/half.h"
@@ -133,6 +136,20 @@ TEST_F(Safetensors, FailedWriteLeavesThePreviousFileIntact) {
                Error);
   EXPECT_EQ(LoadSafetensors(p).tensors.at("w").ToVector(), std::vector<float>({1.0f, 1.0f}));
   for (const auto& e : fs::directory_iterator(dir_)) EXPECT_EQ(e.path().filename(), "keep.safetensors");
+}
+
+TEST_F(Safetensors, ADeadWritersTemporariesGoAtTheFirstWriteIntoTheirFolder) {
+  const pid_t child = ::fork();  // a PID that is certainly no longer running
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);
+  const std::string dead = std::to_string(child), live = std::to_string(::getppid());
+  for (const std::string name : {"a.npy.tmp." + dead, "b.json.tmp." + dead, "c.npy.tmp." + live, std::string("d.tmp.notapid")})
+    std::ofstream(Path(name)) << "partial";
+  SaveSafetensors(Path("e.safetensors"), {{"w", Tensor::Full({2}, 1.0f)}});
+  std::set<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir_)) left.insert(e.path().filename().string());
+  // Any dead writer's temp in the folder is garbage; a live process's and other names stay.
+  EXPECT_EQ(left, (std::set<std::string>{"c.npy.tmp." + live, "d.tmp.notapid", "e.safetensors"}));
 }
 
 TEST(Half, ExhaustiveRoundTripAndKnownValues) {
