@@ -120,8 +120,13 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
                                    {"sources",
                                     {{"labels", fs::absolute(o.labels).string()},
                                      {"recordings_dir", fs::absolute(rec_dir).string()}}}};
-  CacheIndex index = OpenCache(o.out, backbone, o.storage, settings);
+  nlohmann::json with_hands = settings;  // older caches, made with the defaults, keep their identity
+  if (!o.plain_hands) with_hands["identity"]["plain_hands"] = false;
+  if (o.dr_hide_hands > 0) with_hands["identity"]["dr_hide_hands"] = o.dr_hide_hands;
+  CacheIndex index = OpenCache(o.out, backbone, o.storage, with_hands);
   const auto* precomputed = dynamic_cast<const PrecomputedBackbone*>(&backbone);
+  if (precomputed && (!o.plain_hands || o.dr_hide_hands > 0))
+    G2P_FAIL(precomputed->path(), ": precomputed features cannot hide the hands (they are not rendered here)");
   if (precomputed && o.variants > 0)
     G2P_FAIL(precomputed->path(), ": precomputed features have no DR variants (use --dr 0)");
   int64_t next_row = 0;  // precomputed: the first row of this recording's frames
@@ -170,7 +175,10 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
             // Each (recording, frame, variant) draws from its own stream: any thread order, same cache.
             Rng rng(o.seed, (static_cast<uint64_t>(rec) << 40) ^ (static_cast<uint64_t>(f.frame) << 8) ^ variant);
             const render::Lighting light = variant == 0 ? render::Lighting{} : RandomLighting(rng);
-            raster.Render(replay->Scene(f.frame), replay->Camera(f.frame, kRender, kRender), light, frame,
+            // Its own stream, drawn only when asked, so caches without the switch are unchanged.
+            const bool hands = variant == 0 ? o.plain_hands
+                                            : !(o.dr_hide_hands > 0 && rng.Fork(0x68616e64).Bernoulli(o.dr_hide_hands));
+            raster.Render(replay->Scene(f.frame, hands), replay->Camera(f.frame, kRender, kRender), light, frame,
                           {0.6f, 0.7f, 0.8f});
             if (variant > 0) {
               RandomBackground(frame, walls, rng);

@@ -22,6 +22,12 @@ struct GameFeatureOptions {
   int stride = 2;    // every stride-th labelled frame
   uint64_t seed = 0;
   StorageType storage = StorageType::kF32;
+  // The embodiment gap: game frames show human hands, robot frames a gripper. `plain_hands =
+  // false` renders the plain frames without the hands (to measure how much the heads rely on
+  // them); `dr_hide_hands` hides them in that fraction of the domain-randomised variants (an
+  // augmentation beyond the paper). Recorded in the cache's identity when not the defaults.
+  bool plain_hands = true;
+  double dr_hide_hands = 0;
 };
 
 // progress(done, total) after each shard. Returns the number of samples in the cache.

@@ -79,7 +79,13 @@ int RunFeatures(const po::variables_map& vm) {
     o.stride = vm["stride"].as<int>();
     o.seed = vm["seed"].as<uint64_t>();
     o.storage = storage;
+    const std::string hands = vm["hands"].as<std::string>();
+    if (hands != "drawn" && hands != "hidden") throw UsageError("--hands must be drawn or hidden, got '" + hands + "'");
+    o.plain_hands = hands == "drawn";
+    o.dr_hide_hands = vm["dr-hide-hands"].as<double>();
     if (o.variants < 0 || o.stride < 1) throw UsageError("--dr must be ≥ 0 and --stride ≥ 1");
+    if (!(o.dr_hide_hands >= 0 && o.dr_hide_hands <= 1))
+      throw UsageError("--dr-hide-hands must be a fraction in [0, 1], got " + std::to_string(o.dr_hide_hands));
     n = affordance::BuildGameFeatures(*backbone, o, [](int done, int total) {
       ShowProgress(Str("features: ", done, "/", total, " recording × variant shards"));
     });
@@ -310,6 +316,10 @@ std::vector<Command> AffordanceCommands() {
              "dr", po::value<int>()->default_value(0), "domain-randomised variants per frame")(
              "stride", po::value<int>()->default_value(2), "every stride-th labelled frame")(
              "seed", po::value<uint64_t>()->default_value(0), "domain-randomisation seed")(
+             "hands", po::value<std::string>()->default_value("drawn"),
+             "gameplay: drawn or hidden in the plain frames (hidden measures how much the heads rely on them)")(
+             "dr-hide-hands", po::value<double>()->default_value(0.0),
+             "gameplay: fraction of the DR variants rendered without the hands (embodiment augmentation)")(
              "fp16", "store features as float16")("onnx-size", po::value<int>()->default_value(224),
                                                   "onnx: square input side")(
              "onnx-mean",

@@ -36,6 +36,28 @@ mkdir -p "$tmp/moved" && cp "$tmp/rec/labels.h5" "$tmp/moved/"
   && "$g2p" features --labels "$tmp/moved/labels.h5" --recordings "$tmp/rec" --out "$tmp/feat_moved" --stride 8 >/dev/null 2>&1 \
   && ok "labels away from their recordings: the error says which and where; --recordings finds them" \
   || { bad "moved labels"; cat "$tmp/err.txt"; }
+# The embodiment switch: plain frames without the hands are other features of the same rows, and
+# the cache's identity says so (resuming it with the hands drawn is refused).
+"$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat_plain" --stride 4 >/dev/null 2>&1
+"$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat_nohands" --stride 4 --hands hidden >/dev/null 2>&1
+/usr/bin/python3 -c '
+import json, sys, numpy as np
+a, b = sys.argv[1], sys.argv[2]
+ia, ib = json.load(open(a + "/index.json")), json.load(open(b + "/index.json"))
+assert ib["settings"]["identity"]["plain_hands"] is False
+fa = np.concatenate([np.load(a + "/" + s["features"]) for s in ia["shards"]])
+fb = np.concatenate([np.load(b + "/" + s["features"]) for s in ib["shards"]])
+ta = np.concatenate([np.load(a + "/" + s["targets"]) for s in ia["shards"]])
+tb = np.concatenate([np.load(b + "/" + s["targets"]) for s in ib["shards"]])
+assert fa.shape == fb.shape and np.array_equal(ta, tb) and not np.array_equal(fa, fb)
+' "$tmp/feat_plain" "$tmp/feat_nohands" 2>"$tmp/err.txt" \
+  && ok "--hands hidden: the same rows, other features, recorded in the identity" || { bad "--hands hidden"; cat "$tmp/err.txt"; }
+"$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat_nohands" --stride 4 >"$tmp/err.txt" 2>&1
+[[ $? -ne 0 ]] && grep -q "other settings" "$tmp/err.txt" && ok "a hands-hidden cache resumed with the hands drawn is refused" \
+  || { bad "hands identity"; cat "$tmp/err.txt"; }
+"$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat_x" --dr 1 --dr-hide-hands 1.5 >"$tmp/err.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q "dr-hide-hands must be a fraction" "$tmp/err.txt" && ok "--dr-hide-hands beyond 1 is a usage error" \
+  || { bad "dr-hide-hands range"; cat "$tmp/err.txt"; }
 # Features computed elsewhere: the embedded cache's rows written as one .npy come back identical.
 "$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat_plain" --stride 4 >/dev/null 2>&1
 /usr/bin/python3 -c '
