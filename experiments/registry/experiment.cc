@@ -71,6 +71,9 @@ struct Fields {
     s.Add("pretrain.minutes", &play.minutes, "minutes of play per player");
     s.Add("pretrain.stride", &play.stride, "every stride-th labelled frame becomes a training sample");
     s.Add("pretrain.dr", &play.dr, "domain-randomised copies per frame, besides the plain one");
+    s.Add("pretrain.dr_hide_hands", &play.dr_hide_hands,
+          "fraction of the domain-randomised copies rendered without the hands (an embodiment augmentation "
+          "beyond the paper; 0: off)");
     for (const auto& k : pretrain_schema.keys()) {
       ConfigSchema::Key copy = k;
       copy.name = "pretrain." + k.name;
@@ -348,6 +351,8 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
   e.eval_seed = f.eval_seed;
   e.table = f.table;
   e.play = f.play;
+  if (!(f.play.dr_hide_hands >= 0 && f.play.dr_hide_hands <= 1))
+    G2P_FAIL(Final(settings, "pretrain.dr_hide_hands", "").where, ": pretrain.dr_hide_hands must be a fraction in [0, 1]");
   e.play.seed = f.pretrain.seed;
   e.pretrain_canonical = f.pretrain_schema.Canonical();
   e.demos_num = f.demos_num > 0 ? f.demos_num : *std::max_element(e.demos.begin(), e.demos.end());

@@ -38,6 +38,7 @@ struct PlayFeatureSettings {
   int players = 4;
   double minutes = 3;
   int stride = 3, dr = 1;
+  double dr_hide_hands = 0;  // fraction of DR variants drawn without the hands (embodiment augmentation)
   uint64_t seed = 0;
 };
 

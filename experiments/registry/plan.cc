@@ -145,7 +145,8 @@ class Builder {
     const int features =
         Add({"features",
              Str("features stride ", p.stride, " dr ", p.dr),
-             Str("features\nextract=", HashOf(extract), "\nstride=", p.stride, "\ndr=", p.dr, "\nseed=", p.seed),
+             Str("features\nextract=", HashOf(extract), "\nstride=", p.stride, "\ndr=", p.dr, "\nseed=", p.seed,
+                 p.dr_hide_hands > 0 ? Str("\ndr_hide_hands=", p.dr_hide_hands) : std::string()),  // off: hashes as before
              "",
              {extract, play},
              p.players * p.minutes * (1 + p.dr) / p.stride,
@@ -157,6 +158,7 @@ class Builder {
                o.out = c.dir + "/cache";
                o.stride = p.stride;
                o.variants = p.dr;
+               o.dr_hide_hands = p.dr_hide_hands;
                o.seed = p.seed;
                return nlohmann::json{{"samples", affordance::BuildGameFeatures(*MakeEmbeddedBackbone(), o)}};
              }});
