@@ -176,9 +176,11 @@ int RunReproduce(const po::variables_map& vm) {
          {"game_pck8", r.game.pck8},
          {"tasks_pck2", r.tasks.pck2},
          {"tasks_pck8", r.tasks.pck8}};
-    if (r.name != "image centre")  // a baseline of contacts only
-      j["subgoal_position_error_m"] = r.game.position_error_m,
+    if (r.name != "image centre") {  // a baseline of one point, no peaks and no sub-goal
+      j["k"] = r.tasks.k, j["game_topk_pck8"] = r.game.topk_pck8, j["tasks_topk_pck8"] = r.tasks.topk_pck8;
+      j["subgoal_position_error_m"] = r.game.position_error_m;
       j["subgoal_rotation_error_deg"] = r.game.rotation_error_deg;
+    }
   }
   results["pretrain_samples_per_s"] = {{"dr", with_dr.samples_per_s}, {"plain", without_dr.samples_per_s}};
   results["overlays"] = {{"game", game_pics}, {"tasks", task_pics}};
