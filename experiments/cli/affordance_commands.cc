@@ -176,7 +176,7 @@ void RequireCacheKind(const std::string& dir, const std::string& kind, const cha
 struct DomainScores {
   std::string name;
   int64_t episodes = 0;
-  affordance::AffordanceMetrics trained, random;
+  affordance::AffordanceMetrics trained, random, mean_subgoal;
   affordance::MetricsInterval interval;
 };
 
@@ -198,7 +198,11 @@ DomainScores ScoreDomain(const std::string& name, const affordance::AffordanceHe
 nlohmann::json DomainJson(const DomainScores& d) {
   nlohmann::json pre = MetricsJson(d.trained);
   pre["interval95"] = {{"lo", MetricsJson(d.interval.lo)}, {"hi", MetricsJson(d.interval.hi)}};
-  return {{"pretrained", pre}, {"random_init", MetricsJson(d.random)}, {"episodes", d.episodes}};
+  nlohmann::json j = {{"pretrained", pre}, {"random_init", MetricsJson(d.random)}, {"episodes", d.episodes}};
+  if (d.mean_subgoal.subgoals)
+    j["mean_subgoal"] = {{"position_error_m", d.mean_subgoal.position_error_m},
+                         {"rotation_error_deg", d.mean_subgoal.rotation_error_deg}};
+  return j;
 }
 
 void PrintDomain(const DomainScores& d) {
@@ -216,6 +220,9 @@ void PrintDomain(const DomainScores& d) {
   }
   PrintRow("random init", d.random, true);
   PrintRow("image centre", affordance::CentreBaseline(d.trained), false);
+  if (d.mean_subgoal.subgoals)
+    std::printf("  %-22s %57s %6.1f mm %5.1f°\n", "training-mean sub-goal", "", 1000 * d.mean_subgoal.position_error_m,
+                d.mean_subgoal.rotation_error_deg);
 }
 
 int RunAffordanceEval(const po::variables_map& vm) {
@@ -234,6 +241,7 @@ int RunAffordanceEval(const po::variables_map& vm) {
   affordance::AffordanceHeads trained(game.features.size(1), init), random(game.features.size(1), init);
   affordance::LoadHeads(trained, ckpt);
   std::vector<DomainScores> domains = {ScoreDomain("held-out game episodes", trained, random, game, val, k)};
+  domains[0].mean_subgoal = affordance::MeanSubgoalBaseline(game.targets, train, val);
   nlohmann::json j;
   j["game_validation"] = DomainJson(domains[0]);
   for (const std::string& t : targets) {

@@ -2,6 +2,7 @@
 #include "learners/affordance/evaluate.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 
@@ -41,6 +42,33 @@ AffordanceMetrics CentreBaseline(const AffordanceMetrics& m) {
   c.pck4 = c.centre_pck4 = m.centre_pck4;
   c.pck8 = c.centre_pck8 = m.centre_pck8;
   return c;
+}
+
+AffordanceMetrics MeanSubgoalBaseline(const Tensor& targets, const std::vector<int64_t>& train,
+                                      const std::vector<int64_t>& rows) {
+  std::array<double, 9> mean{};
+  int64_t n = 0;
+  for (int64_t i : train) {
+    const float* r = targets.data() + i * kTargetColumns;
+    if (r[kSubgoalValid] <= 0) continue;
+    for (int j = 0; j < 9; ++j) mean[j] += r[kSubgoal + j];
+    ++n;
+  }
+  AffordanceMetrics m;
+  if (n == 0) return m;
+  for (double& v : mean) v /= n;
+  Tensor a = Tensor::Empty({1, 6}), b = Tensor::Empty({1, 6});
+  for (int j = 0; j < 6; ++j) a.data()[j] = static_cast<float>(mean[3 + j]);
+  for (int64_t i : rows) {
+    const float* r = targets.data() + i * kTargetColumns;
+    if (r[kSubgoalValid] <= 0) continue;
+    m.position_error_m += std::hypot(mean[0] - r[kSubgoal], mean[1] - r[kSubgoal + 1], mean[2] - r[kSubgoal + 2]);
+    std::copy(r + kSubgoal + 3, r + kSubgoal + 9, b.data());
+    m.rotation_error_deg += GeodesicDistance6d(Var(a), Var(b), 0.0).value().data()[0] * 180.0 / M_PI;
+    ++m.subgoals;
+  }
+  if (m.subgoals) m.position_error_m /= m.subgoals, m.rotation_error_deg /= m.subgoals;
+  return m;
 }
 
 std::vector<RowScore> ScoreRows(const AffordanceHeads& heads, const Tensor& features, const Tensor& targets,

@@ -38,6 +38,12 @@ struct AffordanceMetrics {
 // The image-centre baseline's contact PCK in the pck fields (for printing it as a row); no sub-goal.
 AffordanceMetrics CentreBaseline(const AffordanceMetrics& m);
 
+// The constant sub-goal: the mean of the `train` rows' sub-goals (the 6-D rotation averaged, then
+// orthonormalised by the distance), scored on `rows`. A head below it has learned more than the
+// average displacement; one at it has learned the average only. No contact fields.
+AffordanceMetrics MeanSubgoalBaseline(const Tensor& targets, const std::vector<int64_t>& train,
+                                      const std::vector<int64_t>& rows);
+
 // rows: indices into features [N, C, 16, 16] / targets [N, 16] (feature_cache.h columns).
 std::vector<RowScore> ScoreRows(const AffordanceHeads& heads, const Tensor& features, const Tensor& targets,
                                 const std::vector<int64_t>& rows, int k = kReadoutPeaks);

@@ -81,6 +81,28 @@ TEST(AffordanceEval, RowScoresAgreeWithTheArgMaxAndTheReadout) {
   }
 }
 
+TEST(AffordanceEval, TheMeanSubgoalBaselinePredictsTheTrainingMean) {
+  // Train rows displace by (0.1, 0, 0) and (0.3, 0, 0), identity rotation; a row without a
+  // sub-goal is ignored. Scored on (0.2, 0.1, 0) with a 90° turn about z: 0.1 m and 90°.
+  Tensor targets = Tensor::Zeros({4, kTargetColumns});
+  auto set = [&](int i, float dx, float dy, bool valid, bool turned) {
+    float* t = targets.data() + i * kTargetColumns;
+    t[kSubgoal] = dx, t[kSubgoal + 1] = dy, t[kSubgoalValid] = valid ? 1.0f : 0.0f;
+    // ρ: R's first two columns stacked; identity = (1,0,0, 0,1,0), a 90° turn about z = (0,1,0, -1,0,0).
+    const float identity[6] = {1, 0, 0, 0, 1, 0}, turn[6] = {0, 1, 0, -1, 0, 0};
+    std::copy(turned ? turn : identity, (turned ? turn : identity) + 6, t + kSubgoal + 3);
+  };
+  set(0, 0.1f, 0, true, false);
+  set(1, 0.3f, 0, true, false);
+  set(2, 5.0f, 5.0f, false, true);  // not a sub-goal row: must not count
+  set(3, 0.2f, 0.1f, true, true);
+  const AffordanceMetrics m = MeanSubgoalBaseline(targets, {0, 1, 2}, {3});
+  EXPECT_EQ(m.subgoals, 1);
+  EXPECT_NEAR(m.position_error_m, 0.1, 1e-6);
+  EXPECT_NEAR(m.rotation_error_deg, 90.0, 1e-3);
+  EXPECT_EQ(m.contacts, 0);
+}
+
 TEST(AffordanceEval, TheBootstrapResamplesEpisodesNotRows) {
   // Two episodes of 50 rows, one all hits, one all misses: resampling two episodes gives PCK 0,
   // ½ or 1, so the 95 % interval is [0, 1]; resampling rows would have given about ½ ± 0.1.
