@@ -106,20 +106,41 @@ Shape NpyShape(const std::string& path) {
   return ReadHeader(in, path).shape;
 }
 
-Tensor LoadNpy(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) G2P_FAIL(path, ": cannot open");
+namespace {
+
+// The header of an open file, checked against what a float reader needs and the file's size.
+Header CheckedHeader(std::ifstream& in, const std::string& path, size_t* bytes) {
   const Header h = ReadHeader(in, path);
   if (h.dtype != "<f4" && h.dtype != "<f2")
     G2P_FAIL(path, ": dtype '", h.dtype, "', expected little-endian float32 '<f4' or float16 '<f2'");
   if (h.fortran) G2P_FAIL(path, ": Fortran order, expected C order (numpy.ascontiguousarray)");
-  Tensor t = Tensor::Empty(h.shape);
-  const size_t bytes = static_cast<size_t>(t.numel()) * (h.dtype == "<f2" ? 2 : 4);
+  int64_t numel = 1;
+  for (int64_t d : h.shape) numel *= d;
+  *bytes = static_cast<size_t>(numel) * (h.dtype == "<f2" ? 2 : 4);
   in.seekg(0, std::ios::end);
   const size_t size = static_cast<size_t>(in.tellg());
-  if (size != h.data_offset + bytes)
-    G2P_FAIL(path, ": holds ", size - h.data_offset, " data bytes, expected ", bytes, " for shape ",
+  if (size != h.data_offset + *bytes)
+    G2P_FAIL(path, ": holds ", size - h.data_offset, " data bytes, expected ", *bytes, " for shape ",
              ShapeTuple(h.shape), " (truncated?)");
+  return h;
+}
+
+}  // namespace
+
+NpyLayout ReadNpyLayout(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) G2P_FAIL(path, ": cannot open");
+  size_t bytes = 0;
+  const Header h = CheckedHeader(in, path, &bytes);
+  return {h.shape, h.dtype == "<f2", h.data_offset};
+}
+
+Tensor LoadNpy(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) G2P_FAIL(path, ": cannot open");
+  size_t bytes = 0;
+  const Header h = CheckedHeader(in, path, &bytes);
+  Tensor t = Tensor::Empty(h.shape);
   in.seekg(static_cast<std::streamoff>(h.data_offset));
   if (h.dtype == "<f4") {
     in.read(reinterpret_cast<char*>(t.data()), static_cast<std::streamsize>(bytes));

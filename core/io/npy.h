@@ -15,4 +15,13 @@ void SaveNpy(const std::string& path, const Tensor& t, StorageType storage = Sto
 Tensor LoadNpy(const std::string& path);  // float16 is widened to float32
 Shape NpyShape(const std::string& path);  // reads the header only
 
+// Where a float .npy file's data lies, checked as LoadNpy checks (dtype, C order, the file's size
+// against the shape), without reading the data: for readers that fetch rows on demand.
+struct NpyLayout {
+  Shape shape;
+  bool half = false;  // float16 ('<f2'), else float32
+  size_t data_offset = 0;
+};
+NpyLayout ReadNpyLayout(const std::string& path);
+
 }  // namespace g2p

@@ -62,7 +62,7 @@ nlohmann::json WriteOverlays(const AffordanceHeads& heads, const CachedSet& data
     const int64_t row = rows[rows.size() * k / count];
     const float* t = data.targets.data() + row * kTargetColumns;
     if (t[kVariant] != 0) continue;  // overlays show plain frames
-    const HeadsOutput out = heads(Var(GatherRows(data.features, {row})));
+    const HeadsOutput out = heads(Var(data.features.Gather({row})));
     std::vector<uint8_t> rgb = FrameOf(settings, data.episodes[static_cast<size_t>(t[kEpisode])],
                                        static_cast<int64_t>(t[kFrame]), recordings, demos);
     cv::Mat frame(128, 128, CV_8UC3, rgb.data()), bgr, big;

@@ -238,7 +238,7 @@ int RunAffordanceEval(const po::variables_map& vm) {
   std::vector<int64_t> train, val;
   affordance::SplitByEpisode(game, affordance::PretrainOptions{}.val_fraction, &train, &val);
   Rng init(vm["seed"].as<uint64_t>(), 1);
-  affordance::AffordanceHeads trained(game.features.size(1), init), random(game.features.size(1), init);
+  affordance::AffordanceHeads trained(game.features.channels(), init), random(game.features.channels(), init);
   affordance::LoadHeads(trained, ckpt);
   std::vector<DomainScores> domains = {ScoreDomain("held-out game episodes", trained, random, game, val, k)};
   domains[0].mean_subgoal = affordance::MeanSubgoalBaseline(game.targets, train, val);

@@ -71,7 +71,7 @@ AffordanceMetrics MeanSubgoalBaseline(const Tensor& targets, const std::vector<i
   return m;
 }
 
-std::vector<RowScore> ScoreRows(const AffordanceHeads& heads, const Tensor& features, const Tensor& targets,
+std::vector<RowScore> ScoreRows(const AffordanceHeads& heads, const FeatureRows& features, const Tensor& targets,
                                 const std::vector<int64_t>& rows, int k) {
   std::vector<RowScore> scores;
   scores.reserve(rows.size());
@@ -79,7 +79,7 @@ std::vector<RowScore> ScoreRows(const AffordanceHeads& heads, const Tensor& feat
   constexpr size_t kBatch = 128;
   for (size_t at = 0; at < rows.size(); at += kBatch) {
     const std::vector<int64_t> batch(rows.begin() + at, rows.begin() + std::min(rows.size(), at + kBatch));
-    const HeadsOutput out = heads(Var(GatherRows(features, batch)));
+    const HeadsOutput out = heads(Var(features.Gather(batch)));
     const Tensor& hm = out.heatmap.value();
     const Tensor peaks = TopKReadout(out.heatmap, k, kReadoutWindow, kReadoutNms).value();  // [n, k, 3]: u, v, s
     for (size_t i = 0; i < batch.size(); ++i) {
@@ -141,7 +141,7 @@ AffordanceMetrics Summarise(const std::vector<RowScore>& rows, int k) {
   return m;
 }
 
-AffordanceMetrics Evaluate(const AffordanceHeads& heads, const Tensor& features, const Tensor& targets,
+AffordanceMetrics Evaluate(const AffordanceHeads& heads, const FeatureRows& features, const Tensor& targets,
                            const std::vector<int64_t>& rows, int k) {
   return Summarise(ScoreRows(heads, features, targets, rows, k), k);
 }

@@ -8,6 +8,7 @@
 
 #include <vector>
 
+#include "learners/affordance/feature_rows.h"
 #include "learners/affordance/heads.h"
 
 namespace g2p::affordance {
@@ -45,10 +46,10 @@ AffordanceMetrics MeanSubgoalBaseline(const Tensor& targets, const std::vector<i
                                       const std::vector<int64_t>& rows);
 
 // rows: indices into features [N, C, 16, 16] / targets [N, 16] (feature_cache.h columns).
-std::vector<RowScore> ScoreRows(const AffordanceHeads& heads, const Tensor& features, const Tensor& targets,
+std::vector<RowScore> ScoreRows(const AffordanceHeads& heads, const FeatureRows& features, const Tensor& targets,
                                 const std::vector<int64_t>& rows, int k = kReadoutPeaks);
 AffordanceMetrics Summarise(const std::vector<RowScore>& rows, int k = kReadoutPeaks);
-AffordanceMetrics Evaluate(const AffordanceHeads& heads, const Tensor& features, const Tensor& targets,
+AffordanceMetrics Evaluate(const AffordanceHeads& heads, const FeatureRows& features, const Tensor& targets,
                            const std::vector<int64_t>& rows, int k = kReadoutPeaks);
 
 // 95 % percentile-bootstrap intervals of the summary, episodes resampled with replacement.

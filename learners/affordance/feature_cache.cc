@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <set>
 #include <nlohmann/json.hpp>
 
@@ -124,22 +125,32 @@ CachedSet LoadCache(const std::string& dir) {
   int64_t rows = 0;
   for (const auto& s : x.shards) rows += s.rows;
   CachedSet out;
-  out.features = Tensor::Empty({rows, x.channels, x.grid, x.grid});
   out.targets = Tensor::Empty({rows, kTargetColumns});
   out.episodes = x.episodes;
+  std::vector<FeatureRows::Shard> shards;
+  ByteHasher hash;
   int64_t at = 0;
-  const int64_t per = x.channels * x.grid * x.grid;
   for (const auto& s : x.shards) {
     const std::string fpath = (fs::path(dir) / s.features).string(), tpath = (fs::path(dir) / s.targets).string();
-    const Tensor f = LoadNpy(fpath), t = LoadNpy(tpath);
-    if (f.shape() != Shape{s.rows, x.channels, x.grid, x.grid})
-      G2P_FAIL(fpath, ": shape ", ToString(f.shape()), ", expected (", s.rows, ", ", x.channels, ", ", x.grid, ", ",
+    const NpyLayout f = ReadNpyLayout(fpath);
+    if (f.shape != Shape{s.rows, x.channels, x.grid, x.grid})
+      G2P_FAIL(fpath, ": shape ", ToString(f.shape), ", expected (", s.rows, ", ", x.channels, ", ", x.grid, ", ",
                x.grid, ") per the index");
+    const Tensor t = LoadNpy(tpath);
     if (t.shape() != Shape{s.rows, kTargetColumns})
       G2P_FAIL(tpath, ": shape ", ToString(t.shape()), ", expected (", s.rows, ", ", kTargetColumns, ")");
-    RequireFinite(f, fpath);
     RequireFinite(t, tpath);
-    std::copy(f.data(), f.data() + s.rows * per, out.features.data() + at * per);
+    shards.push_back({fpath, s.rows, f.half, f.data_offset});
+    // The features once through, a block of rows at a time: finite, and hashed as float32.
+    const FeatureRows shard = FeatureRows::FromShards({shards.back()}, x.channels, x.grid, 0);
+    constexpr int64_t kBlock = 256;
+    for (int64_t r = 0; r < s.rows; r += kBlock) {
+      std::vector<int64_t> block(static_cast<size_t>(std::min(kBlock, s.rows - r)));
+      std::iota(block.begin(), block.end(), r);
+      const Tensor b = shard.Gather(block);
+      RequireFinite(b, fpath, r);
+      hash.Add(b.data(), static_cast<size_t>(b.numel()) * sizeof(float));
+    }
     std::copy(t.data(), t.data() + s.rows * kTargetColumns, out.targets.data() + at * kTargetColumns);
     for (int64_t r = 0; r < s.rows; ++r) {
       const double e = t.data()[r * kTargetColumns + kEpisode];
@@ -148,15 +159,17 @@ CachedSet LoadCache(const std::string& dir) {
     }
     at += s.rows;
   }
+  out.features = FeatureRows::FromShards(shards, x.channels, x.grid, hash.Finish());
   return out;
 }
 
-void RequireFinite(const Tensor& t, const std::string& path) {
+void RequireFinite(const Tensor& t, const std::string& path, int64_t first_row) {
   const int64_t per_row = t.dim() > 0 && t.size(0) > 0 ? t.numel() / t.size(0) : 1;
   const float* d = t.data();
   for (int64_t i = 0; i < t.numel(); ++i)
     if (!std::isfinite(d[i]))
-      G2P_FAIL(path, ": row ", i / per_row, " holds ", d[i], " (element ", i % per_row, "; expected finite values)");
+      G2P_FAIL(path, ": row ", first_row + i / per_row, " holds ", d[i], " (element ", i % per_row,
+               "; expected finite values)");
 }
 
 std::string CacheKind(const std::string& dir) {

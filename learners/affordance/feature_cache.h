@@ -16,6 +16,7 @@
 
 #include "core/io/safetensors.h"
 #include "core/tensor/tensor.h"
+#include "learners/affordance/feature_rows.h"
 
 namespace g2p::affordance {
 
@@ -55,15 +56,17 @@ void AppendShard(const std::string& dir, CacheIndex& index, const std::string& k
                  const Tensor& targets);
 
 struct CachedSet {
-  Tensor features;  // [N, C, 16, 16]
-  Tensor targets;   // [N, 16]
+  FeatureRows features;  // [N, C, 16, 16], read from the shards on demand
+  Tensor targets;        // [N, 16], in memory (64 bytes a row)
   std::vector<std::string> episodes;
 };
-CachedSet LoadCache(const std::string& dir);  // refuses an incomplete cache and non-finite rows
+// Refuses an incomplete cache, shards that disagree with the index and non-finite rows; the
+// features are read once (checked and hashed), then on demand.
+CachedSet LoadCache(const std::string& dir);
 
 // A NaN feature or target trains the heads into NaNs or, at inference, reads out as a flat
-// heatmap: refused, naming the file and the row.
-void RequireFinite(const Tensor& t, const std::string& path);
+// heatmap: refused, naming the file and the row (rows of t are the file's from first_row on).
+void RequireFinite(const Tensor& t, const std::string& path, int64_t first_row = 0);
 
 // What a cache was built from: "gameplay" (labels of play) or "demos" (task replicas).
 std::string CacheKind(const std::string& dir);

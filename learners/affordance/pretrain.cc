@@ -93,7 +93,7 @@ LossTerms TrainStep(const CachedSet& data, const std::vector<int64_t>& train, co
   std::vector<int64_t> rows(o.batch);
   for (auto& r : rows) r = train[static_cast<size_t>(rng.Integer(0, static_cast<int64_t>(train.size())))];
   const LossTerms loss =
-      AffordanceLoss(run.heads(Var(GatherRows(data.features, rows))), GatherTargets(data.targets, rows, o.sigma_cells));
+      AffordanceLoss(run.heads(Var(data.features.Gather(rows))), GatherTargets(data.targets, rows, o.sigma_cells));
   run.opt.ZeroGrad();
   loss.total.Backward();
   CheckFinite(step, loss, ClipGradNorm(run.heads.Parameters(), 1.0));
@@ -115,7 +115,7 @@ void Validate(const CachedSet& data, const std::vector<int64_t>& val, const Pret
     result.best = m;
     result.best_step = p.step;
     CheckpointInfo best = run.info;
-    best.extra = {{"val_pck8", std::to_string(m.pck8)}, {"channels", std::to_string(data.features.size(1))}};
+    best.extra = {{"val_pck8", std::to_string(m.pck8)}, {"channels", std::to_string(data.features.channels())}};
     SaveCheckpoint(o.out, run.heads, nullptr, best);
   }
   run.info.extra = {{"best_val_pck8", Exact(run.best)},
@@ -150,10 +150,10 @@ ConfigSchema PretrainSchema(PretrainOptions& o) {
 
 std::string PretrainConfig(const CachedSet& data, const PretrainOptions& o) {
   PretrainOptions copy = o;
-  uint64_t h = HashBytes(data.features.data(), static_cast<size_t>(data.features.numel()) * sizeof(float));
-  h = HashBytes(data.targets.data(), static_cast<size_t>(data.targets.numel()) * sizeof(float), h);
+  const uint64_t h = HashBytes(data.targets.data(), static_cast<size_t>(data.targets.numel()) * sizeof(float),
+                               data.features.content_hash());
   return PretrainSchema(copy).Canonical() + "data_content_hash=" + Hex64(h) + "\nchannels=" +
-         std::to_string(data.features.size(1)) + "\n";
+         std::to_string(data.features.channels()) + "\n";
 }
 
 void SplitByEpisode(const CachedSet& data, double val_fraction, std::vector<int64_t>* train,
@@ -185,7 +185,7 @@ PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
   // far beyond fails only at allocation: refuse it before anything is written.
   if (o.batch > result.train_rows)
     G2P_FAIL("--batch ", o.batch, " exceeds the cache's ", result.train_rows, " training rows");
-  Run run(data.features.size(1), o, PretrainConfig(data, o));
+  Run run(data.features.channels(), o, PretrainConfig(data, o));
   const int64_t start = Resume(o.out + ".last.safetensors", run, result) ? run.info.step : 0;
   const Schedule schedule{Schedule::Kind::kWarmupCosine, o.warmup, o.steps};
   std::ofstream log = OpenStepLog(o.out + ".jsonl", start);
@@ -206,7 +206,7 @@ PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.samples_per_s = seconds > 0 ? (o.steps - start) * o.batch / seconds : 0;
   if (result.resumed && result.best.contacts == 0) {  // the best was found before the restart
-    Run kept(data.features.size(1), o, run.info.config);
+    Run kept(data.features.channels(), o, run.info.config);
     LoadModule(kept.heads, o.out);
     result.best = Evaluate(kept.heads, data.features, data.targets, val);
   }

@@ -55,8 +55,8 @@ TEST(AffordanceEval, RowScoresAgreeWithTheArgMaxAndTheReadout) {
   const AffordanceHeads heads(c, init);
   std::vector<int64_t> rows(n);
   for (int64_t i = 0; i < n; ++i) rows[i] = i;
-  const std::vector<RowScore> scores = ScoreRows(heads, features, targets, rows, 3);
-  const std::vector<RowScore> one = ScoreRows(heads, features, targets, rows, 1);
+  const std::vector<RowScore> scores = ScoreRows(heads, FeatureRows(features), targets, rows, 3);
+  const std::vector<RowScore> one = ScoreRows(heads, FeatureRows(features), targets, rows, 1);
   NoGradGuard no_grad;
   const HeadsOutput out = heads(Var(features));
   const Tensor peaks = TopKReadout(out.heatmap, 3, kReadoutWindow, kReadoutNms).value();

@@ -5,8 +5,10 @@
 
 #include <filesystem>
 #include <cmath>
+#include <numeric>
 #include <set>
 
+#include "core/io/half.h"
 #include "core/io/safetensors.h"
 #include "core/random/rng.h"
 #include "core/util/check.h"
@@ -28,20 +30,28 @@ std::string TempDir(const std::string& name) {
 CachedSet Synthetic() {
   CachedSet d;
   const int64_t n = 192, c = 8;
-  d.features = Tensor::Zeros({n, c, 16, 16});
+  Tensor features = Tensor::Zeros({n, c, 16, 16});
   d.targets = Tensor::Zeros({n, kTargetColumns});
   Rng rng(3);
   for (int e = 0; e < 8; ++e) d.episodes.push_back("episode_" + std::to_string(e));
   for (int64_t i = 0; i < n; ++i) {
     const int64_t px = rng.Integer(1, 15), py = rng.Integer(1, 15);
-    d.features.data()[((i * c) * 16 + py) * 16 + px] = 1.0f;
-    for (int64_t k = 1; k < c; ++k) d.features.data()[(i * c + k) * 256 + rng.Integer(0, 256)] = 0.2f;
+    features.data()[((i * c) * 16 + py) * 16 + px] = 1.0f;
+    for (int64_t k = 1; k < c; ++k) features.data()[(i * c + k) * 256 + rng.Integer(0, 256)] = 0.2f;
     float* t = d.targets.data() + i * kTargetColumns;
     t[kU] = (px + 0.5f) / 16, t[kV] = (py + 0.5f) / 16, t[kContactValid] = 1;
     t[kSubgoal + 3] = 1, t[kSubgoal + 7] = 1;  // identity rotation; zero displacement
     t[kSubgoalValid] = 1, t[kEpisode] = static_cast<float>(i / 24);
   }
+  d.features = FeatureRows(features);
   return d;
+}
+
+// Every row of a set's features, in order.
+Tensor AllRows(const FeatureRows& f) {
+  std::vector<int64_t> rows(static_cast<size_t>(f.rows()));
+  std::iota(rows.begin(), rows.end(), 0);
+  return f.Gather(rows);
 }
 
 TEST(FeatureCache, ShardsRoundTripAndABrokenIndexIsNamed) {
@@ -51,7 +61,7 @@ TEST(FeatureCache, ShardsRoundTripAndABrokenIndexIsNamed) {
   x.backbone = "test";
   x.channels = 8;
   x.episodes = d.episodes;
-  AppendShard(dir, x, "a", d.features, d.targets);
+  AppendShard(dir, x, "a", AllRows(d.features), d.targets);
   try {  // appended but not finished: a build under way, or one that was killed
     LoadCache(dir);
     ADD_FAILURE() << "an incomplete cache was loaded";
@@ -61,7 +71,13 @@ TEST(FeatureCache, ShardsRoundTripAndABrokenIndexIsNamed) {
   x.complete = true;
   WriteCacheIndex(dir, x);
   const CachedSet back = LoadCache(dir);
-  EXPECT_EQ(back.features.shape(), d.features.shape());
+  // Read back row by row from the shard (pread), the same values and the same content hash as
+  // the rows held in memory.
+  EXPECT_EQ(back.features.rows(), d.features.rows());
+  EXPECT_EQ(back.features.channels(), d.features.channels());
+  EXPECT_EQ(AllRows(back.features).ToVector(), AllRows(d.features).ToVector());
+  EXPECT_EQ(back.features.content_hash(), d.features.content_hash());
+  EXPECT_EQ(back.features.Gather({191, 0, 191}).ToVector(), d.features.Gather({191, 0, 191}).ToVector());
   EXPECT_EQ(back.targets.ToVector(), d.targets.ToVector());
   EXPECT_EQ(back.episodes, d.episodes);
   x.channels = 9;  // an index that disagrees with its shards
@@ -72,6 +88,52 @@ TEST(FeatureCache, ShardsRoundTripAndABrokenIndexIsNamed) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("features_00000.npy"), std::string::npos) << e.what();
   }
+  fs::remove_all(dir);
+}
+
+TEST(FeatureCache, HalfShardsReadBackAsTheirRoundedValuesAndTrainAsInMemory) {
+  // Shards in float16, two of them: gathered rows are the float16-rounded values, from the right
+  // shard, and pre-training from the cache ends with the weights of pre-training on those rows
+  // held in memory (the cache changes where rows come from, not what training sees).
+  const std::string dir = TempDir("half");
+  const CachedSet d = Synthetic();
+  Tensor rows = AllRows(d.features);
+  rows.data()[5] = 0.1234567f;  // not representable in float16
+  CacheIndex x;
+  x.backbone = "test";
+  x.channels = 8;
+  x.episodes = d.episodes;
+  x.storage = StorageType::kF16;
+  const int64_t half = rows.size(0) / 2, per = rows.numel() / rows.size(0);
+  Tensor a = Tensor::Empty({half, 8, 16, 16}), b = Tensor::Empty({rows.size(0) - half, 8, 16, 16});
+  std::copy_n(rows.data(), a.numel(), a.data());
+  std::copy_n(rows.data() + half * per, b.numel(), b.data());
+  Tensor ta = Tensor::Empty({half, kTargetColumns}), tb = Tensor::Empty({rows.size(0) - half, kTargetColumns});
+  std::copy_n(d.targets.data(), ta.numel(), ta.data());
+  std::copy_n(d.targets.data() + half * kTargetColumns, tb.numel(), tb.data());
+  AppendShard(dir, x, "a", a, ta);
+  AppendShard(dir, x, "b", b, tb);
+  x.complete = true;
+  WriteCacheIndex(dir, x);
+  const CachedSet back = LoadCache(dir);
+  Tensor rounded = Tensor::Empty(rows.shape());
+  for (int64_t i = 0; i < rows.numel(); ++i) rounded.data()[i] = HalfToFloat(FloatToHalf(rows.data()[i]));
+  EXPECT_EQ(AllRows(back.features).ToVector(), rounded.ToVector());
+  EXPECT_NE(rounded.data()[5], rows.data()[5]);
+  CachedSet memory = d;
+  memory.features = FeatureRows(rounded);
+  EXPECT_EQ(back.features.content_hash(), memory.features.content_hash());
+  PretrainOptions o;
+  o.steps = 12;
+  o.batch = 8;
+  o.eval_every = 6;
+  o.out = dir + "/from_cache.safetensors";
+  Pretrain(back, o);
+  o.out = dir + "/from_memory.safetensors";
+  Pretrain(memory, o);
+  const auto p = LoadSafetensors(dir + "/from_cache.safetensors.last.safetensors").tensors;
+  const auto q = LoadSafetensors(dir + "/from_memory.safetensors.last.safetensors").tensors;
+  for (const auto& [name, t] : p) EXPECT_EQ(t.ToVector(), q.at(name).ToVector()) << name;
   fs::remove_all(dir);
 }
 
@@ -157,7 +219,9 @@ TEST(Pretrain, TrainsOnATaskReplicaCacheWithAFiniteLoss) {
 TEST(Pretrain, ANonFiniteFeatureStopsTrainingNamingTheStep) {
   const std::string dir = TempDir("nan");
   CachedSet d = Synthetic();
-  for (int64_t i = 0; i < d.features.size(0); ++i) d.features.data()[i * d.features.numel() / d.features.size(0)] = NAN;
+  Tensor poisoned = AllRows(d.features);
+  for (int64_t i = 0; i < poisoned.size(0); ++i) poisoned.data()[i * poisoned.numel() / poisoned.size(0)] = NAN;
+  d.features = FeatureRows(poisoned);
   PretrainOptions o;
   o.steps = 5;
   o.batch = 4;
