@@ -98,11 +98,12 @@ grep -q "(resumed)" "$tmp/p3.txt" && [[ "$(/usr/bin/python3 -c 'import json,sys;
 import json, sys
 j = json.load(open(sys.argv[1]))
 g = j["game_validation"]
-assert set(g) == {"pretrained", "random_init", "episodes"} and 0 <= g["pretrained"]["pck8"] <= 1, g
+assert set(g) == {"pretrained", "random_init", "episodes", "mean_subgoal"} and 0 <= g["pretrained"]["pck8"] <= 1, g
 p, ci = g["pretrained"], g["pretrained"]["interval95"]
 for key in ("pck8", "topk_pck8", "position_error_m"):
     assert ci["lo"][key] <= p[key] <= ci["hi"][key], (key, p[key], ci)
 assert p["k"] == 3 and 0 <= p["strongest_is_nearest"] <= 1, p
+assert g["mean_subgoal"]["position_error_m"] > 0, g
 assert len(j["overlays"]) > 0, j
 ' "$tmp/eval.json" && [[ -s "$tmp/viz/game_0.png" ]] && ok "affordance eval reports PCK and writes overlays" || bad "affordance eval"
 "$g2p" pretrain --features "$tmp/rec" --out "$tmp/x.safetensors" >"$tmp/err.txt" 2>&1
