@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <charconv>
 #include <chrono>
+#include <future>
 #include <limits>
 #include <cmath>
 #include <filesystem>
@@ -87,13 +88,24 @@ bool Resume(const std::string& last, Run& run, PretrainResult& result) {
   return true;
 }
 
-LossTerms TrainStep(const CachedSet& data, const std::vector<int64_t>& train, const PretrainOptions& o,
-                    const Schedule& schedule, int64_t step, Run& run) {
-  Rng rng(o.seed, 1000 + static_cast<uint64_t>(step));  // the batch depends on (seed, step) only
+// The batch depends on (seed, step) only, so the next one can be read while this one trains.
+std::vector<int64_t> BatchRows(const std::vector<int64_t>& train, const PretrainOptions& o, int64_t step) {
+  Rng rng(o.seed, 1000 + static_cast<uint64_t>(step));
   std::vector<int64_t> rows(o.batch);
   for (auto& r : rows) r = train[static_cast<size_t>(rng.Integer(0, static_cast<int64_t>(train.size())))];
+  return rows;
+}
+
+// Reads a step's features on a thread of its own (the rows come from disk: FeatureRows).
+std::future<Tensor> Prefetch(const CachedSet& data, const std::vector<int64_t>& train, const PretrainOptions& o,
+                             int64_t step) {
+  return std::async(std::launch::async, [&data, &train, &o, step] { return data.features.Gather(BatchRows(train, o, step)); });
+}
+
+LossTerms TrainStep(const CachedSet& data, const std::vector<int64_t>& train, const PretrainOptions& o,
+                    const Schedule& schedule, int64_t step, const Tensor& features, Run& run) {
   const LossTerms loss =
-      AffordanceLoss(run.heads(Var(data.features.Gather(rows))), GatherTargets(data.targets, rows, o.sigma_cells));
+      AffordanceLoss(run.heads(Var(features)), GatherTargets(data.targets, BatchRows(train, o, step), o.sigma_cells));
   run.opt.ZeroGrad();
   loss.total.Backward();
   CheckFinite(step, loss, ClipGradNorm(run.heads.Parameters(), 1.0));
@@ -192,8 +204,11 @@ PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
   const auto t0 = std::chrono::steady_clock::now();
   PretrainProgress p;
   p.steps = o.steps;
+  std::future<Tensor> next = start < o.steps ? Prefetch(data, train, o, start) : std::future<Tensor>();
   for (int64_t step = start; step < o.steps; ++step) {
-    Record(p, TrainStep(data, train, o, schedule, step, run));
+    const Tensor features = next.get();
+    if (step + 1 < o.steps) next = Prefetch(data, train, o, step + 1);
+    Record(p, TrainStep(data, train, o, schedule, step, features, run));
     p.step = step + 1;
     p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     nlohmann::json line = {{"step", p.step},         {"loss", p.loss},         {"heatmap", p.heatmap},
