@@ -16,7 +16,9 @@ constexpr std::array<int, 7> kRigid = {0, 1, 2, 6, 11, 16, 21};  // palm, wrist,
 constexpr int kPalm = 0, kWrist = 1;
 constexpr double kSigmaFloor = 1e-5;  // noise-free (synthetic) data must not give infinite weights
 
-const float* Joint(const HandStream& h, int64_t t, int j) { return &h.joints[(t * kHandJoints + j) * 7]; }
+const float* Joint(const HandStream& h, int64_t t, int j) {
+  return &h.joints[(t * kHandJoints + j) * 7];
+}
 
 Eigen::Quaterniond Orientation(const HandStream& h, int64_t t, int j) {
   const float* v = Joint(h, t, j);

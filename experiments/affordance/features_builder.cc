@@ -7,9 +7,9 @@
 
 #include "core/gameplay/affordance_labels.h"
 #include "core/io/demos.h"
+#include "core/io/file_hash.h"
 #include "core/io/recording.h"
 #include "core/parallel/parallel.h"
-#include "core/io/file_hash.h"
 #include "core/util/check.h"
 #include "experiments/affordance/domain_randomization.h"
 #include "learners/affordance/feature_cache.h"
@@ -33,8 +33,9 @@ CacheIndex OpenCache(const std::string& dir, const Backbone& backbone, StorageTy
     if (!stored.is_object() || stored.value("identity", nlohmann::json()) != settings["identity"] ||
         x.backbone != backbone.name())
       G2P_FAIL(dir, ": holds a feature cache made with other settings or inputs (", x.backbone, " ",
-               stored.is_object() ? stored.value("identity", nlohmann::json()).dump() : x.settings, "; this build: ",
-               backbone.name(), " ", settings["identity"].dump(), "); use another --out or remove it");
+               stored.is_object() ? stored.value("identity", nlohmann::json()).dump() : x.settings,
+               "; this build: ", backbone.name(), " ", settings["identity"].dump(),
+               "); use another --out or remove it");
     x.complete = false;  // until this build has finished what it resumes
     return x;
   }
@@ -77,9 +78,8 @@ void CheckRecording(const std::string& labels_path, const Labels& labels, uint32
   if (!labels.sources.empty()) {
     const RecordingIdentity& want = labels.sources[rec];
     if (content != want.content)
-      G2P_FAIL(path, ": is not the recording ", labels_path, " was extracted from (content ", content,
-               ", the labels' ", want.content, "; ", want.frames, " frames, seed ", want.seed,
-               "): re-run g2p extract on it");
+      G2P_FAIL(path, ": is not the recording ", labels_path, " was extracted from (content ", content, ", the labels' ",
+               want.content, "; ", want.frames, " frames, seed ", want.seed, "): re-run g2p extract on it");
     if (want.frames != r.frames || want.seed != r.seed)
       G2P_FAIL(labels_path, ": /recordings_frames, /recordings_seed: row ", rec, " says ", want.frames,
                " frames and seed ", want.seed, "; ", path, " has ", r.frames, " frames and seed ", r.seed);
@@ -109,17 +109,16 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
     recordings[name] = FileContentHash(path.string());
     CheckRecording(o.labels, labels, static_cast<uint32_t>(rec), path.string(), recordings[name]);
   }
-  const nlohmann::json settings = {{"kind", "gameplay"},
-                                   {"identity",
-                                    {{"labels_content", FileContentHash(o.labels)},
-                                     {"recordings_content", recordings},
-                                     {"variants", o.variants},
-                                     {"stride", o.stride},
-                                     {"seed", o.seed},
-                                     {"image", kRender}}},
-                                   {"sources",
-                                    {{"labels", fs::absolute(o.labels).string()},
-                                     {"recordings_dir", fs::absolute(rec_dir).string()}}}};
+  const nlohmann::json settings = {
+      {"kind", "gameplay"},
+      {"identity",
+       {{"labels_content", FileContentHash(o.labels)},
+        {"recordings_content", recordings},
+        {"variants", o.variants},
+        {"stride", o.stride},
+        {"seed", o.seed},
+        {"image", kRender}}},
+      {"sources", {{"labels", fs::absolute(o.labels).string()}, {"recordings_dir", fs::absolute(rec_dir).string()}}}};
   nlohmann::json with_hands = settings;  // older caches, made with the defaults, keep their identity
   if (!o.plain_hands) with_hands["identity"]["plain_hands"] = false;
   if (o.dr_hide_hands > 0) with_hands["identity"]["dr_hide_hands"] = o.dr_hide_hands;
@@ -231,7 +230,8 @@ int64_t BuildDemoFeatures(const Backbone& backbone, const DemoFeatureOptions& o)
     const DemosFile f = ReadDemos(path);
     for (size_t d = 0; d < f.demos.size(); ++d)
       if (f.demos[d].image_size == 0)
-        G2P_FAIL(path, ": data/demo_", d, "/obs holds no images (agentview_rgb, eye_in_hand_rgb) to compute features of");
+        G2P_FAIL(path, ": data/demo_", d,
+                 "/obs holds no images (agentview_rgb, eye_in_hand_rgb) to compute features of");
     struct Row {
       int demo;
       int64_t step;

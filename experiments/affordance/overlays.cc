@@ -50,8 +50,8 @@ std::vector<uint8_t> FrameOf(const nlohmann::json& settings, const std::string& 
 }  // namespace
 
 nlohmann::json WriteOverlays(const AffordanceHeads& heads, const CachedSet& data, const std::vector<int64_t>& rows,
-                             const std::string& cache_dir, const std::string& dir, const std::string& prefix,
-                             int count, int peaks) {
+                             const std::string& cache_dir, const std::string& dir, const std::string& prefix, int count,
+                             int peaks) {
   fs::create_directories(dir);
   const nlohmann::json settings = nlohmann::json::parse(ReadCacheIndex(cache_dir).settings);
   std::map<std::string, Recording> recordings;

@@ -16,7 +16,7 @@ namespace g2p::affordance {
 
 // Writes up to `count` PNGs of rows (evenly spread) into dir; returns their paths.
 nlohmann::json WriteOverlays(const AffordanceHeads& heads, const CachedSet& data, const std::vector<int64_t>& rows,
-                             const std::string& cache_dir, const std::string& dir, const std::string& prefix,
-                             int count, int peaks);
+                             const std::string& cache_dir, const std::string& dir, const std::string& prefix, int count,
+                             int peaks);
 
 }  // namespace g2p::affordance

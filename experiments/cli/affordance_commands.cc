@@ -3,9 +3,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <numeric>
 #include <set>
-#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/autodiff/ops.h"
@@ -53,7 +53,8 @@ int RunFeatures(const po::variables_map& vm) {
   const std::string out = vm["out"].as<std::string>();
   int64_t n = 0;
   {  // the cache's folder must not hold what it is built from (its shards would land beside them)
-    std::vector<std::string> inputs = vm.count("demos") ? vm["demos"].as<std::vector<std::string>>() : std::vector<std::string>{};
+    std::vector<std::string> inputs =
+        vm.count("demos") ? vm["demos"].as<std::vector<std::string>>() : std::vector<std::string>{};
     if (vm.count("labels")) inputs.push_back(vm["labels"].as<std::string>());
     std::error_code ec;
     for (const std::string& in : inputs)
@@ -116,11 +117,11 @@ int RunPretrain(const po::variables_map& vm) {
     if (p.step % 10 != 0 && p.step != p.steps) return;
     const double eta = p.seconds / p.step * (p.steps - p.step);
     char line[200];
-    std::snprintf(line, sizeof line,
-                  "pretrain: step %lld/%lld  loss %.3f (hm %.3f, uv %.4f, pos %.4f, rot %.3f)  val PCK@8 %s  ETA %.0f s ",
-                  static_cast<long long>(p.step), static_cast<long long>(p.steps), p.loss, p.heatmap, p.coord,
-                  p.position, p.rotation,
-                  p.val_pck8 < 0 ? "-" : (std::to_string(100 * p.val_pck8).substr(0, 4) + "%").c_str(), eta);
+    std::snprintf(
+        line, sizeof line,
+        "pretrain: step %lld/%lld  loss %.3f (hm %.3f, uv %.4f, pos %.4f, rot %.3f)  val PCK@8 %s  ETA %.0f s ",
+        static_cast<long long>(p.step), static_cast<long long>(p.steps), p.loss, p.heatmap, p.coord, p.position,
+        p.rotation, p.val_pck8 < 0 ? "-" : (std::to_string(100 * p.val_pck8).substr(0, 4) + "%").c_str(), eta);
     ShowProgress(line);
   });
   EndProgress();
@@ -168,7 +169,8 @@ void RequireCacheKind(const std::string& dir, const std::string& kind, const cha
   const std::string got = affordance::CacheKind(dir);
   if (got != kind)
     throw UsageError(Str(option, " ", dir, ": a feature cache of ", got.empty() ? "unknown kind" : "kind '" + got + "'",
-                         ", expected one of '", kind, "' (g2p features ", kind == "gameplay" ? "--labels" : "--demos", ")"));
+                         ", expected one of '", kind, "' (g2p features ", kind == "gameplay" ? "--labels" : "--demos",
+                         ")"));
 }
 
 // One domain's rows scored by the trained and the random-init heads, with the trained heads'
@@ -215,7 +217,8 @@ void PrintDomain(const DomainScores& d) {
     std::printf("    95%% over episodes     @8 [%.1f, %.1f]   top-%d @8 [%.1f, %.1f]", 100 * d.interval.lo.pck8,
                 100 * d.interval.hi.pck8, d.trained.k, 100 * d.interval.lo.topk_pck8, 100 * d.interval.hi.topk_pck8);
     if (d.trained.subgoals)
-      std::printf("   sub-goal [%.1f, %.1f] mm", 1000 * d.interval.lo.position_error_m, 1000 * d.interval.hi.position_error_m);
+      std::printf("   sub-goal [%.1f, %.1f] mm", 1000 * d.interval.lo.position_error_m,
+                  1000 * d.interval.hi.position_error_m);
     std::printf("\n");
   }
   PrintRow("random init", d.random, true);
@@ -233,7 +236,8 @@ int RunAffordanceEval(const po::variables_map& vm) {
   for (const std::string& t : targets) RequireCacheKind(t, "demos", "--target");
   RefuseRepeatedInputs(targets);
   const int k = vm["k"].as<int>();
-  if (k < 1 || k > 64 * 64) throw UsageError("--k must be in [1, 4096] (the heatmap's cells), got " + std::to_string(k));
+  if (k < 1 || k > 64 * 64)
+    throw UsageError("--k must be in [1, 4096] (the heatmap's cells), got " + std::to_string(k));
   const affordance::CachedSet game = affordance::LoadCache(vm["features"].as<std::string>());
   std::vector<int64_t> train, val;
   affordance::SplitByEpisode(game, affordance::PretrainOptions{}.val_fraction, &train, &val);
@@ -260,10 +264,11 @@ int RunAffordanceEval(const po::variables_map& vm) {
     std::cout << j.dump(2) << "\n";
     return 0;
   }
-  std::printf("contact PCK (%% of rows within 2/4/8 cells of 64): top-1 = the heatmap's arg-max, top-%d = the nearest\n"
-              "of the readout's %d peaks; strongest = how often the nearest peak is the strongest (of rows with a\n"
-              "peak within 8 cells)\n",
-              k, k);
+  std::printf(
+      "contact PCK (%% of rows within 2/4/8 cells of 64): top-1 = the heatmap's arg-max, top-%d = the nearest\n"
+      "of the readout's %d peaks; strongest = how often the nearest peak is the strongest (of rows with a\n"
+      "peak within 8 cells)\n",
+      k, k);
   std::printf("%-26s top-1 @2    @4    @8 | top-%d @2    @4    @8 | strongest | sub-goal error\n", "", k);
   for (const DomainScores& d : domains) PrintDomain(d);
   if (j.contains("overlays")) std::printf("overlays: %s\n", j["overlays"].dump().c_str());
@@ -284,14 +289,16 @@ int RunAffordancePredict(const po::variables_map& vm) {
   const int k = vm["k"].as<int>();
   const int64_t cells = out.heatmap.size(1) * out.heatmap.size(2);
   if (k < 1 || k > cells)
-    throw UsageError("--k must be in [1, " + std::to_string(cells) + "] (the heatmap's cells), got " + std::to_string(k));
+    throw UsageError("--k must be in [1, " + std::to_string(cells) + "] (the heatmap's cells), got " +
+                     std::to_string(k));
   const std::string dir = vm["out"].as<std::string>();
   RefuseOverwritingInputs({dir + "/heatmap.npy", dir + "/subgoal.npy", dir + "/peaks.npy"},
                           {vm["features-npy"].as<std::string>(), vm["checkpoint"].as<std::string>()});
   fs::create_directories(dir);
   SaveNpy((fs::path(dir) / "heatmap.npy").string(), out.heatmap.value());
   SaveNpy((fs::path(dir) / "subgoal.npy").string(), out.subgoal.value());
-  SaveNpy((fs::path(dir) / "peaks.npy").string(), TopKReadout(out.heatmap, k, affordance::kReadoutWindow, affordance::kReadoutNms).value());
+  SaveNpy((fs::path(dir) / "peaks.npy").string(),
+          TopKReadout(out.heatmap, k, affordance::kReadoutWindow, affordance::kReadoutNms).value());
   std::printf("wrote %s/heatmap.npy (%lld, 64, 64), subgoal.npy (%lld, 9) and peaks.npy (%lld, %d, 3: u, v, s)\n",
               dir.c_str(), static_cast<long long>(features.size(0)), static_cast<long long>(features.size(0)),
               static_cast<long long>(features.size(0)), k);
@@ -360,7 +367,8 @@ std::vector<Command> AffordanceCommands() {
              "features-npy", po::value<std::string>(), "predict: features [N, C, 16, 16] as .npy")(
              "out", po::value<std::string>(), "predict: folder for heatmap.npy and subgoal.npy")(
              "viz", po::value<std::string>(), "eval: write overlay pictures here")(
-             "k", po::value<int>()->default_value(3), "readout peaks per heatmap (eval: top-K PCK; K = 1 is an ablation)")(
+             "k", po::value<int>()->default_value(3),
+             "readout peaks per heatmap (eval: top-K PCK; K = 1 is an ablation)")(
              "seed", po::value<uint64_t>()->default_value(0), "seed of the random-init comparison")("json",
                                                                                                     "print JSON");
          p.add("action", 1);

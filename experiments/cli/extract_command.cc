@@ -68,23 +68,22 @@ int RunExtract(const po::variables_map& vm) {
 }  // namespace
 
 Command ExtractCommand() {
-  return {
-      "extract", "grasp intervals, contact labels (Eq. 1) and sub-goals (Eq. 2) into a g2p.labels/1 file",
-      [](po::options_description& d, po::positional_options_description& p) {
-        d.add_options()("out", po::value<std::string>()->required(), "labels file to write")(
-            "files", po::value<std::vector<std::string>>()->required()->multitoken(), "recordings")(
-            "thresholds", po::value<std::string>()->default_value("bimodal"),
-            "curl thresholds: bimodal (35%/55% between the open and closed modes) or percentile (the paper's "
-            "35th/55th percentiles; see README)")(
-            "raw-palms",
-            "use the tracked palm joint in Eq. 1/2 as it is, without the Ceres refinement of the palm poses (which "
-            "halves the sub-goals' rotation error on the replica, see README)")(
-            "ignore-game-grasps",
-            "keep closures the game logged no grasp for (the finger-curl rules alone, as for recordings without "
-            "/events)");
-        p.add("files", -1);
-      },
-      RunExtract};
+  return {"extract", "grasp intervals, contact labels (Eq. 1) and sub-goals (Eq. 2) into a g2p.labels/1 file",
+          [](po::options_description& d, po::positional_options_description& p) {
+            d.add_options()("out", po::value<std::string>()->required(), "labels file to write")(
+                "files", po::value<std::vector<std::string>>()->required()->multitoken(), "recordings")(
+                "thresholds", po::value<std::string>()->default_value("bimodal"),
+                "curl thresholds: bimodal (35%/55% between the open and closed modes) or percentile (the paper's "
+                "35th/55th percentiles; see README)")(
+                "raw-palms",
+                "use the tracked palm joint in Eq. 1/2 as it is, without the Ceres refinement of the palm poses (which "
+                "halves the sub-goals' rotation error on the replica, see README)")(
+                "ignore-game-grasps",
+                "keep closures the game logged no grasp for (the finger-curl rules alone, as for recordings without "
+                "/events)");
+            p.add("files", -1);
+          },
+          RunExtract};
 }
 
 G2P_REGISTER_COMMANDS(ExtractCommand);

@@ -160,10 +160,10 @@ int RunReproduce(const po::variables_map& vm) {
       {"random init", affordance::Evaluate(random, plain_set.features, plain_set.targets, val),
        affordance::Evaluate(random, target.features, target.targets, all_target)}};
   rows.push_back({"image centre", affordance::CentreBaseline(rows[0].game), affordance::CentreBaseline(rows[0].tasks)});
-  const nlohmann::json game_pics =
-      affordance::WriteOverlays(dr_heads, plain_set, val, plain.out, dir + "/overlays", "game", 6, affordance::kReadoutPeaks);
-  const nlohmann::json task_pics =
-      affordance::WriteOverlays(dr_heads, target, all_target, target_o.out, dir + "/overlays", "tasks", 6, affordance::kReadoutPeaks);
+  const nlohmann::json game_pics = affordance::WriteOverlays(dr_heads, plain_set, val, plain.out, dir + "/overlays",
+                                                             "game", 6, affordance::kReadoutPeaks);
+  const nlohmann::json task_pics = affordance::WriteOverlays(dr_heads, target, all_target, target_o.out,
+                                                             dir + "/overlays", "tasks", 6, affordance::kReadoutPeaks);
   // 7. Report.
   nlohmann::json results = {{"config", p.Json()}, {"config_hash", hash}, {"seconds", clock.Seconds()}};
   results["extraction"] = {{"recall", x.intervals.recall()},

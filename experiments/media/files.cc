@@ -39,8 +39,8 @@ const ModuleApi* Load() {
       if (!entry) G2P_FAIL(path, ": not a g2p media module (no g2p_media_module symbol)");
       const ModuleApi* api = entry();
       if (api->version != kModuleApiVersion)
-        G2P_FAIL(path, ": media module of interface version ", api->version, ", this program needs ",
-                 kModuleApiVersion, " (rebuild: scripts/build.sh)");
+        G2P_FAIL(path, ": media module of interface version ", api->version, ", this program needs ", kModuleApiVersion,
+                 " (rebuild: scripts/build.sh)");
       return api;  // never closed: the module lives as long as the program
     }
     tried += "\n  " + path + ": " + dlerror();
@@ -66,7 +66,9 @@ VideoFile::VideoFile(const std::string& path, double fps, int width, int height)
   if (!video_) G2P_FAIL(path, ": cannot open for writing an mp4 video");
 }
 
-VideoFile::~VideoFile() { Module().close_video(video_); }
+VideoFile::~VideoFile() {
+  Module().close_video(video_);
+}
 
 void VideoFile::Write(const cv::Mat& bgr) {
   if (!Module().write_frame(video_, bgr)) G2P_FAIL(path_, ": could not write a video frame");

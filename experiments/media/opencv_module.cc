@@ -31,10 +31,14 @@ bool WriteFrame(void* video, const cv::Mat& bgr) {
   }
 }
 
-void CloseVideo(void* video) { delete static_cast<cv::VideoWriter*>(video); }
+void CloseVideo(void* video) {
+  delete static_cast<cv::VideoWriter*>(video);
+}
 
 constexpr g2p::media::ModuleApi kApi = {g2p::media::kModuleApiVersion, WriteImage, OpenVideo, WriteFrame, CloseVideo};
 
 }  // namespace
 
-extern "C" __attribute__((visibility("default"))) const g2p::media::ModuleApi* g2p_media_module() { return &kApi; }
+extern "C" __attribute__((visibility("default"))) const g2p::media::ModuleApi* g2p_media_module() {
+  return &kApi;
+}

@@ -208,7 +208,8 @@ std::vector<T> NumberList(const std::string& key, const SourcedValue& s, T minim
 }
 
 // The final setting of `key`: the last file or --set that named it, else its default.
-SourcedValue Final(const std::map<std::string, SourcedValue>& settings, const std::string& key, const std::string& fallback) {
+SourcedValue Final(const std::map<std::string, SourcedValue>& settings, const std::string& key,
+                   const std::string& fallback) {
   const auto it = settings.find(key);
   return it != settings.end() ? it->second : SourcedValue{fallback, "the default"};
 }
@@ -301,8 +302,10 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
   KeyTable table;
   std::map<std::string, SourcedValue> settings;
   for (const Parsed& p : ParseFile(file, table)) settings[p.key] = p.setting;
-  if (std::none_of(settings.begin(), settings.end(), [](const auto& kv) { return kv.first.rfind("experiment.", 0) == 0; }))
-    G2P_FAIL(file, ": no [experiment] section (an experiment declares its grid there: tasks, learners, methods, "
+  if (std::none_of(settings.begin(), settings.end(),
+                   [](const auto& kv) { return kv.first.rfind("experiment.", 0) == 0; }))
+    G2P_FAIL(file,
+             ": no [experiment] section (an experiment declares its grid there: tasks, learners, methods, "
              "demos, seeds, rollouts)");
   for (const std::string& o : overlays)
     for (const Parsed& p : ParseFile(o, table)) settings[p.key] = p.setting;
@@ -352,7 +355,8 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
   e.table = f.table;
   e.play = f.play;
   if (!(f.play.dr_hide_hands >= 0 && f.play.dr_hide_hands <= 1))
-    G2P_FAIL(Final(settings, "pretrain.dr_hide_hands", "").where, ": pretrain.dr_hide_hands must be a fraction in [0, 1]");
+    G2P_FAIL(Final(settings, "pretrain.dr_hide_hands", "").where,
+             ": pretrain.dr_hide_hands must be a fraction in [0, 1]");
   e.play.seed = f.pretrain.seed;
   e.pretrain_canonical = f.pretrain_schema.Canonical();
   e.demos_num = f.demos_num > 0 ? f.demos_num : *std::max_element(e.demos.begin(), e.demos.end());

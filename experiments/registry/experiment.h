@@ -50,8 +50,8 @@ struct Experiment {
   std::vector<uint64_t> seeds;
   int rollouts = 50;
   uint64_t eval_seed = 1000;
-  std::string table;     // the paper's table the report lays this out as ("2", "3", "4", "5"; "" none)
-  bool analyze = false;  // the data-level analysis (Table V) of the play recordings and the tasks' demos
+  std::string table;       // the paper's table the report lays this out as ("2", "3", "4", "5"; "" none)
+  bool analyze = false;    // the data-level analysis (Table V) of the play recordings and the tasks' demos
   bool multitask = false;  // one model on every task's demos (the instruction decides), evaluated per task
   PlayFeatureSettings play;
   std::string pretrain_canonical;  // the pre-training's keys (PretrainSchema), canonical text

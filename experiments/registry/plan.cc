@@ -118,50 +118,51 @@ class Builder {
   int Pretrain() {
     const PlayFeatureSettings p = e_.play;
     const int play = PlayStage();
-    const int extract = Add({"extract",
-                             "extract labels",
-                             "extract\nplay=" + HashOf(play) + "\npalms=refined",
-                             "",
-                             {play},
-                             p.players * p.minutes,
-                             false,
-                             [](const StageContext& c) {
-                               std::vector<std::string> files;
-                               for (const auto& f : fs::directory_iterator(c.inputs[0]))
-                                 if (f.path().extension() == ".h5") files.push_back(f.path().string());
-                               std::sort(files.begin(), files.end());
-                               const auto x = pipeline::Extract(files, GraspConfig{}, true);
-                               WriteLabels(c.dir + "/labels.h5", x.labels);
-                               const double n = std::max(1, x.subgoals.grasps);  // errors are summed
-                               return nlohmann::json{{"grasps", x.counts.kept},
-                                                     {"interval_recall", x.intervals.recall()},
-                                                     {"interval_precision", x.intervals.precision()},
-                                                     {"contact_pck2", x.contacts.pck()},
-                                                     {"subgoal_position_error_mm", 1000 * x.subgoals.position / n},
-                                                     {"subgoal_rotation_error_deg", x.subgoals.rotation / n * 57.2958},
-                                                     {"raw_subgoal_position_error_mm", 1000 * x.subgoals.raw_position / n},
-                                                     {"raw_subgoal_rotation_error_deg", x.subgoals.raw_rotation / n * 57.2958}};
-                             }});
-    const int features =
-        Add({"features",
-             Str("features stride ", p.stride, " dr ", p.dr),
-             Str("features\nextract=", HashOf(extract), "\nstride=", p.stride, "\ndr=", p.dr, "\nseed=", p.seed,
-                 p.dr_hide_hands > 0 ? Str("\ndr_hide_hands=", p.dr_hide_hands) : std::string()),  // off: hashes as before
+    const int extract =
+        Add({"extract",
+             "extract labels",
+             "extract\nplay=" + HashOf(play) + "\npalms=refined",
              "",
-             {extract, play},
-             p.players * p.minutes * (1 + p.dr) / p.stride,
+             {play},
+             p.players * p.minutes,
              false,
-             [p](const StageContext& c) {
-               affordance::GameFeatureOptions o;
-               o.labels = c.inputs[0] + "/labels.h5";
-               o.recordings_dir = c.inputs[1];
-               o.out = c.dir + "/cache";
-               o.stride = p.stride;
-               o.variants = p.dr;
-               o.dr_hide_hands = p.dr_hide_hands;
-               o.seed = p.seed;
-               return nlohmann::json{{"samples", affordance::BuildGameFeatures(*MakeEmbeddedBackbone(), o)}};
+             [](const StageContext& c) {
+               std::vector<std::string> files;
+               for (const auto& f : fs::directory_iterator(c.inputs[0]))
+                 if (f.path().extension() == ".h5") files.push_back(f.path().string());
+               std::sort(files.begin(), files.end());
+               const auto x = pipeline::Extract(files, GraspConfig{}, true);
+               WriteLabels(c.dir + "/labels.h5", x.labels);
+               const double n = std::max(1, x.subgoals.grasps);  // errors are summed
+               return nlohmann::json{{"grasps", x.counts.kept},
+                                     {"interval_recall", x.intervals.recall()},
+                                     {"interval_precision", x.intervals.precision()},
+                                     {"contact_pck2", x.contacts.pck()},
+                                     {"subgoal_position_error_mm", 1000 * x.subgoals.position / n},
+                                     {"subgoal_rotation_error_deg", x.subgoals.rotation / n * 57.2958},
+                                     {"raw_subgoal_position_error_mm", 1000 * x.subgoals.raw_position / n},
+                                     {"raw_subgoal_rotation_error_deg", x.subgoals.raw_rotation / n * 57.2958}};
              }});
+    const int features = Add(
+        {"features",
+         Str("features stride ", p.stride, " dr ", p.dr),
+         Str("features\nextract=", HashOf(extract), "\nstride=", p.stride, "\ndr=", p.dr, "\nseed=", p.seed,
+             p.dr_hide_hands > 0 ? Str("\ndr_hide_hands=", p.dr_hide_hands) : std::string()),  // off: hashes as before
+         "",
+         {extract, play},
+         p.players * p.minutes * (1 + p.dr) / p.stride,
+         false,
+         [p](const StageContext& c) {
+           affordance::GameFeatureOptions o;
+           o.labels = c.inputs[0] + "/labels.h5";
+           o.recordings_dir = c.inputs[1];
+           o.out = c.dir + "/cache";
+           o.stride = p.stride;
+           o.variants = p.dr;
+           o.dr_hide_hands = p.dr_hide_hands;
+           o.seed = p.seed;
+           return nlohmann::json{{"samples", affordance::BuildGameFeatures(*MakeEmbeddedBackbone(), o)}};
+         }});
     const std::string canonical = e_.pretrain_canonical;
     affordance::PretrainOptions probe;
     ConfigSchema probe_schema = affordance::PretrainSchema(probe);
@@ -219,8 +220,8 @@ class Builder {
          false,
          [=](const StageContext& c) {
            const auto& spec = tasks::FindTask(task);
-           const auto r =
-               pipeline::RunRollouts(spec, pipeline::MakePolicySource(c.inputs[0], spec, inference), rollouts, eval_seed);
+           const auto r = pipeline::RunRollouts(spec, pipeline::MakePolicySource(c.inputs[0], spec, inference),
+                                                rollouts, eval_seed);
            nlohmann::json per = nlohmann::json::array();
            for (size_t i = 0; i < r.results.size(); ++i)
              per.push_back({{"seed", r.seeds[i]}, {"success", r.results[i].success}, {"steps", r.results[i].steps}});
@@ -246,8 +247,8 @@ class Builder {
     const size_t n_demos = deps.size();
     if (cell.method == "ours") deps.push_back(Pretrain());
     const LearnerIdentity id = Identify(learner, keys, cell.method == "ours" ? HashOf(deps.back()) : "");
-    const std::string train_key = Str("train\nlearner=", learner, demos_key, "\nnum_demos=", n, "\nseed=", seed, "\n",
-                                      id.canonical);
+    const std::string train_key =
+        Str("train\nlearner=", learner, demos_key, "\nnum_demos=", n, "\nseed=", seed, "\n", id.canonical);
     const std::string trained_on = e_.multitask ? "multitask" : task;
     const std::string label = Str(learner, " ", task, " ", v.name, " n", n, " s", seed);
     const std::string train_label = Str(learner, " ", trained_on, " ", v.name, " n", n, " s", seed);

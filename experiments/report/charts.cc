@@ -38,7 +38,9 @@ void Legend(cv::Mat& m, const std::vector<std::string>& names) {
   }
 }
 
-void Write(const cv::Mat& m, const std::string& png) { media::WriteImage(png, m); }
+void Write(const cv::Mat& m, const std::string& png) {
+  media::WriteImage(png, m);
+}
 
 }  // namespace
 

@@ -1,6 +1,6 @@
 // Captions and markers drawn with OpenCV, frames written through the media module.
-#include <algorithm>
 #include "experiments/video/mp4_writer.h"
+#include <algorithm>
 
 #include <opencv2/imgproc.hpp>
 

@@ -170,11 +170,11 @@ MetricsInterval BootstrapOverEpisodes(const std::vector<RowScore>& rows, int k, 
     out.lo.*f = v[static_cast<size_t>(0.025 * (v.size() - 1))];
     out.hi.*f = v[static_cast<size_t>(0.975 * (v.size() - 1))];
   };
-  for (auto f : {&AffordanceMetrics::pck2, &AffordanceMetrics::pck4, &AffordanceMetrics::pck8,
-                 &AffordanceMetrics::topk_pck2, &AffordanceMetrics::topk_pck4, &AffordanceMetrics::topk_pck8,
-                 &AffordanceMetrics::centre_pck2, &AffordanceMetrics::centre_pck4, &AffordanceMetrics::centre_pck8,
-                 &AffordanceMetrics::strongest_is_nearest, &AffordanceMetrics::position_error_m,
-                 &AffordanceMetrics::rotation_error_deg})
+  for (auto f :
+       {&AffordanceMetrics::pck2, &AffordanceMetrics::pck4, &AffordanceMetrics::pck8, &AffordanceMetrics::topk_pck2,
+        &AffordanceMetrics::topk_pck4, &AffordanceMetrics::topk_pck8, &AffordanceMetrics::centre_pck2,
+        &AffordanceMetrics::centre_pck4, &AffordanceMetrics::centre_pck8, &AffordanceMetrics::strongest_is_nearest,
+        &AffordanceMetrics::position_error_m, &AffordanceMetrics::rotation_error_deg})
     field(f);
   return out;
 }

@@ -58,8 +58,9 @@ Tensor FeatureRows::Gather(const std::vector<int64_t>& rows) const {
       std::copy_n(memory_.data() + r * per, per, dst);
       continue;
     }
-    const size_t k = static_cast<size_t>(std::upper_bound(files_->first.begin(), files_->first.end(), r) -
-                                         files_->first.begin()) - 1;
+    const size_t k =
+        static_cast<size_t>(std::upper_bound(files_->first.begin(), files_->first.end(), r) - files_->first.begin()) -
+        1;
     const Shard& s = files_->shards[k];
     const size_t item = s.half ? 2 : 4, bytes = static_cast<size_t>(per) * item;
     void* buffer = dst;
@@ -70,7 +71,9 @@ Tensor FeatureRows::Gather(const std::vector<int64_t>& rows) const {
     const off_t at = static_cast<off_t>(s.data_offset + static_cast<size_t>(r - files_->first[k]) * bytes);
     for (size_t done = 0; done < bytes;) {  // pread may return short
       const ssize_t n = ::pread(files_->fds[k], static_cast<char*>(buffer) + done, bytes - done, at + done);
-      if (n <= 0) G2P_FAIL(s.path, ": cannot read row ", r - files_->first[k], " (", n < 0 ? std::strerror(errno) : "end of file", "; changed since it was opened?)");
+      if (n <= 0)
+        G2P_FAIL(s.path, ": cannot read row ", r - files_->first[k], " (", n < 0 ? std::strerror(errno) : "end of file",
+                 "; changed since it was opened?)");
       done += static_cast<size_t>(n);
     }
     if (s.half)

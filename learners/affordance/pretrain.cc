@@ -4,11 +4,11 @@
 #include <algorithm>
 #include <charconv>
 #include <chrono>
-#include <future>
-#include <limits>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <future>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "core/io/safetensors.h"
@@ -60,7 +60,7 @@ struct Run {
   AffordanceHeads heads;
   AdamW opt;
   CheckpointInfo info;  // learner, config, step; extra: best_val_pck8, best_val_position_m, best_step
-  double best = -1;                                                // PCK@8 of the best checkpoint
+  double best = -1;     // PCK@8 of the best checkpoint
   double best_position = std::numeric_limits<double>::infinity();  // its sub-goal position error
 
   // Better by contact PCK@8, ties (PCK 0 early in training, say) broken by the sub-goal error, so
@@ -82,7 +82,8 @@ bool Resume(const std::string& last, Run& run, PretrainResult& result) {
   if (!stored) return false;
   run.info = *stored;
   run.best = std::stod(run.info.extra.at("best_val_pck8"));
-  if (run.info.extra.count("best_val_position_m")) run.best_position = std::stod(run.info.extra.at("best_val_position_m"));
+  if (run.info.extra.count("best_val_position_m"))
+    run.best_position = std::stod(run.info.extra.at("best_val_position_m"));
   result.best_step = std::stoll(run.info.extra.at("best_step"));
   result.resumed = true;
   return true;
@@ -99,7 +100,8 @@ std::vector<int64_t> BatchRows(const std::vector<int64_t>& train, const Pretrain
 // Reads a step's features on a thread of its own (the rows come from disk: FeatureRows).
 std::future<Tensor> Prefetch(const CachedSet& data, const std::vector<int64_t>& train, const PretrainOptions& o,
                              int64_t step) {
-  return std::async(std::launch::async, [&data, &train, &o, step] { return data.features.Gather(BatchRows(train, o, step)); });
+  return std::async(std::launch::async,
+                    [&data, &train, &o, step] { return data.features.Gather(BatchRows(train, o, step)); });
 }
 
 LossTerms TrainStep(const CachedSet& data, const std::vector<int64_t>& train, const PretrainOptions& o,
@@ -164,8 +166,8 @@ std::string PretrainConfig(const CachedSet& data, const PretrainOptions& o) {
   PretrainOptions copy = o;
   const uint64_t h = HashBytes(data.targets.data(), static_cast<size_t>(data.targets.numel()) * sizeof(float),
                                data.features.content_hash());
-  return PretrainSchema(copy).Canonical() + "data_content_hash=" + Hex64(h) + "\nchannels=" +
-         std::to_string(data.features.channels()) + "\n";
+  return PretrainSchema(copy).Canonical() + "data_content_hash=" + Hex64(h) +
+         "\nchannels=" + std::to_string(data.features.channels()) + "\n";
 }
 
 void SplitByEpisode(const CachedSet& data, double val_fraction, std::vector<int64_t>* train,
@@ -211,8 +213,12 @@ PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
     Record(p, TrainStep(data, train, o, schedule, step, features, run));
     p.step = step + 1;
     p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    nlohmann::json line = {{"step", p.step},         {"loss", p.loss},         {"heatmap", p.heatmap},
-                           {"coord", p.coord},       {"position", p.position}, {"rotation", p.rotation},
+    nlohmann::json line = {{"step", p.step},
+                           {"loss", p.loss},
+                           {"heatmap", p.heatmap},
+                           {"coord", p.coord},
+                           {"position", p.position},
+                           {"rotation", p.rotation},
                            {"lr_factor", schedule.Factor(step)}};
     if (p.step % o.eval_every == 0 || p.step == o.steps) Validate(data, val, o, run, result, p, line);
     log << line.dump() << "\n" << std::flush;

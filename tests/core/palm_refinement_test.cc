@@ -22,7 +22,9 @@ Eigen::Quaterniond TrueRotation(int t) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(0.02 * t, Eigen::Vector3d(1, 2, 3).normalized()) *
                             Eigen::AngleAxisd(0.8, Eigen::Vector3d::UnitZ()));
 }
-Eigen::Vector3d TruePosition(int t) { return {0.3 + 0.01 * t, -0.1 + 0.05 * std::sin(0.05 * t), 1.0}; }
+Eigen::Vector3d TruePosition(int t) {
+  return {0.3 + 0.01 * t, -0.1 + 0.05 * std::sin(0.05 * t), 1.0};
+}
 
 struct Noise {
   double jitter_m = 0, turn_rad = 0, drift_m = 0;  // per axis; angle of a random-axis turn; AR(1) innovation

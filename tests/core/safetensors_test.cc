@@ -143,7 +143,8 @@ TEST_F(Safetensors, ADeadWritersTemporariesGoAtTheFirstWriteIntoTheirFolder) {
   if (child == 0) ::_exit(0);
   ::waitpid(child, nullptr, 0);
   const std::string dead = std::to_string(child), live = std::to_string(::getppid());
-  for (const std::string name : {"a.npy.tmp." + dead, "b.json.tmp." + dead, "c.npy.tmp." + live, std::string("d.tmp.notapid")})
+  for (const std::string name :
+       {"a.npy.tmp." + dead, "b.json.tmp." + dead, "c.npy.tmp." + live, std::string("d.tmp.notapid")})
     std::ofstream(Path(name)) << "partial";
   SaveSafetensors(Path("e.safetensors"), {{"w", Tensor::Full({2}, 1.0f)}});
   std::set<std::string> left;

@@ -70,8 +70,8 @@ TEST(AffordanceEval, RowScoresAgreeWithTheArgMaxAndTheReadout) {
     EXPECT_NEAR(scores[i].top1, std::hypot(best % 64 + 0.5 - gu, best / 64 + 0.5 - gv), 1e-9) << i;
     double nearest = 1e9;
     for (int j = 0; j < 3; ++j)
-      nearest = std::min(nearest, std::hypot(64 * peaks.data()[(i * 3 + j) * 3] - gu,
-                                             64 * peaks.data()[(i * 3 + j) * 3 + 1] - gv));
+      nearest = std::min(
+          nearest, std::hypot(64 * peaks.data()[(i * 3 + j) * 3] - gu, 64 * peaks.data()[(i * 3 + j) * 3 + 1] - gv));
     EXPECT_NEAR(scores[i].topk, nearest, 1e-4) << i;
     EXPECT_GE(scores[i].nearest_rank, 0);
     EXPECT_LT(scores[i].nearest_rank, 3);
