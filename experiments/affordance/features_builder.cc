@@ -109,7 +109,7 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
     recordings[name] = FileContentHash(path.string());
     CheckRecording(o.labels, labels, static_cast<uint32_t>(rec), path.string(), recordings[name]);
   }
-  const nlohmann::json settings = {
+  nlohmann::json settings = {
       {"kind", "gameplay"},
       {"identity",
        {{"labels_content", FileContentHash(o.labels)},
@@ -119,10 +119,10 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
         {"seed", o.seed},
         {"image", kRender}}},
       {"sources", {{"labels", fs::absolute(o.labels).string()}, {"recordings_dir", fs::absolute(rec_dir).string()}}}};
-  nlohmann::json with_hands = settings;  // older caches, made with the defaults, keep their identity
-  if (!o.plain_hands) with_hands["identity"]["plain_hands"] = false;
-  if (o.dr_hide_hands > 0) with_hands["identity"]["dr_hide_hands"] = o.dr_hide_hands;
-  CacheIndex index = OpenCache(o.out, backbone, o.storage, with_hands);
+  // The hand switches only when set: caches made with the defaults keep the identity they had.
+  if (!o.plain_hands) settings["identity"]["plain_hands"] = false;
+  if (o.dr_hide_hands > 0) settings["identity"]["dr_hide_hands"] = o.dr_hide_hands;
+  CacheIndex index = OpenCache(o.out, backbone, o.storage, settings);
   const auto* precomputed = dynamic_cast<const PrecomputedBackbone*>(&backbone);
   if (precomputed && (!o.plain_hands || o.dr_hide_hands > 0))
     G2P_FAIL(precomputed->path(), ": precomputed features cannot hide the hands (they are not rendered here)");

@@ -24,7 +24,6 @@ namespace g2p::cli {
 namespace {
 
 namespace fs = std::filesystem;
-// The readout's window and suppression radii, in cells of the 64×64 heatmap.
 
 // --backbone SPEC, with the --onnx-* options handed to the onnx kind only.
 std::unique_ptr<Backbone> BackboneOption(const po::variables_map& vm) {
@@ -367,7 +366,7 @@ std::vector<Command> AffordanceCommands() {
              "features-npy", po::value<std::string>(), "predict: features [N, C, 16, 16] as .npy")(
              "out", po::value<std::string>(), "predict: folder for heatmap.npy and subgoal.npy")(
              "viz", po::value<std::string>(), "eval: write overlay pictures here")(
-             "k", po::value<int>()->default_value(3),
+             "k", po::value<int>()->default_value(affordance::kReadoutPeaks),
              "readout peaks per heatmap (eval: top-K PCK; K = 1 is an ablation)")(
              "seed", po::value<uint64_t>()->default_value(0), "seed of the random-init comparison")("json",
                                                                                                     "print JSON");

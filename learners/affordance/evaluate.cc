@@ -44,6 +44,22 @@ AffordanceMetrics CentreBaseline(const AffordanceMetrics& m) {
   return c;
 }
 
+namespace {
+
+// A predicted sub-goal p (9) against a target row's: position error (metres) and the geodesic
+// angle between the two 6-D rotations (degrees).
+double PositionError(const double* p, const float* r) {
+  return std::hypot(p[0] - r[kSubgoal], p[1] - r[kSubgoal + 1], p[2] - r[kSubgoal + 2]);
+}
+double RotationErrorDeg(const double* p, const float* r) {
+  Tensor a = Tensor::Empty({1, 6}), b = Tensor::Empty({1, 6});
+  std::copy(p + 3, p + 9, a.data());
+  std::copy(r + kSubgoal + 3, r + kSubgoal + 9, b.data());
+  return GeodesicDistance6d(Var(a), Var(b), 0.0).value().data()[0] * 180.0 / M_PI;
+}
+
+}  // namespace
+
 AffordanceMetrics MeanSubgoalBaseline(const Tensor& targets, const std::vector<int64_t>& train,
                                       const std::vector<int64_t>& rows) {
   std::array<double, 9> mean{};
@@ -57,14 +73,11 @@ AffordanceMetrics MeanSubgoalBaseline(const Tensor& targets, const std::vector<i
   AffordanceMetrics m;
   if (n == 0) return m;
   for (double& v : mean) v /= n;
-  Tensor a = Tensor::Empty({1, 6}), b = Tensor::Empty({1, 6});
-  for (int j = 0; j < 6; ++j) a.data()[j] = static_cast<float>(mean[3 + j]);
   for (int64_t i : rows) {
     const float* r = targets.data() + i * kTargetColumns;
     if (r[kSubgoalValid] <= 0) continue;
-    m.position_error_m += std::hypot(mean[0] - r[kSubgoal], mean[1] - r[kSubgoal + 1], mean[2] - r[kSubgoal + 2]);
-    std::copy(r + kSubgoal + 3, r + kSubgoal + 9, b.data());
-    m.rotation_error_deg += GeodesicDistance6d(Var(a), Var(b), 0.0).value().data()[0] * 180.0 / M_PI;
+    m.position_error_m += PositionError(mean.data(), r);
+    m.rotation_error_deg += RotationErrorDeg(mean.data(), r);
     ++m.subgoals;
   }
   if (m.subgoals) m.position_error_m /= m.subgoals, m.rotation_error_deg /= m.subgoals;
@@ -104,12 +117,10 @@ std::vector<RowScore> ScoreRows(const AffordanceHeads& heads, const FeatureRows&
       }
       if (r[kSubgoalValid] > 0) {
         s.subgoal = true;
-        const float* p = out.subgoal.value().data() + 9 * i;
-        s.position_m = std::hypot(p[0] - r[kSubgoal], p[1] - r[kSubgoal + 1], p[2] - r[kSubgoal + 2]);
-        Tensor a = Tensor::Empty({1, 6}), b = Tensor::Empty({1, 6});
-        std::copy(p + 3, p + 9, a.data());
-        std::copy(r + kSubgoal + 3, r + kSubgoal + 9, b.data());
-        s.rotation_deg = GeodesicDistance6d(Var(a), Var(b), 0.0).value().data()[0] * 180.0 / M_PI;
+        const float* q = out.subgoal.value().data() + 9 * i;
+        const double p[9] = {q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8]};
+        s.position_m = PositionError(p, r);
+        s.rotation_deg = RotationErrorDeg(p, r);
       }
       scores.push_back(s);
     }

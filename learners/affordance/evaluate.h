@@ -10,11 +10,9 @@
 
 #include "learners/affordance/feature_rows.h"
 #include "learners/affordance/heads.h"
+#include "learners/affordance/injection.h"  // the readout's defaults
 
 namespace g2p::affordance {
-
-// The readout's defaults (injection.h's ReadoutConfig): K peaks, ±2-cell windows, 4-cell suppression.
-inline constexpr int kReadoutPeaks = 3, kReadoutWindow = 2, kReadoutNms = 4;
 
 // One row's scores; distances in cells of the 64 grid.
 struct RowScore {

@@ -15,12 +15,14 @@
 namespace g2p::affordance {
 
 inline constexpr int64_t kTokenWidth = 12;
+// The readout's defaults: K peaks, ±2-cell windows, 4-cell suppression (cells of the 64 grid).
+inline constexpr int kReadoutPeaks = 3, kReadoutWindow = 2, kReadoutNms = 4;
 
 struct InjectionConfig {
-  int k = 3;             // readout peaks
-  bool contact = true;   // the K contact tokens (the "w/o contact point" ablation sets false)
-  bool subgoal = true;   // the sub-goal token (the "w/o sub-goal" ablation sets false)
-  int window = 2, nms = 4;  // readout window and suppression radius, in cells of 64
+  int k = kReadoutPeaks;                           // readout peaks
+  bool contact = true;                             // the K contact tokens (the "w/o contact point" ablation sets false)
+  bool subgoal = true;                             // the sub-goal token (the "w/o sub-goal" ablation sets false)
+  int window = kReadoutWindow, nms = kReadoutNms;  // readout window and suppression radius, in cells of 64
   void Register(ConfigSchema& s, const std::string& prefix);
   int64_t tokens() const { return (contact ? k : 0) + (subgoal ? 1 : 0); }
   int64_t conditioning_dim() const { return (contact ? 3 * k : 0) + (subgoal ? 9 : 0); }
