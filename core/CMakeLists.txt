@@ -27,7 +27,7 @@ add_library(g2p_data
   io/hdf5_util.cc io/recording.cc io/demos.cc
   gameplay/finger_curl.cc gameplay/segment.cc gameplay/grasp_intervals.cc gameplay/label_quality.cc gameplay/affordance_labels.cc gameplay/palm_refinement.cc
   analysis/gmm.cc analysis/tracking_quality.cc analysis/diversity.cc
-  backbone/embedded.cc backbone/precomputed.cc backbone/registry.cc
+  backbone/resample.cc backbone/embedded.cc backbone/scene_cnn.cc backbone/precomputed.cc backbone/registry.cc
 )
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Ceres REQUIRED)
@@ -35,6 +35,9 @@ target_link_libraries(g2p_data PUBLIC g2p_core PRIVATE Eigen3::Eigen nlohmann_js
 # Public so tests (and later formats) can use core/io/hdf5_util.h; only .cc files include it.
 target_include_directories(g2p_data PUBLIC ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(g2p_data PRIVATE ${HDF5_C_DEFINITIONS})
+# `learned` alone loads the backbone weights the repository ships (core/backbone/weights/README.md).
+set_source_files_properties(backbone/scene_cnn.cc PROPERTIES COMPILE_DEFINITIONS
+  "G2P_BACKBONE_WEIGHTS_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/backbone/weights\"")
 
 # The direction, enforced: the tensor core links nothing of the data stack or the simulators.
 get_target_property(core_links g2p_core LINK_LIBRARIES)

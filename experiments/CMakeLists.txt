@@ -6,7 +6,7 @@ add_custom_target(g2p_git_version
   COMMENT "Recording the git hash")
 
 # Every .cc of the experiment folders, but the program's main and the kernel benchmarks.
-file(GLOB experiment_sources CONFIGURE_DEPENDS cli/*.cc pipeline/*.cc policy/*.cc video/*.cc affordance/*.cc
+file(GLOB experiment_sources CONFIGURE_DEPENDS cli/*.cc pipeline/*.cc policy/*.cc video/*.cc affordance/*.cc backbone/*.cc
      bench/*.cc registry/*.cc report/*.cc media/*.cc)
 list(REMOVE_ITEM experiment_sources ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cc ${CMAKE_CURRENT_SOURCE_DIR}/bench/kernels_bench.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/media/opencv_module.cc)

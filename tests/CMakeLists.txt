@@ -23,7 +23,7 @@ g2p_test(data_tests LIBS g2p_data SOURCES
 )
 g2p_test(learners_tests LIBS g2p_learners_whole SOURCES
   learners/affordance_heads_test.cc learners/affordance_eval_test.cc learners/pretrain_test.cc learners/frame_test.cc learners/conformance_test.cc
-  learners/act_test.cc learners/pose_targets_test.cc learners/diffusion_test.cc learners/smolvla_test.cc
+  learners/act_test.cc learners/pose_targets_test.cc learners/diffusion_test.cc learners/smolvla_test.cc learners/backbone_training_test.cc
 )
 # A learner registered by macro from a static library of its own (as a user's learner would be),
 # seen by the registry and by `g2p learners`.
@@ -38,7 +38,7 @@ g2p_test(experiments_tests LIBS g2p_experiments_whole "$<LINK_LIBRARY:WHOLE_ARCH
 add_test(NAME cli.exit_codes_and_messages
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/cli_test.sh $<TARGET_FILE:g2p>)
 g2p_test(sim_tests LIBS g2p_sim SOURCES
-  sim_bullet/render_test.cc sim_bullet/hand_model_test.cc sim_bullet/kitchen_world_test.cc sim_bullet/liquid_test.cc sim_bullet/recipes_game_test.cc sim_bullet/player_test.cc sim_bullet/robot_test.cc sim_bullet/tasks_test.cc sim_bullet/extraction_on_play_test.cc
+  sim_bullet/render_test.cc sim_bullet/hand_model_test.cc sim_bullet/kitchen_world_test.cc sim_bullet/liquid_test.cc sim_bullet/recipes_game_test.cc sim_bullet/player_test.cc sim_bullet/robot_test.cc sim_bullet/tasks_test.cc sim_bullet/extraction_on_play_test.cc sim_bullet/random_scene_test.cc
 )
 add_test(NAME kitchen.play_recordings
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/play_test.sh $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})

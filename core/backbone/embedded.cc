@@ -13,30 +13,12 @@
 #include <vector>
 
 #include "core/backbone/backbone.h"
+#include "core/backbone/resample.h"
 
 namespace g2p {
 namespace {
 
 constexpr int kSize = 128, kPatch = kSize / kFeatureGrid, kBins = 8;
-
-// Area-resamples rgb to 128×128 float planes in [0, 1].
-std::array<std::vector<float>, 3> Resample(const uint8_t* rgb, int w, int h) {
-  std::array<std::vector<float>, 3> out;
-  for (auto& p : out) p.assign(kSize * kSize, 0.0f);
-  for (int y = 0; y < kSize; ++y) {
-    const int y0 = y * h / kSize, y1 = std::max(y0 + 1, (y + 1) * h / kSize);
-    for (int x = 0; x < kSize; ++x) {
-      const int x0 = x * w / kSize, x1 = std::max(x0 + 1, (x + 1) * w / kSize);
-      float sum[3] = {0, 0, 0};
-      for (int yy = y0; yy < y1; ++yy)
-        for (int xx = x0; xx < x1; ++xx)
-          for (int c = 0; c < 3; ++c) sum[c] += rgb[(static_cast<size_t>(yy) * w + xx) * 3 + c];
-      const float n = 255.0f * (y1 - y0) * (x1 - x0);
-      for (int c = 0; c < 3; ++c) out[c][y * kSize + x] = sum[c] / n;
-    }
-  }
-  return out;
-}
 
 std::vector<float> BoxBlur(const std::vector<float>& img, int r) {  // (2r+1)² mean, clamped edges
   std::vector<float> tmp(img.size()), out(img.size());
@@ -84,7 +66,7 @@ class EmbeddedBackbone final : public Backbone {
   int64_t channels() const override { return kEmbeddedChannels; }
 
   Tensor Features(const uint8_t* rgb, int width, int height) const override {
-    const auto planes = Resample(rgb, width, height);
+    const auto planes = ResamplePlanes(rgb, width, height, kSize);
     constexpr int G = kFeatureGrid * kFeatureGrid;
     Tensor out = Tensor::Zeros({kEmbeddedChannels, kFeatureGrid, kFeatureGrid});
     float* f = out.data();

@@ -1,5 +1,6 @@
 // The backbone registry: the kinds core provides (embedded, npy) and the lookup by spec.
 #include "core/backbone/backbone.h"
+#include "core/backbone/scene_cnn.h"
 
 namespace g2p {
 namespace {
@@ -10,15 +11,19 @@ void RefuseOptions(const std::string& kind, const BackboneOptions& options) {
 
 void AddBuiltins(Registry<BackboneFactory>& r) {
   r.Add("embedded", [](const std::string& argument, const BackboneOptions& options) {
-      if (!argument.empty()) G2P_FAIL("backbone 'embedded' takes no argument, got 'embedded:", argument, "'");
-      RefuseOptions("embedded", options);
-      return MakeEmbeddedBackbone();
-    });
-    r.Add("npy", [](const std::string& argument, const BackboneOptions& options) -> std::unique_ptr<Backbone> {
-      if (argument.empty()) G2P_FAIL("backbone 'npy' needs a file: npy:FEATURES.npy");
-      RefuseOptions("npy", options);
-      return std::make_unique<PrecomputedBackbone>(argument);
-    });
+    if (!argument.empty()) G2P_FAIL("backbone 'embedded' takes no argument, got 'embedded:", argument, "'");
+    RefuseOptions("embedded", options);
+    return MakeEmbeddedBackbone();
+  });
+  r.Add("learned", [](const std::string& argument, const BackboneOptions& options) {
+    RefuseOptions("learned", options);
+    return MakeLearnedBackbone(argument);
+  });
+  r.Add("npy", [](const std::string& argument, const BackboneOptions& options) -> std::unique_ptr<Backbone> {
+    if (argument.empty()) G2P_FAIL("backbone 'npy' needs a file: npy:FEATURES.npy");
+    RefuseOptions("npy", options);
+    return std::make_unique<PrecomputedBackbone>(argument);
+  });
 }
 
 }  // namespace

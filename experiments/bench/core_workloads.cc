@@ -119,6 +119,17 @@ double GemmGflops(const MeasureOptions& m) {
          1e9;
 }
 
+// Frames per second of a backbone on one 128×128 frame at a time, on one thread (a rollout's
+// worker encodes its frames alone; two cameras per control step).
+double BackboneInferFps(const std::string& spec, const MeasureOptions& m) {
+  ThreadLimit one(1);
+  const std::unique_ptr<Backbone> backbone = MakeBackbone(spec);
+  Rng rng(5);
+  std::vector<uint8_t> rgb(128 * 128 * 3);
+  for (auto& v : rgb) v = static_cast<uint8_t>(rng.Integer(0, 256));
+  return ItemsPerSecond([&] { backbone->Features(rgb.data(), 128, 128); }, 1, m);
+}
+
 }  // namespace
 
 CoreResults RunCoreWorkloads(double min_seconds, const std::string& only) {
@@ -142,6 +153,11 @@ CoreResults RunCoreWorkloads(double min_seconds, const std::string& only) {
        [&] {
          r.transformer_train_sps = TransformerTrain(m);
        }},
+      {"backbone_infer_fps",
+       [&] {
+         r.backbone_infer_fps = BackboneInferFps("learned", m);
+         r.embedded_infer_fps = BackboneInferFps("embedded", m);
+       }},
       {"gemm_gflops",
        [&] {
          r.gemm_gflops = GemmGflops(m);
@@ -156,7 +172,7 @@ CoreResults RunCoreWorkloads(double min_seconds, const std::string& only) {
   if (!found)
     G2P_FAIL("unknown workload '", only,
              "'. Available: heads_train_sps, heads_train_embedded_sps, heads_infer_sps, transformer_train_sps, "
-             "gemm_gflops.");
+             "backbone_infer_fps, gemm_gflops.");
   return r;
 }
 
@@ -165,6 +181,8 @@ std::string ToJson(const CoreResults& r) {
                             {"heads_train_embedded_sps", r.heads_train_embedded_sps},
                             {"heads_infer_sps", r.heads_infer_sps},
                             {"transformer_train_sps", r.transformer_train_sps},
+                            {"backbone_infer_fps", r.backbone_infer_fps},
+                            {"embedded_infer_fps", r.embedded_infer_fps},
                             {"gemm_gflops", r.gemm_gflops},
                             {"threads", r.threads}};
   return j.dump();
@@ -178,6 +196,8 @@ std::string ToTable(const CoreResults& r) {
      << "  heads_train_embedded_sps " << r.heads_train_embedded_sps << "  samples/s (C=40, batch 32)\n"
      << "  heads_infer_sps        " << r.heads_infer_sps << "  samples/s\n"
      << "  transformer_train_sps  " << r.transformer_train_sps << "  samples/s\n"
+     << "  backbone_infer_fps     " << r.backbone_infer_fps << "  frames/s (learned, 128×128, 1 thread)\n"
+     << "  embedded_infer_fps     " << r.embedded_infer_fps << "  frames/s (embedded, 128×128, 1 thread)\n"
      << "  gemm_gflops            " << r.gemm_gflops << "  GFLOP/s\n";
   return os.str();
 }

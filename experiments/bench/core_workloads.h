@@ -8,6 +8,8 @@
 //   transformer_train_sps  TransformerEncoder, 4 post-norm layers, d_model 256, 8 heads, ff 1024,
 //                          74 tokens, batch 32, dropout 0, a linear head on the first 20 tokens to
 //                          a 20×7 action chunk, L1 loss, AdamW;
+//   backbone_infer_fps     the learned backbone (shipped weights) on one 128×128 frame, 1 thread;
+//                          embedded_infer_fps beside it (g2p only);
 //   gemm_gflops            float32 1024×1024×1024 through the core's MatMul.
 #pragma once
 
@@ -17,7 +19,7 @@ namespace g2p::bench {
 
 struct CoreResults {
   double heads_train_sps = 0, heads_train_embedded_sps = 0, heads_infer_sps = 0, transformer_train_sps = 0,
-         gemm_gflops = 0;
+         backbone_infer_fps = 0, embedded_infer_fps = 0, gemm_gflops = 0;
   int threads = 0;
 };
 

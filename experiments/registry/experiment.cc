@@ -32,6 +32,23 @@ std::string Suggest(const std::string& word, const std::vector<std::string>& can
   return guess.empty() ? "" : "; did you mean '" + guess + "'?";
 }
 
+// The heads of method `ours` read the game features' backbone, so every learner observes through
+// it: pretrain.backbone becomes the learners' `backbone` unless a section sets it, and a section
+// that sets another one is refused.
+void UseBackboneEverywhere(Experiment& e, const std::string& where) {
+  const std::string& spec = e.play.backbone;
+  if (spec == "embedded") return;  // the learners' default too
+  for (const auto& [section, keys] : e.learner_keys) {
+    const auto it = keys.find("backbone");
+    if (it != keys.end() && it->second.value != spec)
+      G2P_FAIL(it->second.where, ": ", section, ".backbone = ", it->second.value,
+               " differs from pretrain.backbone = ", spec, " (", where,
+               "); the pre-trained heads read that backbone's features");
+  }
+  auto& all = e.learner_keys["learner"];
+  if (!all.count("backbone")) all["backbone"] = {spec, where};
+}
+
 // The fields of [experiment], [pretrain] and [demos], registered by their INI names.
 struct Fields {
   std::string name, tasks = "bottle_on_cabinet, cheese_in_bowl, bowl_on_plate", learners = "act",
@@ -74,6 +91,9 @@ struct Fields {
     s.Add("pretrain.dr_hide_hands", &play.dr_hide_hands,
           "fraction of the domain-randomised copies rendered without the hands (an embodiment augmentation "
           "beyond the paper; 0: off)");
+    s.Add("pretrain.backbone", &play.backbone,
+          "frozen backbone of the game features (embedded, learned, learned:FILE, onnx:…); the learners' "
+          "observations use the same one, since the pre-trained heads read its features");
     for (const auto& k : pretrain_schema.keys()) {
       ConfigSchema::Key copy = k;
       copy.name = "pretrain." + k.name;
@@ -358,6 +378,7 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
     G2P_FAIL(Final(settings, "pretrain.dr_hide_hands", "").where,
              ": pretrain.dr_hide_hands must be a fraction in [0, 1]");
   e.play.seed = f.pretrain.seed;
+  UseBackboneEverywhere(e, Final(settings, "pretrain.backbone", "").where);
   e.pretrain_canonical = f.pretrain_schema.Canonical();
   e.demos_num = f.demos_num > 0 ? f.demos_num : *std::max_element(e.demos.begin(), e.demos.end());
   if (!e.variants.empty() && e.demos_num < *std::max_element(e.demos.begin(), e.demos.end()))

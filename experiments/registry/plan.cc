@@ -18,6 +18,12 @@
 namespace g2p::registry {
 namespace {
 
+// What a backbone spec names, as the features stage's key holds it: its name() carries the
+// weights' hash (learned), so new weights make new features.
+std::string BackboneIdentity(const std::string& spec) {
+  return MakeBackbone(spec)->name();
+}
+
 namespace fs = std::filesystem;
 
 // A cell's learner as its stage keys see it: the canonical text of the configuration training
@@ -147,7 +153,8 @@ class Builder {
         {"features",
          Str("features stride ", p.stride, " dr ", p.dr),
          Str("features\nextract=", HashOf(extract), "\nstride=", p.stride, "\ndr=", p.dr, "\nseed=", p.seed,
-             p.dr_hide_hands > 0 ? Str("\ndr_hide_hands=", p.dr_hide_hands) : std::string()),  // off: hashes as before
+             p.dr_hide_hands > 0 ? Str("\ndr_hide_hands=", p.dr_hide_hands) : std::string(),  // off: hashes as before
+             p.backbone != "embedded" ? Str("\nbackbone=", BackboneIdentity(p.backbone)) : std::string()),
          "",
          {extract, play},
          p.players * p.minutes * (1 + p.dr) / p.stride,
@@ -161,7 +168,7 @@ class Builder {
            o.variants = p.dr;
            o.dr_hide_hands = p.dr_hide_hands;
            o.seed = p.seed;
-           return nlohmann::json{{"samples", affordance::BuildGameFeatures(*MakeEmbeddedBackbone(), o)}};
+           return nlohmann::json{{"samples", affordance::BuildGameFeatures(*MakeBackbone(p.backbone), o)}};
          }});
     const std::string canonical = e_.pretrain_canonical;
     affordance::PretrainOptions probe;

@@ -25,7 +25,9 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-void WriteJson(const std::string& path, const nlohmann::json& j) { WriteTextAtomically(path, j.dump(2) + "\n"); }
+void WriteJson(const std::string& path, const nlohmann::json& j) {
+  WriteTextAtomically(path, j.dump(2) + "\n");
+}
 
 std::string Minutes(double seconds) {
   return seconds < 90 ? Str(static_cast<int>(seconds + 0.5), " s") : Str(static_cast<int>(seconds / 60 + 0.5), " min");
