@@ -5,10 +5,10 @@
 
 #include <algorithm>
 #include <chrono>
-#include <tuple>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <tuple>
 
 #include "core/optim/optimizer.h"
 #include "core/parallel/parallel.h"
@@ -133,7 +133,9 @@ smolvla::VlaBatch RandomVlaBatch(const smolvla::VlaShape& s, int64_t n, Rng& rng
   b.tokens = Tensor::Empty({n, s.image_tokens, s.channels});
   b.state = Tensor::Zeros({n, s.state_dim});
   rng.FillNormal(b.tokens, 0.0, 1.0);
-  for (int64_t i = 0; i < n * learners::kProprioDim; ++i) b.state.data()[(i / learners::kProprioDim) * s.state_dim + i % learners::kProprioDim] = static_cast<float>(rng.Normal());
+  for (int64_t i = 0; i < n * learners::kProprioDim; ++i)
+    b.state.data()[(i / learners::kProprioDim) * s.state_dim + i % learners::kProprioDim] =
+        static_cast<float>(rng.Normal());
   for (Tensor* t : {&b.policy_features, &b.wrist_features}) {
     *t = Tensor::Empty({n, s.channels, kFeatureGrid, kFeatureGrid});
     rng.FillUniform(*t, 0.0, 1.0);
@@ -155,14 +157,16 @@ double SmolVlaTrainSps(double seconds) {
   smolvla::VlaModel model(s, init);
   AdamW opt({{"all", model.Parameters(), 1e-4, 1e-10}}, {.beta1 = 0.9, .beta2 = 0.95});
   const smolvla::VlaBatch b = RandomVlaBatch(s, kBatch, rng);
-  Tensor x_t = Tensor::Empty({kBatch, s.chunk, s.action_dim}), target = x_t.Clone(), pad = Tensor::Zeros({kBatch, s.chunk});
+  Tensor x_t = Tensor::Empty({kBatch, s.chunk, s.action_dim}), target = x_t.Clone(),
+         pad = Tensor::Zeros({kBatch, s.chunk});
   rng.FillNormal(x_t, 0.0, 1.0);
   rng.FillNormal(target, 0.0, 1.0);
   std::vector<double> t(kBatch);
   for (double& v : t) v = smolvla::FlowTime(rng.Uniform());
   return ItemsPerSecond(
       [&] {
-        const Var loss = smolvla::FlowMatchingLoss(model.Velocity(model.Prefix(b), Constant(x_t), t), target, pad, kActionDim);
+        const Var loss =
+            smolvla::FlowMatchingLoss(model.Velocity(model.Prefix(b), Constant(x_t), t), target, pad, kActionDim);
         opt.ZeroGrad();
         loss.Backward();
         ClipGradNorm(model.Parameters(), 10.0);
@@ -186,7 +190,7 @@ double SmolVlaInferMs(double seconds, bool cache) {
 }
 
 // An ACT policy with injection, trained for one step on one scripted demo: its speed, not its skill.
-std::unique_ptr<act::ActLearner> UntrainedPolicy(const tasks::TaskSpec& task) {
+std::unique_ptr<act::ActLearner> UntrainedPolicy(const tasks::TaskSpec& task, const std::string& backbone) {
   tasks::TaskInstance env(task, 3);
   tasks::ScriptedDemonstrator scripted(env, 3);
   learners::TrainSet set;
@@ -199,6 +203,7 @@ std::unique_ptr<act::ActLearner> UntrainedPolicy(const tasks::TaskSpec& task) {
   auto l = std::make_unique<act::ActLearner>();
   l->config().Set("steps", "1");
   l->config().Set("method", "scratch");
+  l->config().Set("backbone", backbone);
   // A run directory of its own, removed after: one left by another build's bench would be a
   // different run, which training refuses to resume.
   const auto dir = std::filesystem::temp_directory_path() / ("g2p_bench_act_" + std::to_string(::getpid()));
@@ -207,13 +212,33 @@ std::unique_ptr<act::ActLearner> UntrainedPolicy(const tasks::TaskSpec& task) {
   return l;
 }
 
+// Control steps per second of the policy acting in the task on one thread.
+double RolloutStepsPerSecond(const tasks::TaskSpec& task, const act::ActLearner& learner, double seconds) {
+  const ThreadLimit one_core(1);
+  int64_t steps = 0;
+  double wall = 0;
+  for (uint64_t seed = 0; wall < seconds || seed < 1; ++seed) {
+    tasks::TaskInstance e(task, 100 + seed);
+    experiments::LearnedTaskPolicy policy(learner.NewPolicy(seed), task.prompt());
+    tasks::RolloutOptions o;
+    o.horizon = 100;
+    const auto t0 = std::chrono::steady_clock::now();
+    steps += tasks::Rollout(e, policy, o).steps;
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  return steps / wall;
+}
+
 }  // namespace
 
 LearnerResults RunLearnerWorkloads(double seconds, const std::string& only) {
-  const std::vector<std::string> keys = {"act_train_sps",       "act_target_only_train_sps", "act_infer_ms",
-                                         "diffusion_train_sps", "diffusion_infer_ms",        "smolvla_train_sps",
-                                         "smolvla_infer_ms",    "smolvla_infer_nocache_ms",  "rollout_steps_per_s"};
-  const auto want = [&](const std::string& key) { return only.empty() || key.rfind(only, 0) == 0; };
+  const std::vector<std::string> keys = {
+      "act_train_sps",       "act_target_only_train_sps",  "act_infer_ms",     "diffusion_train_sps",
+      "diffusion_infer_ms",  "smolvla_train_sps",          "smolvla_infer_ms", "smolvla_infer_nocache_ms",
+      "rollout_steps_per_s", "rollout_learned_steps_per_s"};
+  const auto want = [&](const std::string& key) {
+    return only.empty() || key.rfind(only, 0) == 0;
+  };
   if (std::none_of(keys.begin(), keys.end(), want)) FailUnknownName("learners workload", only, keys);
   LearnerResults r;
   r.threads = MaxThreads();
@@ -224,27 +249,18 @@ LearnerResults RunLearnerWorkloads(double seconds, const std::string& only) {
   if (want("smolvla_train_sps")) r.smolvla_train_sps = SmolVlaTrainSps(seconds);
   if (want("smolvla_infer_ms")) r.smolvla_infer_ms = SmolVlaInferMs(seconds, true);
   if (want("smolvla_infer_nocache_ms")) r.smolvla_infer_nocache_ms = SmolVlaInferMs(seconds, false);
-  if (!want("act_infer_ms") && !want("rollout_steps_per_s")) return r;
+  if (!want("act_infer_ms") && !want("rollout_steps_per_s") && !want("rollout_learned_steps_per_s")) return r;
   const tasks::TaskSpec& task = tasks::FindTask("bottle_on_cabinet");
-  const auto learner = UntrainedPolicy(task);
-  tasks::TaskInstance env(task, 9);
-  const learners::Frame frame = experiments::ToFrame(env.Observe(true), task.prompt());
-  if (want("act_infer_ms"))
-    r.act_infer_ms = 1000.0 / ItemsPerSecond([&] { learner->PredictChunk(frame); }, 1, {2, 5, seconds});
-  if (!want("rollout_steps_per_s")) return r;
-  const ThreadLimit one_core(1);
-  int64_t steps = 0;
-  double wall = 0;
-  for (uint64_t seed = 0; wall < seconds || seed < 1; ++seed) {
-    tasks::TaskInstance e(task, 100 + seed);
-    experiments::LearnedTaskPolicy policy(learner->NewPolicy(seed), task.prompt());
-    tasks::RolloutOptions o;
-    o.horizon = 100;
-    const auto t0 = std::chrono::steady_clock::now();
-    steps += tasks::Rollout(e, policy, o).steps;
-    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (want("act_infer_ms") || want("rollout_steps_per_s")) {
+    const auto learner = UntrainedPolicy(task, "embedded");
+    tasks::TaskInstance env(task, 9);
+    const learners::Frame frame = experiments::ToFrame(env.Observe(true), task.prompt());
+    if (want("act_infer_ms"))
+      r.act_infer_ms = 1000.0 / ItemsPerSecond([&] { learner->PredictChunk(frame); }, 1, {2, 5, seconds});
+    if (want("rollout_steps_per_s")) r.rollout_steps_per_s = RolloutStepsPerSecond(task, *learner, seconds);
   }
-  r.rollout_steps_per_s = steps / wall;
+  if (want("rollout_learned_steps_per_s"))
+    r.rollout_learned_steps_per_s = RolloutStepsPerSecond(task, *UntrainedPolicy(task, "learned"), seconds);
   return r;
 }
 
@@ -260,7 +276,9 @@ std::vector<std::tuple<std::string, double, std::string>> Measured(const Learner
       {"smolvla_train_sps", r.smolvla_train_sps, "samples/s (batch 32, Target-Only, chunk 50)"},
       {"smolvla_infer_ms", r.smolvla_infer_ms, "ms per chunk (prefix cached, 10 Euler steps, 1 thread)"},
       {"smolvla_infer_nocache_ms", r.smolvla_infer_nocache_ms, "ms per chunk recomputing the prefix every step"},
-      {"rollout_steps_per_s", r.rollout_steps_per_s, "control steps/s, learned ACT, 1 thread"}};
+      {"rollout_steps_per_s", r.rollout_steps_per_s, "control steps/s, learned ACT, 1 thread"},
+      {"rollout_learned_steps_per_s", r.rollout_learned_steps_per_s,
+       "the same observing through the learned backbone"}};
   std::erase_if(rows, [](const auto& row) { return std::get<1>(row) == 0; });
   return rows;
 }

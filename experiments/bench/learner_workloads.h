@@ -17,6 +17,7 @@
 //   smolvla_infer_nocache_ms the same recomputing the prefix at every step (what the cache saves)
 //   rollout_steps_per_s      20-Hz control steps/s of a learned ACT policy with injection acting in
 //                            bottle_on_cabinet on one thread (physics, renders, backbone, policy)
+//   rollout_learned_steps_per_s  the same with the learned backbone (`learned`) on both cameras
 // bench_ref/learner_workloads.py runs the ACT, Diffusion Policy and SmolVLA workloads in PyTorch with the
 // same shapes.
 #pragma once
@@ -26,7 +27,8 @@
 namespace g2p::bench {
 
 struct LearnerResults {
-  double act_train_sps = 0, act_target_only_train_sps = 0, act_infer_ms = 0, rollout_steps_per_s = 0;
+  double act_train_sps = 0, act_target_only_train_sps = 0, act_infer_ms = 0, rollout_steps_per_s = 0,
+         rollout_learned_steps_per_s = 0;
   double diffusion_train_sps = 0, diffusion_infer_ms = 0;
   double smolvla_train_sps = 0, smolvla_infer_ms = 0, smolvla_infer_nocache_ms = 0;
   int threads = 0;

@@ -103,6 +103,14 @@ fi
 printf '[experiment]\ntasks = bowl_on_plate\nmethods =\nanalyze = true\ntable = 5\n[pretrain]\nplayers = 2\nminutes = 0.5\n[demos]\nnum = 3\n' >"$tmp/t5.ini"
 "$g2p" run "$tmp/t5.ini" --store "$tmp/a" 2>/dev/null | grep -q "| hand coverage (%) | [0-9.]* | 98.800 | 91.700 |" \
   && ok "an analyze stage puts Table V beside the paper's" || bad "Table V analysis"
+# The learned backbone: pretrain.backbone re-makes the game features (play and labels are kept)
+# and every learner observes through it; a learner section naming another backbone is refused.
+"$g2p" run "$tmp/small.ini" --store "$tmp/a" --dry-run --set pretrain.backbone=learned 2>&1 \
+  | grep -Eq "features +1 stages: 0 done, 1 to run" && ok "pretrain.backbone=learned re-makes only the features on" \
+  || bad "pretrain.backbone dry run"
+"$g2p" run "$tmp/small.ini" --store "$tmp/a" --dry-run --set pretrain.backbone=learned --set act.backbone=embedded 2>&1 \
+  | grep -q "act.backbone = embedded differs from pretrain.backbone = learned" \
+  && ok "a learner backbone other than pretrain.backbone is refused" || bad "backbone conflict message"
 printf '[experiment]\nrolouts = 3\n' >"$tmp/typo.ini"
 "$g2p" run "$tmp/typo.ini" --dry-run 2>&1 | grep -q "typo.ini:2: unknown key 'rolouts' in \[experiment\]; did you mean 'experiment.rollouts'" \
   && ok "an unknown key names the file, line and a suggestion" || bad "unknown key message"
