@@ -2,6 +2,8 @@
 // trained on its output and never change it.
 //   embedded (the default, embedded.cc): deterministic hand-designed features that ship with the
 //     project, no weights; what it is and is not is in the README.
+//   learned (scene_cnn.h): the project's own CNN, trained on rendered random scenes; `learned`
+//     loads the shipped weights, `learned:FILE` others.
 //   onnx (onnx.cc, experiments): any ONNX model through OpenCV's dnn module.
 //   npy: features computed elsewhere, read from .npy (the feature cache reads those directly).
 #pragma once
@@ -50,7 +52,7 @@ class PrecomputedBackbone final : public Backbone {
   Tensor features_;
 };
 
-// Backbones by spec, "KIND" or "KIND:ARGUMENT": embedded, npy:FEATURES.npy, and onnx:MODEL.onnx
+// Backbones by spec, "KIND" or "KIND:ARGUMENT": embedded, learned[:WEIGHTS], npy:FEATURES.npy, and onnx:MODEL.onnx
 // (registered by experiments/, which links OpenCV). `options` carries a kind's settings by key
 // (onnx: size, mean, std, layout); a kind refuses keys it does not know.
 using BackboneOptions = std::map<std::string, std::string>;

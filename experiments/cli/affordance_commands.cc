@@ -322,7 +322,7 @@ std::vector<Command> AffordanceCommands() {
   return {
       {"features", "frozen-backbone feature caches of labelled gameplay frames (or of task-replica demos)",
        [](po::options_description& d, po::positional_options_description&) {
-         d.add_options()("backbone", po::value<std::string>()->default_value("embedded"), "image backbone")(
+         d.add_options()("backbone", po::value<std::string>()->default_value("embedded"), "image backbone: embedded, learned[:WEIGHTS], npy:F.npy, onnx:M.onnx")(
              "labels", po::value<std::string>(), "g2p.labels/1 file (recordings beside it, or --recordings)")(
              "recordings", po::value<std::string>(), "folder of the labels' recordings")(
              "demos", po::value<std::vector<std::string>>()->multitoken(), "robomimic-layout demos files")(

@@ -11,7 +11,7 @@
 namespace g2p::learners {
 
 void ObservationConfig::Register(ConfigSchema& s) {
-  s.Add("backbone", &backbone, "frozen image backbone: embedded, npy:F.npy or onnx:M.onnx");
+  s.Add("backbone", &backbone, "frozen image backbone: embedded, learned[:WEIGHTS], npy:F.npy or onnx:M.onnx");
   s.Add("pool", &pool, "backbone cells per image token side (16/pool tokens a side, per camera)");
 }
 

@@ -18,7 +18,7 @@
 namespace g2p::learners {
 
 struct ObservationConfig {
-  std::string backbone = "embedded";  // a backbone spec (embedded, npy:…, onnx:…)
+  std::string backbone = "embedded";  // a backbone spec (embedded, learned[:FILE], npy:…, onnx:…)
   int pool = 4;                       // backbone cells per token side: 16/pool tokens a side
   void Register(ConfigSchema& s);
 };
