@@ -108,8 +108,9 @@ struct LearnerEntry {
 Registry<LearnerEntry>& Learners();
 std::unique_ptr<Learner> MakeLearner(const std::string& name);  // throws UnknownName
 
-// Folders under learners/ that are shared pieces the learners use, not learners themselves.
-inline constexpr std::array<std::string_view, 2> kSharedFolders = {"affordance", "policy"};
+// Folders under learners/ that are shared pieces the learners use, not learners themselves
+// (backbone/ trains the frozen image backbone every learner observes through).
+inline constexpr std::array<std::string_view, 3> kSharedFolders = {"affordance", "backbone", "policy"};
 
 struct LearnerRegistrar {
   LearnerRegistrar(const std::string& name, LearnerEntry entry) { Learners().Add(name, std::move(entry)); }

@@ -21,7 +21,7 @@ check help 0 "commands:" -- --help
 check help_lists_bench 0 "bench" -- --help
 check version 0 "(git " -- --version
 check no_command 2 "usage:" --
-check unknown_command 2 "unknown command 'bnch'; did you mean 'bench'? Available: affordance, analyze, bench" -- bnch
+check unknown_command 2 "unknown command 'bnch'; did you mean 'bench'? Available: affordance, analyze, backbone, bench" -- bnch
 check unknown_global_option 2 "unknown option '--thread'" -- --thread 2 bench core
 check command_help 0 "--json" -- bench --help
 check unknown_option 2 "unknown option '--jsn'; did you mean '--json'?" -- bench core --jsn
@@ -35,7 +35,7 @@ check missing_suite 2 "suite" -- bench
 check bad_threads 2 "--threads" -- bench core --threads -1
 check usage_from_options 0 "usage: g2p eval [--threads THREADS] --task TASK [--policy POLICY]" -- eval --help
 check unknown_task 2 "unknown task 'bottle_on_cabnet'; did you mean 'bottle_on_cabinet'?" -- eval --task bottle_on_cabnet
-check unknown_backbone 2 "unknown backbone 'dino'. Available: embedded, npy, onnx." -- features --backbone dino --labels x.h5 --out y
+check unknown_backbone 2 "unknown backbone 'dino'. Available: embedded, learned, npy, onnx." -- features --backbone dino --labels x.h5 --out y
 check affordance_eval_needs_features 2 "--features is required for affordance eval" -- affordance eval --checkpoint x.safetensors
 check learners_listed 0 "" -- learners
 check unknown_learner 2 "unknown learner 'nope'" -- learners nope
