@@ -100,8 +100,8 @@ void Adam::LoadStateTensors(const std::map<std::string, Tensor>& tensors, const 
       if (m == tensors.end() || v == tensors.end() || step == tensors.end()) continue;
       const Shape& want = groups_[gi].params[pi].shape();
       if (m->second.shape() != want || v->second.shape() != want)
-        G2P_FAIL(source, ": optimiser state '", base, "m' has shape ", ToString(m->second.shape()),
-                 ", its parameter ", ToString(want));
+        G2P_FAIL(source, ": optimiser state '", base, "m' has shape ", ToString(m->second.shape()), ", its parameter ",
+                 ToString(want));
       state_[gi][pi] = {m->second.Contiguous().Clone(), v->second.Contiguous().Clone(),
                         static_cast<int64_t>(step->second.data()[0])};
     }
@@ -146,6 +146,15 @@ void Adam::Step() {
       });
     }
   }
+}
+
+void CheckFiniteStep(const std::string& what, int64_t step, const std::vector<std::pair<std::string, Var>>& terms,
+                     double grad_norm, const std::string& hint) {
+  for (const auto& [name, v] : terms)
+    if (!std::isfinite(v.value().data()[0]))
+      G2P_FAIL(what, " step ", step + 1, ": loss term '", name, "' is ", v.value().data()[0], " (", hint, ")");
+  if (!std::isfinite(grad_norm))
+    G2P_FAIL(what, " step ", step + 1, ": the gradient norm is ", grad_norm, " (non-finite gradient)");
 }
 
 double ClipGradNorm(std::vector<Var> params, double max_norm) {

@@ -8,6 +8,7 @@
 
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/autodiff/var.h"
@@ -91,6 +92,12 @@ class AdamW final : public Adam {
 // Rescales all gradients so their joint L2 norm is at most max_norm (torch's
 // clip_grad_norm_: factor max_norm / (norm + 1e-6)); returns the norm before clipping.
 double ClipGradNorm(std::vector<Var> params, double max_norm);  // Vars are handles: grads change in place
+
+// A non-finite loss term or gradient would poison every weight through Adam's moments (and
+// clipping does not catch NaN): throws "WHAT step N: loss term 'NAME' is V (HINT)" for the first
+// non-finite term, or "WHAT step N: the gradient norm is V (non-finite gradient)". step counts from 0.
+void CheckFiniteStep(const std::string& what, int64_t step, const std::vector<std::pair<std::string, Var>>& terms,
+                     double grad_norm, const std::string& hint);
 
 // Learning-rate factors per step.
 struct Schedule {

@@ -16,6 +16,11 @@ namespace {
 
 constexpr uint64_t kAugmentStream = uint64_t{1} << 40;  // past any scene index
 
+// The random-scene seed of stream `stream` (0 training, 1 validation) of a run seeded `seed`.
+uint64_t StreamSeed(uint64_t seed, uint64_t stream) {
+  return 2 * seed + stream;
+}
+
 void WriteImage(const render::Frame& f, bool augment, Rng& rng, float* out) {
   constexpr int64_t plane = kTargetSize * kTargetSize;
   const float brightness = augment ? static_cast<float>(rng.Uniform(-0.1, 0.1)) : 0.0f;
@@ -53,9 +58,8 @@ BatchSource SceneBatches(uint64_t seed) {
     render::Frame frame;
     for (int64_t i = 0; i < n; ++i) {
       const uint64_t index = static_cast<uint64_t>(first + i);
-      const scenes::RandomScene scene = scenes::SampleRandomScene(2 * seed + stream, index, kTargetSize);
-      scenes::RenderRandomScene(scene, raster, frame);
-      Rng rng(2 * seed + stream, kAugmentStream + index);
+      scenes::RenderRandomScene(scenes::SampleRandomScene(StreamSeed(seed, stream), index, kTargetSize), raster, frame);
+      Rng rng(StreamSeed(seed, stream), kAugmentStream + index);
       WriteImage(frame, augment, rng, b.images.data() + i * 3 * kTargetSize * kTargetSize);
       SceneTargets(frame.mask.data(), frame.depth.data(), classes, b.targets.data() + i * per_target);
     }
@@ -68,7 +72,8 @@ int WriteScenePictures(uint64_t seed, int n, const std::string& dir) {
   render::Rasterizer raster;
   render::Frame f;
   for (int i = 0; i < n; ++i) {
-    scenes::RenderRandomScene(scenes::SampleRandomScene(2 * seed, static_cast<uint64_t>(i), kTargetSize), raster, f);
+    scenes::RenderRandomScene(scenes::SampleRandomScene(StreamSeed(seed, 0), static_cast<uint64_t>(i), kTargetSize),
+                              raster, f);
     cv::Mat out(f.height, 2 * f.width, CV_8UC3);
     for (int y = 0; y < f.height; ++y)
       for (int x = 0; x < f.width; ++x) {

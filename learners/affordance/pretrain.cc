@@ -34,19 +34,6 @@ nlohmann::json MetricsJson(const AffordanceMetrics& m) {
           {"contacts", m.contacts}};
 }
 
-// A non-finite loss or gradient would poison every weight through Adam's moments (and clipping
-// does not catch NaN): stop with the step and the term instead.
-void CheckFinite(int64_t step, const LossTerms& l, double grad_norm) {
-  const std::pair<const char*, const Var*> terms[] = {
-      {"heatmap", &l.heatmap}, {"coord", &l.coord}, {"position", &l.position}, {"rotation", &l.rotation}};
-  for (const auto& [name, v] : terms)
-    if (!std::isfinite(v->value().data()[0]))
-      G2P_FAIL("pre-training step ", step + 1, ": loss term '", name, "' is ", v->value().data()[0],
-               " (non-finite features or targets?)");
-  if (!std::isfinite(grad_norm))
-    G2P_FAIL("pre-training step ", step + 1, ": the gradient norm is ", grad_norm, " (non-finite gradient)");
-}
-
 // The shortest text that reads back as the same double: a resumed run compares its validations
 // against exactly the best it had (std::to_string keeps 6 decimals).
 std::string Exact(double v) {
@@ -110,7 +97,10 @@ LossTerms TrainStep(const CachedSet& data, const std::vector<int64_t>& train, co
       AffordanceLoss(run.heads(Var(features)), GatherTargets(data.targets, BatchRows(train, o, step), o.sigma_cells));
   run.opt.ZeroGrad();
   loss.total.Backward();
-  CheckFinite(step, loss, ClipGradNorm(run.heads.Parameters(), 1.0));
+  CheckFiniteStep(
+      "pre-training", step,
+      {{"heatmap", loss.heatmap}, {"coord", loss.coord}, {"position", loss.position}, {"rotation", loss.rotation}},
+      ClipGradNorm(run.heads.Parameters(), 1.0), "non-finite features or targets?");
   run.opt.SetLrFactor(schedule.Factor(step));
   run.opt.Step();
   return loss;

@@ -50,6 +50,7 @@ struct Model final : Module {
 
 struct Loss {
   Var total, classes, depth, boundary;
+  double depth_weight = 0;  // the pixels (in sub-cells) that hit something: depth's normaliser, ≥ 1
 };
 
 Loss SceneLoss(const Var& pred, const Tensor& targets, const TrainOptions& o) {
@@ -59,42 +60,43 @@ Loss SceneLoss(const Var& pred, const Tensor& targets, const TrainOptions& o) {
   Loss l;
   l.classes = Scale(Sum(Slice(t, 1, 0, k) * LogSoftmax(Slice(pred, 1, 0, k), 1)), -1.0 / cells);
   const Var valid = Slice(t, 1, DepthValidIndex(k), DepthValidIndex(k) + 1);
-  const double valid_sum = std::max(1.0, static_cast<double>(Sum(valid).value().data()[0]));
+  l.depth_weight = std::max(1.0, static_cast<double>(Sum(valid).value().data()[0]));
   l.depth = Scale(Sum(valid * Abs(Slice(pred, 1, k, k + 1) - Slice(t, 1, LogDepthIndex(k), LogDepthIndex(k) + 1))),
-                  1.0 / valid_sum);
+                  1.0 / l.depth_weight);
   const Var z = Slice(pred, 1, k + 1, k + 2);  // binary cross-entropy with logits: softplus(z) − t·z
   l.boundary = Mean(Softplus(z) - Slice(t, 1, BoundaryIndex(k), BoundaryIndex(k) + 1) * z);
   l.total = l.classes + Scale(l.depth, o.depth_weight) + Scale(l.boundary, o.boundary_weight);
   return l;
 }
 
-// Majority-class accuracy over sub-cells, overall and where the majority is an object class.
-void CountAccuracy(const Tensor& pred, const Tensor& targets, int classes, int first_object, SceneMetrics& m,
-                   int64_t* cells, int64_t* object_cells) {
-  const int64_t n = pred.size(0), plane = kSubCells * kFeatureGrid * kFeatureGrid;
-  const int64_t pred_q = pred.size(1), target_q = targets.size(1);
-  for (int64_t b = 0; b < n; ++b)
-    for (int64_t i = 0; i < plane; ++i) {
-      const float* p = pred.data() + b * pred_q * plane + i;
-      const float* t = targets.data() + b * target_q * plane + i;
-      int best_p = 0, best_t = 0;
-      for (int c = 1; c < classes; ++c) {
-        if (p[c * plane] > p[best_p * plane]) best_p = c;
-        if (t[c * plane] > t[best_t * plane]) best_t = c;
+// Sub-cells whose majority class is predicted, overall and where the majority is an object class.
+struct AccuracyCounts {
+  int64_t cells = 0, correct = 0, object_cells = 0, object_correct = 0;
+  void Add(const Tensor& pred, const Tensor& targets, int classes, int first_object) {
+    const int64_t n = pred.size(0), plane = kSubCells * kFeatureGrid * kFeatureGrid;
+    for (int64_t b = 0; b < n; ++b)
+      for (int64_t i = 0; i < plane; ++i) {
+        const float* p = pred.data() + b * pred.size(1) * plane + i;
+        const float* t = targets.data() + b * targets.size(1) * plane + i;
+        int best_p = 0, best_t = 0;
+        for (int c = 1; c < classes; ++c) {
+          if (p[c * plane] > p[best_p * plane]) best_p = c;
+          if (t[c * plane] > t[best_t * plane]) best_t = c;
+        }
+        ++cells;
+        correct += best_p == best_t;
+        if (best_t >= first_object) {
+          ++object_cells;
+          object_correct += best_p == best_t;
+        }
       }
-      ++*cells;
-      m.class_accuracy += best_p == best_t;
-      if (best_t >= first_object) {
-        ++*object_cells;
-        m.object_accuracy += best_p == best_t;
-      }
-    }
-}
+  }
+};
 
 SceneMetrics Validate(const Model& model, const TrainOptions& o, const BatchSource& source) {
   NoGradGuard no_grad;
   SceneMetrics m;
-  int64_t cells = 0, object_cells = 0;
+  AccuracyCounts counts;
   double depth_weighted = 0, valid = 0;
   for (int64_t first = 0; first < o.val_images; first += o.batch) {
     const int64_t n = std::min(o.batch, o.val_images - first);
@@ -103,18 +105,17 @@ SceneMetrics Validate(const Model& model, const TrainOptions& o, const BatchSour
     const Loss l = SceneLoss(pred, b.targets, o);
     m.loss += l.total.value().data()[0] * n;
     m.boundary_bce += l.boundary.value().data()[0] * n;
-    const double v =
-        Sum(Slice(Var(b.targets), 1, DepthValidIndex(o.classes), DepthValidIndex(o.classes) + 1)).value().data()[0];
-    depth_weighted += l.depth.value().data()[0] * std::max(1.0, v);
-    valid += std::max(1.0, v);
-    CountAccuracy(pred.value(), b.targets, o.classes, o.first_object, m, &cells, &object_cells);
+    depth_weighted += l.depth.value().data()[0] * l.depth_weight;
+    valid += l.depth_weight;
+    counts.Add(pred.value(), b.targets, o.classes, o.first_object);
     m.images += n;
   }
   m.loss /= static_cast<double>(m.images);
   m.boundary_bce /= static_cast<double>(m.images);
   m.depth_error = depth_weighted / valid;
-  m.class_accuracy /= static_cast<double>(std::max<int64_t>(1, cells));
-  m.object_accuracy /= static_cast<double>(std::max<int64_t>(1, object_cells));
+  m.class_accuracy = static_cast<double>(counts.correct) / static_cast<double>(std::max<int64_t>(1, counts.cells));
+  m.object_accuracy =
+      static_cast<double>(counts.object_correct) / static_cast<double>(std::max<int64_t>(1, counts.object_cells));
   return m;
 }
 
@@ -125,15 +126,6 @@ nlohmann::json MetricsJson(const SceneMetrics& m) {
           {"depth_abs_log_error", m.depth_error},
           {"boundary_bce", m.boundary_bce},
           {"images", m.images}};
-}
-
-void CheckFinite(int64_t step, const Loss& l, double grad_norm) {
-  const std::pair<const char*, const Var*> terms[] = {
-      {"classes", &l.classes}, {"depth", &l.depth}, {"boundary", &l.boundary}};
-  for (const auto& [name, v] : terms)
-    if (!std::isfinite(v->value().data()[0]))
-      G2P_FAIL("backbone training step ", step + 1, ": loss term '", name, "' is ", v->value().data()[0]);
-  if (!std::isfinite(grad_norm)) G2P_FAIL("backbone training step ", step + 1, ": the gradient norm is ", grad_norm);
 }
 
 std::future<SceneBatch> Prefetch(const BatchSource& source, const TrainOptions& o, int64_t step) {
@@ -190,7 +182,8 @@ TrainResult Train(const TrainOptions& o, const BatchSource& source,
     const Loss l = SceneLoss(model.head(model.net(Var(batch.images))), batch.targets, o);
     opt.ZeroGrad();
     l.total.Backward();
-    CheckFinite(step, l, ClipGradNorm(model.Parameters(), 1.0));
+    CheckFiniteStep("backbone training", step, {{"classes", l.classes}, {"depth", l.depth}, {"boundary", l.boundary}},
+                    ClipGradNorm(model.Parameters(), 1.0), "non-finite images or targets?");
     opt.SetLrFactor(schedule.Factor(step));
     opt.Step();
     p.step = step + 1;

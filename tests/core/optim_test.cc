@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <string>
 
 #include "core/autodiff/ops.h"
 #include "core/optim/optimizer.h"
@@ -110,6 +112,27 @@ TEST(Ema, DiffusionPolicyDecayAndAverage) {
   ema.Update({p});  // step 2
   const double d = 1.0 - std::pow(2.0, -2.0 / 3.0);
   EXPECT_NEAR(ema.averaged()[0].item(), d * 4.0, 1e-6);
+}
+
+TEST(CheckFiniteStep, NamesTheStepAndTheFirstNonFiniteTermOrTheGradient) {
+  const Var ok = Constant(Tensor::Scalar0(1.0f)), bad = Constant(Tensor::Scalar0(NAN));
+  EXPECT_NO_THROW(CheckFiniteStep("training", 4, {{"a", ok}, {"b", ok}}, 2.0, "hint"));
+  auto message = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("no throw");
+  };
+  EXPECT_NE(message([&] {
+              CheckFiniteStep("training", 4, {{"a", ok}, {"b", bad}}, 2.0, "bad data?");
+            }).find("training step 5: loss term 'b' is nan (bad data?)"),
+            std::string::npos);
+  EXPECT_NE(message([&] {
+              CheckFiniteStep("training", 0, {{"a", ok}}, INFINITY, "x");
+            }).find("training step 1: the gradient norm is inf (non-finite gradient)"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -105,9 +105,10 @@ printf '[experiment]\ntasks = bowl_on_plate\nmethods =\nanalyze = true\ntable = 
   && ok "an analyze stage puts Table V beside the paper's" || bad "Table V analysis"
 # The learned backbone: pretrain.backbone re-makes the game features (play and labels are kept)
 # and every learner observes through it; a learner section naming another backbone is refused.
-"$g2p" run "$tmp/small.ini" --store "$tmp/a" --dry-run --set pretrain.backbone=learned 2>&1 \
-  | grep -Eq "features +1 stages: 0 done, 1 to run" && ok "pretrain.backbone=learned re-makes only the features on" \
-  || bad "pretrain.backbone dry run"
+"$g2p" run "$tmp/small.ini" --store "$tmp/a" --dry-run --set pretrain.backbone=learned >"$tmp/bb.txt" 2>&1
+grep -Eq "features +1 stages: 0 done, 1 to run" "$tmp/bb.txt" && grep -Eq "extract +1 stages: 1 done, 0 to run" "$tmp/bb.txt" \
+  && ok "pretrain.backbone=learned keeps the play and labels and re-makes the features on" \
+  || bad "pretrain.backbone dry run: $(cat "$tmp/bb.txt")"
 "$g2p" run "$tmp/small.ini" --store "$tmp/a" --dry-run --set pretrain.backbone=learned --set act.backbone=embedded 2>&1 \
   | grep -q "act.backbone = embedded differs from pretrain.backbone = learned" \
   && ok "a learner backbone other than pretrain.backbone is refused" || bad "backbone conflict message"
