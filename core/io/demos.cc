@@ -26,6 +26,21 @@ void ExpectFinite(const std::string& where, const std::string& name, const std::
     if (!std::isfinite(v[i])) Bad(where + "/" + name, Str("non-finite value at step ", i / cols));
 }
 
+void ValidateCentroids(const Demo& d, const std::string& where) {
+  if (d.centroid_objects == 0 && d.object_centroids.empty()) return;
+  const std::string name = "affordance/object_centroids";
+  if (d.centroid_objects <= 0) Bad(where + "/" + name, Str("holds ", d.object_centroids.size(), " values for no object"));
+  ExpectCount(where, name, d.object_centroids.size(), d.steps, 3 * d.centroid_objects);
+  for (size_t i = 0; i < d.object_centroids.size(); i += 3) {
+    const float u = d.object_centroids[i], v = d.object_centroids[i + 1], n = d.object_centroids[i + 2];
+    const bool ok = std::isfinite(u) && std::isfinite(v) && std::isfinite(n) && n >= 0 &&
+                    (n == 0 ? u == 0 && v == 0 : u >= 0 && u <= 1 && v >= 0 && v <= 1);
+    if (!ok)
+      Bad(where + "/" + name, Str("step ", i / 3 / d.centroid_objects, " object ", i / 3 % d.centroid_objects, " is (", u, ", ", v,
+                     ", ", n, "), expected u, v in [0, 1] and a pixel count >= 0 (u = v = 0 when it is 0)"));
+  }
+}
+
 std::string DemoPath(size_t i) {
   return "/data/demo_" + std::to_string(i);
 }
@@ -60,6 +75,8 @@ void WriteGrasps(const h5::Location& loc, const std::string& base, const Demo& d
   h5::Write(loc, base + "/valid", {g}, valid.data());
   h5::Write(loc, base + "/object_pose", {g, 7}, pose.data());
   h5::WriteAttribute(loc, base, "camera", d.camera);
+  if (d.centroid_objects > 0)
+    h5::Write(loc, base + "/object_centroids", {d.steps, d.centroid_objects, 3}, d.object_centroids.data());
 }
 
 std::vector<DemoGrasp> ReadGrasps(const h5::Location& loc, const std::string& base, int64_t steps) {
@@ -122,6 +139,7 @@ void ValidateDemo(const Demo& d, const std::string& where) {
                         std::isfinite(g.uv[0]) && std::isfinite(g.uv[1]);
     if (!finite) Bad(where + "/affordance", Str("grasp ", i, " holds a non-finite contact, uv or object_pose"));
   }
+  ValidateCentroids(d, where);
 }
 
 namespace {
@@ -305,6 +323,13 @@ DemosFile ReadDemos(const std::string& path, bool images) {
     if (h5::Exists(loc, base + "/affordance")) {
       d.grasps = ReadGrasps(loc, base + "/affordance", t);
       d.camera = h5::ReadStringAttribute(loc, base + "/affordance", "camera");
+      if (h5::Exists(loc, base + "/affordance/object_centroids")) {
+        d.object_centroids = h5::Read<float>(loc, base + "/affordance/object_centroids", &dims);
+        if (dims.size() != 3 || dims[0] != t || dims[2] != 3)
+          Bad(path + ": " + base + "/affordance/object_centroids",
+              "has shape " + ToString(dims) + ", expected (T,M,3) with T = " + std::to_string(t));
+        d.centroid_objects = dims[1];
+      }
     }
     ValidateDemo(d, path + ": " + base);
     total += t;

@@ -9,7 +9,10 @@
 //     affordance/ (ours)       one row per grasp: frame (G) u32, contact (G,3) f64 world,
 //                              uv (G,2) f32 pixels in the policy camera, valid (G) u8,
 //                              object_pose (G,7) f64 (grasped object, position + quaternion wxyz);
-//                              attr camera (the policy camera's name)
+//                              attr camera (the policy camera's name);
+//                              object_centroids (T,M,3) f32, optional: per step and object of the
+//                              world, the mean of its pixels in the policy camera's id mask as
+//                              u, v ∈ [0,1] and its pixel count (0: not in view, u = v = 0)
 // Writing is atomic; reading validates shapes and values and names the file and dataset.
 #pragma once
 
@@ -55,6 +58,10 @@ struct Demo {
   std::vector<double> joint_states;      // T × joints
   int64_t joints = 7;
   std::vector<DemoGrasp> grasps;
+  // Evaluation truth from the renderer's id mask (T × objects × 3: u, v ∈ [0, 1], pixels), for the
+  // nearest-object-centroid baseline; empty (objects 0) in files recorded without it.
+  std::vector<float> object_centroids;
+  int64_t centroid_objects = 0;
   std::string camera = "agentview";  // the camera `grasps[].uv` is in
   int64_t seed = -1;                 // the task instance's seed (attr `seed`), so a replay starts where it did
 };

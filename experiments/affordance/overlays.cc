@@ -5,14 +5,10 @@
 
 #include <cmath>
 #include <filesystem>
-#include <map>
 
-#include "core/io/demos.h"
-#include "core/io/recording.h"
-#include "core/util/check.h"
+#include "experiments/affordance/cache_frames.h"
 #include "experiments/media/files.h"
 #include "learners/affordance/evaluate.h"
-#include "sim_bullet/kitchen/replay.h"
 
 namespace g2p::affordance {
 namespace {
@@ -20,42 +16,13 @@ namespace {
 namespace fs = std::filesystem;
 constexpr int kShow = 384;  // pixels of the picture
 
-// The frame of a cached row, 128×128 RGB.
-std::vector<uint8_t> FrameOf(const nlohmann::json& settings, const std::string& episode, int64_t frame,
-                             std::map<std::string, Recording>& recordings, std::map<std::string, DemosFile>& demos) {
-  if (settings.value("kind", "") == "gameplay") {
-    const std::string path = (fs::path(settings["sources"]["recordings_dir"].get<std::string>()) / episode).string();
-    if (!recordings.count(path)) recordings[path] = ReadRecording(path);
-    const kitchen::Replay replay(recordings[path]);
-    render::Rasterizer raster;
-    render::Frame f;
-    raster.Render(replay.Scene(frame), replay.Camera(frame, 128, 128), render::Lighting{}, f, {0.6f, 0.7f, 0.8f});
-    return f.rgb;
-  }
-  // Demos: episode "<file>/demo_<i>".
-  const auto slash = episode.rfind("/demo_");
-  const std::string file = episode.substr(0, slash);
-  const int d = std::stoi(episode.substr(slash + 6));
-  std::string path;
-  for (const auto& p : settings["sources"]["demos"])
-    if (fs::path(p.get<std::string>()).filename() == file) path = p.get<std::string>();
-  G2P_CHECK(!path.empty(), "the cache's settings do not name demos file ", file);
-  if (!demos.count(path)) demos[path] = ReadDemos(path);
-  const Demo& demo = demos[path].demos.at(d);
-  const int64_t s = demo.image_size;
-  return std::vector<uint8_t>(demo.agentview_rgb.begin() + frame * s * s * 3,
-                              demo.agentview_rgb.begin() + (frame + 1) * s * s * 3);
-}
-
 }  // namespace
 
 nlohmann::json WriteOverlays(const AffordanceHeads& heads, const CachedSet& data, const std::vector<int64_t>& rows,
                              const std::string& cache_dir, const std::string& dir, const std::string& prefix, int count,
                              int peaks) {
   fs::create_directories(dir);
-  const nlohmann::json settings = nlohmann::json::parse(ReadCacheIndex(cache_dir).settings);
-  std::map<std::string, Recording> recordings;
-  std::map<std::string, DemosFile> demos;
+  CacheFrames frames(cache_dir);
   nlohmann::json paths = nlohmann::json::array();
   NoGradGuard no_grad;
   for (int k = 0; k < count && !rows.empty(); ++k) {
@@ -63,8 +30,8 @@ nlohmann::json WriteOverlays(const AffordanceHeads& heads, const CachedSet& data
     const float* t = data.targets.data() + row * kTargetColumns;
     if (t[kVariant] != 0) continue;  // overlays show plain frames
     const HeadsOutput out = heads(Var(data.features.Gather({row})));
-    std::vector<uint8_t> rgb = FrameOf(settings, data.episodes[static_cast<size_t>(t[kEpisode])],
-                                       static_cast<int64_t>(t[kFrame]), recordings, demos);
+    std::vector<uint8_t> rgb =
+        frames.Rgb(data.episodes[static_cast<size_t>(t[kEpisode])], static_cast<int64_t>(t[kFrame]));
     cv::Mat frame(128, 128, CV_8UC3, rgb.data()), bgr, big;
     cv::cvtColor(frame, bgr, cv::COLOR_RGB2BGR);
     cv::resize(bgr, big, cv::Size(kShow, kShow), 0, 0, cv::INTER_LINEAR);

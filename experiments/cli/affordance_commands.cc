@@ -15,6 +15,7 @@
 #include "core/io/output_lock.h"
 #include "core/random/rng.h"
 #include "core/util/check.h"
+#include "experiments/affordance/cache_frames.h"
 #include "experiments/affordance/features_builder.h"
 #include "experiments/affordance/overlays.h"
 #include "experiments/cli/command.h"
@@ -142,6 +143,10 @@ nlohmann::json MetricsJson(const affordance::AffordanceMetrics& m) {
           {"centre_pck2", m.centre_pck2},
           {"centre_pck4", m.centre_pck4},
           {"centre_pck8", m.centre_pck8},
+          {"object_rows", m.object_rows},
+          {"object_pck2", m.object_pck2},
+          {"object_pck4", m.object_pck4},
+          {"object_pck8", m.object_pck8},
           {"k", m.k},
           {"topk_pck2", m.topk_pck2},
           {"topk_pck4", m.topk_pck4},
@@ -172,21 +177,29 @@ void RequireCacheKind(const std::string& dir, const std::string& kind, const cha
                          ")"));
 }
 
-// One domain's rows scored by the trained and the random-init heads, with the trained heads'
-// bootstrap interval over episodes.
+// One domain's rows scored by the trained and the random-init heads and the nearest-object-centroid
+// baseline, with the bootstrap interval over episodes.
 struct DomainScores {
   std::string name;
   int64_t episodes = 0;
   affordance::AffordanceMetrics trained, random, mean_subgoal;
   affordance::MetricsInterval interval;
+  std::string object_unavailable;  // why the nearest-object-centroid baseline is missing
 };
 
 DomainScores ScoreDomain(const std::string& name, const affordance::AffordanceHeads& trained,
                          const affordance::AffordanceHeads& random, const affordance::CachedSet& set,
-                         const std::vector<int64_t>& rows, int k) {
+                         const std::string& cache_dir, const std::vector<int64_t>& rows, int k) {
   DomainScores d;
   d.name = name;
-  const std::vector<affordance::RowScore> scores = affordance::ScoreRows(trained, set.features, set.targets, rows, k);
+  std::vector<affordance::RowScore> scores = affordance::ScoreRows(trained, set.features, set.targets, rows, k);
+  try {  // the baseline needs the cache's sources (recordings, demos); the heads' scores do not
+    affordance::CacheFrames frames(cache_dir);
+    const std::vector<double> object = affordance::NearestObjectDistances(frames, set, rows);
+    for (size_t i = 0; i < scores.size(); ++i) scores[i].object = object[i];
+  } catch (const std::exception& e) {
+    d.object_unavailable = e.what();
+  }
   std::set<int64_t> episodes;
   for (const affordance::RowScore& s : scores) episodes.insert(s.episode);
   d.episodes = static_cast<int64_t>(episodes.size());
@@ -196,10 +209,16 @@ DomainScores ScoreDomain(const std::string& name, const affordance::AffordanceHe
   return d;
 }
 
+std::string ObjectUnavailable(const DomainScores& d) {
+  return d.object_unavailable.empty() ? "the demos were recorded without affordance/object_centroids (g2p demos again)"
+                                      : d.object_unavailable;
+}
+
 nlohmann::json DomainJson(const DomainScores& d) {
   nlohmann::json pre = MetricsJson(d.trained);
   pre["interval95"] = {{"lo", MetricsJson(d.interval.lo)}, {"hi", MetricsJson(d.interval.hi)}};
   nlohmann::json j = {{"pretrained", pre}, {"random_init", MetricsJson(d.random)}, {"episodes", d.episodes}};
+  if (d.trained.object_rows == 0) j["object_centroid_unavailable"] = ObjectUnavailable(d);
   if (d.mean_subgoal.subgoals)
     j["mean_subgoal"] = {{"position_error_m", d.mean_subgoal.position_error_m},
                          {"rotation_error_deg", d.mean_subgoal.rotation_error_deg}};
@@ -222,6 +241,10 @@ void PrintDomain(const DomainScores& d) {
   }
   PrintRow("random init", d.random, true);
   PrintRow("image centre", affordance::CentreBaseline(d.trained), false);
+  if (d.trained.object_rows)
+    PrintRow("object centroid", affordance::NearestObjectBaseline(d.trained), false);
+  else
+    std::printf("  %-22s not available: %s\n", "object centroid", ObjectUnavailable(d).c_str());
   if (d.mean_subgoal.subgoals)
     std::printf("  %-22s %57s %6.1f mm %5.1f°\n", "training-mean sub-goal", "", 1000 * d.mean_subgoal.position_error_m,
                 d.mean_subgoal.rotation_error_deg);
@@ -243,7 +266,8 @@ int RunAffordanceEval(const po::variables_map& vm) {
   Rng init(vm["seed"].as<uint64_t>(), 1);
   affordance::AffordanceHeads trained(game.features.channels(), init), random(game.features.channels(), init);
   affordance::LoadHeads(trained, ckpt);
-  std::vector<DomainScores> domains = {ScoreDomain("held-out game episodes", trained, random, game, val, k)};
+  std::vector<DomainScores> domains = {
+      ScoreDomain("held-out game episodes", trained, random, game, vm["features"].as<std::string>(), val, k)};
   domains[0].mean_subgoal = affordance::MeanSubgoalBaseline(game.targets, train, val);
   nlohmann::json j;
   j["game_validation"] = DomainJson(domains[0]);
@@ -252,7 +276,7 @@ int RunAffordanceEval(const po::variables_map& vm) {
     std::vector<int64_t> all(static_cast<size_t>(target.targets.size(0)));
     std::iota(all.begin(), all.end(), 0);
     const std::string name = fs::path(t).lexically_normal().filename().string();
-    domains.push_back(ScoreDomain("task replicas: " + name, trained, random, target, all, k));
+    domains.push_back(ScoreDomain("task replicas: " + name, trained, random, target, t, all, k));
     j["task_replicas"][name] = DomainJson(domains.back());
   }
   if (vm.count("viz")) {

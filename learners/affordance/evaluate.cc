@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "core/geometry/rotation6d.h"
@@ -41,6 +42,24 @@ AffordanceMetrics CentreBaseline(const AffordanceMetrics& m) {
   c.pck2 = c.centre_pck2 = m.centre_pck2;
   c.pck4 = c.centre_pck4 = m.centre_pck4;
   c.pck8 = c.centre_pck8 = m.centre_pck8;
+  return c;
+}
+
+double NearestCentroidDistance(const float* centroids, int64_t objects, double u, double v) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int64_t i = 0; i < objects; ++i) {
+    const float* c = centroids + 3 * i;
+    if (c[2] > 0) best = std::min(best, 64 * std::hypot(c[0] - u, c[1] - v));
+  }
+  return best;
+}
+
+AffordanceMetrics NearestObjectBaseline(const AffordanceMetrics& m) {
+  AffordanceMetrics c;
+  c.contacts = c.object_rows = m.object_rows;
+  c.pck2 = c.object_pck2 = m.object_pck2;
+  c.pck4 = c.object_pck4 = m.object_pck4;
+  c.pck8 = c.object_pck8 = m.object_pck8;
   return c;
 }
 
@@ -139,6 +158,8 @@ AffordanceMetrics Summarise(const std::vector<RowScore>& rows, int k) {
       m.topk_pck2 += s.topk <= 2, m.topk_pck4 += s.topk <= 4, m.topk_pck8 += s.topk <= 8;
       m.centre_pck2 += s.centre <= 2, m.centre_pck4 += s.centre <= 4, m.centre_pck8 += s.centre <= 8;
       if (s.topk <= 8) ++found, m.strongest_is_nearest += s.nearest_rank == 0;
+      if (s.object >= 0)
+        ++m.object_rows, m.object_pck2 += s.object <= 2, m.object_pck4 += s.object <= 4, m.object_pck8 += s.object <= 8;
     }
     if (s.subgoal) ++m.subgoals, m.position_error_m += s.position_m, m.rotation_error_deg += s.rotation_deg;
   }
@@ -147,6 +168,8 @@ AffordanceMetrics Summarise(const std::vector<RowScore>& rows, int k) {
                       &m.centre_pck4, &m.centre_pck8})
       *v /= m.contacts;
   }
+  if (m.object_rows)
+    for (double* v : {&m.object_pck2, &m.object_pck4, &m.object_pck8}) *v /= m.object_rows;
   if (found) m.strongest_is_nearest /= found;
   if (m.subgoals) m.position_error_m /= m.subgoals, m.rotation_error_deg /= m.subgoals;
   return m;
@@ -184,7 +207,8 @@ MetricsInterval BootstrapOverEpisodes(const std::vector<RowScore>& rows, int k, 
   for (auto f :
        {&AffordanceMetrics::pck2, &AffordanceMetrics::pck4, &AffordanceMetrics::pck8, &AffordanceMetrics::topk_pck2,
         &AffordanceMetrics::topk_pck4, &AffordanceMetrics::topk_pck8, &AffordanceMetrics::centre_pck2,
-        &AffordanceMetrics::centre_pck4, &AffordanceMetrics::centre_pck8, &AffordanceMetrics::strongest_is_nearest,
+        &AffordanceMetrics::centre_pck4, &AffordanceMetrics::centre_pck8, &AffordanceMetrics::object_pck2,
+        &AffordanceMetrics::object_pck4, &AffordanceMetrics::object_pck8, &AffordanceMetrics::strongest_is_nearest,
         &AffordanceMetrics::position_error_m, &AffordanceMetrics::rotation_error_deg})
     field(f);
   return out;

@@ -1,9 +1,9 @@
 // Scoring the affordance heads on cached features, as the prior is used: contact PCK at 2/4/8
 // cells of the 64×64 grid for the heatmap's arg-max (top-1) and for the nearest of the readout's K
 // peaks (top-K: what a policy given K peaks can pick from), whether the peaks' strengths rank the
-// right peak first, sub-goal position and geodesic rotation errors, the image-centre baseline on
-// the same rows, and percentile-bootstrap intervals over episodes (rows of one episode are not
-// independent draws).
+// right peak first, sub-goal position and geodesic rotation errors, the image-centre and
+// nearest-object-centroid baselines on the same rows, and percentile-bootstrap intervals over
+// episodes (rows of one episode are not independent draws).
 #pragma once
 
 #include <vector>
@@ -20,6 +20,8 @@ struct RowScore {
   bool contact = false, subgoal = false;
   double top1 = 0, topk = 0, centre = 0;  // arg-max cell, nearest readout peak, image centre
   int nearest_rank = 0;                   // peaks stronger than the nearest one (0: it is the strongest)
+  // The nearest-object-centroid baseline (NearestCentroidDistance); −1: the row has no centroids.
+  double object = -1;
   double position_m = 0, rotation_deg = 0;
 };
 
@@ -29,6 +31,8 @@ struct AffordanceMetrics {
   double pck2 = 0, pck4 = 0, pck8 = 0;  // fractions of contact rows, top-1
   double topk_pck2 = 0, topk_pck4 = 0, topk_pck8 = 0;
   double centre_pck2 = 0, centre_pck4 = 0, centre_pck8 = 0;
+  int64_t object_rows = 0;  // contact rows with object centroids (the baseline's PCK is over these)
+  double object_pck2 = 0, object_pck4 = 0, object_pck8 = 0;
   // Of the rows where a peak lies within 8 cells, the fraction where the nearest is the strongest.
   double strongest_is_nearest = 0;
   double position_error_m = 0, rotation_error_deg = 0;  // means over sub-goal rows
@@ -36,6 +40,15 @@ struct AffordanceMetrics {
 
 // The image-centre baseline's contact PCK in the pck fields (for printing it as a row); no sub-goal.
 AffordanceMetrics CentreBaseline(const AffordanceMetrics& m);
+
+// The nearest-object-centroid baseline of one contact at (u, v) ∈ [0, 1]²: the distance, in cells
+// of the 64 grid, to the nearest centroid of the objects in view (centroids: objects × 3 as
+// Demo::object_centroids — u, v, pixel count; count 0 = not in view); +∞ when none is. It knows
+// where every object is and picks the right one, but not where on it the hand goes: what a prior
+// that only finds objects can reach at best.
+double NearestCentroidDistance(const float* centroids, int64_t objects, double u, double v);
+// Its PCK in the pck fields (for printing it as a row), over the rows that have centroids.
+AffordanceMetrics NearestObjectBaseline(const AffordanceMetrics& m);
 
 // The constant sub-goal: the mean of the `train` rows' sub-goals (the 6-D rotation averaged, then
 // orthonormalised by the distance), scored on `rows`. A head below it has learned more than the

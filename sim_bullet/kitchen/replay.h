@@ -14,6 +14,7 @@ class Replay {
  public:
   explicit Replay(const Recording& r);  // the recording must outlive the Replay
   int64_t frames() const { return r_.frames(); }
+  int32_t objects() const { return static_cast<int32_t>(r_.objects()); }
   static constexpr int32_t kHandId = 3000;  // mask ids of the left (3000) and right (3001) hand
   // Fixtures, objects and (unless hands = false) the tracked hands' joints as the game draws them.
   std::vector<render::Instance> Scene(int64_t frame, bool hands = true) const;

@@ -166,4 +166,23 @@ void ReplaceBackground(Frame& frame, const std::vector<uint8_t>& image) {
       for (int ch = 0; ch < 3; ++ch) frame.rgb[3 * p + ch] = image[3 * p + ch];
 }
 
+std::vector<float> MaskCentroids(const Frame& f, int32_t ids) {
+  std::vector<double> sum(3 * static_cast<size_t>(std::max(ids, 0)), 0.0);
+  for (int y = 0; y < f.height; ++y)
+    for (int x = 0; x < f.width; ++x) {
+      const int32_t id = f.mask[static_cast<size_t>(y) * f.width + x];
+      if (id < 0 || id >= ids) continue;
+      sum[3 * id] += x + 0.5, sum[3 * id + 1] += y + 0.5, sum[3 * id + 2] += 1;
+    }
+  std::vector<float> out(sum.size(), 0.0f);
+  for (size_t i = 0; i < out.size(); i += 3) {
+    const double n = sum[i + 2];
+    if (n == 0) continue;
+    out[i] = static_cast<float>(sum[i] / n / f.width);
+    out[i + 1] = static_cast<float>(sum[i + 1] / n / f.height);
+    out[i + 2] = static_cast<float>(n);
+  }
+  return out;
+}
+
 }  // namespace g2p::render

@@ -68,4 +68,8 @@ class Rasterizer {
 // pixel of `image` ([H, W, 3] of the frame's size).
 void ReplaceBackground(Frame& frame, const std::vector<uint8_t>& image);
 
+// For each mask id 0 … ids − 1: the mean of its pixels' centres as u, v ∈ [0, 1] of the image and
+// its pixel count (0: not in view, u = v = 0). ids × 3 values; other ids are ignored.
+std::vector<float> MaskCentroids(const Frame& frame, int32_t ids);
+
 }  // namespace g2p::render

@@ -6,7 +6,8 @@
 namespace g2p::tasks {
 namespace {
 
-void Append(Demo& d, const Observation& o, const robot::Action& a, const std::vector<double>& state) {
+void Append(Demo& d, const Observation& o, const robot::Action& a, const std::vector<double>& state,
+            const std::vector<float>& centroids) {
   d.actions.insert(d.actions.end(), a.begin(), a.end());
   d.states.insert(d.states.end(), state.begin(), state.end());
   d.state_dim = static_cast<int64_t>(state.size());
@@ -16,6 +17,8 @@ void Append(Demo& d, const Observation& o, const robot::Action& a, const std::ve
   d.joint_states.insert(d.joint_states.end(), o.joint_states.data(), o.joint_states.data() + robot::kArmJoints);
   d.agentview_rgb.insert(d.agentview_rgb.end(), o.agentview_rgb.begin(), o.agentview_rgb.end());
   d.eye_in_hand_rgb.insert(d.eye_in_hand_rgb.end(), o.eye_in_hand_rgb.begin(), o.eye_in_hand_rgb.end());
+  d.object_centroids.insert(d.object_centroids.end(), centroids.begin(), centroids.end());
+  d.centroid_objects = static_cast<int64_t>(centroids.size() / 3);
 }
 
 // The grasp that just happened: where the pads closed, seen from the policy camera.
@@ -53,12 +56,14 @@ RolloutResult Rollout(TaskInstance& env, Policy& policy, const RolloutOptions& o
     const int held_before = env.arm().grasped();
     const robot::Action a = policy.Act(obs);
     const std::vector<double> state = options.record ? env.State() : std::vector<double>{};
+    // Read before the step: they belong to the observation the action was chosen on.
+    const std::vector<float> centroids = options.record ? env.ObjectCentroids() : std::vector<float>{};
     const bool holds = env.Step(a);
     if (after < 0) r.steps = t + 1;  // every step until the first success, then the steps to it
     if (after >= 0 || holds) ++after;
     r.success = after >= 0 && holds;  // and still holding now
     if (options.record && demo) {
-      Append(*demo, obs, a, state);
+      Append(*demo, obs, a, state, centroids);
       demo->rewards.push_back(holds ? 1.0 : 0.0);
       demo->dones.push_back(after == options.after_success && holds ? 1 : 0);
       if (held_before < 0 && env.arm().grasped() >= 0)

@@ -86,6 +86,11 @@ class TaskInstance {
   render::Camera HandCamera() const;
   std::vector<render::Instance> Instances() const;  // scene + robot, for rendering
   void Render(const render::Camera& camera, render::Frame& frame);
+  // Evaluation truth, never an observation: for each object of the world, the mean of its pixels
+  // in the policy camera's id mask of the last Observe with images, as u, v ∈ [0, 1] of the
+  // image, and its pixel count (0: out of view or hidden; u = v = 0). Objects × 3, empty before
+  // the first such Observe.
+  std::vector<float> ObjectCentroids() const;
 
  private:
   const TaskSpec& spec_;
@@ -95,6 +100,7 @@ class TaskInstance {
   std::unique_ptr<robot::PandaArm> arm_;
   std::unique_ptr<kitchen::Liquids> liquids_;
   render::Rasterizer raster_;
+  render::Frame policy_frame_;  // the last Observe's policy camera (ObjectCentroids reads its mask)
   int steps_ = 0;
   bool success_ = false;
 };

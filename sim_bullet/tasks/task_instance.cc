@@ -61,14 +61,19 @@ Observation TaskInstance::Observe(bool images, bool privileged_state) {
   o.gripper_states = {arm_->width() / 2, -arm_->width() / 2};
   o.joint_states = arm_->q();
   if (images) {
+    Render(spec_.PolicyCamera(*this), policy_frame_);
+    o.agentview_rgb = policy_frame_.rgb;
     render::Frame f;
-    Render(spec_.PolicyCamera(*this), f);
-    o.agentview_rgb = f.rgb;
     Render(HandCamera(), f);
     o.eye_in_hand_rgb = f.rgb;
   }
   if (privileged_state) o.privileged_state = State();
   return o;
+}
+
+std::vector<float> TaskInstance::ObjectCentroids() const {
+  if (policy_frame_.mask.empty()) return {};
+  return render::MaskCentroids(policy_frame_, world_->objects());  // the world's objects are ids 0 … n − 1
 }
 
 std::vector<double> TaskInstance::State() const {

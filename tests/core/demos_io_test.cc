@@ -49,9 +49,12 @@ TEST(Demos, RoundTripKeepsEveryStreamAndTheAffordanceTruth) {
     EXPECT_EQ(b.grasps[0].uv, a.grasps[0].uv);
     EXPECT_EQ(b.grasps[0].object_pose, a.grasps[0].object_pose);
     EXPECT_EQ(b.camera, "agentview");
+    EXPECT_EQ(b.centroid_objects, 2);
+    EXPECT_EQ(b.object_centroids, a.object_centroids);
   }
   const DemosFile no_images = ReadDemos(path, false);
   EXPECT_TRUE(no_images.demos[0].agentview_rgb.empty());
+  EXPECT_EQ(no_images.demos[0].object_centroids, f.demos[0].object_centroids) << "evaluation truth without images";
   fs::remove(path);
 }
 
@@ -116,6 +119,27 @@ TEST(Demos, MalformedFilesNameTheFileAndTheDataset) {
          H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
          H5Dclose(d);
          H5Sclose(s);
+       }},
+      {"centroid_shape", "demo_1/affordance/object_centroids",
+       [](hid_t f) {
+         H5Ldelete(f, "/data/demo_1/affordance/object_centroids", H5P_DEFAULT);
+         const hsize_t n[2] = {20, 6};
+         const hid_t s = H5Screate_simple(2, n, nullptr);
+         const hid_t d = H5Dcreate2(f, "/data/demo_1/affordance/object_centroids", H5T_NATIVE_FLOAT, s, H5P_DEFAULT,
+                                    H5P_DEFAULT, H5P_DEFAULT);
+         const std::vector<float> v(120, 0.0f);
+         H5Dwrite(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+         H5Dclose(d);
+         H5Sclose(s);
+       }},
+      {"centroid_range", "expected u, v in [0, 1]",
+       [](hid_t f) {
+         const hid_t d = H5Dopen2(f, "/data/demo_0/affordance/object_centroids", H5P_DEFAULT);
+         std::vector<float> v(20 * 2 * 3);
+         H5Dread(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+         v[3 * 2 * 7] = 1.5f;  // step 7, object 0: u beyond the image
+         H5Dwrite(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+         H5Dclose(d);
        }},
       {"total", "attribute total",
        [](hid_t f) {

@@ -104,6 +104,9 @@ for key in ("pck8", "topk_pck8", "position_error_m"):
     assert ci["lo"][key] <= p[key] <= ci["hi"][key], (key, p[key], ci)
 assert p["k"] == 3 and 0 <= p["strongest_is_nearest"] <= 1, p
 assert g["mean_subgoal"]["position_error_m"] > 0, g
+# The nearest-object-centroid baseline from the held-out frames rendered again: every contact row.
+assert p["object_rows"] == p["rows"] > 0 and 0 <= p["object_pck8"] <= 1, p
+assert ci["lo"]["object_pck8"] <= p["object_pck8"] <= ci["hi"]["object_pck8"], ci
 assert len(j["overlays"]) > 0, j
 ' "$tmp/eval.json" && [[ -s "$tmp/viz/game_0.png" ]] && ok "affordance eval reports PCK and writes overlays" || bad "affordance eval"
 "$g2p" pretrain --features "$tmp/rec" --out "$tmp/x.safetensors" >"$tmp/err.txt" 2>&1

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "core/autodiff/ops.h"
 #include "core/random/rng.h"
@@ -39,6 +40,28 @@ TEST(AffordanceEval, SummaryCountsAsByHand) {
   EXPECT_DOUBLE_EQ(m.centre_pck8, 0.0);
   EXPECT_NEAR(m.position_error_m, 0.15, 1e-12);
   EXPECT_NEAR(m.rotation_error_deg, 15, 1e-12);
+}
+
+TEST(AffordanceEval, TheNearestCentroidIsTheNearestObjectInView) {
+  // Three objects: at (0.25, 0.25) in view, at (0.5, 0.5) hidden (0 pixels), at (0.75, 0.5) in view.
+  const float c[9] = {0.25f, 0.25f, 40, 0, 0, 0, 0.75f, 0.5f, 12};
+  // A contact at (0.5, 0.5): the hidden object would be at 0; the nearest in view is the third,
+  // 0.25 of the image = 16 cells away (the first: hypot(16, 16) = 22.6).
+  EXPECT_DOUBLE_EQ(NearestCentroidDistance(c, 3, 0.5, 0.5), 16.0);
+  EXPECT_NEAR(NearestCentroidDistance(c, 3, 0.2, 0.3), 64 * std::sqrt(0.05 * 0.05 + 0.05 * 0.05), 1e-5);
+  const float none[3] = {0, 0, 0};
+  EXPECT_TRUE(std::isinf(NearestCentroidDistance(none, 1, 0.5, 0.5)));
+  // Summarised over the rows that have centroids; a row with none in view is a miss.
+  std::vector<RowScore> rows = {Contact(0, 1, 1, 0), Contact(0, 1, 1, 0), Contact(1, 1, 1, 0), Contact(1, 1, 1, 0)};
+  rows[0].object = 1.5, rows[1].object = 6, rows[2].object = std::numeric_limits<double>::infinity();
+  const AffordanceMetrics m = Summarise(rows, 3);
+  EXPECT_EQ(m.object_rows, 3);
+  EXPECT_DOUBLE_EQ(m.object_pck2, 1.0 / 3);
+  EXPECT_DOUBLE_EQ(m.object_pck8, 2.0 / 3);
+  const AffordanceMetrics b = NearestObjectBaseline(m);
+  EXPECT_EQ(b.contacts, 3);
+  EXPECT_DOUBLE_EQ(b.pck8, 2.0 / 3);
+  EXPECT_EQ(b.subgoals, 0);
 }
 
 TEST(AffordanceEval, RowScoresAgreeWithTheArgMaxAndTheReadout) {

@@ -135,6 +135,23 @@ TEST(Renderer, ReplaceBackgroundTouchesOnlyBackgroundPixels) {
   EXPECT_THROW(ReplaceBackground(f, std::vector<uint8_t>(10)), g2p::Error);
 }
 
+TEST(Renderer, MaskCentroidsAreThePixelMeansOfEachId) {
+  Frame f;
+  f.Resize(16, 8);
+  std::fill(f.mask.begin(), f.mask.end(), kBackgroundId);
+  for (int y = 2; y < 4; ++y)
+    for (int x = 4; x < 10; ++x) f.mask[y * 16 + x] = 1;  // 12 pixels, centres x 4.5 … 9.5, y 2.5 … 3.5
+  f.mask[7 * 16 + 15] = 1000;                            // a fixture's id: not an object
+  const std::vector<float> c = MaskCentroids(f, 3);
+  ASSERT_EQ(c.size(), 9u);
+  EXPECT_EQ(c[2], 0.0f);  // id 0: not in view
+  EXPECT_EQ(c[0], 0.0f);
+  EXPECT_FLOAT_EQ(c[3], 7.0f / 16);
+  EXPECT_FLOAT_EQ(c[4], 3.0f / 8);
+  EXPECT_EQ(c[5], 12.0f);
+  EXPECT_EQ(c[8], 0.0f);
+}
+
 TEST(Renderer, SeesTheInsideOfABowlFromAbove) {
   // Concave vessels render their inner wall: looking straight down, the centre pixel is the
   // bowl's inner floor (depth to z = 0.01), not its outer bottom.

@@ -81,6 +81,43 @@ TEST(Tasks, ReplayingADemoReproducesItAndItsGraspTruth) {
   EXPECT_EQ(again.states, demo.states);  // bit for bit: the same seed and actions, the same world
 }
 
+// The evaluation truth a demo records: one mask centroid per object and step, where the object is
+// seen — near the projection of its mesh's bounding-box centre while nothing covers it, and the
+// grasped object's centroid near the contact's projection at the grasp.
+TEST(Tasks, DemosRecordEachObjectsMaskCentroid) {
+  const TaskSpec& t = FindTask("cheese_in_bowl");
+  TaskInstance env(t, 5);
+  ScriptedDemonstrator scripted(env, 5);
+  Demo demo;
+  RolloutOptions o;
+  o.record = true;
+  ASSERT_TRUE(Rollout(env, scripted, o, &demo).success);
+  const int m = env.world().objects();
+  ASSERT_EQ(demo.centroid_objects, m);
+  ASSERT_EQ(demo.object_centroids.size(), static_cast<size_t>(demo.steps * m * 3));
+  const TaskInstance first(t, 5);  // the camera and the objects as at step 0
+  const render::Camera camera = t.PolicyCamera(first);
+  int seen = 0;
+  for (int i = 0; i < m; ++i) {
+    const float* c = &demo.object_centroids[3 * i];
+    const kitchen::KitchenWorld& w = first.world();
+    Eigen::AlignedBox3f box;
+    for (const Eigen::Vector3f& v : w.kind(i).mesh.vertices) box.extend(v * w.spec(i).scale);
+    const Eigen::Vector3d p = (w.Pose(i) * box.center()).cast<double>();
+    std::array<float, 2> uv;
+    if (c[2] < 40 || !ProjectToImage(camera, p, &uv)) continue;
+    ++seen;
+    EXPECT_NEAR(c[0] * kImageSize, uv[0], 6) << i;
+    EXPECT_NEAR(c[1] * kImageSize, uv[1], 6) << i;
+  }
+  EXPECT_GE(seen, 2);
+  const DemoGrasp& g = demo.grasps.at(0);
+  const float* held = &demo.object_centroids[(g.frame * m + env.Find("cream_cheese")) * 3];
+  ASSERT_GT(held[2], 0) << "the grasped object is in view at the grasp";
+  EXPECT_NEAR(held[0] * kImageSize, g.uv[0], 8);
+  EXPECT_NEAR(held[1] * kImageSize, g.uv[1], 8);
+}
+
 // A demo recorded past success holds the release and the retreat: the same steps to success,
 // `after_success` more steps recorded, done only at the last, and the gripper open through them.
 TEST(Tasks, RecordingPastSuccessKeepsTheReleaseAndTheRetreat) {

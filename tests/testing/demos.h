@@ -1,5 +1,6 @@
 // A small, valid robomimic-layout demos file for tests: `demos` demos of T steps, a straight
-// end-effector path that descends onto a grasp at step T/2, images of `image` pixels.
+// end-effector path that descends onto a grasp at step T/2, images of `image` pixels, the mask
+// centroids of two objects.
 #pragma once
 
 #include <cmath>
@@ -41,6 +42,10 @@ inline DemosFile SmallDemos(int demos = 2, int64_t t = 20, int64_t image = 8) {
     g.uv = {4.5f, 3.25f};
     g.valid = 1;
     x.grasps = {g};
+    // Two objects' mask centroids: the first drifts across the image, the second is out of view.
+    x.centroid_objects = 2;
+    for (int64_t s = 0; s < t; ++s)
+      for (float v : {0.2f + 0.02f * s, 0.5f, 30.0f + s, 0.0f, 0.0f, 0.0f}) x.object_centroids.push_back(v);
     f.demos.push_back(std::move(x));
   }
   return f;
