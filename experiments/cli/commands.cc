@@ -5,6 +5,7 @@
 
 #include "core/util/check.h"
 #include "experiments/bench/core_workloads.h"
+#include "experiments/bench/data_workloads.h"
 #include "experiments/bench/kitchen_workloads.h"
 #include "experiments/bench/learner_workloads.h"
 #include "experiments/bench/render_workloads.h"
@@ -38,13 +39,31 @@ int RunBench(const po::variables_map& vm) {
     std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
     return 0;
   }
+  if (suite == "data") {
+    bench::DataOptions o;
+    o.hours = vm["hours"].as<std::vector<double>>();
+    o.player_minutes = vm["player-minutes"].as<double>();
+    o.pretrain_steps = vm["pretrain-steps"].as<int64_t>();
+    o.backbone = vm["backbone"].as<std::string>();
+    o.dir = vm.count("out") ? vm["out"].as<std::string>() : "";
+    o.keep = vm.count("keep") > 0;
+    o.threads = vm["threads"].as<int>();
+    if (!(o.player_minutes > 0) || o.pretrain_steps <= 0)
+      throw UsageError("--player-minutes and --pretrain-steps must be positive");
+    if (o.dir.empty()) throw UsageError("bench data needs --out (a folder that does not exist yet)");
+    const std::vector<bench::DataRun> r = bench::RunDataWorkloads(o);
+    std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
+    return 0;
+  }
+  for (const char* option : {"out", "keep"})
+    if (vm.count(option)) throw UsageError(Str("--", option, " is an option of bench data only"));
   if (suite == "sim") {
     const bench::SimResults r = bench::RunSimWorkloads(vm["seconds"].as<double>());
     std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
     return 0;
   }
   if (suite != "core") {
-    FailUnknownName("bench suite", suite, {"core", "kitchen", "learners", "render", "sim"});
+    FailUnknownName("bench suite", suite, {"core", "data", "kitchen", "learners", "render", "sim"});
   }
   bench::CoreResults r;
   try {
@@ -58,12 +77,19 @@ int RunBench(const po::variables_map& vm) {
 
 
 Command BenchCommand() {
-  return {"bench", "measure throughput of a subsystem (suites: core, kitchen, learners, render, sim)",
+  return {"bench", "measure throughput of a subsystem (suites: core, data, kitchen, learners, render, sim)",
           [](po::options_description& d, po::positional_options_description& p) {
-            d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core, kitchen, learners, render, sim")(
+            d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core, data, kitchen, learners, render, sim")(
                 "json", "print one JSON object instead of a table")(
                 "seconds", po::value<double>()->default_value(3.0), "minimum timed seconds per workload")(
-                "only", po::value<std::string>()->default_value(""), "run the workloads whose JSON key starts with this (core: one key)");
+                "only", po::value<std::string>()->default_value(""), "run the workloads whose JSON key starts with this (core: one key)")(
+                "hours", po::value<std::vector<double>>()->multitoken()->default_value({1, 2, 10}, "1 2 10"),
+                "data: hours of play to measure the pipeline at, increasing")(
+                "player-minutes", po::value<double>()->default_value(30), "data: minutes per simulated player")(
+                "pretrain-steps", po::value<int64_t>()->default_value(200), "data: pre-training steps (fixed across amounts)")(
+                "backbone", po::value<std::string>()->default_value("embedded"), "data: the features' backbone")(
+                "out", po::value<std::string>(), "data: folder for the runs (must not exist)")(
+                "keep", "data: keep the runs' data (default: removed once measured)");
             p.add("suite", 1);
           },
           RunBench};

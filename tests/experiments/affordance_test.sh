@@ -124,4 +124,21 @@ mkdir -p "$tmp/pd" && /usr/bin/python3 -c 'import numpy as np, sys; np.save(sys.
   && ok "reproduce runs the chain end to end (smoke profile)" || bad "reproduce smoke"
 "$g2p" reproduce --profile smoke --out "$tmp/runs" >"$tmp/rep2.txt" 2>/dev/null && grep -q "resumed from finished checkpoints" "$tmp/rep2.txt" \
   && ok "reproduce again resumes instead of redoing" || bad "reproduce resume"
+# The data pipeline's cost at two amounts of play, each stage a child process with its own figures.
+"$g2p" bench data --hours 0.01 0.02 --player-minutes 0.3 --pretrain-steps 2 --threads 1 --out "$tmp/bench_data" --json \
+  >"$tmp/bench_data.json" 2>"$tmp/bench_data.err"
+/usr/bin/python3 -c '
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert [r["hours"] for r in j["data"]] == [0.01, 0.02] and [r["players"] for r in j["data"]] == [2, 4], j
+stages = {"play", "extract", "features", "pretrain"}
+for r in j["data"]:
+    assert set(r["stages"]) == stages, r
+    for s in r["stages"].values():
+        assert s["seconds"] > 0 and s["peak_rss_bytes"] > 10**6 and s["output_bytes"] > 0, r
+f = j["data"]
+assert f[1]["stages"]["play"]["output_bytes"] > 1.5 * f[0]["stages"]["play"]["output_bytes"], "twice the play, twice the recordings"
+assert set(j["scaling"]) == stages, j["scaling"]
+' "$tmp/bench_data.json" && [[ ! -e "$tmp/bench_data" ]] \
+  && ok "bench data measures each stage at two amounts of play and removes its data" || { bad "bench data"; cat "$tmp/bench_data.err"; }
 finish

@@ -30,7 +30,11 @@ check nan_lr 2 "--lr must be a finite number, got 'nan'" -- pretrain --features 
 check nonpositive_seconds 2 "--seconds must be positive, got -1" -- bench learners --seconds -1 --only smolvla_infer_ms
 check features_labels_and_demos 2 "--demos (task replicas) and --labels/--recordings (gameplay) make different caches" -- features --labels "$tmp/l.h5" --demos "$tmp/d.h5" --out "$tmp/f"
 check abbreviated_option 2 "unknown option '--player'; did you mean '--players'?" -- play --player 2 --minutes 0.1 --out "$tmp/abbrev"
-check unknown_suite 2 "unknown bench suite 'cor'; did you mean 'core'? Available: core, kitchen, learners, render, sim." -- bench cor
+check unknown_suite 2 "unknown bench suite 'cor'; did you mean 'core'? Available: core, data, kitchen, learners, render, sim." -- bench cor
+check bench_data_needs_out 2 "bench data needs --out" -- bench data
+check bench_data_existing_out 1 "must name a folder that does not exist yet" -- bench data --out /
+check bench_data_decreasing_hours 1 "--hours must be positive and increasing, got 1 at position 2" -- bench data --hours 2 1 --out /nonexistent/g2p_bench
+check bench_out_of_data_only 2 "--out is an option of bench data only" -- bench core --out /tmp/x
 check missing_suite 2 "suite" -- bench
 check bad_threads 2 "--threads" -- bench core --threads -1
 check usage_from_options 0 "usage: g2p eval [--threads THREADS] --task TASK [--policy POLICY]" -- eval --help
