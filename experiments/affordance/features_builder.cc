@@ -92,6 +92,25 @@ void CheckRecording(const std::string& labels_path, const Labels& labels, uint32
 
 }  // namespace
 
+// The frames of one recording a cache uses, in the labels' order: every stride-th valid one.
+std::vector<const FrameLabel*> SelectedFrames(const Labels& labels, uint32_t rec, int stride) {
+  std::vector<const FrameLabel*> frames;
+  int64_t seen = 0;
+  for (const FrameLabel& f : labels.frames) {
+    if (f.recording != rec || !f.valid) continue;
+    if (seen++ % stride == 0) frames.push_back(&f);
+  }
+  return frames;
+}
+
+StorageType AutoStorage(const Labels& labels, const GameFeatureOptions& o, const Backbone& backbone) {
+  int64_t rows = 0;
+  for (uint32_t rec = 0; rec < labels.recordings.size(); ++rec)
+    rows += static_cast<int64_t>(SelectedFrames(labels, rec, o.stride).size()) * (1 + o.variants);
+  const int64_t bytes = rows * backbone.channels() * kFeatureGrid * kFeatureGrid * 4;
+  return bytes > o.auto_f16_bytes ? StorageType::kF16 : StorageType::kF32;
+}
+
 int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
                           const std::function<void(int, int)>& progress) {
   const Labels labels = ReadLabels(o.labels);
@@ -122,7 +141,7 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
   // The hand switches only when set: caches made with the defaults keep the identity they had.
   if (!o.plain_hands) settings["identity"]["plain_hands"] = false;
   if (o.dr_hide_hands > 0) settings["identity"]["dr_hide_hands"] = o.dr_hide_hands;
-  CacheIndex index = OpenCache(o.out, backbone, o.storage, settings);
+  CacheIndex index = OpenCache(o.out, backbone, o.storage.value_or(AutoStorage(labels, o, backbone)), settings);
   const auto* precomputed = dynamic_cast<const PrecomputedBackbone*>(&backbone);
   if (precomputed && (!o.plain_hands || o.dr_hide_hands > 0))
     G2P_FAIL(precomputed->path(), ": precomputed features cannot hide the hands (they are not rendered here)");
@@ -134,13 +153,7 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
   int64_t samples = 0;
   for (const auto& s : index.shards) samples += s.rows;
   for (uint32_t rec = 0; rec < labels.recordings.size(); ++rec) {
-    // The frames to use, in the labels' order.
-    std::vector<const FrameLabel*> frames;
-    int64_t seen = 0;
-    for (const FrameLabel& f : labels.frames) {
-      if (f.recording != rec || !f.valid) continue;
-      if (seen++ % o.stride == 0) frames.push_back(&f);
-    }
+    const std::vector<const FrameLabel*> frames = SelectedFrames(labels, rec, o.stride);
     const std::string name = labels.recordings[rec];
     const int64_t first_row = next_row;
     next_row += static_cast<int64_t>(frames.size());

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,13 +16,19 @@
 
 namespace g2p::affordance {
 
+inline constexpr int64_t kAutoFloat16Bytes = int64_t{2} << 30;
+
 struct GameFeatureOptions {
   std::string labels, recordings_dir;  // recordings_dir: where the labels' recordings are ("" = beside the labels)
   std::string out;
   int variants = 0;  // domain-randomised copies per frame, besides the plain one
   int stride = 2;    // every stride-th labelled frame
   uint64_t seed = 0;
-  StorageType storage = StorageType::kF32;
+  // Unset: float16 when the cache would exceed kAutoFloat16Bytes as float32 (hours of play: half
+  // the disk and page cache, features rounded to 11 bits; compute stays float32), float32 below
+  // it, so small caches keep their bits. A resumed cache keeps the storage it has.
+  std::optional<StorageType> storage;
+  int64_t auto_f16_bytes = kAutoFloat16Bytes;  // the unset storage's threshold
   // The embodiment gap: game frames show human hands, robot frames a gripper. `plain_hands =
   // false` renders the plain frames without the hands (to measure how much the heads rely on
   // them); `dr_hide_hands` hides them in that fraction of the domain-randomised variants (an

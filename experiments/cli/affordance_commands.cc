@@ -5,6 +5,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -49,7 +50,13 @@ std::unique_ptr<Backbone> BackboneOption(const po::variables_map& vm) {
 
 int RunFeatures(const po::variables_map& vm) {
   const auto backbone = BackboneOption(vm);
-  const StorageType storage = vm.count("fp16") ? StorageType::kF16 : StorageType::kF32;
+  const std::string storage_name = vm.count("fp16") ? "f16" : vm["storage"].as<std::string>();
+  if (storage_name != "auto" && storage_name != "f32" && storage_name != "f16")
+    throw UsageError("--storage must be auto, f32 or f16, got '" + storage_name + "'");
+  if (vm.count("fp16") && vm["storage"].as<std::string>() != "auto")
+    throw UsageError("--fp16 is --storage f16: give one of them");
+  std::optional<StorageType> storage;  // auto: the builder decides from the cache's size
+  if (storage_name != "auto") storage = storage_name == "f16" ? StorageType::kF16 : StorageType::kF32;
   const std::string out = vm["out"].as<std::string>();
   int64_t n = 0;
   {  // the cache's folder must not hold what it is built from (its shards would land beside them)
@@ -69,7 +76,7 @@ int RunFeatures(const po::variables_map& vm) {
     o.demos = vm["demos"].as<std::vector<std::string>>();
     RefuseRepeatedInputs(o.demos);
     o.out = out;
-    o.storage = storage;
+    o.storage = storage.value_or(StorageType::kF32);  // task-replica caches are small
     n = affordance::BuildDemoFeatures(*backbone, o);
   } else if (vm.count("labels")) {
     affordance::GameFeatureOptions o;
@@ -94,8 +101,9 @@ int RunFeatures(const po::variables_map& vm) {
   } else {
     throw UsageError("features needs --labels LABELS.h5 (gameplay) or --demos DEMOS.h5 ... (task replicas)");
   }
-  std::printf("%s: %lld samples of %s features [%lld, 16, 16]\n", out.c_str(), static_cast<long long>(n),
-              backbone->name().c_str(), static_cast<long long>(backbone->channels()));
+  std::printf("%s: %lld samples of %s features [%lld, 16, 16], stored as %s\n", out.c_str(), static_cast<long long>(n),
+              backbone->name().c_str(), static_cast<long long>(backbone->channels()),
+              affordance::ReadCacheIndex(out).storage == StorageType::kF16 ? "float16" : "float32");
   return 0;
 }
 
@@ -358,7 +366,9 @@ std::vector<Command> AffordanceCommands() {
              "gameplay: drawn or hidden in the plain frames (hidden measures how much the heads rely on them)")(
              "dr-hide-hands", po::value<double>()->default_value(0.0),
              "gameplay: fraction of the DR variants rendered without the hands (embodiment augmentation)")(
-             "fp16", "store features as float16")("onnx-size", po::value<int>()->default_value(224),
+             "storage", po::value<std::string>()->default_value("auto"),
+             "features as f32, f16, or auto (gameplay: f16 beyond 2 GiB of f32)")(
+             "fp16", "store features as float16 (= --storage f16)")("onnx-size", po::value<int>()->default_value(224),
                                                   "onnx: square input side")(
              "onnx-mean",
              po::value<std::vector<double>>()->multitoken()->default_value({123.675, 116.28, 103.53}, "ImageNet"),

@@ -34,6 +34,8 @@ check unknown_suite 2 "unknown bench suite 'cor'; did you mean 'core'? Available
 check bench_data_needs_out 2 "bench data needs --out" -- bench data
 check bench_data_existing_out 1 "must name a folder that does not exist yet" -- bench data --out /
 check bench_data_decreasing_hours 1 "--hours must be positive and increasing, got 1 at position 2" -- bench data --hours 2 1 --out /nonexistent/g2p_bench
+check features_bad_storage 2 "--storage must be auto, f32 or f16, got 'f8'" -- features --labels x.h5 --out /tmp/g2p_no_cache --storage f8
+check features_fp16_and_storage 2 "--fp16 is --storage f16: give one of them" -- features --labels x.h5 --out /tmp/g2p_no_cache --fp16 --storage f32
 check bench_out_of_data_only 2 "--out is an option of bench data only" -- bench core --out /tmp/x
 check missing_suite 2 "suite" -- bench
 check bad_threads 2 "--threads" -- bench core --threads -1
