@@ -58,6 +58,7 @@ StageCost RunStage(const std::string& stage, const std::vector<std::string>& arg
   StageCost c;
   c.stage = stage;
   c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  c.cpu_seconds = usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
   c.peak_rss_bytes = static_cast<int64_t>(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     std::string command;
@@ -126,8 +127,8 @@ struct Scaling {
 Scaling ScalingOf(const std::vector<DataRun>& runs, size_t stage) {
   Scaling s;
   for (size_t i = 1; i < runs.size(); ++i)
-    s.per_doubling.push_back(PerDoublingBeyondLinear(runs[i - 1].hours, runs[i - 1].stages[stage].seconds,
-                                                     runs[i].hours, runs[i].stages[stage].seconds));
+    s.per_doubling.push_back(PerDoublingBeyondLinear(runs[i - 1].hours, runs[i - 1].stages[stage].cpu_seconds,
+                                                     runs[i].hours, runs[i].stages[stage].cpu_seconds));
   s.rss_ratio = static_cast<double>(runs.back().stages[stage].peak_rss_bytes) / runs[0].stages[stage].peak_rss_bytes;
   return s;
 }
@@ -160,7 +161,10 @@ std::string ToJson(const std::vector<DataRun>& runs) {
   for (const DataRun& r : runs) {
     nlohmann::json stages = nlohmann::json::object();
     for (const StageCost& c : r.stages)
-      stages[c.stage] = {{"seconds", c.seconds}, {"peak_rss_bytes", c.peak_rss_bytes}, {"output_bytes", c.output_bytes}};
+      stages[c.stage] = {{"seconds", c.seconds},
+                         {"cpu_seconds", c.cpu_seconds},
+                         {"peak_rss_bytes", c.peak_rss_bytes},
+                         {"output_bytes", c.output_bytes}};
     j.push_back({{"hours", r.hours}, {"players", r.players}, {"minutes_per_player", r.minutes}, {"stages", stages}});
   }
   nlohmann::json scaling = nlohmann::json::object();
@@ -174,18 +178,19 @@ std::string ToJson(const std::vector<DataRun>& runs) {
 std::string ToTable(const std::vector<DataRun>& runs) {
   std::ostringstream os;
   char line[256];
-  os << "g2p bench data (each stage a child process: wall time, peak RSS, bytes written)\n";
+  os << "g2p bench data (each stage a child process: wall and CPU time, peak RSS, bytes written)\n";
   for (const DataRun& r : runs) {
     std::snprintf(line, sizeof(line), "%g h of play (%d players x %.3g min)\n", r.hours, r.players, r.minutes);
     os << line;
     for (const StageCost& c : r.stages) {
-      std::snprintf(line, sizeof(line), "  %-9s %9.1f s  %8.1f s/h  peak RSS %7.0f MB  wrote %8.0f MB\n",
-                    c.stage.c_str(), c.seconds, c.seconds / r.hours, c.peak_rss_bytes / 1e6, c.output_bytes / 1e6);
+      std::snprintf(line, sizeof(line),
+                    "  %-9s wall %8.1f s  CPU %8.1f s (%7.1f s/h)  peak RSS %6.0f MB  wrote %8.0f MB\n", c.stage.c_str(),
+                    c.seconds, c.cpu_seconds, c.cpu_seconds / r.hours, c.peak_rss_bytes / 1e6, c.output_bytes / 1e6);
       os << line;
     }
   }
   if (runs.size() < 2) return os.str();
-  os << "scaling (time per doubling of play beyond linear, 1.00 = linear; peak RSS largest / smallest)\n";
+  os << "scaling (CPU time per doubling of play beyond linear, 1.00 = linear; peak RSS largest / smallest)\n";
   for (size_t s = 0; s < runs[0].stages.size(); ++s) {
     const Scaling x = ScalingOf(runs, s);
     std::snprintf(line, sizeof(line), "  %-9s", runs[0].stages[s].stage.c_str());

@@ -5,8 +5,9 @@
 //   features  g2p features of the labels (DR 1, stride 2, the chosen backbone)
 //   pretrain  g2p pretrain for a fixed number of steps (its cost is the steps' plus one pass over
 //             the cache at load, so only the load part may grow with the data)
-// Each stage is this g2p run as a child process, so its wall time and peak RSS (wait4's
-// ru_maxrss) are the stage's own and a stage's leaks cannot hide in another's figure.
+// Each stage is this g2p run as a child process, so its wall time, CPU time and peak RSS (wait4's
+// rusage) are the stage's own and a stage's leaks cannot hide in another's figure. The scaling
+// figures use CPU time, which other work on the machine does not inflate (much).
 #pragma once
 
 #include <cstdint>
@@ -28,7 +29,8 @@ struct DataOptions {
 
 struct StageCost {
   std::string stage;
-  double seconds = 0;
+  double seconds = 0;      // wall
+  double cpu_seconds = 0;  // user + system: what the stage costs on a machine that also runs other work
   int64_t peak_rss_bytes = 0;
   int64_t output_bytes = 0;  // what the stage wrote (recordings, labels, cache, checkpoint)
 };
@@ -45,8 +47,8 @@ void PlayShape(double hours, double player_minutes, int* players, double* minute
 
 std::vector<DataRun> RunDataWorkloads(const DataOptions& o);
 std::string ToJson(const std::vector<DataRun>& runs);
-// Per stage and amount: seconds, seconds per hour of play, peak RSS; and the scaling figures —
-// time per doubling of play beyond linear (between consecutive amounts h1 < h2 with times t1, t2:
+// Per stage and amount: wall and CPU seconds, CPU seconds per hour of play, peak RSS; and the
+// scaling figures — CPU time per doubling of play beyond linear (between consecutive amounts h1 < h2 with times t1, t2:
 // ((t2/t1) / (h2/h1)) ^ (1 / log2(h2/h1)), 1 = linear) and the peak RSS of the largest amount over
 // the smallest's.
 std::string ToTable(const std::vector<DataRun>& runs);

@@ -135,7 +135,7 @@ stages = {"play", "extract", "features", "pretrain"}
 for r in j["data"]:
     assert set(r["stages"]) == stages, r
     for s in r["stages"].values():
-        assert s["seconds"] > 0 and s["peak_rss_bytes"] > 10**6 and s["output_bytes"] > 0, r
+        assert s["seconds"] > 0 and s["cpu_seconds"] > 0 and s["peak_rss_bytes"] > 10**6 and s["output_bytes"] > 0, r
 f = j["data"]
 assert f[1]["stages"]["play"]["output_bytes"] > 1.5 * f[0]["stages"]["play"]["output_bytes"], "twice the play, twice the recordings"
 assert set(j["scaling"]) == stages, j["scaling"]

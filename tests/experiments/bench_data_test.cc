@@ -26,7 +26,7 @@ TEST(BenchData, PlayShapeSplitsHoursIntoEqualSessionsOfAtMostPlayerMinutes) {
 DataRun Amount(double hours, double seconds, int64_t rss) {
   DataRun r;
   r.hours = hours;
-  r.stages = {{"features", seconds, rss, 0}};
+  r.stages = {{"features", 2 * seconds, seconds, rss, 0}};  // wall twice the CPU: a busy machine
   return r;
 }
 
@@ -40,6 +40,7 @@ TEST(BenchData, ScalingIsTheGrowthPerDoublingBeyondLinearAndTheRssRatio) {
   EXPECT_NEAR(f["per_doubling_beyond_linear"][1].get<double>(), 1.2, 1e-12);
   EXPECT_DOUBLE_EQ(f["peak_rss_ratio"].get<double>(), 1.5);
   EXPECT_EQ(j["data"][2]["stages"]["features"]["peak_rss_bytes"].get<int64_t>(), 1500);
+  EXPECT_DOUBLE_EQ(j["data"][0]["stages"]["features"]["seconds"].get<double>(), 20);
   EXPECT_NE(ToTable(runs).find("1.20×"), std::string::npos) << ToTable(runs);
 }
 
