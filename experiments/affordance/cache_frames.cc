@@ -86,14 +86,15 @@ std::vector<float> CacheFrames::ObjectCentroids(const std::string& episode, int6
 std::vector<double> NearestObjectDistances(CacheFrames& frames, const CachedSet& set,
                                            const std::vector<int64_t>& rows) {
   std::vector<double> out(rows.size(), -1.0);
-  std::pair<int64_t, int64_t> last{-1, -1};  // DR variants of one frame follow each other
-  std::vector<float> centroids;
+  std::map<std::pair<int64_t, int64_t>, std::vector<float>> seen;  // a frame's DR variants share its mask
   for (size_t i = 0; i < rows.size(); ++i) {
     const float* t = set.targets.data() + rows[i] * kTargetColumns;
     if (t[kContactValid] <= 0) continue;
     const std::pair<int64_t, int64_t> at{static_cast<int64_t>(t[kEpisode]), static_cast<int64_t>(t[kFrame])};
-    if (at != last) centroids = frames.ObjectCentroids(set.episodes.at(static_cast<size_t>(at.first)), at.second);
-    last = at;
+    auto it = seen.find(at);
+    if (it == seen.end())
+      it = seen.emplace(at, frames.ObjectCentroids(set.episodes.at(static_cast<size_t>(at.first)), at.second)).first;
+    const std::vector<float>& centroids = it->second;
     if (!centroids.empty())
       out[i] = NearestCentroidDistance(centroids.data(), static_cast<int64_t>(centroids.size() / 3), t[kU], t[kV]);
   }

@@ -45,7 +45,8 @@ class CacheFrames {
 
 // The nearest-object-centroid baseline's distance (evaluate.h) of each of `rows` (indices into
 // set's targets) in cells of the 64 grid; −1 for rows without a contact or without centroids.
-// Gameplay rows render their frame's mask once per (episode, frame).
+// Gameplay rows render their frame's mask once per (episode, frame): DR variants share it (DR
+// changes colours and light, not geometry).
 std::vector<double> NearestObjectDistances(CacheFrames& frames, const CachedSet& set, const std::vector<int64_t>& rows);
 
 }  // namespace g2p::affordance

@@ -41,6 +41,7 @@ ACCEPTED = {
     ("labels", "grasps/object", "out_of_range"): "object indices are the recording's",
     # A demo's affordance group is optional (demos of other programs); 255 is a pixel value.
     ("demos", "data/demo_0/affordance", "delete"): "optional",
+    ("demos", "data/demo_0/affordance/object_centroids", "delete"): "optional (files written before it existed)",
     ("demos", "data/demo_0/obs/agentview_rgb", "out_of_range"): "255 is a valid pixel",
     ("demos", "data/demo_0/obs/eye_in_hand_rgb", "out_of_range"): "255 is a valid pixel",
 }
