@@ -58,7 +58,8 @@ StageCost RunStage(const std::string& stage, const std::vector<std::string>& arg
   StageCost c;
   c.stage = stage;
   c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  c.cpu_seconds = usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  c.cpu_seconds =
+      usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
   c.peak_rss_bytes = static_cast<int64_t>(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     std::string command;
@@ -101,11 +102,11 @@ DataRun RunAmount(const DataOptions& o, double hours) {
   std::sort(extract.begin() + 1, extract.end());
   extract.insert(extract.end(), {"--out", labels});
   r.stages.push_back(RunStage("extract", with_threads(extract), log, labels));
-  r.stages.push_back(RunStage("features",
-                              with_threads({"features", "--backbone", o.backbone, "--labels", labels, "--recordings",
-                                            play, "--out", cache, "--dr", "1", "--stride", "2", "--seed",
-                                            std::to_string(o.seed)}),
-                              log, cache));
+  r.stages.push_back(
+      RunStage("features",
+               with_threads({"features", "--backbone", o.backbone, "--labels", labels, "--recordings", play, "--out",
+                             cache, "--dr", "1", "--stride", "2", "--seed", std::to_string(o.seed)}),
+               log, cache));
   r.stages.push_back(RunStage("pretrain",
                               with_threads({"pretrain", "--features", cache, "--out", heads, "--steps",
                                             std::to_string(o.pretrain_steps), "--seed", std::to_string(o.seed)}),
@@ -170,7 +171,8 @@ std::string ToJson(const std::vector<DataRun>& runs) {
   nlohmann::json scaling = nlohmann::json::object();
   for (size_t s = 0; runs.size() > 1 && s < runs[0].stages.size(); ++s) {
     const Scaling x = ScalingOf(runs, s);
-    scaling[runs[0].stages[s].stage] = {{"per_doubling_beyond_linear", x.per_doubling}, {"peak_rss_ratio", x.rss_ratio}};
+    scaling[runs[0].stages[s].stage] = {{"per_doubling_beyond_linear", x.per_doubling},
+                                        {"peak_rss_ratio", x.rss_ratio}};
   }
   return nlohmann::json({{"data", j}, {"scaling", scaling}}).dump();
 }
@@ -184,8 +186,9 @@ std::string ToTable(const std::vector<DataRun>& runs) {
     os << line;
     for (const StageCost& c : r.stages) {
       std::snprintf(line, sizeof(line),
-                    "  %-9s wall %8.1f s  CPU %8.1f s (%7.1f s/h)  peak RSS %6.0f MB  wrote %8.0f MB\n", c.stage.c_str(),
-                    c.seconds, c.cpu_seconds, c.cpu_seconds / r.hours, c.peak_rss_bytes / 1e6, c.output_bytes / 1e6);
+                    "  %-9s wall %8.1f s  CPU %8.1f s (%7.1f s/h)  peak RSS %6.0f MB  wrote %8.0f MB\n",
+                    c.stage.c_str(), c.seconds, c.cpu_seconds, c.cpu_seconds / r.hours, c.peak_rss_bytes / 1e6,
+                    c.output_bytes / 1e6);
       os << line;
     }
   }

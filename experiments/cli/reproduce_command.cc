@@ -34,9 +34,10 @@ struct Profile {
   int64_t steps = 500, batch = 32;
   uint64_t seed = 0;
   nlohmann::json Json() const {
-    return {{"profile", name},  {"players", players}, {"minutes", minutes},
-            {"stride", stride}, {"dr", dr},           {"demos_per_task", demos_per_task},
-            {"steps", steps},   {"batch", batch},     {"seed", seed}};
+    return {{"profile", name},   {"players", players}, {"minutes", minutes},
+            {"stride", stride},  {"dr", dr},           {"demos_per_task", demos_per_task},
+            {"steps", steps},    {"batch", batch},     {"seed", seed},
+            {"palms", "refined"}};
   }
 };
 
@@ -44,8 +45,12 @@ Profile FindProfile(const std::string& name) {
   if (name == "quick") return Profile{"quick"};
   if (name == "smoke") return Profile{"smoke", 2, 0.75, 4, 1, 2, 30, 16, 0};  // the test suite's: seconds
   if (name == "full") return Profile{"full", 6, 10, 2, 1, 20, 3000, 64, 0};   // an hour of play
+  // The paper's 10 hours of play (20 players × 30 min) on the full profile's step budget: more
+  // and more varied data for the same number of updates, so the two profiles compare data, not compute.
+  if (name == "paper") return Profile{"paper", 20, 30, 2, 1, 20, 3000, 64, 0};
   throw UsageError("unknown profile '" + name +
-                   "'. Available: quick (minutes), full (an hour of play; about half an hour), smoke (seconds)");
+                   "'. Available: quick (minutes), full (an hour of play; about half an hour), paper (10 hours of "
+                   "play; hours), smoke (seconds)");
 }
 
 class Clock {
@@ -84,7 +89,8 @@ int RunReproduce(const po::variables_map& vm) {
   // 2. Extract.
   clock.Stage("extract: grasp intervals, Eq. 1 contacts, Eq. 2 sub-goals");
   const std::string labels_path = rec_dir + "/labels.h5";
-  const pipeline::ExtractResult x = pipeline::Extract(Recordings(rec_dir), GraspConfig{}, false);
+  // The palms refined as `g2p extract` and the registry do by default (the profile's hash says so).
+  const pipeline::ExtractResult x = pipeline::Extract(Recordings(rec_dir), GraspConfig{}, true);
   WriteLabels(labels_path, x.labels);
   // 3. Features: plain and domain-randomised.
   clock.Stage("features: embedded backbone on re-rendered labelled frames");
@@ -216,14 +222,16 @@ int RunReproduce(const po::variables_map& vm) {
 }  // namespace
 
 Command ReproduceCommand() {
-  return {"reproduce", "run the pipeline end to end on a profile and report (the main job)",
-          [](po::options_description& d, po::positional_options_description&) {
-            d.add_options()("profile", po::value<std::string>()->default_value("quick"),
-                            "quick (minutes), full (an hour of play; about half an hour) or smoke (seconds)")(
-                "out", po::value<std::string>()->default_value("runs"), "results go to OUT/PROFILE[_seedS]")(
-                "seed", po::value<uint64_t>()->default_value(0), "play, domain randomisation, initialisation, demos");
-          },
-          RunReproduce};
+  return {
+      "reproduce", "run the pipeline end to end on a profile and report (the main job)",
+      [](po::options_description& d, po::positional_options_description&) {
+        d.add_options()(
+            "profile", po::value<std::string>()->default_value("quick"),
+            "quick (minutes), full (an hour of play; about half an hour), paper (10 hours of play) or smoke (seconds)")(
+            "out", po::value<std::string>()->default_value("runs"), "results go to OUT/PROFILE[_seedS]")(
+            "seed", po::value<uint64_t>()->default_value(0), "play, domain randomisation, initialisation, demos");
+      },
+      RunReproduce};
 }
 
 G2P_REGISTER_COMMANDS(ReproduceCommand);
