@@ -13,14 +13,16 @@ namespace g2p::affordance {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr int kSize = 128;  // the backbone's input, the size the cache's rows were rendered at
 
 }  // namespace
 
 CacheFrames::CacheFrames(const std::string& cache_dir)
     : dir_(cache_dir), settings_(nlohmann::json::parse(ReadCacheIndex(cache_dir).settings)) {
   gameplay_ = settings_.value("kind", "") == "gameplay";
-  if (settings_.contains("identity")) plain_hands_ = settings_["identity"].value("plain_hands", true);
+  if (settings_.contains("identity")) {
+    plain_hands_ = settings_["identity"].value("plain_hands", true);
+    size_ = settings_["identity"].value("image", size_);  // the size the rows were rendered at
+  }
 }
 
 CacheFrames::~CacheFrames() = default;
@@ -57,7 +59,7 @@ std::vector<uint8_t> CacheFrames::Rgb(const std::string& episode, int64_t frame)
     const kitchen::Replay& replay = ReplayOf(episode);
     render::Rasterizer raster;
     render::Frame f;
-    raster.Render(replay.Scene(frame, plain_hands_), replay.Camera(frame, kSize, kSize), render::Lighting{}, f,
+    raster.Render(replay.Scene(frame, plain_hands_), replay.Camera(frame, size_, size_), render::Lighting{}, f,
                   {0.6f, 0.7f, 0.8f});
     return f.rgb;
   }
@@ -72,7 +74,7 @@ std::vector<float> CacheFrames::ObjectCentroids(const std::string& episode, int6
     const kitchen::Replay& replay = ReplayOf(episode);
     render::Rasterizer raster;
     render::Frame f;
-    raster.Render(replay.Scene(frame, plain_hands_), replay.Camera(frame, kSize, kSize), render::Lighting{}, f);
+    raster.Render(replay.Scene(frame, plain_hands_), replay.Camera(frame, size_, size_), render::Lighting{}, f);
     return render::MaskCentroids(f, replay.objects());  // the replay's objects are mask ids 0 … n − 1
   }
   const Demo& demo = DemoOf(episode, false);

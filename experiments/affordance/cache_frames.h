@@ -38,6 +38,7 @@ class CacheFrames {
   std::string dir_;
   nlohmann::json settings_;
   bool gameplay_ = false, plain_hands_ = true;
+  int size_ = 128;  // gameplay frames' side
   std::map<std::string, Recording> recordings_;
   std::map<std::string, std::unique_ptr<kitchen::Replay>> replays_;
   std::map<std::string, DemosFile> demos_, demos_with_images_;  // images only when a frame is drawn
