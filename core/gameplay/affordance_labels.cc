@@ -312,6 +312,20 @@ ContactScores ScoreContacts(const Recording& r, uint32_t rec, const Labels& labe
   return s;
 }
 
+void MergeLabels(Labels&& part, Labels& into) {
+  if (into.image_width == 0) into.image_width = part.image_width, into.image_height = part.image_height;
+  G2P_CHECK(into.image_width == part.image_width && into.image_height == part.image_height,
+            "recordings of one labels file share a camera size", part.image_width, part.image_height,
+            into.image_width, into.image_height);
+  const uint32_t offset = static_cast<uint32_t>(into.grasps.size());
+  into.grasps.insert(into.grasps.end(), part.grasps.begin(), part.grasps.end());
+  into.frames.reserve(into.frames.size() + part.frames.size());
+  for (FrameLabel f : part.frames) {
+    f.grasp += offset;
+    into.frames.push_back(f);
+  }
+}
+
 SubgoalErrors ScoreSubgoals(const Recording& r, uint32_t rec, const Labels& labels) {
   SubgoalErrors e;
   // Relative motion (position in the contact frame, rotation) between two poses.

@@ -58,6 +58,11 @@ struct Labels {
 void AppendLabels(const Recording& r, uint32_t rec, const std::vector<GraspInterval>& intervals, Labels& labels,
                   bool refine = false);
 
+// Appends the grasps and frames of `part` — labels of recordings already numbered as in `into`,
+// made apart (one per worker) — after those of `into`, the frames' grasp indices moved past
+// into's grasps. The camera sizes must agree; recordings and sources are the caller's to add.
+void MergeLabels(Labels&& part, Labels& into);
+
 // Sub-goal error against /truth (the true palm poses at the same t_c and t_r^kp): mean position
 // error (m) and geodesic rotation error (rad), for the labels' poses and for the raw palm joint.
 struct SubgoalErrors {

@@ -10,6 +10,7 @@
 #include "core/io/file_hash.h"
 #include "core/io/recording.h"
 #include "core/parallel/parallel.h"
+#include "core/tensor/allocator.h"
 #include "core/util/check.h"
 #include "experiments/affordance/domain_randomization.h"
 #include "learners/affordance/feature_cache.h"
@@ -90,7 +91,18 @@ void CheckRecording(const std::string& labels_path, const Labels& labels, uint32
                " frames): the labels were extracted from another recording");
 }
 
-}  // namespace
+// Rows per shard: a recording × variant is written in shards of at most 128 MiB of float32
+// features (at least 256 rows), so a build holds one shard, not a whole recording, whatever the
+// backbone's width or the recording's length.
+int64_t ShardRows(int64_t channels) {
+  return std::max<int64_t>(256, (int64_t{128} << 20) / (channels * kFeatureGrid * kFeatureGrid * 4));
+}
+
+int64_t ShardRowsOf(const CacheIndex& x, const std::string& key) {
+  for (const auto& s : x.shards)
+    if (s.key == key) return s.rows;
+  return -1;
+}
 
 // The frames of one recording a cache uses, in the labels' order: every stride-th valid one.
 std::vector<const FrameLabel*> SelectedFrames(const Labels& labels, uint32_t rec, int stride) {
@@ -110,6 +122,8 @@ StorageType AutoStorage(const Labels& labels, const GameFeatureOptions& o, const
   const int64_t bytes = rows * backbone.channels() * kFeatureGrid * kFeatureGrid * 4;
   return bytes > o.auto_f16_bytes ? StorageType::kF16 : StorageType::kF32;
 }
+
+}  // namespace
 
 int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
                           const std::function<void(int, int)>& progress) {
@@ -166,55 +180,64 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
     std::vector<int32_t> walls;
     for (int variant = 0; variant <= o.variants; ++variant, ++done) {
       const std::string key = name + "#" + std::to_string(variant);
-      if (HasShard(index, key) || frames.empty()) continue;
-      if (!replay && !precomputed) {
-        r = ReadRecording((fs::path(rec_dir) / name).string());
-        replay = std::make_unique<kitchen::Replay>(r);
-        walls = WallAndFloorIds(kitchen::FindLayout(r.scene));
-      }
-      const int episode = EpisodeId(index, name);
-      const int64_t n = static_cast<int64_t>(frames.size()), per = backbone.channels() * kFeatureGrid * kFeatureGrid;
-      Tensor features = Tensor::Empty({n, backbone.channels(), kFeatureGrid, kFeatureGrid});
-      Tensor targets = Tensor::Zeros({n, kTargetColumns});
-      ParallelFor(n, 8, [&](int64_t lo, int64_t hi) {
-        render::Rasterizer raster;
-        render::Frame frame;
-        for (int64_t i = lo; i < hi; ++i) {
-          const FrameLabel& f = *frames[i];
-          if (precomputed) {
-            std::copy_n(precomputed->Row(first_row + i), per, features.data() + i * per);
-          } else {
-            // Each (recording, frame, variant) draws from its own stream: any thread order, same cache.
-            Rng rng(o.seed, (static_cast<uint64_t>(rec) << 40) ^ (static_cast<uint64_t>(f.frame) << 8) ^ variant);
-            const render::Lighting light = variant == 0 ? render::Lighting{} : RandomLighting(rng);
-            // Its own stream, drawn only when asked, so caches without the switch are unchanged.
-            const bool hands = variant == 0 ? o.plain_hands
-                                            : !(o.dr_hide_hands > 0 && rng.Fork(0x68616e64).Bernoulli(o.dr_hide_hands));
-            raster.Render(replay->Scene(f.frame, hands), replay->Camera(f.frame, kRender, kRender), light, frame,
-                          {0.6f, 0.7f, 0.8f});
-            if (variant > 0) {
-              RandomBackground(frame, walls, rng);
-              ColourJitter(frame, rng);
-            }
-            const Tensor x = backbone.Features(frame.rgb.data(), frame.width, frame.height);
-            std::copy(x.data(), x.data() + per, features.data() + i * per);
-          }
-          float* t = targets.data() + i * kTargetColumns;
-          const GraspLabel& g = labels.grasps[f.grasp];
-          t[kU] = f.u / static_cast<float>(labels.image_width);
-          t[kV] = f.v / static_cast<float>(labels.image_height);
-          t[kContactValid] = 1;
-          std::copy(g.subgoal.begin(), g.subgoal.end(), t + kSubgoal);
-          t[kSubgoalValid] = f.frame <= g.t_c ? 1.0f : 0.0f;  // the sub-goal is predicted before contact
-          t[kEpisode] = static_cast<float>(episode);
-          t[kFrame] = static_cast<float>(f.frame);
-          t[kVariant] = static_cast<float>(variant);
+      const int64_t n_all = static_cast<int64_t>(frames.size()), chunk = ShardRows(backbone.channels());
+      // A shard of an older g2p held a whole recording × variant under the first chunk's key.
+      if (frames.empty() || ShardRowsOf(index, key) == n_all) continue;
+      for (int64_t lo = 0, c = 0; lo < n_all; lo += chunk, ++c) {
+        const std::string chunk_key = c == 0 ? key : key + "#" + std::to_string(c);
+        if (HasShard(index, chunk_key)) continue;
+        if (!replay && !precomputed) {
+          r = ReadRecording((fs::path(rec_dir) / name).string());
+          replay = std::make_unique<kitchen::Replay>(r);
+          walls = WallAndFloorIds(kitchen::FindLayout(r.scene));
         }
-      });
-      AppendShard(o.out, index, key, features, targets);
-      samples += n;
+        const int episode = EpisodeId(index, name);
+        const int64_t n = std::min(chunk, n_all - lo), per = backbone.channels() * kFeatureGrid * kFeatureGrid;
+        Tensor features = Tensor::Empty({n, backbone.channels(), kFeatureGrid, kFeatureGrid});
+        Tensor targets = Tensor::Zeros({n, kTargetColumns});
+        ParallelFor(n, 8, [&](int64_t from, int64_t to) {
+          render::Rasterizer raster;
+          render::Frame frame;
+          for (int64_t i = from; i < to; ++i) {
+            const FrameLabel& f = *frames[lo + i];
+            if (precomputed) {
+              std::copy_n(precomputed->Row(first_row + lo + i), per, features.data() + i * per);
+            } else {
+              // Each (recording, frame, variant) draws from its own stream: any thread order, same cache.
+              Rng rng(o.seed, (static_cast<uint64_t>(rec) << 40) ^ (static_cast<uint64_t>(f.frame) << 8) ^ variant);
+              const render::Lighting light = variant == 0 ? render::Lighting{} : RandomLighting(rng);
+              // Its own stream, drawn only when asked, so caches without the switch are unchanged.
+              const bool hands = variant == 0 ? o.plain_hands
+                                              : !(o.dr_hide_hands > 0 && rng.Fork(0x68616e64).Bernoulli(o.dr_hide_hands));
+              raster.Render(replay->Scene(f.frame, hands), replay->Camera(f.frame, kRender, kRender), light, frame,
+                            {0.6f, 0.7f, 0.8f});
+              if (variant > 0) {
+                RandomBackground(frame, walls, rng);
+                ColourJitter(frame, rng);
+              }
+              const Tensor x = backbone.Features(frame.rgb.data(), frame.width, frame.height);
+              std::copy(x.data(), x.data() + per, features.data() + i * per);
+            }
+            float* t = targets.data() + i * kTargetColumns;
+            const GraspLabel& g = labels.grasps[f.grasp];
+            t[kU] = f.u / static_cast<float>(labels.image_width);
+            t[kV] = f.v / static_cast<float>(labels.image_height);
+            t[kContactValid] = 1;
+            std::copy(g.subgoal.begin(), g.subgoal.end(), t + kSubgoal);
+            t[kSubgoalValid] = f.frame <= g.t_c ? 1.0f : 0.0f;  // the sub-goal is predicted before contact
+            t[kEpisode] = static_cast<float>(episode);
+            t[kFrame] = static_cast<float>(f.frame);
+            t[kVariant] = static_cast<float>(variant);
+          }
+        });
+        AppendShard(o.out, index, chunk_key, features, targets);
+        samples += n;
+      }
       if (progress) progress(done + 1, total);
     }
+    // Each recording's last chunk has a size of its own: idle in the tensor allocator's cache, they
+    // would pile up to its limit over hours of play.
+    ReleaseCachedBuffers();
   }
   if (precomputed && next_row != precomputed->rows())
     G2P_FAIL(precomputed->path(), ": holds ", precomputed->rows(), " rows, the labels select ", next_row,

@@ -51,18 +51,33 @@ std::vector<std::string> Play(const PlayOptions& o, const std::function<void(int
 
 ExtractResult Extract(const std::vector<std::string>& files, const GraspConfig& config, bool refine,
                       const std::function<void(int, int)>& progress) {
+  // Each recording is read, labelled and scored by one worker and dropped before the next, so
+  // memory holds the recordings in flight (one per thread), not all of them: hours of play are
+  // gigabytes of recordings and a few megabytes of labels.
   struct PerFile {
-    Recording r;
-    std::vector<GraspInterval> intervals;
+    Labels labels;  // this recording's alone, its index already the final one
+    RecordingIdentity source;
     GraspRuleCounts counts;
+    IntervalScores intervals;
+    ContactScores contacts;
+    SubgoalErrors subgoals;
   };
   std::vector<PerFile> per(files.size());
   std::mutex print;
   int done = 0;
   ParallelFor(static_cast<int64_t>(files.size()), 1, [&](int64_t lo, int64_t hi) {
     for (int64_t i = lo; i < hi; ++i) {
-      per[i].r = ReadRecording(files[i]);
-      per[i].intervals = DetectGraspIntervals(per[i].r, config, &per[i].counts);
+      const Recording r = ReadRecording(files[i]);
+      PerFile& f = per[i];
+      const uint32_t rec = static_cast<uint32_t>(i);
+      const std::vector<GraspInterval> intervals = DetectGraspIntervals(r, config, &f.counts);
+      f.source = {FileContentHash(files[i]), r.frames(), r.seed};
+      AppendLabels(r, rec, intervals, f.labels, refine);
+      if (!r.true_contacts.empty()) {
+        f.intervals = ScoreIntervals(r, intervals);
+        f.contacts = ScoreContacts(r, rec, f.labels);
+        f.subgoals = ScoreSubgoals(r, rec, f.labels);
+      }
       std::lock_guard<std::mutex> lock(print);
       if (progress) progress(++done, static_cast<int>(files.size()));
     }
@@ -70,19 +85,18 @@ ExtractResult Extract(const std::vector<std::string>& files, const GraspConfig& 
   ExtractResult x;
   GraspRuleCounts& t = x.counts;
   for (size_t i = 0; i < files.size(); ++i) {
+    PerFile& f = per[i];
     x.labels.recordings.push_back(fs::path(files[i]).filename().string());
-    x.labels.sources.push_back({FileContentHash(files[i]), per[i].r.frames(), per[i].r.seed});
-    AppendLabels(per[i].r, static_cast<uint32_t>(i), per[i].intervals, x.labels, refine);
-    const GraspRuleCounts& c = per[i].counts;
+    x.labels.sources.push_back(f.source);
+    MergeLabels(std::move(f.labels), x.labels);
+    const GraspRuleCounts& c = f.counts;
     t.candidates += c.candidates, t.too_short += c.too_short, t.truncated += c.truncated;
     t.low_motion += c.low_motion, t.no_keypoint += c.no_keypoint, t.cut_by_dropout += c.cut_by_dropout;
     t.kept += c.kept, t.resumed_closed += c.resumed_closed, t.no_game_grasp += c.no_game_grasp;
-    if (per[i].r.true_contacts.empty()) continue;
-    const IntervalScores s = ScoreIntervals(per[i].r, per[i].intervals);
+    const IntervalScores& s = f.intervals;
     x.intervals.detected += s.detected, x.intervals.truth += s.truth, x.intervals.matched += s.matched;
-    const ContactScores k = ScoreContacts(per[i].r, static_cast<uint32_t>(i), x.labels);
-    x.contacts.labels += k.labels, x.contacts.hits += k.hits;
-    const SubgoalErrors e = ScoreSubgoals(per[i].r, static_cast<uint32_t>(i), x.labels);
+    x.contacts.labels += f.contacts.labels, x.contacts.hits += f.contacts.hits;
+    const SubgoalErrors& e = f.subgoals;
     x.subgoals.position += e.position * e.grasps, x.subgoals.rotation += e.rotation * e.grasps;
     x.subgoals.raw_position += e.raw_position * e.grasps, x.subgoals.raw_rotation += e.raw_rotation * e.grasps;
     x.subgoals.grasps += e.grasps;
