@@ -43,7 +43,7 @@ struct CacheIndex {
   struct Shard {
     std::string features, targets;
     int64_t rows = 0;
-    std::string key;  // what the shard holds (recording × variant), for resuming
+    std::string key;  // what the shard holds (recording × variant [× chunk]), for resuming
   };
   std::vector<Shard> shards;
 };
