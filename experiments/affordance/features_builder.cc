@@ -48,10 +48,15 @@ CacheIndex OpenCache(const std::string& dir, const Backbone& backbone, StorageTy
   return x;
 }
 
-bool HasShard(const CacheIndex& x, const std::string& key) {
+// The rows of the shard listed under `key`, −1 when there is none.
+int64_t ShardRowsOf(const CacheIndex& x, const std::string& key) {
   for (const auto& s : x.shards)
-    if (s.key == key) return true;
-  return false;
+    if (s.key == key) return s.rows;
+  return -1;
+}
+
+bool HasShard(const CacheIndex& x, const std::string& key) {
+  return ShardRowsOf(x, key) >= 0;
 }
 
 int EpisodeId(CacheIndex& x, const std::string& name) {
@@ -98,27 +103,19 @@ int64_t ShardRows(int64_t channels) {
   return std::max<int64_t>(256, (int64_t{128} << 20) / (channels * kFeatureGrid * kFeatureGrid * 4));
 }
 
-int64_t ShardRowsOf(const CacheIndex& x, const std::string& key) {
-  for (const auto& s : x.shards)
-    if (s.key == key) return s.rows;
-  return -1;
-}
-
-// The frames of one recording a cache uses, in the labels' order: every stride-th valid one.
-std::vector<const FrameLabel*> SelectedFrames(const Labels& labels, uint32_t rec, int stride) {
-  std::vector<const FrameLabel*> frames;
-  int64_t seen = 0;
-  for (const FrameLabel& f : labels.frames) {
-    if (f.recording != rec || !f.valid) continue;
-    if (seen++ % stride == 0) frames.push_back(&f);
-  }
+// The frames each recording contributes, in the labels' order: every stride-th valid one.
+std::vector<std::vector<const FrameLabel*>> SelectedFrames(const Labels& labels, int stride) {
+  std::vector<std::vector<const FrameLabel*>> frames(labels.recordings.size());
+  std::vector<int64_t> seen(labels.recordings.size(), 0);
+  for (const FrameLabel& f : labels.frames)
+    if (f.valid && f.recording < frames.size() && seen[f.recording]++ % stride == 0) frames[f.recording].push_back(&f);
   return frames;
 }
 
-StorageType AutoStorage(const Labels& labels, const GameFeatureOptions& o, const Backbone& backbone) {
+StorageType AutoStorage(const std::vector<std::vector<const FrameLabel*>>& frames, const GameFeatureOptions& o,
+                        const Backbone& backbone) {
   int64_t rows = 0;
-  for (uint32_t rec = 0; rec < labels.recordings.size(); ++rec)
-    rows += static_cast<int64_t>(SelectedFrames(labels, rec, o.stride).size()) * (1 + o.variants);
+  for (const auto& f : frames) rows += static_cast<int64_t>(f.size()) * (1 + o.variants);
   const int64_t bytes = rows * backbone.channels() * kFeatureGrid * kFeatureGrid * 4;
   return bytes > o.auto_f16_bytes ? StorageType::kF16 : StorageType::kF32;
 }
@@ -155,7 +152,9 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
   // The hand switches only when set: caches made with the defaults keep the identity they had.
   if (!o.plain_hands) settings["identity"]["plain_hands"] = false;
   if (o.dr_hide_hands > 0) settings["identity"]["dr_hide_hands"] = o.dr_hide_hands;
-  CacheIndex index = OpenCache(o.out, backbone, o.storage.value_or(AutoStorage(labels, o, backbone)), settings);
+  const std::vector<std::vector<const FrameLabel*>> selected = SelectedFrames(labels, o.stride);
+  CacheIndex index =
+      OpenCache(o.out, backbone, o.storage ? *o.storage : AutoStorage(selected, o, backbone), settings);
   const auto* precomputed = dynamic_cast<const PrecomputedBackbone*>(&backbone);
   if (precomputed && (!o.plain_hands || o.dr_hide_hands > 0))
     G2P_FAIL(precomputed->path(), ": precomputed features cannot hide the hands (they are not rendered here)");
@@ -167,7 +166,7 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
   int64_t samples = 0;
   for (const auto& s : index.shards) samples += s.rows;
   for (uint32_t rec = 0; rec < labels.recordings.size(); ++rec) {
-    const std::vector<const FrameLabel*> frames = SelectedFrames(labels, rec, o.stride);
+    const std::vector<const FrameLabel*>& frames = selected[rec];
     const std::string name = labels.recordings[rec];
     const int64_t first_row = next_row;
     next_row += static_cast<int64_t>(frames.size());

@@ -205,7 +205,7 @@ DomainScores ScoreDomain(const std::string& name, const affordance::AffordanceHe
     affordance::CacheFrames frames(cache_dir);
     const std::vector<double> object = affordance::NearestObjectDistances(frames, set, rows);
     for (size_t i = 0; i < scores.size(); ++i) scores[i].object = object[i];
-  } catch (const std::exception& e) {
+  } catch (const Error& e) {  // a missing or changed source, named by the reader
     d.object_unavailable = e.what();
   }
   std::set<int64_t> episodes;

@@ -57,14 +57,19 @@ TEST(Tasks, ScriptedDemonstratorsSucceedAndZeroActionsDoNot) {
   }
 }
 
-TEST(Tasks, ReplayingADemoReproducesItAndItsGraspTruth) {
-  const TaskSpec& t = FindTask("cheese_in_bowl");
-  TaskInstance env(t, 5);
-  ScriptedDemonstrator scripted(env, 5);
-  Demo demo;
+// A scripted demo of task seed `seed`, recorded as `g2p demos` records one (without the steps past success).
+RolloutResult RecordScripted(const TaskSpec& t, uint64_t seed, Demo* demo) {
+  TaskInstance env(t, seed);
+  ScriptedDemonstrator scripted(env, seed);
   RolloutOptions o;
   o.record = true;
-  const RolloutResult first = Rollout(env, scripted, o, &demo);
+  return Rollout(env, scripted, o, demo);
+}
+
+TEST(Tasks, ReplayingADemoReproducesItAndItsGraspTruth) {
+  const TaskSpec& t = FindTask("cheese_in_bowl");
+  Demo demo;
+  const RolloutResult first = RecordScripted(t, 5, &demo);
   ASSERT_TRUE(first.success);
   EXPECT_EQ(demo.steps, first.steps);
   EXPECT_EQ(demo.seed, 5);
@@ -86,16 +91,12 @@ TEST(Tasks, ReplayingADemoReproducesItAndItsGraspTruth) {
 // grasped object's centroid near the contact's projection at the grasp.
 TEST(Tasks, DemosRecordEachObjectsMaskCentroid) {
   const TaskSpec& t = FindTask("cheese_in_bowl");
-  TaskInstance env(t, 5);
-  ScriptedDemonstrator scripted(env, 5);
   Demo demo;
-  RolloutOptions o;
-  o.record = true;
-  ASSERT_TRUE(Rollout(env, scripted, o, &demo).success);
-  const int m = env.world().objects();
+  ASSERT_TRUE(RecordScripted(t, 5, &demo).success);
+  const TaskInstance first(t, 5);  // the camera and the objects as at step 0
+  const int m = first.world().objects();
   ASSERT_EQ(demo.centroid_objects, m);
   ASSERT_EQ(demo.object_centroids.size(), static_cast<size_t>(demo.steps * m * 3));
-  const TaskInstance first(t, 5);  // the camera and the objects as at step 0
   const render::Camera camera = t.PolicyCamera(first);
   int seen = 0;
   for (int i = 0; i < m; ++i) {
@@ -112,7 +113,7 @@ TEST(Tasks, DemosRecordEachObjectsMaskCentroid) {
   }
   EXPECT_GE(seen, 2);
   const DemoGrasp& g = demo.grasps.at(0);
-  const float* held = &demo.object_centroids[(g.frame * m + env.Find("cream_cheese")) * 3];
+  const float* held = &demo.object_centroids[(g.frame * m + first.Find("cream_cheese")) * 3];
   ASSERT_GT(held[2], 0) << "the grasped object is in view at the grasp";
   EXPECT_NEAR(held[0] * kImageSize, g.uv[0], 8);
   EXPECT_NEAR(held[1] * kImageSize, g.uv[1], 8);
