@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Installs, idempotently, the Debian 12 packages game2policy builds and tests with.
-# Usage: scripts/setup.sh [--reference]
-#   --reference  also installs the Python stack the reference checks use
-#                (PyTorch, h5py, numpy, onnx), the OpenMP OpenBLAS PyTorch runs best on, and
-#                Chromium, which the suite renders the experiment report's HTML page in.
+# Usage: scripts/setup.sh [--reference] [--cluster]
+#   --reference  everything the whole test suite runs on: the Python stack the reference checks use
+#                (PyTorch, h5py, numpy, onnx), the OpenMP OpenBLAS PyTorch runs best on, Chromium,
+#                which the suite renders the experiment report's HTML page in, and --cluster's.
+#   --cluster    Slurm and munge: the suite starts a single-node Slurm to test `--backend slurm`
+#                against (no daemon is enabled or started by the install itself).
 set -euo pipefail
 
 packages=(
@@ -24,7 +26,14 @@ reference_packages=(
   python3-torch python3-onnx libopenblas0-openmp
   chromium               # headless: the report page renders (tests), its screenshot (docs)
 )
-if [[ "${1:-}" == "--reference" ]]; then packages+=("${reference_packages[@]}"); fi
+cluster_packages=(slurm-wlm munge)
+for flag in "$@"; do
+  case "$flag" in
+    --reference) packages+=("${reference_packages[@]}" "${cluster_packages[@]}") ;;
+    --cluster) packages+=("${cluster_packages[@]}") ;;
+    *) echo "setup: unknown option '$flag' (expected --reference or --cluster)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do

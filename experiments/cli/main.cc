@@ -1,6 +1,7 @@
 // g2p: the command-line program. Global options, subcommand dispatch and usage errors.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 
@@ -25,7 +26,8 @@ void PrintUsage(std::ostream& os) {
   for (const auto& name : CommandNames())
     os << "  " << name << std::string(12 - std::min<size_t>(11, name.size()), ' ') << Commands().Get(name).summary
        << "\n";
-  os << "\nglobal options:\n  --threads N  bound the whole process to N threads (default: all cores)\n";
+  os << "\nglobal options:\n  --threads N  bound the whole process to N threads (default: all cores; in a Slurm job, "
+        "SLURM_CPUS_PER_TASK)\n";
 }
 
 int UnknownCommand(const std::string& name) {
@@ -68,7 +70,8 @@ int RunCommand(const Command& cmd, const std::vector<std::string>& args, int glo
     // Boost's default style guesses an abbreviated option (--player for --players, --s for
     // --seed); a typo must be a usage error, not a silently different option.
     const int style = po::command_line_style::default_style & ~po::command_line_style::allow_guessing;
-    const po::parsed_options parsed = po::command_line_parser(args).options(desc).positional(positional).style(style).run();
+    const po::parsed_options parsed =
+        po::command_line_parser(args).options(desc).positional(positional).style(style).run();
     po::store(parsed, vm);
     CheckNumbers(parsed, vm);
     if (vm.count("help")) {
@@ -112,11 +115,20 @@ int RunCommand(const Command& cmd, const std::vector<std::string>& args, int glo
   }
 }
 
+// All cores, but inside a Slurm allocation the cores it grants (a node's cores are other jobs').
+int DefaultThreads() {
+  const char* granted = std::getenv("SLURM_CPUS_PER_TASK");
+  if (!granted) return 0;
+  char* end = nullptr;
+  const long n = std::strtol(granted, &end, 10);
+  return end != granted && *end == '\0' && n > 0 && n < 4096 ? static_cast<int>(n) : 0;
+}
+
 }  // namespace
 
 int Main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
-  int threads = 0;
+  int threads = DefaultThreads();
   // Global options before the command.
   while (!args.empty() && args[0].starts_with("-")) {
     const std::string a = args[0];

@@ -1,5 +1,6 @@
 // `g2p run EXPERIMENT.ini`: an experiment's stage graph, run in parallel and resumably into the
-// results store, then its report. `g2p runs ls|show|rm` inspects the store.
+// results store (on this machine, or as Slurm job arrays with --backend slurm), then its report. `g2p runs ls|show|rm`
+// inspects the store.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include "experiments/registry/experiment.h"
 #include "experiments/registry/plan.h"
 #include "experiments/registry/runner.h"
+#include "experiments/registry/slurm.h"
 #include "experiments/registry/store.h"
 #include "experiments/report/report.h"
 
@@ -27,6 +29,52 @@ void PrintKeys() {
     std::printf("  %-34s %-7s %-14s %s\n", k.name.c_str(), k.type.c_str(), k.default_value.c_str(), k.help.c_str());
 }
 
+// What a cluster task runs to re-create this experiment's plan: the same program, files and
+// settings, by absolute path.
+registry::Invocation SameInvocation(const po::variables_map& vm, const std::string& file, const std::string& store) {
+  registry::Invocation how;
+  how.program = fs::read_symlink("/proc/self/exe").string();
+  how.workdir = fs::current_path().string();
+  how.args = {"run", fs::absolute(file).string()};
+  for (const std::string& o : Strings(vm, "overlay")) how.args.insert(how.args.end(), {"--overlay", fs::absolute(o)});
+  for (const std::string& s : Strings(vm, "set")) how.args.insert(how.args.end(), {"--set", s});
+  how.args.insert(how.args.end(), {"--store", fs::absolute(store).string()});
+  return how;
+}
+
+registry::SlurmOptions SlurmOptionsOf(const po::variables_map& vm) {
+  registry::SlurmOptions o;
+  o.partition = vm["partition"].as<std::string>();
+  o.time = vm["time"].as<std::string>();
+  o.mem = vm["mem"].as<std::string>();
+  o.cpus_per_task = vm["cpus-per-task"].as<int>();
+  o.max_running = vm["max-running"].as<int>();
+  o.requeue = !vm.count("no-requeue");
+  if (o.cpus_per_task < 1) throw UsageError("--cpus-per-task must be at least 1");
+  if (o.max_running < 0) throw UsageError("--max-running must be ≥ 0 (0: no throttle)");
+  return o;
+}
+
+// The experiment's results and report from what its stages left in the store.
+int Collect(const registry::Experiment& e, const registry::Plan& plan, const std::string& store) {
+  const registry::RunReport r = registry::SurveyReport(plan, store);
+  registry::WriteResults(e, plan, r, store);
+  const report::Written w = report::WriteReport(store, e.name, (fs::path(store) / e.name / "report").string());
+  std::printf("%s: %d of %zu stages done, %d failed, %d skipped\n\n%s\nreport: %s\n", e.name.c_str(), r.already_done,
+              plan.stages.size(), r.failed, r.skipped, w.markdown.c_str(), w.html.c_str());
+  return r.already_done == static_cast<int>(plan.stages.size()) ? 0 : 1;
+}
+
+// --backend slurm: submit what is missing, or report when nothing is.
+int RunOnSlurm(const po::variables_map& vm, const registry::Experiment& e, const registry::Plan& plan,
+               const std::string& file, const std::string& store) {
+  const bool dry = vm.count("dry-run") > 0;
+  const int submitted =
+      registry::SubmitToSlurm(e, plan, store, SameInvocation(vm, file, store), SlurmOptionsOf(vm), dry, std::cout);
+  if (submitted > 0 || dry) return 0;
+  return Collect(e, plan, store);
+}
+
 int RunRun(const po::variables_map& vm) {
   if (vm.count("keys")) {
     PrintKeys();
@@ -37,6 +85,18 @@ int RunRun(const po::variables_map& vm) {
   const registry::Experiment e = registry::LoadExperiment(file, Strings(vm, "overlay"), Strings(vm, "set"));
   const std::string store = vm["store"].as<std::string>();
   const registry::Plan plan = registry::BuildPlan(e);
+  const std::string backend = vm["backend"].as<std::string>();
+  if (backend != "local" && backend != "slurm")
+    throw UsageError("--backend must be local or slurm, got '" + backend + "'");
+  if (vm.count("stage")) {
+    const int i = registry::FindStage(plan, vm["stage"].as<std::string>(), file);
+    return registry::RunSingleStage(plan, store, i, vm["threads"].as<int>(), std::cerr) == registry::StageState::kDone
+               ? 0
+               : 1;
+  }
+  if (vm.count("collect")) return Collect(e, plan, store);
+  if (vm.count("status")) return registry::PrintSlurmStatus(e, plan, store, std::cout) > 0 ? 1 : 0;
+  if (backend == "slurm") return RunOnSlurm(vm, e, plan, file, store);
   registry::RunOptions o;
   o.jobs = vm["jobs"].as<int>();
   o.threads = vm["threads"].as<int>();
@@ -121,8 +181,19 @@ std::vector<Command> RunCommands() {
                  "key=value overriding any key (seeds=0,1,2)")("jobs", po::value<int>()->default_value(1),
                                                                "stages at once (the cores are divided among them)")(
                  "store", po::value<std::string>()->default_value("runs"), "results store")(
-                 "dry-run", "print the stage graph: done, to run, estimated time")(
-                 "keys", "list every key an experiment file may set");
+                 "dry-run", "print the stage graph: done, to run, estimated time (slurm: the sbatch scripts)")(
+                 "keys", "list every key an experiment file may set")(
+                 "backend", po::value<std::string>()->default_value("local"),
+                 "local (this machine's cores) or slurm (job arrays on a cluster sharing the store's filesystem)")(
+                 "partition", po::value<std::string>()->default_value(""), "slurm: the partition (default: Slurm's)")(
+                 "time", po::value<std::string>()->default_value(""), "slurm: each task's time limit, HH:MM:SS")(
+                 "cpus-per-task", po::value<int>()->default_value(2), "slurm: cores per stage")(
+                 "mem", po::value<std::string>()->default_value(""), "slurm: memory per stage (e.g. 8G)")(
+                 "max-running", po::value<int>()->default_value(0), "slurm: tasks of one array at once (0: no limit)")(
+                 "no-requeue", "slurm: a task warned of its time limit ends instead of requeueing itself")(
+                 "status", "slurm: done / running / pending / failed per stage kind, failures with their logs")(
+                 "stage", po::value<std::string>(), "run this one stage (KIND/HASH) as a cluster task does")(
+                 "collect", "write the results and report from the store without running anything");
              p.add("experiment", 1);
            },
            RunRun},

@@ -1,16 +1,21 @@
 // The stage scheduler: workers take ready stages, each inside a oneTBB arena of its share of cores.
 #include "experiments/registry/runner.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <tbb/task_arena.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <condition_variable>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "core/io/atomic_file.h"
@@ -42,15 +47,48 @@ double DefaultRate(const std::string& kind) {
   return it == rates.end() ? 1.0 : it->second;
 }
 
+// Serialises, across processes, the updates of the store's shared files (journal.jsonl,
+// timings.json): a cluster's tasks complete concurrently. Blocking, unlike OutputLock: the wait is
+// one append.
+class StoreFilesLock {
+ public:
+  explicit StoreFilesLock(const std::string& store) {
+    const std::string path = (fs::path(store) / ".files.lock").string();
+    fd_ = ::open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+    if (fd_ < 0) G2P_FAIL(path, ": cannot open the store's file lock");
+    while (::flock(fd_, LOCK_EX) != 0 && errno == EINTR) {
+    }
+  }
+  ~StoreFilesLock() { ::close(fd_); }
+  StoreFilesLock(const StoreFilesLock&) = delete;
+  StoreFilesLock& operator=(const StoreFilesLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+// Held while a stage turns complete (result.json written, STAGE_DIR.partial renamed), so a
+// termination signal never removes a directory that is being renamed into place.
+std::mutex& CompletionMutex() {
+  static std::mutex m;
+  return m;
+}
+
 }  // namespace
 
 Timings::Timings(std::string store) : path_((fs::path(store) / "timings.json").string()) {
+  Load();
+}
+
+void Timings::Load() {
   std::ifstream in(path_);
   if (!in) return;
   const auto j = nlohmann::json::parse(in, nullptr, false);
   if (!j.is_object()) return;  // a damaged file only loses the estimates
+  per_kind_.clear();
   for (const auto& [kind, v] : j.items())
-    if (v.is_array() && v.size() == 2) per_kind_[kind] = {v[0].get<double>(), v[1].get<double>()};
+    if (v.is_array() && v.size() == 2 && v[0].is_number() && v[1].is_number())
+      per_kind_[kind] = {v[0].get<double>(), v[1].get<double>()};
 }
 
 double Timings::Estimate(const Stage& s) const {
@@ -61,12 +99,196 @@ double Timings::Estimate(const Stage& s) const {
 }
 
 void Timings::Record(const Stage& s, double seconds) {
+  const StoreFilesLock lock(fs::path(path_).parent_path().string());
+  Load();  // cluster tasks finishing at once each add their own measurement
   auto& [units, total] = per_kind_[s.kind];
   units += s.work;
   total += seconds;
   nlohmann::json j = nlohmann::json::object();
   for (const auto& [kind, v] : per_kind_) j[kind] = {v.first, v.second};
   WriteJson(path_, j);
+}
+
+namespace {
+
+struct Outcome {
+  StageState state = StageState::kPending;
+  std::string error;
+  double seconds = -1;  // of a run that completed; < 0 when it was done before or failed
+};
+
+// Runs stage i into STAGE_DIR.partial and renames it into place with its result.json, or records
+// its failure in STAGE_DIR.failed.json. Inputs are the caller's business.
+Outcome ExecuteStage(const Plan& plan, const std::string& store, int i, int threads) {
+  const Stage& s = plan.stages[i];
+  const std::string dir = StageDir(store, s), partial = dir + ".partial", failed = dir + ".failed.json";
+  std::optional<OutputLock> lock;
+  try {
+    lock.emplace(OutputLock::File(dir));  // a local run and a cluster task never run one stage at once
+  } catch (const std::exception& e) {
+    return {StageState::kFailed, e.what()};  // not the stage's failure: no STAGE_DIR.failed.json
+  }
+  if (fs::exists(fs::path(dir) / "result.json")) return {StageState::kDone, ""};  // done while we waited
+  if (!s.resumable) fs::remove_all(partial);
+  fs::create_directories(partial);
+  StageContext c;
+  c.dir = partial;
+  for (int d : s.deps) c.inputs.push_back(StageDir(store, plan.stages[d]));
+  std::ofstream log(fs::path(partial) / "log.txt", std::ios::app);
+  c.log = &log;
+  const auto start = Clock::now();
+  try {
+    nlohmann::json result;
+    tbb::task_arena arena(threads);
+    arena.execute([&] { result = s.run(c); });
+    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    {
+      const std::lock_guard<std::mutex> g(CompletionMutex());
+      WriteJson(partial + "/result.json", {{"stage", s.kind},
+                                           {"label", s.label},
+                                           {"key", s.key},
+                                           {"config_hash", s.hash},
+                                           {"git", cli::GitHash()},
+                                           {"seconds", seconds},
+                                           {"result", result}});
+      log.close();
+      fs::remove(failed);
+      fs::rename(partial, dir);  // atomic: the stage is done exactly when its directory exists
+    }
+    {
+      // One line per completion, appended: the store's history (a stage never completes twice).
+      const StoreFilesLock files(store);
+      std::ofstream(fs::path(store) / "journal.jsonl", std::ios::app)
+          << nlohmann::json({{"stage", s.kind}, {"hash", s.hash}, {"label", s.label}, {"seconds", seconds}}).dump()
+          << "\n";
+    }
+    return {StageState::kDone, "", seconds};
+  } catch (const std::exception& e) {
+    log << "failed: " << e.what() << "\n";
+    WriteJson(failed, {{"stage", s.kind},
+                       {"label", s.label},
+                       {"config_hash", s.hash},
+                       {"error", e.what()},
+                       {"log", partial + "/log.txt"}});
+    return {StageState::kFailed, e.what()};
+  }
+}
+
+// While a single stage runs: SIGTERM or SIGINT leaves it incomplete and ends the process. The
+// handler only writes the signal to a pipe; a thread does the rest outside signal context.
+class TerminationGuard {
+ public:
+  TerminationGuard(std::string dir, bool resumable) : dir_(std::move(dir)), resumable_(resumable) {
+    if (::pipe2(pipe_, O_CLOEXEC) != 0) G2P_FAIL("cannot create the termination pipe");
+    WritePipe() = pipe_[1];
+    struct sigaction sa = {};
+    sa.sa_handler = [](int sig) {
+      const unsigned char b = static_cast<unsigned char>(sig);
+      [[maybe_unused]] const ssize_t n = ::write(WritePipe(), &b, 1);
+    };
+    sigemptyset(&sa.sa_mask);
+    for (int k = 0; k < 2; ++k) ::sigaction(kSignals[k], &sa, &old_[k]);
+    watcher_ = std::thread([this] { Watch(); });
+  }
+  ~TerminationGuard() {
+    for (int k = 0; k < 2; ++k) ::sigaction(kSignals[k], &old_[k], nullptr);
+    const unsigned char stop = 0;
+    [[maybe_unused]] const ssize_t n = ::write(pipe_[1], &stop, 1);
+    watcher_.join();
+    ::close(pipe_[0]);
+    ::close(pipe_[1]);
+  }
+  TerminationGuard(const TerminationGuard&) = delete;
+  TerminationGuard& operator=(const TerminationGuard&) = delete;
+
+ private:
+  static constexpr int kSignals[2] = {SIGTERM, SIGINT};
+  static int& WritePipe() {
+    static int fd = -1;
+    return fd;
+  }
+  void Watch() {
+    unsigned char sig = 0;
+    while (::read(pipe_[0], &sig, 1) < 0 && errno == EINTR) {
+    }
+    if (sig == 0) return;  // the stage ended first
+    std::lock_guard<std::mutex> g(CompletionMutex());
+    if (fs::exists(fs::path(dir_) / "result.json")) ::_exit(0);  // completed just before the signal
+    const std::string partial = dir_ + ".partial";
+    std::error_code ec;
+    if (!resumable_) {
+      // Renamed first, so writers still running find no STAGE_DIR.partial to add to.
+      const std::string doomed = partial + ".terminated." + std::to_string(::getpid());
+      fs::rename(partial, doomed, ec);
+      fs::remove_all(doomed, ec);
+    }
+    std::fprintf(stderr, "\nstage %s: terminated by signal %d; left incomplete (%s)\n", dir_.c_str(), sig,
+                 resumable_ ? "its checkpoint resumes on the next run" : "its temporary directory removed");
+    ::_exit(128 + sig);
+  }
+  std::string dir_;
+  bool resumable_;
+  int pipe_[2] = {-1, -1};
+  struct sigaction old_[2] = {};
+  std::thread watcher_;
+};
+
+}  // namespace
+
+RunReport SurveyReport(const Plan& plan, const std::string& store) {
+  RunReport r;
+  r.states = Survey(plan, store);
+  r.errors.assign(plan.stages.size(), "");
+  for (size_t i = 0; i < plan.stages.size(); ++i) {  // deps come before their dependents
+    if (r.states[i] == StageState::kDone) {
+      ++r.already_done;
+      continue;
+    }
+    const std::string failed = StageDir(store, plan.stages[i]) + ".failed.json";
+    for (int d : plan.stages[i].deps)
+      if (r.states[d] == StageState::kFailed || r.states[d] == StageState::kSkipped) {
+        r.states[i] = StageState::kSkipped;
+        r.errors[i] = "skipped: an input stage failed";
+      }
+    if (r.states[i] == StageState::kPending && fs::exists(failed)) {
+      const auto j = nlohmann::json::parse(std::ifstream(failed), nullptr, false);
+      r.states[i] = StageState::kFailed;
+      r.errors[i] = j.is_object() && j.contains("error") && j["error"].is_string() ? j["error"].get<std::string>()
+                                                                                   : "failed (" + failed + ")";
+    }
+    r.failed += r.states[i] == StageState::kFailed;
+    r.skipped += r.states[i] == StageState::kSkipped;
+  }
+  return r;
+}
+
+int FindStage(const Plan& plan, const std::string& selector, const std::string& experiment) {
+  for (size_t i = 0; i < plan.stages.size(); ++i) {
+    const Stage& s = plan.stages[i];
+    if (selector == s.hash || selector == s.kind + "/" + s.hash) return static_cast<int>(i);
+  }
+  G2P_FAIL(experiment, ": its plan has no stage '", selector, "' (expected KIND/HASH of one of its ",
+           plan.stages.size(), " stages; did the experiment file or an overlay change since the stage was submitted?)");
+}
+
+StageState RunSingleStage(const Plan& plan, const std::string& store, int stage, int threads, std::ostream& progress) {
+  const Stage& s = plan.stages[stage];
+  const std::string dir = StageDir(store, s);
+  if (fs::exists(fs::path(dir) / "result.json")) {
+    progress << "stage " << s.label << ": already done (" << dir << ")\n";
+    return StageState::kDone;
+  }
+  for (int d : s.deps)
+    if (!fs::exists(fs::path(StageDir(store, plan.stages[d])) / "result.json"))
+      G2P_FAIL("stage ", s.label, ": its input stage ", plan.stages[d].label, " (", StageDir(store, plan.stages[d]),
+               ") is not done; run it first");
+  const int cores = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
+  const TerminationGuard guard(dir, s.resumable);
+  progress << "stage " << s.label << " (" << s.kind << "/" << s.hash << ") on " << cores << " threads\n";
+  const Outcome r = ExecuteStage(plan, store, stage, cores);
+  if (r.seconds >= 0) Timings(store).Record(s, r.seconds);
+  if (r.state == StageState::kFailed) progress << "failed: " << s.label << ": " << r.error << "\n";
+  return r.state;
 }
 
 std::vector<StageState> Survey(const Plan& plan, const std::string& store) {
@@ -163,51 +385,16 @@ RunReport RunPlan(const Plan& plan, const std::string& store, const RunOptions& 
     return best;
   };
   const auto run_one = [&](int i) {
-    const Stage& s = plan.stages[i];
-    const std::string dir = StageDir(store, s), partial = dir + ".partial", failed = dir + ".failed.json";
-    if (!s.resumable) fs::remove_all(partial);
-    fs::create_directories(partial);
-    StageContext c;
-    c.dir = partial;
-    for (int d : s.deps) c.inputs.push_back(StageDir(store, plan.stages[d]));
-    std::ofstream log(fs::path(partial) / "log.txt", std::ios::app);
-    c.log = &log;
-    const auto start = Clock::now();
-    try {
-      nlohmann::json result;
-      tbb::task_arena arena(threads_per_job);
-      arena.execute([&] { result = s.run(c); });
-      const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-      WriteJson(partial + "/result.json", {{"stage", s.kind},
-                                           {"label", s.label},
-                                           {"key", s.key},
-                                           {"config_hash", s.hash},
-                                           {"git", cli::GitHash()},
-                                           {"seconds", seconds},
-                                           {"result", result}});
-      log.close();
-      fs::remove(failed);
-      fs::rename(partial, dir);  // atomic: the stage is done exactly when its directory exists
-      std::lock_guard<std::mutex> g(m);
-      // One line per completion, appended: the store's history (a stage never completes twice).
-      std::ofstream(fs::path(store) / "journal.jsonl", std::ios::app)
-          << nlohmann::json({{"stage", s.kind}, {"hash", s.hash}, {"label", s.label}, {"seconds", seconds}}).dump()
-          << "\n";
-      timings.Record(s, seconds);
-      report.states[i] = StageState::kDone;
-      ++report.ran;
-    } catch (const std::exception& e) {
-      log << "failed: " << e.what() << "\n";
-      WriteJson(failed, {{"stage", s.kind},
-                         {"label", s.label},
-                         {"config_hash", s.hash},
-                         {"error", e.what()},
-                         {"log", partial + "/log.txt"}});
-      std::lock_guard<std::mutex> g(m);
-      report.states[i] = StageState::kFailed;
-      report.errors[i] = e.what();
+    const Outcome r = ExecuteStage(plan, store, i, threads_per_job);
+    std::lock_guard<std::mutex> g(m);
+    if (r.seconds >= 0) timings.Record(plan.stages[i], r.seconds);
+    report.states[i] = r.state;
+    report.errors[i] = r.error;
+    if (r.state == StageState::kDone) {
+      ++(r.seconds >= 0 ? report.ran : report.already_done);
+    } else {
       ++report.failed;
-      progress << "\nfailed: " << s.label << ": " << e.what() << "\n";
+      progress << "\nfailed: " << plan.stages[i].label << ": " << r.error << "\n";
     }
   };
   const auto worker = [&] {

@@ -1,5 +1,6 @@
 // Runs a plan's stages in parallel, resumably. Each stage writes into STAGE_DIR.partial and is
-// renamed to STAGE_DIR once its result.json is written, so a `kill -9` at any moment loses no
+// renamed to STAGE_DIR once its result.json is written (under STAGE_DIR.lock, so a local run and
+// cluster tasks sharing the store never run one stage twice at once), so a `kill -9` at any moment loses no
 // finished stage and leaves no half-written one where a finished one belongs; a rerun skips what
 // is done (training resumes from its last checkpoint). A failed stage records its error in
 // STAGE_DIR.failed.json, the stages depending on it are skipped, the rest go on. Every completion
@@ -36,14 +37,33 @@ class Timings {
  public:
   explicit Timings(std::string store);
   double Estimate(const Stage& s) const;
-  void Record(const Stage& s, double seconds);  // and saves
+  // Adds a measurement and saves, merging with what other processes saved meanwhile.
+  void Record(const Stage& s, double seconds);
+
  private:
+  void Load();
   std::string path_;
   std::map<std::string, std::pair<double, double>> per_kind_;  // kind → (units, seconds)
 };
 
 // The state of every stage in the store, before running anything.
 std::vector<StageState> Survey(const Plan& plan, const std::string& store);
+
+// The store's account of a plan without running anything: done stages, failed ones with the error
+// their STAGE_DIR.failed.json holds, the stages behind a failure as skipped, the rest pending.
+// What a cluster run's report is written from.
+RunReport SurveyReport(const Plan& plan, const std::string& store);
+
+// The index of the stage `selector` names ("KIND/HASH" or "HASH"); throws naming the experiment
+// when the plan has no such stage (its file or overlays changed since the stage was submitted).
+int FindStage(const Plan& plan, const std::string& selector, const std::string& experiment);
+
+// Runs one stage of the plan as a cluster task does: its inputs must be done; a stage already done
+// is left alone. SIGTERM or SIGINT (Slurm's warning before the time limit, scancel) leaves it
+// incomplete: a resumable stage keeps its partial output (training resumes from its checkpoint),
+// any other has its temporary directory removed; the process then exits 128 + the signal.
+// Returns the stage's final state (kDone or kFailed; the failure is in STAGE_DIR.failed.json).
+StageState RunSingleStage(const Plan& plan, const std::string& store, int stage, int threads, std::ostream& progress);
 
 // Prints the stage graph: per kind, what is done, what will run and the estimated wall time.
 void PrintDryRun(const Plan& plan, const std::string& store, const RunOptions& o, std::ostream& out);
