@@ -62,6 +62,13 @@ grep -q "on 1 threads" "$tmp/sig.txt" && ok "a stage process takes its threads f
   | grep -q "small.ini: its plan has no stage 'play/0000000000000000'" \
   && ok "an unknown --stage names the experiment and what was expected" || bad "unknown stage message"
 
+mkdir -p "$tmp/bad/small/slurm"
+printf '{"job": "7", "stages": ["play/00"]}\n{"job": 8}\n' >"$tmp/bad/small/slurm/submissions.jsonl"
+"$g2p" run "$tmp/small.ini" --store "$tmp/bad" --status 2>&1 \
+  | grep -q "bad/small/slurm/submissions.jsonl:2: not a submission record (expected {\"job\": …, \"stages\": \[…\]})" \
+  && ok "a damaged submission record is an error naming the file, the line and what was expected" \
+  || bad "bad submissions.jsonl: $("$g2p" run "$tmp/small.ini" --store "$tmp/bad" --status 2>&1)"
+
 # ---- A real single-node Slurm ----
 if [ "$(id -u)" != 0 ]; then
   skip "Slurm: the daemons need root (run the suite as root)"
@@ -74,11 +81,14 @@ PATH="$PATH:/usr/sbin"
 cluster="$tmp/cluster"
 mkdir -p "$cluster"/{munge,state,spool,log}
 stop_daemons() {
+  scancel --full --quiet --user "$(id -un)" 2>/dev/null  # no task outlives the cluster
+  for _ in $(seq 30); do [ -z "$(squeue -h 2>/dev/null)" ] && break; sleep 0.5; done
   for p in slurmd slurmctld; do [ -f "$cluster/$p.pid" ] && kill "$(cat "$cluster/$p.pid")" 2>/dev/null; done
   [ -f "$cluster/munge/pid" ] && kill "$(cat "$cluster/munge/pid")" 2>/dev/null
   sleep 1
 }
 trap 'stop_daemons; rm -rf "$tmp"' EXIT
+trap 'exit 1' TERM INT  # so that EXIT's cleanup runs when ctest times the test out
 port() { /usr/bin/python3 -c "import socket; s = socket.socket(); s.bind(('127.0.0.1', 0)); print(s.getsockname()[1])"; }
 node=$(hostname -s)
 head -c 1024 /dev/urandom >"$cluster/munge/key" && chmod 600 "$cluster/munge/key"
