@@ -167,6 +167,21 @@ t_slurm=$(echo "$(now) - $t0" | bc)
 "$g2p" run "$tmp/small.ini" --store "$tmp/slurm" --status >"$tmp/status.txt"
 grep -Eq "^  train +2 +0 +0 +0 +0$" "$tmp/status.txt" && ok "--status: every stage done" || { bad "status after the run"; cat "$tmp/status.txt"; }
 stages=$(ls "$tmp"/slurm/small/slurm/logs/*_*.log | wc -l)
+
+# A second submission while the first is queued: what is queued is not submitted again, and a new
+# stage needing a queued one waits on that very array task (here: new evaluations of new trainings).
+"$g2p" run "$tmp/small.ini" --set act.steps=70 --backend slurm --store "$tmp/slurm" --cpus-per-task 1 >"$tmp/first.txt" 2>&1
+"$g2p" run "$tmp/small.ini" --set act.steps=70 --set rollouts=4 --backend slurm --store "$tmp/slurm" \
+  --cpus-per-task 1 >"$tmp/second.txt" 2>&1
+second=$(ls -d "$tmp"/slurm/small/slurm/submit-* | tail -1)
+grep -q "5 done, 2 queued or running in Slurm, 2 to submit" "$tmp/second.txt" \
+  && grep -Eq "^#SBATCH --dependency=afterok:([0-9]+)_0:\1_1$" "$second"/*-eval.sbatch \
+  && ok "a submission beside a queued one leaves it out and waits on its array tasks" \
+  || { bad "overlapping submissions"; cat "$tmp/first.txt" "$tmp/second.txt" "$second"/*.sbatch; }
+drain
+"$g2p" run "$tmp/small.ini" --set act.steps=70 --set rollouts=4 --store "$tmp/slurm" --status >"$tmp/status2.txt"
+grep -Eq "^  eval +2 +0 +0 +0 +0$" "$tmp/status2.txt" && ok "the waiting evaluations ran once their trainings were done" \
+  || { bad "status after overlapping submissions"; cat "$tmp/status2.txt"; }
 echo "overhead: local $t_local s, Slurm $t_slurm s for $stages stages (critical path: 6 stages)"
 
 # Cancel one training mid-run: it and the evaluation behind it do not complete, the rest does.
