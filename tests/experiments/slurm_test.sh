@@ -39,6 +39,17 @@ for p in sorted(pathlib.Path(sys.argv[1]).glob("small/cells/**/result.json")):
     print(r["path"], r["status"], json.dumps(r.get("metrics"), sort_keys=True), r["config_hash"])
 PY
 }
+# Every stage's result.json values but its timings and the training config's hash, which holds
+# the pre-training checkpoint's path (so the store's).
+stage_results() {
+  /usr/bin/python3 - "$1" <<'PY'
+import json, sys, pathlib
+for p in sorted(pathlib.Path(sys.argv[1]).glob("stages/*/*/result.json")):
+    r = json.load(open(p))
+    res = {k: v for k, v in r["result"].items() if k not in ("seconds", "samples_per_s", "policy_config_hash")}
+    print(p.parent.parent.name, p.parent.name, json.dumps(res, sort_keys=True))
+PY
+}
 now() { date +%s.%N; }
 
 # ---- SIGTERM, without Slurm: a stage interrupted as Slurm's time-limit warning or scancel does ----
@@ -163,6 +174,9 @@ t_slurm=$(echo "$(now) - $t0" | bc)
 [ "$(metrics "$tmp/slurm")" = "$(metrics "$tmp/local")" ] && [ "$(metrics "$tmp/local" | grep -c ' done ')" = 2 ] \
   && ok "the Slurm backend's store equals the local backend's (every cell's metrics and config hash)" \
   || { bad "Slurm and local stores differ"; diff <(metrics "$tmp/slurm") <(metrics "$tmp/local"); tail -n 30 "$tmp"/slurm/small/slurm/logs/*; }
+[ "$(stage_results "$tmp/slurm")" = "$(stage_results "$tmp/local")" ] && [ "$(stage_results "$tmp/local" | wc -l)" = 9 ] \
+  && ok "and every stage's result.json holds the same values (timings aside)" \
+  || { bad "stage results differ"; diff <(stage_results "$tmp/slurm") <(stage_results "$tmp/local"); }
 [ -f "$tmp/slurm/small/report/report.html" ] && ok "the last job wrote the experiment's report" || bad "no report from the report job"
 "$g2p" run "$tmp/small.ini" --store "$tmp/slurm" --status >"$tmp/status.txt"
 grep -Eq "^  train +2 +0 +0 +0 +0$" "$tmp/status.txt" && ok "--status: every stage done" || { bad "status after the run"; cat "$tmp/status.txt"; }
