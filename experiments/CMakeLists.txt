@@ -7,7 +7,7 @@ add_custom_target(g2p_git_version
 
 # Every .cc of the experiment folders, but the program's main and the kernel benchmarks.
 file(GLOB experiment_sources CONFIGURE_DEPENDS cli/*.cc pipeline/*.cc policy/*.cc video/*.cc affordance/*.cc backbone/*.cc
-     bench/*.cc registry/*.cc report/*.cc media/*.cc)
+     bench/*.cc registry/*.cc report/*.cc media/*.cc tune/*.cc)
 list(REMOVE_ITEM experiment_sources ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cc ${CMAKE_CURRENT_SOURCE_DIR}/bench/kernels_bench.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/media/opencv_module.cc)
 add_library(g2p_experiments ${experiment_sources} ${CMAKE_CURRENT_BINARY_DIR}/version.cc)
@@ -25,8 +25,9 @@ set_target_properties(g2p_media PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BI
                       CXX_VISIBILITY_PRESET hidden)
 target_compile_definitions(g2p_experiments PRIVATE G2P_MEDIA_MODULE_BUILD_PATH="$<TARGET_FILE:g2p_media>")
 add_dependencies(g2p_experiments g2p_media)
+find_package(NLopt REQUIRED CONFIG)  # the tuner's optimisers (libnlopt-cxx-dev or libnlopt-dev: either target)
 target_link_libraries(g2p_experiments PUBLIC g2p_learners_whole g2p_sim g2p_data Boost::program_options
-                      PRIVATE nlohmann_json::nlohmann_json)
+                      PRIVATE nlohmann_json::nlohmann_json ${NLOPT_LIBRARIES})
 # Commands and the onnx backbone register themselves from objects nothing references: link whole.
 add_library(g2p_experiments_whole INTERFACE)
 target_link_libraries(g2p_experiments_whole INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,g2p_experiments>")

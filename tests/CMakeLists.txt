@@ -54,6 +54,8 @@ foreach(campaign hostile_inputs kill_campaign)
 endforeach()
 add_test(NAME registry.run_resume_fail_report
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/registry_test.sh $<TARGET_FILE:g2p>)
+add_test(NAME tune.probe_local_global_resume
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/tune_test.sh $<TARGET_FILE:g2p>)
 # Starts its own single-node Slurm (scripts/setup.sh --cluster installs it); skipped without it.
 add_test(NAME registry.slurm_backend
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/slurm_test.sh $<TARGET_FILE:g2p>)
@@ -79,5 +81,5 @@ add_test(NAME reference.vla_parity
 # reports the test as skipped, never as passed.
 set_tests_properties(cli.exit_codes_and_messages io.hostile_inputs io.kill_campaign registry.run_resume_fail_report kitchen.play_recordings gameplay.extract_labels tasks.demos_and_eval
                      affordance.features_pretrain_eval reference.heads_parity reference.onnx_backbone reference.unet_parity
-                     reference.vla_parity registry.slurm_backend
+                     reference.vla_parity registry.slurm_backend tune.probe_local_global_resume
                      PROPERTIES SKIP_RETURN_CODE 77)

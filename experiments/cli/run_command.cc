@@ -14,6 +14,7 @@
 #include "experiments/registry/slurm.h"
 #include "experiments/registry/store.h"
 #include "experiments/report/report.h"
+#include "experiments/tune/tuner.h"
 
 namespace g2p::cli {
 namespace {
@@ -156,6 +157,11 @@ int RunReport(const po::variables_map& vm) {
   const fs::path dir =
       fs::path(Required<std::string>(vm, "runs", "(an experiment's folder in the store, e.g. runs/quick)"));
   const std::string format = vm["format"].as<std::string>();
+  if (fs::exists(dir / "tune.json")) {  // a tune's folder, STORE/tunes/NAME
+    if (format != "md") throw UsageError("a tune's report is Markdown (with trajectory.png beside it): --format md");
+    std::printf("%s", tune::WriteTuneReport(dir.string()).c_str());
+    return 0;
+  }
   const fs::path clean = dir.filename().empty() ? dir.parent_path() : dir;  // runs/quick/ as runs/quick
   const std::string store = clean.parent_path().empty() ? "." : clean.parent_path().string();
   const report::Written w = report::WriteReport(store, clean.filename().string(), (clean / "report").string());
@@ -207,7 +213,8 @@ std::vector<Command> RunCommands() {
            RunRuns},
           {"report", "an experiment's report: its table beside the paper's, the claims' verdicts, charts",
            [](po::options_description& d, po::positional_options_description& p) {
-             d.add_options()("runs", po::value<std::string>(), "the experiment's folder in the store (runs/NAME)")(
+             d.add_options()("runs", po::value<std::string>(),
+                             "the experiment's folder in the store (runs/NAME), or a tune's (runs/tunes/NAME)")(
                  "format", po::value<std::string>()->default_value("md"),
                  "md or csv to standard output; html: write RUNS/report/report.html and print its path");
              p.add("runs", 1);

@@ -60,6 +60,9 @@ struct Fields {
   affordance::PretrainOptions pretrain;
   int demos_num = 0;
   uint64_t demos_seed = 0;
+  GraspConfig grasp;
+  std::string grasp_thresholds = "bimodal";
+  ProbeSettings probe;
   ConfigSchema schema{"experiment"};
   ConfigSchema pretrain_schema = affordance::PretrainSchema(pretrain);
 
@@ -101,6 +104,19 @@ struct Fields {
     }
     s.Add("demos.num", &demos_num, "scripted demos per task file (0: the largest of experiment.demos)");
     s.Add("demos.seed", &demos_seed, "first task-instance seed of the scripted demos");
+    s.Add("extract.thresholds", &grasp_thresholds,
+          "curl thresholds: bimodal (fractions of the way between the open and closed modes) or percentile (of "
+          "the recording's curl, the paper's literal rule)");
+    s.Add("extract.low_percentile", &grasp.low_percentile, "release threshold, in percent (see extract.thresholds)");
+    s.Add("extract.high_percentile", &grasp.high_percentile, "closure threshold, in percent (see extract.thresholds)");
+    s.Add("extract.min_frames", &grasp.min_frames, "closures shorter than this many frames are jitter");
+    s.Add("extract.require_game_grasp", &grasp.require_game_grasp,
+          "keep a closure only when the game logged a grasp by that hand during it");
+    s.Add("probe.function", &probe.function,
+          "a closed-form objective instead of a grid, for checking sweeps and tunes end to end: quadratic "
+          "(value = (x − 0.3)² + (log10 y + 2)², least at x = 0.3, y = 0.01); empty: none");
+    s.Add("probe.x", &probe.x, "the probe's first argument");
+    s.Add("probe.y", &probe.y, "the probe's second argument (positive)");
   }
   std::vector<ConfigSchema::Key> keys_from_pretrain;
 };
@@ -317,6 +333,31 @@ LearnerKeys Experiment::CellKeys(const std::string& learner, const Variant& v) c
   return keys;
 }
 
+// The extraction's settings, and the canonical text of those differing from the defaults (so an
+// experiment setting none keeps its extract stage's hash).
+GraspConfig GraspSettings(const Fields& f, const std::map<std::string, SourcedValue>& settings, std::string* canonical) {
+  GraspConfig g = f.grasp;
+  if (f.grasp_thresholds == "percentile")
+    g.thresholds = GraspConfig::Thresholds::kPercentile;
+  else if (f.grasp_thresholds != "bimodal")
+    G2P_FAIL(Final(settings, "extract.thresholds", "").where, ": extract.thresholds must be bimodal or percentile, got '",
+             f.grasp_thresholds, "'");
+  if (!(g.low_percentile > 0 && g.low_percentile < g.high_percentile && g.high_percentile < 100))
+    G2P_FAIL(Final(settings, "extract.high_percentile", "").where,
+             ": the extraction's thresholds must satisfy 0 < low_percentile < high_percentile < 100, got ",
+             g.low_percentile, " and ", g.high_percentile);
+  if (g.min_frames < 1) G2P_FAIL(Final(settings, "extract.min_frames", "").where, ": extract.min_frames must be ≥ 1");
+  const GraspConfig d;
+  canonical->clear();
+  if (g.thresholds != d.thresholds) *canonical += "\nthresholds=" + f.grasp_thresholds;
+  if (g.low_percentile != d.low_percentile) *canonical += "\nlow_percentile=" + CanonicalDouble(g.low_percentile);
+  if (g.high_percentile != d.high_percentile) *canonical += "\nhigh_percentile=" + CanonicalDouble(g.high_percentile);
+  if (g.min_frames != d.min_frames) *canonical += Str("\nmin_frames=", g.min_frames);
+  if (g.require_game_grasp != d.require_game_grasp)
+    *canonical += Str("\nrequire_game_grasp=", g.require_game_grasp ? "true" : "false");
+  return g;
+}
+
 Experiment LoadExperiment(const std::string& file, const std::vector<std::string>& overlays,
                           const std::vector<std::string>& sets) {
   KeyTable table;
@@ -366,7 +407,15 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
   }
   e.analyze = f.analyze;
   e.multitask = f.multitask;
-  if (e.variants.empty() && !e.analyze) G2P_FAIL(file, ": no methods, no ablations and no analysis: nothing to run");
+  e.probe = f.probe;
+  if (!e.probe.function.empty() && e.probe.function != "quadratic")
+    G2P_FAIL(Final(settings, "probe.function", "").where, ": unknown probe.function '", e.probe.function,
+             "' (expected quadratic, or empty)");
+  if (!e.probe.function.empty() && !(e.probe.y > 0))
+    G2P_FAIL(Final(settings, "probe.y", "").where, ": probe.y must be positive (its logarithm is taken)");
+  if (e.variants.empty() && !e.analyze && e.probe.function.empty())
+    G2P_FAIL(file, ": no methods, no ablations, no analysis and no probe: nothing to run");
+  e.grasp = GraspSettings(f, settings, &e.extract_canonical);
   e.demos = NumberList<int>("experiment.demos", Final(settings, "experiment.demos", f.demos), 1);
   e.seeds = NumberList<uint64_t>("experiment.seeds", Final(settings, "experiment.seeds", f.seeds), 0);
   if (f.rollouts <= 0) G2P_FAIL(Final(settings, "experiment.rollouts", "").where, ": rollouts must be positive");

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/gameplay/grasp_intervals.h"
 #include "core/util/config.h"
 
 namespace g2p::registry {
@@ -43,6 +44,12 @@ struct PlayFeatureSettings {
   uint64_t seed = 0;
 };
 
+// A closed-form objective in place of the grid: one `probe` stage whose result is its value.
+struct ProbeSettings {
+  std::string function;  // "quadratic", or "" for none
+  double x = 0, y = 1;
+};
+
 struct Experiment {
   std::string name, file;
   std::vector<std::string> tasks, learners;
@@ -58,6 +65,9 @@ struct Experiment {
   std::string pretrain_canonical;  // the pre-training's keys (PretrainSchema), canonical text
   int demos_num = 0;               // demos per file (0: the largest of `demos`)
   uint64_t demos_seed = 0;
+  GraspConfig grasp;              // [extract]: the grasp detector's thresholds
+  std::string extract_canonical;  // the [extract] keys differing from the defaults, canonical text
+  ProbeSettings probe;
   // [learner] keys for every learner, [NAME] keys for learner NAME (applied after [learner]).
   std::map<std::string, LearnerKeys> learner_keys;  // by learner name; "learner" for all
   std::string resolved_ini;                         // every key with its final value, as an INI file

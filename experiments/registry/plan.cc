@@ -1,6 +1,7 @@
 // The stage graph of an experiment, and what each stage runs.
 #include "experiments/registry/plan.h"
 
+#include <cmath>
 #include <filesystem>
 #include <map>
 
@@ -66,6 +67,7 @@ class Builder {
 
   Plan Build() {
     if (e_.analyze) plan_.analysis = Analysis();
+    if (!e_.probe.function.empty()) Probe();
     for (const std::string& task : e_.tasks)
       for (const std::string& learner : e_.learners)
         for (const Variant& v : e_.variants)
@@ -102,6 +104,23 @@ class Builder {
                 }});
   }
 
+  // The closed-form objective (experiment.h): a stage like any other, so a sweep or tune over it
+  // exercises the store, its caching and its resumption in a fraction of a second.
+  int Probe() {
+    const ProbeSettings p = e_.probe;
+    return Add({"probe",
+                Str("probe ", p.function, " x=", p.x, " y=", p.y),
+                Str("probe\nfunction=", p.function, "\nx=", CanonicalDouble(p.x), "\ny=", CanonicalDouble(p.y)),
+                "",
+                {},
+                1,
+                false,
+                [p](const StageContext&) {
+                  const double a = p.x - 0.3, b = std::log10(p.y) + 2;
+                  return nlohmann::json{{"value", a * a + b * b}};
+                }});
+  }
+
   // Table V: the recordings' label quality, and their diversity beside the tasks' demos.
   int Analysis() {
     std::vector<int> deps = {PlayStage()};
@@ -127,22 +146,24 @@ class Builder {
     const int extract =
         Add({"extract",
              "extract labels",
-             "extract\nplay=" + HashOf(play) + "\npalms=refined",
+             "extract\nplay=" + HashOf(play) + "\npalms=refined" + e_.extract_canonical,
              "",
              {play},
              p.players * p.minutes,
              false,
-             [](const StageContext& c) {
+             [grasp = e_.grasp](const StageContext& c) {
                std::vector<std::string> files;
                for (const auto& f : fs::directory_iterator(c.inputs[0]))
                  if (f.path().extension() == ".h5") files.push_back(f.path().string());
                std::sort(files.begin(), files.end());
-               const auto x = pipeline::Extract(files, GraspConfig{}, true);
+               const auto x = pipeline::Extract(files, grasp, true);
                WriteLabels(c.dir + "/labels.h5", x.labels);
                const double n = std::max(1, x.subgoals.grasps);  // errors are summed
+               const double r = x.intervals.recall(), pr = x.intervals.precision();
                return nlohmann::json{{"grasps", x.counts.kept},
-                                     {"interval_recall", x.intervals.recall()},
-                                     {"interval_precision", x.intervals.precision()},
+                                     {"interval_recall", r},
+                                     {"interval_precision", pr},
+                                     {"interval_f1", r + pr > 0 ? 2 * r * pr / (r + pr) : 0.0},
                                      {"contact_pck2", x.contacts.pck()},
                                      {"subgoal_position_error_mm", 1000 * x.subgoals.position / n},
                                      {"subgoal_rotation_error_deg", x.subgoals.rotation / n * 57.2958},

@@ -42,7 +42,7 @@ std::string Minutes(double seconds) {
 double DefaultRate(const std::string& kind) {
   static const std::map<std::string, double> rates = {
       {"play", 4.0},   {"extract", 1.0},     {"features", 6.0}, {"pretrain", 1.0 / 900},
-      {"demos", 0.25}, {"train", 1.0 / 150}, {"eval", 0.3}};
+      {"demos", 0.25}, {"train", 1.0 / 150}, {"eval", 0.3}, {"analyze", 1.0}, {"probe", 0.01}};
   const auto it = rates.find(kind);
   return it == rates.end() ? 1.0 : it->second;
 }
@@ -302,7 +302,8 @@ void PrintDryRun(const Plan& plan, const std::string& store, const RunOptions& o
   const std::vector<StageState> states = Survey(plan, store);
   const Timings timings(store);
   std::map<std::string, std::array<double, 3>> per_kind;  // done, to run, estimated seconds
-  const std::vector<std::string> order = {"play", "extract", "features", "pretrain", "demos", "train", "eval"};
+  const std::vector<std::string> order = {"play",  "extract", "features", "pretrain", "demos",
+                                          "train", "eval",    "analyze",  "probe"};
   double total = 0;
   for (size_t i = 0; i < plan.stages.size(); ++i) {
     const Stage& s = plan.stages[i];

@@ -1,0 +1,412 @@
+// The NLopt loop, the registry runs behind each evaluation, and the tune's records and report.
+#include "experiments/tune/tuner.h"
+
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <nlopt.hpp>
+#include <sstream>
+
+#include "core/io/atomic_file.h"
+#include "core/io/output_lock.h"
+#include "core/util/check.h"
+#include "core/util/hash.h"
+#include "experiments/registry/experiment.h"
+#include "experiments/registry/plan.h"
+#include "experiments/registry/runner.h"
+#include "experiments/report/charts.h"
+
+namespace g2p::tune {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+// ---- The objective: registry runs ----
+
+struct Metric {
+  std::string kind, field;
+};
+
+Metric ParseObjective(const std::string& objective) {
+  if (objective == "success_rate") return {"eval", "success_rate"};
+  const size_t dot = objective.find('.');
+  if (dot == std::string::npos || dot == 0 || dot + 1 == objective.size())
+    G2P_FAIL("--objective '", objective,
+             "': expected success_rate or KIND.FIELD, a field of a stage kind's result (e.g. extract.interval_f1)");
+  return {objective.substr(0, dot), objective.substr(dot + 1)};
+}
+
+// The metric's mean over the plan's stages of its kind, once they are all done.
+double ReadMetric(const registry::Plan& plan, const std::string& store, const Metric& m, const std::string& what) {
+  double sum = 0;
+  int n = 0;
+  for (const registry::Stage& s : plan.stages) {
+    if (s.kind != m.kind) continue;
+    const std::string path = registry::StageDir(store, s) + "/result.json";
+    std::ifstream in(path);
+    const auto j = nlohmann::json::parse(in, nullptr, false);
+    if (!j.is_object() || !j.contains("result") || !j["result"].contains(m.field) ||
+        !j["result"][m.field].is_number())
+      G2P_FAIL(path, ": no number '", m.field, "' in its result (", what,
+               "; a stage made by an older g2p may lack a newer field: delete the stage to remake it)");
+    sum += j["result"][m.field].get<double>();
+    ++n;
+  }
+  if (n == 0) G2P_FAIL(what, ": the experiment has no ", m.kind, " stage, so no ", m.kind, ".", m.field);
+  return sum / n;
+}
+
+double RunOnce(const Base& base, const std::vector<std::string>& sets, const std::string& store, const Metric& m,
+               int jobs) {
+  const registry::Experiment e = registry::LoadExperiment(base.file, base.overlays, sets);
+  const registry::Plan plan = registry::BuildPlan(e);
+  registry::RunOptions o;
+  o.jobs = jobs;
+  std::ostringstream quiet;  // the per-stage progress line of every evaluation would drown the tune's
+  const registry::RunReport r = registry::RunPlan(plan, store, o, quiet);
+  if (r.failed > 0 || r.skipped > 0) {
+    std::string error;
+    for (const std::string& x : r.errors)
+      if (!x.empty()) error = x;
+    G2P_FAIL("an evaluation's registry run failed (", r.failed, " failed, ", r.skipped, " skipped): ", error);
+  }
+  std::string what;
+  for (const std::string& s : sets) what += (what.empty() ? "" : " ") + s;
+  return ReadMetric(plan, store, m, what);
+}
+
+// ---- The tune's records ----
+
+nlohmann::json Identity(const Base& base, const TuneOptions& o) {
+  nlohmann::json params = nlohmann::json::array();
+  for (const Param& p : o.params)
+    params.push_back({{"key", p.key},
+                      {"scale", p.scale == Param::Scale::kLog       ? "log"
+                                : p.scale == Param::Scale::kInteger ? "int"
+                                                                    : "lin"},
+                      {"lo", p.lo},
+                      {"hi", p.hi}});
+  const registry::Experiment e = registry::LoadExperiment(base.file, base.overlays, base.sets);
+  return {{"experiment", fs::absolute(base.file).string()},
+          {"experiment_config_hash", HashHex(e.resolved_ini)},
+          {"overlays", base.overlays},
+          {"sets", base.sets},
+          {"params", params},
+          {"objective", o.objective},
+          {"maximize", o.maximize},
+          {"algorithm", o.algorithm},
+          {"seeds", o.seeds},
+          {"seed_key", o.seed_key}};
+}
+
+std::string CacheKey(const std::vector<std::string>& values) {
+  std::string k;
+  for (const std::string& v : values) k += v + "\n";
+  return k;
+}
+
+// The evaluations recorded so far, by point. A last line cut by a kill is dropped from the file
+// (that evaluation runs again); any other malformed line is an error naming it.
+std::map<std::string, Evaluation> LoadEvaluations(const fs::path& file, size_t params) {
+  std::map<std::string, Evaluation> cache;
+  std::string text;
+  {
+    std::ifstream in(file, std::ios::binary);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  if (!text.empty() && text.back() != '\n') {
+    text.resize(text.find_last_of('\n') == std::string::npos ? 0 : text.find_last_of('\n') + 1);
+    WriteTextAtomically(file.string(), text);
+  }
+  std::istringstream in(text);
+  int line = 0;
+  for (std::string l; std::getline(in, l);) {
+    ++line;
+    const auto j = nlohmann::json::parse(l, nullptr, false);
+    if (!j.is_object() || !j.contains("values") || !j["values"].is_array() || j["values"].size() != params ||
+        !j.contains("per_seed") || !j["per_seed"].is_array() || !j.contains("objective") ||
+        !j["objective"].is_number())
+      G2P_FAIL(file.string(), ":", line, ": not an evaluation (expected {\"values\": [", params,
+               " strings], \"per_seed\": [...], \"objective\": number})");
+    Evaluation e;
+    for (const auto& v : j["values"]) e.values.push_back(v.get<std::string>());
+    for (const auto& v : j["per_seed"]) e.per_seed.push_back(v.get<double>());
+    e.objective = j["objective"].get<double>();
+    e.cached = true;
+    cache[CacheKey(e.values)] = e;
+  }
+  return cache;
+}
+
+nlohmann::ordered_json EvaluationJson(const Evaluation& e) {
+  return {{"values", e.values}, {"per_seed", e.per_seed}, {"objective", e.objective}};
+}
+
+// ---- The report ----
+
+struct Spread {
+  double mean = 0, sd = 0, lo = 0, hi = 0;  // lo, hi: a normal 95 % interval of the mean
+};
+
+Spread SpreadOf(const std::vector<double>& v) {
+  Spread s;
+  for (double x : v) s.mean += x / v.size();
+  for (double x : v) s.sd += v.size() > 1 ? (x - s.mean) * (x - s.mean) / (v.size() - 1) : 0;
+  s.sd = std::sqrt(s.sd);
+  const double half = 1.96 * s.sd / std::sqrt(static_cast<double>(v.size()));
+  s.lo = s.mean - half;
+  s.hi = s.mean + half;
+  return s;
+}
+
+// best.ini: each key in its section, as an overlay.
+std::string OverlayIni(const nlohmann::json& params, const std::vector<std::string>& values) {
+  std::map<std::string, std::vector<std::string>> sections;
+  for (size_t i = 0; i < values.size(); ++i) {
+    const std::string key = params[i]["key"].get<std::string>();
+    const size_t dot = key.find('.');
+    sections[key.substr(0, dot)].push_back(key.substr(dot + 1) + " = " + values[i]);
+  }
+  std::string ini = "# The best point of a g2p tune: use it with g2p run EXPERIMENT.ini --overlay best.ini\n";
+  for (const auto& [section, lines] : sections) {
+    ini += "[" + section + "]\n";
+    for (const std::string& l : lines) ini += l + "\n";
+  }
+  return ini;
+}
+
+}  // namespace
+
+std::string Param::ValueAt(double u) const {
+  u = std::clamp(u, 0.0, 1.0);
+  switch (scale) {
+    case Scale::kLog:
+      return Number(std::exp(std::log(lo) + u * (std::log(hi) - std::log(lo))));
+    case Scale::kInteger:
+      return Str(static_cast<long long>(std::llround(lo + u * (hi - lo))));
+    case Scale::kLinear:
+      break;
+  }
+  return Number(lo + u * (hi - lo));
+}
+
+Param ParseParam(const std::string& spec) {
+  const size_t eq = spec.find('='), open = spec.find('['), comma = spec.find(',', open), close = spec.find(']');
+  const auto fail = [&](const std::string& why) {
+    G2P_FAIL("--param '", spec, "': ", why, " (expected KEY=lin[LO,HI], KEY=log[LO,HI] or KEY=int[LO,HI])");
+  };
+  if (eq == std::string::npos || eq == 0 || open == std::string::npos || comma == std::string::npos ||
+      close == std::string::npos || close != spec.size() - 1 || !(eq < open && open < comma && comma < close))
+    fail("malformed");
+  Param p;
+  p.key = spec.substr(0, eq);
+  const std::string scale = spec.substr(eq + 1, open - eq - 1);
+  if (scale == "lin")
+    p.scale = Param::Scale::kLinear;
+  else if (scale == "log")
+    p.scale = Param::Scale::kLog;
+  else if (scale == "int")
+    p.scale = Param::Scale::kInteger;
+  else
+    fail("unknown scale '" + scale + "'");
+  try {
+    size_t used = 0;
+    const std::string lo = spec.substr(open + 1, comma - open - 1), hi = spec.substr(comma + 1, close - comma - 1);
+    p.lo = std::stod(lo, &used);
+    if (used != lo.size()) fail("LO is not a number");
+    p.hi = std::stod(hi, &used);
+    if (used != hi.size()) fail("HI is not a number");
+  } catch (const std::logic_error&) {
+    fail("LO and HI must be numbers");
+  }
+  if (!(p.lo < p.hi)) fail("LO must be below HI");
+  if (p.scale == Param::Scale::kLog && !(p.lo > 0)) fail("a log scale needs LO > 0");
+  if (p.key.find('.') == std::string::npos) fail("KEY must be SECTION.NAME, as --set takes it");
+  return p;
+}
+
+TuneResult Tune(const Base& base, const std::string& store, const TuneOptions& o, std::ostream& progress) {
+  if (o.params.empty()) G2P_FAIL("g2p tune: no --param to tune");
+  if (o.seeds.empty()) G2P_FAIL("g2p tune: no --seeds");
+  if (o.budget < 1) G2P_FAIL("g2p tune: --budget must be at least 1");
+  const Metric metric = ParseObjective(o.objective);
+  nlopt::opt opt;
+  try {
+    opt = nlopt::opt(o.algorithm.c_str(), static_cast<unsigned>(o.params.size()));
+  } catch (const std::exception&) {
+    G2P_FAIL("--algo '", o.algorithm, "': not an NLopt algorithm (e.g. LN_BOBYQA, LN_COBYLA, LN_NELDERMEAD, ",
+             "GN_DIRECT_L, GN_CRS2_LM)");
+  }
+  const registry::Experiment e0 = registry::LoadExperiment(base.file, base.overlays, base.sets);
+  TuneResult result;
+  const fs::path dir = fs::path(store) / "tunes" / (o.name.empty() ? e0.name : o.name);
+  result.dir = dir.string();
+  fs::create_directories(dir);
+  const OutputLock lock = OutputLock::Folder(dir.string());
+  const nlohmann::json identity = Identity(base, o);
+  const fs::path id_file = dir / "tune.json";
+  const bool evaluated = fs::exists(dir / "evaluations.jsonl") && fs::file_size(dir / "evaluations.jsonl") > 0;
+  if (fs::exists(id_file) && evaluated) {  // one that evaluated nothing (a typo'd objective) is replaced
+    std::ifstream in(id_file);
+    const auto old = nlohmann::json::parse(in, nullptr, false);
+    if (old != identity)
+      G2P_FAIL(id_file.string(), ": holds another tune (its experiment, parameters, objective, algorithm or seeds "
+                                 "differ); name this one with --name or remove ",
+               dir.string());
+  } else {
+    WriteTextAtomically(id_file.string(), identity.dump(2) + "\n");
+  }
+  // Each new evaluation is appended once done; a resumed tune replays NLopt through them.
+  std::map<std::string, Evaluation> cache = LoadEvaluations(dir / "evaluations.jsonl", o.params.size());
+  std::ofstream journal(dir / "evaluations.jsonl", std::ios::app);
+
+  const std::function<double(const std::vector<double>&)> objective = [&](const std::vector<double>& u) -> double {
+    Evaluation ev;
+    for (size_t i = 0; i < o.params.size(); ++i) ev.values.push_back(o.params[i].ValueAt(u[i]));
+    const auto hit = cache.find(CacheKey(ev.values));
+    if (hit != cache.end()) {
+      ev = hit->second;
+    } else {
+      for (const std::string& seed : o.seeds) {
+        std::vector<std::string> sets = base.sets;
+        for (size_t i = 0; i < o.params.size(); ++i) sets.push_back(o.params[i].key + "=" + ev.values[i]);
+        sets.push_back(o.seed_key + "=" + seed);
+        ev.per_seed.push_back(RunOnce(base, sets, store, metric, o.jobs));
+      }
+      ev.objective = SpreadOf(ev.per_seed).mean;
+      journal << EvaluationJson(ev).dump() << "\n" << std::flush;
+      cache[CacheKey(ev.values)] = ev;
+      cache[CacheKey(ev.values)].cached = true;  // a repeat within this tune
+    }
+    result.evaluations.push_back(ev);
+    const int i = static_cast<int>(result.evaluations.size()) - 1;
+    if (result.best < 0 || (o.maximize ? ev.objective > result.evaluations[result.best].objective
+                                       : ev.objective < result.evaluations[result.best].objective))
+      result.best = i;
+    std::string point;
+    for (size_t k = 0; k < o.params.size(); ++k) point += " " + o.params[k].key + "=" + ev.values[k];
+    progress << "tune: " << i + 1 << "/" << o.budget << point << "  " << o.objective << " " << Number(ev.objective)
+             << (ev.cached ? " (cached)" : "") << "  best " << Number(result.evaluations[result.best].objective)
+             << "\n"
+             << std::flush;
+    return ev.objective;
+  };
+
+  const size_t d = o.params.size();
+  opt.set_lower_bounds(std::vector<double>(d, 0.0));
+  opt.set_upper_bounds(std::vector<double>(d, 1.0));
+  opt.set_maxeval(o.budget);
+  opt.set_xtol_abs(o.xtol);
+  nlopt::srand(0);  // the stochastic algorithms too replay the same points
+  // NLopt swallows an objective's exception for a message-less one of its own: keep ours.
+  struct Call {
+    const std::function<double(const std::vector<double>&)>* f;
+    std::exception_ptr failure;
+  } call{&objective, nullptr};
+  const auto trampoline = [](unsigned n, const double* x, double*, void* data) {
+    auto& c = *static_cast<Call*>(data);
+    try {
+      return (*c.f)(std::vector<double>(x, x + n));
+    } catch (...) {
+      c.failure = std::current_exception();
+      throw nlopt::forced_stop();
+    }
+  };
+  void* data = &call;
+  if (o.maximize)
+    opt.set_max_objective(trampoline, data);
+  else
+    opt.set_min_objective(trampoline, data);
+  opt.set_initial_step(std::vector<double>(d, 0.25));  // local algorithms' first moves; global ones ignore it
+  std::vector<double> x(d, 0.5);
+  double best = 0;
+  nlopt::result r = nlopt::FAILURE;
+  try {
+    r = opt.optimize(x, best);
+  } catch (const nlopt::roundoff_limited&) {
+    r = nlopt::ROUNDOFF_LIMITED;
+  } catch (...) {
+    if (call.failure) std::rethrow_exception(call.failure);
+    throw;
+  }
+  journal.close();
+  result.stopped = r == nlopt::MAXEVAL_REACHED  ? "the budget"
+                   : r == nlopt::XTOL_REACHED    ? "NLopt's x tolerance"
+                   : r == nlopt::FTOL_REACHED    ? "NLopt's f tolerance"
+                   : r == nlopt::ROUNDOFF_LIMITED ? "round-off"
+                                                  : Str("NLopt result ", static_cast<int>(r));
+  nlohmann::json status = {{"evaluations", result.evaluations.size()}, {"stopped", result.stopped}};
+  WriteTextAtomically((dir / "status.json").string(), status.dump(2) + "\n");
+  WriteTuneReport(dir.string());
+  return result;
+}
+
+std::string WriteTuneReport(const std::string& dir_text) {
+  const fs::path dir(dir_text);
+  std::ifstream id_in(dir / "tune.json");
+  const auto id = nlohmann::json::parse(id_in, nullptr, false);
+  if (!id.is_object() || !id.contains("params") || !id["params"].is_array())
+    G2P_FAIL((dir / "tune.json").string(), ": not a tune record (expected {params: [...], objective, ...})");
+  const size_t d = id["params"].size();
+  std::vector<Evaluation> evs;
+  {
+    std::ifstream in(dir / "evaluations.jsonl");
+    for (std::string l; std::getline(in, l);) {
+      const auto j = nlohmann::json::parse(l, nullptr, false);
+      if (!j.is_object() || !j.contains("values") || j["values"].size() != d) continue;
+      Evaluation e;
+      for (const auto& v : j["values"]) e.values.push_back(v.get<std::string>());
+      for (const auto& v : j["per_seed"]) e.per_seed.push_back(v.get<double>());
+      e.objective = j["objective"].get<double>();
+      evs.push_back(e);
+    }
+  }
+  const bool maximize = id.value("maximize", false);
+  const std::string objective = id.value("objective", "objective");
+  std::ostringstream md;
+  md << "# tune " << dir.filename().string() << "\n\n"
+     << (maximize ? "maximise " : "minimise ") << objective << " of " << id.value("experiment", "") << " with "
+     << id.value("algorithm", "") << ", mean over seeds " << id["seeds"].dump() << " (" << id.value("seed_key", "")
+     << ")\n\n| # |";
+  for (const auto& p : id["params"]) md << " " << p["key"].get<std::string>() << " |";
+  md << " " << objective << " (mean ± sd over seeds) | best so far |\n|---|";
+  for (size_t i = 0; i < d; ++i) md << "---|";
+  md << "---|---|\n";
+  int best = -1;
+  report::Curve each{"each evaluation", {}}, so_far{"best so far", {}};
+  for (size_t i = 0; i < evs.size(); ++i) {
+    if (best < 0 || (maximize ? evs[i].objective > evs[best].objective : evs[i].objective < evs[best].objective))
+      best = static_cast<int>(i);
+    const Spread s = SpreadOf(evs[i].per_seed);
+    md << "| " << i + 1 << " |";
+    for (const std::string& v : evs[i].values) md << " " << v << " |";
+    md << " " << Number(s.mean) << " ± " << Number(s.sd) << " | " << Number(evs[best].objective) << " |\n";
+    each.points.push_back({static_cast<double>(i + 1), evs[i].objective});
+    so_far.points.push_back({static_cast<double>(i + 1), evs[best].objective});
+  }
+  if (best >= 0) {
+    const Spread s = SpreadOf(evs[best].per_seed);
+    md << "\nbest: evaluation " << best + 1 << ",";
+    for (size_t i = 0; i < d; ++i) md << " " << id["params"][i]["key"].get<std::string>() << " = " << evs[best].values[i];
+    md << "; " << objective << " " << Number(s.mean) << " [" << Number(s.lo) << ", " << Number(s.hi)
+       << "] (normal 95 % interval of the mean over " << evs[best].per_seed.size() << " seeds)\n"
+       << "overlay: " << (dir / "best.ini").string() << "\n";
+    WriteTextAtomically((dir / "best.ini").string(), OverlayIni(id["params"], evs[best].values));
+    report::DrawCurves({each, so_far}, objective + " per evaluation", (dir / "trajectory.png").string());
+  }
+  WriteTextAtomically((dir / "report.md").string(), md.str());
+  return md.str();
+}
+
+}  // namespace g2p::tune
