@@ -55,7 +55,7 @@ struct Fields {
                     methods = "target_only, scratch, ours", demos = "5", seeds = "0", ablations, table;
   int rollouts = 50;
   uint64_t eval_seed = 1000;
-  bool analyze = false, multitask = false;
+  bool analyze = false, multitask = false, labels = false;
   PlayFeatureSettings play;
   affordance::PretrainOptions pretrain;
   int demos_num = 0;
@@ -85,6 +85,9 @@ struct Fields {
     s.Add("experiment.multitask", &multitask,
           "train one model per learner, method, demos count and seed on every task's demos at once (each demo "
           "with its task's instruction) and evaluate it on each task");
+    s.Add("experiment.labels", &labels,
+          "extract the play's grasp labels and score them against the recordings' truth (the extract stage "
+          "alone: its interval precision, recall and F1; a tune's objective, extract.interval_f1)");
     s.Add("experiment.analyze", &analyze,
           "run the data-level analysis (Table V) on the play recordings and each task's demos");
     s.Add("pretrain.players", &play.players, "simulated players (one recording each)");
@@ -408,13 +411,14 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
   e.analyze = f.analyze;
   e.multitask = f.multitask;
   e.probe = f.probe;
+  e.labels = f.labels;
   if (!e.probe.function.empty() && e.probe.function != "quadratic")
     G2P_FAIL(Final(settings, "probe.function", "").where, ": unknown probe.function '", e.probe.function,
              "' (expected quadratic, or empty)");
   if (!e.probe.function.empty() && !(e.probe.y > 0))
     G2P_FAIL(Final(settings, "probe.y", "").where, ": probe.y must be positive (its logarithm is taken)");
-  if (e.variants.empty() && !e.analyze && e.probe.function.empty())
-    G2P_FAIL(file, ": no methods, no ablations, no analysis and no probe: nothing to run");
+  if (e.variants.empty() && !e.analyze && !e.labels && e.probe.function.empty())
+    G2P_FAIL(file, ": no methods, no ablations, no analysis, no labels and no probe: nothing to run");
   e.grasp = GraspSettings(f, settings, &e.extract_canonical);
   e.demos = NumberList<int>("experiment.demos", Final(settings, "experiment.demos", f.demos), 1);
   e.seeds = NumberList<uint64_t>("experiment.seeds", Final(settings, "experiment.seeds", f.seeds), 0);

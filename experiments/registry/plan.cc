@@ -68,6 +68,7 @@ class Builder {
   Plan Build() {
     if (e_.analyze) plan_.analysis = Analysis();
     if (!e_.probe.function.empty()) Probe();
+    if (e_.labels) ExtractStage();
     for (const std::string& task : e_.tasks)
       for (const std::string& learner : e_.learners)
         for (const Variant& v : e_.variants)
@@ -140,11 +141,11 @@ class Builder {
                 }});
   }
 
-  int Pretrain() {
+  // The play's labels, scored against the recordings' truth.
+  int ExtractStage() {
     const PlayFeatureSettings p = e_.play;
     const int play = PlayStage();
-    const int extract =
-        Add({"extract",
+    return Add({"extract",
              "extract labels",
              "extract\nplay=" + HashOf(play) + "\npalms=refined" + e_.extract_canonical,
              "",
@@ -170,6 +171,12 @@ class Builder {
                                      {"raw_subgoal_position_error_mm", 1000 * x.subgoals.raw_position / n},
                                      {"raw_subgoal_rotation_error_deg", x.subgoals.raw_rotation / n * 57.2958}};
              }});
+  }
+
+  int Pretrain() {
+    const PlayFeatureSettings p = e_.play;
+    const int play = PlayStage();
+    const int extract = ExtractStage();
     const int features = Add(
         {"features",
          Str("features stride ", p.stride, " dr ", p.dr),
