@@ -338,13 +338,14 @@ LearnerKeys Experiment::CellKeys(const std::string& learner, const Variant& v) c
 
 // The extraction's settings, and the canonical text of those differing from the defaults (so an
 // experiment setting none keeps its extract stage's hash).
-GraspConfig GraspSettings(const Fields& f, const std::map<std::string, SourcedValue>& settings, std::string* canonical) {
+GraspConfig GraspSettings(const Fields& f, const std::map<std::string, SourcedValue>& settings,
+                          std::string* canonical) {
   GraspConfig g = f.grasp;
   if (f.grasp_thresholds == "percentile")
     g.thresholds = GraspConfig::Thresholds::kPercentile;
   else if (f.grasp_thresholds != "bimodal")
-    G2P_FAIL(Final(settings, "extract.thresholds", "").where, ": extract.thresholds must be bimodal or percentile, got '",
-             f.grasp_thresholds, "'");
+    G2P_FAIL(Final(settings, "extract.thresholds", "").where,
+             ": extract.thresholds must be bimodal or percentile, got '", f.grasp_thresholds, "'");
   if (!(g.low_percentile > 0 && g.low_percentile < g.high_percentile && g.high_percentile < 100))
     G2P_FAIL(Final(settings, "extract.high_percentile", "").where,
              ": the extraction's thresholds must satisfy 0 < low_percentile < high_percentile < 100, got ",

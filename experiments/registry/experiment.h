@@ -39,7 +39,7 @@ struct PlayFeatureSettings {
   int players = 4;
   double minutes = 3;
   int stride = 3, dr = 1;
-  double dr_hide_hands = 0;  // fraction of DR variants drawn without the hands (embodiment augmentation)
+  double dr_hide_hands = 0;           // fraction of DR variants drawn without the hands (embodiment augmentation)
   std::string backbone = "embedded";  // of the game features, and so of every learner's observations
   uint64_t seed = 0;
 };

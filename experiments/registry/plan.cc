@@ -146,31 +146,31 @@ class Builder {
     const PlayFeatureSettings p = e_.play;
     const int play = PlayStage();
     return Add({"extract",
-             "extract labels",
-             "extract\nplay=" + HashOf(play) + "\npalms=refined" + e_.extract_canonical,
-             "",
-             {play},
-             p.players * p.minutes,
-             false,
-             [grasp = e_.grasp](const StageContext& c) {
-               std::vector<std::string> files;
-               for (const auto& f : fs::directory_iterator(c.inputs[0]))
-                 if (f.path().extension() == ".h5") files.push_back(f.path().string());
-               std::sort(files.begin(), files.end());
-               const auto x = pipeline::Extract(files, grasp, true);
-               WriteLabels(c.dir + "/labels.h5", x.labels);
-               const double n = std::max(1, x.subgoals.grasps);  // errors are summed
-               const double r = x.intervals.recall(), pr = x.intervals.precision();
-               return nlohmann::json{{"grasps", x.counts.kept},
-                                     {"interval_recall", r},
-                                     {"interval_precision", pr},
-                                     {"interval_f1", r + pr > 0 ? 2 * r * pr / (r + pr) : 0.0},
-                                     {"contact_pck2", x.contacts.pck()},
-                                     {"subgoal_position_error_mm", 1000 * x.subgoals.position / n},
-                                     {"subgoal_rotation_error_deg", x.subgoals.rotation / n * 57.2958},
-                                     {"raw_subgoal_position_error_mm", 1000 * x.subgoals.raw_position / n},
-                                     {"raw_subgoal_rotation_error_deg", x.subgoals.raw_rotation / n * 57.2958}};
-             }});
+                "extract labels",
+                "extract\nplay=" + HashOf(play) + "\npalms=refined" + e_.extract_canonical,
+                "",
+                {play},
+                p.players * p.minutes,
+                false,
+                [grasp = e_.grasp](const StageContext& c) {
+                  std::vector<std::string> files;
+                  for (const auto& f : fs::directory_iterator(c.inputs[0]))
+                    if (f.path().extension() == ".h5") files.push_back(f.path().string());
+                  std::sort(files.begin(), files.end());
+                  const auto x = pipeline::Extract(files, grasp, true);
+                  WriteLabels(c.dir + "/labels.h5", x.labels);
+                  const double n = std::max(1, x.subgoals.grasps);  // errors are summed
+                  const double r = x.intervals.recall(), pr = x.intervals.precision();
+                  return nlohmann::json{{"grasps", x.counts.kept},
+                                        {"interval_recall", r},
+                                        {"interval_precision", pr},
+                                        {"interval_f1", r + pr > 0 ? 2 * r * pr / (r + pr) : 0.0},
+                                        {"contact_pck2", x.contacts.pck()},
+                                        {"subgoal_position_error_mm", 1000 * x.subgoals.position / n},
+                                        {"subgoal_rotation_error_deg", x.subgoals.rotation / n * 57.2958},
+                                        {"raw_subgoal_position_error_mm", 1000 * x.subgoals.raw_position / n},
+                                        {"raw_subgoal_rotation_error_deg", x.subgoals.raw_rotation / n * 57.2958}};
+                }});
   }
 
   int Pretrain() {

@@ -40,9 +40,9 @@ std::string Minutes(double seconds) {
 
 // Defaults (seconds per unit) measured on a 2-core machine, until this store has measured its own.
 double DefaultRate(const std::string& kind) {
-  static const std::map<std::string, double> rates = {
-      {"play", 4.0},   {"extract", 1.0},     {"features", 6.0}, {"pretrain", 1.0 / 900},
-      {"demos", 0.25}, {"train", 1.0 / 150}, {"eval", 0.3}, {"analyze", 1.0}, {"probe", 0.01}};
+  static const std::map<std::string, double> rates = {{"play", 4.0},           {"extract", 1.0}, {"features", 6.0},
+                                                      {"pretrain", 1.0 / 900}, {"demos", 0.25},  {"train", 1.0 / 150},
+                                                      {"eval", 0.3},           {"analyze", 1.0}, {"probe", 0.01}};
   const auto it = rates.find(kind);
   return it == rates.end() ? 1.0 : it->second;
 }

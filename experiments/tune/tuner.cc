@@ -56,8 +56,7 @@ double ReadMetric(const registry::Plan& plan, const std::string& store, const Me
     const std::string path = registry::StageDir(store, s) + "/result.json";
     std::ifstream in(path);
     const auto j = nlohmann::json::parse(in, nullptr, false);
-    if (!j.is_object() || !j.contains("result") || !j["result"].contains(m.field) ||
-        !j["result"][m.field].is_number())
+    if (!j.is_object() || !j.contains("result") || !j["result"].contains(m.field) || !j["result"][m.field].is_number())
       G2P_FAIL(path, ": no number '", m.field, "' in its result (", what,
                "; a stage made by an older g2p may lack a newer field: delete the stage to remake it)");
     sum += j["result"][m.field].get<double>();
@@ -135,8 +134,7 @@ std::map<std::string, Evaluation> LoadEvaluations(const fs::path& file, size_t p
     ++line;
     const auto j = nlohmann::json::parse(l, nullptr, false);
     if (!j.is_object() || !j.contains("values") || !j["values"].is_array() || j["values"].size() != params ||
-        !j.contains("per_seed") || !j["per_seed"].is_array() || !j.contains("objective") ||
-        !j["objective"].is_number())
+        !j.contains("per_seed") || !j["per_seed"].is_array() || !j.contains("objective") || !j["objective"].is_number())
       G2P_FAIL(file.string(), ":", line, ": not an evaluation (expected {\"values\": [", params,
                " strings], \"per_seed\": [...], \"objective\": number})");
     Evaluation e;
@@ -261,8 +259,9 @@ TuneResult Tune(const Base& base, const std::string& store, const TuneOptions& o
     std::ifstream in(id_file);
     const auto old = nlohmann::json::parse(in, nullptr, false);
     if (old != identity)
-      G2P_FAIL(id_file.string(), ": holds another tune (its experiment, parameters, objective, algorithm or seeds "
-                                 "differ); name this one with --name or remove ",
+      G2P_FAIL(id_file.string(),
+               ": holds another tune (its experiment, parameters, objective, algorithm or seeds "
+               "differ); name this one with --name or remove ",
                dir.string());
   } else {
     WriteTextAtomically(id_file.string(), identity.dump(2) + "\n");
@@ -297,8 +296,7 @@ TuneResult Tune(const Base& base, const std::string& store, const TuneOptions& o
     std::string point;
     for (size_t k = 0; k < o.params.size(); ++k) point += " " + o.params[k].key + "=" + ev.values[k];
     progress << "tune: " << i + 1 << "/" << o.budget << point << "  " << o.objective << " " << Number(ev.objective)
-             << (ev.cached ? " (cached)" : "") << "  best " << Number(result.evaluations[result.best].objective)
-             << "\n"
+             << (ev.cached ? " (cached)" : "") << "  best " << Number(result.evaluations[result.best].objective) << "\n"
              << std::flush;
     return ev.objective;
   };
@@ -341,9 +339,9 @@ TuneResult Tune(const Base& base, const std::string& store, const TuneOptions& o
     throw;
   }
   journal.close();
-  result.stopped = r == nlopt::MAXEVAL_REACHED  ? "the budget"
-                   : r == nlopt::XTOL_REACHED    ? "NLopt's x tolerance"
-                   : r == nlopt::FTOL_REACHED    ? "NLopt's f tolerance"
+  result.stopped = r == nlopt::MAXEVAL_REACHED    ? "the budget"
+                   : r == nlopt::XTOL_REACHED     ? "NLopt's x tolerance"
+                   : r == nlopt::FTOL_REACHED     ? "NLopt's f tolerance"
                    : r == nlopt::ROUNDOFF_LIMITED ? "round-off"
                                                   : Str("NLopt result ", static_cast<int>(r));
   nlohmann::json status = {{"evaluations", result.evaluations.size()}, {"stopped", result.stopped}};
@@ -398,7 +396,8 @@ std::string WriteTuneReport(const std::string& dir_text) {
   if (best >= 0) {
     const Spread s = SpreadOf(evs[best].per_seed);
     md << "\nbest: evaluation " << best + 1 << ",";
-    for (size_t i = 0; i < d; ++i) md << " " << id["params"][i]["key"].get<std::string>() << " = " << evs[best].values[i];
+    for (size_t i = 0; i < d; ++i)
+      md << " " << id["params"][i]["key"].get<std::string>() << " = " << evs[best].values[i];
     md << "; " << objective << " " << Number(s.mean) << " [" << Number(s.lo) << ", " << Number(s.hi)
        << "] (normal 95 % interval of the mean over " << evs[best].per_seed.size() << " seeds)\n"
        << "overlay: " << (dir / "best.ini").string() << "\n";
