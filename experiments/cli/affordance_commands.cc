@@ -60,8 +60,7 @@ int RunFeatures(const po::variables_map& vm) {
   const std::string out = vm["out"].as<std::string>();
   int64_t n = 0;
   {  // the cache's folder must not hold what it is built from (its shards would land beside them)
-    std::vector<std::string> inputs =
-        vm.count("demos") ? vm["demos"].as<std::vector<std::string>>() : std::vector<std::string>{};
+    std::vector<std::string> inputs = Strings(vm, "demos");
     if (vm.count("labels")) inputs.push_back(vm["labels"].as<std::string>());
     std::error_code ec;
     for (const std::string& in : inputs)
@@ -261,8 +260,7 @@ void PrintDomain(const DomainScores& d) {
 int RunAffordanceEval(const po::variables_map& vm) {
   const std::string ckpt = vm["checkpoint"].as<std::string>();
   RequireCacheKind(Required<std::string>(vm, "features", "for affordance eval"), "gameplay", "--features");
-  const std::vector<std::string> targets =
-      vm.count("target") ? vm["target"].as<std::vector<std::string>>() : std::vector<std::string>{};
+  const std::vector<std::string> targets = Strings(vm, "target");
   for (const std::string& t : targets) RequireCacheKind(t, "demos", "--target");
   RefuseRepeatedInputs(targets);
   const int k = vm["k"].as<int>();
@@ -354,7 +352,8 @@ std::vector<Command> AffordanceCommands() {
   return {
       {"features", "frozen-backbone feature caches of labelled gameplay frames (or of task-replica demos)",
        [](po::options_description& d, po::positional_options_description&) {
-         d.add_options()("backbone", po::value<std::string>()->default_value("embedded"), "image backbone: embedded, learned[:WEIGHTS], npy:F.npy, onnx:M.onnx")(
+         d.add_options()("backbone", po::value<std::string>()->default_value("embedded"),
+                         "image backbone: embedded, learned[:WEIGHTS], npy:F.npy, onnx:M.onnx")(
              "labels", po::value<std::string>(), "g2p.labels/1 file (recordings beside it, or --recordings)")(
              "recordings", po::value<std::string>(), "folder of the labels' recordings")(
              "demos", po::value<std::vector<std::string>>()->multitoken(), "robomimic-layout demos files")(
@@ -369,7 +368,7 @@ std::vector<Command> AffordanceCommands() {
              "storage", po::value<std::string>()->default_value("auto"),
              "features as f32, f16, or auto (gameplay: f16 beyond 2 GiB of f32)")(
              "fp16", "store features as float16 (= --storage f16)")("onnx-size", po::value<int>()->default_value(224),
-                                                  "onnx: square input side")(
+                                                                    "onnx: square input side")(
              "onnx-mean",
              po::value<std::vector<double>>()->multitoken()->default_value({123.675, 116.28, 103.53}, "ImageNet"),
              "onnx: per-channel mean on 0-255 RGB")(

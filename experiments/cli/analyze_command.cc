@@ -26,8 +26,8 @@ std::string Groups(const nlohmann::json& d) {
 }
 
 int RunAnalyze(const po::variables_map& vm) {
-  const auto files = vm.count("files") ? vm["files"].as<std::vector<std::string>>() : std::vector<std::string>{};
-  const auto demo_files = vm.count("demos") ? vm["demos"].as<std::vector<std::string>>() : std::vector<std::string>{};
+  const auto files = Strings(vm, "files");
+  const auto demo_files = Strings(vm, "demos");
   if (files.empty() && demo_files.empty()) throw UsageError("analyze needs recordings, --demos files, or both");
   RefuseRepeatedInputs(files);
   RefuseRepeatedInputs(demo_files);
@@ -68,13 +68,13 @@ int RunAnalyze(const po::variables_map& vm) {
   const auto row = [&](const char* name, const std::string& a, const std::string& b, const char* paper) {
     std::printf("  %-26s %8s   %8s              %s\n", name, a.c_str(), b.c_str(), paper);
   };
-  row("approach spread", cell(have_game, num(game["approach_spread"].get<double>(), 3)), cell(have_demos, num(demo["approach_spread"].get<double>(), 3)),
-      "0.801 / 0.353");
+  row("approach spread", cell(have_game, num(game["approach_spread"].get<double>(), 3)),
+      cell(have_demos, num(demo["approach_spread"].get<double>(), 3)), "0.801 / 0.353");
   row("unimodal groups", cell(have_game, Groups(game)), cell(have_demos, Groups(demo)), "0/11 / 5/10");
   row("occupancy entropy", cell(have_game, num(game["occupancy_entropy"].get<double>(), 3)),
       cell(have_demos, num(demo["occupancy_entropy"].get<double>(), 3)), "0.81 / 0.28");
-  row("contact chain length", cell(have_game, num(game["contact_chain_length"].get<double>(), 2)), cell(have_demos, num(demo["contact_chain_length"].get<double>(), 2)),
-      "17.7 / 0.98");
+  row("contact chain length", cell(have_game, num(game["contact_chain_length"].get<double>(), 2)),
+      cell(have_demos, num(demo["contact_chain_length"].get<double>(), 2)), "17.7 / 0.98");
   if (game["small_groups"].get<int>() + demo["small_groups"].get<int>() > 0)
     std::printf("  (groups with fewer than %d approaches are not counted: gameplay %d, demos %d)\n",
                 analysis::kMinApproachesPerGroup, game["small_groups"].get<int>(), demo["small_groups"].get<int>());

@@ -58,6 +58,11 @@ const T& Required(const po::variables_map& vm, const std::string& option, const 
   return vm[option].as<T>();
 }
 
+// The values of a repeatable (multitoken) string option; none when it is not given.
+inline std::vector<std::string> Strings(const po::variables_map& vm, const std::string& option) {
+  return vm.count(option) ? vm[option].as<std::vector<std::string>>() : std::vector<std::string>{};
+}
+
 // The values of a repeatable "--set key=value" option, each naming "--set" as where it came from.
 std::vector<Setting> Settings(const po::variables_map& vm, const std::string& option = "set");
 

@@ -21,10 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string> Strings(const po::variables_map& vm, const char* key) {
-  return vm.count(key) ? vm[key].as<std::vector<std::string>>() : std::vector<std::string>{};
-}
-
 void PrintKeys() {
   for (const auto& k : registry::ExperimentKeyTable())
     std::printf("  %-34s %-7s %-14s %s\n", k.name.c_str(), k.type.c_str(), k.default_value.c_str(), k.help.c_str());

@@ -9,10 +9,6 @@
 namespace g2p::cli {
 namespace {
 
-std::vector<std::string> Strings(const po::variables_map& vm, const char* key) {
-  return vm.count(key) ? vm[key].as<std::vector<std::string>>() : std::vector<std::string>{};
-}
-
 int RunTune(const po::variables_map& vm) {
   tune::Base base;
   base.file = Required<std::string>(vm, "experiment", "(an experiment INI file)");
