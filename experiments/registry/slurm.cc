@@ -3,6 +3,7 @@
 #include "experiments/registry/slurm.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -244,9 +245,21 @@ fs::path NewSubmissionDir(const fs::path& dir) {
   }
 }
 
+// The cluster's largest array index + 1 (MaxArraySize, 1001 unless configured).
+int MaxArraySize() {
+  const Output o = Capture({"scontrol", "show", "config"});
+  for (const std::string& l : Lines(o.text))
+    if (l.rfind("MaxArraySize", 0) == 0) {
+      const size_t eq = l.find('=');
+      if (eq != std::string::npos) return std::max(1, std::atoi(l.c_str() + eq + 1));
+    }
+  return 1001;
+}
+
 // The stages to submit grouped into arrays: level = 1 + the highest level of an input also being
-// submitted; one array per level and kind.
-std::vector<Array> Arrays(const Plan& plan, const std::vector<bool>& todo, const std::map<int, std::string>& inflight) {
+// submitted; one array per level and kind, split where it would exceed the cluster's array size.
+std::vector<Array> Arrays(const Plan& plan, const std::vector<bool>& todo, const std::map<int, std::string>& inflight,
+                          int max_tasks) {
   std::vector<int> level(plan.stages.size(), 0);
   std::map<std::pair<int, std::string>, int> index;  // (level, kind) → array
   std::vector<Array> arrays;
@@ -262,7 +275,7 @@ std::vector<Array> Arrays(const Plan& plan, const std::vector<bool>& todo, const
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return level[a] < level[b]; });
   for (int i : order) {
     const auto key = std::make_pair(level[i], plan.stages[i].kind);
-    if (!index.count(key)) {
+    if (!index.count(key) || static_cast<int>(arrays[index[key]].stages.size()) >= max_tasks) {
       index[key] = static_cast<int>(arrays.size());
       arrays.push_back({Str(arrays.size() + 1 < 10 ? "0" : "", arrays.size() + 1, "-", plan.stages[i].kind),
                         plan.stages[i].kind,
@@ -302,7 +315,7 @@ int SubmitToSlurm(const Experiment& e, const Plan& plan, const std::string& stor
     else
       todo[i] = true;
   }
-  std::vector<Array> arrays = Arrays(plan, todo, inflight);
+  std::vector<Array> arrays = Arrays(plan, todo, inflight, dry_run ? 1001 : MaxArraySize());
   const int count = static_cast<int>(std::count(todo.begin(), todo.end(), true));
   out << e.name << ": " << plan.stages.size() << " stages: " << done << " done, " << inflight.size()
       << " queued or running in Slurm, " << count << " to submit as " << arrays.size() << " job arrays\n";

@@ -132,6 +132,7 @@ SelectTypeParameters=CR_CPU
 MpiDefault=none
 ReturnToService=2
 MinJobAge=3600
+MaxArraySize=2
 KillWait=10
 PlugStackConfig=/dev/null
 NodeName=$node NodeAddr=127.0.0.1 CPUs=2 RealMemory=4000 State=UNKNOWN
@@ -181,6 +182,17 @@ t_slurm=$(echo "$(now) - $t0" | bc)
 "$g2p" run "$tmp/small.ini" --store "$tmp/slurm" --status >"$tmp/status.txt"
 grep -Eq "^  train +2 +0 +0 +0 +0$" "$tmp/status.txt" && ok "--status: every stage done" || { bad "status after the run"; cat "$tmp/status.txt"; }
 stages=$(ls "$tmp"/slurm/small/slurm/logs/*_*.log | wc -l)
+
+# Arrays beyond the cluster's MaxArraySize (2 here) are split: two more seeds' 4 trainings and 4
+# evaluations go as four arrays of two, each evaluation waiting on its own training's part.
+"$g2p" run "$tmp/small.ini" --set seeds=0,1,2 --backend slurm --store "$tmp/slurm" --cpus-per-task 1 >"$tmp/split.txt" 2>&1
+split=$(ls -d "$tmp"/slurm/small/slurm/submit-* | tail -1)
+grep -q "8 to submit as 4 job arrays" "$tmp/split.txt" && [ "$(grep -l -- "--array=0-1$" "$split"/*.sbatch | wc -l)" = 4 ] \
+  && ok "an array beyond MaxArraySize is split into parts the dependencies follow" \
+  || { bad "array split"; cat "$tmp/split.txt"; }
+drain
+"$g2p" run "$tmp/small.ini" --set seeds=0,1,2 --store "$tmp/slurm" --status >"$tmp/status3.txt"
+grep -Eq "^  eval +6 +0 +0 +0 +0$" "$tmp/status3.txt" && ok "and all of them ran" || { bad "split status"; cat "$tmp/status3.txt"; }
 
 # A second submission while the first is queued: what is queued is not submitted again, and a new
 # stage needing a queued one waits on that very array task (here: new evaluations of new trainings).
