@@ -154,15 +154,23 @@ nlohmann::ordered_json EvaluationJson(const Evaluation& e) {
 // ---- The report ----
 
 struct Spread {
-  double mean = 0, sd = 0, lo = 0, hi = 0;  // lo, hi: a normal 95 % interval of the mean
+  double mean = 0, sd = 0, lo = 0, hi = 0;  // lo, hi: Student's t 95 % interval of the mean
 };
+
+// Student's t quantile 0.975 for `df` degrees of freedom (a normal 1.96 beyond 30).
+double T975(size_t df) {
+  static const double t[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+                             2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
+                             2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
+  return df >= 1 && df <= 30 ? t[df - 1] : 1.96;
+}
 
 Spread SpreadOf(const std::vector<double>& v) {
   Spread s;
   for (double x : v) s.mean += x / v.size();
   for (double x : v) s.sd += v.size() > 1 ? (x - s.mean) * (x - s.mean) / (v.size() - 1) : 0;
   s.sd = std::sqrt(s.sd);
-  const double half = 1.96 * s.sd / std::sqrt(static_cast<double>(v.size()));
+  const double half = v.size() > 1 ? T975(v.size() - 1) * s.sd / std::sqrt(static_cast<double>(v.size())) : 0;
   s.lo = s.mean - half;
   s.hi = s.mean + half;
   return s;
@@ -399,7 +407,7 @@ std::string WriteTuneReport(const std::string& dir_text) {
     for (size_t i = 0; i < d; ++i)
       md << " " << id["params"][i]["key"].get<std::string>() << " = " << evs[best].values[i];
     md << "; " << objective << " " << Number(s.mean) << " [" << Number(s.lo) << ", " << Number(s.hi)
-       << "] (normal 95 % interval of the mean over " << evs[best].per_seed.size() << " seeds)\n"
+       << "] (Student's t 95 % interval of the mean over " << evs[best].per_seed.size() << " seeds)\n"
        << "overlay: " << (dir / "best.ini").string() << "\n";
     WriteTextAtomically((dir / "best.ini").string(), OverlayIni(id["params"], evs[best].values));
     report::DrawCurves({each, so_far}, objective + " per evaluation", (dir / "trajectory.png").string());
