@@ -6,17 +6,10 @@
 
 #include "core/io/atomic_file.h"
 #include "core/util/check.h"
+#include "core/util/text.h"
 
 namespace g2p {
 namespace {
-
-std::vector<std::string> Split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string part;
-  while (std::getline(ss, part, sep)) out.push_back(part);
-  return out;
-}
 
 std::string Quoted(const std::string& s) {  // RFC 4180: double the quotes
   std::string q = "\"";

@@ -14,6 +14,9 @@ class OutputLock {
   // made if missing). Throws naming the output and the PID holding it.
   static OutputLock File(const std::string& output);
   static OutputLock Folder(const std::string& output);
+  // Waits for `output`'s lock (OUTPUT.lock) instead of refusing: for a short update of a file
+  // several processes append to (a store's journal), not for a whole run.
+  static OutputLock FileWaiting(const std::string& output);
 
   OutputLock(OutputLock&& other) noexcept;
   OutputLock& operator=(OutputLock&&) = delete;
@@ -21,7 +24,7 @@ class OutputLock {
   ~OutputLock();
 
  private:
-  OutputLock(const std::string& lock_path, const std::string& output);
+  OutputLock(const std::string& lock_path, const std::string& output, bool wait = false);
   int fd_ = -1;
 };
 

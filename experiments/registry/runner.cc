@@ -2,7 +2,6 @@
 #include "experiments/registry/runner.h"
 
 #include <fcntl.h>
-#include <sys/file.h>
 #include <tbb/task_arena.h>
 #include <unistd.h>
 
@@ -47,25 +46,16 @@ double DefaultRate(const std::string& kind) {
   return it == rates.end() ? 1.0 : it->second;
 }
 
-// Serialises, across processes, the updates of the store's shared files (journal.jsonl,
-// timings.json): a cluster's tasks complete concurrently. Blocking, unlike OutputLock: the wait is
-// one append.
-class StoreFilesLock {
- public:
-  explicit StoreFilesLock(const std::string& store) {
-    const std::string path = (fs::path(store) / ".files.lock").string();
-    fd_ = ::open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
-    if (fd_ < 0) G2P_FAIL(path, ": cannot open the store's file lock");
-    while (::flock(fd_, LOCK_EX) != 0 && errno == EINTR) {
-    }
-  }
-  ~StoreFilesLock() { ::close(fd_); }
-  StoreFilesLock(const StoreFilesLock&) = delete;
-  StoreFilesLock& operator=(const StoreFilesLock&) = delete;
+// The lock serialising, across processes, the updates of the store's shared files (journal.jsonl,
+// timings.json): a cluster's tasks complete concurrently.
+OutputLock StoreFilesLock(const std::string& store) {
+  return OutputLock::FileWaiting((fs::path(store) / ".files").string());
+}
 
- private:
-  int fd_ = -1;
-};
+// All cores unless bounded.
+int Cores(int threads) {
+  return threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
 
 // Held while a stage turns complete (result.json written, STAGE_DIR.partial renamed), so a
 // termination signal never removes a directory that is being renamed into place.
@@ -99,7 +89,7 @@ double Timings::Estimate(const Stage& s) const {
 }
 
 void Timings::Record(const Stage& s, double seconds) {
-  const StoreFilesLock lock(fs::path(path_).parent_path().string());
+  const OutputLock lock = StoreFilesLock(fs::path(path_).parent_path().string());
   Load();  // cluster tasks finishing at once each add their own measurement
   auto& [units, total] = per_kind_[s.kind];
   units += s.work;
@@ -157,7 +147,7 @@ Outcome ExecuteStage(const Plan& plan, const std::string& store, int i, int thre
     }
     {
       // One line per completion, appended: the store's history (a stage never completes twice).
-      const StoreFilesLock files(store);
+      const OutputLock files = StoreFilesLock(store);
       std::ofstream(fs::path(store) / "journal.jsonl", std::ios::app)
           << nlohmann::json({{"stage", s.kind}, {"hash", s.hash}, {"label", s.label}, {"seconds", seconds}}).dump()
           << "\n";
@@ -282,7 +272,7 @@ StageState RunSingleStage(const Plan& plan, const std::string& store, int stage,
     if (!fs::exists(fs::path(StageDir(store, plan.stages[d])) / "result.json"))
       G2P_FAIL("stage ", s.label, ": its input stage ", plan.stages[d].label, " (", StageDir(store, plan.stages[d]),
                ") is not done; run it first");
-  const int cores = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
+  const int cores = Cores(threads);
   const TerminationGuard guard(dir, s.resumable);
   progress << "stage " << s.label << " (" << s.kind << "/" << s.hash << ") on " << cores << " threads\n";
   const Outcome r = ExecuteStage(plan, store, stage, cores);
@@ -338,7 +328,7 @@ RunReport RunPlan(const Plan& plan, const std::string& store, const RunOptions& 
   report.errors.assign(plan.stages.size(), "");
   for (StageState s : report.states) report.already_done += s == StageState::kDone;
   Timings timings(store);
-  const int cores = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  const int cores = Cores(o.threads);
   const int jobs = std::max(1, std::min(o.jobs, cores));
   const int threads_per_job = std::max(1, cores / jobs);
 

@@ -14,6 +14,7 @@
 
 #include "core/io/atomic_file.h"
 #include "core/util/check.h"
+#include "core/util/text.h"
 #include "experiments/registry/runner.h"
 
 namespace g2p::registry {
@@ -60,18 +61,8 @@ Output Capture(const std::vector<std::string>& argv) {
 }
 
 std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string l; std::getline(in, l);)
-    if (!l.empty()) out.push_back(l);
-  return out;
-}
-
-std::vector<std::string> Split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::string part;
-  std::istringstream in(s);
-  while (std::getline(in, part, sep)) out.push_back(part);
+  std::vector<std::string> out = Split(text, '\n');
+  std::erase(out, std::string());
   return out;
 }
 

@@ -16,6 +16,7 @@
 #include "core/io/output_lock.h"
 #include "core/util/check.h"
 #include "core/util/hash.h"
+#include "core/util/text.h"
 #include "experiments/registry/experiment.h"
 #include "experiments/registry/plan.h"
 #include "experiments/registry/runner.h"
@@ -87,7 +88,7 @@ double RunOnce(const Base& base, const std::vector<std::string>& sets, const std
 
 // ---- The tune's records ----
 
-nlohmann::json Identity(const Base& base, const TuneOptions& o) {
+nlohmann::json Identity(const Base& base, const registry::Experiment& e, const TuneOptions& o) {
   nlohmann::json params = nlohmann::json::array();
   for (const Param& p : o.params)
     params.push_back({{"key", p.key},
@@ -96,7 +97,6 @@ nlohmann::json Identity(const Base& base, const TuneOptions& o) {
                                                                     : "lin"},
                       {"lo", p.lo},
                       {"hi", p.hi}});
-  const registry::Experiment e = registry::LoadExperiment(base.file, base.overlays, base.sets);
   return {{"experiment", fs::absolute(base.file).string()},
           {"experiment_config_hash", HashHex(e.resolved_ini)},
           {"overlays", base.overlays},
@@ -115,36 +115,48 @@ std::string CacheKey(const std::vector<std::string>& values) {
   return k;
 }
 
-// The evaluations recorded so far, by point. A last line cut by a kill is dropped from the file
-// (that evaluation runs again); any other malformed line is an error naming it.
-std::map<std::string, Evaluation> LoadEvaluations(const fs::path& file, size_t params) {
-  std::map<std::string, Evaluation> cache;
-  std::string text;
-  {
-    std::ifstream in(file, std::ios::binary);
-    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
-  if (!text.empty() && text.back() != '\n') {
-    text.resize(text.find_last_of('\n') == std::string::npos ? 0 : text.find_last_of('\n') + 1);
-    WriteTextAtomically(file.string(), text);
-  }
-  std::istringstream in(text);
-  int line = 0;
-  for (std::string l; std::getline(in, l);) {
-    ++line;
-    const auto j = nlohmann::json::parse(l, nullptr, false);
+std::string FileText(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A tune's evaluations (the text of its evaluations.jsonl) in the order they were made; a
+// malformed line is an error naming it, but a last line without its newline (cut by a kill) is
+// left out.
+std::vector<Evaluation> ParseEvaluations(const std::string& text, const fs::path& file, size_t params) {
+  std::vector<std::string> lines = Split(text, '\n');
+  if (!text.empty() && text.back() != '\n') lines.pop_back();
+  std::vector<Evaluation> out;
+  for (size_t n = 0; n < lines.size(); ++n) {
+    const auto j = nlohmann::json::parse(lines[n], nullptr, false);
     if (!j.is_object() || !j.contains("values") || !j["values"].is_array() || j["values"].size() != params ||
         !j.contains("per_seed") || !j["per_seed"].is_array() || !j.contains("objective") || !j["objective"].is_number())
-      G2P_FAIL(file.string(), ":", line, ": not an evaluation (expected {\"values\": [", params,
+      G2P_FAIL(file.string(), ":", n + 1, ": not an evaluation (expected {\"values\": [", params,
                " strings], \"per_seed\": [...], \"objective\": number})");
     Evaluation e;
     for (const auto& v : j["values"]) e.values.push_back(v.get<std::string>());
     for (const auto& v : j["per_seed"]) e.per_seed.push_back(v.get<double>());
     e.objective = j["objective"].get<double>();
     e.cached = true;
-    cache[CacheKey(e.values)] = e;
+    out.push_back(e);
   }
+  return out;
+}
+
+// The recorded evaluations by point, for the replay. A cut last line is dropped from the file
+// first, so the next append starts a line of its own (that evaluation runs again).
+std::map<std::string, Evaluation> LoadEvaluations(const fs::path& file, size_t params) {
+  const std::string text = FileText(file);
+  std::map<std::string, Evaluation> cache;
+  for (const Evaluation& e : ParseEvaluations(text, file, params)) cache[CacheKey(e.values)] = e;
+  if (!text.empty() && text.back() != '\n')
+    WriteTextAtomically(file.string(), text.substr(0, text.find_last_of('\n') + 1));  // npos + 1 = 0
   return cache;
+}
+
+// Whether `a` beats `b` in the tune's direction.
+bool Better(double a, double b, bool maximize) {
+  return maximize ? a > b : a < b;
 }
 
 nlohmann::ordered_json EvaluationJson(const Evaluation& e) {
@@ -260,7 +272,7 @@ TuneResult Tune(const Base& base, const std::string& store, const TuneOptions& o
   result.dir = dir.string();
   fs::create_directories(dir);
   const OutputLock lock = OutputLock::Folder(dir.string());
-  const nlohmann::json identity = Identity(base, o);
+  const nlohmann::json identity = Identity(base, e0, o);
   const fs::path id_file = dir / "tune.json";
   const bool evaluated = fs::exists(dir / "evaluations.jsonl") && fs::file_size(dir / "evaluations.jsonl") > 0;
   if (fs::exists(id_file) && evaluated) {  // one that evaluated nothing (a typo'd objective) is replaced
@@ -293,14 +305,12 @@ TuneResult Tune(const Base& base, const std::string& store, const TuneOptions& o
       }
       ev.objective = SpreadOf(ev.per_seed).mean;
       journal << EvaluationJson(ev).dump() << "\n" << std::flush;
-      cache[CacheKey(ev.values)] = ev;
-      cache[CacheKey(ev.values)].cached = true;  // a repeat within this tune
+      Evaluation& again = cache[CacheKey(ev.values)] = ev;
+      again.cached = true;  // what a repeat within this tune finds
     }
     result.evaluations.push_back(ev);
     const int i = static_cast<int>(result.evaluations.size()) - 1;
-    if (result.best < 0 || (o.maximize ? ev.objective > result.evaluations[result.best].objective
-                                       : ev.objective < result.evaluations[result.best].objective))
-      result.best = i;
+    if (result.best < 0 || Better(ev.objective, result.evaluations[result.best].objective, o.maximize)) result.best = i;
     std::string point;
     for (size_t k = 0; k < o.params.size(); ++k) point += " " + o.params[k].key + "=" + ev.values[k];
     progress << "tune: " << i + 1 << "/" << o.budget << point << "  " << o.objective << " " << Number(ev.objective)
@@ -365,19 +375,8 @@ std::string WriteTuneReport(const std::string& dir_text) {
   if (!id.is_object() || !id.contains("params") || !id["params"].is_array())
     G2P_FAIL((dir / "tune.json").string(), ": not a tune record (expected {params: [...], objective, ...})");
   const size_t d = id["params"].size();
-  std::vector<Evaluation> evs;
-  {
-    std::ifstream in(dir / "evaluations.jsonl");
-    for (std::string l; std::getline(in, l);) {
-      const auto j = nlohmann::json::parse(l, nullptr, false);
-      if (!j.is_object() || !j.contains("values") || j["values"].size() != d) continue;
-      Evaluation e;
-      for (const auto& v : j["values"]) e.values.push_back(v.get<std::string>());
-      for (const auto& v : j["per_seed"]) e.per_seed.push_back(v.get<double>());
-      e.objective = j["objective"].get<double>();
-      evs.push_back(e);
-    }
-  }
+  const std::vector<Evaluation> evs =
+      ParseEvaluations(FileText(dir / "evaluations.jsonl"), dir / "evaluations.jsonl", d);
   const bool maximize = id.value("maximize", false);
   const std::string objective = id.value("objective", "objective");
   std::ostringstream md;
@@ -392,8 +391,7 @@ std::string WriteTuneReport(const std::string& dir_text) {
   int best = -1;
   report::Curve each{"each evaluation", {}}, so_far{"best so far", {}};
   for (size_t i = 0; i < evs.size(); ++i) {
-    if (best < 0 || (maximize ? evs[i].objective > evs[best].objective : evs[i].objective < evs[best].objective))
-      best = static_cast<int>(i);
+    if (best < 0 || Better(evs[i].objective, evs[best].objective, maximize)) best = static_cast<int>(i);
     const Spread s = SpreadOf(evs[i].per_seed);
     md << "| " << i + 1 << " |";
     for (const std::string& v : evs[i].values) md << " " << v << " |";

@@ -7,38 +7,8 @@ g2p="$1"
 source "$(dirname "$0")/lib.sh"
 mkdir -p "$tmp/ablations"
 printf '[learner]\nchunk = 0\n' >"$tmp/ablations/broken.ini"
-cat >"$tmp/small.ini" <<'INI'
-[experiment]
-tasks = bowl_on_plate
-learners = act
-methods = target_only, ours
-demos = 2
-seeds = 0
-rollouts = 3
-table = 3
-[pretrain]
-players = 2
-minutes = 0.5
-stride = 4
-dr = 0
-steps = 20
-batch = 8
-[demos]
-num = 3
-[act]
-steps = 30
-batch = 8
-save_every = 5
-INI
-# The metrics of every cell (not the timings, which differ run to run), one line per cell.
-metrics() {
-  /usr/bin/python3 - "$1" <<'PY'
-import json, sys, pathlib
-for p in sorted(pathlib.Path(sys.argv[1]).glob("small/cells/**/result.json")):
-    r = json.load(open(p))
-    print(r["path"], r["status"], json.dumps(r.get("metrics"), sort_keys=True), r["config_hash"])
-PY
-}
+source "$(dirname "$0")/small_experiment.sh"
+small_experiment "$tmp/small.ini" 30
 
 "$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" >"$tmp/a.txt" 2>&1 \
   && grep -q "| Target-Only |" "$tmp/a.txt" && [ -f "$tmp/a/small/report/report.html" ] \

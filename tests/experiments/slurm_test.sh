@@ -7,38 +7,8 @@
 set -u
 g2p="$1"
 source "$(dirname "$0")/lib.sh"
-cat >"$tmp/small.ini" <<'INI'
-[experiment]
-tasks = bowl_on_plate
-learners = act
-methods = target_only, ours
-demos = 2
-seeds = 0
-rollouts = 3
-table = 3
-[pretrain]
-players = 2
-minutes = 0.5
-stride = 4
-dr = 0
-steps = 20
-batch = 8
-[demos]
-num = 3
-[act]
-steps = 60
-batch = 8
-save_every = 5
-INI
-# The metrics of every cell (not the timings, which differ run to run), one line per cell.
-metrics() {
-  /usr/bin/python3 - "$1" <<'PY'
-import json, sys, pathlib
-for p in sorted(pathlib.Path(sys.argv[1]).glob("small/cells/**/result.json")):
-    r = json.load(open(p))
-    print(r["path"], r["status"], json.dumps(r.get("metrics"), sort_keys=True), r["config_hash"])
-PY
-}
+source "$(dirname "$0")/small_experiment.sh"
+small_experiment "$tmp/small.ini" 60
 # Every stage's result.json values but its timings and the training config's hash, which holds
 # the pre-training checkpoint's path (so the store's).
 stage_results() {
@@ -259,7 +229,8 @@ for _ in $(seq 100); do
 done
 drain
 restarts=$(scontrol -o show job "$victim" 2>/dev/null | grep -o 'Restarts=[0-9]*' | head -1)
-[ -n "$victim" ] && [ "$restarts" = "Restarts=1" ] && [ "$(metrics "$tmp/rq")" = "$(metrics "$tmp/local150")" ] \
+[ -n "$victim" ] && [ "$restarts" = "Restarts=1" ] && [ "$(metrics "$tmp/local150" | grep -c ' done ')" = 2 ] \
+  && [ "$(metrics "$tmp/rq")" = "$(metrics "$tmp/local150")" ] \
   && ok "warned of its time limit, a training task requeues itself and resumes to the uninterrupted result" \
   || { bad "requeue of '$victim' ($restarts)"; diff <(metrics "$tmp/rq") <(metrics "$tmp/local150"); }
 finish
