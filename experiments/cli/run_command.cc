@@ -1,6 +1,6 @@
 // `g2p run EXPERIMENT.ini`: an experiment's stage graph, run in parallel and resumably into the
-// results store (on this machine, or as Slurm job arrays with --backend slurm), then its report. `g2p runs ls|show|rm`
-// inspects the store.
+// results store (on this machine, or as Slurm job arrays with --backend slurm), then its report.
+// `g2p runs ls|show|rm` inspects the store.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -62,13 +62,14 @@ int Collect(const registry::Experiment& e, const registry::Plan& plan, const std
   return r.already_done == static_cast<int>(plan.stages.size()) ? 0 : 1;
 }
 
-// --backend slurm: submit what is missing, or report when nothing is.
+// --backend slurm: submit what is missing; report when nothing is missing or queued (otherwise the
+// submission's report job does).
 int RunOnSlurm(const po::variables_map& vm, const registry::Experiment& e, const registry::Plan& plan,
                const std::string& file, const std::string& store) {
   const bool dry = vm.count("dry-run") > 0;
-  const int submitted =
+  const int outstanding =
       registry::SubmitToSlurm(e, plan, store, SameInvocation(vm, file, store), SlurmOptionsOf(vm), dry, std::cout);
-  if (submitted > 0 || dry) return 0;
+  if (outstanding > 0 || dry) return 0;
   return Collect(e, plan, store);
 }
 

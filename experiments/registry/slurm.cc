@@ -310,7 +310,7 @@ int SubmitToSlurm(const Experiment& e, const Plan& plan, const std::string& stor
   const int count = static_cast<int>(std::count(todo.begin(), todo.end(), true));
   out << e.name << ": " << plan.stages.size() << " stages: " << done << " done, " << inflight.size()
       << " queued or running in Slurm, " << count << " to submit as " << arrays.size() << " job arrays\n";
-  if (count == 0) return 0;
+  if (count == 0) return static_cast<int>(inflight.size());
   const fs::path sub = NewSubmissionDir(dir);
   std::map<std::string, std::string> ids;  // "@NAME" → job id (or, in a dry run, a placeholder)
   std::set<std::string> all;
@@ -348,7 +348,7 @@ int SubmitToSlurm(const Experiment& e, const Plan& plan, const std::string& stor
     out << "  report: job " << Submit(sub / "report.sbatch") << " (after all of them)\n"
         << "follow it with: g2p run " << e.file << " --status; logs in " << (dir / "logs").string() << "\n";
   }
-  return count;
+  return count + static_cast<int>(inflight.size());
 }
 
 int PrintSlurmStatus(const Experiment& e, const Plan& plan, const std::string& store, std::ostream& out) {

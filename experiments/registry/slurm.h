@@ -36,7 +36,8 @@ struct Invocation {
 };
 
 // Submits the stages neither done in the store nor queued or running in Slurm (dry_run: prints the
-// scripts instead). Returns the number of stages submitted (or that would be).
+// scripts instead). Returns the number of stages submitted (or that would be) plus those still
+// queued or running: 0 means the store holds all the experiment can get.
 int SubmitToSlurm(const Experiment& e, const Plan& plan, const std::string& store, const Invocation& how,
                   const SlurmOptions& o, bool dry_run, std::ostream& out);
 

@@ -160,6 +160,11 @@ split=$(ls -d "$tmp"/slurm/small/slurm/submit-* | tail -1)
 grep -q "8 to submit as 4 job arrays" "$tmp/split.txt" && [ "$(grep -l -- "--array=0-1$" "$split"/*.sbatch | wc -l)" = 4 ] \
   && ok "an array beyond MaxArraySize is split into parts the dependencies follow" \
   || { bad "array split"; cat "$tmp/split.txt"; }
+"$g2p" run "$tmp/small.ini" --set seeds=0,1,2 --backend slurm --store "$tmp/slurm" --cpus-per-task 1 >"$tmp/again.txt" 2>&1
+status=$?
+[ "$status" = 0 ] && grep -q "queued or running in Slurm, 0 to submit" "$tmp/again.txt" && ! grep -q "^report:" "$tmp/again.txt" \
+  && ok "submitting again while everything is queued submits nothing and leaves the report to the report job" \
+  || { bad "resubmission of a queued sweep (exit $status)"; cat "$tmp/again.txt"; }
 drain
 "$g2p" run "$tmp/small.ini" --set seeds=0,1,2 --store "$tmp/slurm" --status >"$tmp/status3.txt"
 grep -Eq "^  eval +6 +0 +0 +0 +0$" "$tmp/status3.txt" && ok "and all of them ran" || { bad "split status"; cat "$tmp/status3.txt"; }
