@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <sys/resource.h>
 
 #include "core/backbone/backbone.h"
 #include "core/random/rng.h"
@@ -53,13 +54,47 @@ Profile FindProfile(const std::string& name) {
                    "play; hours), smoke (seconds)");
 }
 
+// Wall time, CPU time and the process's peak RSS so far at the end of each stage, for the results
+// (the 10-hour profile is judged by where its time goes; RSS is a running maximum, not per stage).
 class Clock {
  public:
-  void Stage(const std::string& what) { std::cerr << "[" << static_cast<int>(Seconds()) << " s] " << what << "\n"; }
+  void Stage(const std::string& key, const std::string& what) {
+    Close();
+    std::cerr << "[" << static_cast<int>(Seconds()) << " s] " << what << "\n";
+    open_ = {key, Seconds(), CpuSeconds()};
+  }
   double Seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  // Closes the running stage and returns every stage's figures, in order.
+  nlohmann::json Stages() {
+    Close();
+    return stages_;
+  }
 
  private:
+  struct Open {
+    std::string key;
+    double wall = 0, cpu = 0;
+  };
+  static rusage Usage() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return u;
+  }
+  static double CpuSeconds() {
+    const rusage u = Usage();
+    return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  }
+  void Close() {
+    if (open_.key.empty()) return;
+    stages_.push_back({{"stage", open_.key},
+                       {"wall_s", Seconds() - open_.wall},
+                       {"cpu_s", CpuSeconds() - open_.cpu},
+                       {"peak_rss_mb_so_far", Usage().ru_maxrss / 1024.0}});  // kilobytes on Linux
+    open_ = {};
+  }
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  Open open_;
+  nlohmann::json stages_ = nlohmann::json::array();
 };
 
 std::vector<std::string> Recordings(const std::string& dir) {
@@ -83,17 +118,17 @@ int RunReproduce(const po::variables_map& vm) {
   // 1. Play.
   const std::string rec_dir = dir + "/recordings";
   if (!fs::exists(rec_dir) || Recordings(rec_dir).size() != static_cast<size_t>(p.players)) {
-    clock.Stage("play: " + std::to_string(p.players) + " players × " + std::to_string(p.minutes).substr(0, 4) + " min");
+    clock.Stage("play", "play: " + std::to_string(p.players) + " players × " + std::to_string(p.minutes).substr(0, 4) + " min");
     pipeline::Play({p.players, p.minutes, p.seed, rec_dir, "", ""});
   }
   // 2. Extract.
-  clock.Stage("extract: grasp intervals, Eq. 1 contacts, Eq. 2 sub-goals");
+  clock.Stage("extract", "extract: grasp intervals, Eq. 1 contacts, Eq. 2 sub-goals");
   const std::string labels_path = rec_dir + "/labels.h5";
   // The palms refined as `g2p extract` and the registry do by default (the profile's hash says so).
   const pipeline::ExtractResult x = pipeline::Extract(Recordings(rec_dir), GraspConfig{}, true);
   WriteLabels(labels_path, x.labels);
   // 3. Features: plain and domain-randomised.
-  clock.Stage("features: embedded backbone on re-rendered labelled frames");
+  clock.Stage("features", "features: embedded backbone on re-rendered labelled frames");
   affordance::GameFeatureOptions plain;
   plain.labels = labels_path;
   plain.out = dir + "/features_plain";
@@ -121,16 +156,16 @@ int RunReproduce(const po::variables_map& vm) {
       ShowProgress(line);
     }
   };
-  clock.Stage("pretrain: with domain randomisation");
+  clock.Stage("pretrain_dr", "pretrain: with domain randomisation");
   po_.out = dir + "/heads_dr.safetensors";
   const affordance::PretrainResult with_dr = affordance::Pretrain(dr_set, po_, progress);
   EndProgress();
-  clock.Stage("pretrain: without domain randomisation (same steps and batch)");
+  clock.Stage("pretrain_plain", "pretrain: without domain randomisation (same steps and batch)");
   po_.out = dir + "/heads_plain.safetensors";
   const affordance::PretrainResult without_dr = affordance::Pretrain(plain_set, po_, progress);
   EndProgress();
   // 5. Task-replica demos and their features.
-  clock.Stage("demos: " + std::to_string(p.demos_per_task) + " scripted per task replica");
+  clock.Stage("demos", "demos: " + std::to_string(p.demos_per_task) + " scripted per task replica");
   std::vector<std::string> demo_files;
   for (const auto& t : tasks::Tasks()) {
     const std::string f = dir + "/demos/" + t->name() + ".h5";
@@ -144,7 +179,7 @@ int RunReproduce(const po::variables_map& vm) {
   affordance::BuildDemoFeatures(*backbone, target_o);
   const affordance::CachedSet target = affordance::LoadCache(target_o.out);
   // 6. Evaluate.
-  clock.Stage("evaluate");
+  clock.Stage("evaluate", "evaluate");
   std::vector<int64_t> train, val, all_target;
   affordance::SplitByEpisode(plain_set, po_.val_fraction, &train, &val);
   for (int64_t i = 0; i < target.targets.size(0); ++i) all_target.push_back(i);
@@ -190,6 +225,7 @@ int RunReproduce(const po::variables_map& vm) {
   }
   results["pretrain_samples_per_s"] = {{"dr", with_dr.samples_per_s}, {"plain", without_dr.samples_per_s}};
   results["overlays"] = {{"game", game_pics}, {"tasks", task_pics}};
+  results["stages"] = clock.Stages();
   std::ofstream(dir + "/results.json") << results.dump(2) << "\n";
 
   std::printf("\ng2p reproduce --profile %s (config %s), %.1f min\n", p.name.c_str(), hash.c_str(),

@@ -122,6 +122,15 @@ mkdir -p "$tmp/pd" && /usr/bin/python3 -c 'import numpy as np, sys; np.save(sys.
 "$g2p" reproduce --profile smoke --out "$tmp/runs" >"$tmp/rep.txt" 2>/dev/null && grep -q "image centre" "$tmp/rep.txt" \
   && [[ -s "$tmp/runs/smoke/results.json" ]] && ls "$tmp/runs/smoke/overlays"/tasks_*.png >/dev/null 2>&1 \
   && ok "reproduce runs the chain end to end (smoke profile)" || bad "reproduce smoke"
+/usr/bin/python3 -c '
+import json, sys
+s = json.load(open(sys.argv[1]))["stages"]
+assert [x["stage"] for x in s] == ["play", "extract", "features", "pretrain_dr", "pretrain_plain", "demos", "evaluate"], s
+assert all(x["wall_s"] > 0 and x["cpu_s"] >= 0 and x["peak_rss_mb_so_far"] > 1 for x in s), s
+rss = [x["peak_rss_mb_so_far"] for x in s]
+assert rss == sorted(rss), s
+' "$tmp/runs/smoke/results.json" && ok "reproduce records each stage's wall time, CPU time and peak RSS" \
+  || bad "reproduce stage figures"
 "$g2p" reproduce --profile smoke --out "$tmp/runs" >"$tmp/rep2.txt" 2>/dev/null && grep -q "resumed from finished checkpoints" "$tmp/rep2.txt" \
   && ok "reproduce again resumes instead of redoing" || bad "reproduce resume"
 # The data pipeline's cost at two amounts of play, each stage a child process with its own figures.
