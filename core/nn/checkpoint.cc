@@ -38,6 +38,10 @@ CheckpointInfo InfoFrom(const std::map<std::string, std::string>& metadata, cons
 
 }  // namespace
 
+std::string IdentityHash(const CheckpointInfo& info) {
+  return info.config_hash.empty() ? HashHex(info.config) : info.config_hash;
+}
+
 void SaveCheckpoint(const std::string& path, const Module& module, const Optimizer* optimizer,
                     const CheckpointInfo& info) {
   std::map<std::string, Tensor> tensors = module.State();
@@ -49,7 +53,7 @@ void SaveCheckpoint(const std::string& path, const Module& module, const Optimiz
   std::map<std::string, std::string> metadata = info.extra;
   metadata[kLearner] = info.learner;
   metadata[kConfig] = info.config;
-  metadata[kHash] = info.config_hash.empty() ? HashHex(info.config) : info.config_hash;
+  metadata[kHash] = IdentityHash(info);
   metadata[kStep] = std::to_string(info.step);
   SaveSafetensors(path, tensors, StorageType::kF32, metadata);
 }
@@ -70,13 +74,13 @@ CheckpointInfo LoadCheckpoint(const std::string& path, Module& module, Optimizer
   return info;
 }
 
-void CheckSameRun(const std::string& path, const CheckpointInfo& stored, const std::string& learner,
-                  const std::string& config, const std::string& what_differs) {
-  if (stored.learner != learner)
-    G2P_FAIL(path, ": holds a checkpoint of '", stored.learner, "', not of '", learner,
+void CheckSameRun(const std::string& path, const CheckpointInfo& stored, const CheckpointInfo& run,
+                  const std::string& what_differs) {
+  if (stored.learner != run.learner)
+    G2P_FAIL(path, ": holds a checkpoint of '", stored.learner, "', not of '", run.learner,
              "'; use another output or remove it");
-  if (stored.config_hash == HashHex(config)) return;
-  G2P_FAIL(path, ": holds another run (config ", stored.config_hash, ", this run's is ", HashHex(config),
+  if (stored.config_hash == IdentityHash(run)) return;
+  G2P_FAIL(path, ": holds another run (config ", stored.config_hash, ", this run's is ", IdentityHash(run),
            "); it differs in: ", what_differs, ". Use another output, or remove it to start over");
 }
 
@@ -84,7 +88,7 @@ std::optional<CheckpointInfo> ResumeSameRun(const std::string& path, Module& mod
                                             const CheckpointInfo& run) {
   if (!std::filesystem::exists(path)) return std::nullopt;
   const CheckpointInfo stored = ReadCheckpointInfo(path);
-  CheckSameRun(path, stored, run.learner, run.config, JoinNames(CanonicalDifferences(run.config, stored.config), "; "));
+  CheckSameRun(path, stored, run, JoinNames(CanonicalDifferences(run.config, stored.config), "; "));
   return LoadCheckpoint(path, module, optimizer, run.learner);
 }
 

@@ -92,12 +92,23 @@ TEST(Checkpoint, RefusesAnotherLearnerShapeOrTruncatedFile) {
 
 TEST(Checkpoint, SameRunCheckNamesWhatDiffers) {
   const CheckpointInfo stored{"affordance", "lr=0.001\nsteps=20\n", HashHex("lr=0.001\nsteps=20\n"), 20, {}};
-  EXPECT_EQ(ErrorOf([&] { CheckSameRun("x.last", stored, "affordance", "lr=0.001\nsteps=20\n", ""); }), "");
-  const std::string e = ErrorOf([&] { CheckSameRun("x.last", stored, "affordance", "lr=0.5\nsteps=30\n", "lr; steps"); });
+  const auto run = [](const std::string& learner, const std::string& config, const std::string& hash = "") {
+    return CheckpointInfo{learner, config, hash, 0, {}};
+  };
+  EXPECT_EQ(ErrorOf([&] { CheckSameRun("x.last", stored, run("affordance", "lr=0.001\nsteps=20\n"), ""); }), "");
+  const std::string e =
+      ErrorOf([&] { CheckSameRun("x.last", stored, run("affordance", "lr=0.5\nsteps=30\n"), "lr; steps"); });
   EXPECT_NE(e.find("x.last: holds another run"), std::string::npos) << e;
   EXPECT_NE(e.find("it differs in: lr; steps"), std::string::npos) << e;
-  EXPECT_NE(ErrorOf([&] { CheckSameRun("x.last", stored, "act", stored.config, ""); }).find("not of 'act'"),
+  EXPECT_NE(ErrorOf([&] { CheckSameRun("x.last", stored, run("act", stored.config), ""); }).find("not of 'act'"),
             std::string::npos);
+  // A run that sets its identity hash is judged by it, not by its text (a path that moved).
+  EXPECT_EQ(ErrorOf([&] { CheckSameRun("x.last", stored, run("affordance", "moved\n", stored.config_hash), ""); }),
+            "");
+  EXPECT_NE(ErrorOf([&] { CheckSameRun("x.last", stored, run("affordance", stored.config, "0123"), ""); }),
+            "");
+  EXPECT_EQ(IdentityHash(run("a", "lr=1\n")), HashHex("lr=1\n"));
+  EXPECT_EQ(IdentityHash(run("a", "lr=1\n", "0123")), "0123");
 }
 
 }  // namespace

@@ -248,6 +248,34 @@ TEST_P(Conformance, OursFineTunesThePretrainedHeadsUnlessFrozen) {
             std::string::npos);
 }
 
+// Ours names its pre-trained heads by content: a training resumes from a copy of the heads at
+// another path (a results store moved), and refuses other heads at the same path; the stored
+// config still records the path it trained from.
+TEST_P(Conformance, OursIsIdentifiedByTheHeadsContentNotTheirPath) {
+  if (!MakeLearner(GetParam())->config().Has("method")) GTEST_SKIP() << GetParam() << " has no methods";
+  Rng rng(42), other_rng(43);
+  affordance::AffordanceHeads heads(g2p::kEmbeddedChannels, rng), other(g2p::kEmbeddedChannels, other_rng);
+  const std::string first = Temp("heads_first.safetensors"), moved = Temp("heads_moved.safetensors");
+  SaveModule(heads, first);
+  fs::copy_file(first, moved, fs::copy_options::overwrite_existing);
+  const std::string dir = Temp(GetParam() + "_by_content");
+  fs::remove_all(dir);
+  const auto train = [&](const std::string& ckpt) {
+    auto l = Small(GetParam(), 3);
+    l->config().Set("method", "ours");
+    l->config().Set("affordance.checkpoint", ckpt);
+    l->Train(TinySet(), {dir, 0, {}});
+  };
+  train(first);
+  const CheckpointInfo stored = ReadCheckpointInfo(dir + "/last.safetensors");
+  EXPECT_NE(stored.config.find("affordance.checkpoint=" + first), std::string::npos) << stored.config;
+  EXPECT_EQ(ErrorOf([&] { train(moved); }), "") << "the same heads at another path were refused";
+  SaveModule(other, moved);
+  const std::string e = ErrorOf([&] { train(moved); });
+  EXPECT_NE(e.find("holds another run"), std::string::npos) << e;
+  EXPECT_NE(e.find("affordance_heads_content_hash"), std::string::npos) << e;
+}
+
 std::vector<std::string> RegisteredLearners() {
   return Learners().Names();
 }
