@@ -162,7 +162,8 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
   AdamW opt(config_.method.Groups(*model_, model_->injection(), config_.lr, config_.weight_decay));
   const learners::TrainingRun run{name(), config_.steps, config_.batch, config_.save_every, config_.grad_clip,
                                   {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
-  const CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
+  CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
+  config_.method.NameHeadsByContent(&info);
   model_->Train(true);
   learners::RunTraining(run, o, *state_, opt, model_->Parameters(), info, [&](int64_t step) {
     Rng draw(o.seed, 1000 + static_cast<uint64_t>(step)), dropout(o.seed, 2000 + static_cast<uint64_t>(step));

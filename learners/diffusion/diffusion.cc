@@ -185,7 +185,8 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
   resumable.Adopt("trained", &trained);
   const learners::TrainingRun run{name(), config_.steps, config_.batch, config_.save_every, config_.grad_clip,
                                   {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
-  const CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
+  CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
+  config_.method.NameHeadsByContent(&info);
   trained.Train(true);
   const int64_t h = config_.horizon, n_obs = config_.n_obs_steps;
   learners::RunTraining(

@@ -2,15 +2,22 @@
 
 #include <algorithm>
 
+#include "core/io/file_hash.h"
 #include "core/util/check.h"
+#include "core/util/hash.h"
+#include "core/util/text.h"
 #include "core/util/registry.h"
 #include "learners/affordance/pretrain.h"
 
 namespace g2p::learners {
 
+namespace {
+constexpr const char* kCheckpointKey = "affordance.checkpoint";
+}  // namespace
+
 void AffordanceMethod::Register(ConfigSchema& s) {
   s.Add("method", &name, "target_only, scratch or ours");
-  s.Add("affordance.checkpoint", &checkpoint, "pre-trained heads (g2p pretrain) for method ours");
+  s.Add(kCheckpointKey, &checkpoint, "pre-trained heads (g2p pretrain) for method ours");
   s.Add("affordance.lr_scale", &lr_scale, "the heads' learning rate as a fraction of the policy's");
   s.Add("affordance.freeze", &freeze, "keep the heads fixed instead of fine-tuning them");
   injection.Register(s, "affordance.");
@@ -27,6 +34,16 @@ void AffordanceMethod::Validate(const std::string& learner) const {
 
 void AffordanceMethod::LoadPretrained(affordance::AffordanceInjection* injection) const {
   if (name == "ours") affordance::LoadHeads(injection->heads(), checkpoint);
+}
+
+void AffordanceMethod::NameHeadsByContent(CheckpointInfo* run) const {
+  if (name != "ours" || checkpoint.empty()) return;
+  run->config += "affordance_heads_content_hash=" + FileContentHash(checkpoint) + "\n";
+  const std::string path_line = std::string(kCheckpointKey) + "=";
+  std::string identity;
+  for (const std::string& line : Split(run->config, '\n'))
+    if (!line.empty() && line.rfind(path_line, 0) != 0) identity += line + "\n";
+  run->config_hash = HashHex(identity);
 }
 
 std::vector<ParamGroup> AffordanceMethod::Groups(const Module& model, const affordance::AffordanceInjection* injection,

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/nn/checkpoint.h"
 #include "core/optim/optimizer.h"
 #include "core/util/config.h"
 #include "learners/affordance/injection.h"
@@ -27,6 +28,11 @@ struct AffordanceMethod {
   bool has_branch() const { return name != "target_only"; }
   // For ours, the pre-trained heads into the injection's (a no-op otherwise).
   void LoadPretrained(affordance::AffordanceInjection* injection) const;
+  // For ours, names the heads in a training's identity by their content, not their path (a
+  // results store moved elsewhere still resumes its trainings): appends
+  // affordance_heads_content_hash= to run->config, which keeps the path for the record, and sets
+  // run->config_hash over the config without the path line. A no-op for the other methods.
+  void NameHeadsByContent(CheckpointInfo* run) const;
   // The AdamW groups of joint fine-tuning: the model's parameters at lr, the heads' (when the
   // model has them) at lr · lr_scale, none when frozen.
   std::vector<ParamGroup> Groups(const Module& model, const affordance::AffordanceInjection* injection, double lr,

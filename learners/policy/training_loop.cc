@@ -9,12 +9,9 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
-#include "core/io/file_hash.h"
 #include "core/io/step_log.h"
 #include "core/nn/module.h"
 #include "core/util/check.h"
-#include "core/util/hash.h"
-#include "core/util/text.h"
 
 namespace g2p::learners {
 
@@ -65,20 +62,10 @@ void RunTraining(const TrainingRun& run, const TrainOptions& o, Module& state, O
 }
 
 CheckpointInfo RunIdentity(const std::string& learner, const ConfigSchema& schema, uint64_t seed, const TrainSet& data) {
-  const std::string data_lines = "seed=" + std::to_string(seed) + "\ndemos_content_hash=" + DemosContentHash(data) + "\n";
-  CheckpointInfo info{learner, schema.Canonical(ConfigSchema::Part::kTraining) + data_lines, "", 0, {}};
-  // Pre-trained heads are part of what a run learns from by their content; their path only says
-  // where they lay (a results store moved elsewhere still resumes its trainings). The config keeps
-  // the path for the record; the identity hash replaces it with the content hash.
-  const std::string heads_key = "affordance.checkpoint";
-  if (!schema.Has("method") || schema.Get("method") != "ours" || schema.Get(heads_key).empty()) return info;
-  const std::string heads_content = "affordance_heads_content_hash=" + FileContentHash(schema.Get(heads_key)) + "\n";
-  info.config += heads_content;
-  std::string identity;
-  for (const std::string& line : Split(info.config, '\n'))
-    if (!line.empty() && line.rfind(heads_key + "=", 0) != 0) identity += line + "\n";
-  info.config_hash = HashHex(identity);
-  return info;
+  return {learner,
+          schema.Canonical(ConfigSchema::Part::kTraining) + "seed=" + std::to_string(seed) +
+              "\ndemos_content_hash=" + DemosContentHash(data) + "\n",
+          "", 0, {}};
 }
 
 }  // namespace g2p::learners

@@ -31,8 +31,8 @@ struct TrainingRun {
 };
 
 // A training run's identity for the resume check: the learner, its training keys (not the
-// inference-time ones), the seed, the demos' content hash and, for method ours, the pre-trained
-// heads' content hash in place of their path.
+// inference-time ones), the seed and the demos' content hash (a learner with methods then names
+// its pre-trained heads: AffordanceMethod::NameHeadsByContent).
 CheckpointInfo RunIdentity(const std::string& learner, const ConfigSchema& schema, uint64_t seed, const TrainSet& data);
 
 // `state` is what last.safetensors in options.out_dir holds besides the optimiser; `run_info`

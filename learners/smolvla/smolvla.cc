@@ -175,7 +175,8 @@ void SmolVlaLearner::Train(const learners::TrainSet& data, const learners::Train
             {.beta1 = config_.beta1, .beta2 = config_.beta2});
   const learners::TrainingRun run{name(), config_.steps, config_.batch, config_.save_every, config_.grad_clip,
                                   {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
-  const CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
+  CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
+  config_.method.NameHeadsByContent(&info);
   model_->Train(true);
   learners::RunTraining(run, o, *state_, opt, model_->Parameters(), info, [&](int64_t step) {
     Rng draw(o.seed, 1000 + static_cast<uint64_t>(step));

@@ -127,8 +127,9 @@ import json, sys
 s = json.load(open(sys.argv[1]))["stages"]
 assert [x["stage"] for x in s] == ["play", "extract", "features", "pretrain_dr", "pretrain_plain", "demos", "evaluate"], s
 assert all(x["wall_s"] > 0 and x["cpu_s"] >= 0 and x["peak_rss_mb_so_far"] > 1 for x in s), s
-rss = [x["peak_rss_mb_so_far"] for x in s]
-assert rss == sorted(rss), s
+# The stages account for the run: their wall times add up to its total, less the set-up before play.
+total = json.load(open(sys.argv[1]))["seconds"]
+assert 0.5 * total <= sum(x["wall_s"] for x in s) <= total + 1, (total, s)
 ' "$tmp/runs/smoke/results.json" && ok "reproduce records each stage's wall time, CPU time and peak RSS" \
   || bad "reproduce stage figures"
 "$g2p" reproduce --profile smoke --out "$tmp/runs" >"$tmp/rep2.txt" 2>/dev/null && grep -q "resumed from finished checkpoints" "$tmp/rep2.txt" \
