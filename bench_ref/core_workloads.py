@@ -14,11 +14,30 @@ import torch.nn as nn
 import torch.nn.functional as F
 
 
-class AffordanceHeads(nn.Module):
-    """The heads of docs/design.md, with the checkpoint names of learners/affordance/heads.h."""
+def up(x):
+    return F.interpolate(x, scale_factor=2, mode="bilinear", align_corners=False)
 
-    def __init__(self, c):
+
+def upsampled_conv3x3(a, conv):
+    """conv(up(a)) as learners/affordance/heads.cc computes it: each tap's channel mixing on the
+    small grid (a 1x1 conv to 9·O channels), those maps upsampled, then summed shifted."""
+    o, c = conv.weight.shape[:2]
+    taps = conv.weight.reshape(o, c, 9).permute(2, 0, 1).reshape(9 * o, c, 1, 1)
+    z = F.pad(up(F.conv2d(a, taps)), (1, 1, 1, 1))
+    n, h, w = z.shape[0], z.shape[2] - 2, z.shape[3] - 2
+    z = z.view(n, 9, o, h + 2, w + 2)
+    y = sum(z[:, t, :, t // 3:t // 3 + h, t % 3:t % 3 + w] for t in range(9))
+    return y + conv.bias.view(1, o, 1, 1)
+
+
+class AffordanceHeads(nn.Module):
+    """The heads of docs/design.md, with the checkpoint names of learners/affordance/heads.h.
+    same_algebra=True computes the contact head in the order g2p does (equal in real arithmetic);
+    the default is the literal upsample-then-convolve order."""
+
+    def __init__(self, c, same_algebra=False):
         super().__init__()
+        self.same_algebra = same_algebra
         self.contact = nn.Module()
         self.contact.conv1 = nn.Conv2d(c, 128, 3, padding=1)
         self.contact.conv2 = nn.Conv2d(128, 64, 3, padding=1)
@@ -29,10 +48,11 @@ class AffordanceHeads(nn.Module):
         self.subgoal.fc3 = nn.Linear(256, 9)
 
     def forward(self, f):
-        up = lambda x: F.interpolate(x, scale_factor=2, mode="bilinear", align_corners=False)
-        h = up(F.relu(self.contact.conv1(f)))
-        h = up(F.relu(self.contact.conv2(h)))
-        heatmap = self.contact.head(h)[:, 0]
+        a = F.relu(self.contact.conv1(f))
+        if self.same_algebra:
+            heatmap = up(self.contact.head(F.relu(upsampled_conv3x3(a, self.contact.conv2))))[:, 0]
+        else:
+            heatmap = self.contact.head(up(F.relu(self.contact.conv2(up(a)))))[:, 0]
         g = f.mean(dim=(2, 3))
         subgoal = self.subgoal.fc3(F.relu(self.subgoal.fc2(F.relu(self.subgoal.fc1(g)))))
         return heatmap, subgoal
@@ -87,8 +107,8 @@ def items_per_second(step, items, min_seconds, warmup=2, min_steps=3):
     return items * steps / (time.perf_counter() - start)
 
 
-def heads_train(sec):
-    heads = AffordanceHeads(384)
+def heads_train(sec, same_algebra=False):
+    heads = AffordanceHeads(384, same_algebra)
     f = torch.randn(64, 384, 16, 16)
     uv = torch.rand(64, 2) * 0.9 + 0.05
     t_heat, t_sub = gaussian_targets(uv), torch.randn(64, 9)
@@ -102,8 +122,8 @@ def heads_train(sec):
     return items_per_second(step, 64, sec)
 
 
-def heads_infer(sec):
-    heads = AffordanceHeads(384).eval()
+def heads_infer(sec, same_algebra=False):
+    heads = AffordanceHeads(384, same_algebra).eval()
     f = torch.randn(64, 384, 16, 16)
 
     def step():
@@ -152,6 +172,8 @@ def main():
     result = {
         "heads_train_sps": heads_train(args.seconds),
         "heads_infer_sps": heads_infer(args.seconds),
+        "heads_train_same_algebra_sps": heads_train(args.seconds, True),
+        "heads_infer_same_algebra_sps": heads_infer(args.seconds, True),
         "transformer_train_sps": transformer_train(args.seconds),
         "gemm_gflops": gemm_gflops(args.seconds),
         "threads": args.threads,

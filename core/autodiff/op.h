@@ -25,7 +25,7 @@ namespace g2p {
   X(Conv1d) X(Conv2d) X(ConvTranspose1d)                                            \
   /* ops_spatial.cc */                                                              \
   X(UpsampleBilinear2x) X(AvgPool2d) X(GlobalAvgPool) X(SpatialSoftArgmax)          \
-  X(TopKReadout)                                                                    \
+  X(TopKReadout) X(TapSum)                                                          \
   /* ops_shape.cc */                                                                \
   X(Reshape) X(Permute) X(Slice) X(Concat) X(Stack) X(IndexSelect) X(Gather)        \
   X(Embedding)                                                                      \
@@ -47,7 +47,7 @@ inline constexpr std::array<std::string_view, kNumOps> kOpNames = {
     G2P_OPS(G2P_OP_NAME)
 #undef G2P_OP_NAME
 };
-static_assert(kOpNames.size() == 52, "op added or removed: update the gradient-check table");
+static_assert(kOpNames.size() == 53, "op added or removed: update the gradient-check table");
 
 inline std::string_view OpName(Op op) {
   return kOpNames[static_cast<int>(op)];

@@ -117,6 +117,13 @@ template <typename T>
 VarT<T> UpsampleBilinear2x(const VarT<T>& x);  // [N,C,H,W] → [N,C,2H,2W], align_corners=False
 template <typename T>
 VarT<T> AvgPool2d(const VarT<T>& x, int kernel, int stride, int padding = 0);  // count_include_pad
+// The spatial half of a k×k, stride-1, zero-padded ("same", k odd) convolution whose channel
+// mixing is done already: z [N, k·k·O, H, W] holds, for each tap t = a·k + b, the O channels
+// already weighted by that tap; y[n, o, i, j] = Σ_{a,b} z[n, t·O + o, i + a − k/2, j + b − k/2]
+// (0 outside) → [N, O, H, W]. With a 1×1 conv to k·k·O channels in front, it is the conv itself;
+// the point is that linear maps per channel (an upsampling) may sit between the two.
+template <typename T>
+VarT<T> TapSum(const VarT<T>& z, int k);
 template <typename T>
 VarT<T> GlobalAvgPool(const VarT<T>& x);  // [N, C, H, W] → [N, C]
 // Expected cell centre under softmax(x) over the last two axes: [.., H, W] → [.., 2] = (u, v),

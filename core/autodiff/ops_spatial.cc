@@ -1,4 +1,5 @@
-// Spatial ops on [N, C, H, W] maps: bilinear ×2 upsampling, average pools, spatial soft-argmax.
+// Spatial ops on [N, C, H, W] maps: bilinear ×2 upsampling, average pools, spatial soft-argmax, the
+// top-K readout and the tap sum of a convolution.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -267,12 +268,51 @@ VarT<T> TopKReadout(const VarT<T>& x, int k, int window, int nms) {
                     });
 }
 
+// dst[i, j] += src[i + di, j + dj] wherever both are inside the h×w plane.
+template <typename T>
+void AddShifted(const T* src, int64_t h, int64_t w, int64_t di, int64_t dj, T* dst) {
+  const int64_t i0 = std::max<int64_t>(0, -di), i1 = std::min(h, h - di);
+  const int64_t j0 = std::max<int64_t>(0, -dj), j1 = std::min(w, w - dj);
+  for (int64_t i = i0; i < i1; ++i) {
+    const T* s = src + (i + di) * w + dj;
+    T* d = dst + i * w;
+    for (int64_t j = j0; j < j1; ++j) d[j] += s[j];
+  }
+}
+
+template <typename T>
+VarT<T> TapSum(const VarT<T>& z, int k) {
+  G2P_CHECK(z.dim() == 4 && k > 0 && k % 2 == 1 && z.size(1) % (k * k) == 0, ToString(z.shape()), k);
+  const int64_t n = z.size(0), o = z.size(1) / (k * k), h = z.size(2), w = z.size(3), area = h * w, r = k / 2;
+  const TensorT<T> zv = z.value().Contiguous();
+  TensorT<T> y = TensorT<T>::Zeros({n, o, h, w});
+  // Plane (n, oc) of y gathers tap t's plane (n, t·O + oc) shifted by (a − r, b − r).
+  ParallelFor(n * o, 8, [&](int64_t lo, int64_t hi) {
+    for (int64_t p = lo; p < hi; ++p)
+      for (int64_t t = 0; t < k * k; ++t)
+        AddShifted(zv.data() + ((p / o) * k * k * o + t * o + p % o) * area, h, w, t / k - r, t % k - r,
+                   y.data() + p * area);
+  });
+  return MakeVar<T>(Op::kTapSum, y, {z}, [n, o, h, w, area, k, r, zs = z.shape()](const TensorT<T>& g, const In<T>&,
+                                                                                  GradSink<T>& out) {
+    TensorT<T> dz = TensorT<T>::Zeros(zs);  // the adjoint: each tap's plane is g shifted back
+    ParallelFor(n * o, 8, [&](int64_t lo, int64_t hi) {
+      for (int64_t p = lo; p < hi; ++p)
+        for (int64_t t = 0; t < k * k; ++t)
+          AddShifted(g.data() + p * area, h, w, r - t / k, r - t % k,
+                     dz.data() + ((p / o) * k * k * o + t * o + p % o) * area);
+    });
+    out.Take(0, std::move(dz));
+  });
+}
+
 #define G2P_INST(T)                                          \
   template VarT<T> UpsampleBilinear2x(const VarT<T>&);       \
   template VarT<T> AvgPool2d(const VarT<T>&, int, int, int); \
   template VarT<T> GlobalAvgPool(const VarT<T>&);            \
   template VarT<T> SpatialSoftArgmax(const VarT<T>&);        \
-  template VarT<T> TopKReadout(const VarT<T>&, int, int, int);
+  template VarT<T> TopKReadout(const VarT<T>&, int, int, int); \
+  template VarT<T> TapSum(const VarT<T>&, int);
 G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)
 #undef G2P_INST
 

@@ -28,6 +28,19 @@ Var Rows(const Tensor& x, const std::vector<int64_t>& rows) {
   return IndexSelect(Constant(x.Contiguous()), 0, rows);
 }
 
+// conv2(up(a)) with conv2 3×3 over the upsampled map, computed without convolving it: a
+// per-pixel channel mixing commutes with a per-channel spatial linear map, so each tap's mixing
+// (a 1×1 conv to 9·64 channels) runs on the 16×16 grid, the 9·64 maps are upsampled, and TapSum
+// adds them shifted. Exact in real arithmetic, 4× fewer multiply-adds than the 3×3 conv at
+// 32×32 and no 32×32 im2col columns (the heads' costliest part in training).
+Var UpsampledConv3x3(const Var& a, const nn::Conv2d& conv) {
+  const Var& w = conv.weight;  // [O, C, 3, 3]
+  const int64_t o = w.size(0), c = w.size(1);
+  const Var taps = Reshape(Permute(Reshape(w, {o, c, 9}), {2, 0, 1}), {9 * o, c, 1, 1});
+  const Var y = TapSum(UpsampleBilinear2x(Conv2d(a, taps, Var(), Conv2dArgs{})), 3);
+  return Add(y, Reshape(conv.bias, {1, o, 1, 1}));
+}
+
 }  // namespace
 
 ContactHead::ContactHead(int64_t channels, Rng& rng)
@@ -38,8 +51,10 @@ ContactHead::ContactHead(int64_t channels, Rng& rng)
 }
 
 Var ContactHead::operator()(const Var& f) const {
-  const Var h = UpsampleBilinear2x(Relu(conv2_(UpsampleBilinear2x(Relu(conv1_(f))))));
-  const Var logits = head_(h);  // [N, 1, 4h, 4w]
+  // head(up(h)) = up(head(h)) for the same reason (and bilinear weights sum to 1, so the bias
+  // commutes too): the 1×1 head runs at 32×32 and only its one channel is upsampled to 64×64.
+  const Var h = Relu(UpsampledConv3x3(Relu(conv1_(f)), conv2_));
+  const Var logits = UpsampleBilinear2x(head_(h));  // [N, 1, 4h, 4w]
   return Reshape(logits, {logits.size(0), logits.size(2), logits.size(3)});
 }
 

@@ -270,6 +270,11 @@ std::vector<Case> Cases() {
        [](const In& x) {
          return UpsampleBilinear2x(x[0]);
        }},
+      {"tap_sum",
+       {{2, 9 * 2, 3, 4}},
+       [](const In& x) {
+         return TapSum(x[0], 3);
+       }},
       {"avg_pool2d",
        {{1, 2, 5, 5}},
        [](const In& x) {

@@ -57,6 +57,27 @@ TEST(Conv2d, MatchesDirectSummation) {
   EXPECT_TRUE(AllClose(y.value(), NaiveConv2d(x, w, b, args), 1e-12));
 }
 
+TEST(TapSum, AfterThePerTapChannelMixingIsTheSameConvolution) {
+  // z[n, t·O + o] = Σ_c w[o, c, a, b]·x[n, c] for each tap t = a·k + b; TapSum(z) + b must be the
+  // zero-padded k×k convolution of x, for k = 3 and 5 on a non-square map.
+  for (const int k : {3, 5}) {
+    const int64_t n = 2, c = 3, o = 4, h = 5, wd = 7;
+    const Tensor64 x = RandomTensor<double>({n, c, h, wd}, 7), w = RandomTensor<double>({o, c, k, k}, 8),
+                   b = RandomTensor<double>({o}, 9);
+    Tensor64 z = Tensor64::Zeros({n, k * k * o, h, wd});
+    for (int64_t i = 0; i < n; ++i)
+      for (int64_t t = 0; t < k * k; ++t)
+        for (int64_t oc = 0; oc < o; ++oc)
+          for (int64_t ic = 0; ic < c; ++ic)
+            for (int64_t p = 0; p < h * wd; ++p)
+              z.data()[((i * k * k + t) * o + oc) * h * wd + p] +=
+                  w.at({oc, ic, t / k, t % k}) * x.data()[(i * c + ic) * h * wd + p];
+    Tensor64 got = TapSum(Constant(z), k).value().Clone();
+    for (int64_t p = 0; p < got.numel(); ++p) got.data()[p] += b.at({(p / (h * wd)) % o});
+    EXPECT_TRUE(AllClose(got, NaiveConv2d(x, w, b, {.pad_h = k / 2, .pad_w = k / 2}), 1e-12)) << "k = " << k;
+  }
+}
+
 TEST(ConvTranspose1d, IsTheScatterDefinition) {
   // y[n, co, l·s − p + k·d] += x[n, ci, l] · w[ci, co, k]
   const int stride = 2, pad = 1, out_pad = 1;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 
 #include "learners/affordance/heads.h"
 #include "tests/testing/tensors.h"
@@ -23,6 +24,35 @@ TEST(AffordanceHeads, NamesAndShapesFollowTheCheckpointContract) {
   const HeadsOutput out = heads(Constant(testing::RandomTensor({2, 32, 16, 16}, 1)));
   EXPECT_EQ(out.heatmap.shape(), Shape({2, 64, 64}));
   EXPECT_EQ(out.subgoal.shape(), Shape({2, 9}));
+}
+
+// The contact head computes conv2 over the upsampled map and the head before the last upsample
+// (heads.cc says why); the literal order of docs/design.md must give the same logits and the same
+// gradients for the features and every contact parameter.
+TEST(ContactHead, EqualsTheLiteralUpsampleThenConvolveOrder) {
+  Rng rng(3);
+  ContactHead head(8, rng);
+  std::map<std::string, Var> p;
+  for (const auto& [n, v] : head.NamedParameters()) p[n] = v;
+  const Var f(testing::RandomTensor({3, 8, 16, 16}, 4), true);
+  const Tensor weights = testing::RandomTensor({3, 64, 64}, 5);
+  const Conv2dArgs same{.pad_h = 1, .pad_w = 1};
+  auto gradients = [&](const Var& logits) {
+    for (auto& [n, v] : p) v.ZeroGrad();
+    Var(f).ZeroGrad();
+    Sum(logits * Constant(weights)).Backward();
+    std::map<std::string, Tensor> g{{"features", f.grad().Clone()}};
+    for (const auto& [n, v] : p) g[n] = v.grad().Clone();
+    return g;
+  };
+  const Var ours = head(f);
+  const auto g_ours = gradients(ours);
+  const Var a = UpsampleBilinear2x(Relu(Conv2d(f, p["conv1.weight"], p["conv1.bias"], same)));
+  const Var h = UpsampleBilinear2x(Relu(Conv2d(a, p["conv2.weight"], p["conv2.bias"], same)));
+  const Var literal = Reshape(Conv2d(h, p["head.weight"], p["head.bias"], {}), {3, 64, 64});
+  const auto g_literal = gradients(literal);
+  EXPECT_TRUE(testing::AllClose(ours.value(), literal.value(), 1e-5));
+  for (const auto& [n, g] : g_literal) EXPECT_TRUE(testing::AllClose(g_ours.at(n), g, 1e-5)) << n;
 }
 
 HeadsTargets Targets(int64_t n, Rng& rng) {
