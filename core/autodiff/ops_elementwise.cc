@@ -253,7 +253,9 @@ VarT<T> Dropout(const VarT<T>& x, double p, Rng& rng, bool training) {
   TensorT<T> mask = TensorT<T>::Empty(x.shape());
   rng.FillUniform(mask, 0.0, 1.0);
   const T keep = static_cast<T>(1.0 / (1.0 - p));
-  for (int64_t i = 0; i < mask.numel(); ++i) mask.data()[i] = mask.data()[i] >= p ? keep : T(0);
+  T* m = mask.data();
+  const int64_t n = mask.numel();  // once: numel() is a product over the shape, not a field
+  for (int64_t i = 0; i < n; ++i) m[i] = static_cast<double>(m[i]) >= p ? keep : T(0);
   const TensorT<T> y = Binary(x.value(), mask, [](T a, T m) { return a * m; });
   return MakeVar<T>(Op::kDropout, y, {x}, [mask](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
     out.Take(0, Binary(g, mask, [](T a, T m) { return a * m; }));

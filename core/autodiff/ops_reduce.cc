@@ -39,13 +39,13 @@ VarT<T> SumImpl(Op op, const VarT<T>& x, std::vector<int> axes, bool keepdim, do
   const ReducedShapes r = Reduced(x.shape(), std::move(axes), keepdim);
   TensorT<T> y = SumToShape(x.value(), r.keep).Clone();
   if (scale != 1.0)
-    for (int64_t i = 0; i < y.numel(); ++i) y.data()[i] *= static_cast<T>(scale);
+    for (int64_t i = 0, n = y.numel(); i < n; ++i) y.data()[i] *= static_cast<T>(scale);
   y = y.Reshape(r.out);
   return MakeVar<T>(op, y, {x}, [r, scale, xs = x.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
     TensorT<T> dx = ExpandTo(g.Reshape(r.keep), xs);
     if (dx.data() == g.data()) dx = dx.Clone();
     if (scale != 1.0)
-      for (int64_t i = 0; i < dx.numel(); ++i) dx.data()[i] *= static_cast<T>(scale);
+      for (int64_t i = 0, n = dx.numel(); i < n; ++i) dx.data()[i] *= static_cast<T>(scale);
     out.Take(0, std::move(dx));
   });
 }
