@@ -16,6 +16,7 @@
 #include "core/random/rng.h"
 #include "core/util/check.h"
 #include "core/util/hash.h"
+#include "experiments/affordance/cache_frames.h"
 #include "experiments/affordance/features_builder.h"
 #include "experiments/affordance/overlays.h"
 #include "experiments/cli/command.h"
@@ -106,6 +107,26 @@ std::vector<std::string> Recordings(const std::string& dir) {
   return out;
 }
 
+bool IsBaseline(const std::string& row) {
+  return row == "image centre" || row == "object centroid";
+}
+
+// The heads' metrics on `rows` of a cache, with the nearest-object-centroid distances of the
+// same frames when the cache's sources still have them (its PCK is then NearestObjectBaseline's).
+affordance::AffordanceMetrics ScoredWithObjects(const affordance::AffordanceHeads& heads,
+                                                const affordance::CachedSet& set, const std::string& cache_dir,
+                                                const std::vector<int64_t>& rows) {
+  std::vector<affordance::RowScore> scores = affordance::ScoreRows(heads, set.features, set.targets, rows);
+  try {
+    affordance::CacheFrames frames(cache_dir);
+    const std::vector<double> object = affordance::NearestObjectDistances(frames, set, rows);
+    for (size_t i = 0; i < scores.size(); ++i) scores[i].object = object[i];
+  } catch (const Error& e) {  // sources moved or recorded without centroids: the row says so
+    std::fprintf(stderr, "object-centroid baseline of %s not available: %s\n", cache_dir.c_str(), e.what());
+  }
+  return affordance::Summarise(scores);
+}
+
 int RunReproduce(const po::variables_map& vm) {
   Profile p = FindProfile(vm["profile"].as<std::string>());
   p.seed = vm["seed"].as<uint64_t>();
@@ -194,13 +215,16 @@ int RunReproduce(const po::variables_map& vm) {
     affordance::AffordanceMetrics game, tasks;
   };
   std::vector<Row> rows = {
-      {"pre-trained, DR", affordance::Evaluate(dr_heads, plain_set.features, plain_set.targets, val),
-       affordance::Evaluate(dr_heads, target.features, target.targets, all_target)},
+      {"pre-trained, DR", ScoredWithObjects(dr_heads, plain_set, plain.out, val),
+       ScoredWithObjects(dr_heads, target, target_o.out, all_target)},
       {"pre-trained, no DR", affordance::Evaluate(plain_heads, plain_set.features, plain_set.targets, val),
        affordance::Evaluate(plain_heads, target.features, target.targets, all_target)},
       {"random init", affordance::Evaluate(random, plain_set.features, plain_set.targets, val),
        affordance::Evaluate(random, target.features, target.targets, all_target)}};
   rows.push_back({"image centre", affordance::CentreBaseline(rows[0].game), affordance::CentreBaseline(rows[0].tasks)});
+  // What finding the object alone reaches (over the rows whose frames have object centroids).
+  rows.push_back({"object centroid", affordance::NearestObjectBaseline(rows[0].game),
+                  affordance::NearestObjectBaseline(rows[0].tasks)});
   const nlohmann::json game_pics = affordance::WriteOverlays(dr_heads, plain_set, val, plain.out, dir + "/overlays",
                                                              "game", 6, affordance::kReadoutPeaks);
   const nlohmann::json task_pics = affordance::WriteOverlays(dr_heads, target, all_target, target_o.out,
@@ -212,12 +236,13 @@ int RunReproduce(const po::variables_map& vm) {
                            {"contact_pck2", x.contacts.pck()},
                            {"grasps", x.counts.kept}};
   for (const Row& r : rows) {
+    if (r.name == "object centroid" && rows[0].tasks.object_rows == 0) continue;
     nlohmann::json& j = results["affordance"][r.name];
     j = {{"game_pck2", r.game.pck2},
          {"game_pck8", r.game.pck8},
          {"tasks_pck2", r.tasks.pck2},
          {"tasks_pck8", r.tasks.pck8}};
-    if (r.name != "image centre") {  // a baseline of one point, no peaks and no sub-goal
+    if (!IsBaseline(r.name)) {  // a baseline of one point, no peaks and no sub-goal
       j["k"] = r.tasks.k, j["game_topk_pck8"] = r.game.topk_pck8, j["tasks_topk_pck8"] = r.tasks.topk_pck8;
       j["subgoal_position_error_m"] = r.game.position_error_m;
       j["subgoal_rotation_error_deg"] = r.game.rotation_error_deg;
@@ -240,9 +265,13 @@ int RunReproduce(const po::variables_map& vm) {
   std::printf("contact PCK (%%)          held-out game          task replicas      sub-goal (game)\n");
   std::printf("                         @2     @4     @8      @2     @4     @8\n");
   for (const Row& r : rows) {
+    if (r.name == "object centroid" && rows[0].tasks.object_rows == 0) {
+      std::printf("  %-20s not available (the sources' object centroids are missing)\n", r.name.c_str());
+      continue;
+    }
     std::printf("  %-20s %5.1f  %5.1f  %5.1f   %5.1f  %5.1f  %5.1f", r.name.c_str(), 100 * r.game.pck2,
                 100 * r.game.pck4, 100 * r.game.pck8, 100 * r.tasks.pck2, 100 * r.tasks.pck4, 100 * r.tasks.pck8);
-    if (r.name != "image centre")
+    if (!IsBaseline(r.name))
       std::printf("   %5.0f mm %5.1f°", 1000 * r.game.position_error_m, r.game.rotation_error_deg);
     std::printf("\n");
   }

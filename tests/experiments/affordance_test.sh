@@ -124,6 +124,15 @@ mkdir -p "$tmp/pd" && /usr/bin/python3 -c 'import numpy as np, sys; np.save(sys.
   && ok "reproduce runs the chain end to end (smoke profile)" || bad "reproduce smoke"
 /usr/bin/python3 -c '
 import json, sys
+a = json.load(open(sys.argv[1]))["affordance"]
+o = a["object centroid"]  # the demos and recordings carry object centroids: the row must be there
+assert set(o) == {"game_pck2", "game_pck8", "tasks_pck2", "tasks_pck8"}, o
+assert all(0 <= v <= 1 for v in o.values()) and o["tasks_pck8"] >= o["tasks_pck2"], o
+assert "subgoal_position_error_m" in a["pre-trained, DR"] and "k" not in a["image centre"], a
+' "$tmp/runs/smoke/results.json" && grep -Eq "^  object centroid +[0-9]" "$tmp/rep.txt" \
+  && ok "reproduce reports the object-centroid bound beside the image centre" || bad "reproduce object-centroid row"
+/usr/bin/python3 -c '
+import json, sys
 s = json.load(open(sys.argv[1]))["stages"]
 assert [x["stage"] for x in s] == ["play", "extract", "features", "pretrain_dr", "pretrain_plain", "demos", "evaluate"], s
 assert all(x["wall_s"] > 0 and x["cpu_s"] >= 0 and x["peak_rss_mb_so_far"] > 1 for x in s), s
