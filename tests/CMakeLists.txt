@@ -16,6 +16,7 @@ g2p_test(core_tests LIBS g2p_core SOURCES
   core/gradcheck_ops_test.cc core/tensor_test.cc core/ops_values_test.cc core/nn_test.cc core/optim_test.cc
   core/safetensors_test.cc core/rng_test.cc core/geometry_test.cc core/training_test.cc core/gemm_test.cc
   core/npy_test.cc core/registry_config_test.cc core/checkpoint_test.cc core/output_lock_test.cc
+  core/allocator_test.cc
 )
 g2p_test(data_tests LIBS g2p_data SOURCES
   core/recording_test.cc core/segment_test.cc core/grasp_intervals_test.cc core/palm_refinement_test.cc

@@ -1,6 +1,8 @@
-// A size-keyed cache of large, aligned buffers.
+// A size-keyed cache of large, aligned buffers, bounded by twice the most ever in use at once.
 #include "core/tensor/allocator.h"
 
+#include <algorithm>
+#include <list>
 #include <mutex>
 #include <new>
 #include <unordered_map>
@@ -13,14 +15,30 @@ constexpr size_t kAlign = 64;
 constexpr size_t kLarge = 64 << 10;             // below this, the system allocator is fine
 constexpr size_t kGranule = 64 << 10;           // large sizes round up to this, so near sizes share
 constexpr size_t kMaxCached = size_t(4) << 30;  // never hold more than 4 GiB idle
+// Idle bytes per byte of the peak in use. A training step frees, by its end, buffers of sizes
+// that were never in use together (forward temporaries, then backward ones): measured on every
+// `g2p bench core` and `bench learners` training workload, their idle set is 1.1–1.3× the peak,
+// so at 1× the cache evicted (and page-faulted back) 16–300 buffers per run, at 2× none.
+constexpr size_t kIdlePerPeak = 2;
 
 size_t Rounded(size_t bytes) {
   return bytes < kLarge ? bytes : (bytes + kGranule - 1) / kGranule * kGranule;
 }
 
+struct Idle {
+  size_t size;
+  void* p;
+};
+
+// Idle buffers, oldest first in `order`; `free` finds the newest of a size. The cache holds at
+// most kIdlePerPeak × what was ever in use at once (`peak_live`): a loop that reuses its sizes
+// finds them all again, and one whose sizes keep changing (a buffer per recording of its own
+// length) cannot fill it with sizes no one asks for again — the oldest go back first.
 struct Cache {
   std::mutex mu;
-  std::unordered_map<size_t, std::vector<void*>> free;
+  std::list<Idle> order;
+  std::unordered_map<size_t, std::vector<std::list<Idle>::iterator>> free;
+  size_t live_bytes = 0, peak_live = 0;
   BufferCacheStats stats;
 };
 
@@ -36,6 +54,19 @@ void SystemFree(void* p) {
   ::operator delete(p, std::align_val_t(kAlign));
 }
 
+// Returns the oldest idle buffers to the system until at most `limit` bytes stay idle.
+void EvictTo(Cache& c, size_t limit) {
+  while (c.stats.cached_bytes > limit && !c.order.empty()) {
+    const Idle oldest = c.order.front();
+    auto& of_size = c.free[oldest.size];
+    of_size.erase(std::find(of_size.begin(), of_size.end(), c.order.begin()));  // the oldest of its size: near the front
+    c.order.pop_front();
+    c.stats.cached_bytes -= oldest.size;
+    ++c.stats.evictions;
+    SystemFree(oldest.p);
+  }
+}
+
 }  // namespace
 
 void* AllocateBuffer(size_t bytes) {
@@ -44,10 +75,14 @@ void* AllocateBuffer(size_t bytes) {
   Cache& c = TheCache();
   {
     std::lock_guard<std::mutex> lock(c.mu);
+    c.live_bytes += size;
+    c.peak_live = std::max(c.peak_live, c.live_bytes);
     auto it = c.free.find(size);
     if (it != c.free.end() && !it->second.empty()) {
-      void* p = it->second.back();
+      const auto newest = it->second.back();
+      void* p = newest->p;
       it->second.pop_back();
+      c.order.erase(newest);
       c.stats.cached_bytes -= size;
       ++c.stats.hits;
       return p;
@@ -61,30 +96,29 @@ void FreeBuffer(void* p, size_t bytes) {
   const size_t size = Rounded(bytes == 0 ? 1 : bytes);
   if (size < kLarge) return SystemFree(p);
   Cache& c = TheCache();
-  {
-    std::lock_guard<std::mutex> lock(c.mu);
-    if (c.stats.cached_bytes + size <= kMaxCached) {
-      c.free[size].push_back(p);
-      c.stats.cached_bytes += size;
-      return;
-    }
-  }
-  SystemFree(p);
+  std::lock_guard<std::mutex> lock(c.mu);
+  c.live_bytes -= size;
+  c.free[size].push_back(c.order.insert(c.order.end(), Idle{size, p}));
+  c.stats.cached_bytes += size;
+  EvictTo(c, std::min(kMaxCached, kIdlePerPeak * c.peak_live));
 }
 
 BufferCacheStats GetBufferCacheStats() {
   Cache& c = TheCache();
   std::lock_guard<std::mutex> lock(c.mu);
-  return c.stats;
+  BufferCacheStats s = c.stats;
+  s.peak_live_bytes = c.peak_live;
+  return s;
 }
 
 void ReleaseCachedBuffers() {
   Cache& c = TheCache();
   std::lock_guard<std::mutex> lock(c.mu);
-  for (auto& [size, list] : c.free)
-    for (void* p : list) SystemFree(p);
+  for (const Idle& b : c.order) SystemFree(b.p);
+  c.order.clear();
   c.free.clear();
   c.stats.cached_bytes = 0;
+  c.peak_live = c.live_bytes;
 }
 
 }  // namespace g2p
