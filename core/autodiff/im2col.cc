@@ -18,11 +18,11 @@ ConvGeometry MakeConvGeometry(int64_t c, int64_t h, int64_t w, int64_t kh, int64
 }
 
 template <typename T>
-void Im2Col(const T* image, const ConvGeometry& g, T* columns) {
+void Im2Col(const T* image, const ConvGeometry& g, T* columns, int64_t ld) {
   for (int64_t ch = 0; ch < g.c; ++ch)
     for (int64_t ki = 0; ki < g.kh; ++ki)
       for (int64_t kj = 0; kj < g.kw; ++kj) {
-        T* row = columns + ((ch * g.kh + ki) * g.kw + kj) * g.cols();
+        T* row = columns + ((ch * g.kh + ki) * g.kw + kj) * ld;
         for (int64_t oy = 0; oy < g.ho; ++oy) {
           const int64_t iy = oy * g.sh - g.ph + ki * g.dh;
           T* out = row + oy * g.wo;
@@ -45,11 +45,11 @@ void Im2Col(const T* image, const ConvGeometry& g, T* columns) {
 }
 
 template <typename T>
-void Col2ImAdd(const T* columns, const ConvGeometry& g, T* image) {
+void Col2ImAdd(const T* columns, const ConvGeometry& g, T* image, int64_t ld) {
   for (int64_t ch = 0; ch < g.c; ++ch)
     for (int64_t ki = 0; ki < g.kh; ++ki)
       for (int64_t kj = 0; kj < g.kw; ++kj) {
-        const T* row = columns + ((ch * g.kh + ki) * g.kw + kj) * g.cols();
+        const T* row = columns + ((ch * g.kh + ki) * g.kw + kj) * ld;
         for (int64_t oy = 0; oy < g.ho; ++oy) {
           const int64_t iy = oy * g.sh - g.ph + ki * g.dh;
           if (iy < 0 || iy >= g.h) continue;
@@ -63,9 +63,9 @@ void Col2ImAdd(const T* columns, const ConvGeometry& g, T* image) {
       }
 }
 
-template void Im2Col(const float*, const ConvGeometry&, float*);
-template void Im2Col(const double*, const ConvGeometry&, double*);
-template void Col2ImAdd(const float*, const ConvGeometry&, float*);
-template void Col2ImAdd(const double*, const ConvGeometry&, double*);
+template void Im2Col(const float*, const ConvGeometry&, float*, int64_t);
+template void Im2Col(const double*, const ConvGeometry&, double*, int64_t);
+template void Col2ImAdd(const float*, const ConvGeometry&, float*, int64_t);
+template void Col2ImAdd(const double*, const ConvGeometry&, double*, int64_t);
 
 }  // namespace g2p

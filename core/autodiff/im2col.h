@@ -21,9 +21,11 @@ struct ConvGeometry {
 ConvGeometry MakeConvGeometry(int64_t c, int64_t h, int64_t w, int64_t kh, int64_t kw, int64_t sh, int64_t sw,
                               int64_t ph, int64_t pw, int64_t dh, int64_t dw);
 
+// Column row r starts at columns + r·ld: ld = cols() for a matrix of its own, wider to write one
+// sample's columns straight into a matrix of several samples side by side.
 template <typename T>
-void Im2Col(const T* image, const ConvGeometry& g, T* columns);
+void Im2Col(const T* image, const ConvGeometry& g, T* columns, int64_t ld);
 template <typename T>
-void Col2ImAdd(const T* columns, const ConvGeometry& g, T* image);  // image += fold(columns)
+void Col2ImAdd(const T* columns, const ConvGeometry& g, T* image, int64_t ld);  // image += fold(columns)
 
 }  // namespace g2p

@@ -31,19 +31,19 @@ struct ConvCore {
   int64_t chunk() const { return std::clamp<int64_t>((256 + g.cols() - 1) / g.cols(), 4, 16); }
 
   // The columns of samples lo…hi−1 side by side: [rows, m·cols].
-  void Columns(const T* x, int64_t lo, int64_t hi, TensorT<T>& cols, TensorT<T>& scratch) const {
+  TensorT<T> Columns(const T* x, int64_t lo, int64_t hi) const {
     const int64_t m = hi - lo, width = m * g.cols();
-    cols = TensorT<T>::Empty({g.rows(), width});
-    if (!g.identity() && !scratch.defined()) scratch = TensorT<T>::Empty({g.rows() * g.cols()});
+    TensorT<T> cols = TensorT<T>::Empty({g.rows(), width});
     for (int64_t j = 0; j < m; ++j) {
       const T* src = x + (lo + j) * in_size();
       if (!g.identity()) {
-        Im2Col(src, g, scratch.data());
-        src = scratch.data();
+        Im2Col(src, g, cols.data() + j * g.cols(), width);
+        continue;
       }
       for (int64_t r = 0; r < g.rows(); ++r)
         std::copy_n(src + r * g.cols(), g.cols(), cols.data() + r * width + j * g.cols());
     }
+    return cols;
   }
 
   // Per-sample blocks [o, cols] of samples lo…hi−1 side by side, [o, m·cols], and back.
@@ -56,8 +56,7 @@ struct ConvCore {
 
   void Forward(const T* x, const T* w, const T* b, T* y) const {
     ParallelFor(n, chunk(), [&](int64_t lo, int64_t hi) {
-      TensorT<T> cols, scratch;
-      Columns(x, lo, hi, cols, scratch);
+      const TensorT<T> cols = Columns(x, lo, hi);
       const int64_t width = (hi - lo) * g.cols();
       TensorT<T> out = TensorT<T>::Empty({o, width});
       GemmSerial<T>(false, false, o, width, g.rows(), T(1), w, g.rows(), cols.data(), width, T(0), out.data(), width);
@@ -78,16 +77,15 @@ struct ConvCore {
       TensorT<T> grads = TensorT<T>::Empty({o, width}), cols = TensorT<T>::Empty({g.rows(), width});
       Gather(gy, lo, hi, grads.data());
       GemmSerial<T>(true, false, g.rows(), width, o, T(1), w, g.rows(), grads.data(), width, T(0), cols.data(), width);
-      TensorT<T> sample = g.identity() ? TensorT<T>() : TensorT<T>::Empty({g.rows() * g.cols()});
       for (int64_t j = 0; j < hi - lo; ++j) {
         T* dxi = dx + (lo + j) * in_size();
-        T* target = g.identity() ? dxi : sample.data();
-        for (int64_t r = 0; r < g.rows(); ++r)
-          std::copy_n(cols.data() + r * width + j * g.cols(), g.cols(), target + r * g.cols());
         if (!g.identity()) {
           std::fill(dxi, dxi + in_size(), T(0));
-          Col2ImAdd(sample.data(), g, dxi);
+          Col2ImAdd(cols.data() + j * g.cols(), g, dxi, width);
+          continue;
         }
+        for (int64_t r = 0; r < g.rows(); ++r)
+          std::copy_n(cols.data() + r * width + j * g.cols(), g.cols(), dxi + r * g.cols());
       }
     });
   }
@@ -104,8 +102,7 @@ struct ConvCore {
       TensorT<T> grads = TensorT<T>::Empty({o, width});
       Gather(gy, lo, hi, grads.data());
       if (dw) {
-        TensorT<T> cols, scratch;
-        Columns(x, lo, hi, cols, scratch);
+        const TensorT<T> cols = Columns(x, lo, hi);
         GemmSerial<T>(false, true, o, g.rows(), width, T(1), grads.data(), width, cols.data(), width, T(0), acc.data(),
                       g.rows());
       }
