@@ -51,7 +51,8 @@ struct ConvCore {
     const int64_t m = hi - lo, width = m * g.cols();
     for (int64_t j = 0; j < m; ++j)
       for (int64_t oc = 0; oc < o; ++oc)
-        std::copy_n(per_sample + (lo + j) * out_size() + oc * g.cols(), g.cols(), side_by_side + oc * width + j * g.cols());
+        std::copy_n(per_sample + (lo + j) * out_size() + oc * g.cols(), g.cols(),
+                    side_by_side + oc * width + j * g.cols());
   }
 
   void Forward(const T* x, const T* w, const T* b, T* y) const {

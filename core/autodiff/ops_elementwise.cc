@@ -4,9 +4,9 @@
 
 #include "core/autodiff/instantiate.h"
 #include "core/autodiff/ops.h"
-#include "core/tensor/fast_exp.h"
 #include "core/random/rng.h"
 #include "core/tensor/broadcast.h"
+#include "core/tensor/fast_exp.h"
 #include "core/util/check.h"
 
 namespace g2p {

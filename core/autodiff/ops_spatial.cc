@@ -21,7 +21,6 @@ void SoftmaxMap(const T* in, T* p, int64_t area) {
   for (int64_t i = 0; i < area; ++i) p[i] /= sum;
 }
 
-
 template <typename T>
 using In = std::vector<VarT<T>>;
 
@@ -268,6 +267,8 @@ VarT<T> TopKReadout(const VarT<T>& x, int k, int window, int nms) {
                     });
 }
 
+namespace {
+
 // dst[i, j] += src[i + di, j + dj] wherever both are inside the h×w plane.
 template <typename T>
 void AddShifted(const T* src, int64_t h, int64_t w, int64_t di, int64_t dj, T* dst) {
@@ -279,6 +280,8 @@ void AddShifted(const T* src, int64_t h, int64_t w, int64_t di, int64_t dj, T* d
     for (int64_t j = j0; j < j1; ++j) d[j] += s[j];
   }
 }
+
+}  // namespace
 
 template <typename T>
 VarT<T> TapSum(const VarT<T>& z, int k) {
@@ -293,24 +296,24 @@ VarT<T> TapSum(const VarT<T>& z, int k) {
         AddShifted(zv.data() + ((p / o) * k * k * o + t * o + p % o) * area, h, w, t / k - r, t % k - r,
                    y.data() + p * area);
   });
-  return MakeVar<T>(Op::kTapSum, y, {z}, [n, o, h, w, area, k, r, zs = z.shape()](const TensorT<T>& g, const In<T>&,
-                                                                                  GradSink<T>& out) {
-    TensorT<T> dz = TensorT<T>::Zeros(zs);  // the adjoint: each tap's plane is g shifted back
-    ParallelFor(n * o, 8, [&](int64_t lo, int64_t hi) {
-      for (int64_t p = lo; p < hi; ++p)
-        for (int64_t t = 0; t < k * k; ++t)
-          AddShifted(g.data() + p * area, h, w, r - t / k, r - t % k,
-                     dz.data() + ((p / o) * k * k * o + t * o + p % o) * area);
-    });
-    out.Take(0, std::move(dz));
-  });
+  return MakeVar<T>(Op::kTapSum, y, {z},
+                    [n, o, h, w, area, k, r, zs = z.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
+                      TensorT<T> dz = TensorT<T>::Zeros(zs);  // the adjoint: each tap's plane is g shifted back
+                      ParallelFor(n * o, 8, [&](int64_t lo, int64_t hi) {
+                        for (int64_t p = lo; p < hi; ++p)
+                          for (int64_t t = 0; t < k * k; ++t)
+                            AddShifted(g.data() + p * area, h, w, r - t / k, r - t % k,
+                                       dz.data() + ((p / o) * k * k * o + t * o + p % o) * area);
+                      });
+                      out.Take(0, std::move(dz));
+                    });
 }
 
-#define G2P_INST(T)                                          \
-  template VarT<T> UpsampleBilinear2x(const VarT<T>&);       \
-  template VarT<T> AvgPool2d(const VarT<T>&, int, int, int); \
-  template VarT<T> GlobalAvgPool(const VarT<T>&);            \
-  template VarT<T> SpatialSoftArgmax(const VarT<T>&);        \
+#define G2P_INST(T)                                            \
+  template VarT<T> UpsampleBilinear2x(const VarT<T>&);         \
+  template VarT<T> AvgPool2d(const VarT<T>&, int, int, int);   \
+  template VarT<T> GlobalAvgPool(const VarT<T>&);              \
+  template VarT<T> SpatialSoftArgmax(const VarT<T>&);          \
   template VarT<T> TopKReadout(const VarT<T>&, int, int, int); \
   template VarT<T> TapSum(const VarT<T>&, int);
 G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)

@@ -38,7 +38,8 @@ namespace {
 // Whether fd is still the file at path: a releasing holder removes the file after a locker opened
 // it, and that locker's lock is then on a file no one else will ever open.
 bool IsStillAt(int fd, const std::string& path) {
-  struct stat open_file {}, at_path {};
+  struct stat open_file = {};
+  struct stat at_path = {};
   return ::fstat(fd, &open_file) == 0 && ::stat(path.c_str(), &at_path) == 0 && open_file.st_dev == at_path.st_dev &&
          open_file.st_ino == at_path.st_ino;
 }

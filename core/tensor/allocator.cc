@@ -59,7 +59,8 @@ void EvictTo(Cache& c, size_t limit) {
   while (c.stats.cached_bytes > limit && !c.order.empty()) {
     const Idle oldest = c.order.front();
     auto& of_size = c.free[oldest.size];
-    of_size.erase(std::find(of_size.begin(), of_size.end(), c.order.begin()));  // the oldest of its size: near the front
+    // Each size's list is in the order freed too, so the oldest of its size is at its front.
+    of_size.erase(std::find(of_size.begin(), of_size.end(), c.order.begin()));
     c.order.pop_front();
     c.stats.cached_bytes -= oldest.size;
     ++c.stats.evictions;

@@ -4,13 +4,13 @@
 // on held-out game episodes and task-replica frames against random initialisation and the image
 // centre → overlays. Every stage skips work whose output exists (caches and pre-training resume),
 // so an interrupted run continues; results carry the profile's config hash.
+#include <sys/resource.h>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <sys/resource.h>
 
 #include "core/backbone/backbone.h"
 #include "core/random/rng.h"
@@ -139,7 +139,8 @@ int RunReproduce(const po::variables_map& vm) {
   // 1. Play.
   const std::string rec_dir = dir + "/recordings";
   if (!fs::exists(rec_dir) || Recordings(rec_dir).size() != static_cast<size_t>(p.players)) {
-    clock.Stage("play", "play: " + std::to_string(p.players) + " players × " + std::to_string(p.minutes).substr(0, 4) + " min");
+    clock.Stage("play",
+                "play: " + std::to_string(p.players) + " players × " + std::to_string(p.minutes).substr(0, 4) + " min");
     pipeline::Play({p.players, p.minutes, p.seed, rec_dir, "", ""});
   }
   // 2. Extract.

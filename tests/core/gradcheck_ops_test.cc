@@ -262,7 +262,8 @@ std::vector<Case> Cases() {
        {{2, 3, 5}, {2, 4}, {6, 4}, {6}},
        [](const In& x) {
          const Var64 embed = Linear(Mish(x[1]), x[2], x[3]);  // [N, 2C]
-         const Var64 scale = Reshape(Slice(embed, 1, 0, 3), {2, 3, 1}), shift = Reshape(Slice(embed, 1, 3, 6), {2, 3, 1});
+         const Var64 scale = Reshape(Slice(embed, 1, 0, 3), {2, 3, 1}),
+                     shift = Reshape(Slice(embed, 1, 3, 6), {2, 3, 1});
          return scale * x[0] + shift;
        }},
       {"upsample_bilinear2x",

@@ -7,8 +7,8 @@
 
 #include "core/autodiff/ops.h"
 #include "core/parallel/parallel.h"
-#include "core/tensor/fast_exp.h"
 #include "core/random/rng.h"
+#include "core/tensor/fast_exp.h"
 #include "tests/testing/tensors.h"
 
 namespace g2p {
