@@ -58,9 +58,10 @@ void SystemFree(void* p) {
 void EvictTo(Cache& c, size_t limit) {
   while (c.stats.cached_bytes > limit && !c.order.empty()) {
     const Idle oldest = c.order.front();
-    auto& of_size = c.free[oldest.size];
+    const auto of_size = c.free.find(oldest.size);
     // Each size's list is in the order freed too, so the oldest of its size is at its front.
-    of_size.erase(std::find(of_size.begin(), of_size.end(), c.order.begin()));
+    of_size->second.erase(std::find(of_size->second.begin(), of_size->second.end(), c.order.begin()));
+    if (of_size->second.empty()) c.free.erase(of_size);  // sizes never asked for again leave no entry
     c.order.pop_front();
     c.stats.cached_bytes -= oldest.size;
     ++c.stats.evictions;
@@ -78,11 +79,12 @@ void* AllocateBuffer(size_t bytes) {
     std::lock_guard<std::mutex> lock(c.mu);
     c.live_bytes += size;
     c.peak_live = std::max(c.peak_live, c.live_bytes);
-    auto it = c.free.find(size);
-    if (it != c.free.end() && !it->second.empty()) {
+    const auto it = c.free.find(size);
+    if (it != c.free.end()) {  // an entry exists only while it holds a buffer
       const auto newest = it->second.back();
       void* p = newest->p;
       it->second.pop_back();
+      if (it->second.empty()) c.free.erase(it);
       c.order.erase(newest);
       c.stats.cached_bytes -= size;
       ++c.stats.hits;

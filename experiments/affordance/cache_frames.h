@@ -50,4 +50,11 @@ class CacheFrames {
 // changes colours and light, not geometry).
 std::vector<double> NearestObjectDistances(CacheFrames& frames, const CachedSet& set, const std::vector<int64_t>& rows);
 
+struct RowScore;
+// Sets `.object` of each of `scores` (one per entry of `rows`) from the cache's sources through
+// NearestObjectDistances. Returns "" or, when the sources are missing or changed, why (the reader's
+// message naming the source), leaving the scores without the baseline.
+std::string AttachObjectDistances(const std::string& cache_dir, const CachedSet& set, const std::vector<int64_t>& rows,
+                                  std::vector<RowScore>& scores);
+
 }  // namespace g2p::affordance

@@ -200,13 +200,7 @@ DomainScores ScoreDomain(const std::string& name, const affordance::AffordanceHe
   DomainScores d;
   d.name = name;
   std::vector<affordance::RowScore> scores = affordance::ScoreRows(trained, set.features, set.targets, rows, k);
-  try {  // the baseline needs the cache's sources (recordings, demos); the heads' scores do not
-    affordance::CacheFrames frames(cache_dir);
-    const std::vector<double> object = affordance::NearestObjectDistances(frames, set, rows);
-    for (size_t i = 0; i < scores.size(); ++i) scores[i].object = object[i];
-  } catch (const Error& e) {  // a missing or changed source, named by the reader
-    d.object_unavailable = e.what();
-  }
+  d.object_unavailable = affordance::AttachObjectDistances(cache_dir, set, rows, scores);
   std::set<int64_t> episodes;
   for (const affordance::RowScore& s : scores) episodes.insert(s.episode);
   d.episodes = static_cast<int64_t>(episodes.size());

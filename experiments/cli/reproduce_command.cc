@@ -117,13 +117,9 @@ affordance::AffordanceMetrics ScoredWithObjects(const affordance::AffordanceHead
                                                 const affordance::CachedSet& set, const std::string& cache_dir,
                                                 const std::vector<int64_t>& rows) {
   std::vector<affordance::RowScore> scores = affordance::ScoreRows(heads, set.features, set.targets, rows);
-  try {
-    affordance::CacheFrames frames(cache_dir);
-    const std::vector<double> object = affordance::NearestObjectDistances(frames, set, rows);
-    for (size_t i = 0; i < scores.size(); ++i) scores[i].object = object[i];
-  } catch (const Error& e) {  // sources moved or recorded without centroids: the row says so
-    std::fprintf(stderr, "object-centroid baseline of %s not available: %s\n", cache_dir.c_str(), e.what());
-  }
+  const std::string why = affordance::AttachObjectDistances(cache_dir, set, rows, scores);
+  if (!why.empty())
+    std::fprintf(stderr, "object-centroid baseline of %s not available: %s\n", cache_dir.c_str(), why.c_str());
   return affordance::Summarise(scores);
 }
 
@@ -224,8 +220,10 @@ int RunReproduce(const po::variables_map& vm) {
        affordance::Evaluate(random, target.features, target.targets, all_target)}};
   rows.push_back({"image centre", affordance::CentreBaseline(rows[0].game), affordance::CentreBaseline(rows[0].tasks)});
   // What finding the object alone reaches (over the rows whose frames have object centroids).
-  rows.push_back({"object centroid", affordance::NearestObjectBaseline(rows[0].game),
-                  affordance::NearestObjectBaseline(rows[0].tasks)});
+  const bool objects = rows[0].game.object_rows > 0 && rows[0].tasks.object_rows > 0;
+  if (objects)
+    rows.push_back({"object centroid", affordance::NearestObjectBaseline(rows[0].game),
+                    affordance::NearestObjectBaseline(rows[0].tasks)});
   const nlohmann::json game_pics = affordance::WriteOverlays(dr_heads, plain_set, val, plain.out, dir + "/overlays",
                                                              "game", 6, affordance::kReadoutPeaks);
   const nlohmann::json task_pics = affordance::WriteOverlays(dr_heads, target, all_target, target_o.out,
@@ -237,7 +235,6 @@ int RunReproduce(const po::variables_map& vm) {
                            {"contact_pck2", x.contacts.pck()},
                            {"grasps", x.counts.kept}};
   for (const Row& r : rows) {
-    if (r.name == "object centroid" && rows[0].tasks.object_rows == 0) continue;
     nlohmann::json& j = results["affordance"][r.name];
     j = {{"game_pck2", r.game.pck2},
          {"game_pck8", r.game.pck8},
@@ -266,16 +263,13 @@ int RunReproduce(const po::variables_map& vm) {
   std::printf("contact PCK (%%)          held-out game          task replicas      sub-goal (game)\n");
   std::printf("                         @2     @4     @8      @2     @4     @8\n");
   for (const Row& r : rows) {
-    if (r.name == "object centroid" && rows[0].tasks.object_rows == 0) {
-      std::printf("  %-20s not available (the sources' object centroids are missing)\n", r.name.c_str());
-      continue;
-    }
     std::printf("  %-20s %5.1f  %5.1f  %5.1f   %5.1f  %5.1f  %5.1f", r.name.c_str(), 100 * r.game.pck2,
                 100 * r.game.pck4, 100 * r.game.pck8, 100 * r.tasks.pck2, 100 * r.tasks.pck4, 100 * r.tasks.pck8);
     if (!IsBaseline(r.name))
       std::printf("   %5.0f mm %5.1f°", 1000 * r.game.position_error_m, r.game.rotation_error_deg);
     std::printf("\n");
   }
+  if (!objects) std::printf("  %-20s not available (the sources' object centroids are missing)\n", "object centroid");
   if (with_dr.samples_per_s > 0)
     std::printf("\npre-training throughput from the cache: %.0f samples/s (batch %lld)\n", with_dr.samples_per_s,
                 static_cast<long long>(p.batch));
