@@ -26,32 +26,73 @@ using MutMap = Eigen::Map<RowMat<T>, 0, Eigen::OuterStride<>>;
 // C = αA·B + βC for a narrow B (n ≤ 16 columns, neither operand transposed): a convolution over
 // a few time steps at batch 1. Eigen would pack A — the weights, the big operand — on every call
 // and spend more time packing than multiplying. Here each C[i, j] is a dot product of A's row i
-// with B's column j (copied out once, contiguous), summed in 16 independent lanes so the loop
-// vectorises, with the N columns interleaved so N accumulator chains hide the FMA latency.
-template <typename T, int N>
-void NarrowRows(int64_t r0, int64_t r1, int64_t k, T alpha, const T* a, int64_t lda, const T* b, int64_t ldb, T beta,
-                T* c, int64_t ldc) {
-  constexpr int kLanes = 16;
-  std::vector<T> bt(static_cast<size_t>(N) * k);  // Bᵀ: column j contiguous
-  for (int64_t p = 0; p < k; ++p)
-    for (int j = 0; j < N; ++j) bt[j * k + p] = b[p * ldb + j];
+// with B's column j (copied out once, contiguous), summed in the lanes of one vector register so
+// the loop vectorises. R rows of A share each load of B's columns and the R × N accumulators
+// stay in registers (R · N ≤ 16): as plain arrays indexed in an auto-vectorised loop, the compiler
+// kept them on the stack and every multiply-add went through a store and a reload.
+#if defined(__AVX512F__)
+constexpr int kVecBytes = 64;
+#else
+constexpr int kVecBytes = 32;
+#endif
+// GCC's vector extension (a zmm on AVX-512, a ymm on AVX2); it does not apply to a template
+// parameter, hence one alias per element type.
+using VecF = float __attribute__((vector_size(kVecBytes)));
+using VecD = double __attribute__((vector_size(kVecBytes)));
+
+template <typename T>
+struct NarrowVec {
+  using V = std::conditional_t<std::is_same_v<T, float>, VecF, VecD>;
+  static constexpr int kLanes = kVecBytes / static_cast<int>(sizeof(T));
+  static V Load(const T* p) {
+    V v;
+    __builtin_memcpy(&v, p, sizeof(V));
+    return v;
+  }
+};
+
+// Rows [i, i + R) of C. Every row sums its terms in the same order whichever block it falls in
+// (lane-wise over K, then the lanes left to right, then K's tail), so results do not depend on
+// how rows are split between threads.
+template <typename T, int N, int R>
+void NarrowBlock(int64_t i, int64_t k, T alpha, const T* a, int64_t lda, const T* bt, T beta, T* c, int64_t ldc) {
+  using Vec = NarrowVec<T>;
+  constexpr int kLanes = Vec::kLanes;
+  typename Vec::V acc[R][N] = {};
   const int64_t body = k / kLanes * kLanes;
-  for (int64_t i = r0; i < r1; ++i) {
-    const T* ai = a + i * lda;
-    T acc[N][kLanes] = {};
-    for (int64_t p = 0; p < body; p += kLanes)
-      for (int j = 0; j < N; ++j) {
-        const T* bj = bt.data() + j * k + p;
-        for (int l = 0; l < kLanes; ++l) acc[j][l] += ai[p + l] * bj[l];
-      }
-    T* ci = c + i * ldc;
+  for (int64_t p = 0; p < body; p += kLanes) {
+    typename Vec::V av[R];
+#pragma GCC unroll 4
+    for (int r = 0; r < R; ++r) av[r] = Vec::Load(a + (i + r) * lda + p);
+#pragma GCC unroll 16
+    for (int j = 0; j < N; ++j) {
+      const typename Vec::V bv = Vec::Load(bt + j * k + p);
+#pragma GCC unroll 4
+      for (int r = 0; r < R; ++r) acc[r][j] += av[r] * bv;
+    }
+  }
+  for (int r = 0; r < R; ++r) {
+    const T* ai = a + (i + r) * lda;
+    T* ci = c + (i + r) * ldc;
     for (int j = 0; j < N; ++j) {
       T sum = 0;
-      for (int l = 0; l < kLanes; ++l) sum += acc[j][l];
+      for (int l = 0; l < kLanes; ++l) sum += acc[r][j][l];
       for (int64_t p = body; p < k; ++p) sum += ai[p] * bt[j * k + p];
       ci[j] = alpha * sum + (beta == T(0) ? T(0) : beta * ci[j]);
     }
   }
+}
+
+template <typename T, int N>
+void NarrowRows(int64_t r0, int64_t r1, int64_t k, T alpha, const T* a, int64_t lda, const T* b, int64_t ldb, T beta,
+                T* c, int64_t ldc) {
+  constexpr int kRows = N <= 4 ? 4 : N <= 8 ? 2 : 1;
+  std::vector<T> bt(static_cast<size_t>(N) * k);  // Bᵀ: column j contiguous
+  for (int64_t p = 0; p < k; ++p)
+    for (int j = 0; j < N; ++j) bt[j * k + p] = b[p * ldb + j];
+  int64_t i = r0;
+  for (; i + kRows <= r1; i += kRows) NarrowBlock<T, N, kRows>(i, k, alpha, a, lda, bt.data(), beta, c, ldc);
+  for (; i < r1; ++i) NarrowBlock<T, N, 1>(i, k, alpha, a, lda, bt.data(), beta, c, ldc);
 }
 
 constexpr int64_t kNarrow = 16;

@@ -32,6 +32,9 @@ BENCHMARK(BM_Gemm)
     ->Args({128, 256, 3456})
     ->Args({2368, 768, 256})
     ->Args({2368, 256, 1024})
+    ->Args({256, 4, 1280})  // Diffusion Policy's UNet at batch 1: Conv1d k=5 over 4, 8 and 16 steps
+    ->Args({256, 8, 1280})
+    ->Args({128, 16, 640})
     ->UseRealTime();
 
 // The contact head's first convolution, forward and backward (weights only: features are frozen).

@@ -1,6 +1,8 @@
 // GEMM (packed AVX-512 float kernel and Eigen) against a naive triple loop.
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include "core/parallel/parallel.h"
 #include "core/tensor/gemm.h"
 #include "tests/testing/tensors.h"
@@ -52,10 +54,11 @@ INSTANTIATE_TEST_SUITE_P(
                       GemmCase{97, 129, 260, true, false, 1, 1}, GemmCase{130, 33, 77, true, true, -2, 0.5f},
                       GemmCase{256, 3100, 40, false, false, 1, 1}, GemmCase{24, 64, 1024, false, true, 1, 0},
                       GemmCase{13, 31, 64, false, false, 1, 0}, GemmCase{300, 257, 0, false, false, 1, 0.25f},
-                      // Narrow products (n ≤ 16: lane-parallel dot products), with a tail past
-                      // the 16-lane body and β.
+                      // Narrow products (n ≤ 16: lane-parallel dot products in blocks of 4, 2 or 1
+                      // rows), with a tail past the vector body, rows left over after the blocks, and β.
                       GemmCase{256, 4, 1283, false, false, 1, 0}, GemmCase{64, 16, 640, false, false, 0.5f, 1},
-                      GemmCase{9, 13, 37, false, false, -1, 0.25f}, GemmCase{3, 8, 15, false, false, 1, 0}));
+                      GemmCase{9, 13, 37, false, false, -1, 0.25f}, GemmCase{3, 8, 15, false, false, 1, 0},
+                      GemmCase{7, 3, 100, false, false, 1, 0.5f}, GemmCase{5, 6, 50, false, false, 2, 0}));
 
 TEST(Gemm, NanInOutputIsIgnoredWhenBetaIsZero) {
   // beta = 0 means C is write-only (BLAS semantics): garbage there must not leak in.
@@ -66,14 +69,18 @@ TEST(Gemm, NanInOutputIsIgnoredWhenBetaIsZero) {
 }
 
 TEST(Gemm, IdenticalBitsForAnyThreadCount) {
-  const Tensor a = testing::RandomTensor({500, 700}, 6), b = testing::RandomTensor({700, 300}, 7);
-  auto run = [&](int threads) {
-    ThreadLimit limit(threads);
-    Tensor c = Tensor::Empty({500, 300});
-    Gemm<float>(false, false, 500, 300, 700, 1.0f, a.data(), 700, b.data(), 300, 0.0f, c.data(), 300);
-    return c.ToVector();
-  };
-  EXPECT_EQ(run(1), run(2));
+  // A wide product (the packed kernel) and a narrow one (row blocks of the dot-product kernel),
+  // both big enough to be split between threads.
+  for (const auto [m, n, k] : {std::array<int64_t, 3>{500, 300, 700}, {514, 4, 1283}}) {
+    const Tensor a = testing::RandomTensor({m, k}, 6), b = testing::RandomTensor({k, n}, 7);
+    auto run = [&](int threads) {
+      ThreadLimit limit(threads);
+      Tensor c = Tensor::Empty({m, n});
+      Gemm<float>(false, false, m, n, k, 1.0f, a.data(), k, b.data(), n, 0.0f, c.data(), n);
+      return c.ToVector();
+    };
+    EXPECT_EQ(run(1), run(2)) << m << "x" << n << "x" << k;
+  }
 }
 
 }  // namespace
