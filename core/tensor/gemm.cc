@@ -24,12 +24,18 @@ template <typename T>
 using MutMap = Eigen::Map<RowMat<T>, 0, Eigen::OuterStride<>>;
 
 // C = αA·B + βC for a narrow B (n ≤ 16 columns, neither operand transposed): a convolution over
-// a few time steps at batch 1. Eigen would pack A — the weights, the big operand — on every call
-// and spend more time packing than multiplying. Here each C[i, j] is a dot product of A's row i
-// with B's column j (copied out once, contiguous), summed in the lanes of one vector register so
-// the loop vectorises. R rows of A share each load of B's columns and the R × N accumulators
-// stay in registers (R · N ≤ 16): as plain arrays indexed in an auto-vectorised loop, the compiler
-// kept them on the stack and every multiply-add went through a store and a reload.
+// a few time steps at batch 1, or attention's products with one head's 16 columns. Eigen would
+// pack A, the big operand, on every call and spend more time packing than multiplying. Two
+// forms, both vectorised with R rows of A sharing each load of B and the accumulators kept in
+// registers (as plain arrays indexed in an auto-vectorised loop, the compiler kept them on the
+// stack and every multiply-add went through a store and a reload):
+// - dot products: C[i, j] = A's row i · B's column j (copied out once, contiguous), summed in a
+//   vector's lanes — for long K and few columns (a UNet's 256 × 1,280 weights over 4 steps);
+// - rows: C[i, :] += A[i, p] · B[p, :], one vector per B row — when B's rows (nearly) fill a
+//   vector or K is short, where summing the dot products' lanes would cost more than their
+//   multiply-adds (attention over 40 tokens in 16-wide heads).
+// Each row of C sums its terms in one fixed order whichever block it falls in, so results do not
+// depend on how rows are split between threads.
 #if defined(__AVX512F__)
 constexpr int kVecBytes = 64;
 #else
@@ -51,11 +57,14 @@ struct NarrowVec {
   }
 };
 
-// Rows [i, i + R) of C. Every row sums its terms in the same order whichever block it falls in
-// (lane-wise over K, then the lanes left to right, then K's tail), so results do not depend on
-// how rows are split between threads.
+template <typename T>
+void StoreScaled(T sum, T alpha, T beta, T* c) {
+  *c = alpha * sum + (beta == T(0) ? T(0) : beta * *c);
+}
+
+// Dot-product form, rows [i, i + R): lane-wise over K, then the lanes left to right, then K's tail.
 template <typename T, int N, int R>
-void NarrowBlock(int64_t i, int64_t k, T alpha, const T* a, int64_t lda, const T* bt, T beta, T* c, int64_t ldc) {
+void DotBlock(int64_t i, int64_t k, T alpha, const T* a, int64_t lda, const T* bt, T beta, T* c, int64_t ldc) {
   using Vec = NarrowVec<T>;
   constexpr int kLanes = Vec::kLanes;
   typename Vec::V acc[R][N] = {};
@@ -73,26 +82,63 @@ void NarrowBlock(int64_t i, int64_t k, T alpha, const T* a, int64_t lda, const T
   }
   for (int r = 0; r < R; ++r) {
     const T* ai = a + (i + r) * lda;
-    T* ci = c + (i + r) * ldc;
     for (int j = 0; j < N; ++j) {
       T sum = 0;
       for (int l = 0; l < kLanes; ++l) sum += acc[r][j][l];
       for (int64_t p = body; p < k; ++p) sum += ai[p] * bt[j * k + p];
-      ci[j] = alpha * sum + (beta == T(0) ? T(0) : beta * ci[j]);
+      StoreScaled(sum, alpha, beta, c + (i + r) * ldc + j);
     }
   }
+}
+
+// Row form, rows [i, i + R): B's rows zero-padded to NV vectors (bpad), K in order.
+template <typename T, int N, int NV, int R>
+void RowBlock(int64_t i, int64_t k, T alpha, const T* a, int64_t lda, const T* bpad, T beta, T* c, int64_t ldc) {
+  using Vec = NarrowVec<T>;
+  constexpr int kLanes = Vec::kLanes;
+  typename Vec::V acc[R][NV] = {};
+  for (int64_t p = 0; p < k; ++p) {
+    typename Vec::V bv[NV];
+#pragma GCC unroll 2
+    for (int v = 0; v < NV; ++v) bv[v] = Vec::Load(bpad + (p * NV + v) * kLanes);
+#pragma GCC unroll 8
+    for (int r = 0; r < R; ++r) {
+      const T x = a[(i + r) * lda + p];
+#pragma GCC unroll 2
+      for (int v = 0; v < NV; ++v) acc[r][v] += x * bv[v];
+    }
+  }
+  for (int r = 0; r < R; ++r)
+    for (int j = 0; j < N; ++j) StoreScaled(acc[r][j / kLanes][j % kLanes], alpha, beta, c + (i + r) * ldc + j);
+}
+
+// Summing a dot product's lanes costs about a multiply-add per lane; the row form wastes the
+// lanes past N on every multiply-add. Whichever costs fewer (per row: k·N/L + L·N against k·NV).
+template <typename T, int N>
+bool UseRowForm(int64_t k) {
+  constexpr int kLanes = NarrowVec<T>::kLanes, kVectors = (N + kLanes - 1) / kLanes;
+  return k * kVectors * kLanes < k * N + int64_t{kLanes} * kLanes * N;
 }
 
 template <typename T, int N>
 void NarrowRows(int64_t r0, int64_t r1, int64_t k, T alpha, const T* a, int64_t lda, const T* b, int64_t ldb, T beta,
                 T* c, int64_t ldc) {
-  constexpr int kRows = N <= 4 ? 4 : N <= 8 ? 2 : 1;
-  std::vector<T> bt(static_cast<size_t>(N) * k);  // Bᵀ: column j contiguous
+  constexpr int kLanes = NarrowVec<T>::kLanes, kVectors = (N + kLanes - 1) / kLanes;
+  int64_t i = r0;
+  if (UseRowForm<T, N>(k)) {
+    constexpr int kRows = kVectors == 1 ? 8 : 4;  // enough independent accumulators to hide FMA latency
+    std::vector<T> bpad(static_cast<size_t>(k) * kVectors * kLanes, T(0));
+    for (int64_t p = 0; p < k; ++p) std::copy(b + p * ldb, b + p * ldb + N, bpad.begin() + p * kVectors * kLanes);
+    for (; i + kRows <= r1; i += kRows) RowBlock<T, N, kVectors, kRows>(i, k, alpha, a, lda, bpad.data(), beta, c, ldc);
+    for (; i < r1; ++i) RowBlock<T, N, kVectors, 1>(i, k, alpha, a, lda, bpad.data(), beta, c, ldc);
+    return;
+  }
+  constexpr int kRows = N <= 4 ? 4 : N <= 8 ? 2 : 1;  // R · N ≤ 16 accumulators
+  std::vector<T> bt(static_cast<size_t>(N) * k);      // Bᵀ: column j contiguous
   for (int64_t p = 0; p < k; ++p)
     for (int j = 0; j < N; ++j) bt[j * k + p] = b[p * ldb + j];
-  int64_t i = r0;
-  for (; i + kRows <= r1; i += kRows) NarrowBlock<T, N, kRows>(i, k, alpha, a, lda, bt.data(), beta, c, ldc);
-  for (; i < r1; ++i) NarrowBlock<T, N, 1>(i, k, alpha, a, lda, bt.data(), beta, c, ldc);
+  for (; i + kRows <= r1; i += kRows) DotBlock<T, N, kRows>(i, k, alpha, a, lda, bt.data(), beta, c, ldc);
+  for (; i < r1; ++i) DotBlock<T, N, 1>(i, k, alpha, a, lda, bt.data(), beta, c, ldc);
 }
 
 constexpr int64_t kNarrow = 16;

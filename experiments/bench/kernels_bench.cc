@@ -35,6 +35,7 @@ BENCHMARK(BM_Gemm)
     ->Args({256, 4, 1280})  // Diffusion Policy's UNet at batch 1: Conv1d k=5 over 4, 8 and 16 steps
     ->Args({256, 8, 1280})
     ->Args({128, 16, 640})
+    ->Args({48, 16, 48})  // ACT's attention at batch 1 per head: P·V, 48 tokens, head width 16
     ->UseRealTime();
 
 // The contact head's first convolution, forward and backward (weights only: features are frozen).

@@ -54,11 +54,14 @@ INSTANTIATE_TEST_SUITE_P(
                       GemmCase{97, 129, 260, true, false, 1, 1}, GemmCase{130, 33, 77, true, true, -2, 0.5f},
                       GemmCase{256, 3100, 40, false, false, 1, 1}, GemmCase{24, 64, 1024, false, true, 1, 0},
                       GemmCase{13, 31, 64, false, false, 1, 0}, GemmCase{300, 257, 0, false, false, 1, 0.25f},
-                      // Narrow products (n ≤ 16: lane-parallel dot products in blocks of 4, 2 or 1
-                      // rows), with a tail past the vector body, rows left over after the blocks, and β.
+                      // Narrow products (n ≤ 16: dot products in blocks of 4, 2 or 1 rows), with a
+                      // tail past the vector body, rows left over after the blocks, and β.
                       GemmCase{256, 4, 1283, false, false, 1, 0}, GemmCase{64, 16, 640, false, false, 0.5f, 1},
                       GemmCase{9, 13, 37, false, false, -1, 0.25f}, GemmCase{3, 8, 15, false, false, 1, 0},
-                      GemmCase{7, 3, 100, false, false, 1, 0.5f}, GemmCase{5, 6, 50, false, false, 2, 0}));
+                      GemmCase{7, 3, 100, false, false, 1, 0.5f}, GemmCase{5, 6, 50, false, false, 2, 0},
+                      // Short K and full vectors (the row form), and a transposed A (Eigen).
+                      GemmCase{48, 16, 48, false, false, 1, 0}, GemmCase{21, 12, 20, false, false, 1, 1},
+                      GemmCase{40, 16, 48, true, false, 1, 0}, GemmCase{13, 5, 300, true, false, 0.5f, 1}));
 
 TEST(Gemm, NanInOutputIsIgnoredWhenBetaIsZero) {
   // beta = 0 means C is write-only (BLAS semantics): garbage there must not leak in.
