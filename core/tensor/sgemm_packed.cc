@@ -64,9 +64,12 @@ void PackBPanel(const Operand& b, int64_t k0, int64_t kc, int64_t j, int64_t n, 
                                             _mm512_set1_epi32(static_cast<int32_t>(b.ld)));
     const float* lo = b.p + j * b.ld + k0;
     const float* hi = lo + 16 * b.ld;
+    // The masked form with every lane set is the same instruction; the unmasked intrinsic starts
+    // from _mm512_undefined_ps, which GCC 12 reports as maybe-uninitialised.
+    const __m512 none = _mm512_setzero_ps();
     for (int64_t k = 0; k < kc; ++k) {
-      _mm512_storeu_ps(dst + k * kNr, _mm512_i32gather_ps(rows, lo + k, 4));
-      _mm512_storeu_ps(dst + k * kNr + 16, _mm512_i32gather_ps(rows, hi + k, 4));
+      _mm512_storeu_ps(dst + k * kNr, _mm512_mask_i32gather_ps(none, 0xffff, rows, lo + k, 4));
+      _mm512_storeu_ps(dst + k * kNr + 16, _mm512_mask_i32gather_ps(none, 0xffff, rows, hi + k, 4));
     }
   } else {
     for (int64_t c = 0; c < cols; ++c) {  // stored row j+c holds column j+c of op(B)
