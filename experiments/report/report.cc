@@ -422,13 +422,12 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
                          "/", d.index["cells"].size(), " cells finished; success (%) mean ± std over seeds, ",
                          d.index.value("rollouts", 0), " rollouts per run\n\n");
   std::string failures_md, failures_html;
-  for (const json& f : d.failures) {
-    failures_md += "- " + f["path"].get<std::string>() + ": " + f["status"].get<std::string>() + ": " +
-                   f.value("error", "") + "\n";
-    failures_html +=
-        "<li>" +
-        Escape(f["path"].get<std::string>() + ": " + f["status"].get<std::string>() + ": " + f.value("error", "")) +
-        "</li>\n";
+  for (const json& f : d.failures) {  // a pending cell (collected mid-run) has no error to show
+    const std::string error = f.value("error", ""), line = f["path"].get<std::string>() + ": " +
+                                                           f["status"].get<std::string>() +
+                                                           (error.empty() ? "" : ": " + error);
+    failures_md += "- " + line + "\n";
+    failures_html += "<li>" + Escape(line) + "</li>\n";
   }
   std::string analysis_html;
   const std::string analysis_md = AnalysisSection(d.index.value("analysis", json()), &analysis_html);
@@ -436,7 +435,7 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
   w.markdown =
       title + meta + analysis_md + t.md +
       (claims.empty() ? "" : "## Claimed differences (paired bootstrap over seeds × rollouts)\n\n" + claims_md) +
-      (failures_md.empty() ? "" : "\n## Failed or skipped cells\n\n" + failures_md);
+      (failures_md.empty() ? "" : "\n## Failed, skipped or pending cells\n\n" + failures_md);
   const std::string success_png = (fs::path(out_dir) / "success.png").string();
   const std::string curves_png = (fs::path(out_dir) / "curves.png").string();
   DrawBars(SuccessBars(d, table), "success (%) per task and method; markers: the paper", success_png);
@@ -449,7 +448,7 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
       "</style></head><body>\n<h1>" +
       Escape(experiment) + (table.empty() ? "" : " (the paper's Table " + table + ")") + "</h1>\n<p>" + Escape(meta) +
       "</p>\n" + analysis_html + t.html + (claims.empty() ? "" : "<h2>Claimed differences</h2>\n" + claims_html) +
-      (failures_html.empty() ? "" : "<h2>Failed or skipped cells</h2>\n<ul>\n" + failures_html + "</ul>\n") +
+      (failures_html.empty() ? "" : "<h2>Failed, skipped or pending cells</h2>\n<ul>\n" + failures_html + "</ul>\n") +
       "<h2>Success</h2>\n<img alt=\"success\" src=\"data:image/png;base64," + Base64File(success_png) + "\">\n" +
       "<h2>Learning curves</h2>\n<img alt=\"curves\" src=\"data:image/png;base64," + Base64File(curves_png) + "\">\n" +
       "</body></html>\n";

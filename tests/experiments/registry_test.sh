@@ -27,6 +27,15 @@ status=$?
   && ok "a failing cell exits 1, its error is in the report, the other cells are complete" \
   || { bad "failure injection (exit $status)"; cat "$tmp/f.txt"; }
 
+# Collected mid-run (a copy of the store, so the runs below see the original), cells not run yet
+# are listed as pending, without an empty error after them.
+cp -r "$tmp/a" "$tmp/pending"
+"$g2p" run "$tmp/small.ini" --store "$tmp/pending" --set seeds=0,1,2 --collect >"$tmp/p.txt" 2>&1
+grep -qx -- "- bowl_on_plate/act/ours/n2/seed2: pending" "$tmp/pending/small/report/report.md" \
+  && grep -q "4/6 cells finished" "$tmp/pending/small/report/report.md" \
+  && ok "--collect mid-run reports the finished cells and lists the others as pending" \
+  || { bad "collect with pending cells"; cat "$tmp/p.txt"; cat "$tmp/pending/small/report/report.md"; }
+
 # An inference-time key (how a trained policy acts) re-runs the evaluations, not the trainings.
 "$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" --dry-run --set act.n_action_steps=5 >"$tmp/inf.txt" 2>&1
 grep -q "train     2 stages: 2 done, 0 to run" "$tmp/inf.txt" && grep -q "eval      2 stages: 0 done, 2 to run" "$tmp/inf.txt" \
