@@ -120,25 +120,35 @@ bool UseRowForm(int64_t k) {
   return k * kVectors * kLanes < k * N + int64_t{kLanes} * kLanes * N;
 }
 
+// Rows [r0, r1) in blocks of R rows (block(i, rows) with rows an integral constant R), then the
+// leftover rows one at a time.
+template <int R, typename Block>
+void InRowBlocks(int64_t r0, int64_t r1, Block&& block) {
+  int64_t i = r0;
+  for (; i + R <= r1; i += R) block(i, std::integral_constant<int, R>{});
+  for (; i < r1; ++i) block(i, std::integral_constant<int, 1>{});
+}
+
 template <typename T, int N>
 void NarrowRows(int64_t r0, int64_t r1, int64_t k, T alpha, const T* a, int64_t lda, const T* b, int64_t ldb, T beta,
                 T* c, int64_t ldc) {
   constexpr int kLanes = NarrowVec<T>::kLanes, kVectors = (N + kLanes - 1) / kLanes;
-  int64_t i = r0;
   if (UseRowForm<T, N>(k)) {
     constexpr int kRows = kVectors == 1 ? 8 : 4;  // enough independent accumulators to hide FMA latency
     std::vector<T> bpad(static_cast<size_t>(k) * kVectors * kLanes, T(0));
     for (int64_t p = 0; p < k; ++p) std::copy(b + p * ldb, b + p * ldb + N, bpad.begin() + p * kVectors * kLanes);
-    for (; i + kRows <= r1; i += kRows) RowBlock<T, N, kVectors, kRows>(i, k, alpha, a, lda, bpad.data(), beta, c, ldc);
-    for (; i < r1; ++i) RowBlock<T, N, kVectors, 1>(i, k, alpha, a, lda, bpad.data(), beta, c, ldc);
+    InRowBlocks<kRows>(r0, r1, [&](int64_t i, auto rows) {
+      RowBlock<T, N, kVectors, decltype(rows)::value>(i, k, alpha, a, lda, bpad.data(), beta, c, ldc);
+    });
     return;
   }
   constexpr int kRows = N <= 4 ? 4 : N <= 8 ? 2 : 1;  // R · N ≤ 16 accumulators
   std::vector<T> bt(static_cast<size_t>(N) * k);      // Bᵀ: column j contiguous
   for (int64_t p = 0; p < k; ++p)
     for (int j = 0; j < N; ++j) bt[j * k + p] = b[p * ldb + j];
-  for (; i + kRows <= r1; i += kRows) DotBlock<T, N, kRows>(i, k, alpha, a, lda, bt.data(), beta, c, ldc);
-  for (; i < r1; ++i) DotBlock<T, N, 1>(i, k, alpha, a, lda, bt.data(), beta, c, ldc);
+  InRowBlocks<kRows>(r0, r1, [&](int64_t i, auto rows) {
+    DotBlock<T, N, decltype(rows)::value>(i, k, alpha, a, lda, bt.data(), beta, c, ldc);
+  });
 }
 
 constexpr int64_t kNarrow = 16;
