@@ -54,7 +54,8 @@ std::vector<Command> TuneCommands() {
                  "the key each seed is set as (pretrain.seed: the play seed)")(
                  "overlay", po::value<std::vector<std::string>>()->multitoken(), "INI files laid over it")(
                  "set", po::value<std::vector<std::string>>()->multitoken(), "key=value held fixed")(
-                 "jobs", po::value<int>()->default_value(1), "stages at once in each registry run")(
+                 "jobs", po::value<int>()->default_value(1),
+                 "stages at once in an evaluation (its seeds run side by side; the cores are divided among them)")(
                  "name", po::value<std::string>(), "the tune's folder STORE/tunes/NAME (default: the experiment's)")(
                  "store", po::value<std::string>()->default_value("runs"), "results store");
              p.add("experiment", 1);

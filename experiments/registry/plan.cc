@@ -329,6 +329,32 @@ Plan BuildPlan(const Experiment& e) {
   return Builder(e).Build();
 }
 
+Plan MergePlans(const std::vector<Plan>& plans) {
+  Plan merged;
+  std::map<std::string, int> index;  // kind/hash → stage in the union
+  for (const Plan& plan : plans) {
+    std::vector<int> to(plan.stages.size());
+    for (size_t i = 0; i < plan.stages.size(); ++i) {
+      const Stage& s = plan.stages[i];
+      const auto [at, added] = index.try_emplace(s.kind + "/" + s.hash, static_cast<int>(merged.stages.size()));
+      to[i] = at->second;
+      if (!added) continue;
+      Stage copy = s;
+      for (int& d : copy.deps) {
+        G2P_CHECK(d >= 0 && static_cast<size_t>(d) < i, "a plan's stage depends on a later one", s.label);
+        d = to[d];  // deps come before the stage, so they are mapped already
+      }
+      merged.stages.push_back(std::move(copy));
+    }
+    for (Cell c : plan.cells) {
+      c.train = c.train < 0 ? -1 : to[c.train];
+      c.eval = c.eval < 0 ? -1 : to[c.eval];
+      merged.cells.push_back(c);
+    }
+  }
+  return merged;
+}
+
 std::string StageDir(const std::string& store, const Stage& s) {
   return (fs::path(store) / "stages" / s.kind / s.hash).string();
 }

@@ -51,6 +51,11 @@ struct Plan {
 
 Plan BuildPlan(const Experiment& e);
 
+// The union of several plans as one, so one run schedules all of them at once (a tune's seeds in
+// parallel): a stage several plans share (same kind and hash) appears once, dependencies and cells
+// re-indexed; the plans' analysis stages are kept as stages, but the union has none of its own.
+Plan MergePlans(const std::vector<Plan>& plans);
+
 // STORE/stages/KIND/HASH
 std::string StageDir(const std::string& store, const Stage& s);
 

@@ -67,23 +67,30 @@ double ReadMetric(const registry::Plan& plan, const std::string& store, const Me
   return sum / n;
 }
 
-double RunOnce(const Base& base, const std::vector<std::string>& sets, const std::string& store, const Metric& m,
-               int jobs) {
-  const registry::Experiment e = registry::LoadExperiment(base.file, base.overlays, sets);
-  const registry::Plan plan = registry::BuildPlan(e);
+// One evaluation: the experiment once per seed's settings, all in one registry run (so --jobs
+// runs the seeds side by side); the metric per seed, in the order given.
+std::vector<double> RunSeeds(const Base& base, const std::vector<std::vector<std::string>>& per_seed_sets,
+                             const std::string& store, const Metric& m, int jobs) {
+  std::vector<registry::Plan> plans;
+  for (const std::vector<std::string>& sets : per_seed_sets)
+    plans.push_back(registry::BuildPlan(registry::LoadExperiment(base.file, base.overlays, sets)));
   registry::RunOptions o;
   o.jobs = jobs;
   std::ostringstream quiet;  // the per-stage progress line of every evaluation would drown the tune's
-  const registry::RunReport r = registry::RunPlan(plan, store, o, quiet);
+  const registry::RunReport r = registry::RunPlan(registry::MergePlans(plans), store, o, quiet);
   if (r.failed > 0 || r.skipped > 0) {
     std::string error;
     for (const std::string& x : r.errors)
       if (!x.empty()) error = x;
     G2P_FAIL("an evaluation's registry run failed (", r.failed, " failed, ", r.skipped, " skipped): ", error);
   }
-  std::string what;
-  for (const std::string& s : sets) what += (what.empty() ? "" : " ") + s;
-  return ReadMetric(plan, store, m, what);
+  std::vector<double> values;
+  for (size_t i = 0; i < plans.size(); ++i) {
+    std::string what;
+    for (const std::string& s : per_seed_sets[i]) what += (what.empty() ? "" : " ") + s;
+    values.push_back(ReadMetric(plans[i], store, m, what));
+  }
+  return values;
 }
 
 // ---- The tune's records ----
@@ -297,12 +304,14 @@ TuneResult Tune(const Base& base, const std::string& store, const TuneOptions& o
     if (hit != cache.end()) {
       ev = hit->second;
     } else {
+      std::vector<std::vector<std::string>> per_seed_sets;
       for (const std::string& seed : o.seeds) {
         std::vector<std::string> sets = base.sets;
         for (size_t i = 0; i < o.params.size(); ++i) sets.push_back(o.params[i].key + "=" + ev.values[i]);
         sets.push_back(o.seed_key + "=" + seed);
-        ev.per_seed.push_back(RunOnce(base, sets, store, metric, o.jobs));
+        per_seed_sets.push_back(std::move(sets));
       }
+      ev.per_seed = RunSeeds(base, per_seed_sets, store, metric, o.jobs);
       ev.objective = SpreadOf(ev.per_seed).mean;
       journal << EvaluationJson(ev).dump() << "\n" << std::flush;
       Evaluation& again = cache[CacheKey(ev.values)] = ev;

@@ -34,7 +34,7 @@ struct TuneOptions {
   double xtol = 1e-3;                   // in the unit box; local algorithms stop below it
   std::vector<std::string> seeds = {"0"};
   std::string seed_key = "experiment.seeds";  // the key each seed is set as (pretrain.seed: play seeds)
-  int jobs = 1;                               // stages at once within each registry run
+  int jobs = 1;                               // stages at once in an evaluation (its seeds run side by side)
   std::string name;                           // STORE/tunes/NAME (default: the experiment's name)
 };
 

@@ -37,6 +37,20 @@ grep -q "stopped by" "$tmp/local.txt" && [ -f "$tmp/s/tunes/local/trajectory.png
   && grep -Eq "probe +1 stages: 1 done" "$tmp/overlay.txt" \
   && ok "best.ini is an overlay g2p run accepts (its point is a done stage)" || { bad "best.ini overlay"; cat "$tmp/overlay.txt"; }
 
+# Two seeds an evaluation, run side by side in one registry run (--jobs 2): a value per seed.
+"$g2p" tune "$tmp/probe.ini" --store "$tmp/s" "${box[@]}" --budget 3 --seeds 0 1 --jobs 2 --name seeds >"$tmp/seeds.txt" 2>&1
+/usr/bin/python3 - "$tmp/s/tunes/seeds/evaluations.jsonl" "$tmp/s/tunes/local/evaluations.jsonl" <<'PY' \
+  && ok "an evaluation over two seeds runs both (--jobs 2), one value per seed, the objective their mean" \
+  || { bad "two-seed tune"; tail -5 "$tmp/seeds.txt"; }
+import json, sys
+two = [json.loads(l) for l in open(sys.argv[1])]
+one = [json.loads(l) for l in open(sys.argv[2])][:3]
+assert len(two) == 3, two
+for a, b in zip(two, one):  # the probe ignores the seed: each seed's value is the one-seed tune's
+    assert a["values"] == b["values"] and a["per_seed"] == [b["objective"]] * 2, (a, b)
+    assert abs(a["objective"] - b["objective"]) < 1e-12, (a, b)
+PY
+
 # Stopped early (a budget of 5 here, as a kill would), then resumed: the first five come from the record.
 "$g2p" tune "$tmp/probe.ini" --store "$tmp/r" "${box[@]}" --budget 5 >/dev/null 2>&1
 printf '{"values": ["0.1"' >>"$tmp/r/tunes/probe/evaluations.jsonl"  # a line cut by a kill
