@@ -394,9 +394,9 @@ std::string WriteTuneReport(const std::string& dir_text) {
      << id.value("algorithm", "") << ", mean over seeds " << id["seeds"].dump() << " (" << id.value("seed_key", "")
      << ")\n\n| # |";
   for (const auto& p : id["params"]) md << " " << p["key"].get<std::string>() << " |";
-  md << " " << objective << " (mean ± sd over seeds) | best so far |\n|---|";
+  md << " " << objective << " (mean ± sd over seeds) | per seed | best so far |\n|---|";
   for (size_t i = 0; i < d; ++i) md << "---|";
-  md << "---|---|\n";
+  md << "---|---|---|\n";
   int best = -1;
   report::Curve each{"each evaluation", {}}, so_far{"best so far", {}};
   for (size_t i = 0; i < evs.size(); ++i) {
@@ -404,18 +404,31 @@ std::string WriteTuneReport(const std::string& dir_text) {
     const Spread s = SpreadOf(evs[i].per_seed);
     md << "| " << i + 1 << " |";
     for (const std::string& v : evs[i].values) md << " " << v << " |";
-    md << " " << Number(s.mean) << " ± " << Number(s.sd) << " | " << Number(evs[best].objective) << " |\n";
+    md << " " << Number(s.mean) << " ± " << Number(s.sd) << " |";
+    for (size_t k = 0; k < evs[i].per_seed.size(); ++k) md << (k ? ", " : " ") << Number(evs[i].per_seed[k]);
+    md << " | " << Number(evs[best].objective) << " |\n";
     each.points.push_back({static_cast<double>(i + 1), evs[i].objective});
     so_far.points.push_back({static_cast<double>(i + 1), evs[best].objective});
   }
-  if (best >= 0) {
-    const Spread s = SpreadOf(evs[best].per_seed);
-    md << "\nbest: evaluation " << best + 1 << ",";
-    for (size_t i = 0; i < d; ++i)
-      md << " " << id["params"][i]["key"].get<std::string>() << " = " << evs[best].values[i];
+  const auto point = [&](const char* what, size_t e) {
+    const Spread s = SpreadOf(evs[e].per_seed);
+    md << what << ": evaluation " << e + 1 << ",";
+    for (size_t i = 0; i < d; ++i) md << " " << id["params"][i]["key"].get<std::string>() << " = " << evs[e].values[i];
     md << "; " << objective << " " << Number(s.mean) << " [" << Number(s.lo) << ", " << Number(s.hi)
-       << "] (Student's t 95 % interval of the mean over " << evs[best].per_seed.size() << " seeds)\n"
-       << "overlay: " << (dir / "best.ini").string() << "\n";
+       << "] (Student's t 95 % interval of the mean over " << evs[e].per_seed.size() << " seeds)\n";
+  };
+  if (best >= 0) {
+    md << "\n";
+    point("best", best);
+    if (best > 0) {  // against where NLopt started (the box's centre), paired by seed
+      point("start", 0);
+      std::vector<double> diff;
+      for (size_t k = 0; k < evs[best].per_seed.size() && k < evs[0].per_seed.size(); ++k)
+        diff.push_back(evs[best].per_seed[k] - evs[0].per_seed[k]);
+      const Spread s = SpreadOf(diff);
+      md << "best − start, paired by seed: " << Number(s.mean) << " [" << Number(s.lo) << ", " << Number(s.hi) << "]\n";
+    }
+    md << "overlay: " << (dir / "best.ini").string() << "\n";
     WriteTextAtomically((dir / "best.ini").string(), OverlayIni(id["params"], evs[best].values));
     report::DrawCurves({each, so_far}, objective + " per evaluation", (dir / "trajectory.png").string());
   }

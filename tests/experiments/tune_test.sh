@@ -38,17 +38,31 @@ grep -q "stopped by" "$tmp/local.txt" && [ -f "$tmp/s/tunes/local/trajectory.png
   && ok "best.ini is an overlay g2p run accepts (its point is a done stage)" || { bad "best.ini overlay"; cat "$tmp/overlay.txt"; }
 
 # Two seeds an evaluation, run side by side in one registry run (--jobs 2): a value per seed.
-"$g2p" tune "$tmp/probe.ini" --store "$tmp/s" "${box[@]}" --budget 3 --seeds 0 1 --jobs 2 --name seeds >"$tmp/seeds.txt" 2>&1
+"$g2p" tune "$tmp/probe.ini" --store "$tmp/s" "${box[@]}" --budget 6 --seeds 0 1 --jobs 2 --name seeds >"$tmp/seeds.txt" 2>&1
 /usr/bin/python3 - "$tmp/s/tunes/seeds/evaluations.jsonl" "$tmp/s/tunes/local/evaluations.jsonl" <<'PY' \
   && ok "an evaluation over two seeds runs both (--jobs 2), one value per seed, the objective their mean" \
   || { bad "two-seed tune"; tail -5 "$tmp/seeds.txt"; }
 import json, sys
 two = [json.loads(l) for l in open(sys.argv[1])]
-one = [json.loads(l) for l in open(sys.argv[2])][:3]
-assert len(two) == 3, two
+one = [json.loads(l) for l in open(sys.argv[2])][:6]
+assert len(two) == 6, two
 for a, b in zip(two, one):  # the probe ignores the seed: each seed's value is the one-seed tune's
     assert a["values"] == b["values"] and a["per_seed"] == [b["objective"]] * 2, (a, b)
     assert abs(a["objective"] - b["objective"]) < 1e-12, (a, b)
+PY
+"$g2p" report "$tmp/s/tunes/seeds" >"$tmp/seeds_report.txt" 2>&1
+/usr/bin/python3 - "$tmp/s/tunes/seeds/evaluations.jsonl" "$tmp/seeds_report.txt" <<'PY' \
+  && ok "the tune's report sets the best point beside its start, the difference paired by seed" \
+  || { bad "best against start"; cat "$tmp/seeds_report.txt"; }
+import json, re, sys
+evs = [json.loads(l) for l in open(sys.argv[1])]
+text = open(sys.argv[2]).read()
+best = min(range(len(evs)), key=lambda i: evs[i]["objective"])
+assert best > 0, "the probe's first point is not its best"
+assert re.search(r"^start: evaluation 1, probe\.x = ", text, re.M), text
+m = re.search(r"^best − start, paired by seed: (\S+) \[", text, re.M)
+want = sum(b - a for a, b in zip(evs[0]["per_seed"], evs[best]["per_seed"])) / 2
+assert m and abs(float(m.group(1)) - want) <= 1e-5 * max(1, abs(want)), (m and m.group(1), want)
 PY
 
 # Stopped early (a budget of 5 here, as a kill would), then resumed: the first five come from the record.
