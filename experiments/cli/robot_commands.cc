@@ -24,8 +24,8 @@
 namespace g2p::cli {
 namespace {
 
-using tasks::TaskSpec;
 using tasks::TaskNames;
+using tasks::TaskSpec;
 
 const TaskSpec& TaskOption(const po::variables_map& vm) {
   return tasks::FindTask(vm["task"].as<std::string>());
@@ -53,14 +53,13 @@ int RunDemos(const po::variables_map& vm) {
 std::function<void(const std::vector<uint8_t>&, const tasks::TaskInstance&)> VideoHook(
     const TaskSpec& task, const tasks::Policy& policy, const std::string& dir, int i,
     std::unique_ptr<video::Mp4Writer>& mp4) {
-  mp4 = std::make_unique<video::Mp4Writer>(dir + "/" + task.name() + "_" + std::to_string(i) + ".mp4", tasks::kImageSize,
-                                           tasks::kImageSize, robot::kControlHz);
+  mp4 = std::make_unique<video::Mp4Writer>(dir + "/" + task.name() + "_" + std::to_string(i) + ".mp4",
+                                           tasks::kImageSize, tasks::kImageSize, robot::kControlHz);
   const auto* learned = dynamic_cast<const experiments::LearnedTaskPolicy*>(&policy);
   video::Mp4Writer* out = mp4.get();
   return [&task, learned, out](const std::vector<uint8_t>& rgb, const tasks::TaskInstance& e) {
-    std::vector<video::Caption> captions = {{task.prompt(), false},
-                                            {"step " + std::to_string(e.steps()), false},
-                                            {e.success() ? "success" : "", true}};
+    std::vector<video::Caption> captions = {
+        {task.prompt(), false}, {"step " + std::to_string(e.steps()), false}, {e.success() ? "success" : "", true}};
     std::vector<video::Marker> markers;
     if (learned) {
       const learners::Readout r = learned->policy().LastReadout();
@@ -93,9 +92,14 @@ int RunEval(const po::variables_map& vm) {
     if (!video_dir.empty()) o.on_frame = VideoHook(task, policy, video_dir, i, videos[i]);
     return o;
   };
-  const pipeline::Rollouts r = pipeline::RunRollouts(task, source, rollouts, seed, options, [](int done, int ok) {
+  const int batch = vm["batch"].as<int>();
+  if (batch <= 0) throw UsageError("--batch must be positive");
+  if (batch > 1 && !video_dir.empty()) throw UsageError("--video records rollouts one at a time: drop --batch");
+  const auto shown = [](int done, int ok) {
     ShowProgress(Str("eval: ", done, " rollouts, ", ok, " successes"));
-  });
+  };
+  const pipeline::Rollouts r = batch > 1 ? pipeline::RunRolloutsTogether(task, source, rollouts, seed, batch, shown)
+                                         : pipeline::RunRollouts(task, source, rollouts, seed, options, shown);
   videos.clear();  // closes the files
   EndProgress();
   const int ok = r.successes();
@@ -103,22 +107,24 @@ int RunEval(const po::variables_map& vm) {
   const std::string hash =
       HashHex(task.name() + "|" + (source.kind == "learned" ? "learned:" + source.learned_hash : policy_spec) + "|" +
               std::to_string(rollouts) + "|" + std::to_string(seed) +
-              (source.instruction.empty() ? "" : "|instruction:" + source.instruction));
+              (source.instruction.empty() ? "" : "|instruction:" + source.instruction) +
+              (batch > 1 ? "|batch:" + std::to_string(batch) : ""));
   if (vm.count("json")) {
     nlohmann::json per = nlohmann::json::array();
     for (int i = 0; i < rollouts; ++i)
       per.push_back({{"seed", r.seeds[i]}, {"success", r.results[i].success}, {"steps", r.results[i].steps}});
-    const nlohmann::json j = {{"task", task.name()},
-                              {"policy", policy_spec},
-                              {"instruction", source.instruction.empty() ? task.prompt() : source.instruction},
-                              {"rollouts", rollouts},
-                              {"seed", seed},
-                              {"success_rate", rate},
-                              {"successes", ok},
-                              {"mean_steps_to_success", ok ? nlohmann::json(r.mean_steps_to_success()) : nlohmann::json()},
-                              {"horizon", task.horizon()},
-                              {"config_hash", hash},
-                              {"per_rollout", per}};
+    const nlohmann::json j = {
+        {"task", task.name()},
+        {"policy", policy_spec},
+        {"instruction", source.instruction.empty() ? task.prompt() : source.instruction},
+        {"rollouts", rollouts},
+        {"seed", seed},
+        {"success_rate", rate},
+        {"successes", ok},
+        {"mean_steps_to_success", ok ? nlohmann::json(r.mean_steps_to_success()) : nlohmann::json()},
+        {"horizon", task.horizon()},
+        {"config_hash", hash},
+        {"per_rollout", per}};
     std::cout << j.dump(2) << "\n";
   } else {
     std::printf("%s, policy %s: success %d/%d (%.1f%%), mean steps to success %.1f, config %s\n", task.name().c_str(),
@@ -134,7 +140,8 @@ std::vector<Command> RobotCommands() {
   return {
       {"demos", "scripted demonstrations of a task replica into a robomimic-layout HDF5 file",
        [](po::options_description& d, po::positional_options_description&) {
-         d.add_options()("task", po::value<std::string>()->required(), ("task replica: " + JoinNames(TaskNames())).c_str())(
+         d.add_options()("task", po::value<std::string>()->required(),
+                         ("task replica: " + JoinNames(TaskNames())).c_str())(
              "num", po::value<int>()->default_value(50), "successful demos to keep")(
              "seed", po::value<uint64_t>()->default_value(0), "first task-instance seed")(
              "out", po::value<std::string>()->required(), "demos file to write");
@@ -142,7 +149,8 @@ std::vector<Command> RobotCommands() {
        RunDemos},
       {"eval", "rollouts of a policy in a task replica: success rate, steps, videos",
        [](po::options_description& d, po::positional_options_description&) {
-         d.add_options()("task", po::value<std::string>()->required(), ("task replica: " + JoinNames(TaskNames())).c_str())(
+         d.add_options()("task", po::value<std::string>()->required(),
+                         ("task replica: " + JoinNames(TaskNames())).c_str())(
              "policy", po::value<std::string>()->default_value("scripted"),
              "what acts: scripted, zero, replay:DEMOS.h5, or RUN_DIR of g2p train")(
              "rollouts", po::value<int>()->default_value(50), "rollouts, one world each, in parallel")(
@@ -152,6 +160,9 @@ std::vector<Command> RobotCommands() {
              "key=value for a trained policy's inference-time keys (a sampler, actions per chunk)")(
              "instruction", po::value<std::string>(),
              "tell a learned policy this instead of the task's prompt (success is still the task's)")(
+             "batch", po::value<int>()->default_value(1),
+             "a learned policy's rollouts in lockstep, N worlds at a time, acting in one batched model call "
+             "(Diffusion Policy: several-fold faster; results within rounding of unbatched)")(
              "json", "print JSON (success_rate, rollouts, mean_steps_to_success, per rollout)");
        },
        RunEval},

@@ -95,9 +95,8 @@ std::unique_ptr<tasks::Policy> PolicySource::Make(const tasks::TaskInstance& env
   if (kind == "scripted") return std::make_unique<tasks::ScriptedDemonstrator>(env, env.seed());
   if (kind == "zero") return std::make_unique<tasks::ZeroPolicy>();
   if (kind == "learned")
-    return std::make_unique<experiments::LearnedTaskPolicy>(learner->NewPolicy(env.seed()),
-                                                            instruction.empty() ? env.spec().prompt() : instruction,
-                                                            learner->privileged());
+    return std::make_unique<experiments::LearnedTaskPolicy>(
+        learner->NewPolicy(env.seed()), instruction.empty() ? env.spec().prompt() : instruction, learner->privileged());
   return std::make_unique<tasks::ReplayPolicy>(replay[rollout % replay.size()]);
 }
 
@@ -112,8 +111,8 @@ PolicySource MakePolicySource(const std::string& spec, const tasks::TaskSpec& ta
                               const std::vector<Setting>& inference) {
   PolicySource f;
   if (!inference.empty() && !fs::exists(spec))
-    G2P_FAIL(inference.front().where, ": learner key '", inference.front().key, "' applies to a trained policy, not to '",
-             spec, "'");
+    G2P_FAIL(inference.front().where, ": learner key '", inference.front().key,
+             "' applies to a trained policy, not to '", spec, "'");
   if (spec == "scripted" || spec == "zero") {
     f.kind = spec;
   } else if (spec.rfind("replay:", 0) == 0) {
@@ -141,9 +140,10 @@ PolicySource MakePolicySource(const std::string& spec, const tasks::TaskSpec& ta
     f.learner = learners::MakeLearner(info.learner);
     f.learner->Load(file);
     f.learner->SetInferenceKeys(inference);
-    f.learned_hash = inference.empty() ? info.config_hash
-                                       : HashHex(info.config_hash + "\n" +
-                                                 f.learner->config().Canonical(ConfigSchema::Part::kInference));
+    f.learned_hash =
+        inference.empty()
+            ? info.config_hash
+            : HashHex(info.config_hash + "\n" + f.learner->config().Canonical(ConfigSchema::Part::kInference));
   } else {
     G2P_FAIL("policy must be scripted, zero, replay:DEMOS.h5 or a run directory of g2p train, got '", spec, "'");
   }
@@ -185,6 +185,56 @@ Rollouts RunRollouts(const tasks::TaskSpec& task, const PolicySource& source, in
       if (progress) progress(done, successes);
     }
   });
+  return out;
+}
+
+Rollouts RunRolloutsTogether(const tasks::TaskSpec& task, const PolicySource& source, int rollouts, uint64_t seed,
+                             int batch, const std::function<void(int, int)>& progress) {
+  if (source.kind != "learned" || batch <= 1) return RunRollouts(task, source, rollouts, seed, {}, progress);
+  G2P_CHECK(rollouts > 0, rollouts);
+  Rollouts out;
+  out.results.resize(rollouts);
+  out.seeds.resize(rollouts);
+  const bool privileged = source.learner->privileged();
+  const std::string instruction = source.instruction.empty() ? task.prompt() : source.instruction;
+  int done = 0, successes = 0;
+  for (int first = 0; first < rollouts; first += batch) {  // a wave of worlds, all made before any acts
+    const int n = std::min(batch, rollouts - first);
+    std::vector<std::unique_ptr<tasks::TaskInstance>> envs(n);
+    std::vector<std::unique_ptr<learners::Policy>> policies(n);
+    std::vector<std::unique_ptr<tasks::RolloutRun>> runs(n);
+    ParallelFor(n, 1, [&](int64_t lo, int64_t hi) {
+      for (int64_t i = lo; i < hi; ++i) {
+        out.seeds[first + i] = source.Seed(seed, static_cast<int>(first + i));
+        envs[i] = std::make_unique<tasks::TaskInstance>(task, out.seeds[first + i]);
+        policies[i] = source.learner->NewPolicy(envs[i]->seed());
+        runs[i] = std::make_unique<tasks::RolloutRun>(*envs[i], /*images=*/true, privileged, tasks::RolloutOptions{});
+      }
+    });
+    for (;;) {
+      std::vector<int> live;
+      for (int i = 0; i < n; ++i)
+        if (!runs[i]->done()) live.push_back(i);
+      if (live.empty()) break;
+      std::vector<learners::Policy*> acting(live.size());
+      std::vector<learners::Frame> frames(live.size());
+      ParallelFor(static_cast<int64_t>(live.size()), 1, [&](int64_t lo, int64_t hi) {
+        for (int64_t j = lo; j < hi; ++j) {
+          acting[j] = policies[live[j]].get();
+          frames[j] = experiments::ToFrame(runs[live[j]]->observation(), instruction);
+        }
+      });
+      const std::vector<robot::Action> actions = source.learner->ActTogether(acting, frames);
+      ParallelFor(static_cast<int64_t>(live.size()), 1, [&](int64_t lo, int64_t hi) {
+        for (int64_t j = lo; j < hi; ++j) runs[live[j]]->Step(actions[j]);
+      });
+    }
+    for (int i = 0; i < n; ++i) {
+      out.results[first + i] = runs[i]->result();
+      successes += out.results[first + i].success;
+      if (progress) progress(++done, successes);
+    }
+  }
   return out;
 }
 

@@ -46,7 +46,7 @@ struct PolicySource {
   std::vector<std::vector<robot::Action>> replay;  // per demo
   std::vector<int64_t> replay_seeds;
   std::shared_ptr<learners::Learner> learner;  // const once loaded: shared by every rollout
-  std::string learned_hash;  // the checkpoint's config hash, and the inference keys set on it
+  std::string learned_hash;                    // the checkpoint's config hash, and the inference keys set on it
   // What a learned policy is told to do; empty: the task's own prompt. Another task's prompt in
   // a shared scene measures whether the instruction, not the scene, decides the goal.
   std::string instruction;
@@ -68,5 +68,12 @@ struct Rollouts {
 Rollouts RunRollouts(const tasks::TaskSpec& task, const PolicySource& source, int rollouts, uint64_t seed,
                      const std::function<tasks::RolloutOptions(int, const tasks::Policy&)>& options = {},
                      const std::function<void(int done, int successes)>& progress = {});
+// A learned policy's rollouts in lockstep, `batch` worlds at a time: at each step every live
+// world's observation goes to the learner's ActTogether (one batched model call for all of them),
+// then every world steps; worlds and observations are made in parallel. The same rollouts as
+// RunRollouts, each as it would be alone up to the rounding of batched products (none for a
+// learner that acts one by one); another source kind, or batch 1, is RunRollouts.
+Rollouts RunRolloutsTogether(const tasks::TaskSpec& task, const PolicySource& source, int rollouts, uint64_t seed,
+                             int batch, const std::function<void(int done, int successes)>& progress = {});
 
 }  // namespace g2p::pipeline

@@ -53,7 +53,7 @@ void UseBackboneEverywhere(Experiment& e, const std::string& where) {
 struct Fields {
   std::string name, tasks = "bottle_on_cabinet, cheese_in_bowl, bowl_on_plate", learners = "act",
                     methods = "target_only, scratch, ours", demos = "5", seeds = "0", ablations, table;
-  int rollouts = 50;
+  int rollouts = 50, rollout_batch = 1;
   uint64_t eval_seed = 1000;
   bool analyze = false, multitask = false, labels = false;
   PlayFeatureSettings play;
@@ -78,6 +78,9 @@ struct Fields {
     s.Add("experiment.demos", &demos, "numbers of demos, comma-separated (the first N of one demos file per task)");
     s.Add("experiment.seeds", &seeds, "training seeds, comma-separated");
     s.Add("experiment.rollouts", &rollouts, "evaluation rollouts per run");
+    s.Add("experiment.rollout_batch", &rollout_batch,
+          "a learned policy's rollouts in lockstep, this many worlds at a time, acting in one batched model call "
+          "(Diffusion Policy's sampling several-fold faster; results within rounding of 1, one at a time)");
     s.Add("experiment.eval_seed", &eval_seed,
           "rollout i runs task-instance seed eval_seed + i (the same for every run)");
     s.Add("experiment.ablations", &ablations, "ablation overlays (ablations/NAME.ini) laid over method ours");
@@ -425,6 +428,9 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
   e.seeds = NumberList<uint64_t>("experiment.seeds", Final(settings, "experiment.seeds", f.seeds), 0);
   if (f.rollouts <= 0) G2P_FAIL(Final(settings, "experiment.rollouts", "").where, ": rollouts must be positive");
   e.rollouts = f.rollouts;
+  if (f.rollout_batch <= 0)
+    G2P_FAIL(Final(settings, "experiment.rollout_batch", "").where, ": rollout_batch must be positive");
+  e.rollout_batch = f.rollout_batch;
   e.eval_seed = f.eval_seed;
   e.table = f.table;
   e.play = f.play;

@@ -57,6 +57,7 @@ struct Experiment {
   std::vector<int> demos;
   std::vector<uint64_t> seeds;
   int rollouts = 50;
+  int rollout_batch = 1;  // > 1: a learned policy's rollouts in lockstep, this many worlds at a time
   uint64_t eval_seed = 1000;
   std::string table;       // the paper's table the report lays this out as ("2", "3", "4", "5"; "" none)
   bool analyze = false;    // the data-level analysis (Table V) of the play recordings and the tasks' demos

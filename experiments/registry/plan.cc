@@ -241,22 +241,23 @@ class Builder {
   }
 
   int Eval(const std::string& task, int train, const LearnerIdentity& id, const std::string& label) {
-    const int rollouts = e_.rollouts;
+    const int rollouts = e_.rollouts, batch = e_.rollout_batch;
     const uint64_t eval_seed = e_.eval_seed;
     const std::vector<Setting> inference = id.inference_keys;
     return Add(
         {"eval",
          "eval " + label,
+         // The batch only when set: batched products round differently (one at a time keeps its hashes).
          Str("eval\ntrain=", HashOf(train), "\ntask=", task, "\nrollouts=", rollouts, "\nseed=", eval_seed, "\n",
-             id.inference),
+             batch > 1 ? Str("batch=", batch, "\n") : std::string(), id.inference),
          "",
          {train},
          static_cast<double>(rollouts),
          false,
          [=](const StageContext& c) {
            const auto& spec = tasks::FindTask(task);
-           const auto r = pipeline::RunRollouts(spec, pipeline::MakePolicySource(c.inputs[0], spec, inference),
-                                                rollouts, eval_seed);
+           const auto r = pipeline::RunRolloutsTogether(spec, pipeline::MakePolicySource(c.inputs[0], spec, inference),
+                                                        rollouts, eval_seed, batch);
            nlohmann::json per = nlohmann::json::array();
            for (size_t i = 0; i < r.results.size(); ++i)
              per.push_back({{"seed", r.seeds[i]}, {"success", r.results[i].success}, {"steps", r.results[i].steps}});

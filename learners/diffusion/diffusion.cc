@@ -9,6 +9,7 @@
 #include "core/io/safetensors.h"
 #include "core/nn/checkpoint.h"
 #include "core/optim/optimizer.h"
+#include "core/parallel/parallel.h"
 #include "core/random/rng.h"
 #include "core/util/check.h"
 #include "learners/policy/demo_rows.h"
@@ -55,14 +56,22 @@ void DiffusionConfig::Validate() const {
   const auto positive = [](const char* key, int64_t v) {
     if (v <= 0) G2P_FAIL("diffusion key '", key, "' must be positive, got ", v);
   };
-  for (const auto& [key, v] : std::vector<std::pair<const char*, int64_t>>{
-           {"horizon", horizon}, {"n_obs_steps", n_obs_steps}, {"steps", steps}, {"batch", batch},
-           {"step_embed_dim", step_embed_dim}, {"kernel", kernel}, {"groups", groups}, {"keypoints", keypoints},
-           {"obs_feature_dim", obs_feature_dim}, {"train_timesteps", train_timesteps}, {"save_every", save_every}})
+  for (const auto& [key, v] : std::vector<std::pair<const char*, int64_t>>{{"horizon", horizon},
+                                                                           {"n_obs_steps", n_obs_steps},
+                                                                           {"steps", steps},
+                                                                           {"batch", batch},
+                                                                           {"step_embed_dim", step_embed_dim},
+                                                                           {"kernel", kernel},
+                                                                           {"groups", groups},
+                                                                           {"keypoints", keypoints},
+                                                                           {"obs_feature_dim", obs_feature_dim},
+                                                                           {"train_timesteps", train_timesteps},
+                                                                           {"save_every", save_every}})
     positive(key, v);
   for (int64_t d : down_dims)
     if (d <= 0 || d % groups != 0)
-      G2P_FAIL("diffusion key 'down_dims': every width must be a positive multiple of 'groups' (", groups, "), got ", d);
+      G2P_FAIL("diffusion key 'down_dims': every width must be a positive multiple of 'groups' (", groups, "), got ",
+               d);
   if (grid_pool < 0 || (grid_pool > 0 && kFeatureGrid % grid_pool != 0))
     G2P_FAIL("diffusion key 'grid_pool' must be 0 or divide ", kFeatureGrid, ", got ", grid_pool);
   if (kernel % 2 == 0) G2P_FAIL("diffusion key 'kernel' must be odd (same-length convolutions), got ", kernel);
@@ -143,7 +152,8 @@ DiffusionBatch MakeBatch(const learners::DemoRows& t, const std::vector<int64_t>
   b.wrist_features = GatherRows(t.encoded.wrist_features, obs);
   if (affordance) b.current_features = GatherRows(t.encoded.policy_features, rows);
   b.proprio = Tensor::Empty({n, n_obs * kProprioDim});
-  for (size_t i = 0; i < obs.size(); ++i) proprio.Normalize(t.encoded.proprio[obs[i]].data(), b.proprio.data() + i * kProprioDim);
+  for (size_t i = 0; i < obs.size(); ++i)
+    proprio.Normalize(t.encoded.proprio[obs[i]].data(), b.proprio.data() + i * kProprioDim);
   return b;
 }
 
@@ -183,7 +193,11 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
   Container resumable;  // the policy checkpoint's tensors and the trained weights
   resumable.Adopt("", state_.get());
   resumable.Adopt("trained", &trained);
-  const learners::TrainingRun run{name(), config_.steps, config_.batch, config_.save_every, config_.grad_clip,
+  const learners::TrainingRun run{name(),
+                                  config_.steps,
+                                  config_.batch,
+                                  config_.save_every,
+                                  config_.grad_clip,
                                   {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
   CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
   config_.method.NameHeadsByContent(&info);
@@ -209,39 +223,74 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
       [&](int64_t step) { ema.UpdateAt(params, config_.ema ? step : 0); });
 }
 
-std::vector<Action> DiffusionLearner::PredictSequence(const std::vector<learners::Frame>& frames, Rng& rng, Tensor* peaks,
-                                                      Tensor* subgoal) const {
+std::vector<Action> DiffusionLearner::PredictSequence(const std::vector<learners::Frame>& frames, Rng& rng,
+                                                      Tensor* peaks, Tensor* subgoal) const {
+  Tensor p, g;
+  std::vector<std::vector<Action>> one = Predict({frames}, {&rng}, peaks ? &p : nullptr, subgoal ? &g : nullptr);
+  if (peaks) *peaks = p;
+  if (subgoal) *subgoal = g;
+  return std::move(one[0]);
+}
+
+std::vector<std::vector<Action>> DiffusionLearner::PredictSequences(
+    const std::vector<std::vector<learners::Frame>>& histories, const std::vector<Rng*>& rngs,
+    std::vector<learners::Readout>* readouts) const {
+  Tensor p, g;
+  std::vector<std::vector<Action>> out = Predict(histories, rngs, readouts ? &p : nullptr, readouts ? &g : nullptr);
+  if (readouts) {
+    readouts->clear();
+    const auto row = [](const Tensor& t, int64_t b) {
+      return t.defined() ? t.Slice(0, b, b + 1).Contiguous() : t;
+    };
+    for (size_t b = 0; b < out.size(); ++b)
+      readouts->push_back(learners::ReadoutOf(row(p, static_cast<int64_t>(b)), row(g, static_cast<int64_t>(b))));
+  }
+  return out;
+}
+
+std::vector<std::vector<Action>> DiffusionLearner::Predict(const std::vector<std::vector<learners::Frame>>& histories,
+                                                           const std::vector<Rng*>& rngs, Tensor* peaks,
+                                                           Tensor* subgoal) const {
   G2P_CHECK(model_ != nullptr, "Diffusion Policy: Train or Load before acting");
-  const int64_t n_obs = config_.n_obs_steps, h = config_.horizon;
-  G2P_CHECK(static_cast<int64_t>(frames.size()) == n_obs, frames.size(), n_obs);
+  const int64_t n_obs = config_.n_obs_steps, h = config_.horizon, n = static_cast<int64_t>(histories.size());
+  G2P_CHECK(n > 0 && rngs.size() == histories.size(), n, rngs.size());
   const int64_t c = encoder_->channels(), cells = c * kFeatureGrid * kFeatureGrid;
   DiffusionBatch b;
-  b.policy_features = Tensor::Empty({n_obs, c, kFeatureGrid, kFeatureGrid});
-  b.wrist_features = Tensor::Empty({n_obs, c, kFeatureGrid, kFeatureGrid});
-  b.proprio = Tensor::Empty({1, n_obs * kProprioDim});
-  for (int64_t i = 0; i < n_obs; ++i) {
-    Tensor policy, wrist;
-    encoder_->Encode(frames[i], &policy, &wrist, nullptr);
-    std::copy_n(policy.data(), cells, b.policy_features.data() + i * cells);
-    std::copy_n(wrist.data(), cells, b.wrist_features.data() + i * cells);
-    const auto proprio = learners::Proprio(frames[i]);
-    proprio_norm_->Normalize(proprio.data(), b.proprio.data() + i * kProprioDim);
-  }
-  if (model_->injection()) b.current_features = Slice(Var(b.policy_features), 0, n_obs - 1, n_obs).value().Contiguous();
+  b.policy_features = Tensor::Empty({n * n_obs, c, kFeatureGrid, kFeatureGrid});
+  b.wrist_features = Tensor::Empty({n * n_obs, c, kFeatureGrid, kFeatureGrid});
+  b.proprio = Tensor::Empty({n, n_obs * kProprioDim});
+  for (const auto& frames : histories) G2P_CHECK(static_cast<int64_t>(frames.size()) == n_obs, frames.size(), n_obs);
+  ParallelFor(n * n_obs, 1, [&](int64_t lo, int64_t hi) {  // the frozen backbone, frame by frame
+    for (int64_t r = lo; r < hi; ++r) {
+      const learners::Frame& frame = histories[r / n_obs][r % n_obs];
+      Tensor policy, wrist;
+      encoder_->Encode(frame, &policy, &wrist, nullptr);
+      std::copy_n(policy.data(), cells, b.policy_features.data() + r * cells);
+      std::copy_n(wrist.data(), cells, b.wrist_features.data() + r * cells);
+      const auto proprio = learners::Proprio(frame);
+      proprio_norm_->Normalize(proprio.data(), b.proprio.data() + r * kProprioDim);
+    }
+  });
+  if (model_->injection())  // each sequence's newest frame
+    b.current_features = Slice(Var(b.policy_features), 0, n_obs - 1, n * n_obs, n_obs).value().Contiguous();
   NoGradGuard no_grad;
   Var p, g;
   const Var cond = model_->Conditioning(b, peaks ? &p : nullptr, subgoal ? &g : nullptr);  // once per sequence
   if (peaks && p.defined()) *peaks = p.value();
   if (subgoal && g.defined()) *subgoal = g.value();
-  const Tensor x = SampleSequence(*model_, *schedule_, cond, {config_.sampler, config_.inference_steps, h}, rng);
-  std::vector<Action> sequence(h);
-  for (int64_t k = 0; k < h; ++k) action_norm_->Unnormalize(x.data() + k * kActionDim, sequence[k].data());
-  return sequence;
+  const Tensor x = SampleSequences(*model_, *schedule_, cond, {config_.sampler, config_.inference_steps, h}, rngs);
+  std::vector<std::vector<Action>> sequences(n, std::vector<Action>(h));
+  for (int64_t s = 0; s < n; ++s)
+    for (int64_t k = 0; k < h; ++k)
+      action_norm_->Unnormalize(x.data() + (s * h + k) * kActionDim, sequences[s][k].data());
+  return sequences;
 }
 
 namespace {
 
 // One rollout: the last n_obs_steps frames and the queue of the current sequence's actions.
+// Act is Observe, then Start with a sequence when NeedsSequence, then Next; ActTogether runs the
+// same three over several policies with their sequences sampled in one batch.
 class DiffusionPolicy final : public learners::Policy {
  public:
   DiffusionPolicy(const DiffusionLearner& learner, uint64_t seed)
@@ -249,23 +298,35 @@ class DiffusionPolicy final : public learners::Policy {
         targets_(learner.settings().pose_targets ? std::optional(learner.pose_targets()) : std::nullopt),
         rng_(seed, 7) {}
   Action Act(const learners::Frame& frame) override {
-    const DiffusionConfig& c = l_.settings();
-    if (history_.empty()) history_.assign(c.n_obs_steps, frame);  // the first frame, repeated
+    Observe(frame);
+    if (NeedsSequence()) {
+      Tensor peaks, subgoal;
+      const std::vector<Action> seq = l_.PredictSequence(history(), rng_, &peaks, &subgoal);
+      Start(seq, learners::ReadoutOf(peaks, subgoal));
+    }
+    return Next(frame);
+  }
+  learners::Readout LastReadout() const override { return readout_; }
+
+  void Observe(const learners::Frame& frame) {
+    if (history_.empty()) history_.assign(l_.settings().n_obs_steps, frame);  // the first frame, repeated
     history_.pop_front();
     history_.push_back(frame);
-    if (queue_.empty()) {
-      Tensor peaks, subgoal;
-      const std::vector<Action> seq =
-          l_.PredictSequence({history_.begin(), history_.end()}, rng_, &peaks, &subgoal);
-      readout_ = learners::ReadoutOf(peaks, subgoal);
-      // Executed from the current step, index n_obs − 1 of the sequence.
-      queue_.assign(seq.begin() + (c.n_obs_steps - 1), seq.begin() + (c.n_obs_steps - 1) + c.n_action_steps);
-    }
+  }
+  bool NeedsSequence() const { return queue_.empty(); }
+  std::vector<learners::Frame> history() const { return {history_.begin(), history_.end()}; }
+  Rng& rng() { return rng_; }
+  void Start(const std::vector<Action>& seq, learners::Readout readout) {
+    const DiffusionConfig& c = l_.settings();
+    readout_ = std::move(readout);
+    // Executed from the current step, index n_obs − 1 of the sequence.
+    queue_.assign(seq.begin() + (c.n_obs_steps - 1), seq.begin() + (c.n_obs_steps - 1) + c.n_action_steps);
+  }
+  Action Next(const learners::Frame& frame) {
     const Action a = queue_.front();
     queue_.pop_front();
     return targets_ ? targets_->ToCommand(a, frame.ee_pos, frame.ee_ori) : a;
   }
-  learners::Readout LastReadout() const override { return readout_; }
 
  private:
   const DiffusionLearner& l_;
@@ -277,6 +338,34 @@ class DiffusionPolicy final : public learners::Policy {
 };
 
 }  // namespace
+
+std::vector<Action> DiffusionLearner::ActTogether(const std::vector<learners::Policy*>& policies,
+                                                  const std::vector<learners::Frame>& frames) const {
+  G2P_CHECK(policies.size() == frames.size(), policies.size(), frames.size());
+  std::vector<DiffusionPolicy*> mine, starting;
+  for (learners::Policy* p : policies) {
+    auto* d = dynamic_cast<DiffusionPolicy*>(p);
+    G2P_CHECK(d != nullptr, "ActTogether: a policy not made by a Diffusion Policy learner");
+    mine.push_back(d);
+  }
+  std::vector<std::vector<learners::Frame>> histories;
+  std::vector<Rng*> rngs;
+  for (size_t i = 0; i < mine.size(); ++i) {
+    mine[i]->Observe(frames[i]);
+    if (!mine[i]->NeedsSequence()) continue;
+    starting.push_back(mine[i]);
+    histories.push_back(mine[i]->history());
+    rngs.push_back(&mine[i]->rng());
+  }
+  if (!starting.empty()) {
+    std::vector<learners::Readout> readouts;
+    const std::vector<std::vector<Action>> seqs = PredictSequences(histories, rngs, &readouts);
+    for (size_t i = 0; i < starting.size(); ++i) starting[i]->Start(seqs[i], std::move(readouts[i]));
+  }
+  std::vector<Action> actions;
+  for (size_t i = 0; i < mine.size(); ++i) actions.push_back(mine[i]->Next(frames[i]));
+  return actions;
+}
 
 std::unique_ptr<learners::Policy> DiffusionLearner::NewPolicy(uint64_t seed) const {
   G2P_CHECK(model_ != nullptr, "Diffusion Policy: Train or Load before making a policy");

@@ -46,6 +46,9 @@ class DiffusionLearner final : public learners::Learner {
   ConfigSchema& config() override { return schema_; }
   void Train(const learners::TrainSet& data, const learners::TrainOptions& options) override;
   std::unique_ptr<learners::Policy> NewPolicy(uint64_t seed) const override;
+  // The policies that need a new sequence at this step sample it in one batch.
+  std::vector<Action> ActTogether(const std::vector<learners::Policy*>& policies,
+                                  const std::vector<learners::Frame>& frames) const override;
   void Save(const std::string& path) const override;
   void Load(const std::string& path) override;
 
@@ -55,6 +58,11 @@ class DiffusionLearner final : public learners::Learner {
   // first) from the noise of `rng`; the readout for drawing if asked.
   std::vector<Action> PredictSequence(const std::vector<learners::Frame>& frames, Rng& rng, Tensor* peaks = nullptr,
                                       Tensor* subgoal = nullptr) const;
+  // Several at once: histories[b] from the noise of rngs[b], one batched sampling for all; each as
+  // PredictSequence gives it alone, up to the rounding of batched products. readouts: one each.
+  std::vector<std::vector<Action>> PredictSequences(const std::vector<std::vector<learners::Frame>>& histories,
+                                                    const std::vector<Rng*>& rngs,
+                                                    std::vector<learners::Readout>* readouts = nullptr) const;
 
  protected:
   void ValidateConfig() const override { config_.Validate(); }
@@ -62,6 +70,9 @@ class DiffusionLearner final : public learners::Learner {
  private:
   void Build(uint64_t seed);
   DiffusionShape Shape() const;
+  // The sequences of histories[b] from rngs[b] in one batch; the readout's tensors [B, …] if asked.
+  std::vector<std::vector<Action>> Predict(const std::vector<std::vector<learners::Frame>>& histories,
+                                           const std::vector<Rng*>& rngs, Tensor* peaks, Tensor* subgoal) const;
   DiffusionConfig config_;
   ConfigSchema schema_{"diffusion"};
   std::unique_ptr<learners::ObservationEncoder> encoder_;

@@ -66,20 +66,34 @@ Var DiffusionModel::Conditioning(const DiffusionBatch& b, Var* peaks, Var* subgo
   return parts.size() == 1 ? parts[0] : Concat(parts, 1);
 }
 
-Tensor SampleSequence(const DiffusionModel& model, const NoiseSchedule& schedule, const Var& c,
-                      const SamplerSpec& spec, Rng& rng) {
+Tensor SampleSequence(const DiffusionModel& model, const NoiseSchedule& schedule, const Var& c, const SamplerSpec& spec,
+                      Rng& rng) {
+  return SampleSequences(model, schedule, c, spec, {&rng});
+}
+
+Tensor SampleSequences(const DiffusionModel& model, const NoiseSchedule& schedule, const Var& c,
+                       const SamplerSpec& spec, const std::vector<Rng*>& rows) {
   NoGradGuard no_grad;
-  Tensor x = Tensor::Empty({1, spec.horizon, kActionDim});
-  rng.FillNormal(x, 0.0, 1.0);
+  const int64_t b = static_cast<int64_t>(rows.size());
+  G2P_CHECK(b > 0 && (!c.defined() || c.size(0) == b), b, c.defined() ? ToString(c.shape()) : "none");
+  Tensor x = Tensor::Empty({b, spec.horizon, kActionDim});
+  for (int64_t i = 0; i < b; ++i) {
+    Tensor row = x.Slice(0, i, i + 1);  // a view of x
+    rows[i]->FillNormal(row, 0.0, 1.0);
+  }
   // The observation's part of every FiLM vector once; ε̂ as a contiguous tensor (the UNet's
   // output is a transposed view).
   const BoundConditioning bound = model.Bind(c);
-  const auto epsilon = [&](int64_t step) { return model.PredictNoise(Var(x), step, bound).value().Contiguous(); };
+  const auto epsilon = [&](int64_t step) {
+    return model.PredictNoise(Var(x), step, bound).value().Contiguous();
+  };
   if (spec.sampler == "ddim") {
     const int64_t stride = schedule.train_steps() / spec.inference_steps;
-    for (int64_t step : schedule.DdimTimesteps(spec.inference_steps)) x = schedule.DdimStep(epsilon(step), step, stride, x);
+    for (int64_t step : schedule.DdimTimesteps(spec.inference_steps))
+      x = schedule.DdimStep(epsilon(step), step, stride, x);
   } else {
-    for (int64_t step = schedule.train_steps() - 1; step >= 0; --step) x = schedule.DdpmStep(epsilon(step), step, x, rng);
+    for (int64_t step = schedule.train_steps() - 1; step >= 0; --step)
+      x = schedule.DdpmStep(epsilon(step), step, x, rows);
   }
   return x;
 }

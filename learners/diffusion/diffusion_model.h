@@ -75,7 +75,11 @@ struct SamplerSpec {
 
 // A normalised action sequence [1, H, 7]: noise from rng, denoised by the model's ε̂ under the
 // conditioning c [1, ConditioningDim()] (computed once, shared by every step).
-Tensor SampleSequence(const DiffusionModel& model, const NoiseSchedule& schedule, const Var& c,
-                      const SamplerSpec& spec, Rng& rng);
+Tensor SampleSequence(const DiffusionModel& model, const NoiseSchedule& schedule, const Var& c, const SamplerSpec& spec,
+                      Rng& rng);
+// B sequences [B, H, 7] in one batch under c [B, ConditioningDim()], row b's noise from rows[b]:
+// each row as SampleSequence makes it alone with that rng, up to the rounding of batched products.
+Tensor SampleSequences(const DiffusionModel& model, const NoiseSchedule& schedule, const Var& c,
+                       const SamplerSpec& spec, const std::vector<Rng*>& rows);
 
 }  // namespace g2p::diffusion

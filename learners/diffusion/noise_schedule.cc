@@ -18,8 +18,7 @@ std::vector<double> SquaredCosCapV2Betas(int64_t train_steps) {
   };
   std::vector<double> betas(train_steps);
   const double n = static_cast<double>(train_steps);
-  for (int64_t i = 0; i < train_steps; ++i)
-    betas[i] = std::min(1.0 - alpha_bar((i + 1) / n) / alpha_bar(i / n), 0.999);
+  for (int64_t i = 0; i < train_steps; ++i) betas[i] = std::min(1.0 - alpha_bar((i + 1) / n) / alpha_bar(i / n), 0.999);
   return betas;
 }
 
@@ -69,12 +68,28 @@ Tensor NoiseSchedule::DdimStep(const Tensor& epsilon, int64_t t, int64_t stride,
 }
 
 Tensor NoiseSchedule::DdpmStep(const Tensor& epsilon, int64_t t, const Tensor& x, Rng& rng) const {
-  const double a = alphas_cumprod_[t], a_prev = AlphaCumprodOrOne(t - 1);
-  const double alpha_t = a / a_prev, beta_t = 1.0 - alpha_t;
-  const double coef_x0 = std::sqrt(a_prev) * beta_t / (1.0 - a), coef_xt = std::sqrt(alpha_t) * (1.0 - a_prev) / (1.0 - a);
-  const double sigma = t > 0 ? std::sqrt(std::max((1.0 - a_prev) / (1.0 - a) * beta_t, 1e-20)) : 0.0;
   Tensor noise = Tensor::Zeros(x.shape());
   if (t > 0) rng.FillNormal(noise, 0.0, 1.0);
+  return DdpmStepWithNoise(epsilon, t, x, noise);
+}
+
+Tensor NoiseSchedule::DdpmStep(const Tensor& epsilon, int64_t t, const Tensor& x, const std::vector<Rng*>& rows) const {
+  G2P_CHECK(x.size(0) == static_cast<int64_t>(rows.size()), ToString(x.shape()), rows.size());
+  Tensor noise = Tensor::Zeros(x.shape());
+  if (t > 0)
+    for (size_t b = 0; b < rows.size(); ++b) {
+      Tensor row = noise.Slice(0, static_cast<int64_t>(b), static_cast<int64_t>(b) + 1);  // a view of noise
+      rows[b]->FillNormal(row, 0.0, 1.0);
+    }
+  return DdpmStepWithNoise(epsilon, t, x, noise);
+}
+
+Tensor NoiseSchedule::DdpmStepWithNoise(const Tensor& epsilon, int64_t t, const Tensor& x, const Tensor& noise) const {
+  const double a = alphas_cumprod_[t], a_prev = AlphaCumprodOrOne(t - 1);
+  const double alpha_t = a / a_prev, beta_t = 1.0 - alpha_t;
+  const double coef_x0 = std::sqrt(a_prev) * beta_t / (1.0 - a),
+               coef_xt = std::sqrt(alpha_t) * (1.0 - a_prev) / (1.0 - a);
+  const double sigma = t > 0 ? std::sqrt(std::max((1.0 - a_prev) / (1.0 - a) * beta_t, 1e-20)) : 0.0;
   Tensor out = Tensor::Empty(x.shape());
   for (int64_t j = 0; j < x.numel(); ++j) {
     const double x0 = PredictedSample(x.data()[j], epsilon.data()[j], a);

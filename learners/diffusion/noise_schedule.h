@@ -32,9 +32,13 @@ class NoiseSchedule {
   Tensor DdimStep(const Tensor& epsilon, int64_t t, int64_t stride, const Tensor& x) const;
   // One DDPM step from x_t to x_{t−1}, drawing the fixed_small noise from rng when t > 0.
   Tensor DdpmStep(const Tensor& epsilon, int64_t t, const Tensor& x, Rng& rng) const;
+  // The same for x [B, …] whose row b draws its noise from rows[b] (several rollouts sampled in
+  // one batch, each as it would be alone).
+  Tensor DdpmStep(const Tensor& epsilon, int64_t t, const Tensor& x, const std::vector<Rng*>& rows) const;
 
  private:
   double AlphaCumprodOrOne(int64_t t) const { return t >= 0 ? alphas_cumprod_[t] : 1.0; }
+  Tensor DdpmStepWithNoise(const Tensor& epsilon, int64_t t, const Tensor& x, const Tensor& noise) const;
   std::vector<double> betas_, alphas_cumprod_;
 };
 

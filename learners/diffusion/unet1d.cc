@@ -49,7 +49,9 @@ Tensor SinusoidalEmbedding(const std::vector<int64_t>& t, int64_t dim) {
 }
 
 ConditionalUnet1D::ConditionalUnet1D(const UnetShape& s, Rng& rng)
-    : shape_(s), step_in_(s.step_embed_dim, 4 * s.step_embed_dim, rng), step_out_(4 * s.step_embed_dim, s.step_embed_dim, rng) {
+    : shape_(s),
+      step_in_(s.step_embed_dim, 4 * s.step_embed_dim, rng),
+      step_out_(4 * s.step_embed_dim, s.step_embed_dim, rng) {
   G2P_CHECK(!s.down_dims.empty(), "down_dims");
   step_encoder_.Adopt("1", &step_in_);  // Sequential(SinusoidalPosEmb, Linear, Mish, Linear)
   step_encoder_.Adopt("3", &step_out_);
@@ -117,9 +119,11 @@ Var ConditionalUnet1D::Step(const std::vector<int64_t>& timesteps) const {
   return step_out_(Mish(step_in_(e)));
 }
 
-Var ConditionalUnet1D::operator()(const Var& sample, const std::vector<int64_t>& timesteps, const Var& global_cond) const {
+Var ConditionalUnet1D::operator()(const Var& sample, const std::vector<int64_t>& timesteps,
+                                  const Var& global_cond) const {
   const int64_t b = sample.size(0);
-  G2P_CHECK(sample.dim() == 3 && static_cast<int64_t>(timesteps.size()) == b, ToString(sample.shape()), timesteps.size());
+  G2P_CHECK(sample.dim() == 3 && static_cast<int64_t>(timesteps.size()) == b, ToString(sample.shape()),
+            timesteps.size());
   Var cond = Step(timesteps);
   if (shape_.global_cond_dim > 0) {
     G2P_CHECK(global_cond.defined() && global_cond.shape() == (Shape{b, shape_.global_cond_dim}),
@@ -131,23 +135,29 @@ Var ConditionalUnet1D::operator()(const Var& sample, const std::vector<int64_t>&
 
 BoundConditioning ConditionalUnet1D::Bind(const Var& global_cond) const {
   const int64_t dt = shape_.step_embed_dim, dg = shape_.global_cond_dim;
-  G2P_CHECK(dg == 0 || (global_cond.defined() && global_cond.shape() == (Shape{1, dg})), ToString(global_cond.shape()), dg);
+  G2P_CHECK(dg == 0 || (global_cond.defined() && global_cond.dim() == 2 && global_cond.size(1) == dg),
+            ToString(global_cond.shape()), dg);
   NoGradGuard no_grad;
   BoundConditioning bound;
   for (const ConditionalResidualBlock1D* block : blocks_) {
     const nn::Linear& proj = block->film().projection();
     bound.step_weights.push_back(proj.weight.value().Slice(1, 0, dt).Contiguous());
     Var constant = Reshape(proj.bias, {1, proj.bias.size(0)});
-    if (dg > 0) constant = constant + Linear(Mish(global_cond), Constant(proj.weight.value().Slice(1, dt, dt + dg).Contiguous()), Var());
+    if (dg > 0)
+      constant =
+          constant + Linear(Mish(global_cond), Constant(proj.weight.value().Slice(1, dt, dt + dg).Contiguous()), Var());
     bound.constant.push_back(constant);
   }
   return bound;
 }
 
 Var ConditionalUnet1D::operator()(const Var& sample, int64_t timestep, const BoundConditioning& bound) const {
-  G2P_CHECK(sample.dim() == 3 && sample.size(0) == 1 && bound.constant.size() == blocks_.size(), ToString(sample.shape()));
+  G2P_CHECK(sample.dim() == 3 && bound.constant.size() == blocks_.size(), ToString(sample.shape()));
+  const int64_t rows = bound.constant.empty() ? 1 : bound.constant[0].size(0);
+  G2P_CHECK(rows == sample.size(0), ToString(sample.shape()), "bound for", rows, "samples");
   const Var step = Mish(Step({timestep}));
-  return Run(sample, [&](size_t i) { return Linear(step, Constant(bound.step_weights[i]), Var()) + bound.constant[i]; });
+  return Run(sample,
+             [&](size_t i) { return Linear(step, Constant(bound.step_weights[i]), Var()) + bound.constant[i]; });
 }
 
 Var ConditionalUnet1D::Run(const Var& sample, const std::function<Var(size_t)>& embed_of) const {
@@ -155,7 +165,9 @@ Var ConditionalUnet1D::Run(const Var& sample, const std::function<Var(size_t)>& 
   G2P_CHECK(sample.size(2) == shape_.input_dim, ToString(sample.shape()), shape_.input_dim);
   G2P_CHECK(horizon % (int64_t{1} << (down_.size() - 1)) == 0, "horizon", horizon, "levels", down_.size());
   size_t block = 0;
-  const auto apply = [&](const ConditionalResidualBlock1D& b, const Var& x) { return b.Forward(x, embed_of(block++)); };
+  const auto apply = [&](const ConditionalResidualBlock1D& b, const Var& x) {
+    return b.Forward(x, embed_of(block++));
+  };
   Var x = Transpose(sample, 1, 2);  // [B, C, T]
   std::vector<Var> skips;
   for (const Level& l : down_) {

@@ -64,7 +64,7 @@ Tensor SinusoidalEmbedding(const std::vector<int64_t>& t, int64_t dim);
 // W_obs·Mish(c_obs) + b, computed once. Mish acts per element, so the split is exact.
 struct BoundConditioning {
   std::vector<Tensor> step_weights;  // per block [2C, step_embed_dim]
-  std::vector<Var> constant;         // per block [1, 2C]
+  std::vector<Var> constant;         // per block [B, 2C] (B = 1 without a global conditioning)
 };
 
 class ConditionalUnet1D final : public Module {
@@ -73,16 +73,17 @@ class ConditionalUnet1D final : public Module {
   // sample [B, T, input_dim] (T divisible by 2^(levels−1)), one diffusion step per row,
   // global_cond [B, global_cond_dim] → ε̂ [B, T, input_dim].
   Var operator()(const Var& sample, const std::vector<int64_t>& timesteps, const Var& global_cond) const;
-  // The same for one sample [1, T, input_dim] under a bound conditioning (inference).
-  BoundConditioning Bind(const Var& global_cond) const;  // global_cond [1, global_cond_dim]
+  // The same for samples [B, T, input_dim] under a bound conditioning (inference: one diffusion
+  // step for all rows).
+  BoundConditioning Bind(const Var& global_cond) const;  // global_cond [B, global_cond_dim]
   Var operator()(const Var& sample, int64_t timestep, const BoundConditioning& bound) const;
   const UnetShape& shape() const { return shape_; }
 
  private:
   struct Level {
     std::unique_ptr<ConditionalResidualBlock1D> first, second;
-    std::unique_ptr<nn::Conv1d> down;             // Downsample1d.conv: k 3, stride 2, padding 1
-    std::unique_ptr<nn::ConvTranspose1d> up;      // Upsample1d.conv: k 4, stride 2, padding 1
+    std::unique_ptr<nn::Conv1d> down;              // Downsample1d.conv: k 3, stride 2, padding 1
+    std::unique_ptr<nn::ConvTranspose1d> up;       // Upsample1d.conv: k 4, stride 2, padding 1
     std::unique_ptr<Container> modules, resample;  // "i" and "i.2"
   };
   Var Step(const std::vector<int64_t>& timesteps) const;  // [B, step_embed_dim]

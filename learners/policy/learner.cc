@@ -22,6 +22,13 @@ Readout ReadoutOf(const Tensor& peaks, const Tensor& subgoal) {
   return r;
 }
 
+std::vector<Action> Learner::ActTogether(const std::vector<Policy*>& policies, const std::vector<Frame>& frames) const {
+  G2P_CHECK(policies.size() == frames.size(), policies.size(), frames.size());
+  std::vector<Action> actions;
+  for (size_t i = 0; i < policies.size(); ++i) actions.push_back(policies[i]->Act(frames[i]));
+  return actions;
+}
+
 void Learner::SetInferenceKeys(const std::vector<Setting>& settings) {
   ConfigSchema& c = config();
   for (const Setting& s : settings) {

@@ -77,6 +77,11 @@ class Learner {
   virtual ConfigSchema& config() = 0;
   virtual void Train(const TrainSet& data, const TrainOptions& options) = 0;
   virtual std::unique_ptr<Policy> NewPolicy(uint64_t seed) const = 0;
+  // One step of several rollouts at once: frames[i] for policies[i], every policy made by this
+  // learner's NewPolicy, so that a learner can batch their model calls (Diffusion Policy samples
+  // the sequences due at this step together). Each action is what policies[i]->Act(frames[i])
+  // returns, up to the rounding of batched products. The default acts one by one.
+  virtual std::vector<Action> ActTogether(const std::vector<Policy*>& policies, const std::vector<Frame>& frames) const;
   // True for the privileged low-dimensional diagnostic: its frames carry the simulator's state.
   virtual bool privileged() const { return false; }
   // A checkpoint of another learner, of another shape, or truncated is refused naming the
@@ -118,8 +123,10 @@ struct LearnerRegistrar {
 
 #define G2P_LEARNER_CONCAT2(a, b) a##b
 #define G2P_LEARNER_CONCAT(a, b) G2P_LEARNER_CONCAT2(a, b)
-#define G2P_REGISTER_LEARNER(name, Class, summary)                                          \
+#define G2P_REGISTER_LEARNER(name, Class, summary)                                           \
   static const ::g2p::learners::LearnerRegistrar G2P_LEARNER_CONCAT(g2p_learner_, __LINE__)( \
-      name, ::g2p::learners::LearnerEntry{summary, __FILE__, [] { return std::make_unique<Class>(); }})
+      name, ::g2p::learners::LearnerEntry{summary, __FILE__, [] {                            \
+                                            return std::make_unique<Class>();                \
+                                          }})
 
 }  // namespace g2p::learners

@@ -3,6 +3,8 @@
 
 #include <Eigen/Dense>
 
+#include "core/util/check.h"
+
 namespace g2p::tasks {
 namespace {
 
@@ -45,41 +47,53 @@ bool ProjectToImage(const render::Camera& camera, const Eigen::Vector3d& p, std:
 }
 
 RolloutResult Rollout(TaskInstance& env, Policy& policy, const RolloutOptions& options, Demo* demo) {
-  RolloutResult r;
-  const int horizon = options.horizon > 0 ? options.horizon : env.spec().horizon();
-  const bool images = options.record || policy.needs_images();
+  RolloutRun r(env, policy.needs_images(), policy.needs_privileged_state(), options, demo);
+  while (!r.done()) r.Step(policy.Act(r.observation()));
+  return r.result();
+}
+
+RolloutRun::RolloutRun(TaskInstance& env, bool images, bool privileged, const RolloutOptions& options, Demo* demo)
+    : env_(env),
+      images_(options.record || images),
+      privileged_(privileged),
+      options_(options),
+      demo_(options.record ? demo : nullptr),
+      horizon_(options.horizon > 0 ? options.horizon : env.spec().horizon()) {
   if (demo) *demo = Demo{};
-  const bool privileged = policy.needs_privileged_state();
-  Observation obs = env.Observe(images, privileged);
-  int after = -1;  // steps taken since the first success
-  for (int t = 0; t < horizon && after < options.after_success; ++t) {
-    const int held_before = env.arm().grasped();
-    const robot::Action a = policy.Act(obs);
-    const std::vector<double> state = options.record ? env.State() : std::vector<double>{};
-    // Read before the step: they belong to the observation the action was chosen on.
-    const std::vector<float> centroids = options.record ? env.ObjectCentroids() : std::vector<float>{};
-    const bool holds = env.Step(a);
-    if (after < 0) r.steps = t + 1;  // every step until the first success, then the steps to it
-    if (after >= 0 || holds) ++after;
-    r.success = after >= 0 && holds;  // and still holding now
-    if (options.record && demo) {
-      Append(*demo, obs, a, state, centroids);
-      demo->rewards.push_back(holds ? 1.0 : 0.0);
-      demo->dones.push_back(after == options.after_success && holds ? 1 : 0);
-      if (held_before < 0 && env.arm().grasped() >= 0)
-        demo->grasps.push_back(GraspTruth(env, static_cast<uint32_t>(t)));
-    }
-    // A video reuses the observation's policy-camera image instead of rendering it again.
-    obs = env.Observe(images || static_cast<bool>(options.on_frame), privileged);
-    if (options.on_frame) options.on_frame(obs.agentview_rgb, env);
+  obs_ = env_.Observe(images_, privileged_);
+  if (done()) Close();
+}
+
+void RolloutRun::Step(const robot::Action& a) {
+  G2P_CHECK(!done(), "a rollout stepped past its end");
+  const int held_before = env_.arm().grasped();
+  const std::vector<double> state = demo_ ? env_.State() : std::vector<double>{};
+  // Read before the step: they belong to the observation the action was chosen on.
+  const std::vector<float> centroids = demo_ ? env_.ObjectCentroids() : std::vector<float>{};
+  const bool holds = env_.Step(a);
+  if (after_ < 0) r_.steps = t_ + 1;  // every step until the first success, then the steps to it
+  if (after_ >= 0 || holds) ++after_;
+  r_.success = after_ >= 0 && holds;  // and still holding now
+  if (demo_) {
+    Append(*demo_, obs_, a, state, centroids);
+    demo_->rewards.push_back(holds ? 1.0 : 0.0);
+    demo_->dones.push_back(after_ == options_.after_success && holds ? 1 : 0);
+    if (held_before < 0 && env_.arm().grasped() >= 0)
+      demo_->grasps.push_back(GraspTruth(env_, static_cast<uint32_t>(t_)));
   }
-  if (options.record && demo) {
-    demo->steps = static_cast<int64_t>(demo->rewards.size());
-    demo->image_size = kImageSize;
-    demo->camera = env.spec().policy_camera();
-    demo->seed = env.seed();
-  }
-  return r;
+  ++t_;
+  // A video reuses the observation's policy-camera image instead of rendering it again.
+  obs_ = env_.Observe(images_ || static_cast<bool>(options_.on_frame), privileged_);
+  if (options_.on_frame) options_.on_frame(obs_.agentview_rgb, env_);
+  if (done()) Close();
+}
+
+void RolloutRun::Close() {
+  if (!demo_) return;
+  demo_->steps = static_cast<int64_t>(demo_->rewards.size());
+  demo_->image_size = kImageSize;
+  demo_->camera = env_.spec().policy_camera();
+  demo_->seed = env_.seed();
 }
 
 }  // namespace g2p::tasks

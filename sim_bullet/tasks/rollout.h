@@ -29,6 +29,32 @@ struct RolloutOptions {
 
 RolloutResult Rollout(TaskInstance& env, Policy& policy, const RolloutOptions& options, Demo* demo = nullptr);
 
+// One rollout advanced a step at a time by whoever holds the policy, so that several rollouts can
+// step in lockstep and their policies act together (one batched model call for all worlds).
+// Rollout() is this loop with one policy: `while (!r.done()) r.Step(policy.Act(r.observation()));`.
+class RolloutRun {
+ public:
+  // images / privileged: what each observation holds (a policy's needs_images and
+  // needs_privileged_state). The env and the demo must outlive the run.
+  RolloutRun(TaskInstance& env, bool images, bool privileged, const RolloutOptions& options, Demo* demo = nullptr);
+  bool done() const { return t_ >= horizon_ || after_ >= options_.after_success; }
+  const Observation& observation() const { return obs_; }  // what the next action is chosen on
+  void Step(const robot::Action& a);
+  // The result so far; once done, the final one (and the demo's closing fields are filled).
+  RolloutResult result() const { return r_; }
+
+ private:
+  void Close();
+  TaskInstance& env_;
+  const bool images_, privileged_;
+  const RolloutOptions options_;
+  Demo* demo_;
+  int horizon_;
+  int t_ = 0, after_ = -1;  // after_: steps taken since the first success
+  Observation obs_;
+  RolloutResult r_;
+};
+
 // The projection of a world point in a camera: pixels, and whether it is in front and in view.
 bool ProjectToImage(const render::Camera& camera, const Eigen::Vector3d& p, std::array<float, 2>* uv);
 

@@ -42,6 +42,15 @@ grep -q "train     2 stages: 2 done, 0 to run" "$tmp/inf.txt" && grep -q "eval  
   && ok "an inference-time key shares the trainings and re-runs only the evaluations" \
   || { bad "inference-time key plan"; cat "$tmp/inf.txt"; }
 
+# Lockstep rollouts are new evaluations of the same trainings (batched products round differently);
+# rollout_batch = 1, the default, keeps the evaluations' hashes; 0 is refused naming the key.
+"$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" --dry-run --set rollout_batch=4 >"$tmp/rb.txt" 2>&1
+grep -q "train     2 stages: 2 done, 0 to run" "$tmp/rb.txt" && grep -q "eval      2 stages: 0 done, 2 to run" "$tmp/rb.txt" \
+  && "$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" --dry-run --set rollout_batch=1 2>&1 | grep -q "eval      2 stages: 2 done" \
+  && "$g2p" run "$tmp/small.ini" --store "$tmp/a" --dry-run --set rollout_batch=0 2>&1 | grep -q "rollout_batch must be positive" \
+  && ok "rollout_batch re-runs only the evaluations; 1 keeps their hashes; 0 is refused" \
+  || { bad "rollout_batch plan"; cat "$tmp/rb.txt"; }
+
 # A multi-task experiment trains one model per method on both tasks' demos and evaluates it on each.
 "$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" --dry-run --set tasks=bowl_on_plate,cheese_in_bowl \
   --set multitask=true >"$tmp/mt.txt" 2>&1

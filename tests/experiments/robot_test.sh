@@ -63,4 +63,27 @@ G2P_MEDIA_MODULE="$tmp/absent.so" "$g2p" eval --task bowl_on_plate --rollouts 1 
 "$g2p" eval --task bowl_on_plate --rollouts 1 --set n_action_steps=1 >"$tmp/err.txt" 2>&1
 [[ $? -eq 1 ]] && grep -q "applies to a trained policy, not to 'scripted'" "$tmp/err.txt" \
   && ok "eval --set on a scripted policy is refused" || { bad "eval --set scripted"; cat "$tmp/err.txt"; }
+# Rollouts in lockstep (--batch): a learner that acts one by one gives the same rollouts; Diffusion
+# Policy's batched sampling runs; nonsense is refused.
+per_rollout() { /usr/bin/python3 -c 'import json,sys; print(json.dumps(json.load(sys.stdin)["per_rollout"]))'; }
+"$g2p" eval --task bowl_on_plate --policy "$tmp/act" --rollouts 3 --json 2>/dev/null | per_rollout >"$tmp/one.json"
+"$g2p" eval --task bowl_on_plate --policy "$tmp/act" --rollouts 3 --batch 2 --json 2>/dev/null | per_rollout >"$tmp/two.json"
+[[ -s "$tmp/one.json" ]] && cmp -s "$tmp/one.json" "$tmp/two.json" \
+  && ok "eval --batch 2 (ACT, acting one by one) gives the rollouts of --batch 1" || { bad "eval --batch"; cat "$tmp/one.json" "$tmp/two.json"; }
+"$g2p" train --learner diffusion --demos "$tmp/demos.h5" --out "$tmp/dp" --steps 2 --set batch=4 --set down_dims=16,32 \
+  --set warmup=1 >/dev/null 2>&1
+"$g2p" eval --task bowl_on_plate --policy "$tmp/dp" --rollouts 3 --json >"$tmp/dp1.json" 2>/dev/null
+"$g2p" eval --task bowl_on_plate --policy "$tmp/dp" --rollouts 3 --batch 3 --json >"$tmp/dp3.json" 2>/dev/null
+/usr/bin/python3 - "$tmp/dp1.json" "$tmp/dp3.json" <<'PY' \
+  && ok "eval --batch 3 samples a Diffusion Policy's sequences together: the same rollouts, its own config hash" \
+  || bad "diffusion eval --batch"
+import json, sys
+one, three = (json.load(open(f)) for f in sys.argv[1:])
+assert len(three["per_rollout"]) == 3 and one["per_rollout"] == three["per_rollout"], (one, three)
+assert one["config_hash"] != three["config_hash"], "batched rollouts round differently: another hash"
+PY
+"$g2p" eval --task bowl_on_plate --policy "$tmp/act" --rollouts 2 --batch 0 >"$tmp/err.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q "\-\-batch must be positive" "$tmp/err.txt" \
+  && "$g2p" eval --task bowl_on_plate --policy "$tmp/act" --rollouts 1 --batch 2 --video "$tmp/v2" >"$tmp/err.txt" 2>&1; [[ $? -eq 2 ]] \
+  && grep -q "drop --batch" "$tmp/err.txt" && ok "eval refuses --batch 0 and --batch with --video" || { bad "eval --batch refusals"; cat "$tmp/err.txt"; }
 finish

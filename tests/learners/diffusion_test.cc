@@ -13,8 +13,8 @@
 #include "core/io/safetensors.h"
 #include "core/random/rng.h"
 #include "learners/diffusion/diffusion.h"
-#include "tests/testing/learners.h"
 #include "tests/testing/errors.h"
+#include "tests/testing/learners.h"
 
 namespace g2p::diffusion {
 namespace {
@@ -29,7 +29,9 @@ std::string Temp(const std::string& name) {
 // product checked against the cosine it was made from.
 TEST(NoiseSchedule, SquaredCosCapV2MatchesTheClosedForm) {
   const NoiseSchedule s(100);
-  const auto cosine = [](double x) { return std::pow(std::cos((x + 0.008) / 1.008 * std::numbers::pi / 2), 2); };
+  const auto cosine = [](double x) {
+    return std::pow(std::cos((x + 0.008) / 1.008 * std::numbers::pi / 2), 2);
+  };
   for (int64_t t = 0; t < 99; ++t) EXPECT_NEAR(s.alpha_cumprod(t), cosine((t + 1) / 100.0) / cosine(0), 1e-12) << t;
   EXPECT_DOUBLE_EQ(s.beta(99), 0.999) << "the last β is capped (ᾱ(1) = 0)";
   EXPECT_NEAR(s.alpha_cumprod(99), s.alpha_cumprod(98) * 0.001, 1e-15);
@@ -114,9 +116,11 @@ learners::TrainSet TinySet() {
 
 std::unique_ptr<DiffusionLearner> Small(int64_t steps = 4) {
   auto l = std::make_unique<DiffusionLearner>();
-  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
-           {"steps", std::to_string(steps)}, {"batch", "4"}, {"down_dims", "16,32"}, {"warmup", "1"},
-           {"save_every", "100"}})
+  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{{"steps", std::to_string(steps)},
+                                                                             {"batch", "4"},
+                                                                             {"down_dims", "16,32"},
+                                                                             {"warmup", "1"},
+                                                                             {"save_every", "100"}})
     l->config().Set(k, v);
   return l;
 }
@@ -138,6 +142,61 @@ TEST(DiffusionPolicy, ExecutesEachSequenceFromTheCurrentStep) {
     EXPECT_EQ(policy->Act(frames[t]), targets.ToCommand(seq[1 + t], frames[t].ee_pos, frames[t].ee_ori)) << t;
   const std::vector<Action> next = l->PredictSequence({frames[7], frames[8]}, rng);
   EXPECT_EQ(policy->Act(frames[8]), targets.ToCommand(next[1], frames[8].ee_pos, frames[8].ee_ori));
+}
+
+// Several histories sampled in one batch, each from its own rng, give each one's sequence as it
+// is sampled alone (the batched products round differently: a tolerance, not equality), under
+// either sampler; DDPM draws its per-step noise from each row's rng too.
+TEST(DiffusionPolicy, SequencesSampledTogetherAreEachSampledAlone) {
+  auto l = Small();
+  const learners::TrainSet s = TinySet();
+  l->Train(s, {Temp("together"), 0, {}});
+  std::vector<std::vector<learners::Frame>> histories;
+  for (int t : {0, 3, 6})
+    histories.push_back({learners::FrameFromDemo(s.demos[t % 2], t, s.instruction),
+                         learners::FrameFromDemo(s.demos[t % 2], t + 1, s.instruction)});
+  for (const char* sampler : {"ddim", "ddpm"}) {
+    l->SetInferenceKeys({{"sampler", sampler, "test"}});
+    std::vector<Rng> together = {Rng(1, 7), Rng(2, 7), Rng(3, 7)}, alone = together;
+    std::vector<Rng*> rows = {&together[0], &together[1], &together[2]};
+    std::vector<learners::Readout> readouts;
+    const auto batched = l->PredictSequences(histories, rows, &readouts);
+    ASSERT_EQ(batched.size(), 3u);
+    ASSERT_EQ(readouts.size(), 3u);
+    double worst = 0;
+    for (size_t b = 0; b < 3; ++b) {
+      const std::vector<Action> one = l->PredictSequence(histories[b], alone[b]);
+      ASSERT_EQ(one.size(), batched[b].size());
+      for (size_t k = 0; k < one.size(); ++k)
+        for (int j = 0; j < kActionDim; ++j) worst = std::max(worst, std::abs(one[k][j] - batched[b][k][j]));
+      EXPECT_EQ(alone[b].NextU64(), together[b].NextU64()) << sampler << ": row " << b << " drew other noise";
+    }
+    EXPECT_LT(worst, 1e-4) << sampler;
+    // Distinct rngs give distinct sequences: the rows are not one sample repeated.
+    EXPECT_NE(batched[0][0], batched[1][0]) << sampler;
+  }
+}
+
+// Policies acting together (one batched sampling when their sequences are due) act as each acts
+// alone, over steps that cross a sequence boundary.
+TEST(DiffusionPolicy, PoliciesActingTogetherActAsEachAlone) {
+  auto l = Small();
+  const learners::TrainSet s = TinySet();
+  l->Train(s, {Temp("act_together"), 0, {}});
+  std::vector<std::unique_ptr<learners::Policy>> together, alone;
+  for (uint64_t seed : {11, 12}) {
+    together.push_back(l->NewPolicy(seed));
+    alone.push_back(l->NewPolicy(seed));
+  }
+  for (int t = 0; t < 12; ++t) {
+    const std::vector<learners::Frame> frames = {learners::FrameFromDemo(s.demos[0], t, s.instruction),
+                                                 learners::FrameFromDemo(s.demos[1], t, s.instruction)};
+    const std::vector<Action> acts = l->ActTogether({together[0].get(), together[1].get()}, frames);
+    for (size_t i = 0; i < 2; ++i) {
+      const Action a = alone[i]->Act(frames[i]);
+      for (int j = 0; j < kActionDim; ++j) EXPECT_NEAR(acts[i][j], a[j], 1e-4) << "step " << t << " policy " << i;
+    }
+  }
 }
 
 // The checkpoint's acting weights ("model.") are the EMA of the trained ones ("trained." in the
@@ -169,7 +228,8 @@ TEST(DiffusionPolicy, RefusesWhatTheUnetCannotRunByKey) {
   EXPECT_EQ(refused("horizon", "15"), "diffusion key 'horizon' (15) must be a multiple of 2 for 2 UNet levels");
   EXPECT_EQ(refused("down_dims", "16,20"),
             "diffusion key 'down_dims': every width must be a positive multiple of 'groups' (8), got 20");
-  EXPECT_EQ(refused("n_action_steps", "16"), "diffusion key 'n_action_steps' must be in [1, horizon - n_obs_steps + 1 = 15], got 16");
+  EXPECT_EQ(refused("n_action_steps", "16"),
+            "diffusion key 'n_action_steps' must be in [1, horizon - n_obs_steps + 1 = 15], got 16");
   EXPECT_NE(refused("sampler", "ddpn").find("did you mean 'ddpm'"), std::string::npos);
   EXPECT_EQ(refused("kernel", "4"), "diffusion key 'kernel' must be odd (same-length convolutions), got 4");
 }
