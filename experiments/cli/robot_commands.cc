@@ -162,7 +162,7 @@ std::vector<Command> RobotCommands() {
              "tell a learned policy this instead of the task's prompt (success is still the task's)")(
              "batch", po::value<int>()->default_value(1),
              "a learned policy's rollouts in lockstep, N worlds at a time, acting in one batched model call "
-             "(Diffusion Policy: several-fold faster; results within rounding of unbatched)")(
+             "(Diffusion Policy samples the due sequences together; results within rounding of unbatched)")(
              "json", "print JSON (success_rate, rollouts, mean_steps_to_success, per rollout)");
        },
        RunEval},

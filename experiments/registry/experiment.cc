@@ -80,7 +80,7 @@ struct Fields {
     s.Add("experiment.rollouts", &rollouts, "evaluation rollouts per run");
     s.Add("experiment.rollout_batch", &rollout_batch,
           "a learned policy's rollouts in lockstep, this many worlds at a time, acting in one batched model call "
-          "(Diffusion Policy's sampling several-fold faster; results within rounding of 1, one at a time)");
+          "(Diffusion Policy samples the due sequences together; results within rounding of 1, one at a time)");
     s.Add("experiment.eval_seed", &eval_seed,
           "rollout i runs task-instance seed eval_seed + i (the same for every run)");
     s.Add("experiment.ablations", &ablations, "ablation overlays (ablations/NAME.ini) laid over method ours");
