@@ -108,6 +108,42 @@ void PackBPanel(const Operand& b, int64_t k0, int64_t kc, int64_t j, int64_t n, 
   }
   G2P_ROWS(G2P_SPILL)
 }
+// The same tile reading op(A)'s 12 rows where they are stored (row-major A, row r at a + r·lda;
+// rows past `rows` repeat the last, their sums discarded by Store) instead of from a packed
+// panel: the same products in the same order, so the same bits, without the packing, which costs
+// a scalar transpose of every element of A per product — a fifth of the time when N is a few
+// hundred (a batched UNet's convolutions, a transformer's linear layers). Two base pointers and
+// byte strides of 1, 3 and 5 rows reach the 12 rows through x86's base + index·scale addressing,
+// so the loop holds no row pointers of its own (twelve would not fit the general registers).
+[[gnu::noinline]] void KernelRows(int64_t kc, const float* a, int64_t lda, int64_t rows, const float* b, float* out) {
+  if (rows < kMr) {  // a last, short panel: copy its rows so the unrolled loop reads only valid memory
+    alignas(64) float tail[kMr * kKc];
+    for (int64_t r = 0; r < kMr; ++r) std::memcpy(tail + r * kc, a + std::min(r, rows - 1) * lda, kc * sizeof(float));
+    a = tail;
+    lda = kc;
+    rows = kMr;
+  }
+  const char* p0 = reinterpret_cast<const char*>(a);
+  const int64_t s1 = lda * static_cast<int64_t>(sizeof(float)), s3 = 3 * s1, s5 = 5 * s1;
+  const char* p5 = p0 + s5;
+  const auto at = [](const char* base, int64_t offset) {
+    return *reinterpret_cast<const float*>(base + offset);
+  };
+  G2P_ROWS(G2P_ZERO)
+#pragma GCC unroll 1
+  for (int64_t k = 0; k < kc; ++k) {
+    const __m512 b0 = _mm512_loadu_ps(b), b1 = _mm512_loadu_ps(b + 16);
+    _mm_prefetch(reinterpret_cast<const char*>(b + 8 * kNr), _MM_HINT_T0);
+    const float x[kMr] = {at(p0, 0),  at(p0, s1),     at(p0, 2 * s1), at(p0, s3),     at(p0, 4 * s1), at(p5, 0),
+                          at(p5, s1), at(p5, 2 * s1), at(p5, s3),     at(p5, 4 * s1), at(p5, 5 * s1), at(p5, 6 * s1)};
+    const float* a = x;  // G2P_FMA_ROW reads a[i]
+    G2P_ROWS(G2P_FMA_ROW)
+    p0 += sizeof(float);
+    p5 += sizeof(float);
+    b += kNr;
+  }
+  G2P_ROWS(G2P_SPILL)
+}
 #undef G2P_FMA_ROW
 #undef G2P_ROWS
 #undef G2P_ZERO
@@ -131,16 +167,21 @@ void Store(const float* tile, int64_t rows, int64_t cols, float alpha, float bet
   }
 }
 
-// One MC×NC block of C against the packed B block.
+// One MC×NC block of C against the packed B block. A row-major A is read in place (KernelRows);
+// a transposed one is packed (a copy per k, cheap) so the tile reads it contiguously.
 void BlockProduct(const Operand& a, const float* bpack, int64_t i0, int64_t mc, int64_t j0, int64_t nc, int64_t k0,
                   int64_t kc, float alpha, float beta, float* c, int64_t ldc, float* apack) {
-  PackA(a, i0, mc, k0, kc, apack);
+  if (a.trans) PackA(a, i0, mc, k0, kc, apack);
   alignas(64) float tile[kMr * kNr];
   for (int64_t jr = 0; jr < nc; jr += kNr) {
     const float* bp = bpack + (jr / kNr) * kc * kNr;
     for (int64_t ir = 0; ir < mc; ir += kMr) {
-      Kernel(kc, apack + ir * kc, bp, tile);
-      Store(tile, std::min(kMr, mc - ir), std::min(kNr, nc - jr), alpha, beta, c + (i0 + ir) * ldc + j0 + jr, ldc);
+      const int64_t rows = std::min(kMr, mc - ir);
+      if (a.trans)
+        Kernel(kc, apack + ir * kc, bp, tile);
+      else
+        KernelRows(kc, a.p + (i0 + ir) * a.ld + k0, a.ld, rows, bp, tile);
+      Store(tile, rows, std::min(kNr, nc - jr), alpha, beta, c + (i0 + ir) * ldc + j0 + jr, ldc);
     }
   }
 }

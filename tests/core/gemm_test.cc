@@ -86,5 +86,22 @@ TEST(Gemm, IdenticalBitsForAnyThreadCount) {
   }
 }
 
+// The packed kernel reads a row-major A in place and packs a transposed one; both sum each C
+// element's products in the same order, so A·B and (Aᵀ stored)ᵀ·B agree to the bit — with a
+// short last row panel, several K blocks and a padded leading dimension.
+TEST(Gemm, RowMajorAInPlaceGivesThePackedBits) {
+  for (const auto [m, n, k] : {std::array<int64_t, 3>{37, 45, 300}, {100, 70, 513}, {12, 32, 800}}) {
+    const int64_t lda = k + 3;
+    const Tensor a = testing::RandomTensor({m, lda}, 8), b = testing::RandomTensor({k, n}, 9);
+    Tensor at = Tensor::Empty({k, m});  // Aᵀ stored, so Gemm(ta) packs it
+    for (int64_t i = 0; i < m; ++i)
+      for (int64_t p = 0; p < k; ++p) at.data()[p * m + i] = a.data()[i * lda + p];
+    Tensor direct = Tensor::Empty({m, n}), packed = Tensor::Empty({m, n});
+    Gemm<float>(false, false, m, n, k, 1.5f, a.data(), lda, b.data(), n, 0.0f, direct.data(), n);
+    Gemm<float>(true, false, m, n, k, 1.5f, at.data(), m, b.data(), n, 0.0f, packed.data(), n);
+    EXPECT_EQ(direct.ToVector(), packed.ToVector()) << m << "x" << n << "x" << k;
+  }
+}
+
 }  // namespace
 }  // namespace g2p
