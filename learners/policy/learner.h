@@ -123,10 +123,10 @@ struct LearnerRegistrar {
 
 #define G2P_LEARNER_CONCAT2(a, b) a##b
 #define G2P_LEARNER_CONCAT(a, b) G2P_LEARNER_CONCAT2(a, b)
-#define G2P_REGISTER_LEARNER(name, Class, summary)                                           \
+// clang-format off
+#define G2P_REGISTER_LEARNER(name, Class, summary)                                          \
   static const ::g2p::learners::LearnerRegistrar G2P_LEARNER_CONCAT(g2p_learner_, __LINE__)( \
-      name, ::g2p::learners::LearnerEntry{summary, __FILE__, [] {                            \
-                                            return std::make_unique<Class>();                \
-                                          }})
+      name, ::g2p::learners::LearnerEntry{summary, __FILE__, [] { return std::make_unique<Class>(); }})
+// clang-format on
 
 }  // namespace g2p::learners
