@@ -302,6 +302,21 @@ std::string ResolvedIni(const Fields& f, const std::map<std::string, SourcedValu
   return ini;
 }
 
+// The keys whose final value differs from their default, one "section.key = value" line each, and
+// every learner key as set: what the experiment declares. A key a newer g2p adds at its default
+// leaves this text as it was, where the resolved INI gains a line.
+std::vector<std::string> DeclaredSettings(const Fields& f, const std::map<std::string, LearnerKeys>& learner_keys) {
+  std::vector<std::string> lines;
+  for (const auto& k : f.schema.keys())
+    if (k.get() != k.default_value) lines.push_back(k.name + " = " + k.get());
+  for (const auto& k : f.pretrain_schema.keys())
+    if (k.get() != k.default_value) lines.push_back("pretrain." + k.name + " = " + k.get());
+  for (const auto& [learner, keys] : learner_keys)
+    for (const auto& [k, s] : keys) lines.push_back(learner + "." + k + " = " + s.value);
+  std::sort(lines.begin(), lines.end());
+  return lines;
+}
+
 // Learner keys parse as their types now, naming the file and line; a value a learner refuses
 // only when it trains (a range its Validate checks) fails that cell's stage instead.
 void CheckLearnerValues(const std::string& section, const LearnerKeys& keys,
@@ -446,6 +461,7 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
              ") is below the largest of experiment.demos");
   e.demos_seed = f.demos_seed;
   e.resolved_ini = ResolvedIni(f, settings, e.learner_keys);
+  e.declared = DeclaredSettings(f, e.learner_keys);
   return e;
 }
 

@@ -73,6 +73,9 @@ struct Experiment {
   // [learner] keys for every learner, [NAME] keys for learner NAME (applied after [learner]).
   std::map<std::string, LearnerKeys> learner_keys;  // by learner name; "learner" for all
   std::string resolved_ini;                         // every key with its final value, as an INI file
+  // The keys differing from their defaults and the learner keys set, "section.key = value", sorted:
+  // the experiment as declared, unchanged by keys a newer g2p adds at their defaults.
+  std::vector<std::string> declared;
 
   // The learner keys of one cell, in the order they apply.
   LearnerKeys CellKeys(const std::string& learner, const Variant& v) const;

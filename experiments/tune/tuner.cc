@@ -1,6 +1,7 @@
 // The NLopt loop, the registry runs behind each evaluation, and the tune's records and report.
 #include "experiments/tune/tuner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -10,12 +11,12 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <nlopt.hpp>
+#include <set>
 #include <sstream>
 
 #include "core/io/atomic_file.h"
 #include "core/io/output_lock.h"
 #include "core/util/check.h"
-#include "core/util/hash.h"
 #include "core/util/text.h"
 #include "experiments/registry/experiment.h"
 #include "experiments/registry/plan.h"
@@ -104,16 +105,44 @@ nlohmann::json Identity(const Base& base, const registry::Experiment& e, const T
                                                                     : "lin"},
                       {"lo", p.lo},
                       {"hi", p.hi}});
+  // The experiment as declared (not its fully resolved text), so a key a newer g2p adds at its
+  // default does not make it refuse to resume this tune; how it was declared (file, overlays,
+  // --set) does not matter either, only the values that result.
   return {{"experiment", fs::absolute(base.file).string()},
-          {"experiment_config_hash", HashHex(e.resolved_ini)},
-          {"overlays", base.overlays},
-          {"sets", base.sets},
+          {"declared", e.declared},
           {"params", params},
           {"objective", o.objective},
           {"maximize", o.maximize},
           {"algorithm", o.algorithm},
           {"seeds", o.seeds},
           {"seed_key", o.seed_key}};
+}
+
+// Field by field, what differs between the identity a tune folder holds and this one's, for the
+// refusal to name: "maximize: true there, false here"; declared keys by the lines one side lacks.
+std::string IdentityDifferences(const nlohmann::json& there, const nlohmann::json& here) {
+  std::vector<std::string> out;
+  const auto text = [](const nlohmann::json& j, const std::string& key) {
+    return j.contains(key) ? j[key].dump() : std::string("(none)");
+  };
+  std::set<std::string> keys;
+  for (const auto& [k, v] : there.items()) keys.insert(k);
+  for (const auto& [k, v] : here.items()) keys.insert(k);
+  for (const std::string& k : keys) {
+    const nlohmann::json a = there.value(k, nlohmann::json()), b = here.value(k, nlohmann::json());
+    if (a == b) continue;
+    if (k == "declared" && a.is_array() && b.is_array()) {
+      for (const auto& line : a)
+        if (std::find(b.begin(), b.end(), line) == b.end()) out.push_back(line.get<std::string>() + " there only");
+      for (const auto& line : b)
+        if (std::find(a.begin(), a.end(), line) == a.end()) out.push_back(line.get<std::string>() + " here only");
+    } else {
+      out.push_back(k + ": " + text(there, k) + " there, " + text(here, k) + " here");
+    }
+  }
+  std::string joined;
+  for (const std::string& x : out) joined += (joined.empty() ? "" : "; ") + x;
+  return joined;
 }
 
 std::string CacheKey(const std::vector<std::string>& values) {
@@ -286,10 +315,8 @@ TuneResult Tune(const Base& base, const std::string& store, const TuneOptions& o
     std::ifstream in(id_file);
     const auto old = nlohmann::json::parse(in, nullptr, false);
     if (old != identity)
-      G2P_FAIL(id_file.string(),
-               ": holds another tune (its experiment, parameters, objective, algorithm or seeds "
-               "differ); name this one with --name or remove ",
-               dir.string());
+      G2P_FAIL(id_file.string(), ": holds another tune (", IdentityDifferences(old, identity),
+               "); name this one with --name or remove ", dir.string());
   } else {
     WriteTextAtomically(id_file.string(), identity.dump(2) + "\n");
   }

@@ -72,8 +72,17 @@ printf '{"values": ["0.1"' >>"$tmp/r/tunes/probe/evaluations.jsonl"  # a line cu
 [ "$(grep -c "(cached)" "$tmp/resumed.txt")" = 5 ] && cmp -s "$tmp/r/tunes/probe/evaluations.jsonl" "$tmp/s/tunes/local/evaluations.jsonl" \
   && ok "a stopped tune resumes from its evaluations (5 cached, a cut last line dropped) to the uninterrupted records" \
   || { bad "resume"; grep -c cached "$tmp/resumed.txt"; diff "$tmp/r/tunes/probe/evaluations.jsonl" "$tmp/s/tunes/local/evaluations.jsonl" | head; }
-"$g2p" tune "$tmp/probe.ini" --store "$tmp/r" "${box[@]}" --budget 60 --maximize 2>&1 | grep -q "tune.json: holds another tune" \
-  && ok "a different tune into the same folder is refused" || bad "identity check"
+"$g2p" tune "$tmp/probe.ini" --store "$tmp/r" "${box[@]}" --budget 60 --maximize 2>&1 \
+  | grep -q "tune.json: holds another tune (maximize: false there, true here)" \
+  && ok "a different tune into the same folder is refused, naming what differs" || bad "identity check"
+"$g2p" tune "$tmp/probe.ini" --store "$tmp/r" "${box[@]}" --budget 60 --set experiment.rollouts=7 2>&1 \
+  | grep -q "holds another tune (experiment.rollouts = 7 here only)" \
+  && ok "a tune of a differently declared experiment is refused, naming the key" || bad "declared-key identity"
+# A key set to its default is how a newer g2p's new key looks to an older tune: it must still resume.
+"$g2p" tune "$tmp/probe.ini" --store "$tmp/r" "${box[@]}" --budget 60 --set experiment.rollout_batch=1 >"$tmp/again.txt" 2>&1
+[ "$(grep -c "(cached)" "$tmp/again.txt")" = "$(wc -l <"$tmp/r/tunes/probe/evaluations.jsonl")" ] \
+  && ok "a key at its default leaves the tune's identity as it was: it resumes, every evaluation cached" \
+  || { bad "resume with a default key"; tail -3 "$tmp/again.txt"; }
 sed -i '2s/.*/{"values": 3}/' "$tmp/r/tunes/probe/evaluations.jsonl"
 "$g2p" tune "$tmp/probe.ini" --store "$tmp/r" "${box[@]}" --budget 60 2>&1 \
   | grep -q "evaluations.jsonl:2: not an evaluation (expected" \
