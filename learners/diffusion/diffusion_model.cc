@@ -77,10 +77,7 @@ Tensor SampleSequences(const DiffusionModel& model, const NoiseSchedule& schedul
   const int64_t b = static_cast<int64_t>(rows.size());
   G2P_CHECK(b > 0 && (!c.defined() || c.size(0) == b), b, c.defined() ? ToString(c.shape()) : "none");
   Tensor x = Tensor::Empty({b, spec.horizon, kActionDim});
-  for (int64_t i = 0; i < b; ++i) {
-    Tensor row = x.Slice(0, i, i + 1);  // a view of x
-    rows[i]->FillNormal(row, 0.0, 1.0);
-  }
+  FillNormalRows(x, rows);
   // The observation's part of every FiLM vector once; ε̂ as a contiguous tensor (the UNet's
   // output is a transposed view).
   const BoundConditioning bound = model.Bind(c);

@@ -67,20 +67,17 @@ Tensor NoiseSchedule::DdimStep(const Tensor& epsilon, int64_t t, int64_t stride,
   return out;
 }
 
-Tensor NoiseSchedule::DdpmStep(const Tensor& epsilon, int64_t t, const Tensor& x, Rng& rng) const {
-  Tensor noise = Tensor::Zeros(x.shape());
-  if (t > 0) rng.FillNormal(noise, 0.0, 1.0);
-  return DdpmStepWithNoise(epsilon, t, x, noise);
+void FillNormalRows(Tensor& x, const std::vector<Rng*>& rows) {
+  G2P_CHECK(x.size(0) == static_cast<int64_t>(rows.size()), ToString(x.shape()), rows.size());
+  for (size_t b = 0; b < rows.size(); ++b) {
+    Tensor row = x.Slice(0, static_cast<int64_t>(b), static_cast<int64_t>(b) + 1);  // a view of x
+    rows[b]->FillNormal(row, 0.0, 1.0);
+  }
 }
 
 Tensor NoiseSchedule::DdpmStep(const Tensor& epsilon, int64_t t, const Tensor& x, const std::vector<Rng*>& rows) const {
-  G2P_CHECK(x.size(0) == static_cast<int64_t>(rows.size()), ToString(x.shape()), rows.size());
   Tensor noise = Tensor::Zeros(x.shape());
-  if (t > 0)
-    for (size_t b = 0; b < rows.size(); ++b) {
-      Tensor row = noise.Slice(0, static_cast<int64_t>(b), static_cast<int64_t>(b) + 1);  // a view of noise
-      rows[b]->FillNormal(row, 0.0, 1.0);
-    }
+  if (t > 0) FillNormalRows(noise, rows);
   return DdpmStepWithNoise(epsilon, t, x, noise);
 }
 

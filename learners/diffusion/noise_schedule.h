@@ -30,10 +30,8 @@ class NoiseSchedule {
   std::vector<int64_t> DdimTimesteps(int64_t n) const;
   // One DDIM step (η = 0) from x_t to x_{t−r} given the predicted ε.
   Tensor DdimStep(const Tensor& epsilon, int64_t t, int64_t stride, const Tensor& x) const;
-  // One DDPM step from x_t to x_{t−1}, drawing the fixed_small noise from rng when t > 0.
-  Tensor DdpmStep(const Tensor& epsilon, int64_t t, const Tensor& x, Rng& rng) const;
-  // The same for x [B, …] whose row b draws its noise from rows[b] (several rollouts sampled in
-  // one batch, each as it would be alone).
+  // One DDPM step from x_t [B, …] to x_{t−1}, drawing the fixed_small noise when t > 0, row b's from
+  // rows[b] (several rollouts sampled in one batch, each as it would be alone).
   Tensor DdpmStep(const Tensor& epsilon, int64_t t, const Tensor& x, const std::vector<Rng*>& rows) const;
 
  private:
@@ -41,6 +39,10 @@ class NoiseSchedule {
   Tensor DdpmStepWithNoise(const Tensor& epsilon, int64_t t, const Tensor& x, const Tensor& noise) const;
   std::vector<double> betas_, alphas_cumprod_;
 };
+
+// Standard normal noise into x [B, …], row b drawn from rows[b]: each row what its stream alone
+// would draw, whatever the batch.
+void FillNormalRows(Tensor& x, const std::vector<Rng*>& rows);
 
 // diffusers' betas_for_alpha_bar with the cosine transform: ᾱ(s) = cos²((s + 0.008)/1.008·π/2),
 // β_i = min(1 − ᾱ((i+1)/T)/ᾱ(i/T), 0.999).

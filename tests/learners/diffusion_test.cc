@@ -64,7 +64,7 @@ TEST(NoiseSchedule, SamplersRecoverTheSampleFromAnOracleNoise) {
   for (int64_t j = 0; j < x.numel(); ++j) ASSERT_NEAR(x.data()[j], x0.data()[j], 1e-4) << j;
   Tensor y = Tensor::Empty(x0.shape());
   rng.FillNormal(y, 0.0, 1.0);
-  for (int64_t t = 99; t >= 0; --t) y = s.DdpmStep(oracle(y, t), t, y, rng);
+  for (int64_t t = 99; t >= 0; --t) y = s.DdpmStep(oracle(y, t), t, y, {&rng});
   for (int64_t j = 0; j < y.numel(); ++j) ASSERT_NEAR(y.data()[j], x0.data()[j], 1e-4) << j;
 }
 
