@@ -2,6 +2,7 @@
 // produce: q [B, S, H·D], k [B, L, H·D], v [B, L, H·Dv], heads interleaved in the last axis. Each
 // (batch, head) is a pair of strided GEMMs, so no permute copies are made; q, k and v may be
 // views (slices of one packed qkv projection) as long as their last axis is contiguous.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -48,21 +49,67 @@ void AddMask(const TensorT<T>& mask, const Shape& mstr, int64_t b, int64_t h, in
   }
 }
 
+// Reductions of a row in 16 lanes (lane i takes elements i, i + 16, …), then the lanes and the
+// leftover in order: the compiler vectorises the lanes, where one running sum or maximum is a
+// chain of dependent scalar operations (most of softmax's time at attention's row lengths).
+// Deterministic; rounded differently from a running sum.
+constexpr int kReduceLanes = 16;
+
+template <typename T, typename Step>
+T ReduceRow(int64_t n, T init, Step step) {
+  T acc[kReduceLanes];
+  std::fill(acc, acc + kReduceLanes, init);
+  const int64_t body = n / kReduceLanes * kReduceLanes;
+  for (int64_t j = 0; j < body; j += kReduceLanes)
+    for (int i = 0; i < kReduceLanes; ++i) acc[i] = step(acc[i], j + i);
+  T out = init;
+  for (int i = 0; i < kReduceLanes; ++i) out = step.Combine(out, acc[i]);
+  for (int64_t j = body; j < n; ++j) out = step(out, j);
+  return out;
+}
+
+template <typename T>
+T RowMax(const T* x, int64_t n) {
+  struct {
+    const T* x;
+    T operator()(T a, int64_t j) const { return std::max(a, x[j]); }
+    T Combine(T a, T b) const { return std::max(a, b); }
+  } step{x};
+  return ReduceRow<T>(n, -std::numeric_limits<T>::infinity(), step);
+}
+
+template <typename T>
+T RowDot(const T* a, const T* b, int64_t n) {
+  struct {
+    const T *a, *b;
+    T operator()(T s, int64_t j) const { return s + a[j] * b[j]; }
+    T Combine(T s, T t) const { return s + t; }
+  } step{a, b};
+  return ReduceRow<T>(n, T(0), step);
+}
+
+template <typename T>
+T RowSum(const T* x, int64_t n) {
+  struct {
+    const T* x;
+    T operator()(T s, int64_t j) const { return s + x[j]; }
+    T Combine(T s, T t) const { return s + t; }
+  } step{x};
+  return ReduceRow<T>(n, T(0), step);
+}
+
 // Row softmax in place; a row masked everywhere (all −inf) becomes zeros rather than NaN.
 template <typename T>
 void SoftmaxRows(T* x, int64_t rows, int64_t cols) {
   for (int64_t i = 0; i < rows; ++i) {
     T* r = x + i * cols;
-    T mx = -std::numeric_limits<T>::infinity();
-    for (int64_t j = 0; j < cols; ++j) mx = std::max(mx, r[j]);
+    const T mx = RowMax(r, cols);
     if (mx == -std::numeric_limits<T>::infinity()) {
       std::fill(r, r + cols, T(0));
       continue;
     }
-    for (int64_t j = 0; j < cols; ++j) r[j] = ExpOf(r[j] - mx);  // vectorised, then summed in order
-    T sum = 0;
-    for (int64_t j = 0; j < cols; ++j) sum += r[j];
-    const T inv = T(1) / sum;
+    for (int64_t j = 0; j < cols; ++j) r[j] = ExpOf(r[j] - mx);  // vectorised
+    const T inv = T(1) / RowSum(r, cols);
     for (int64_t j = 0; j < cols; ++j) r[j] *= inv;
   }
 }
@@ -114,8 +161,7 @@ VarT<T> Attention(const VarT<T>& q, const VarT<T>& k, const VarT<T>& v, int head
         GemmSerial<T>(true, false, l, dv, s, T(1), p, l, gi, ev, T(0), dvv.data() + b * l * ev + h * dv, ev);
         GemmSerial<T>(false, true, s, l, dv, T(1), gi, ev, vv.at(b, h, dv), vv.row_stride, T(0), dsp, l);
         for (int64_t i = 0; i < s; ++i) {
-          T dot = 0;
-          for (int64_t j = 0; j < l; ++j) dot += dsp[i * l + j] * p[i * l + j];
+          const T dot = RowDot(dsp + i * l, p + i * l, l);
           for (int64_t j = 0; j < l; ++j) dsp[i * l + j] = p[i * l + j] * (dsp[i * l + j] - dot);
         }
         GemmSerial<T>(false, false, s, d, l, scale, dsp, l, kv.at(b, h, d), kv.row_stride, T(0),

@@ -1,6 +1,8 @@
 // Elementwise ops: broadcasting arithmetic, pointwise math and activations, dropout.
 #include <cmath>
+#include <memory>
 #include <numbers>
+#include <vector>
 
 #include "core/autodiff/instantiate.h"
 #include "core/autodiff/ops.h"
@@ -246,19 +248,30 @@ VarT<T> Softplus(const VarT<T>& x) {
       Op::kSoftplus, x, [](T v) { return SoftplusOf(v); }, [](T v, T) { return v > T(20) ? T(1) : SigmoidOf(v); });
 }
 
+// y = x·keep/(1 − p): the keep flags are drawn and applied in one pass each way, and kept as
+// bytes (a quarter of a float mask's memory) for the backward pass.
 template <typename T>
 VarT<T> Dropout(const VarT<T>& x, double p, Rng& rng, bool training) {
   G2P_CHECK(p >= 0.0 && p < 1.0, p);
   if (!training || p == 0.0) return x;
-  TensorT<T> mask = TensorT<T>::Empty(x.shape());
-  rng.FillUniform(mask, 0.0, 1.0);
-  const T keep = static_cast<T>(1.0 / (1.0 - p));
-  T* m = mask.data();
-  const int64_t n = mask.numel();  // once: numel() is a product over the shape, not a field
-  for (int64_t i = 0; i < n; ++i) m[i] = static_cast<double>(m[i]) >= p ? keep : T(0);
-  const TensorT<T> y = Binary(x.value(), mask, [](T a, T m) { return a * m; });
-  return MakeVar<T>(Op::kDropout, y, {x}, [mask](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
-    out.Take(0, Binary(g, mask, [](T a, T m) { return a * m; }));
+  const TensorT<T> xv = x.value().Contiguous();
+  const int64_t n = xv.numel();  // once: numel() is a product over the shape, not a field
+  auto keep = std::make_shared<std::vector<uint8_t>>(n);
+  rng.FillKeep(keep->data(), n, p);
+  const T scale = static_cast<T>(1.0 / (1.0 - p));
+  const auto apply = [keep, scale](const TensorT<T>& in) {
+    TensorT<T> out = TensorT<T>::Empty(in.shape());
+    const T* pi = in.data();
+    const uint8_t* k = keep->data();
+    T* po = out.data();
+    ParallelFor(in.numel(), 1 << 16, [&](int64_t lo, int64_t hi) {
+      // A product with the flag, not a select: GCC vectorises this form (flags widened to floats).
+      for (int64_t i = lo; i < hi; ++i) po[i] = pi[i] * scale * static_cast<T>(k[i]);
+    });
+    return out;
+  };
+  return MakeVar<T>(Op::kDropout, apply(xv), {x}, [apply](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
+    out.Take(0, apply(g.Contiguous()));
   });
 }
 

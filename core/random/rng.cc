@@ -1,6 +1,7 @@
 // Counter-based random numbers on a SplitMix64-style mixer.
 #include "core/random/rng.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -87,6 +88,34 @@ void Rng::FillNormal(TensorT<T>& t, double mean, double stddev) {
     for (int64_t i = a; i < b; ++i) d[i] = static_cast<T>(mean + stddev * NormalAt(key, base + i));
   });
   counter_ += t.numel();
+}
+
+void Rng::FillKeep(uint8_t* keep, int64_t n, double p) {
+  G2P_CHECK(p >= 0.0 && p < 1.0 && n >= 0, p, n);
+  const uint64_t key = Mix(key_ ^ 0x8bb84b93962eacc9ULL);  // no overlap with uniforms or normals
+  const uint64_t drop_below = static_cast<uint64_t>(std::llround(p * 0x1.0p32)), base = counter_;
+  // Draw j decides element j by its low half and element m + j by its high half: two contiguous
+  // streams of flags, so the loop vectorises (interleaved byte stores would not).
+  const int64_t m = (n + 1) / 2, high = n - m;
+  // SplitMix64 itself (state key + k·golden, one finalising mix): a full-period generator that
+  // passes BigCrush, enough for drop decisions.
+  const auto draw = [key, base](int64_t j) { return Mix(key + (base + static_cast<uint64_t>(j)) * 0x9e3779b97f4a7c15ULL); };
+  ParallelFor(m, 1 << 14, [&](int64_t a, int64_t b) {
+    // Everything in locals: a byte store may alias any captured reference, which would make the
+    // compiler reload them all after each flag and give up vectorising.
+    const uint64_t t = drop_below;
+    const auto d = draw;
+    uint8_t* __restrict lows = keep;
+    uint8_t* __restrict highs = keep + m;
+    const int64_t both = std::min(b, high);
+    for (int64_t j = a; j < both; ++j) {
+      const uint64_t z = d(j);
+      lows[j] = (z & 0xffffffffULL) >= t;
+      highs[j] = (z >> 32) >= t;
+    }
+    for (int64_t j = std::max(a, both); j < b; ++j) lows[j] = (d(j) & 0xffffffffULL) >= t;  // odd n's last
+  });
+  counter_ += static_cast<uint64_t>(m);
 }
 
 Rng Rng::Fork(uint64_t stream) const {

@@ -27,6 +27,12 @@ class Rng {
   template <typename T>
   void FillNormal(TensorT<T>& t, double mean, double stddev);
 
+  // Dropout's keep flags, keep[i] = 1 with probability 1 − p, else 0, parallel. From a stream of
+  // their own: counter position j is one SplitMix64 mix whose two 32-bit halves decide elements
+  // j and ⌈n/2⌉ + j — a quarter of FillUniform's mixing per element, which matters at the millions
+  // of elements a transformer's training step drops. p is resolved to 2⁻³².
+  void FillKeep(uint8_t* keep, int64_t n, double p);
+
   Rng Fork(uint64_t stream) const;  // an independent stream derived from this one's key
 
   uint64_t counter() const { return counter_; }

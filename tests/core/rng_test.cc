@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "core/parallel/parallel.h"
 #include "core/random/rng.h"
@@ -66,6 +67,38 @@ TEST(Rng, IntegerAndPermutation) {
   auto p = r.Permutation(50);
   std::sort(p.begin(), p.end());
   for (int i = 0; i < 50; ++i) EXPECT_EQ(p[i], i);
+}
+
+TEST(Rng, KeepFlagsHaveTheirRateAndIgnoreTheThreadCount) {
+  const int64_t n = 400001;  // odd: the last pair has one element
+  std::vector<uint8_t> one(n, 7), two(n, 7);
+  Rng a(11), b(11);
+  {
+    ThreadLimit limit(1);
+    a.FillKeep(one.data(), n, 0.3);
+  }
+  {
+    ThreadLimit limit(2);
+    b.FillKeep(two.data(), n, 0.3);
+  }
+  EXPECT_EQ(one, two);
+  EXPECT_EQ(a.counter(), static_cast<uint64_t>((n + 1) / 2));  // two flags per counter position
+  int64_t kept = 0;
+  for (uint8_t k : one) {
+    ASSERT_LE(k, 1);  // every flag written, 0 or 1
+    kept += k;
+  }
+  // Binomial(n, 0.7): sd ≈ 290; 5 sd.
+  EXPECT_NEAR(static_cast<double>(kept), 0.7 * n, 1450.0);
+  // The two halves of one draw (elements j and m + j) are independent: P(both kept) ≈ 0.49.
+  const int64_t m = (n + 1) / 2;
+  int64_t both = 0;
+  for (int64_t j = 0; j < n - m; ++j) both += one[j] & one[m + j];
+  EXPECT_NEAR(static_cast<double>(both) / (n / 2), 0.49, 0.01);
+  std::vector<uint8_t> all(1000), none(1000);
+  Rng(3).FillKeep(all.data(), 1000, 0.0);
+  EXPECT_EQ(std::count(all.begin(), all.end(), 1), 1000);
+  EXPECT_THROW(Rng(3).FillKeep(none.data(), 1000, 1.0), std::exception);
 }
 
 TEST(Rng, ForkedStreamsDiffer) {
