@@ -55,7 +55,14 @@ void PackA(const Operand& a, int64_t i0, int64_t mc, int64_t k0, int64_t kc, flo
 // Packs panel q (columns [j, j+kNr)) of op(B) rows [k0, k0+kc), zero-padding columns ≥ n.
 void PackBPanel(const Operand& b, int64_t k0, int64_t kc, int64_t j, int64_t n, float* dst) {
   const int64_t cols = std::min(kNr, n - j);
-  if (!b.trans) {
+  if (!b.trans && cols == kNr) {
+    // Two vector copies a row, inline: a memcpy call per 128-byte row was most of packing's time.
+    for (int64_t k = 0; k < kc; ++k) {
+      const float* src = b.p + (k0 + k) * b.ld + j;
+      _mm512_storeu_ps(dst + k * kNr, _mm512_loadu_ps(src));
+      _mm512_storeu_ps(dst + k * kNr + 16, _mm512_loadu_ps(src + 16));
+    }
+  } else if (!b.trans) {
     for (int64_t k = 0; k < kc; ++k) std::memcpy(dst + k * kNr, b.p + (k0 + k) * b.ld + j, cols * sizeof(float));
   } else if (cols == kNr && 16 * b.ld < (int64_t{1} << 31)) {
     // A full panel of x·Wᵀ's weights: each k gathers the 32 rows' values into two vectors (the
