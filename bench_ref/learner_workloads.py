@@ -216,11 +216,15 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--seconds", type=float, default=3.0)
+    ap.add_argument("--only", default="", help="the workloads whose key starts with this (as g2p bench --only)")
     a = ap.parse_args()
     torch.set_num_threads(a.threads)
     torch.manual_seed(0)
     out = {"threads": a.threads, "torch": torch.__version__}
+    wants = lambda *keys: any(k.startswith(a.only) for k in keys)
     for key, aff in (("act_train_sps", True), ("act_target_only_train_sps", False)):
+        if not wants(key):
+            continue
         model = Act(aff)
         opt = torch.optim.AdamW(model.parameters(), lr=1e-4, weight_decay=1e-4)
         tokens, proprio = torch.randn(B, T, C), torch.randn(B, PROPRIO)
@@ -234,9 +238,11 @@ def main():
             opt.step()
 
         out[key] = measure(step, B, a.seconds)
-    out.update(diffusion_workloads(a.seconds))
-    out.update(smolvla_workloads(a.seconds, measure))
-    print(json.dumps(out))
+    if wants("diffusion_train_sps", "diffusion_infer_ms"):
+        out.update(diffusion_workloads(a.seconds))
+    if wants("smolvla_train_sps", "smolvla_infer_ms", "smolvla_infer_nocache_ms"):
+        out.update(smolvla_workloads(a.seconds, measure))
+    print(json.dumps({k: v for k, v in out.items() if k in ("threads", "torch") or k.startswith(a.only)}))
 
 
 if __name__ == "__main__":
