@@ -231,17 +231,18 @@ VarT<T> Rope(const VarT<T>& x, const RopeTable<T>& table, int heads) {
   const TensorT<T> xv = x.value().Contiguous();
   TensorT<T> y = TensorT<T>::Empty(xv.shape());
   Rotate(xv.data(), cos_t, sin_t, tokens, heads, half, T(1), y.data());
-  return MakeVar<T>(Op::kRope, y, {x}, [cos_t, sin_t, tokens, heads, half](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
-    const TensorT<T> gc = g.Contiguous();
-    TensorT<T> dx = TensorT<T>::Empty(gc.shape());
-    Rotate(gc.data(), cos_t, sin_t, tokens, static_cast<int64_t>(heads), half, T(-1), dx.data());
-    out.Take(0, std::move(dx));
-  });
+  return MakeVar<T>(Op::kRope, y, {x},
+                    [cos_t, sin_t, tokens, heads, half](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
+                      const TensorT<T> gc = g.Contiguous();
+                      TensorT<T> dx = TensorT<T>::Empty(gc.shape());
+                      Rotate(gc.data(), cos_t, sin_t, tokens, static_cast<int64_t>(heads), half, T(-1), dx.data());
+                      out.Take(0, std::move(dx));
+                    });
 }
 
-#define G2P_INST(T)                                                                                     \
+#define G2P_INST(T)                                                                                   \
   template VarT<T> Attention(const VarT<T>&, const VarT<T>&, const VarT<T>&, int, const TensorT<T>&); \
-  template VarT<T> Rope(const VarT<T>&, const std::vector<int64_t>&, int, double);                      \
+  template VarT<T> Rope(const VarT<T>&, const std::vector<int64_t>&, int, double);                    \
   template RopeTable<T> MakeRopeTable(const std::vector<int64_t>&, int64_t, double);                  \
   template VarT<T> Rope(const VarT<T>&, const RopeTable<T>&, int);
 G2P_INSTANTIATE_FOR_FLOATS(G2P_INST)

@@ -99,7 +99,9 @@ void Rng::FillKeep(uint8_t* keep, int64_t n, double p) {
   const int64_t m = (n + 1) / 2, high = n - m;
   // SplitMix64 itself (state key + k·golden, one finalising mix): a full-period generator that
   // passes BigCrush, enough for drop decisions.
-  const auto draw = [key, base](int64_t j) { return Mix(key + (base + static_cast<uint64_t>(j)) * 0x9e3779b97f4a7c15ULL); };
+  const auto draw = [key, base](int64_t j) {
+    return Mix(key + (base + static_cast<uint64_t>(j)) * 0x9e3779b97f4a7c15ULL);
+  };
   ParallelFor(m, 1 << 14, [&](int64_t a, int64_t b) {
     // Everything in locals: a byte store may alias any captured reference, which would make the
     // compiler reload them all after each flag and give up vectorising.
