@@ -122,8 +122,8 @@ nlohmann::json Identity(const Base& base, const registry::Experiment& e, const T
 // refusal to name: "maximize: true there, false here"; declared keys by the lines one side lacks.
 std::string IdentityDifferences(const nlohmann::json& there, const nlohmann::json& here) {
   std::vector<std::string> out;
-  const auto text = [](const nlohmann::json& j, const std::string& key) {
-    return j.contains(key) ? j[key].dump() : std::string("(none)");
+  const auto shown = [](const nlohmann::json& j) {
+    return j.is_null() ? std::string("(none)") : j.dump();
   };
   std::set<std::string> keys;
   for (const auto& [k, v] : there.items()) keys.insert(k);
@@ -137,7 +137,7 @@ std::string IdentityDifferences(const nlohmann::json& there, const nlohmann::jso
       for (const auto& line : b)
         if (std::find(a.begin(), a.end(), line) == a.end()) out.push_back(line.get<std::string>() + " here only");
     } else {
-      out.push_back(k + ": " + text(there, k) + " there, " + text(here, k) + " here");
+      out.push_back(k + ": " + shown(a) + " there, " + shown(b) + " here");
     }
   }
   std::string joined;

@@ -95,10 +95,10 @@ TEST(Rng, KeepFlagsHaveTheirRateAndIgnoreTheThreadCount) {
   int64_t both = 0;
   for (int64_t j = 0; j < n - m; ++j) both += one[j] & one[m + j];
   EXPECT_NEAR(static_cast<double>(both) / (n / 2), 0.49, 0.01);
-  std::vector<uint8_t> all(1000), none(1000);
+  std::vector<uint8_t> all(1000), refused(1000);
   Rng(3).FillKeep(all.data(), 1000, 0.0);
   EXPECT_EQ(std::count(all.begin(), all.end(), 1), 1000);
-  EXPECT_THROW(Rng(3).FillKeep(none.data(), 1000, 1.0), std::exception);
+  EXPECT_THROW(Rng(3).FillKeep(refused.data(), 1000, 1.0), std::exception);
 }
 
 TEST(Rng, ForkedStreamsDiffer) {
