@@ -72,6 +72,26 @@ def check_logs(name, out_dir, log_glob):
             failures.append(f"{name}: {log} holds steps {steps[:5]}… not 1..{len(steps)} once each")
 
 
+def kill_while_running(args, out, delay):
+    """Starts the command into a fresh `out` and SIGKILLs it after `delay` s. A command that ended
+    first was not killed: its outputs are wiped and it is tried again at half the delay, a few
+    times, because a run of a fraction of a second ends early or late by the start-up's jitter
+    alone. Returns whether a kill hit the running command."""
+    for _ in range(4):
+        shutil.rmtree(out, ignore_errors=True)
+        os.makedirs(out)
+        proc = subprocess.Popen([G2P] + [a.replace("{OUT}", out) for a in args], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+        time.sleep(delay)
+        running = proc.poll() is None
+        proc.kill()
+        proc.wait()
+        if running:
+            return True
+        delay /= 2
+    return False
+
+
 def campaign(name, args, outputs, log_glob=None, exclude=()):
     """args: the command, {OUT} for the output folder; outputs: what to compare, under {OUT}."""
     global runs
@@ -87,13 +107,7 @@ def campaign(name, args, outputs, log_glob=None, exclude=()):
     killed = 0
     for m in MOMENTS:
         out = os.path.join(TMP, name, f"killed_{m}")
-        os.makedirs(out)
-        proc = subprocess.Popen([G2P] + [a.replace("{OUT}", out) for a in args], stdout=subprocess.DEVNULL,
-                                stderr=subprocess.DEVNULL)
-        time.sleep(m * wall)
-        killed += proc.poll() is None  # still running: a real kill, not one after the end
-        proc.kill()
-        proc.wait()
+        killed += kill_while_running(args, out, m * wall)
         p = run(args, out)
         runs += 1
         if p.returncode != 0:
@@ -128,7 +142,11 @@ subprocess.run([G2P, "demos", "--task", "bowl_on_plate", "--num", "2", "--seed",
                check=True, capture_output=True)
 
 campaign("play", ["play", "--players", "2", "--minutes", "0.5", "--seed", "7", "--out", "{OUT}/rec"], ["rec"])
-campaign("extract", ["extract", "--out", "{OUT}/labels.h5"] + recs, ["labels.h5"])
+# extract is fast (a tenth of a second for the base recordings): give it 3 minutes of two players
+subprocess.run([G2P, "play", "--players", "2", "--minutes", "3", "--seed", "6", "--out", base + "/long"], check=True,
+               capture_output=True)
+campaign("extract", ["extract", "--out", "{OUT}/labels.h5"] + sorted(glob.glob(base + "/long/kitchen_*.h5")),
+         ["labels.h5"])
 campaign("features", ["features", "--labels", base + "/rec/labels.h5", "--out", "{OUT}/feat", "--stride", "2",
                       "--dr", "2"], ["feat"], exclude=("settings",))
 campaign("pretrain", ["pretrain", "--features", base + "/feat", "--out", "{OUT}/ck.safetensors", "--steps", "200",
