@@ -51,6 +51,21 @@ void BM_Conv2dHeads(benchmark::State& state) {
 }
 BENCHMARK(BM_Conv2dHeads)->UseRealTime();
 
+// Diffusion Policy's UNet convolution in training: Conv1d k = 5, "same" padding, over 16 steps of
+// a batch of 64, forward and backward (input and weight gradients).
+void BM_Conv1dUnet(benchmark::State& state) {
+  const int64_t c = state.range(0), steps = state.range(1);
+  Var x = Parameter(Random({64, c, steps}, 8)), w = Parameter(Random({c, c, 5}, 9)), b = Parameter(Random({c}, 10));
+  for (auto _ : state) {
+    x.ZeroGrad();
+    w.ZeroGrad();
+    b.ZeroGrad();
+    Sum(Conv1d(x, w, b, 1, 2)).Backward();
+  }
+  state.SetItemsProcessed(state.iterations() * 64);
+}
+BENCHMARK(BM_Conv1dUnet)->Args({64, 16})->Args({128, 8})->Args({256, 4})->UseRealTime();
+
 void BM_UpsampleBilinear2x(benchmark::State& state) {
   Var x = Parameter(Random({16, 128, 16, 16}, 6));
   for (auto _ : state) {

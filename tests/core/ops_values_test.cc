@@ -57,6 +57,33 @@ TEST(Conv2d, MatchesDirectSummation) {
   EXPECT_TRUE(AllClose(y.value(), NaiveConv2d(x, w, b, args), 1e-12));
 }
 
+TEST(Conv2d, PaddingStrideAndDilationEdgesMatchTheDefinitionBothWays) {
+  // Geometries whose kernel offsets read only padding, part padding or no padding, strided and
+  // dilated: the forward against direct summation, the input gradient by the adjoint identity
+  // <conv(x), g> = <x, ∂/∂x <conv(x), g>>, whose left side the definition computes.
+  const Conv2dArgs cases[] = {
+      {.pad_h = 0, .pad_w = 2},                                                 // a 1-D conv's k = 5 "same"
+      {.stride_h = 1, .stride_w = 3, .pad_h = 1, .pad_w = 4},                   // offsets wholly in padding
+      {.stride_h = 2, .stride_w = 2, .pad_h = 2, .pad_w = 3, .dilation_w = 2},  // strided and dilated
+      {.stride_h = 1, .stride_w = 2, .pad_h = 0, .pad_w = 3, .dilation_h = 2, .dilation_w = 2}};
+  for (const Conv2dArgs& a : cases) {
+    const Tensor64 x = RandomTensor<double>({2, 3, 5, 7}, 11), w = RandomTensor<double>({4, 3, 2, 5}, 12),
+                   b = RandomTensor<double>({4}, 13);
+    const Var64 xv = Parameter(x);
+    const Var64 y = Conv2d(xv, Constant(w), Constant(b), a);
+    const Tensor64 want = NaiveConv2d(x, w, b, a);
+    ASSERT_TRUE(AllClose(y.value(), want, 1e-12)) << a.stride_w << " " << a.pad_w << " " << a.dilation_w;
+    const Tensor64 g = RandomTensor<double>(want.shape(), 14);
+    Sum(y * Constant(g)).Backward();
+    double lhs = 0, rhs = 0;
+    const Tensor64 zero_bias = Tensor64::Zeros({4});
+    const Tensor64 linear = NaiveConv2d(x, w, zero_bias, a);  // conv(x) without the bias: linear in x
+    for (int64_t i = 0; i < g.numel(); ++i) lhs += linear.data()[i] * g.data()[i];
+    for (int64_t i = 0; i < x.numel(); ++i) rhs += x.data()[i] * xv.grad().data()[i];
+    EXPECT_NEAR(lhs, rhs, 1e-10) << a.stride_w << " " << a.pad_w << " " << a.dilation_w;
+  }
+}
+
 TEST(TapSum, AfterThePerTapChannelMixingIsTheSameConvolution) {
   // z[n, t·O + o] = Σ_c w[o, c, a, b]·x[n, c] for each tap t = a·k + b; TapSum(z) + b must be the
   // zero-padded k×k convolution of x, for k = 3 and 5 on a non-square map.
