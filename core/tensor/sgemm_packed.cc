@@ -52,6 +52,38 @@ void PackA(const Operand& a, int64_t i0, int64_t mc, int64_t k0, int64_t kc, flo
   }
 }
 
+// dst[k·ldd + r] = src[r·lds + k] for r, k < 16: four rounds of in-lane and cross-lane shuffles
+// (32-bit pairs, 64-bit pairs, 128-bit quarters twice), 16 loads and 16 stores.
+// GCC 12 reports the _mm512_undefined_ps inside these shuffles' intrinsics as uninitialised.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+void Transpose16x16(const float* src, int64_t lds, float* dst, int64_t ldd) {
+  __m512 r[16], t[16];
+  for (int i = 0; i < 16; ++i) r[i] = _mm512_loadu_ps(src + i * lds);
+  for (int i = 0; i < 16; i += 2) {  // t[i]: rows i, i+1 interleaved by element
+    t[i] = _mm512_unpacklo_ps(r[i], r[i + 1]);
+    t[i + 1] = _mm512_unpackhi_ps(r[i], r[i + 1]);
+  }
+  for (int i = 0; i < 16; i += 4)
+    for (int h = 0; h < 2; ++h) {  // r: rows i…i+3 interleaved by element
+      const __m512d a = _mm512_castps_pd(t[i + h]), c = _mm512_castps_pd(t[i + 2 + h]);
+      r[i + 2 * h] = _mm512_castpd_ps(_mm512_unpacklo_pd(a, c));
+      r[i + 2 * h + 1] = _mm512_castpd_ps(_mm512_unpackhi_pd(a, c));
+    }
+  for (int i = 0; i < 4; ++i) {  // t: 128-bit quarters of row groups 0–3 with 4–7, 8–11 with 12–15
+    t[i] = _mm512_shuffle_f32x4(r[i], r[i + 4], 0x88);
+    t[i + 4] = _mm512_shuffle_f32x4(r[i], r[i + 4], 0xdd);
+    t[i + 8] = _mm512_shuffle_f32x4(r[i + 8], r[i + 12], 0x88);
+    t[i + 12] = _mm512_shuffle_f32x4(r[i + 8], r[i + 12], 0xdd);
+  }
+  for (int i = 0; i < 8; ++i) {
+    r[i] = _mm512_shuffle_f32x4(t[i], t[i + 8], 0x88);
+    r[i + 8] = _mm512_shuffle_f32x4(t[i], t[i + 8], 0xdd);
+  }
+  for (int q = 0; q < 16; ++q) _mm512_storeu_ps(dst + q * ldd, r[q]);  // r[q]: column q, rows in order
+}
+#pragma GCC diagnostic pop
+
 // Packs panel q (columns [j, j+kNr)) of op(B) rows [k0, k0+kc), zero-padding columns ≥ n.
 void PackBPanel(const Operand& b, int64_t k0, int64_t kc, int64_t j, int64_t n, float* dst) {
   const int64_t cols = std::min(kNr, n - j);
@@ -64,20 +96,17 @@ void PackBPanel(const Operand& b, int64_t k0, int64_t kc, int64_t j, int64_t n, 
     }
   } else if (!b.trans) {
     for (int64_t k = 0; k < kc; ++k) std::memcpy(dst + k * kNr, b.p + (k0 + k) * b.ld + j, cols * sizeof(float));
-  } else if (cols == kNr && 16 * b.ld < (int64_t{1} << 31)) {
-    // A full panel of x·Wᵀ's weights: each k gathers the 32 rows' values into two vectors (the
-    // scalar transpose below was a sixth of a small-batch linear layer's time).
-    const __m512i rows = _mm512_mullo_epi32(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
-                                            _mm512_set1_epi32(static_cast<int32_t>(b.ld)));
-    const float* lo = b.p + j * b.ld + k0;
-    const float* hi = lo + 16 * b.ld;
-    // The masked form with every lane set is the same instruction; the unmasked intrinsic starts
-    // from _mm512_undefined_ps, which GCC 12 reports as maybe-uninitialised.
-    const __m512 none = _mm512_setzero_ps();
-    for (int64_t k = 0; k < kc; ++k) {
-      _mm512_storeu_ps(dst + k * kNr, _mm512_mask_i32gather_ps(none, 0xffff, rows, lo + k, 4));
-      _mm512_storeu_ps(dst + k * kNr + 16, _mm512_mask_i32gather_ps(none, 0xffff, rows, hi + k, 4));
-    }
+  } else if (cols == kNr) {
+    // A full panel of x·Wᵀ's weights (or a conv's columns in its weight gradient): 16 stored rows'
+    // next 16 values are transposed in registers, a block of 16 k at a time, for each half of the
+    // panel. (Gathering each k's 16 values was a sixth of a small-batch linear layer's time before,
+    // and twice the transposes' time on either vendor's AVX-512.)
+    int64_t k = 0;
+    for (; k + 16 <= kc; k += 16)
+      for (int64_t half = 0; half < 2; ++half)
+        Transpose16x16(b.p + (j + 16 * half) * b.ld + k0 + k, b.ld, dst + k * kNr + 16 * half, kNr);
+    for (; k < kc; ++k)
+      for (int64_t c = 0; c < kNr; ++c) dst[k * kNr + c] = b.p[(j + c) * b.ld + k0 + k];
   } else {
     for (int64_t c = 0; c < cols; ++c) {  // stored row j+c holds column j+c of op(B)
       const float* src = b.p + (j + c) * b.ld + k0;

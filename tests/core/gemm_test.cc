@@ -103,5 +103,21 @@ TEST(Gemm, RowMajorAInPlaceGivesThePackedBits) {
   }
 }
 
+TEST(Gemm, TransposedBGivesTheBitsOfBStoredTransposed) {
+  // op(B) = Bᵀ is packed by 16×16 register transposes (k blocks of 16, a scalar tail, partial
+  // panels scalar); a B stored the other way is packed by copies. Same panels, same bits.
+  for (const auto [m, n, k] : {std::array<int64_t, 3>{37, 96, 300}, {100, 70, 513}, {12, 33, 47}, {5, 64, 16}}) {
+    const int64_t ldb = k + 5;
+    const Tensor a = testing::RandomTensor({m, k}, 10), bt = testing::RandomTensor({n, ldb}, 11);
+    Tensor b = Tensor::Empty({k, n});
+    for (int64_t j = 0; j < n; ++j)
+      for (int64_t p = 0; p < k; ++p) b.data()[p * n + j] = bt.data()[j * ldb + p];
+    Tensor direct = Tensor::Empty({m, n}), transposed = Tensor::Empty({m, n});
+    Gemm<float>(false, false, m, n, k, 1.0f, a.data(), k, b.data(), n, 0.0f, direct.data(), n);
+    Gemm<float>(false, true, m, n, k, 1.0f, a.data(), k, bt.data(), ldb, 0.0f, transposed.data(), n);
+    EXPECT_EQ(direct.ToVector(), transposed.ToVector()) << m << "x" << n << "x" << k;
+  }
+}
+
 }  // namespace
 }  // namespace g2p
