@@ -123,14 +123,20 @@ VarT<T> AvgPool2d(const VarT<T>& x, int kernel, int stride, int padding) {
             if (iy >= 0 && iy < h && ix >= 0 && ix < w) f(iy * w + ix, oy * wo + ox);
           }
   };
+  // Planes are independent and each sums its taps in one order: split across threads, the bits
+  // do not depend on the thread count.
   const TensorT<T> xv = x.value().Contiguous();
   TensorT<T> y = TensorT<T>::Zeros({x.size(0), x.size(1), ho, wo});
-  for (int64_t p = 0; p < planes; ++p)
-    for_taps([&](int64_t i, int64_t o) { y.data()[p * ho * wo + o] += inv * xv.data()[p * h * w + i]; });
+  ParallelFor(planes, 16, [&](int64_t lo, int64_t hi) {
+    for (int64_t p = lo; p < hi; ++p)
+      for_taps([&](int64_t i, int64_t o) { y.data()[p * ho * wo + o] += inv * xv.data()[p * h * w + i]; });
+  });
   return MakeVar<T>(Op::kAvgPool2d, y, {x}, [=, xs = x.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
     TensorT<T> dx = TensorT<T>::Zeros(xs);
-    for (int64_t p = 0; p < planes; ++p)
-      for_taps([&](int64_t i, int64_t o) { dx.data()[p * h * w + i] += inv * g.data()[p * ho * wo + o]; });
+    ParallelFor(planes, 16, [&](int64_t lo, int64_t hi) {
+      for (int64_t p = lo; p < hi; ++p)
+        for_taps([&](int64_t i, int64_t o) { dx.data()[p * h * w + i] += inv * g.data()[p * ho * wo + o]; });
+    });
     out.Take(0, std::move(dx));
   });
 }
@@ -141,11 +147,13 @@ VarT<T> GlobalAvgPool(const VarT<T>& x) {
   const int64_t planes = x.size(0) * x.size(1), area = x.size(2) * x.size(3);
   const TensorT<T> xv = x.value().Contiguous();
   TensorT<T> y = TensorT<T>::Empty({x.size(0), x.size(1)});
-  for (int64_t p = 0; p < planes; ++p) {
-    T s = 0;
-    for (int64_t i = 0; i < area; ++i) s += xv.data()[p * area + i];
-    y.data()[p] = s / static_cast<T>(area);
-  }
+  ParallelFor(planes, 16, [&](int64_t lo, int64_t hi) {
+    for (int64_t p = lo; p < hi; ++p) {
+      T s = 0;
+      for (int64_t i = 0; i < area; ++i) s += xv.data()[p * area + i];
+      y.data()[p] = s / static_cast<T>(area);
+    }
+  });
   return MakeVar<T>(Op::kGlobalAvgPool, y, {x},
                     [planes, area, xs = x.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
                       TensorT<T> dx = TensorT<T>::Empty(xs);

@@ -291,6 +291,39 @@ TEST(MatMul, SplitAcrossThreadsGivesIdenticalBits) {
   EXPECT_EQ(one.ToVector(), two.ToVector());
 }
 
+TEST(AvgPool2d, IsTheWindowMeanCountingPaddingAsPyTorch) {
+  // count_include_pad = True: a window's sum over its in-image taps, divided by kernel².
+  const int kernel = 3, stride = 2, pad = 1;
+  const Tensor64 x = RandomTensor<double>({2, 3, 7, 6}, 21);
+  const Tensor64 y = AvgPool2d(Constant(x), kernel, stride, pad).value();
+  ASSERT_EQ(y.shape(), (Shape{2, 3, 4, 3}));
+  for (int64_t p = 0; p < 6; ++p)
+    for (int64_t oy = 0; oy < 4; ++oy)
+      for (int64_t ox = 0; ox < 3; ++ox) {
+        double s = 0;
+        for (int64_t iy = oy * stride - pad; iy < oy * stride - pad + kernel; ++iy)
+          for (int64_t ix = ox * stride - pad; ix < ox * stride - pad + kernel; ++ix)
+            if (iy >= 0 && iy < 7 && ix >= 0 && ix < 6) s += x.data()[p * 42 + iy * 6 + ix];
+        EXPECT_NEAR(y.data()[(p * 4 + oy) * 3 + ox], s / 9.0, 1e-12) << p << " " << oy << " " << ox;
+      }
+}
+
+TEST(Pooling, SplitAcrossThreadsGivesIdenticalBits) {
+  // Enough planes (the conditioning's 2 frames × batch × 40 channels) to split; forward and backward.
+  const Tensor x = RandomTensor({8, 40, 16, 16}, 22), g = RandomTensor({8, 40, 4, 4}, 23);
+  std::vector<float> runs[2][3];
+  for (const int threads : {1, 2}) {
+    ThreadLimit limit(threads);
+    Var xv = Parameter(x);
+    const Var pooled = AvgPool2d(xv, 4, 4, 0), mean = GlobalAvgPool(xv);
+    (Sum(pooled * Constant(g)) + Sum(mean)).Backward();
+    runs[threads - 1][0] = pooled.value().ToVector();
+    runs[threads - 1][1] = mean.value().ToVector();
+    runs[threads - 1][2] = xv.grad().ToVector();
+  }
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(runs[0][k], runs[1][k]) << k;
+}
+
 TEST(Autodiff, GradientsAccumulateAcrossBackwardCalls) {
   Var w = Parameter(Tensor::FromVector({2}, {1.0f, 2.0f}));
   Sum(w * w).Backward();
