@@ -256,13 +256,15 @@ VarT<T> Dropout(const VarT<T>& x, double p, Rng& rng, bool training) {
   if (!training || p == 0.0) return x;
   const TensorT<T> xv = x.value().Contiguous();
   const int64_t n = xv.numel();  // once: numel() is a product over the shape, not a field
-  auto keep = std::make_shared<std::vector<uint8_t>>(n);
-  rng.FillKeep(keep->data(), n, p);
+  // Not value-initialised: FillKeep writes every flag, and zeroing them first was a serial
+  // memset of a few MB per feed-forward block (5 % of ACT's training step).
+  const std::shared_ptr<uint8_t[]> keep(new uint8_t[n]);
+  rng.FillKeep(keep.get(), n, p);
   const T scale = static_cast<T>(1.0 / (1.0 - p));
   const auto apply = [keep, scale](const TensorT<T>& in) {
     TensorT<T> out = TensorT<T>::Empty(in.shape());
     const T* pi = in.data();
-    const uint8_t* k = keep->data();
+    const uint8_t* k = keep.get();
     T* po = out.data();
     ParallelFor(in.numel(), 1 << 16, [&](int64_t lo, int64_t hi) {
       // A product with the flag, not a select: GCC vectorises this form (flags widened to floats).

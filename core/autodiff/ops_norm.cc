@@ -1,5 +1,8 @@
 // Normalisation layers: layer norm over trailing axes, RMS norm over the last, group norm over channel groups.
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <vector>
 
 #include "core/autodiff/instantiate.h"
 #include "core/autodiff/ops.h"
@@ -12,10 +15,21 @@ namespace {
 template <typename T>
 using In = std::vector<VarT<T>>;
 
+// Rows of `len` elements per parallel chunk: about 8 K elements.
+int64_t RowGrain(int64_t len) {
+  return std::max<int64_t>(1, 8192 / std::max<int64_t>(len, 1));
+}
+
+// A weight gradient's sum over rows, split by columns: each column still sums its rows in order,
+// so the bits do not depend on the thread count (a split by rows would need partial sums).
+void ForColumnBlocks(int64_t columns, const std::function<void(int64_t, int64_t)>& body) {
+  ParallelFor(columns, 16, body);
+}
+
 // Normalises each of `groups` runs of `len` elements: xhat = (x − μ)·rstd, stores rstd per run.
 template <typename T>
 void Standardise(const T* x, T* xhat, T* rstd, int64_t groups, int64_t len, double eps) {
-  ParallelFor(groups, std::max<int64_t>(1, 8192 / std::max<int64_t>(len, 1)), [&](int64_t lo, int64_t hi) {
+  ParallelFor(groups, RowGrain(len), [&](int64_t lo, int64_t hi) {
     for (int64_t gi = lo; gi < hi; ++gi) {
       const T* r = x + gi * len;
       double mean = 0, var = 0;
@@ -59,8 +73,10 @@ VarT<T> LayerNorm(const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, double e
   TensorT<T> y = TensorT<T>::Empty(xv.shape());
   const T* pw = w.value().data();
   const T* pb = b.defined() ? b.value().data() : nullptr;
-  for (int64_t r = 0; r < rows; ++r)
-    for (int64_t j = 0; j < len; ++j) y.data()[r * len + j] = xhat.data()[r * len + j] * pw[j] + (pb ? pb[j] : T(0));
+  ParallelFor(rows, RowGrain(len), [&](int64_t lo, int64_t hi) {
+    for (int64_t r = lo; r < hi; ++r)
+      for (int64_t j = 0; j < len; ++j) y.data()[r * len + j] = xhat.data()[r * len + j] * pw[j] + (pb ? pb[j] : T(0));
+  });
   std::vector<VarT<T>> inputs = {x, w};
   if (b.defined()) inputs.push_back(b);
   return MakeVar<T>(
@@ -68,7 +84,7 @@ VarT<T> LayerNorm(const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, double e
         const T* pw = in[1].value().data();
         if (out.needs(0)) {
           TensorT<T> dx = TensorT<T>::Empty(xhat.shape());
-          ParallelFor(rows, std::max<int64_t>(1, 8192 / len), [&](int64_t lo, int64_t hi) {
+          ParallelFor(rows, RowGrain(len), [&](int64_t lo, int64_t hi) {
             std::vector<T> dxhat(len);
             for (int64_t r = lo; r < hi; ++r) {
               for (int64_t j = 0; j < len; ++j) dxhat[j] = g.data()[r * len + j] * pw[j];
@@ -79,11 +95,13 @@ VarT<T> LayerNorm(const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, double e
         }
         if (out.needs(1) || (in.size() == 3 && out.needs(2))) {
           TensorT<T> dw = TensorT<T>::Zeros(in[1].shape()), db = TensorT<T>::Zeros(in[1].shape());
-          for (int64_t r = 0; r < rows; ++r)
-            for (int64_t j = 0; j < len; ++j) {
-              dw.data()[j] += g.data()[r * len + j] * xhat.data()[r * len + j];
-              db.data()[j] += g.data()[r * len + j];
-            }
+          ForColumnBlocks(len, [&](int64_t j0, int64_t j1) {
+            for (int64_t r = 0; r < rows; ++r)
+              for (int64_t j = j0; j < j1; ++j) {
+                dw.data()[j] += g.data()[r * len + j] * xhat.data()[r * len + j];
+                db.data()[j] += g.data()[r * len + j];
+              }
+          });
           out.Take(1, std::move(dw));
           if (in.size() == 3) out.Take(2, std::move(db));
         }
@@ -98,7 +116,7 @@ VarT<T> RmsNorm(const VarT<T>& x, const VarT<T>& w, double eps) {
   TensorT<T> y = TensorT<T>::Empty(xv.shape()), rrms = TensorT<T>::Empty({rows});
   const T* px = xv.data();
   const T* pw = w.value().data();
-  ParallelFor(rows, std::max<int64_t>(1, 8192 / len), [&](int64_t lo, int64_t hi) {
+  ParallelFor(rows, RowGrain(len), [&](int64_t lo, int64_t hi) {
     for (int64_t r = lo; r < hi; ++r) {
       double ms = 0;
       for (int64_t j = 0; j < len; ++j) ms += static_cast<double>(px[r * len + j]) * px[r * len + j];
@@ -108,31 +126,36 @@ VarT<T> RmsNorm(const VarT<T>& x, const VarT<T>& w, double eps) {
     }
   });
   // dx = r·(g⊙w) − r³/D · x · Σ(g⊙w⊙x); dw = Σ_rows g⊙x·r.
-  return MakeVar<T>(Op::kRmsNorm, y, {x, w}, [xv, rrms, rows, len](const TensorT<T>& g, const In<T>& in, GradSink<T>& out) {
-    const T* pw = in[1].value().data();
-    const T* px = xv.data();
-    const TensorT<T> gc = g.Contiguous();
-    const T* pg = gc.data();
-    if (out.needs(0)) {
-      TensorT<T> dx = TensorT<T>::Empty(xv.shape());
-      ParallelFor(rows, std::max<int64_t>(1, 8192 / len), [&](int64_t lo, int64_t hi) {
-        for (int64_t r = lo; r < hi; ++r) {
-          const T rr = rrms.data()[r];
-          T dot = 0;
-          for (int64_t j = 0; j < len; ++j) dot += pg[r * len + j] * pw[j] * px[r * len + j];
-          const T k = rr * rr * rr * dot / static_cast<T>(len);
-          for (int64_t j = 0; j < len; ++j) dx.data()[r * len + j] = rr * pg[r * len + j] * pw[j] - k * px[r * len + j];
-        }
-      });
-      out.Take(0, std::move(dx));
-    }
-    if (out.needs(1)) {
-      TensorT<T> dw = TensorT<T>::Zeros({len});
-      for (int64_t r = 0; r < rows; ++r)
-        for (int64_t j = 0; j < len; ++j) dw.data()[j] += pg[r * len + j] * px[r * len + j] * rrms.data()[r];
-      out.Take(1, std::move(dw));
-    }
-  });
+  return MakeVar<T>(Op::kRmsNorm, y, {x, w},
+                    [xv, rrms, rows, len](const TensorT<T>& g, const In<T>& in, GradSink<T>& out) {
+                      const T* pw = in[1].value().data();
+                      const T* px = xv.data();
+                      const TensorT<T> gc = g.Contiguous();
+                      const T* pg = gc.data();
+                      if (out.needs(0)) {
+                        TensorT<T> dx = TensorT<T>::Empty(xv.shape());
+                        ParallelFor(rows, RowGrain(len), [&](int64_t lo, int64_t hi) {
+                          for (int64_t r = lo; r < hi; ++r) {
+                            const T rr = rrms.data()[r];
+                            T dot = 0;
+                            for (int64_t j = 0; j < len; ++j) dot += pg[r * len + j] * pw[j] * px[r * len + j];
+                            const T k = rr * rr * rr * dot / static_cast<T>(len);
+                            for (int64_t j = 0; j < len; ++j)
+                              dx.data()[r * len + j] = rr * pg[r * len + j] * pw[j] - k * px[r * len + j];
+                          }
+                        });
+                        out.Take(0, std::move(dx));
+                      }
+                      if (out.needs(1)) {
+                        TensorT<T> dw = TensorT<T>::Zeros({len});
+                        ForColumnBlocks(len, [&](int64_t j0, int64_t j1) {
+                          for (int64_t r = 0; r < rows; ++r)
+                            for (int64_t j = j0; j < j1; ++j)
+                              dw.data()[j] += pg[r * len + j] * px[r * len + j] * rrms.data()[r];
+                        });
+                        out.Take(1, std::move(dw));
+                      }
+                    });
 }
 
 template <typename T>
@@ -145,11 +168,13 @@ VarT<T> GroupNorm(const VarT<T>& x, int groups, const VarT<T>& w, const VarT<T>&
   TensorT<T> xhat = TensorT<T>::Empty(xv.shape()), rstd = TensorT<T>::Empty({n * groups});
   Standardise(xv.data(), xhat.data(), rstd.data(), n * groups, len, eps);
   TensorT<T> y = TensorT<T>::Empty(xv.shape());
-  for (int64_t i = 0; i < n * c; ++i) {
-    const int64_t ch = i % c;
-    for (int64_t s = 0; s < spatial; ++s)
-      y.data()[i * spatial + s] = xhat.data()[i * spatial + s] * w.value().data()[ch] + b.value().data()[ch];
-  }
+  ParallelFor(n * c, RowGrain(spatial), [&](int64_t lo, int64_t hi) {
+    for (int64_t i = lo; i < hi; ++i) {
+      const int64_t ch = i % c;
+      for (int64_t s = 0; s < spatial; ++s)
+        y.data()[i * spatial + s] = xhat.data()[i * spatial + s] * w.value().data()[ch] + b.value().data()[ch];
+    }
+  });
   return MakeVar<T>(Op::kGroupNorm, y, {x, w, b},
                     [xhat, rstd, n, c, groups, spatial, len](const TensorT<T>& g, const In<T>& in, GradSink<T>& out) {
                       const T* pw = in[1].value().data();
@@ -167,11 +192,14 @@ VarT<T> GroupNorm(const VarT<T>& x, int groups, const VarT<T>& w, const VarT<T>&
                         out.Take(0, std::move(dx));
                       }
                       TensorT<T> dw = TensorT<T>::Zeros({c}), db = TensorT<T>::Zeros({c});
-                      for (int64_t i = 0; i < n * c; ++i)
-                        for (int64_t s = 0; s < spatial; ++s) {
-                          dw.data()[i % c] += g.data()[i * spatial + s] * xhat.data()[i * spatial + s];
-                          db.data()[i % c] += g.data()[i * spatial + s];
-                        }
+                      ForColumnBlocks(c, [&](int64_t c0, int64_t c1) {
+                        for (int64_t i0 = 0; i0 < n * c; i0 += c)
+                          for (int64_t i = i0 + c0; i < i0 + c1; ++i)
+                            for (int64_t s = 0; s < spatial; ++s) {
+                              dw.data()[i % c] += g.data()[i * spatial + s] * xhat.data()[i * spatial + s];
+                              db.data()[i % c] += g.data()[i * spatial + s];
+                            }
+                      });
                       out.Take(1, std::move(dw));
                       out.Take(2, std::move(db));
                     });

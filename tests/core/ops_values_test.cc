@@ -324,6 +324,26 @@ TEST(Pooling, SplitAcrossThreadsGivesIdenticalBits) {
   for (int k = 0; k < 3; ++k) EXPECT_EQ(runs[0][k], runs[1][k]) << k;
 }
 
+TEST(Norms, SplitAcrossThreadsGiveIdenticalBits) {
+  // Rows and channels enough to split both ways: the affine pass by rows, the weight and bias
+  // gradients by columns. Input, weight and bias gradients of all three norms.
+  const Tensor x = RandomTensor({600, 256}, 24), xg = RandomTensor({64, 64, 16}, 25);
+  const Tensor w = RandomTensor({256}, 26), b = RandomTensor({256}, 27), wg = RandomTensor({64}, 28),
+               bg = RandomTensor({64}, 29);
+  std::vector<std::vector<float>> runs[2];
+  for (const int threads : {1, 2}) {
+    ThreadLimit limit(threads);
+    Var xv = Parameter(x), wv = Parameter(w), bv = Parameter(b), xgv = Parameter(xg), wgv = Parameter(wg),
+        bgv = Parameter(bg);
+    const Var y = LayerNorm(xv, wv, bv, 1e-5) + RmsNorm(xv, wv, 1e-6);
+    const Var z = GroupNorm(xgv, 8, wgv, bgv, 1e-5);
+    (Sum(y * y) + Sum(z * z)).Backward();
+    for (const Var* v : {&y, &z}) runs[threads - 1].push_back(v->value().ToVector());
+    for (const Var* v : {&xv, &wv, &bv, &xgv, &wgv, &bgv}) runs[threads - 1].push_back(v->grad().ToVector());
+  }
+  for (size_t k = 0; k < runs[0].size(); ++k) EXPECT_EQ(runs[0][k], runs[1][k]) << k;
+}
+
 TEST(Autodiff, GradientsAccumulateAcrossBackwardCalls) {
   Var w = Parameter(Tensor::FromVector({2}, {1.0f, 2.0f}));
   Sum(w * w).Backward();
