@@ -81,11 +81,10 @@ VarT<T> Linear(const VarT<T>& x, const VarT<T>& w, const VarT<T>& b) {
   const TensorT<T> xv = x.value().Contiguous(), wv = w.value().Contiguous();
   const int64_t rows = xv.numel() / in;
   TensorT<T> y = TensorT<T>::Empty(WithLast(x.shape(), outf));
-  if (b.defined()) {  // start from the bias so the GEMM accumulates onto it (beta = 1)
-    const T* pb = b.value().data();
-    for (int64_t r = 0; r < rows; ++r) std::copy(pb, pb + outf, y.data() + r * outf);
-  }
-  Gemm<T>(false, true, rows, outf, in, T(1), xv.data(), in, wv.data(), in, b.defined() ? T(1) : T(0), y.data(), outf);
+  if (b.defined())
+    GemmBias<T>(false, true, rows, outf, in, xv.data(), in, wv.data(), in, b.value().data(), y.data(), outf);
+  else
+    Gemm<T>(false, true, rows, outf, in, T(1), xv.data(), in, wv.data(), in, T(0), y.data(), outf);
   std::vector<VarT<T>> inputs = {x, w};
   if (b.defined()) inputs.push_back(b);
   return MakeVar<T>(Op::kLinear, y, inputs,

@@ -233,10 +233,27 @@ void Gemm(bool ta, bool tb, int64_t m, int64_t n, int64_t k, T alpha, const T* a
               [&](int64_t r0, int64_t r1) { GemmRows(ta, tb, r0, r1, n, k, alpha, a, lda, b, ldb, beta, c, ldc); });
 }
 
+template <typename T>
+void GemmBias(bool ta, bool tb, int64_t m, int64_t n, int64_t k, const T* a, int64_t lda, const T* b, int64_t ldb,
+              const T* bias, T* c, int64_t ldc) {
+  if (m == 0 || n == 0) return;
+  if constexpr (std::is_same_v<T, float>) {
+    if (UsePacked<T>(m, n, k))
+      return detail::PackedSgemm(ta, tb, m, n, k, 1.0f, a, lda, b, ldb, 0.0f, c, ldc,
+                                 MaxThreads() > 1 && 2.0 * m * n * k >= 4e6, bias);
+  }
+  for (int64_t r = 0; r < m; ++r) std::copy(bias, bias + n, c + r * ldc);
+  Gemm<T>(ta, tb, m, n, k, T(1), a, lda, b, ldb, T(1), c, ldc);
+}
+
 template void Gemm<float>(bool, bool, int64_t, int64_t, int64_t, float, const float*, int64_t, const float*, int64_t,
                           float, float*, int64_t);
 template void Gemm<double>(bool, bool, int64_t, int64_t, int64_t, double, const double*, int64_t, const double*,
                            int64_t, double, double*, int64_t);
+template void GemmBias<float>(bool, bool, int64_t, int64_t, int64_t, const float*, int64_t, const float*, int64_t,
+                              const float*, float*, int64_t);
+template void GemmBias<double>(bool, bool, int64_t, int64_t, int64_t, const double*, int64_t, const double*, int64_t,
+                               const double*, double*, int64_t);
 template void GemmSerial<float>(bool, bool, int64_t, int64_t, int64_t, float, const float*, int64_t, const float*,
                                 int64_t, float, float*, int64_t);
 template void GemmSerial<double>(bool, bool, int64_t, int64_t, int64_t, double, const double*, int64_t, const double*,

@@ -10,6 +10,13 @@ template <typename T>
 void Gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, T alpha, const T* a, int64_t lda, const T* b,
           int64_t ldb, T beta, T* c, int64_t ldc);
 
+// C = op(A)·op(B) + bias added to every row (n values; C's old contents are ignored): a linear
+// layer. The packed kernel adds the bias as it stores each tile; other paths pre-fill C with it
+// and accumulate (beta = 1), the same bits.
+template <typename T>
+void GemmBias(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const T* a, int64_t lda, const T* b,
+              int64_t ldb, const T* bias, T* c, int64_t ldc);
+
 // Single-threaded variant, for callers that already parallelise over an outer loop.
 template <typename T>
 void GemmSerial(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, T alpha, const T* a, int64_t lda,

@@ -10,6 +10,7 @@
 
 #include "core/parallel/parallel.h"
 #include "core/tensor/tensor.h"
+#include "core/util/check.h"
 
 #if defined(__AVX512F__)
 #include <immintrin.h>
@@ -185,11 +186,16 @@ void PackBPanel(const Operand& b, int64_t k0, int64_t kc, int64_t j, int64_t n, 
 #undef G2P_ZERO
 #undef G2P_SPILL
 
-// C tile ← beta·C + alpha·tile over its valid rows × cols.
-void Store(const float* tile, int64_t rows, int64_t cols, float alpha, float beta, float* c, int64_t ldc) {
+// C tile ← beta·C + alpha·tile (+ bias, a row of cols values, for every row) over its valid
+// rows × cols. The bias is added as C pre-filled with it and beta = 1 would add it: one rounding
+// of alpha·tile + bias, so the bits are those of the pre-fill, without its pass over C.
+void Store(const float* tile, int64_t rows, int64_t cols, float alpha, float beta, const float* bias, float* c,
+           int64_t ldc) {
   const __mmask16 m0 = cols >= 16 ? 0xffff : static_cast<__mmask16>((1u << cols) - 1);
   const __mmask16 m1 = cols >= 32 ? 0xffff : (cols <= 16 ? 0 : static_cast<__mmask16>((1u << (cols - 16)) - 1));
   const __m512 va = _mm512_set1_ps(alpha), vb = _mm512_set1_ps(beta);
+  const __m512 b0 = bias ? _mm512_maskz_loadu_ps(m0, bias) : _mm512_setzero_ps();
+  const __m512 b1 = bias ? _mm512_maskz_loadu_ps(m1, bias + 16) : _mm512_setzero_ps();
   for (int64_t r = 0; r < rows; ++r) {
     float* row = c + r * ldc;
     __m512 t0 = _mm512_mul_ps(va, _mm512_loadu_ps(tile + r * kNr));
@@ -197,6 +203,9 @@ void Store(const float* tile, int64_t rows, int64_t cols, float alpha, float bet
     if (beta != 0.0f) {
       t0 = _mm512_fmadd_ps(vb, _mm512_maskz_loadu_ps(m0, row), t0);
       t1 = _mm512_fmadd_ps(vb, _mm512_maskz_loadu_ps(m1, row + 16), t1);
+    } else if (bias) {
+      t0 = _mm512_add_ps(b0, t0);
+      t1 = _mm512_add_ps(b1, t1);
     }
     _mm512_mask_storeu_ps(row, m0, t0);
     _mm512_mask_storeu_ps(row + 16, m1, t1);
@@ -206,7 +215,7 @@ void Store(const float* tile, int64_t rows, int64_t cols, float alpha, float bet
 // One MC×NC block of C against the packed B block. A row-major A is read in place (KernelRows);
 // a transposed one is packed (a copy per k, cheap) so the tile reads it contiguously.
 void BlockProduct(const Operand& a, const float* bpack, int64_t i0, int64_t mc, int64_t j0, int64_t nc, int64_t k0,
-                  int64_t kc, float alpha, float beta, float* c, int64_t ldc, float* apack) {
+                  int64_t kc, float alpha, float beta, const float* bias, float* c, int64_t ldc, float* apack) {
   if (a.trans) PackA(a, i0, mc, k0, kc, apack);
   alignas(64) float tile[kMr * kNr];
   for (int64_t jr = 0; jr < nc; jr += kNr) {
@@ -217,7 +226,8 @@ void BlockProduct(const Operand& a, const float* bpack, int64_t i0, int64_t mc, 
         Kernel(kc, apack + ir * kc, bp, tile);
       else
         KernelRows(kc, a.p + (i0 + ir) * a.ld + k0, a.ld, rows, bp, tile);
-      Store(tile, rows, std::min(kNr, nc - jr), alpha, beta, c + (i0 + ir) * ldc + j0 + jr, ldc);
+      Store(tile, rows, std::min(kNr, nc - jr), alpha, beta, bias ? bias + j0 + jr : nullptr,
+            c + (i0 + ir) * ldc + j0 + jr, ldc);
     }
   }
 }
@@ -229,11 +239,12 @@ bool PackedSgemmAvailable() {
 }
 
 void PackedSgemm(bool ta, bool tb, int64_t m, int64_t n, int64_t k, float alpha, const float* a, int64_t lda,
-                 const float* b, int64_t ldb, float beta, float* c, int64_t ldc, bool parallel) {
+                 const float* b, int64_t ldb, float beta, float* c, int64_t ldc, bool parallel, const float* bias) {
+  G2P_CHECK(!bias || beta == 0.0f, "a bias row replaces C's old contents", beta);
   const Operand A{a, lda, ta}, B{b, ldb, tb};
-  if (k == 0) {  // C ← beta·C
+  if (k == 0) {  // C ← beta·C (+ bias)
     for (int64_t i = 0; i < m; ++i)
-      for (int64_t j = 0; j < n; ++j) c[i * ldc + j] = beta == 0.0f ? 0.0f : beta * c[i * ldc + j];
+      for (int64_t j = 0; j < n; ++j) c[i * ldc + j] = bias ? bias[j] : beta == 0.0f ? 0.0f : beta * c[i * ldc + j];
     return;
   }
   const int64_t nc_max = std::min(kNc, (n + kNr - 1) / kNr * kNr);
@@ -244,6 +255,7 @@ void PackedSgemm(bool ta, bool tb, int64_t m, int64_t n, int64_t k, float alpha,
     for (int64_t k0 = 0; k0 < k; k0 += kKc) {
       const int64_t kc = std::min(kKc, k - k0);
       const float b_eff = k0 == 0 ? beta : 1.0f;  // later K blocks accumulate
+      const float* bias_eff = k0 == 0 ? bias : nullptr;
       auto pack_b = [&](int64_t lo, int64_t hi) {
         for (int64_t q = lo; q < hi; ++q) PackBPanel(B, k0, kc, j0 + q * kNr, j0 + nc, bpack.data() + q * kc * kNr);
       };
@@ -251,7 +263,8 @@ void PackedSgemm(bool ta, bool tb, int64_t m, int64_t n, int64_t k, float alpha,
         Tensor apack = Tensor::Empty({kMc * kc});
         for (int64_t blk = lo; blk < hi; ++blk) {
           const int64_t i0 = blk * kMc;
-          BlockProduct(A, bpack.data(), i0, std::min(kMc, m - i0), j0, nc, k0, kc, alpha, b_eff, c, ldc, apack.data());
+          BlockProduct(A, bpack.data(), i0, std::min(kMc, m - i0), j0, nc, k0, kc, alpha, b_eff, bias_eff, c, ldc,
+                       apack.data());
         }
       };
       if (parallel) {
@@ -271,7 +284,7 @@ bool PackedSgemmAvailable() {
   return false;
 }
 void PackedSgemm(bool, bool, int64_t, int64_t, int64_t, float, const float*, int64_t, const float*, int64_t, float,
-                 float*, int64_t, bool) {}
+                 float*, int64_t, bool, const float*) {}
 
 #endif
 

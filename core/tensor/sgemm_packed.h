@@ -10,7 +10,10 @@ namespace g2p::detail {
 bool PackedSgemmAvailable();
 
 // Row-major C = alpha·op(A)·op(B) + beta·C, as Gemm. parallel: split row blocks over threads.
-void PackedSgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, float alpha, const float* a,
-                 int64_t lda, const float* b, int64_t ldb, float beta, float* c, int64_t ldc, bool parallel);
+// bias (n values, beta must be 0): C = alpha·op(A)·op(B) + bias added to every row, in the
+// kernel's store, with the bits of C pre-filled with the bias and beta = 1.
+void PackedSgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, float alpha, const float* a, int64_t lda,
+                 const float* b, int64_t ldb, float beta, float* c, int64_t ldc, bool parallel,
+                 const float* bias = nullptr);
 
 }  // namespace g2p::detail

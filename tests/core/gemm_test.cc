@@ -119,5 +119,23 @@ TEST(Gemm, TransposedBGivesTheBitsOfBStoredTransposed) {
   }
 }
 
+TEST(GemmBias, GivesTheBitsOfCPrefilledWithTheBias) {
+  // Packed shapes (one and several K blocks, a partial column panel, a transposed B as in x·Wᵀ)
+  // and a small one that stays on the pre-fill path; C starts as NaN, which must not leak in.
+  for (const auto [m, n, k] : {std::array<int64_t, 3>{100, 70, 300}, {37, 256, 64}, {64, 40, 513}, {5, 7, 3}}) {
+    for (const bool tb : {false, true}) {
+      const Tensor a = testing::RandomTensor({m, k}, 12),
+                   b = tb ? testing::RandomTensor({n, k}, 13) : testing::RandomTensor({k, n}, 13);
+      const Tensor bias = testing::RandomTensor({n}, 14);
+      const int64_t ldb = tb ? k : n;
+      Tensor want = Tensor::Empty({m, n}), got = Tensor::Full({m, n}, std::numeric_limits<float>::quiet_NaN());
+      for (int64_t r = 0; r < m; ++r) std::copy(bias.data(), bias.data() + n, want.data() + r * n);
+      Gemm<float>(false, tb, m, n, k, 1.0f, a.data(), k, b.data(), ldb, 1.0f, want.data(), n);
+      GemmBias<float>(false, tb, m, n, k, a.data(), k, b.data(), ldb, bias.data(), got.data(), n);
+      EXPECT_EQ(want.ToVector(), got.ToVector()) << m << "x" << n << "x" << k << (tb ? " Bᵀ" : "");
+    }
+  }
+}
+
 }  // namespace
 }  // namespace g2p
