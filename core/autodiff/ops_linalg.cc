@@ -99,10 +99,12 @@ VarT<T> Linear(const VarT<T>& x, const VarT<T>& w, const VarT<T>& b) {
                         Gemm<T>(true, false, outf, in, rows, T(1), g.data(), outf, xv.data(), in, T(0), dw.data(), in);
                         out.Take(1, std::move(dw));
                       }
-                      if (ins.size() == 3 && out.needs(2)) {  // db = Σ_rows G
+                      if (ins.size() == 3 && out.needs(2)) {  // db = Σ_rows G, split by columns (same bits)
                         TensorT<T> db = TensorT<T>::Zeros({outf});
-                        for (int64_t r = 0; r < rows; ++r)
-                          for (int64_t j = 0; j < outf; ++j) db.data()[j] += g.data()[r * outf + j];
+                        ParallelFor(outf, 64, [&](int64_t j0, int64_t j1) {
+                          for (int64_t r = 0; r < rows; ++r)
+                            for (int64_t j = j0; j < j1; ++j) db.data()[j] += g.data()[r * outf + j];
+                        });
                         out.Take(2, std::move(db));
                       }
                     });

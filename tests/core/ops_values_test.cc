@@ -344,6 +344,21 @@ TEST(Norms, SplitAcrossThreadsGiveIdenticalBits) {
   for (size_t k = 0; k < runs[0].size(); ++k) EXPECT_EQ(runs[0][k], runs[1][k]) << k;
 }
 
+TEST(Linear, SplitAcrossThreadsGivesIdenticalBits) {
+  // The bias in the packed kernel's store, its gradient summed by column blocks.
+  const Tensor x = RandomTensor({700, 96}, 30), w = RandomTensor({300, 96}, 31), b = RandomTensor({300}, 32);
+  std::vector<std::vector<float>> runs[2];
+  for (const int threads : {1, 2}) {
+    ThreadLimit limit(threads);
+    Var xv = Parameter(x), wv = Parameter(w), bv = Parameter(b);
+    const Var y = Linear(xv, wv, bv);
+    Sum(y * y).Backward();
+    for (const Var* v : {&y}) runs[threads - 1].push_back(v->value().ToVector());
+    for (const Var* v : {&xv, &wv, &bv}) runs[threads - 1].push_back(v->grad().ToVector());
+  }
+  for (size_t k = 0; k < runs[0].size(); ++k) EXPECT_EQ(runs[0][k], runs[1][k]) << k;
+}
+
 TEST(Autodiff, GradientsAccumulateAcrossBackwardCalls) {
   Var w = Parameter(Tensor::FromVector({2}, {1.0f, 2.0f}));
   Sum(w * w).Backward();
