@@ -114,14 +114,16 @@ struct ConvCore {
           acc.data()[wsize + oc] = s;
         }
     });
-    if (dw) std::fill(dw, dw + wsize, T(0));
-    if (db) std::fill(db, db + o, T(0));
-    for (const auto& acc : partial) {
-      if (dw)
-        for (int64_t j = 0; j < wsize; ++j) dw[j] += acc.data()[j];
-      if (db)
-        for (int64_t j = 0; j < o; ++j) db[j] += acc.data()[wsize + j];
-    }
+    // Each element sums the chunks in order, split by elements across threads: the same bits.
+    const auto sum_chunks = [&](T* dst, int64_t offset, int64_t count) {
+      ParallelFor(count, 4096, [&](int64_t lo, int64_t hi) {
+        std::fill(dst + lo, dst + hi, T(0));
+        for (const auto& acc : partial)
+          for (int64_t j = lo; j < hi; ++j) dst[j] += acc.data()[offset + j];
+      });
+    };
+    if (dw) sum_chunks(dw, 0, wsize);
+    if (db) sum_chunks(db, wsize, o);
   }
 };
 

@@ -359,6 +359,20 @@ TEST(Linear, SplitAcrossThreadsGivesIdenticalBits) {
   for (size_t k = 0; k < runs[0].size(); ++k) EXPECT_EQ(runs[0][k], runs[1][k]) << k;
 }
 
+TEST(Conv1d, SplitAcrossThreadsGivesIdenticalBits) {
+  // The UNet's shape: chunks of samples per GEMM, their weight-gradient sums combined by elements.
+  const Tensor x = RandomTensor({64, 64, 16}, 33), w = RandomTensor({64, 64, 5}, 34), b = RandomTensor({64}, 35);
+  std::vector<std::vector<float>> runs[2];
+  for (const int threads : {1, 2}) {
+    ThreadLimit limit(threads);
+    Var xv = Parameter(x), wv = Parameter(w), bv = Parameter(b);
+    const Var y = Conv1d(xv, wv, bv, 1, 2);
+    Sum(y * y).Backward();
+    runs[threads - 1] = {y.value().ToVector(), xv.grad().ToVector(), wv.grad().ToVector(), bv.grad().ToVector()};
+  }
+  for (size_t k = 0; k < runs[0].size(); ++k) EXPECT_EQ(runs[0][k], runs[1][k]) << k;
+}
+
 TEST(Autodiff, GradientsAccumulateAcrossBackwardCalls) {
   Var w = Parameter(Tensor::FromVector({2}, {1.0f, 2.0f}));
   Sum(w * w).Backward();
