@@ -216,7 +216,9 @@ void Ema::Update(const std::vector<Var>& params) {
     // ema + (1 − d)·(p − ema): the original's d·ema + (1 − d)·p, with an unchanged (frozen)
     // parameter's average left exactly as it is rather than drifting by rounding.
     const int64_t n = shadow_[i].numel();  // hoisted: the writes to e could alias the shape
-    for (int64_t j = 0; j < n; ++j) e[j] += (1.0f - d) * (p[j] - e[j]);
+    ParallelFor(n, 1 << 15, [&](int64_t lo, int64_t hi) {  // element-wise: any split, the same bits
+      for (int64_t j = lo; j < hi; ++j) e[j] += (1.0f - d) * (p[j] - e[j]);
+    });
   }
   ++step_;
 }
