@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "core/parallel/parallel.h"
 #include "core/util/check.h"
 
 namespace g2p {
@@ -212,12 +213,15 @@ void TensorT<T>::AddInPlace(const TensorT& other, T scale) {
   const TensorT o = other.Contiguous();
   T* d = data();
   const T* s = o.data();
-  const int64_t n = numel();
-  if (scale == T(1)) {
-    for (int64_t i = 0; i < n; ++i) d[i] += s[i];
-  } else {
-    for (int64_t i = 0; i < n; ++i) d[i] += scale * s[i];
-  }
+  // Element-wise, so any split across threads gives the same bits (gradients of activations that
+  // feed several ops are summed here: MBs on the backward pass's one thread otherwise).
+  ParallelFor(numel(), 1 << 15, [&](int64_t lo, int64_t hi) {
+    if (scale == T(1)) {
+      for (int64_t i = lo; i < hi; ++i) d[i] += s[i];
+    } else {
+      for (int64_t i = lo; i < hi; ++i) d[i] += scale * s[i];
+    }
+  });
 }
 
 template <typename T>
