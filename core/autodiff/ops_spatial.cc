@@ -113,7 +113,8 @@ VarT<T> AvgPool2d(const VarT<T>& x, int kernel, int stride, int padding) {
   const int64_t ho = (h + 2 * padding - kernel) / stride + 1, wo = (w + 2 * padding - kernel) / stride + 1;
   G2P_CHECK(ho > 0 && wo > 0, ToString(x.shape()), kernel);
   const T inv = T(1) / static_cast<T>(kernel * kernel);  // count_include_pad=True, PyTorch's default
-  // Calls f(input offset, output offset) for every (window tap, output cell) pair of one plane.
+  // Calls f(input offset, output offset) for every (window tap, output cell) pair of one plane,
+  // output cells in order and each cell's taps in order.
   auto for_taps = [=](auto&& f) {
     for (int64_t oy = 0; oy < ho; ++oy)
       for (int64_t ox = 0; ox < wo; ++ox)
@@ -124,18 +125,39 @@ VarT<T> AvgPool2d(const VarT<T>& x, int kernel, int stride, int padding) {
           }
   };
   // Planes are independent and each sums its taps in one order: split across threads, the bits
-  // do not depend on the thread count.
+  // do not depend on the thread count. Each output cell's taps come together, so the forward sums
+  // them in a register (an add through memory per tap was a sixth of Diffusion Policy's step).
   const TensorT<T> xv = x.value().Contiguous();
   TensorT<T> y = TensorT<T>::Zeros({x.size(0), x.size(1), ho, wo});
-  ParallelFor(planes, 16, [&](int64_t lo, int64_t hi) {
-    for (int64_t p = lo; p < hi; ++p)
-      for_taps([&](int64_t i, int64_t o) { y.data()[p * ho * wo + o] += inv * xv.data()[p * h * w + i]; });
+  const T* px = xv.data();
+  T* py = y.data();
+  ParallelFor(planes, 16, [=](int64_t lo, int64_t hi) {
+    for (int64_t p = lo; p < hi; ++p) {
+      const T* in = px + p * h * w;
+      T* cells = py + p * ho * wo;
+      int64_t cell = -1;
+      T sum = 0;
+      for_taps([&](int64_t i, int64_t o) {
+        if (o != cell) {
+          if (cell >= 0) cells[cell] = sum;
+          cell = o;
+          sum = 0;
+        }
+        sum += inv * in[i];
+      });
+      if (cell >= 0) cells[cell] = sum;
+    }
   });
   return MakeVar<T>(Op::kAvgPool2d, y, {x}, [=, xs = x.shape()](const TensorT<T>& g, const In<T>&, GradSink<T>& out) {
     TensorT<T> dx = TensorT<T>::Zeros(xs);
-    ParallelFor(planes, 16, [&](int64_t lo, int64_t hi) {
-      for (int64_t p = lo; p < hi; ++p)
-        for_taps([&](int64_t i, int64_t o) { dx.data()[p * h * w + i] += inv * g.data()[p * ho * wo + o]; });
+    const T* pg = g.data();
+    T* pdx = dx.data();
+    ParallelFor(planes, 16, [=](int64_t lo, int64_t hi) {
+      for (int64_t p = lo; p < hi; ++p) {
+        T* grad_in = pdx + p * h * w;
+        const T* grad_out = pg + p * ho * wo;
+        for_taps([&](int64_t i, int64_t o) { grad_in[i] += inv * grad_out[o]; });
+      }
     });
     out.Take(0, std::move(dx));
   });
