@@ -45,8 +45,11 @@ void PackA(const Operand& a, int64_t i0, int64_t mc, int64_t k0, int64_t kc, flo
         for (int64_t k = 0; k < kc; ++k) panel[k * kMr + r] = src[k];
       }
     } else {
+      // One masked vector copy of the panel's ≤ 12 values a k: GCC made the variable-length
+      // memcpy a `rep movs`, whose start-up cost made this loop 7 % of a UNet training step.
+      const __mmask16 valid = static_cast<__mmask16>((1u << rows) - 1);
       for (int64_t k = 0; k < kc; ++k)
-        std::memcpy(panel + k * kMr, a.p + (k0 + k) * a.ld + i0 + p, rows * sizeof(float));
+        _mm512_mask_storeu_ps(panel + k * kMr, valid, _mm512_maskz_loadu_ps(valid, a.p + (k0 + k) * a.ld + i0 + p));
     }
     for (int64_t r = rows; r < kMr; ++r)
       for (int64_t k = 0; k < kc; ++k) panel[k * kMr + r] = 0.0f;
@@ -95,8 +98,14 @@ void PackBPanel(const Operand& b, int64_t k0, int64_t kc, int64_t j, int64_t n, 
       _mm512_storeu_ps(dst + k * kNr, _mm512_loadu_ps(src));
       _mm512_storeu_ps(dst + k * kNr + 16, _mm512_loadu_ps(src + 16));
     }
-  } else if (!b.trans) {
-    for (int64_t k = 0; k < kc; ++k) std::memcpy(dst + k * kNr, b.p + (k0 + k) * b.ld + j, cols * sizeof(float));
+  } else if (!b.trans) {  // a last, partial panel: masked copies (a variable memcpy is a slow `rep movs`)
+    const __mmask16 m0 = cols >= 16 ? 0xffff : static_cast<__mmask16>((1u << cols) - 1);
+    const __mmask16 m1 = cols <= 16 ? 0 : static_cast<__mmask16>((1u << (cols - 16)) - 1);
+    for (int64_t k = 0; k < kc; ++k) {
+      const float* src = b.p + (k0 + k) * b.ld + j;
+      _mm512_mask_storeu_ps(dst + k * kNr, m0, _mm512_maskz_loadu_ps(m0, src));
+      _mm512_mask_storeu_ps(dst + k * kNr + 16, m1, _mm512_maskz_loadu_ps(m1, src + 16));
+    }
   } else if (cols == kNr) {
     // A full panel of x·Wᵀ's weights (or a conv's columns in its weight gradient): 16 stored rows'
     // next 16 values are transposed in registers, a block of 16 k at a time, for each half of the
