@@ -55,9 +55,14 @@ struct ConvCore {
                     side_by_side + oc * width + j * g.cols());
   }
 
-  void Forward(const T* x, const T* w, const T* b, T* y) const {
+  // Bytes of the columns of all n samples, which Forward can keep for BackwardWeight.
+  int64_t columns_bytes() const { return g.rows() * g.cols() * n * static_cast<int64_t>(sizeof(T)); }
+
+  // keep (sized NumChunks(n, chunk())): each chunk's columns, so the weight gradient need not
+  // unfold the input again.
+  void Forward(const T* x, const T* w, const T* b, T* y, std::vector<TensorT<T>>* keep = nullptr) const {
     ParallelFor(n, chunk(), [&](int64_t lo, int64_t hi) {
-      const TensorT<T> cols = Columns(x, lo, hi);
+      TensorT<T> cols = Columns(x, lo, hi);
       const int64_t width = (hi - lo) * g.cols();
       TensorT<T> out = TensorT<T>::Empty({o, width});
       GemmSerial<T>(false, false, o, width, g.rows(), T(1), w, g.rows(), cols.data(), width, T(0), out.data(), width);
@@ -68,6 +73,7 @@ struct ConvCore {
           const T bias = b ? b[oc] : T(0);
           for (int64_t p = 0; p < g.cols(); ++p) yi[p] = src[p] + bias;
         }
+      if (keep) (*keep)[lo / chunk()] = std::move(cols);
     });
   }
 
@@ -93,7 +99,7 @@ struct ConvCore {
 
   // dw = Σ_i gy_i·cols_iᵀ, db = Σ_i Σ_p gy_i (either may be null): one GEMM per chunk, then the
   // chunks' sums in order.
-  void BackwardWeight(const T* x, const T* gy, T* dw, T* db) const {
+  void BackwardWeight(const T* x, const T* gy, T* dw, T* db, const std::vector<TensorT<T>>* kept = nullptr) const {
     const int64_t chunks = NumChunks(n, chunk()), wsize = o * g.rows();
     std::vector<TensorT<T>> partial(chunks);
     ParallelFor(n, chunk(), [&](int64_t lo, int64_t hi) {
@@ -103,7 +109,7 @@ struct ConvCore {
       TensorT<T> grads = TensorT<T>::Empty({o, width});
       Gather(gy, lo, hi, grads.data());
       if (dw) {
-        const TensorT<T> cols = Columns(x, lo, hi);
+        const TensorT<T> cols = kept ? (*kept)[lo / chunk()] : Columns(x, lo, hi);
         GemmSerial<T>(false, true, o, g.rows(), width, T(1), grads.data(), width, cols.data(), width, T(0), acc.data(),
                       g.rows());
       }
@@ -132,10 +138,17 @@ VarT<T> ConvImpl(Op op, const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, co
                  const Shape& out_shape) {
   const TensorT<T> xv = x.value().Contiguous(), wv = w.value().Contiguous();
   TensorT<T> y = TensorT<T>::Empty(out_shape);
-  core.Forward(xv.data(), wv.data(), b.defined() ? b.value().data() : nullptr, y.data());
+  // Training keeps the unfolded input for the weight gradient (a UNet's convolution: about a MB
+  // each) rather than unfolding it again; not beyond kKeepColumnsBytes, where memory matters more.
+  constexpr int64_t kKeepColumnsBytes = int64_t{32} << 20;
+  auto kept = std::make_shared<std::vector<TensorT<T>>>();
+  if (GradEnabled() && w.requires_grad() && !core.g.identity() && core.columns_bytes() <= kKeepColumnsBytes)
+    kept->resize(NumChunks(core.n, core.chunk()));
+  core.Forward(xv.data(), wv.data(), b.defined() ? b.value().data() : nullptr, y.data(),
+               kept->empty() ? nullptr : kept.get());
   std::vector<VarT<T>> inputs = {x, w};
   if (b.defined()) inputs.push_back(b);
-  return MakeVar<T>(op, y, inputs, [core, xv, wv](const TensorT<T>& g, const In<T>& in, GradSink<T>& out) {
+  return MakeVar<T>(op, y, inputs, [core, xv, wv, kept](const TensorT<T>& g, const In<T>& in, GradSink<T>& out) {
     if (out.needs(0)) {
       TensorT<T> dx = TensorT<T>::Empty(xv.shape());
       core.BackwardData(wv.data(), g.data(), dx.data());
@@ -145,7 +158,8 @@ VarT<T> ConvImpl(Op op, const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, co
     if (out.needs(1) || need_b) {
       TensorT<T> dw = TensorT<T>::Empty(wv.shape()), db;
       if (need_b) db = TensorT<T>::Empty(in[2].shape());
-      core.BackwardWeight(xv.data(), g.data(), dw.data(), need_b ? db.data() : nullptr);
+      core.BackwardWeight(xv.data(), g.data(), dw.data(), need_b ? db.data() : nullptr,
+                          kept->empty() ? nullptr : kept.get());
       out.Take(1, std::move(dw));
       if (need_b) out.Take(2, std::move(db));
     }
