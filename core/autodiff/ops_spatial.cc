@@ -199,11 +199,14 @@ VarT<T> SpatialSoftArgmax(const VarT<T>& x) {
       const T* in = xv.data() + m * area;
       T* p = prob.data() + m * area;
       SoftmaxMap(in, p, area);
+      // Rows and columns as loops, not i / w and i % w per cell (two integer divisions each);
+      // the same expressions in the same order, so the same bits.
       T u = 0, v = 0;
-      for (int64_t i = 0; i < area; ++i) {
-        u += p[i] * (static_cast<T>(i % w) + T(0.5)) / static_cast<T>(w);
-        v += p[i] * (static_cast<T>(i / w) + T(0.5)) / static_cast<T>(h);
-      }
+      for (int64_t iy = 0, i = 0; iy < h; ++iy)
+        for (int64_t ix = 0; ix < w; ++ix, ++i) {
+          u += p[i] * (static_cast<T>(ix) + T(0.5)) / static_cast<T>(w);
+          v += p[i] * (static_cast<T>(iy) + T(0.5)) / static_cast<T>(h);
+        }
       y.data()[2 * m] = u;
       y.data()[2 * m + 1] = v;
     }
@@ -215,10 +218,14 @@ VarT<T> SpatialSoftArgmax(const VarT<T>& x) {
         ParallelFor(maps, 16, [&](int64_t lo, int64_t hi) {
           for (int64_t m = lo; m < hi; ++m) {
             const T u = y.data()[2 * m], v = y.data()[2 * m + 1], gu = g.data()[2 * m], gv = g.data()[2 * m + 1];
-            for (int64_t i = 0; i < area; ++i) {
-              const T uk = (static_cast<T>(i % w) + T(0.5)) / static_cast<T>(w);
-              const T vk = (static_cast<T>(i / w) + T(0.5)) / static_cast<T>(h);
-              dx.data()[m * area + i] = prob.data()[m * area + i] * (gu * (uk - u) + gv * (vk - v));
+            const T* pm = prob.data() + m * area;
+            T* dm = dx.data() + m * area;
+            for (int64_t iy = 0; iy < h; ++iy) {
+              const T vk = (static_cast<T>(iy) + T(0.5)) / static_cast<T>(h);
+              for (int64_t ix = 0; ix < w; ++ix) {
+                const T uk = (static_cast<T>(ix) + T(0.5)) / static_cast<T>(w);
+                dm[iy * w + ix] = pm[iy * w + ix] * (gu * (uk - u) + gv * (vk - v));
+              }
             }
           }
         });
