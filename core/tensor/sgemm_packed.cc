@@ -1,6 +1,7 @@
 // Packed AVX-512 SGEMM. Loop nest (BLIS): for each KC×NC block of op(B), pack it into 32-wide
-// column panels; for each MC-row block of op(A), pack it into 12-row panels; then a 12×32
-// register tile (24 zmm accumulators, 2 loads + 12 broadcasts per k) sweeps the block.
+// column panels; for each MC-row block of op(A), read a row-major A in place or pack a
+// transposed one into 12-row panels; then a 12×32 register tile (24 zmm accumulators, 2 loads +
+// 12 broadcasts per k) sweeps the block.
 // Block sizes are constants, so every C element sums its K terms in the same order whatever
 // the thread count: results are bit-identical for any --threads.
 #include "core/tensor/sgemm_packed.h"
@@ -33,26 +34,20 @@ struct Operand {
   float at(int64_t r, int64_t c) const { return trans ? p[c * ld + r] : p[r * ld + c]; }
 };
 
-// Packs rows [i0, i0+mc) × K range [k0, k0+kc) of op(A) into panels of kMr rows, k-major,
-// zero-padding the last panel. Loops run along the stored rows so reads are contiguous.
-void PackA(const Operand& a, int64_t i0, int64_t mc, int64_t k0, int64_t kc, float* dst) {
-  for (int64_t p = 0; p < mc; p += kMr) {
-    const int64_t rows = std::min(kMr, mc - p);
-    float* panel = dst + p * kc;
-    if (!a.trans) {
-      for (int64_t r = 0; r < rows; ++r) {
-        const float* src = a.p + (i0 + p + r) * a.ld + k0;
-        for (int64_t k = 0; k < kc; ++k) panel[k * kMr + r] = src[k];
-      }
-    } else {
-      // One masked vector copy of the panel's ≤ 12 values a k: GCC made the variable-length
-      // memcpy a `rep movs`, whose start-up cost made this loop 7 % of a UNet training step.
-      const __mmask16 valid = static_cast<__mmask16>((1u << rows) - 1);
-      for (int64_t k = 0; k < kc; ++k)
-        _mm512_mask_storeu_ps(panel + k * kMr, valid, _mm512_maskz_loadu_ps(valid, a.p + (k0 + k) * a.ld + i0 + p));
+// Packs rows [i0, i0+mc) × K range [k0, k0+kc) of op(A) = Aᵀ (A stored K×M: op(A)'s rows are
+// its columns) into panels of kMr rows, k-major, zero-padding the last panel. k outermost, so each
+// k reads mc contiguous values of one stored row (panel by panel, each k read 12 values of a
+// different row, a cache miss apiece), and one masked vector move per panel (a variable-length
+// memcpy became a `rep movs`, 7 % of a UNet training step).
+void PackTransposedA(const Operand& a, int64_t i0, int64_t mc, int64_t k0, int64_t kc, float* dst) {
+  constexpr __mmask16 kPanel = (1u << kMr) - 1;
+  for (int64_t k = 0; k < kc; ++k) {
+    const float* src = a.p + (k0 + k) * a.ld + i0;
+    for (int64_t p = 0; p < mc; p += kMr) {
+      const int64_t rows = std::min(kMr, mc - p);
+      const __mmask16 valid = rows == kMr ? kPanel : static_cast<__mmask16>((1u << rows) - 1);
+      _mm512_mask_storeu_ps(dst + p * kc + k * kMr, kPanel, _mm512_maskz_loadu_ps(valid, src + p));
     }
-    for (int64_t r = rows; r < kMr; ++r)
-      for (int64_t k = 0; k < kc; ++k) panel[k * kMr + r] = 0.0f;
   }
 }
 
@@ -225,7 +220,7 @@ void Store(const float* tile, int64_t rows, int64_t cols, float alpha, float bet
 // a transposed one is packed (a copy per k, cheap) so the tile reads it contiguously.
 void BlockProduct(const Operand& a, const float* bpack, int64_t i0, int64_t mc, int64_t j0, int64_t nc, int64_t k0,
                   int64_t kc, float alpha, float beta, const float* bias, float* c, int64_t ldc, float* apack) {
-  if (a.trans) PackA(a, i0, mc, k0, kc, apack);
+  if (a.trans) PackTransposedA(a, i0, mc, k0, kc, apack);
   alignas(64) float tile[kMr * kNr];
   for (int64_t jr = 0; jr < nc; jr += kNr) {
     const float* bp = bpack + (jr / kNr) * kc * kNr;
