@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <complex>
+#include <functional>
 #include <limits>
 
 #include "core/autodiff/ops.h"
@@ -277,18 +278,21 @@ TEST(Dropout, KeepsExpectationAndIsIdentityInEval) {
   EXPECT_EQ(Dropout(x, 0.25, rng, false).value().data(), x.value().data());
 }
 
+// Runs f, which returns the tensors an op computes (values and gradients), at 1 and at 2 threads
+// and expects the same bits: every split across threads must keep each element's order of sums.
+void ExpectSameBitsAtOneAndTwoThreads(const std::function<std::vector<Tensor>()>& f) {
+  std::vector<Tensor> runs[2];
+  for (const int threads : {1, 2}) {
+    ThreadLimit limit(threads);
+    runs[threads - 1] = f();
+  }
+  ASSERT_EQ(runs[0].size(), runs[1].size());
+  for (size_t k = 0; k < runs[0].size(); ++k) EXPECT_EQ(runs[0][k].ToVector(), runs[1][k].ToVector()) << "tensor " << k;
+}
+
 TEST(MatMul, SplitAcrossThreadsGivesIdenticalBits) {
   const Var a = Constant(RandomTensor({700, 300}, 11)), b = Constant(RandomTensor({300, 200}, 12));
-  Tensor one, two;
-  {
-    ThreadLimit limit(1);
-    one = MatMul(a, b).value();
-  }
-  {
-    ThreadLimit limit(2);
-    two = MatMul(a, b).value();
-  }
-  EXPECT_EQ(one.ToVector(), two.ToVector());
+  ExpectSameBitsAtOneAndTwoThreads([&] { return std::vector<Tensor>{MatMul(a, b).value()}; });
 }
 
 TEST(AvgPool2d, IsTheWindowMeanCountingPaddingAsPyTorch) {
@@ -311,17 +315,12 @@ TEST(AvgPool2d, IsTheWindowMeanCountingPaddingAsPyTorch) {
 TEST(Pooling, SplitAcrossThreadsGivesIdenticalBits) {
   // Enough planes (the conditioning's 2 frames × batch × 40 channels) to split; forward and backward.
   const Tensor x = RandomTensor({8, 40, 16, 16}, 22), g = RandomTensor({8, 40, 4, 4}, 23);
-  std::vector<float> runs[2][3];
-  for (const int threads : {1, 2}) {
-    ThreadLimit limit(threads);
+  ExpectSameBitsAtOneAndTwoThreads([&] {
     Var xv = Parameter(x);
     const Var pooled = AvgPool2d(xv, 4, 4, 0), mean = GlobalAvgPool(xv);
     (Sum(pooled * Constant(g)) + Sum(mean)).Backward();
-    runs[threads - 1][0] = pooled.value().ToVector();
-    runs[threads - 1][1] = mean.value().ToVector();
-    runs[threads - 1][2] = xv.grad().ToVector();
-  }
-  for (int k = 0; k < 3; ++k) EXPECT_EQ(runs[0][k], runs[1][k]) << k;
+    return std::vector<Tensor>{pooled.value(), mean.value(), xv.grad()};
+  });
 }
 
 TEST(Norms, SplitAcrossThreadsGiveIdenticalBits) {
@@ -330,47 +329,37 @@ TEST(Norms, SplitAcrossThreadsGiveIdenticalBits) {
   const Tensor x = RandomTensor({600, 256}, 24), xg = RandomTensor({64, 64, 16}, 25);
   const Tensor w = RandomTensor({256}, 26), b = RandomTensor({256}, 27), wg = RandomTensor({64}, 28),
                bg = RandomTensor({64}, 29);
-  std::vector<std::vector<float>> runs[2];
-  for (const int threads : {1, 2}) {
-    ThreadLimit limit(threads);
+  ExpectSameBitsAtOneAndTwoThreads([&] {
     Var xv = Parameter(x), wv = Parameter(w), bv = Parameter(b), xgv = Parameter(xg), wgv = Parameter(wg),
         bgv = Parameter(bg);
     const Var y = LayerNorm(xv, wv, bv, 1e-5) + RmsNorm(xv, wv, 1e-6);
     const Var z = GroupNorm(xgv, 8, wgv, bgv, 1e-5);
     (Sum(y * y) + Sum(z * z)).Backward();
-    for (const Var* v : {&y, &z}) runs[threads - 1].push_back(v->value().ToVector());
-    for (const Var* v : {&xv, &wv, &bv, &xgv, &wgv, &bgv}) runs[threads - 1].push_back(v->grad().ToVector());
-  }
-  for (size_t k = 0; k < runs[0].size(); ++k) EXPECT_EQ(runs[0][k], runs[1][k]) << k;
+    return std::vector<Tensor>{y.value(), z.value(),  xv.grad(),  wv.grad(),
+                               bv.grad(), xgv.grad(), wgv.grad(), bgv.grad()};
+  });
 }
 
 TEST(Linear, SplitAcrossThreadsGivesIdenticalBits) {
   // The bias in the packed kernel's store, its gradient summed by column blocks.
   const Tensor x = RandomTensor({700, 96}, 30), w = RandomTensor({300, 96}, 31), b = RandomTensor({300}, 32);
-  std::vector<std::vector<float>> runs[2];
-  for (const int threads : {1, 2}) {
-    ThreadLimit limit(threads);
+  ExpectSameBitsAtOneAndTwoThreads([&] {
     Var xv = Parameter(x), wv = Parameter(w), bv = Parameter(b);
     const Var y = Linear(xv, wv, bv);
     Sum(y * y).Backward();
-    for (const Var* v : {&y}) runs[threads - 1].push_back(v->value().ToVector());
-    for (const Var* v : {&xv, &wv, &bv}) runs[threads - 1].push_back(v->grad().ToVector());
-  }
-  for (size_t k = 0; k < runs[0].size(); ++k) EXPECT_EQ(runs[0][k], runs[1][k]) << k;
+    return std::vector<Tensor>{y.value(), xv.grad(), wv.grad(), bv.grad()};
+  });
 }
 
 TEST(Conv1d, SplitAcrossThreadsGivesIdenticalBits) {
   // The UNet's shape: chunks of samples per GEMM, their weight-gradient sums combined by elements.
   const Tensor x = RandomTensor({64, 64, 16}, 33), w = RandomTensor({64, 64, 5}, 34), b = RandomTensor({64}, 35);
-  std::vector<std::vector<float>> runs[2];
-  for (const int threads : {1, 2}) {
-    ThreadLimit limit(threads);
+  ExpectSameBitsAtOneAndTwoThreads([&] {
     Var xv = Parameter(x), wv = Parameter(w), bv = Parameter(b);
     const Var y = Conv1d(xv, wv, bv, 1, 2);
     Sum(y * y).Backward();
-    runs[threads - 1] = {y.value().ToVector(), xv.grad().ToVector(), wv.grad().ToVector(), bv.grad().ToVector()};
-  }
-  for (size_t k = 0; k < runs[0].size(); ++k) EXPECT_EQ(runs[0][k], runs[1][k]) << k;
+    return std::vector<Tensor>{y.value(), xv.grad(), wv.grad(), bv.grad()};
+  });
 }
 
 TEST(Autodiff, GradientsAccumulateAcrossBackwardCalls) {
