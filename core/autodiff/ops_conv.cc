@@ -2,6 +2,7 @@
 // and conv-transpose1d (the adjoint of conv1d). Chunks run in parallel; weight gradients are
 // summed per chunk and then across chunks in order, so results do not depend on the thread count.
 #include <algorithm>
+#include <memory>
 #include <vector>
 
 #include "core/autodiff/im2col.h"
@@ -141,11 +142,10 @@ VarT<T> ConvImpl(Op op, const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, co
   // Training keeps the unfolded input for the weight gradient (a UNet's convolution: about a MB
   // each) rather than unfolding it again; not beyond kKeepColumnsBytes, where memory matters more.
   constexpr int64_t kKeepColumnsBytes = int64_t{32} << 20;
-  auto kept = std::make_shared<std::vector<TensorT<T>>>();
+  std::shared_ptr<std::vector<TensorT<T>>> kept;  // null: BackwardWeight unfolds again
   if (GradEnabled() && w.requires_grad() && !core.g.identity() && core.columns_bytes() <= kKeepColumnsBytes)
-    kept->resize(NumChunks(core.n, core.chunk()));
-  core.Forward(xv.data(), wv.data(), b.defined() ? b.value().data() : nullptr, y.data(),
-               kept->empty() ? nullptr : kept.get());
+    kept = std::make_shared<std::vector<TensorT<T>>>(NumChunks(core.n, core.chunk()));
+  core.Forward(xv.data(), wv.data(), b.defined() ? b.value().data() : nullptr, y.data(), kept.get());
   std::vector<VarT<T>> inputs = {x, w};
   if (b.defined()) inputs.push_back(b);
   return MakeVar<T>(op, y, inputs, [core, xv, wv, kept](const TensorT<T>& g, const In<T>& in, GradSink<T>& out) {
@@ -158,8 +158,7 @@ VarT<T> ConvImpl(Op op, const VarT<T>& x, const VarT<T>& w, const VarT<T>& b, co
     if (out.needs(1) || need_b) {
       TensorT<T> dw = TensorT<T>::Empty(wv.shape()), db;
       if (need_b) db = TensorT<T>::Empty(in[2].shape());
-      core.BackwardWeight(xv.data(), g.data(), dw.data(), need_b ? db.data() : nullptr,
-                          kept->empty() ? nullptr : kept.get());
+      core.BackwardWeight(xv.data(), g.data(), dw.data(), need_b ? db.data() : nullptr, kept.get());
       out.Take(1, std::move(dw));
       if (need_b) out.Take(2, std::move(db));
     }

@@ -201,6 +201,12 @@ bool UsePacked(int64_t m, int64_t n, int64_t k) {
   return false;
 }
 
+// Whether the packed kernel splits its row blocks across threads: only for products big enough
+// to pay for the fork.
+bool SplitPacked(int64_t m, int64_t n, int64_t k) {
+  return MaxThreads() > 1 && 2.0 * m * n * k >= 4e6;
+}
+
 }  // namespace
 
 template <typename T>
@@ -221,7 +227,7 @@ void Gemm(bool ta, bool tb, int64_t m, int64_t n, int64_t k, T alpha, const T* a
   const int threads = MaxThreads();
   if constexpr (std::is_same_v<T, float>) {
     if (UsePacked<T>(m, n, k))
-      return detail::PackedSgemm(ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, threads > 1 && flops >= 4e6);
+      return detail::PackedSgemm(ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, SplitPacked(m, n, k));
   }
   if (threads == 1 || flops < 4e6 || m < 32) {
     GemmRows(ta, tb, 0, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
@@ -239,8 +245,7 @@ void GemmBias(bool ta, bool tb, int64_t m, int64_t n, int64_t k, const T* a, int
   if (m == 0 || n == 0) return;
   if constexpr (std::is_same_v<T, float>) {
     if (UsePacked<T>(m, n, k))
-      return detail::PackedSgemm(ta, tb, m, n, k, 1.0f, a, lda, b, ldb, 0.0f, c, ldc,
-                                 MaxThreads() > 1 && 2.0 * m * n * k >= 4e6, bias);
+      return detail::PackedSgemm(ta, tb, m, n, k, 1.0f, a, lda, b, ldb, 0.0f, c, ldc, SplitPacked(m, n, k), bias);
   }
   for (int64_t r = 0; r < m; ++r) std::copy(bias, bias + n, c + r * ldc);
   Gemm<T>(ta, tb, m, n, k, T(1), a, lda, b, ldb, T(1), c, ldc);
