@@ -34,18 +34,23 @@ struct Operand {
   float at(int64_t r, int64_t c) const { return trans ? p[c * ld + r] : p[r * ld + c]; }
 };
 
+// The mask of a vector's first n lanes (none for n ≤ 0, all 16 for n ≥ 16): the partial rows
+// and columns at a block's edge are moved with it rather than by a variable-length copy.
+__mmask16 FirstLanes(int64_t n) {
+  return n >= 16 ? static_cast<__mmask16>(0xffff) : n <= 0 ? 0 : static_cast<__mmask16>((1u << n) - 1);
+}
+
 // Packs rows [i0, i0+mc) × K range [k0, k0+kc) of op(A) = Aᵀ (A stored K×M: op(A)'s rows are
 // its columns) into panels of kMr rows, k-major, zero-padding the last panel. k outermost, so each
 // k reads mc contiguous values of one stored row (panel by panel, each k read 12 values of a
 // different row, a cache miss apiece), and one masked vector move per panel (a variable-length
 // memcpy became a `rep movs`, 7 % of a UNet training step).
 void PackTransposedA(const Operand& a, int64_t i0, int64_t mc, int64_t k0, int64_t kc, float* dst) {
-  constexpr __mmask16 kPanel = (1u << kMr) - 1;
+  const __mmask16 kPanel = FirstLanes(kMr);
   for (int64_t k = 0; k < kc; ++k) {
     const float* src = a.p + (k0 + k) * a.ld + i0;
     for (int64_t p = 0; p < mc; p += kMr) {
-      const int64_t rows = std::min(kMr, mc - p);
-      const __mmask16 valid = rows == kMr ? kPanel : static_cast<__mmask16>((1u << rows) - 1);
+      const __mmask16 valid = FirstLanes(std::min(kMr, mc - p));
       _mm512_mask_storeu_ps(dst + p * kc + k * kMr, kPanel, _mm512_maskz_loadu_ps(valid, src + p));
     }
   }
@@ -94,8 +99,7 @@ void PackBPanel(const Operand& b, int64_t k0, int64_t kc, int64_t j, int64_t n, 
       _mm512_storeu_ps(dst + k * kNr + 16, _mm512_loadu_ps(src + 16));
     }
   } else if (!b.trans) {  // a last, partial panel: masked copies (a variable memcpy is a slow `rep movs`)
-    const __mmask16 m0 = cols >= 16 ? 0xffff : static_cast<__mmask16>((1u << cols) - 1);
-    const __mmask16 m1 = cols <= 16 ? 0 : static_cast<__mmask16>((1u << (cols - 16)) - 1);
+    const __mmask16 m0 = FirstLanes(cols), m1 = FirstLanes(cols - 16);
     for (int64_t k = 0; k < kc; ++k) {
       const float* src = b.p + (k0 + k) * b.ld + j;
       _mm512_mask_storeu_ps(dst + k * kNr, m0, _mm512_maskz_loadu_ps(m0, src));
@@ -195,8 +199,7 @@ void PackBPanel(const Operand& b, int64_t k0, int64_t kc, int64_t j, int64_t n, 
 // of alpha·tile + bias, so the bits are those of the pre-fill, without its pass over C.
 void Store(const float* tile, int64_t rows, int64_t cols, float alpha, float beta, const float* bias, float* c,
            int64_t ldc) {
-  const __mmask16 m0 = cols >= 16 ? 0xffff : static_cast<__mmask16>((1u << cols) - 1);
-  const __mmask16 m1 = cols >= 32 ? 0xffff : (cols <= 16 ? 0 : static_cast<__mmask16>((1u << (cols - 16)) - 1));
+  const __mmask16 m0 = FirstLanes(cols), m1 = FirstLanes(cols - 16);
   const __m512 va = _mm512_set1_ps(alpha), vb = _mm512_set1_ps(beta);
   const __m512 b0 = bias ? _mm512_maskz_loadu_ps(m0, bias) : _mm512_setzero_ps();
   const __m512 b1 = bias ? _mm512_maskz_loadu_ps(m1, bias + 16) : _mm512_setzero_ps();
