@@ -35,8 +35,6 @@ void ActConfig::Register(ConfigSchema& s) {
   s.Add("vae_layers", &vae_layers, "CVAE encoder layers");
   s.Add("latent", &latent, "CVAE latent size");
   s.Add("keypoints", &keypoints, "learned spatial-softmax keypoint tokens per camera (0: pooled tokens only)");
-  s.Add("keypoint_hidden", &keypoint_hidden,
-        "channels of a trainable 3x3 conv + ReLU before the keypoints' 1x1 conv (0: the 1x1 conv alone)");
   s.Add("dropout", &dropout, "dropout in the transformer layers");
   s.Add("kl_weight", &kl_weight, "weight of the KL term");
   s.Add("steps", &steps, "optimiser steps");
@@ -62,7 +60,6 @@ void ActConfig::Validate() const {
   positive("steps", steps);
   positive("batch", batch);
   positive("d_model", d_model);
-  if (keypoint_hidden < 0) G2P_FAIL("act key 'keypoint_hidden' must be 0 or positive, got ", keypoint_hidden);
   if (n_action_steps < 1 || n_action_steps > chunk)
     G2P_FAIL("act key 'n_action_steps' must be in [1, chunk = ", chunk, "], got ", n_action_steps);
   if (d_model % heads != 0) G2P_FAIL("act key 'd_model' (", d_model, ") must be a multiple of 'heads' (", heads, ")");
@@ -89,7 +86,6 @@ void ActLearner::Build(uint64_t seed) {
   s.vae_layers = config_.vae_layers;
   s.latent = config_.latent;
   s.keypoints = config_.privileged_state ? 0 : config_.keypoints;
-  s.keypoint_hidden = config_.keypoint_hidden;
   s.state_dim = config_.privileged_state ? config_.state_dim : 0;
   if (config_.privileged_state) s.image_tokens = 0;
   s.dropout = config_.dropout;
@@ -164,11 +160,7 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
   if (state_norm_) state_norm_->Fit(t.StateMatrix(), 1e-3);
   config_.method.LoadPretrained(model_->injection());
   AdamW opt(config_.method.Groups(*model_, model_->injection(), config_.lr, config_.weight_decay));
-  const learners::TrainingRun run{name(),
-                                  config_.steps,
-                                  config_.batch,
-                                  config_.save_every,
-                                  config_.grad_clip,
+  const learners::TrainingRun run{name(), config_.steps, config_.batch, config_.save_every, config_.grad_clip,
                                   {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
   CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
   config_.method.NameHeadsByContent(&info);
@@ -211,8 +203,7 @@ std::vector<Action> ActLearner::PredictChunk(const learners::Frame& frame, Tenso
   if (peaks && out.peaks.defined()) *peaks = out.peaks.value();
   if (subgoal && out.subgoal.defined()) *subgoal = out.subgoal.value();
   std::vector<Action> chunk(config_.chunk);
-  for (int64_t k = 0; k < config_.chunk; ++k)
-    action_norm_->Unnormalize(out.actions.value().data() + k * kActionDim, chunk[k].data());
+  for (int64_t k = 0; k < config_.chunk; ++k) action_norm_->Unnormalize(out.actions.value().data() + k * kActionDim, chunk[k].data());
   return chunk;
 }
 

@@ -7,9 +7,9 @@
 #include <string>
 
 #include "learners/act/act_model.h"
+#include "learners/policy/pose_targets.h"
 #include "learners/policy/learner.h"
 #include "learners/policy/method.h"
-#include "learners/policy/pose_targets.h"
 
 namespace g2p::act {
 
@@ -22,7 +22,7 @@ struct ActConfig {
   // command the Δ to it when executed (learners/policy/pose_targets.h).
   bool pose_targets = true;
   int64_t d_model = 128, heads = 8, feedforward = 512, encoder_layers = 4, decoder_layers = 1, vae_layers = 2,
-          latent = 32, keypoints = 16, keypoint_hidden = 0;
+          latent = 32, keypoints = 16;
   double dropout = 0.1, kl_weight = 10.0;
   // Training.
   int64_t steps = 2000, batch = 32, warmup = 100, save_every = 500;

@@ -20,9 +20,7 @@ nn::TransformerOptions LayerOptions(const ActShape& s) {
 // layers add it to their attention's queries and keys, not to the tokens: added once to the
 // input, N(0, 1) positions (norm ≈ √d) swamp the projected content in the residual stream and
 // the policy learns to ignore its observations.
-Var Positions(const Var& pos) {
-  return Reshape(pos, {1, pos.size(0), pos.size(1)});
-}
+Var Positions(const Var& pos) { return Reshape(pos, {1, pos.size(0), pos.size(1)}); }
 
 // A [d] vector repeated for every batch row: [B, 1, d].
 Var Repeat(const Var& v, int64_t b) {
@@ -80,7 +78,7 @@ ActModel::ActModel(const ActShape& s, Rng& rng)
   if (s.keypoints > 0) {
     const char* names[2] = {"encoder_keypoints_policy", "encoder_keypoints_wrist"};
     for (int c = 0; c < 2; ++c) {
-      keypoints_[c] = std::make_unique<learners::SpatialKeypoints>(s.channels, s.keypoints, rng, s.keypoint_hidden);
+      keypoints_[c] = std::make_unique<learners::SpatialKeypoints>(s.channels, s.keypoints, rng);
       RegisterModule(names[c], keypoints_[c].get());
     }
     keypoint_proj_ = std::make_unique<nn::Linear>(3, s.d_model, rng);  // (x, y, camera)

@@ -25,7 +25,6 @@ struct ActShape {
   // conv to K maps, soft-argmax of each → K (x, y) tokens per camera. They localise below a
   // pooled token's 32-pixel cell, which the grasps need. 0: pooled tokens only.
   int64_t keypoints = 16;
-  int64_t keypoint_hidden = 0;  // a trainable 3×3 conv's channels before the 1×1 (learners/policy/keypoints.h)
   // The privileged diagnostic: one token of the simulator's state (S values) instead of images.
   int64_t state_dim = 0;
   bool affordance = false;  // the injection branch exists (Scratch, Ours)
@@ -34,18 +33,18 @@ struct ActShape {
 
 // One batch, everything normalised. [B, …] throughout.
 struct ActBatch {
-  Tensor tokens;           // [B, T, C] image tokens (both cameras)
-  Tensor proprio;          // [B, 15]
-  Tensor policy_features;  // [B, C, 16, 16] (affordance or keypoints)
-  Tensor wrist_features;   // [B, C, 16, 16] (keypoints)
-  Tensor state;            // [B, S] (the privileged diagnostic)
-  Tensor actions;          // [B, H, 7] (training only)
-  Tensor action_pad;       // [B, H] 1 where the chunk runs past the demo's end
+  Tensor tokens;            // [B, T, C] image tokens (both cameras)
+  Tensor proprio;           // [B, 15]
+  Tensor policy_features;   // [B, C, 16, 16] (affordance or keypoints)
+  Tensor wrist_features;    // [B, C, 16, 16] (keypoints)
+  Tensor state;             // [B, S] (the privileged diagnostic)
+  Tensor actions;           // [B, H, 7] (training only)
+  Tensor action_pad;        // [B, H] 1 where the chunk runs past the demo's end
 };
 
 struct ActOutput {
-  Var actions;         // [B, H, 7]
-  Var mu, logvar;      // [B, latent] (training only)
+  Var actions;   // [B, H, 7]
+  Var mu, logvar;  // [B, latent] (training only)
   Var peaks, subgoal;  // the injected readout [B, K, 3] and δ [B, 9] (affordance branch only)
 };
 

@@ -3,27 +3,15 @@
 #include "core/autodiff/ops.h"
 
 namespace g2p::learners {
-namespace {
 
-Conv2dArgs SamePadding3x3() {
-  Conv2dArgs a;
-  a.pad_h = a.pad_w = 1;
-  return a;
-}
-
-}  // namespace
-
-SpatialKeypoints::SpatialKeypoints(int64_t channels, int64_t keypoints, Rng& rng, int64_t hidden)
-    : keypoints_(keypoints),
-      adapter_(hidden > 0 ? std::make_unique<nn::Conv2d>(channels, hidden, 3, rng, SamePadding3x3()) : nullptr),
-      conv_(hidden > 0 ? hidden : channels, keypoints, 1, rng) {
-  if (adapter_) RegisterModule("adapter", adapter_.get());
+SpatialKeypoints::SpatialKeypoints(int64_t channels, int64_t keypoints, Rng& rng)
+    : keypoints_(keypoints), conv_(channels, keypoints, 1, rng) {
   RegisterModule("", &conv_);
 }
 
 Var SpatialKeypoints::operator()(const Var& features) const {
   const int64_t n = features.size(0), h = features.size(2), w = features.size(3);
-  const Var maps = conv_(adapter_ ? Relu((*adapter_)(features)) : features);  // [B, K, H, W]
+  const Var maps = conv_(features);  // [B, K, H, W]
   return Reshape(SpatialSoftArgmax(Reshape(maps, {n * keypoints_, h, w})), {n, keypoints_, 2});
 }
 

@@ -9,8 +9,8 @@
 
 #include "core/io/safetensors.h"
 #include "learners/act/act.h"
-#include "tests/testing/errors.h"
 #include "tests/testing/learners.h"
+#include "tests/testing/errors.h"
 
 namespace g2p::act {
 namespace {
@@ -27,15 +27,9 @@ learners::TrainSet TinySet() {
 
 std::unique_ptr<ActLearner> Small(const std::string& method, int64_t steps = 6) {
   auto l = std::make_unique<ActLearner>();
-  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{{"steps", std::to_string(steps)},
-                                                                             {"batch", "4"},
-                                                                             {"d_model", "32"},
-                                                                             {"feedforward", "64"},
-                                                                             {"heads", "4"},
-                                                                             {"encoder_layers", "1"},
-                                                                             {"warmup", "1"},
-                                                                             {"method", method},
-                                                                             {"save_every", "3"}})
+  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
+           {"steps", std::to_string(steps)}, {"batch", "4"}, {"d_model", "32"}, {"feedforward", "64"},
+           {"heads", "4"}, {"encoder_layers", "1"}, {"warmup", "1"}, {"method", method}, {"save_every", "3"}})
     l->config().Set(k, v);
   return l;
 }
@@ -55,9 +49,7 @@ TEST(Act, ThePrivilegedStateDiagnosticTrainsAndActsOnStates) {
   EXPECT_NE(testing::ErrorOf([&] { l->NewPolicy(0)->Act(without); }).find("state values"), std::string::npos);
   auto scratch = Small("scratch");
   scratch->config().Set("privileged_state", "true");
-  EXPECT_NE(testing::ErrorOf([&] {
-              scratch->Train(s, {Temp("privileged_scratch"), 0, {}});
-            }).find("diagnostic"),
+  EXPECT_NE(testing::ErrorOf([&] { scratch->Train(s, {Temp("privileged_scratch"), 0, {}}); }).find("diagnostic"),
             std::string::npos);
 }
 
@@ -86,40 +78,6 @@ TEST(Act, PoseTargetsAreCommandedAsTheDeltaFromTheHand) {
   delta->config().Set("pose_targets", "false");
   delta->Train(s, {Temp("deltas"), 0, {}});
   EXPECT_EQ(delta->NewPolicy(0)->Act(f), delta->PredictChunk(f)[0]) << "off: the chunk is the command";
-}
-
-// keypoint_hidden puts a trainable 3×3 conv before each camera's keypoint maps: it is in the
-// checkpoint at its shape, the keypoint maps read it, and save → load acts alike.
-TEST(Act, TheKeypointAdapterIsTrainedSavedAndRead) {
-  auto l = Small("target_only", 4);
-  l->config().Set("keypoint_hidden", "8");
-  l->config().Set("keypoints", "4");
-  const learners::TrainSet s = TinySet();
-  const std::string dir = Temp("adapter");
-  l->Train(s, {dir, 0, {}});
-  l->Save(dir + "/policy.safetensors");
-  const auto tensors = LoadSafetensors(dir + "/policy.safetensors").tensors;
-  const std::string name = "model.encoder_keypoints_wrist.adapter.weight";
-  ASSERT_TRUE(tensors.count(name)) << "the adapter is saved";
-  const int64_t channels = tensors.at("model.encoder_keypoints_wrist.weight").size(1);
-  EXPECT_EQ(channels, 8) << "the 1x1 conv reads the adapter's channels";
-  EXPECT_EQ(tensors.at(name).size(0), 8);
-  EXPECT_EQ(tensors.at(name).size(2), 3);
-  const learners::Frame f = learners::FrameFromDemo(s.demos[0], 3, s.instruction);
-  auto loaded = std::make_unique<ActLearner>();
-  loaded->Load(dir + "/policy.safetensors");
-  EXPECT_EQ(loaded->config().Get("keypoint_hidden"), "8");
-  EXPECT_EQ(loaded->NewPolicy(0)->Act(f), l->NewPolicy(0)->Act(f));
-  // Zeroing the adapter's weights changes what the policy does: the keypoints depend on it.
-  for (auto [key, p] : l->model().NamedParameters())
-    if (key.find("adapter.weight") != std::string::npos) p.mutable_value().Fill(0.0f);
-  EXPECT_NE(l->NewPolicy(0)->Act(f), loaded->NewPolicy(0)->Act(f));
-  EXPECT_NE(testing::ErrorOf([] {
-              ActLearner bad;
-              bad.config().Set("keypoint_hidden", "-1");
-              bad.Train(TinySet(), {Temp("adapter_bad"), 0, {}});
-            }).find("keypoint_hidden"),
-            std::string::npos);
 }
 
 }  // namespace
