@@ -110,9 +110,6 @@ int RunEval(const po::variables_map& vm) {
               (source.instruction.empty() ? "" : "|instruction:" + source.instruction) +
               (batch > 1 ? "|batch:" + std::to_string(batch) : ""));
   if (vm.count("json")) {
-    nlohmann::json per = nlohmann::json::array();
-    for (int i = 0; i < rollouts; ++i)
-      per.push_back({{"seed", r.seeds[i]}, {"success", r.results[i].success}, {"steps", r.results[i].steps}});
     const nlohmann::json j = {
         {"task", task.name()},
         {"policy", policy_spec},
@@ -124,11 +121,13 @@ int RunEval(const po::variables_map& vm) {
         {"mean_steps_to_success", ok ? nlohmann::json(r.mean_steps_to_success()) : nlohmann::json()},
         {"horizon", task.horizon()},
         {"config_hash", hash},
-        {"per_rollout", per}};
+        {"outcomes", r.OutcomeCounts()},
+        {"per_rollout", r.PerRollout()}};
     std::cout << j.dump(2) << "\n";
   } else {
     std::printf("%s, policy %s: success %d/%d (%.1f%%), mean steps to success %.1f, config %s\n", task.name().c_str(),
                 policy_spec.c_str(), ok, rollouts, 100 * rate, r.mean_steps_to_success(), hash.c_str());
+    std::printf("outcomes: %s\n", r.OutcomeSummary().c_str());
     if (!video_dir.empty()) std::printf("videos in %s\n", video_dir.c_str());
   }
   return 0;

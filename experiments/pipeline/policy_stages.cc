@@ -163,6 +163,34 @@ double Rollouts::mean_steps_to_success() const {
   return successes() ? steps / successes() : 0.0;
 }
 
+int Rollouts::count(tasks::Outcome o) const {
+  int n = 0;
+  for (const auto& r : results) n += r.outcome() == o;
+  return n;
+}
+
+nlohmann::json Rollouts::PerRollout() const {
+  nlohmann::json per = nlohmann::json::array();
+  for (size_t i = 0; i < results.size(); ++i)
+    per.push_back({{"seed", seeds[i]},
+                   {"success", results[i].success},
+                   {"steps", results[i].steps},
+                   {"outcome", tasks::OutcomeName(results[i].outcome())}});
+  return per;
+}
+
+nlohmann::json Rollouts::OutcomeCounts() const {
+  nlohmann::json counts = nlohmann::json::object();
+  for (const tasks::Outcome o : tasks::kOutcomes) counts[tasks::OutcomeName(o)] = count(o);
+  return counts;
+}
+
+std::string Rollouts::OutcomeSummary() const {
+  std::string s;
+  for (const tasks::Outcome o : tasks::kOutcomes) s += Str(s.empty() ? "" : ", ", tasks::OutcomeName(o), " ", count(o));
+  return s;
+}
+
 Rollouts RunRollouts(const tasks::TaskSpec& task, const PolicySource& source, int rollouts, uint64_t seed,
                      const std::function<tasks::RolloutOptions(int, const tasks::Policy&)>& options,
                      const std::function<void(int, int)>& progress) {

@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <memory>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <utility>
 #include <vector>
@@ -63,6 +64,12 @@ struct Rollouts {
   std::vector<tasks::RolloutResult> results;
   int successes() const;
   double mean_steps_to_success() const;
+  int count(tasks::Outcome o) const;  // rollouts with that outcome
+  // [{seed, success, steps, outcome}] per rollout, as eval's --json and the registry's eval
+  // stage write them.
+  nlohmann::json PerRollout() const;
+  nlohmann::json OutcomeCounts() const;  // {outcome: rollouts}
+  std::string OutcomeSummary() const;    // "success 20, held_target 12, held_other 3, no_grasp 15"
 };
 // Rollouts in parallel, one world each; options(i, policy) may add a frame hook (videos).
 Rollouts RunRollouts(const tasks::TaskSpec& task, const PolicySource& source, int rollouts, uint64_t seed,

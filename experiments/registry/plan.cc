@@ -244,28 +244,25 @@ class Builder {
     const int rollouts = e_.rollouts, batch = e_.rollout_batch;
     const uint64_t eval_seed = e_.eval_seed;
     const std::vector<Setting> inference = id.inference_keys;
-    return Add(
-        {"eval",
-         "eval " + label,
-         // The batch only when set: batched products round differently (one at a time keeps its hashes).
-         Str("eval\ntrain=", HashOf(train), "\ntask=", task, "\nrollouts=", rollouts, "\nseed=", eval_seed, "\n",
-             batch > 1 ? Str("batch=", batch, "\n") : std::string(), id.inference),
-         "",
-         {train},
-         static_cast<double>(rollouts),
-         false,
-         [=](const StageContext& c) {
-           const auto& spec = tasks::FindTask(task);
-           const auto r = pipeline::RunRolloutsTogether(spec, pipeline::MakePolicySource(c.inputs[0], spec, inference),
-                                                        rollouts, eval_seed, batch);
-           nlohmann::json per = nlohmann::json::array();
-           for (size_t i = 0; i < r.results.size(); ++i)
-             per.push_back({{"seed", r.seeds[i]}, {"success", r.results[i].success}, {"steps", r.results[i].steps}});
-           return nlohmann::json{{"successes", r.successes()},
-                                 {"rollouts", rollouts},
-                                 {"success_rate", static_cast<double>(r.successes()) / rollouts},
-                                 {"per_rollout", per}};
-         }});
+    return Add({"eval",
+                "eval " + label,
+                // The batch only when set: batched products round differently (one at a time keeps its hashes).
+                Str("eval\ntrain=", HashOf(train), "\ntask=", task, "\nrollouts=", rollouts, "\nseed=", eval_seed, "\n",
+                    batch > 1 ? Str("batch=", batch, "\n") : std::string(), id.inference),
+                "",
+                {train},
+                static_cast<double>(rollouts),
+                false,
+                [=](const StageContext& c) {
+                  const auto& spec = tasks::FindTask(task);
+                  const auto r = pipeline::RunRolloutsTogether(
+                      spec, pipeline::MakePolicySource(c.inputs[0], spec, inference), rollouts, eval_seed, batch);
+                  return nlohmann::json{{"successes", r.successes()},
+                                        {"rollouts", rollouts},
+                                        {"success_rate", static_cast<double>(r.successes()) / rollouts},
+                                        {"outcomes", r.OutcomeCounts()},
+                                        {"per_rollout", r.PerRollout()}};
+                }});
   }
 
   void AddCell(const std::string& task, const std::string& learner, const Variant& v, int n, uint64_t seed) {

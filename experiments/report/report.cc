@@ -16,6 +16,7 @@
 #include "experiments/registry/store.h"
 #include "experiments/report/charts.h"
 #include "experiments/report/paper_values.h"
+#include "sim_bullet/tasks/rollout.h"
 
 namespace g2p::report {
 namespace {
@@ -28,6 +29,7 @@ struct Outcome {
   json cell;
   std::vector<double> rollouts;
   bool done = false;
+  std::map<std::string, int> endings;  // per-rollout "outcome" → rollouts (none in older results)
 };
 
 struct Key {  // a table entry: (learner, variant, demos, task)
@@ -61,7 +63,10 @@ Data Load(const std::string& store, const std::string& name) {
     std::ifstream in(path);
     const json r = in ? json::parse(in, nullptr, false) : json();
     if (c["status"] == "done" && r.is_object() && r.contains("metrics")) {
-      for (const json& p : r["metrics"]["per_rollout"]) o.rollouts.push_back(p["success"].get<bool>() ? 1.0 : 0.0);
+      for (const json& p : r["metrics"]["per_rollout"]) {
+        o.rollouts.push_back(p["success"].get<bool>() ? 1.0 : 0.0);
+        if (p.contains("outcome")) ++o.endings[p["outcome"].get<std::string>()];
+      }
       o.done = true;
     } else {
       d.failures.push_back(c);
@@ -264,6 +269,38 @@ Tables MakeTables(const Data& d, const std::string& table) {
   return t;
 }
 
+// How the rollouts ended, pooled over an entry's seeds, in % of its rollouts (tasks/rollout.h's
+// outcomes): success, held the task's object without finishing, held another object, grasped
+// nothing. It tells a policy that does not find the object from one that cannot place it.
+std::string EndingsMarkdown(const Data& d, std::string* html) {
+  std::string md, rows_html;
+  for (const auto& [k, seeds] : d.by_seed) {
+    std::map<std::string, int> sum;
+    int total = 0;
+    for (const auto& [seed, o] : seeds)
+      for (const auto& [ending, n] : o.endings) sum[ending] += n, total += n;
+    if (total == 0) continue;
+    std::string row = Str("| ", k.learner, " | ", k.demos, " | ", VariantName(k.variant), " | ", k.task, " |");
+    std::string hrow = Str("<tr><td>", k.learner, "</td><td>", k.demos, "</td><td>", VariantName(k.variant),
+                           "</td><td>", k.task, "</td>");
+    for (const tasks::Outcome e : tasks::kOutcomes) {
+      const std::string cell = Fixed(100.0 * sum[tasks::OutcomeName(e)] / total);
+      row += " " + cell + " |";
+      hrow += "<td>" + cell + "</td>";
+    }
+    md += row + " " + std::to_string(total) + " |\n";
+    rows_html += hrow + "<td>" + std::to_string(total) + "</td></tr>\n";
+  }
+  if (md.empty()) return "";
+  *html =
+      "<table>\n<tr><th>learner</th><th>demos</th><th>method</th><th>task</th><th>success</th><th>held the "
+      "object</th><th>held another</th><th>grasped nothing</th><th>rollouts</th></tr>\n" +
+      rows_html + "</table>\n";
+  return "| learner | demos | method | task | success | held the object, not placed | held another object | grasped "
+         "nothing | rollouts |\n|---|---|---|---|---|---|---|---|---|\n" +
+         md;
+}
+
 std::string ClaimsMarkdown(const std::vector<Claim>& claims, std::string* html) {
   std::string md =
       "| learner | demos | difference | task | ours (points, 95 % CI) | paper | pairs | verdict |\n"
@@ -429,12 +466,15 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
     failures_md += "- " + line + "\n";
     failures_html += "<li>" + Escape(line) + "</li>\n";
   }
+  std::string endings_html;
+  const std::string endings_md = EndingsMarkdown(d, &endings_html);
   std::string analysis_html;
   const std::string analysis_md = AnalysisSection(d.index.value("analysis", json()), &analysis_html);
   Written w;
   w.markdown =
       title + meta + analysis_md + t.md +
       (claims.empty() ? "" : "## Claimed differences (paired bootstrap over seeds × rollouts)\n\n" + claims_md) +
+      (endings_md.empty() ? "" : "\n## How the rollouts ended (% of rollouts, seeds pooled)\n\n" + endings_md) +
       (failures_md.empty() ? "" : "\n## Failed, skipped or pending cells\n\n" + failures_md);
   const std::string success_png = (fs::path(out_dir) / "success.png").string();
   const std::string curves_png = (fs::path(out_dir) / "curves.png").string();
@@ -448,6 +488,7 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
       "</style></head><body>\n<h1>" +
       Escape(experiment) + (table.empty() ? "" : " (the paper's Table " + table + ")") + "</h1>\n<p>" + Escape(meta) +
       "</p>\n" + analysis_html + t.html + (claims.empty() ? "" : "<h2>Claimed differences</h2>\n" + claims_html) +
+      (endings_html.empty() ? "" : "<h2>How the rollouts ended</h2>\n" + endings_html) +
       (failures_html.empty() ? "" : "<h2>Failed, skipped or pending cells</h2>\n<ul>\n" + failures_html + "</ul>\n") +
       "<h2>Success</h2>\n<img alt=\"success\" src=\"data:image/png;base64," + Base64File(success_png) + "\">\n" +
       "<h2>Learning curves</h2>\n<img alt=\"curves\" src=\"data:image/png;base64," + Base64File(curves_png) + "\">\n" +

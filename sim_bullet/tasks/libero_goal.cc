@@ -73,6 +73,7 @@ class GoalTask : public TaskSpec {
 class BottleOnCabinet : public GoalTask {
  public:
   std::string name() const override { return "bottle_on_cabinet"; }
+  std::string target_object() const override { return "wine_bottle"; }
   std::string prompt() const override { return "put the wine bottle on top of the cabinet"; }
   bool Success(const TaskInstance& env) const override {
     return OnSite(env.world(), env.Find("wine_bottle"), SiteTop(), kSiteHalf, "cabinet");
@@ -94,6 +95,7 @@ class BottleOnCabinet : public GoalTask {
 class CheeseInBowl : public GoalTask {
  public:
   std::string name() const override { return "cheese_in_bowl"; }
+  std::string target_object() const override { return "cream_cheese"; }
   std::string prompt() const override { return "put the cream cheese in the bowl"; }
   bool Success(const TaskInstance& env) const override {
     return OnObject(env.world(), env.Find("cream_cheese"), env.Find("bowl"));
@@ -115,6 +117,7 @@ class CheeseInBowl : public GoalTask {
 class BowlOnPlate : public GoalTask {
  public:
   std::string name() const override { return "bowl_on_plate"; }
+  std::string target_object() const override { return "bowl"; }
   std::string prompt() const override { return "put the bowl on the plate"; }
   bool Success(const TaskInstance& env) const override {
     return OnObject(env.world(), env.Find("bowl"), env.Find("plate"));

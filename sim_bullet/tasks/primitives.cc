@@ -65,6 +65,7 @@ class PrimitiveTask : public TaskSpec {
 class PickPlaceTask : public PrimitiveTask {
  public:
   std::string name() const override { return "pick_place"; }
+  std::string target_object() const override { return "tomato"; }
   std::string prompt() const override { return "pick up the tomato and put it on the plate"; }
   Scene Sample(Rng& rng) const override {
     Scene s;
@@ -112,6 +113,7 @@ class PourTask : public ServeTask {
  public:
   double target_ml() const override { return 80; }
   std::string name() const override { return "pour"; }
+  std::string target_object() const override { return "cup"; }
   std::string prompt() const override { return "pour the water from the cup into the bowl"; }
   Scene Sample(Rng& rng) const override {
     Scene s;
@@ -164,6 +166,7 @@ class ToolUseTask : public ServeTask {
  public:
   double target_ml() const override { return 20; }  // a third of a ladle: some always drips on the way
   std::string name() const override { return "tool_use"; }
+  std::string target_object() const override { return "ladle"; }
   std::string prompt() const override { return "use the ladle to serve soup from the pot into the bowl"; }
   int horizon() const override { return 400; }
   Scene Sample(Rng& rng) const override {

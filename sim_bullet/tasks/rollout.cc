@@ -38,6 +38,26 @@ DemoGrasp GraspTruth(const TaskInstance& env, uint32_t step) {
 
 }  // namespace
 
+const char* OutcomeName(Outcome o) {
+  switch (o) {
+    case Outcome::kSuccess:
+      return "success";
+    case Outcome::kHeldTarget:
+      return "held_target";
+    case Outcome::kHeldOther:
+      return "held_other";
+    case Outcome::kNoGrasp:
+      return "no_grasp";
+  }
+  return "?";
+}
+
+Outcome RolloutResult::outcome() const {
+  if (success) return Outcome::kSuccess;
+  if (held_target) return Outcome::kHeldTarget;
+  return held_other ? Outcome::kHeldOther : Outcome::kNoGrasp;
+}
+
 bool ProjectToImage(const render::Camera& camera, const Eigen::Vector3d& p, std::array<float, 2>* uv) {
   const Eigen::Vector3f c = camera.T_wc * p.cast<float>();
   if (c.z() <= 0) return false;
@@ -58,7 +78,8 @@ RolloutRun::RolloutRun(TaskInstance& env, bool images, bool privileged, const Ro
       privileged_(privileged),
       options_(options),
       demo_(options.record ? demo : nullptr),
-      horizon_(options.horizon > 0 ? options.horizon : env.spec().horizon()) {
+      horizon_(options.horizon > 0 ? options.horizon : env.spec().horizon()),
+      target_(env.Find(env.spec().target_object())) {
   if (demo) *demo = Demo{};
   obs_ = env_.Observe(images_, privileged_);
   if (done()) Close();
@@ -74,6 +95,7 @@ void RolloutRun::Step(const robot::Action& a) {
   if (after_ < 0) r_.steps = t_ + 1;  // every step until the first success, then the steps to it
   if (after_ >= 0 || holds) ++after_;
   r_.success = after_ >= 0 && holds;  // and still holding now
+  if (const int held = env_.arm().grasped(); held >= 0) (held == target_ ? r_.held_target : r_.held_other) = true;
   if (demo_) {
     Append(*demo_, obs_, a, state, centroids);
     demo_->rewards.push_back(holds ? 1.0 : 0.0);

@@ -10,9 +10,21 @@
 
 namespace g2p::tasks {
 
+// What a rollout did with the task's target object (TaskSpec::target_object), which tells
+// failures apart: never held anything (the reach or the grasp failed: perception, mostly), held
+// another object (the wrong one was chosen), held the target and did not finish (placement,
+// pouring, a drop), or success.
+enum class Outcome { kSuccess, kHeldTarget, kHeldOther, kNoGrasp };
+inline constexpr Outcome kOutcomes[] = {Outcome::kSuccess, Outcome::kHeldTarget, Outcome::kHeldOther,
+                                        Outcome::kNoGrasp};
+const char* OutcomeName(Outcome o);  // "success", "held_target", "held_other", "no_grasp"
+
 struct RolloutResult {
   bool success = false;
-  int steps = 0;  // control steps taken (to success, or the horizon)
+  int steps = 0;             // control steps taken (to success, or the horizon)
+  bool held_target = false;  // the gripper held the task's target object after some step
+  bool held_other = false;   // … or another object
+  Outcome outcome() const;   // in that order of precedence
 };
 
 struct RolloutOptions {
@@ -50,6 +62,7 @@ class RolloutRun {
   const RolloutOptions options_;
   Demo* demo_;
   int horizon_;
+  int target_;              // the target object's index in the world
   int t_ = 0, after_ = -1;  // after_: steps taken since the first success
   Observation obs_;
   RolloutResult r_;

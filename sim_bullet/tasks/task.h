@@ -42,6 +42,9 @@ class TaskSpec {
   virtual const kitchen::Layout& layout() const = 0;
   virtual Scene Sample(Rng& rng) const = 0;  // randomised initial placements
   virtual bool Success(const TaskInstance& env) const = 0;
+  // The object kind the task moves (the one its scripted plan grasps first): rollouts are told
+  // apart by whether the gripper ever held it (tasks/rollout.h's outcomes).
+  virtual std::string target_object() const = 0;
   // The policy camera ("agentview", or "head" for the real-robot replicas) and the wrist camera.
   virtual std::string policy_camera() const { return "agentview"; }
   virtual render::Camera PolicyCamera(const TaskInstance& env) const = 0;

@@ -13,6 +13,18 @@ small_experiment "$tmp/small.ini" 30
 "$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" >"$tmp/a.txt" 2>&1 \
   && grep -q "| Target-Only |" "$tmp/a.txt" && [ -f "$tmp/a/small/report/report.html" ] \
   && ok "g2p run writes the store and the report" || { bad "g2p run"; cat "$tmp/a.txt"; }
+# Every rollout's ending is in the report, one row per cell's entry, adding up to its rollouts.
+/usr/bin/python3 - "$tmp/a/small/report/report.md" <<'PY' && ok "the report shows how the rollouts ended" \
+  || { bad "endings table"; cat "$tmp/a/small/report/report.md"; }
+import sys
+text = open(sys.argv[1]).read()
+assert "## How the rollouts ended" in text, text
+rows = [l for l in text.split("## How the rollouts ended")[1].splitlines() if l.startswith("| act |")]
+assert rows, text
+for r in rows:
+    cells = [c.strip() for c in r.strip("|").split("|")]
+    assert abs(sum(float(c) for c in cells[4:8]) - 100.0) < 0.2, r
+PY
 "$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" 2>/dev/null | grep -q "nothing to do" \
   && ok "a rerun does nothing and says so" || bad "rerun"
 "$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" --dry-run --set seeds=0,1 | grep -q "train     4 stages: 2 done, 2 to run" \

@@ -19,6 +19,20 @@ fi
 "$g2p" eval --task cheese_in_bowl --policy zero --rollouts 3 --json 2>/dev/null \
   | /usr/bin/python3 -c 'import json,sys; j=json.load(sys.stdin); assert j["success_rate"] == 0 and j["rollouts"] == 3, j' \
   && ok "a zero policy scores 0" || bad "zero policy"
+# Outcomes: the scripted demonstrator's rollouts hold the cheese and succeed; a zero policy
+# grasps nothing; the counts add up to the rollouts and the text output lists them.
+"$g2p" eval --task cheese_in_bowl --rollouts 3 --json 2>/dev/null >"$tmp/scripted.json"
+"$g2p" eval --task cheese_in_bowl --policy zero --rollouts 2 --json 2>/dev/null >"$tmp/zero.json"
+/usr/bin/python3 - "$tmp/scripted.json" "$tmp/zero.json" <<'PY' && ok "eval reports each rollout's outcome" || bad "outcomes"
+import json, sys
+s, z = (json.load(open(p)) for p in sys.argv[1:])
+assert s["outcomes"] == {"success": 3, "held_target": 0, "held_other": 0, "no_grasp": 0}, s["outcomes"]
+assert [r["outcome"] for r in z["per_rollout"]] == ["no_grasp"] * 2, z["per_rollout"]
+assert sum(z["outcomes"].values()) == z["rollouts"], z
+PY
+"$g2p" eval --task cheese_in_bowl --policy zero --rollouts 2 2>/dev/null \
+  | grep -qx "outcomes: success 0, held_target 0, held_other 0, no_grasp 2" \
+  && ok "eval's summary line counts the outcomes" || bad "outcomes line"
 "$g2p" --threads 1 eval --task bottle_on_cabinet --rollouts 4 --json 2>/dev/null >"$tmp/t1.json"
 "$g2p" --threads 2 eval --task bottle_on_cabinet --rollouts 4 --json 2>/dev/null >"$tmp/t2.json"
 cmp -s "$tmp/t1.json" "$tmp/t2.json" && grep -q '"mean_steps_to_success"' "$tmp/t1.json" \

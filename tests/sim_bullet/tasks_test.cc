@@ -2,8 +2,8 @@
 // that does not, replays that reproduce, and determinism.
 #include <gtest/gtest.h>
 
-#include "sim_bullet/tasks/predicates.h"
 #include "sim_bullet/tasks/demonstrator.h"
+#include "sim_bullet/tasks/predicates.h"
 #include "sim_bullet/tasks/rollout.h"
 #include "tests/testing/kitchen.h"
 
@@ -84,6 +84,35 @@ TEST(Tasks, ReplayingADemoReproducesItAndItsGraspTruth) {
   EXPECT_TRUE(second.success);
   EXPECT_EQ(second.steps, first.steps);
   EXPECT_EQ(again.states, demo.states);  // bit for bit: the same seed and actions, the same world
+}
+
+// A rollout's outcome says what it did with the task's object: the scripted demonstrator holds
+// it and succeeds; zero actions grasp nothing; bowl_on_plate's demo replayed in cheese_in_bowl's
+// world (the same scene and seed) holds the bowl, another object than the cheese; and the cheese
+// demo cut before its release holds the target without finishing.
+TEST(Tasks, OutcomesTellWhatTheGripperHeld) {
+  const TaskSpec& cheese = FindTask("cheese_in_bowl");
+  for (const auto& t : Tasks()) ASSERT_GE(TaskInstance(*t, 0).Find(t->target_object()), 0) << t->name();
+  Demo demo, bowl_demo;
+  ASSERT_EQ(RecordScripted(cheese, 5, &demo).outcome(), Outcome::kSuccess);
+  ZeroPolicy zero;
+  EXPECT_EQ(RunPolicy(cheese, 5, zero).outcome(), Outcome::kNoGrasp);
+  const auto actions_of = [](const Demo& d, int64_t steps) {
+    std::vector<robot::Action> a(steps);
+    for (int64_t s = 0; s < steps; ++s) std::copy_n(&d.actions[s * 7], 7, a[s].begin());
+    return a;
+  };
+  ASSERT_TRUE(RecordScripted(FindTask("bowl_on_plate"), 5, &bowl_demo).success);
+  ReplayPolicy other(actions_of(bowl_demo, bowl_demo.steps));
+  const RolloutResult wrong = RunPolicy(cheese, 5, other);
+  EXPECT_EQ(wrong.outcome(), Outcome::kHeldOther);
+  EXPECT_FALSE(wrong.held_target);
+  ASSERT_EQ(demo.grasps.size(), 1u);
+  ReplayPolicy cut(actions_of(demo, demo.grasps[0].frame + 5));  // grasped, then zeros: held, never placed
+  const RolloutResult held = RunPolicy(cheese, 5, cut);
+  EXPECT_EQ(held.outcome(), Outcome::kHeldTarget);
+  EXPECT_FALSE(held.held_other);
+  EXPECT_STREQ(OutcomeName(held.outcome()), "held_target");
 }
 
 // The evaluation truth a demo records: one mask centroid per object and step, where the object is
