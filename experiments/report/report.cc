@@ -58,7 +58,7 @@ Data Load(const std::string& store, const std::string& name) {
   d.name = name;
   d.index = registry::ReadExperimentIndex(store, name);
   for (const json& c : d.index["cells"]) {
-    Outcome o{c, {}, false};
+    Outcome o{c, {}, false, {}};
     const std::string path = (fs::path(store) / name / "cells" / c["path"].get<std::string>() / "result.json").string();
     std::ifstream in(path);
     const json r = in ? json::parse(in, nullptr, false) : json();
