@@ -175,7 +175,8 @@ nlohmann::json Rollouts::PerRollout() const {
     per.push_back({{"seed", seeds[i]},
                    {"success", results[i].success},
                    {"steps", results[i].steps},
-                   {"outcome", tasks::OutcomeName(results[i].outcome())}});
+                   {"outcome", tasks::OutcomeName(results[i].outcome())},
+                   {"releases", results[i].releases}});
   return per;
 }
 

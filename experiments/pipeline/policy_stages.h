@@ -65,7 +65,7 @@ struct Rollouts {
   int successes() const;
   double mean_steps_to_success() const;
   int count(tasks::Outcome o) const;  // rollouts with that outcome
-  // [{seed, success, steps, outcome}] per rollout, as eval's --json and the registry's eval
+  // [{seed, success, steps, outcome, releases}] per rollout, as eval's --json and the registry's eval
   // stage write them.
   nlohmann::json PerRollout() const;
   nlohmann::json OutcomeCounts() const;  // {outcome: rollouts}

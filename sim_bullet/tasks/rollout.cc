@@ -96,6 +96,7 @@ void RolloutRun::Step(const robot::Action& a) {
   if (after_ >= 0 || holds) ++after_;
   r_.success = after_ >= 0 && holds;  // and still holding now
   if (const int held = env_.arm().grasped(); held >= 0) (held == target_ ? r_.held_target : r_.held_other) = true;
+  if (held_before >= 0 && env_.arm().grasped() != held_before) ++r_.releases;
   if (demo_) {
     Append(*demo_, obs_, a, state, centroids);
     demo_->rewards.push_back(holds ? 1.0 : 0.0);

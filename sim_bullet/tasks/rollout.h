@@ -24,6 +24,7 @@ struct RolloutResult {
   int steps = 0;             // control steps taken (to success, or the horizon)
   bool held_target = false;  // the gripper held the task's target object after some step
   bool held_other = false;   // … or another object
+  int releases = 0;          // times the gripper let go of what it held (0 in a failure: still holding)
   Outcome outcome() const;   // in that order of precedence
 };
 

@@ -94,7 +94,9 @@ TEST(Tasks, OutcomesTellWhatTheGripperHeld) {
   const TaskSpec& cheese = FindTask("cheese_in_bowl");
   for (const auto& t : Tasks()) ASSERT_GE(TaskInstance(*t, 0).Find(t->target_object()), 0) << t->name();
   Demo demo, bowl_demo;
-  ASSERT_EQ(RecordScripted(cheese, 5, &demo).outcome(), Outcome::kSuccess);
+  const RolloutResult scripted = RecordScripted(cheese, 5, &demo);
+  ASSERT_EQ(scripted.outcome(), Outcome::kSuccess);
+  EXPECT_EQ(scripted.releases, 1) << "let go once, into the bowl";
   ZeroPolicy zero;
   EXPECT_EQ(RunPolicy(cheese, 5, zero).outcome(), Outcome::kNoGrasp);
   const auto actions_of = [](const Demo& d, int64_t steps) {
@@ -112,6 +114,7 @@ TEST(Tasks, OutcomesTellWhatTheGripperHeld) {
   const RolloutResult held = RunPolicy(cheese, 5, cut);
   EXPECT_EQ(held.outcome(), Outcome::kHeldTarget);
   EXPECT_FALSE(held.held_other);
+  EXPECT_EQ(held.releases, 1) << "zero actions open the gripper (a command <= 0): the cheese is let go";
   EXPECT_STREQ(OutcomeName(held.outcome()), "held_target");
 }
 
