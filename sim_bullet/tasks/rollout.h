@@ -11,9 +11,9 @@
 namespace g2p::tasks {
 
 // What a rollout did with the task's target object (TaskSpec::target_object), which tells
-// failures apart: never held anything (the reach or the grasp failed: perception, mostly), held
-// another object (the wrong one was chosen), held the target and did not finish (placement,
-// pouring, a drop), or success.
+// failures apart: never held anything (the reach or the grasp failed), held another object (the
+// wrong one was chosen), held the target and did not finish (placement, pouring, a drop), or
+// success.
 enum class Outcome { kSuccess, kHeldTarget, kHeldOther, kNoGrasp };
 inline constexpr Outcome kOutcomes[] = {Outcome::kSuccess, Outcome::kHeldTarget, Outcome::kHeldOther,
                                         Outcome::kNoGrasp};
@@ -24,7 +24,7 @@ struct RolloutResult {
   int steps = 0;             // control steps taken (to success, or the horizon)
   bool held_target = false;  // the gripper held the task's target object after some step
   bool held_other = false;   // … or another object
-  int releases = 0;          // times the gripper let go of what it held (0 in a failure: still holding)
+  int releases = 0;          // times the gripper let go of what it held (held_target with 0: held to the end)
   Outcome outcome() const;   // in that order of precedence
 };
 
