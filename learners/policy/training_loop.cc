@@ -17,14 +17,35 @@ namespace g2p::learners {
 
 namespace fs = std::filesystem;
 
+// The logged line of `step` as progress (no timing): what a run resumed at its end reports.
+TrainProgress LoggedStep(const std::string& log_path, int64_t step) {
+  std::ifstream in(log_path);
+  for (std::string text; std::getline(in, text);) {
+    const auto line = nlohmann::json::parse(text, nullptr, false);
+    if (!line.is_object() || line.value("step", int64_t{-1}) != step) continue;
+    TrainProgress p;
+    p.step = p.steps = step;
+    p.loss = line.value("loss", 0.0);
+    for (const auto& [name, value] : line.items())
+      if (name != "step" && name != "loss" && name != "grad_norm" && name != "lr_factor" && value.is_number())
+        p.terms.emplace_back(name, value.get<double>());
+    return p;
+  }
+  G2P_FAIL(log_path, ": no line for step ", step, ", the checkpoint's last step (a log cut short?)");
+}
+
 void RunTraining(const TrainingRun& run, const TrainOptions& o, Module& state, Optimizer& opt,
-                 const std::vector<Var>& params, CheckpointInfo info,
-                 const std::function<LossValue(int64_t)>& loss_at, const std::function<void(int64_t)>& after_step) {
+                 const std::vector<Var>& params, CheckpointInfo info, const std::function<LossValue(int64_t)>& loss_at,
+                 const std::function<void(int64_t)>& after_step) {
   const std::string last = (fs::path(o.out_dir) / "last.safetensors").string();
   fs::create_directories(o.out_dir);
   const auto resumed = ResumeSameRun(last, state, &opt, info);
   const int64_t start = resumed ? resumed->step : 0;
-  std::ofstream log = OpenStepLog((fs::path(o.out_dir) / "train.jsonl").string(), start);
+  const std::string log_path = (fs::path(o.out_dir) / "train.jsonl").string();
+  // Killed after its last checkpoint, a rerun has no step left to run: it reports the last step
+  // as logged, so what the caller records of the run (its final loss) is the uninterrupted run's.
+  if (start >= run.steps && o.progress) o.progress(LoggedStep(log_path, run.steps));
+  std::ofstream log = OpenStepLog(log_path, start);
   const double clip = run.grad_clip > 0 ? run.grad_clip : std::numeric_limits<double>::infinity();
   const auto t0 = std::chrono::steady_clock::now();
   TrainProgress p;
@@ -61,11 +82,14 @@ void RunTraining(const TrainingRun& run, const TrainOptions& o, Module& state, O
   }
 }
 
-CheckpointInfo RunIdentity(const std::string& learner, const ConfigSchema& schema, uint64_t seed, const TrainSet& data) {
+CheckpointInfo RunIdentity(const std::string& learner, const ConfigSchema& schema, uint64_t seed,
+                           const TrainSet& data) {
   return {learner,
           schema.Canonical(ConfigSchema::Part::kTraining) + "seed=" + std::to_string(seed) +
               "\ndemos_content_hash=" + DemosContentHash(data) + "\n",
-          "", 0, {}};
+          "",
+          0,
+          {}};
 }
 
 }  // namespace g2p::learners

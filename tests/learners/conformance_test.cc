@@ -9,16 +9,16 @@
 
 #include <filesystem>
 
+#include "core/backbone/backbone.h"
 #include "core/io/safetensors.h"
 #include "core/nn/checkpoint.h"
 #include "core/nn/layers.h"
 #include "core/parallel/parallel.h"
 #include "core/random/rng.h"
-#include "core/backbone/backbone.h"
 #include "learners/affordance/heads.h"
 #include "learners/policy/learner.h"
-#include "tests/testing/learners.h"
 #include "tests/testing/errors.h"
+#include "tests/testing/learners.h"
 
 namespace g2p::learners {
 namespace {
@@ -41,10 +41,17 @@ std::unique_ptr<Learner> Small(const std::string& name, int64_t steps = 40) {
   ConfigSchema& c = l->config();
   c.Set("steps", std::to_string(steps));
   c.Set("batch", "8");
-  for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{
-           {"d_model", "32"}, {"feedforward", "64"}, {"heads", "4"}, {"encoder_layers", "1"}, {"warmup", "5"},
-           {"save_every", "1000"}, {"lr", "1e-3"}, {"dropout", "0"}, {"down_dims", "32,64"},
-           {"width", "32"}, {"layers", "2"}})
+  for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{{"d_model", "32"},
+                                                                                   {"feedforward", "64"},
+                                                                                   {"heads", "4"},
+                                                                                   {"encoder_layers", "1"},
+                                                                                   {"warmup", "5"},
+                                                                                   {"save_every", "1000"},
+                                                                                   {"lr", "1e-3"},
+                                                                                   {"dropout", "0"},
+                                                                                   {"down_dims", "32,64"},
+                                                                                   {"width", "32"},
+                                                                                   {"layers", "2"}})
     if (c.Has(key)) c.Set(key, value);
   return l;
 }
@@ -66,7 +73,9 @@ TEST_P(Conformance, TrainsAndTheLossFalls) {
   std::vector<double> losses;
   TrainOptions o;
   o.out_dir = Temp(GetParam() + "_falls");
-  o.progress = [&](const TrainProgress& p) { losses.push_back(p.loss); };
+  o.progress = [&](const TrainProgress& p) {
+    losses.push_back(p.loss);
+  };
   l->Train(TinySet(), o);
   ASSERT_EQ(losses.size(), 150u);
   const auto mean = [&](size_t a, size_t b) {
@@ -154,7 +163,15 @@ TEST_P(Conformance, AKilledRunResumesBitForBit) {
                      if (p.step == 7) throw std::runtime_error("killed");
                    }),
                std::runtime_error);
+  double straight_loss = 0, rerun_loss = -1;
+  int64_t rerun_step = 0;
+  run("_straight2", [&](const TrainProgress& p) { straight_loss = p.loss; });
   run("_killed", {});
+  // Rerun after its end (killed after the last checkpoint): nothing to train, and the progress it
+  // reports is the last step's, as logged — the final loss a results store records.
+  run("_straight2", [&](const TrainProgress& p) { rerun_loss = p.loss, rerun_step = p.step; });
+  EXPECT_EQ(rerun_step, 9);
+  EXPECT_EQ(rerun_loss, straight_loss) << "the final loss of a run resumed at its end";
   const auto a = LoadSafetensors(Temp(GetParam() + "_straight") + "/last.safetensors").tensors;
   const auto b = LoadSafetensors(Temp(GetParam() + "_killed") + "/last.safetensors").tensors;
   ASSERT_EQ(a.size(), b.size());
