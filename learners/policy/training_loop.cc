@@ -17,7 +17,8 @@ namespace g2p::learners {
 
 namespace fs = std::filesystem;
 
-// The logged line of `step` as progress (no timing): what a run resumed at its end reports.
+// The logged loss of `step` as progress (no timing, no terms): what a run resumed at its end
+// reports.
 TrainProgress LoggedStep(const std::string& log_path, int64_t step) {
   std::ifstream in(log_path);
   for (std::string text; std::getline(in, text);) {
@@ -26,17 +27,14 @@ TrainProgress LoggedStep(const std::string& log_path, int64_t step) {
     TrainProgress p;
     p.step = p.steps = step;
     p.loss = line.value("loss", 0.0);
-    for (const auto& [name, value] : line.items())
-      if (name != "step" && name != "loss" && name != "grad_norm" && name != "lr_factor" && value.is_number())
-        p.terms.emplace_back(name, value.get<double>());
     return p;
   }
   G2P_FAIL(log_path, ": no line for step ", step, ", the checkpoint's last step (a log cut short?)");
 }
 
 void RunTraining(const TrainingRun& run, const TrainOptions& o, Module& state, Optimizer& opt,
-                 const std::vector<Var>& params, CheckpointInfo info, const std::function<LossValue(int64_t)>& loss_at,
-                 const std::function<void(int64_t)>& after_step) {
+                 const std::vector<Var>& params, CheckpointInfo info,
+                 const std::function<LossValue(int64_t)>& loss_at, const std::function<void(int64_t)>& after_step) {
   const std::string last = (fs::path(o.out_dir) / "last.safetensors").string();
   fs::create_directories(o.out_dir);
   const auto resumed = ResumeSameRun(last, state, &opt, info);
@@ -82,14 +80,11 @@ void RunTraining(const TrainingRun& run, const TrainOptions& o, Module& state, O
   }
 }
 
-CheckpointInfo RunIdentity(const std::string& learner, const ConfigSchema& schema, uint64_t seed,
-                           const TrainSet& data) {
+CheckpointInfo RunIdentity(const std::string& learner, const ConfigSchema& schema, uint64_t seed, const TrainSet& data) {
   return {learner,
           schema.Canonical(ConfigSchema::Part::kTraining) + "seed=" + std::to_string(seed) +
               "\ndemos_content_hash=" + DemosContentHash(data) + "\n",
-          "",
-          0,
-          {}};
+          "", 0, {}};
 }
 
 }  // namespace g2p::learners

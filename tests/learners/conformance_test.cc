@@ -9,16 +9,16 @@
 
 #include <filesystem>
 
-#include "core/backbone/backbone.h"
 #include "core/io/safetensors.h"
 #include "core/nn/checkpoint.h"
 #include "core/nn/layers.h"
 #include "core/parallel/parallel.h"
 #include "core/random/rng.h"
+#include "core/backbone/backbone.h"
 #include "learners/affordance/heads.h"
 #include "learners/policy/learner.h"
-#include "tests/testing/errors.h"
 #include "tests/testing/learners.h"
+#include "tests/testing/errors.h"
 
 namespace g2p::learners {
 namespace {
@@ -41,17 +41,10 @@ std::unique_ptr<Learner> Small(const std::string& name, int64_t steps = 40) {
   ConfigSchema& c = l->config();
   c.Set("steps", std::to_string(steps));
   c.Set("batch", "8");
-  for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{{"d_model", "32"},
-                                                                                   {"feedforward", "64"},
-                                                                                   {"heads", "4"},
-                                                                                   {"encoder_layers", "1"},
-                                                                                   {"warmup", "5"},
-                                                                                   {"save_every", "1000"},
-                                                                                   {"lr", "1e-3"},
-                                                                                   {"dropout", "0"},
-                                                                                   {"down_dims", "32,64"},
-                                                                                   {"width", "32"},
-                                                                                   {"layers", "2"}})
+  for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{
+           {"d_model", "32"}, {"feedforward", "64"}, {"heads", "4"}, {"encoder_layers", "1"}, {"warmup", "5"},
+           {"save_every", "1000"}, {"lr", "1e-3"}, {"dropout", "0"}, {"down_dims", "32,64"},
+           {"width", "32"}, {"layers", "2"}})
     if (c.Has(key)) c.Set(key, value);
   return l;
 }
@@ -73,9 +66,7 @@ TEST_P(Conformance, TrainsAndTheLossFalls) {
   std::vector<double> losses;
   TrainOptions o;
   o.out_dir = Temp(GetParam() + "_falls");
-  o.progress = [&](const TrainProgress& p) {
-    losses.push_back(p.loss);
-  };
+  o.progress = [&](const TrainProgress& p) { losses.push_back(p.loss); };
   l->Train(TinySet(), o);
   ASSERT_EQ(losses.size(), 150u);
   const auto mean = [&](size_t a, size_t b) {

@@ -66,6 +66,13 @@ RolloutResult RecordScripted(const TaskSpec& t, uint64_t seed, Demo* demo) {
   return Rollout(env, scripted, o, demo);
 }
 
+// A demo's first `steps` actions, for a ReplayPolicy.
+std::vector<robot::Action> ActionsOf(const Demo& d, int64_t steps) {
+  std::vector<robot::Action> a(steps);
+  for (int64_t s = 0; s < steps; ++s) std::copy_n(&d.actions[s * 7], 7, a[s].begin());
+  return a;
+}
+
 TEST(Tasks, ReplayingADemoReproducesItAndItsGraspTruth) {
   const TaskSpec& t = FindTask("cheese_in_bowl");
   Demo demo;
@@ -76,9 +83,7 @@ TEST(Tasks, ReplayingADemoReproducesItAndItsGraspTruth) {
   EXPECT_EQ(demo.agentview_rgb.size(), static_cast<size_t>(first.steps * kImageSize * kImageSize * 3));
   ASSERT_EQ(demo.grasps.size(), 1u);  // the cheese, once
   EXPECT_TRUE(demo.grasps[0].valid);
-  std::vector<robot::Action> actions(demo.steps);
-  for (int64_t s = 0; s < demo.steps; ++s) std::copy_n(&demo.actions[s * 7], 7, actions[s].begin());
-  ReplayPolicy replay(actions);
+  ReplayPolicy replay(ActionsOf(demo, demo.steps));
   Demo again;
   const RolloutResult second = RunPolicy(t, 5, replay, &again);
   EXPECT_TRUE(second.success);
@@ -99,18 +104,13 @@ TEST(Tasks, OutcomesTellWhatTheGripperHeld) {
   EXPECT_EQ(scripted.releases, 1) << "let go once, into the bowl";
   ZeroPolicy zero;
   EXPECT_EQ(RunPolicy(cheese, 5, zero).outcome(), Outcome::kNoGrasp);
-  const auto actions_of = [](const Demo& d, int64_t steps) {
-    std::vector<robot::Action> a(steps);
-    for (int64_t s = 0; s < steps; ++s) std::copy_n(&d.actions[s * 7], 7, a[s].begin());
-    return a;
-  };
   ASSERT_TRUE(RecordScripted(FindTask("bowl_on_plate"), 5, &bowl_demo).success);
-  ReplayPolicy other(actions_of(bowl_demo, bowl_demo.steps));
+  ReplayPolicy other(ActionsOf(bowl_demo, bowl_demo.steps));
   const RolloutResult wrong = RunPolicy(cheese, 5, other);
   EXPECT_EQ(wrong.outcome(), Outcome::kHeldOther);
   EXPECT_FALSE(wrong.held_target);
   ASSERT_EQ(demo.grasps.size(), 1u);
-  ReplayPolicy cut(actions_of(demo, demo.grasps[0].frame + 5));  // grasped, then zeros: held, never placed
+  ReplayPolicy cut(ActionsOf(demo, demo.grasps[0].frame + 5));  // grasped, then zeros: held, never placed
   const RolloutResult held = RunPolicy(cheese, 5, cut);
   EXPECT_EQ(held.outcome(), Outcome::kHeldTarget);
   EXPECT_FALSE(held.held_other);
