@@ -6,6 +6,7 @@
 #include <iostream>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "core/io/demos.h"
 #include "core/io/output_lock.h"
@@ -15,6 +16,7 @@
 #include "core/util/hash.h"
 #include "experiments/cli/command.h"
 #include "experiments/pipeline/policy_stages.h"
+#include "experiments/pipeline/rollout_recorder.h"
 #include "experiments/pipeline/stages.h"
 #include "experiments/policy/frame_adapter.h"
 #include "experiments/video/mp4_writer.h"
@@ -73,6 +75,15 @@ std::function<void(const std::vector<uint8_t>&, const tasks::TaskInstance&)> Vid
   };
 }
 
+// A recording's env_args: the demos' (so readers and `g2p train` take it as demos of the task),
+// and what made the rollouts.
+std::string RecordingArgs(const TaskSpec& task, const po::variables_map& vm) {
+  nlohmann::json j = nlohmann::json::parse(pipeline::EnvArgs(task, vm["seed"].as<uint64_t>()));
+  j["recorded_policy"] = vm["policy"].as<std::string>();
+  j["rollouts"] = vm["rollouts"].as<int>();
+  return j.dump();
+}
+
 int RunEval(const po::variables_map& vm) {
   const TaskSpec& task = TaskOption(vm);
   const std::string policy_spec = vm["policy"].as<std::string>();
@@ -95,12 +106,23 @@ int RunEval(const po::variables_map& vm) {
   const int batch = vm["batch"].as<int>();
   if (batch <= 0) throw UsageError("--batch must be positive");
   if (batch > 1 && !video_dir.empty()) throw UsageError("--video records rollouts one at a time: drop --batch");
+  const std::string record = vm.count("record") ? vm["record"].as<std::string>() : "";
+  if (batch > 1 && !record.empty()) throw UsageError("--record records rollouts one at a time: drop --batch");
+  std::optional<OutputLock> record_lock;
+  std::unique_ptr<pipeline::RolloutRecorder> recorder;
+  if (!record.empty()) {
+    record_lock.emplace(OutputLock::File(record));
+    recorder = std::make_unique<pipeline::RolloutRecorder>(record, RecordingArgs(task, vm));
+  }
+  std::function<void(int, Demo&&)> recorded;
+  if (recorder) recorded = [&](int i, Demo&& d) { recorder->Add(i, std::move(d)); };
   const auto shown = [](int done, int ok) {
     ShowProgress(Str("eval: ", done, " rollouts, ", ok, " successes"));
   };
   const pipeline::Rollouts r = batch > 1 ? pipeline::RunRolloutsTogether(task, source, rollouts, seed, batch, shown)
-                                         : pipeline::RunRollouts(task, source, rollouts, seed, options, shown);
+                                         : pipeline::RunRollouts(task, source, rollouts, seed, options, shown, recorded);
   videos.clear();  // closes the files
+  if (recorder) recorder->Finish(rollouts);
   EndProgress();
   const int ok = r.successes();
   const double rate = static_cast<double>(ok) / rollouts;
@@ -129,6 +151,7 @@ int RunEval(const po::variables_map& vm) {
                 policy_spec.c_str(), ok, rollouts, 100 * rate, r.mean_steps_to_success(), hash.c_str());
     std::printf("outcomes: %s\n", r.OutcomeSummary().c_str());
     if (!video_dir.empty()) std::printf("videos in %s\n", video_dir.c_str());
+    if (!record.empty()) std::printf("rollouts recorded in %s\n", record.c_str());
   }
   return 0;
 }
@@ -155,6 +178,8 @@ std::vector<Command> RobotCommands() {
              "rollouts", po::value<int>()->default_value(50), "rollouts, one world each, in parallel")(
              "seed", po::value<uint64_t>()->default_value(1000), "rollout i runs task-instance seed S+i")(
              "video", po::value<std::string>(), "write an mp4 per rollout into this folder")(
+             "record", po::value<std::string>(),
+             "write every rollout into this demos file (robomimic layout; rewards mark where the task holds)")(
              "set", po::value<std::vector<std::string>>()->multitoken(),
              "key=value for a trained policy's inference-time keys (a sampler, actions per chunk)")(
              "instruction", po::value<std::string>(),

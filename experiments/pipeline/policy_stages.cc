@@ -194,7 +194,8 @@ std::string Rollouts::OutcomeSummary() const {
 
 Rollouts RunRollouts(const tasks::TaskSpec& task, const PolicySource& source, int rollouts, uint64_t seed,
                      const std::function<tasks::RolloutOptions(int, const tasks::Policy&)>& options,
-                     const std::function<void(int, int)>& progress) {
+                     const std::function<void(int, int)>& progress,
+                     const std::function<void(int, Demo&&)>& recorded) {
   G2P_CHECK(rollouts > 0, rollouts);
   Rollouts out;
   out.results.resize(rollouts);
@@ -206,8 +207,11 @@ Rollouts RunRollouts(const tasks::TaskSpec& task, const PolicySource& source, in
       out.seeds[i] = source.Seed(seed, static_cast<int>(i));
       tasks::TaskInstance env(task, out.seeds[i]);
       const auto policy = source.Make(env, static_cast<int>(i));
-      out.results[i] =
-          tasks::Rollout(env, *policy, options ? options(static_cast<int>(i), *policy) : tasks::RolloutOptions{});
+      tasks::RolloutOptions o = options ? options(static_cast<int>(i), *policy) : tasks::RolloutOptions{};
+      o.record = static_cast<bool>(recorded);
+      Demo demo;
+      out.results[i] = tasks::Rollout(env, *policy, o, &demo);
+      if (recorded) recorded(static_cast<int>(i), std::move(demo));
       std::lock_guard<std::mutex> lock(report);
       successes += out.results[i].success;
       ++done;

@@ -71,10 +71,13 @@ struct Rollouts {
   nlohmann::json OutcomeCounts() const;  // {outcome: rollouts}
   std::string OutcomeSummary() const;    // "success 20, held_target 12, held_other 3, no_grasp 15"
 };
-// Rollouts in parallel, one world each; options(i, policy) may add a frame hook (videos).
+// Rollouts in parallel, one world each; options(i, policy) may add a frame hook (videos). With
+// `recorded`, every rollout is recorded as a demo (observations with images, actions, rewards,
+// states) and handed to it as the rollout ends, from the thread that ran it.
 Rollouts RunRollouts(const tasks::TaskSpec& task, const PolicySource& source, int rollouts, uint64_t seed,
                      const std::function<tasks::RolloutOptions(int, const tasks::Policy&)>& options = {},
-                     const std::function<void(int done, int successes)>& progress = {});
+                     const std::function<void(int done, int successes)>& progress = {},
+                     const std::function<void(int rollout, Demo&& demo)>& recorded = {});
 // A learned policy's rollouts in lockstep, `batch` worlds at a time: at each step every live
 // world's observation goes to the learner's ActTogether (one batched model call for all of them),
 // then every world steps; worlds and observations are made in parallel. The same rollouts as

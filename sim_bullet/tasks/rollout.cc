@@ -1,6 +1,8 @@
 // The rollout loop and what a demo records.
 #include "sim_bullet/tasks/rollout.h"
 
+#include <algorithm>
+
 #include <Eigen/Dense>
 
 #include "core/util/check.h"
@@ -10,7 +12,8 @@ namespace {
 
 void Append(Demo& d, const Observation& o, const robot::Action& a, const std::vector<double>& state,
             const std::vector<float>& centroids) {
-  d.actions.insert(d.actions.end(), a.begin(), a.end());
+  // As the controller applies it: a learned policy's action may leave [−1, 1], the arm clamps it.
+  for (const double x : a) d.actions.push_back(std::clamp(x, -1.0, 1.0));
   d.states.insert(d.states.end(), state.begin(), state.end());
   d.state_dim = static_cast<int64_t>(state.size());
   d.ee_pos.insert(d.ee_pos.end(), o.ee_pos.begin(), o.ee_pos.end());

@@ -19,6 +19,36 @@ fi
 "$g2p" eval --task cheese_in_bowl --policy zero --rollouts 3 --json 2>/dev/null \
   | /usr/bin/python3 -c 'import json,sys; j=json.load(sys.stdin); assert j["success_rate"] == 0 and j["rollouts"] == 3, j' \
   && ok "a zero policy scores 0" || bad "zero policy"
+# --record: every rollout into a demos file, in rollout order whatever thread finished first (a
+# stale partial from a killed eval started over), successes and failures alike; replaying the
+# recording ends each rollout as the recorded eval did.
+echo "not hdf5" >"$tmp/rec.h5.partial"
+"$g2p" --threads 2 eval --task cheese_in_bowl --rollouts 3 --seed 7 --record "$tmp/rec.h5" --json 2>/dev/null >"$tmp/rec.json"
+"$g2p" --threads 2 eval --task cheese_in_bowl --policy zero --rollouts 2 --record "$tmp/rec0.h5" --json 2>/dev/null >"$tmp/rec0.json"
+"$g2p" eval --task cheese_in_bowl --policy "replay:$tmp/rec.h5" --rollouts 3 --json 2>/dev/null >"$tmp/rerec.json"
+/usr/bin/python3 - "$tmp" <<'PY' && ok "--record writes the rollouts as demos; replaying them ends them alike" || bad "--record"
+import json, sys, h5py, numpy as np
+tmp = sys.argv[1]
+rec, zero, again = (json.load(open(f"{tmp}/{n}.json")) for n in ("rec", "rec0", "rerec"))
+with h5py.File(f"{tmp}/rec.h5") as f:
+    args = json.loads(f["data"].attrs["env_args"])
+    assert args["task"] == "cheese_in_bowl" and args["recorded_policy"] == "scripted" and args["rollouts"] == 3, args
+    assert [int(f[f"data/demo_{i}"].attrs["seed"]) for i in range(3)] == [7, 8, 9]
+    assert "demo_3" not in f["data"]
+    steps = [int(f[f"data/demo_{i}"].attrs["num_samples"]) for i in range(3)]
+    assert steps == [r["steps"] for r in rec["per_rollout"]], (steps, rec["per_rollout"])
+    assert all(f[f"data/demo_{i}/rewards"][-1] == 1 for i in range(3))
+    assert f["data/demo_0/obs/agentview_rgb"].shape == (steps[0], 128, 128, 3)
+with h5py.File(f"{tmp}/rec0.h5") as f:  # failures are kept: rewards never 1, the horizon's length
+    assert all(f[f"data/demo_{i}/rewards"][()].max() == 0 for i in range(2))
+    assert int(f["data/demo_0"].attrs["num_samples"]) == zero["horizon"]
+strip = lambda j: [(r["seed"], r["success"], r["steps"], r["outcome"]) for r in j["per_rollout"]]
+assert strip(again) == strip(rec), (strip(again), strip(rec))
+PY
+[[ ! -e "$tmp/rec.h5.partial" ]] && ok "a recording leaves no partial file" || bad "recording partial left"
+"$g2p" eval --task cheese_in_bowl --policy zero --rollouts 2 --batch 2 --record "$tmp/recb.h5" >"$tmp/err.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q -- "--record" "$tmp/err.txt" && [[ ! -e "$tmp/recb.h5" ]] \
+  && ok "--record with --batch is a usage error" || bad "--record --batch"
 # Outcomes: the scripted demonstrator's rollouts hold the cheese and succeed; a zero policy
 # grasps nothing; the counts add up to the rollouts and the text output lists them.
 "$g2p" eval --task cheese_in_bowl --rollouts 3 --json 2>/dev/null >"$tmp/scripted.json"
