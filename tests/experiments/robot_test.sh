@@ -46,6 +46,12 @@ strip = lambda j: [(r["seed"], r["success"], r["steps"], r["outcome"]) for r in 
 assert strip(again) == strip(rec), (strip(again), strip(rec))
 PY
 [[ ! -e "$tmp/rec.h5.partial" ]] && ok "a recording leaves no partial file" || bad "recording partial left"
+# scripts/grasp_at_close.py reads a recording: the scripted grasps close on the cheese box, aligned
+# with its short side; a policy that never closes is said so.
+/usr/bin/python3 "$src/scripts/grasp_at_close.py" --quiet "$tmp/rec.h5" "$tmp/rec0.h5" >"$tmp/grasps.txt" 2>&1
+grep -q "rec.h5: object 2, 3/3 demos closed, 3 succeeded; .*yaw error median [0-9]°" "$tmp/grasps.txt" \
+  && grep -q "rec0.h5: no demo closed the gripper" "$tmp/grasps.txt" \
+  && ok "grasp_at_close.py tells where the hand closed" || { bad "grasp_at_close.py"; cat "$tmp/grasps.txt"; }
 "$g2p" eval --task cheese_in_bowl --policy zero --rollouts 2 --batch 2 --record "$tmp/recb.h5" >"$tmp/err.txt" 2>&1
 [[ $? -eq 2 ]] && grep -q -- "--record" "$tmp/err.txt" && [[ ! -e "$tmp/recb.h5" ]] \
   && ok "--record with --batch is a usage error" || bad "--record --batch"

@@ -1,0 +1,113 @@
+#!/usr/bin/python3
+"""Where the hand was when the gripper first closed, per demo of a demos file: scripted demos
+(`g2p demos`) or a policy's recorded rollouts (`g2p eval --record`), side by side.
+
+For each demo: the step of the first close command, the hand's offset from the grasped object's
+origin (mm, world axes), the angle between the hand's closing direction and the object's y axis
+(degrees, signed, about the vertical), how far the hand has turned about the vertical since the
+first step, and whether the demo succeeded (a reward of 1 anywhere). A summary line gives the
+spread of each. The object is the one nearest the hand at the first close in most demos, unless
+--object names its index in `states` (joints 7, width 1, then 7 numbers per object: position,
+quaternion wxyz).
+
+usage: grasp_at_close.py FILE.h5 [FILE.h5 ...] [--object I] [--quiet]
+"""
+import argparse
+
+import h5py
+import numpy as np
+
+
+def rotation_of_axis_angle(w):
+    a = np.linalg.norm(w)
+    if a < 1e-12:
+        return np.eye(3)
+    k = w / a
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K
+
+
+def rotation_of_quaternion(q):
+    w, x, y, z = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def yaw_between(a, b):
+    """Signed angle (degrees) from a to b projected on the horizontal plane."""
+    return float(np.degrees(np.arctan2(a[0] * b[1] - a[1] * b[0], a[0] * b[0] + a[1] * b[1])))
+
+
+def demos(path):
+    with h5py.File(path, "r") as f:
+        for i in range(len(f["data"])):
+            d = f[f"data/demo_{i}"]
+            states = d["states"][()]
+            objects = (states.shape[1] - 8) // 7
+            yield {"poses": states[:, 8:8 + 7 * objects].reshape(len(states), objects, 7),
+                   "gripper": d["actions"][:, 6], "ee_pos": d["obs/ee_pos"][()], "ee_ori": d["obs/ee_ori"][()],
+                   "success": bool(d["rewards"][()].max() > 0)}
+
+
+def first_close(d):
+    closed = np.nonzero(d["gripper"] > 0)[0]
+    return int(closed[0]) if len(closed) else None
+
+
+def nearest_object(all_demos):
+    votes = {}
+    for d in all_demos:
+        t = first_close(d)
+        if t is not None:
+            o = int(np.argmin(np.linalg.norm(d["poses"][t, :, :3] - d["ee_pos"][t], axis=1)))
+            votes[o] = votes.get(o, 0) + 1
+    return max(votes, key=votes.get) if votes else 0
+
+
+def grasp_row(d, o):
+    t = first_close(d)
+    if t is None:
+        return None
+    closing = rotation_of_axis_angle(d["ee_ori"][t])[:, 1]
+    return {"step": t, "offset_mm": 1000 * (d["ee_pos"][t] - d["poses"][t, o, :3]),
+            "yaw_to_object": yaw_between(rotation_of_quaternion(d["poses"][t, o, 3:])[:, 1], closing),
+            "turned": yaw_between(rotation_of_axis_angle(d["ee_ori"][0])[:, 1], closing), "success": d["success"]}
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("files", nargs="+")
+    p.add_argument("--object", type=int, default=None)
+    p.add_argument("--quiet", action="store_true", help="the summary lines only")
+    args = p.parse_args()
+    for path in args.files:
+        all_demos = list(demos(path))
+        o = args.object if args.object is not None else nearest_object(all_demos)
+        rows = [grasp_row(d, o) for d in all_demos]
+        closed = [r for r in rows if r]
+        if not args.quiet:
+            for i, r in enumerate(rows):
+                if r is None:
+                    print(f"{path} demo_{i}: never closed")
+                    continue
+                off = " ".join(f"{v:+.0f}" for v in r["offset_mm"])
+                print(f"{path} demo_{i}: close at step {r['step']}, offset [{off}] mm, "
+                      f"yaw to object {r['yaw_to_object']:+.0f}°, turned {r['turned']:+.0f}°, "
+                      f"{'success' if r['success'] else 'failure'}")
+        if not closed:
+            print(f"{path}: no demo closed the gripper")
+            continue
+        off = np.array([r["offset_mm"] for r in closed])
+        turned = np.array([r["turned"] for r in closed])
+        # The object's y axis is symmetric under a half turn (a parallel gripper), so the yaw
+        # error folds into [0, 90].
+        err = np.array([abs(((r["yaw_to_object"] + 90) % 180) - 90) for r in closed])
+        print(f"{path}: object {o}, {len(closed)}/{len(rows)} demos closed, {sum(r['success'] for r in rows)} succeeded; "
+              f"offset std x {off[:, 0].std():.0f} y {off[:, 1].std():.0f} z {off[:, 2].std():.0f} mm; "
+              f"yaw error median {np.median(err):.0f}° (max {err.max():.0f}°); "
+              f"turned {turned.min():+.0f}° to {turned.max():+.0f}°")
+
+
+if __name__ == "__main__":
+    main()
