@@ -111,6 +111,8 @@ int RunEval(const po::variables_map& vm) {
   std::optional<OutputLock> record_lock;
   std::unique_ptr<pipeline::RolloutRecorder> recorder;
   if (!record.empty()) {
+    if (std::filesystem::path(record).has_parent_path())
+      std::filesystem::create_directories(std::filesystem::path(record).parent_path());
     record_lock.emplace(OutputLock::File(record));
     recorder = std::make_unique<pipeline::RolloutRecorder>(record, RecordingArgs(task, vm));
   }

@@ -24,7 +24,7 @@ fi
 # recording ends each rollout as the recorded eval did.
 echo "not hdf5" >"$tmp/rec.h5.partial"
 "$g2p" --threads 2 eval --task cheese_in_bowl --rollouts 3 --seed 7 --record "$tmp/rec.h5" --json 2>/dev/null >"$tmp/rec.json"
-"$g2p" --threads 2 eval --task cheese_in_bowl --policy zero --rollouts 2 --record "$tmp/rec0.h5" --json 2>/dev/null >"$tmp/rec0.json"
+"$g2p" --threads 2 eval --task cheese_in_bowl --policy zero --rollouts 2 --record "$tmp/made/rec0.h5" --json 2>/dev/null >"$tmp/rec0.json"
 "$g2p" eval --task cheese_in_bowl --policy "replay:$tmp/rec.h5" --rollouts 3 --json 2>/dev/null >"$tmp/rerec.json"
 /usr/bin/python3 - "$tmp" <<'PY' && ok "--record writes the rollouts as demos; replaying them ends them alike" || bad "--record"
 import json, sys, h5py, numpy as np
@@ -39,7 +39,7 @@ with h5py.File(f"{tmp}/rec.h5") as f:
     assert steps == [r["steps"] for r in rec["per_rollout"]], (steps, rec["per_rollout"])
     assert all(f[f"data/demo_{i}/rewards"][-1] == 1 for i in range(3))
     assert f["data/demo_0/obs/agentview_rgb"].shape == (steps[0], 128, 128, 3)
-with h5py.File(f"{tmp}/rec0.h5") as f:  # failures are kept: rewards never 1, the horizon's length
+with h5py.File(f"{tmp}/made/rec0.h5") as f:  # failures are kept: rewards never 1, the horizon's length
     assert all(f[f"data/demo_{i}/rewards"][()].max() == 0 for i in range(2))
     assert int(f["data/demo_0"].attrs["num_samples"]) == zero["horizon"]
 strip = lambda j: [(r["seed"], r["success"], r["steps"], r["outcome"]) for r in j["per_rollout"]]
@@ -48,7 +48,7 @@ PY
 [[ ! -e "$tmp/rec.h5.partial" ]] && ok "a recording leaves no partial file" || bad "recording partial left"
 # scripts/grasp_at_close.py reads a recording: the scripted grasps close on the cheese box, aligned
 # with its short side; a policy that never closes is said so.
-/usr/bin/python3 "$src/scripts/grasp_at_close.py" --quiet "$tmp/rec.h5" "$tmp/rec0.h5" >"$tmp/grasps.txt" 2>&1
+/usr/bin/python3 "$src/scripts/grasp_at_close.py" --quiet "$tmp/rec.h5" "$tmp/made/rec0.h5" >"$tmp/grasps.txt" 2>&1
 grep -q "rec.h5: object 2, 3/3 demos closed, 3 succeeded; .*yaw error median [0-9]°" "$tmp/grasps.txt" \
   && grep -q "rec0.h5: no demo closed the gripper" "$tmp/grasps.txt" \
   && ok "grasp_at_close.py tells where the hand closed" || { bad "grasp_at_close.py"; cat "$tmp/grasps.txt"; }
