@@ -24,8 +24,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// One cell's per-rollout outcomes (1 success, 0 failure), or none when it did not finish.
-struct Outcome {
+// One cell's result: its rollouts' successes (1, 0) and how they ended, or none when it did not finish.
+struct CellResult {
   json cell;
   std::vector<double> rollouts;
   bool done = false;
@@ -44,7 +44,7 @@ struct Data {
   std::string name;
   std::vector<std::string> learners, variants, tasks;
   std::vector<int> demos;
-  std::map<Key, std::map<uint64_t, Outcome>> by_seed;  // entry → seed → outcome
+  std::map<Key, std::map<uint64_t, CellResult>> by_seed;  // entry → seed → its cell's result
   std::vector<json> failures;
 };
 
@@ -58,7 +58,7 @@ Data Load(const std::string& store, const std::string& name) {
   d.name = name;
   d.index = registry::ReadExperimentIndex(store, name);
   for (const json& c : d.index["cells"]) {
-    Outcome o{c, {}, false, {}};
+    CellResult o{c, {}, false, {}};
     const std::string path = (fs::path(store) / name / "cells" / c["path"].get<std::string>() / "result.json").string();
     std::ifstream in(path);
     const json r = in ? json::parse(in, nullptr, false) : json();
