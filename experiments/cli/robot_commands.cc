@@ -117,12 +117,16 @@ int RunEval(const po::variables_map& vm) {
     recorder = std::make_unique<pipeline::RolloutRecorder>(record, RecordingArgs(task, vm));
   }
   std::function<void(int, Demo&&)> recorded;
-  if (recorder) recorded = [&](int i, Demo&& d) { recorder->Add(i, std::move(d)); };
+  if (recorder)
+    recorded = [&](int i, Demo&& d) {
+      recorder->Add(i, std::move(d));
+    };
   const auto shown = [](int done, int ok) {
     ShowProgress(Str("eval: ", done, " rollouts, ", ok, " successes"));
   };
-  const pipeline::Rollouts r = batch > 1 ? pipeline::RunRolloutsTogether(task, source, rollouts, seed, batch, shown)
-                                         : pipeline::RunRollouts(task, source, rollouts, seed, options, shown, recorded);
+  const pipeline::Rollouts r = batch > 1
+                                   ? pipeline::RunRolloutsTogether(task, source, rollouts, seed, batch, shown)
+                                   : pipeline::RunRollouts(task, source, rollouts, seed, options, shown, recorded);
   videos.clear();  // closes the files
   if (recorder) recorder->Finish(rollouts);
   EndProgress();

@@ -194,8 +194,7 @@ std::string Rollouts::OutcomeSummary() const {
 
 Rollouts RunRollouts(const tasks::TaskSpec& task, const PolicySource& source, int rollouts, uint64_t seed,
                      const std::function<tasks::RolloutOptions(int, const tasks::Policy&)>& options,
-                     const std::function<void(int, int)>& progress,
-                     const std::function<void(int, Demo&&)>& recorded) {
+                     const std::function<void(int, int)>& progress, const std::function<void(int, Demo&&)>& recorded) {
   G2P_CHECK(rollouts > 0, rollouts);
   Rollouts out;
   out.results.resize(rollouts);
