@@ -208,8 +208,8 @@ Rollouts RunRollouts(const tasks::TaskSpec& task, const PolicySource& source, in
       const auto policy = source.Make(env, static_cast<int>(i));
       tasks::RolloutOptions o = options ? options(static_cast<int>(i), *policy) : tasks::RolloutOptions{};
       o.record = static_cast<bool>(recorded);
-      Demo demo;
-      out.results[i] = tasks::Rollout(env, *policy, o, &demo);
+      Demo demo;  // filled only when recording
+      out.results[i] = tasks::Rollout(env, *policy, o, recorded ? &demo : nullptr);
       if (recorded) recorded(static_cast<int>(i), std::move(demo));
       std::lock_guard<std::mutex> lock(report);
       successes += out.results[i].success;
