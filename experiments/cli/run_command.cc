@@ -52,10 +52,19 @@ registry::SlurmOptions SlurmOptionsOf(const po::variables_map& vm) {
   return o;
 }
 
+// The experiment's index and cells, saying where an earlier view of another configuration went.
+void WriteResultsSaying(const registry::Experiment& e, const registry::Plan& plan, const registry::RunReport& r,
+                        const std::string& store) {
+  const std::string kept = registry::WriteResults(e, plan, r, store);
+  if (!kept.empty())
+    std::fprintf(stderr, "%s: the store's view of another configuration is kept: g2p report %s\n", e.name.c_str(),
+                 (fs::path(store) / kept).c_str());
+}
+
 // The experiment's results and report from what its stages left in the store.
 int Collect(const registry::Experiment& e, const registry::Plan& plan, const std::string& store) {
   const registry::RunReport r = registry::SurveyReport(plan, store);
-  registry::WriteResults(e, plan, r, store);
+  WriteResultsSaying(e, plan, r, store);
   const report::Written w = report::WriteReport(store, e.name, (fs::path(store) / e.name / "report").string());
   std::printf("%s: %d of %zu stages done, %d failed, %d skipped\n\n%s\nreport: %s\n", e.name.c_str(), r.already_done,
               plan.stages.size(), r.failed, r.skipped, w.markdown.c_str(), w.html.c_str());
@@ -104,7 +113,7 @@ int RunRun(const po::variables_map& vm) {
     return 0;
   }
   const registry::RunReport r = registry::RunPlan(plan, store, o, std::cerr);
-  registry::WriteResults(e, plan, r, store);
+  WriteResultsSaying(e, plan, r, store);
   if (r.ran == 0 && r.failed == 0)
     std::printf("%s: nothing to do: all %zu stages were already done (%s/stages)\n", e.name.c_str(), plan.stages.size(),
                 store.c_str());

@@ -40,10 +40,24 @@ void Link(const std::string& target, const std::string& link) {
   fs::create_directory_symlink(fs::relative(target, fs::path(link).parent_path()), link, ec);
 }
 
+// A store holds one view per experiment name. A run of that name with another configuration (a
+// --set, an edited file) would overwrite the first's cells, and a grid of other cells would leave
+// the first's folders behind beside the new index: the earlier view moves to NAME@ITS_CONFIG_HASH.
+// Its links into stages/ are relative and at the same depth, so they still resolve there.
+std::string KeepEarlierView(const fs::path& root, const std::string& config_hash) {
+  const auto earlier = ReadJson((root / "experiment.json").string());
+  if (!earlier.is_object() || earlier.value("config_hash", "") == config_hash) return "";
+  const fs::path kept = root.string() + "@" + earlier.value("config_hash", "unknown");
+  fs::remove_all(kept);  // an older view of that configuration: the one at root is newer
+  fs::rename(root, kept);
+  return kept.filename().string();
+}
+
 }  // namespace
 
-void WriteResults(const Experiment& e, const Plan& plan, const RunReport& report, const std::string& store) {
+std::string WriteResults(const Experiment& e, const Plan& plan, const RunReport& report, const std::string& store) {
   const fs::path root = fs::path(store) / e.name;
+  const std::string kept = KeepEarlierView(root, HashHex(e.resolved_ini));
   fs::create_directories(root);
   WriteTextAtomically((root / "config.ini").string(), e.resolved_ini);
   nlohmann::json cells = nlohmann::json::array();
@@ -112,6 +126,7 @@ void WriteResults(const Experiment& e, const Plan& plan, const RunReport& report
                                 {"analysis", analysis},
                                 {"cells", cells}};
   WriteTextAtomically((root / "experiment.json").string(), index.dump(2) + "\n");
+  return kept;
 }
 
 std::vector<std::string> ListExperiments(const std::string& store) {
