@@ -4,9 +4,10 @@
 
 For each demo: the step of the first close command, the hand's offset from the grasped object's
 origin (mm, world axes), the angle between the hand's closing direction and the object's y axis
-(degrees, signed, about the vertical), how far the hand has turned about the vertical since the
-first step, and whether the demo succeeded (a reward of 1 anywhere). A summary line gives the
-spread of each. The object is the one nearest the hand at the first close in most demos, unless
+(degrees, signed, about the vertical, folded into [-90, 90): a parallel gripper is the same under
+a half turn), how far the hand has turned about the vertical since the first step, and whether
+the demo succeeded (a reward of 1 anywhere). A summary line gives the spread of each, and one
+line the successes by the size of that angle (under 10°, 10-30°, 30° and more). The object is the one nearest the hand at the first close in most demos, unless
 --object names its index in `states` (joints 7, width 1, then 7 numbers per object: position,
 quaternion wxyz).
 
@@ -65,13 +66,18 @@ def nearest_object(all_demos):
     return max(votes, key=votes.get) if votes else 0
 
 
+def folded(angle):
+    """An angle between two axes of a half-turn-symmetric grip, in degrees within [-90, 90)."""
+    return ((angle + 90) % 180) - 90
+
+
 def grasp_row(d, o):
     t = first_close(d)
     if t is None:
         return None
     closing = rotation_of_axis_angle(d["ee_ori"][t])[:, 1]
     return {"step": t, "offset_mm": 1000 * (d["ee_pos"][t] - d["poses"][t, o, :3]),
-            "yaw_to_object": yaw_between(rotation_of_quaternion(d["poses"][t, o, 3:])[:, 1], closing),
+            "yaw_to_object": folded(yaw_between(rotation_of_quaternion(d["poses"][t, o, 3:])[:, 1], closing)),
             "turned": yaw_between(rotation_of_axis_angle(d["ee_ori"][0])[:, 1], closing), "success": d["success"]}
 
 
@@ -100,13 +106,16 @@ def main():
             continue
         off = np.array([r["offset_mm"] for r in closed])
         turned = np.array([r["turned"] for r in closed])
-        # The object's y axis is symmetric under a half turn (a parallel gripper), so the yaw
-        # error folds into [0, 90].
-        err = np.array([abs(((r["yaw_to_object"] + 90) % 180) - 90) for r in closed])
+        err = np.array([abs(r["yaw_to_object"]) for r in closed])
+        ok = np.array([r["success"] for r in closed])
         print(f"{path}: object {o}, {len(closed)}/{len(rows)} demos closed, {sum(r['success'] for r in rows)} succeeded; "
               f"offset std x {off[:, 0].std():.0f} y {off[:, 1].std():.0f} z {off[:, 2].std():.0f} mm; "
               f"yaw error median {np.median(err):.0f}° (max {err.max():.0f}°); "
               f"turned {turned.min():+.0f}° to {turned.max():+.0f}°")
+        bins = [(0, 10, "under 10°"), (10, 30, "10-30°"), (30, 91, "30° and more")]
+        print(f"{path}: successes by yaw error: " +
+              ", ".join(f"{label} {ok[(err >= lo) & (err < hi)].sum()}/{((err >= lo) & (err < hi)).sum()}"
+                        for lo, hi, label in bins))
 
 
 if __name__ == "__main__":
