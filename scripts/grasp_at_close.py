@@ -7,9 +7,9 @@ origin (mm, world axes), the angle between the hand's closing direction and the 
 (degrees, signed, about the vertical, folded into [-90, 90): a parallel gripper is the same under
 a half turn), how far the hand has turned about the vertical since the first step, and whether
 the demo succeeded (a reward of 1 anywhere). A summary line gives the spread of each, and one
-line the successes by the size of that angle (under 10°, 10-30°, 30° and more). The object is the one nearest the hand at the first close in most demos, unless
---object names its index in `states` (joints 7, width 1, then 7 numbers per object: position,
-quaternion wxyz).
+line the successes by the size of that angle (under 10°, 10-30°, 30° and more). The object is
+the one nearest the hand at the first close in most demos, unless --object names its index in
+`states` (joints 7, width 1, then 7 numbers per object: position, quaternion wxyz).
 
 usage: grasp_at_close.py FILE.h5 [FILE.h5 ...] [--object I] [--quiet]
 """
