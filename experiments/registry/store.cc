@@ -43,13 +43,21 @@ void Link(const std::string& target, const std::string& link) {
 // A store holds one view per experiment name. A run of that name with another configuration (a
 // --set, an edited file) would overwrite the first's cells, and a grid of other cells would leave
 // the first's folders behind beside the new index: the earlier view moves to NAME@ITS_CONFIG_HASH.
-// Its links into stages/ are relative and at the same depth, so they still resolve there.
+// Its links into stages/ are relative and at the same depth, so they still resolve there. Only
+// the view moves: NAME/slurm holds the records (and the log paths) of every submission of NAME,
+// queued jobs' included, whatever their configuration.
 std::string KeepEarlierView(const fs::path& root, const std::string& config_hash) {
   const auto earlier = ReadJson((root / "experiment.json").string());
   if (!earlier.is_object() || earlier.value("config_hash", "") == config_hash) return "";
   const fs::path kept = root.string() + "@" + earlier.value("config_hash", "unknown");
-  fs::remove_all(kept);  // an older view of that configuration: the one at root is newer
-  fs::rename(root, kept);
+  fs::create_directories(kept);
+  // The index last, so a move cut short is completed by the next run. What kept holds of a view
+  // of that configuration is older than root's and gives way.
+  for (const char* part : {"cells", "report", "config.ini", "experiment.json"}) {
+    if (!fs::exists(root / part)) continue;
+    fs::remove_all(kept / part);
+    fs::rename(root / part, kept / part);
+  }
   return kept.filename().string();
 }
 

@@ -30,13 +30,16 @@ PY
 "$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" --dry-run --set seeds=0,1 | grep -q "train     4 stages: 2 done, 2 to run" \
   && ok "--dry-run shows what is done and what the new seed adds" || bad "dry run"
 first=$(/usr/bin/python3 -c "import json; print(json.load(open('$tmp/a/small/experiment.json'))['config_hash'])")
+mkdir -p "$tmp/a/small/slurm" && touch "$tmp/a/small/slurm/submissions.jsonl"  # records of every configuration
 "$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" --set seeds=0,1 2>"$tmp/s.err" | grep -q "4 stages ran" \
   && ok "--set seeds=0,1 runs only the new seed's train and eval stages" || bad "new seeds"
-# The view of the first configuration is kept beside the new one, its cells and links intact.
+# The view of the first configuration is kept beside the new one, its cells and links intact;
+# the Slurm records stay with the name.
 grep -q "small: the store's view of another configuration is kept: g2p report $tmp/a/small@$first" "$tmp/s.err" \
   && grep -q "\"config_hash\": \"$first\"" "$tmp/a/small@$first/experiment.json" \
   && [ -f "$tmp/a/small@$first/cells/bowl_on_plate/act/ours/n2/seed0/eval/result.json" ] \
   && [ ! -e "$tmp/a/small@$first/cells/bowl_on_plate/act/ours/n2/seed1" ] \
+  && [ -f "$tmp/a/small/slurm/submissions.jsonl" ] && [ ! -e "$tmp/a/small@$first/slurm" ] \
   && "$g2p" runs ls --store "$tmp/a" | grep -q "^small@$first .* 2/2 " \
   && "$g2p" report "$tmp/a/small@$first" | grep -q "| Target-Only |" \
   && ok "a run of another configuration keeps the earlier view as NAME@ITS_HASH" \
