@@ -112,10 +112,9 @@ def main():
               f"offset std x {off[:, 0].std():.0f} y {off[:, 1].std():.0f} z {off[:, 2].std():.0f} mm; "
               f"yaw error median {np.median(err):.0f}° (max {err.max():.0f}°); "
               f"turned {turned.min():+.0f}° to {turned.max():+.0f}°")
-        bins = [(0, 10, "under 10°"), (10, 30, "10-30°"), (30, 91, "30° and more")]
+        bins = {"under 10°": (err < 10), "10-30°": (err >= 10) & (err < 30), "30° and more": (err >= 30)}
         print(f"{path}: successes by yaw error: " +
-              ", ".join(f"{label} {ok[(err >= lo) & (err < hi)].sum()}/{((err >= lo) & (err < hi)).sum()}"
-                        for lo, hi, label in bins))
+              ", ".join(f"{label} {ok[m].sum()}/{m.sum()}" for label, m in bins.items()))
 
 
 if __name__ == "__main__":
