@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "core/io/output_lock.h"
 #include "core/util/check.h"
 #include "experiments/cli/command.h"
 #include "experiments/registry/experiment.h"
@@ -151,9 +152,15 @@ int RunRuns(const po::variables_map& vm) {
   }
   if (what == "rm") {
     // The experiment's index and cells only: stage outputs may be shared by other experiments.
+    // Under the store's lock, so a run writing this view is not cut in half.
+    const OutputLock lock = OutputLock::Folder(store);
     fs::remove_all(fs::path(store) / name);
     std::printf("removed %s/%s (its stages stay in %s/stages, shared with other experiments)\n", store.c_str(),
                 name.c_str(), store.c_str());
+    std::string kept;  // the views of its other configurations are experiments of their own
+    for (const std::string& n : registry::ListExperiments(store))
+      if (n.rfind(name + "@", 0) == 0) kept += " " + n;
+    if (!kept.empty()) std::printf("kept, each removed by its own g2p runs rm NAME@HASH:%s\n", kept.c_str());
     return 0;
   }
   throw UsageError("g2p runs: unknown action '" + what + "' (expected ls, show or rm)");

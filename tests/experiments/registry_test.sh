@@ -128,4 +128,17 @@ grep -Eq "features +1 stages: 0 done, 1 to run" "$tmp/bb.txt" && grep -Eq "extra
 printf '[experiment]\nrolouts = 3\n' >"$tmp/typo.ini"
 "$g2p" run "$tmp/typo.ini" --dry-run 2>&1 | grep -q "typo.ini:2: unknown key 'rolouts' in \[experiment\]; did you mean 'experiment.rollouts'" \
   && ok "an unknown key names the file, line and a suggestion" || bad "unknown key message"
+# g2p runs rm removes one view under the store's lock; the kept views of the name's other
+# configurations stay (named), and so do the stages.
+( exec 9>"$tmp/a/.lock"; flock 9; echo "$BASHPID" >&9; sleep 2 ) &
+holder=$!
+sleep 0.3
+"$g2p" runs rm small --store "$tmp/a" 2>&1 | grep -q "another g2p is writing it" && [ -f "$tmp/a/small/experiment.json" ] \
+  && ok "g2p runs rm is refused while the store is locked" || bad "runs rm under a held lock"
+wait "$holder"
+"$g2p" runs rm small --store "$tmp/a" >"$tmp/rm.txt" 2>&1 \
+  && grep -Eq "kept, each removed by its own g2p runs rm NAME@HASH:( small@[0-9a-f]+)* small@$first" "$tmp/rm.txt" \
+  && ! "$g2p" runs ls --store "$tmp/a" | grep -q "^small " && "$g2p" runs ls --store "$tmp/a" | grep -q "^small@$first " \
+  && [ -n "$(ls "$tmp/a/stages/train")" ] \
+  && ok "g2p runs rm NAME removes that view and names the kept ones" || { bad "runs rm"; cat "$tmp/rm.txt"; }
 finish
