@@ -47,6 +47,9 @@ void DiffusionConfig::Register(ConfigSchema& s) {
   s.Add("grad_clip", &grad_clip, "gradient-norm clipping (0: none, as the original)");
   s.Add("ema", &ema, "act with an exponential moving average of the weights");
   s.Add("ema_power", &ema_power, "the EMA's decay power: decay = 1 - (1 + step)^-power");
+  s.Add("privileged_state", &privileged_state,
+        "diagnostic: observe the simulator's state (object poses) instead of images (target_only only)");
+  s.Add("state_dim", &state_dim, "size of the privileged state (set from the demos when training)");
   method.Register(s);
   observation.Register(s);
   s.MarkInference({"n_action_steps", "inference_steps", "sampler"});
@@ -89,6 +92,8 @@ void DiffusionConfig::Validate() const {
              inference_steps);
   if (sampler != "ddim" && sampler != "ddpm") FailUnknownName("diffusion sampler", sampler, {"ddim", "ddpm"});
   method.Validate("diffusion");
+  if (privileged_state && method.has_branch())
+    G2P_FAIL("diffusion key 'privileged_state' is a diagnostic of target_only, not of method '", method.name, "'");
 }
 
 DiffusionLearner::DiffusionLearner() {
@@ -102,6 +107,7 @@ DiffusionShape DiffusionLearner::Shape() const {
   s.keypoints = config_.keypoints;
   s.obs_feature_dim = config_.obs_feature_dim;
   s.grid_pool = config_.grid_pool;
+  s.state_dim = config_.privileged_state ? config_.state_dim : 0;
   s.unet.input_dim = kActionDim;
   s.unet.step_embed_dim = config_.step_embed_dim;
   s.unet.down_dims = config_.down_dims;
@@ -125,6 +131,11 @@ void DiffusionLearner::Build(uint64_t seed) {
   state_->Adopt("model", model_.get());
   state_->Adopt("proprio_normalizer", proprio_norm_.get());
   state_->Adopt("action_normalizer", action_norm_.get());
+  sim_state_norm_.reset();
+  if (config_.privileged_state) {
+    sim_state_norm_ = std::make_unique<learners::Normalizer>(config_.state_dim);
+    state_->Adopt("state_normalizer", sim_state_norm_.get());
+  }
   pose_reference_.reset();
   if (config_.pose_targets) {
     pose_reference_ = std::make_unique<learners::PoseReference>();
@@ -143,13 +154,20 @@ std::vector<int64_t> ObsRows(const learners::DemoRows& t, const std::vector<int6
   return out;
 }
 
+// The privileged diagnostic (sim_state given) takes the frames' states instead of their features.
 DiffusionBatch MakeBatch(const learners::DemoRows& t, const std::vector<int64_t>& rows, int64_t n_obs, bool affordance,
-                         const learners::Normalizer& proprio) {
+                         const learners::Normalizer& proprio, const learners::Normalizer* sim_state) {
   const int64_t n = static_cast<int64_t>(rows.size());
   const std::vector<int64_t> obs = ObsRows(t, rows, n_obs);
   DiffusionBatch b;
-  b.policy_features = GatherRows(t.encoded.policy_features, obs);
-  b.wrist_features = GatherRows(t.encoded.wrist_features, obs);
+  if (sim_state) {
+    b.state = Tensor::Empty({n, n_obs * sim_state->dim()});
+    for (size_t i = 0; i < obs.size(); ++i)
+      sim_state->Normalize(t.encoded.privileged_state[obs[i]].data(), b.state.data() + i * sim_state->dim());
+  } else {
+    b.policy_features = GatherRows(t.encoded.policy_features, obs);
+    b.wrist_features = GatherRows(t.encoded.wrist_features, obs);
+  }
   if (affordance) b.current_features = GatherRows(t.encoded.policy_features, rows);
   b.proprio = Tensor::Empty({n, n_obs * kProprioDim});
   for (size_t i = 0; i < obs.size(); ++i)
@@ -174,15 +192,22 @@ Tensor ActionWindows(const learners::DemoRows& t, const std::vector<int64_t>& ro
 }  // namespace
 
 void DiffusionLearner::Train(const learners::TrainSet& data, const learners::TrainOptions& o) {
+  config_.Validate();
+  if (config_.privileged_state) {
+    if (data.demos.empty() || data.demos[0].state_dim == 0) G2P_FAIL("privileged_state: the demos hold no states");
+    schema_.Set("state_dim", std::to_string(data.demos[0].state_dim));
+  }
   Build(o.seed);
   const DiffusionShape shape = Shape();
   // The model that trains; model_ acts, as the EMA of its weights (or their copy).
   Rng init(o.seed, 1);
   DiffusionModel trained(shape, init);
   if (pose_reference_) pose_reference_->Fit(data.demos);
-  const learners::DemoRows t = learners::MakeDemoRows(data, *encoder_, true, pose_reference_.get(), false);
+  const learners::DemoRows t =
+      learners::MakeDemoRows(data, *encoder_, !sim_state_norm_, pose_reference_.get(), sim_state_norm_ != nullptr);
   proprio_norm_->Fit(t.ProprioMatrix(), 1e-2);
   action_norm_->FitRange(t.ActionMatrix(), 1e-2);
+  if (sim_state_norm_) sim_state_norm_->Fit(t.StateMatrix(), 1e-3);
   config_.method.LoadPretrained(trained.injection());
   AdamW opt(config_.method.Groups(trained, trained.injection(), config_.lr, config_.weight_decay),
             {.beta1 = config_.beta1, .beta2 = config_.beta2});
@@ -210,7 +235,7 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
         std::vector<int64_t> rows(config_.batch), timesteps(config_.batch);
         for (auto& r : rows) r = draw.Integer(0, t.size());
         for (auto& k : timesteps) k = draw.Integer(0, config_.train_timesteps);
-        const DiffusionBatch b = MakeBatch(t, rows, n_obs, shape.affordance, *proprio_norm_);
+        const DiffusionBatch b = MakeBatch(t, rows, n_obs, shape.affordance, *proprio_norm_, sim_state_norm_.get());
         const Tensor actions = ActionWindows(t, rows, n_obs, h, *action_norm_);
         Tensor noise = Tensor::Empty(actions.shape());
         Rng(o.seed, 3000 + static_cast<uint64_t>(step)).FillNormal(noise, 0.0, 1.0);
@@ -248,6 +273,21 @@ std::vector<std::vector<Action>> DiffusionLearner::PredictSequences(
   return out;
 }
 
+DiffusionBatch DiffusionLearner::StateBatch(const std::vector<std::vector<learners::Frame>>& histories) const {
+  const int64_t n_obs = config_.n_obs_steps, dim = sim_state_norm_->dim();
+  DiffusionBatch b;
+  b.state = Tensor::Empty({static_cast<int64_t>(histories.size()), n_obs * dim});
+  for (size_t s = 0; s < histories.size(); ++s)
+    for (int64_t i = 0; i < n_obs; ++i) {
+      const learners::Frame& frame = histories[s][i];
+      if (static_cast<int64_t>(frame.privileged_state.size()) != dim)
+        G2P_FAIL("Diffusion Policy privileged_state: the frame carries ", frame.privileged_state.size(),
+                 " state values, expected ", dim);
+      sim_state_norm_->Normalize(frame.privileged_state.data(), b.state.data() + (s * n_obs + i) * dim);
+    }
+  return b;
+}
+
 std::vector<std::vector<Action>> DiffusionLearner::Predict(const std::vector<std::vector<learners::Frame>>& histories,
                                                            const std::vector<Rng*>& rngs, Tensor* peaks,
                                                            Tensor* subgoal) const {
@@ -255,18 +295,22 @@ std::vector<std::vector<Action>> DiffusionLearner::Predict(const std::vector<std
   const int64_t n_obs = config_.n_obs_steps, h = config_.horizon, n = static_cast<int64_t>(histories.size());
   G2P_CHECK(n > 0 && rngs.size() == histories.size(), n, rngs.size());
   const int64_t c = encoder_->channels(), cells = c * kFeatureGrid * kFeatureGrid;
-  DiffusionBatch b;
-  b.policy_features = Tensor::Empty({n * n_obs, c, kFeatureGrid, kFeatureGrid});
-  b.wrist_features = Tensor::Empty({n * n_obs, c, kFeatureGrid, kFeatureGrid});
+  DiffusionBatch b = sim_state_norm_ ? StateBatch(histories) : DiffusionBatch{};
+  if (!sim_state_norm_) {
+    b.policy_features = Tensor::Empty({n * n_obs, c, kFeatureGrid, kFeatureGrid});
+    b.wrist_features = Tensor::Empty({n * n_obs, c, kFeatureGrid, kFeatureGrid});
+  }
   b.proprio = Tensor::Empty({n, n_obs * kProprioDim});
   for (const auto& frames : histories) G2P_CHECK(static_cast<int64_t>(frames.size()) == n_obs, frames.size(), n_obs);
   ParallelFor(n * n_obs, 1, [&](int64_t lo, int64_t hi) {  // the frozen backbone, frame by frame
     for (int64_t r = lo; r < hi; ++r) {
       const learners::Frame& frame = histories[r / n_obs][r % n_obs];
-      Tensor policy, wrist;
-      encoder_->Encode(frame, &policy, &wrist, nullptr);
-      std::copy_n(policy.data(), cells, b.policy_features.data() + r * cells);
-      std::copy_n(wrist.data(), cells, b.wrist_features.data() + r * cells);
+      if (!sim_state_norm_) {
+        Tensor policy, wrist;
+        encoder_->Encode(frame, &policy, &wrist, nullptr);
+        std::copy_n(policy.data(), cells, b.policy_features.data() + r * cells);
+        std::copy_n(wrist.data(), cells, b.wrist_features.data() + r * cells);
+      }
       const auto proprio = learners::Proprio(frame);
       proprio_norm_->Normalize(proprio.data(), b.proprio.data() + r * kProprioDim);
     }

@@ -32,6 +32,10 @@ struct DiffusionConfig {
   double lr = 1e-4, weight_decay = 1e-6, beta1 = 0.95, beta2 = 0.999, grad_clip = 0.0;
   bool ema = true;
   double ema_power = 0.75;
+  // The privileged diagnostic, as ACT's: the simulator's state (object poses) replaces both
+  // cameras, to tell what perception costs from what the policy itself cannot do.
+  bool privileged_state = false;
+  int64_t state_dim = 0;  // set from the demos when training with privileged_state
   learners::AffordanceMethod method;  // target_only, scratch or ours, and the readout's switches
   learners::ObservationConfig observation;
 
@@ -51,6 +55,7 @@ class DiffusionLearner final : public learners::Learner {
                                   const std::vector<learners::Frame>& frames) const override;
   void Save(const std::string& path) const override;
   void Load(const std::string& path) override;
+  bool privileged() const override { return config_.privileged_state; }
 
   const DiffusionConfig& settings() const { return config_; }
   learners::PoseTargets pose_targets() const { return pose_reference_->targets(); }
@@ -73,12 +78,15 @@ class DiffusionLearner final : public learners::Learner {
   // The sequences of histories[b] from rngs[b] in one batch; the readout's tensors [B, …] if asked.
   std::vector<std::vector<Action>> Predict(const std::vector<std::vector<learners::Frame>>& histories,
                                            const std::vector<Rng*>& rngs, Tensor* peaks, Tensor* subgoal) const;
+  // The privileged diagnostic's observation: the histories' states, normalised; throws if a frame has none.
+  DiffusionBatch StateBatch(const std::vector<std::vector<learners::Frame>>& histories) const;
   DiffusionConfig config_;
   ConfigSchema schema_{"diffusion"};
   std::unique_ptr<learners::ObservationEncoder> encoder_;
   std::unique_ptr<NoiseSchedule> schedule_;
   std::unique_ptr<DiffusionModel> model_;  // the weights that act: the EMA's when ema is on
   std::unique_ptr<learners::Normalizer> proprio_norm_, action_norm_;
+  std::unique_ptr<learners::Normalizer> sim_state_norm_;  // the privileged diagnostic's
   std::unique_ptr<learners::PoseReference> pose_reference_;
   std::unique_ptr<Container> state_;  // what a policy checkpoint holds
 };

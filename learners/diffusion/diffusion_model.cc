@@ -8,7 +8,7 @@
 namespace g2p::diffusion {
 
 int64_t DiffusionShape::ObsDim() const {
-  return 2 * obs_feature_dim + learners::kProprioDim;
+  return (state_dim > 0 ? state_dim : 2 * obs_feature_dim) + learners::kProprioDim;
 }
 
 int64_t DiffusionShape::CameraInputs() const {
@@ -22,7 +22,7 @@ int64_t DiffusionShape::ConditioningDim() const {
 
 DiffusionModel::DiffusionModel(const DiffusionShape& s, Rng& rng) : shape_(s) {
   const char* names[2] = {"policy", "wrist"};
-  for (int c = 0; c < 2; ++c) {
+  for (int c = 0; c < (s.state_dim > 0 ? 0 : 2); ++c) {
     keypoints_[c] = std::make_unique<learners::SpatialKeypoints>(s.channels, s.keypoints, rng);
     camera_proj_[c] = std::make_unique<nn::Linear>(s.CameraInputs(), s.obs_feature_dim, rng);
     obs_encoder_.Adopt(std::string(names[c]) + "_keypoints", keypoints_[c].get());
@@ -53,12 +53,19 @@ Var DiffusionModel::Camera(const Tensor& features, int camera) const {
 
 Var DiffusionModel::Conditioning(const DiffusionBatch& b, Var* peaks, Var* subgoal) const {
   const int64_t n = b.proprio.size(0), steps = shape_.n_obs_steps, d = shape_.obs_feature_dim;
-  G2P_CHECK(b.policy_features.size(0) == n * steps && b.proprio.size(1) == steps * learners::kProprioDim,
-            ToString(b.policy_features.shape()), ToString(b.proprio.shape()), steps);
-  const Var per_step = Concat(std::vector<Var>{Reshape(Camera(b.policy_features, 0), {n, steps, d}),
-                                               Reshape(Camera(b.wrist_features, 1), {n, steps, d}),
-                                               Constant(b.proprio.Reshape({n, steps, learners::kProprioDim}))},
-                              2);
+  G2P_CHECK(b.proprio.size(1) == steps * learners::kProprioDim, ToString(b.proprio.shape()), steps);
+  std::vector<Var> seen;  // per frame: the cameras' features, or the privileged state
+  if (shape_.state_dim > 0) {
+    G2P_CHECK(b.state.defined() && b.state.size(0) == n && b.state.size(1) == steps * shape_.state_dim,
+              b.state.defined() ? ToString(b.state.shape()) : "none", steps, shape_.state_dim);
+    seen.push_back(Constant(b.state.Reshape({n, steps, shape_.state_dim})));
+  } else {
+    G2P_CHECK(b.policy_features.size(0) == n * steps, ToString(b.policy_features.shape()), n, steps);
+    seen.push_back(Reshape(Camera(b.policy_features, 0), {n, steps, d}));
+    seen.push_back(Reshape(Camera(b.wrist_features, 1), {n, steps, d}));
+  }
+  seen.push_back(Constant(b.proprio.Reshape({n, steps, learners::kProprioDim})));
+  const Var per_step = Concat(seen, 2);
   std::vector<Var> parts = {Reshape(per_step, {n, steps * shape_.ObsDim()})};
   if (injection_) {
     parts.push_back(injection_->Conditioning(Var(b.current_features), peaks, subgoal));

@@ -23,6 +23,7 @@ namespace g2p::diffusion {
 struct DiffusionShape {
   int64_t channels = 40, n_obs_steps = 2, keypoints = 16, obs_feature_dim = 64;
   int64_t grid_pool = 4;  // backbone cells per grid token side (0: no grid)
+  int64_t state_dim = 0;  // > 0: the privileged diagnostic, S state values per frame instead of the cameras
   int64_t CameraInputs() const;
   UnetShape unet;  // its global_cond_dim is set from the rest
   bool affordance = false;
@@ -36,6 +37,7 @@ struct DiffusionBatch {
   Tensor policy_features, wrist_features;  // [B·n_obs, C, 16, 16]
   Tensor proprio;                          // [B, n_obs·18]
   Tensor current_features;                 // [B, C, 16, 16]: the last frame's (affordance)
+  Tensor state;                            // [B, n_obs·S], normalised (the privileged diagnostic; no features)
 };
 
 class DiffusionModel final : public Module {

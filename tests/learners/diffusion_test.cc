@@ -218,6 +218,36 @@ TEST(DiffusionPolicy, TheEmaOfTheWeightsActs) {
   }
 }
 
+// The privileged diagnostic conditions on the frames' states instead of the cameras: the state is
+// an input, a frame without one is refused, it survives save/load, and it is target_only's only.
+TEST(DiffusionPolicy, ThePrivilegedStateDiagnosticTrainsAndActsOnStates) {
+  auto l = Small();
+  l->config().Set("privileged_state", "true");
+  const learners::TrainSet s = TinySet();
+  const std::string dir = Temp("privileged");
+  l->Train(s, {dir, 0, {}});
+  EXPECT_TRUE(l->privileged());
+  EXPECT_EQ(l->config().Get("state_dim"), "5") << "the demos' state width";
+  const learners::Frame with = learners::FrameFromDemo(s.demos[0], 3, s.instruction, true);
+  learners::Frame other = with;
+  other.privileged_state[0] += 10;
+  Rng a(1, 7), b(1, 7);
+  EXPECT_NE(l->PredictSequence({with, with}, a), l->PredictSequence({with, other}, b)) << "the state is an input";
+  const learners::Frame without = learners::FrameFromDemo(s.demos[0], 3, s.instruction);
+  EXPECT_NE(testing::ErrorOf([&] { l->NewPolicy(0)->Act(without); }).find("state values"), std::string::npos);
+  l->Save(dir + "/policy.safetensors");
+  EXPECT_TRUE(LoadSafetensors(dir + "/policy.safetensors").tensors.count("state_normalizer.mean"));
+  DiffusionLearner loaded;
+  loaded.Load(dir + "/policy.safetensors");
+  Rng c(2, 7), d(2, 7);
+  EXPECT_EQ(l->PredictSequence({with, other}, c), loaded.PredictSequence({with, other}, d));
+  auto scratch = Small();
+  scratch->config().Set("method", "scratch");
+  scratch->config().Set("privileged_state", "true");
+  EXPECT_NE(testing::ErrorOf([&] { scratch->Train(s, {Temp("privileged_scratch"), 0, {}}); }).find("diagnostic"),
+            std::string::npos);
+}
+
 TEST(DiffusionPolicy, RefusesWhatTheUnetCannotRunByKey) {
   const learners::TrainSet s = TinySet();
   const auto refused = [&](const std::string& key, const std::string& value) {
