@@ -35,7 +35,7 @@ struct DiffusionConfig {
   // The privileged diagnostic, as ACT's: the simulator's state (object poses) replaces both
   // cameras, to tell what perception costs from what the policy itself cannot do.
   bool privileged_state = false;
-  int64_t state_dim = 0;  // set from the demos when training with privileged_state
+  int64_t state_dim = 0;              // set from the demos when training with privileged_state
   learners::AffordanceMethod method;  // target_only, scratch or ours, and the readout's switches
   learners::ObservationConfig observation;
 
