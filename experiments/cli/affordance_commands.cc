@@ -76,6 +76,8 @@ int RunFeatures(const po::variables_map& vm) {
     RefuseRepeatedInputs(o.demos);
     o.out = out;
     o.storage = storage.value_or(StorageType::kF32);  // task-replica caches are small
+    o.lookback_steps = vm["lookback"].as<int>();
+    if (o.lookback_steps < 0) throw UsageError("--lookback must be ≥ 0 steps");
     n = affordance::BuildDemoFeatures(*backbone, o);
   } else if (vm.count("labels")) {
     affordance::GameFeatureOptions o;
@@ -354,6 +356,8 @@ std::vector<Command> AffordanceCommands() {
              "out", po::value<std::string>()->required(), "cache folder (resumed if it exists)")(
              "dr", po::value<int>()->default_value(0), "domain-randomised variants per frame")(
              "stride", po::value<int>()->default_value(2), "every stride-th labelled frame")(
+             "lookback", po::value<int>()->default_value(30),
+             "demos: the steps before each grasp whose frames are cached (30: Eq. 1's 1.5 s at 20 Hz)")(
              "seed", po::value<uint64_t>()->default_value(0), "domain-randomisation seed")(
              "hands", po::value<std::string>()->default_value("drawn"),
              "gameplay: drawn or hidden in the plain frames (hidden measures how much the heads rely on them)")(

@@ -137,4 +137,58 @@ PY
 [[ $? -eq 2 ]] && grep -q "\-\-batch must be positive" "$tmp/err.txt" \
   && "$g2p" eval --task bowl_on_plate --policy "$tmp/act" --rollouts 1 --batch 2 --video "$tmp/v2" >"$tmp/err.txt" 2>&1; [[ $? -eq 2 ]] \
   && grep -q "drop --batch" "$tmp/err.txt" && ok "eval refuses --batch 0 and --batch with --video" || { bad "eval --batch refusals"; cat "$tmp/err.txt"; }
+
+# A demos cache from the demos' start (--lookback), and scripts/feature_probe.py on it: one
+# unturned first frame per demo, every pooling and the constant reported.
+"$g2p" demos --task cheese_in_bowl --num 6 --seed 10 --out "$tmp/cheese6.h5" >/dev/null 2>&1
+"$g2p" features --demos "$tmp/cheese6.h5" --lookback 200 --out "$tmp/fc200" >/dev/null 2>&1 \
+  && "$g2p" features --demos "$tmp/cheese6.h5" --out "$tmp/fc30" >/dev/null 2>&1 \
+  && /usr/bin/python3 - "$tmp/fc200" "$tmp/fc30" <<'PY' && ok "features --lookback caches each demo from its start" || bad "features --lookback"
+import sys, numpy as np
+t200, t30 = (np.load(f"{d}/targets_00000.npy") for d in sys.argv[1:])
+for e in np.unique(t200[:, 13]):
+    assert t200[t200[:, 13] == e, 14].min() == 0, e
+assert len(t200) >= len(t30) and t30[:, 14].max() == t200[:, 14].max()
+PY
+"$g2p" features --demos "$tmp/cheese6.h5" --lookback -1 --out "$tmp/fcbad" >"$tmp/err.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q -- "--lookback must be" "$tmp/err.txt" && ok "a negative --lookback is a usage error" || bad "--lookback -1"
+/usr/bin/python3 "$src/scripts/feature_probe.py" "$tmp/fc200" "$tmp/cheese6.h5" --folds 3 >"$tmp/probe.txt" 2>&1 \
+  && grep -q "object 2, 6 frames of 6 demos, 3-fold by demo, yaw symmetry 2, each demo's first frame" "$tmp/probe.txt" \
+  && [ "$(grep -c "yaw error median" "$tmp/probe.txt")" = 5 ] \
+  && ok "feature_probe.py probes a demos cache" || { bad "feature_probe.py"; cat "$tmp/probe.txt"; }
+# Its arithmetic, on a synthetic cache whose features hold (cos 2θ, sin 2θ) of the object: a few
+# degrees off; on features of noise it does no better than the constant.
+/usr/bin/python3 - "$src/scripts/feature_probe.py" "$tmp/synthetic" <<'PY' && ok "feature_probe.py reads the yaw where the features hold it, and only there" || bad "feature_probe.py synthetic"
+import json, os, re, subprocess, sys
+import h5py, numpy as np
+script, root = sys.argv[1:]
+rng = np.random.default_rng(0)
+n = 30
+theta = np.radians(rng.uniform(45, 135, n))
+def make(name, informative):
+    d = os.path.join(root, name); os.makedirs(d, exist_ok=True)
+    with h5py.File(os.path.join(d, "fake.h5"), "w") as f:
+        for i in range(n):
+            g = f.create_group(f"data/demo_{i}")
+            q = [np.cos(theta[i] / 2 - np.pi / 4), 0, 0, np.sin(theta[i] / 2 - np.pi / 4)]  # y axis at θ
+            g["states"] = np.tile(np.r_[np.zeros(8), 0.5, 0, 0.1, q], (4, 1))
+            g["actions"] = np.zeros((4, 7)); g["rewards"] = np.zeros(4)
+            g["obs/ee_pos"] = np.zeros((4, 3)); g["obs/ee_ori"] = np.tile([np.pi, 0, 0], (4, 1))
+    f = rng.normal(0, 1, (n, 4, 16, 16)).astype(np.float32)
+    if informative:
+        f[:, 0] += 3 * np.cos(2 * theta)[:, None, None]; f[:, 1] += 3 * np.sin(2 * theta)[:, None, None]
+    t = np.zeros((n, 16), np.float32); t[:, 13] = np.arange(n)
+    np.save(os.path.join(d, "features_00000.npy"), f); np.save(os.path.join(d, "targets_00000.npy"), t)
+    json.dump({"backbone": "synthetic", "settings": {"kind": "demos"},
+               "episodes": [f"fake.h5/demo_{i}" for i in range(n)],
+               "shards": [{"features": "features_00000.npy", "targets": "targets_00000.npy"}]},
+              open(os.path.join(d, "index.json"), "w"))
+    out = subprocess.run([sys.executable, script, d, os.path.join(d, "fake.h5"), "--object", "0"],
+                         capture_output=True, text=True, check=True).stdout
+    return {m[0].strip(): float(m[1]) for m in re.findall(r"  (\S+(?: \S+)?) +\d+ dims: yaw error median +([\d.]+)", out)}, out
+good, out = make("informative", True)
+assert good["mean"] < 5 and good["constant"] > 10, out
+noise, out = make("noise", False)
+assert min(noise["mean"], noise["grid 4x4"]) > 0.6 * noise["constant"], out
+PY
 finish
