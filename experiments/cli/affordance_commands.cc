@@ -80,6 +80,8 @@ int RunFeatures(const po::variables_map& vm) {
     if (o.lookback_steps < 0) throw UsageError("--lookback must be ≥ 0 steps");
     n = affordance::BuildDemoFeatures(*backbone, o);
   } else if (vm.count("labels")) {
+    if (!vm["lookback"].defaulted())
+      throw UsageError("--lookback is for --demos: a gameplay cache takes the labels' lookback frames");
     affordance::GameFeatureOptions o;
     o.labels = vm["labels"].as<std::string>();
     o.recordings_dir = vm.count("recordings") ? vm["recordings"].as<std::string>() : "";
