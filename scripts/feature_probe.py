@@ -58,13 +58,15 @@ def angle_error(predicted, truth, k):
     return np.degrees(np.abs(np.arctan2(np.sin(d), np.cos(d)))) / k
 
 
-def ridge_predict(x_train, y_train, x_test, lam):
-    """Ridge on standardised features through its dual (features outnumber frames)."""
+def ridge_predictions(x_train, y_train, x_test):
+    """Ridge on standardised features through its dual (features outnumber frames), for every
+    strength of LAMBDAS from one eigendecomposition of the Gram matrix: {λ: predictions}."""
     mu, sd = x_train.mean(0), x_train.std(0) + 1e-6
     a, b = (x_train - mu) / sd, (x_test - mu) / sd
     y_mean = y_train.mean(0)
-    alpha = np.linalg.solve(a @ a.T + lam * np.eye(len(a)), y_train - y_mean)
-    return b @ (a.T @ alpha) + y_mean
+    s, v = np.linalg.eigh(a @ a.T)
+    cross, projected = (b @ a.T) @ v, v.T @ (y_train - y_mean)
+    return {lam: cross @ (projected / (s + lam)[:, None]) + y_mean for lam in LAMBDAS}
 
 
 def folds_of(episodes, n, seed):
@@ -76,15 +78,10 @@ def cross_validated_error(x, y, episodes, n_folds, k):
     errors = []
     for test in folds_of(episodes, n_folds, 0):
         train = ~test
-        inner = folds_of(episodes[train], n_folds - 1, 1)
-
-        def inner_error(lam):
-            return np.median(np.concatenate([
-                angle_error(ridge_predict(x[train][~v], y[train][~v], x[train][v], lam), y[train][v], k)
-                for v in inner]))
-
-        lam = min(LAMBDAS, key=inner_error)
-        errors.append(angle_error(ridge_predict(x[train], y[train], x[test], lam), y[test], k))
+        xt, yt = x[train], y[train]
+        inner = [(v, ridge_predictions(xt[~v], yt[~v], xt[v])) for v in folds_of(episodes[train], n_folds - 1, 1)]
+        lam = min(LAMBDAS, key=lambda l: np.median(np.concatenate([angle_error(p[l], yt[v], k) for v, p in inner])))
+        errors.append(angle_error(ridge_predictions(xt, yt, x[test])[lam], y[test], k))
     return np.concatenate(errors)
 
 
@@ -110,7 +107,8 @@ def probed_rows(a, index, targets, all_demos, o):
     episodes, frames = targets[:, EPISODE].astype(int), targets[:, FRAME].astype(int)
     rows = np.arange(len(episodes))
     if a.frames == "first":
-        rows = rows[frames == np.array([frames[episodes == e].min() for e in episodes])]
+        first = {e: frames[episodes == e].min() for e in np.unique(episodes)}
+        rows = rows[frames == np.array([first[e] for e in episodes])]
     yaws, turned = [], []
     for e, t in zip(episodes[rows], frames[rows]):
         name = index["episodes"][e]

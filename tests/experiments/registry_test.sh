@@ -130,12 +130,12 @@ printf '[experiment]\nrolouts = 3\n' >"$tmp/typo.ini"
   && ok "an unknown key names the file, line and a suggestion" || bad "unknown key message"
 # g2p runs rm removes one view under the store's lock; the kept views of the name's other
 # configurations stay (named), and so do the stages.
-( exec 9>"$tmp/a/.lock"; flock 9; echo "$BASHPID" >&9; sleep 2 ) &
+( exec 9>"$tmp/a/.lock"; flock 9; echo "$BASHPID" >&9; exec sleep 60 ) &  # the holder is the sleep
 holder=$!
-sleep 0.3
+for _ in $(seq 100); do [ -s "$tmp/a/.lock" ] && break; sleep 0.1; done  # the PID is written once locked
 "$g2p" runs rm small --store "$tmp/a" 2>&1 | grep -q "another g2p is writing it" && [ -f "$tmp/a/small/experiment.json" ] \
   && ok "g2p runs rm is refused while the store is locked" || bad "runs rm under a held lock"
-wait "$holder"
+kill "$holder"; wait "$holder" 2>/dev/null
 "$g2p" runs rm small --store "$tmp/a" >"$tmp/rm.txt" 2>&1 \
   && grep -Eq "kept, each removed by its own g2p runs rm NAME@HASH:( small@[0-9a-f]+)* small@$first" "$tmp/rm.txt" \
   && ! "$g2p" runs ls --store "$tmp/a" | grep -q "^small " && "$g2p" runs ls --store "$tmp/a" | grep -q "^small@$first " \

@@ -143,12 +143,15 @@ PY
 "$g2p" demos --task cheese_in_bowl --num 6 --seed 10 --out "$tmp/cheese6.h5" >/dev/null 2>&1
 "$g2p" features --demos "$tmp/cheese6.h5" --lookback 200 --out "$tmp/fc200" >/dev/null 2>&1 \
   && "$g2p" features --demos "$tmp/cheese6.h5" --out "$tmp/fc30" >/dev/null 2>&1 \
-  && /usr/bin/python3 - "$tmp/fc200" "$tmp/fc30" <<'PY' && ok "features --lookback caches each demo from its start" || bad "features --lookback"
+  && "$g2p" features --demos "$tmp/cheese6.h5" --lookback 5 --out "$tmp/fc5" >/dev/null 2>&1 \
+  && /usr/bin/python3 - "$tmp/fc200" "$tmp/fc30" "$tmp/fc5" <<'PY' && ok "features --lookback sets how far before each grasp a demo is cached" || bad "features --lookback"
 import sys, numpy as np
-t200, t30 = (np.load(f"{d}/targets_00000.npy") for d in sys.argv[1:])
+t200, t30, t5 = (np.load(f"{d}/targets_00000.npy") for d in sys.argv[1:])
 for e in np.unique(t200[:, 13]):
-    assert t200[t200[:, 13] == e, 14].min() == 0, e
-assert len(t200) >= len(t30) and t30[:, 14].max() == t200[:, 14].max()
+    assert t200[t200[:, 13] == e, 14].min() == 0, e  # from the demo's start
+    f5 = t5[t5[:, 13] == e, 14]
+    assert f5.min() > 0 and f5.max() - f5.min() <= 5, (e, f5)  # only the last 5 steps before the grasp
+assert len(t5) < len(t30) <= len(t200)
 PY
 "$g2p" features --demos "$tmp/cheese6.h5" --lookback -1 --out "$tmp/fcbad" >"$tmp/err.txt" 2>&1
 [[ $? -eq 2 ]] && grep -q -- "--lookback must be" "$tmp/err.txt" && ok "a negative --lookback is a usage error" || bad "--lookback -1"
