@@ -179,12 +179,18 @@ std::string ConfigSchema::Get(const std::string& name) const {
   return k->get();
 }
 
+ConfigSchema::Key& ConfigSchema::Registered(const std::string& name, const char* marking) {
+  auto it = std::find_if(keys_.begin(), keys_.end(), [&](const Key& k) { return k.name == name; });
+  if (it == keys_.end()) throw Error(Str(what_, ": cannot mark unregistered key '", name, "' ", marking));
+  return *it;
+}
+
 void ConfigSchema::MarkInference(const std::vector<std::string>& names) {
-  for (const std::string& name : names) {
-    auto it = std::find_if(keys_.begin(), keys_.end(), [&](const Key& k) { return k.name == name; });
-    if (it == keys_.end()) throw Error(Str(what_, ": cannot mark unregistered key '", name, "' inference-time"));
-    it->inference = true;
-  }
+  for (const std::string& name : names) Registered(name, "inference-time").inference = true;
+}
+
+void ConfigSchema::MarkOmittedAtDefault(const std::vector<std::string>& names) {
+  for (const std::string& name : names) Registered(name, "omitted at its default").omitted_at_default = true;
 }
 
 bool ConfigSchema::IsInference(const std::string& name) const {
@@ -194,8 +200,11 @@ bool ConfigSchema::IsInference(const std::string& name) const {
 
 std::string ConfigSchema::Canonical(Part part) const {
   std::vector<std::pair<std::string, std::string>> kv;
-  for (const Key& k : keys_)
-    if (part == Part::kAll || (part == Part::kInference) == k.inference) kv.emplace_back(k.name, k.get());
+  for (const Key& k : keys_) {
+    const std::string value = k.get();
+    if (k.omitted_at_default && value == k.default_value) continue;
+    if (part == Part::kAll || (part == Part::kInference) == k.inference) kv.emplace_back(k.name, value);
+  }
   std::sort(kv.begin(), kv.end());
   std::string s;
   for (const auto& [k, v] : kv) s += k + "=" + v + "\n";

@@ -32,6 +32,7 @@ class ConfigSchema {
     std::function<void(const std::string&)> set;  // parses text into the field, throws on bad text
     std::function<std::string()> get;             // the field as canonical text
     bool inference = false;                       // how a trained model acts, not what it learns
+    bool omitted_at_default = false;              // see MarkOmittedAtDefault
   };
 
   // Which keys a canonical text holds: all, those that decide what training learns (a training
@@ -54,6 +55,10 @@ class ConfigSchema {
   // Marks registered keys as inference-time (see Part); an unregistered name is a programming error.
   void MarkInference(const std::vector<std::string>& names);
   bool IsInference(const std::string& name) const;
+  // Marks keys the canonical text leaves out while they hold their default: keys added after runs
+  // were stored, so those runs keep their identity (their hashes, their resumable stages) and only
+  // a run that sets such a key is a new one. An unregistered name is a programming error.
+  void MarkOmittedAtDefault(const std::vector<std::string>& names);
 
   // `where` names the origin in errors ("experiments/configs/quick.ini:7", "--set").
   void Set(const std::string& name, const std::string& value, const std::string& where = "");
@@ -72,6 +77,7 @@ class ConfigSchema {
 
  private:
   const Key* Find(const std::string& name) const;
+  Key& Registered(const std::string& name, const char* marking);  // throws naming the marking
   void AddKey(Key key);
   std::string what_;
   std::vector<Key> keys_;

@@ -13,6 +13,7 @@
 #include "core/random/rng.h"
 #include "core/util/check.h"
 #include "learners/policy/demo_rows.h"
+#include "learners/policy/feature_shift.h"
 #include "learners/policy/training_loop.h"
 
 namespace g2p::diffusion {
@@ -31,6 +32,9 @@ void DiffusionConfig::Register(ConfigSchema& s) {
   s.Add("keypoints", &keypoints, "learned spatial-softmax keypoints per camera");
   s.Add("obs_feature_dim", &obs_feature_dim, "features per camera and frame");
   s.Add("grid_pool", &grid_pool, "backbone cells per side of the pooled grid in each camera's feature (0: none)");
+  s.Add("feature_shift", &feature_shift,
+        "training: shift each frame's feature maps by up to this many backbone cells (the original's random crop; 0: "
+        "none)");
   s.Add("train_timesteps", &train_timesteps, "diffusion steps of the noise schedule (squaredcos_cap_v2)");
   s.Add("inference_steps", &inference_steps, "DDIM steps when sampling");
   s.Add("sampler", &sampler, "ddim (inference_steps) or ddpm (every train_timesteps step)");
@@ -53,6 +57,7 @@ void DiffusionConfig::Register(ConfigSchema& s) {
   method.Register(s);
   observation.Register(s);
   s.MarkInference({"n_action_steps", "inference_steps", "sampler"});
+  s.MarkOmittedAtDefault({"feature_shift"});  // added after stores held Diffusion Policy runs
 }
 
 void DiffusionConfig::Validate() const {
@@ -77,6 +82,8 @@ void DiffusionConfig::Validate() const {
                d);
   if (grid_pool < 0 || (grid_pool > 0 && kFeatureGrid % grid_pool != 0))
     G2P_FAIL("diffusion key 'grid_pool' must be 0 or divide ", kFeatureGrid, ", got ", grid_pool);
+  if (feature_shift < 0 || feature_shift >= kFeatureGrid)
+    G2P_FAIL("diffusion key 'feature_shift' must be in [0, ", kFeatureGrid, "), got ", feature_shift);
   if (kernel % 2 == 0) G2P_FAIL("diffusion key 'kernel' must be odd (same-length convolutions), got ", kernel);
   if (step_embed_dim % 2 != 0 || step_embed_dim < 4)
     G2P_FAIL("diffusion key 'step_embed_dim' must be even and at least 4, got ", step_embed_dim);
@@ -155,8 +162,12 @@ std::vector<int64_t> ObsRows(const learners::DemoRows& t, const std::vector<int6
 }
 
 // The privileged diagnostic (sim_state given) takes the frames' states instead of their features.
+// Every frame's maps of either camera shifted by up to `shift` cells, each by its own draw of rng,
+// as the original crops every image of a batch on its own; the affordance heads see the
+// current frame's shifted maps.
 DiffusionBatch MakeBatch(const learners::DemoRows& t, const std::vector<int64_t>& rows, int64_t n_obs, bool affordance,
-                         const learners::Normalizer& proprio, const learners::Normalizer* sim_state) {
+                         const learners::Normalizer& proprio, const learners::Normalizer* sim_state, int64_t shift,
+                         Rng& rng) {
   const int64_t n = static_cast<int64_t>(rows.size());
   const std::vector<int64_t> obs = ObsRows(t, rows, n_obs);
   DiffusionBatch b;
@@ -167,8 +178,11 @@ DiffusionBatch MakeBatch(const learners::DemoRows& t, const std::vector<int64_t>
   } else {
     b.policy_features = GatherRows(t.encoded.policy_features, obs);
     b.wrist_features = GatherRows(t.encoded.wrist_features, obs);
+    learners::RandomShift(b.policy_features, shift, rng);
+    learners::RandomShift(b.wrist_features, shift, rng);
   }
-  if (affordance) b.current_features = GatherRows(t.encoded.policy_features, rows);
+  // Row r's own frame is the last of its history: obs[i · n_obs + n_obs − 1] = rows[i].
+  if (affordance) b.current_features = b.policy_features.Slice(0, n_obs - 1, n * n_obs, n_obs).Contiguous();
   b.proprio = Tensor::Empty({n, n_obs * kProprioDim});
   for (size_t i = 0; i < obs.size(); ++i)
     proprio.Normalize(t.encoded.proprio[obs[i]].data(), b.proprio.data() + i * kProprioDim);
@@ -235,7 +249,8 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
         std::vector<int64_t> rows(config_.batch), timesteps(config_.batch);
         for (auto& r : rows) r = draw.Integer(0, t.size());
         for (auto& k : timesteps) k = draw.Integer(0, config_.train_timesteps);
-        const DiffusionBatch b = MakeBatch(t, rows, n_obs, shape.affordance, *proprio_norm_, sim_state_norm_.get());
+        const DiffusionBatch b = MakeBatch(t, rows, n_obs, shape.affordance, *proprio_norm_, sim_state_norm_.get(),
+                                           config_.feature_shift, draw);
         const Tensor actions = ActionWindows(t, rows, n_obs, h, *action_norm_);
         Tensor noise = Tensor::Empty(actions.shape());
         Rng(o.seed, 3000 + static_cast<uint64_t>(step)).FillNormal(noise, 0.0, 1.0);

@@ -24,6 +24,9 @@ struct DiffusionConfig {
   int64_t horizon = 16, n_obs_steps = 2, n_action_steps = 8;
   std::vector<int64_t> down_dims = {64, 128, 256};  // the original's 256/512/1024, at a CPU scale
   int64_t step_embed_dim = 128, kernel = 5, groups = 8, keypoints = 16, obs_feature_dim = 64, grid_pool = 4;
+  // The original crops each training image at random (84 → 76 pixels); ours shifts each frame's
+  // cached feature maps by up to this many backbone cells instead (learners/policy/feature_shift.h).
+  int64_t feature_shift = 0;
   int64_t train_timesteps = 100, inference_steps = 8;
   std::string sampler = "ddim";  // or ddpm (all train_timesteps steps)
   bool pose_targets = true;      // as ACT's (learners/policy/pose_targets.h)

@@ -126,6 +126,27 @@ TEST(ConfigSchema, InferenceKeysSplitTheCanonicalText) {
   EXPECT_EQ(ErrorOf([&] { s.MarkInference({"sampler"}); }), "act: cannot mark unregistered key 'sampler' inference-time");
 }
 
+// A key added after runs were stored leaves their identity as it was until a run sets it.
+TEST(ConfigSchema, KeysOmittedAtTheirDefaultLeaveTheCanonicalTextAsBefore) {
+  Options o;
+  ConfigSchema s = Schema(o);
+  const std::string before = s.Canonical(ConfigSchema::Part::kTraining);
+  int64_t shift = 0;
+  s.Add("shift", &shift, "a key added later");
+  s.MarkOmittedAtDefault({"shift"});
+  EXPECT_EQ(s.Canonical(ConfigSchema::Part::kTraining), before);
+  EXPECT_EQ(s.Canonical(), "affordance.contact=true\nbackbone=embedded\nlr=0.001\nseed=0\nsteps=100\n");
+  s.Set("shift", "2");
+  EXPECT_EQ(s.Canonical(), "affordance.contact=true\nbackbone=embedded\nlr=0.001\nseed=0\nshift=2\nsteps=100\n");
+  ConfigSchema back = Schema(o);  // a run's canonical text sets the key back
+  int64_t read = 0;
+  back.Add("shift", &read, "");
+  back.SetCanonical(s.Canonical(), "run");
+  EXPECT_EQ(read, 2);
+  EXPECT_EQ(ErrorOf([&] { s.MarkOmittedAtDefault({"nope"}); }),
+            "act: cannot mark unregistered key 'nope' omitted at its default");
+}
+
 TEST(ConfigSchema, CanonicalDoublesReadBackExactly) {
   for (double v : {0.1, 1.0 / 3.0, 1e-300, 123456789.125, -2.5e-7, 0.0})
     EXPECT_EQ(std::strtod(CanonicalDouble(v).c_str(), nullptr), v) << CanonicalDouble(v);

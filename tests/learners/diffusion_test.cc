@@ -1,7 +1,7 @@
 // Diffusion Policy beyond the conformance suite: the noise schedule against the closed form of
 // its cosine ᾱ, the samplers recover x₀ from an oracle ε, the UNet's names and shapes are the
-// original's, the policy executes each sampled sequence from the current step, the EMA acts, and
-// configurations the UNet cannot run are refused by key.
+// original's, the policy executes each sampled sequence from the current step, the EMA acts, the
+// feature-map shift augments training, and configurations the UNet cannot run are refused by key.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -246,6 +246,28 @@ TEST(DiffusionPolicy, ThePrivilegedStateDiagnosticTrainsAndActsOnStates) {
   scratch->config().Set("privileged_state", "true");
   EXPECT_NE(testing::ErrorOf([&] { scratch->Train(s, {Temp("privileged_scratch"), 0, {}}); }).find("diagnostic"),
             std::string::npos);
+}
+
+// Shifting the training frames' feature maps changes what is learned; at its default of 0 the
+// key is not part of a run's identity, so runs stored before it existed keep their hashes.
+TEST(DiffusionPolicy, FeatureShiftAugmentsTrainingAndIsNoPartOfAnUnshiftedRunsIdentity) {
+  const learners::TrainSet s = TinySet();
+  std::vector<std::vector<float>> weights;
+  for (const char* shift : {"0", "2"}) {
+    auto l = Small(3);
+    l->config().Set("feature_shift", shift);
+    const std::string canonical = l->config().Canonical(ConfigSchema::Part::kTraining);
+    EXPECT_EQ(canonical.find("feature_shift=") != std::string::npos, std::string(shift) != "0") << canonical;
+    const std::string dir = Temp(std::string("shift") + shift);
+    l->Train(s, {dir, 0, {}});
+    l->Save(dir + "/policy.safetensors");
+    weights.push_back(LoadSafetensors(dir + "/policy.safetensors").tensors.at("model.model.final_conv.1.weight").ToVector());
+  }
+  EXPECT_NE(weights[0], weights[1]) << "the shifted maps are what the camera projection learned from";
+  auto l = Small();
+  l->config().Set("feature_shift", "16");
+  EXPECT_EQ(testing::ErrorOf([&] { l->Train(s, {Temp("shift_refused"), 0, {}}); }),
+            "diffusion key 'feature_shift' must be in [0, 16), got 16");
 }
 
 TEST(DiffusionPolicy, RefusesWhatTheUnetCannotRunByKey) {
