@@ -69,6 +69,16 @@ int RunFeatures(const po::variables_map& vm) {
   }
   if (vm.count("demos") && (vm.count("labels") || vm.count("recordings")))
     throw UsageError("--demos (task replicas) and --labels/--recordings (gameplay) make different caches: give one");
+  // An option of the other kind of cache would be ignored without a word: refused instead.
+  const auto refuse = [&](const std::vector<std::string>& names, const std::string& why) {
+    for (const std::string& name : names)
+      if (vm.count(name) && !vm[name].defaulted()) throw UsageError("--" + name + " is " + why);
+  };
+  if (vm.count("demos"))
+    refuse({"dr", "stride", "seed", "hands", "dr-hide-hands"},
+           "for gameplay caches (--labels): a demos cache's frames are its demos' steps before each grasp (--lookback), not randomised");
+  else
+    refuse({"lookback"}, "for --demos: a gameplay cache takes the labels' lookback frames");
   const OutputLock lock = OutputLock::Folder(out);
   if (vm.count("demos")) {
     affordance::DemoFeatureOptions o;
@@ -80,8 +90,6 @@ int RunFeatures(const po::variables_map& vm) {
     if (o.lookback_steps < 0) throw UsageError("--lookback must be ≥ 0 steps");
     n = affordance::BuildDemoFeatures(*backbone, o);
   } else if (vm.count("labels")) {
-    if (!vm["lookback"].defaulted())
-      throw UsageError("--lookback is for --demos: a gameplay cache takes the labels' lookback frames");
     affordance::GameFeatureOptions o;
     o.labels = vm["labels"].as<std::string>();
     o.recordings_dir = vm.count("recordings") ? vm["recordings"].as<std::string>() : "";

@@ -30,6 +30,8 @@ check nan_lr 2 "--lr must be a finite number, got 'nan'" -- pretrain --features 
 check nonpositive_seconds 2 "--seconds must be positive, got -1" -- bench learners --seconds -1 --only smolvla_infer_ms
 check features_labels_and_demos 2 "--demos (task replicas) and --labels/--recordings (gameplay) make different caches" -- features --labels "$tmp/l.h5" --demos "$tmp/d.h5" --out "$tmp/f"
 check features_lookback_is_for_demos 2 "--lookback is for --demos: a gameplay cache takes the labels' lookback frames" -- features --labels "$tmp/l.h5" --lookback 10 --out "$tmp/f2"
+check features_dr_is_for_gameplay 2 "--dr is for gameplay caches (--labels)" -- features --demos "$tmp/d.h5" --dr 2 --out "$tmp/f3"
+check features_hands_is_for_gameplay 2 "--hands is for gameplay caches (--labels)" -- features --demos "$tmp/d.h5" --hands hidden --out "$tmp/f4"
 check abbreviated_option 2 "unknown option '--player'; did you mean '--players'?" -- play --player 2 --minutes 0.1 --out "$tmp/abbrev"
 check unknown_suite 2 "unknown bench suite 'cor'; did you mean 'core'? Available: core, data, kitchen, learners, render, sim." -- bench cor
 check bench_data_needs_out 2 "bench data needs --out" -- bench data
