@@ -154,13 +154,22 @@ int RunRuns(const po::variables_map& vm) {
     // The experiment's index and cells only: stage outputs may be shared by other experiments.
     // Under the store's lock, so a run writing this view is not cut in half.
     const OutputLock lock = OutputLock::Folder(store);
-    fs::remove_all(fs::path(store) / name);
-    std::printf("removed %s/%s (its stages stay in %s/stages, shared with other experiments)\n", store.c_str(),
-                name.c_str(), store.c_str());
     std::string kept;  // the views of its other configurations are experiments of their own
     for (const std::string& n : registry::ListExperiments(store))
       if (n.rfind(name + "@", 0) == 0) kept += " " + n;
-    if (!kept.empty()) std::printf("kept, each removed by its own g2p runs rm NAME@HASH:%s\n", kept.c_str());
+    const fs::path view = fs::path(store) / name;
+    if (kept.empty()) {
+      fs::remove_all(view);
+    } else {  // NAME/slurm records the submissions of every configuration of NAME, the kept ones' too
+      for (const auto& e : fs::directory_iterator(view))
+        if (e.path().filename() != "slurm") fs::remove_all(e.path());
+    }
+    std::printf("removed %s (its stages stay in %s/stages, shared with other experiments)\n", view.c_str(),
+                store.c_str());
+    if (kept.empty()) return 0;
+    const std::string records =
+        fs::exists(view / "slurm") ? "; and " + (view / "slurm").string() + ", the Slurm records of their submissions" : "";
+    std::printf("kept, each removed by its own g2p runs rm NAME@HASH:%s%s\n", kept.c_str(), records.c_str());
     return 0;
   }
   throw UsageError("g2p runs: unknown action '" + what + "' (expected ls, show or rm)");

@@ -129,7 +129,7 @@ printf '[experiment]\nrolouts = 3\n' >"$tmp/typo.ini"
 "$g2p" run "$tmp/typo.ini" --dry-run 2>&1 | grep -q "typo.ini:2: unknown key 'rolouts' in \[experiment\]; did you mean 'experiment.rollouts'" \
   && ok "an unknown key names the file, line and a suggestion" || bad "unknown key message"
 # g2p runs rm removes one view under the store's lock; the kept views of the name's other
-# configurations stay (named), and so do the stages.
+# configurations stay (named), and so do the stages and the name's Slurm records.
 ( exec 9>"$tmp/a/.lock"; flock 9; echo "$BASHPID" >&9; exec sleep 60 ) &  # the holder is the sleep
 holder=$!
 for _ in $(seq 100); do [ -s "$tmp/a/.lock" ] && break; sleep 0.1; done  # the PID is written once locked
@@ -140,5 +140,7 @@ kill "$holder"; wait "$holder" 2>/dev/null
   && grep -Eq "kept, each removed by its own g2p runs rm NAME@HASH:( small@[0-9a-f]+)* small@$first" "$tmp/rm.txt" \
   && ! "$g2p" runs ls --store "$tmp/a" | grep -q "^small " && "$g2p" runs ls --store "$tmp/a" | grep -q "^small@$first " \
   && [ -n "$(ls "$tmp/a/stages/train")" ] \
-  && ok "g2p runs rm NAME removes that view and names the kept ones" || { bad "runs rm"; cat "$tmp/rm.txt"; }
+  && [ -f "$tmp/a/small/slurm/submissions.jsonl" ] && grep -q "the Slurm records of their submissions" "$tmp/rm.txt" \
+  && ok "g2p runs rm NAME removes that view, names the kept ones and keeps their Slurm records" \
+  || { bad "runs rm"; cat "$tmp/rm.txt"; }
 finish
