@@ -76,7 +76,8 @@ int RunFeatures(const po::variables_map& vm) {
   };
   if (vm.count("demos"))
     refuse({"dr", "stride", "seed", "hands", "dr-hide-hands"},
-           "for gameplay caches (--labels): a demos cache's frames are its demos' steps before each grasp (--lookback), not randomised");
+           "for gameplay caches (--labels): a demos cache's frames are its demos' steps before each grasp "
+           "(--lookback), not randomised");
   else
     refuse({"lookback"}, "for --demos: a gameplay cache takes the labels' lookback frames");
   const OutputLock lock = OutputLock::Folder(out);

@@ -167,8 +167,9 @@ int RunRuns(const po::variables_map& vm) {
     std::printf("removed %s (its stages stay in %s/stages, shared with other experiments)\n", view.c_str(),
                 store.c_str());
     if (kept.empty()) return 0;
-    const std::string records =
-        fs::exists(view / "slurm") ? "; and " + (view / "slurm").string() + ", the Slurm records of their submissions" : "";
+    const std::string records = fs::exists(view / "slurm")
+                                    ? "; and " + (view / "slurm").string() + ", the Slurm records of their submissions"
+                                    : "";
     std::printf("kept, each removed by its own g2p runs rm NAME@HASH:%s%s\n", kept.c_str(), records.c_str());
     return 0;
   }

@@ -261,12 +261,15 @@ TEST(DiffusionPolicy, FeatureShiftAugmentsTrainingAndIsNoPartOfAnUnshiftedRunsId
     const std::string dir = Temp(std::string("shift") + shift);
     l->Train(s, {dir, 0, {}});
     l->Save(dir + "/policy.safetensors");
-    weights.push_back(LoadSafetensors(dir + "/policy.safetensors").tensors.at("model.model.final_conv.1.weight").ToVector());
+    weights.push_back(
+        LoadSafetensors(dir + "/policy.safetensors").tensors.at("model.model.final_conv.1.weight").ToVector());
   }
   EXPECT_NE(weights[0], weights[1]) << "the shifted maps are what the camera projection learned from";
   auto l = Small();
   l->config().Set("feature_shift", "16");
-  EXPECT_EQ(testing::ErrorOf([&] { l->Train(s, {Temp("shift_refused"), 0, {}}); }),
+  EXPECT_EQ(testing::ErrorOf([&] {
+              l->Train(s, {Temp("shift_refused"), 0, {}});
+            }),
             "diffusion key 'feature_shift' must be in [0, 16), got 16");
 }
 

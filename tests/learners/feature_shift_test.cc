@@ -39,7 +39,8 @@ TEST(FeatureShift, EachRowIsATranslationWithReplicatedEdges) {
       for (int64_t y = 0; y < kSide; ++y)
         for (int64_t x = 0; x < kSide; ++x) {
           const int64_t sy = std::clamp<int64_t>(y + dy, 0, kSide - 1), sx = std::clamp<int64_t>(x + dx, 0, kSide - 1);
-          ASSERT_EQ(row[(c * kSide + y) * kSide + x], c * 1000 + sy * kSide + sx) << n << " " << c << " " << y << " " << x;
+          ASSERT_EQ(row[(c * kSide + y) * kSide + x], c * 1000 + sy * kSide + sx)
+              << n << " " << c << " " << y << " " << x;
         }
   }
   EXPECT_EQ(seen.size(), 25u) << "every shift in [-2, 2]² drawn over 200 rows";
