@@ -237,5 +237,7 @@ restarts=$(scontrol -o show job "$victim" 2>/dev/null | grep -o 'Restarts=[0-9]*
 [ -n "$victim" ] && [ "$restarts" = "Restarts=1" ] && [ "$(metrics "$tmp/local150" | grep -c ' done ')" = 2 ] \
   && [ "$(metrics "$tmp/rq")" = "$(metrics "$tmp/local150")" ] \
   && ok "warned of its time limit, a training task requeues itself and resumes to the uninterrupted result" \
-  || { bad "requeue of '$victim' ($restarts)"; diff <(metrics "$tmp/rq") <(metrics "$tmp/local150"); }
+  || { bad "requeue of '$victim' ($restarts)"; diff <(metrics "$tmp/rq") <(metrics "$tmp/local150")
+         scontrol -o show job | awk '{ for (i = 1; i <= NF; i++) if ($i ~ /^(JobId|ArrayJobId|ArrayTaskId|JobName|JobState|Reason|Restarts|Dependency|ExitCode)=/) printf "%s ", $i; print "" }'
+         tail -n 15 "$tmp"/rq/small/slurm/logs/*; grep -i "requeue\|depend" "$cluster/log/slurmctld.log" | tail -n 20; }
 finish
