@@ -53,11 +53,14 @@ void DiffusionConfig::Register(ConfigSchema& s) {
   s.Add("ema_power", &ema_power, "the EMA's decay power: decay = 1 - (1 + step)^-power");
   s.Add("privileged_state", &privileged_state,
         "diagnostic: observe the simulator's state (object poses) instead of images (target_only only)");
-  s.Add("state_dim", &state_dim, "size of the privileged state (set from the demos when training)");
+  s.Add("aux_state_weight", &aux_state_weight,
+        "training: weight of an auxiliary loss predicting the simulator's state of the current frame from the "
+        "cameras' features (a label only; the policy acts on observations; 0: off)");
+  s.Add("state_dim", &state_dim, "size of the simulator's state (set from the demos when training)");
   method.Register(s);
   observation.Register(s);
   s.MarkInference({"n_action_steps", "inference_steps", "sampler"});
-  s.MarkOmittedAtDefault({"feature_shift"});  // added after stores held Diffusion Policy runs
+  s.MarkOmittedAtDefault({"feature_shift", "aux_state_weight"});  // added after stores held Diffusion Policy runs
 }
 
 void DiffusionConfig::Validate() const {
@@ -99,6 +102,10 @@ void DiffusionConfig::Validate() const {
              inference_steps);
   if (sampler != "ddim" && sampler != "ddpm") FailUnknownName("diffusion sampler", sampler, {"ddim", "ddpm"});
   method.Validate("diffusion");
+  if (!(aux_state_weight >= 0.0))
+    G2P_FAIL("diffusion key 'aux_state_weight' must be at least 0, got ", aux_state_weight);
+  if (privileged_state && aux_state_weight > 0.0)
+    G2P_FAIL("diffusion key 'aux_state_weight' asks the cameras for the state; 'privileged_state' has no cameras");
   if (privileged_state && method.has_branch())
     G2P_FAIL("diffusion key 'privileged_state' is a diagnostic of target_only, not of method '", method.name, "'");
 }
@@ -115,6 +122,7 @@ DiffusionShape DiffusionLearner::Shape() const {
   s.obs_feature_dim = config_.obs_feature_dim;
   s.grid_pool = config_.grid_pool;
   s.state_dim = config_.privileged_state ? config_.state_dim : 0;
+  s.aux_state_dim = config_.aux_state_weight > 0.0 ? config_.state_dim : 0;
   s.unet.input_dim = kActionDim;
   s.unet.step_embed_dim = config_.step_embed_dim;
   s.unet.down_dims = config_.down_dims;
@@ -139,7 +147,7 @@ void DiffusionLearner::Build(uint64_t seed) {
   state_->Adopt("proprio_normalizer", proprio_norm_.get());
   state_->Adopt("action_normalizer", action_norm_.get());
   sim_state_norm_.reset();
-  if (config_.privileged_state) {
+  if (config_.privileged_state || config_.aux_state_weight > 0.0) {
     sim_state_norm_ = std::make_unique<learners::Normalizer>(config_.state_dim);
     state_->Adopt("state_normalizer", sim_state_norm_.get());
   }
@@ -161,13 +169,14 @@ std::vector<int64_t> ObsRows(const learners::DemoRows& t, const std::vector<int6
   return out;
 }
 
-// The privileged diagnostic (sim_state given) takes the frames' states instead of their features.
+// The frames' states when sim_state is given (the privileged diagnostic's input, the auxiliary
+// loss's target), their features unless `privileged`.
 // Every frame's maps of either camera shifted by up to `shift` cells, each by its own draw of rng,
 // as the original crops every image of a batch on its own; the affordance heads see the
 // current frame's shifted maps.
 DiffusionBatch MakeBatch(const learners::DemoRows& t, const std::vector<int64_t>& rows, int64_t n_obs, bool affordance,
-                         const learners::Normalizer& proprio, const learners::Normalizer* sim_state, int64_t shift,
-                         Rng& rng) {
+                         const learners::Normalizer& proprio, const learners::Normalizer* sim_state, bool privileged,
+                         int64_t shift, Rng& rng) {
   const int64_t n = static_cast<int64_t>(rows.size());
   const std::vector<int64_t> obs = ObsRows(t, rows, n_obs);
   DiffusionBatch b;
@@ -175,7 +184,8 @@ DiffusionBatch MakeBatch(const learners::DemoRows& t, const std::vector<int64_t>
     b.state = Tensor::Empty({n, n_obs * sim_state->dim()});
     for (size_t i = 0; i < obs.size(); ++i)
       sim_state->Normalize(t.encoded.privileged_state[obs[i]].data(), b.state.data() + i * sim_state->dim());
-  } else {
+  }
+  if (!privileged) {
     b.policy_features = GatherRows(t.encoded.policy_features, obs);
     b.wrist_features = GatherRows(t.encoded.wrist_features, obs);
     learners::RandomShift(b.policy_features, shift, rng);
@@ -203,12 +213,21 @@ Tensor ActionWindows(const learners::DemoRows& t, const std::vector<int64_t>& ro
   return a;
 }
 
+// The auxiliary loss: the mean squared error of the head's state from the current frame's camera
+// features against the current frame's normalised state (the last of each history in `state`).
+Var AuxStateLoss(const DiffusionModel& model, const Var& cameras, const Tensor& state, int64_t n_obs) {
+  const int64_t n = state.size(0), dim = state.size(1) / n_obs;
+  const Tensor current = state.Reshape({n, n_obs, dim}).Slice(1, n_obs - 1, n_obs).Contiguous().Reshape({n, dim});
+  return Mean(Pow(model.PredictState(cameras) - Constant(current), 2.0));
+}
+
 }  // namespace
 
 void DiffusionLearner::Train(const learners::TrainSet& data, const learners::TrainOptions& o) {
   config_.Validate();
-  if (config_.privileged_state) {
-    if (data.demos.empty() || data.demos[0].state_dim == 0) G2P_FAIL("privileged_state: the demos hold no states");
+  if (config_.privileged_state || config_.aux_state_weight > 0.0) {
+    if (data.demos.empty() || data.demos[0].state_dim == 0)
+      G2P_FAIL(config_.privileged_state ? "privileged_state" : "aux_state_weight", ": the demos hold no states");
     schema_.Set("state_dim", std::to_string(data.demos[0].state_dim));
   }
   Build(o.seed);
@@ -217,8 +236,8 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
   Rng init(o.seed, 1);
   DiffusionModel trained(shape, init);
   if (pose_reference_) pose_reference_->Fit(data.demos);
-  const learners::DemoRows t =
-      learners::MakeDemoRows(data, *encoder_, !sim_state_norm_, pose_reference_.get(), sim_state_norm_ != nullptr);
+  const learners::DemoRows t = learners::MakeDemoRows(data, *encoder_, !config_.privileged_state, pose_reference_.get(),
+                                                      sim_state_norm_ != nullptr);
   proprio_norm_->Fit(t.ProprioMatrix(), 1e-2);
   action_norm_->FitRange(t.ActionMatrix(), 1e-2);
   if (sim_state_norm_) sim_state_norm_->Fit(t.StateMatrix(), 1e-3);
@@ -250,14 +269,18 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
         for (auto& r : rows) r = draw.Integer(0, t.size());
         for (auto& k : timesteps) k = draw.Integer(0, config_.train_timesteps);
         const DiffusionBatch b = MakeBatch(t, rows, n_obs, shape.affordance, *proprio_norm_, sim_state_norm_.get(),
-                                           config_.feature_shift, draw);
+                                           config_.privileged_state, config_.feature_shift, draw);
         const Tensor actions = ActionWindows(t, rows, n_obs, h, *action_norm_);
         Tensor noise = Tensor::Empty(actions.shape());
         Rng(o.seed, 3000 + static_cast<uint64_t>(step)).FillNormal(noise, 0.0, 1.0);
         const Var noisy = Constant(schedule_->AddNoise(actions, noise, timesteps));
-        const Var predicted = trained.PredictNoise(noisy, timesteps, trained.Conditioning(b));
+        Var cameras;
+        const Var c = trained.Conditioning(b, nullptr, nullptr, shape.aux_state_dim > 0 ? &cameras : nullptr);
+        const Var predicted = trained.PredictNoise(noisy, timesteps, c);
         const Var mse = Mean(Pow(predicted - Constant(noise), 2.0));
-        return learners::LossValue{mse, {{"mse", mse}}};
+        if (shape.aux_state_dim == 0) return learners::LossValue{mse, {{"mse", mse}}};
+        const Var aux = AuxStateLoss(trained, cameras, b.state, n_obs);
+        return learners::LossValue{mse + aux * config_.aux_state_weight, {{"mse", mse}, {"aux_state", aux}}};
       },
       // Without the EMA, the update at step 0 (decay 0) copies the trained weights every step.
       [&](int64_t step) { ema.UpdateAt(params, config_.ema ? step : 0); });
@@ -310,8 +333,8 @@ std::vector<std::vector<Action>> DiffusionLearner::Predict(const std::vector<std
   const int64_t n_obs = config_.n_obs_steps, h = config_.horizon, n = static_cast<int64_t>(histories.size());
   G2P_CHECK(n > 0 && rngs.size() == histories.size(), n, rngs.size());
   const int64_t c = encoder_->channels(), cells = c * kFeatureGrid * kFeatureGrid;
-  DiffusionBatch b = sim_state_norm_ ? StateBatch(histories) : DiffusionBatch{};
-  if (!sim_state_norm_) {
+  DiffusionBatch b = config_.privileged_state ? StateBatch(histories) : DiffusionBatch{};
+  if (!config_.privileged_state) {
     b.policy_features = Tensor::Empty({n * n_obs, c, kFeatureGrid, kFeatureGrid});
     b.wrist_features = Tensor::Empty({n * n_obs, c, kFeatureGrid, kFeatureGrid});
   }
@@ -320,7 +343,7 @@ std::vector<std::vector<Action>> DiffusionLearner::Predict(const std::vector<std
   ParallelFor(n * n_obs, 1, [&](int64_t lo, int64_t hi) {  // the frozen backbone, frame by frame
     for (int64_t r = lo; r < hi; ++r) {
       const learners::Frame& frame = histories[r / n_obs][r % n_obs];
-      if (!sim_state_norm_) {
+      if (!config_.privileged_state) {
         Tensor policy, wrist;
         encoder_->Encode(frame, &policy, &wrist, nullptr);
         std::copy_n(policy.data(), cells, b.policy_features.data() + r * cells);

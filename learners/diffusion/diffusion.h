@@ -38,7 +38,11 @@ struct DiffusionConfig {
   // The privileged diagnostic, as ACT's: the simulator's state (object poses) replaces both
   // cameras, to tell what perception costs from what the policy itself cannot do.
   bool privileged_state = false;
-  int64_t state_dim = 0;              // set from the demos when training with privileged_state
+  // Beyond the original: an auxiliary loss, at this weight, that asks the cameras' features of the
+  // current frame to predict the simulator's state (robomimic's `states`) through a linear head.
+  // The state is a training label only: the policy still acts on its observations alone.
+  double aux_state_weight = 0.0;
+  int64_t state_dim = 0;              // set from the demos when training with privileged_state or aux_state_weight
   learners::AffordanceMethod method;  // target_only, scratch or ours, and the readout's switches
   learners::ObservationConfig observation;
 
@@ -89,7 +93,7 @@ class DiffusionLearner final : public learners::Learner {
   std::unique_ptr<NoiseSchedule> schedule_;
   std::unique_ptr<DiffusionModel> model_;  // the weights that act: the EMA's when ema is on
   std::unique_ptr<learners::Normalizer> proprio_norm_, action_norm_;
-  std::unique_ptr<learners::Normalizer> sim_state_norm_;  // the privileged diagnostic's
+  std::unique_ptr<learners::Normalizer> sim_state_norm_;  // the privileged diagnostic's or the auxiliary loss's
   std::unique_ptr<learners::PoseReference> pose_reference_;
   std::unique_ptr<Container> state_;  // what a policy checkpoint holds
 };

@@ -33,6 +33,11 @@ DiffusionModel::DiffusionModel(const DiffusionShape& s, Rng& rng) : shape_(s) {
     injection_ = std::make_unique<affordance::AffordanceInjection>(s.channels, s.injection, rng);
     RegisterModule("affordance", injection_.get());
   }
+  if (s.aux_state_dim > 0) {
+    G2P_CHECK(s.state_dim == 0, "the auxiliary state head needs the cameras' path");
+    aux_state_ = std::make_unique<nn::Linear>(2 * s.obs_feature_dim, s.aux_state_dim, rng);
+    RegisterModule("aux_state", aux_state_.get());
+  }
   UnetShape u = s.unet;
   u.global_cond_dim = s.ConditioningDim();
   unet_ = std::make_unique<ConditionalUnet1D>(u, rng);
@@ -51,7 +56,7 @@ Var DiffusionModel::Camera(const Tensor& features, int camera) const {
   return (*camera_proj_[camera])(Concat(parts, 1));
 }
 
-Var DiffusionModel::Conditioning(const DiffusionBatch& b, Var* peaks, Var* subgoal) const {
+Var DiffusionModel::Conditioning(const DiffusionBatch& b, Var* peaks, Var* subgoal, Var* current_cameras) const {
   const int64_t n = b.proprio.size(0), steps = shape_.n_obs_steps, d = shape_.obs_feature_dim;
   G2P_CHECK(b.proprio.size(1) == steps * learners::kProprioDim, ToString(b.proprio.shape()), steps);
   std::vector<Var> seen;  // per frame: the cameras' features, or the privileged state
@@ -64,6 +69,11 @@ Var DiffusionModel::Conditioning(const DiffusionBatch& b, Var* peaks, Var* subgo
     seen.push_back(Reshape(Camera(b.policy_features, 0), {n, steps, d}));
     seen.push_back(Reshape(Camera(b.wrist_features, 1), {n, steps, d}));
   }
+  if (current_cameras) {
+    G2P_CHECK(shape_.state_dim == 0, "the privileged diagnostic has no camera features");
+    const Var cameras = Concat(std::vector<Var>{seen[0], seen[1]}, 2);  // [B, steps, 2·D]
+    *current_cameras = Reshape(Slice(cameras, 1, steps - 1, steps), {n, 2 * d});
+  }
   seen.push_back(Constant(b.proprio.Reshape({n, steps, learners::kProprioDim})));
   const Var per_step = Concat(seen, 2);
   std::vector<Var> parts = {Reshape(per_step, {n, steps * shape_.ObsDim()})};
@@ -71,6 +81,11 @@ Var DiffusionModel::Conditioning(const DiffusionBatch& b, Var* peaks, Var* subgo
     parts.push_back(injection_->Conditioning(Var(b.current_features), peaks, subgoal));
   }
   return parts.size() == 1 ? parts[0] : Concat(parts, 1);
+}
+
+Var DiffusionModel::PredictState(const Var& current_cameras) const {
+  G2P_CHECK(aux_state_ != nullptr, "Diffusion Policy: the model has no auxiliary state head");
+  return (*aux_state_)(current_cameras);
 }
 
 Tensor SampleSequence(const DiffusionModel& model, const NoiseSchedule& schedule, const Var& c, const SamplerSpec& spec,

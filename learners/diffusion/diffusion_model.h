@@ -24,6 +24,7 @@ struct DiffusionShape {
   int64_t channels = 40, n_obs_steps = 2, keypoints = 16, obs_feature_dim = 64;
   int64_t grid_pool = 4;  // backbone cells per grid token side (0: no grid)
   int64_t state_dim = 0;  // > 0: the privileged diagnostic, S state values per frame instead of the cameras
+  int64_t aux_state_dim = 0;  // > 0: a linear head from the current frame's camera features to S state values
   int64_t CameraInputs() const;
   UnetShape unet;  // its global_cond_dim is set from the rest
   bool affordance = false;
@@ -37,15 +38,19 @@ struct DiffusionBatch {
   Tensor policy_features, wrist_features;  // [B·n_obs, C, 16, 16]
   Tensor proprio;                          // [B, n_obs·18]
   Tensor current_features;                 // [B, C, 16, 16]: the last frame's (affordance)
-  Tensor state;                            // [B, n_obs·S], normalised (the privileged diagnostic; no features)
+  Tensor state;  // [B, n_obs·S], normalised: the privileged diagnostic's input, or the auxiliary loss's target
 };
 
 class DiffusionModel final : public Module {
  public:
   DiffusionModel(const DiffusionShape& shape, Rng& rng);
   // c [B, ConditioningDim()]; the readout it holds through peaks [B, K, 3] and subgoal [B, 9]
-  // when asked (the affordance branch only).
-  Var Conditioning(const DiffusionBatch& batch, Var* peaks = nullptr, Var* subgoal = nullptr) const;
+  // when asked (the affordance branch only); the current frame's camera features [B, 2·D] when
+  // asked (the cameras' path only).
+  Var Conditioning(const DiffusionBatch& batch, Var* peaks = nullptr, Var* subgoal = nullptr,
+                   Var* current_cameras = nullptr) const;
+  // The auxiliary head's normalised state [B, S] from the current frame's camera features.
+  Var PredictState(const Var& current_cameras) const;
   // ε̂ for noisy actions [B, H, 7] at one diffusion step per row.
   Var PredictNoise(const Var& noisy, const std::vector<int64_t>& timesteps, const Var& conditioning) const {
     return (*unet_)(noisy, timesteps, conditioning);
@@ -64,6 +69,7 @@ class DiffusionModel final : public Module {
   std::unique_ptr<learners::SpatialKeypoints> keypoints_[2];
   std::unique_ptr<nn::Linear> camera_proj_[2];
   std::unique_ptr<affordance::AffordanceInjection> injection_;
+  std::unique_ptr<nn::Linear> aux_state_;
   std::unique_ptr<ConditionalUnet1D> unet_;
   Container obs_encoder_;
 };

@@ -8,7 +8,11 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <numbers>
+#include <numeric>
+
+#include <nlohmann/json.hpp>
 
 #include "core/io/safetensors.h"
 #include "core/random/rng.h"
@@ -246,6 +250,57 @@ TEST(DiffusionPolicy, ThePrivilegedStateDiagnosticTrainsAndActsOnStates) {
   scratch->config().Set("privileged_state", "true");
   EXPECT_NE(testing::ErrorOf([&] { scratch->Train(s, {Temp("privileged_scratch"), 0, {}}); }).find("diagnostic"),
             std::string::npos);
+}
+
+// The auxiliary state loss trains a linear head from the cameras' features of the current frame
+// to its simulator state: the term is logged and falls, the head is saved, and the policy still
+// acts on frames without a state (the state is a label, not an input). Off, it is no part of a
+// run's identity; with the privileged diagnostic (no cameras) it is refused.
+TEST(DiffusionPolicy, TheAuxiliaryStateLossTeachesTheCamerasTheStateAndActsWithoutIt) {
+  learners::TrainSet s = TinySet();
+  // A state the cameras show: each frame a uniform grey whose level the state holds.
+  for (size_t i = 0; i < s.demos.size(); ++i) {
+    Demo& d = s.demos[i];
+    const int64_t pixels = static_cast<int64_t>(d.agentview_rgb.size()) / d.steps;
+    for (int64_t t = 0; t < d.steps; ++t) {
+      const auto level = static_cast<uint8_t>(20 + 13 * ((3 * t + static_cast<int64_t>(i)) % 17));
+      std::fill_n(d.agentview_rgb.begin() + t * pixels, pixels, level);
+      std::fill_n(d.eye_in_hand_rgb.begin() + t * pixels, pixels, level);
+      for (int k = 0; k < 5; ++k) d.states[t * 5 + k] = level / 255.0 + 0.1 * k;
+    }
+  }
+  auto l = Small(60);
+  EXPECT_EQ(l->config().Canonical(ConfigSchema::Part::kTraining).find("aux_state_weight"), std::string::npos);
+  l->config().Set("aux_state_weight", "1");
+  l->config().Set("lr", "3e-3");  // sixty steps at the default 1e-4 barely move the head
+  const std::string dir = Temp("aux_state");
+  l->Train(s, {dir, 0, {}});
+  EXPECT_FALSE(l->privileged()) << "rollouts give it observations only";
+  std::vector<double> aux;
+  std::ifstream log(dir + "/train.jsonl");
+  for (std::string line; std::getline(log, line);) aux.push_back(nlohmann::json::parse(line).at("aux_state"));
+  ASSERT_EQ(aux.size(), 60u);
+  const auto mean_of = [&](size_t from) {
+    return std::accumulate(aux.begin() + from, aux.begin() + from + 15, 0.0) / 15;
+  };
+  EXPECT_LT(mean_of(45), 0.2 * mean_of(0)) << "the head learns the state from the features";
+  const learners::Frame without = learners::FrameFromDemo(s.demos[0], 3, s.instruction);
+  EXPECT_EQ(l->NewPolicy(0)->Act(without).size(), 7u);
+  l->Save(dir + "/policy.safetensors");
+  const auto saved = LoadSafetensors(dir + "/policy.safetensors").tensors;
+  EXPECT_EQ(saved.at("model.aux_state.weight").shape(), (Shape{5, 2 * 64}));
+  EXPECT_TRUE(saved.count("state_normalizer.mean"));
+  DiffusionLearner loaded;
+  loaded.Load(dir + "/policy.safetensors");
+  Rng a(2, 7), b(2, 7);
+  EXPECT_EQ(l->PredictSequence({without, without}, a), loaded.PredictSequence({without, without}, b));
+  auto both = Small();
+  both->config().Set("aux_state_weight", "1");
+  both->config().Set("privileged_state", "true");
+  EXPECT_EQ(testing::ErrorOf([&] {
+              both->Train(s, {Temp("aux_privileged"), 0, {}});
+            }),
+            "diffusion key 'aux_state_weight' asks the cameras for the state; 'privileged_state' has no cameras");
 }
 
 // Shifting the training frames' feature maps changes what is learned; at its default of 0 the
