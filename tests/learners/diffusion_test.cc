@@ -222,6 +222,18 @@ TEST(DiffusionPolicy, TheEmaOfTheWeightsActs) {
   }
 }
 
+// Saves l's policy in dir, expects a learner loaded from it to sample the same sequence for
+// `history`, and returns the checkpoint's tensors.
+std::map<std::string, Tensor> SavedAndReloaded(const DiffusionLearner& l, const std::string& dir,
+                                               const std::vector<learners::Frame>& history) {
+  l.Save(dir + "/policy.safetensors");
+  DiffusionLearner loaded;
+  loaded.Load(dir + "/policy.safetensors");
+  Rng a(2, 7), b(2, 7);
+  EXPECT_EQ(l.PredictSequence(history, a), loaded.PredictSequence(history, b));
+  return LoadSafetensors(dir + "/policy.safetensors").tensors;
+}
+
 // The privileged diagnostic conditions on the frames' states instead of the cameras: the state is
 // an input, a frame without one is refused, it survives save/load, and it is target_only's only.
 TEST(DiffusionPolicy, ThePrivilegedStateDiagnosticTrainsAndActsOnStates) {
@@ -239,12 +251,7 @@ TEST(DiffusionPolicy, ThePrivilegedStateDiagnosticTrainsAndActsOnStates) {
   EXPECT_NE(l->PredictSequence({with, with}, a), l->PredictSequence({with, other}, b)) << "the state is an input";
   const learners::Frame without = learners::FrameFromDemo(s.demos[0], 3, s.instruction);
   EXPECT_NE(testing::ErrorOf([&] { l->NewPolicy(0)->Act(without); }).find("state values"), std::string::npos);
-  l->Save(dir + "/policy.safetensors");
-  EXPECT_TRUE(LoadSafetensors(dir + "/policy.safetensors").tensors.count("state_normalizer.mean"));
-  DiffusionLearner loaded;
-  loaded.Load(dir + "/policy.safetensors");
-  Rng c(2, 7), d(2, 7);
-  EXPECT_EQ(l->PredictSequence({with, other}, c), loaded.PredictSequence({with, other}, d));
+  EXPECT_TRUE(SavedAndReloaded(*l, dir, {with, other}).count("state_normalizer.mean"));
   auto scratch = Small();
   scratch->config().Set("method", "scratch");
   scratch->config().Set("privileged_state", "true");
@@ -286,14 +293,9 @@ TEST(DiffusionPolicy, TheAuxiliaryStateLossTeachesTheCamerasTheStateAndActsWitho
   EXPECT_LT(mean_of(45), 0.2 * mean_of(0)) << "the head learns the state from the features";
   const learners::Frame without = learners::FrameFromDemo(s.demos[0], 3, s.instruction);
   EXPECT_EQ(l->NewPolicy(0)->Act(without).size(), 7u);
-  l->Save(dir + "/policy.safetensors");
-  const auto saved = LoadSafetensors(dir + "/policy.safetensors").tensors;
+  const auto saved = SavedAndReloaded(*l, dir, {without, without});
   EXPECT_EQ(saved.at("model.aux_state.weight").shape(), (Shape{5, 2 * 64}));
   EXPECT_TRUE(saved.count("state_normalizer.mean"));
-  DiffusionLearner loaded;
-  loaded.Load(dir + "/policy.safetensors");
-  Rng a(2, 7), b(2, 7);
-  EXPECT_EQ(l->PredictSequence({without, without}, a), loaded.PredictSequence({without, without}, b));
   auto both = Small();
   both->config().Set("aux_state_weight", "1");
   both->config().Set("privileged_state", "true");
