@@ -57,6 +57,18 @@ int Cores(int threads) {
   return threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
+// Stages at once: --jobs, at most one per core of --threads (which all jobs share).
+int Jobs(const RunOptions& o) {
+  return std::max(1, std::min(o.jobs, Cores(o.threads)));
+}
+
+// Said before a run or its estimate when --jobs asked for more stages at once than there are cores.
+std::string JobsNote(const RunOptions& o) {
+  if (Jobs(o) >= o.jobs) return "";
+  return Str("note: --jobs ", o.jobs, " with ", Cores(o.threads), " core", Cores(o.threads) == 1 ? "" : "s",
+             " (--threads, shared by all jobs): ", Jobs(o), " stage", Jobs(o) == 1 ? "" : "s", " at a time\n");
+}
+
 // Held while a stage turns complete (result.json written, STAGE_DIR.partial renamed), so a
 // termination signal never removes a directory that is being renamed into place.
 std::mutex& CompletionMutex() {
@@ -314,8 +326,8 @@ void PrintDryRun(const Plan& plan, const std::string& store, const RunOptions& o
         << " stages: " << static_cast<int>(k[0]) << " done, " << static_cast<int>(k[1]) << " to run (about "
         << Minutes(k[2]) << " of work)\n";
   }
-  const int jobs = std::max(1, o.jobs);
-  out << "estimated wall time with --jobs " << jobs << ": about " << Minutes(total / jobs) << " (per-stage rates from "
+  const int jobs = Jobs(o);
+  out << JobsNote(o) << "estimated wall time with --jobs " << jobs << ": about " << Minutes(total / jobs) << " (per-stage rates from "
       << (fs::exists(fs::path(store) / "timings.json") ? "this store's earlier runs" : "defaults for a 2-core machine")
       << ")\n";
 }
@@ -328,9 +340,9 @@ RunReport RunPlan(const Plan& plan, const std::string& store, const RunOptions& 
   report.errors.assign(plan.stages.size(), "");
   for (StageState s : report.states) report.already_done += s == StageState::kDone;
   Timings timings(store);
-  const int cores = Cores(o.threads);
-  const int jobs = std::max(1, std::min(o.jobs, cores));
+  const int cores = Cores(o.threads), jobs = Jobs(o);
   const int threads_per_job = std::max(1, cores / jobs);
+  progress << JobsNote(o);
 
   std::mutex m;
   std::condition_variable changed;

@@ -29,6 +29,9 @@ PY
   && ok "a rerun does nothing and says so" || bad "rerun"
 "$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" --dry-run --set seeds=0,1 | grep -q "train     4 stages: 2 done, 2 to run" \
   && ok "--dry-run shows what is done and what the new seed adds" || bad "dry run"
+"$g2p" run "$tmp/small.ini" --jobs 2 --threads 1 --store "$tmp/a" --dry-run \
+  | grep -q "note: --jobs 2 with 1 core (--threads, shared by all jobs): 1 stage at a time" \
+  && ok "--jobs beyond the cores of --threads says how many stages run at once" || bad "--jobs beyond --threads"
 first=$(/usr/bin/python3 -c "import json; print(json.load(open('$tmp/a/small/experiment.json'))['config_hash'])")
 mkdir -p "$tmp/a/small/slurm" && touch "$tmp/a/small/slurm/submissions.jsonl"  # records of every configuration
 "$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" --set seeds=0,1 2>"$tmp/s.err" | grep -q "4 stages ran" \
