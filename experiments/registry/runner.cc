@@ -327,7 +327,8 @@ void PrintDryRun(const Plan& plan, const std::string& store, const RunOptions& o
         << Minutes(k[2]) << " of work)\n";
   }
   const int jobs = Jobs(o);
-  out << JobsNote(o) << "estimated wall time with --jobs " << jobs << ": about " << Minutes(total / jobs) << " (per-stage rates from "
+  out << JobsNote(o) << "estimated wall time with --jobs " << jobs << ": about " << Minutes(total / jobs)
+      << " (per-stage rates from "
       << (fs::exists(fs::path(store) / "timings.json") ? "this store's earlier runs" : "defaults for a 2-core machine")
       << ")\n";
 }
