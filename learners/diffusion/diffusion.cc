@@ -147,7 +147,7 @@ void DiffusionLearner::Build(uint64_t seed) {
   state_->Adopt("proprio_normalizer", proprio_norm_.get());
   state_->Adopt("action_normalizer", action_norm_.get());
   sim_state_norm_.reset();
-  if (config_.privileged_state || config_.aux_state_weight > 0.0) {
+  if (config_.uses_state()) {
     sim_state_norm_ = std::make_unique<learners::Normalizer>(config_.state_dim);
     state_->Adopt("state_normalizer", sim_state_norm_.get());
   }
@@ -225,7 +225,7 @@ Var AuxStateLoss(const DiffusionModel& model, const Var& cameras, const Tensor& 
 
 void DiffusionLearner::Train(const learners::TrainSet& data, const learners::TrainOptions& o) {
   config_.Validate();
-  if (config_.privileged_state || config_.aux_state_weight > 0.0) {
+  if (config_.uses_state()) {
     if (data.demos.empty() || data.demos[0].state_dim == 0)
       G2P_FAIL(config_.privileged_state ? "privileged_state" : "aux_state_weight", ": the demos hold no states");
     schema_.Set("state_dim", std::to_string(data.demos[0].state_dim));

@@ -48,6 +48,8 @@ struct DiffusionConfig {
 
   void Register(ConfigSchema& s);
   void Validate() const;  // throws naming the key, its value and the constraint
+  // Training reads the demos' simulator states: the privileged input or the auxiliary target.
+  bool uses_state() const { return privileged_state || aux_state_weight > 0.0; }
 };
 
 class DiffusionLearner final : public learners::Learner {
