@@ -283,7 +283,8 @@ StageState RunSingleStage(const Plan& plan, const std::string& store, int stage,
   for (int d : s.deps)
     if (!fs::exists(fs::path(StageDir(store, plan.stages[d])) / "result.json"))
       G2P_FAIL("stage ", s.label, ": its input stage ", plan.stages[d].label, " (", StageDir(store, plan.stages[d]),
-               ") is not done; run it first");
+               ") is not done (it failed, was cancelled or never ran), so this stage cannot run; `g2p run … --status` "
+               "says why, and the next run or submission runs both");
   const int cores = Cores(threads);
   const TerminationGuard guard(dir, s.resumable);
   progress << "stage " << s.label << " (" << s.kind << "/" << s.hash << ") on " << cores << " threads\n";

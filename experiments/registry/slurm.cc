@@ -2,6 +2,7 @@
 // records, and squeue / sacct / scontrol parsed into per-stage states.
 #include "experiments/registry/slurm.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -186,8 +187,10 @@ std::string ArrayScript(const Experiment& e, const Plan& plan, const Array& a, c
   std::string s = Header("g2p-" + e.name + "-" + a.kind, o, o.cpus_per_task);
   s += Str("#SBATCH --array=0-", a.stages.size() - 1, o.max_running > 0 ? Str("%", o.max_running) : "", "\n");
   s += "#SBATCH --output=" + (dir / "logs" / "%A_%a.log").string() + "\n";
-  s += Dependency(a.after, "afterok", ids);
-  if (!a.after.empty()) s += "#SBATCH --kill-on-invalid-dep=yes\n";
+  // afterany, not afterok: a task whose input failed starts, finds the input not done and exits at
+  // once (RunSingleStage), so one failed training leaves the rest of its array's dependants to run,
+  // and a requeued task's first exit can never count as its array's failure.
+  s += Dependency(a.after, "afterany", ids);
   if (o.requeue) s += Str("#SBATCH --requeue\n#SBATCH --signal=B:USR1@", o.warn_seconds, "\n");
   s += "# One stage of experiment " + e.name + " per array task, into the shared results store.\nstages=(\n";
   for (int i : a.stages) s += "  " + StageId(plan.stages[i]) + "  # " + plan.stages[i].label + "\n";
@@ -377,7 +380,10 @@ int PrintSlurmStatus(const Experiment& e, const Plan& plan, const std::string& s
       col = queue.at(t->second).state == "RUNNING" || queue.at(t->second).state == "COMPLETING" ? "running" : "pending";
     } else if (t != submitted.end() && ended.count(t->second)) {
       const TaskState& f = ended.at(t->second);
-      const bool blocked = f.reason.find("Dependency") != std::string::npos;  // cancelled: an input failed
+      // Not a failure of its own: it was cancelled for, or refused to run without, an input not done.
+      const bool blocked =
+          f.reason.find("Dependency") != std::string::npos ||
+          std::any_of(s.deps.begin(), s.deps.end(), [&](int d) { return stored.states[d] != StageState::kDone; });
       if (!blocked) {
         col = "failed";
         const std::string log = (dir / "logs" / (t->second + ".log")).string();

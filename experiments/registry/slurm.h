@@ -3,8 +3,8 @@
 // extract → features → pretrain → train → eval, as far as each experiment has them); each level's
 // stages of one kind are one array (`sbatch --array`, throttled by `%max_running`), whose task i
 // runs `g2p run EXPERIMENT … --stage KIND/HASH` for the i-th stage; an array waits for the arrays
-// holding its stages' inputs (`--dependency=afterok`, `--kill-on-invalid-dep=yes`, so a failure
-// cancels what depends on it instead of leaving it pending forever). A last job (afterany) writes
+// holding its stages' inputs (`--dependency=afterany`: a task whose input failed exits at once,
+// refusing to run without it, and its array's other tasks run). A last job (afterany) writes
 // the experiment's results and report. Every submission is recorded in STORE/NAME/slurm/ (the
 // scripts, submissions.jsonl mapping array tasks to stages, the tasks' logs), which is how a
 // re-submission leaves out what is done or still queued and how --status finds Slurm's verdicts.

@@ -130,7 +130,7 @@ t_local=$(echo "$(now) - $t0" | bc)
 
 "$g2p" run "$tmp/small.ini" --backend slurm --dry-run --store "$tmp/slurm" --cpus-per-task 1 --max-running 2 \
   --time 00:30:00 >"$tmp/dry.txt"
-grep -q "#SBATCH --array=0-0%2" "$tmp/dry.txt" && grep -q "#SBATCH --dependency=afterok:<job of 0[0-9]-demos>" "$tmp/dry.txt" \
+grep -q "#SBATCH --array=0-0%2" "$tmp/dry.txt" && grep -q "#SBATCH --dependency=afterany:<job of 0[0-9]-demos>" "$tmp/dry.txt" \
   && grep -q "#SBATCH --signal=B:USR1@120" "$tmp/dry.txt" && grep -q "#SBATCH --time=00:30:00" "$tmp/dry.txt" \
   && grep -q "dependency=afterany" "$tmp/dry.txt" && [ -z "$(squeue -h)" ] && [ ! -e "$tmp/slurm/small/slurm/submissions.jsonl" ] \
   && ok "--dry-run prints the sbatch scripts (arrays, throttle, dependencies, time-limit warning) and submits nothing" \
@@ -176,7 +176,7 @@ grep -Eq "^  eval +6 +0 +0 +0 +0$" "$tmp/status3.txt" && ok "and all of them ran
   --cpus-per-task 1 >"$tmp/second.txt" 2>&1
 second=$(ls -d "$tmp"/slurm/small/slurm/submit-* | tail -1)
 grep -q "5 done, 2 queued or running in Slurm, 2 to submit" "$tmp/second.txt" \
-  && grep -Eq "^#SBATCH --dependency=afterok:([0-9]+)_0:\1_1$" "$second"/*-eval.sbatch \
+  && grep -Eq "^#SBATCH --dependency=afterany:([0-9]+)_0:\1_1$" "$second"/*-eval.sbatch \
   && ok "a submission beside a queued one leaves it out and waits on its array tasks" \
   || { bad "overlapping submissions"; cat "$tmp/first.txt" "$tmp/second.txt" "$second"/*.sbatch; }
 drain
@@ -214,6 +214,26 @@ drain
   || { bad "the interrupted Slurm store differs"; diff <(metrics "$tmp/cut") <(metrics "$tmp/local"); }
 "$g2p" run "$tmp/small.ini" --backend slurm --store "$tmp/cut" 2>&1 | grep -q "0 to submit" \
   && ok "a complete store submits nothing" || bad "resubmission of a complete store"
+
+# One failed task does not take its array's siblings down with it: two more seeds' trainings (the
+# play, pre-training and demos are done), two to an array; one is cancelled while its sibling runs;
+# the sibling's evaluation still runs, the cancelled one's is "not run", not a failure of its own.
+more=(--set seeds=3,4)
+"$g2p" run "$tmp/small.ini" "${more[@]}" --backend slurm --store "$tmp/cut" --cpus-per-task 1 >/dev/null 2>&1
+victim=""
+for _ in $(seq 600); do
+  running=$(squeue -h -r -o "%i %j %T" | awk '$2 ~ /-train$/ && $3 == "RUNNING" {print $1}')
+  victim=$(echo "$running" | head -1)
+  [ "$(echo "$running" | grep -c "^${victim%_*}_")" = 2 ] && break
+  victim=""
+  sleep 0.2
+done
+[ -n "$victim" ] && scancel "$victim"
+drain
+"$g2p" run "$tmp/small.ini" "${more[@]}" --store "$tmp/cut" --status >"$tmp/iso_status.txt"
+[ -n "$victim" ] && grep -Eq "^  train +3 +0 +0 +1 +0$" "$tmp/iso_status.txt" && grep -Eq "^  eval +3 +0 +0 +0 +1$" "$tmp/iso_status.txt" \
+  && ok "a cancelled training ($victim) blocks only its own evaluation, not its array siblings'" \
+  || { bad "failure isolation (victim '$victim')"; cat "$tmp/iso_status.txt"; tail -n 5 "$tmp"/cut/small/slurm/logs/*; }
 
 # Slurm's warning before the time limit (USR1 to the batch script, sent here by hand): the task
 # stops its training at a checkpoint and requeues itself, and the training resumes to the same result.
