@@ -380,7 +380,8 @@ int PrintSlurmStatus(const Experiment& e, const Plan& plan, const std::string& s
       col = queue.at(t->second).state == "RUNNING" || queue.at(t->second).state == "COMPLETING" ? "running" : "pending";
     } else if (t != submitted.end() && ended.count(t->second)) {
       const TaskState& f = ended.at(t->second);
-      // Not a failure of its own: it was cancelled for, or refused to run without, an input not done.
+      // Not a failure of its own: it refused to run without an input not done, or (submitted by a build
+      // whose arrays used afterok + --kill-on-invalid-dep) Slurm cancelled it for a failed input.
       const bool blocked =
           f.reason.find("Dependency") != std::string::npos ||
           std::any_of(s.deps.begin(), s.deps.end(), [&](int d) { return stored.states[d] != StageState::kDone; });
