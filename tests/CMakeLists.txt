@@ -25,6 +25,7 @@ g2p_test(data_tests LIBS g2p_data SOURCES
 g2p_test(learners_tests LIBS g2p_learners_whole SOURCES
   learners/affordance_heads_test.cc learners/affordance_eval_test.cc learners/pretrain_test.cc learners/frame_test.cc learners/conformance_test.cc
   learners/act_test.cc learners/pose_targets_test.cc learners/diffusion_test.cc learners/smolvla_test.cc learners/backbone_training_test.cc learners/feature_shift_test.cc
+  learners/training_streams_test.cc
 )
 # A learner registered by macro from a static library of its own (as a user's learner would be),
 # seen by the registry and by `g2p learners`.

@@ -169,7 +169,10 @@ void ConfigSchema::SetAssignment(const std::string& assignment, const std::strin
 }
 
 void ConfigSchema::SetCanonical(const std::string& canonical, const std::string& where) {
-  for (const auto& [key, value] : ParseCanonical(canonical))
+  const auto named = ParseCanonical(canonical);
+  for (const Key& k : keys_)
+    if (k.omitted_value && named.count(k.name) == 0) Set(k.name, *k.omitted_value, where);
+  for (const auto& [key, value] : named)
     if (Has(key)) Set(key, value, where);
 }
 
@@ -190,7 +193,22 @@ void ConfigSchema::MarkInference(const std::vector<std::string>& names) {
 }
 
 void ConfigSchema::MarkOmittedAtDefault(const std::vector<std::string>& names) {
-  for (const std::string& name : names) Registered(name, "omitted at its default").omitted_at_default = true;
+  for (const std::string& name : names) {
+    Key& k = Registered(name, "omitted at its default");
+    k.omitted_value = k.default_value;
+  }
+}
+
+void ConfigSchema::MarkOmittedAt(const std::string& name, const std::string& legacy) {
+  Key& k = Registered(name, "omitted at a legacy value");
+  const std::string current = k.get();
+  try {
+    k.set(legacy);
+  } catch (const Error& e) {
+    throw Error(Str(what_, ": key '", name, "' cannot hold the legacy value: ", e.what()));
+  }
+  k.omitted_value = k.get();
+  k.set(current);
 }
 
 bool ConfigSchema::IsInference(const std::string& name) const {
@@ -202,7 +220,7 @@ std::string ConfigSchema::Canonical(Part part) const {
   std::vector<std::pair<std::string, std::string>> kv;
   for (const Key& k : keys_) {
     const std::string value = k.get();
-    if (k.omitted_at_default && value == k.default_value) continue;
+    if (k.omitted_value && value == *k.omitted_value) continue;
     if (part == Part::kAll || (part == Part::kInference) == k.inference) kv.emplace_back(k.name, value);
   }
   std::sort(kv.begin(), kv.end());

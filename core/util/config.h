@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -32,7 +33,7 @@ class ConfigSchema {
     std::function<void(const std::string&)> set;  // parses text into the field, throws on bad text
     std::function<std::string()> get;             // the field as canonical text
     bool inference = false;                       // how a trained model acts, not what it learns
-    bool omitted_at_default = false;              // see MarkOmittedAtDefault
+    std::optional<std::string> omitted_value;     // see MarkOmittedAt
   };
 
   // Which keys a canonical text holds: all, those that decide what training learns (a training
@@ -59,13 +60,20 @@ class ConfigSchema {
   // were stored, so those runs keep their identity (their hashes, their resumable stages) and only
   // a run that sets such a key is a new one. An unregistered name is a programming error.
   void MarkOmittedAtDefault(const std::vector<std::string>& names);
+  // The same for a key whose stored runs held `legacy`, not the default: a changed behaviour kept
+  // behind a version key (legacy "1", default "2"), so a stored run's canonical text, which does
+  // not name the key, still means the old behaviour, and every new run is a new one. The value is
+  // canonical text (as Get writes it); an unregistered name is a programming error.
+  void MarkOmittedAt(const std::string& name, const std::string& legacy);
 
   // `where` names the origin in errors ("experiments/configs/quick.ini:7", "--set").
   void Set(const std::string& name, const std::string& value, const std::string& where = "");
   // "key=value" (as --set takes it).
   void SetAssignment(const std::string& assignment, const std::string& where = "");
   // Sets every key named in canonical text (another run's Canonical()); lines naming no key of
-  // this schema (a run's seed, its data hash) are not settings and are left alone.
+  // this schema (a run's seed, its data hash) are not settings and are left alone. A key marked
+  // omitted that the text does not name is set to its omitted value: the text was written while
+  // it held that value, or before the key existed.
   void SetCanonical(const std::string& canonical, const std::string& where);
   std::string Get(const std::string& name) const;
   bool Has(const std::string& name) const { return Find(name) != nullptr; }

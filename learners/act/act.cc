@@ -45,6 +45,7 @@ void ActConfig::Register(ConfigSchema& s) {
   s.Add("weight_decay", &weight_decay, "AdamW's decoupled weight decay");
   s.Add("grad_clip", &grad_clip, "gradient-norm clipping");
   method.Register(s);
+  streams.Register(s);
   s.Add("privileged_state", &privileged_state,
         "diagnostic: observe the simulator's state (object poses) instead of images (target_only only)");
   s.Add("state_dim", &state_dim, "size of the privileged state (set from the demos when training)");
@@ -64,6 +65,7 @@ void ActConfig::Validate() const {
     G2P_FAIL("act key 'n_action_steps' must be in [1, chunk = ", chunk, "], got ", n_action_steps);
   if (d_model % heads != 0) G2P_FAIL("act key 'd_model' (", d_model, ") must be a multiple of 'heads' (", heads, ")");
   method.Validate("act");
+  streams.Validate("act");
   if (privileged_state && method.has_branch())
     G2P_FAIL("act key 'privileged_state' is a diagnostic of target_only, not of method '", method.name, "'");
 }
@@ -166,12 +168,13 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
   config_.method.NameHeadsByContent(&info);
   model_->Train(true);
   learners::RunTraining(run, o, *state_, opt, model_->Parameters(), info, [&](int64_t step) {
-    Rng draw(o.seed, 1000 + static_cast<uint64_t>(step)), dropout(o.seed, 2000 + static_cast<uint64_t>(step));
+    Rng draw = config_.streams.At(o.seed, learners::StepPurpose::kBatch, step);
+    Rng dropout = config_.streams.At(o.seed, learners::StepPurpose::kDropout, step);
     std::vector<int64_t> batch_rows(config_.batch);
     for (auto& r : batch_rows) r = draw.Integer(0, t.size());
     const ActBatch b = MakeBatch(t, batch_rows, config_.chunk, full, *proprio_norm_, *action_norm_, state_norm_.get());
     Tensor noise = Tensor::Empty({config_.batch, config_.latent});
-    Rng(o.seed, 3000 + static_cast<uint64_t>(step)).FillNormal(noise, 0.0, 1.0);
+    config_.streams.At(o.seed, learners::StepPurpose::kNoise, step).FillNormal(noise, 0.0, 1.0);
     const ActLoss loss = ActLossOf((*model_)(b, noise, dropout), b, config_.kl_weight);
     return learners::LossValue{loss.total, {{"l1", loss.l1}, {"kl", loss.kl}}};
   });

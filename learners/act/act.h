@@ -7,9 +7,10 @@
 #include <string>
 
 #include "learners/act/act_model.h"
-#include "learners/policy/pose_targets.h"
 #include "learners/policy/learner.h"
 #include "learners/policy/method.h"
+#include "learners/policy/pose_targets.h"
+#include "learners/policy/training_streams.h"
 
 namespace g2p::act {
 
@@ -28,6 +29,7 @@ struct ActConfig {
   int64_t steps = 2000, batch = 32, warmup = 100, save_every = 500;
   double lr = 2e-4, weight_decay = 1e-4, grad_clip = 10.0;
   learners::AffordanceMethod method;  // target_only, scratch or ours, and the readout's switches
+  learners::TrainingStreams streams;  // the random streams of each training step
   learners::ObservationConfig observation;
   // Diagnostics: observe the simulator's state (object poses, …) instead of the images, to tell
   // perception from behaviour cloning. Not a policy a robot could run.

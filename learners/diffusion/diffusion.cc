@@ -58,6 +58,7 @@ void DiffusionConfig::Register(ConfigSchema& s) {
         "cameras' features (a label only; the policy acts on observations; 0: off)");
   s.Add("state_dim", &state_dim, "size of the simulator's state (set from the demos when training)");
   method.Register(s);
+  streams.Register(s);
   observation.Register(s);
   s.MarkInference({"n_action_steps", "inference_steps", "sampler"});
   s.MarkOmittedAtDefault({"feature_shift", "aux_state_weight"});  // added after stores held Diffusion Policy runs
@@ -102,6 +103,7 @@ void DiffusionConfig::Validate() const {
              inference_steps);
   if (sampler != "ddim" && sampler != "ddpm") FailUnknownName("diffusion sampler", sampler, {"ddim", "ddpm"});
   method.Validate("diffusion");
+  streams.Validate("diffusion");
   if (!(aux_state_weight >= 0.0))
     G2P_FAIL("diffusion key 'aux_state_weight' must be at least 0, got ", aux_state_weight);
   if (privileged_state && aux_state_weight > 0.0)
@@ -264,7 +266,7 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
   learners::RunTraining(
       run, o, resumable, opt, params, info,
       [&](int64_t step) {
-        Rng draw(o.seed, 1000 + static_cast<uint64_t>(step));
+        Rng draw = config_.streams.At(o.seed, learners::StepPurpose::kBatch, step);
         std::vector<int64_t> rows(config_.batch), timesteps(config_.batch);
         for (auto& r : rows) r = draw.Integer(0, t.size());
         for (auto& k : timesteps) k = draw.Integer(0, config_.train_timesteps);
@@ -272,7 +274,7 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
                                            config_.privileged_state, config_.feature_shift, draw);
         const Tensor actions = ActionWindows(t, rows, n_obs, h, *action_norm_);
         Tensor noise = Tensor::Empty(actions.shape());
-        Rng(o.seed, 3000 + static_cast<uint64_t>(step)).FillNormal(noise, 0.0, 1.0);
+        config_.streams.At(o.seed, learners::StepPurpose::kNoise, step).FillNormal(noise, 0.0, 1.0);
         const Var noisy = Constant(schedule_->AddNoise(actions, noise, timesteps));
         Var cameras;
         const Var c = trained.Conditioning(b, nullptr, nullptr, shape.aux_state_dim > 0 ? &cameras : nullptr);

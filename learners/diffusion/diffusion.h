@@ -16,6 +16,7 @@
 #include "learners/policy/method.h"
 #include "learners/policy/observation.h"
 #include "learners/policy/pose_targets.h"
+#include "learners/policy/training_streams.h"
 
 namespace g2p::diffusion {
 
@@ -44,6 +45,7 @@ struct DiffusionConfig {
   double aux_state_weight = 0.0;
   int64_t state_dim = 0;              // set from the demos when training with privileged_state or aux_state_weight
   learners::AffordanceMethod method;  // target_only, scratch or ours, and the readout's switches
+  learners::TrainingStreams streams;  // the random streams of each training step
   learners::ObservationConfig observation;
 
   void Register(ConfigSchema& s);

@@ -45,6 +45,7 @@ void SmolVlaConfig::Register(ConfigSchema& s) {
   s.Add("beta2", &beta2, "AdamW's β2");
   s.Add("grad_clip", &grad_clip, "gradient-norm clipping");
   method.Register(s);
+  streams.Register(s);
   observation.Register(s);
   s.MarkInference({"n_action_steps", "num_steps"});
 }
@@ -76,6 +77,7 @@ void SmolVlaConfig::Validate() const {
     G2P_FAIL("smolvla keys 'min_period' and 'max_period' must satisfy 0 < min < max, got ", min_period, ", ",
              max_period);
   method.Validate("smolvla");
+  streams.Validate("smolvla");
 }
 
 SmolVlaLearner::SmolVlaLearner() {
@@ -179,7 +181,7 @@ void SmolVlaLearner::Train(const learners::TrainSet& data, const learners::Train
   config_.method.NameHeadsByContent(&info);
   model_->Train(true);
   learners::RunTraining(run, o, *state_, opt, model_->Parameters(), info, [&](int64_t step) {
-    Rng draw(o.seed, 1000 + static_cast<uint64_t>(step));
+    Rng draw = config_.streams.At(o.seed, learners::StepPurpose::kBatch, step);
     std::vector<int64_t> rows(config_.batch);
     for (auto& r : rows) r = draw.Integer(0, t.size());
     std::vector<double> time(config_.batch);
@@ -188,7 +190,7 @@ void SmolVlaLearner::Train(const learners::TrainSet& data, const learners::Train
     Tensor actions, pad;
     ActionChunks(t, rows, config_.chunk, config_.max_action_dim, *action_norm_, &actions, &pad);
     Tensor noise = Tensor::Empty(actions.shape());
-    Rng(o.seed, 3000 + static_cast<uint64_t>(step)).FillNormal(noise, 0.0, 1.0);
+    config_.streams.At(o.seed, learners::StepPurpose::kNoise, step).FillNormal(noise, 0.0, 1.0);
     // x_t = t·ε + (1 − t)·a, target u = ε − a.
     Tensor x_t = Tensor::Empty(actions.shape()), target = Tensor::Empty(actions.shape());
     const int64_t per = config_.chunk * config_.max_action_dim;

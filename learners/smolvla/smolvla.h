@@ -13,6 +13,7 @@
 #include "learners/policy/method.h"
 #include "learners/policy/observation.h"
 #include "learners/policy/pose_targets.h"
+#include "learners/policy/training_streams.h"
 #include "learners/smolvla/vla_model.h"
 #include "learners/smolvla/vocabulary.h"
 
@@ -33,6 +34,7 @@ struct SmolVlaConfig {
   int64_t steps = 3000, batch = 32, warmup = 300, save_every = 500;
   double lr = 1e-4, weight_decay = 1e-10, beta1 = 0.9, beta2 = 0.95, grad_clip = 10.0;
   learners::AffordanceMethod method;
+  learners::TrainingStreams streams;  // the random streams of each training step
   learners::ObservationConfig observation;
 
   void Register(ConfigSchema& s);

@@ -147,6 +147,31 @@ TEST(ConfigSchema, KeysOmittedAtTheirDefaultLeaveTheCanonicalTextAsBefore) {
             "act: cannot mark unregistered key 'nope' omitted at its default");
 }
 
+// A behaviour changed behind a version key: stored runs (whose text does not name it) keep
+// meaning the old value, every new run names the new one.
+TEST(ConfigSchema, AKeyOmittedAtALegacyValueReadsBackAsItWhenAbsent) {
+  Options o;
+  ConfigSchema s = Schema(o);
+  const std::string before = s.Canonical();
+  int64_t version = 2;
+  s.Add("version", &version, "a behaviour's version");
+  s.MarkOmittedAt("version", "1");
+  EXPECT_EQ(version, 2) << "marking leaves the value as it was";
+  EXPECT_NE(s.Canonical().find("version=2\n"), std::string::npos) << s.Canonical();
+  s.Set("version", "1");
+  EXPECT_EQ(s.Canonical(), before);
+  ConfigSchema back = Schema(o);
+  int64_t read = 2;
+  back.Add("version", &read, "");
+  back.MarkOmittedAt("version", "1");
+  back.SetCanonical(before, "stored run");
+  EXPECT_EQ(read, 1);
+  EXPECT_EQ(ErrorOf([&] { s.MarkOmittedAt("version", "one"); }).find("act: key 'version' cannot hold the legacy value"),
+            0u);
+  EXPECT_EQ(ErrorOf([&] { s.MarkOmittedAt("nope", "1"); }),
+            "act: cannot mark unregistered key 'nope' omitted at a legacy value");
+}
+
 TEST(ConfigSchema, CanonicalDoublesReadBackExactly) {
   for (double v : {0.1, 1.0 / 3.0, 1e-300, 123456789.125, -2.5e-7, 0.0})
     EXPECT_EQ(std::strtod(CanonicalDouble(v).c_str(), nullptr), v) << CanonicalDouble(v);

@@ -201,6 +201,34 @@ TEST_P(Conformance, InferenceKeysChangeHowItActsNotWhatItLearned) {
   EXPECT_NO_THROW(resumed->Train(s, {Temp(GetParam() + "_inference"), 5, {}}));
 }
 
+// The training steps' random streams (for a learner that has the key): their version is part
+// of a run's identity at 2, left out at 1 (what runs stored before it existed used), decides
+// what is learned, and a checkpoint whose text does not name it loads as 1.
+TEST_P(Conformance, TheTrainingStreamsVersionIsPartOfARunsIdentity) {
+  const std::vector<std::string> versions = {"2", "1"};
+  std::vector<std::unique_ptr<Learner>> l;
+  for (const std::string& version : versions) {
+    l.push_back(Small(GetParam(), 6));
+    if (!l.back()->config().Has("rng_streams")) GTEST_SKIP() << GetParam() << " has no rng_streams";
+    l.back()->config().Set("rng_streams", version);
+  }
+  EXPECT_NE(l[0]->config().Canonical(ConfigSchema::Part::kTraining).find("rng_streams=2\n"), std::string::npos);
+  EXPECT_EQ(l[1]->config().Canonical(ConfigSchema::Part::kTraining).find("rng_streams"), std::string::npos);
+  const TrainSet s = TinySet();
+  for (size_t i = 0; i < l.size(); ++i) {
+    const std::string dir = Temp(GetParam() + "_streams" + versions[i]);
+    l[i]->Train(s, {dir, 0, {}});
+    l[i]->Save(dir + ".safetensors");
+    auto loaded = MakeLearner(GetParam());
+    loaded->Load(dir + ".safetensors");
+    EXPECT_EQ(loaded->config().Get("rng_streams"), versions[i]) << "a text without the key loads as version 1";
+  }
+  EXPECT_NE(Rollout(*l[0], 7, s, 4), Rollout(*l[1], 7, s, 4)) << "the streams decide the minibatches and noise";
+  l[0]->config().Set("rng_streams", "3");
+  const std::string refused = ErrorOf([&] { l[0]->Train(s, {Temp(GetParam() + "_streams3"), 0, {}}); });
+  EXPECT_NE(refused.find(GetParam() + " key 'rng_streams' must be 1 or 2, got 3"), std::string::npos) << refused;
+}
+
 // The methods (for a learner that has them): ours starts from the pre-trained heads and
 // fine-tunes them through the behaviour-cloning loss unless frozen; ours without heads is
 // refused. The heads are the checkpoint's tensors under "affordance.heads.".
