@@ -1,0 +1,210 @@
+#!/usr/bin/python3
+"""Is the sub-goal displacement predictable from one frame? Oracle regressors on privileged state.
+
+The sub-goal head predicts Eq. 2's δ (the palm's displacement from the contact t_c to the
+release keypoint t_r^kp, in the palm's frame at t_c) from one frame's backbone features. Its
+error barely beats the training mean (README, "The prior's transfer"). This script asks whether
+any regressor could do better from what one frame shows, by giving the frame's content exactly,
+as the simulator knows it, at the contact itself (the best frame of the head's 1.5 s look-back):
+
+  mean         the training folds' mean δ (what a head that learned nothing but the bias gives)
+  frame        everything one frame shows, given exactly: the grasped object's kind, the hand
+               (left/right), the palm's pose, every object's position in the palm's frame and
+               fill level, the head camera's pose, the kitchen layout (and layout × kind) — by
+               ridge regression and by k nearest neighbours (standardised features), the better
+               of the two reported
+  prompt       the frame oracle plus what the game's subtask prompt says at t_c ("Put the cup on
+               the plate.": the verb, the destination word, the destination's position when it is
+               an object of the world; with the layout, where a fixture such as the sink is) —
+               what an instruction carries and a frame need not
+
+Folds leave one play seed out (no session of a seed on both sides); ridge strengths and k are
+chosen inside each training fold. Errors are mean Euclidean position errors of δ in mm, with a
+95 % bootstrap interval over grasps, for δ as the head predicts it (in the palm's frame at t_c)
+and for the same move in the world's frame (the same error for the same prediction, as R_c is a
+rotation; but a constant is another predictor in each frame: "up" in the world is a different
+vector in every palm's frame).
+
+usage: subgoal_oracle.py LABELS.h5 RECORDINGS_DIR [RECORDINGS_DIR ...] [--json]
+  (the labels of `g2p extract`, and the folders holding the recordings it names)
+"""
+import argparse
+import json
+import os
+import sys
+
+import h5py
+import numpy as np
+
+LAMBDAS = [1e-2, 1, 10, 100, 1e3, 1e4, 1e5]
+NEIGHBOURS = [1, 3, 5, 10, 20]
+
+
+def rotation_of_quaternion(q):  # w, x, y, z
+    w, x, y, z = q / np.linalg.norm(q)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+def find_recording(name, dirs):
+    for d in dirs:
+        path = os.path.join(d, name)
+        if os.path.exists(path):
+            return path
+    sys.exit(f"subgoal_oracle: recording {name} (named by the labels) is in none of {dirs}")
+
+
+def prompt_at(r, frame):
+    """The game's subtask prompt shown at `frame` as (verb, destination): "Put the cup on the
+    plate." → ("put", "plate")."""
+    prompt = ""
+    for text, at, kind in zip(r["game/en"][:], r["game/frame"][:], r["game/kind"][:]):
+        if kind == 0 and at <= frame:
+            prompt = text.decode() if isinstance(text, bytes) else str(text)
+    words = prompt.rstrip(".").lower().split()
+    return (words[0], words[-1]) if words else ("", "")
+
+
+def one_hot(values):
+    names = sorted(set(values))
+    return np.array([[float(v == n) for n in names] for v in values])
+
+
+def interactions(a, b):
+    return np.einsum("ni,nj->nij", a, b).reshape(len(a), -1)
+
+
+def grasp_rows(labels_path, dirs):
+    """Per grasp: frame features, prompt features, the targets (δ's position, in the palm's frame
+    at t_c as the head predicts it, and the same move in the world's frame) and the play seed."""
+    with h5py.File(labels_path, "r") as f:
+        names = [n.decode() for n in f["recordings"][:]]
+        g = {k: f["grasps/" + k][:] for k in ("recording", "hand", "t_c", "object", "palm_c", "palm_kp", "subgoal")}
+    files, frame, layout, kind, verb, dest, dest_pos, y, seeds = {}, [], [], [], [], [], [], [], []
+    for i in range(len(g["t_c"])):
+        rec = int(g["recording"][i])
+        if rec not in files:
+            files[rec] = h5py.File(find_recording(names[rec], dirs), "r")
+        r = files[rec]
+        t_c, obj = int(g["t_c"][i]), int(g["object"][i])
+        objects = [n.decode() if isinstance(n, bytes) else str(n) for n in r["objects/names"][:]]
+        world = r["objects/poses"][t_c][:, :3].astype(np.float64)
+        p_c, R_c = g["palm_c"][i][:3], rotation_of_quaternion(g["palm_c"][i][3:])
+        frame.append(np.concatenate([[g["hand"][i]], p_c, R_c.ravel(), world.ravel(), ((world - p_c) @ R_c).ravel(),
+                                     np.nan_to_num(r["objects/fill"][t_c]), r["camera/T_wc"][t_c][:3].ravel()]))
+        layout.append(str(r.attrs["scene"]))
+        kind.append(objects[obj] if obj >= 0 else "unknown")
+        v, d = prompt_at(r, t_c)
+        verb.append(v)
+        dest.append(d)
+        # A destination that is an object of the world: where it stands (the nearest of its kind).
+        same = [j for j, n in enumerate(objects) if n == d or n.endswith("_" + d)]
+        nearest = min(same, key=lambda j: np.linalg.norm(world[j] - p_c)) if same else None
+        dest_pos.append(world[nearest] - p_c if nearest is not None else np.zeros(3))
+        moved = g["palm_kp"][i][:3] - p_c
+        assert np.allclose(R_c.T @ moved, g["subgoal"][i][:3], atol=1e-4), "δ is the palm's move in its own frame"
+        y.append((g["subgoal"][i][:3].astype(np.float64), moved))
+        seeds.append(int(r.attrs["seed"]))
+    for h in files.values():
+        h.close()
+    L, K, V, D = one_hot(layout), one_hot(kind), one_hot(verb), one_hot(dest)
+    frame = np.hstack([np.array(frame), L, K, interactions(L, K)])
+    prompt = np.hstack([frame, V, D, interactions(L, D), interactions(V, K), np.array(dest_pos)])
+    return frame, prompt, {"palm": np.array([t[0] for t in y]), "world": np.array([t[1] for t in y])}, np.array(seeds)
+
+
+def standardise(train, test):
+    mean, std = train.mean(0), train.std(0)
+    std[std < 1e-9] = 1.0
+    return (train - mean) / std, (test - mean) / std
+
+
+def ridge(train_x, train_y, test_x, lam):
+    x, t = standardise(train_x, test_x)
+    x, t = np.hstack([x, np.ones((len(x), 1))]), np.hstack([t, np.ones((len(t), 1))])
+    reg = lam * np.eye(x.shape[1])
+    reg[-1, -1] = 0.0  # the bias is not shrunk
+    return t @ np.linalg.solve(x.T @ x + reg, x.T @ train_y)
+
+
+def neighbours(train_x, train_y, test_x, k):
+    x, t = standardise(train_x, test_x)
+    d = ((t[:, None, :] - x[None, :, :]) ** 2).sum(-1)
+    nearest = np.argsort(d, axis=1)[:, :k]
+    return train_y[nearest].mean(1)
+
+
+def mean_of(train_x, train_y, test_x, _):
+    return np.repeat(train_y.mean(0, keepdims=True), len(test_x), axis=0)
+
+
+def errors(y, prediction):
+    return np.linalg.norm(y - prediction, axis=1) * 1000.0  # mm
+
+
+def inner_choice(x, y, groups, fit, settings):
+    """The setting with the least error over leave-one-group-out folds inside the training set."""
+    best, best_error = settings[0], np.inf
+    for s in settings:
+        e = []
+        for g in np.unique(groups):
+            inside, out = groups != g, groups == g
+            e.append(errors(y[out], fit(x[inside], y[inside], x[out], s)))
+        error = np.concatenate(e).mean()
+        if error < best_error:
+            best, best_error = s, error
+    return best
+
+
+def cross_validated(x, y, groups, fit, settings):
+    """Leave one play seed out; the setting chosen inside each training fold."""
+    prediction = np.zeros_like(y)
+    for g in np.unique(groups):
+        inside, out = groups != g, groups == g
+        s = inner_choice(x[inside], y[inside], groups[inside], fit, settings)
+        prediction[out] = fit(x[inside], y[inside], x[out], s)
+    return errors(y, prediction)
+
+
+def interval(e, rng, draws=2000):
+    means = [e[rng.integers(0, len(e), len(e))].mean() for _ in range(draws)]
+    return float(np.percentile(means, 2.5)), float(np.percentile(means, 97.5))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("labels")
+    parser.add_argument("recordings", nargs="+")
+    parser.add_argument("--json", action="store_true")
+    a = parser.parse_args()
+    frame, prompt, targets, seeds = grasp_rows(a.labels, a.recordings)
+    if len(np.unique(seeds)) < 3:
+        sys.exit("subgoal_oracle: needs recordings of at least 3 play seeds (folds leave one seed out)")
+    rng = np.random.default_rng(0)
+    results = {"grasps": int(len(seeds)), "play_seeds": int(len(np.unique(seeds))),
+               "mean_displacement_mm": float(np.linalg.norm(targets["world"], axis=1).mean() * 1000)}
+    candidates = {
+        "mean": [(frame, mean_of, [None])],
+        "frame": [(frame, ridge, LAMBDAS), (frame, neighbours, NEIGHBOURS)],
+        "prompt": [(prompt, ridge, LAMBDAS), (prompt, neighbours, NEIGHBOURS)],
+    }
+    for target, y in targets.items():
+        for name, fits in candidates.items():
+            best = min((cross_validated(x, y, seeds, fit, settings) for x, fit, settings in fits), key=np.mean)
+            lo, hi = interval(best, rng)
+            results[f"{target}/{name}"] = {"error_mm": float(best.mean()), "interval_mm": [lo, hi]}
+    if a.json:
+        print(json.dumps(results, indent=1))
+        return
+    print(f"{results['grasps']} grasps of {results['play_seeds']} play seeds; "
+          f"mean |δ| {results['mean_displacement_mm']:.1f} mm; position error of δ, mm [95 %]:")
+    print(f"  {'':8s} {'palm frame (as the head predicts δ)':>36s} {'world frame':>24s}")
+    for name in candidates:
+        cells = [results[f"{t}/{name}"] for t in targets]
+        print(f"  {name:8s}" + "".join(f"{c['error_mm']:>20.1f} [{c['interval_mm'][0]:.1f}, {c['interval_mm'][1]:.1f}]"
+                                      for c in cells))
+
+
+if __name__ == "__main__":
+    main()
