@@ -10,7 +10,8 @@ as the simulator knows it, at the contact itself (the best frame of the head's 1
   mean         the training folds' mean δ (what a head that learned nothing but the bias gives)
   frame        everything one frame shows, given exactly: the grasped object's kind, the hand
                (left/right), the palm's pose, every object's position in the palm's frame and
-               fill level, the head camera's pose, the kitchen layout (and layout × kind) — by
+               fill level, the head camera's pose, the kitchen layout (and layout × kind, and kind × each
+               object's offset from the palm, so a fit can head for an object the kind implies) — by
                ridge regression and by k nearest neighbours (standardised features), the better
                of the two reported
   prompt       the frame oracle plus what the game's subtask prompt says at t_c ("Put the cup on
@@ -81,7 +82,7 @@ def grasp_rows(labels_path, dirs):
     with h5py.File(labels_path, "r") as f:
         names = [n.decode() for n in f["recordings"][:]]
         g = {k: f["grasps/" + k][:] for k in ("recording", "hand", "t_c", "object", "palm_c", "palm_kp", "subgoal")}
-    files, frame, layout, kind, verb, dest, dest_pos, y, seeds = {}, [], [], [], [], [], [], [], []
+    files, frame, positions, layout, kind, verb, dest, dest_pos, y, seeds = {}, [], [], [], [], [], [], [], [], []
     for i in range(len(g["t_c"])):
         rec = int(g["recording"][i])
         if rec not in files:
@@ -93,6 +94,7 @@ def grasp_rows(labels_path, dirs):
         p_c, R_c = g["palm_c"][i][:3], rotation_of_quaternion(g["palm_c"][i][3:])
         frame.append(np.concatenate([[g["hand"][i]], p_c, R_c.ravel(), world.ravel(), ((world - p_c) @ R_c).ravel(),
                                      np.nan_to_num(r["objects/fill"][t_c]), r["camera/T_wc"][t_c][:3].ravel()]))
+        positions.append(np.concatenate([(world - p_c).ravel(), ((world - p_c) @ R_c).ravel()]))
         layout.append(str(r.attrs["scene"]))
         kind.append(objects[obj] if obj >= 0 else "unknown")
         v, d = prompt_at(r, t_c)
@@ -109,7 +111,9 @@ def grasp_rows(labels_path, dirs):
     for h in files.values():
         h.close()
     L, K, V, D = one_hot(layout), one_hot(kind), one_hot(verb), one_hot(dest)
-    frame = np.hstack([np.array(frame), L, K, interactions(L, K)])
+    # The grasped kind × every object's offset from the palm: where "the plate, if a cup is held"
+    # is, so a linear fit can go to an object the kind implies.
+    frame = np.hstack([np.array(frame), L, K, interactions(L, K), interactions(K, np.array(positions))])
     prompt = np.hstack([frame, V, D, interactions(L, D), interactions(V, K), np.array(dest_pos)])
     return frame, prompt, {"palm": np.array([t[0] for t in y]), "world": np.array([t[1] for t in y])}, np.array(seeds)
 
@@ -120,23 +124,26 @@ def standardise(train, test):
     return (train - mean) / std, (test - mean) / std
 
 
-def ridge(train_x, train_y, test_x, lam):
+def ridge(train_x, train_y, test_x, lambdas):
+    """Predictions for every ridge strength, from one SVD of the standardised, centred features
+    (the intercept, the training mean, is not shrunk)."""
     x, t = standardise(train_x, test_x)
-    x, t = np.hstack([x, np.ones((len(x), 1))]), np.hstack([t, np.ones((len(t), 1))])
-    reg = lam * np.eye(x.shape[1])
-    reg[-1, -1] = 0.0  # the bias is not shrunk
-    return t @ np.linalg.solve(x.T @ x + reg, x.T @ train_y)
+    centre = train_y.mean(0)
+    u, sv, vt = np.linalg.svd(x, full_matrices=False)
+    uy = u.T @ (train_y - centre)
+    return [t @ (vt.T @ ((sv / (sv * sv + lam))[:, None] * uy)) + centre for lam in lambdas]
 
 
-def neighbours(train_x, train_y, test_x, k):
+def neighbours(train_x, train_y, test_x, ks):
+    """Predictions for every k: the mean target of the k nearest training rows."""
     x, t = standardise(train_x, test_x)
-    d = ((t[:, None, :] - x[None, :, :]) ** 2).sum(-1)
-    nearest = np.argsort(d, axis=1)[:, :k]
-    return train_y[nearest].mean(1)
+    d = (t * t).sum(1)[:, None] + (x * x).sum(1)[None, :] - 2.0 * t @ x.T  # squared distances
+    order = np.argsort(d, axis=1)
+    return [train_y[order[:, :k]].mean(1) for k in ks]
 
 
-def mean_of(train_x, train_y, test_x, _):
-    return np.repeat(train_y.mean(0, keepdims=True), len(test_x), axis=0)
+def mean_of(train_x, train_y, test_x, settings):
+    return [np.repeat(train_y.mean(0, keepdims=True), len(test_x), axis=0) for _ in settings]
 
 
 def errors(y, prediction):
@@ -145,16 +152,11 @@ def errors(y, prediction):
 
 def inner_choice(x, y, groups, fit, settings):
     """The setting with the least error over leave-one-group-out folds inside the training set."""
-    best, best_error = settings[0], np.inf
-    for s in settings:
-        e = []
-        for g in np.unique(groups):
-            inside, out = groups != g, groups == g
-            e.append(errors(y[out], fit(x[inside], y[inside], x[out], s)))
-        error = np.concatenate(e).mean()
-        if error < best_error:
-            best, best_error = s, error
-    return best
+    total = np.zeros(len(settings))
+    for g in np.unique(groups):
+        inside, out = groups != g, groups == g
+        total += [errors(y[out], p).sum() for p in fit(x[inside], y[inside], x[out], settings)]
+    return settings[int(np.argmin(total))]
 
 
 def cross_validated(x, y, groups, fit, settings):
@@ -163,7 +165,7 @@ def cross_validated(x, y, groups, fit, settings):
     for g in np.unique(groups):
         inside, out = groups != g, groups == g
         s = inner_choice(x[inside], y[inside], groups[inside], fit, settings)
-        prediction[out] = fit(x[inside], y[inside], x[out], s)
+        prediction[out] = fit(x[inside], y[inside], x[out], [s])[0]
     return errors(y, prediction)
 
 

@@ -59,6 +59,9 @@ add_test(NAME registry.run_resume_fail_report
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/registry_test.sh $<TARGET_FILE:g2p>)
 add_test(NAME tune.probe_local_global_resume
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/tune_test.sh $<TARGET_FILE:g2p>)
+# The sub-goal oracle's instrument: it finds a displacement the frame decides, and none in noise.
+add_test(NAME scripts.subgoal_oracle
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiments/subgoal_oracle_test.py)
 # Starts its own single-node Slurm (scripts/setup.sh --cluster installs it); skipped without it.
 add_test(NAME registry.slurm_backend
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/slurm_test.sh $<TARGET_FILE:g2p>)
