@@ -12,8 +12,8 @@ as the simulator knows it, at the contact itself (the best frame of the head's 1
                (left/right), the palm's pose, every object's position in the palm's frame and
                fill level, the head camera's pose, the kitchen layout (and layout × kind, and kind × each
                object's offset from the palm, so a fit can head for an object the kind implies) — by
-               ridge regression and by k nearest neighbours (standardised features), the better
-               of the two reported
+               ridge regression and by k nearest neighbours (standardised features), which of them
+               and its setting chosen inside each training fold
   prompt       the frame oracle plus what the game's subtask prompt says at t_c ("Put the cup on
                the plate.": the verb, the destination word, the destination's position when it is
                an object of the world; with the layout, where a fixture such as the sink is) —
@@ -37,15 +37,10 @@ import sys
 import h5py
 import numpy as np
 
+from grasp_at_close import rotation_of_quaternion
+
 LAMBDAS = [1e-2, 1, 10, 100, 1e3, 1e4, 1e5]
 NEIGHBOURS = [1, 3, 5, 10, 20]
-
-
-def rotation_of_quaternion(q):  # w, x, y, z
-    w, x, y, z = q / np.linalg.norm(q)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
 
 
 def find_recording(name, dirs):
@@ -56,15 +51,20 @@ def find_recording(name, dirs):
     sys.exit(f"subgoal_oracle: recording {name} (named by the labels) is in none of {dirs}")
 
 
-def prompt_at(r, frame):
-    """The game's subtask prompt shown at `frame` as (verb, destination): "Put the cup on the
-    plate." → ("put", "plate")."""
-    prompt = ""
+def prompts_of(r):
+    """The game's subtask prompts as (first frame, verb, destination): "Put the cup on the
+    plate." → (frame, "put", "plate")."""
+    out = []
     for text, at, kind in zip(r["game/en"][:], r["game/frame"][:], r["game/kind"][:]):
-        if kind == 0 and at <= frame:
-            prompt = text.decode() if isinstance(text, bytes) else str(text)
-    words = prompt.rstrip(".").lower().split()
-    return (words[0], words[-1]) if words else ("", "")
+        words = (text.decode() if isinstance(text, bytes) else str(text)).rstrip(".").lower().split()
+        if kind == 0 and words:
+            out.append((int(at), words[0], words[-1]))
+    return out
+
+
+def prompt_at(prompts, frame):
+    shown = [(verb, dest) for at, verb, dest in prompts if at <= frame]
+    return shown[-1] if shown else ("", "")
 
 
 def one_hot(values):
@@ -82,22 +82,23 @@ def grasp_rows(labels_path, dirs):
     with h5py.File(labels_path, "r") as f:
         names = [n.decode() for n in f["recordings"][:]]
         g = {k: f["grasps/" + k][:] for k in ("recording", "hand", "t_c", "object", "palm_c", "palm_kp", "subgoal")}
-    files, frame, positions, layout, kind, verb, dest, dest_pos, y, seeds = {}, [], [], [], [], [], [], [], [], []
+    files, frame, positions, layout, kind, verb, dest, dest_pos, y_palm, y_world, seeds = {}, *([] for _ in range(10))
     for i in range(len(g["t_c"])):
         rec = int(g["recording"][i])
-        if rec not in files:
-            files[rec] = h5py.File(find_recording(names[rec], dirs), "r")
-        r = files[rec]
+        if rec not in files:  # a recording's names, prompts, layout and seed read once
+            h = h5py.File(find_recording(names[rec], dirs), "r")
+            files[rec] = (h, [n.decode() if isinstance(n, bytes) else str(n) for n in h["objects/names"][:]],
+                          prompts_of(h), str(h.attrs["scene"]), int(h.attrs["seed"]))
+        r, objects, prompts, scene, seed = files[rec]
         t_c, obj = int(g["t_c"][i]), int(g["object"][i])
-        objects = [n.decode() if isinstance(n, bytes) else str(n) for n in r["objects/names"][:]]
         world = r["objects/poses"][t_c][:, :3].astype(np.float64)
         p_c, R_c = g["palm_c"][i][:3], rotation_of_quaternion(g["palm_c"][i][3:])
         frame.append(np.concatenate([[g["hand"][i]], p_c, R_c.ravel(), world.ravel(), ((world - p_c) @ R_c).ravel(),
                                      np.nan_to_num(r["objects/fill"][t_c]), r["camera/T_wc"][t_c][:3].ravel()]))
         positions.append(np.concatenate([(world - p_c).ravel(), ((world - p_c) @ R_c).ravel()]))
-        layout.append(str(r.attrs["scene"]))
+        layout.append(scene)
         kind.append(objects[obj] if obj >= 0 else "unknown")
-        v, d = prompt_at(r, t_c)
+        v, d = prompt_at(prompts, t_c)
         verb.append(v)
         dest.append(d)
         # A destination that is an object of the world: where it stands (the nearest of its kind).
@@ -106,16 +107,17 @@ def grasp_rows(labels_path, dirs):
         dest_pos.append(world[nearest] - p_c if nearest is not None else np.zeros(3))
         moved = g["palm_kp"][i][:3] - p_c
         assert np.allclose(R_c.T @ moved, g["subgoal"][i][:3], atol=1e-4), "δ is the palm's move in its own frame"
-        y.append((g["subgoal"][i][:3].astype(np.float64), moved))
-        seeds.append(int(r.attrs["seed"]))
-    for h in files.values():
-        h.close()
+        y_palm.append(g["subgoal"][i][:3].astype(np.float64))
+        y_world.append(moved)
+        seeds.append(seed)
+    for f in files.values():
+        f[0].close()
     L, K, V, D = one_hot(layout), one_hot(kind), one_hot(verb), one_hot(dest)
     # The grasped kind × every object's offset from the palm: where "the plate, if a cup is held"
     # is, so a linear fit can go to an object the kind implies.
     frame = np.hstack([np.array(frame), L, K, interactions(L, K), interactions(K, np.array(positions))])
     prompt = np.hstack([frame, V, D, interactions(L, D), interactions(V, K), np.array(dest_pos)])
-    return frame, prompt, {"palm": np.array([t[0] for t in y]), "world": np.array([t[1] for t in y])}, np.array(seeds)
+    return frame, prompt, {"palm": np.array(y_palm), "world": np.array(y_world)}, np.array(seeds)
 
 
 def standardise(train, test):
@@ -140,6 +142,20 @@ def neighbours(train_x, train_y, test_x, ks):
     d = (t * t).sum(1)[:, None] + (x * x).sum(1)[None, :] - 2.0 * t @ x.T  # squared distances
     order = np.argsort(d, axis=1)
     return [train_y[order[:, :k]].mean(1) for k in ks]
+
+
+def ridge_or_neighbours(train_x, train_y, test_x, settings):
+    """Settings ("ridge", λ) and ("neighbours", k) in one list, so the inner folds choose the
+    regressor as well as its strength: no choice is made on the rows it is scored on."""
+    out = {}
+    for kind, fit in (("ridge", ridge), ("neighbours", neighbours)):
+        mine = [v for k, v in settings if k == kind]
+        if mine:
+            out.update({(kind, v): p for v, p in zip(mine, fit(train_x, train_y, test_x, mine))})
+    return [out[s] for s in settings]
+
+
+REGRESSORS = [("ridge", lam) for lam in LAMBDAS] + [("neighbours", k) for k in NEIGHBOURS]
 
 
 def mean_of(train_x, train_y, test_x, settings):
@@ -187,15 +203,15 @@ def main():
     results = {"grasps": int(len(seeds)), "play_seeds": int(len(np.unique(seeds))),
                "mean_displacement_mm": float(np.linalg.norm(targets["world"], axis=1).mean() * 1000)}
     candidates = {
-        "mean": [(frame, mean_of, [None])],
-        "frame": [(frame, ridge, LAMBDAS), (frame, neighbours, NEIGHBOURS)],
-        "prompt": [(prompt, ridge, LAMBDAS), (prompt, neighbours, NEIGHBOURS)],
+        "mean": (frame, mean_of, [None]),
+        "frame": (frame, ridge_or_neighbours, REGRESSORS),
+        "prompt": (prompt, ridge_or_neighbours, REGRESSORS),
     }
     for target, y in targets.items():
-        for name, fits in candidates.items():
-            best = min((cross_validated(x, y, seeds, fit, settings) for x, fit, settings in fits), key=np.mean)
-            lo, hi = interval(best, rng)
-            results[f"{target}/{name}"] = {"error_mm": float(best.mean()), "interval_mm": [lo, hi]}
+        for name, (x, fit, settings) in candidates.items():
+            e = cross_validated(x, y, seeds, fit, settings)
+            lo, hi = interval(e, rng)
+            results[f"{target}/{name}"] = {"error_mm": float(e.mean()), "interval_mm": [lo, hi]}
     if a.json:
         print(json.dumps(results, indent=1))
         return

@@ -5,8 +5,8 @@
 //
 // Version 1, which every run stored before 2026-12-23 used, numbered the streams
 // 1000·purpose + step: from step 1000 on, a purpose's stream was another's of an earlier step
-// (the minibatch of step 2000 came from the numbers step 0's noise had used, dropout of step
-// 1000 from the minibatch draw's of step 2000). Version 2 gives each purpose a block of 2⁴⁰
+// (stream 3000 was step 0's noise, step 1000's dropout and step 2000's minibatch draw).
+// Version 2 gives each purpose a block of 2⁴⁰
 // steps. The learners' `rng_streams` key selects it and is left out of a run's identity at 1,
 // so a stored run keeps its hash and resumes, and setting 1 reproduces it.
 #pragma once
