@@ -141,6 +141,7 @@ int RunEval(const po::variables_map& vm) {
     const nlohmann::json j = {
         {"task", task.name()},
         {"policy", policy_spec},
+        {"policy_run", source.policy_run.empty() ? nlohmann::json() : nlohmann::json(source.policy_run)},
         {"instruction", source.instruction.empty() ? task.prompt() : source.instruction},
         {"rollouts", rollouts},
         {"seed", seed},

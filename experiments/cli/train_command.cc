@@ -47,8 +47,8 @@ int RunTrain(const po::variables_map& vm) {
   const OutputLock lock = OutputLock::Folder(r.out);
   const pipeline::TrainSummary s = pipeline::TrainPolicy(r, PrintProgress);
   EndProgress();
-  std::printf("trained %s on %zu demos of %s in %.0f s: %s\n", r.learner.c_str(), s.demos, s.task.c_str(), s.seconds,
-              s.policy.c_str());
+  std::printf("trained %s on %zu demos of %s in %.0f s: %s (run %s)\n", r.learner.c_str(), s.demos, s.task.c_str(),
+              s.seconds, s.policy.c_str(), s.trained_by.c_str());
   return 0;
 }
 

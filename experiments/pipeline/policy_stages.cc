@@ -87,7 +87,9 @@ TrainSummary TrainPolicy(const TrainRequest& r, const std::function<void(const l
   s.samples_per_s = last.samples_per_s;
   s.steps = last.steps;
   s.final_loss = last.loss;
-  s.config_hash = ReadCheckpointInfo(s.policy).config_hash;
+  const CheckpointInfo saved = ReadCheckpointInfo(s.policy);
+  s.config_hash = saved.config_hash;
+  s.trained_by = learners::PolicyRunHash(saved);
   return s;
 }
 
@@ -140,10 +142,13 @@ PolicySource MakePolicySource(const std::string& spec, const tasks::TaskSpec& ta
     f.learner = learners::MakeLearner(info.learner);
     f.learner->Load(file);
     f.learner->SetInferenceKeys(inference);
+    // Named by the run that trained it, not by its keys: two trainings that differ only in
+    // their seed or demos hold the same keys.
+    f.policy_run = learners::PolicyRunHash(info);
     f.learned_hash =
         inference.empty()
-            ? info.config_hash
-            : HashHex(info.config_hash + "\n" + f.learner->config().Canonical(ConfigSchema::Part::kInference));
+            ? f.policy_run
+            : HashHex(f.policy_run + "\n" + f.learner->config().Canonical(ConfigSchema::Part::kInference));
   } else {
     G2P_FAIL("policy must be scripted, zero, replay:DEMOS.h5 or a run directory of g2p train, got '", spec, "'");
   }

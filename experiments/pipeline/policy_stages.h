@@ -32,7 +32,8 @@ struct TrainRequest {
   std::vector<Setting> keys;
 };
 struct TrainSummary {
-  std::string task, policy, config_hash;
+  std::string task, policy, config_hash;  // config_hash: the policy's keys alone
+  std::string trained_by;                 // the training run (learners::PolicyCheckpoint)
   size_t demos = 0;
   double seconds = 0, samples_per_s = 0;
   int64_t steps = 0;
@@ -47,7 +48,8 @@ struct PolicySource {
   std::vector<std::vector<robot::Action>> replay;  // per demo
   std::vector<int64_t> replay_seeds;
   std::shared_ptr<learners::Learner> learner;  // const once loaded: shared by every rollout
-  std::string learned_hash;                    // the checkpoint's config hash, and the inference keys set on it
+  std::string policy_run;    // the run that trained it (learners::PolicyRunHash)
+  std::string learned_hash;  // policy_run, and the inference keys set on it
   // What a learned policy is told to do; empty: the task's own prompt. Another task's prompt in
   // a shared scene measures whether the instruction, not the scene, decides the goal.
   std::string instruction;

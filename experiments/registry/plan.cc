@@ -306,7 +306,8 @@ class Builder {
                                      {"samples_per_s", s.samples_per_s},
                                      {"final_loss", s.final_loss},
                                      {"steps", s.steps},
-                                     {"policy_config_hash", s.config_hash}};
+                                     {"policy_config_hash", s.config_hash},
+                                     {"trained_by", s.trained_by}};
              }});
     cell.eval = Eval(task, cell.train, id, label);
     plan_.cells.push_back(cell);

@@ -67,6 +67,7 @@ class ActLearner final : public learners::Learner {
   void Build(uint64_t seed);  // the encoder, the model and the normalisers, from config_
   ActConfig config_;
   ConfigSchema schema_{"act"};
+  std::string trained_by_;  // the training run that made the weights (learners::PolicyCheckpoint)
   std::unique_ptr<learners::ObservationEncoder> encoder_;
   std::unique_ptr<ActModel> model_;
   std::unique_ptr<learners::Normalizer> proprio_norm_, action_norm_, state_norm_;

@@ -261,6 +261,7 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
                                   {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
   CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
   config_.method.NameHeadsByContent(&info);
+  trained_by_ = IdentityHash(info);
   trained.Train(true);
   const int64_t h = config_.horizon, n_obs = config_.n_obs_steps;
   learners::RunTraining(
@@ -458,11 +459,11 @@ std::unique_ptr<learners::Policy> DiffusionLearner::NewPolicy(uint64_t seed) con
 
 void DiffusionLearner::Save(const std::string& path) const {
   G2P_CHECK(model_ != nullptr, "Diffusion Policy: nothing trained to save");
-  SaveCheckpoint(path, *state_, nullptr, {name(), schema_.Canonical(), "", 0, {}});
+  SaveCheckpoint(path, *state_, nullptr, learners::PolicyCheckpoint(name(), schema_, trained_by_));
 }
 
 void DiffusionLearner::Load(const std::string& path) {
-  learners::ConfigFromCheckpoint(path, name(), schema_);
+  trained_by_ = learners::TrainedBy(learners::ConfigFromCheckpoint(path, name(), schema_));
   Build(0);
   LoadCheckpoint(path, *state_, nullptr, name());
 }

@@ -93,6 +93,7 @@ class DiffusionLearner final : public learners::Learner {
   DiffusionBatch StateBatch(const std::vector<std::vector<learners::Frame>>& histories) const;
   DiffusionConfig config_;
   ConfigSchema schema_{"diffusion"};
+  std::string trained_by_;  // the training run that made the weights (learners::PolicyCheckpoint)
   std::unique_ptr<learners::ObservationEncoder> encoder_;
   std::unique_ptr<NoiseSchedule> schedule_;
   std::unique_ptr<DiffusionModel> model_;  // the weights that act: the EMA's when ema is on

@@ -44,10 +44,31 @@ void Learner::SetInferenceKeys(const std::vector<Setting>& settings) {
   ValidateConfig();
 }
 
-void ConfigFromCheckpoint(const std::string& path, const std::string& learner, ConfigSchema& schema) {
+namespace {
+constexpr const char* kTrainedBy = "g2p.trained_by";
+}
+
+CheckpointInfo ConfigFromCheckpoint(const std::string& path, const std::string& learner, ConfigSchema& schema) {
   const CheckpointInfo info = ReadCheckpointInfo(path);
   if (info.learner != learner) G2P_FAIL(path, ": a checkpoint of '", info.learner, "', not of '", learner, "'");
   schema.SetCanonical(info.config, path);
+  return info;
+}
+
+CheckpointInfo PolicyCheckpoint(const std::string& learner, const ConfigSchema& schema, const std::string& trained_by) {
+  CheckpointInfo info{learner, schema.Canonical(), "", 0, {}};
+  if (!trained_by.empty()) info.extra[kTrainedBy] = trained_by;
+  return info;
+}
+
+std::string TrainedBy(const CheckpointInfo& info) {
+  const auto it = info.extra.find(kTrainedBy);
+  return it == info.extra.end() ? "" : it->second;
+}
+
+std::string PolicyRunHash(const CheckpointInfo& info) {
+  const std::string run = TrainedBy(info);
+  return run.empty() ? IdentityHash(info) : run;
 }
 
 std::unique_ptr<Learner> MakeLearner(const std::string& name) {

@@ -25,6 +25,10 @@
 #include "core/util/registry.h"
 #include "learners/policy/frame.h"
 
+namespace g2p {
+struct CheckpointInfo;
+}
+
 namespace g2p::learners {
 
 // What an affordance-conditioned policy read out at its last prediction, for drawing: the top-K
@@ -102,7 +106,19 @@ class Learner {
 
 // Sets a policy checkpoint's keys on `schema` (its seed and data hash are not keys), after
 // checking the checkpoint is `learner`'s: what Load does before building the model it fills.
-void ConfigFromCheckpoint(const std::string& path, const std::string& learner, ConfigSchema& schema);
+// Returns the metadata it read.
+CheckpointInfo ConfigFromCheckpoint(const std::string& path, const std::string& learner, ConfigSchema& schema);
+
+// A policy checkpoint's metadata: its keys (what Load sets) and `trained_by`, the identity of the
+// training run that made it (the g2p.config_hash of that run's last.safetensors: its training
+// keys, seed and demos' content). The keys alone do not tell two trainings apart that differ
+// only in their seed or demos, so whatever reports on a policy file names it by `trained_by`.
+CheckpointInfo PolicyCheckpoint(const std::string& learner, const ConfigSchema& schema, const std::string& trained_by);
+// The run that made a policy file (metadata g2p.trained_by); for a file written before policies
+// named it, its config hash, which is all such a file can say.
+std::string PolicyRunHash(const CheckpointInfo& info);
+// Just g2p.trained_by: "" for such an older file (what Load keeps, so a re-save writes no guess).
+std::string TrainedBy(const CheckpointInfo& info);
 
 struct LearnerEntry {
   std::string summary;

@@ -179,6 +179,7 @@ void SmolVlaLearner::Train(const learners::TrainSet& data, const learners::Train
                                   {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
   CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
   config_.method.NameHeadsByContent(&info);
+  trained_by_ = IdentityHash(info);
   model_->Train(true);
   learners::RunTraining(run, o, *state_, opt, model_->Parameters(), info, [&](int64_t step) {
     Rng draw = config_.streams.At(o.seed, learners::StepPurpose::kBatch, step);
@@ -278,11 +279,11 @@ std::unique_ptr<learners::Policy> SmolVlaLearner::NewPolicy(uint64_t seed) const
 
 void SmolVlaLearner::Save(const std::string& path) const {
   G2P_CHECK(model_ != nullptr, "SmolVLA: nothing trained to save");
-  SaveCheckpoint(path, *state_, nullptr, {name(), schema_.Canonical(), "", 0, {}});
+  SaveCheckpoint(path, *state_, nullptr, learners::PolicyCheckpoint(name(), schema_, trained_by_));
 }
 
 void SmolVlaLearner::Load(const std::string& path) {
-  learners::ConfigFromCheckpoint(path, name(), schema_);
+  trained_by_ = learners::TrainedBy(learners::ConfigFromCheckpoint(path, name(), schema_));
   Build(0);
   LoadCheckpoint(path, *state_, nullptr, name());
 }

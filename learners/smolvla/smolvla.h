@@ -67,6 +67,7 @@ class SmolVlaLearner final : public learners::Learner {
   void Build(uint64_t seed);
   SmolVlaConfig config_;
   ConfigSchema schema_{"smolvla"};
+  std::string trained_by_;  // the training run that made the weights (learners::PolicyCheckpoint)
   Vocabulary vocabulary_;
   std::unique_ptr<learners::ObservationEncoder> encoder_;
   std::unique_ptr<VlaModel> model_;

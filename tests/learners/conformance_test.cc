@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <map>
 
 #include "core/io/safetensors.h"
 #include "core/nn/checkpoint.h"
@@ -310,6 +311,43 @@ TEST_P(Conformance, OursIsIdentifiedByTheHeadsContentNotTheirPath) {
   const std::string e = ErrorOf([&] { train(moved); });
   EXPECT_NE(e.find("holds another run"), std::string::npos) << e;
   EXPECT_NE(e.find("affordance_heads_content_hash"), std::string::npos) << e;
+}
+
+// A policy file names the training run that made it: two trainings with the same keys but
+// another seed, or other demos, write the same g2p.config and different g2p.trained_by, which is
+// the run's own identity (its last.safetensors' hash); loading and saving again keeps it; a file
+// written before policies named it falls back to its config hash.
+TEST_P(Conformance, APolicyFileNamesTheTrainingRunThatMadeIt) {
+  struct Run {
+    std::string name;
+    uint64_t seed;
+    int demos;
+  };
+  std::map<std::string, CheckpointInfo> saved;
+  for (const Run& r : {Run{"a", 0, 3}, Run{"another_seed", 1, 3}, Run{"other_demos", 0, 2}}) {
+    const std::string dir = Temp(GetParam() + "_trained_by_" + r.name);
+    fs::remove_all(dir);
+    auto l = Small(GetParam(), 2);
+    l->Train(testing::TinyTrainSet(r.demos), {dir, r.seed, {}});
+    l->Save(dir + "/policy.safetensors");
+    saved[r.name] = ReadCheckpointInfo(dir + "/policy.safetensors");
+    EXPECT_EQ(TrainedBy(saved[r.name]), ReadCheckpointInfo(dir + "/last.safetensors").config_hash) << r.name;
+  }
+  EXPECT_EQ(saved["a"].config, saved["another_seed"].config) << "the keys do not tell these runs apart";
+  EXPECT_EQ(saved["a"].config_hash, saved["another_seed"].config_hash);
+  EXPECT_NE(PolicyRunHash(saved["a"]), PolicyRunHash(saved["another_seed"]));
+  EXPECT_NE(PolicyRunHash(saved["a"]), PolicyRunHash(saved["other_demos"]));
+
+  auto loaded = MakeLearner(GetParam());
+  loaded->Load(Temp(GetParam() + "_trained_by_a/policy.safetensors"));
+  const std::string again = Temp(GetParam() + "_trained_by_again.safetensors");
+  loaded->Save(again);
+  EXPECT_EQ(TrainedBy(ReadCheckpointInfo(again)), TrainedBy(saved["a"])) << "a re-saved policy keeps its run";
+
+  CheckpointInfo older = saved["a"];
+  older.extra.clear();
+  EXPECT_EQ(TrainedBy(older), "");
+  EXPECT_EQ(PolicyRunHash(older), IdentityHash(older));
 }
 
 std::vector<std::string> RegisteredLearners() {
