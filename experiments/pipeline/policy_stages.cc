@@ -145,10 +145,9 @@ PolicySource MakePolicySource(const std::string& spec, const tasks::TaskSpec& ta
     // Named by the run that trained it, not by its keys: two trainings that differ only in
     // their seed or demos hold the same keys.
     f.policy_run = learners::PolicyRunHash(info);
-    f.learned_hash =
-        inference.empty()
-            ? f.policy_run
-            : HashHex(f.policy_run + "\n" + f.learner->config().Canonical(ConfigSchema::Part::kInference));
+    f.learned_hash = inference.empty()
+                         ? f.policy_run
+                         : HashHex(f.policy_run + "\n" + f.learner->config().Canonical(ConfigSchema::Part::kInference));
   } else {
     G2P_FAIL("policy must be scripted, zero, replay:DEMOS.h5 or a run directory of g2p train, got '", spec, "'");
   }

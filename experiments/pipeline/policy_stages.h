@@ -48,8 +48,8 @@ struct PolicySource {
   std::vector<std::vector<robot::Action>> replay;  // per demo
   std::vector<int64_t> replay_seeds;
   std::shared_ptr<learners::Learner> learner;  // const once loaded: shared by every rollout
-  std::string policy_run;    // the run that trained it (learners::PolicyRunHash)
-  std::string learned_hash;  // policy_run, and the inference keys set on it
+  std::string policy_run;                      // the run that trained it (learners::PolicyRunHash)
+  std::string learned_hash;                    // policy_run, and the inference keys set on it
   // What a learned policy is told to do; empty: the task's own prompt. Another task's prompt in
   // a shared scene measures whether the instruction, not the scene, decides the goal.
   std::string instruction;

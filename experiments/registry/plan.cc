@@ -302,12 +302,9 @@ class Builder {
                           << " samples/s\n"
                           << std::flush;
                });
-               return nlohmann::json{{"seconds", s.seconds},
-                                     {"samples_per_s", s.samples_per_s},
-                                     {"final_loss", s.final_loss},
-                                     {"steps", s.steps},
-                                     {"policy_config_hash", s.config_hash},
-                                     {"trained_by", s.trained_by}};
+               return nlohmann::json{
+                   {"seconds", s.seconds}, {"samples_per_s", s.samples_per_s},    {"final_loss", s.final_loss},
+                   {"steps", s.steps},     {"policy_config_hash", s.config_hash}, {"trained_by", s.trained_by}};
              }});
     cell.eval = Eval(task, cell.train, id, label);
     plan_.cells.push_back(cell);
