@@ -21,6 +21,9 @@ void SmolVlaConfig::Register(ConfigSchema& s) {
   s.Add("chunk", &chunk, "actions per chunk (SmolVLA's chunk_size)");
   s.Add("n_action_steps", &n_action_steps, "actions of each chunk executed before integrating the next");
   s.Add("num_steps", &num_steps, "Euler steps of the flow from noise (t = 1) to actions (t = 0)");
+  s.Add("noise_scale", &noise_scale,
+        "standard deviation of the noise each chunk is integrated from: 1 samples the learned distribution, "
+        "below 1 samples nearer its centre (0: one deterministic chunk per observation)");
   s.Add("width", &width, "prefix (VLM) width");
   s.Add("heads", &heads, "attention heads (the expert's queries, keys and values have the same)");
   s.Add("layers", &layers, "layers of the prefix stack and of the action expert");
@@ -47,7 +50,8 @@ void SmolVlaConfig::Register(ConfigSchema& s) {
   method.Register(s);
   streams.Register(s);
   observation.Register(s);
-  s.MarkInference({"n_action_steps", "num_steps"});
+  s.MarkInference({"n_action_steps", "num_steps", "noise_scale"});
+  s.MarkOmittedAtDefault({"noise_scale"});  // added after stores held VLA runs: their evaluations keep their hashes
 }
 
 void SmolVlaConfig::Validate() const {
@@ -69,6 +73,7 @@ void SmolVlaConfig::Validate() const {
   if (expert < 2 || expert % 2 != 0)
     G2P_FAIL("smolvla key 'expert_width': width · expert_width must be an even size of at least 2, got ", expert);
   if (keypoints < 0) G2P_FAIL("smolvla key 'keypoints' must be 0 or positive, got ", keypoints);
+  if (!(noise_scale >= 0)) G2P_FAIL("smolvla key 'noise_scale' must be 0 or positive, got ", noise_scale);
   if (max_state_dim < kProprioDim)
     G2P_FAIL("smolvla key 'max_state_dim' must hold the proprio (", kProprioDim, "), got ", max_state_dim);
   if (max_action_dim < kActionDim)
@@ -229,7 +234,7 @@ std::vector<Action> SmolVlaLearner::PredictChunk(const learners::Frame& frame, R
                                                  Tensor* subgoal) const {
   const VlaBatch b = Observe(frame);
   Tensor noise = Tensor::Empty({1, config_.chunk, config_.max_action_dim});
-  rng.FillNormal(noise, 0.0, 1.0);
+  rng.FillNormal(noise, 0.0, config_.noise_scale);
   VlaPrefix prefix;
   const Tensor x = model_->Sample(b, noise, config_.num_steps, true, &prefix);
   if (peaks && prefix.peaks.defined()) *peaks = prefix.peaks.value();

@@ -23,6 +23,7 @@ struct SmolVlaConfig {
   // Policy: SmolVLA's chunk of 50 and 10 Euler steps; n_action_steps is the original's 50 cut
   // to 10 here, as ACT's (re-planning every half second at 20 Hz), and an inference-time key.
   int64_t chunk = 50, n_action_steps = 10, num_steps = 10;
+  double noise_scale = 1;  // the standard deviation of the noise a chunk is integrated from (SmolVLA: 1)
   // Model at a CPU scale (SmolVLM2's 960-wide, 16-layer text model cut to 128 × 4).
   int64_t width = 128, heads = 4, layers = 4, self_attn_every_n = 2, keypoints = 16;
   double expert_width = 0.75;

@@ -143,6 +143,30 @@ TEST(SmolVlaConfig, KeysItCannotRunAreRefusedByName) {
   EXPECT_NE(refused("n_action_steps", "51").find("'n_action_steps' must be in [1, chunk = 50]"), std::string::npos);
   EXPECT_NE(refused("max_state_dim", "4").find("'max_state_dim' must hold the proprio"), std::string::npos);
   EXPECT_NE(refused("expert_width", "0.01").find("'expert_width'"), std::string::npos);
+  EXPECT_NE(refused("noise_scale", "-1").find("'noise_scale' must be 0 or positive"), std::string::npos);
+}
+
+// noise_scale is the sampling's temperature: at 0 a chunk no longer depends on the draws (two
+// generators, one chunk), at 1 it does; it is an inference key left out of the canonical text at
+// its default, so every stored evaluation keeps its hash.
+TEST(SmolVlaLearner, NoiseScaleZeroIntegratesOneChunkFromTheNoisesCentre) {
+  SmolVlaLearner l;
+  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
+           {"width", "32"}, {"layers", "2"}, {"keypoints", "0"}, {"chunk", "8"}, {"n_action_steps", "8"}, {"steps", "3"},
+           {"batch", "4"}})
+    l.config().Set(k, v);
+  const learners::TrainSet s = testing::TinyTrainSet(2);
+  l.Train(s, {testing::ScratchPath("smolvla", "noise_scale"), 0, {}});
+  EXPECT_EQ(l.config().Canonical().find("noise_scale"), std::string::npos);
+  const learners::Frame frame = learners::FrameFromDemo(s.demos[0], 2, s.instruction);
+  const auto chunk = [&](uint64_t seed) {
+    Rng rng(seed);
+    return l.PredictChunk(frame, rng);
+  };
+  EXPECT_NE(chunk(1), chunk(2));
+  l.SetInferenceKeys({{"noise_scale", "0", ""}});
+  EXPECT_NE(l.config().Canonical().find("noise_scale=0\n"), std::string::npos);
+  EXPECT_EQ(chunk(1), chunk(2));
 }
 
 // Two instructions over the same frames with opposite actions: the instruction alone decides
