@@ -6,14 +6,22 @@ For each demo: the step of the first close command, the hand's offset from the g
 origin (mm, world axes), the angle between the hand's closing direction and the object's y axis
 (degrees, signed, about the vertical, folded into [-90, 90): a parallel gripper is the same under
 a half turn), how far the hand has turned about the vertical since the first step, and whether
-the demo succeeded (a reward of 1 anywhere). A summary line gives the spread of each, and one
-line the successes by the size of that angle (under 10°, 10-30°, 30° and more). The object is
+the demo succeeded (a reward of 1 anywhere). A summary line gives the spread of each, one line
+the successes by the size of that angle (under 10°, 10-30°, 30° and more), and one how the turn
+follows the object: the correlation and slope of the hand's turn against the turn the object's
+yaw asked for at the first step (the scripted demonstrator: r ≈ 1, slope ≈ 1; a policy that
+ignores the object's yaw: r ≈ 0, however precisely it reproduces the turns of the demos it
+trained on — evaluate it on those demos' seeds and on new ones to tell memory from reading).
+With --memory DEMOS.h5 (the demos a policy trained on), one more line: the correlation of each
+demo's turn with the turn of the training demo whose layout (every object's x, y at the first
+step) is nearest — high where a policy looks its turn up by the scene's layout. The object is
 the one nearest the hand at the first close in most demos, unless --object names its index in
 `states` (joints 7, width 1, then 7 numbers per object: position, quaternion wxyz).
 
-usage: grasp_at_close.py FILE.h5 [FILE.h5 ...] [--object I] [--quiet]
+usage: grasp_at_close.py FILE.h5 [FILE.h5 ...] [--object I] [--memory DEMOS.h5] [--quiet]
 """
 import argparse
+import sys
 
 import h5py
 import numpy as np
@@ -47,6 +55,7 @@ def demos(path):
             states = d["states"][()]
             objects = (states.shape[1] - 8) // 7
             yield {"poses": states[:, 8:8 + 7 * objects].reshape(len(states), objects, 7),
+                   "layout": states[0, 8:8 + 7 * objects].reshape(objects, 7)[:, :2].reshape(-1),
                    "gripper": d["actions"][:, 6], "ee_pos": d["obs/ee_pos"][()], "ee_ori": d["obs/ee_ori"][()],
                    "success": bool(d["rewards"][()].max() > 0)}
 
@@ -76,9 +85,53 @@ def grasp_row(d, o):
     if t is None:
         return None
     closing = rotation_of_axis_angle(d["ee_ori"][t])[:, 1]
+    closing_at_start = rotation_of_axis_angle(d["ee_ori"][0])[:, 1]
     return {"step": t, "offset_mm": 1000 * (d["ee_pos"][t] - d["poses"][t, o, :3]),
             "yaw_to_object": folded(yaw_between(rotation_of_quaternion(d["poses"][t, o, 3:])[:, 1], closing)),
-            "turned": yaw_between(rotation_of_axis_angle(d["ee_ori"][0])[:, 1], closing), "success": d["success"]}
+            "turned": yaw_between(closing_at_start, closing),
+            "asked": folded(yaw_between(closing_at_start, rotation_of_quaternion(d["poses"][0, o, 3:])[:, 1])),
+            "success": d["success"]}
+
+
+def correlation_interval(a, b, resamples=2000):
+    """A 95 % bootstrap interval of corr(a, b) over the demos (a fixed seed: the same file, the same interval)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    rng = np.random.default_rng(0)
+    rs = []
+    for _ in range(resamples):
+        i = rng.integers(0, len(a), len(a))
+        if a[i].std() > 1e-9 and b[i].std() > 1e-9:
+            rs.append(np.corrcoef(a[i], b[i])[0, 1])
+    return np.percentile(rs, [2.5, 97.5]) if rs else (np.nan, np.nan)
+
+
+def follows(closed):
+    """The turn's correlation with, and slope against, the turn the object asked for at the start."""
+    asked = np.array([r["asked"] for r in closed])
+    turned = np.array([r["turned"] for r in closed])
+    if len(closed) < 3 or asked.std() < 1e-9 or turned.std() < 1e-9:
+        return None
+    return (float(np.corrcoef(asked, turned)[0, 1]), correlation_interval(asked, turned),
+            float(np.polyfit(asked, turned, 1)[0]))
+
+
+def follows_memory(all_demos, closed_rows, memory, o):
+    """Correlation of each turn with the turn of the memory demo of the nearest layout."""
+    remembered = [(d["layout"], grasp_row(d, o)) for d in memory]
+    remembered = [(layout, r["turned"]) for layout, r in remembered if r]
+    if not remembered or len(closed_rows) < 3:
+        return None
+    layouts = np.array([layout for layout, _ in remembered])
+    if layouts.shape[1] != len(all_demos[0]["layout"]):
+        sys.exit("--memory: its scenes hold another number of objects than the recordings'")
+    turned, recalled = [], []
+    for d, r in zip(all_demos, closed_rows):
+        if r:
+            turned.append(r["turned"])
+            recalled.append(remembered[int(np.argmin(np.linalg.norm(layouts - d["layout"], axis=1)))][1])
+    if np.std(turned) < 1e-9 or np.std(recalled) < 1e-9:
+        return None
+    return float(np.corrcoef(recalled, turned)[0, 1]), correlation_interval(recalled, turned)
 
 
 def main():
@@ -86,7 +139,9 @@ def main():
     p.add_argument("files", nargs="+")
     p.add_argument("--object", type=int, default=None)
     p.add_argument("--quiet", action="store_true", help="the summary lines only")
+    p.add_argument("--memory", default=None, help="the demos a policy trained on: does its turn follow theirs?")
     args = p.parse_args()
+    memory = list(demos(args.memory)) if args.memory else None
     for path in args.files:
         all_demos = list(demos(path))
         o = args.object if args.object is not None else nearest_object(all_demos)
@@ -115,6 +170,13 @@ def main():
         bins = {"under 10°": (err < 10), "10-30°": (err >= 10) & (err < 30), "30° and more": (err >= 30)}
         print(f"{path}: successes by yaw error: " +
               ", ".join(f"{label} {ok[m].sum()}/{m.sum()}" for label, m in bins.items()))
+        f = follows(closed)
+        print(f"{path}: turn against the object's yaw at the first step: " +
+              (f"r {f[0]:+.2f} [{f[1][0]:+.2f}, {f[1][1]:+.2f}], slope {f[2]:+.2f}" if f else "undetermined (fewer than 3 closes, or no spread)"))
+        if memory is not None:
+            m = follows_memory(all_demos, rows, memory, o)
+            print(f"{path}: turn against the turn of the nearest-layout demo of {args.memory}: " +
+                  (f"r {m[0]:+.2f} [{m[1][0]:+.2f}, {m[1][1]:+.2f}]" if m is not None else "undetermined (fewer than 3 closes, or no spread)"))
 
 
 if __name__ == "__main__":
