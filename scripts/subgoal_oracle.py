@@ -43,6 +43,31 @@ LAMBDAS = [1e-2, 1, 10, 100, 1e3, 1e4, 1e5]
 NEIGHBOURS = [1, 3, 5, 10, 20]
 
 
+def opened(path, what):
+    """An HDF5 file, or an exit naming it and what it should have been."""
+    try:
+        return h5py.File(path, "r")
+    except OSError as e:
+        sys.exit(f"subgoal_oracle: {path}: not a readable HDF5 file ({e}); expected {what}")
+
+
+def field(f, key, what):
+    """f[key] read whole, or an exit naming the file, the field and what was expected."""
+    if key not in f:
+        sys.exit(f"subgoal_oracle: {f.filename}: no field '{key}' (expected {what})")
+    return f[key][()]
+
+
+def attribute(f, key, what):
+    if key not in f.attrs:
+        sys.exit(f"subgoal_oracle: {f.filename}: no attribute '{key}' (expected {what})")
+    return f.attrs[key]
+
+
+LABELS = "labels of g2p extract, g2p.labels/1"
+RECORDING = "a play recording of g2p play, g2p.recording/1"
+
+
 def find_recording(name, dirs):
     for d in dirs:
         path = os.path.join(d, name)
@@ -55,7 +80,7 @@ def prompts_of(r):
     """The game's subtask prompts as (first frame, verb, destination): "Put the cup on the
     plate." → (frame, "put", "plate")."""
     out = []
-    for text, at, kind in zip(r["game/en"][:], r["game/frame"][:], r["game/kind"][:]):
+    for text, at, kind in zip(*(field(r, k, RECORDING) for k in ("game/en", "game/frame", "game/kind"))):
         words = (text.decode() if isinstance(text, bytes) else str(text)).rstrip(".").lower().split()
         if kind == 0 and words:
             out.append((int(at), words[0], words[-1]))
@@ -79,22 +104,31 @@ def interactions(a, b):
 def grasp_rows(labels_path, dirs):
     """Per grasp: frame features, prompt features, the targets (δ's position, in the palm's frame
     at t_c as the head predicts it, and the same move in the world's frame) and the play seed."""
-    with h5py.File(labels_path, "r") as f:
-        names = [n.decode() for n in f["recordings"][:]]
-        g = {k: f["grasps/" + k][:] for k in ("recording", "hand", "t_c", "object", "palm_c", "palm_kp", "subgoal")}
+    with opened(labels_path, LABELS) as f:
+        names = [n.decode() if isinstance(n, bytes) else str(n) for n in field(f, "recordings", LABELS)]
+        g = {k: field(f, "grasps/" + k, LABELS)
+             for k in ("recording", "hand", "t_c", "object", "palm_c", "palm_kp", "subgoal")}
     files, frame, positions, layout, kind, verb, dest, dest_pos, y_palm, y_world, seeds = {}, *([] for _ in range(10))
     for i in range(len(g["t_c"])):
         rec = int(g["recording"][i])
         if rec not in files:  # a recording's names, prompts, layout and seed read once
-            h = h5py.File(find_recording(names[rec], dirs), "r")
-            files[rec] = (h, [n.decode() if isinstance(n, bytes) else str(n) for n in h["objects/names"][:]],
-                          prompts_of(h), str(h.attrs["scene"]), int(h.attrs["seed"]))
-        r, objects, prompts, scene, seed = files[rec]
+            if rec >= len(names):
+                sys.exit(f"subgoal_oracle: {labels_path}: grasp {i} names recording {rec}, "
+                         f"but 'recordings' lists {len(names)}")
+            h = opened(find_recording(names[rec], dirs), RECORDING)
+            files[rec] = (h, [n.decode() if isinstance(n, bytes) else str(n) for n in field(h, "objects/names", RECORDING)],
+                          prompts_of(h), str(attribute(h, "scene", RECORDING)), int(attribute(h, "seed", RECORDING)),
+                          field(h, "objects/poses", RECORDING), field(h, "objects/fill", RECORDING),
+                          field(h, "camera/T_wc", RECORDING))
+        r, objects, prompts, scene, seed, poses, fill, camera = files[rec]
         t_c, obj = int(g["t_c"][i]), int(g["object"][i])
-        world = r["objects/poses"][t_c][:, :3].astype(np.float64)
+        if t_c >= len(poses):
+            sys.exit(f"subgoal_oracle: {labels_path}: grasp {i} has t_c {t_c}, past the {len(poses)} frames of "
+                     f"{names[rec]}")
+        world = poses[t_c][:, :3].astype(np.float64)
         p_c, R_c = g["palm_c"][i][:3], rotation_of_quaternion(g["palm_c"][i][3:])
         frame.append(np.concatenate([[g["hand"][i]], p_c, R_c.ravel(), world.ravel(), ((world - p_c) @ R_c).ravel(),
-                                     np.nan_to_num(r["objects/fill"][t_c]), r["camera/T_wc"][t_c][:3].ravel()]))
+                                     np.nan_to_num(fill[t_c]), camera[t_c][:3].ravel()]))
         positions.append(np.concatenate([(world - p_c).ravel(), ((world - p_c) @ R_c).ravel()]))
         layout.append(scene)
         kind.append(objects[obj] if obj >= 0 else "unknown")

@@ -5,7 +5,8 @@ same oracle, on files of the same layout, beats the mean where the frame holds t
 
 Synthetic recordings and labels (the fields the script reads, g2p.recording/1 and
 g2p.labels/1 names): three play seeds, 150 grasps each. "decided": the palm carries the grasped
-object to the next object of the list (the cup to the plate, …), lifted 13 cm; "noise": it moves at random. Exits 1 naming the case that failed."""
+object to the next object of the list (the cup to the plate, …), lifted 13 cm; "noise": it moves at random. And malformed labels and recordings are refused naming the file and the
+field. Exits 1 naming the case that failed."""
 import json
 import os
 import subprocess
@@ -68,8 +69,40 @@ def write_case(folder, decided, rng):
     return labels
 
 
+def run(labels, folder):
+    return subprocess.run([sys.executable, SCRIPT, labels, folder, "--json"], capture_output=True, text=True)
+
+
+def bad_inputs(rng):
+    """Malformed inputs exit non-zero naming the file and what is missing, never a traceback."""
+    failures = []
+    with tempfile.TemporaryDirectory() as folder:
+        labels = write_case(folder, True, rng)
+        recording = os.path.join(folder, "kitchen_s2_p00.h5")
+        cases = []
+        with h5py.File(labels, "a") as f:
+            del f["grasps/palm_kp"]
+        cases.append(("a labels file without grasps/palm_kp", labels, ["labels.h5", "'grasps/palm_kp'", "g2p.labels/1"]))
+        not_hdf5 = os.path.join(folder, "not.h5")
+        with open(not_hdf5, "w") as f:
+            f.write("not HDF5")
+        cases.append(("a labels file that is not HDF5", not_hdf5, ["not.h5", "not a readable HDF5 file"]))
+        for name, path, expected in cases:
+            out = run(path, folder)
+            if out.returncode == 0 or "Traceback" in out.stderr or not all(e in out.stderr for e in expected):
+                failures.append(f"{name}: exit {out.returncode}, stderr {out.stderr!r}; expected {expected}")
+        labels = write_case(folder, True, rng)
+        with h5py.File(recording, "a") as r:
+            del r["objects/poses"]
+        out = run(labels, folder)
+        expected = ["kitchen_s2_p00.h5", "'objects/poses'", "g2p.recording/1"]
+        if out.returncode == 0 or "Traceback" in out.stderr or not all(e in out.stderr for e in expected):
+            failures.append(f"a recording without objects/poses: exit {out.returncode}, stderr {out.stderr!r}")
+    return failures
+
+
 def oracle(labels, folder):
-    out = subprocess.run([sys.executable, SCRIPT, labels, folder, "--json"], capture_output=True, text=True)
+    out = run(labels, folder)
     if out.returncode != 0:
         sys.exit(f"subgoal_oracle.py failed: {out.stderr}")
     return json.loads(out.stdout)
@@ -87,8 +120,10 @@ def main():
             failures.append(f"decided: the frame oracle ({frame:.1f} mm) should be far below the mean ({mean:.1f} mm)")
         if not decided and not frame > 0.9 * mean:
             failures.append(f"noise: the frame oracle ({frame:.1f} mm) beat the mean ({mean:.1f} mm) on noise")
+    failures += bad_inputs(rng)
     if failures:
         sys.exit("\n".join(failures))
+    print("bad inputs: each named by its file and field")
 
 
 if __name__ == "__main__":
