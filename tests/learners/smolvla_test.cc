@@ -151,9 +151,13 @@ TEST(SmolVlaConfig, KeysItCannotRunAreRefusedByName) {
 // its default, so every stored evaluation keeps its hash.
 TEST(SmolVlaLearner, NoiseScaleZeroIntegratesOneChunkFromTheNoisesCentre) {
   SmolVlaLearner l;
-  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
-           {"width", "32"}, {"layers", "2"}, {"keypoints", "0"}, {"chunk", "8"}, {"n_action_steps", "8"}, {"steps", "3"},
-           {"batch", "4"}})
+  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{{"width", "32"},
+                                                                             {"layers", "2"},
+                                                                             {"keypoints", "0"},
+                                                                             {"chunk", "8"},
+                                                                             {"n_action_steps", "8"},
+                                                                             {"steps", "3"},
+                                                                             {"batch", "4"}})
     l.config().Set(k, v);
   const learners::TrainSet s = testing::TinyTrainSet(2);
   l.Train(s, {testing::ScratchPath("smolvla", "noise_scale"), 0, {}});
