@@ -109,7 +109,21 @@ G2P_MEDIA_MODULE="$tmp/absent.so" "$g2p" eval --task bowl_on_plate --rollouts 1 
   && ok "eval --instruction tells a learned policy another instruction (and is refused for a scripted one)" \
   || bad "eval --instruction"
 # A trained policy's inference-time keys are set at evaluation; its training keys are not.
-"$g2p" train --learner act --demos "$tmp/demos.h5" --out "$tmp/act" --steps 2 --set batch=4 >/dev/null 2>&1
+"$g2p" train --learner act --demos "$tmp/demos.h5" --out "$tmp/act" --steps 2 --set batch=4 >"$tmp/act.txt" 2>&1
+# Two trainings that differ only in their seed hold the same keys; eval names each by its run,
+# the one g2p train printed.
+"$g2p" train --learner act --demos "$tmp/demos.h5" --out "$tmp/act_seed1" --steps 2 --set batch=4 --seed 1 \
+  >"$tmp/act1.txt" 2>&1
+"$g2p" eval --task bowl_on_plate --policy "$tmp/act" --rollouts 1 --json >"$tmp/run0.json" 2>/dev/null
+"$g2p" eval --task bowl_on_plate --policy "$tmp/act_seed1" --rollouts 1 --json >"$tmp/run1.json" 2>/dev/null
+/usr/bin/python3 - "$tmp" <<'PY' && ok "eval names a policy by the training run that made it" || bad "eval's policy run"
+import json, re, sys
+tmp = sys.argv[1]
+runs = [json.load(open(f"{tmp}/run{i}.json")) for i in (0, 1)]
+printed = [re.search(r"\(run ([0-9a-f]{16})\)", open(f"{tmp}/{n}.txt").read()).group(1) for n in ("act", "act1")]
+assert [r["policy_run"] for r in runs] == printed, (runs, printed)
+assert printed[0] != printed[1] and runs[0]["config_hash"] != runs[1]["config_hash"], runs
+PY
 "$g2p" eval --task bowl_on_plate --policy "$tmp/act" --rollouts 1 --set n_action_steps=1 >"$tmp/inf.txt" 2>&1 \
   && ok "eval --set changes a trained policy's inference-time key" || { bad "eval --set n_action_steps"; cat "$tmp/inf.txt"; }
 "$g2p" eval --task bowl_on_plate --policy "$tmp/act" --rollouts 1 --set chunk=5 >"$tmp/err.txt" 2>&1
