@@ -55,7 +55,6 @@ def demos(path):
             states = d["states"][()]
             objects = (states.shape[1] - 8) // 7
             yield {"poses": states[:, 8:8 + 7 * objects].reshape(len(states), objects, 7),
-                   "layout": states[0, 8:8 + 7 * objects].reshape(objects, 7)[:, :2].reshape(-1),
                    "gripper": d["actions"][:, 6], "ee_pos": d["obs/ee_pos"][()], "ee_ori": d["obs/ee_ori"][()],
                    "success": bool(d["rewards"][()].max() > 0)}
 
@@ -93,45 +92,45 @@ def grasp_row(d, o):
             "success": d["success"]}
 
 
-def correlation_interval(a, b, resamples=2000):
-    """A 95 % bootstrap interval of corr(a, b) over the demos (a fixed seed: the same file, the same interval)."""
+UNDETERMINED = "undetermined (fewer than 3 closes, or no spread)"
+
+
+def correlation(a, b, resamples=2000):
+    """corr(a, b) and its 95 % bootstrap interval over the demos (a fixed seed: the same file, the
+    same interval), as text; UNDETERMINED for fewer than 3 pairs or a constant side."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    spread = lambda i: a[i].std() > 1e-9 and b[i].std() > 1e-9
+    if len(a) < 3 or not spread(slice(None)):
+        return UNDETERMINED
     rng = np.random.default_rng(0)
-    rs = []
-    for _ in range(resamples):
-        i = rng.integers(0, len(a), len(a))
-        if a[i].std() > 1e-9 and b[i].std() > 1e-9:
-            rs.append(np.corrcoef(a[i], b[i])[0, 1])
-    return np.percentile(rs, [2.5, 97.5]) if rs else (np.nan, np.nan)
+    draws = (rng.integers(0, len(a), len(a)) for _ in range(resamples))
+    lo, hi = np.percentile([np.corrcoef(a[i], b[i])[0, 1] for i in draws if spread(i)], [2.5, 97.5])
+    return f"r {np.corrcoef(a, b)[0, 1]:+.2f} [{lo:+.2f}, {hi:+.2f}]"
+
+
+def layout(d):
+    """Every object's x, y at the first step: the scene's arrangement."""
+    return d["poses"][0, :, :2].reshape(-1)
 
 
 def follows(closed):
-    """The turn's correlation with, and slope against, the turn the object asked for at the start."""
-    asked = np.array([r["asked"] for r in closed])
-    turned = np.array([r["turned"] for r in closed])
-    if len(closed) < 3 or asked.std() < 1e-9 or turned.std() < 1e-9:
-        return None
-    return (float(np.corrcoef(asked, turned)[0, 1]), correlation_interval(asked, turned),
-            float(np.polyfit(asked, turned, 1)[0]))
+    """How the turn follows the turn the object asked for at the start: r, interval and slope."""
+    asked, turned = [r["asked"] for r in closed], [r["turned"] for r in closed]
+    r = correlation(asked, turned)
+    return r if r == UNDETERMINED else f"{r}, slope {np.polyfit(asked, turned, 1)[0]:+.2f}"
 
 
-def follows_memory(all_demos, closed_rows, memory, o):
-    """Correlation of each turn with the turn of the memory demo of the nearest layout."""
-    remembered = [(d["layout"], grasp_row(d, o)) for d in memory]
-    remembered = [(layout, r["turned"]) for layout, r in remembered if r]
-    if not remembered or len(closed_rows) < 3:
-        return None
-    layouts = np.array([layout for layout, _ in remembered])
-    if layouts.shape[1] != len(all_demos[0]["layout"]):
+def follows_memory(all_demos, rows, memory, o):
+    """How each turn follows the turn of the memory demo whose layout is nearest."""
+    remembered = [(layout(d), r["turned"]) for d, r in ((d, grasp_row(d, o)) for d in memory) if r]
+    if not remembered:
+        return UNDETERMINED
+    layouts = np.array([at for at, _ in remembered])
+    if layouts.shape[1] != len(layout(all_demos[0])):
         sys.exit("--memory: its scenes hold another number of objects than the recordings'")
-    turned, recalled = [], []
-    for d, r in zip(all_demos, closed_rows):
-        if r:
-            turned.append(r["turned"])
-            recalled.append(remembered[int(np.argmin(np.linalg.norm(layouts - d["layout"], axis=1)))][1])
-    if np.std(turned) < 1e-9 or np.std(recalled) < 1e-9:
-        return None
-    return float(np.corrcoef(recalled, turned)[0, 1]), correlation_interval(recalled, turned)
+    pairs = [(r["turned"], remembered[int(np.argmin(np.linalg.norm(layouts - layout(d), axis=1)))][1])
+             for d, r in zip(all_demos, rows) if r]
+    return correlation([t for t, _ in pairs], [m for _, m in pairs])
 
 
 def main():
@@ -170,13 +169,10 @@ def main():
         bins = {"under 10°": (err < 10), "10-30°": (err >= 10) & (err < 30), "30° and more": (err >= 30)}
         print(f"{path}: successes by yaw error: " +
               ", ".join(f"{label} {ok[m].sum()}/{m.sum()}" for label, m in bins.items()))
-        f = follows(closed)
-        print(f"{path}: turn against the object's yaw at the first step: " +
-              (f"r {f[0]:+.2f} [{f[1][0]:+.2f}, {f[1][1]:+.2f}], slope {f[2]:+.2f}" if f else "undetermined (fewer than 3 closes, or no spread)"))
+        print(f"{path}: turn against the object's yaw at the first step: {follows(closed)}")
         if memory is not None:
-            m = follows_memory(all_demos, rows, memory, o)
-            print(f"{path}: turn against the turn of the nearest-layout demo of {args.memory}: " +
-                  (f"r {m[0]:+.2f} [{m[1][0]:+.2f}, {m[1][1]:+.2f}]" if m is not None else "undetermined (fewer than 3 closes, or no spread)"))
+            print(f"{path}: turn against the turn of the nearest-layout demo of {args.memory}: "
+                  f"{follows_memory(all_demos, rows, memory, o)}")
 
 
 if __name__ == "__main__":

@@ -5,8 +5,9 @@ same oracle, on files of the same layout, beats the mean where the frame holds t
 
 Synthetic recordings and labels (the fields the script reads, g2p.recording/1 and
 g2p.labels/1 names): three play seeds, 150 grasps each. "decided": the palm carries the grasped
-object to the next object of the list (the cup to the plate, …), lifted 13 cm; "noise": it moves at random. And malformed labels and recordings are refused naming the file and the
-field. Exits 1 naming the case that failed."""
+object to the next object of the list (the cup to the plate, …), lifted 13 cm; "noise": it moves
+at random. And malformed labels and recordings are refused naming the file and the field. Exits 1
+naming the case that failed."""
 import json
 import os
 import subprocess
@@ -21,7 +22,7 @@ SCRIPT = os.path.join(HERE, "..", "..", "scripts", "subgoal_oracle.py")
 OBJECTS, FRAMES, GRASPS = 4, 120, 150
 
 
-def quaternion_rotation(q):
+def quaternion_rotation(q):  # written here, not imported from the scripts: the data must not share their convention
     w, x, y, z = q
     return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
                      [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
@@ -82,7 +83,8 @@ def bad_inputs(rng):
         cases = []
         with h5py.File(labels, "a") as f:
             del f["grasps/palm_kp"]
-        cases.append(("a labels file without grasps/palm_kp", labels, ["labels.h5", "'grasps/palm_kp'", "g2p.labels/1"]))
+        cases.append(("a labels file without grasps/palm_kp", labels,
+                      ["labels.h5", "'grasps/palm_kp'", "g2p.labels/1"]))
         not_hdf5 = os.path.join(folder, "not.h5")
         with open(not_hdf5, "w") as f:
             f.write("not HDF5")

@@ -27,10 +27,15 @@ learners::TrainSet TinySet() {
 
 std::unique_ptr<ActLearner> Small(const std::string& method, int64_t steps = 6) {
   auto l = std::make_unique<ActLearner>();
-  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
-           {"steps", std::to_string(steps)}, {"batch", "4"}, {"d_model", "32"}, {"feedforward", "64"},
-           {"heads", "4"}, {"encoder_layers", "1"}, {"warmup", "1"}, {"method", method}, {"save_every", "3"}})
-    l->config().Set(k, v);
+  testing::SetKeys(*l, {{"steps", std::to_string(steps)},
+                        {"batch", "4"},
+                        {"d_model", "32"},
+                        {"feedforward", "64"},
+                        {"heads", "4"},
+                        {"encoder_layers", "1"},
+                        {"warmup", "1"},
+                        {"method", method},
+                        {"save_every", "3"}});
   return l;
 }
 

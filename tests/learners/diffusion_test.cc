@@ -120,12 +120,11 @@ learners::TrainSet TinySet() {
 
 std::unique_ptr<DiffusionLearner> Small(int64_t steps = 4) {
   auto l = std::make_unique<DiffusionLearner>();
-  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{{"steps", std::to_string(steps)},
-                                                                             {"batch", "4"},
-                                                                             {"down_dims", "16,32"},
-                                                                             {"warmup", "1"},
-                                                                             {"save_every", "100"}})
-    l->config().Set(k, v);
+  testing::SetKeys(*l, {{"steps", std::to_string(steps)},
+                        {"batch", "4"},
+                        {"down_dims", "16,32"},
+                        {"warmup", "1"},
+                        {"save_every", "100"}});
   return l;
 }
 

@@ -151,14 +151,13 @@ TEST(SmolVlaConfig, KeysItCannotRunAreRefusedByName) {
 // its default, so every stored evaluation keeps its hash.
 TEST(SmolVlaLearner, NoiseScaleZeroIntegratesOneChunkFromTheNoisesCentre) {
   SmolVlaLearner l;
-  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{{"width", "32"},
-                                                                             {"layers", "2"},
-                                                                             {"keypoints", "0"},
-                                                                             {"chunk", "8"},
-                                                                             {"n_action_steps", "8"},
-                                                                             {"steps", "3"},
-                                                                             {"batch", "4"}})
-    l.config().Set(k, v);
+  testing::SetKeys(l, {{"width", "32"},
+                       {"layers", "2"},
+                       {"keypoints", "0"},
+                       {"chunk", "8"},
+                       {"n_action_steps", "8"},
+                       {"steps", "3"},
+                       {"batch", "4"}});
   const learners::TrainSet s = testing::TinyTrainSet(2);
   l.Train(s, {testing::ScratchPath("smolvla", "noise_scale"), 0, {}});
   EXPECT_EQ(l.config().Canonical().find("noise_scale"), std::string::npos);
@@ -189,10 +188,16 @@ TEST(SmolVlaLearner, TheInstructionDecidesWhereThePolicyGoes) {
       for (int k = 0; k < kActionDim; ++k) demo.actions[t * kActionDim + k] = k == 0 ? (d % 2 ? 0.5 : -0.5) : 0.0;
   }
   SmolVlaLearner l;
-  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
-           {"width", "32"}, {"layers", "2"}, {"keypoints", "0"}, {"chunk", "8"}, {"n_action_steps", "8"},
-           {"steps", "200"}, {"batch", "16"}, {"lr", "1e-3"}, {"warmup", "10"}, {"pose_targets", "false"}})
-    l.config().Set(k, v);
+  testing::SetKeys(l, {{"width", "32"},
+                       {"layers", "2"},
+                       {"keypoints", "0"},
+                       {"chunk", "8"},
+                       {"n_action_steps", "8"},
+                       {"steps", "200"},
+                       {"batch", "16"},
+                       {"lr", "1e-3"},
+                       {"warmup", "10"},
+                       {"pose_targets", "false"}});
   l.Train(s, {testing::ScratchPath("smolvla", "instruction"), 0, {}});
   EXPECT_EQ(l.config().Get("vocabulary"), "left move right");
   const std::string path = testing::ScratchPath("smolvla", "instruction.safetensors");

@@ -5,6 +5,8 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "learners/policy/learner.h"
 #include "tests/testing/demos.h"
@@ -17,6 +19,11 @@ inline std::string ScratchPath(const std::string& suite, const std::string& name
       std::filesystem::temp_directory_path() / ("g2p_" + suite + "_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return (dir / name).string();
+}
+
+// Sets each key on `l` (a test's small model: widths, steps, batch).
+inline void SetKeys(learners::Learner& l, const std::vector<std::pair<std::string, std::string>>& keys) {
+  for (const auto& [key, value] : keys) l.config().Set(key, value);
 }
 
 // `demos` demos of 16 steps with 16-pixel images, as bowl_on_plate's.
