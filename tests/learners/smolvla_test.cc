@@ -146,18 +146,18 @@ TEST(SmolVlaConfig, KeysItCannotRunAreRefusedByName) {
   EXPECT_NE(refused("noise_scale", "-1").find("'noise_scale' must be 0 or positive"), std::string::npos);
 }
 
+// A VLA small enough for a unit test: 32 wide, 2 layers, no keypoint tokens, chunks of 8 executed whole.
+void SetTiny(SmolVlaLearner& l) {
+  testing::SetKeys(l, {{"width", "32"}, {"layers", "2"}, {"keypoints", "0"}, {"chunk", "8"}, {"n_action_steps", "8"}});
+}
+
 // noise_scale is the sampling's temperature: at 0 a chunk no longer depends on the draws (two
 // generators, one chunk), at 1 it does; it is an inference key left out of the canonical text at
 // its default, so every stored evaluation keeps its hash.
 TEST(SmolVlaLearner, NoiseScaleZeroIntegratesOneChunkFromTheNoisesCentre) {
   SmolVlaLearner l;
-  testing::SetKeys(l, {{"width", "32"},
-                       {"layers", "2"},
-                       {"keypoints", "0"},
-                       {"chunk", "8"},
-                       {"n_action_steps", "8"},
-                       {"steps", "3"},
-                       {"batch", "4"}});
+  SetTiny(l);
+  testing::SetKeys(l, {{"steps", "3"}, {"batch", "4"}});
   const learners::TrainSet s = testing::TinyTrainSet(2);
   l.Train(s, {testing::ScratchPath("smolvla", "noise_scale"), 0, {}});
   EXPECT_EQ(l.config().Canonical().find("noise_scale"), std::string::npos);
@@ -188,16 +188,8 @@ TEST(SmolVlaLearner, TheInstructionDecidesWhereThePolicyGoes) {
       for (int k = 0; k < kActionDim; ++k) demo.actions[t * kActionDim + k] = k == 0 ? (d % 2 ? 0.5 : -0.5) : 0.0;
   }
   SmolVlaLearner l;
-  testing::SetKeys(l, {{"width", "32"},
-                       {"layers", "2"},
-                       {"keypoints", "0"},
-                       {"chunk", "8"},
-                       {"n_action_steps", "8"},
-                       {"steps", "200"},
-                       {"batch", "16"},
-                       {"lr", "1e-3"},
-                       {"warmup", "10"},
-                       {"pose_targets", "false"}});
+  SetTiny(l);
+  testing::SetKeys(l, {{"steps", "200"}, {"batch", "16"}, {"lr", "1e-3"}, {"warmup", "10"}, {"pose_targets", "false"}});
   l.Train(s, {testing::ScratchPath("smolvla", "instruction"), 0, {}});
   EXPECT_EQ(l.config().Get("vocabulary"), "left move right");
   const std::string path = testing::ScratchPath("smolvla", "instruction.safetensors");
