@@ -161,8 +161,10 @@ void PackBPanel(const Operand& b, int64_t k0, int64_t kc, int64_t j, int64_t n, 
 // byte strides of 1, 3 and 5 rows reach the 12 rows through x86's base + index·scale addressing,
 // so the loop holds no row pointers of its own (twelve would not fit the general registers).
 [[gnu::noinline]] void KernelRows(int64_t kc, const float* a, int64_t lda, int64_t rows, const float* b, float* out) {
-  if (rows < kMr) {  // a last, short panel: copy its rows so the unrolled loop reads only valid memory
-    alignas(64) float tail[kMr * kKc];
+  // A last, short panel: copy its rows so the unrolled loop reads only valid memory. The copy lives
+  // for the whole function because the loop below reads it through `a`.
+  alignas(64) float tail[kMr * kKc];
+  if (rows < kMr) {
     for (int64_t r = 0; r < kMr; ++r) std::memcpy(tail + r * kc, a + std::min(r, rows - 1) * lda, kc * sizeof(float));
     a = tail;
     lda = kc;
