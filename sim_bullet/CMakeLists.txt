@@ -5,7 +5,7 @@ add_library(g2p_sim
   kitchen/hand_model.cc kitchen/objects.cc kitchen/layout.cc kitchen/world.cc kitchen/liquid.cc kitchen/recipes.cc kitchen/game.cc kitchen/player.cc kitchen/session.cc kitchen/replay.cc
   robot/panda.cc robot/arm.cc
   scenes/random_scene.cc
-  tasks/task_instance.cc tasks/predicates.cc tasks/demonstrator.cc tasks/pick_place_plan.cc tasks/libero_goal.cc tasks/registry.cc tasks/rollout.cc tasks/primitives.cc
+  tasks/task_instance.cc tasks/predicates.cc tasks/operator.cc tasks/demonstrator.cc tasks/pick_place_plan.cc tasks/libero_goal.cc tasks/registry.cc tasks/rollout.cc tasks/primitives.cc
 )
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)

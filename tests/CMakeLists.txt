@@ -41,7 +41,7 @@ g2p_test(experiments_tests LIBS g2p_experiments_whole "$<LINK_LIBRARY:WHOLE_ARCH
 add_test(NAME cli.exit_codes_and_messages
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/cli_test.sh $<TARGET_FILE:g2p>)
 g2p_test(sim_tests LIBS g2p_sim SOURCES
-  sim_bullet/render_test.cc sim_bullet/hand_model_test.cc sim_bullet/kitchen_world_test.cc sim_bullet/liquid_test.cc sim_bullet/recipes_game_test.cc sim_bullet/player_test.cc sim_bullet/robot_test.cc sim_bullet/tasks_test.cc sim_bullet/extraction_on_play_test.cc sim_bullet/random_scene_test.cc
+  sim_bullet/render_test.cc sim_bullet/hand_model_test.cc sim_bullet/kitchen_world_test.cc sim_bullet/liquid_test.cc sim_bullet/recipes_game_test.cc sim_bullet/player_test.cc sim_bullet/robot_test.cc sim_bullet/tasks_test.cc sim_bullet/task_profiles_test.cc sim_bullet/extraction_on_play_test.cc sim_bullet/random_scene_test.cc
 )
 add_test(NAME kitchen.play_recordings
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/play_test.sh $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})

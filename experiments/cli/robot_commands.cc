@@ -29,8 +29,19 @@ namespace {
 using tasks::TaskNames;
 using tasks::TaskSpec;
 
+// The task under --variation and --operator (docs/tasks.md).
 const TaskSpec& TaskOption(const po::variables_map& vm) {
-  return tasks::FindTask(vm["task"].as<std::string>());
+  tasks::TaskSetting setting;
+  if (vm.count("variation")) setting.variation = vm["variation"].as<std::string>();
+  setting.operator_style = vm["operator"].as<std::string>();
+  return tasks::FindTask(vm["task"].as<std::string>(), setting);
+}
+
+void AddSettingOptions(po::options_description& d, const char* operator_help) {
+  d.add_options()("variation", po::value<std::string>(),
+                  "scene profile: libero (LIBERO-Goal's sizes, spans and fixed yaws; the LIBERO-Goal replicas' "
+                  "default), wide (real-world sizes, wider spans, the cheese turned), lab (the primitives')")(
+      "operator", po::value<std::string>()->default_value("consistent"), operator_help);
 }
 
 int RunDemos(const po::variables_map& vm) {
@@ -45,7 +56,8 @@ int RunDemos(const po::variables_map& vm) {
   });
   EndProgress();
   const int64_t steps = r.steps;
-  std::printf("wrote %s: %d demos of %s, %lld steps (%.0f per demo)\n", out.c_str(), n, task.name().c_str(),
+  std::printf("wrote %s: %d demos of %s (%s, %s operator), %lld steps (%.0f per demo)\n", out.c_str(), n,
+              task.name().c_str(), task.variation().c_str(), tasks::Name(task.operator_style()).c_str(),
               static_cast<long long>(steps), static_cast<double>(steps) / n);
   return 0;
 }
@@ -133,13 +145,14 @@ int RunEval(const po::variables_map& vm) {
   const int ok = r.successes();
   const double rate = static_cast<double>(ok) / rollouts;
   const std::string hash =
-      HashHex(task.name() + "|" + (source.kind == "learned" ? "learned:" + source.learned_hash : policy_spec) + "|" +
+      HashHex(task.name() + "|" + task.SettingKey() + "|" + (source.kind == "learned" ? "learned:" + source.learned_hash : policy_spec) + "|" +
               std::to_string(rollouts) + "|" + std::to_string(seed) +
               (source.instruction.empty() ? "" : "|instruction:" + source.instruction) +
               (batch > 1 ? "|batch:" + std::to_string(batch) : ""));
   if (vm.count("json")) {
     const nlohmann::json j = {
         {"task", task.name()},
+        {"variation", task.variation()},
         {"policy", policy_spec},
         {"policy_run", source.policy_run.empty() ? nlohmann::json() : nlohmann::json(source.policy_run)},
         {"instruction", source.instruction.empty() ? task.prompt() : source.instruction},
@@ -154,8 +167,8 @@ int RunEval(const po::variables_map& vm) {
         {"per_rollout", r.PerRollout()}};
     std::cout << j.dump(2) << "\n";
   } else {
-    std::printf("%s, policy %s: success %d/%d (%.1f%%), mean steps to success %.1f, config %s\n", task.name().c_str(),
-                policy_spec.c_str(), ok, rollouts, 100 * rate, r.mean_steps_to_success(), hash.c_str());
+    std::printf("%s (%s), policy %s: success %d/%d (%.1f%%), mean steps to success %.1f, config %s\n",
+                task.name().c_str(), task.variation().c_str(), policy_spec.c_str(), ok, rollouts, 100 * rate, r.mean_steps_to_success(), hash.c_str());
     std::printf("outcomes: %s\n", r.OutcomeSummary().c_str());
     if (!video_dir.empty()) std::printf("videos in %s\n", video_dir.c_str());
     if (!record.empty()) std::printf("rollouts recorded in %s\n", record.c_str());
@@ -174,6 +187,9 @@ std::vector<Command> RobotCommands() {
              "num", po::value<int>()->default_value(50), "successful demos to keep")(
              "seed", po::value<uint64_t>()->default_value(0), "first task-instance seed")(
              "out", po::value<std::string>()->required(), "demos file to write");
+         AddSettingOptions(d,
+                           "consistent (one operator's habits: free choices nearly the same every demo) or diverse "
+                           "(each drawn anew over its whole range)");
        },
        RunDemos},
       {"eval", "rollouts of a policy in a task replica: success rate, steps, videos",
@@ -195,6 +211,7 @@ std::vector<Command> RobotCommands() {
              "a learned policy's rollouts in lockstep, N worlds at a time, acting in one batched model call "
              "(Diffusion Policy samples the due sequences together; results within rounding of unbatched)")(
              "json", "print JSON (success_rate, rollouts, mean_steps_to_success, per rollout)");
+         AddSettingOptions(d, "the scripted policy's operator: consistent or diverse (as g2p demos)");
        },
        RunEval},
   };

@@ -127,6 +127,11 @@ PolicySource MakePolicySource(const std::string& spec, const tasks::TaskSpec& ta
                "\"), so its actions cannot be replayed on ", task.name());
     if (args["task"].get<std::string>() != task.name())
       G2P_FAIL(spec.substr(7), " holds demos of ", args["task"].get<std::string>(), ", not ", task.name());
+    // Files made before scene profiles existed name none, and are replayed as they are.
+    if (args.contains("variation") && args["variation"].is_string() &&
+        args["variation"].get<std::string>() != task.variation())
+      G2P_FAIL(spec.substr(7), " holds demos of variation ", args["variation"].get<std::string>(), ", not ",
+               task.variation(), ": replay them with --variation ", args["variation"].get<std::string>());
     if (demos.demos.empty()) G2P_FAIL(spec.substr(7), " holds no demos to replay");
     for (const Demo& d : demos.demos) {
       std::vector<robot::Action> actions(d.steps);

@@ -108,6 +108,8 @@ std::string EnvArgs(const tasks::TaskSpec& t, uint64_t seed) {
   const nlohmann::json j = {
       {"env_name", t.name()},
       {"task", t.name()},
+      {"variation", t.variation()},
+      {"operator", tasks::Name(t.operator_style())},
       {"prompt", t.prompt()},
       {"seed", seed},
       {"horizon", t.horizon()},

@@ -60,6 +60,7 @@ struct Fields {
   affordance::PretrainOptions pretrain;
   int demos_num = 0;
   uint64_t demos_seed = 0;
+  std::string variation, demos_operator = "consistent";
   GraspConfig grasp;
   std::string grasp_thresholds = "bimodal";
   ProbeSettings probe;
@@ -110,6 +111,11 @@ struct Fields {
     }
     s.Add("demos.num", &demos_num, "scripted demos per task file (0: the largest of experiment.demos)");
     s.Add("demos.seed", &demos_seed, "first task-instance seed of the scripted demos");
+    s.Add("demos.operator", &demos_operator,
+          "the scripted demonstrator: consistent (one operator's habits) or diverse (every free choice drawn anew)");
+    s.Add("experiment.variation", &variation,
+          "scene profile of the demos and evaluations: libero, wide or lab (docs/tasks.md; empty: each task's "
+          "default, libero for the LIBERO-Goal replicas, lab for the primitives)");
     s.Add("extract.thresholds", &grasp_thresholds,
           "curl thresholds: bimodal (fractions of the way between the open and closed modes) or percentile (of "
           "the recording's curl, the paper's literal rule)");
@@ -460,6 +466,15 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
     G2P_FAIL(Final(settings, "demos.num", "").where, ": demos.num (", e.demos_num,
              ") is below the largest of experiment.demos");
   e.demos_seed = f.demos_seed;
+  e.setting = {f.variation, f.demos_operator};
+  for (const std::string& t : e.tasks) {
+    try {
+      tasks::FindTask(t, e.setting);
+    } catch (const std::exception& x) {
+      const std::string where = Final(settings, f.variation.empty() ? "demos.operator" : "experiment.variation", "").where;
+      G2P_FAIL(where, ": ", x.what());
+    }
+  }
   e.resolved_ini = ResolvedIni(f, settings, e.learner_keys);
   e.declared = DeclaredSettings(f, e.learner_keys);
   return e;

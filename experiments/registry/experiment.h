@@ -18,6 +18,7 @@
 
 #include "core/gameplay/grasp_intervals.h"
 #include "core/util/config.h"
+#include "sim_bullet/tasks/task.h"
 
 namespace g2p::registry {
 
@@ -67,6 +68,7 @@ struct Experiment {
   std::string pretrain_canonical;  // the pre-training's keys (PretrainSchema), canonical text
   int demos_num = 0;               // demos per file (0: the largest of `demos`)
   uint64_t demos_seed = 0;
+  tasks::TaskSetting setting;     // experiment.variation, demos.operator
   GraspConfig grasp;              // [extract]: the grasp detector's thresholds
   std::string extract_canonical;  // the [extract] keys differing from the defaults, canonical text
   ProbeSettings probe;

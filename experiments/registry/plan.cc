@@ -225,8 +225,10 @@ class Builder {
   int Demos(const std::string& task) {
     const int n = e_.demos_num;
     const uint64_t seed = e_.demos_seed;
-    const std::string key =
-        Str("demos\ntask=", task, "\nnum=", n, "\nseed=", seed, "\nafter_success=", pipeline::kDemoStepsAfterSuccess);
+    const tasks::TaskSetting setting = e_.setting;
+    const std::string key = Str("demos\ntask=", task, "\nnum=", n, "\nseed=", seed,
+                                "\nafter_success=", pipeline::kDemoStepsAfterSuccess, "\n",
+                                tasks::FindTask(task, setting).SettingKey());
     return Add({"demos",
                 Str("demos ", task, " ×", n),
                 key,
@@ -234,8 +236,9 @@ class Builder {
                 {},
                 static_cast<double>(n),
                 false,
-                [task, n, seed](const StageContext& c) {
-                  const auto r = pipeline::ScriptedDemos(tasks::FindTask(task), n, seed, c.dir + "/demos.h5");
+                [task, n, seed, setting](const StageContext& c) {
+                  const auto r =
+                      pipeline::ScriptedDemos(tasks::FindTask(task, setting), n, seed, c.dir + "/demos.h5");
                   return nlohmann::json{{"demos", r.demos}, {"attempts", r.attempts}, {"steps", r.steps}};
                 }});
   }
@@ -244,17 +247,20 @@ class Builder {
     const int rollouts = e_.rollouts, batch = e_.rollout_batch;
     const uint64_t eval_seed = e_.eval_seed;
     const std::vector<Setting> inference = id.inference_keys;
+    const tasks::TaskSetting setting = {e_.setting.variation, "consistent"};  // a learned policy has no operator
     return Add({"eval",
                 "eval " + label,
                 // The batch only when set: batched products round differently (one at a time keeps its hashes).
-                Str("eval\ntrain=", HashOf(train), "\ntask=", task, "\nrollouts=", rollouts, "\nseed=", eval_seed, "\n",
+                Str("eval\ntrain=", HashOf(train), "\ntask=", task,
+                    "\nvariation=", tasks::FindTask(task, setting).variation(), "\nrollouts=", rollouts,
+                    "\nseed=", eval_seed, "\n",
                     batch > 1 ? Str("batch=", batch, "\n") : std::string(), id.inference),
                 "",
                 {train},
                 static_cast<double>(rollouts),
                 false,
                 [=](const StageContext& c) {
-                  const auto& spec = tasks::FindTask(task);
+                  const auto& spec = tasks::FindTask(task, setting);
                   const auto r = pipeline::RunRolloutsTogether(
                       spec, pipeline::MakePolicySource(c.inputs[0], spec, inference), rollouts, eval_seed, batch);
                   return nlohmann::json{{"successes", r.successes()},

@@ -91,6 +91,41 @@ std::vector<CollisionPart> Shifted(std::vector<CollisionPart> parts, const Vecto
   return parts;
 }
 
+ObjectKind Bottle(std::string name, std::string zh, float body_r, float shoulder, float neck, float neck_r,
+                  float height, float mass, Vector3f colour) {
+  render::Mesh mesh = render::Lathe(
+      {{0, 0}, {body_r, 0}, {body_r, shoulder}, {neck_r, neck}, {neck_r, height}, {0, height}}, 24);
+  const float neck_half = 0.5f * (height - shoulder);
+  return Solid(std::move(name), std::move(zh), Category::kVessel, std::move(mesh),
+               {CylinderPart(body_r, shoulder / 2, {0, 0, shoulder / 2}),
+                CylinderPart(neck_r, neck_half, {0, 0, shoulder + neck_half})},
+               mass, height, colour);
+}
+
+// A box lying flat, its origin at the bottom centre.
+ObjectKind Block(std::string name, std::string zh, const Vector3f& half, float mass, Vector3f colour) {
+  return Solid(std::move(name), std::move(zh), Category::kItem, Shifted(render::Box(half), {0, 0, half.z()}),
+               {BoxPart(half, {0, 0, half.z()})}, mass, 2 * half.z(), colour);
+}
+
+float PartsVolume(const ObjectKind& k) {
+  float v = 0;
+  for (const CollisionPart& p : k.parts) v += PartVolume(p);
+  return v;
+}
+
+// `resized` given the catalogue kind's name, Chinese name, colour, category and density.
+ObjectKind Like(const ObjectKind& catalogue, ObjectKind resized) {
+  resized.name = catalogue.name;
+  resized.name_zh = catalogue.name_zh;
+  resized.category = catalogue.category;
+  resized.colour = catalogue.colour;
+  resized.graspable = catalogue.graspable;
+  resized.mass_kg = catalogue.mass_kg * PartsVolume(resized) / PartsVolume(catalogue);
+  if (catalogue.capacity_ml > 0) resized.capacity_ml = catalogue.capacity_ml * PartsVolume(resized) / PartsVolume(catalogue);
+  return resized;
+}
+
 // A long tool: a handle box and a head (the ladle's head is a small bowl holding liquid).
 ObjectKind Tool(std::string name, std::string zh, float handle_len, render::Mesh head,
                 std::vector<CollisionPart> head_parts, float capacity_ml, Vector3f colour) {
@@ -113,18 +148,12 @@ std::vector<ObjectKind> Build() {
   c.push_back(Vessel("jug", "水壶", 0.055f, 0.05f, 0.2f, 1200, 0.4f, {0.7f, 0.85f, 0.95f}));
   c.push_back(Vessel("cup", "杯子", 0.035f, 0.042f, 0.095f, 300, 0.15f, {0.9f, 0.6f, 0.2f}));
   {  // the wine bottle: closed, a narrow neck, and pourable
-    ObjectKind k =
-        Solid("wine_bottle", "酒瓶", Category::kVessel,
-              render::Lathe({{0, 0}, {0.037f, 0}, {0.037f, 0.2f}, {0.014f, 0.25f}, {0.014f, 0.3f}, {0, 0.3f}}, 24),
-              {CylinderPart(0.037f, 0.1f, {0, 0, 0.1f}), CylinderPart(0.014f, 0.05f, {0, 0, 0.25f})}, 1.1f, 0.3f,
-              {0.1f, 0.3f, 0.12f});
+    ObjectKind k = Bottle("wine_bottle", "酒瓶", 0.037f, 0.2f, 0.25f, 0.014f, 0.3f, 1.1f, {0.1f, 0.3f, 0.12f});
     k.capacity_ml = 750;
     k.rim_radius = 0.01f;
     c.push_back(k);
   }
-  c.push_back(Solid("cream_cheese", "奶油奶酪", Category::kItem,
-                    Shifted(render::Box({0.05f, 0.035f, 0.02f}), {0, 0, 0.02f}),
-                    {BoxPart({0.05f, 0.035f, 0.02f}, {0, 0, 0.02f})}, 0.25f, 0.04f, {0.95f, 0.95f, 0.85f}));
+  c.push_back(Block("cream_cheese", "奶油奶酪", {0.05f, 0.035f, 0.02f}, 0.25f, {0.95f, 0.95f, 0.85f}));
   c.push_back(Solid("cutting_board", "砧板", Category::kItem,
                     Shifted(render::Box({0.18f, 0.12f, 0.01f}), {0, 0, 0.01f}),
                     {BoxPart({0.18f, 0.12f, 0.01f}, {0, 0, 0.01f})}, 0.8f, 0.02f, {0.7f, 0.5f, 0.3f}));
@@ -150,6 +179,11 @@ std::vector<ObjectKind> Build() {
 
 }  // namespace
 
+float PartVolume(const CollisionPart& p) {
+  const Eigen::Vector3f& h = p.half_extents;
+  return p.type == CollisionPart::Type::kBox ? 8 * h.x() * h.y() * h.z() : 3.14159f * h.x() * h.x() * 2 * h.z();
+}
+
 const std::vector<ObjectKind>& Catalog() {
   static const std::vector<ObjectKind> catalog = Build();
   return catalog;
@@ -157,6 +191,25 @@ const std::vector<ObjectKind>& Catalog() {
 
 const ObjectKind& FindKind(const std::string& name) {
   return FindNamed(Catalog(), name, "object kind");
+}
+
+ObjectKind BoxKind(const std::string& name, const Vector3f& half_extents) {
+  const ObjectKind& k = FindKind(name);
+  return Like(k, Block(name, k.name_zh, half_extents, k.mass_kg, k.colour));
+}
+
+ObjectKind VesselKind(const std::string& name, float bottom_radius, float top_radius, float height) {
+  const ObjectKind& k = FindKind(name);
+  ObjectKind v = Like(k, Vessel(name, k.name_zh, bottom_radius, top_radius, height, 0, k.mass_kg, k.colour));
+  return v;
+}
+
+ObjectKind BottleKind(const std::string& name, float body_radius, float shoulder, float neck, float neck_radius,
+                      float height) {
+  const ObjectKind& k = FindKind(name);
+  ObjectKind b = Like(k, Bottle(name, k.name_zh, body_radius, shoulder, neck, neck_radius, height, k.mass_kg, k.colour));
+  b.rim_radius = std::min(k.rim_radius, neck_radius);
+  return b;
 }
 
 }  // namespace g2p::kitchen

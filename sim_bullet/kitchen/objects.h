@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -39,9 +40,23 @@ struct ObjectKind {
 const std::vector<ObjectKind>& Catalog();
 const ObjectKind& FindKind(const std::string& name);  // throws, listing the kinds, if unknown
 
+float PartVolume(const CollisionPart& p);  // m³
+
+// Kinds of other proportions than the catalogue's, named and coloured as the catalogue kind
+// they stand for, with its density (a task replica's objects: LIBERO's cream cheese is not a
+// real one's size). Sizes in metres, origin at the bottom centre.
+ObjectKind BoxKind(const std::string& name, const Eigen::Vector3f& half_extents);
+ObjectKind VesselKind(const std::string& name, float bottom_radius, float top_radius, float height);
+// A closed bottle: a cylindrical body up to `shoulder`, tapering to a neck that begins at `neck`
+// and ends at `height` (its collision: the body and the neck, the shoulder within the neck's).
+ObjectKind BottleKind(const std::string& name, float body_radius, float shoulder, float neck, float neck_radius,
+                      float height);
+
 // A placed object: a kind, a uniform scale and a colour.
 struct ObjectSpec {
   std::string kind;
+  // This object's own proportions (a *Kind above, named `kind`); null: the catalogue's.
+  std::shared_ptr<const ObjectKind> shape;
   float scale = 1.0f;
   Eigen::Vector3f colour = Eigen::Vector3f(0.7f, 0.7f, 0.7f);
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();  // initial, world

@@ -29,11 +29,6 @@ Eigen::Isometry3f Ei(const btTransform& t) {
   return out;
 }
 
-float PartVolume(const CollisionPart& p) {
-  const Eigen::Vector3f& h = p.half_extents;
-  return p.type == CollisionPart::Type::kBox ? 8 * h.x() * h.y() * h.z() : 3.14159f * h.x() * h.x() * 2 * h.z();
-}
-
 }  // namespace
 
 struct KitchenWorld::Bullet {
@@ -75,7 +70,9 @@ KitchenWorld::KitchenWorld(const Layout& layout, std::vector<ObjectSpec> objects
     fixture_meshes_.push_back(render::Box(f.half_extents));
   }
   for (const ObjectSpec& s : specs_) {
-    const ObjectKind& k = FindKind(s.kind);
+    G2P_CHECK(!s.shape || s.shape->name == s.kind, "object shape '", s.shape ? s.shape->name : "", "' for kind '",
+              s.kind, "'");
+    const ObjectKind& k = s.shape ? *s.shape : FindKind(s.kind);
     kinds_.push_back(&k);
     render::Mesh mesh = k.mesh;
     for (auto& v : mesh.vertices) v *= s.scale;

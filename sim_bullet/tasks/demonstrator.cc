@@ -20,7 +20,8 @@ Eigen::Matrix3d TopDown(double yaw) {
 }
 
 ScriptedDemonstrator::ScriptedDemonstrator(const TaskInstance& env, uint64_t seed) : env_(env), rng_(seed, 0xd3e0) {
-  plan_ = env.spec().Plan(env, rng_);
+  Operator op(env.spec().operator_style(), rng_);
+  plan_ = env.spec().Plan(env, op);
   speed_ = rng_.Uniform(0.55, 0.95);  // a steadier or a hastier operator
 }
 

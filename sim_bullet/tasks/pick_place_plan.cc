@@ -26,16 +26,16 @@ std::vector<Waypoint> ApproachAndGrasp(const TaskInstance& env, const Eigen::Vec
           WaypointAt(Eigen::Vector3d(grasp.x(), grasp.y(), carry), r, 1, 0.03)};
 }
 
-std::vector<Waypoint> PickPlacePlan(const TaskInstance& env, const PickPlace& p, Rng& rng) {
+std::vector<Waypoint> PickPlacePlan(const TaskInstance& env, const PickPlace& p, Operator& op) {
   const Eigen::Vector3d origin = env.world().Pose(p.object).translation().cast<double>();
   const Eigen::Vector3d grasp = origin + p.grasp_offset;
   const Eigen::Vector3d drop = p.place + p.grasp_offset;
   const Eigen::Matrix3d r = TopDown(p.yaw);
-  const double above = rng.Uniform(0.1, 0.16), lift = rng.Uniform(0.12, 0.2);
+  const double above = op.Habit(0.1, 0.16, 0.13), lift = op.Habit(0.12, 0.2, 0.16);
   const double carry = std::max(grasp.z() + lift, drop.z() + p.clearance);
-  // A detour sideways on the way, different every demo, as an operator's path wanders.
+  // A detour sideways on the way, as an operator's path wanders (the diverse one's anew each demo).
   const Eigen::Vector3d mid =
-      0.5 * (grasp + drop) + Eigen::Vector3d(rng.Uniform(-0.06, 0.06), rng.Uniform(-0.06, 0.06), 0);
+      0.5 * (grasp + drop) + Eigen::Vector3d(op.Habit(-0.06, 0.06, 0.0), op.Habit(-0.06, 0.06, 0.0), 0);
   std::vector<Waypoint> plan = ApproachAndGrasp(env, grasp, r, above, carry);
   for (const Waypoint& w : {WaypointAt(Eigen::Vector3d(mid.x(), mid.y(), carry), r, 1, 0.04),
                             WaypointAt(Eigen::Vector3d(drop.x(), drop.y(), carry), r, 1, 0.015),

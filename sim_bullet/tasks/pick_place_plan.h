@@ -18,7 +18,7 @@ struct PickPlace {
   double clearance = 0.06;                                 // carried this far above the place
 };
 
-std::vector<Waypoint> PickPlacePlan(const TaskInstance& env, const PickPlace& p, Rng& rng);
+std::vector<Waypoint> PickPlacePlan(const TaskInstance& env, const PickPlace& p, Operator& op);
 
 Waypoint WaypointAt(const Eigen::Vector3d& p, const Eigen::Matrix3d& r, double gripper, double tolerance = 0.012,
                     int settle = 0);

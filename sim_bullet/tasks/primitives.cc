@@ -50,6 +50,8 @@ double YawFor(const Vector3d& closing) {  // TopDown(yaw)'s closing direction (�
 
 class PrimitiveTask : public TaskSpec {
  public:
+  // One profile: the real-robot setup's spans (the paper's primitives have no LIBERO counterpart).
+  std::vector<std::string> variations() const override { return {"lab"}; }
   const kitchen::Layout& layout() const override { return CounterScene(); }
   std::string policy_camera() const override { return "head"; }
   render::Camera PolicyCamera(const TaskInstance& env) const override {
@@ -78,14 +80,14 @@ class PickPlaceTask : public PrimitiveTask {
   bool Success(const TaskInstance& env) const override {
     return OnObject(env.world(), env.Find("tomato"), env.Find("plate"));
   }
-  std::vector<Waypoint> Plan(const TaskInstance& env, Rng& rng) const override {
+  std::vector<Waypoint> Plan(const TaskInstance& env, Operator& op) const override {
     PickPlace p;
     p.object = env.Find("tomato");
-    p.grasp_offset = Vector3d(0, 0, rng.Uniform(0.03, 0.04));
-    p.yaw = rng.Uniform(0, kPi);
+    p.grasp_offset = Vector3d(0, 0, op.Habit(0.03, 0.04, 0.035));
+    p.yaw = op.Habit(0.0, kPi, kPi / 2);  // the tomato is round: any turn holds it
     p.place = env.world().Pose(env.Find("plate")).translation().cast<double>() +
-              Vector3d(rng.Uniform(-0.012, 0.012), rng.Uniform(-0.012, 0.012), 0.015);
-    return PickPlacePlan(env, p, rng);
+              Vector3d(op.Habit(-0.012, 0.012, 0.0), op.Habit(-0.012, 0.012, 0.0), 0.015);
+    return PickPlacePlan(env, p, op);
   }
 };
 
@@ -123,7 +125,7 @@ class PourTask : public ServeTask {
     s.robot_base = Eigen::Translation3d(-0.55, 0, kTop);
     return s;
   }
-  std::vector<Waypoint> Plan(const TaskInstance& env, Rng& rng) const override {
+  std::vector<Waypoint> Plan(const TaskInstance& env, Operator& op) const override {
     const kitchen::KitchenWorld& w = env.world();
     const int cup = env.Find("cup"), bowl = env.Find("bowl");
     const Vector3d c = w.Pose(cup).translation().cast<double>(), b = w.Pose(bowl).translation().cast<double>();
@@ -137,11 +139,11 @@ class PourTask : public ServeTask {
     const Matrix3d upright = TopDown(YawFor(dir));
     const Vector3d grasp = c + grip_local;
     // Where the TCP must be for the spout (the near lip) to sit over the bowl at full tilt.
-    const double tilt = rng.Uniform(1.75, 2.0);
+    const double tilt = op.Habit(1.75, 2.0, 1.875);
     const Vector3d axis = Vector3d::UnitZ().cross(dir).normalized();
     const double bowl_top = b.z() + w.kind(bowl).height;
-    const Vector3d spout_goal = b + Vector3d(rng.Uniform(-0.015, 0.015), rng.Uniform(-0.015, 0.015), 0) +
-                                Vector3d(0, 0, bowl_top - b.z() + rng.Uniform(0.065, 0.085));
+    const Vector3d spout_goal = b + Vector3d(op.Habit(-0.015, 0.015, 0.0), op.Habit(-0.015, 0.015, 0.0), 0) +
+                                Vector3d(0, 0, bowl_top - b.z() + op.Habit(0.065, 0.085, 0.075));
     // Liquids' spout is the cup's base + its axis·h + the horizontal lean·r (kitchen/liquid.cc):
     // at each tilt, put the TCP where that point is over the bowl, so the stream never misses.
     const auto pour_tcp = [=](double angle) -> Vector3d {
@@ -149,11 +151,11 @@ class PourTask : public ServeTask {
       return spout_goal - tilted * (Vector3d(0, 0, h) - grip_local) - dir * r;
     };
     const Vector3d pour_at = pour_tcp(0);
-    const double carry = std::max(grasp.z(), pour_at.z()) + rng.Uniform(0.1, 0.15);
-    std::vector<Waypoint> plan = ApproachAndGrasp(env, grasp, upright, rng.Uniform(0.1, 0.15), carry);
+    const double carry = std::max(grasp.z(), pour_at.z()) + op.Habit(0.1, 0.15, 0.125);
+    std::vector<Waypoint> plan = ApproachAndGrasp(env, grasp, upright, op.Habit(0.1, 0.15, 0.125), carry);
     plan.push_back(WaypointAt(Vector3d(pour_at.x(), pour_at.y(), carry), upright, 1, 0.02));
     // No straight descent beside the bowl: upright and low, the cup would sweep the bowl away.
-    AppendTilt(plan, pour_tcp, upright, axis, tilt, rng.Integer(25, 40));
+    AppendTilt(plan, pour_tcp, upright, axis, tilt, static_cast<int>(op.Habit(int64_t{25}, 40, 32)));
     plan.push_back(WaypointAt(grasp + Vector3d(0, 0, 0.1), upright, 1, 0.03));
     plan.push_back(WaypointAt(grasp + Vector3d(0, 0, 0.005), upright, 1, 0.01));
     plan.push_back(WaypointAt(grasp + Vector3d(0, 0, 0.005), upright, -1, 0.02, 6));
@@ -181,7 +183,7 @@ class ToolUseTask : public ServeTask {
     s.robot_base = Eigen::Translation3d(-0.55, 0, kTop);
     return s;
   }
-  std::vector<Waypoint> Plan(const TaskInstance& env, Rng& rng) const override {
+  std::vector<Waypoint> Plan(const TaskInstance& env, Operator& op) const override {
     const kitchen::KitchenWorld& w = env.world();
     const int ladle = env.Find("ladle"), pot = env.Find("pot"), bowl = env.Find("bowl");
     const Isometry3d lp = w.Pose(ladle).cast<double>();
@@ -192,20 +194,21 @@ class ToolUseTask : public ServeTask {
     const Vector3d head_from_tcp = lp * Vector3d(0.03, 0, 0) - grasp;  // kept while held (no turn)
     const Vector3d p = w.Pose(pot).translation().cast<double>(), b = w.Pose(bowl).translation().cast<double>();
     const double pot_h = w.kind(pot).height, surface = p.z() + env.liquids().fill(pot) * pot_h;
-    const double carry = p.z() + pot_h + 0.12 + rng.Uniform(0, 0.04);
-    const Vector3d dip = Vector3d(p.x(), p.y(), surface - rng.Uniform(0.02, 0.03)) - head_from_tcp;
+    const double carry = p.z() + pot_h + 0.12 + op.Habit(0.0, 0.04, 0.02);
+    const Vector3d dip = Vector3d(p.x(), p.y(), surface - op.Habit(0.02, 0.03, 0.025)) - head_from_tcp;
     const Vector3d serve =
-        Vector3d(b.x(), b.y(), b.z() + w.kind(bowl).height + rng.Uniform(0.03, 0.05)) - head_from_tcp;
-    std::vector<Waypoint> plan = ApproachAndGrasp(env, grasp, upright, rng.Uniform(0.08, 0.12), carry);
+        Vector3d(b.x(), b.y(), b.z() + w.kind(bowl).height + op.Habit(0.03, 0.05, 0.04)) - head_from_tcp;
+    std::vector<Waypoint> plan = ApproachAndGrasp(env, grasp, upright, op.Habit(0.08, 0.12, 0.1), carry);
     for (const Waypoint& x :
          {WaypointAt(Vector3d(dip.x(), dip.y(), carry), upright, 1, 0.02),
-          WaypointAt(dip, upright, 1, 0.01, rng.Integer(6, 12)),  // scoop
+          WaypointAt(dip, upright, 1, 0.01, static_cast<int>(op.Habit(int64_t{6}, 12, 9))),  // scoop
           WaypointAt(Vector3d(dip.x(), dip.y(), carry), upright, 1, 0.02),
           WaypointAt(Vector3d(serve.x(), serve.y(), carry), upright, 1, 0.02), WaypointAt(serve, upright, 1, 0.012)})
       plan.push_back(x);
     // Roll the head over about the handle so it empties into the bowl.
     AppendTilt(
-        plan, [serve](double) { return serve; }, upright, along, rng.Uniform(1.6, 1.9), rng.Integer(10, 20));
+        plan, [serve](double) { return serve; }, upright, along, op.Habit(1.6, 1.9, 1.75),
+        static_cast<int>(op.Habit(int64_t{10}, 20, 15)));
     return plan;
   }
 };

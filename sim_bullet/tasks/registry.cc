@@ -3,12 +3,14 @@
 
 namespace g2p::tasks {
 
+std::vector<std::unique_ptr<TaskSpec>> AllTasks() {
+  std::vector<std::unique_ptr<TaskSpec>> t = LiberoGoalTasks();
+  for (auto& p : PrimitiveTasks()) t.push_back(std::move(p));
+  return t;
+}
+
 const std::vector<std::unique_ptr<TaskSpec>>& Tasks() {
-  static const std::vector<std::unique_ptr<TaskSpec>> all = [] {
-    std::vector<std::unique_ptr<TaskSpec>> t = LiberoGoalTasks();
-    for (auto& p : PrimitiveTasks()) t.push_back(std::move(p));
-    return t;
-  }();
+  static const std::vector<std::unique_ptr<TaskSpec>> all = AllTasks();
   return all;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "sim_bullet/kitchen/world.h"
 #include "sim_bullet/render/renderer.h"
 #include "sim_bullet/robot/arm.h"
+#include "sim_bullet/tasks/operator.h"
 
 namespace g2p::tasks {
 
@@ -21,6 +23,10 @@ struct Scene {
   std::vector<kitchen::ObjectSpec> objects;
   std::vector<std::pair<int, double>> fills;  // (object, ml) of liquid at the start
   Eigen::Isometry3d robot_base = Eigen::Isometry3d::Identity();
+  std::optional<robot::Joints> robot_start;  // the arm's first joints; unset: robot::PandaHome()
+  // Fixtures moved from where the task's layout has them, by name: LIBERO jitters its fixtures at
+  // each reset.
+  std::vector<std::pair<std::string, Eigen::Vector3f>> fixture_shifts;
 };
 
 // A scripted demonstrator's waypoint: a TCP pose to reach with the gripper held open or closed.
@@ -33,14 +39,29 @@ struct Waypoint {
 
 class TaskInstance;
 
+// Which scene profile a task samples and which demonstrator plans its demos: part of the identity
+// of every demos file and evaluation made with it.
+struct TaskSetting {
+  std::string variation;                      // a name of the task's variations(); "": its default
+  std::string operator_style = "consistent";  // operator.h: consistent | diverse
+};
+
 class TaskSpec {
  public:
   virtual ~TaskSpec() = default;
+  // The scene profiles this task samples, its default first (docs/tasks.md): the LIBERO-Goal
+  // replicas' "libero" (LIBERO's object sizes, spans and fixed yaws) and "wide" (real-world
+  // sizes, wider spans, the cream cheese turned); the primitives' one, "lab".
+  virtual std::vector<std::string> variations() const = 0;
+  std::string variation() const { return variation_.empty() ? variations().front() : variation_; }
+  OperatorStyle operator_style() const { return operator_style_; }
+  // "variation=…\noperator=…", for the identity of what was made with this spec.
+  std::string SettingKey() const;
   virtual std::string name() const = 0;
   virtual std::string prompt() const = 0;  // the language instruction
   virtual int horizon() const { return 300; }
   virtual const kitchen::Layout& layout() const = 0;
-  virtual Scene Sample(Rng& rng) const = 0;  // randomised initial placements
+  virtual Scene Sample(Rng& rng) const = 0;  // randomised initial placements, of variation()
   virtual bool Success(const TaskInstance& env) const = 0;
   // The object kind the task moves (the one its scripted plan grasps first): rollouts are told
   // apart by whether the gripper ever held it (tasks/rollout.h's outcomes).
@@ -48,14 +69,24 @@ class TaskSpec {
   // The policy camera ("agentview", or "head" for the real-robot replicas) and the wrist camera.
   virtual std::string policy_camera() const { return "agentview"; }
   virtual render::Camera PolicyCamera(const TaskInstance& env) const = 0;
-  // A plan from the current state; varied by rng (approach yaw, heights, offsets).
-  virtual std::vector<Waypoint> Plan(const TaskInstance& env, Rng& rng) const = 0;
+  // A plan from the current state: what the scene shows decides it, the operator's habits make
+  // the free choices (approach yaw on a round object, heights, offsets).
+  virtual std::vector<Waypoint> Plan(const TaskInstance& env, Operator& op) const = 0;
+
+ private:
+  friend const TaskSpec& FindTask(const std::string& name, const TaskSetting& setting);
+  std::string variation_;  // set by FindTask when it makes the spec, before it is shared
+  OperatorStyle operator_style_ = OperatorStyle::kConsistent;
 };
 
-const std::vector<std::unique_ptr<TaskSpec>>& Tasks();     // registry.cc: the two families below, in order
+const std::vector<std::unique_ptr<TaskSpec>>& Tasks();     // registry.cc: the two families below, in order, default settings
+std::vector<std::unique_ptr<TaskSpec>> AllTasks();         // a new instance of every task, default settings
 std::vector<std::unique_ptr<TaskSpec>> LiberoGoalTasks();  // libero_goal.cc
 std::vector<std::unique_ptr<TaskSpec>> PrimitiveTasks();   // primitives.cc
 const TaskSpec& FindTask(const std::string& name);         // throws UnknownName, listing the tasks
+// The task under a setting, made once per setting and kept; an unknown variation or operator
+// throws, naming the task and listing the choices.
+const TaskSpec& FindTask(const std::string& name, const TaskSetting& setting);
 std::vector<std::string> TaskNames();                      // in registry order
 
 struct Observation {
@@ -72,6 +103,8 @@ struct Observation {
 class TaskInstance {
  public:
   TaskInstance(const TaskSpec& spec, uint64_t seed);
+  TaskInstance(const TaskInstance&) = delete;  // the world refers to layout_: it stays where it was made
+  TaskInstance& operator=(const TaskInstance&) = delete;
   // One 20 Hz control step (6 physics steps at 120 Hz, liquids with them); returns whether the
   // goal holds now.
   bool Step(const robot::Action& action);
@@ -99,6 +132,7 @@ class TaskInstance {
   const TaskSpec& spec_;
   uint64_t seed_;
   Scene scene_;
+  kitchen::Layout layout_;  // the spec's, with the scene's fixture shifts
   std::unique_ptr<kitchen::KitchenWorld> world_;
   std::unique_ptr<robot::PandaArm> arm_;
   std::unique_ptr<kitchen::Liquids> liquids_;

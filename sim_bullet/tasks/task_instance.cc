@@ -2,6 +2,9 @@
 #include "sim_bullet/tasks/task.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <map>
+#include <mutex>
 
 #include "core/util/check.h"
 #include "core/util/registry.h"
@@ -11,8 +14,15 @@ namespace g2p::tasks {
 TaskInstance::TaskInstance(const TaskSpec& spec, uint64_t seed) : spec_(spec), seed_(seed) {
   Rng rng(seed, 0x7a5c);
   scene_ = spec_.Sample(rng);
-  world_ = std::make_unique<kitchen::KitchenWorld>(spec_.layout(), scene_.objects);
-  arm_ = std::make_unique<robot::PandaArm>(*world_, scene_.robot_base);
+  layout_ = spec_.layout();
+  for (const auto& [name, shift] : scene_.fixture_shifts) {
+    const auto f = std::find_if(layout_.fixtures.begin(), layout_.fixtures.end(),
+                                [&](const kitchen::Fixture& x) { return x.name == name; });
+    G2P_CHECK(f != layout_.fixtures.end(), spec_.name(), name);
+    f->centre += shift;
+  }
+  world_ = std::make_unique<kitchen::KitchenWorld>(layout_, scene_.objects);
+  arm_ = std::make_unique<robot::PandaArm>(*world_, scene_.robot_base, scene_.robot_start.value_or(robot::PandaHome()));
   liquids_ = std::make_unique<kitchen::Liquids>(*world_);
   for (const auto& [object, ml] : scene_.fills) liquids_->Set(object, ml);
   world_->Step(0.3);  // the scene settles before the first observation, as LIBERO's reset does
@@ -97,6 +107,32 @@ const TaskSpec& FindTask(const std::string& name) {
     names.push_back(t->name());
   }
   FailUnknownName("task", name, names);
+}
+
+std::string TaskSpec::SettingKey() const {
+  return "variation=" + variation() + "\noperator=" + Name(operator_style_);
+}
+
+const TaskSpec& FindTask(const std::string& name, const TaskSetting& setting) {
+  const TaskSpec& base = FindTask(name);
+  const std::vector<std::string> variations = base.variations();
+  const std::string variation = setting.variation.empty() ? variations.front() : setting.variation;
+  if (std::find(variations.begin(), variations.end(), variation) == variations.end())
+    FailUnknownName("variation of " + name, variation, variations);
+  const OperatorStyle style = ParseOperatorStyle(setting.operator_style);
+  if (variation == base.variation() && style == base.operator_style()) return base;
+  // One spec per setting, for the program's life: rollouts and stages hold references to it.
+  static std::mutex mutex;
+  static std::map<std::string, std::unique_ptr<TaskSpec>> made;
+  const std::lock_guard lock(mutex);
+  std::unique_ptr<TaskSpec>& spec = made[name + "|" + variation + "|" + Name(style)];
+  if (!spec) {
+    for (auto& t : AllTasks())
+      if (t->name() == name) spec = std::move(t);
+    spec->variation_ = variation;
+    spec->operator_style_ = style;
+  }
+  return *spec;
 }
 
 }  // namespace g2p::tasks
