@@ -79,8 +79,7 @@ double RotationErrorDeg(const double* p, const float* r) {
 
 }  // namespace
 
-AffordanceMetrics MeanSubgoalBaseline(const Tensor& targets, const std::vector<int64_t>& train,
-                                      const std::vector<int64_t>& rows) {
+std::array<double, 9> MeanSubgoal(const Tensor& targets, const std::vector<int64_t>& train, int64_t* valid) {
   std::array<double, 9> mean{};
   int64_t n = 0;
   for (int64_t i : train) {
@@ -89,9 +88,18 @@ AffordanceMetrics MeanSubgoalBaseline(const Tensor& targets, const std::vector<i
     for (int j = 0; j < 9; ++j) mean[j] += r[kSubgoal + j];
     ++n;
   }
+  if (n > 0)
+    for (double& v : mean) v /= n;
+  if (valid) *valid = n;
+  return mean;
+}
+
+AffordanceMetrics MeanSubgoalBaseline(const Tensor& targets, const std::vector<int64_t>& train,
+                                      const std::vector<int64_t>& rows) {
+  int64_t n = 0;
+  const std::array<double, 9> mean = MeanSubgoal(targets, train, &n);
   AffordanceMetrics m;
   if (n == 0) return m;
-  for (double& v : mean) v /= n;
   for (int64_t i : rows) {
     const float* r = targets.data() + i * kTargetColumns;
     if (r[kSubgoalValid] <= 0) continue;

@@ -6,6 +6,8 @@
 // episodes (rows of one episode are not independent draws).
 #pragma once
 
+#include <array>
+
 #include <vector>
 
 #include "learners/affordance/feature_rows.h"
@@ -50,6 +52,8 @@ double NearestCentroidDistance(const float* centroids, int64_t objects, double u
 // Its PCK in the pck fields (for printing it as a row), over the rows that have centroids.
 AffordanceMetrics NearestObjectBaseline(const AffordanceMetrics& m);
 
+// The mean sub-goal row (Δposition, 6-D rotation) of the valid rows among `train`; their count in *valid.
+std::array<double, 9> MeanSubgoal(const Tensor& targets, const std::vector<int64_t>& train, int64_t* valid = nullptr);
 // The constant sub-goal: the mean of the `train` rows' sub-goals (the 6-D rotation averaged, then
 // orthonormalised by the distance), scored on `rows`. A head below it has learned more than the
 // average displacement; one at it has learned the average only. No contact fields.

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <future>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "core/io/safetensors.h"
@@ -49,12 +50,20 @@ struct Run {
   CheckpointInfo info;  // learner, config, step; extra: best_val_pck8, best_val_position_m, best_step
   double best = -1;     // PCK@8 of the best checkpoint
   double best_position = std::numeric_limits<double>::infinity();  // its sub-goal position error
+  // subgoal_fit = from_mean: the sub-goal head's own best validation position error, and the
+  // parameters of each head at its best step (the kept checkpoint joins them).
+  double best_subgoal = std::numeric_limits<double>::infinity();
+  std::map<std::string, Tensor> kept_contact, kept_subgoal;
 
-  // Better by contact PCK@8, ties (PCK 0 early in training, say) broken by the sub-goal error, so
-  // the first validation is not the best merely for being first.
-  bool Improves(const AffordanceMetrics& m) const {
-    return m.pck8 > best || (m.pck8 == best && m.position_error_m < best_position);
+  // Better by contact PCK@8, ties (PCK 0 early in training, say) broken by the sub-goal error
+  // (joint: the two heads are kept together) or by PCK@4, then PCK@2 (from_mean: the sub-goal
+  // head is kept apart), so the first validation is not the best merely for being first.
+  bool Improves(const AffordanceMetrics& m, const std::string& subgoal_fit) const {
+    if (m.pck8 != best) return m.pck8 > best;
+    if (subgoal_fit == "joint") return m.position_error_m < best_position;
+    return std::pair(m.pck4, m.pck2) > std::pair(best_pck4, best_pck2);
   }
+  double best_pck4 = -1, best_pck2 = -1;  // of the kept contact head (from_mean's tie-breaks)
 
   Run(int64_t channels, const PretrainOptions& o, std::string config)
       : init(o.seed, 1), heads(channels, init), opt({{"heads", heads.Parameters(), o.lr, o.weight_decay}}) {
@@ -63,16 +72,58 @@ struct Run {
   }
 };
 
+// A copy of the parameters whose names begin with `prefix` ("contact." or "subgoal.").
+std::map<std::string, Tensor> HeadState(const AffordanceHeads& heads, const std::string& prefix) {
+  std::map<std::string, Tensor> out;
+  for (const auto& [name, t] : heads.State())
+    if (name.rfind(prefix, 0) == 0) out[name] = t.Clone();
+  return out;
+}
+
+// The kept checkpoint's heads: every head at its own best step.
+void JoinKept(const Run& run, AffordanceHeads& into) {
+  std::map<std::string, Tensor> state = into.State();
+  for (const auto* kept : {&run.kept_contact, &run.kept_subgoal})
+    for (const auto& [name, t] : *kept) state[name] = t;
+  into.LoadState(state, "the kept heads");
+}
+
+// subgoal_fit = from_mean: the sub-goal head's last layer maps every frame to the mean sub-goal
+// of the training rows, so training starts from the constant predictor it must beat.
+void StartSubgoalAtTheMean(const CachedSet& data, const std::vector<int64_t>& train, AffordanceHeads& heads) {
+  int64_t valid = 0;
+  const std::array<double, 9> mean = MeanSubgoal(data.targets, train, &valid);
+  if (valid == 0) return;  // no sub-goal to learn (a task replica's cache): the head stays as drawn
+  std::map<std::string, Tensor> state = heads.State();
+  Tensor& w = state.at("subgoal.fc3.weight");
+  Tensor& b = state.at("subgoal.fc3.bias");
+  w = Tensor::Zeros(w.shape());
+  b = Tensor::Empty(b.shape());
+  for (int j = 0; j < 9; ++j) b.data()[j] = static_cast<float>(mean[j]);
+  heads.LoadState(state, "the training rows' mean sub-goal");
+}
+
 // Resumes from `last` if it holds this run; refuses a checkpoint of another run.
-bool Resume(const std::string& last, Run& run, PretrainResult& result) {
+bool Resume(const std::string& last, const PretrainOptions& o, int64_t channels, Run& run, PretrainResult& result) {
   const auto stored = ResumeSameRun(last, run.heads, &run.opt, run.info);
   if (!stored) return false;
   run.info = *stored;
   run.best = std::stod(run.info.extra.at("best_val_pck8"));
   if (run.info.extra.count("best_val_position_m"))
     run.best_position = std::stod(run.info.extra.at("best_val_position_m"));
+  if (run.info.extra.count("best_val_subgoal_position_m"))
+    run.best_subgoal = std::stod(run.info.extra.at("best_val_subgoal_position_m"));
+  if (run.info.extra.count("best_pck4")) run.best_pck4 = std::stod(run.info.extra.at("best_pck4"));
+  if (run.info.extra.count("best_pck2")) run.best_pck2 = std::stod(run.info.extra.at("best_pck2"));
   result.best_step = std::stoll(run.info.extra.at("best_step"));
   result.resumed = true;
+  if (std::filesystem::exists(o.out)) {  // each head's best, as the kept checkpoint joined them
+    Rng unused(0);
+    AffordanceHeads kept(channels, unused);
+    LoadModule(kept, o.out);
+    run.kept_contact = HeadState(kept, "contact.");
+    run.kept_subgoal = HeadState(kept, "subgoal.");
+  }
   return true;
 }
 
@@ -106,26 +157,48 @@ LossTerms TrainStep(const CachedSet& data, const std::vector<int64_t>& train, co
   return loss;
 }
 
-// Validation, the best checkpoint (o.out) when it improves, and the resumable one (OUT.last).
+// Validation, the kept checkpoint (o.out) when a head improves, and the resumable one (OUT.last).
+// `initial`: before the first step, where only the sub-goal head (at the training mean) is a
+// candidate and nothing is checkpointed for resuming.
 void Validate(const CachedSet& data, const std::vector<int64_t>& val, const PretrainOptions& o, Run& run,
-              PretrainResult& result, PretrainProgress& p, nlohmann::json& line) {
+              PretrainResult& result, PretrainProgress& p, nlohmann::json& line, bool initial = false) {
   const AffordanceMetrics m = Evaluate(run.heads, data.features, data.targets, val);
   p.val_pck8 = m.pck8;
   line["val"] = MetricsJson(m);
   run.info.step = p.step;
-  if (run.Improves(m)) {
+  bool kept = false;
+  if (!initial && run.Improves(m, o.subgoal_fit)) {
     run.best = m.pck8;
+    run.best_pck4 = m.pck4, run.best_pck2 = m.pck2;
     run.best_position = m.position_error_m;
-    result.best = m;
     result.best_step = p.step;
+    run.kept_contact = HeadState(run.heads, "contact.");
+    if (o.subgoal_fit == "joint") run.kept_subgoal = HeadState(run.heads, "subgoal.");
+    kept = true;
+  }
+  if (o.subgoal_fit == "from_mean" && m.subgoals > 0 && m.position_error_m < run.best_subgoal) {
+    run.best_subgoal = m.position_error_m;
+    run.kept_subgoal = HeadState(run.heads, "subgoal.");
+    line["kept_subgoal"] = true;
+    kept = true;
+  }
+  if (kept && !run.kept_contact.empty()) {
+    Rng unused(0);
+    AffordanceHeads joined(data.features.channels(), unused);
+    JoinKept(run, joined);
+    result.best = Evaluate(joined, data.features, data.targets, val);
     CheckpointInfo best = run.info;
-    best.extra = {{"val_pck8", std::to_string(m.pck8)}, {"channels", std::to_string(data.features.channels())}};
-    SaveCheckpoint(o.out, run.heads, nullptr, best);
+    best.extra = {{"val_pck8", std::to_string(result.best.pck8)},
+                  {"channels", std::to_string(data.features.channels())}};
+    SaveCheckpoint(o.out, joined, nullptr, best);
   }
   run.info.extra = {{"best_val_pck8", Exact(run.best)},
                     {"best_val_position_m", Exact(run.best_position)},
+                    {"best_val_subgoal_position_m", Exact(run.best_subgoal)},
+                    {"best_pck4", Exact(run.best_pck4)},
+                    {"best_pck2", Exact(run.best_pck2)},
                     {"best_step", std::to_string(result.best_step)}};
-  SaveCheckpoint(o.out + ".last.safetensors", run.heads, &run.opt, run.info);
+  if (!initial) SaveCheckpoint(o.out + ".last.safetensors", run.heads, &run.opt, run.info);
 }
 
 void Record(PretrainProgress& p, const LossTerms& loss) {
@@ -149,6 +222,9 @@ ConfigSchema PretrainSchema(PretrainOptions& o) {
   s.Add("val_fraction", &o.val_fraction, "fraction of episodes held out for validation");
   s.Add("eval_every", &o.eval_every, "steps between validations (and checkpoints)");
   s.Add("seed", &o.seed, "initialisation and batch draws");
+  s.Add("subgoal_fit", &o.subgoal_fit,
+        "from_mean (the sub-goal head starts as the training rows' mean sub-goal and is kept at its own best "
+        "validation step) or joint (random initialisation, kept with the contact head's best step)");
   return s;
 }
 
@@ -189,13 +265,21 @@ PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
   // far beyond fails only at allocation: refuse it before anything is written.
   if (o.batch > result.train_rows)
     G2P_FAIL("--batch ", o.batch, " exceeds the cache's ", result.train_rows, " training rows");
+  if (o.subgoal_fit != "from_mean" && o.subgoal_fit != "joint")
+    G2P_FAIL("pretrain key 'subgoal_fit' must be from_mean or joint, got '", o.subgoal_fit, "'");
   Run run(data.features.channels(), o, PretrainConfig(data, o));
-  const int64_t start = Resume(o.out + ".last.safetensors", run, result) ? run.info.step : 0;
+  const int64_t start = Resume(o.out + ".last.safetensors", o, data.features.channels(), run, result) ? run.info.step : 0;
   const Schedule schedule{Schedule::Kind::kWarmupCosine, o.warmup, o.steps};
   std::ofstream log = OpenStepLog(o.out + ".jsonl", start);
   const auto t0 = std::chrono::steady_clock::now();
   PretrainProgress p;
   p.steps = o.steps;
+  if (start == 0 && o.subgoal_fit == "from_mean") {
+    StartSubgoalAtTheMean(data, train, run.heads);
+    // The mean itself is the first sub-goal kept (the log's lines are the training steps').
+    nlohmann::json unlogged;
+    Validate(data, val, o, run, result, p, unlogged, /*initial=*/true);
+  }
   std::future<Tensor> next = start < o.steps ? Prefetch(data, train, o, start) : std::future<Tensor>();
   for (int64_t step = start; step < o.steps; ++step) {
     const Tensor features = next.get();
@@ -216,7 +300,7 @@ PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.samples_per_s = seconds > 0 ? (o.steps - start) * o.batch / seconds : 0;
-  if (result.resumed && result.best.contacts == 0) {  // the best was found before the restart
+  if (result.resumed && result.best.contacts == 0 && result.best.subgoals == 0) {  // kept before the restart
     Run kept(data.features.channels(), o, run.info.config);
     LoadModule(kept.heads, o.out);
     result.best = Evaluate(kept.heads, data.features, data.targets, val);

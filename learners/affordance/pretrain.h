@@ -27,6 +27,11 @@ struct PretrainOptions {
   double val_fraction = 0.2;  // of episodes
   int64_t eval_every = 200;
   uint64_t seed = 0;
+  // from_mean: the sub-goal head starts as the training rows' mean sub-goal (its last layer's
+  // weights 0, its bias the mean) and is kept at its own best validation step, so it is never
+  // kept worse on held-out episodes than the mean it started from; joint: random initialisation,
+  // kept at the contact head's best step (the paper's recipe, and this program's before).
+  std::string subgoal_fit = "from_mean";
 };
 
 // Every option but `out`, by name (the keys a config file or --set may set); the run's identity.

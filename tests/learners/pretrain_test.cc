@@ -181,6 +181,43 @@ TEST(Pretrain, LearnsTheContactAndResumesExactly) {
   fs::remove_all(dir);
 }
 
+// Sub-goals no frame predicts (each row's displacement drawn at random around a lift). from_mean
+// starts the sub-goal head at the training rows' mean sub-goal — untrained (lr 0), it scores the
+// mean's error exactly, where joint's random initialisation is far off — and keeps it at its own
+// best validation, never worse on the held-out episodes than that mean.
+TEST(Pretrain, TheKeptSubgoalHeadStartsAtAndIsNoWorseThanTheTrainingMean) {
+  CachedSet d = Synthetic();
+  Rng rng(11);
+  for (int64_t i = 0; i < d.targets.size(0); ++i) {
+    float* t = d.targets.data() + i * kTargetColumns;
+    t[kSubgoal] = static_cast<float>(rng.Normal(0.0, 0.1));
+    t[kSubgoal + 1] = static_cast<float>(rng.Normal(0.0, 0.1));
+    t[kSubgoal + 2] = static_cast<float>(0.13 + rng.Normal(0.0, 0.05));
+  }
+  std::vector<int64_t> train, val;
+  SplitByEpisode(d, PretrainOptions{}.val_fraction, &train, &val);
+  const AffordanceMetrics mean = MeanSubgoalBaseline(d.targets, train, val);
+  const std::string dir = TempDir("subgoal");
+  PretrainOptions o;
+  o.steps = 40;
+  o.batch = 12;
+  o.eval_every = 20;
+  o.warmup = 10;
+  o.lr = 0;
+  o.out = dir + "/untrained.safetensors";
+  EXPECT_NEAR(Pretrain(d, o).best.position_error_m, mean.position_error_m, 1e-6);
+  o.subgoal_fit = "joint";
+  o.out = dir + "/untrained_joint.safetensors";
+  EXPECT_GT(Pretrain(d, o).best.position_error_m, mean.position_error_m + 0.02);
+  o.subgoal_fit = "from_mean";
+  o.lr = 3e-3;
+  o.out = dir + "/from_mean.safetensors";
+  EXPECT_LE(Pretrain(d, o).best.position_error_m, mean.position_error_m + 1e-6);
+  o.subgoal_fit = "average";
+  EXPECT_THROW(Pretrain(d, o), std::exception);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace g2p::affordance
 
