@@ -131,8 +131,11 @@ int RunPretrain(const po::variables_map& vm) {
   o.lr = vm["lr"].as<double>();
   o.seed = vm["seed"].as<uint64_t>();
   o.eval_every = vm["eval-every"].as<int64_t>();
+  o.subgoal_fit = vm["subgoal-fit"].as<std::string>();
   if (o.steps <= 0 || o.batch <= 0 || o.eval_every <= 0)
     throw UsageError("--steps, --batch and --eval-every must be positive");
+  if (o.subgoal_fit != "from_mean" && o.subgoal_fit != "joint")
+    throw UsageError("--subgoal-fit must be from_mean or joint, got '" + o.subgoal_fit + "'");
   const affordance::PretrainResult r = affordance::Pretrain(data, o, [](const affordance::PretrainProgress& p) {
     if (p.step % 10 != 0 && p.step != p.steps) return;
     const double eta = p.seconds / p.step * (p.steps - p.step);
@@ -395,7 +398,10 @@ std::vector<Command> AffordanceCommands() {
              "batch", po::value<int64_t>()->default_value(64), "samples per step")(
              "lr", po::value<double>()->default_value(1e-3), "peak learning rate (AdamW, warm-up + cosine)")(
              "seed", po::value<uint64_t>()->default_value(0), "initialisation and batches")(
-             "eval-every", po::value<int64_t>()->default_value(200), "validation interval, steps");
+             "eval-every", po::value<int64_t>()->default_value(200), "validation interval, steps")(
+             "subgoal-fit", po::value<std::string>()->default_value("from_mean"),
+             "from_mean (the sub-goal head starts at the training mean, kept at its own best validation) or joint "
+             "(random start, kept with the contact head)");
        },
        RunPretrain},
       {"affordance", "evaluate (PCK, sub-goal errors, overlays) or run the affordance heads",
