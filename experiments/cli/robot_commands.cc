@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "core/io/atomic_file.h"
 #include "core/io/demos.h"
 #include "core/io/output_lock.h"
 #include "core/nn/checkpoint.h"
@@ -120,6 +121,13 @@ int RunEval(const po::variables_map& vm) {
   if (batch > 1 && !video_dir.empty()) throw UsageError("--video records rollouts one at a time: drop --batch");
   const std::string record = vm.count("record") ? vm["record"].as<std::string>() : "";
   if (batch > 1 && !record.empty()) throw UsageError("--record records rollouts one at a time: drop --batch");
+  // Nothing written may be what acts: the replayed demos, or the trained run and its policy file.
+  const std::string policy_input = policy_spec.rfind("replay:", 0) == 0 ? policy_spec.substr(7) : policy_spec;
+  std::vector<std::string> outputs;
+  if (!record.empty()) outputs.push_back(record);
+  for (int i = 0; !video_dir.empty() && i < rollouts; ++i)
+    outputs.push_back(video_dir + "/" + task.name() + "_" + std::to_string(i) + ".mp4");
+  RefuseOverwritingInputs(outputs, {policy_input});
   std::optional<OutputLock> record_lock;
   std::unique_ptr<pipeline::RolloutRecorder> recorder;
   if (!record.empty()) {

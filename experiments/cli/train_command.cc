@@ -44,6 +44,15 @@ int RunTrain(const po::variables_map& vm) {
   if (vm.count("affordance")) r.keys.push_back({"affordance.checkpoint", vm["affordance"].as<std::string>(), "--affordance"});
   if (vm["steps"].as<int64_t>() > 0) r.keys.push_back({"steps", std::to_string(vm["steps"].as<int64_t>()), "--steps"});
   for (Setting& s : Settings(vm)) r.keys.push_back(std::move(s));
+  // What the run directory receives must not be what training reads (heads given as
+  // RUN/policy.safetensors with --out RUN would be replaced by the policy trained from them).
+  std::vector<std::string> inputs = r.demos;
+  for (const Setting& k : r.keys)
+    if (k.key == "affordance.checkpoint") inputs.push_back(k.value);
+  std::vector<std::string> outputs;
+  for (const char* f : {"policy.safetensors", "last.safetensors", "config.ini", "train.jsonl"})
+    outputs.push_back((std::filesystem::path(r.out) / f).string());
+  RefuseOverwritingInputs(outputs, inputs);
   const OutputLock lock = OutputLock::Folder(r.out);
   const pipeline::TrainSummary s = pipeline::TrainPolicy(r, PrintProgress);
   EndProgress();

@@ -48,4 +48,12 @@ check unknown_backbone 2 "unknown backbone 'dino'. Available: embedded, learned,
 check affordance_eval_needs_features 2 "--features is required for affordance eval" -- affordance eval --checkpoint x.safetensors
 check learners_listed 0 "" -- learners
 check unknown_learner 2 "unknown learner 'nope'" -- learners nope
+check unknown_variation 2 "unknown variation of pour 'libero'" -- demos --task pour --variation libero --num 1 --out "$tmp/v.h5"
+check unknown_operator 2 "unknown operator 'sloppy'" -- demos --task pour --operator sloppy --num 1 --out "$tmp/v.h5"
+# Outputs never replace inputs: --record over the demos a replay reads, videos into the run it evaluates.
+"$g2p" demos --task cheese_in_bowl --num 1 --seed 3 --out "$tmp/one.h5" >/dev/null 2>&1
+before=$(md5sum <"$tmp/one.h5")
+check record_over_replayed_demos 1 "is also an input" -- eval --task cheese_in_bowl --policy "replay:$tmp/one.h5" --rollouts 1 --record "$tmp/one.h5"
+[[ "$(md5sum <"$tmp/one.h5")" == "$before" ]] && ok "the replayed demos are unchanged" || bad "the replayed demos were rewritten"
+check replay_other_variation 1 "holds demos of variation libero, not wide" -- eval --task cheese_in_bowl --variation wide --policy "replay:$tmp/one.h5" --rollouts 1
 finish
