@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -22,6 +23,7 @@
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"
 #include "experiments/cli/version.h"
+#include "experiments/registry/stage_record.h"
 
 namespace g2p::registry {
 namespace {
@@ -130,7 +132,16 @@ Outcome ExecuteStage(const Plan& plan, const std::string& store, int i, int thre
   } catch (const std::exception& e) {
     return {StageState::kFailed, e.what()};  // not the stage's failure: no STAGE_DIR.failed.json
   }
-  if (fs::exists(fs::path(dir) / "result.json")) return {StageState::kDone, ""};  // done while we waited
+  std::string damage;
+  switch (InspectStage(dir, s, &damage)) {
+    case StageRecord::kDone:
+      return {StageState::kDone, ""};  // done while we waited
+    case StageRecord::kDamaged:
+      SetAsideDamaged(dir, damage, std::cerr);
+      break;
+    case StageRecord::kAbsent:
+      break;
+  }
   if (!s.resumable) fs::remove_all(partial);
   fs::create_directories(partial);
   StageContext c;
@@ -276,12 +287,12 @@ int FindStage(const Plan& plan, const std::string& selector, const std::string& 
 StageState RunSingleStage(const Plan& plan, const std::string& store, int stage, int threads, std::ostream& progress) {
   const Stage& s = plan.stages[stage];
   const std::string dir = StageDir(store, s);
-  if (fs::exists(fs::path(dir) / "result.json")) {
+  if (StageDone(dir, s)) {
     progress << "stage " << s.label << ": already done (" << dir << ")\n";
     return StageState::kDone;
   }
   for (int d : s.deps)
-    if (!fs::exists(fs::path(StageDir(store, plan.stages[d])) / "result.json"))
+    if (!StageDone(StageDir(store, plan.stages[d]), plan.stages[d]))
       G2P_FAIL("stage ", s.label, ": its input stage ", plan.stages[d].label, " (", StageDir(store, plan.stages[d]),
                ") is not done (it failed, was cancelled or never ran), so this stage cannot run; `g2p run … --status` "
                "says why, and the next run or submission runs both");
@@ -297,7 +308,7 @@ StageState RunSingleStage(const Plan& plan, const std::string& store, int stage,
 std::vector<StageState> Survey(const Plan& plan, const std::string& store) {
   std::vector<StageState> s;
   for (const Stage& st : plan.stages)
-    s.push_back(fs::exists(fs::path(StageDir(store, st)) / "result.json") ? StageState::kDone : StageState::kPending);
+    s.push_back(StageDone(StageDir(store, st), st) ? StageState::kDone : StageState::kPending);
   return s;
 }
 

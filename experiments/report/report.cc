@@ -62,7 +62,14 @@ Data Load(const std::string& store, const std::string& name) {
     const std::string path = (fs::path(store) / name / "cells" / c["path"].get<std::string>() / "result.json").string();
     std::ifstream in(path);
     const json r = in ? json::parse(in, nullptr, false) : json();
-    if (c["status"] == "done" && r.is_object() && r.contains("metrics")) {
+    const bool whole = r.is_object() && r.contains("metrics") && r["metrics"].is_object() &&
+                       r["metrics"].contains("per_rollout") && r["metrics"]["per_rollout"].is_array();
+    // A cell the index counts as done must have its numbers: never report it as finished without.
+    if (c["status"] == "done" && !whole)
+      G2P_FAIL(path, ": the cell is done in experiment.json but its result is ",
+               !in ? "missing" : r.is_discarded() ? "not JSON (truncated?)" : "without metrics.per_rollout",
+               "; `g2p run EXPERIMENT --collect --store ", store, "` rewrites it from the stages");
+    if (c["status"] == "done") {
       for (const json& p : r["metrics"]["per_rollout"]) {
         o.rollouts.push_back(p["success"].get<bool>() ? 1.0 : 0.0);
         if (p.contains("outcome")) ++o.endings[p["outcome"].get<std::string>()];

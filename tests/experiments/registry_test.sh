@@ -106,6 +106,19 @@ print(sum(1 for v in c.values() if v > 1))")
 [ "$dupes" = 0 ] && ok "no stage completed twice" || bad "$dupes stages completed twice"
 [ -z "$(find "$tmp/b/stages" -name '*.partial')" ] && ok "no half-written stage directory remains" \
   || bad "partial directories left: $(find "$tmp/b/stages" -name '*.partial')"
+# A damaged stage record is never read as finished: a truncated result.json, or one deleted by
+# hand, sets the stage aside (kept as .damaged) and redoes it, ending with the same results;
+# a truncated cell result makes the report refuse, naming the file.
+cp -r "$tmp/b" "$tmp/d"
+evals=("$tmp"/d/stages/eval/*/result.json)
+head -c 40 "${evals[0]}" >"$tmp/trunc" && mv "$tmp/trunc" "${evals[0]}"
+rm "${evals[1]}"
+"$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/d" >"$tmp/d.txt" 2>&1
+[ "$(metrics "$tmp/d")" = "$(metrics "$tmp/ref")" ] && grep -q "result.json: not a JSON object (truncated or overwritten?): redoing the stage" "$tmp/d.txt"   && grep -q "result.json: missing (the stage's folder is there, its result is not): redoing the stage" "$tmp/d.txt"   && [ "$(find "$tmp/d/stages/eval" -maxdepth 1 -name '*.damaged' | wc -l)" = 2 ]   && ok "a truncated or deleted stage result is set aside and the stage redone, to the same results"   || { bad "damaged stage results"; cat "$tmp/d.txt"; }
+cell=$(find "$tmp/d/small/cells" -path '*seed0/result.json' | head -1)
+head -c 60 "$cell" >"$tmp/trunc" && mv "$tmp/trunc" "$cell"
+"$g2p" report "$tmp/d/small" >"$tmp/dr.txt" 2>&1
+[ $? -ne 0 ] && grep -q "$cell: the cell is done in experiment.json but its result is not JSON" "$tmp/dr.txt"   && ok "g2p report refuses a truncated cell result, naming it" || { bad "report over a damaged cell"; cat "$tmp/dr.txt"; }
 # The HTML page as a browser renders it: its tables are in the rendered document.
 if command -v chromium >/dev/null; then
   tables=$(timeout 120 chromium --headless --no-sandbox --disable-gpu --dump-dom \
