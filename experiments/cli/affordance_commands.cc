@@ -119,9 +119,22 @@ int RunFeatures(const po::variables_map& vm) {
   return 0;
 }
 
+// Game validation needs labels of play, the task-replica rows need demos: the other kind would
+// be scored against the wrong split (every demo row counted as one held-out episode, or none).
+void RequireCacheKind(const std::string& dir, const std::string& kind, const char* option) {
+  const std::string got = affordance::CacheKind(dir);
+  if (got != kind)
+    throw UsageError(Str(option, " ", dir, ": a feature cache of ", got.empty() ? "unknown kind" : "kind '" + got + "'",
+                         ", expected one of '", kind, "' (g2p features ", kind == "gameplay" ? "--labels" : "--demos",
+                         ")"));
+}
+
 int RunPretrain(const po::variables_map& vm) {
   const std::string out = vm["out"].as<std::string>();
   RefuseOverwritingInputs({out, out + ".last.safetensors", out + ".jsonl"}, {vm["features"].as<std::string>()});
+  // A task replica's cache holds contacts but no sub-goals and no play episodes: pre-training on
+  // it would report a sub-goal error of 0 from no rows at all.
+  RequireCacheKind(vm["features"].as<std::string>(), "gameplay", "--features");
   const OutputLock lock = OutputLock::File(out);
   const affordance::CachedSet data = affordance::LoadCache(vm["features"].as<std::string>());
   affordance::PretrainOptions o;
@@ -190,15 +203,6 @@ void PrintRow(const std::string& name, const affordance::AffordanceMetrics& m, b
   std::printf("\n");
 }
 
-// Game validation needs labels of play, the task-replica rows need demos: the other kind would
-// be scored against the wrong split (every demo row counted as one held-out episode, or none).
-void RequireCacheKind(const std::string& dir, const std::string& kind, const char* option) {
-  const std::string got = affordance::CacheKind(dir);
-  if (got != kind)
-    throw UsageError(Str(option, " ", dir, ": a feature cache of ", got.empty() ? "unknown kind" : "kind '" + got + "'",
-                         ", expected one of '", kind, "' (g2p features ", kind == "gameplay" ? "--labels" : "--demos",
-                         ")"));
-}
 
 // One domain's rows scored by the trained and the random-init heads and the nearest-object-centroid
 // baseline, with the bootstrap interval over episodes.

@@ -55,5 +55,10 @@ check unknown_operator 2 "unknown operator 'sloppy'" -- demos --task pour --oper
 before=$(md5sum <"$tmp/one.h5")
 check record_over_replayed_demos 1 "is also an input" -- eval --task cheese_in_bowl --policy "replay:$tmp/one.h5" --rollouts 1 --record "$tmp/one.h5"
 [[ "$(md5sum <"$tmp/one.h5")" == "$before" ]] && ok "the replayed demos are unchanged" || bad "the replayed demos were rewritten"
+if "$g2p" features --demos "$tmp/one.h5" --out "$tmp/demo_cache" >/dev/null 2>&1; then
+  check pretrain_on_demos_cache 2 "a feature cache of kind 'demos', expected one of 'gameplay'" -- pretrain --features "$tmp/demo_cache" --out "$tmp/h.safetensors"
+else
+  bad "features --demos on one demo"
+fi
 check replay_other_variation 1 "holds demos of variation libero, not wide" -- eval --task cheese_in_bowl --variation wide --policy "replay:$tmp/one.h5" --rollouts 1
 finish
