@@ -41,7 +41,9 @@ void RemoveStaleTemps(const std::string& path) {
     const std::string name = it->path().filename().string();
     const size_t at = name.rfind(".tmp.");
     if (at == std::string::npos) continue;
-    const std::string pid = name.substr(at + 5);
+    // NAME.tmp.PID, or NAME.tmp.PID.EXT where a writer needs the extension (a video's container).
+    const size_t stop = name.find('.', at + 5);
+    const std::string pid = name.substr(at + 5, stop == std::string::npos ? std::string::npos : stop - at - 5);
     if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
     const long n = std::strtol(pid.c_str(), nullptr, 10);
     std::error_code ignore;
@@ -59,11 +61,13 @@ void SyncFile(const std::string& path) {
   if (rc != 0) G2P_FAIL(path, ": fsync failed (disk full or I/O error?)");
 }
 
-void WriteAtomically(const std::string& path, const std::function<void(const std::string&)>& write) {
+std::string TemporaryFor(const std::string& path, const std::string& extension) {
   RemoveStaleTemps(path);
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  return path + ".tmp." + std::to_string(::getpid()) + extension;
+}
+
+void MoveIntoPlace(const std::string& tmp, const std::string& path) {
   try {
-    write(tmp);
     SyncFile(tmp);
   } catch (...) {
     std::remove(tmp.c_str());
@@ -75,6 +79,17 @@ void WriteAtomically(const std::string& path, const std::function<void(const std
     std::remove(tmp.c_str());
     G2P_FAIL(path, ": cannot move the finished file into place: ", ec.message());
   }
+}
+
+void WriteAtomically(const std::string& path, const std::function<void(const std::string&)>& write) {
+  const std::string tmp = TemporaryFor(path);
+  try {
+    write(tmp);
+  } catch (...) {
+    std::remove(tmp.c_str());
+    throw;
+  }
+  MoveIntoPlace(tmp, path);
 }
 
 void WriteTextAtomically(const std::string& path, const std::string& text) {

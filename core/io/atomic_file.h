@@ -12,6 +12,12 @@ namespace g2p {
 // tmp_path and rethrows. Temps of PATH left by writers that died (their PID gone) are removed first.
 void WriteAtomically(const std::string& path, const std::function<void(const std::string& tmp_path)>& write);
 
+// The same in two steps, for a writer that streams into a file of its own (a video): the
+// temporary sibling PATH.tmp.PID + extension (stale ones of dead writers removed first), then, when
+// it is complete, fsync and rename over PATH (the temporary removed if either fails).
+std::string TemporaryFor(const std::string& path, const std::string& extension = "");
+void MoveIntoPlace(const std::string& tmp, const std::string& path);
+
 // The file's data on disk before a rename makes it visible: otherwise a power cut can leave the
 // new name pointing at an empty file (ext4's delayed allocation). Throws naming the file.
 void SyncFile(const std::string& path);

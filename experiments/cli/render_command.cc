@@ -72,6 +72,7 @@ int RunRender(const po::variables_map& vm) {
     cv::putText(big, clock, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
     video.Write(big);
   }
+  video.Finish();
   std::printf("wrote %s: %lld frames, %d×%d\n", out.c_str(), static_cast<long long>(to - from),
               static_cast<int>(r.width * scale), static_cast<int>(r.height * scale));
   return 0;

@@ -147,7 +147,9 @@ int RunEval(const po::variables_map& vm) {
   const pipeline::Rollouts r = batch > 1
                                    ? pipeline::RunRolloutsTogether(task, source, rollouts, seed, batch, shown)
                                    : pipeline::RunRollouts(task, source, rollouts, seed, options, shown, recorded);
-  videos.clear();  // closes the files
+  for (auto& v : videos)
+    if (v) v->Finish();  // each video complete and in place, or an error naming it
+  videos.clear();
   if (recorder) recorder->Finish(rollouts);
   EndProgress();
   const int ok = r.successes();

@@ -3,8 +3,13 @@
 
 #include <dlfcn.h>
 
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <vector>
+
+#include "core/io/atomic_file.h"
 
 #include "core/util/check.h"
 #include "experiments/media/module_api.h"
@@ -61,17 +66,51 @@ void WriteImage(const std::string& path, const cv::Mat& bgr) {
   if (!Module().write_image(path.c_str(), bgr)) G2P_FAIL(path, ": could not write the image");
 }
 
-VideoFile::VideoFile(const std::string& path, double fps, int width, int height)
-    : path_(path), video_(Module().open_video(path.c_str(), fps, width, height)) {
+namespace {
+
+bool EndsWith(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+// Whether an mp4 holds its index: OpenCV's writer puts the `moov` box last, on closing, so a file
+// cut short by a full disk has none (and no player opens it).
+bool HasIndex(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return bytes.find("moov") != std::string::npos;
+}
+
+}  // namespace
+
+VideoFile::VideoFile(const std::string& path, double fps, int width, int height) : path_(path) {
+  if (!EndsWith(path, ".mp4")) G2P_FAIL(path, ": videos are written as mp4: name the file NAME.mp4");
+  tmp_ = TemporaryFor(path, ".mp4");  // the extension tells the writer the container
+  video_ = Module().open_video(tmp_.c_str(), fps, width, height);
   if (!video_) G2P_FAIL(path, ": cannot open for writing an mp4 video");
 }
 
 VideoFile::~VideoFile() {
-  Module().close_video(video_);
+  if (video_) {
+    Module().close_video(video_);
+    std::remove(tmp_.c_str());
+  }
 }
 
 void VideoFile::Write(const cv::Mat& bgr) {
+  G2P_CHECK(video_, path_);
   if (!Module().write_frame(video_, bgr)) G2P_FAIL(path_, ": could not write a video frame");
+}
+
+void VideoFile::Finish() {
+  G2P_CHECK(video_, path_);
+  Module().close_video(video_);
+  video_ = nullptr;
+  std::error_code ec;
+  if (fs::file_size(tmp_, ec) == 0 || ec || !HasIndex(tmp_)) {
+    std::remove(tmp_.c_str());
+    G2P_FAIL(path_, ": the video was not written whole (disk full?); nothing was replaced");
+  }
+  MoveIntoPlace(tmp_, path_);
 }
 
 }  // namespace g2p::media

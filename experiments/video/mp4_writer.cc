@@ -19,6 +19,8 @@ Mp4Writer::Mp4Writer(const std::string& path, int width, int height, double fps,
 
 Mp4Writer::~Mp4Writer() = default;
 
+void Mp4Writer::Finish() { impl_->video.Finish(); }
+
 void Mp4Writer::Write(const std::vector<uint8_t>& rgb, const std::vector<Caption>& captions,
                       const std::vector<Marker>& markers) {
   G2P_CHECK(rgb.size() == static_cast<size_t>(impl_->width * impl_->height * 3), rgb.size());

@@ -27,6 +27,8 @@ class Mp4Writer {
   ~Mp4Writer();
   void Write(const std::vector<uint8_t>& rgb, const std::vector<Caption>& captions,
              const std::vector<Marker>& markers = {});
+  // The video complete and in place (media::VideoFile::Finish); without it the file is not written.
+  void Finish();
 
  private:
   struct Impl;

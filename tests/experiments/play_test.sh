@@ -35,4 +35,23 @@ else
   skip "h5py checks: python3-h5py not installed"
 fi
 "$g2p" inspect "$tmp/a"/*.h5 | grep -q "subtasks done" && ok "inspect summarises" || bad "inspect summarises"
+# A video is written whole or not at all: into place only when complete; a full disk is an error
+# that leaves the good file that was there.
+rec=$(ls "$tmp/a"/*.h5 | head -1)
+"$g2p" render "$rec" --out "$tmp/v.mp4" --to 1 >/dev/null 2>&1 && [[ -s "$tmp/v.mp4" ]] && grep -q moov "$tmp/v.mp4" \
+  && [[ -z "$(ls "$tmp" | grep '\.tmp\.')" ]] && ok "render writes a whole mp4 and no temporary" || bad "render mp4"
+mkdir -p "$tmp/small_disk"
+if mount -t tmpfs -o size=600k tmpfs "$tmp/small_disk" 2>/dev/null; then
+  cp "$tmp/v.mp4" "$tmp/small_disk/v.mp4"
+  before=$(md5sum <"$tmp/small_disk/v.mp4")
+  "$g2p" render "$rec" --out "$tmp/small_disk/v.mp4" >"$tmp/full.txt" 2>&1
+  rc=$?
+  [[ $rc -ne 0 && "$(md5sum <"$tmp/small_disk/v.mp4")" == "$before" ]] && grep -q "small_disk/v.mp4" "$tmp/full.txt" \
+    && [[ -z "$(ls "$tmp/small_disk" | grep '\.tmp\.')" ]] \
+    && ok "render onto a full disk fails naming the file and keeps the video that was there" \
+    || { bad "render onto a full disk (rc $rc)"; cat "$tmp/full.txt"; }
+  umount "$tmp/small_disk"
+else
+  skip "a full disk: this machine does not allow mounting a small tmpfs"
+fi
 finish
