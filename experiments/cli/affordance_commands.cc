@@ -203,7 +203,6 @@ void PrintRow(const std::string& name, const affordance::AffordanceMetrics& m, b
   std::printf("\n");
 }
 
-
 // One domain's rows scored by the trained and the random-init heads and the nearest-object-centroid
 // baseline, with the bootstrap interval over episodes.
 struct DomainScores {

@@ -154,11 +154,11 @@ int RunEval(const po::variables_map& vm) {
   EndProgress();
   const int ok = r.successes();
   const double rate = static_cast<double>(ok) / rollouts;
-  const std::string hash =
-      HashHex(task.name() + "|" + task.SettingKey() + "|" + (source.kind == "learned" ? "learned:" + source.learned_hash : policy_spec) + "|" +
-              std::to_string(rollouts) + "|" + std::to_string(seed) +
-              (source.instruction.empty() ? "" : "|instruction:" + source.instruction) +
-              (batch > 1 ? "|batch:" + std::to_string(batch) : ""));
+  const std::string hash = HashHex(task.name() + "|" + task.SettingKey() + "|" +
+                                   (source.kind == "learned" ? "learned:" + source.learned_hash : policy_spec) + "|" +
+                                   std::to_string(rollouts) + "|" + std::to_string(seed) +
+                                   (source.instruction.empty() ? "" : "|instruction:" + source.instruction) +
+                                   (batch > 1 ? "|batch:" + std::to_string(batch) : ""));
   if (vm.count("json")) {
     const nlohmann::json j = {
         {"task", task.name()},
@@ -178,7 +178,8 @@ int RunEval(const po::variables_map& vm) {
     std::cout << j.dump(2) << "\n";
   } else {
     std::printf("%s (%s), policy %s: success %d/%d (%.1f%%), mean steps to success %.1f, config %s\n",
-                task.name().c_str(), task.variation().c_str(), policy_spec.c_str(), ok, rollouts, 100 * rate, r.mean_steps_to_success(), hash.c_str());
+                task.name().c_str(), task.variation().c_str(), policy_spec.c_str(), ok, rollouts, 100 * rate,
+                r.mean_steps_to_success(), hash.c_str());
     std::printf("outcomes: %s\n", r.OutcomeSummary().c_str());
     if (!video_dir.empty()) std::printf("videos in %s\n", video_dir.c_str());
     if (!record.empty()) std::printf("rollouts recorded in %s\n", record.c_str());

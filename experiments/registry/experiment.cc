@@ -471,7 +471,8 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
     try {
       tasks::FindTask(t, e.setting);
     } catch (const std::exception& x) {
-      const std::string where = Final(settings, f.variation.empty() ? "demos.operator" : "experiment.variation", "").where;
+      const std::string where =
+          Final(settings, f.variation.empty() ? "demos.operator" : "experiment.variation", "").where;
       G2P_FAIL(where, ": ", x.what());
     }
   }

@@ -226,9 +226,9 @@ class Builder {
     const int n = e_.demos_num;
     const uint64_t seed = e_.demos_seed;
     const tasks::TaskSetting setting = e_.setting;
-    const std::string key = Str("demos\ntask=", task, "\nnum=", n, "\nseed=", seed,
-                                "\nafter_success=", pipeline::kDemoStepsAfterSuccess, "\n",
-                                tasks::FindTask(task, setting).SettingKey());
+    const std::string key =
+        Str("demos\ntask=", task, "\nnum=", n, "\nseed=", seed, "\nafter_success=", pipeline::kDemoStepsAfterSuccess,
+            "\n", tasks::FindTask(task, setting).SettingKey());
     return Add({"demos",
                 Str("demos ", task, " ×", n),
                 key,
@@ -237,8 +237,7 @@ class Builder {
                 static_cast<double>(n),
                 false,
                 [task, n, seed, setting](const StageContext& c) {
-                  const auto r =
-                      pipeline::ScriptedDemos(tasks::FindTask(task, setting), n, seed, c.dir + "/demos.h5");
+                  const auto r = pipeline::ScriptedDemos(tasks::FindTask(task, setting), n, seed, c.dir + "/demos.h5");
                   return nlohmann::json{{"demos", r.demos}, {"attempts", r.attempts}, {"steps", r.steps}};
                 }});
   }
@@ -253,8 +252,7 @@ class Builder {
                 // The batch only when set: batched products round differently (one at a time keeps its hashes).
                 Str("eval\ntrain=", HashOf(train), "\ntask=", task,
                     "\nvariation=", tasks::FindTask(task, setting).variation(), "\nrollouts=", rollouts,
-                    "\nseed=", eval_seed, "\n",
-                    batch > 1 ? Str("batch=", batch, "\n") : std::string(), id.inference),
+                    "\nseed=", eval_seed, "\n", batch > 1 ? Str("batch=", batch, "\n") : std::string(), id.inference),
                 "",
                 {train},
                 static_cast<double>(rollouts),

@@ -15,7 +15,9 @@ enum class StageRecord { kAbsent, kDone, kDamaged };
 
 // `why` (if given) says what is wrong with a damaged record, naming the file.
 StageRecord InspectStage(const std::string& dir, const Stage& s, std::string* why = nullptr);
-inline bool StageDone(const std::string& dir, const Stage& s) { return InspectStage(dir, s) == StageRecord::kDone; }
+inline bool StageDone(const std::string& dir, const Stage& s) {
+  return InspectStage(dir, s) == StageRecord::kDone;
+}
 
 // Moves a damaged stage folder to DIR.damaged (replacing an older one), so the stage can run into
 // its place, and says so on `out`.

@@ -67,7 +67,9 @@ Data Load(const std::string& store, const std::string& name) {
     // A cell the index counts as done must have its numbers: never report it as finished without.
     if (c["status"] == "done" && !whole)
       G2P_FAIL(path, ": the cell is done in experiment.json but its result is ",
-               !in ? "missing" : r.is_discarded() ? "not JSON (truncated?)" : "without metrics.per_rollout",
+               !in                ? "missing"
+               : r.is_discarded() ? "not JSON (truncated?)"
+                                  : "without metrics.per_rollout",
                "; `g2p run EXPERIMENT --collect --store ", store, "` rewrites it from the stages");
     if (c["status"] == "done") {
       for (const json& p : r["metrics"]["per_rollout"]) {

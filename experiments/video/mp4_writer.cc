@@ -19,7 +19,9 @@ Mp4Writer::Mp4Writer(const std::string& path, int width, int height, double fps,
 
 Mp4Writer::~Mp4Writer() = default;
 
-void Mp4Writer::Finish() { impl_->video.Finish(); }
+void Mp4Writer::Finish() {
+  impl_->video.Finish();
+}
 
 void Mp4Writer::Write(const std::vector<uint8_t>& rgb, const std::vector<Caption>& captions,
                       const std::vector<Marker>& markers) {

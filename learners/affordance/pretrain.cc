@@ -268,7 +268,8 @@ PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
   if (o.subgoal_fit != "from_mean" && o.subgoal_fit != "joint")
     G2P_FAIL("pretrain key 'subgoal_fit' must be from_mean or joint, got '", o.subgoal_fit, "'");
   Run run(data.features.channels(), o, PretrainConfig(data, o));
-  const int64_t start = Resume(o.out + ".last.safetensors", o, data.features.channels(), run, result) ? run.info.step : 0;
+  const int64_t start =
+      Resume(o.out + ".last.safetensors", o, data.features.channels(), run, result) ? run.info.step : 0;
   const Schedule schedule{Schedule::Kind::kWarmupCosine, o.warmup, o.steps};
   std::ofstream log = OpenStepLog(o.out + ".jsonl", start);
   const auto t0 = std::chrono::steady_clock::now();

@@ -93,8 +93,8 @@ std::vector<CollisionPart> Shifted(std::vector<CollisionPart> parts, const Vecto
 
 ObjectKind Bottle(std::string name, std::string zh, float body_r, float shoulder, float neck, float neck_r,
                   float height, float mass, Vector3f colour) {
-  render::Mesh mesh = render::Lathe(
-      {{0, 0}, {body_r, 0}, {body_r, shoulder}, {neck_r, neck}, {neck_r, height}, {0, height}}, 24);
+  render::Mesh mesh =
+      render::Lathe({{0, 0}, {body_r, 0}, {body_r, shoulder}, {neck_r, neck}, {neck_r, height}, {0, height}}, 24);
   const float neck_half = 0.5f * (height - shoulder);
   return Solid(std::move(name), std::move(zh), Category::kVessel, std::move(mesh),
                {CylinderPart(body_r, shoulder / 2, {0, 0, shoulder / 2}),
@@ -122,7 +122,8 @@ ObjectKind Like(const ObjectKind& catalogue, ObjectKind resized) {
   resized.colour = catalogue.colour;
   resized.graspable = catalogue.graspable;
   resized.mass_kg = catalogue.mass_kg * PartsVolume(resized) / PartsVolume(catalogue);
-  if (catalogue.capacity_ml > 0) resized.capacity_ml = catalogue.capacity_ml * PartsVolume(resized) / PartsVolume(catalogue);
+  if (catalogue.capacity_ml > 0)
+    resized.capacity_ml = catalogue.capacity_ml * PartsVolume(resized) / PartsVolume(catalogue);
   return resized;
 }
 
@@ -207,7 +208,8 @@ ObjectKind VesselKind(const std::string& name, float bottom_radius, float top_ra
 ObjectKind BottleKind(const std::string& name, float body_radius, float shoulder, float neck, float neck_radius,
                       float height) {
   const ObjectKind& k = FindKind(name);
-  ObjectKind b = Like(k, Bottle(name, k.name_zh, body_radius, shoulder, neck, neck_radius, height, k.mass_kg, k.colour));
+  ObjectKind b =
+      Like(k, Bottle(name, k.name_zh, body_radius, shoulder, neck, neck_radius, height, k.mass_kg, k.colour));
   b.rim_radius = std::min(k.rim_radius, neck_radius);
   return b;
 }

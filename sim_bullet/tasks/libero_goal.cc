@@ -89,9 +89,15 @@ class GoalTask : public TaskSpec {
     const std::vector<Patch> patches = {
         {"bowl", {-0.04, -0.02}, Vector2d::Constant(libero ? 0.015 : 0.04), 0, Vector3f(0.08f, 0.08f, 0.09f)},
         {"plate", {-0.1, 0.24}, Vector2d::Constant(near), 0, Vector3f(0.92f, 0.92f, 0.9f)},
-        {"cream_cheese", {0.12, 0.12}, Vector2d::Constant(libero ? 0.02 : 0.03), cheese_yaw,
+        {"cream_cheese",
+         {0.12, 0.12},
+         Vector2d::Constant(libero ? 0.02 : 0.03),
+         cheese_yaw,
          Vector3f(0.95f, 0.95f, 0.85f)},
-        {"wine_bottle", {0.08, -0.18}, libero ? Vector2d(0.015, 0.015) : Vector2d(0.02, 0.015), 0,
+        {"wine_bottle",
+         {0.08, -0.18},
+         libero ? Vector2d(0.015, 0.015) : Vector2d(0.02, 0.015),
+         0,
          Vector3f(0.1f, 0.3f, 0.12f)}};
     Scene s;
     for (const Patch& p : patches) {
@@ -139,7 +145,7 @@ class BottleOnCabinet : public GoalTask {
     p.object = env.Find("wine_bottle");
     const double height = env.world().kind(p.object).height;
     p.grasp_offset = Vector3d(0, 0, height - op.Habit(0.03, 0.055, 0.04));  // the neck
-    p.yaw = op.Habit(-1.2, 1.2, 0.0);  // the bottle is round: any turn holds it
+    p.yaw = op.Habit(-1.2, 1.2, 0.0);                                       // the bottle is round: any turn holds it
     p.place = CabinetTop(env) + Vector3d(op.Habit(-0.02, 0.02, 0.0), op.Habit(-0.015, 0.015, 0.0), 0.008);
     p.clearance = 0.08;
     return PickPlacePlan(env, p, op);
@@ -186,7 +192,8 @@ class BowlOnPlate : public GoalTask {
     // By the rim, on the side facing the robot: one pad inside the wall, one outside.
     const double around = std::numbers::pi + op.Habit(-1.0, 1.0, 0.0);
     const double rim = bowl.rim_radius - 0.004;
-    p.grasp_offset = Vector3d(rim * std::cos(around), rim * std::sin(around), bowl.height * op.Habit(0.633, 0.8, 0.717));
+    p.grasp_offset =
+        Vector3d(rim * std::cos(around), rim * std::sin(around), bowl.height * op.Habit(0.633, 0.8, 0.717));
     p.yaw = around - std::numbers::pi / 2;
     p.place = env.world().Pose(env.Find("plate")).translation().cast<double>() +
               Vector3d(op.Habit(-0.01, 0.01, 0.0), op.Habit(-0.01, 0.01, 0.0), 0.012);

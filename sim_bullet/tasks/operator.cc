@@ -20,7 +20,9 @@ OperatorStyle ParseOperatorStyle(const std::string& name) {
   FailUnknownName("operator", name, OperatorStyleNames());
 }
 
-std::string Name(OperatorStyle s) { return s == OperatorStyle::kConsistent ? "consistent" : "diverse"; }
+std::string Name(OperatorStyle s) {
+  return s == OperatorStyle::kConsistent ? "consistent" : "diverse";
+}
 
 double Operator::Habit(double lo, double hi, double preferred) {
   G2P_CHECK(lo <= preferred && preferred <= hi, lo, preferred, hi);

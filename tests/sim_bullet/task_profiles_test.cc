@@ -29,12 +29,16 @@ float WidthBetween(const kitchen::ObjectKind& k, float z0, float z1) {
   return 2 * r;
 }
 
-double Yaw(const Eigen::Isometry3f& p) { return std::atan2(p.linear()(1, 0), p.linear()(0, 0)); }
+double Yaw(const Eigen::Isometry3f& p) {
+  return std::atan2(p.linear()(1, 0), p.linear()(0, 0));
+}
 
 TEST(TaskProfiles, LiberoProfileHasLiberoSizes) {
   const TaskInstance env(FindTask("cheese_in_bowl", {"libero"}), 7);
   const auto& w = env.world();
-  const auto cm = [](float m) { return 100 * m; };
+  const auto cm = [](float m) {
+    return 100 * m;
+  };
   const Eigen::Vector3f cheese = Extent(w.kind(env.Find("cream_cheese")));
   EXPECT_NEAR(cm(cheese.x()), 8.1, 0.1);  // the long side along world x at yaw 0
   EXPECT_NEAR(cm(cheese.y()), 4.3, 0.1);
@@ -69,7 +73,8 @@ TEST(TaskProfiles, LiberoSpansAndFixedYawsWideTurnsTheCheese) {
           const Eigen::Isometry3f p = env.world().spec(i).pose;  // as placed, before settling
           const Eigen::Vector2d xy = p.translation().head<2>().cast<double>();
           lo[k] = seed ? lo[k].cwiseMin(xy) : xy, hi[k] = seed ? hi[k].cwiseMax(xy) : xy;
-          yaw_lo[k] = seed ? std::min(yaw_lo[k], Yaw(p)) : Yaw(p), yaw_hi[k] = seed ? std::max(yaw_hi[k], Yaw(p)) : Yaw(p);
+          yaw_lo[k] = seed ? std::min(yaw_lo[k], Yaw(p)) : Yaw(p),
+          yaw_hi[k] = seed ? std::max(yaw_hi[k], Yaw(p)) : Yaw(p);
         }
       }
       for (const auto& [k, l] : lo) {
