@@ -19,10 +19,35 @@ Eigen::Matrix3d TopDown(double yaw) {
   return r;
 }
 
+// A teleoperator overshoots now and then on the free moves between waypoints and corrects: before
+// such a waypoint (one reached loosely, at travel height: not a grasp or a placement), a detour
+// 2–5 cm beyond it, horizontally, along the way the hand was going.
+std::vector<Waypoint> WithOvershoots(const std::vector<Waypoint>& plan, Rng& rng) {
+  std::vector<Waypoint> out;
+  for (size_t i = 0; i < plan.size(); ++i) {
+    const Waypoint& w = plan[i];
+    if (i > 0 && w.tolerance >= 0.02 && w.gripper == plan[i - 1].gripper && rng.Bernoulli(0.35)) {
+      Eigen::Vector3d along = w.tcp.translation() - plan[i - 1].tcp.translation();
+      along.z() = 0;
+      if (along.norm() > 0.03) {
+        Waypoint past = w;
+        past.tcp.translation() += along.normalized() * rng.Uniform(0.02, 0.05) +
+                                  Eigen::Vector3d(rng.Normal(0, 0.01), rng.Normal(0, 0.01), 0);
+        past.settle_steps = 0;
+        out.push_back(past);
+      }
+    }
+    out.push_back(w);
+  }
+  return out;
+}
+
 ScriptedDemonstrator::ScriptedDemonstrator(const TaskInstance& env, uint64_t seed) : env_(env), rng_(seed, 0xd3e0) {
   Operator op(env.spec().operator_style(), rng_);
   plan_ = env.spec().Plan(env, op);
   speed_ = rng_.Uniform(0.55, 0.95);  // a steadier or a hastier operator
+  imperfect_ = op.style() == OperatorStyle::kConsistent;
+  if (imperfect_) plan_ = WithOvershoots(plan_, rng_);
 }
 
 robot::Action ScriptedDemonstrator::Act(const Observation&) {
@@ -32,6 +57,13 @@ robot::Action ScriptedDemonstrator::Act(const Observation&) {
     return a;
   }
   const Waypoint& w = plan_[next_];
+  // A hesitation: the hand holds still for a few steps, gripper as it was.
+  if (imperfect_ && pause_ == 0 && rng_.Bernoulli(kHesitationPerStep)) pause_ = static_cast<int>(rng_.Integer(3, 12));
+  if (pause_ > 0) {
+    --pause_;
+    a[6] = w.gripper;
+    return a;
+  }
   const Eigen::Isometry3d tcp = env_.arm().Tcp();
   const Eigen::Vector3d dp = w.tcp.translation() - tcp.translation();
   const Eigen::AngleAxisd err(w.tcp.linear() * tcp.linear().transpose());

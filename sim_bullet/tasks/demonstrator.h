@@ -15,9 +15,16 @@ namespace g2p::tasks {
 Eigen::Matrix3d TopDown(double yaw);
 
 // Privileged: it reads the world it was made for (the TCP pose, through the plan), which is what
-// makes it a demonstrator and not a policy that could be learned from observations.
+// makes it a demonstrator and not a policy that could be learned from observations. The
+// consistent operator (operator.h) also has a teleoperator's imperfections: hesitations (the hand
+// still for 3–11 steps, about once every 70 steps) and overshoots past a waypoint of a free move,
+// then corrected; the diverse one, the former demonstrator, has neither.
 class ScriptedDemonstrator final : public Policy {
  public:
+  static constexpr double kHesitationPerStep = 0.015;
+  // Part of every demos file's and scripted evaluation's identity (TaskSpec::SettingKey): raised
+  // whenever what the demonstrator does for a given seed changes, so stores never mix the two.
+  static constexpr int kVersion = 2;
   ScriptedDemonstrator(const TaskInstance& env, uint64_t seed);
   robot::Action Act(const Observation&) override;
   bool done() const { return next_ >= plan_.size(); }
@@ -29,6 +36,8 @@ class ScriptedDemonstrator final : public Policy {
   size_t next_ = 0;
   int settled_ = 0;
   double speed_ = 1.0;
+  bool imperfect_ = false;
+  int pause_ = 0;  // steps left of a hesitation
   std::array<double, 6> noise_{};
 };
 

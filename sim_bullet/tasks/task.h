@@ -55,7 +55,7 @@ class TaskSpec {
   virtual std::vector<std::string> variations() const = 0;
   std::string variation() const { return variation_.empty() ? variations().front() : variation_; }
   OperatorStyle operator_style() const { return operator_style_; }
-  // "variation=…\noperator=…", for the identity of what was made with this spec.
+  // "variation=…\noperator=…\ndemonstrator=N", for the identity of what was made with this spec.
   std::string SettingKey() const;
   virtual std::string name() const = 0;
   virtual std::string prompt() const = 0;  // the language instruction

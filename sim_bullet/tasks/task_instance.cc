@@ -8,6 +8,7 @@
 
 #include "core/util/check.h"
 #include "core/util/registry.h"
+#include "sim_bullet/tasks/demonstrator.h"
 
 namespace g2p::tasks {
 
@@ -110,7 +111,8 @@ const TaskSpec& FindTask(const std::string& name) {
 }
 
 std::string TaskSpec::SettingKey() const {
-  return "variation=" + variation() + "\noperator=" + Name(operator_style_);
+  return "variation=" + variation() + "\noperator=" + Name(operator_style_) +
+         "\ndemonstrator=" + std::to_string(ScriptedDemonstrator::kVersion);
 }
 
 const TaskSpec& FindTask(const std::string& name, const TaskSetting& setting) {

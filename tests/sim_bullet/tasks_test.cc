@@ -154,7 +154,8 @@ TEST(Tasks, DemosRecordEachObjectsMaskCentroid) {
 // A demo recorded past success holds the release and the retreat: the same steps to success,
 // `after_success` more steps recorded, done only at the last, and the gripper open through them.
 TEST(Tasks, RecordingPastSuccessKeepsTheReleaseAndTheRetreat) {
-  const TaskSpec& t = FindTask("bottle_on_cabinet");
+  // The diverse operator never hesitates, so its release is one step: the one the task succeeds at.
+  const TaskSpec& t = FindTask("bottle_on_cabinet", {"", "diverse"});
   Demo cut, full;
   RolloutOptions o;
   o.record = true;
@@ -174,9 +175,12 @@ TEST(Tasks, RecordingPastSuccessKeepsTheReleaseAndTheRetreat) {
   int open = 0;
   for (int64_t s = at.steps - 1; s < full.steps; ++s) open += full.actions[s * 7 + 6] < 0;
   EXPECT_EQ(open, 11) << "the step that released, and every one after it";
+  int64_t first_close = 0;
+  while (first_close < cut.steps && cut.actions[first_close * 7 + 6] < 0) ++first_close;
+  ASSERT_LT(first_close, cut.steps);
   int open_in_cut = 0;
-  for (int64_t s = 0; s + 1 < cut.steps; ++s) open_in_cut += cut.actions[s * 7 + 6] < 0 && s > cut.steps / 2;
-  EXPECT_EQ(open_in_cut, 0) << "cut at success, the demo's only release is its last step";
+  for (int64_t s = first_close; s + 1 < cut.steps; ++s) open_in_cut += cut.actions[s * 7 + 6] < 0;
+  EXPECT_EQ(open_in_cut, 0) << "cut at success, the demo's only release after the grasp is its last step";
 }
 
 }  // namespace
