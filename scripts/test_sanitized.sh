@@ -10,4 +10,8 @@ scripts/build.sh --reference -DG2P_SANITIZE=ON
 # Leaks are reported too; a failed check prints its stack and exits non-zero at once.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:halt_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-ctest --test-dir "$G2P_BUILD_DIR" --output-on-failure -j2 "$@"
+# Every test but the Slurm backend's: it tests a single-node cluster's scheduling (requeues,
+# dependencies, time-limit warnings) through the same stage code the registry's tests sanitize,
+# and under the sanitizers' slowdown its waits on Slurm time out (measured: 742 s, a requeued
+# training not resumed in time). The plain suite runs it.
+ctest --test-dir "$G2P_BUILD_DIR" --output-on-failure -j2 -E '^registry\.slurm_backend$' "$@"
