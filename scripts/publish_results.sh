@@ -4,7 +4,8 @@
 # hash, the commit of the binary that ran it, the cells finished and the command that reproduces
 # it). The prose beside them (results/NAME/README.md) is written by hand and cites these files.
 # Usage: scripts/publish_results.sh STORE NAME EXPERIMENT.ini [--set KEY=VALUE ...]
-#   G2P=path/to/g2p selects the binary (default build/g2p); NAME is the experiment's name in the store.
+#   G2P=path/to/g2p selects the binary (default build/g2p), OUT the folder (default results/NAME);
+#   NAME is the experiment's name in the store.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if (($# < 3)); then
@@ -16,7 +17,7 @@ store=$1 name=$2 ini=$3
 shift 3
 index="$store/$name/experiment.json"
 [[ -f "$index" ]] || { echo "publish_results: $index: no such experiment in the store (g2p runs ls --store $store)" >&2; exit 1; }
-out="results/$name"
+out=${OUT:-results/$name}
 mkdir -p "$out"
 "$g2p" report "$store/$name" --format md >"$out/report.md"
 "$g2p" report "$store/$name" --format csv >"$out/report.csv"
