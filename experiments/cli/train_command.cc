@@ -42,8 +42,15 @@ int RunTrain(const po::variables_map& vm) {
   if (r.num_demos < 0) throw UsageError("--num-demos must be 0 (all) or positive");
   if (!vm["method"].as<std::string>().empty()) r.keys.push_back({"method", vm["method"].as<std::string>(), "--method"});
   if (vm.count("affordance")) r.keys.push_back({"affordance.checkpoint", vm["affordance"].as<std::string>(), "--affordance"});
+  if (vm["steps"].as<int64_t>() < 0) throw UsageError("--steps must be 0 (the learner's default) or positive");
   if (vm["steps"].as<int64_t>() > 0) r.keys.push_back({"steps", std::to_string(vm["steps"].as<int64_t>()), "--steps"});
   for (Setting& s : Settings(vm)) r.keys.push_back(std::move(s));
+  // Heads are for method ours: with another they would be recorded in the run and never read.
+  std::string method;
+  for (const Setting& k : r.keys)
+    if (k.key == "method") method = k.value;
+  if (vm.count("affordance") && method != "ours")
+    throw UsageError("--affordance gives pre-trained heads to method ours; add --method ours, or drop --affordance");
   // What the run directory receives must not be what training reads (heads given as
   // RUN/policy.safetensors with --out RUN would be replaced by the policy trained from them).
   std::vector<std::string> inputs = r.demos;

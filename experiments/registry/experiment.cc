@@ -236,10 +236,24 @@ std::vector<std::string> SplitList(const std::string& text) {
   return out;
 }
 
+// A list key's items: none empty ("0,,1"), none twice ("seeds = 0, 0" would give one run and
+// count two cells).
+std::vector<std::string> ListOf(const std::string& key, const SourcedValue& s) {
+  const std::vector<std::string> items = SplitList(s.value);
+  const size_t commas = static_cast<size_t>(std::count(s.value.begin(), s.value.end(), ','));
+  if (!items.empty() && commas + 1 != items.size())
+    G2P_FAIL(s.where, ": key '", key, "' has an empty item in '", s.value, "' (expected values separated by commas)");
+  for (size_t i = 0; i < items.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (items[i] == items[j])
+        G2P_FAIL(s.where, ": key '", key, "' names '", items[i], "' twice (each value makes its own runs)");
+  return items;
+}
+
 template <typename T>
 std::vector<T> NumberList(const std::string& key, const SourcedValue& s, T minimum) {
   std::vector<T> out;
-  for (const std::string& item : SplitList(s.value)) {
+  for (const std::string& item : ListOf(key, s)) {
     size_t used = 0;
     long long v = 0;
     try {
@@ -249,6 +263,8 @@ std::vector<T> NumberList(const std::string& key, const SourcedValue& s, T minim
     }
     if (used != item.size() || v < static_cast<long long>(minimum))
       G2P_FAIL(s.where, ": key '", key, "' expects integers ≥ ", minimum, " separated by commas, got '", item, "'");
+    if (std::find(out.begin(), out.end(), static_cast<T>(v)) != out.end())
+      G2P_FAIL(s.where, ": key '", key, "' names ", v, " twice (each value makes its own runs)");
     out.push_back(static_cast<T>(v));
   }
   if (out.empty()) G2P_FAIL(s.where, ": key '", key, "' is empty (expected at least one value)");
@@ -420,16 +436,16 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
   for (const auto& [section, keys] : e.learner_keys) CheckLearnerValues(section, keys, table.owners);
   e.file = file;
   e.name = f.name.empty() ? fs::path(file).stem().string() : f.name;
-  e.tasks = SplitList(f.tasks);
+  e.tasks = ListOf("experiment.tasks", Final(settings, "experiment.tasks", f.tasks));
   CheckNames("experiment.tasks", Final(settings, "experiment.tasks", f.tasks), e.tasks, tasks::TaskNames(), "task");
-  e.learners = SplitList(f.learners);
+  e.learners = ListOf("experiment.learners", Final(settings, "experiment.learners", f.learners));
   CheckNames("experiment.learners", Final(settings, "experiment.learners", f.learners), e.learners,
              learners::Learners().Names(), "learner");
-  const std::vector<std::string> methods = SplitList(f.methods);
+  const std::vector<std::string> methods = ListOf("experiment.methods", Final(settings, "experiment.methods", f.methods));
   if (!methods.empty())
     CheckNames("experiment.methods", Final(settings, "experiment.methods", f.methods), methods, kMethods, "method");
   for (const std::string& m : methods) e.variants.push_back({m, "", {}});
-  for (const std::string& a : SplitList(f.ablations)) {
+  for (const std::string& a : ListOf("experiment.ablations", Final(settings, "experiment.ablations", f.ablations))) {
     e.variants.push_back(LoadAblation(AblationsDir(file), a, table, Final(settings, "experiment.ablations", "").where));
     CheckLearnerValues("learner", e.variants.back().keys, table.owners);
   }

@@ -60,5 +60,11 @@ if "$g2p" features --demos "$tmp/one.h5" --out "$tmp/demo_cache" >/dev/null 2>&1
 else
   bad "features --demos on one demo"
 fi
+check train_negative_steps 2 "--steps must be 0 (the learner's default) or positive" -- train --learner act --demos "$tmp/one.h5" --out "$tmp/r" --steps -1
+check train_heads_without_ours 2 "--affordance gives pre-trained heads to method ours" -- train --learner act --demos "$tmp/one.h5" --out "$tmp/r" --affordance "$tmp/one.h5"
+printf '[experiment]\ntasks = bowl_on_plate\nseeds = 0, 0\n' >"$tmp/twice.ini"
+check seeds_twice 1 "twice.ini:3: key 'experiment.seeds' names '0' twice" -- run "$tmp/twice.ini" --dry-run --store "$tmp/st"
+check seeds_empty_item 1 "key 'experiment.seeds' has an empty item in '0,,1'" -- run "$tmp/twice.ini" --dry-run --store "$tmp/st" --set seeds=0,,1
+check demos_twice 1 "key 'experiment.demos' names '2' twice" -- run "$tmp/twice.ini" --dry-run --store "$tmp/st" --set seeds=0 --set demos=2,2
 check replay_other_variation 1 "holds demos of variation libero, not wide" -- eval --task cheese_in_bowl --variation wide --policy "replay:$tmp/one.h5" --rollouts 1
 finish
