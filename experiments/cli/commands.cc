@@ -19,6 +19,9 @@ int RunBench(const po::variables_map& vm) {
   const double seconds = vm["seconds"].as<double>();
   if (!(seconds > 0)) throw UsageError("--seconds must be positive, got " + CanonicalDouble(seconds));
   const std::string suite = vm["suite"].as<std::string>();
+  if (!vm["only"].as<std::string>().empty() && suite != "core" && suite != "learners")
+    throw UsageError("--only selects workloads of bench core and bench learners; bench " + suite +
+                     " runs all of its own");
   if (suite == "kitchen") {
     const bench::KitchenResults r = bench::RunKitchenWorkloads(vm["seconds"].as<double>());
     std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
