@@ -135,7 +135,7 @@ int RunPretrain(const po::variables_map& vm) {
   // A task replica's cache holds contacts but no sub-goals and no play episodes: pre-training on
   // it would report a sub-goal error of 0 from no rows at all.
   RequireCacheKind(vm["features"].as<std::string>(), "gameplay", "--features");
-  const OutputLock lock = OutputLock::File(out);
+  const OutputLock lock = FileOutput(out, "out");
   const affordance::CachedSet data = affordance::LoadCache(vm["features"].as<std::string>());
   affordance::PretrainOptions o;
   o.out = vm["out"].as<std::string>();

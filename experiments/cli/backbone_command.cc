@@ -24,7 +24,7 @@ int RunBackbone(const po::variables_map& vm) {
   o.out = Required<std::string>(vm, "out");
   o.classes = backbone::SceneClassCount();
   o.first_object = backbone::FirstObjectSceneClass();
-  const OutputLock lock = OutputLock::File(o.out);
+  const OutputLock lock = FileOutput(o.out, "out");
   const backbone::TrainResult r =
       backbone::Train(o, backbone::SceneBatches(o.seed), [](const backbone::TrainProgress& p) {
         if (p.step % 10 != 0 && p.step != p.steps) return;

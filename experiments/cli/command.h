@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/io/output_lock.h"
 #include "core/util/config.h"
 #include "core/util/registry.h"
 
@@ -65,6 +66,10 @@ inline std::vector<std::string> Strings(const po::variables_map& vm, const std::
 
 // The values of a repeatable "--set key=value" option, each naming "--set" as where it came from.
 std::vector<Setting> Settings(const po::variables_map& vm, const std::string& option = "set");
+
+// The lock on a command's file output (OutputLock::File), checked first to be no folder: the
+// work would otherwise be lost at the final rename onto it.
+OutputLock FileOutput(const std::string& path, const std::string& option);
 
 // A progress line on stderr, redrawn in place ("\r"). EndProgress() ends it with a newline if
 // one is open; main calls it before printing an error, so the message starts a line of its own.

@@ -1,6 +1,7 @@
 // The command registry, generated usage lines, and `g2p bench`.
 #include <algorithm>
 #include <cctype>
+#include <filesystem>
 #include <iostream>
 
 #include "core/util/check.h"
@@ -99,6 +100,13 @@ Command BenchCommand() {
 }
 
 }  // namespace
+
+OutputLock FileOutput(const std::string& path, const std::string& option) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw UsageError("--" + option + " " + path + " is a folder; this output is a file: name one inside it or beside it");
+  return OutputLock::File(path);
+}
 
 std::vector<Setting> Settings(const po::variables_map& vm, const std::string& option) {
   std::vector<Setting> out;

@@ -21,7 +21,7 @@ int RunExtract(const po::variables_map& vm) {
   const auto files = vm["files"].as<std::vector<std::string>>();
   RefuseOverwritingInputs({vm["out"].as<std::string>()}, files);
   RefuseRepeatedInputs(files);
-  const OutputLock lock = OutputLock::File(vm["out"].as<std::string>());
+  const OutputLock lock = FileOutput(vm["out"].as<std::string>(), "out");
   GraspConfig config;
   config.require_game_grasp = !vm.count("ignore-game-grasps");
   const std::string mode = vm["thresholds"].as<std::string>();

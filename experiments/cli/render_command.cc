@@ -22,7 +22,7 @@ constexpr int kParent[26] = {1, -1, 1, 2, 3, 4, 1, 6, 7, 8, 9, 1, 11, 12, 13, 14
 int RunRender(const po::variables_map& vm) {
   const std::string in = vm["file"].as<std::string>(), out = vm["out"].as<std::string>();
   RefuseOverwritingInputs({out}, {in});
-  const OutputLock lock = OutputLock::File(out);
+  const OutputLock lock = FileOutput(out, "out");
   const Recording r = ReadRecording(in);
   const kitchen::Replay replay(r);
   const int64_t from = std::max<int64_t>(0, static_cast<int64_t>(vm["from"].as<double>() * r.fps));

@@ -51,7 +51,7 @@ int RunDemos(const po::variables_map& vm) {
   const uint64_t seed = vm["seed"].as<uint64_t>();
   const std::string out = vm["out"].as<std::string>();
   if (n <= 0) throw UsageError("--num must be positive");
-  const OutputLock lock = OutputLock::File(out);
+  const OutputLock lock = FileOutput(out, "out");
   const pipeline::DemosResult r = pipeline::ScriptedDemos(task, n, seed, out, [n](int kept, int attempts) {
     ShowProgress(Str("demos: ", kept, "/", n, " kept of ", attempts, " attempts"));
   });
@@ -133,7 +133,7 @@ int RunEval(const po::variables_map& vm) {
   if (!record.empty()) {
     if (std::filesystem::path(record).has_parent_path())
       std::filesystem::create_directories(std::filesystem::path(record).parent_path());
-    record_lock.emplace(OutputLock::File(record));
+    record_lock.emplace(FileOutput(record, "record"));
     recorder = std::make_unique<pipeline::RolloutRecorder>(record, RecordingArgs(task, vm));
   }
   std::function<void(int, Demo&&)> recorded;

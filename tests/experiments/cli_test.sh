@@ -67,5 +67,8 @@ check seeds_twice 1 "twice.ini:3: key 'experiment.seeds' names '0' twice" -- run
 check seeds_empty_item 1 "key 'experiment.seeds' has an empty item in '0,,1'" -- run "$tmp/twice.ini" --dry-run --store "$tmp/st" --set seeds=0,,1
 check demos_twice 1 "key 'experiment.demos' names '2' twice" -- run "$tmp/twice.ini" --dry-run --store "$tmp/st" --set seeds=0 --set demos=2,2
 check bench_only_elsewhere 2 "--only selects workloads of bench core and bench learners; bench sim runs all of its own" -- bench sim --only bogus_key
+mkdir -p "$tmp/a_folder"
+check demos_out_folder 2 "--out $tmp/a_folder is a folder; this output is a file" -- demos --task pour --num 1 --out "$tmp/a_folder"
+check record_folder 2 "--record $tmp/a_folder is a folder; this output is a file" -- eval --task pour --rollouts 1 --record "$tmp/a_folder"
 check replay_other_variation 1 "holds demos of variation libero, not wide" -- eval --task cheese_in_bowl --variation wide --policy "replay:$tmp/one.h5" --rollouts 1
 finish
