@@ -97,6 +97,27 @@ std::string RecordingArgs(const TaskSpec& task, const po::variables_map& vm) {
   return j.dump();
 }
 
+// Nothing g2p eval writes may be what acts: the replayed demos, or the trained run and its policy file.
+void RefuseWritingOverThePolicy(const TaskSpec& task, const std::string& policy_spec, const std::string& record,
+                                const std::string& video_dir, int rollouts) {
+  const std::string policy_input = policy_spec.rfind("replay:", 0) == 0 ? policy_spec.substr(7) : policy_spec;
+  std::vector<std::string> outputs;
+  if (!record.empty()) outputs.push_back(record);
+  for (int i = 0; !video_dir.empty() && i < rollouts; ++i)
+    outputs.push_back(video_dir + "/" + task.name() + "_" + std::to_string(i) + ".mp4");
+  RefuseOverwritingInputs(outputs, {policy_input});
+}
+
+// An evaluation's identity: the task under its setting, what acted, the rollouts and their seeds.
+std::string EvalHash(const TaskSpec& task, const pipeline::PolicySource& source, const std::string& policy_spec,
+                     int rollouts, uint64_t seed, int batch) {
+  return HashHex(task.name() + "|" + task.SettingKey() + "|" +
+                 (source.kind == "learned" ? "learned:" + source.learned_hash : policy_spec) + "|" +
+                 std::to_string(rollouts) + "|" + std::to_string(seed) +
+                 (source.instruction.empty() ? "" : "|instruction:" + source.instruction) +
+                 (batch > 1 ? "|batch:" + std::to_string(batch) : ""));
+}
+
 int RunEval(const po::variables_map& vm) {
   const TaskSpec& task = TaskOption(vm);
   const std::string policy_spec = vm["policy"].as<std::string>();
@@ -121,13 +142,7 @@ int RunEval(const po::variables_map& vm) {
   if (batch > 1 && !video_dir.empty()) throw UsageError("--video records rollouts one at a time: drop --batch");
   const std::string record = vm.count("record") ? vm["record"].as<std::string>() : "";
   if (batch > 1 && !record.empty()) throw UsageError("--record records rollouts one at a time: drop --batch");
-  // Nothing written may be what acts: the replayed demos, or the trained run and its policy file.
-  const std::string policy_input = policy_spec.rfind("replay:", 0) == 0 ? policy_spec.substr(7) : policy_spec;
-  std::vector<std::string> outputs;
-  if (!record.empty()) outputs.push_back(record);
-  for (int i = 0; !video_dir.empty() && i < rollouts; ++i)
-    outputs.push_back(video_dir + "/" + task.name() + "_" + std::to_string(i) + ".mp4");
-  RefuseOverwritingInputs(outputs, {policy_input});
+  RefuseWritingOverThePolicy(task, policy_spec, record, video_dir, rollouts);
   std::optional<OutputLock> record_lock;
   std::unique_ptr<pipeline::RolloutRecorder> recorder;
   if (!record.empty()) {
@@ -154,11 +169,7 @@ int RunEval(const po::variables_map& vm) {
   EndProgress();
   const int ok = r.successes();
   const double rate = static_cast<double>(ok) / rollouts;
-  const std::string hash = HashHex(task.name() + "|" + task.SettingKey() + "|" +
-                                   (source.kind == "learned" ? "learned:" + source.learned_hash : policy_spec) + "|" +
-                                   std::to_string(rollouts) + "|" + std::to_string(seed) +
-                                   (source.instruction.empty() ? "" : "|instruction:" + source.instruction) +
-                                   (batch > 1 ? "|batch:" + std::to_string(batch) : ""));
+  const std::string hash = EvalHash(task, source, policy_spec, rollouts, seed, batch);
   if (vm.count("json")) {
     const nlohmann::json j = {
         {"task", task.name()},

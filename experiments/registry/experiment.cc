@@ -402,6 +402,29 @@ GraspConfig GraspSettings(const Fields& f, const std::map<std::string, SourcedVa
   return g;
 }
 
+void CheckProbe(const ProbeSettings& probe, const std::map<std::string, SourcedValue>& settings) {
+  if (!probe.function.empty() && probe.function != "quadratic")
+    G2P_FAIL(Final(settings, "probe.function", "").where, ": unknown probe.function '", probe.function,
+             "' (expected quadratic, or empty)");
+  if (!probe.function.empty() && !(probe.y > 0))
+    G2P_FAIL(Final(settings, "probe.y", "").where, ": probe.y must be positive (its logarithm is taken)");
+}
+
+// experiment.variation and demos.operator, checked against every task of the experiment.
+tasks::TaskSetting TaskSettingOf(const Fields& f, const std::map<std::string, SourcedValue>& settings,
+                                 const std::vector<std::string>& task_names) {
+  const tasks::TaskSetting setting{f.variation, f.demos_operator};
+  for (const std::string& t : task_names) {
+    try {
+      tasks::FindTask(t, setting);
+    } catch (const std::exception& x) {
+      G2P_FAIL(Final(settings, f.variation.empty() ? "demos.operator" : "experiment.variation", "").where, ": ",
+               x.what());
+    }
+  }
+  return setting;
+}
+
 Experiment LoadExperiment(const std::string& file, const std::vector<std::string>& overlays,
                           const std::vector<std::string>& sets) {
   KeyTable table;
@@ -453,11 +476,7 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
   e.multitask = f.multitask;
   e.probe = f.probe;
   e.labels = f.labels;
-  if (!e.probe.function.empty() && e.probe.function != "quadratic")
-    G2P_FAIL(Final(settings, "probe.function", "").where, ": unknown probe.function '", e.probe.function,
-             "' (expected quadratic, or empty)");
-  if (!e.probe.function.empty() && !(e.probe.y > 0))
-    G2P_FAIL(Final(settings, "probe.y", "").where, ": probe.y must be positive (its logarithm is taken)");
+  CheckProbe(e.probe, settings);
   if (e.variants.empty() && !e.analyze && !e.labels && e.probe.function.empty())
     G2P_FAIL(file, ": no methods, no ablations, no analysis, no labels and no probe: nothing to run");
   e.grasp = GraspSettings(f, settings, &e.extract_canonical);
@@ -482,16 +501,7 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
     G2P_FAIL(Final(settings, "demos.num", "").where, ": demos.num (", e.demos_num,
              ") is below the largest of experiment.demos");
   e.demos_seed = f.demos_seed;
-  e.setting = {f.variation, f.demos_operator};
-  for (const std::string& t : e.tasks) {
-    try {
-      tasks::FindTask(t, e.setting);
-    } catch (const std::exception& x) {
-      const std::string where =
-          Final(settings, f.variation.empty() ? "demos.operator" : "experiment.variation", "").where;
-      G2P_FAIL(where, ": ", x.what());
-    }
-  }
+  e.setting = TaskSettingOf(f, settings, e.tasks);
   e.resolved_ini = ResolvedIni(f, settings, e.learner_keys);
   e.declared = DeclaredSettings(f, e.learner_keys);
   return e;
