@@ -2,7 +2,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/parallel/parallel.h"
@@ -12,6 +14,23 @@
 
 namespace g2p::cli {
 namespace {
+
+// std::filesystem's message without its prefix and the bracketed paths: "cannot create
+// directories: Not a directory".
+std::string FilesystemWhat(const std::filesystem::filesystem_error& e) {
+  std::string what = e.what();
+  const std::string prefix = "filesystem error: ";
+  if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
+  const size_t bracket = what.find(" [");
+  return bracket == std::string::npos ? what : what.substr(0, bracket);
+}
+
+// nlohmann's message without its "[json.exception.type_error.305] " tag.
+std::string JsonWhat(const nlohmann::json::exception& e) {
+  const std::string what = e.what();
+  const size_t tag = what.find("] ");
+  return what.rfind("[json.exception.", 0) == 0 && tag != std::string::npos ? what.substr(tag + 2) : what;
+}
 
 std::vector<std::string> CommandNames() {
   std::vector<std::string> names = Commands().Names();
@@ -108,6 +127,16 @@ int RunCommand(const Command& cmd, const std::vector<std::string>& args, int glo
     EndProgress();
     std::cerr << "g2p " << cmd.name << ": " << e.what() << "\n";
     return kExitUsage;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // The library's text ("filesystem error: cannot create directories: Not a directory [X]") in
+    // the program's voice: the path, then what could not be done and why.
+    EndProgress();
+    std::cerr << "g2p " << cmd.name << ": error: " << e.path1().string() << ": " << FilesystemWhat(e) << "\n";
+    return 1;
+  } catch (const nlohmann::json::exception& e) {
+    EndProgress();
+    std::cerr << "g2p " << cmd.name << ": error: a JSON value is not what was expected (" << JsonWhat(e) << ")\n";
+    return 1;
   } catch (const std::exception& e) {
     EndProgress();
     std::cerr << "g2p " << cmd.name << ": error: " << e.what() << "\n";

@@ -70,5 +70,7 @@ check bench_only_elsewhere 2 "--only selects workloads of bench core and bench l
 mkdir -p "$tmp/a_folder"
 check demos_out_folder 2 "--out $tmp/a_folder is a folder; this output is a file" -- demos --task pour --num 1 --out "$tmp/a_folder"
 check record_folder 2 "--record $tmp/a_folder is a folder; this output is a file" -- eval --task pour --rollouts 1 --record "$tmp/a_folder"
+touch "$tmp/a_file"
+check out_under_a_file 1 "g2p demos: error: $tmp/a_file: cannot create directories: Not a directory" -- demos --task pour --num 1 --out "$tmp/a_file/x.h5"
 check replay_other_variation 1 "holds demos of variation libero, not wide" -- eval --task cheese_in_bowl --variation wide --policy "replay:$tmp/one.h5" --rollouts 1
 finish
