@@ -79,9 +79,10 @@ class TaskSpec {
   OperatorStyle operator_style_ = OperatorStyle::kConsistent;
 };
 
-const std::vector<std::unique_ptr<TaskSpec>>&
-Tasks();                                            // registry.cc: the two families below, in order, default settings
-std::vector<std::unique_ptr<TaskSpec>> AllTasks();  // a new instance of every task, default settings
+// registry.cc: the two families below, in order, at their default settings; AllTasks makes a new
+// instance of each.
+const std::vector<std::unique_ptr<TaskSpec>>& Tasks();
+std::vector<std::unique_ptr<TaskSpec>> AllTasks();
 std::vector<std::unique_ptr<TaskSpec>> LiberoGoalTasks();  // libero_goal.cc
 std::vector<std::unique_ptr<TaskSpec>> PrimitiveTasks();   // primitives.cc
 const TaskSpec& FindTask(const std::string& name);         // throws UnknownName, listing the tasks
