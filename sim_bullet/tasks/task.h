@@ -89,7 +89,7 @@ const TaskSpec& FindTask(const std::string& name);         // throws UnknownName
 // The task under a setting, made once per setting and kept; an unknown variation or operator
 // throws, naming the task and listing the choices.
 const TaskSpec& FindTask(const std::string& name, const TaskSetting& setting);
-std::vector<std::string> TaskNames();                      // in registry order
+std::vector<std::string> TaskNames();  // in registry order
 
 struct Observation {
   std::vector<uint8_t> agentview_rgb, eye_in_hand_rgb;  // 128×128×3 each (empty when not rendered)
