@@ -104,7 +104,8 @@ Command BenchCommand() {
 OutputLock FileOutput(const std::string& path, const std::string& option) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
-    throw UsageError("--" + option + " " + path + " is a folder; this output is a file: name one inside it or beside it");
+    throw UsageError("--" + option + " " + path +
+                     " is a folder; this output is a file: name one inside it or beside it");
   return OutputLock::File(path);
 }
 

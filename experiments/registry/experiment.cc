@@ -287,6 +287,16 @@ void CheckNames(const std::string& key, const SourcedValue& s, const std::vector
                " Available: ", JoinNames(known));
 }
 
+// A list key's names (ListOf), each one of `known`; empty only where `may_be_empty`.
+std::vector<std::string> NamesOf(const std::string& key, const std::map<std::string, SourcedValue>& settings,
+                                 const std::string& value, const std::vector<std::string>& known,
+                                 const std::string& what, bool may_be_empty = false) {
+  const SourcedValue s = Final(settings, key, value);
+  const std::vector<std::string> names = ListOf(key, s);
+  if (!(may_be_empty && names.empty())) CheckNames(key, s, names, known, what);
+  return names;
+}
+
 // An ablation file: learner keys only, laid over method ours.
 Variant LoadAblation(const std::string& dir, const std::string& name, const KeyTable& table, const std::string& where) {
   const std::string file = (fs::path(dir) / (name + ".ini")).string();
@@ -459,14 +469,9 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
   for (const auto& [section, keys] : e.learner_keys) CheckLearnerValues(section, keys, table.owners);
   e.file = file;
   e.name = f.name.empty() ? fs::path(file).stem().string() : f.name;
-  e.tasks = ListOf("experiment.tasks", Final(settings, "experiment.tasks", f.tasks));
-  CheckNames("experiment.tasks", Final(settings, "experiment.tasks", f.tasks), e.tasks, tasks::TaskNames(), "task");
-  e.learners = ListOf("experiment.learners", Final(settings, "experiment.learners", f.learners));
-  CheckNames("experiment.learners", Final(settings, "experiment.learners", f.learners), e.learners,
-             learners::Learners().Names(), "learner");
-  const std::vector<std::string> methods = ListOf("experiment.methods", Final(settings, "experiment.methods", f.methods));
-  if (!methods.empty())
-    CheckNames("experiment.methods", Final(settings, "experiment.methods", f.methods), methods, kMethods, "method");
+  e.tasks = NamesOf("experiment.tasks", settings, f.tasks, tasks::TaskNames(), "task");
+  e.learners = NamesOf("experiment.learners", settings, f.learners, learners::Learners().Names(), "learner");
+  const std::vector<std::string> methods = NamesOf("experiment.methods", settings, f.methods, kMethods, "method", true);
   for (const std::string& m : methods) e.variants.push_back({m, "", {}});
   for (const std::string& a : ListOf("experiment.ablations", Final(settings, "experiment.ablations", f.ablations))) {
     e.variants.push_back(LoadAblation(AblationsDir(file), a, table, Final(settings, "experiment.ablations", "").where));

@@ -31,8 +31,8 @@ std::vector<Waypoint> WithOvershoots(const std::vector<Waypoint>& plan, Rng& rng
       along.z() = 0;
       if (along.norm() > 0.03) {
         Waypoint past = w;
-        past.tcp.translation() += along.normalized() * rng.Uniform(0.02, 0.05) +
-                                  Eigen::Vector3d(rng.Normal(0, 0.01), rng.Normal(0, 0.01), 0);
+        past.tcp.translation() +=
+            along.normalized() * rng.Uniform(0.02, 0.05) + Eigen::Vector3d(rng.Normal(0, 0.01), rng.Normal(0, 0.01), 0);
         past.settle_steps = 0;
         out.push_back(past);
       }
