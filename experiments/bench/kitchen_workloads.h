@@ -1,6 +1,6 @@
 // `g2p bench kitchen`: the Project Kitchen replica's speed on this machine.
 //   play_realtime_factor  simulated seconds of play per wall second, sessions in parallel, no
-//                         rendering and no file writing (issue 3's bar: ≥ 120×);
+//                         rendering and no file writing (the target: ≥ 120×, docs/protocol.md);
 //   render_fps_128        frames/s re-rendering recorded egocentric frames of the real kitchen
 //                         at 128×128 (RGB + depth + mask), frames in parallel (bar: ≥ 1,000).
 #pragma once

@@ -1,4 +1,4 @@
-// `g2p bench sim`: the task replicas' speed on one core (issue 5's goal: ≥ 500).
+// `g2p bench sim`: the task replicas' speed on one core (the target: ≥ 500 control steps/s, docs/protocol.md).
 //   control_steps_per_s_per_core  20-Hz control steps per second of one rollout on one thread,
 //                                 each with 6 physics steps, both 128×128 camera renders and
 //                                 the observation (the scripted policy acting), per task and

@@ -9,7 +9,7 @@ it. A case passes when the command refuses it: exit 1 or 2 (never a signal, neve
 that names the damaged file, and no output written. A damage that leaves a valid file (an optional
 dataset removed, say) is listed in ACCEPTED with the reason; such a case must exit 0.
 
-Then the issue's reproductions, each by name. Usage: hostile_inputs.py PATH/TO/g2p TMP_DIR
+Then the reported defects' reproductions, each by name. Usage: hostile_inputs.py PATH/TO/g2p TMP_DIR
 """
 import concurrent.futures
 import json
@@ -395,7 +395,7 @@ for label, text in (("unknown section", valid_ini + "[nonsense]\nx = 1\n"),
 
 run_pending()
 
-# ---- the issue's reproductions --------------------------------------------------------------
+# ---- the reported defects' reproductions --------------------------------------------------------------
 os.makedirs("short", exist_ok=True)
 run(["play", "--players", "2", "--minutes", "0.1", "--seed", "5", "--out", "short"])
 shutil.copy("rec/labels.h5", "short/labels.h5")

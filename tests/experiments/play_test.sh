@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# `g2p play` as issue 3 asks: recordings an independent h5py reader validates against the
+# `g2p play` as specified: recordings an independent h5py reader validates against the
 # schema, byte-identical for any --threads, with grasps on valid objects and hands in view.
 # Usage: play_test.sh PATH/TO/g2p SOURCE_DIR
 set -u

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Issue 6's parity check: PyTorch's re-implementation of the heads of docs/design.md (the one in
+"""The heads' parity check: PyTorch's re-implementation of the heads of docs/design.md (the one in
 bench_ref/core_workloads.py) writes a checkpoint as safetensors, `g2p affordance predict` loads it,
 and the heatmap logits and sub-goals agree to 1e-4 relative. Usage: check_heads_parity.py G2P SRC TMP"""
 import os

@@ -1,5 +1,5 @@
 // Extraction on real play with tracking taken away: a recording with long dropouts yields fewer
-// labels, not wrong ones (issue 4). The same session is extracted twice, once as recorded and once
+// labels, not wrong ones. The same session is extracted twice, once as recorded and once
 // with the right hand untracked for 40 s (its reported pose frozen, as a headset does).
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // The simulated players can actually cook: every primitive succeeds in most seeded attempts,
-// and their grasps look like grasps to a kinematics-only detector (issue 4's input).
+// and their grasps look like grasps to a kinematics-only detector (the extractor's input).
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
