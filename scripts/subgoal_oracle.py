@@ -3,7 +3,7 @@
 
 The sub-goal head predicts Eq. 2's δ (the palm's displacement from the contact t_c to the
 release keypoint t_r^kp, in the palm's frame at t_c) from one frame's backbone features. Its
-error barely beats the training mean (README, "The prior's transfer"). This script asks whether
+error barely beats the training mean (docs/affordance.md). This script asks whether
 any regressor could do better from what one frame shows, by giving the frame's content exactly,
 as the simulator knows it, at the contact itself (the best frame of the head's 1.5 s look-back):
 

@@ -1,7 +1,7 @@
 // The frozen image backbone: an RGB image → a feature map [C, 16, 16]. The affordance heads are
 // trained on its output and never change it.
 //   embedded (the default, embedded.cc): deterministic hand-designed features that ship with the
-//     project, no weights; what it is and is not is in the README.
+//     project, no weights; what it is and is not is in docs/affordance.md.
 //   learned (scene_cnn.h): the project's own CNN, trained on rendered random scenes; `learned`
 //     loads the shipped weights, `learned:FILE` others.
 //   onnx (onnx.cc, experiments): any ONNX model through OpenCV's dnn module.
@@ -36,7 +36,7 @@ std::unique_ptr<Backbone> MakeEmbeddedBackbone();
 inline constexpr int64_t kEmbeddedChannels = 40;
 
 // `npy`: features computed elsewhere, [N, C, 16, 16] in one .npy file, one row per frame in the
-// order the feature cache selects frames (README). It maps rows, not images: Features() throws.
+// order the feature cache selects frames (docs/affordance.md). It maps rows, not images: Features() throws.
 class PrecomputedBackbone final : public Backbone {
  public:
   explicit PrecomputedBackbone(const std::string& path);

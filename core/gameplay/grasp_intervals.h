@@ -21,7 +21,7 @@ struct GraspConfig {  // every threshold named, the paper's defaults
   // mode to the closed-hand mode of an Otsu split. The percentile rule presumes hands closed in
   // about half the frames; in gameplay they hold something in 13–42% of frames, the 55th
   // percentile lands inside the open mode and the detector chatters on tracking noise
-  // (measured in the README: interval precision 0.17 against 1.00).
+  // (measured, docs/labels.md: interval precision 0.17 against 1.00).
   enum class Thresholds { kPercentile, kBimodal } thresholds = Thresholds::kBimodal;
   double low_percentile = 35.0, high_percentile = 55.0;  // curl thresholds, per recording and hand
   int min_frames = 5;                                    // shorter closures are jitter

@@ -9,7 +9,7 @@
 // spreads the template measures from the recording itself. Huber losses (3σ) keep a glitch, such
 // as the tracker's frames at a dropout's edge, from pulling the fit.
 //
-// Why this shape (measured on play recordings against /truth, README): at a grasp's contact the
+// Why this shape (measured on play recordings against /truth, docs/labels.md): at a grasp's contact the
 // hand stops and leaves again within ±3 frames (4 mm/frame² of acceleration), so a constant-velocity
 // model of the position over any window, or of the rotation beyond ±1 frame, fits the motion worse
 // than it averages the noise. What it removes is the per-joint jitter (the rotation error halves);

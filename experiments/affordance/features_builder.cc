@@ -172,7 +172,7 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
     next_row += static_cast<int64_t>(frames.size());
     if (precomputed && next_row > precomputed->rows())
       G2P_FAIL(precomputed->path(), ": holds ", precomputed->rows(), " rows; the labels select more (at least ",
-               next_row, ") — rows must follow the cache's frame order (README)");
+               next_row, ") — rows must follow the cache's frame order (docs/affordance.md)");
     // The recording, its replay and its walls, once per recording and only if a shard needs them.
     Recording r;
     std::unique_ptr<kitchen::Replay> replay;
@@ -240,7 +240,7 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
   }
   if (precomputed && next_row != precomputed->rows())
     G2P_FAIL(precomputed->path(), ": holds ", precomputed->rows(), " rows, the labels select ", next_row,
-             " frames (the cache's frame order: README)");
+             " frames (the cache's frame order: docs/affordance.md)");
   index.complete = true;
   WriteCacheIndex(o.out, index);
   return samples;

@@ -1,5 +1,5 @@
 // The `onnx` backbone: any ONNX image model through OpenCV's dnn module, e.g. DINOv2 ViT-S/14
-// exported elsewhere (README: 224×224 → 16×16×384 patch tokens). The input size, the
+// exported elsewhere (docs/affordance.md: 224×224 → 16×16×384 patch tokens). The input size, the
 // normalisation and the output layout are configuration, not guesses:
 //   input_size  the square side the image is resized to;
 //   mean, std   per channel on 0–255 RGB: x = (pixel − mean) / std;

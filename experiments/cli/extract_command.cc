@@ -74,10 +74,10 @@ Command ExtractCommand() {
                 "files", po::value<std::vector<std::string>>()->required()->multitoken(), "recordings")(
                 "thresholds", po::value<std::string>()->default_value("bimodal"),
                 "curl thresholds: bimodal (35%/55% between the open and closed modes) or percentile (the paper's "
-                "35th/55th percentiles; see README)")(
+                "35th/55th percentiles; see docs/labels.md)")(
                 "raw-palms",
                 "use the tracked palm joint in Eq. 1/2 as it is, without the Ceres refinement of the palm poses (which "
-                "halves the sub-goals' rotation error on the replica, see README)")(
+                "halves the sub-goals' rotation error on the replica, see docs/labels.md)")(
                 "ignore-game-grasps",
                 "keep closures the game logged no grasp for (the finger-curl rules alone, as for recordings without "
                 "/events)");

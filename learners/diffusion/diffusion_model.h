@@ -3,7 +3,7 @@
 //   per camera and observation step: learned spatial-softmax keypoints, the mean of the backbone
 //   features and their pooled grid (4×4 by default) → Linear → obs_feature_dim (robomimic's image
 //   encoder ends in keypoints and a Linear the same way; the grid says what is where, which
-//   keypoints alone left unsaid: see the README);
+//   keypoints alone left unsaid: see docs/learners.md);
 //   c_obs = [camera features, proprio] of the n_obs_steps frames, concatenated;
 //   c = [c_obs, u₁, v₁, s₁, …, u_K, v_K, s_K, δ] with the affordance readout of the current frame
 //   (Scratch, Ours), the paper's FiLM injection;

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """scripts/subgoal_oracle.py finds a displacement that the frame decides, and finds none where
-there is none: its "nothing beats the mean" on gameplay (README) is a measurement only if the
+there is none: its "nothing beats the mean" on gameplay (docs/affordance.md) is a measurement only if the
 same oracle, on files of the same layout, beats the mean where the frame holds the answer.
 
 Synthetic recordings and labels (the fields the script reads, g2p.recording/1 and
