@@ -83,6 +83,8 @@ target_link_libraries(vla_parity PRIVATE g2p_learners)
 target_include_directories(vla_parity PRIVATE ${PROJECT_SOURCE_DIR})
 add_test(NAME reference.vla_parity
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/reference_test.sh vla_parity $<TARGET_FILE:vla_parity> ${PROJECT_SOURCE_DIR})
+# Every relative link in the Markdown files resolves.
+add_test(NAME docs.relative_links COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_links.py ${PROJECT_SOURCE_DIR})
 # The command-line tests exit 77 when a check was skipped (tests/experiments/lib.sh): ctest then
 # reports the test as skipped, never as passed.
 set_tests_properties(cli.exit_codes_and_messages io.hostile_inputs io.kill_campaign registry.run_resume_fail_report kitchen.play_recordings gameplay.extract_labels tasks.demos_and_eval
