@@ -3,10 +3,10 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <vector>
 
 #include "core/io/atomic_file.h"
@@ -73,11 +73,14 @@ bool EndsWith(const std::string& s, const std::string& tail) {
 }
 
 // Whether an mp4 holds its index: OpenCV's writer puts the `moov` box last, on closing, so a file
-// cut short by a full disk has none (and no player opens it).
+// cut short by a full disk has none (and no player opens it). Only the file's tail is read.
 bool HasIndex(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return bytes.find("moov") != std::string::npos;
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  const std::streamoff size = in.tellg(), tail = std::min<std::streamoff>(size, 1 << 22);
+  std::string bytes(static_cast<size_t>(tail), '\0');
+  in.seekg(size - tail);
+  in.read(bytes.data(), tail);
+  return in && bytes.find("moov") != std::string::npos;
 }
 
 }  // namespace

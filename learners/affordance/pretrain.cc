@@ -186,7 +186,8 @@ void Validate(const CachedSet& data, const std::vector<int64_t>& val, const Pret
     Rng unused(0);
     AffordanceHeads joined(data.features.channels(), unused);
     JoinKept(run, joined);
-    result.best = Evaluate(joined, data.features, data.targets, val);
+    // joint keeps both heads from this step, whose metrics are m; from_mean's may come from two.
+    result.best = o.subgoal_fit == "joint" ? m : Evaluate(joined, data.features, data.targets, val);
     CheckpointInfo best = run.info;
     best.extra = {{"val_pck8", std::to_string(result.best.pck8)},
                   {"channels", std::to_string(data.features.channels())}};
