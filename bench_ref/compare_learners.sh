@@ -11,11 +11,12 @@ cd "$(dirname "$0")/.."
 threads=${1:-2}
 seconds=${2:-3}
 rounds=${3:-1}
+g2p=${G2P:-build/g2p}  # the binary measured (G2P=path: another build, for a before/after)
 runs=$(mktemp)
 trap 'rm -f "$runs"' EXIT
 for ((r = 0; r < rounds; ++r)); do
   for learner in act diffusion smolvla rollout; do
-    echo "ours $r $(build/g2p bench learners --json --threads "$threads" --seconds "$seconds" --only "$learner")" >>"$runs"
+    echo "ours $r $("$g2p" bench learners --json --threads "$threads" --seconds "$seconds" --only "$learner")" >>"$runs"
     [ "$learner" = rollout ] && continue  # ours only
     echo "torch $r $(cd bench_ref && LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/openblas-openmp OPENBLAS_CORETYPE=SkylakeX \
       /usr/bin/python3 learner_workloads.py --threads "$threads" --seconds "$seconds" --only "$learner")" >>"$runs"
@@ -47,4 +48,8 @@ for k in ("diffusion_infer_ms", "smolvla_infer_ms", "smolvla_infer_nocache_ms"):
 print(f"smolvla prefix cache saves {med('ours', 'smolvla_infer_nocache_ms') / med('ours', 'smolvla_infer_ms'):.2f}x (g2p), "
       f"{med('torch', 'smolvla_infer_nocache_ms') / med('torch', 'smolvla_infer_ms'):.2f}x (pytorch)")
 print(f"act_infer_ms {med('ours', 'act_infer_ms'):.2f}, rollout_steps_per_s {med('ours', 'rollout_steps_per_s'):.0f} (g2p only)")
+fractions = sorted(k for side, k in values if side == "ours" and k.endswith("_of_gemm"))
+if fractions:  # builds that count their GEMMs' FLOPs (GemmCount)
+    print(f"gemm_gflops {med('ours', 'gemm_gflops'):.0f}; training steps' GEMM FLOP rate as a fraction of it: "
+          + ", ".join(f"{k.removesuffix('_of_gemm')} {med('ours', k):.2f}" for k in fractions))
 PY

@@ -6,12 +6,14 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "core/parallel/parallel.h"
 #include "core/tensor/sgemm_packed.h"
+#include "core/util/check.h"
 
 namespace g2p {
 namespace {
@@ -91,33 +93,12 @@ void DotBlock(int64_t i, int64_t k, T alpha, const T* a, int64_t lda, const T* b
   }
 }
 
-// Row form, rows [i, i + R): B's rows zero-padded to NV vectors (bpad), K in order.
-template <typename T, int N, int NV, int R>
-void RowBlock(int64_t i, int64_t k, T alpha, const T* a, int64_t lda, const T* bpad, T beta, T* c, int64_t ldc) {
-  using Vec = NarrowVec<T>;
-  constexpr int kLanes = Vec::kLanes;
-  typename Vec::V acc[R][NV] = {};
-  for (int64_t p = 0; p < k; ++p) {
-    typename Vec::V bv[NV];
-#pragma GCC unroll 2
-    for (int v = 0; v < NV; ++v) bv[v] = Vec::Load(bpad + (p * NV + v) * kLanes);
-#pragma GCC unroll 8
-    for (int r = 0; r < R; ++r) {
-      const T x = a[(i + r) * lda + p];
-#pragma GCC unroll 2
-      for (int v = 0; v < NV; ++v) acc[r][v] += x * bv[v];
-    }
-  }
-  for (int r = 0; r < R; ++r)
-    for (int j = 0; j < N; ++j) StoreScaled(acc[r][j / kLanes][j % kLanes], alpha, beta, c + (i + r) * ldc + j);
-}
-
 // Summing a dot product's lanes costs about a multiply-add per lane; the row form wastes the
-// lanes past N on every multiply-add. Whichever costs fewer (per row: k·N/L + L·N against k·NV).
-template <typename T, int N>
-bool UseRowForm(int64_t k) {
-  constexpr int kLanes = NarrowVec<T>::kLanes, kVectors = (N + kLanes - 1) / kLanes;
-  return k * kVectors * kLanes < k * N + int64_t{kLanes} * kLanes * N;
+// lanes past n on every multiply-add. Whichever costs fewer (per row: k·n/L + L·n against k·NV).
+template <typename T>
+bool UseRowForm(int64_t n, int64_t k) {
+  constexpr int kLanes = NarrowVec<T>::kLanes;
+  return k * ((n + kLanes - 1) / kLanes) * kLanes < k * n + int64_t{kLanes} * kLanes * n;
 }
 
 // Rows [r0, r1) in blocks of R rows (block(i, rows) with rows an integral constant R), then the
@@ -132,16 +113,6 @@ void InRowBlocks(int64_t r0, int64_t r1, Block&& block) {
 template <typename T, int N>
 void NarrowRows(int64_t r0, int64_t r1, int64_t k, T alpha, const T* a, int64_t lda, const T* b, int64_t ldb, T beta,
                 T* c, int64_t ldc) {
-  constexpr int kLanes = NarrowVec<T>::kLanes, kVectors = (N + kLanes - 1) / kLanes;
-  if (UseRowForm<T, N>(k)) {
-    constexpr int kRows = kVectors == 1 ? 8 : 4;  // enough independent accumulators to hide FMA latency
-    std::vector<T> bpad(static_cast<size_t>(k) * kVectors * kLanes, T(0));
-    for (int64_t p = 0; p < k; ++p) std::copy(b + p * ldb, b + p * ldb + N, bpad.begin() + p * kVectors * kLanes);
-    InRowBlocks<kRows>(r0, r1, [&](int64_t i, auto rows) {
-      RowBlock<T, N, kVectors, decltype(rows)::value>(i, k, alpha, a, lda, bpad.data(), beta, c, ldc);
-    });
-    return;
-  }
   constexpr int kRows = N <= 4 ? 4 : N <= 8 ? 2 : 1;  // R · N ≤ 16 accumulators
   std::vector<T> bt(static_cast<size_t>(N) * k);      // Bᵀ: column j contiguous
   for (int64_t p = 0; p < k; ++p)
@@ -158,14 +129,133 @@ constexpr auto NarrowTable(std::index_sequence<W...>) {
   return std::array{&NarrowRows<T, static_cast<int>(W) + 1>...};
 }
 
+// op(A) read where it is stored: element (i, p) at p[i·row + p·step] (row-major A: row = lda,
+// step = 1; a transposed one: row = 1, step = lda, so R rows of one k are R adjacent values).
+template <typename T>
+struct ARows {
+  const T* p;
+  int64_t row, step;
+  T at(int64_t i, int64_t k) const { return p[i * row + k * step]; }
+};
+
+// C ← α·acc + β·C for one row of n values held in NV vectors: whole vectors moved as vectors,
+// the last partial one through a buffer (extracting lanes one by one was most of a small
+// product's time).
+template <typename T, int NV>
+void StoreRow(const typename NarrowVec<T>::V (&acc)[NV], int64_t n, T alpha, T beta, T* c) {
+  using Vec = NarrowVec<T>;
+  constexpr int kLanes = Vec::kLanes;
+  for (int v = 0; v < NV && v * kLanes < n; ++v) {
+    typename Vec::V out = alpha * acc[v];
+    const int64_t lanes = std::min<int64_t>(kLanes, n - v * kLanes);
+    if (lanes == kLanes) {
+      if (beta != T(0)) out += beta * Vec::Load(c + v * kLanes);
+      __builtin_memcpy(c + v * kLanes, &out, sizeof(out));
+      continue;
+    }
+    T part[kLanes];
+    __builtin_memcpy(part, &out, sizeof(out));
+    for (int64_t j = 0; j < lanes; ++j) c[v * kLanes + j] = part[j] + (beta == T(0) ? T(0) : beta * c[v * kLanes + j]);
+  }
+}
+
+// Row form, rows [i, i + R): C[i, :] += A[i, p] · B[p, :] with B's rows zero-padded to NV vectors
+// (bpad), K in order — when B's rows (nearly) fill a few vectors or K is short, where summing
+// dot products' lanes would cost more than their multiply-adds (attention over 66 tokens in
+// 16-wide heads: its scores, and its value and key gradients through a transposed A).
+template <typename T, int NV, int R>
+void RowBlock(int64_t i, int64_t n, int64_t k, T alpha, ARows<T> a, const T* bpad, T beta, T* c, int64_t ldc) {
+  using Vec = NarrowVec<T>;
+  constexpr int kLanes = Vec::kLanes;
+  typename Vec::V acc[R][NV] = {};
+  for (int64_t p = 0; p < k; ++p) {
+    typename Vec::V bv[NV];
+#pragma GCC unroll 6
+    for (int v = 0; v < NV; ++v) bv[v] = Vec::Load(bpad + (p * NV + v) * kLanes);
+#pragma GCC unroll 8
+    for (int r = 0; r < R; ++r) {
+      const T x = a.at(i + r, p);
+#pragma GCC unroll 6
+      for (int v = 0; v < NV; ++v) acc[r][v] += x * bv[v];
+    }
+  }
+  for (int r = 0; r < R; ++r) StoreRow<T, NV>(acc[r], n, alpha, beta, c + (i + r) * ldc);
+}
+
+// op(B) (k × n) as k rows of NV vectors, zero-padded, into the thread's buffer.
+template <typename T>
+const T* PaddedB(const T* b, int64_t ldb, bool tb, int64_t k, int64_t n, int nv) {
+  constexpr int kLanes = NarrowVec<T>::kLanes;
+  thread_local std::vector<T> pad;
+  pad.assign(static_cast<size_t>(k) * nv * kLanes, T(0));
+  if (!tb) {
+    for (int64_t p = 0; p < k; ++p) std::copy(b + p * ldb, b + p * ldb + n, pad.begin() + p * nv * kLanes);
+  } else {
+    for (int64_t j = 0; j < n; ++j)  // stored row j of B holds column j of op(B)
+      for (int64_t p = 0; p < k; ++p) pad[p * nv * kLanes + j] = b[j * ldb + p];
+  }
+  return pad.data();
+}
+
+template <typename T, int NV>
+void RowFormRows(int64_t r0, int64_t r1, int64_t n, int64_t k, T alpha, ARows<T> a, const T* bpad, T beta, T* c,
+                 int64_t ldc) {
+  constexpr int kRows = NV == 1 ? 8 : 4;  // enough independent accumulators to hide FMA latency
+  InRowBlocks<kRows>(r0, r1, [&](int64_t i, auto rows) {
+    RowBlock<T, NV, decltype(rows)::value>(i, n, k, alpha, a, bpad, beta, c, ldc);
+  });
+}
+
+// The widest C the row form takes: six vectors of floats (attention over up to 96 tokens), with
+// K short enough that the padded B stays in L2. It reads a transposed A in place and pads a
+// transposed B as it pads any B, where Eigen packed both operands of these small products and
+// spent more time packing than multiplying. (Products the packed kernel takes never get here.)
+constexpr int64_t kRowFormVectors = 6, kRowFormMaxK = 256;
+
+// C rows [r0, r1) of the product by a narrow or row form, if one takes it (else false).
+template <typename T>
+bool SmallRows(bool ta, bool tb, int64_t r0, int64_t r1, int64_t n, int64_t k, T alpha, const T* a, int64_t lda,
+               const T* b, int64_t ldb, T beta, T* c, int64_t ldc) {
+  constexpr int kLanes = NarrowVec<T>::kLanes;
+  const int nv = static_cast<int>((n + kLanes - 1) / kLanes);
+  // A choice by n and k alone, never by the rows at hand: a product split into row blocks between
+  // threads then takes the same path in every block, whatever the thread count.
+  if (nv > kRowFormVectors || (n > kNarrow && k > kRowFormMaxK)) return false;
+  if (!ta && !tb && n <= kNarrow && !UseRowForm<T>(n, k)) {
+    static constexpr auto table = NarrowTable<T>(std::make_index_sequence<kNarrow>());
+    table[n - 1](r0, r1, k, alpha, a, lda, b, ldb, beta, c, ldc);
+    return true;
+  }
+  const ARows<T> ar = ta ? ARows<T>{a, 1, lda} : ARows<T>{a, lda, 1};
+  const T* bpad = PaddedB(b, ldb, tb, k, n, nv);
+  switch (nv) {
+    case 1:
+      RowFormRows<T, 1>(r0, r1, n, k, alpha, ar, bpad, beta, c, ldc);
+      break;
+    case 2:
+      RowFormRows<T, 2>(r0, r1, n, k, alpha, ar, bpad, beta, c, ldc);
+      break;
+    case 3:
+      RowFormRows<T, 3>(r0, r1, n, k, alpha, ar, bpad, beta, c, ldc);
+      break;
+    case 4:
+      RowFormRows<T, 4>(r0, r1, n, k, alpha, ar, bpad, beta, c, ldc);
+      break;
+    case 5:
+      RowFormRows<T, 5>(r0, r1, n, k, alpha, ar, bpad, beta, c, ldc);
+      break;
+    default:
+      RowFormRows<T, 6>(r0, r1, n, k, alpha, ar, bpad, beta, c, ldc);
+      break;
+  }
+  return true;
+}
+
 // C rows [r0, r1) of the product.
 template <typename T>
 void GemmRows(bool ta, bool tb, int64_t r0, int64_t r1, int64_t n, int64_t k, T alpha, const T* a, int64_t lda,
               const T* b, int64_t ldb, T beta, T* c, int64_t ldc) {
-  if (!ta && !tb && n <= kNarrow) {
-    static constexpr auto table = NarrowTable<T>(std::make_index_sequence<kNarrow>());
-    return table[n - 1](r0, r1, k, alpha, a, lda, b, ldb, beta, c, ldc);
-  }
+  if (SmallRows(ta, tb, r0, r1, n, k, alpha, a, lda, b, ldb, beta, c, ldc)) return;
   const int64_t m = r1 - r0;
   MutMap<T> C(c + r0 * ldc, m, n, Eigen::OuterStride<>(ldc));
   if (beta == T(0)) {
@@ -207,12 +297,34 @@ bool SplitPacked(int64_t m, int64_t n, int64_t k) {
   return MaxThreads() > 1 && 2.0 * m * n * k >= 4e6;
 }
 
+std::atomic<bool> counting_gemms{false};
+std::atomic<int64_t> counted_multiply_adds{0};
+
+void Count(int64_t m, int64_t n, int64_t k) {
+  if (counting_gemms.load(std::memory_order_relaxed))
+    counted_multiply_adds.fetch_add(m * n * k, std::memory_order_relaxed);
+}
+
 }  // namespace
+
+GemmCount::GemmCount() {
+  G2P_CHECK(!counting_gemms.exchange(true), "one GemmCount at a time");
+  counted_multiply_adds.store(0);
+}
+
+GemmCount::~GemmCount() {
+  counting_gemms.store(false);
+}
+
+int64_t GemmCount::multiply_adds() const {
+  return counted_multiply_adds.load();
+}
 
 template <typename T>
 void GemmSerial(bool ta, bool tb, int64_t m, int64_t n, int64_t k, T alpha, const T* a, int64_t lda, const T* b,
                 int64_t ldb, T beta, T* c, int64_t ldc) {
   if (m == 0 || n == 0) return;
+  Count(m, n, k);
   if constexpr (std::is_same_v<T, float>) {
     if (UsePacked<T>(m, n, k)) return detail::PackedSgemm(ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, false);
   }
@@ -223,6 +335,7 @@ template <typename T>
 void Gemm(bool ta, bool tb, int64_t m, int64_t n, int64_t k, T alpha, const T* a, int64_t lda, const T* b, int64_t ldb,
           T beta, T* c, int64_t ldc) {
   if (m == 0 || n == 0) return;
+  Count(m, n, k);
   const double flops = 2.0 * m * n * k;
   const int threads = MaxThreads();
   if constexpr (std::is_same_v<T, float>) {
@@ -244,8 +357,10 @@ void GemmBias(bool ta, bool tb, int64_t m, int64_t n, int64_t k, const T* a, int
               const T* bias, T* c, int64_t ldc) {
   if (m == 0 || n == 0) return;
   if constexpr (std::is_same_v<T, float>) {
-    if (UsePacked<T>(m, n, k))
+    if (UsePacked<T>(m, n, k)) {
+      Count(m, n, k);
       return detail::PackedSgemm(ta, tb, m, n, k, 1.0f, a, lda, b, ldb, 0.0f, c, ldc, SplitPacked(m, n, k), bias);
+    }
   }
   for (int64_t r = 0; r < m; ++r) std::copy(bias, bias + n, c + r * ldc);
   Gemm<T>(ta, tb, m, n, k, T(1), a, lda, b, ldb, T(1), c, ldc);

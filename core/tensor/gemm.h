@@ -1,4 +1,5 @@
-// Row-major GEMM: C = alpha * op(A) * op(B) + beta * C, on Eigen's kernels, split across threads.
+// Row-major GEMM: C = alpha * op(A) * op(B) + beta * C: the packed AVX-512 kernel, small-product
+// forms and Eigen, split across threads.
 #pragma once
 
 #include <cstdint>
@@ -21,5 +22,18 @@ void GemmBias(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const
 template <typename T>
 void GemmSerial(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, T alpha, const T* a, int64_t lda,
                 const T* b, int64_t ldb, T beta, T* c, int64_t ldc);
+
+// Counts the multiply-adds (m·n·k each) of every GEMM the process runs, on any thread, while it is
+// alive: the matmuls, linear layers and convolutions (as im2col products) of a training step,
+// forward and backward, which is how `g2p bench learners` turns a step into a FLOP rate. One at
+// a time; without one, each GEMM pays a relaxed load.
+class GemmCount {
+ public:
+  GemmCount();
+  ~GemmCount();
+  GemmCount(const GemmCount&) = delete;
+  GemmCount& operator=(const GemmCount&) = delete;
+  int64_t multiply_adds() const;
+};
 
 }  // namespace g2p

@@ -241,6 +241,27 @@ void BlockProduct(const Operand& a, const float* bpack, int64_t i0, int64_t mc, 
   }
 }
 
+// How one K block's products are divided into work items: row blocks of at most kMc rows, as
+// even as whole 12-row panels allow, and, when there are too few of them to keep the threads
+// busy (a weight gradient's 128 rows made a block of 96 and one of 32), column chunks of B's
+// panels too. Neither changes any C element's order of summation (only kKc does), so the bits
+// are the same for every split.
+struct Split {
+  int64_t mc, row_blocks, panels_per_chunk, col_chunks;
+};
+
+Split SplitOf(int64_t m, int64_t panels, bool parallel) {
+  constexpr int64_t kItems = 4;  // work items wanted when parallel: two a thread on 2 cores
+  Split s;
+  s.row_blocks = (m + kMc - 1) / kMc;
+  s.mc = ((m + s.row_blocks - 1) / s.row_blocks + kMr - 1) / kMr * kMr;
+  s.row_blocks = (m + s.mc - 1) / s.mc;
+  const int64_t chunks = parallel ? std::min(panels, (kItems + s.row_blocks - 1) / s.row_blocks) : 1;
+  s.panels_per_chunk = (panels + chunks - 1) / chunks;
+  s.col_chunks = (panels + s.panels_per_chunk - 1) / s.panels_per_chunk;
+  return s;
+}
+
 }  // namespace
 
 bool PackedSgemmAvailable() {
@@ -258,9 +279,9 @@ void PackedSgemm(bool ta, bool tb, int64_t m, int64_t n, int64_t k, float alpha,
   }
   const int64_t nc_max = std::min(kNc, (n + kNr - 1) / kNr * kNr);
   Tensor bpack = Tensor::Empty({kKc * nc_max});
-  const int64_t row_blocks = (m + kMc - 1) / kMc;
   for (int64_t j0 = 0; j0 < n; j0 += kNc) {
     const int64_t nc = std::min(kNc, n - j0), panels = (nc + kNr - 1) / kNr;
+    const Split split = SplitOf(m, panels, parallel);
     for (int64_t k0 = 0; k0 < k; k0 += kKc) {
       const int64_t kc = std::min(kKc, k - k0);
       const float b_eff = k0 == 0 ? beta : 1.0f;  // later K blocks accumulate
@@ -268,20 +289,22 @@ void PackedSgemm(bool ta, bool tb, int64_t m, int64_t n, int64_t k, float alpha,
       auto pack_b = [&](int64_t lo, int64_t hi) {
         for (int64_t q = lo; q < hi; ++q) PackBPanel(B, k0, kc, j0 + q * kNr, j0 + nc, bpack.data() + q * kc * kNr);
       };
-      auto rows = [&](int64_t lo, int64_t hi) {
+      // Work item t: row block t / col_chunks against column chunk t % col_chunks.
+      auto tiles = [&](int64_t lo, int64_t hi) {
         Tensor apack = Tensor::Empty({kMc * kc});
-        for (int64_t blk = lo; blk < hi; ++blk) {
-          const int64_t i0 = blk * kMc;
-          BlockProduct(A, bpack.data(), i0, std::min(kMc, m - i0), j0, nc, k0, kc, alpha, b_eff, bias_eff, c, ldc,
-                       apack.data());
+        for (int64_t t = lo; t < hi; ++t) {
+          const int64_t i0 = (t / split.col_chunks) * split.mc, q0 = (t % split.col_chunks) * split.panels_per_chunk;
+          const int64_t jc = j0 + q0 * kNr, ncc = std::min(split.panels_per_chunk * kNr, j0 + nc - jc);
+          BlockProduct(A, bpack.data() + q0 * kc * kNr, i0, std::min(split.mc, m - i0), jc, ncc, k0, kc, alpha, b_eff,
+                       bias_eff, c, ldc, apack.data());
         }
       };
       if (parallel) {
         ParallelFor(panels, 4, pack_b);
-        ParallelFor(row_blocks, 1, rows);
+        ParallelFor(split.row_blocks * split.col_chunks, 1, tiles);
       } else {
         pack_b(0, panels);
-        rows(0, row_blocks);
+        tiles(0, split.row_blocks * split.col_chunks);
       }
     }
   }

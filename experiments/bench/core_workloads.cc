@@ -106,19 +106,6 @@ double TransformerTrain(const MeasureOptions& m) {
       kBatch, m);
 }
 
-double GemmGflops(const MeasureOptions& m) {
-  Rng rng(4);
-  const Var a = Constant(RandomNormal({1024, 1024}, rng)), b = Constant(RandomNormal({1024, 1024}, rng));
-  const double flops = 2.0 * 1024 * 1024 * 1024;
-  return ItemsPerSecond(
-             [&] {
-               NoGradGuard no_grad;
-               MatMul(a, b);
-             },
-             flops, m) /
-         1e9;
-}
-
 // Frames per second of a backbone on one 128×128 frame at a time, on one thread (a rollout's
 // worker encodes its frames alone; two cameras per control step).
 double BackboneInferFps(const std::string& spec, const MeasureOptions& m) {

@@ -43,7 +43,7 @@ act::ActBatch RandomBatch(const act::ActShape& s, bool affordance) {
   return b;
 }
 
-double TrainSps(bool affordance, double seconds) {
+StepRate ActTrain(bool affordance, double seconds) {
   act::ActShape s;  // the defaults of ActConfig: d 128, 8 heads, ff 512, 4 + 1 layers, CVAE 2, chunk 20
   s.affordance = affordance;
   Rng init(0, 1);
@@ -52,7 +52,7 @@ double TrainSps(bool affordance, double seconds) {
   const act::ActBatch b = RandomBatch(s, affordance);
   Tensor noise = Tensor::Zeros({kBatch, s.latent});
   Rng dropout(1);
-  return ItemsPerSecond(
+  return MeasureStep(
       [&] {
         const act::ActLoss l = act::ActLossOf(model(b, noise, dropout), b, 10.0);
         opt.ZeroGrad();
@@ -79,7 +79,7 @@ diffusion::DiffusionBatch RandomDiffusionBatch(const diffusion::DiffusionShape& 
   return b;
 }
 
-double DiffusionTrainSps(double seconds) {
+StepRate DiffusionTrain(double seconds) {
   const diffusion::DiffusionShape s;
   Rng init(0, 1), rng(7);
   diffusion::DiffusionModel model(s, init), averaged(s, init);
@@ -97,7 +97,7 @@ double DiffusionTrainSps(double seconds) {
   for (auto& k : t) k = rng.Integer(0, 100);
   const Tensor noisy = schedule.AddNoise(actions, noise, t);
   int64_t step = 0;
-  return ItemsPerSecond(
+  return MeasureStep(
       [&] {
         const Var mse = Mean(Pow(model.PredictNoise(Var(noisy), t, model.Conditioning(b)) - Constant(noise), 2.0));
         opt.ZeroGrad();
@@ -151,7 +151,7 @@ smolvla::VlaShape VlaDefaults() {
 }
 
 // One AdamW step of flow matching at batch 32: prefix, velocity, loss, backward.
-double SmolVlaTrainSps(double seconds) {
+StepRate SmolVlaTrain(double seconds) {
   const smolvla::VlaShape s = VlaDefaults();
   Rng init(0, 1), rng(7);
   smolvla::VlaModel model(s, init);
@@ -163,7 +163,7 @@ double SmolVlaTrainSps(double seconds) {
   rng.FillNormal(target, 0.0, 1.0);
   std::vector<double> t(kBatch);
   for (double& v : t) v = smolvla::FlowTime(rng.Uniform());
-  return ItemsPerSecond(
+  return MeasureStep(
       [&] {
         const Var loss =
             smolvla::FlowMatchingLoss(model.Velocity(model.Prefix(b), Constant(x_t), t), target, pad, kActionDim);
@@ -242,11 +242,18 @@ LearnerResults RunLearnerWorkloads(double seconds, const std::string& only) {
   if (std::none_of(keys.begin(), keys.end(), want)) FailUnknownName("learners workload", only, keys);
   LearnerResults r;
   r.threads = MaxThreads();
-  if (want("act_train_sps")) r.act_train_sps = TrainSps(true, seconds);
-  if (want("act_target_only_train_sps")) r.act_target_only_train_sps = TrainSps(false, seconds);
-  if (want("diffusion_train_sps")) r.diffusion_train_sps = DiffusionTrainSps(seconds);
+  const auto train = [](StepRate rate, double& sps, double& gflops) {
+    sps = rate.items_per_second;
+    gflops = rate.gflops;
+  };
+  if (want("act_train_sps")) train(ActTrain(true, seconds), r.act_train_sps, r.act_train_gflops);
+  if (want("act_target_only_train_sps"))
+    train(ActTrain(false, seconds), r.act_target_only_train_sps, r.act_target_only_train_gflops);
+  if (want("diffusion_train_sps")) train(DiffusionTrain(seconds), r.diffusion_train_sps, r.diffusion_train_gflops);
   if (want("diffusion_infer_ms")) r.diffusion_infer_ms = DiffusionInferMs(seconds);
-  if (want("smolvla_train_sps")) r.smolvla_train_sps = SmolVlaTrainSps(seconds);
+  if (want("smolvla_train_sps")) train(SmolVlaTrain(seconds), r.smolvla_train_sps, r.smolvla_train_gflops);
+  if (r.act_train_sps + r.act_target_only_train_sps + r.diffusion_train_sps + r.smolvla_train_sps > 0)
+    r.gemm_gflops = GemmGflops({2, 3, std::min(seconds, 2.0)});
   if (want("smolvla_infer_ms")) r.smolvla_infer_ms = SmolVlaInferMs(seconds, true);
   if (want("smolvla_infer_nocache_ms")) r.smolvla_infer_nocache_ms = SmolVlaInferMs(seconds, false);
   if (!want("act_infer_ms") && !want("rollout_steps_per_s") && !want("rollout_learned_steps_per_s")) return r;
@@ -277,8 +284,16 @@ std::vector<std::tuple<std::string, double, std::string>> Measured(const Learner
       {"smolvla_infer_ms", r.smolvla_infer_ms, "ms per chunk (prefix cached, 10 Euler steps, 1 thread)"},
       {"smolvla_infer_nocache_ms", r.smolvla_infer_nocache_ms, "ms per chunk recomputing the prefix every step"},
       {"rollout_steps_per_s", r.rollout_steps_per_s, "control steps/s, learned ACT, 1 thread"},
-      {"rollout_learned_steps_per_s", r.rollout_learned_steps_per_s,
-       "the same observing through the learned backbone"}};
+      {"rollout_learned_steps_per_s", r.rollout_learned_steps_per_s, "the same observing through the learned backbone"},
+      {"gemm_gflops", r.gemm_gflops, "GFLOP/s of a 1024³ GEMM, this process and threads"}};
+  for (const auto& [key, gflops] : {std::pair<std::string, double>{"act_train", r.act_train_gflops},
+                                    {"act_target_only_train", r.act_target_only_train_gflops},
+                                    {"diffusion_train", r.diffusion_train_gflops},
+                                    {"smolvla_train", r.smolvla_train_gflops}}) {
+    if (gflops == 0) continue;
+    rows.emplace_back(key + "_gflops", gflops, "GFLOP/s of the step's GEMMs");
+    rows.emplace_back(key + "_of_gemm", gflops / r.gemm_gflops, "of gemm_gflops");
+  }
   std::erase_if(rows, [](const auto& row) { return std::get<1>(row) == 0; });
   return rows;
 }
@@ -292,10 +307,10 @@ std::string ToJson(const LearnerResults& r) {
 
 std::string ToTable(const LearnerResults& r) {
   std::ostringstream os;
-  os.precision(1);
   os << std::fixed << "g2p bench learners (" << r.threads << " threads; inference and the rollout on 1)\n";
   for (const auto& [key, value, unit] : Measured(r)) {
-    os << "  " << key << std::string(std::max<size_t>(1, 27 - key.size()), ' ') << value << "  " << unit << "\n";
+    os.precision(key.ends_with("_of_gemm") ? 2 : 1);  // a fraction
+    os << "  " << key << std::string(std::max<size_t>(1, 30 - key.size()), ' ') << value << "  " << unit << "\n";
   }
   return os.str();
 }

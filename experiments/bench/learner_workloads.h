@@ -18,6 +18,11 @@
 //   rollout_steps_per_s      20-Hz control steps/s of a learned ACT policy with injection acting in
 //                            bottle_on_cabinet on one thread (physics, renders, backbone, policy)
 //   rollout_learned_steps_per_s  the same with the learned backbone (`learned`) on both cameras
+//   *_train_gflops           the FLOP rate of each training workload's GEMMs (GemmCount: 2 per
+//                            multiply-add of every matmul, linear layer and im2col convolution of
+//                            one step, forward and backward, at the measured speed)
+//   gemm_gflops              a 1024³ GEMM in the same process at the same threads, when any
+//                            training workload ran; *_train_of_gemm is the first over this
 // bench_ref/learner_workloads.py runs the ACT, Diffusion Policy and SmolVLA workloads in PyTorch with the
 // same shapes.
 #pragma once
@@ -31,6 +36,8 @@ struct LearnerResults {
          rollout_learned_steps_per_s = 0;
   double diffusion_train_sps = 0, diffusion_infer_ms = 0;
   double smolvla_train_sps = 0, smolvla_infer_ms = 0, smolvla_infer_nocache_ms = 0;
+  double act_train_gflops = 0, act_target_only_train_gflops = 0, diffusion_train_gflops = 0, smolvla_train_gflops = 0,
+         gemm_gflops = 0;
   int threads = 0;
 };
 

@@ -61,7 +61,13 @@ INSTANTIATE_TEST_SUITE_P(
                       GemmCase{7, 3, 100, false, false, 1, 0.5f}, GemmCase{5, 6, 50, false, false, 2, 0},
                       // Short K and full vectors (the row form), and a transposed A (Eigen).
                       GemmCase{48, 16, 48, false, false, 1, 0}, GemmCase{21, 12, 20, false, false, 1, 1},
-                      GemmCase{40, 16, 48, true, false, 1, 0}, GemmCase{13, 5, 300, true, false, 0.5f, 1}));
+                      GemmCase{40, 16, 48, true, false, 1, 0}, GemmCase{13, 5, 300, true, false, 0.5f, 1},
+                      // A few vectors of columns (the wide row form, 2 to 6 vectors), and small
+                      // transposed operands staged row-major for the row forms: one head's
+                      // attention scores (Bᵀ), its value and key gradients (Aᵀ), both at once.
+                      GemmCase{50, 17, 33, false, false, 1, 0}, GemmCase{9, 96, 7, false, false, -1, 0.5f},
+                      GemmCase{66, 66, 16, false, true, 0.25f, 0}, GemmCase{66, 16, 66, true, false, 1, 0},
+                      GemmCase{23, 40, 20, true, true, 1, 1}, GemmCase{20, 70, 256, false, false, 1, 0}));
 
 TEST(Gemm, NanInOutputIsIgnoredWhenBetaIsZero) {
   // beta = 0 means C is write-only (BLAS semantics): garbage there must not leak in.
@@ -84,6 +90,49 @@ TEST(Gemm, IdenticalBitsForAnyThreadCount) {
     };
     EXPECT_EQ(run(1), run(2)) << m << "x" << n << "x" << k;
   }
+  // A weight gradient's shape, Aᵀ·B with few rows and a long K: on 2 threads its row blocks are
+  // split by columns too, which must not change a bit.
+  const int64_t m = 128, n = 160, k = 700;
+  const Tensor a = testing::RandomTensor({k, m}, 6), b = testing::RandomTensor({k, n}, 7);
+  auto run = [&](int threads) {
+    ThreadLimit limit(threads);
+    Tensor c = Tensor::Empty({m, n});
+    Gemm<float>(true, false, m, n, k, 1.0f, a.data(), m, b.data(), n, 0.0f, c.data(), n);
+    return c.ToVector();
+  };
+  EXPECT_EQ(run(1), run(2));
+}
+
+// Every product's m·n·k counted once while a GemmCount lives, whichever path runs it (packed,
+// row forms, Eigen; GemmBias's pre-fill path goes through Gemm), on any thread, and nothing
+// outside its lifetime.
+TEST(GemmCount, CountsEveryProductOnceWhileAlive) {
+  const Tensor a = testing::RandomTensor({300, 300}, 12), b = testing::RandomTensor({300, 300}, 13);
+  Tensor c = Tensor::Empty({300, 300});
+  const auto gemm = [&](int64_t m, int64_t n, int64_t k, bool ta, bool tb) {
+    Gemm<float>(ta, tb, m, n, k, 1.0f, a.data(), 300, b.data(), 300, 0.0f, c.data(), 300);
+  };
+  gemm(200, 200, 200, false, false);  // before: not counted
+  int64_t counted = 0;
+  {
+    const GemmCount count;
+    gemm(200, 200, 200, false, false);  // packed
+    gemm(66, 66, 16, false, true);      // row form
+    gemm(37, 45, 300, false, false);    // Eigen
+    GemmSerial<float>(true, false, 66, 16, 66, 1.0f, a.data(), 300, b.data(), 300, 0.0f, c.data(), 300);
+    GemmBias<float>(false, true, 100, 70, 50, a.data(), 300, b.data(), 300, b.data(), c.data(), 300);  // packed
+    GemmBias<float>(false, false, 5, 7, 3, a.data(), 300, b.data(), 300, b.data(), c.data(), 300);     // pre-fill
+    ParallelFor(4, 1, [&](int64_t lo, int64_t hi) {
+      for (int64_t i = lo; i < hi; ++i)
+        GemmSerial<float>(false, false, 10, 10, 10, 1.0f, a.data(), 300, b.data(), 300, 0.0f, c.data() + i * 3000, 300);
+    });
+    counted = count.multiply_adds();
+  }
+  gemm(200, 200, 200, false, false);  // after: not counted
+  EXPECT_EQ(counted, 200 * 200 * 200 + 66 * 66 * 16 + 37 * 45 * 300 + 66 * 16 * 66 + 100 * 70 * 50 + 5 * 7 * 3 +
+                         4 * 10 * 10 * 10);
+  const GemmCount again;  // the first one ended, so a second may start
+  EXPECT_THROW(GemmCount(), std::exception);
 }
 
 // The packed kernel reads a row-major A in place and packs a transposed one; both sum each C
