@@ -311,6 +311,8 @@ class Builder {
                    {"steps", s.steps},     {"policy_config_hash", s.config_hash}, {"trained_by", s.trained_by}};
              }});
     cell.eval = Eval(task, cell.train, id, label);
+    plan_.stages[cell.train].rate_key = "train/" + learner;
+    plan_.stages[cell.eval].rate_key = "eval/" + learner;
     plan_.cells.push_back(cell);
   }
 

@@ -32,6 +32,9 @@ struct Stage {
   double work = 0;         // units the time estimate scales with (samples trained, rollouts, …)
   bool resumable = false;  // a partial output resumes (training) instead of starting over
   std::function<nlohmann::json(const StageContext&)> run;  // returns the stage's result
+  // What its time estimate is kept under: its kind, or KIND/LEARNER for a training or evaluation
+  // (a Diffusion Policy trains a sample 3× faster than ACT with injection, and evaluates 20× slower).
+  std::string rate_key = "";
 };
 
 // One cell of the grid and the stages that produce its numbers.

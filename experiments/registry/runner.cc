@@ -39,13 +39,17 @@ std::string Minutes(double seconds) {
   return seconds < 90 ? Str(static_cast<int>(seconds + 0.5), " s") : Str(static_cast<int>(seconds / 60 + 0.5), " min");
 }
 
-// Defaults (seconds per unit) measured on a 2-core machine, until this store has measured its own.
-double DefaultRate(const std::string& kind) {
-  static const std::map<std::string, double> rates = {{"play", 4.0},           {"extract", 1.0}, {"features", 6.0},
-                                                      {"pretrain", 1.0 / 900}, {"demos", 0.25},  {"train", 1.0 / 150},
-                                                      {"eval", 0.3},           {"analyze", 1.0}, {"probe", 0.01}};
-  const auto it = rates.find(kind);
-  return it == rates.end() ? 1.0 : it->second;
+// Defaults (seconds per unit) measured on a 2-core machine, until this store has measured its own:
+// per kind, and per learner for training (seconds a sample: `g2p bench learners` at 2 threads,
+// ACT between its Target-Only and injected steps) and evaluation (seconds a rollout).
+double DefaultRate(const std::string& key) {
+  static const std::map<std::string, double> rates = {
+      {"play", 4.0},           {"extract", 1.0},        {"features", 6.0},       {"pretrain", 1.0 / 900},
+      {"demos", 0.25},         {"train", 1.0 / 150},    {"eval", 0.3},           {"analyze", 1.0},
+      {"probe", 0.01},         {"train/act", 1.0 / 350}, {"train/diffusion", 1.0 / 1000},
+      {"train/smolvla", 1.0 / 350}, {"eval/act", 0.1},  {"eval/diffusion", 2.0}, {"eval/smolvla", 0.2}};
+  const auto it = rates.find(key);
+  return it == rates.end() ? -1.0 : it->second;
 }
 
 // The lock serialising, across processes, the updates of the store's shared files (journal.jsonl,
@@ -95,19 +99,28 @@ void Timings::Load() {
       per_kind_[kind] = {v[0].get<double>(), v[1].get<double>()};
 }
 
+// The first known of: this store's rate under the stage's rate key, the default under it (a
+// learner's own), the store's rate for its kind (a learner without a default: the other
+// learners'), the default for its kind, one second a unit.
 double Timings::Estimate(const Stage& s) const {
-  const auto it = per_kind_.find(s.kind);
-  const double rate =
-      it != per_kind_.end() && it->second.first > 0 ? it->second.second / it->second.first : DefaultRate(s.kind);
-  return rate * s.work;
+  const auto measured = [&](const std::string& key) {
+    const auto it = per_kind_.find(key);
+    return it != per_kind_.end() && it->second.first > 0 ? it->second.second / it->second.first : -1.0;
+  };
+  for (const auto& rate : {measured(s.rate_key), DefaultRate(s.rate_key), measured(s.kind), DefaultRate(s.kind)})
+    if (rate >= 0) return rate * s.work;
+  return s.work;
 }
 
 void Timings::Record(const Stage& s, double seconds) {
   const OutputLock lock = StoreFilesLock(fs::path(path_).parent_path().string());
   Load();  // cluster tasks finishing at once each add their own measurement
-  auto& [units, total] = per_kind_[s.kind];
-  units += s.work;
-  total += seconds;
+  for (const std::string& key : {s.kind, s.rate_key}) {
+    if (key.empty()) continue;
+    auto& [units, total] = per_kind_[key];
+    units += s.work;
+    total += seconds;
+  }
   nlohmann::json j = nlohmann::json::object();
   for (const auto& [kind, v] : per_kind_) j[kind] = {v.first, v.second};
   WriteJson(path_, j);
