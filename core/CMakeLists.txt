@@ -24,7 +24,7 @@ target_include_directories(g2p_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(g2p_core PUBLIC TBB::tbb PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
 
 add_library(g2p_data
-  io/hdf5_util.cc io/recording.cc io/demos.cc
+  io/hdf5_util.cc io/recording.cc io/demos.cc io/demos_layout.cc
   gameplay/finger_curl.cc gameplay/segment.cc gameplay/grasp_intervals.cc gameplay/label_quality.cc gameplay/affordance_labels.cc gameplay/palm_refinement.cc
   analysis/gmm.cc analysis/tracking_quality.cc analysis/diversity.cc
   backbone/resample.cc backbone/embedded.cc backbone/scene_cnn.cc backbone/precomputed.cc backbone/registry.cc

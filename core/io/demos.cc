@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "core/io/atomic_file.h"
+#include "core/io/demos_layout.h"
 #include "core/io/hdf5_util.h"
 #include "core/util/check.h"
 
@@ -74,7 +75,8 @@ void WriteGrasps(const h5::Location& loc, const std::string& base, const Demo& d
   h5::Write(loc, base + "/uv", {g, 2}, uv.data());
   h5::Write(loc, base + "/valid", {g}, valid.data());
   h5::Write(loc, base + "/object_pose", {g, 7}, pose.data());
-  h5::WriteAttribute(loc, base, "camera", d.camera);
+  h5::WriteAttribute(loc, base, "camera", std::string("agentview"));  // the obs stream, whichever camera it is
+  h5::WriteAttribute(loc, base, "sensor", d.camera);
   if (d.centroid_objects > 0)
     h5::Write(loc, base + "/object_centroids", {d.steps, d.centroid_objects, 3}, d.object_centroids.data());
 }
@@ -145,7 +147,7 @@ void ValidateDemo(const Demo& d, const std::string& where) {
 namespace {
 
 // One demo as the group data/demo_<i>; num_samples, written last, marks it complete.
-void WriteDemo(const h5::Location& loc, size_t i, const Demo& d) {
+void WriteDemo(const h5::Location& loc, size_t i, const Demo& d, const DemosOptions& options) {
   const std::string base = DemoPath(i);
   const int64_t t = d.steps;
   h5::Write(loc, base + "/actions", {t, kActionDim}, d.actions.data());
@@ -161,6 +163,8 @@ void WriteDemo(const h5::Location& loc, size_t i, const Demo& d) {
   h5::Write(loc, base + "/obs/ee_ori", {t, 3}, d.ee_ori.data());
   h5::Write(loc, base + "/obs/gripper_states", {t, 2}, d.gripper_states.data());
   h5::Write(loc, base + "/obs/joint_states", {t, d.joints}, d.joint_states.data());
+  demos_layout::WriteEeStates(loc, base, d);
+  if (options.next_obs) demos_layout::WriteNextObs(loc, base, d);
   WriteGrasps(loc, base + "/affordance", d);
   h5::WriteAttribute(loc, base, "seed", d.seed);
   h5::WriteAttribute(loc, base, "num_samples", t);
@@ -182,7 +186,7 @@ void DropUncommitted(const h5::Location& loc, int64_t committed) {
 
 }  // namespace
 
-void WriteDemos(const std::string& path, const DemosFile& f) {
+void WriteDemos(const std::string& path, const DemosFile& f, const DemosOptions& options) {
   for (size_t i = 0; i < f.demos.size(); ++i) ValidateDemo(f.demos[i], path + ": " + DemoPath(i));
   WriteAtomically(path, [&](const std::string& tmp) {
     h5::Handle file = h5::CreateFile(tmp);
@@ -190,19 +194,20 @@ void WriteDemos(const std::string& path, const DemosFile& f) {
     h5::CreateGroups(loc, "/data");
     int64_t total = 0;
     for (size_t i = 0; i < f.demos.size(); ++i) {
-      WriteDemo(loc, i, f.demos[i]);
+      WriteDemo(loc, i, f.demos[i], options);
       total += f.demos[i].steps;
     }
-    h5::WriteAttribute(loc, "/data", "total", total);
     h5::WriteAttribute(loc, "/data", "env_args", f.env_args);
+    demos_layout::WriteFileMetadata(loc, f.env_args, static_cast<int64_t>(f.demos.size()), total, options);
     Flush(file.get(), path);
   });
 }
 
-DemosWriter::DemosWriter(std::string path, std::string env_args)
+DemosWriter::DemosWriter(std::string path, std::string env_args, DemosOptions options)
     : path_(std::move(path)),
       partial_(path_ + ".partial"),
       env_args_(std::move(env_args)),
+      options_(options),
       file_(std::make_unique<h5::Handle>()) {
   if (std::filesystem::exists(partial_) && Resume()) return;
   *file_ = h5::CreateFile(partial_);
@@ -244,7 +249,7 @@ bool DemosWriter::Resume() {
 void DemosWriter::Append(const Demo& d) {
   const size_t i = static_cast<size_t>(count_ + uncommitted_);
   ValidateDemo(d, path_ + ": " + DemoPath(i));
-  WriteDemo(h5::Location{file_->get(), partial_}, i, d);
+  WriteDemo(h5::Location{file_->get(), partial_}, i, d, options_);
   ++uncommitted_;
   pending_samples_ += d.steps;
 }
@@ -264,7 +269,7 @@ void DemosWriter::Commit(int64_t attempts) {
 int64_t DemosWriter::Finish() {
   const h5::Location loc{file_->get(), partial_};
   DropUncommitted(loc, count_);
-  h5::WriteAttribute(loc, "/data", "total", samples_);
+  demos_layout::WriteFileMetadata(loc, env_args_, count_, samples_, options_);
   for (const char* a : {kCommitted, kAttempts, kSamples}) h5::DeleteAttribute(loc, "/data", a);
   Flush(file_->get(), partial_);
   *file_ = h5::Handle();
@@ -286,6 +291,15 @@ DemosFile ReadDemos(const std::string& path, bool images) {
   if (!h5::Exists(loc, "/data")) Bad(path + ": /data", "missing: not a robomimic-layout demos file");
   DemosFile f;
   f.env_args = h5::HasAttribute(loc, "/data", "env_args") ? h5::ReadStringAttribute(loc, "/data", "env_args") : "{}";
+  if (h5::HasAttribute(loc, "/data", "problem_info"))
+    f.problem_info = h5::ReadStringAttribute(loc, "/data", "problem_info");
+  if (h5::HasAttribute(loc, "/data", "g2p_format") &&
+      h5::ReadStringAttribute(loc, "/data", "g2p_format") != kDemosFormat)
+    Bad(path + ": /data", "attribute g2p_format is '" + h5::ReadStringAttribute(loc, "/data", "g2p_format") +
+                              "', expected '" + kDemosFormat + "' (a newer g2p wrote it)");
+  const std::string convention = demos_layout::ImageConventionOf(loc);
+  if (convention != "opencv" && convention != "opengl")
+    Bad(path + ": /data", "attribute macros_image_convention is '" + convention + "', expected opencv or opengl");
   int64_t total = 0;
   for (size_t i = 0; h5::Exists(loc, DemoPath(i)); ++i) {
     const std::string base = DemoPath(i);
@@ -322,7 +336,8 @@ DemosFile ReadDemos(const std::string& path, bool images) {
     }
     if (h5::Exists(loc, base + "/affordance")) {
       d.grasps = ReadGrasps(loc, base + "/affordance", t);
-      d.camera = h5::ReadStringAttribute(loc, base + "/affordance", "camera");
+      d.camera = h5::ReadStringAttribute(loc, base + "/affordance",
+                                         h5::HasAttribute(loc, base + "/affordance", "sensor") ? "sensor" : "camera");
       if (h5::Exists(loc, base + "/affordance/object_centroids")) {
         d.object_centroids = h5::Read<float>(loc, base + "/affordance/object_centroids", &dims);
         if (dims.size() != 3 || dims[0] != t || dims[2] != 3)
@@ -331,6 +346,7 @@ DemosFile ReadDemos(const std::string& path, bool images) {
         d.centroid_objects = dims[1];
       }
     }
+    if (convention == "opengl" && d.image_size > 0) demos_layout::ToTopRowFirst(d);
     ValidateDemo(d, path + ": " + base);
     total += t;
     f.demos.push_back(std::move(d));

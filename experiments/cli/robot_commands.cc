@@ -51,10 +51,16 @@ int RunDemos(const po::variables_map& vm) {
   const uint64_t seed = vm["seed"].as<uint64_t>();
   const std::string out = vm["out"].as<std::string>();
   if (n <= 0) throw UsageError("--num must be positive");
+  DemosOptions layout;
+  layout.next_obs = !vm.count("no-next-obs");
+  layout.valid_fraction = vm["valid-fraction"].as<double>();
+  if (!(layout.valid_fraction >= 0 && layout.valid_fraction < 1))
+    throw UsageError(Str("--valid-fraction must be in [0, 1), got ", layout.valid_fraction));
   const OutputLock lock = FileOutput(out, "out");
-  const pipeline::DemosResult r = pipeline::ScriptedDemos(task, n, seed, out, [n](int kept, int attempts) {
-    ShowProgress(Str("demos: ", kept, "/", n, " kept of ", attempts, " attempts"));
-  });
+  const pipeline::DemosResult r = pipeline::ScriptedDemos(
+      task, n, seed, out,
+      [n](int kept, int attempts) { ShowProgress(Str("demos: ", kept, "/", n, " kept of ", attempts, " attempts")); },
+      layout);
   EndProgress();
   const int64_t steps = r.steps;
   std::printf("wrote %s: %d demos of %s (%s, %s operator), %lld steps (%.0f per demo)\n", out.c_str(), n,
@@ -208,7 +214,10 @@ std::vector<Command> RobotCommands() {
                          ("task replica: " + JoinNames(TaskNames())).c_str())(
              "num", po::value<int>()->default_value(50), "successful demos to keep")(
              "seed", po::value<uint64_t>()->default_value(0), "first task-instance seed")(
-             "out", po::value<std::string>()->required(), "demos file to write");
+             "out", po::value<std::string>()->required(), "demos file to write")(
+             "no-next-obs", "leave out next_obs/ (robomimic reads it by default; about doubles the file)")(
+             "valid-fraction", po::value<double>()->default_value(0.1),
+             "share of the demos named in mask/valid (robomimic's validation filter key), the rest in mask/train");
          AddSettingOptions(d,
                            "consistent (one operator's habits: free choices nearly the same every demo) or diverse "
                            "(each drawn anew over its whole range)");

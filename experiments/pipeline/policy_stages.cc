@@ -1,6 +1,8 @@
 // Training and rollouts of policies.
 #include "experiments/pipeline/policy_stages.h"
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -20,14 +22,47 @@ namespace g2p::pipeline {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+// The task a file's demos are of and its instruction: env_args' task (g2p's files), else
+// problem_info's language_instruction (LIBERO's), the task being the replica with that prompt if
+// one has it (LIBERO-Goal's three do), else the name of LIBERO's BDDL file — trainable, with no
+// replica to evaluate it in.
+void TaskOf(const DemosFile& f, const std::string& path, learners::TrainSet& set) {
+  const auto args = nlohmann::json::parse(f.env_args, nullptr, false);
+  if (args.is_object() && args.contains("task") && args["task"].is_string()) {
+    set.task = args["task"].get<std::string>();
+    set.instruction = tasks::FindTask(set.task).prompt();
+    return;
+  }
+  const auto problem = nlohmann::json::parse(f.problem_info.empty() ? "null" : f.problem_info, nullptr, false);
+  if (!problem.is_object() || !problem.contains("language_instruction") || !problem["language_instruction"].is_string())
+    G2P_FAIL(path,
+             ": data attribute env_args has no \"task\" (g2p's demos) and problem_info no "
+             "\"language_instruction\" (LIBERO's): expected JSON naming the task or its instruction");
+  set.instruction = problem["language_instruction"].get<std::string>();
+  for (const std::string& name : tasks::TaskNames())
+    if (Lower(tasks::FindTask(name).prompt()) == Lower(set.instruction)) set.task = name;
+  if (!set.task.empty()) return;
+  if (args.is_object() && args.contains("bddl_file") && args["bddl_file"].is_string())  // LIBERO names a task so
+    set.task = fs::path(args["bddl_file"].get<std::string>()).stem().string();
+  else if (problem.contains("problem_name") && problem["problem_name"].is_string())  // a whole suite's name
+    set.task = problem["problem_name"].get<std::string>();
+  else
+    set.task = "libero";
+}
+
+}  // namespace
+
 learners::TrainSet ReadTrainSet(const std::string& path, int n) {
   DemosFile f = ReadDemos(path);
-  const auto args = nlohmann::json::parse(f.env_args, nullptr, false);
-  if (!args.is_object() || !args.contains("task") || !args["task"].is_string())
-    G2P_FAIL(path, ": data attribute env_args has no \"task\" (expected JSON naming the task replica)");
   learners::TrainSet set;
-  set.task = args["task"].get<std::string>();
-  set.instruction = tasks::FindTask(set.task).prompt();
+  TaskOf(f, path, set);
   if (n < 0 || n > static_cast<int>(f.demos.size()))
     G2P_FAIL(path, " holds ", f.demos.size(), " demos; ", n, " were asked for");
   f.demos.resize(n > 0 ? n : f.demos.size());

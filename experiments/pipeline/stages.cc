@@ -104,8 +104,21 @@ ExtractResult Extract(const std::vector<std::string>& files, const GraspConfig& 
   return x;
 }
 
+// robomimic reads type and env_kwargs to make an environment (env_utils.py); the type says what
+// made the demos rather than pretending to be robosuite's, so robomimic's rollouts refuse it while
+// its training reads the rest. cameras names the obs streams; agentview_camera which camera the
+// agentview stream is (the head camera for the robot replicas).
 std::string EnvArgs(const tasks::TaskSpec& t, uint64_t seed) {
+  const nlohmann::json kwargs = {{"task", t.name()},
+                                 {"variation", t.variation()},
+                                 {"control_freq", robot::kControlHz},
+                                 {"horizon", t.horizon()},
+                                 {"camera_names", {"agentview", "eye_in_hand"}},
+                                 {"camera_heights", tasks::kImageSize},
+                                 {"camera_widths", tasks::kImageSize}};
   const nlohmann::json j = {
+      {"type", "g2p.sim_bullet"},
+      {"env_kwargs", kwargs},
       {"env_name", t.name()},
       {"task", t.name()},
       {"variation", t.variation()},
@@ -120,18 +133,19 @@ std::string EnvArgs(const tasks::TaskSpec& t, uint64_t seed) {
          {robot::kMaxStepM, robot::kMaxStepM, robot::kMaxStepM, robot::kMaxStepRad, robot::kMaxStepRad,
           robot::kMaxStepRad}},
         {"gripper", "-1 open, +1 close; grasp assist when both fingers touch one object while closing"}}},
-      {"cameras", {t.policy_camera(), "eye_in_hand"}},
+      {"cameras", {"agentview", "eye_in_hand"}},
+      {"agentview_camera", t.policy_camera()},
       {"camera_size", tasks::kImageSize},
       {"simulator", "g2p sim_bullet (Bullet 120 Hz)"}};
   return j.dump();
 }
 
 DemosResult ScriptedDemos(const tasks::TaskSpec& task, int n, uint64_t seed, const std::string& out,
-                          const std::function<void(int, int)>& progress) {
+                          const std::function<void(int, int)>& progress, const DemosOptions& layout) {
   if (fs::path(out).has_parent_path()) fs::create_directories(fs::path(out).parent_path());
   // Each demo is written when its batch ends, so memory is one batch whatever n is, and a killed
   // run resumes at the batch it was in (attempt seeds follow the attempt count: the same demos).
-  DemosWriter writer(out, EnvArgs(task, seed));
+  DemosWriter writer(out, EnvArgs(task, seed), layout);
   const int batch = 8, max_attempts = 3 * n + 10;
   DemosResult r;
   r.attempts = static_cast<int>(writer.attempts());

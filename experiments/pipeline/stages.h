@@ -44,7 +44,7 @@ struct DemosResult {
   int64_t steps = 0;
 };
 DemosResult ScriptedDemos(const tasks::TaskSpec& task, int n, uint64_t seed, const std::string& out,
-                          const std::function<void(int, int)>& progress = {});
+                          const std::function<void(int, int)>& progress = {}, const DemosOptions& layout = {});
 std::string EnvArgs(const tasks::TaskSpec& t, uint64_t seed);  // data.attrs["env_args"]
 
 }  // namespace g2p::pipeline

@@ -245,3 +245,75 @@ TEST(DemosWriter, RefusesAnotherRunsPartialFileAndStartsOverADamagedOne) {
 
 }  // namespace
 }  // namespace g2p
+
+namespace g2p {
+namespace {
+
+// What robomimic's and LIBERO's loaders read beyond the demos: next_obs one step on (the last row
+// repeated), ee_states, the filter keys as a split of every demo, and the file attributes.
+TEST(Demos, CarriesNextObsMasksAndTheLoadersAttributes) {
+  const DemosFile f = testing::SmallDemos(10, 6, 4);
+  const std::string path = TempPath("layout.h5");
+  WriteDemos(path, f);
+  h5::Handle file = h5::OpenFile(path);
+  const h5::Location loc{file.get(), path};
+  const Demo& d = f.demos[3];
+  const std::vector<double> next = h5::Read<double>(loc, "/data/demo_3/next_obs/ee_pos");
+  for (int64_t t = 0; t < d.steps; ++t)
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(next[3 * t + k], d.ee_pos[3 * std::min(t + 1, d.steps - 1) + k]) << t;
+  const std::vector<uint8_t> next_rgb = h5::Read<uint8_t>(loc, "/data/demo_3/next_obs/agentview_rgb");
+  EXPECT_TRUE(std::equal(next_rgb.begin(), next_rgb.begin() + 48, d.agentview_rgb.begin() + 48));
+  const std::vector<double> ee = h5::Read<double>(loc, "/data/demo_3/obs/ee_states");
+  EXPECT_EQ(std::vector<double>(ee.begin(), ee.begin() + 6),
+            (std::vector<double>{d.ee_pos[0], d.ee_pos[1], d.ee_pos[2], d.ee_ori[0], d.ee_ori[1], d.ee_ori[2]}));
+  std::vector<std::string> train = h5::ReadStrings(loc, "/mask/train"), valid = h5::ReadStrings(loc, "/mask/valid");
+  EXPECT_EQ(valid.size(), 1u) << "10 % of 10 demos";
+  train.insert(train.end(), valid.begin(), valid.end());
+  std::sort(train.begin(), train.end());
+  std::vector<std::string> all;
+  for (int i = 0; i < 10; ++i) all.push_back("demo_" + std::to_string(i));
+  std::sort(all.begin(), all.end());
+  EXPECT_EQ(train, all) << "every demo in exactly one of the two";
+  EXPECT_EQ(h5::ReadStringAttribute(loc, "/data", "g2p_format"), kDemosFormat);
+  EXPECT_EQ(h5::ReadStringAttribute(loc, "/data", "macros_image_convention"), "opencv");
+  EXPECT_EQ(h5::ReadNumberAttribute(loc, "/data", "num_demos"), 10);
+  EXPECT_NE(h5::ReadStringAttribute(loc, "/data", "problem_info").find("\"problem_name\":\"bowl_on_plate\""),
+            std::string::npos);
+  file = h5::Handle();
+  WriteDemos(path, f, {.next_obs = false, .valid_fraction = 0.1});
+  file = h5::OpenFile(path);
+  EXPECT_FALSE(h5::Exists(h5::Location{file.get(), path}, "/data/demo_0/next_obs"));
+  file = h5::Handle();
+  fs::remove(path);
+}
+
+// A file declaring robosuite's "opengl" convention stores each frame bottom-up; reading turns it
+// top row first. A layout version g2p does not know is refused, naming what it expected.
+TEST(Demos, ReadsBottomUpFramesTopRowFirstAndRefusesAnUnknownVersion) {
+  const DemosFile f = testing::SmallDemos(1, 3, 4);
+  const std::string path = TempPath("opengl.h5");
+  WriteDemos(path, f);
+  {
+    h5::Handle file = h5::OpenFileForUpdate(path);
+    h5::WriteAttribute(h5::Location{file.get(), path}, "/data", "macros_image_convention", std::string("opengl"));
+  }
+  const Demo& a = f.demos[0];
+  const Demo b = ReadDemos(path).demos[0];
+  const int64_t row = 4 * 3, frame = 4 * row;
+  for (int64_t t = 0; t < a.steps; ++t)
+    for (int64_t r = 0; r < 4; ++r)
+      EXPECT_TRUE(std::equal(b.agentview_rgb.begin() + t * frame + r * row,
+                             b.agentview_rgb.begin() + t * frame + (r + 1) * row,
+                             a.agentview_rgb.begin() + t * frame + (3 - r) * row))
+          << "frame " << t << " row " << r;
+  {
+    h5::Handle file = h5::OpenFileForUpdate(path);
+    h5::WriteAttribute(h5::Location{file.get(), path}, "/data", "g2p_format", std::string("g2p.demos/9"));
+  }
+  EXPECT_EQ(ErrorOf([&] { ReadDemos(path); }),
+            path + ": /data: attribute g2p_format is 'g2p.demos/9', expected 'g2p.demos/2' (a newer g2p wrote it)");
+  fs::remove(path);
+}
+
+}  // namespace
+}  // namespace g2p
