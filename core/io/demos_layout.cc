@@ -57,6 +57,9 @@ void WriteFileMetadata(const h5::Location& loc, const std::string& env_args, int
     return args.is_object() && args.contains(key) && args[key].is_string() ? args[key].get<std::string>() : "";
   };
   h5::WriteAttribute(loc, "/data", "g2p_format", std::string(kDemosFormat));
+  // LIBERO's check_dataset_integrity.py reads a tag ("libero-v1" on its own datasets): ours names
+  // our layout, so the script runs and does not take the file for one of LIBERO's.
+  h5::WriteAttribute(loc, "/data", "tag", std::string(kDemosFormat));
   h5::WriteAttribute(loc, "/data", "macros_image_convention", std::string("opencv"));
   h5::WriteAttribute(loc, "/data", "num_demos", demos);
   h5::WriteAttribute(loc, "/data", "total", total);

@@ -16,7 +16,7 @@ void WriteNextObs(const h5::Location& loc, const std::string& base, const Demo& 
 // data/demo_<i>/obs/ee_states (T,6): LIBERO's end-effector state, position then axis-angle.
 void WriteEeStates(const h5::Location& loc, const std::string& base, const Demo& d);
 
-// data.attrs beyond env_args and total: g2p_format, macros_image_convention, num_demos, env_name
+// data.attrs beyond env_args: total, g2p_format and tag, macros_image_convention, num_demos, env_name
 // and problem_info (from env_args' task and prompt), and mask/train, mask/valid: a split of the
 // demos' names, seeded by env_args' seed, valid_fraction of them (at least one when there are
 // two or more) in mask/valid.

@@ -65,8 +65,10 @@ def read_like_robomimic_and_libero(path):
         check("problem_info's language_instruction", problem_info["language_instruction"] == "put the bowl on the plate",
               problem_info)
         attrs = f["data"].attrs
-        check("LIBERO's data attributes: num_demos, total, macros_image_convention",
+        # LIBERO scripts/check_dataset_integrity.py:28 reads attrs["tag"] ("libero-v1" on LIBERO's own).
+        check("LIBERO's data attributes: num_demos, total, macros_image_convention, a tag that is ours",
               int(attrs["num_demos"]) == len(demos) and attrs["macros_image_convention"] == "opencv"
+              and attrs["tag"] == "g2p.demos/2"
               and int(attrs["total"]) == sum(int(f[f"data/{d}"].attrs["num_samples"]) for d in demos))
 
 
