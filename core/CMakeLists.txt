@@ -17,7 +17,7 @@ add_library(g2p_core
   testing/gradcheck.cc
   nn/module.cc nn/layers.cc nn/transformer.cc nn/checkpoint.cc
   optim/optimizer.cc
-  io/atomic_file.cc io/output_lock.cc io/safetensors.cc io/npy.cc io/file_hash.cc io/step_log.cc
+  io/atomic_file.cc io/termination.cc io/output_lock.cc io/safetensors.cc io/npy.cc io/file_hash.cc io/step_log.cc
   geometry/rotation6d.cc
 )
 target_include_directories(g2p_core PUBLIC ${PROJECT_SOURCE_DIR})

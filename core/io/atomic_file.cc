@@ -13,6 +13,7 @@
 #include <mutex>
 #include <set>
 
+#include "core/io/termination.h"
 #include "core/util/check.h"
 
 namespace g2p {
@@ -63,7 +64,9 @@ void SyncFile(const std::string& path) {
 
 std::string TemporaryFor(const std::string& path, const std::string& extension) {
   RemoveStaleTemps(path);
-  return path + ".tmp." + std::to_string(::getpid()) + extension;
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + extension;
+  RemoveOnTermination(tmp);  // a signal before MoveIntoPlace removes it: nobody could finish it
+  return tmp;
 }
 
 void MoveIntoPlace(const std::string& tmp, const std::string& path) {
@@ -74,7 +77,11 @@ void MoveIntoPlace(const std::string& tmp, const std::string& path) {
     throw;
   }
   std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
+  {
+    const std::unique_lock<std::mutex> hold = HoldOffTermination();  // the rename is never cut short
+    std::filesystem::rename(tmp, path, ec);
+  }
+  ForgetOnTermination(tmp);  // a signal before this finds nothing left at tmp to remove
   if (ec) {
     std::remove(tmp.c_str());
     G2P_FAIL(path, ": cannot move the finished file into place: ", ec.message());
@@ -87,6 +94,7 @@ void WriteAtomically(const std::string& path, const std::function<void(const std
     write(tmp);
   } catch (...) {
     std::remove(tmp.c_str());
+    ForgetOnTermination(tmp);
     throw;
   }
   MoveIntoPlace(tmp, path);

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <string>
 
+#include "core/io/termination.h"
 #include "core/util/check.h"
 
 namespace g2p {
@@ -67,6 +68,7 @@ OutputLock::OutputLock(const std::string& lock_path, const std::string& output, 
   const std::string me = std::to_string(::getpid());
   if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size()))
     G2P_FAIL(lock_path, ": cannot write the holder's PID");
+  RemoveOnTermination(path_);  // as the destructor would: a stopped run leaves no lock file behind
 }
 
 OutputLock::OutputLock(OutputLock&& other) noexcept : path_(std::move(other.path_)), fd_(other.fd_) {
@@ -75,7 +77,11 @@ OutputLock::OutputLock(OutputLock&& other) noexcept : path_(std::move(other.path
 
 OutputLock::~OutputLock() {
   if (fd_ < 0) return;
-  ::unlink(path_.c_str());  // while still holding it: a locker that opened it will see it gone
+  {
+    const std::unique_lock<std::mutex> hold = HoldOffTermination();
+    ::unlink(path_.c_str());  // while still holding it: a locker that opened it will see it gone
+  }
+  ForgetOnTermination(path_);
   ::close(fd_);
 }
 

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/io/termination.h"
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"
 #include "experiments/cli/command.h"
@@ -186,7 +187,10 @@ int Main(int argc, char** argv) {
     PrintUsage(std::cerr);
     return kExitUsage;
   }
-  if (const Command* c = Commands().Find(args[0])) return RunCommand(*c, {args.begin() + 1, args.end()}, threads);
+  if (const Command* c = Commands().Find(args[0])) {
+    HandleTerminationSignals("g2p " + args[0]);
+    return RunCommand(*c, {args.begin() + 1, args.end()}, threads);
+  }
   return UnknownCommand(args[0]);
 }
 

@@ -35,7 +35,8 @@ std::string Lower(std::string s) {
 // replica to evaluate it in.
 void TaskOf(const DemosFile& f, const std::string& path, learners::TrainSet& set) {
   const auto args = nlohmann::json::parse(f.env_args, nullptr, false);
-  if (args.is_object() && args.contains("task") && args["task"].is_string()) {
+  if (!args.is_object()) G2P_FAIL(path, ": data attribute env_args is not a JSON object");
+  if (args.contains("task") && args["task"].is_string()) {
     set.task = args["task"].get<std::string>();
     set.instruction = tasks::FindTask(set.task).prompt();
     return;
@@ -49,7 +50,7 @@ void TaskOf(const DemosFile& f, const std::string& path, learners::TrainSet& set
   for (const std::string& name : tasks::TaskNames())
     if (Lower(tasks::FindTask(name).prompt()) == Lower(set.instruction)) set.task = name;
   if (!set.task.empty()) return;
-  if (args.is_object() && args.contains("bddl_file") && args["bddl_file"].is_string())  // LIBERO names a task so
+  if (args.contains("bddl_file") && args["bddl_file"].is_string())  // LIBERO names a task so
     set.task = fs::path(args["bddl_file"].get<std::string>()).stem().string();
   else if (problem.contains("problem_name") && problem["problem_name"].is_string())  // a whole suite's name
     set.task = problem["problem_name"].get<std::string>();

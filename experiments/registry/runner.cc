@@ -20,6 +20,7 @@
 
 #include "core/io/atomic_file.h"
 #include "core/io/output_lock.h"
+#include "core/io/termination.h"
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"
 #include "experiments/cli/version.h"
@@ -248,6 +249,7 @@ class TerminationGuard {
       fs::rename(partial, doomed, ec);
       fs::remove_all(doomed, ec);
     }
+    RemoveRegisteredFiles();  // the temporaries it was writing and its lock files, as any command's handler does
     std::fprintf(stderr, "\nstage %s: terminated by signal %d; left incomplete (%s)\n", dir_.c_str(), sig,
                  resumable_ ? "its checkpoint resumes on the next run" : "its temporary directory removed");
     ::_exit(128 + sig);

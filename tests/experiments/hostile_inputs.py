@@ -45,6 +45,15 @@ ACCEPTED = {
     ("demos", "data/demo_0/obs/agentview_rgb", "out_of_range"): "255 is a valid pixel",
     ("demos", "data/demo_0/obs/eye_in_hand_rgb", "out_of_range"): "255 is a valid pixel",
 }
+# Streams written for other loaders (robomimic's next_obs, LIBERO's ee_states) and robomimic's
+# filter keys: g2p reads obs/ and the demos themselves, so any damage to these leaves what it reads valid.
+FOR_OTHER_LOADERS = ("data/demo_0/next_obs", "data/demo_0/obs/ee_states", "mask")
+
+
+def accepted(kind, name, damage):
+    if kind == "demos" and any(name == p or name.startswith(p + "/") for p in FOR_OTHER_LOADERS):
+        return "read by other loaders, not by g2p"
+    return ACCEPTED.get((kind, name, damage))
 
 
 def run(args, timeout=120):
@@ -221,8 +230,7 @@ def damaged_h5(kind, src, dst_dir, command, names_of, outputs, limit=None, inf=T
         shutil.copy(src, dst)
         with h5py.File(dst, "r+") as f:
             fn(f)
-        case(f"{kind} {name} {damage}", command(dst), names_of(dst), outputs,
-             ACCEPTED.get((kind, name, damage)))
+        case(f"{kind} {name} {damage}", command(dst), names_of(dst), outputs, accepted(kind, name, damage))
 
 
 # Recordings: read by extract.

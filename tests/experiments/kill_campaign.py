@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
-"""The kill campaign: each long-running command killed with SIGKILL at several moments, then run
-again to the end. The outputs must equal an uninterrupted run's (byte for byte, or dataset for
-dataset where HDF5 may lay out a resumed file differently), no temporary may be left behind, and
-the step logs must hold every step exactly once.
+"""The kill campaign: each long-running command killed with SIGKILL at several moments and stopped
+with SIGTERM at two more, then run again to the end. The outputs must equal an uninterrupted run's
+(byte for byte, or dataset for dataset where HDF5 may lay out a resumed file differently), no
+temporary may be left behind, and the step logs must hold every step exactly once. A SIGTERM must
+also be handled at once: exit status 143, a message saying so, and no temporary or lock file left
+even before the rerun (only resumable .partial files may stay).
 
 Usage: kill_campaign.py PATH/TO/g2p TMP_DIR
 """
@@ -11,6 +13,7 @@ import hashlib
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -18,7 +21,9 @@ import time
 import h5py
 
 G2P, TMP = os.path.abspath(sys.argv[1]), sys.argv[2]
-MOMENTS = (0.1, 0.25, 0.45, 0.65, 0.85)  # of the uninterrupted run's wall time
+# (fraction of the uninterrupted run's wall time, signal)
+MOMENTS = tuple((m, signal.SIGKILL) for m in (0.1, 0.25, 0.45, 0.65, 0.85)) + tuple(
+    (m, signal.SIGTERM) for m in (0.35, 0.75))
 failures = []
 runs = 0
 kills = {}  # per command: kills that hit it while running
@@ -72,21 +77,35 @@ def check_logs(name, out_dir, log_glob):
             failures.append(f"{name}: {log} holds steps {steps[:5]}… not 1..{len(steps)} once each")
 
 
-def kill_while_running(args, out, delay):
-    """Starts the command into a fresh `out` and SIGKILLs it after `delay` s. A command that ended
+def check_stopped(name, out, proc, stderr):
+    """After a SIGTERM that hit the running command: handled, said, and nothing unfinished left (a
+    command already past its last write when the signal came may finish instead, status 0)."""
+    if proc.returncode != 0 and (proc.returncode != 143 or "stopped by SIGTERM" not in stderr):
+        failures.append(f"{name}: SIGTERM gave status {proc.returncode} and said {stderr[-200:]!r}, "
+                        "expected 143 and 'stopped by SIGTERM'")
+    left = [f for f in glob.glob(out + "/**", recursive=True)
+            if ".tmp." in os.path.basename(f) or f.endswith(".lock") or os.path.basename(f) == ".lock"]
+    if left:
+        failures.append(f"{name}: SIGTERM left {left} before any rerun")
+
+
+def kill_while_running(name, args, out, delay, sig):
+    """Starts the command into a fresh `out` and sends `sig` after `delay` s. A command that ended
     first was not killed: its outputs are wiped and it is tried again at half the delay, a few
     times, because a run of a fraction of a second ends early or late by the start-up's jitter
-    alone. Returns whether a kill hit the running command."""
+    alone. Returns whether the signal hit the running command."""
     for _ in range(4):
         shutil.rmtree(out, ignore_errors=True)
         os.makedirs(out)
         proc = subprocess.Popen([G2P] + [a.replace("{OUT}", out) for a in args], stdout=subprocess.DEVNULL,
-                                stderr=subprocess.DEVNULL)
+                                stderr=subprocess.PIPE, text=True)
         time.sleep(delay)
         running = proc.poll() is None
-        proc.kill()
-        proc.wait()
+        proc.send_signal(sig)
+        _, stderr = proc.communicate()
         if running:
+            if sig == signal.SIGTERM:
+                check_stopped(name, out, proc, stderr)
             return True
         delay /= 2
     return False
@@ -105,28 +124,29 @@ def campaign(name, args, outputs, log_glob=None, exclude=()):
         return
     want = {o: digest(os.path.join(ref, o), exclude) for o in outputs}
     killed = 0
-    for m in MOMENTS:
-        out = os.path.join(TMP, name, f"killed_{m}")
-        killed += kill_while_running(args, out, m * wall)
+    for m, sig in MOMENTS:
+        how = f"{'killed' if sig == signal.SIGKILL else 'stopped'} at {m:.0%}"
+        out = os.path.join(TMP, name, f"{sig.name}_{m}")
+        killed += kill_while_running(f"{name} {how}", args, out, m * wall, sig)
         p = run(args, out)
         runs += 1
         if p.returncode != 0:
-            failures.append(f"{name} killed at {m:.0%}: the rerun failed: {p.stderr[-400:]}")
+            failures.append(f"{name} {how}: the rerun failed: {p.stderr[-400:]}")
             continue
         got = {o: digest(os.path.join(out, o), exclude) for o in outputs}
         for o in outputs:
             if got[o] != want[o]:
                 differ = sorted(k for k in set(got[o]) | set(want[o]) if got[o].get(k) != want[o].get(k))
-                failures.append(f"{name} killed at {m:.0%}: {o} differs from the uninterrupted run's in {differ}")
+                failures.append(f"{name} {how}: {o} differs from the uninterrupted run's in {differ}")
         temps = [f for f in glob.glob(out + "/**", recursive=True) if ".tmp." in os.path.basename(f)
                  or f.endswith(".partial")]
         if temps:
-            failures.append(f"{name} killed at {m:.0%}: temporaries left: {temps}")
+            failures.append(f"{name} {how}: temporaries left: {temps}")
         if log_glob:
-            check_logs(f"{name} killed at {m:.0%}", out, log_glob)
+            check_logs(f"{name} {how}", out, log_glob)
     kills[name] = killed
-    if killed < 3:
-        failures.append(f"{name}: only {killed} of {len(MOMENTS)} kills hit the running command (it ran {wall:.2f} s)")
+    if killed < 4:
+        failures.append(f"{name}: only {killed} of {len(MOMENTS)} signals hit the running command (it ran {wall:.2f} s)")
 
 
 os.chdir(TMP)
@@ -160,6 +180,6 @@ campaign("train", ["train", "--learner", "act", "--demos", base + "/demos.h5", "
 
 for f in failures:
     print("FAIL", f)
-print(f"kill campaign: {len(kills)} commands × {len(MOMENTS)} kills = {runs} reruns "
+print(f"kill campaign: {len(kills)} commands × {len(MOMENTS)} signals (SIGKILL, SIGTERM) = {runs} reruns "
       f"({sum(kills.values())} while running: {kills}); {len(failures)} failed")
 sys.exit(1 if failures else 0)
