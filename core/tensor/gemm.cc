@@ -206,6 +206,11 @@ void RowFormRows(int64_t r0, int64_t r1, int64_t n, int64_t k, T alpha, ARows<T>
   });
 }
 
+template <typename T, size_t... V>
+constexpr auto RowFormTable(std::index_sequence<V...>) {
+  return std::array{&RowFormRows<T, static_cast<int>(V) + 1>...};
+}
+
 // The widest C the row form takes: six vectors of floats (attention over up to 96 tokens), with
 // K short enough that the padded B stays in L2. It reads a transposed A in place and pads a
 // transposed B as it pads any B, where Eigen packed both operands of these small products and
@@ -228,26 +233,8 @@ bool SmallRows(bool ta, bool tb, int64_t r0, int64_t r1, int64_t n, int64_t k, T
   }
   const ARows<T> ar = ta ? ARows<T>{a, 1, lda} : ARows<T>{a, lda, 1};
   const T* bpad = PaddedB(b, ldb, tb, k, n, nv);
-  switch (nv) {
-    case 1:
-      RowFormRows<T, 1>(r0, r1, n, k, alpha, ar, bpad, beta, c, ldc);
-      break;
-    case 2:
-      RowFormRows<T, 2>(r0, r1, n, k, alpha, ar, bpad, beta, c, ldc);
-      break;
-    case 3:
-      RowFormRows<T, 3>(r0, r1, n, k, alpha, ar, bpad, beta, c, ldc);
-      break;
-    case 4:
-      RowFormRows<T, 4>(r0, r1, n, k, alpha, ar, bpad, beta, c, ldc);
-      break;
-    case 5:
-      RowFormRows<T, 5>(r0, r1, n, k, alpha, ar, bpad, beta, c, ldc);
-      break;
-    default:
-      RowFormRows<T, 6>(r0, r1, n, k, alpha, ar, bpad, beta, c, ldc);
-      break;
-  }
+  static constexpr auto table = RowFormTable<T>(std::make_index_sequence<kRowFormVectors>());
+  table[nv - 1](r0, r1, n, k, alpha, ar, bpad, beta, c, ldc);
   return true;
 }
 
