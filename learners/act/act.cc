@@ -70,11 +70,12 @@ void ActConfig::Validate() const {
     G2P_FAIL("act key 'privileged_state' is a diagnostic of target_only, not of method '", method.name, "'");
 }
 
-ActLearner::ActLearner() {
+ActLearner::ActLearner() : PolicyLearner("act", "ACT") {
   config_.Register(schema_);
 }
 
 void ActLearner::Build(uint64_t seed) {
+  config_.Validate();
   encoder_ = std::make_unique<learners::ObservationEncoder>(config_.observation);
   ActShape s;
   s.channels = encoder_->channels();
@@ -95,21 +96,7 @@ void ActLearner::Build(uint64_t seed) {
   s.injection = config_.method.injection;
   Rng init(seed, 1);
   model_ = std::make_unique<ActModel>(s, init);
-  proprio_norm_ = std::make_unique<learners::Normalizer>(kProprioDim);
-  action_norm_ = std::make_unique<learners::Normalizer>(kActionDim);
-  state_ = std::make_unique<Container>();
-  state_->Adopt("model", model_.get());
-  state_->Adopt("proprio_normalizer", proprio_norm_.get());
-  state_->Adopt("action_normalizer", action_norm_.get());
-  pose_reference_.reset();
-  if (config_.pose_targets) {
-    pose_reference_ = std::make_unique<learners::PoseReference>();
-    state_->Adopt("pose_reference", pose_reference_.get());
-  }
-  if (s.state_dim > 0) {
-    state_norm_ = std::make_unique<learners::Normalizer>(s.state_dim);
-    state_->Adopt("state_normalizer", state_norm_.get());
-  }
+  WireCheckpoint(model_.get(), config_.pose_targets, s.state_dim);
 }
 
 namespace {
@@ -273,17 +260,6 @@ std::unique_ptr<learners::Policy> ActLearner::NewPolicy(uint64_t) const {
   return std::make_unique<ActPolicy>(*this);
 }
 
-void ActLearner::Save(const std::string& path) const {
-  G2P_CHECK(model_ != nullptr, "ACT: nothing trained to save");
-  SaveCheckpoint(path, *state_, nullptr, learners::PolicyCheckpoint(name(), schema_, trained_by_));
-}
-
-void ActLearner::Load(const std::string& path) {
-  trained_by_ = learners::TrainedBy(learners::ConfigFromCheckpoint(path, name(), schema_));
-  Build(0);
-  LoadCheckpoint(path, *state_, nullptr, name());
-  model_->Train(false);
-}
 
 G2P_REGISTER_LEARNER("act", ActLearner, "ACT: a CVAE transformer predicting action chunks (Zhao et al. 2023)");
 

@@ -9,6 +9,7 @@
 #include "learners/act/act_model.h"
 #include "learners/policy/learner.h"
 #include "learners/policy/method.h"
+#include "learners/policy/policy_learner.h"
 #include "learners/policy/pose_targets.h"
 #include "learners/policy/training_streams.h"
 
@@ -40,16 +41,13 @@ struct ActConfig {
   void Validate() const;  // throws naming the key, its value and the constraint
 };
 
-class ActLearner final : public learners::Learner {
+class ActLearner final : public learners::PolicyLearner {
  public:
   ActLearner();
   std::string name() const override { return "act"; }
-  ConfigSchema& config() override { return schema_; }
   void Train(const learners::TrainSet& data, const learners::TrainOptions& options) override;
   std::unique_ptr<learners::Policy> NewPolicy(uint64_t seed) const override;
   bool privileged() const override { return config_.privileged_state; }
-  void Save(const std::string& path) const override;
-  void Load(const std::string& path) override;
 
   // For the policy and tests.
   const ActConfig& settings() const { return config_; }
@@ -64,15 +62,9 @@ class ActLearner final : public learners::Learner {
   void ValidateConfig() const override { config_.Validate(); }
 
  private:
-  void Build(uint64_t seed);  // the encoder, the model and the normalisers, from config_
+  void Build(uint64_t seed) override;  // the encoder, the model and the normalisers, from config_
   ActConfig config_;
-  ConfigSchema schema_{"act"};
-  std::string trained_by_;  // the training run that made the weights (learners::PolicyCheckpoint)
-  std::unique_ptr<learners::ObservationEncoder> encoder_;
   std::unique_ptr<ActModel> model_;
-  std::unique_ptr<learners::Normalizer> proprio_norm_, action_norm_, state_norm_;
-  std::unique_ptr<learners::PoseReference> pose_reference_;  // with pose_targets
-  std::unique_ptr<Container> state_;  // model + normalisers under one name tree, as the checkpoint holds them
 };
 
 }  // namespace g2p::act

@@ -112,7 +112,7 @@ void DiffusionConfig::Validate() const {
     G2P_FAIL("diffusion key 'privileged_state' is a diagnostic of target_only, not of method '", method.name, "'");
 }
 
-DiffusionLearner::DiffusionLearner() {
+DiffusionLearner::DiffusionLearner() : PolicyLearner("diffusion", "Diffusion Policy") {
   config_.Register(schema_);
 }
 
@@ -142,22 +142,7 @@ void DiffusionLearner::Build(uint64_t seed) {
   Rng init(seed, 1);
   model_ = std::make_unique<DiffusionModel>(Shape(), init);
   model_->Train(false);
-  proprio_norm_ = std::make_unique<learners::Normalizer>(kProprioDim);
-  action_norm_ = std::make_unique<learners::Normalizer>(kActionDim);
-  state_ = std::make_unique<Container>();
-  state_->Adopt("model", model_.get());
-  state_->Adopt("proprio_normalizer", proprio_norm_.get());
-  state_->Adopt("action_normalizer", action_norm_.get());
-  sim_state_norm_.reset();
-  if (config_.uses_state()) {
-    sim_state_norm_ = std::make_unique<learners::Normalizer>(config_.state_dim);
-    state_->Adopt("state_normalizer", sim_state_norm_.get());
-  }
-  pose_reference_.reset();
-  if (config_.pose_targets) {
-    pose_reference_ = std::make_unique<learners::PoseReference>();
-    state_->Adopt("pose_reference", pose_reference_.get());
-  }
+  WireCheckpoint(model_.get(), config_.pose_targets, config_.uses_state() ? config_.state_dim : 0);
 }
 
 namespace {
@@ -239,10 +224,10 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
   DiffusionModel trained(shape, init);
   if (pose_reference_) pose_reference_->Fit(data.demos);
   const learners::DemoRows t = learners::MakeDemoRows(data, *encoder_, !config_.privileged_state, pose_reference_.get(),
-                                                      sim_state_norm_ != nullptr);
+                                                      state_norm_ != nullptr);
   proprio_norm_->Fit(t.ProprioMatrix(), 1e-2);
   action_norm_->FitRange(t.ActionMatrix(), 1e-2);
-  if (sim_state_norm_) sim_state_norm_->Fit(t.StateMatrix(), 1e-3);
+  if (state_norm_) state_norm_->Fit(t.StateMatrix(), 1e-3);
   config_.method.LoadPretrained(trained.injection());
   AdamW opt(config_.method.Groups(trained, trained.injection(), config_.lr, config_.weight_decay),
             {.beta1 = config_.beta1, .beta2 = config_.beta2});
@@ -271,7 +256,7 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
         std::vector<int64_t> rows(config_.batch), timesteps(config_.batch);
         for (auto& r : rows) r = draw.Integer(0, t.size());
         for (auto& k : timesteps) k = draw.Integer(0, config_.train_timesteps);
-        const DiffusionBatch b = MakeBatch(t, rows, n_obs, shape.affordance, *proprio_norm_, sim_state_norm_.get(),
+        const DiffusionBatch b = MakeBatch(t, rows, n_obs, shape.affordance, *proprio_norm_, state_norm_.get(),
                                            config_.privileged_state, config_.feature_shift, draw);
         const Tensor actions = ActionWindows(t, rows, n_obs, h, *action_norm_);
         Tensor noise = Tensor::Empty(actions.shape());
@@ -315,7 +300,7 @@ std::vector<std::vector<Action>> DiffusionLearner::PredictSequences(
 }
 
 DiffusionBatch DiffusionLearner::StateBatch(const std::vector<std::vector<learners::Frame>>& histories) const {
-  const int64_t n_obs = config_.n_obs_steps, dim = sim_state_norm_->dim();
+  const int64_t n_obs = config_.n_obs_steps, dim = state_norm_->dim();
   DiffusionBatch b;
   b.state = Tensor::Empty({static_cast<int64_t>(histories.size()), n_obs * dim});
   for (size_t s = 0; s < histories.size(); ++s)
@@ -324,7 +309,7 @@ DiffusionBatch DiffusionLearner::StateBatch(const std::vector<std::vector<learne
       if (static_cast<int64_t>(frame.privileged_state.size()) != dim)
         G2P_FAIL("Diffusion Policy privileged_state: the frame carries ", frame.privileged_state.size(),
                  " state values, expected ", dim);
-      sim_state_norm_->Normalize(frame.privileged_state.data(), b.state.data() + (s * n_obs + i) * dim);
+      state_norm_->Normalize(frame.privileged_state.data(), b.state.data() + (s * n_obs + i) * dim);
     }
   return b;
 }
@@ -457,16 +442,6 @@ std::unique_ptr<learners::Policy> DiffusionLearner::NewPolicy(uint64_t seed) con
   return std::make_unique<DiffusionPolicy>(*this, seed);
 }
 
-void DiffusionLearner::Save(const std::string& path) const {
-  G2P_CHECK(model_ != nullptr, "Diffusion Policy: nothing trained to save");
-  SaveCheckpoint(path, *state_, nullptr, learners::PolicyCheckpoint(name(), schema_, trained_by_));
-}
-
-void DiffusionLearner::Load(const std::string& path) {
-  trained_by_ = learners::TrainedBy(learners::ConfigFromCheckpoint(path, name(), schema_));
-  Build(0);
-  LoadCheckpoint(path, *state_, nullptr, name());
-}
 
 G2P_REGISTER_LEARNER("diffusion", DiffusionLearner,
                      "Diffusion Policy: a conditional 1-D UNet denoising action sequences (Chi et al. 2023)");

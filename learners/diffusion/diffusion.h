@@ -13,6 +13,7 @@
 #include "learners/diffusion/diffusion_model.h"
 #include "learners/diffusion/noise_schedule.h"
 #include "learners/policy/learner.h"
+#include "learners/policy/policy_learner.h"
 #include "learners/policy/method.h"
 #include "learners/policy/observation.h"
 #include "learners/policy/pose_targets.h"
@@ -54,18 +55,15 @@ struct DiffusionConfig {
   bool uses_state() const { return privileged_state || aux_state_weight > 0.0; }
 };
 
-class DiffusionLearner final : public learners::Learner {
+class DiffusionLearner final : public learners::PolicyLearner {
  public:
   DiffusionLearner();
   std::string name() const override { return "diffusion"; }
-  ConfigSchema& config() override { return schema_; }
   void Train(const learners::TrainSet& data, const learners::TrainOptions& options) override;
   std::unique_ptr<learners::Policy> NewPolicy(uint64_t seed) const override;
   // The policies that need a new sequence at this step sample it in one batch.
   std::vector<Action> ActTogether(const std::vector<learners::Policy*>& policies,
                                   const std::vector<learners::Frame>& frames) const override;
-  void Save(const std::string& path) const override;
-  void Load(const std::string& path) override;
   bool privileged() const override { return config_.privileged_state; }
 
   const DiffusionConfig& settings() const { return config_; }
@@ -84,7 +82,7 @@ class DiffusionLearner final : public learners::Learner {
   void ValidateConfig() const override { config_.Validate(); }
 
  private:
-  void Build(uint64_t seed);
+  void Build(uint64_t seed) override;
   DiffusionShape Shape() const;
   // The sequences of histories[b] from rngs[b] in one batch; the readout's tensors [B, …] if asked.
   std::vector<std::vector<Action>> Predict(const std::vector<std::vector<learners::Frame>>& histories,
@@ -92,15 +90,9 @@ class DiffusionLearner final : public learners::Learner {
   // The privileged diagnostic's observation: the histories' states, normalised; throws if a frame has none.
   DiffusionBatch StateBatch(const std::vector<std::vector<learners::Frame>>& histories) const;
   DiffusionConfig config_;
-  ConfigSchema schema_{"diffusion"};
-  std::string trained_by_;  // the training run that made the weights (learners::PolicyCheckpoint)
-  std::unique_ptr<learners::ObservationEncoder> encoder_;
   std::unique_ptr<NoiseSchedule> schedule_;
   std::unique_ptr<DiffusionModel> model_;  // the weights that act: the EMA's when ema is on
-  std::unique_ptr<learners::Normalizer> proprio_norm_, action_norm_;
-  std::unique_ptr<learners::Normalizer> sim_state_norm_;  // the privileged diagnostic's or the auxiliary loss's
-  std::unique_ptr<learners::PoseReference> pose_reference_;
-  std::unique_ptr<Container> state_;  // what a policy checkpoint holds
+  // state_norm_ (PolicyLearner): the privileged diagnostic's or the auxiliary loss's.
 };
 
 }  // namespace g2p::diffusion

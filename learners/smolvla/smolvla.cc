@@ -85,7 +85,7 @@ void SmolVlaConfig::Validate() const {
   streams.Validate("smolvla");
 }
 
-SmolVlaLearner::SmolVlaLearner() {
+SmolVlaLearner::SmolVlaLearner() : PolicyLearner("smolvla", "SmolVLA") {
   config_.Register(schema_);
 }
 
@@ -112,17 +112,7 @@ void SmolVlaLearner::Build(uint64_t seed) {
   s.injection = config_.method.injection;
   Rng init(seed, 1);
   model_ = std::make_unique<VlaModel>(s, init);
-  proprio_norm_ = std::make_unique<learners::Normalizer>(kProprioDim);
-  action_norm_ = std::make_unique<learners::Normalizer>(kActionDim);
-  state_ = std::make_unique<Container>();
-  state_->Adopt("model", model_.get());
-  state_->Adopt("proprio_normalizer", proprio_norm_.get());
-  state_->Adopt("action_normalizer", action_norm_.get());
-  pose_reference_.reset();
-  if (config_.pose_targets) {
-    pose_reference_ = std::make_unique<learners::PoseReference>();
-    state_->Adopt("pose_reference", pose_reference_.get());
-  }
+  WireCheckpoint(model_.get(), config_.pose_targets, 0);
 }
 
 namespace {
@@ -282,16 +272,6 @@ std::unique_ptr<learners::Policy> SmolVlaLearner::NewPolicy(uint64_t seed) const
   return std::make_unique<SmolVlaPolicy>(*this, seed);
 }
 
-void SmolVlaLearner::Save(const std::string& path) const {
-  G2P_CHECK(model_ != nullptr, "SmolVLA: nothing trained to save");
-  SaveCheckpoint(path, *state_, nullptr, learners::PolicyCheckpoint(name(), schema_, trained_by_));
-}
-
-void SmolVlaLearner::Load(const std::string& path) {
-  trained_by_ = learners::TrainedBy(learners::ConfigFromCheckpoint(path, name(), schema_));
-  Build(0);
-  LoadCheckpoint(path, *state_, nullptr, name());
-}
 
 G2P_REGISTER_LEARNER("smolvla", SmolVlaLearner,
                      "a SmolVLA-like VLA: prefix of image, word, state and affordance tokens, a flow-matching action "

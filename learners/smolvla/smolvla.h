@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "learners/policy/learner.h"
+#include "learners/policy/policy_learner.h"
 #include "learners/policy/method.h"
 #include "learners/policy/observation.h"
 #include "learners/policy/pose_targets.h"
@@ -42,15 +43,12 @@ struct SmolVlaConfig {
   void Validate() const;  // throws naming the key, its value and the constraint
 };
 
-class SmolVlaLearner final : public learners::Learner {
+class SmolVlaLearner final : public learners::PolicyLearner {
  public:
   SmolVlaLearner();
   std::string name() const override { return "smolvla"; }
-  ConfigSchema& config() override { return schema_; }
   void Train(const learners::TrainSet& data, const learners::TrainOptions& options) override;
   std::unique_ptr<learners::Policy> NewPolicy(uint64_t seed) const override;
-  void Save(const std::string& path) const override;
-  void Load(const std::string& path) override;
 
   const SmolVlaConfig& settings() const { return config_; }
   learners::PoseTargets pose_targets() const { return pose_reference_->targets(); }
@@ -65,16 +63,10 @@ class SmolVlaLearner final : public learners::Learner {
   void ValidateConfig() const override { config_.Validate(); }
 
  private:
-  void Build(uint64_t seed);
+  void Build(uint64_t seed) override;
   SmolVlaConfig config_;
-  ConfigSchema schema_{"smolvla"};
-  std::string trained_by_;  // the training run that made the weights (learners::PolicyCheckpoint)
   Vocabulary vocabulary_;
-  std::unique_ptr<learners::ObservationEncoder> encoder_;
   std::unique_ptr<VlaModel> model_;
-  std::unique_ptr<learners::Normalizer> proprio_norm_, action_norm_;
-  std::unique_ptr<learners::PoseReference> pose_reference_;
-  std::unique_ptr<Container> state_;
 };
 
 }  // namespace g2p::smolvla
