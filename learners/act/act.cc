@@ -12,6 +12,7 @@
 #include "core/optim/optimizer.h"
 #include "core/random/rng.h"
 #include "core/util/check.h"
+#include "learners/policy/action_queue.h"
 #include "learners/policy/demo_rows.h"
 #include "learners/policy/training_loop.h"
 
@@ -204,17 +205,15 @@ namespace {
 class ActPolicy final : public learners::Policy {
  public:
   explicit ActPolicy(const ActLearner& learner)
-      : l_(learner), targets_(learner.settings().pose_targets ? std::optional(learner.pose_targets()) : std::nullopt) {}
+      : l_(learner), queue_(learner.settings().pose_targets ? std::optional(learner.pose_targets()) : std::nullopt) {}
   Action Act(const learners::Frame& frame) override {
     const ActConfig& c = l_.settings();
     if (!c.temporal_ensemble) {
       if (queue_.empty()) {
         const std::vector<Action> chunk = Predict(frame);
-        queue_.assign(chunk.begin(), chunk.begin() + c.n_action_steps);
+        queue_.Start(chunk.begin(), chunk.begin() + c.n_action_steps, queue_.readout());
       }
-      const Action a = queue_.front();
-      queue_.pop_front();
-      return Command(a, frame);
+      return queue_.Next(frame);
     }
     // ACT's temporal ensembling: every chunk predicted in the last H steps votes for this step,
     // the oldest with weight exp(−m·0), newer ones exp(−m·i).
@@ -230,26 +229,19 @@ class ActPolicy final : public learners::Policy {
       total += w;
     }
     for (double& v : sum) v /= total;
-    return Command(sum, frame);
+    return queue_.Command(sum, frame);
   }
-  learners::Readout LastReadout() const override { return readout_; }
+  learners::Readout LastReadout() const override { return queue_.readout(); }
 
  private:
-  // A predicted action as the command to send now: a position target becomes the Δ from the
-  // hand's current position (clipped to the action range).
-  Action Command(const Action& a, const learners::Frame& frame) const {
-    return targets_ ? targets_->ToCommand(a, frame.ee_pos, frame.ee_ori) : a;
-  }
   std::vector<Action> Predict(const learners::Frame& frame) {
     Tensor peaks, subgoal;  // filled only when the policy has the affordance branch
     const std::vector<Action> chunk = l_.PredictChunk(frame, &peaks, &subgoal);
-    readout_ = learners::ReadoutOf(peaks, subgoal);
+    queue_.set_readout(learners::ReadoutOf(peaks, subgoal));
     return chunk;
   }
   const ActLearner& l_;
-  const std::optional<learners::PoseTargets> targets_;  // read once from the checkpoint's buffer
-  learners::Readout readout_;
-  std::deque<Action> queue_;
+  learners::ActionQueue queue_;
   std::deque<std::vector<Action>> history_;
 };
 

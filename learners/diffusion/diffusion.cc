@@ -12,6 +12,7 @@
 #include "core/parallel/parallel.h"
 #include "core/random/rng.h"
 #include "core/util/check.h"
+#include "learners/policy/action_queue.h"
 #include "learners/policy/demo_rows.h"
 #include "learners/policy/feature_shift.h"
 #include "learners/policy/training_loop.h"
@@ -365,7 +366,7 @@ class DiffusionPolicy final : public learners::Policy {
  public:
   DiffusionPolicy(const DiffusionLearner& learner, uint64_t seed)
       : l_(learner),
-        targets_(learner.settings().pose_targets ? std::optional(learner.pose_targets()) : std::nullopt),
+        queue_(learner.settings().pose_targets ? std::optional(learner.pose_targets()) : std::nullopt),
         rng_(seed, 7) {}
   Action Act(const learners::Frame& frame) override {
     Observe(frame);
@@ -376,7 +377,7 @@ class DiffusionPolicy final : public learners::Policy {
     }
     return Next(frame);
   }
-  learners::Readout LastReadout() const override { return readout_; }
+  learners::Readout LastReadout() const override { return queue_.readout(); }
 
   void Observe(const learners::Frame& frame) {
     if (history_.empty()) history_.assign(l_.settings().n_obs_steps, frame);  // the first frame, repeated
@@ -388,23 +389,17 @@ class DiffusionPolicy final : public learners::Policy {
   Rng& rng() { return rng_; }
   void Start(const std::vector<Action>& seq, learners::Readout readout) {
     const DiffusionConfig& c = l_.settings();
-    readout_ = std::move(readout);
     // Executed from the current step, index n_obs − 1 of the sequence.
-    queue_.assign(seq.begin() + (c.n_obs_steps - 1), seq.begin() + (c.n_obs_steps - 1) + c.n_action_steps);
+    queue_.Start(seq.begin() + (c.n_obs_steps - 1), seq.begin() + (c.n_obs_steps - 1) + c.n_action_steps,
+                 std::move(readout));
   }
-  Action Next(const learners::Frame& frame) {
-    const Action a = queue_.front();
-    queue_.pop_front();
-    return targets_ ? targets_->ToCommand(a, frame.ee_pos, frame.ee_ori) : a;
-  }
+  Action Next(const learners::Frame& frame) { return queue_.Next(frame); }
 
  private:
   const DiffusionLearner& l_;
-  const std::optional<learners::PoseTargets> targets_;
+  learners::ActionQueue queue_;
   Rng rng_;
   std::deque<learners::Frame> history_;
-  std::deque<Action> queue_;
-  learners::Readout readout_;
 };
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "core/optim/optimizer.h"
 #include "core/random/rng.h"
 #include "core/util/check.h"
+#include "learners/policy/action_queue.h"
 #include "learners/policy/demo_rows.h"
 #include "learners/policy/training_loop.h"
 
@@ -242,27 +243,22 @@ class SmolVlaPolicy final : public learners::Policy {
  public:
   SmolVlaPolicy(const SmolVlaLearner& learner, uint64_t seed)
       : l_(learner),
-        targets_(learner.settings().pose_targets ? std::optional(learner.pose_targets()) : std::nullopt),
+        queue_(learner.settings().pose_targets ? std::optional(learner.pose_targets()) : std::nullopt),
         rng_(seed, 7) {}
   Action Act(const learners::Frame& frame) override {
     if (queue_.empty()) {
       Tensor peaks, subgoal;
       const std::vector<Action> chunk = l_.PredictChunk(frame, rng_, &peaks, &subgoal);
-      readout_ = learners::ReadoutOf(peaks, subgoal);
-      queue_.assign(chunk.begin(), chunk.begin() + l_.settings().n_action_steps);
+      queue_.Start(chunk.begin(), chunk.begin() + l_.settings().n_action_steps, learners::ReadoutOf(peaks, subgoal));
     }
-    const Action a = queue_.front();
-    queue_.pop_front();
-    return targets_ ? targets_->ToCommand(a, frame.ee_pos, frame.ee_ori) : a;
+    return queue_.Next(frame);
   }
-  learners::Readout LastReadout() const override { return readout_; }
+  learners::Readout LastReadout() const override { return queue_.readout(); }
 
  private:
   const SmolVlaLearner& l_;
-  const std::optional<learners::PoseTargets> targets_;
+  learners::ActionQueue queue_;
   Rng rng_;
-  std::deque<Action> queue_;
-  learners::Readout readout_;
 };
 
 }  // namespace
