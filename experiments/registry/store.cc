@@ -101,6 +101,7 @@ std::string WriteResults(const Experiment& e, const Plan& plan, const RunReport&
                              {"rollouts", v["result"]["rollouts"]},
                              {"per_rollout", v["result"]["per_rollout"]},
                              {"final_loss", t["result"]["final_loss"]}};
+        if (t["result"].contains("steps")) result["metrics"]["train_steps"] = t["result"]["steps"];
         result["git"] = t["git"];
         result["timings"] = {
             {"train_s", t["seconds"]}, {"eval_s", v["seconds"]}, {"train_samples_per_s", t["result"]["samples_per_s"]}};

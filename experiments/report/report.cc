@@ -14,6 +14,7 @@
 #include "core/random/rng.h"
 #include "core/util/check.h"
 #include "experiments/registry/store.h"
+#include "learners/policy/learner.h"
 #include "experiments/report/charts.h"
 #include "experiments/report/paper_values.h"
 #include "sim_bullet/tasks/rollout.h"
@@ -46,6 +47,7 @@ struct Data {
   std::vector<int> demos;
   std::map<Key, std::map<uint64_t, CellResult>> by_seed;  // entry → seed → its cell's result
   std::vector<json> failures;
+  std::map<std::string, int64_t> fewest_steps;  // learner → the fewest training steps of its finished cells
 };
 
 template <typename T>
@@ -72,6 +74,11 @@ Data Load(const std::string& store, const std::string& name) {
                                   : "without metrics.per_rollout",
                "; `g2p run EXPERIMENT --collect --store ", store, "` rewrites it from the stages");
     if (c["status"] == "done") {
+      if (r["metrics"].contains("train_steps") && r["metrics"]["train_steps"].is_number_integer()) {
+        const int64_t steps = r["metrics"]["train_steps"].get<int64_t>();
+        const auto [it, fresh] = d.fewest_steps.emplace(c["learner"].get<std::string>(), steps);
+        if (!fresh) it->second = std::min(it->second, steps);
+      }
       for (const json& p : r["metrics"]["per_rollout"]) {
         o.rollouts.push_back(p["success"].get<bool>() ? 1.0 : 0.0);
         if (p.contains("outcome")) ++o.endings[p["outcome"].get<std::string>()];
@@ -214,6 +221,29 @@ std::vector<Claim> Claims(const Data& d, const std::string& table) {
           out.push_back(c);
         }
       }
+  return out;
+}
+
+// What makes the run smaller than the paper's protocol (docs/protocol.md), in words, or "" when
+// nothing does: fewer than 3 seeds, fewer rollouts than the table's (20 trials on Table II's robot
+// replicas, 50 elsewhere), or a learner trained for fewer steps than its defaults. A run below
+// protocol shows that the chain works, not what the methods are worth, and says so.
+std::string BelowProtocol(const Data& d, const std::string& table) {
+  if (table.empty()) return "";
+  std::vector<std::string> short_of;
+  size_t seeds = 0;
+  for (const auto& [key, per_seed] : d.by_seed) seeds = std::max(seeds, per_seed.size());
+  if (seeds < 3) short_of.push_back(Str(seeds, seeds == 1 ? " seed" : " seeds", " of 3"));
+  const int rollouts = d.index.value("rollouts", 0), protocol = table == "2" ? 20 : 50;
+  if (rollouts < protocol) short_of.push_back(Str(rollouts, " rollouts of ", protocol));
+  for (const auto& [learner, steps] : d.fewest_steps) {
+    const auto l = learners::MakeLearner(learner);
+    for (const auto& k : l->config().keys())
+      if (k.name == "steps" && steps < std::stoll(k.get()))
+        short_of.push_back(Str(learner, " trained ", steps, " steps of its default ", k.get()));
+  }
+  std::string out;
+  for (const std::string& s : short_of) out += (out.empty() ? "" : ", ") + s;
   return out;
 }
 
@@ -459,11 +489,15 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
   fs::create_directories(out_dir);
   const Tables t = MakeTables(d, table);
   std::string claims_html;
-  const std::vector<Claim> claims = Claims(d, table);
+  std::vector<Claim> claims = Claims(d, table);
+  const std::string below = BelowProtocol(d, table);
+  if (!below.empty())
+    for (Claim& c : claims) c.verdict += " (below protocol)";
   const std::string claims_md = claims.empty() ? "" : ClaimsMarkdown(claims, &claims_html);
   int done = 0;
   for (const auto& c : d.index["cells"]) done += c["status"] == "done";
-  std::string title = "# " + experiment + (table.empty() ? "" : " (the paper's Table " + table + ")") + "\n\n";
+  const std::string scale = below.empty() ? "" : " — below the paper's protocol: " + below;
+  std::string title = "# " + experiment + (table.empty() ? "" : " (the paper's Table " + table + ")") + scale + "\n\n";
   std::string meta = Str("config ", d.index.value("config_hash", ""), ", git ", d.index.value("git", ""), "; ", done,
                          "/", d.index["cells"].size(), " cells finished; success (%) mean ± std over seeds, ",
                          d.index.value("rollouts", 0), " rollouts per run\n\n");
@@ -495,7 +529,8 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
       "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;margin:1em 0}"
       "td,th{border:1px solid #bbb;padding:4px 8px;text-align:center}.ok{background:#d8f5d8}.no{background:#f8e0e0}"
       "</style></head><body>\n<h1>" +
-      Escape(experiment) + (table.empty() ? "" : " (the paper's Table " + table + ")") + "</h1>\n<p>" + Escape(meta) +
+      Escape(experiment) + (table.empty() ? "" : " (the paper's Table " + table + ")") + Escape(scale) + "</h1>\n<p>" +
+      Escape(meta) +
       "</p>\n" + analysis_html + t.html + (claims.empty() ? "" : "<h2>Claimed differences</h2>\n" + claims_html) +
       (endings_html.empty() ? "" : "<h2>How the rollouts ended</h2>\n" + endings_html) +
       (failures_html.empty() ? "" : "<h2>Failed, skipped or pending cells</h2>\n<ul>\n" + failures_html + "</ul>\n") +

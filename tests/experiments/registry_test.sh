@@ -25,6 +25,11 @@ for r in rows:
     cells = [c.strip() for c in r.strip("|").split("|")]
     assert abs(sum(float(c) for c in cells[4:8]) - 100.0) < 0.2, r
 PY
+# Below the paper's protocol (1 seed, 3 rollouts, 30 steps): the title and every verdict say so.
+head -1 "$tmp/a/small/report/report.md" | grep -q "below the paper's protocol: 1 seed of 3, 3 rollouts of 50, act trained 30 steps of its default 2000" \
+  && ! grep -E "^\| act \|.*\| (reproduced|not reproduced|inconclusive) \|$" "$tmp/a/small/report/report.md" | grep -q . \
+  && grep -q "(below protocol) |" "$tmp/a/small/report/report.md" \
+  && ok "a report below the protocol says so in its title and its verdicts" || { bad "protocol scale"; head -3 "$tmp/a/small/report/report.md"; }
 "$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" 2>/dev/null | grep -q "nothing to do" \
   && ok "a rerun does nothing and says so" || bad "rerun"
 "$g2p" run "$tmp/small.ini" --jobs 2 --store "$tmp/a" --dry-run --set seeds=0,1 | grep -q "train     4 stages: 2 done, 2 to run" \
