@@ -13,6 +13,7 @@ endif()
 option(G2P_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(G2P_NATIVE "Tune for this machine's CPU (-march=native): the kernels want AVX-512/AVX2 FMA" ON)
 option(G2P_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(G2P_FUZZ "Build the readers' libFuzzer targets alone (tests/fuzz; clang; scripts/fuzz.sh)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-sign-compare)
 # Nothing reads errno after a math call; with errno semantics GCC keeps sqrt (the optimisers',
@@ -28,6 +29,14 @@ if(G2P_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(G2P_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "G2P_FUZZ needs clang (libFuzzer): CC=clang CXX=clang++ cmake … -DG2P_FUZZ=ON")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
@@ -36,6 +45,10 @@ find_package(nlohmann_json 3 REQUIRED)
 
 # Dependency direction (docs/design.md): core ← learners, sim_bullet ← experiments ← the g2p program.
 add_subdirectory(core)
+if(G2P_FUZZ)  # the readers' fuzz targets need the data library alone
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 add_subdirectory(learners)
 add_subdirectory(sim_bullet)
 add_subdirectory(experiments)

@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Installs, idempotently, the Debian 12 packages game2policy builds and tests with.
-# Usage: scripts/setup.sh [--reference] [--cluster]
+# Usage: scripts/setup.sh [--reference] [--cluster] [--fuzz]
 #   --reference  everything the whole test suite runs on: the Python stack the reference checks use
 #                (PyTorch, h5py, numpy, onnx), the OpenMP OpenBLAS PyTorch runs best on, Chromium,
 #                which the suite renders the experiment report's HTML page in, and --cluster's.
 #   --cluster    Slurm and munge: the suite starts a single-node Slurm to test `--backend slurm`
 #                against (no daemon is enabled or started by the install itself).
+#   --fuzz       clang and its libFuzzer runtime, for scripts/fuzz.sh (the suite's replay of the
+#                fuzz targets' inputs needs neither).
 set -euo pipefail
 
 packages=(
@@ -27,11 +29,13 @@ reference_packages=(
   chromium               # headless: the report page renders (tests), its screenshot (docs)
 )
 cluster_packages=(slurm-wlm munge)
+fuzz_packages=(clang libclang-rt-14-dev)  # libFuzzer and the sanitizers' runtimes (scripts/fuzz.sh)
 for flag in "$@"; do
   case "$flag" in
     --reference) packages+=("${reference_packages[@]}" "${cluster_packages[@]}") ;;
     --cluster) packages+=("${cluster_packages[@]}") ;;
-    *) echo "setup: unknown option '$flag' (expected --reference or --cluster)" >&2; exit 2 ;;
+    --fuzz) packages+=("${fuzz_packages[@]}") ;;
+    *) echo "setup: unknown option '$flag' (expected --reference, --cluster or --fuzz)" >&2; exit 2 ;;
   esac
 done
 

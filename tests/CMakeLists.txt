@@ -83,6 +83,10 @@ target_link_libraries(vla_parity PRIVATE g2p_learners)
 target_include_directories(vla_parity PRIVATE ${PROJECT_SOURCE_DIR})
 add_test(NAME reference.vla_parity
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/reference_test.sh vla_parity $<TARGET_FILE:vla_parity> ${PROJECT_SOURCE_DIR})
+# The fuzz targets' seeds and kept inputs, replayed without libFuzzer (tests/fuzz, docs/reliability.md).
+add_subdirectory(fuzz)
+add_test(NAME fuzz.replay
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay_test.sh $<TARGET_FILE:fuzz_replay> ${PROJECT_SOURCE_DIR})
 # g2p's demos read by robomimic's and LIBERO's rules, and LIBERO's published layout trained on.
 add_test(NAME io.dataset_interop
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiments/dataset_interop_test.py $<TARGET_FILE:g2p>)

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Coverage-guided fuzzing of the readers (tests/fuzz, docs/reliability.md): builds the libFuzzer
+# targets with clang into build-fuzz/ (ASan + UBSan), writes their seeds with g2p's own writers,
+# runs each target for SECONDS and prints, per target, the executions, the coverage (edges and
+# features) and the findings. A finding's input is kept in build-fuzz/findings/TARGET/; once its
+# cause is fixed, copy it into tests/fuzz/regressions/TARGET/, which the suite replays
+# (`fuzz.replay`) with any compiler. Needs clang and libclang-rt-14-dev (scripts/setup.sh --fuzz).
+# Usage: scripts/fuzz.sh [SECONDS] [TARGET...]     (default: 60 s each, every target)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-60}
+shift || true
+targets=("$@")
+((${#targets[@]})) || targets=(npy safetensors demos recording)
+command -v clang++ >/dev/null || { echo "fuzz: clang++ not found (scripts/setup.sh --fuzz)" >&2; exit 2; }
+CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DG2P_FUZZ=ON \
+  -DG2P_BUILD_TESTS=OFF >/dev/null
+cmake --build build-fuzz --target fuzz_replay $(printf 'fuzz_%s ' "${targets[@]}") >/dev/null
+seeds=build-fuzz/seeds
+rm -rf "$seeds" && build-fuzz/tests/fuzz/fuzz_replay seeds "$seeds"
+printf '%-12s %12s %8s %8s %9s\n' target executions edges features findings
+status=0
+for t in "${targets[@]}"; do
+  corpus=build-fuzz/corpus/$t findings=build-fuzz/findings/$t
+  mkdir -p "$corpus" "$findings"
+  dict=tests/fuzz/dictionaries/$t.dict
+  log=build-fuzz/fuzz_$t.log
+  build-fuzz/tests/fuzz/fuzz_"$t" "$corpus" "$seeds/$t" ${dict:+$( [ -f "$dict" ] && echo "-dict=$dict")} \
+    -max_total_time="$seconds" -max_len=200000 -rss_limit_mb=2048 -timeout=20 -print_final_stats=1 \
+    -artifact_prefix="$findings/" >"$log" 2>&1 || true
+  execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || echo 0)
+  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || echo 0)
+  ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || echo 0)
+  found=$(find "$findings" -type f | wc -l)
+  ((found == 0)) || status=1
+  printf '%-12s %12s %8s %8s %9s\n' "$t" "$execs" "$cov" "$ft" "$found"
+done
+exit $status

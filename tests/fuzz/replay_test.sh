@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# The fuzz targets without libFuzzer: each target's seed files (written by g2p's own writers) and
+# every input fuzzing kept (tests/fuzz/regressions/TARGET/: crashes found and fixed) are read as
+# the commands read them, and each must be read or refused with g2p's own error.
+# Usage: replay_test.sh PATH/TO/fuzz_replay SOURCE_DIR
+set -u
+replay=$1 src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+"$replay" seeds "$tmp" || exit 1
+status=0
+for dir in "$tmp"/*/; do
+  target=$(basename "$dir")
+  inputs=("$dir")
+  [ -d "$src/tests/fuzz/regressions/$target" ] && inputs+=("$src/tests/fuzz/regressions/$target")
+  "$replay" run "$target" "${inputs[@]}" || status=1
+done
+exit $status

@@ -1,0 +1,100 @@
+// The fuzzed readers (see targets.h) and their seed files.
+#include "tests/fuzz/targets.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "core/io/demos.h"
+#include "core/io/npy.h"
+#include "core/io/recording.h"
+#include "core/io/safetensors.h"
+#include "core/util/check.h"
+#include "tests/testing/demos.h"
+#include "tests/testing/recordings.h"
+
+namespace g2p::fuzz {
+namespace {
+
+namespace fs = std::filesystem;
+
+Tensor Ramp(const Shape& shape) {
+  Tensor t = Tensor::Empty(shape);
+  for (int64_t i = 0; i < t.numel(); ++i) t.data()[i] = 0.25f * static_cast<float>(i) - 1.0f;
+  return t;
+}
+
+void NpySeeds(const std::string& dir) {
+  SaveNpy(dir + "/f32.npy", Ramp({3, 4}));
+  SaveNpy(dir + "/f16.npy", Ramp({2, 2, 2}), StorageType::kF16);
+  SaveNpy(dir + "/scalar_row.npy", Ramp({1}));
+}
+
+void SafetensorsSeeds(const std::string& dir) {
+  SaveSafetensors(dir + "/two.safetensors", {{"a.weight", Ramp({2, 3})}, {"b", Ramp({4})}});
+  SaveSafetensors(dir + "/f16.safetensors", {{"w", Ramp({3, 3})}}, StorageType::kF16);
+}
+
+void DemosSeeds(const std::string& dir) {
+  WriteDemos(dir + "/one.h5", testing::SmallDemos(1, 3, 4));
+  WriteDemos(dir + "/two_no_next.h5", testing::SmallDemos(2, 2, 4), {.next_obs = false, .valid_fraction = 0.5});
+}
+
+void RecordingSeeds(const std::string& dir) {
+  WriteRecording(dir + "/small.h5", testing::SmallRecording());
+}
+
+void ReadNpy(const std::string& path) {
+  NpyShape(path);
+  LoadNpy(path);
+}
+void ReadSafetensors(const std::string& path) { LoadSafetensors(path); }
+void ReadDemosFile(const std::string& path) { ReadDemos(path); }
+void ReadRecordingFile(const std::string& path) {
+  ReadRecordingSummary(path);
+  ReadRecording(path);
+}
+
+}  // namespace
+
+const std::vector<Target>& Targets() {
+  static const std::vector<Target> targets = {
+      {"npy", "npy", ReadNpy, NpySeeds},
+      {"safetensors", "safetensors", ReadSafetensors, SafetensorsSeeds},
+      {"demos", "h5", ReadDemosFile, DemosSeeds},
+      {"recording", "h5", ReadRecordingFile, RecordingSeeds},
+  };
+  return targets;
+}
+
+const Target& FindTarget(const std::string& name) {
+  std::string names;
+  for (const Target& t : Targets()) {
+    if (t.name == name) return t;
+    names += (names.empty() ? "" : ", ") + t.name;
+  }
+  G2P_FAIL("no fuzz target '", name, "' (targets: ", names, ")");
+}
+
+std::string RunOne(const Target& t, const uint8_t* data, size_t size) {
+  // One file per process and target, rewritten for each input: HDF5 reads only from files.
+  static std::map<std::string, std::string> paths;
+  std::string& path = paths[t.name];
+  if (path.empty())
+    path = (fs::temp_directory_path() / ("g2p_fuzz_" + std::to_string(::getpid()) + "_" + t.name + "." + t.extension))
+               .string();
+  std::ofstream(path, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data), size);
+  try {
+    t.read(path);
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    if (what.rfind("check failed", 0) == 0) return "an internal check failed instead of a refusal: " + what;
+  } catch (const std::exception& e) {
+    return std::string("threw a non-g2p exception: ") + e.what();
+  }
+  return "";
+}
+
+}  // namespace g2p::fuzz
