@@ -27,32 +27,61 @@ std::string ShapeTuple(const Shape& s) {
   return out + ")";
 }
 
-// The value of 'key' in the header's Python dict literal, as its raw text.
+// The value of 'key' in the header's Python dict literal, as its raw text: a tuple with its
+// parentheses, a quoted string without its quotes, or anything else up to the next ',' or '}'.
 std::string DictValue(const std::string& dict, const std::string& key, const std::string& path) {
+  const auto bad = [&](const std::string& what) -> std::string {
+    G2P_FAIL(path, ": .npy header's '", key, "' ", what, ": ", dict);
+  };
   const size_t k = dict.find("'" + key + "'");
   if (k == std::string::npos) G2P_FAIL(path, ": .npy header has no '", key, "': ", dict);
-  size_t v = dict.find(':', k) + 1;
+  const size_t colon = dict.find(':', k + key.size() + 2);
+  if (colon == std::string::npos) return bad("has no value");
+  size_t v = colon + 1;
   while (v < dict.size() && dict[v] == ' ') ++v;
-  if (dict[v] == '(') return dict.substr(v, dict.find(')', v) - v + 1);
-  if (dict[v] == '\'') return dict.substr(v + 1, dict.find('\'', v + 1) - v - 1);
-  return dict.substr(v, dict.find_first_of(",}", v) - v);
+  if (v >= dict.size()) return bad("has no value");
+  const auto until = [&](size_t end, size_t from, size_t extra) {
+    return end == std::string::npos ? bad("is not terminated") : dict.substr(from, end - from + extra);
+  };
+  if (dict[v] == '(') return until(dict.find(')', v), v, 1);
+  if (dict[v] == '\'') return until(dict.find('\'', v + 1), v + 1, 0);
+  return until(dict.find_first_of(",}", v), v, 0);
+}
+
+// A shape tuple "(3, 4)", "(5,)" or "()": its sizes, each a non-negative integer.
+Shape ParseShape(const std::string& tuple, const std::string& path) {
+  if (tuple.size() < 2 || tuple.front() != '(' || tuple.back() != ')')
+    G2P_FAIL(path, ": .npy header's 'shape' is not a tuple: ", tuple);
+  Shape shape;
+  std::stringstream ss(tuple.substr(1, tuple.size() - 2));
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const size_t a = item.find_first_not_of(' '), b = item.find_last_not_of(' ');
+    if (a == std::string::npos) continue;  // the empty item after a trailing comma
+    const std::string digits = item.substr(a, b - a + 1);
+    if (digits.size() > 18 || digits.find_first_not_of("0123456789") != std::string::npos)
+      G2P_FAIL(path, ": .npy header's 'shape' holds '", digits, "', expected non-negative integers: ", tuple);
+    shape.push_back(std::stoll(digits));
+  }
+  return shape;
 }
 
 Header ReadHeader(std::istream& in, const std::string& path) {
   char magic[6];
   if (!in.read(magic, 6) || std::memcmp(magic, kMagic, 6) != 0)
     G2P_FAIL(path, ": not a .npy file (no \\x93NUMPY magic)");
-  unsigned char version[2];
+  unsigned char version[2] = {0, 0}, b[4] = {0, 0, 0, 0};
   in.read(reinterpret_cast<char*>(version), 2);
   uint32_t len = 0;
-  if (version[0] == 1) {
-    unsigned char b[2];
-    in.read(reinterpret_cast<char*>(b), 2);
+  if (!in) {
+    G2P_FAIL(path, ": truncated .npy header");
+  } else if (version[0] == 1) {
+    if (!in.read(reinterpret_cast<char*>(b), 2)) G2P_FAIL(path, ": truncated .npy header");
     len = b[0] | (b[1] << 8);
   } else if (version[0] == 2 || version[0] == 3) {
-    unsigned char b[4];
-    in.read(reinterpret_cast<char*>(b), 4);
+    if (!in.read(reinterpret_cast<char*>(b), 4)) G2P_FAIL(path, ": truncated .npy header");
     len = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<uint32_t>(b[3]) << 24);
+    if (len > (64u << 20)) G2P_FAIL(path, ": .npy header length ", len, " is implausible (over 64 MiB)");
   } else {
     G2P_FAIL(path, ": .npy format version ", int(version[0]), " is not supported (1, 2 or 3 expected)");
   }
@@ -61,11 +90,7 @@ Header ReadHeader(std::istream& in, const std::string& path) {
   Header h;
   h.dtype = DictValue(dict, "descr", path);
   h.fortran = DictValue(dict, "fortran_order", path) == "True";
-  const std::string shape = DictValue(dict, "shape", path);
-  std::stringstream ss(shape.substr(1, shape.size() - 2));
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (item.find_first_not_of(' ') != std::string::npos) h.shape.push_back(std::stoll(item));
+  h.shape = ParseShape(DictValue(dict, "shape", path), path);
   h.data_offset = static_cast<size_t>(in.tellg());
   return h;
 }
@@ -115,7 +140,11 @@ Header CheckedHeader(std::ifstream& in, const std::string& path, size_t* bytes) 
     G2P_FAIL(path, ": dtype '", h.dtype, "', expected little-endian float32 '<f4' or float16 '<f2'");
   if (h.fortran) G2P_FAIL(path, ": Fortran order, expected C order (numpy.ascontiguousarray)");
   int64_t numel = 1;
-  for (int64_t d : h.shape) numel *= d;
+  for (int64_t d : h.shape) {
+    if (d > 0 && numel > (int64_t{1} << 40) / d)  // a terabyte of values is no feature file
+      G2P_FAIL(path, ": shape ", ShapeTuple(h.shape), " is implausibly large");
+    numel *= d;
+  }
   *bytes = static_cast<size_t>(numel) * (h.dtype == "<f2" ? 2 : 4);
   in.seekg(0, std::ios::end);
   const size_t size = static_cast<size_t>(in.tellg());
