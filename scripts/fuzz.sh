@@ -25,7 +25,7 @@ for t in "${targets[@]}"; do
   mkdir -p "$corpus" "$findings"
   dict=tests/fuzz/dictionaries/$t.dict
   log=build-fuzz/fuzz_$t.log
-  build-fuzz/tests/fuzz/fuzz_"$t" "$corpus" "$seeds/$t" ${dict:+$( [ -f "$dict" ] && echo "-dict=$dict")} \
+  LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp build-fuzz/tests/fuzz/fuzz_"$t" "$corpus" "$seeds/$t" ${dict:+$( [ -f "$dict" ] && echo "-dict=$dict")} \
     -max_total_time="$seconds" -max_len=200000 -rss_limit_mb=2048 -timeout=20 -print_final_stats=1 \
     -artifact_prefix="$findings/" >"$log" 2>&1 || true
   execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || echo 0)

@@ -1,6 +1,7 @@
 // HDF5 helpers: files, groups, datasets, attributes and compound types with clear errors.
 #include "core/io/hdf5_util.h"
 
+#include <algorithm>
 #include <cstring>
 #include <sstream>
 
@@ -199,6 +200,25 @@ Handle CreateGroups(const Location& loc, const std::string& path) {
   return last;
 }
 
+// A dataset's declared size against its file's: HDF5 lets a few bytes declare terabytes (a space
+// never written holds its fill value), which a reader would try to allocate. Far beyond any
+// compression our writers reach (1024×, or 1 GiB whatever the file) is a damaged or hostile file.
+void CheckPlausibleSize(const Location& loc, const std::string& path, const Shape& shape, size_t element_bytes) {
+  double bytes = static_cast<double>(element_bytes);
+  for (int64_t d : shape) bytes *= static_cast<double>(d);
+  hsize_t file_bytes = 0;
+  const hid_t file = H5Iget_file_id(loc.id);
+  if (file >= 0) {
+    H5Fget_filesize(file, &file_bytes);
+    H5Fclose(file);
+  }
+  const double limit = std::max(double{1 << 30}, 1024.0 * static_cast<double>(file_bytes));
+  if (bytes > limit)
+    Fail(loc, path,
+         Str("declares ", ToString(shape), " (", bytes / (1 << 20), " MiB) in a file of ", file_bytes,
+             " bytes: damaged or not written by a demos, labels or recording writer"));
+}
+
 Shape Dims(const Location& loc, const std::string& dataset) {
   Handle d = OpenDataset(loc, dataset);
   Handle space(H5Dget_space(d.get()), H5Sclose);
@@ -223,6 +243,7 @@ std::vector<T> Read(const Location& loc, const std::string& path, Shape* dims) {
   Handle type(H5Dget_type(d.get()), H5Tclose);
   const H5T_class_t cls = H5Tget_class(type.get());
   if (cls != H5T_INTEGER && cls != H5T_FLOAT) Fail(loc, path, "holds non-numeric data");
+  CheckPlausibleSize(loc, path, shape, sizeof(T));
   std::vector<T> out(NumElements(shape));
   if (!out.empty() && H5Dread(d.get(), NativeType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
     Fail(loc, path, "read failed (truncated or damaged data)");
@@ -245,6 +266,7 @@ std::vector<std::string> ReadStrings(const Location& loc, const std::string& pat
   Handle d = OpenDataset(loc, path);
   Handle ftype(H5Dget_type(d.get()), H5Tclose);
   if (H5Tget_class(ftype.get()) != H5T_STRING) Fail(loc, path, "does not hold strings");
+  CheckPlausibleSize(loc, path, shape, std::max<size_t>(H5Tget_size(ftype.get()), 1));
   std::vector<std::string> out;
   if (H5Tis_variable_str(ftype.get()) > 0) {
     Handle type = StringType();
@@ -367,6 +389,7 @@ std::vector<char> ReadCompound(const Location& loc, const std::string& path, hid
     H5free_memory(name);
     if (!present) Fail(loc, path, "lacks field '" + field + "'");
   }
+  CheckPlausibleSize(loc, path, shape, size);
   std::vector<char> buf(shape[0] * size);
   if (!buf.empty() && H5Dread(d.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0)
     Fail(loc, path, "read failed");
