@@ -320,20 +320,28 @@ void DeleteAttribute(const Location& loc, const std::string& path, const std::st
     Fail(loc, path, "cannot delete attribute '" + name + "'");
 }
 
+// An attribute read as one value must hold one: a read of N into one value's buffer overflows it.
+void ExpectOneValue(const Location& loc, const std::string& path, const std::string& name, hid_t attribute) {
+  Handle space(H5Aget_space(attribute), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  if (n != 1) Fail(loc, path, Str("attribute '", name, "' holds ", n, " values, expected one"));
+}
+
 std::string ReadStringAttribute(const Location& loc, const std::string& path, const std::string& name) {
   Handle a = OpenAttribute(loc, path, name);
   Handle ftype(H5Aget_type(a.get()), H5Tclose);
   if (H5Tget_class(ftype.get()) != H5T_STRING) Fail(loc, path, "attribute '" + name + "' is not a string");
+  ExpectOneValue(loc, path, name, a.get());
   if (H5Tis_variable_str(ftype.get()) > 0) {
     Handle type = StringType();
     char* p = nullptr;
-    H5Aread(a.get(), type.get(), &p);
+    if (H5Aread(a.get(), type.get(), &p) < 0) Fail(loc, path, "attribute '" + name + "' cannot be read");
     std::string s = p ? p : "";
     H5free_memory(p);
     return s;
   }
   std::vector<char> buf(H5Tget_size(ftype.get()) + 1, '\0');
-  H5Aread(a.get(), ftype.get(), buf.data());
+  if (H5Aread(a.get(), ftype.get(), buf.data()) < 0) Fail(loc, path, "attribute '" + name + "' cannot be read");
   return std::string(buf.data());
 }
 
@@ -342,8 +350,9 @@ double ReadNumberAttribute(const Location& loc, const std::string& path, const s
   Handle ftype(H5Aget_type(a.get()), H5Tclose);
   const H5T_class_t cls = H5Tget_class(ftype.get());
   if (cls != H5T_INTEGER && cls != H5T_FLOAT) Fail(loc, path, "attribute '" + name + "' is not a number");
+  ExpectOneValue(loc, path, name, a.get());
   double v = 0;
-  H5Aread(a.get(), H5T_NATIVE_DOUBLE, &v);
+  if (H5Aread(a.get(), H5T_NATIVE_DOUBLE, &v) < 0) Fail(loc, path, "attribute '" + name + "' cannot be read");
   return v;
 }
 
