@@ -23,6 +23,7 @@ TABLES = [
     ("II", "2", "real-robot primitives, ACT × 3 methods × 3 tasks, 10 demos", 27),
     ("III", "3", "LIBERO-Goal, 3 learners × 3 methods × 3 tasks × {5, 50} demos", 162),
     ("IV", "4", "ablations, ACT Ours and 4 ablations × 3 tasks, 5 demos", 45),
+    ("V", "5", "data-level analysis: label quality, behavioural diversity", None),
 ]
 
 
@@ -35,6 +36,9 @@ def published():
         if "below the paper's protocol" in md:
             continue
         m = re.search(r"\(the paper's Table (\d)\)", md.splitlines()[0])
+        if m and m.group(1) == "5":  # an analysis: no cells, measured when its report is there
+            out.append(("5", os.path.relpath(folder, ROOT), {}))
+            continue
         rollouts = re.search(r"(\d+) rollouts per run", md)
         if not m or not rollouts or int(rollouts.group(1)) < (20 if m.group(1) == "2" else 50):
             continue
@@ -59,9 +63,10 @@ def table():
                 counts[learner] = counts.get(learner, 0) + n
         done = sum(counts.values())
         by_learner = ", ".join(f"{learner} {n}" for learner, n in sorted(counts.items()))
-        links = ", ".join(f"[{folder}]({folder}/report.md)" for folder, _ in mine) or "not run"
-        lines.append(f"| {roman}: {what} | {done} of {total}" + (f" ({by_learner})" if by_learner else "")
-                     + f" | {links} |")
+        links = ", ".join(f"[{folder}]({folder}/README.md)" for folder, _ in mine) or "not run"
+        measured = ("measured" if mine else "not run") if total is None else (
+            f"{done} of {total}" + (f" ({by_learner})" if by_learner else ""))
+        lines.append(f"| {roman}: {what} | {measured} | {links} |")
     return "\n".join(lines) + "\n"
 
 
