@@ -78,29 +78,24 @@ TEST(Gemm, NanInOutputIsIgnoredWhenBetaIsZero) {
 }
 
 TEST(Gemm, IdenticalBitsForAnyThreadCount) {
-  // A wide product (the packed kernel) and a narrow one (row blocks of the dot-product kernel),
-  // both big enough to be split between threads.
-  for (const auto [m, n, k] : {std::array<int64_t, 3>{500, 300, 700}, {514, 4, 1283}}) {
-    const Tensor a = testing::RandomTensor({m, k}, 6), b = testing::RandomTensor({k, n}, 7);
+  // A wide product (the packed kernel), a narrow one (row blocks of the dot-product kernel), both
+  // big enough to be split between threads, and a weight gradient's shape, Aᵀ·B with few rows and
+  // a long K, whose row blocks 2 threads split by columns too: none may change a bit.
+  struct Case {
+    int64_t m, n, k;
+    bool ta;
+  };
+  for (const Case c : {Case{500, 300, 700, false}, Case{514, 4, 1283, false}, Case{128, 160, 700, true}}) {
+    const Tensor a = testing::RandomTensor(c.ta ? Shape{c.k, c.m} : Shape{c.m, c.k}, 6);
+    const Tensor b = testing::RandomTensor({c.k, c.n}, 7);
     auto run = [&](int threads) {
       ThreadLimit limit(threads);
-      Tensor c = Tensor::Empty({m, n});
-      Gemm<float>(false, false, m, n, k, 1.0f, a.data(), k, b.data(), n, 0.0f, c.data(), n);
-      return c.ToVector();
+      Tensor out = Tensor::Empty({c.m, c.n});
+      Gemm<float>(c.ta, false, c.m, c.n, c.k, 1.0f, a.data(), c.ta ? c.m : c.k, b.data(), c.n, 0.0f, out.data(), c.n);
+      return out.ToVector();
     };
-    EXPECT_EQ(run(1), run(2)) << m << "x" << n << "x" << k;
+    EXPECT_EQ(run(1), run(2)) << c.m << "x" << c.n << "x" << c.k << (c.ta ? " Aᵀ" : "");
   }
-  // A weight gradient's shape, Aᵀ·B with few rows and a long K: on 2 threads its row blocks are
-  // split by columns too, which must not change a bit.
-  const int64_t m = 128, n = 160, k = 700;
-  const Tensor a = testing::RandomTensor({k, m}, 6), b = testing::RandomTensor({k, n}, 7);
-  auto run = [&](int threads) {
-    ThreadLimit limit(threads);
-    Tensor c = Tensor::Empty({m, n});
-    Gemm<float>(true, false, m, n, k, 1.0f, a.data(), m, b.data(), n, 0.0f, c.data(), n);
-    return c.ToVector();
-  };
-  EXPECT_EQ(run(1), run(2));
 }
 
 // Every product's m·n·k counted once while a GemmCount lives, whichever path runs it (packed,
