@@ -1,6 +1,7 @@
 // Feature caches from gameplay labels and from robot demos.
 #include "experiments/affordance/features_builder.h"
 
+#include <cstdio>
 #include <filesystem>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -8,6 +9,7 @@
 #include "core/gameplay/affordance_labels.h"
 #include "core/io/demos.h"
 #include "core/io/file_hash.h"
+#include "core/io/npy.h"
 #include "core/io/recording.h"
 #include "core/parallel/parallel.h"
 #include "core/tensor/allocator.h"
@@ -21,6 +23,32 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr int kRender = 128;
+
+// Whether a listed shard's two files are there and hold what the index says: its rows, the
+// cache's channels and grid, the sizes their headers promise (a truncated file fails that).
+bool ShardIntact(const std::string& dir, const CacheIndex& x, const CacheIndex::Shard& s) {
+  try {
+    const NpyLayout f = ReadNpyLayout((fs::path(dir) / s.features).string());
+    const NpyLayout t = ReadNpyLayout((fs::path(dir) / s.targets).string());
+    return f.shape == Shape{s.rows, x.channels, x.grid, x.grid} && t.shape == Shape{s.rows, kTargetColumns};
+  } catch (const Error&) {
+    return false;
+  }
+}
+
+// A resumed build trusts no listed shard it cannot read as listed (deleted, truncated or reshaped
+// since): the index keeps the shards before the first such one and the build goes on from there,
+// as from an interruption, so the shards keep their order and their names.
+void DropDamagedShards(const std::string& dir, CacheIndex& x) {
+  for (size_t i = 0; i < x.shards.size(); ++i) {
+    if (ShardIntact(dir, x, x.shards[i])) continue;
+    std::fprintf(stderr, "%s: shard %s is missing or damaged; the cache is made again from it (%zu shards kept)\n",
+                 dir.c_str(), x.shards[i].key.c_str(), i);
+    x.shards.resize(i);
+    WriteCacheIndex(dir, x);
+    return;
+  }
+}
 
 // Opens (resuming) or creates the cache at dir; refuses a cache made otherwise. settings =
 // {"identity": what made it (settings and inputs by content: compared), "sources": where the
@@ -38,6 +66,7 @@ CacheIndex OpenCache(const std::string& dir, const Backbone& backbone, StorageTy
                "; this build: ", backbone.name(), " ", settings["identity"].dump(),
                "); use another --out or remove it");
     x.complete = false;  // until this build has finished what it resumes
+    DropDamagedShards(dir, x);
     return x;
   }
   CacheIndex x;

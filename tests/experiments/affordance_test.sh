@@ -14,6 +14,18 @@ source "$(dirname "$0")/lib.sh"
 inode_before=$(stat -c %i "$tmp/feat/features_00000.npy")
 "$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat" --dr 1 --stride 4 >/dev/null 2>&1
 [[ $(stat -c %i "$tmp/feat/features_00000.npy") == "$inode_before" ]] && ok "a finished cache is resumed, not rebuilt" || bad "resume features"
+# A finished cache whose shard was deleted, truncated or replaced by another shape since: the rerun
+# says so and makes the cache again from that shard, to the same contents.
+md5_all() { (cd "$1" && md5sum features_*.npy targets_*.npy); }
+want=$(md5_all "$tmp/feat")
+last=$(ls "$tmp/feat"/features_*.npy | tail -1)
+for damage in "rm $last" "truncate -s 100 $last" \
+  "/usr/bin/python3 -c \"import numpy as np; np.save('$last', np.zeros((1, 40, 16, 16), np.float32))\""; do
+  eval "$damage"
+  "$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat" --dr 1 --stride 4 >"$tmp/err.txt" 2>&1 \
+    && grep -q "is missing or damaged; the cache is made again from it" "$tmp/err.txt" && [[ "$(md5_all "$tmp/feat")" == "$want" ]] \
+    && ok "a cache resumed over a damaged shard (${damage%% *}) makes it again" || { bad "damaged shard: $damage"; cat "$tmp/err.txt"; }
+done
 "$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat" --dr 2 --stride 4 >"$tmp/err.txt" 2>&1
 [[ $? -ne 0 ]] && grep -q "other settings" "$tmp/err.txt" && ok "a cache made otherwise is refused" || bad "settings mismatch"
 # No command writes over its input: extract onto a recording, pretrain into its feature cache, a
