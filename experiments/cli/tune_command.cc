@@ -15,7 +15,12 @@ int RunTune(const po::variables_map& vm) {
   base.overlays = Strings(vm, "overlay");
   base.sets = Strings(vm, "set");
   tune::TuneOptions o;
-  for (const std::string& p : Strings(vm, "param")) o.params.push_back(tune::ParseParam(p));
+  for (const std::string& p : Strings(vm, "param")) {
+    o.params.push_back(tune::ParseParam(p));
+    for (size_t i = 0; i + 1 < o.params.size(); ++i)  // two ranges for one key: which would best.ini hold?
+      if (o.params[i].key == o.params.back().key)
+        throw UsageError(Str("--param names '", o.params.back().key, "' twice; give each key one range"));
+  }
   if (o.params.empty()) throw UsageError("give at least one --param KEY=lin|log|int[LO,HI]");
   o.objective = Required<std::string>(vm, "objective", "(success_rate, or KIND.FIELD such as extract.interval_f1)");
   o.maximize = vm.count("maximize") > 0;
