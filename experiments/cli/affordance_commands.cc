@@ -1,6 +1,7 @@
 // The affordance model's commands: `g2p features` (feature caches from gameplay labels or robot
 // demos), `g2p pretrain` (the heads on a gameplay cache) and `g2p affordance eval|predict`.
 #include <cstdio>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -327,20 +328,29 @@ int RunAffordancePredict(const po::variables_map& vm) {
   affordance::LoadHeads(heads, vm["checkpoint"].as<std::string>());
   NoGradGuard no_grad;
   const affordance::HeadsOutput out = heads(Var(features));
-  // Beyond the heatmap's cell count a K cannot mean anything; checked before anything is written.
+  // Beyond the heatmap's cell count a K cannot mean anything. Finite features the heads overflow
+  // on (far beyond what a backbone gives) would be written as NaN peaks, as if predicted: refused,
+  // naming the first such row. Both before anything is written.
   const int k = vm["k"].as<int>();
   const int64_t cells = out.heatmap.size(1) * out.heatmap.size(2);
   if (k < 1 || k > cells)
     throw UsageError("--k must be in [1, " + std::to_string(cells) + "] (the heatmap's cells), got " +
                      std::to_string(k));
+  const Tensor peaks = TopKReadout(out.heatmap, k, affordance::kReadoutWindow, affordance::kReadoutNms).value();
+  for (const Tensor& t : {out.heatmap.value(), out.subgoal.value(), peaks}) {
+    const int64_t per_row = t.numel() / std::max<int64_t>(1, t.size(0));
+    for (int64_t i = 0; i < t.numel(); ++i)
+      if (!std::isfinite(t.data()[i]))
+        G2P_FAIL(vm["features-npy"].as<std::string>(), ": row ", i / per_row,
+                 " makes the heads' output non-finite (features far outside a backbone's range?); nothing written");
+  }
   const std::string dir = vm["out"].as<std::string>();
   RefuseOverwritingInputs({dir + "/heatmap.npy", dir + "/subgoal.npy", dir + "/peaks.npy"},
                           {vm["features-npy"].as<std::string>(), vm["checkpoint"].as<std::string>()});
   fs::create_directories(dir);
   SaveNpy((fs::path(dir) / "heatmap.npy").string(), out.heatmap.value());
   SaveNpy((fs::path(dir) / "subgoal.npy").string(), out.subgoal.value());
-  SaveNpy((fs::path(dir) / "peaks.npy").string(),
-          TopKReadout(out.heatmap, k, affordance::kReadoutWindow, affordance::kReadoutNms).value());
+  SaveNpy((fs::path(dir) / "peaks.npy").string(), peaks);
   std::printf("wrote %s/heatmap.npy (%lld, 64, 64), subgoal.npy (%lld, 9) and peaks.npy (%lld, %d, 3: u, v, s)\n",
               dir.c_str(), static_cast<long long>(features.size(0)), static_cast<long long>(features.size(0)),
               static_cast<long long>(features.size(0)), k);

@@ -326,7 +326,8 @@ for label, arr in (("NaN", np.where(np.arange(good.size).reshape(good.shape) == 
                    ("Inf", np.where(np.arange(good.size).reshape(good.shape) == 3, np.inf, good)),
                    ("3-D", good[0]), ("2-D", good.reshape(good.shape[0], -1)),
                    ("another width", np.zeros((2, 7, 16, 16), np.float32)),
-                   ("ints", good.astype(np.int32)), ("Fortran order", np.asfortranarray(good))):
+                   ("ints", good.astype(np.int32)), ("Fortran order", np.asfortranarray(good)),
+                   ("finite but overflowing the heads", (good * 1e30).astype(np.float32))):
     np.save("bad/f.npy", arr.astype(arr.dtype, order="F" if label == "Fortran order" else "C"))
     if label == "Fortran order":  # numpy writes C order for a 4-D Fortran array only if asked
         with open("bad/f.npy", "wb") as fh:
