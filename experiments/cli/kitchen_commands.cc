@@ -27,6 +27,9 @@ int RunPlay(const po::variables_map& vm) {
   const std::string out = vm["out"].as<std::string>();
   if (players <= 0) throw UsageError("--players must be ≥ 1, got " + std::to_string(players));
   if (!(minutes > 0)) throw UsageError("--minutes must be > 0");
+  constexpr double kFrameMinutes = 1.0 / (30 * 60);  // one frame at the recording's 30 Hz
+  if (minutes < kFrameMinutes)
+    throw UsageError(Str("--minutes ", minutes, " is less than one 30-Hz frame (at least ", kFrameMinutes, ")"));
   const OutputLock lock = OutputLock::Folder(out);  // two plays into one folder would mix their sessions
   const auto start = std::chrono::steady_clock::now();
   pipeline::PlayOptions o{players, minutes, seed, out, vm["layout"].as<std::string>(), vm["recipe"].as<std::string>()};
