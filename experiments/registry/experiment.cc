@@ -196,6 +196,8 @@ struct Parsed {
 };
 
 std::vector<Parsed> ParseFile(const std::string& file, const KeyTable& table) {
+  if (std::filesystem::is_directory(file))
+    G2P_FAIL(file, ": is a folder, expected an experiment or overlay INI file (experiments/configs/*.ini)");
   std::ifstream in(file);
   if (!in) G2P_FAIL(file, ": cannot open (expected an experiment or overlay INI file)");
   po::parsed_options parsed(&table.desc);

@@ -290,6 +290,27 @@ Param ParseParam(const std::string& spec) {
   return p;
 }
 
+namespace {
+
+// Each --param key is one the experiment takes, checked before anything runs: a bad key is the
+// --param's, not a --set the user never wrote.
+void CheckParamKeys(const Base& base, const std::vector<Param>& params) {
+  for (const Param& p : params) {
+    std::vector<std::string> sets = base.sets;
+    sets.push_back(p.key + "=" + p.ValueAt(0));
+    try {
+      registry::LoadExperiment(base.file, base.overlays, sets);
+    } catch (const Error& e) {
+      std::string what = e.what();
+      const std::string prefix = "--set " + sets.back() + ": ";
+      if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
+      G2P_FAIL("--param ", p.key, ": ", what);
+    }
+  }
+}
+
+}  // namespace
+
 TuneResult Tune(const Base& base, const std::string& store, const TuneOptions& o, std::ostream& progress) {
   if (o.params.empty()) G2P_FAIL("g2p tune: no --param to tune");
   if (o.seeds.empty()) G2P_FAIL("g2p tune: no --seeds");
@@ -303,6 +324,7 @@ TuneResult Tune(const Base& base, const std::string& store, const TuneOptions& o
              "GN_DIRECT_L, GN_CRS2_LM)");
   }
   const registry::Experiment e0 = registry::LoadExperiment(base.file, base.overlays, base.sets);
+  CheckParamKeys(base, o.params);
   TuneResult result;
   const fs::path dir = fs::path(store) / "tunes" / (o.name.empty() ? e0.name : o.name);
   result.dir = dir.string();

@@ -67,6 +67,9 @@ check seeds_twice 1 "twice.ini:3: key 'experiment.seeds' names '0' twice" -- run
 check seeds_empty_item 1 "key 'experiment.seeds' has an empty item in '0,,1'" -- run "$tmp/twice.ini" --dry-run --store "$tmp/st" --set seeds=0,,1
 check demos_twice 1 "key 'experiment.demos' names '2' twice" -- run "$tmp/twice.ini" --dry-run --store "$tmp/st" --set seeds=0 --set demos=2,2
 check play_under_a_frame 2 "--minutes 0.0001 is less than one 30-Hz frame" -- play --players 1 --minutes 0.0001 --out "$tmp/pm"
+printf '[experiment]\ntasks = bowl_on_plate\n' >"$tmp/one.ini"
+check tune_param_unknown 1 "--param bogus.key: unknown key 'bogus.key'" -- tune "$tmp/one.ini" --param "bogus.key=lin[0,1]" --objective success_rate --store "$tmp/tst"
+check run_a_folder 1 "is a folder, expected an experiment or overlay INI file" -- run "$tmp" --dry-run
 check tune_param_twice 2 "--param names 'act.lr' twice; give each key one range" -- tune experiments/configs/quick.ini --param "act.lr=log[1e-5,1e-3]" --param "act.lr=log[1e-4,1e-2]" --objective success_rate
 check bench_only_elsewhere 2 "--only selects workloads of bench core and bench learners; bench sim runs all of its own" -- bench sim --only bogus_key
 mkdir -p "$tmp/a_folder"
