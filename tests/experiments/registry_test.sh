@@ -25,6 +25,17 @@ for r in rows:
     cells = [c.strip() for c in r.strip("|").split("|")]
     assert abs(sum(float(c) for c in cells[4:8]) - 100.0) < 0.2, r
 PY
+# Publishing: scripts/publish_results.sh writes a results folder from the store, its report what
+# `g2p report` generates, run.txt naming the experiment's config hash and the binary's commit.
+src=$(cd "$(dirname "$0")/../.." && pwd)
+G2P="$g2p" OUT="$tmp/published" "$src/scripts/publish_results.sh" "$tmp/a" small "$tmp/small.ini" >/dev/null 2>&1
+"$g2p" report "$tmp/a/small" --format md >"$tmp/report_again.md" 2>/dev/null
+hash=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['config_hash'])" "$tmp/a/small/experiment.json")
+cmp -s "$tmp/published/report.md" "$tmp/report_again.md" && [ -s "$tmp/published/report.csv" ] \
+  && grep -q "config hash: $hash" "$tmp/published/run.txt" && grep -q "^binary: g2p at " "$tmp/published/run.txt" \
+  && cmp -s "$tmp/published/experiment.ini" "$tmp/small.ini" \
+  && ok "publish_results.sh writes the report g2p report generates, with the config hash and commit" \
+  || { bad "publish_results"; ls "$tmp/published"; cat "$tmp/published/run.txt"; }
 # Below the paper's protocol (1 seed, 3 rollouts, 30 steps): the title and every verdict say so.
 head -1 "$tmp/a/small/report/report.md" | grep -q "below the paper's protocol: 1 seed of 3, 3 rollouts of 50, act trained 30 steps of its default 2000" \
   && ! grep -E "^\| act \|.*\| (reproduced|not reproduced|inconclusive) \|$" "$tmp/a/small/report/report.md" | grep -q . \
