@@ -52,6 +52,14 @@ def published():
     return out
 
 
+def Page(folder):
+    """The page a link opens: the folder's README, else its parent's (a study of several runs), else its report."""
+    for page in (os.path.join(folder, "README.md"), os.path.join(os.path.dirname(folder), "README.md")):
+        if os.path.exists(os.path.join(ROOT, page)) and os.path.dirname(page) != "results":
+            return page
+    return os.path.join(folder, "report.md")
+
+
 def table():
     lines = ["| the paper's table | cells measured at its protocol | results |", "| --- | --- | --- |"]
     found = published()
@@ -63,7 +71,7 @@ def table():
                 counts[learner] = counts.get(learner, 0) + n
         done = sum(counts.values())
         by_learner = ", ".join(f"{learner} {n}" for learner, n in sorted(counts.items()))
-        links = ", ".join(f"[{folder}]({folder}/README.md)" for folder, _ in mine) or "not run"
+        links = ", ".join(f"[{folder}]({Page(folder)})" for folder, _ in mine) or "not run"
         measured = ("measured" if mine else "not run") if total is None else (
             f"{done} of {total}" + (f" ({by_learner})" if by_learner else ""))
         lines.append(f"| {roman}: {what} | {measured} | {links} |")
