@@ -1,7 +1,7 @@
 // The affordance model's commands: `g2p features` (feature caches from gameplay labels or robot
 // demos), `g2p pretrain` (the heads on a gameplay cache) and `g2p affordance eval|predict`.
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>

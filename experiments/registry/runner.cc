@@ -44,11 +44,21 @@ std::string Minutes(double seconds) {
 // per kind, and per learner for training (seconds a sample: `g2p bench learners` at 2 threads,
 // ACT between its Target-Only and injected steps) and evaluation (seconds a rollout).
 double DefaultRate(const std::string& key) {
-  static const std::map<std::string, double> rates = {
-      {"play", 4.0},           {"extract", 1.0},        {"features", 6.0},       {"pretrain", 1.0 / 900},
-      {"demos", 0.25},         {"train", 1.0 / 150},    {"eval", 0.3},           {"analyze", 1.0},
-      {"probe", 0.01},         {"train/act", 1.0 / 350}, {"train/diffusion", 1.0 / 1000},
-      {"train/smolvla", 1.0 / 350}, {"eval/act", 0.1},  {"eval/diffusion", 2.0}, {"eval/smolvla", 0.2}};
+  static const std::map<std::string, double> rates = {{"play", 4.0},
+                                                      {"extract", 1.0},
+                                                      {"features", 6.0},
+                                                      {"pretrain", 1.0 / 900},
+                                                      {"demos", 0.25},
+                                                      {"train", 1.0 / 150},
+                                                      {"eval", 0.3},
+                                                      {"analyze", 1.0},
+                                                      {"probe", 0.01},
+                                                      {"train/act", 1.0 / 350},
+                                                      {"train/diffusion", 1.0 / 1000},
+                                                      {"train/smolvla", 1.0 / 350},
+                                                      {"eval/act", 0.1},
+                                                      {"eval/diffusion", 2.0},
+                                                      {"eval/smolvla", 0.2}};
   const auto it = rates.find(key);
   return it == rates.end() ? -1.0 : it->second;
 }

@@ -14,9 +14,9 @@
 #include "core/random/rng.h"
 #include "core/util/check.h"
 #include "experiments/registry/store.h"
-#include "learners/policy/learner.h"
 #include "experiments/report/charts.h"
 #include "experiments/report/paper_values.h"
+#include "learners/policy/learner.h"
 #include "sim_bullet/tasks/rollout.h"
 
 namespace g2p::report {
@@ -530,8 +530,8 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
       "td,th{border:1px solid #bbb;padding:4px 8px;text-align:center}.ok{background:#d8f5d8}.no{background:#f8e0e0}"
       "</style></head><body>\n<h1>" +
       Escape(experiment) + (table.empty() ? "" : " (the paper's Table " + table + ")") + Escape(scale) + "</h1>\n<p>" +
-      Escape(meta) +
-      "</p>\n" + analysis_html + t.html + (claims.empty() ? "" : "<h2>Claimed differences</h2>\n" + claims_html) +
+      Escape(meta) + "</p>\n" + analysis_html + t.html +
+      (claims.empty() ? "" : "<h2>Claimed differences</h2>\n" + claims_html) +
       (endings_html.empty() ? "" : "<h2>How the rollouts ended</h2>\n" + endings_html) +
       (failures_html.empty() ? "" : "<h2>Failed, skipped or pending cells</h2>\n<ul>\n" + failures_html + "</ul>\n") +
       "<h2>Success</h2>\n<img alt=\"success\" src=\"data:image/png;base64," + Base64File(success_png) + "\">\n" +

@@ -252,7 +252,6 @@ std::unique_ptr<learners::Policy> ActLearner::NewPolicy(uint64_t) const {
   return std::make_unique<ActPolicy>(*this);
 }
 
-
 G2P_REGISTER_LEARNER("act", ActLearner, "ACT: a CVAE transformer predicting action chunks (Zhao et al. 2023)");
 
 }  // namespace g2p::act

@@ -224,8 +224,8 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
   Rng init(o.seed, 1);
   DiffusionModel trained(shape, init);
   if (pose_reference_) pose_reference_->Fit(data.demos);
-  const learners::DemoRows t = learners::MakeDemoRows(data, *encoder_, !config_.privileged_state, pose_reference_.get(),
-                                                      state_norm_ != nullptr);
+  const learners::DemoRows t =
+      learners::MakeDemoRows(data, *encoder_, !config_.privileged_state, pose_reference_.get(), state_norm_ != nullptr);
   proprio_norm_->Fit(t.ProprioMatrix(), 1e-2);
   action_norm_->FitRange(t.ActionMatrix(), 1e-2);
   if (state_norm_) state_norm_->Fit(t.StateMatrix(), 1e-3);
@@ -436,7 +436,6 @@ std::unique_ptr<learners::Policy> DiffusionLearner::NewPolicy(uint64_t seed) con
   G2P_CHECK(model_ != nullptr, "Diffusion Policy: Train or Load before making a policy");
   return std::make_unique<DiffusionPolicy>(*this, seed);
 }
-
 
 G2P_REGISTER_LEARNER("diffusion", DiffusionLearner,
                      "Diffusion Policy: a conditional 1-D UNet denoising action sequences (Chi et al. 2023)");

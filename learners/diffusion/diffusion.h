@@ -13,9 +13,9 @@
 #include "learners/diffusion/diffusion_model.h"
 #include "learners/diffusion/noise_schedule.h"
 #include "learners/policy/learner.h"
-#include "learners/policy/policy_learner.h"
 #include "learners/policy/method.h"
 #include "learners/policy/observation.h"
+#include "learners/policy/policy_learner.h"
 #include "learners/policy/pose_targets.h"
 #include "learners/policy/training_streams.h"
 

@@ -268,7 +268,6 @@ std::unique_ptr<learners::Policy> SmolVlaLearner::NewPolicy(uint64_t seed) const
   return std::make_unique<SmolVlaPolicy>(*this, seed);
 }
 
-
 G2P_REGISTER_LEARNER("smolvla", SmolVlaLearner,
                      "a SmolVLA-like VLA: prefix of image, word, state and affordance tokens, a flow-matching action "
                      "expert (Shukor et al. 2025), at a CPU scale and trained from scratch");

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "learners/policy/learner.h"
-#include "learners/policy/policy_learner.h"
 #include "learners/policy/method.h"
 #include "learners/policy/observation.h"
+#include "learners/policy/policy_learner.h"
 #include "learners/policy/pose_targets.h"
 #include "learners/policy/training_streams.h"
 #include "learners/smolvla/vla_model.h"

@@ -50,8 +50,12 @@ void ReadNpy(const std::string& path) {
   NpyShape(path);
   LoadNpy(path);
 }
-void ReadSafetensors(const std::string& path) { LoadSafetensors(path); }
-void ReadDemosFile(const std::string& path) { ReadDemos(path); }
+void ReadSafetensors(const std::string& path) {
+  LoadSafetensors(path);
+}
+void ReadDemosFile(const std::string& path) {
+  ReadDemos(path);
+}
 void ReadRecordingFile(const std::string& path) {
   ReadRecordingSummary(path);
   ReadRecording(path);

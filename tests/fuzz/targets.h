@@ -12,8 +12,8 @@
 namespace g2p::fuzz {
 
 struct Target {
-  std::string name, extension;                 // the file the bytes are written to: NAME.EXTENSION
-  void (*read)(const std::string& path);       // as the commands read it
+  std::string name, extension;                  // the file the bytes are written to: NAME.EXTENSION
+  void (*read)(const std::string& path);        // as the commands read it
   void (*write_seeds)(const std::string& dir);  // small valid files g2p's own writers make
 };
 
