@@ -480,6 +480,9 @@ std::string Verdict(double paper, const Interval& i) {
   const double lo = paper > 0 ? i.lo : -i.hi, hi = paper > 0 ? i.hi : -i.lo;  // as if the claim were positive
   if (lo > 0) return "reproduced";
   if (hi < 0) return "not reproduced";
+  // No sign either way, yet the paper's size lies beyond the interval: the claimed effect is
+  // excluded, a smaller one is not.
+  if (hi < std::abs(paper)) return "inconclusive (the paper's size excluded)";
   return "inconclusive";
 }
 

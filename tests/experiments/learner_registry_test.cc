@@ -7,6 +7,7 @@
 
 #include "experiments/cli/command.h"
 #include "experiments/report/paper_values.h"
+#include "experiments/report/report.h"
 #include "learners/policy/learner.h"
 #include "tests/testing/demos.h"
 #include "tests/testing/errors.h"
@@ -76,6 +77,26 @@ TEST(LearnerRegistry, TheTestLearnerTrainsSavesAndLoads) {
   EXPECT_EQ(a->NewPolicy(0)->Act(frame), b->NewPolicy(0)->Act(frame));
   EXPECT_NEAR(a->NewPolicy(0)->Act(frame)[1], -0.5, 1e-6) << "every demo's action[1] is −0.5";
   fs::remove(path);
+}
+
+}  // namespace
+}  // namespace g2p
+
+namespace g2p {
+namespace {
+
+// The report's verdicts (docs/protocol.md), one case each: a claimed gain shown, its opposite
+// shown, neither with the paper's size inside the interval, neither with it excluded (Table III's
+// ACT at 5 demos: −1.1 [−5.1, 2.9] against the paper's +10.9), a claimed non-difference held and
+// broken, and a negative claim mirrored.
+TEST(Report, VerdictsFollowTheProtocol) {
+  EXPECT_EQ(report::Verdict(10.9, {4, 1, 8}), "reproduced");
+  EXPECT_EQ(report::Verdict(10.9, {-6, -9, -2}), "not reproduced");
+  EXPECT_EQ(report::Verdict(10.9, {3, -4, 12}), "inconclusive");
+  EXPECT_EQ(report::Verdict(10.9, {-1.1, -5.1, 2.9}), "inconclusive (the paper's size excluded)");
+  EXPECT_EQ(report::Verdict(0.8, {-0.4, -4.4, 3.6}), "reproduced");
+  EXPECT_EQ(report::Verdict(0.8, {5, 2, 9}), "not reproduced");
+  EXPECT_EQ(report::Verdict(-8, {1, -2, 3}), "inconclusive (the paper's size excluded)");
 }
 
 }  // namespace
