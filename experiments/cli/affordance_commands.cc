@@ -337,13 +337,10 @@ int RunAffordancePredict(const po::variables_map& vm) {
     throw UsageError("--k must be in [1, " + std::to_string(cells) + "] (the heatmap's cells), got " +
                      std::to_string(k));
   const Tensor peaks = TopKReadout(out.heatmap, k, affordance::kReadoutWindow, affordance::kReadoutNms).value();
-  for (const Tensor& t : {out.heatmap.value(), out.subgoal.value(), peaks}) {
-    const int64_t per_row = t.numel() / std::max<int64_t>(1, t.size(0));
-    for (int64_t i = 0; i < t.numel(); ++i)
-      if (!std::isfinite(t.data()[i]))
-        G2P_FAIL(vm["features-npy"].as<std::string>(), ": row ", i / per_row,
-                 " makes the heads' output non-finite (features far outside a backbone's range?); nothing written");
-  }
+  for (const Tensor& t : {out.heatmap.value(), out.subgoal.value(), peaks})
+    if (const int64_t row = affordance::FirstNonFiniteRow(t); row >= 0)
+      G2P_FAIL(vm["features-npy"].as<std::string>(), ": row ", row,
+               " makes the heads' output non-finite (features far outside a backbone's range?); nothing written");
   const std::string dir = vm["out"].as<std::string>();
   RefuseOverwritingInputs({dir + "/heatmap.npy", dir + "/subgoal.npy", dir + "/peaks.npy"},
                           {vm["features-npy"].as<std::string>(), vm["checkpoint"].as<std::string>()});

@@ -163,13 +163,28 @@ CachedSet LoadCache(const std::string& dir) {
   return out;
 }
 
-void RequireFinite(const Tensor& t, const std::string& path, int64_t first_row) {
-  const int64_t per_row = t.dim() > 0 && t.size(0) > 0 ? t.numel() / t.size(0) : 1;
+namespace {
+int64_t FirstNonFinite(const Tensor& t) {  // element index, −1 when none
   const float* d = t.data();
   for (int64_t i = 0; i < t.numel(); ++i)
-    if (!std::isfinite(d[i]))
-      G2P_FAIL(path, ": row ", first_row + i / per_row, " holds ", d[i], " (element ", i % per_row,
-               "; expected finite values)");
+    if (!std::isfinite(d[i])) return i;
+  return -1;
+}
+int64_t PerRow(const Tensor& t) {
+  return t.dim() > 0 && t.size(0) > 0 ? t.numel() / t.size(0) : 1;
+}
+}  // namespace
+
+int64_t FirstNonFiniteRow(const Tensor& t) {
+  const int64_t i = FirstNonFinite(t);
+  return i < 0 ? -1 : i / PerRow(t);
+}
+
+void RequireFinite(const Tensor& t, const std::string& path, int64_t first_row) {
+  const int64_t i = FirstNonFinite(t), per_row = PerRow(t);
+  if (i >= 0)
+    G2P_FAIL(path, ": row ", first_row + i / per_row, " holds ", t.data()[i], " (element ", i % per_row,
+             "; expected finite values)");
 }
 
 std::string CacheKind(const std::string& dir) {

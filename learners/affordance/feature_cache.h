@@ -67,6 +67,8 @@ CachedSet LoadCache(const std::string& dir);
 // A NaN feature or target trains the heads into NaNs or, at inference, reads out as a flat
 // heatmap: refused, naming the file and the row (rows of t are the file's from first_row on).
 void RequireFinite(const Tensor& t, const std::string& path, int64_t first_row = 0);
+// The first row (of t's leading axis) holding a NaN or an infinity, or −1 when every value is finite.
+int64_t FirstNonFiniteRow(const Tensor& t);
 
 // What a cache was built from: "gameplay" (labels of play) or "demos" (task replicas).
 std::string CacheKind(const std::string& dir);
