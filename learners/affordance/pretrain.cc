@@ -199,7 +199,6 @@ void Validate(const CachedSet& data, const std::vector<int64_t>& val, const Pret
                     {"best_pck4", Exact(run.best_pck4)},
                     {"best_pck2", Exact(run.best_pck2)},
                     {"best_step", std::to_string(result.best_step)}};
-  if (!initial) SaveCheckpoint(o.out + ".last.safetensors", run.heads, &run.opt, run.info);
 }
 
 void Record(PretrainProgress& p, const LossTerms& loss) {
@@ -296,8 +295,12 @@ PretrainResult Pretrain(const CachedSet& data, const PretrainOptions& o,
                            {"position", p.position},
                            {"rotation", p.rotation},
                            {"lr_factor", schedule.Factor(step)}};
-    if (p.step % o.eval_every == 0 || p.step == o.steps) Validate(data, val, o, run, result, p, line);
+    const bool validated = p.step % o.eval_every == 0 || p.step == o.steps;
+    if (validated) Validate(data, val, o, run, result, p, line);
     log << line.dump() << "\n" << std::flush;
+    // The resumable checkpoint after its step's log line: a kill between the two then leaves a line
+    // past the checkpoint, which the resumed run drops and redoes, never a step without its line.
+    if (validated) SaveCheckpoint(o.out + ".last.safetensors", run.heads, &run.opt, run.info);
     if (progress) progress(p);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
