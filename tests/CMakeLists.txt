@@ -92,6 +92,10 @@ add_test(NAME io.dataset_interop
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiments/dataset_interop_test.py $<TARGET_FILE:g2p>)
 # The README's status table is what scripts/status_table.py generates from results/.
 add_test(NAME docs.status_table COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/status_table.py --check ${PROJECT_SOURCE_DIR}/README.md)
+# Every number in results/'s hand-written tables is in the generated files the README cites; the
+# check itself, on a small tree it must pass and trees it must fail.
+add_test(NAME docs.result_numbers COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_result_numbers.py ${PROJECT_SOURCE_DIR})
+add_test(NAME docs.result_numbers_check COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/result_numbers_test.py ${PROJECT_SOURCE_DIR})
 # Every relative link in the Markdown files resolves.
 add_test(NAME docs.relative_links COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_links.py ${PROJECT_SOURCE_DIR})
 # The command-line tests exit 77 when a check was skipped (tests/experiments/lib.sh): ctest then
