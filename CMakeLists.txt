@@ -19,8 +19,11 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wno-sign-compare)
 # Nothing reads errno after a math call; with errno semantics GCC keeps sqrt (the optimisers',
 # the norms') behind a scalar branch and cannot vectorise those loops. IEEE results are unchanged.
 add_compile_options(-fno-math-errno)
+set(G2P_EXPORTED_COMPILE_OPTIONS "")  # what a project built against this build must share (cmake/g2pConfig.cmake.in)
+set(G2P_EXPORTED_LINK_OPTIONS "")
 if(G2P_NATIVE)
   add_compile_options(-march=native)
+  list(APPEND G2P_EXPORTED_COMPILE_OPTIONS -march=native)
 endif()
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O3)
@@ -28,6 +31,8 @@ endif()
 if(G2P_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  list(APPEND G2P_EXPORTED_COMPILE_OPTIONS -fsanitize=address,undefined -fno-omit-frame-pointer)
+  list(APPEND G2P_EXPORTED_LINK_OPTIONS -fsanitize=address,undefined)
 endif()
 if(G2P_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -53,6 +58,12 @@ add_subdirectory(learners)
 add_subdirectory(sim_bullet)
 add_subdirectory(experiments)
 add_subdirectory(notebooks_cpp)
+
+# A learner kept in a project of its own builds against this build folder:
+# find_package(g2p CONFIG PATHS <build>) (docs/adding_a_learner.md).
+export(TARGETS g2p_core g2p_data g2p_learners g2p_learners_whole g2p_sim g2p_experiments g2p_experiments_whole
+       NAMESPACE g2p:: FILE ${PROJECT_BINARY_DIR}/g2pTargets.cmake)
+configure_file(cmake/g2pConfig.cmake.in ${PROJECT_BINARY_DIR}/g2pConfig.cmake @ONLY)
 
 if(G2P_BUILD_TESTS)
   enable_testing()

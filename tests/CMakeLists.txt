@@ -96,6 +96,10 @@ add_test(NAME docs.status_table COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/s
 # check itself, on a small tree it must pass and trees it must fail.
 add_test(NAME docs.result_numbers COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_result_numbers.py ${PROJECT_SOURCE_DIR})
 add_test(NAME docs.result_numbers_check COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/result_numbers_test.py ${PROJECT_SOURCE_DIR})
+# docs/adding_a_learner.md followed step by step: its learner, built against this build folder,
+# registers, passes the conformance suite, trains and is evaluated.
+add_test(NAME docs.adding_a_learner
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/adding_a_learner_test.py ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 # Every relative link in the Markdown files resolves.
 add_test(NAME docs.relative_links COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_links.py ${PROJECT_SOURCE_DIR})
 # The command-line tests exit 77 when a check was skipped (tests/experiments/lib.sh): ctest then
