@@ -100,6 +100,8 @@ add_test(NAME docs.result_numbers_check COMMAND /usr/bin/python3 ${CMAKE_CURRENT
 # registers, passes the conformance suite, trains and is evaluated.
 add_test(NAME docs.adding_a_learner
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/adding_a_learner_test.py ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+# The size budget: no function outside tests/ over 80 lines (docs/design.md).
+add_test(NAME style.function_lengths COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/function_lengths.py ${PROJECT_SOURCE_DIR})
 # Every relative link in the Markdown files resolves.
 add_test(NAME docs.relative_links COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_links.py ${PROJECT_SOURCE_DIR})
 # The command-line tests exit 77 when a check was skipped (tests/experiments/lib.sh): ctest then

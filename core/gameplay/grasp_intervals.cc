@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <utility>
 
 #include "core/gameplay/finger_curl.h"
 #include "core/util/check.h"
@@ -111,13 +113,78 @@ bool GameGrasped(const Recording& r, int hand, int64_t from, int64_t to) {
   return false;
 }
 
+// The curl thresholds of one hand: percentiles of its tracked curls, or fractions of the way from
+// the open to the closed mode.
+std::pair<double, double> CurlThresholds(const std::vector<double>& tracked_curls, const GraspConfig& c) {
+  if (c.thresholds == GraspConfig::Thresholds::kBimodal) {
+    const auto [open, closed] = BimodalMeans(tracked_curls);
+    return {open + c.low_percentile / 100.0 * (closed - open), open + c.high_percentile / 100.0 * (closed - open)};
+  }
+  return {Percentile(tracked_curls, c.low_percentile), Percentile(tracked_curls, c.high_percentile)};
+}
+
+// t_r^kp: back from the end to the first frame with a plausible displacement and a still camera
+// (−1: none).
+int64_t KeypointFrame(const Recording& r, const HandStream& hs, int64_t tc, int64_t t_r, const GraspConfig& c,
+                      double fps) {
+  for (int64_t s = t_r; s > tc; --s) {
+    const double cam = s > 0 ? Distance(CameraCentre(r, s), CameraCentre(r, s - 1)) * fps : 0.0;
+    if (cam <= c.kp_max_camera_speed && Distance(Palm(hs, s), Palm(hs, tc)) <= c.kp_max_displacement_m) return s;
+  }
+  return -1;
+}
+
+// A closure [onset, end] of hand h through the rules, each rejection counted; the interval if kept.
+std::optional<GraspInterval> IntervalOf(const Recording& r, int h, int64_t onset, int64_t end, bool dropout,
+                                        const GraspConfig& c, GraspRuleCounts& n) {
+  const HandStream& hs = r.hand(h);
+  const double fps = r.fps;
+  ++n.candidates;
+  if (onset > 0 && !hs.tracked[onset - 1]) {  // reappeared closed: the closure happened unseen
+    ++n.resumed_closed;
+    return std::nullopt;
+  }
+  if (c.require_game_grasp && !r.events.empty() &&
+      !GameGrasped(r, h, onset - static_cast<int64_t>(std::lround(c.game_grasp_slack_s * fps)), end)) {
+    ++n.no_game_grasp;
+    return std::nullopt;
+  }
+  const int64_t tc = ContactFrame(hs, onset, end, c, fps);
+  GraspInterval g{h, static_cast<uint32_t>(tc), static_cast<uint32_t>(end), 0, false, dropout};
+  if (end - tc + 1 < c.min_frames) {
+    ++n.too_short;
+    return std::nullopt;
+  }
+  const int64_t max_frames = static_cast<int64_t>(std::lround(c.max_seconds * fps));
+  if (end - tc + 1 > max_frames) {
+    g.t_r = static_cast<uint32_t>(tc + max_frames - 1);
+    g.truncated = true;
+  }
+  // Pre-contact motion: where the palm was H_r before (the earliest tracked frame there).
+  int64_t before = std::max<int64_t>(0, tc - static_cast<int64_t>(std::lround(c.lookback_s * fps)));
+  while (before < tc && !hs.tracked[before]) ++before;
+  if (Distance(Palm(hs, before), Palm(hs, tc)) < c.min_precontact_m) {
+    ++n.low_motion;
+    return std::nullopt;
+  }
+  const int64_t kp = KeypointFrame(r, hs, tc, g.t_r, c, fps);
+  if (kp < 0) {
+    ++n.no_keypoint;
+    return std::nullopt;
+  }
+  g.t_r_kp = static_cast<uint32_t>(kp);
+  n.truncated += g.truncated;
+  n.cut_by_dropout += g.cut_by_dropout;
+  ++n.kept;
+  return g;
+}
+
 }  // namespace
 
 std::vector<GraspInterval> DetectGraspIntervals(const Recording& r, const GraspConfig& c, GraspRuleCounts* counts) {
   GraspRuleCounts local;
   GraspRuleCounts& n = counts ? *counts : local;
   const int64_t T = r.frames();
-  const double fps = r.fps;
   std::vector<GraspInterval> out;
   for (int h = 0; h < 2; ++h) {
     const HandStream& hs = r.hand(h);
@@ -125,12 +192,7 @@ std::vector<GraspInterval> DetectGraspIntervals(const Recording& r, const GraspC
     for (int64_t t = 0; t < T; ++t)
       if (hs.tracked[t]) tracked_curls.push_back(curl[t] = FingerCurl(&hs.joints[t * kHandJoints * 7]));
     if (tracked_curls.size() < 2) continue;
-    double low = Percentile(tracked_curls, c.low_percentile), high = Percentile(tracked_curls, c.high_percentile);
-    if (c.thresholds == GraspConfig::Thresholds::kBimodal) {
-      const auto [open, closed] = BimodalMeans(tracked_curls);
-      low = open + c.low_percentile / 100.0 * (closed - open);
-      high = open + c.high_percentile / 100.0 * (closed - open);
-    }
+    const auto [low, high] = CurlThresholds(tracked_curls, c);
     n.low_threshold[h] = low;
     n.high_threshold[h] = high;
     // Hysteresis: closed above `high`, open again below `low`; a dropout ends a closure.
@@ -152,52 +214,7 @@ std::vector<GraspInterval> DetectGraspIntervals(const Recording& r, const GraspC
         ++end;
       }
       t = end + 1;
-      ++n.candidates;
-      if (onset > 0 && !hs.tracked[onset - 1]) {  // reappeared closed: the closure happened unseen
-        ++n.resumed_closed;
-        continue;
-      }
-      if (c.require_game_grasp && !r.events.empty() &&
-          !GameGrasped(r, h, onset - static_cast<int64_t>(std::lround(c.game_grasp_slack_s * fps)), end)) {
-        ++n.no_game_grasp;
-        continue;
-      }
-      const int64_t tc = ContactFrame(hs, onset, end, c, fps);
-      GraspInterval g{h, static_cast<uint32_t>(tc), static_cast<uint32_t>(end), 0, false, dropout};
-      if (end - tc + 1 < c.min_frames) {
-        ++n.too_short;
-        continue;
-      }
-      const int64_t max_frames = static_cast<int64_t>(std::lround(c.max_seconds * fps));
-      if (end - tc + 1 > max_frames) {
-        g.t_r = static_cast<uint32_t>(tc + max_frames - 1);
-        g.truncated = true;
-      }
-      // Pre-contact motion: where the palm was H_r before (the earliest tracked frame there).
-      int64_t before = std::max<int64_t>(0, tc - static_cast<int64_t>(std::lround(c.lookback_s * fps)));
-      while (before < tc && !hs.tracked[before]) ++before;
-      if (Distance(Palm(hs, before), Palm(hs, tc)) < c.min_precontact_m) {
-        ++n.low_motion;
-        continue;
-      }
-      // t_r^kp: back from the end to the first frame with a plausible displacement and a still camera.
-      int64_t kp = -1;
-      for (int64_t s = g.t_r; s > tc; --s) {
-        const double cam = s > 0 ? Distance(CameraCentre(r, s), CameraCentre(r, s - 1)) * fps : 0.0;
-        if (cam <= c.kp_max_camera_speed && Distance(Palm(hs, s), Palm(hs, tc)) <= c.kp_max_displacement_m) {
-          kp = s;
-          break;
-        }
-      }
-      if (kp < 0) {
-        ++n.no_keypoint;
-        continue;
-      }
-      g.t_r_kp = static_cast<uint32_t>(kp);
-      n.truncated += g.truncated;
-      n.cut_by_dropout += g.cut_by_dropout;
-      ++n.kept;
-      out.push_back(g);
+      if (const auto g = IntervalOf(r, h, onset, end, dropout, c, n)) out.push_back(*g);
     }
   }
   std::sort(out.begin(), out.end(), [](const GraspInterval& a, const GraspInterval& b) {

@@ -149,14 +149,9 @@ StorageType AutoStorage(const std::vector<std::vector<const FrameLabel*>>& frame
   return bytes > o.auto_f16_bytes ? StorageType::kF16 : StorageType::kF32;
 }
 
-}  // namespace
-
-int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
-                          const std::function<void(int, int)>& progress) {
-  const Labels labels = ReadLabels(o.labels);
-  const std::string rec_dir = o.recordings_dir.empty() ? fs::path(o.labels).parent_path().string() : o.recordings_dir;
-  // The inputs by content, not by path: a moved folder is still the same cache, an edited
-  // labels file or recording is not.
+// The cache's settings: its inputs by content, not by path (a moved folder is still the same
+// cache, an edited labels file or recording is not), each recording checked against its labels.
+nlohmann::json GameCacheSettings(const GameFeatureOptions& o, const Labels& labels, const std::string& rec_dir) {
   nlohmann::json recordings = nlohmann::json::object();
   for (size_t rec = 0; rec < labels.recordings.size(); ++rec) {
     const std::string& name = labels.recordings[rec];
@@ -181,6 +176,90 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
   // The hand switches only when set: caches made with the defaults keep the identity they had.
   if (!o.plain_hands) settings["identity"]["plain_hands"] = false;
   if (o.dr_hide_hands > 0) settings["identity"]["dr_hide_hands"] = o.dr_hide_hands;
+  return settings;
+}
+
+// One row's targets: the contact in image fractions, its grasp's sub-goal, where the row came from.
+void FillTargets(const Labels& labels, const FrameLabel& f, int episode, int variant, float* t) {
+  const GraspLabel& g = labels.grasps[f.grasp];
+  t[kU] = f.u / static_cast<float>(labels.image_width);
+  t[kV] = f.v / static_cast<float>(labels.image_height);
+  t[kContactValid] = 1;
+  std::copy(g.subgoal.begin(), g.subgoal.end(), t + kSubgoal);
+  t[kSubgoalValid] = f.frame <= g.t_c ? 1.0f : 0.0f;  // the sub-goal is predicted before contact
+  t[kEpisode] = static_cast<float>(episode);
+  t[kFrame] = static_cast<float>(f.frame);
+  t[kVariant] = static_cast<float>(variant);
+}
+
+// One recording's rows: its selected frames rendered from its replay (variant 0 plain, others
+// domain-randomised) through the backbone, or copied from precomputed features, and labelled.
+struct RecordingRows {
+  const Backbone& backbone;
+  const GameFeatureOptions& o;
+  const Labels& labels;
+  const PrecomputedBackbone* precomputed;  // or null: render
+  uint32_t rec;
+  const std::vector<const FrameLabel*>& frames;
+  int64_t first_row;  // precomputed: the row of this recording's first frame
+  Recording recording;
+  std::unique_ptr<kitchen::Replay> replay;  // loaded by the first shard that renders
+  std::vector<int32_t> walls;
+
+  void Load(const std::string& path) {
+    if (replay || precomputed) return;
+    recording = ReadRecording(path);
+    replay = std::make_unique<kitchen::Replay>(recording);
+    walls = WallAndFloorIds(kitchen::FindLayout(recording.scene));
+  }
+
+  // Frame f's features under `variant` into out [C·16·16].
+  void Features(const FrameLabel& f, int64_t i, int variant, render::Rasterizer& raster, render::Frame& frame,
+                float* out) const {
+    const int64_t per = backbone.channels() * kFeatureGrid * kFeatureGrid;
+    if (precomputed) {
+      std::copy_n(precomputed->Row(first_row + i), per, out);
+      return;
+    }
+    // Each (recording, frame, variant) draws from its own stream: any thread order, same cache.
+    Rng rng(o.seed, (static_cast<uint64_t>(rec) << 40) ^ (static_cast<uint64_t>(f.frame) << 8) ^ variant);
+    const render::Lighting light = variant == 0 ? render::Lighting{} : RandomLighting(rng);
+    // Its own stream, drawn only when asked, so caches without the switch are unchanged.
+    const bool hands =
+        variant == 0 ? o.plain_hands : !(o.dr_hide_hands > 0 && rng.Fork(0x68616e64).Bernoulli(o.dr_hide_hands));
+    raster.Render(replay->Scene(f.frame, hands), replay->Camera(f.frame, kRender, kRender), light, frame,
+                  {0.6f, 0.7f, 0.8f});
+    if (variant > 0) {
+      RandomBackground(frame, walls, rng);
+      ColourJitter(frame, rng);
+    }
+    const Tensor x = backbone.Features(frame.rgb.data(), frame.width, frame.height);
+    std::copy(x.data(), x.data() + per, out);
+  }
+
+  // Rows [lo, lo + n) of the recording's frames under `variant`.
+  void Shard(int64_t lo, int64_t n, int variant, int episode, Tensor& features, Tensor& targets) const {
+    const int64_t per = backbone.channels() * kFeatureGrid * kFeatureGrid;
+    features = Tensor::Empty({n, backbone.channels(), kFeatureGrid, kFeatureGrid});
+    targets = Tensor::Zeros({n, kTargetColumns});
+    ParallelFor(n, 8, [&](int64_t from, int64_t to) {
+      render::Rasterizer raster;
+      render::Frame frame;
+      for (int64_t i = from; i < to; ++i) {
+        Features(*frames[lo + i], lo + i, variant, raster, frame, features.data() + i * per);
+        FillTargets(labels, *frames[lo + i], episode, variant, targets.data() + i * kTargetColumns);
+      }
+    });
+  }
+};
+
+}  // namespace
+
+int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
+                          const std::function<void(int, int)>& progress) {
+  const Labels labels = ReadLabels(o.labels);
+  const std::string rec_dir = o.recordings_dir.empty() ? fs::path(o.labels).parent_path().string() : o.recordings_dir;
+  const nlohmann::json settings = GameCacheSettings(o, labels, rec_dir);
   const std::vector<std::vector<const FrameLabel*>> selected = SelectedFrames(labels, o.stride);
   CacheIndex index =
       OpenCache(o.out, backbone, o.storage ? *o.storage : AutoStorage(selected, o, backbone), settings);
@@ -195,69 +274,24 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
   int64_t samples = 0;
   for (const auto& s : index.shards) samples += s.rows;
   for (uint32_t rec = 0; rec < labels.recordings.size(); ++rec) {
-    const std::vector<const FrameLabel*>& frames = selected[rec];
     const std::string name = labels.recordings[rec];
-    const int64_t first_row = next_row;
-    next_row += static_cast<int64_t>(frames.size());
+    RecordingRows rows{backbone, o, labels, precomputed, rec, selected[rec], next_row, {}, nullptr, {}};
+    next_row += static_cast<int64_t>(rows.frames.size());
     if (precomputed && next_row > precomputed->rows())
       G2P_FAIL(precomputed->path(), ": holds ", precomputed->rows(), " rows; the labels select more (at least ",
                next_row, ") — rows must follow the cache's frame order (docs/affordance.md)");
-    // The recording, its replay and its walls, once per recording and only if a shard needs them.
-    Recording r;
-    std::unique_ptr<kitchen::Replay> replay;
-    std::vector<int32_t> walls;
     for (int variant = 0; variant <= o.variants; ++variant, ++done) {
       const std::string key = name + "#" + std::to_string(variant);
-      const int64_t n_all = static_cast<int64_t>(frames.size()), chunk = ShardRows(backbone.channels());
+      const int64_t n_all = static_cast<int64_t>(rows.frames.size()), chunk = ShardRows(backbone.channels());
       // A shard of an older g2p held a whole recording × variant under the first chunk's key.
-      if (frames.empty() || ShardRowsOf(index, key) == n_all) continue;
+      if (rows.frames.empty() || ShardRowsOf(index, key) == n_all) continue;
       for (int64_t lo = 0, c = 0; lo < n_all; lo += chunk, ++c) {
         const std::string chunk_key = c == 0 ? key : key + "#" + std::to_string(c);
         if (HasShard(index, chunk_key)) continue;
-        if (!replay && !precomputed) {
-          r = ReadRecording((fs::path(rec_dir) / name).string());
-          replay = std::make_unique<kitchen::Replay>(r);
-          walls = WallAndFloorIds(kitchen::FindLayout(r.scene));
-        }
-        const int episode = EpisodeId(index, name);
-        const int64_t n = std::min(chunk, n_all - lo), per = backbone.channels() * kFeatureGrid * kFeatureGrid;
-        Tensor features = Tensor::Empty({n, backbone.channels(), kFeatureGrid, kFeatureGrid});
-        Tensor targets = Tensor::Zeros({n, kTargetColumns});
-        ParallelFor(n, 8, [&](int64_t from, int64_t to) {
-          render::Rasterizer raster;
-          render::Frame frame;
-          for (int64_t i = from; i < to; ++i) {
-            const FrameLabel& f = *frames[lo + i];
-            if (precomputed) {
-              std::copy_n(precomputed->Row(first_row + lo + i), per, features.data() + i * per);
-            } else {
-              // Each (recording, frame, variant) draws from its own stream: any thread order, same cache.
-              Rng rng(o.seed, (static_cast<uint64_t>(rec) << 40) ^ (static_cast<uint64_t>(f.frame) << 8) ^ variant);
-              const render::Lighting light = variant == 0 ? render::Lighting{} : RandomLighting(rng);
-              // Its own stream, drawn only when asked, so caches without the switch are unchanged.
-              const bool hands = variant == 0 ? o.plain_hands
-                                              : !(o.dr_hide_hands > 0 && rng.Fork(0x68616e64).Bernoulli(o.dr_hide_hands));
-              raster.Render(replay->Scene(f.frame, hands), replay->Camera(f.frame, kRender, kRender), light, frame,
-                            {0.6f, 0.7f, 0.8f});
-              if (variant > 0) {
-                RandomBackground(frame, walls, rng);
-                ColourJitter(frame, rng);
-              }
-              const Tensor x = backbone.Features(frame.rgb.data(), frame.width, frame.height);
-              std::copy(x.data(), x.data() + per, features.data() + i * per);
-            }
-            float* t = targets.data() + i * kTargetColumns;
-            const GraspLabel& g = labels.grasps[f.grasp];
-            t[kU] = f.u / static_cast<float>(labels.image_width);
-            t[kV] = f.v / static_cast<float>(labels.image_height);
-            t[kContactValid] = 1;
-            std::copy(g.subgoal.begin(), g.subgoal.end(), t + kSubgoal);
-            t[kSubgoalValid] = f.frame <= g.t_c ? 1.0f : 0.0f;  // the sub-goal is predicted before contact
-            t[kEpisode] = static_cast<float>(episode);
-            t[kFrame] = static_cast<float>(f.frame);
-            t[kVariant] = static_cast<float>(variant);
-          }
-        });
+        rows.Load((fs::path(rec_dir) / name).string());
+        const int64_t n = std::min(chunk, n_all - lo);
+        Tensor features, targets;
+        rows.Shard(lo, n, variant, EpisodeId(index, name), features, targets);
         AppendShard(o.out, index, chunk_key, features, targets);
         samples += n;
       }

@@ -123,119 +123,98 @@ affordance::AffordanceMetrics ScoredWithObjects(const affordance::AffordanceHead
   return affordance::Summarise(scores);
 }
 
-int RunReproduce(const po::variables_map& vm) {
-  Profile p = FindProfile(vm["profile"].as<std::string>());
-  p.seed = vm["seed"].as<uint64_t>();
-  const std::string dir = vm["out"].as<std::string>() + "/" + p.name + (p.seed ? "_seed" + std::to_string(p.seed) : "");
-  const std::string hash = HashHex(p.Json().dump());
-  fs::create_directories(dir);
-  Clock clock;
-  const auto backbone = MakeEmbeddedBackbone();
-
-  // 1. Play.
-  const std::string rec_dir = dir + "/recordings";
+// 1–2. Play (unless the recordings are there) and extract; the labels beside the recordings.
+pipeline::ExtractResult PlayAndExtract(const Profile& p, const std::string& rec_dir, Clock& clock) {
   if (!fs::exists(rec_dir) || Recordings(rec_dir).size() != static_cast<size_t>(p.players)) {
     clock.Stage("play",
                 "play: " + std::to_string(p.players) + " players × " + std::to_string(p.minutes).substr(0, 4) + " min");
     pipeline::Play({p.players, p.minutes, p.seed, rec_dir, "", ""});
   }
-  // 2. Extract.
   clock.Stage("extract", "extract: grasp intervals, Eq. 1 contacts, Eq. 2 sub-goals");
-  const std::string labels_path = rec_dir + "/labels.h5";
   // The palms refined as `g2p extract` and the registry do by default (the profile's hash says so).
-  const pipeline::ExtractResult x = pipeline::Extract(Recordings(rec_dir), GraspConfig{}, true);
-  WriteLabels(labels_path, x.labels);
-  // 3. Features: plain and domain-randomised.
-  clock.Stage("features", "features: embedded backbone on re-rendered labelled frames");
-  affordance::GameFeatureOptions plain;
-  plain.labels = labels_path;
-  plain.out = dir + "/features_plain";
-  plain.stride = p.stride;
-  plain.seed = p.seed;
-  affordance::GameFeatureOptions randomised = plain;
-  randomised.out = dir + "/features_dr";
-  randomised.variants = p.dr;
-  affordance::BuildGameFeatures(*backbone, plain);
-  affordance::BuildGameFeatures(*backbone, randomised);
-  // 4. Pre-train both on the same budget.
-  const affordance::CachedSet plain_set = affordance::LoadCache(plain.out),
-                              dr_set = affordance::LoadCache(randomised.out);
-  affordance::PretrainOptions po_;
-  po_.steps = p.steps;
-  po_.batch = p.batch;
-  po_.eval_every = std::max<int64_t>(50, p.steps / 5);
-  po_.seed = p.seed;
-  auto progress = [](const affordance::PretrainProgress& s) {
-    if (s.step % 25 == 0 || s.step == s.steps) {
-      char line[120];
-      std::snprintf(line, sizeof line, "  step %lld/%lld loss %.3f val PCK@8 %s ", static_cast<long long>(s.step),
-                    static_cast<long long>(s.steps), s.loss,
-                    s.val_pck8 < 0 ? "-" : (std::to_string(100 * s.val_pck8).substr(0, 4) + "%").c_str());
-      ShowProgress(line);
-    }
-  };
+  pipeline::ExtractResult x = pipeline::Extract(Recordings(rec_dir), GraspConfig{}, true);
+  WriteLabels(rec_dir + "/labels.h5", x.labels);
+  return x;
+}
+
+void ShowPretrainProgress(const affordance::PretrainProgress& s) {
+  if (s.step % 25 != 0 && s.step != s.steps) return;
+  char line[120];
+  std::snprintf(line, sizeof line, "  step %lld/%lld loss %.3f val PCK@8 %s ", static_cast<long long>(s.step),
+                static_cast<long long>(s.steps), s.loss,
+                s.val_pck8 < 0 ? "-" : (std::to_string(100 * s.val_pck8).substr(0, 4) + "%").c_str());
+  ShowProgress(line);
+}
+
+// 4. Pre-training with and without domain randomisation, on the same budget.
+struct Pretrained {
+  affordance::PretrainOptions options;
+  affordance::PretrainResult with_dr, without_dr;
+};
+
+Pretrained PretrainBoth(const Profile& p, const std::string& dir, const affordance::CachedSet& plain_set,
+                        const affordance::CachedSet& dr_set, Clock& clock) {
+  Pretrained r;
+  r.options.steps = p.steps;
+  r.options.batch = p.batch;
+  r.options.eval_every = std::max<int64_t>(50, p.steps / 5);
+  r.options.seed = p.seed;
   clock.Stage("pretrain_dr", "pretrain: with domain randomisation");
-  po_.out = dir + "/heads_dr.safetensors";
-  const affordance::PretrainResult with_dr = affordance::Pretrain(dr_set, po_, progress);
+  r.options.out = dir + "/heads_dr.safetensors";
+  r.with_dr = affordance::Pretrain(dr_set, r.options, ShowPretrainProgress);
   EndProgress();
   clock.Stage("pretrain_plain", "pretrain: without domain randomisation (same steps and batch)");
-  po_.out = dir + "/heads_plain.safetensors";
-  const affordance::PretrainResult without_dr = affordance::Pretrain(plain_set, po_, progress);
+  r.options.out = dir + "/heads_plain.safetensors";
+  r.without_dr = affordance::Pretrain(plain_set, r.options, ShowPretrainProgress);
   EndProgress();
-  // 5. Task-replica demos and their features.
+  return r;
+}
+
+// 5. Scripted demos of every task replica (those not yet written) and their feature cache.
+std::string TaskReplicaFeatures(const Profile& p, const std::string& dir, const Backbone& backbone, Clock& clock) {
   clock.Stage("demos", "demos: " + std::to_string(p.demos_per_task) + " scripted per task replica");
-  std::vector<std::string> demo_files;
+  affordance::DemoFeatureOptions o;
   for (const auto& t : tasks::Tasks()) {
     const std::string f = dir + "/demos/" + t->name() + ".h5";
     fs::create_directories(dir + "/demos");
     if (!fs::exists(f)) pipeline::ScriptedDemos(*t, p.demos_per_task, 100000 + p.seed, f);
-    demo_files.push_back(f);
+    o.demos.push_back(f);
   }
-  affordance::DemoFeatureOptions target_o;
-  target_o.demos = demo_files;
-  target_o.out = dir + "/features_tasks";
-  affordance::BuildDemoFeatures(*backbone, target_o);
-  const affordance::CachedSet target = affordance::LoadCache(target_o.out);
-  // 6. Evaluate.
-  clock.Stage("evaluate", "evaluate");
-  std::vector<int64_t> train, val, all_target;
-  affordance::SplitByEpisode(plain_set, po_.val_fraction, &train, &val);
-  for (int64_t i = 0; i < target.targets.size(0); ++i) all_target.push_back(i);
-  Rng init(p.seed, 1);
-  affordance::AffordanceHeads dr_heads(backbone->channels(), init), plain_heads(backbone->channels(), init);
-  Rng other(p.seed + 1, 1);
-  affordance::AffordanceHeads random(backbone->channels(), other);
-  affordance::LoadHeads(dr_heads, dir + "/heads_dr.safetensors");
-  affordance::LoadHeads(plain_heads, dir + "/heads_plain.safetensors");
-  struct Row {
-    std::string name;
-    affordance::AffordanceMetrics game, tasks;
-  };
-  std::vector<Row> rows = {
-      {"pre-trained, DR", ScoredWithObjects(dr_heads, plain_set, plain.out, val),
-       ScoredWithObjects(dr_heads, target, target_o.out, all_target)},
-      {"pre-trained, no DR", affordance::Evaluate(plain_heads, plain_set.features, plain_set.targets, val),
-       affordance::Evaluate(plain_heads, target.features, target.targets, all_target)},
-      {"random init", affordance::Evaluate(random, plain_set.features, plain_set.targets, val),
-       affordance::Evaluate(random, target.features, target.targets, all_target)}};
+  o.out = dir + "/features_tasks";
+  affordance::BuildDemoFeatures(backbone, o);
+  return o.out;
+}
+
+struct Row {
+  std::string name;
+  affordance::AffordanceMetrics game, tasks;
+};
+
+// 6. Each predictor's metrics on the held-out game rows (`val`) and every task-replica row.
+std::vector<Row> EvaluationRows(const affordance::AffordanceHeads& dr_heads,
+                                const affordance::AffordanceHeads& plain_heads,
+                                const affordance::AffordanceHeads& random, const affordance::CachedSet& game,
+                                const std::string& game_dir, const std::vector<int64_t>& val,
+                                const affordance::CachedSet& target, const std::string& target_dir,
+                                const std::vector<int64_t>& all_target) {
+  std::vector<Row> rows = {{"pre-trained, DR", ScoredWithObjects(dr_heads, game, game_dir, val),
+                            ScoredWithObjects(dr_heads, target, target_dir, all_target)},
+                           {"pre-trained, no DR", affordance::Evaluate(plain_heads, game.features, game.targets, val),
+                            affordance::Evaluate(plain_heads, target.features, target.targets, all_target)},
+                           {"random init", affordance::Evaluate(random, game.features, game.targets, val),
+                            affordance::Evaluate(random, target.features, target.targets, all_target)}};
   rows.push_back({"image centre", affordance::CentreBaseline(rows[0].game), affordance::CentreBaseline(rows[0].tasks)});
   // What finding the object alone reaches (over the rows whose frames have object centroids).
-  const bool objects = rows[0].game.object_rows > 0 && rows[0].tasks.object_rows > 0;
-  if (objects)
+  if (rows[0].game.object_rows > 0 && rows[0].tasks.object_rows > 0)
     rows.push_back({"object centroid", affordance::NearestObjectBaseline(rows[0].game),
                     affordance::NearestObjectBaseline(rows[0].tasks)});
-  const nlohmann::json game_pics = affordance::WriteOverlays(dr_heads, plain_set, val, plain.out, dir + "/overlays",
-                                                             "game", 6, affordance::kReadoutPeaks);
-  const nlohmann::json task_pics = affordance::WriteOverlays(dr_heads, target, all_target, target_o.out,
-                                                             dir + "/overlays", "tasks", 6, affordance::kReadoutPeaks);
-  // 7. Report.
-  nlohmann::json results = {{"config", p.Json()}, {"config_hash", hash}, {"seconds", clock.Seconds()}};
-  results["extraction"] = {{"recall", x.intervals.recall()},
-                           {"precision", x.intervals.precision()},
-                           {"contact_pck2", x.contacts.pck()},
-                           {"grasps", x.counts.kept}};
+  return rows;
+}
+
+nlohmann::json AffordanceJson(const std::vector<Row>& rows) {
+  nlohmann::json out;
   for (const Row& r : rows) {
-    nlohmann::json& j = results["affordance"][r.name];
+    nlohmann::json& j = out[r.name];
     j = {{"game_pck2", r.game.pck2},
          {"game_pck8", r.game.pck8},
          {"tasks_pck2", r.tasks.pck2},
@@ -246,20 +225,21 @@ int RunReproduce(const po::variables_map& vm) {
       j["subgoal_rotation_error_deg"] = r.game.rotation_error_deg;
     }
   }
-  results["pretrain_samples_per_s"] = {{"dr", with_dr.samples_per_s}, {"plain", without_dr.samples_per_s}};
-  results["overlays"] = {{"game", game_pics}, {"tasks", task_pics}};
-  results["stages"] = clock.Stages();
-  std::ofstream(dir + "/results.json") << results.dump(2) << "\n";
+  return out;
+}
 
-  std::printf("\ng2p reproduce --profile %s (config %s), %.1f min\n", p.name.c_str(), hash.c_str(),
-              clock.Seconds() / 60);
+// 7. The table on stdout.
+void PrintSummary(const Profile& p, const std::string& dir, const std::string& hash, double seconds,
+                  const pipeline::ExtractResult& x, const int64_t samples[3], const std::vector<Row>& rows,
+                  const Pretrained& pre) {
+  std::printf("\ng2p reproduce --profile %s (config %s), %.1f min\n", p.name.c_str(), hash.c_str(), seconds / 60);
   std::printf(
       "gameplay: %d players × %.0f min; %d grasps kept; vs /truth: interval recall %.3f, precision %.3f, "
       "contact PCK@2 %.1f%%\n",
       p.players, p.minutes, x.counts.kept, x.intervals.recall(), x.intervals.precision(), 100 * x.contacts.pck());
   std::printf("features: %lld game samples (%lld with DR), %lld task-replica samples; held-out game rows %lld\n\n",
-              static_cast<long long>(plain_set.targets.size(0)), static_cast<long long>(dr_set.targets.size(0)),
-              static_cast<long long>(target.targets.size(0)), static_cast<long long>(rows[0].game.contacts));
+              static_cast<long long>(samples[0]), static_cast<long long>(samples[1]),
+              static_cast<long long>(samples[2]), static_cast<long long>(rows[0].game.contacts));
   std::printf("contact PCK (%%)          held-out game          task replicas      sub-goal (game)\n");
   std::printf("                         @2     @4     @8      @2     @4     @8\n");
   for (const Row& r : rows) {
@@ -269,13 +249,70 @@ int RunReproduce(const po::variables_map& vm) {
       std::printf("   %5.0f mm %5.1f°", 1000 * r.game.position_error_m, r.game.rotation_error_deg);
     std::printf("\n");
   }
-  if (!objects) std::printf("  %-20s not available (the sources' object centroids are missing)\n", "object centroid");
-  if (with_dr.samples_per_s > 0)
-    std::printf("\npre-training throughput from the cache: %.0f samples/s (batch %lld)\n", with_dr.samples_per_s,
+  if (rows.back().name != "object centroid")
+    std::printf("  %-20s not available (the sources' object centroids are missing)\n", "object centroid");
+  if (pre.with_dr.samples_per_s > 0)
+    std::printf("\npre-training throughput from the cache: %.0f samples/s (batch %lld)\n", pre.with_dr.samples_per_s,
                 static_cast<long long>(p.batch));
   else
     std::printf("\npre-training: resumed from finished checkpoints (delete %s to train again)\n", dir.c_str());
   std::printf("pictures: %s/overlays/ (game_*.png, tasks_*.png)\nresults: %s/results.json\n", dir.c_str(), dir.c_str());
+}
+
+int RunReproduce(const po::variables_map& vm) {
+  Profile p = FindProfile(vm["profile"].as<std::string>());
+  p.seed = vm["seed"].as<uint64_t>();
+  const std::string dir = vm["out"].as<std::string>() + "/" + p.name + (p.seed ? "_seed" + std::to_string(p.seed) : "");
+  const std::string hash = HashHex(p.Json().dump());
+  fs::create_directories(dir);
+  Clock clock;
+  const auto backbone = MakeEmbeddedBackbone();
+  const pipeline::ExtractResult x = PlayAndExtract(p, dir + "/recordings", clock);
+  // 3. Features: plain and domain-randomised.
+  clock.Stage("features", "features: embedded backbone on re-rendered labelled frames");
+  affordance::GameFeatureOptions plain;
+  plain.labels = dir + "/recordings/labels.h5";
+  plain.out = dir + "/features_plain";
+  plain.stride = p.stride;
+  plain.seed = p.seed;
+  affordance::GameFeatureOptions randomised = plain;
+  randomised.out = dir + "/features_dr";
+  randomised.variants = p.dr;
+  affordance::BuildGameFeatures(*backbone, plain);
+  affordance::BuildGameFeatures(*backbone, randomised);
+  const affordance::CachedSet plain_set = affordance::LoadCache(plain.out),
+                              dr_set = affordance::LoadCache(randomised.out);
+  const Pretrained pre = PretrainBoth(p, dir, plain_set, dr_set, clock);
+  const std::string target_dir = TaskReplicaFeatures(p, dir, *backbone, clock);
+  const affordance::CachedSet target = affordance::LoadCache(target_dir);
+  clock.Stage("evaluate", "evaluate");
+  std::vector<int64_t> train, val, all_target;
+  affordance::SplitByEpisode(plain_set, pre.options.val_fraction, &train, &val);
+  for (int64_t i = 0; i < target.targets.size(0); ++i) all_target.push_back(i);
+  Rng init(p.seed, 1);
+  affordance::AffordanceHeads dr_heads(backbone->channels(), init), plain_heads(backbone->channels(), init);
+  Rng other(p.seed + 1, 1);
+  affordance::AffordanceHeads random(backbone->channels(), other);
+  affordance::LoadHeads(dr_heads, dir + "/heads_dr.safetensors");
+  affordance::LoadHeads(plain_heads, dir + "/heads_plain.safetensors");
+  const std::vector<Row> rows =
+      EvaluationRows(dr_heads, plain_heads, random, plain_set, plain.out, val, target, target_dir, all_target);
+  const nlohmann::json game_pics = affordance::WriteOverlays(dr_heads, plain_set, val, plain.out, dir + "/overlays",
+                                                             "game", 6, affordance::kReadoutPeaks);
+  const nlohmann::json task_pics = affordance::WriteOverlays(dr_heads, target, all_target, target_dir,
+                                                             dir + "/overlays", "tasks", 6, affordance::kReadoutPeaks);
+  nlohmann::json results = {{"config", p.Json()}, {"config_hash", hash}, {"seconds", clock.Seconds()}};
+  results["extraction"] = {{"recall", x.intervals.recall()},
+                           {"precision", x.intervals.precision()},
+                           {"contact_pck2", x.contacts.pck()},
+                           {"grasps", x.counts.kept}};
+  results["affordance"] = AffordanceJson(rows);
+  results["pretrain_samples_per_s"] = {{"dr", pre.with_dr.samples_per_s}, {"plain", pre.without_dr.samples_per_s}};
+  results["overlays"] = {{"game", game_pics}, {"tasks", task_pics}};
+  results["stages"] = clock.Stages();
+  std::ofstream(dir + "/results.json") << results.dump(2) << "\n";
+  const int64_t samples[3] = {plain_set.targets.size(0), dr_set.targets.size(0), target.targets.size(0)};
+  PrintSummary(p, dir, hash, clock.Seconds(), x, samples, rows, pre);
   return 0;
 }
 

@@ -370,6 +370,116 @@ void PrintDryRun(const Plan& plan, const std::string& store, const RunOptions& o
       << ")\n";
 }
 
+namespace {
+
+// The run's workers share one scheduler: the stages' states (under its mutex), which are taken,
+// how many are running, and the progress line.
+class Scheduler {
+ public:
+  Scheduler(const Plan& plan, const std::string& store, int jobs, int threads_per_job, RunReport& report,
+            Timings& timings, std::ostream& progress)
+      : plan_(plan),
+        store_(store),
+        jobs_(jobs),
+        threads_per_job_(threads_per_job),
+        report_(report),
+        timings_(timings),
+        progress_(progress),
+        taken_(plan.stages.size(), false) {}
+
+  // Takes the next ready stage, runs it, until none is left and none is running.
+  void Work() {
+    std::unique_lock<std::mutex> g(m_);
+    for (;;) {
+      const int i = Next();
+      if (i < 0) {
+        if (running_ == 0) break;
+        changed_.wait(g);
+        continue;
+      }
+      taken_[i] = true;
+      ++running_;
+      Show();
+      g.unlock();
+      RunOne(i);
+      g.lock();
+      --running_;
+      Show();
+      changed_.notify_all();
+    }
+    changed_.notify_all();
+  }
+
+ private:
+  void Show() {  // under m_
+    int done = 0, left = 0;
+    double left_estimate = 0;  // the stages not finished, at the rates measured so far
+    for (size_t i = 0; i < plan_.stages.size(); ++i) {
+      done += report_.states[i] == StageState::kDone;
+      if (report_.states[i] == StageState::kPending) ++left, left_estimate += timings_.Estimate(plan_.stages[i]);
+    }
+    progress_ << "\rrun: " << done << "/" << plan_.stages.size() << " stages done, " << running_ << " running, "
+              << left - running_ << " waiting, " << report_.failed << " failed, " << report_.skipped
+              << " skipped; ETA about " << Minutes(left_estimate / jobs_) << "    " << std::flush;
+  }
+
+  // The next stage whose inputs are all done (under m_), stages that feed many others (play …
+  // demos) before the per-cell train and eval ones, so every task's demos are ready early; stages
+  // behind a failure become skipped.
+  int Next() {
+    int best = -1;
+    for (bool again = true; again;) {
+      again = false;
+      for (size_t i = 0; i < plan_.stages.size(); ++i) {
+        if (taken_[i] || report_.states[i] != StageState::kPending) continue;
+        bool ready = true, blocked = false;
+        for (int d : plan_.stages[i].deps) {
+          ready &= report_.states[d] == StageState::kDone;
+          blocked |= report_.states[d] == StageState::kFailed || report_.states[d] == StageState::kSkipped;
+        }
+        if (blocked) {
+          report_.states[i] = StageState::kSkipped;
+          report_.errors[i] = "skipped: an input stage failed";
+          ++report_.skipped;
+          again = true;
+        } else if (ready) {
+          const bool per_cell = plan_.stages[i].kind == "train" || plan_.stages[i].kind == "eval";
+          if (!per_cell) return static_cast<int>(i);
+          if (best < 0) best = static_cast<int>(i);
+        }
+      }
+    }
+    return best;
+  }
+
+  void RunOne(int i) {  // outside m_ while the stage runs
+    const Outcome r = ExecuteStage(plan_, store_, i, threads_per_job_);
+    std::lock_guard<std::mutex> g(m_);
+    if (r.seconds >= 0) timings_.Record(plan_.stages[i], r.seconds);
+    report_.states[i] = r.state;
+    report_.errors[i] = r.error;
+    if (r.state == StageState::kDone) {
+      ++(r.seconds >= 0 ? report_.ran : report_.already_done);
+    } else {
+      ++report_.failed;
+      progress_ << "\nfailed: " << plan_.stages[i].label << ": " << r.error << "\n";
+    }
+  }
+
+  const Plan& plan_;
+  const std::string& store_;
+  const int jobs_, threads_per_job_;
+  RunReport& report_;
+  Timings& timings_;
+  std::ostream& progress_;
+  std::mutex m_;
+  std::condition_variable changed_;
+  std::vector<bool> taken_;
+  int running_ = 0;
+};
+
+}  // namespace
+
 RunReport RunPlan(const Plan& plan, const std::string& store, const RunOptions& o, std::ostream& progress) {
   const OutputLock lock = OutputLock::Folder(store);  // two runs would race for the same stage folders
   const auto t0 = Clock::now();
@@ -379,89 +489,11 @@ RunReport RunPlan(const Plan& plan, const std::string& store, const RunOptions& 
   for (StageState s : report.states) report.already_done += s == StageState::kDone;
   Timings timings(store);
   const int cores = Cores(o.threads), jobs = Jobs(o);
-  const int threads_per_job = std::max(1, cores / jobs);
   progress << JobsNote(o);
-
-  std::mutex m;
-  std::condition_variable changed;
-  std::vector<bool> taken(plan.stages.size(), false);
-  int running = 0;
-  const auto show = [&] {  // under m
-    int done = 0, left = 0;
-    double left_estimate = 0;  // the stages not finished, at the rates measured so far
-    for (size_t i = 0; i < plan.stages.size(); ++i) {
-      done += report.states[i] == StageState::kDone;
-      if (report.states[i] == StageState::kPending) ++left, left_estimate += timings.Estimate(plan.stages[i]);
-    }
-    progress << "\rrun: " << done << "/" << plan.stages.size() << " stages done, " << running << " running, "
-             << left - running << " waiting, " << report.failed << " failed, " << report.skipped
-             << " skipped; ETA about " << Minutes(left_estimate / jobs) << "    " << std::flush;
-  };
-  // The next stage whose inputs are all done, stages that feed many others (play … demos) before
-  // the per-cell train and eval ones, so every task's demos are ready early; stages behind a
-  // failure become skipped.
-  const auto next = [&]() -> int {
-    int best = -1;
-    for (bool again = true; again;) {
-      again = false;
-      for (size_t i = 0; i < plan.stages.size(); ++i) {
-        if (taken[i] || report.states[i] != StageState::kPending) continue;
-        bool ready = true, blocked = false;
-        for (int d : plan.stages[i].deps) {
-          ready &= report.states[d] == StageState::kDone;
-          blocked |= report.states[d] == StageState::kFailed || report.states[d] == StageState::kSkipped;
-        }
-        if (blocked) {
-          report.states[i] = StageState::kSkipped;
-          report.errors[i] = "skipped: an input stage failed";
-          ++report.skipped;
-          again = true;
-        } else if (ready) {
-          const bool per_cell = plan.stages[i].kind == "train" || plan.stages[i].kind == "eval";
-          if (!per_cell) return static_cast<int>(i);
-          if (best < 0) best = static_cast<int>(i);
-        }
-      }
-    }
-    return best;
-  };
-  const auto run_one = [&](int i) {
-    const Outcome r = ExecuteStage(plan, store, i, threads_per_job);
-    std::lock_guard<std::mutex> g(m);
-    if (r.seconds >= 0) timings.Record(plan.stages[i], r.seconds);
-    report.states[i] = r.state;
-    report.errors[i] = r.error;
-    if (r.state == StageState::kDone) {
-      ++(r.seconds >= 0 ? report.ran : report.already_done);
-    } else {
-      ++report.failed;
-      progress << "\nfailed: " << plan.stages[i].label << ": " << r.error << "\n";
-    }
-  };
-  const auto worker = [&] {
-    std::unique_lock<std::mutex> g(m);
-    for (;;) {
-      const int i = next();
-      if (i < 0) {
-        if (running == 0) break;
-        changed.wait(g);
-        continue;
-      }
-      taken[i] = true;
-      ++running;
-      show();
-      g.unlock();
-      run_one(i);
-      g.lock();
-      --running;
-      show();
-      changed.notify_all();
-    }
-    changed.notify_all();
-  };
   if (!o.dry_run) {
+    Scheduler scheduler(plan, store, jobs, std::max(1, cores / jobs), report, timings, progress);
     std::vector<std::thread> workers;
-    for (int w = 0; w < jobs; ++w) workers.emplace_back(worker);
+    for (int w = 0; w < jobs; ++w) workers.emplace_back([&] { scheduler.Work(); });
     for (auto& w : workers) w.join();
     progress << "\n";
   }

@@ -309,31 +309,21 @@ void CheckParamKeys(const Base& base, const std::vector<Param>& params) {
   }
 }
 
-}  // namespace
-
-TuneResult Tune(const Base& base, const std::string& store, const TuneOptions& o, std::ostream& progress) {
-  if (o.params.empty()) G2P_FAIL("g2p tune: no --param to tune");
-  if (o.seeds.empty()) G2P_FAIL("g2p tune: no --seeds");
-  if (o.budget < 1) G2P_FAIL("g2p tune: --budget must be at least 1");
-  const Metric metric = ParseObjective(o.objective);
-  nlopt::opt opt;
+nlopt::opt MakeOptimizer(const TuneOptions& o) {
   try {
-    opt = nlopt::opt(o.algorithm.c_str(), static_cast<unsigned>(o.params.size()));
+    return nlopt::opt(o.algorithm.c_str(), static_cast<unsigned>(o.params.size()));
   } catch (const std::exception&) {
     G2P_FAIL("--algo '", o.algorithm, "': not an NLopt algorithm (e.g. LN_BOBYQA, LN_COBYLA, LN_NELDERMEAD, ",
              "GN_DIRECT_L, GN_CRS2_LM)");
   }
-  const registry::Experiment e0 = registry::LoadExperiment(base.file, base.overlays, base.sets);
-  CheckParamKeys(base, o.params);
-  TuneResult result;
-  const fs::path dir = fs::path(store) / "tunes" / (o.name.empty() ? e0.name : o.name);
-  result.dir = dir.string();
-  fs::create_directories(dir);
-  const OutputLock lock = OutputLock::Folder(dir.string());
-  const nlohmann::json identity = Identity(base, e0, o);
+}
+
+// The tune's folder holds this tune or none: its identity is written once, and a folder holding
+// another tune's evaluations is refused (one that evaluated nothing, a typo'd objective, is replaced).
+void ClaimTuneFolder(const fs::path& dir, const nlohmann::json& identity) {
   const fs::path id_file = dir / "tune.json";
   const bool evaluated = fs::exists(dir / "evaluations.jsonl") && fs::file_size(dir / "evaluations.jsonl") > 0;
-  if (fs::exists(id_file) && evaluated) {  // one that evaluated nothing (a typo'd objective) is replaced
+  if (fs::exists(id_file) && evaluated) {
     std::ifstream in(id_file);
     const auto old = nlohmann::json::parse(in, nullptr, false);
     if (old != identity)
@@ -342,48 +332,31 @@ TuneResult Tune(const Base& base, const std::string& store, const TuneOptions& o
   } else {
     WriteTextAtomically(id_file.string(), identity.dump(2) + "\n");
   }
-  // Each new evaluation is appended once done; a resumed tune replays NLopt through them.
-  std::map<std::string, Evaluation> cache = LoadEvaluations(dir / "evaluations.jsonl", o.params.size());
-  std::ofstream journal(dir / "evaluations.jsonl", std::ios::app);
+}
 
-  const std::function<double(const std::vector<double>&)> objective = [&](const std::vector<double>& u) -> double {
-    Evaluation ev;
-    for (size_t i = 0; i < o.params.size(); ++i) ev.values.push_back(o.params[i].ValueAt(u[i]));
-    const auto hit = cache.find(CacheKey(ev.values));
-    if (hit != cache.end()) {
-      ev = hit->second;
-    } else {
-      std::vector<std::vector<std::string>> per_seed_sets;
-      for (const std::string& seed : o.seeds) {
-        std::vector<std::string> sets = base.sets;
-        for (size_t i = 0; i < o.params.size(); ++i) sets.push_back(o.params[i].key + "=" + ev.values[i]);
-        sets.push_back(o.seed_key + "=" + seed);
-        per_seed_sets.push_back(std::move(sets));
-      }
-      ev.per_seed = RunSeeds(base, per_seed_sets, store, metric, o.jobs);
-      ev.objective = SpreadOf(ev.per_seed).mean;
-      journal << EvaluationJson(ev).dump() << "\n" << std::flush;
-      Evaluation& again = cache[CacheKey(ev.values)] = ev;
-      again.cached = true;  // what a repeat within this tune finds
-    }
-    result.evaluations.push_back(ev);
-    const int i = static_cast<int>(result.evaluations.size()) - 1;
-    if (result.best < 0 || Better(ev.objective, result.evaluations[result.best].objective, o.maximize)) result.best = i;
-    std::string point;
-    for (size_t k = 0; k < o.params.size(); ++k) point += " " + o.params[k].key + "=" + ev.values[k];
-    progress << "tune: " << i + 1 << "/" << o.budget << point << "  " << o.objective << " " << Number(ev.objective)
-             << (ev.cached ? " (cached)" : "") << "  best " << Number(result.evaluations[result.best].objective) << "\n"
-             << std::flush;
-    return ev.objective;
-  };
+// The --set lists of one point's runs, a seed each.
+std::vector<std::vector<std::string>> SeedSets(const Base& base, const TuneOptions& o,
+                                               const std::vector<std::string>& values) {
+  std::vector<std::vector<std::string>> per_seed_sets;
+  for (const std::string& seed : o.seeds) {
+    std::vector<std::string> sets = base.sets;
+    for (size_t i = 0; i < o.params.size(); ++i) sets.push_back(o.params[i].key + "=" + values[i]);
+    sets.push_back(o.seed_key + "=" + seed);
+    per_seed_sets.push_back(std::move(sets));
+  }
+  return per_seed_sets;
+}
 
+// NLopt over the unit cube from its centre, budget and tolerance from the options; an objective's
+// exception comes out as itself (NLopt swallows it for a message-less one of its own).
+nlopt::result Optimise(nlopt::opt& opt, const std::function<double(const std::vector<double>&)>& objective,
+                       const TuneOptions& o) {
   const size_t d = o.params.size();
   opt.set_lower_bounds(std::vector<double>(d, 0.0));
   opt.set_upper_bounds(std::vector<double>(d, 1.0));
   opt.set_maxeval(o.budget);
   opt.set_xtol_abs(o.xtol);
   nlopt::srand(0);  // the stochastic algorithms too replay the same points
-  // NLopt swallows an objective's exception for a message-less one of its own: keep ours.
   struct Call {
     const std::function<double(const std::vector<double>&)>* f;
     std::exception_ptr failure;
@@ -405,21 +378,70 @@ TuneResult Tune(const Base& base, const std::string& store, const TuneOptions& o
   opt.set_initial_step(std::vector<double>(d, 0.25));  // local algorithms' first moves; global ones ignore it
   std::vector<double> x(d, 0.5);
   double best = 0;
-  nlopt::result r = nlopt::FAILURE;
   try {
-    r = opt.optimize(x, best);
+    return opt.optimize(x, best);
   } catch (const nlopt::roundoff_limited&) {
-    r = nlopt::ROUNDOFF_LIMITED;
+    return nlopt::ROUNDOFF_LIMITED;
   } catch (...) {
     if (call.failure) std::rethrow_exception(call.failure);
     throw;
   }
+}
+
+std::string StoppedBy(nlopt::result r) {
+  return r == nlopt::MAXEVAL_REACHED    ? "the budget"
+         : r == nlopt::XTOL_REACHED     ? "NLopt's x tolerance"
+         : r == nlopt::FTOL_REACHED     ? "NLopt's f tolerance"
+         : r == nlopt::ROUNDOFF_LIMITED ? "round-off"
+                                        : Str("NLopt result ", static_cast<int>(r));
+}
+
+}  // namespace
+
+TuneResult Tune(const Base& base, const std::string& store, const TuneOptions& o, std::ostream& progress) {
+  if (o.params.empty()) G2P_FAIL("g2p tune: no --param to tune");
+  if (o.seeds.empty()) G2P_FAIL("g2p tune: no --seeds");
+  if (o.budget < 1) G2P_FAIL("g2p tune: --budget must be at least 1");
+  const Metric metric = ParseObjective(o.objective);
+  nlopt::opt opt = MakeOptimizer(o);
+  const registry::Experiment e0 = registry::LoadExperiment(base.file, base.overlays, base.sets);
+  CheckParamKeys(base, o.params);
+  TuneResult result;
+  const fs::path dir = fs::path(store) / "tunes" / (o.name.empty() ? e0.name : o.name);
+  result.dir = dir.string();
+  fs::create_directories(dir);
+  const OutputLock lock = OutputLock::Folder(dir.string());
+  ClaimTuneFolder(dir, Identity(base, e0, o));
+  // Each new evaluation is appended once done; a resumed tune replays NLopt through them.
+  std::map<std::string, Evaluation> cache = LoadEvaluations(dir / "evaluations.jsonl", o.params.size());
+  std::ofstream journal(dir / "evaluations.jsonl", std::ios::app);
+
+  const std::function<double(const std::vector<double>&)> objective = [&](const std::vector<double>& u) -> double {
+    Evaluation ev;
+    for (size_t i = 0; i < o.params.size(); ++i) ev.values.push_back(o.params[i].ValueAt(u[i]));
+    const auto hit = cache.find(CacheKey(ev.values));
+    if (hit != cache.end()) {
+      ev = hit->second;
+    } else {
+      ev.per_seed = RunSeeds(base, SeedSets(base, o, ev.values), store, metric, o.jobs);
+      ev.objective = SpreadOf(ev.per_seed).mean;
+      journal << EvaluationJson(ev).dump() << "\n" << std::flush;
+      Evaluation& again = cache[CacheKey(ev.values)] = ev;
+      again.cached = true;  // what a repeat within this tune finds
+    }
+    result.evaluations.push_back(ev);
+    const int i = static_cast<int>(result.evaluations.size()) - 1;
+    if (result.best < 0 || Better(ev.objective, result.evaluations[result.best].objective, o.maximize)) result.best = i;
+    std::string point;
+    for (size_t k = 0; k < o.params.size(); ++k) point += " " + o.params[k].key + "=" + ev.values[k];
+    progress << "tune: " << i + 1 << "/" << o.budget << point << "  " << o.objective << " " << Number(ev.objective)
+             << (ev.cached ? " (cached)" : "") << "  best " << Number(result.evaluations[result.best].objective) << "\n"
+             << std::flush;
+    return ev.objective;
+  };
+  const nlopt::result r = Optimise(opt, objective, o);
   journal.close();
-  result.stopped = r == nlopt::MAXEVAL_REACHED    ? "the budget"
-                   : r == nlopt::XTOL_REACHED     ? "NLopt's x tolerance"
-                   : r == nlopt::FTOL_REACHED     ? "NLopt's f tolerance"
-                   : r == nlopt::ROUNDOFF_LIMITED ? "round-off"
-                                                  : Str("NLopt result ", static_cast<int>(r));
+  result.stopped = StoppedBy(r);
   nlohmann::json status = {{"evaluations", result.evaluations.size()}, {"stopped", result.stopped}};
   WriteTextAtomically((dir / "status.json").string(), status.dump(2) + "\n");
   WriteTuneReport(dir.string());

@@ -444,115 +444,138 @@ void Player::Begin(const Subtask& s, const KitchenWorld& w, const Liquids& l) {
   }
 }
 
-void Player::Tick(uint32_t frame, KitchenWorld& w, Liquids& l, std::vector<Interaction>& log) {
-  auto palm_of = [&](int h) {
-    return state_.hands[h].wrist * Vector3d(h == 0 ? -0.004 : 0.004, 0, -0.055);
-  };
-  auto set_palm = [&](int h, const Vector3d& palm, const Quaterniond& q) {
-    state_.hands[h].wrist.linear() = q.toRotationMatrix();
-    state_.hands[h].wrist.translation() = palm - q * Vector3d(h == 0 ? -0.004 : 0.004, 0, -0.055);
-  };
-  if (!actions_.empty()) {
-    Action& a = actions_.front();
-    if (!a.started) {
-      a.started = true;
-      a.from_palm = palm_of(a.hand);
-      a.from_q = Quaterniond(state_.hands[a.hand].wrist.linear());
-      a.from_curl = state_.hands[a.hand].curl[1];
-      a.from_body = state_.body;
-      a.from_yaw = state_.yaw;
-      a.from_crouch = state_.crouch;
-    }
-    a.t += kFrame;
-    const double tau = std::min(1.0, a.t / std::max(kFrame, a.seconds)), s = MinJerk(tau);
-    bool done = a.t >= a.seconds - 1e-9;
-    switch (a.kind) {
-      case Action::Kind::kWalk: {
-        const Vector2d body0 = state_.body;
-        const double yaw0 = state_.yaw, crouch0 = state_.crouch;
-        state_.body = a.from_body + s * (a.body - a.from_body);
-        state_.yaw = a.from_yaw + s * std::remainder(a.yaw - a.from_yaw, 2 * std::numbers::pi);
-        state_.crouch = a.from_crouch + s * (a.crouch - a.from_crouch);
-        // The arms come along: both hands (and whatever they hold) move with the body.
-        const Eigen::Isometry3d step = Eigen::Translation3d(state_.body.x(), state_.body.y(), crouch0 - state_.crouch) *
-                                       Eigen::AngleAxisd(state_.yaw - yaw0, Vector3d::UnitZ()) *
-                                       Eigen::Translation3d(-body0.x(), -body0.y(), 0);
-        for (auto& hand : state_.hands) hand.wrist = step * hand.wrist;
-        break;
-      }
-      case Action::Kind::kReach: {
-        set_palm(a.hand, a.from_palm + s * (a.palm - a.from_palm), a.from_q.slerp(s, a.q));
-        // Fingers change over the last part of the motion: closing before contact, as people do.
-        const double c = std::clamp((tau - a.curl_from_fraction) / (1.0 - a.curl_from_fraction), 0.0, 1.0);
-        for (double& curl : state_.hands[a.hand].curl) curl = a.from_curl + MinJerk(c) * (a.curl_to - a.from_curl);
-        break;
-      }
-      case Action::Kind::kGrasp: {
-        state_.holding[a.hand] = a.object;
-        grip_[a.hand] = state_.hands[a.hand].wrist.inverse() * w.Pose(a.object).cast<double>();
-        log.push_back({frame, a.hand, a.object, true, palm_of(a.hand)});
-        break;
-      }
-      case Action::Kind::kRelease: {
-        const int o = state_.holding[a.hand];
-        if (o >= 0) {
-          w.Release(o);
-          log.push_back({frame, a.hand, o, false, palm_of(a.hand)});
-        }
-        state_.holding[a.hand] = -1;
-        break;
-      }
-      case Action::Kind::kWait:
-        break;
-      case Action::Kind::kTiltUntil: {
-        a.angle = std::min(a.max_angle, a.angle + a.rate * kFrame);
-        const Quaterniond q = Quaterniond(Eigen::AngleAxisd(a.angle, a.axis)) * a.from_q;
-        set_palm(a.hand, palm_of(a.hand), q);
-        // Keep the lip over the receiver: move the hand by the spout's error, as a person would.
-        if (a.object >= 0) {
-          const Eigen::Isometry3d obj = state_.hands[a.hand].wrist * grip_[a.hand];
-          const Vector3d up = obj.linear() * Vector3d::UnitZ();
-          Vector3d lean(up.x(), up.y(), 0);
-          if (lean.norm() > 1e-6) lean.normalize();
-          const ObjectKind& k = w.kind(a.object);
-          const Vector3d opening = k.category == Category::kTool ? obj * Vector3d(0.03, 0, 0) : obj.translation();
-          const Vector3d spout = opening + up * (k.category == Category::kTool ? 0.03 : k.height) + lean * k.rim_radius;
-          // Horizontally toward the goal; vertically only up (a person never lowers the lip
-          // into the receiver, nor the vessel into the counter).
-          if (a.receiver >= 0)
-            a.spout_goal = V(w.Pose(a.receiver).translation()) + Vector3d(0, 0, w.kind(a.receiver).height + 0.03);
-          Vector3d error = a.spout_goal - spout;
-          error.z() = std::max(0.0, error.z());
-          set_palm(a.hand, palm_of(a.hand) + 0.3 * error, q);
-          if (l.volume_ml(a.object) <= 1e-6) done = true;  // nothing left to pour
-        }
-        if (a.until && a.until(w, l)) done = true;
-        if (done) a.seconds = a.t;
-        break;
-      }
-      case Action::Kind::kStir: {
-        const double phase = 2 * std::numbers::pi * 1.5 * a.t;
-        set_palm(a.hand, a.palm + Vector3d(0.03 * std::cos(phase), 0.03 * std::sin(phase), 0.01 * std::sin(2 * phase)),
-                 a.q);
-        break;
-      }
-    }
-    if (a.has_gaze) state_.gaze += 0.25 * (a.gaze - state_.gaze);  // the head follows with a lag
-    if (done) actions_.pop_front();
+Vector3d Player::PalmOf(int h) const {
+  return state_.hands[h].wrist * Vector3d(h == 0 ? -0.004 : 0.004, 0, -0.055);
+}
+
+void Player::SetPalm(int h, const Vector3d& palm, const Quaterniond& q) {
+  state_.hands[h].wrist.linear() = q.toRotationMatrix();
+  state_.hands[h].wrist.translation() = palm - q * Vector3d(h == 0 ? -0.004 : 0.004, 0, -0.055);
+}
+
+// Where an action starts from, taken at its first frame.
+void Player::StartAction(Action& a) {
+  a.started = true;
+  a.from_palm = PalmOf(a.hand);
+  a.from_q = Quaterniond(state_.hands[a.hand].wrist.linear());
+  a.from_curl = state_.hands[a.hand].curl[1];
+  a.from_body = state_.body;
+  a.from_yaw = state_.yaw;
+  a.from_crouch = state_.crouch;
+}
+
+void Player::StepWalk(const Action& a, double s) {
+  const Vector2d body0 = state_.body;
+  const double yaw0 = state_.yaw, crouch0 = state_.crouch;
+  state_.body = a.from_body + s * (a.body - a.from_body);
+  state_.yaw = a.from_yaw + s * std::remainder(a.yaw - a.from_yaw, 2 * std::numbers::pi);
+  state_.crouch = a.from_crouch + s * (a.crouch - a.from_crouch);
+  // The arms come along: both hands (and whatever they hold) move with the body.
+  const Eigen::Isometry3d step = Eigen::Translation3d(state_.body.x(), state_.body.y(), crouch0 - state_.crouch) *
+                                 Eigen::AngleAxisd(state_.yaw - yaw0, Vector3d::UnitZ()) *
+                                 Eigen::Translation3d(-body0.x(), -body0.y(), 0);
+  for (auto& hand : state_.hands) hand.wrist = step * hand.wrist;
+}
+
+bool Player::StepTilt(Action& a, KitchenWorld& w, Liquids& l, bool done) {
+  a.angle = std::min(a.max_angle, a.angle + a.rate * kFrame);
+  const Quaterniond q = Quaterniond(Eigen::AngleAxisd(a.angle, a.axis)) * a.from_q;
+  SetPalm(a.hand, PalmOf(a.hand), q);
+  // Keep the lip over the receiver: move the hand by the spout's error, as a person would.
+  if (a.object >= 0) {
+    const Eigen::Isometry3d obj = state_.hands[a.hand].wrist * grip_[a.hand];
+    const Vector3d up = obj.linear() * Vector3d::UnitZ();
+    Vector3d lean(up.x(), up.y(), 0);
+    if (lean.norm() > 1e-6) lean.normalize();
+    const ObjectKind& k = w.kind(a.object);
+    const Vector3d opening = k.category == Category::kTool ? obj * Vector3d(0.03, 0, 0) : obj.translation();
+    const Vector3d spout = opening + up * (k.category == Category::kTool ? 0.03 : k.height) + lean * k.rim_radius;
+    // Horizontally toward the goal; vertically only up (a person never lowers the lip
+    // into the receiver, nor the vessel into the counter).
+    if (a.receiver >= 0)
+      a.spout_goal = V(w.Pose(a.receiver).translation()) + Vector3d(0, 0, w.kind(a.receiver).height + 0.03);
+    Vector3d error = a.spout_goal - spout;
+    error.z() = std::max(0.0, error.z());
+    SetPalm(a.hand, PalmOf(a.hand) + 0.3 * error, q);
+    if (l.volume_ml(a.object) <= 1e-6) done = true;  // nothing left to pour
   }
-  // The free hand rests, swaying a little; held objects follow their hand.
+  if (a.until && a.until(w, l)) done = true;
+  if (done) a.seconds = a.t;
+  return done;
+}
+
+// One frame of the front action at progress tau; returns whether it is finished.
+bool Player::StepAction(Action& a, double tau, uint32_t frame, KitchenWorld& w, Liquids& l,
+                        std::vector<Interaction>& log) {
+  const double s = MinJerk(tau);
+  bool done = a.t >= a.seconds - 1e-9;
+  switch (a.kind) {
+    case Action::Kind::kWalk:
+      StepWalk(a, s);
+      break;
+    case Action::Kind::kReach: {
+      SetPalm(a.hand, a.from_palm + s * (a.palm - a.from_palm), a.from_q.slerp(s, a.q));
+      // Fingers change over the last part of the motion: closing before contact, as people do.
+      const double c = std::clamp((tau - a.curl_from_fraction) / (1.0 - a.curl_from_fraction), 0.0, 1.0);
+      for (double& curl : state_.hands[a.hand].curl) curl = a.from_curl + MinJerk(c) * (a.curl_to - a.from_curl);
+      break;
+    }
+    case Action::Kind::kGrasp:
+      state_.holding[a.hand] = a.object;
+      grip_[a.hand] = state_.hands[a.hand].wrist.inverse() * w.Pose(a.object).cast<double>();
+      log.push_back({frame, a.hand, a.object, true, PalmOf(a.hand)});
+      break;
+    case Action::Kind::kRelease: {
+      const int o = state_.holding[a.hand];
+      if (o >= 0) {
+        w.Release(o);
+        log.push_back({frame, a.hand, o, false, PalmOf(a.hand)});
+      }
+      state_.holding[a.hand] = -1;
+      break;
+    }
+    case Action::Kind::kWait:
+      break;
+    case Action::Kind::kTiltUntil:
+      done = StepTilt(a, w, l, done);
+      break;
+    case Action::Kind::kStir: {
+      const double phase = 2 * std::numbers::pi * 1.5 * a.t;
+      SetPalm(a.hand, a.palm + Vector3d(0.03 * std::cos(phase), 0.03 * std::sin(phase), 0.01 * std::sin(2 * phase)),
+              a.q);
+      break;
+    }
+  }
+  return done;
+}
+
+// The free hand rests, swaying a little; held objects follow their hand.
+void Player::RestFreeHands(uint32_t frame, KitchenWorld& w) {
   for (int h = 0; h < 2; ++h) {
     const bool active = !actions_.empty() && actions_.front().hand == h &&
                         actions_.front().kind != Action::Kind::kWalk && actions_.front().kind != Action::Kind::kWait;
     if (!active && state_.holding[h] < 0) {
       const Vector3d rest =
           RestPalm(h) + Vector3d(0.01 * std::sin(0.7 * frame * kFrame + h), 0, 0.01 * std::sin(0.5 * frame * kFrame));
-      const Vector3d palm = palm_of(h);
-      set_palm(h, palm + 0.15 * (rest - palm), Quaterniond(state_.hands[h].wrist.linear()));
+      const Vector3d palm = PalmOf(h);
+      SetPalm(h, palm + 0.15 * (rest - palm), Quaterniond(state_.hands[h].wrist.linear()));
       for (double& c : state_.hands[h].curl) c += 0.1 * (0.15 - c);
     }
     if (state_.holding[h] >= 0) w.Hold(state_.holding[h], (state_.hands[h].wrist * grip_[h]).cast<float>());
   }
+}
+
+void Player::Tick(uint32_t frame, KitchenWorld& w, Liquids& l, std::vector<Interaction>& log) {
+  if (!actions_.empty()) {
+    Action& a = actions_.front();
+    if (!a.started) StartAction(a);
+    a.t += kFrame;
+    const double tau = std::min(1.0, a.t / std::max(kFrame, a.seconds));
+    const bool done = StepAction(a, tau, frame, w, l, log);
+    if (a.has_gaze) state_.gaze += 0.25 * (a.gaze - state_.gaze);  // the head follows with a lag
+    if (done) actions_.pop_front();
+  }
+  RestFreeHands(frame, w);
 }
 
 }  // namespace g2p::kitchen

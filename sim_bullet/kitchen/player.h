@@ -75,6 +75,14 @@ class Player {
   void PlanLadle(const Subtask& s, const KitchenWorld& w, const Liquids& l, int ladle, int source, int receiver);
   void PlanStir(const KitchenWorld& w, int tool, int target);
   void PlanExplore(const KitchenWorld& w);
+  // Tick's parts: the palm (a point in the hand's frame) and the motions that move it.
+  Eigen::Vector3d PalmOf(int hand) const;
+  void SetPalm(int hand, const Eigen::Vector3d& palm, const Eigen::Quaterniond& q);
+  void StartAction(Action& a);
+  void StepWalk(const Action& a, double s);
+  bool StepTilt(Action& a, KitchenWorld& w, Liquids& l, bool done);  // returns done
+  bool StepAction(Action& a, double tau, uint32_t frame, KitchenWorld& w, Liquids& l, std::vector<Interaction>& log);
+  void RestFreeHands(uint32_t frame, KitchenWorld& w);
   void WalkTo(const Eigen::Vector3d& work);
   Eigen::Vector2d StandWithinReach(const Eigen::Vector2d& stand, const Eigen::Vector3d& work) const;
   bool BodyClear(const Eigen::Vector2d& floor_point) const;  // no counter or wall where the body would be

@@ -199,20 +199,68 @@ void ResetScene(const Layout& layout, const Recipe& recipe, Rng& rng, std::vecto
   }
 }
 
-}  // namespace
+// A session in play: the player, the headset and the recording, advanced frame by frame.
+struct SessionRun {
+  const SessionConfig& c;
+  const PlayerStyle& style;
+  Player& player;
+  Headset& headset;
+  Recorder& rec;
+  const uint32_t total;
+  uint32_t frame = 0;
+  std::vector<Interaction> log;
 
-Recording PlaySession(const SessionConfig& c) {
-  Rng rng(c.seed, 1000 + static_cast<uint64_t>(c.player));
-  Rng style_rng = rng.Fork(1), scene_rng = rng.Fork(2);
-  const PlayerStyle style = PlayerStyle::Sample(style_rng);
-  const Layout& layout = c.layout.empty() ? Layouts()[(c.seed + c.player) % Layouts().size()] : FindLayout(c.layout);
-  Campaign campaign(c.seed * 7919 + static_cast<uint64_t>(c.player));
-  Headset headset(c.seed * 31 + static_cast<uint64_t>(c.player));
-  Player player(style, c.seed * 131 + static_cast<uint64_t>(c.player), layout);
-  std::vector<ObjectSpec> specs = SessionObjects(scene_rng);
+  // One 30 Hz frame: the player acts, physics and liquids advance, the frame is recorded.
+  void Advance(KitchenWorld& world, Liquids& liquids, size_t subtask) {
+    player.Tick(frame, world, liquids, log);
+    world.Step(1.0 / kFps);
+    liquids.Step(world, 1.0 / kFps);
+    RecordFrame(rec, frame, player, world, liquids, headset, static_cast<int16_t>(subtask),
+                HeadCamera(player.state(), style.eye_height, c));
+    LogInteractions(rec, log);
+  }
 
-  Recorder rec;
-  Recording& r = rec.r;
+  // Subtask k until it holds, the player gives up (kMaxAttempts, a minute) or the session ends;
+  // false when it failed.
+  bool PlaySubtask(KitchenWorld& world, Liquids& liquids, size_t k, const Subtask& s) {
+    Recording& r = rec.r;
+    r.game.push_back({frame, GameEvent::kPrompt, s.prompt_en, s.prompt_zh});
+    const int target = ObjectOf(world, s.target);
+    const double inflow0 = target >= 0 ? liquids.inflow_ml(target) : 0.0;
+    const uint32_t start = frame;
+    int attempts = 0;
+    bool satisfied = false, failed = false;
+    while (frame < total && frame - start < 60 * kFps) {
+      if (!player.Busy()) {
+        if (satisfied || attempts >= kMaxAttempts) break;
+        if (attempts > 0) r.game.push_back(Campaign::Hint(s.prompt_en, s.prompt_zh, frame));
+        player.Begin(s, world, liquids);
+        ++attempts;
+        if (!player.Busy()) attempts = kMaxAttempts;  // nothing the player can do
+      }
+      Advance(world, liquids, k);
+      if (!satisfied && Satisfied(s, {world, liquids, inflow0})) {
+        satisfied = true;
+        r.done.push_back({static_cast<int16_t>(k), frame, static_cast<uint8_t>(s.predicate), 1});
+      }
+      ++frame;
+    }
+    if (!satisfied && frame < total) {  // a subtask the session's end cut short is not a failure
+      failed = true;
+      r.done.push_back({static_cast<int16_t>(k), frame - 1, static_cast<uint8_t>(s.predicate), 0});
+    }
+    // A player still mid-action finishes it before the scene resets.
+    while (player.Busy() && frame < total) {
+      Advance(world, liquids, k);
+      ++frame;
+    }
+    return !failed;
+  }
+};
+
+// The recording's header: who plays where, the camera, the session's objects.
+void WriteHeader(Recording& r, const SessionConfig& c, const Layout& layout, const Player& player,
+                 const PlayerStyle& style, const std::vector<ObjectSpec>& specs) {
   char name[32];
   std::snprintf(name, sizeof(name), "p%02d", c.player);
   r.player = name;
@@ -229,11 +277,24 @@ Recording PlaySession(const SessionConfig& c) {
     r.capacity_ml.push_back(FindKind(s.kind).capacity_ml * s.scale * s.scale * s.scale);
     r.object_scale.push_back(s.scale);
   }
+}
 
-  const uint32_t total = static_cast<uint32_t>(std::lround(c.minutes * 60.0 * kFps));
-  uint32_t frame = 0;
-  std::vector<Interaction> log;
-  while (frame < total) {
+}  // namespace
+
+Recording PlaySession(const SessionConfig& c) {
+  Rng rng(c.seed, 1000 + static_cast<uint64_t>(c.player));
+  Rng style_rng = rng.Fork(1), scene_rng = rng.Fork(2);
+  const PlayerStyle style = PlayerStyle::Sample(style_rng);
+  const Layout& layout = c.layout.empty() ? Layouts()[(c.seed + c.player) % Layouts().size()] : FindLayout(c.layout);
+  Campaign campaign(c.seed * 7919 + static_cast<uint64_t>(c.player));
+  Headset headset(c.seed * 31 + static_cast<uint64_t>(c.player));
+  Player player(style, c.seed * 131 + static_cast<uint64_t>(c.player), layout);
+  std::vector<ObjectSpec> specs = SessionObjects(scene_rng);
+  Recorder rec;
+  Recording& r = rec.r;
+  WriteHeader(r, c, layout, player, style, specs);
+  SessionRun run{c, style, player, headset, rec, static_cast<uint32_t>(std::lround(c.minutes * 60.0 * kFps)), 0, {}};
+  while (run.frame < run.total) {
     const Recipe& recipe = FindRecipe(c.recipe.empty() ? campaign.NextRecipe() : c.recipe);
     r.recipe += (r.recipe.empty() ? "" : ",") + recipe.name;
     ResetScene(layout, recipe, scene_rng, specs);
@@ -242,55 +303,15 @@ Recording PlaySession(const SessionConfig& c) {
     for (const auto& o : recipe.objects)
       if (o.fill > 0) liquids.Set(world.Find(o.kind), o.fill * liquids.capacity_ml(world.Find(o.kind)));
     world.Step(0.3);  // let the reset scene settle before the player looks
-    // One 30 Hz frame: the player acts, physics and liquids advance, the frame is recorded.
-    auto advance = [&](size_t subtask) {
-      player.Tick(frame, world, liquids, log);
-      world.Step(1.0 / kFps);
-      liquids.Step(world, 1.0 / kFps);
-      RecordFrame(rec, frame, player, world, liquids, headset, static_cast<int16_t>(subtask),
-                  HeadCamera(player.state(), style.eye_height, c));
-      LogInteractions(rec, log);
-    };
-    const uint32_t recipe_start = frame;
+    const uint32_t recipe_start = run.frame;
     bool all_done = true;
-    for (size_t k = 0; k < recipe.subtasks.size() && frame < total; ++k) {
-      const Subtask& s = recipe.subtasks[k];
-      r.game.push_back({frame, GameEvent::kPrompt, s.prompt_en, s.prompt_zh});
-      const int target = ObjectOf(world, s.target);
-      const double inflow0 = target >= 0 ? liquids.inflow_ml(target) : 0.0;
-      const uint32_t start = frame;
-      int attempts = 0;
-      bool satisfied = false;
-      while (frame < total && frame - start < 60 * kFps) {
-        if (!player.Busy()) {
-          if (satisfied || attempts >= kMaxAttempts) break;
-          if (attempts > 0) r.game.push_back(Campaign::Hint(s.prompt_en, s.prompt_zh, frame));
-          player.Begin(s, world, liquids);
-          ++attempts;
-          if (!player.Busy()) attempts = kMaxAttempts;  // nothing the player can do
-        }
-        advance(k);
-        if (!satisfied && Satisfied(s, {world, liquids, inflow0})) {
-          satisfied = true;
-          r.done.push_back({static_cast<int16_t>(k), frame, static_cast<uint8_t>(s.predicate), 1});
-        }
-        ++frame;
-      }
-      if (!satisfied && frame < total) {  // a subtask the session's end cut short is not a failure
-        all_done = false;
-        r.done.push_back({static_cast<int16_t>(k), frame - 1, static_cast<uint8_t>(s.predicate), 0});
-      }
-      // A player still mid-action finishes it before the scene resets.
-      while (player.Busy() && frame < total) {
-        advance(k);
-        ++frame;
-      }
-    }
-    const auto events = campaign.Finish(recipe.name, all_done, (frame - recipe_start) / kFps, frame - 1);
+    for (size_t k = 0; k < recipe.subtasks.size() && run.frame < run.total; ++k)
+      all_done &= run.PlaySubtask(world, liquids, k, recipe.subtasks[k]);
+    const auto events = campaign.Finish(recipe.name, all_done, (run.frame - recipe_start) / kFps, run.frame - 1);
     r.game.insert(r.game.end(), events.begin(), events.end());
   }
   for (auto& contact : r.true_contacts)
-    if (contact.t_release < contact.t_contact) contact.t_release = frame - 1;
+    if (contact.t_release < contact.t_contact) contact.t_release = run.frame - 1;
   return r;
 }
 
