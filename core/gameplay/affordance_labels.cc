@@ -211,6 +211,18 @@ void WriteLabels(const std::string& path, const Labels& l) {
   });
 }
 
+namespace {
+
+// A size attribute of the root: a whole number in [1, most] (the contacts are divided by it).
+int64_t PositiveSize(const h5::Location& loc, const std::string& path, const char* name, int64_t most) {
+  const double v = h5::ReadNumberAttribute(loc, "/", name);
+  if (!(v >= 1 && v <= static_cast<double>(most)) || v != std::floor(v))
+    G2P_FAIL(path, ": / (attr ", name, "): ", v, ", expected a whole number of pixels in [1, ", most, "]");
+  return static_cast<int64_t>(v);
+}
+
+}  // namespace
+
 Labels ReadLabels(const std::string& path) {
   h5::Handle file = h5::OpenFile(path);
   const h5::Location loc{file.get(), path};
@@ -218,9 +230,11 @@ Labels ReadLabels(const std::string& path) {
   if (schema != kLabelsSchema) G2P_FAIL(path, ": / (attr schema): '", schema, "', expected '", kLabelsSchema, "'");
   Labels l;
   l.H_r_s = h5::ReadNumberAttribute(loc, "/", "H_r_s");
-  l.heatmap = static_cast<int>(h5::ReadNumberAttribute(loc, "/", "heatmap"));
-  l.image_width = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/", "image_width"));
-  l.image_height = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/", "image_height"));
+  if (!std::isfinite(l.H_r_s) || l.H_r_s < 0)
+    G2P_FAIL(path, ": / (attr H_r_s): ", l.H_r_s, ", expected a finite lookback of seconds ≥ 0");
+  l.heatmap = static_cast<int>(PositiveSize(loc, path, "heatmap", 1 << 16));
+  l.image_width = PositiveSize(loc, path, "image_width", 1 << 20);
+  l.image_height = PositiveSize(loc, path, "image_height", 1 << 20);
   l.recordings = h5::ReadStrings(loc, "/recordings");
   l.sources = ReadSources(loc, path, l.recordings.size());
   Shape dims;

@@ -8,6 +8,7 @@
 #include "core/gameplay/affordance_labels.h"
 #include "core/io/hdf5_util.h"
 #include "tests/testing/errors.h"
+#include "tests/testing/labels.h"
 
 namespace g2p {
 namespace {
@@ -19,22 +20,7 @@ std::string TempPath(const std::string& name) {
   return (fs::temp_directory_path() / ("g2p_labels_" + std::to_string(::getpid()) + "_" + name)).string();
 }
 
-Labels SmallLabels() {
-  Labels l;
-  l.image_width = l.image_height = 128;
-  l.recordings = {"a.h5", "b.h5"};
-  l.sources = {{"0123456789abcdef", 300, 5}, {"fedcba9876543210", 200, 6}};
-  GraspLabel g;
-  g.recording = 1;
-  g.t_c = 50, g.t_r = 80, g.t_r_kp = 70;
-  g.object = 3;
-  g.palm_c = {0.1, 0.2, 0.3, 1, 0, 0, 0};
-  g.palm_kp = {0.2, 0.2, 0.4, 1, 0, 0, 0};
-  g.subgoal = {0.1f, 0, 0.1f, 1, 0, 0, 0, 1, 0};
-  l.grasps = {g};
-  l.frames = {{1, 40, 0, 60.5f, 70.25f, 1}, {1, 60, 0, 61.0f, 71.0f, 1}};
-  return l;
-}
+using testing::SmallLabels;
 
 TEST(Labels, RoundTripKeepsEveryFieldAndTheRecordingsIdentity) {
   const Labels a = SmallLabels();
@@ -92,6 +78,20 @@ TEST(Labels, RefusesFramesBeyondTheirRecordingNaNAndHalfAnIdentity) {
     h5::Write(loc, "/frames/recording", {2}, rec);
   });
   EXPECT_NE(e.find("/frames/recording: row 1 names recording 2 of 2"), std::string::npos) << e;
+}
+
+// The image and heatmap sizes divide the contacts: whole and positive, or refused (a huge or NaN
+// size would also overflow the integer it is read into).
+TEST(Labels, RefusesSizesThatAreNotWholePositivePixelCounts) {
+  for (const double bad : {0.0, -128.0, 12.5, 1e300, std::nan("")}) {
+    const std::string e = ErrorAfter([&](const h5::Location& loc) { h5::WriteAttribute(loc, "/", "image_width", bad); });
+    EXPECT_NE(e.find("/ (attr image_width): "), std::string::npos) << bad << ": " << e;
+    EXPECT_NE(e.find("expected a whole number of pixels in [1, 1048576]"), std::string::npos) << e;
+  }
+  std::string e = ErrorAfter([](const h5::Location& loc) { h5::WriteAttribute(loc, "/", "heatmap", 0.0); });
+  EXPECT_NE(e.find("/ (attr heatmap): 0"), std::string::npos) << e;
+  e = ErrorAfter([](const h5::Location& loc) { h5::WriteAttribute(loc, "/", "H_r_s", -1.0); });
+  EXPECT_NE(e.find("/ (attr H_r_s): -1, expected a finite lookback"), std::string::npos) << e;
 }
 
 TEST(Labels, FilesWithoutTheIdentityStillRead) {  // written by a g2p before it was recorded

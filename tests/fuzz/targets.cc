@@ -7,12 +7,14 @@
 #include <fstream>
 #include <map>
 
+#include "core/gameplay/affordance_labels.h"
 #include "core/io/demos.h"
 #include "core/io/npy.h"
 #include "core/io/recording.h"
 #include "core/io/safetensors.h"
 #include "core/util/check.h"
 #include "tests/testing/demos.h"
+#include "tests/testing/labels.h"
 #include "tests/testing/recordings.h"
 
 namespace g2p::fuzz {
@@ -46,6 +48,24 @@ void RecordingSeeds(const std::string& dir) {
   WriteRecording(dir + "/small.h5", testing::SmallRecording());
 }
 
+void LabelsSeeds(const std::string& dir) {
+  WriteLabels(dir + "/small.h5", testing::SmallLabels());
+  Labels no_sources = testing::SmallLabels();  // as an older g2p wrote them: no recordings' identity
+  no_sources.sources.clear();
+  WriteLabels(dir + "/no_sources.h5", no_sources);
+}
+
+// What the labels' users index and divide by without checking again.
+void CheckLabels(const Labels& l) {
+  const auto broken = [](const std::string& what) { throw std::logic_error("returned labels with " + what); };
+  if (l.image_width <= 0 || l.image_height <= 0 || l.heatmap <= 0) broken("a non-positive image or heatmap size");
+  if (!l.sources.empty() && l.sources.size() != l.recordings.size()) broken("sources not one per recording");
+  for (const GraspLabel& g : l.grasps)
+    if (g.recording >= l.recordings.size() || g.hand > 1) broken("a grasp naming a missing recording or hand");
+  for (const FrameLabel& f : l.frames)
+    if (f.grasp >= l.grasps.size() || f.recording >= l.recordings.size()) broken("a frame naming a missing grasp");
+}
+
 void ReadNpy(const std::string& path) {
   NpyShape(path);
   LoadNpy(path);
@@ -55,6 +75,9 @@ void ReadSafetensors(const std::string& path) {
 }
 void ReadDemosFile(const std::string& path) {
   ReadDemos(path);
+}
+void ReadLabelsFile(const std::string& path) {
+  CheckLabels(ReadLabels(path));
 }
 void ReadRecordingFile(const std::string& path) {
   ReadRecordingSummary(path);
@@ -69,6 +92,7 @@ const std::vector<Target>& Targets() {
       {"safetensors", "safetensors", ReadSafetensors, SafetensorsSeeds},
       {"demos", "h5", ReadDemosFile, DemosSeeds},
       {"recording", "h5", ReadRecordingFile, RecordingSeeds},
+      {"labels", "h5", ReadLabelsFile, LabelsSeeds},
   };
   return targets;
 }
