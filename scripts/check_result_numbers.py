@@ -6,6 +6,8 @@ figures from those reports. This check keeps them honest: each number in a table
 header) must equal, up to the digits the README shows, a number in one of the generated files the
 README links to (report.md, report.csv, run.txt, ... under results/; a linked folder contributes
 every file in it). A count "37/50" is checked as 37/50 = 74 %, since the reports give rates.
+A README of measurements whose generated files were never kept says so in a line
+`<!-- no generated files -->`; its tables cannot be checked, and the check reports it as skipped.
 Numbers that are the protocol's own constants rather than measurements (a floor's "≥ 60 %") are
 marked in the README by a leading comparison sign and are not checked.
 
@@ -102,10 +104,14 @@ def main():
     root = sys.argv[1] if len(sys.argv) > 1 else "."
     results_root = os.path.normpath(os.path.join(root, "results"))
     bad = checked = 0
+    skipped = []
     for folder, _, files in sorted(os.walk(results_root)):
         if "README.md" not in files:
             continue
         readme = os.path.join(folder, "README.md")
+        if "<!-- no generated files -->" in open(readme, encoding="utf-8").read():
+            skipped.append(os.path.relpath(readme, root))
+            continue
         literal = "\n".join(cited_text(readme, results_root))
         cited = set(numbers_in(literal))
         for row in table_rows(open(readme, encoding="utf-8").read()):
@@ -116,6 +122,8 @@ def main():
             for n in unmatched_in_row(body, cited, literal):
                 print(f"{os.path.relpath(readme, root)}: {n} in: {row.strip()}")
                 bad += 1
+    for r in skipped:
+        print(f"skipped: {r} (no generated files kept; its tables are not checked)")
     print(f"{checked} table rows in results/, {bad} numbers not found in the files they cite")
     return 1 if bad else 0
 

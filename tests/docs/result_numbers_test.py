@@ -19,6 +19,7 @@ CASES = [
     ("a count whose rate it lacks", "| Target-Only | 38/50 | |\n", 1),
     ("a digit more than it shows", "| Target-Only | 74.04 | |\n", 1),
     ("a sign flipped", "| Ours − TO | +1.1 | |\n", 1),
+    ("a README that keeps no generated files, skipped", "<!-- no generated files -->\n| Target-Only | 76 % | |\n", 0),
 ]
 failed = 0
 for name, rows, expected in CASES:
