@@ -13,6 +13,7 @@
 #include "experiments/pipeline/analysis_stage.h"
 #include "experiments/pipeline/policy_stages.h"
 #include "experiments/pipeline/stages.h"
+#include "experiments/registry/stage_kinds.h"
 #include "learners/affordance/feature_cache.h"
 #include "learners/affordance/pretrain.h"
 
@@ -80,6 +81,7 @@ class Builder {
  private:
   // Adds a stage unless one with the same key exists; returns its index.
   int Add(Stage s) {
+    FindStageKind(s.kind);  // every kind is an entry of the one table (stage_kinds.h)
     s.hash = HashHex(s.key);
     const auto it = by_hash_.find(s.hash);
     if (it != by_hash_.end()) return it->second;

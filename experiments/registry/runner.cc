@@ -24,6 +24,7 @@
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"
 #include "experiments/cli/version.h"
+#include "experiments/registry/stage_kinds.h"
 #include "experiments/registry/stage_record.h"
 
 namespace g2p::registry {
@@ -38,29 +39,6 @@ void WriteJson(const std::string& path, const nlohmann::json& j) {
 
 std::string Minutes(double seconds) {
   return seconds < 90 ? Str(static_cast<int>(seconds + 0.5), " s") : Str(static_cast<int>(seconds / 60 + 0.5), " min");
-}
-
-// Defaults (seconds per unit) measured on a 2-core machine, until this store has measured its own:
-// per kind, and per learner for training (seconds a sample: `g2p bench learners` at 2 threads,
-// ACT between its Target-Only and injected steps) and evaluation (seconds a rollout).
-double DefaultRate(const std::string& key) {
-  static const std::map<std::string, double> rates = {{"play", 4.0},
-                                                      {"extract", 1.0},
-                                                      {"features", 6.0},
-                                                      {"pretrain", 1.0 / 900},
-                                                      {"demos", 0.25},
-                                                      {"train", 1.0 / 150},
-                                                      {"eval", 0.3},
-                                                      {"analyze", 1.0},
-                                                      {"probe", 0.01},
-                                                      {"train/act", 1.0 / 350},
-                                                      {"train/diffusion", 1.0 / 1000},
-                                                      {"train/smolvla", 1.0 / 350},
-                                                      {"eval/act", 0.1},
-                                                      {"eval/diffusion", 2.0},
-                                                      {"eval/smolvla", 0.2}};
-  const auto it = rates.find(key);
-  return it == rates.end() ? -1.0 : it->second;
 }
 
 // The lock serialising, across processes, the updates of the store's shared files (journal.jsonl,
@@ -341,8 +319,6 @@ void PrintDryRun(const Plan& plan, const std::string& store, const RunOptions& o
   const std::vector<StageState> states = Survey(plan, store);
   const Timings timings(store);
   std::map<std::string, std::array<double, 3>> per_kind;  // done, to run, estimated seconds
-  const std::vector<std::string> order = {"play",  "extract", "features", "pretrain", "demos",
-                                          "train", "eval",    "analyze",  "probe"};
   double total = 0;
   for (size_t i = 0; i < plan.stages.size(); ++i) {
     const Stage& s = plan.stages[i];
@@ -356,7 +332,8 @@ void PrintDryRun(const Plan& plan, const std::string& store, const RunOptions& o
     }
   }
   out << plan.cells.size() << " grid cells (train + eval runs), " << plan.stages.size() << " stages:\n";
-  for (const std::string& kind : order) {
+  for (const StageKind& stage_kind : StageKinds()) {
+    const std::string& kind = stage_kind.name;
     if (!per_kind.count(kind)) continue;
     const auto& k = per_kind[kind];
     out << "  " << kind << std::string(10 - std::min<size_t>(9, kind.size()), ' ') << static_cast<int>(k[0] + k[1])
@@ -443,8 +420,7 @@ class Scheduler {
           ++report_.skipped;
           again = true;
         } else if (ready) {
-          const bool per_cell = plan_.stages[i].kind == "train" || plan_.stages[i].kind == "eval";
-          if (!per_cell) return static_cast<int>(i);
+          if (!FindStageKind(plan_.stages[i].kind).per_cell) return static_cast<int>(i);
           if (best < 0) best = static_cast<int>(i);
         }
       }
