@@ -11,7 +11,10 @@ the successes by the size of that angle (under 10°, 10-30°, 30° and more), an
 follows the object: the correlation and slope of the hand's turn against the turn the object's
 yaw asked for at the first step (the scripted demonstrator: r ≈ 1, slope ≈ 1; a policy that
 ignores the object's yaw: r ≈ 0, however precisely it reproduces the turns of the demos it
-trained on — evaluate it on those demos' seeds and on new ones to tell memory from reading).
+trained on — evaluate it on those demos' seeds and on new ones to tell memory from reading), and
+one how the position follows: per horizontal axis, the correlation and slope of where the hand
+closes against where the object stood at the first step (a demonstrator that reads the scene:
+r ≈ 1, slope ≈ 1; a policy that closes at the demos' average place: slope ≈ 0).
 With --memory DEMOS.h5 (the demos a policy trained on), one more line: the correlation of each
 demo's turn with the turn of the training demo whose layout (every object's x, y at the first
 step) is nearest — high where a policy looks its turn up by the scene's layout. The object is
@@ -89,6 +92,7 @@ def grasp_row(d, o):
             "yaw_to_object": folded(yaw_between(rotation_of_quaternion(d["poses"][t, o, 3:])[:, 1], closing)),
             "turned": yaw_between(closing_at_start, closing),
             "asked": folded(yaw_between(closing_at_start, rotation_of_quaternion(d["poses"][0, o, 3:])[:, 1])),
+            "hand_xy": d["ee_pos"][t][:2], "object_xy": d["poses"][0, o, :2],
             "success": d["success"]}
 
 
@@ -118,6 +122,20 @@ def follows(closed):
     asked, turned = [r["asked"] for r in closed], [r["turned"] for r in closed]
     r = correlation(asked, turned)
     return r if r == UNDETERMINED else f"{r}, slope {np.polyfit(asked, turned, 1)[0]:+.2f}"
+
+
+def follows_position(closed):
+    """Per horizontal axis: how the closing hand's position follows the object's at the start."""
+    parts = []
+    for axis, name in enumerate("xy"):
+        at = [r["object_xy"][axis] for r in closed]
+        hand = [r["hand_xy"][axis] for r in closed]
+        r = correlation(at, hand)
+        if r != UNDETERMINED:
+            r += f", slope {np.polyfit(at, hand, 1)[0]:+.2f}"
+        residual = 1000 * np.std(np.asarray(hand) - np.asarray(at))
+        parts.append(f"{name} {r}, residual {residual:.1f} mm")
+    return "; ".join(parts)
 
 
 def follows_memory(all_demos, rows, memory, o):
@@ -170,6 +188,7 @@ def main():
         print(f"{path}: successes by yaw error: " +
               ", ".join(f"{label} {ok[m].sum()}/{m.sum()}" for label, m in bins.items()))
         print(f"{path}: turn against the object's yaw at the first step: {follows(closed)}")
+        print(f"{path}: hand at the close against the object at the first step: {follows_position(closed)}")
         if memory is not None:
             print(f"{path}: turn against the turn of the nearest-layout demo of {args.memory}: "
                   f"{follows_memory(all_demos, rows, memory, o)}")

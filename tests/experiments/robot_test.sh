@@ -47,7 +47,8 @@ assert strip(again) == strip(rec), (strip(again), strip(rec))
 PY
 [[ ! -e "$tmp/rec.h5.partial" ]] && ok "a recording leaves no partial file" || bad "recording partial left"
 # scripts/grasp_at_close.py reads a recording: the scripted grasps close on the cheese box, aligned
-# with its short side and turn with it (r near 1); against itself as the memory, each grasp's
+# with its short side, turn with it and close where it stands across that side (y: r near 1; along
+# its long side, x, the operator's grasp point varies by millimetres); against itself as the memory, each grasp's
 # nearest layout is its own (r 1); a policy that never closes is said so.
 /usr/bin/python3 "$src/scripts/grasp_at_close.py" --quiet --memory "$tmp/rec.h5" "$tmp/rec.h5" "$tmp/made/rec0.h5" \
   >"$tmp/grasps.txt" 2>&1
@@ -55,6 +56,7 @@ grep -q "rec.h5: object 2, 3/3 demos closed, 3 succeeded; .*yaw error median [0-
   && grep -q "rec.h5: successes by yaw error: under 10° 3/3, 10-30° 0/0, 30° and more 0/0" "$tmp/grasps.txt" \
   && grep -q "rec.h5: turn against the object's yaw at the first step: r +\(0.9[0-9]\|1.00\) .*, slope +[01]\." "$tmp/grasps.txt" \
   && grep -q "rec.h5: turn against the turn of the nearest-layout demo of .*rec.h5: r +1.00" "$tmp/grasps.txt" \
+  && grep -q "rec.h5: hand at the close against the object at the first step: x r .*; y r +\(0.9[0-9]\|1.00\) .*, slope +[01]\.[0-9]*, residual [0-9.]* mm$" "$tmp/grasps.txt" \
   && grep -q "rec0.h5: no demo closed the gripper" "$tmp/grasps.txt" \
   && ok "grasp_at_close.py tells where the hand closed" || { bad "grasp_at_close.py"; cat "$tmp/grasps.txt"; }
 "$g2p" eval --task cheese_in_bowl --policy zero --rollouts 2 --batch 2 --record "$tmp/recb.h5" >"$tmp/err.txt" 2>&1
