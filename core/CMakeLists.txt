@@ -3,7 +3,7 @@
 #   g2p_core  the tensor/autodiff/nn/optim core: tensors, autodiff ops, modules, optimisers,
 #             checkpoints (safetensors, NPY), geometry, RNG, parallel loops. Eigen and oneTBB only,
 #             so a program that trains a network links no HDF5, Ceres, OpenCV or Bullet.
-#   g2p_data  the data library on top of it: HDF5 recordings, labels and demos, the gameplay
+#   g2p_data  the data library on top of it, everything under core/data/: HDF5 recordings, labels and demos, the gameplay
 #             pipeline (grasp intervals, Eq. 1/2 labels, Ceres refinement), Table V analysis and
 #             the frozen backbones.
 add_library(g2p_core
@@ -24,20 +24,33 @@ target_include_directories(g2p_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(g2p_core PUBLIC TBB::tbb PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
 
 add_library(g2p_data
-  io/hdf5_util.cc io/recording.cc io/demos.cc io/demos_layout.cc
-  gameplay/finger_curl.cc gameplay/segment.cc gameplay/grasp_intervals.cc gameplay/label_quality.cc gameplay/affordance_labels.cc gameplay/palm_refinement.cc
-  analysis/gmm.cc analysis/tracking_quality.cc analysis/diversity.cc
-  backbone/resample.cc backbone/embedded.cc backbone/scene_cnn.cc backbone/precomputed.cc backbone/registry.cc
+  data/io/hdf5_util.cc data/io/recording.cc data/io/demos.cc data/io/demos_layout.cc
+  data/gameplay/finger_curl.cc data/gameplay/segment.cc data/gameplay/grasp_intervals.cc data/gameplay/label_quality.cc
+  data/gameplay/affordance_labels.cc data/gameplay/palm_refinement.cc
+  data/analysis/gmm.cc data/analysis/tracking_quality.cc data/analysis/diversity.cc
+  data/backbone/resample.cc data/backbone/embedded.cc data/backbone/scene_cnn.cc data/backbone/precomputed.cc
+  data/backbone/registry.cc
 )
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Ceres REQUIRED)
 target_link_libraries(g2p_data PUBLIC g2p_core PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json Ceres::ceres ${HDF5_C_LIBRARIES})
-# Public so tests (and later formats) can use core/io/hdf5_util.h; only .cc files include it.
+# Public so tests (and later formats) can use core/data/io/hdf5_util.h; only .cc files include it.
 target_include_directories(g2p_data PUBLIC ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(g2p_data PRIVATE ${HDF5_C_DEFINITIONS})
-# `learned` alone loads the backbone weights the repository ships (core/backbone/weights/README.md).
-set_source_files_properties(backbone/scene_cnn.cc PROPERTIES COMPILE_DEFINITIONS
-  "G2P_BACKBONE_WEIGHTS_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/backbone/weights\"")
+# `learned` alone loads the backbone weights the repository ships (core/data/backbone/weights/README.md).
+set_source_files_properties(data/backbone/scene_cnn.cc PROPERTIES COMPILE_DEFINITIONS
+  "G2P_BACKBONE_WEIGHTS_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/data/backbone/weights\"")
+
+# A folder shows a file's library: the data library's sources are under data/, the core's are not.
+foreach(lib g2p_core g2p_data)
+  get_target_property(sources ${lib} SOURCES)
+  foreach(src IN LISTS sources)
+    string(REGEX MATCH "^data/" in_data "${src}")
+    if(lib STREQUAL "g2p_data" AND NOT in_data OR NOT lib STREQUAL "g2p_data" AND in_data)
+      message(FATAL_ERROR "${lib}: ${src} — g2p_data's sources live under core/data/, g2p_core's outside it")
+    endif()
+  endforeach()
+endforeach()
 
 # The direction, enforced: the tensor core links nothing of the data stack or the simulators.
 get_target_property(core_links g2p_core LINK_LIBRARIES)
@@ -50,4 +63,4 @@ endforeach()
 # GCC 12 reports false "maybe-uninitialized" warnings inside its own AVX-512 intrinsics when
 # inlining Eigen's GEMM kernels and fixed-size reductions (not our code; "uninitialized" in RelWithDebInfo);
 # silence just those files.
-set_source_files_properties(tensor/gemm.cc analysis/gmm.cc PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
+set_source_files_properties(tensor/gemm.cc data/analysis/gmm.cc PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")

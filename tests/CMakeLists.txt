@@ -19,8 +19,8 @@ g2p_test(core_tests LIBS g2p_core SOURCES
   core/allocator_test.cc
 )
 g2p_test(data_tests LIBS g2p_data SOURCES
-  core/recording_test.cc core/segment_test.cc core/grasp_intervals_test.cc core/palm_refinement_test.cc
-  core/demos_io_test.cc core/analysis_test.cc core/labels_io_test.cc
+  core/data/recording_test.cc core/data/segment_test.cc core/data/grasp_intervals_test.cc
+  core/data/palm_refinement_test.cc core/data/demos_io_test.cc core/data/analysis_test.cc core/data/labels_io_test.cc
 )
 g2p_test(learners_tests LIBS g2p_learners_whole SOURCES
   learners/affordance_heads_test.cc learners/affordance_eval_test.cc learners/pretrain_test.cc learners/frame_test.cc learners/conformance_test.cc

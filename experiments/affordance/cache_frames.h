@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "core/io/demos.h"
-#include "core/io/recording.h"
+#include "core/data/io/demos.h"
+#include "core/data/io/recording.h"
 #include "learners/affordance/feature_cache.h"
 
 namespace g2p::kitchen {

@@ -6,11 +6,11 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 
-#include "core/gameplay/affordance_labels.h"
-#include "core/io/demos.h"
+#include "core/data/gameplay/affordance_labels.h"
+#include "core/data/io/demos.h"
+#include "core/data/io/recording.h"
 #include "core/io/file_hash.h"
 #include "core/io/npy.h"
-#include "core/io/recording.h"
 #include "core/parallel/parallel.h"
 #include "core/tensor/allocator.h"
 #include "core/util/check.h"

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "core/backbone/backbone.h"
+#include "core/data/backbone/backbone.h"
 #include "core/io/safetensors.h"
 
 namespace g2p::affordance {

@@ -13,7 +13,7 @@
 #include <memory>
 #include <string>
 
-#include "core/backbone/backbone.h"
+#include "core/data/backbone/backbone.h"
 
 namespace g2p::affordance {
 

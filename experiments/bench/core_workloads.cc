@@ -6,13 +6,13 @@
 #include <sstream>
 
 #include "core/autodiff/ops.h"
+#include "core/data/backbone/backbone.h"
 #include "core/nn/transformer.h"
 #include "core/optim/optimizer.h"
 #include "core/parallel/parallel.h"
 #include "core/random/rng.h"
 #include "core/util/check.h"
 #include "experiments/bench/measure.h"
-#include "core/backbone/backbone.h"
 #include "learners/affordance/heads.h"
 
 namespace g2p::bench {

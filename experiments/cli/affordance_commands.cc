@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "core/autodiff/ops.h"
-#include "core/backbone/backbone.h"
+#include "core/data/backbone/backbone.h"
 #include "core/io/atomic_file.h"
 #include "core/io/npy.h"
 #include "core/io/output_lock.h"

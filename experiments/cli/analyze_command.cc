@@ -8,10 +8,10 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 
-#include "core/analysis/diversity.h"
-#include "core/analysis/tracking_quality.h"
-#include "core/gameplay/affordance_labels.h"
-#include "core/gameplay/grasp_intervals.h"
+#include "core/data/analysis/diversity.h"
+#include "core/data/analysis/tracking_quality.h"
+#include "core/data/gameplay/affordance_labels.h"
+#include "core/data/gameplay/grasp_intervals.h"
 #include "core/io/atomic_file.h"
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"

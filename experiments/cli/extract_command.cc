@@ -6,8 +6,8 @@
 #include <iostream>
 #include <mutex>
 
-#include "core/gameplay/affordance_labels.h"
-#include "core/gameplay/label_quality.h"
+#include "core/data/gameplay/affordance_labels.h"
+#include "core/data/gameplay/label_quality.h"
 #include "core/io/atomic_file.h"
 #include "core/io/output_lock.h"
 #include "core/parallel/parallel.h"

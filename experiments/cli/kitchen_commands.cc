@@ -6,9 +6,9 @@
 #include <iostream>
 #include <mutex>
 
-#include "core/gameplay/segment.h"
+#include "core/data/gameplay/segment.h"
+#include "core/data/io/recording.h"
 #include "core/io/output_lock.h"
-#include "core/io/recording.h"
 #include "core/parallel/parallel.h"
 #include "experiments/cli/command.h"
 #include "experiments/pipeline/stages.h"

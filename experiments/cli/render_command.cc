@@ -4,9 +4,9 @@
 
 #include <cstdio>
 
+#include "core/data/io/recording.h"
 #include "core/io/atomic_file.h"
 #include "core/io/output_lock.h"
-#include "core/io/recording.h"
 #include "core/util/check.h"
 #include "experiments/cli/command.h"
 #include "experiments/media/files.h"

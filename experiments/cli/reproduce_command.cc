@@ -12,7 +12,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "core/backbone/backbone.h"
+#include "core/data/backbone/backbone.h"
 #include "core/random/rng.h"
 #include "core/util/check.h"
 #include "core/util/hash.h"

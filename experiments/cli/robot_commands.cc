@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "core/data/io/demos.h"
 #include "core/io/atomic_file.h"
-#include "core/io/demos.h"
 #include "core/io/output_lock.h"
 #include "core/nn/checkpoint.h"
 #include "core/parallel/parallel.h"

@@ -3,12 +3,12 @@
 
 #include <mutex>
 
-#include "core/analysis/diversity.h"
-#include "core/analysis/tracking_quality.h"
-#include "core/gameplay/affordance_labels.h"
-#include "core/gameplay/grasp_intervals.h"
-#include "core/io/demos.h"
-#include "core/io/recording.h"
+#include "core/data/analysis/diversity.h"
+#include "core/data/analysis/tracking_quality.h"
+#include "core/data/gameplay/affordance_labels.h"
+#include "core/data/gameplay/grasp_intervals.h"
+#include "core/data/io/demos.h"
+#include "core/data/io/recording.h"
 #include "core/parallel/parallel.h"
 
 namespace g2p::pipeline {

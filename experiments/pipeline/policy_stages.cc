@@ -9,8 +9,8 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 
+#include "core/data/io/demos.h"
 #include "core/io/atomic_file.h"
-#include "core/io/demos.h"
 #include "core/nn/checkpoint.h"
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"

@@ -8,7 +8,7 @@
 #include <mutex>
 #include <string>
 
-#include "core/io/demos.h"
+#include "core/data/io/demos.h"
 
 namespace g2p::pipeline {
 

@@ -6,9 +6,9 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 
-#include "core/io/demos.h"
+#include "core/data/io/demos.h"
+#include "core/data/io/recording.h"
 #include "core/io/file_hash.h"
-#include "core/io/recording.h"
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"
 #include "sim_bullet/kitchen/session.h"

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "core/gameplay/affordance_labels.h"
-#include "core/gameplay/grasp_intervals.h"
-#include "core/gameplay/label_quality.h"
+#include "core/data/gameplay/affordance_labels.h"
+#include "core/data/gameplay/grasp_intervals.h"
+#include "core/data/gameplay/label_quality.h"
 #include "sim_bullet/tasks/task.h"
 
 namespace g2p::pipeline {

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "core/gameplay/grasp_intervals.h"
+#include "core/data/gameplay/grasp_intervals.h"
 #include "core/util/config.h"
 #include "sim_bullet/tasks/task.h"
 

@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <map>
 
-#include "core/backbone/backbone.h"
-#include "core/gameplay/affordance_labels.h"
+#include "core/data/backbone/backbone.h"
+#include "core/data/gameplay/affordance_labels.h"
 #include "core/util/check.h"
 #include "core/util/hash.h"
 #include "experiments/affordance/features_builder.h"

@@ -1,4 +1,4 @@
-// Training the learned backbone (core/backbone/scene_cnn.h) on dense labels of randomised renders
+// Training the learned backbone (core/data/backbone/scene_cnn.h) on dense labels of randomised renders
 // (scene_targets.h): per 2×2 sub-cell of each 16×16 feature cell, a 1×1-conv head predicts the
 // semantic class distribution (soft cross-entropy), the mean log-depth (L1 where something was hit)
 // and the class-boundary fraction (binary cross-entropy). Why this objective: the affordance heads
@@ -19,7 +19,7 @@
 #include <functional>
 #include <string>
 
-#include "core/backbone/scene_cnn.h"
+#include "core/data/backbone/scene_cnn.h"
 #include "core/tensor/tensor.h"
 #include "core/util/config.h"
 

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/backbone/backbone.h"
+#include "core/data/backbone/backbone.h"
 #include "core/util/check.h"
 
 namespace g2p::backbone {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "core/io/demos.h"
+#include "core/data/io/demos.h"
 
 namespace g2p::learners {
 

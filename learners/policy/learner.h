@@ -19,7 +19,7 @@
 #include <string_view>
 #include <vector>
 
-#include "core/io/demos.h"
+#include "core/data/io/demos.h"
 #include "core/tensor/tensor.h"
 #include "core/util/config.h"
 #include "core/util/registry.h"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "core/backbone/backbone.h"
+#include "core/data/backbone/backbone.h"
 #include "core/nn/module.h"
 #include "core/util/config.h"
 #include "learners/policy/learner.h"

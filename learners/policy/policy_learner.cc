@@ -1,7 +1,7 @@
 // The policy learners' shared glue (see policy_learner.h).
 #include "learners/policy/policy_learner.h"
 
-#include "core/io/demos.h"
+#include "core/data/io/demos.h"
 #include "core/nn/checkpoint.h"
 #include "core/util/check.h"
 #include "learners/policy/frame.h"

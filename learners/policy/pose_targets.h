@@ -1,4 +1,4 @@
-// Actions as pose targets: a recorded Δ action (core/io/demos.h) becomes where it sent the hand —
+// Actions as pose targets: a recorded Δ action (core/data/io/demos.h) becomes where it sent the hand —
 // position ee_pos + Δxyz·5 cm, orientation Exp(Δrot·0.5 rad)·R — and a predicted target becomes
 // the Δ from where the hand is when it is executed. Position rather than velocity control (Chi et
 // al., Diffusion Policy, §V): an error of one step is corrected by the next instead of being
@@ -14,7 +14,7 @@
 #include <array>
 #include <vector>
 
-#include "core/io/demos.h"
+#include "core/data/io/demos.h"
 #include "core/nn/module.h"
 
 namespace g2p::learners {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "core/io/recording.h"
+#include "core/data/io/recording.h"
 #include "core/random/rng.h"
 
 namespace g2p::kitchen {

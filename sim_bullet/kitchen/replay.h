@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "core/io/recording.h"
+#include "core/data/io/recording.h"
 #include "sim_bullet/kitchen/layout.h"
 #include "sim_bullet/render/renderer.h"
 

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string>
 
-#include "core/io/recording.h"
+#include "core/data/io/recording.h"
 
 namespace g2p::kitchen {
 

@@ -15,14 +15,14 @@
 #include <memory>
 #include <vector>
 
-#include "core/io/demos.h"
+#include "core/data/io/demos.h"
 #include "sim_bullet/kitchen/world.h"
 #include "sim_bullet/render/mesh.h"
 #include "sim_bullet/robot/panda.h"
 
 namespace g2p::robot {
 
-using Action = g2p::Action;  // core/io/demos.h
+using Action = g2p::Action;  // core/data/io/demos.h
 
 inline constexpr double kControlHz = 20.0;
 inline constexpr double kMaxStepM = g2p::kActionMetresPerUnit, kMaxStepRad = g2p::kActionRadiansPerUnit;

@@ -5,7 +5,7 @@
 
 #include <functional>
 
-#include "core/io/demos.h"
+#include "core/data/io/demos.h"
 #include "sim_bullet/tasks/policy.h"
 
 namespace g2p::tasks {

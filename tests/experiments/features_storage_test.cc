@@ -5,8 +5,8 @@
 
 #include <filesystem>
 
-#include "core/backbone/backbone.h"
-#include "core/gameplay/affordance_labels.h"
+#include "core/data/backbone/backbone.h"
+#include "core/data/gameplay/affordance_labels.h"
 #include "experiments/affordance/features_builder.h"
 #include "experiments/pipeline/stages.h"
 #include "learners/affordance/feature_cache.h"

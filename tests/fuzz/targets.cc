@@ -7,10 +7,10 @@
 #include <fstream>
 #include <map>
 
-#include "core/gameplay/affordance_labels.h"
-#include "core/io/demos.h"
+#include "core/data/gameplay/affordance_labels.h"
+#include "core/data/io/demos.h"
+#include "core/data/io/recording.h"
 #include "core/io/npy.h"
-#include "core/io/recording.h"
 #include "core/io/safetensors.h"
 #include "core/util/check.h"
 #include "tests/testing/demos.h"

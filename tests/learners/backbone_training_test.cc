@@ -9,8 +9,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "core/backbone/backbone.h"
-#include "core/backbone/scene_cnn.h"
+#include "core/data/backbone/backbone.h"
+#include "core/data/backbone/scene_cnn.h"
 #include "core/io/safetensors.h"
 #include "core/nn/checkpoint.h"
 #include "core/random/rng.h"

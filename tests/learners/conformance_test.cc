@@ -10,16 +10,16 @@
 #include <filesystem>
 #include <map>
 
+#include "core/data/backbone/backbone.h"
 #include "core/io/safetensors.h"
 #include "core/nn/checkpoint.h"
 #include "core/nn/layers.h"
 #include "core/parallel/parallel.h"
 #include "core/random/rng.h"
-#include "core/backbone/backbone.h"
 #include "learners/affordance/heads.h"
 #include "learners/policy/learner.h"
-#include "tests/testing/learners.h"
 #include "tests/testing/errors.h"
+#include "tests/testing/learners.h"
 
 namespace g2p::learners {
 namespace {

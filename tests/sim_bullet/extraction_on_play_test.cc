@@ -3,9 +3,9 @@
 // with the right hand untracked for 40 s (its reported pose frozen, as a headset does).
 #include <gtest/gtest.h>
 
-#include "core/gameplay/affordance_labels.h"
-#include "core/gameplay/grasp_intervals.h"
-#include "core/gameplay/label_quality.h"
+#include "core/data/gameplay/affordance_labels.h"
+#include "core/data/gameplay/grasp_intervals.h"
+#include "core/data/gameplay/label_quality.h"
 #include "sim_bullet/kitchen/session.h"
 
 namespace g2p {

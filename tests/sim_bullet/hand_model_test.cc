@@ -2,7 +2,7 @@
 // the model is parameterised by flexion angles, the curl is measured from joint positions).
 #include <gtest/gtest.h>
 
-#include "core/gameplay/finger_curl.h"
+#include "core/data/gameplay/finger_curl.h"
 #include "sim_bullet/kitchen/hand_model.h"
 
 namespace g2p::kitchen {

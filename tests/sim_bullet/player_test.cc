@@ -5,7 +5,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
-#include "core/gameplay/finger_curl.h"
+#include "core/data/gameplay/finger_curl.h"
 #include "sim_bullet/kitchen/session.h"
 
 namespace g2p::kitchen {

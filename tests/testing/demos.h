@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "core/io/demos.h"
+#include "core/data/io/demos.h"
 
 namespace g2p::testing {
 

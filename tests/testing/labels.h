@@ -2,7 +2,7 @@
 // identities, one grasp, two labelled frames.
 #pragma once
 
-#include "core/gameplay/affordance_labels.h"
+#include "core/data/gameplay/affordance_labels.h"
 
 namespace g2p::testing {
 

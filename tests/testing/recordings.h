@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "core/io/recording.h"
+#include "core/data/io/recording.h"
 
 namespace g2p::testing {
 
