@@ -2,6 +2,7 @@
 #include "learners/diffusion/diffusion.h"
 
 #include <algorithm>
+#include <cmath>
 #include <deque>
 #include <optional>
 
@@ -57,12 +58,16 @@ void DiffusionConfig::Register(ConfigSchema& s) {
   s.Add("aux_state_weight", &aux_state_weight,
         "training: weight of an auxiliary loss predicting the simulator's state of the current frame from the "
         "cameras' features (a label only; the policy acts on observations; 0: off)");
+  s.Add("min_snr_gamma", &min_snr_gamma,
+        "training: weight each sample's noise error by min(SNR, gamma)/SNR of its timestep (Min-SNR-gamma, beyond "
+        "the original; 0: uniform, the original's)");
   s.Add("state_dim", &state_dim, "size of the simulator's state (set from the demos when training)");
   method.Register(s);
   streams.Register(s);
   observation.Register(s);
   s.MarkInference({"n_action_steps", "inference_steps", "sampler"});
-  s.MarkOmittedAtDefault({"feature_shift", "aux_state_weight"});  // added after stores held Diffusion Policy runs
+  // Added after stores held Diffusion Policy runs: their identities stay as they were.
+  s.MarkOmittedAtDefault({"feature_shift", "aux_state_weight", "min_snr_gamma"});
 }
 
 void DiffusionConfig::Validate() const {
@@ -105,6 +110,8 @@ void DiffusionConfig::Validate() const {
   if (sampler != "ddim" && sampler != "ddpm") FailUnknownName("diffusion sampler", sampler, {"ddim", "ddpm"});
   method.Validate("diffusion");
   streams.Validate("diffusion");
+  if (!(min_snr_gamma >= 0.0) || !std::isfinite(min_snr_gamma))
+    G2P_FAIL("diffusion key 'min_snr_gamma' must be a finite number ≥ 0 (0: off), got ", min_snr_gamma);
   if (!(aux_state_weight >= 0.0))
     G2P_FAIL("diffusion key 'aux_state_weight' must be at least 0, got ", aux_state_weight);
   if (privileged_state && aux_state_weight > 0.0)
@@ -211,6 +218,20 @@ Var AuxStateLoss(const DiffusionModel& model, const Var& cameras, const Tensor& 
 
 }  // namespace
 
+Tensor MinSnrWeights(const NoiseSchedule& schedule, const std::vector<int64_t>& t, double gamma) {
+  Tensor w = Tensor::Empty({static_cast<int64_t>(t.size()), 1, 1});
+  for (size_t b = 0; b < t.size(); ++b) {
+    const double a = schedule.alpha_cumprod(t[b]), snr = a / (1.0 - a);
+    w.data()[b] = static_cast<float>(std::min(snr, gamma) / snr);
+  }
+  return w;
+}
+
+Var NoiseLoss(const Var& predicted, const Tensor& noise, const Tensor& weights) {
+  const Var squared = Pow(predicted - Constant(noise), 2.0);
+  return Mean(weights.defined() ? Mul(squared, Constant(weights)) : squared);
+}
+
 void DiffusionLearner::Train(const learners::TrainSet& data, const learners::TrainOptions& o) {
   config_.Validate();
   if (config_.uses_state()) {
@@ -266,7 +287,9 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
         Var cameras;
         const Var c = trained.Conditioning(b, nullptr, nullptr, shape.aux_state_dim > 0 ? &cameras : nullptr);
         const Var predicted = trained.PredictNoise(noisy, timesteps, c);
-        const Var mse = Mean(Pow(predicted - Constant(noise), 2.0));
+        const Var mse = NoiseLoss(
+            predicted, noise,
+            config_.min_snr_gamma > 0 ? MinSnrWeights(*schedule_, timesteps, config_.min_snr_gamma) : Tensor());
         if (shape.aux_state_dim == 0) return learners::LossValue{mse, {{"mse", mse}}};
         const Var aux = AuxStateLoss(trained, cameras, b.state, n_obs);
         return learners::LossValue{mse + aux * config_.aux_state_weight, {{"mse", mse}, {"aux_state", aux}}};

@@ -21,6 +21,12 @@
 
 namespace g2p::diffusion {
 
+// Min-SNR-γ weights [B, 1, 1] of the timesteps t[b]: min(SNR, γ) / SNR, SNR = ᾱ / (1 − ᾱ).
+Tensor MinSnrWeights(const NoiseSchedule& schedule, const std::vector<int64_t>& t, double gamma);
+// The ε loss: the mean of (predicted − noise)², each sample's error times its weight [B, 1, 1]
+// when weights are given.
+Var NoiseLoss(const Var& predicted, const Tensor& noise, const Tensor& weights = Tensor());
+
 struct DiffusionConfig {
   // Policy (the original's DDIM image config: horizon 16, 2 observation steps, 8 actions executed).
   int64_t horizon = 16, n_obs_steps = 2, n_action_steps = 8;
@@ -44,6 +50,10 @@ struct DiffusionConfig {
   // current frame to predict the simulator's state (robomimic's `states`) through a linear head.
   // The state is a training label only: the policy still acts on its observations alone.
   double aux_state_weight = 0.0;
+  // Beyond the original: Min-SNR-γ loss weighting (Hang et al. 2023), each sample's ε error
+  // weighted by min(SNR_t, γ) / SNR_t, which gives the noisier timesteps, where a sequence's
+  // course is decided, more of the gradient; 0 is the original's uniform weighting.
+  double min_snr_gamma = 0.0;
   int64_t state_dim = 0;              // set from the demos when training with privileged_state or aux_state_weight
   learners::AffordanceMethod method;  // target_only, scratch or ours, and the readout's switches
   learners::TrainingStreams streams;  // the random streams of each training step

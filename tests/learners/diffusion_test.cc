@@ -329,6 +329,57 @@ TEST(DiffusionPolicy, FeatureShiftAugmentsTrainingAndIsNoPartOfAnUnshiftedRunsId
             "diffusion key 'feature_shift' must be in [0, 16), got 16");
 }
 
+// Min-SNR-γ: each timestep's weight against the closed form of the cosine schedule's ᾱ, the
+// weighted loss against the explicit weighted mean, and the key out of a default run's identity.
+TEST(DiffusionPolicy, MinSnrWeightsTheNoiseLossByTheClosedFormAndIsNoPartOfTheDefaultIdentity) {
+  const NoiseSchedule schedule(100);
+  const auto cosine = [](double x) {
+    return std::pow(std::cos((x + 0.008) / 1.008 * std::numbers::pi / 2), 2);
+  };
+  const std::vector<int64_t> t = {0, 10, 40, 70, 98};
+  const Tensor w = MinSnrWeights(schedule, t, 5.0);
+  ASSERT_EQ(w.shape(), (Shape{5, 1, 1}));
+  for (size_t b = 0; b < t.size(); ++b) {
+    const double a = cosine((t[b] + 1) / 100.0) / cosine(0), snr = a / (1 - a);
+    EXPECT_NEAR(w.data()[b], std::min(snr, 5.0) / snr, 1e-6) << t[b];
+  }
+  EXPECT_LT(w.data()[0], 0.01) << "the least noisy step (SNR ≈ 1e4) weighs little";
+  EXPECT_EQ(w.data()[4], 1.0f) << "a step noisier than SNR γ keeps its whole weight";
+
+  Rng rng(3);
+  Tensor predicted = Tensor::Empty({5, 2, 3}), noise = Tensor::Empty({5, 2, 3});
+  rng.FillNormal(predicted, 0, 1);
+  rng.FillNormal(noise, 0, 1);
+  double expected = 0;
+  for (int64_t b = 0; b < 5; ++b)
+    for (int64_t i = 0; i < 6; ++i) {
+      const double e = predicted.data()[b * 6 + i] - noise.data()[b * 6 + i];
+      expected += w.data()[b] * e * e / 30;
+    }
+  EXPECT_NEAR(NoiseLoss(Var(predicted), noise, w).value().data()[0], expected, 1e-6);
+
+  const learners::TrainSet s = TinySet();
+  std::vector<std::vector<float>> weights;
+  for (const char* gamma : {"0", "5"}) {
+    auto l = Small(3);
+    l->config().Set("min_snr_gamma", gamma);
+    const std::string canonical = l->config().Canonical(ConfigSchema::Part::kTraining);
+    EXPECT_EQ(canonical.find("min_snr_gamma=") != std::string::npos, std::string(gamma) != "0") << canonical;
+    const std::string dir = Temp(std::string("min_snr") + gamma);
+    l->Train(s, {dir, 0, {}});
+    l->Save(dir + "/policy.safetensors");
+    weights.push_back(
+        LoadSafetensors(dir + "/policy.safetensors").tensors.at("model.model.final_conv.1.weight").ToVector());
+  }
+  EXPECT_NE(weights[0], weights[1]) << "the weighting is what the UNet learned from";
+  auto l = Small();
+  l->config().Set("min_snr_gamma", "-1");
+  EXPECT_EQ(testing::ErrorOf([&] {
+              l->Train(s, {Temp("min_snr_refused"), 0, {}});
+            }),
+            "diffusion key 'min_snr_gamma' must be a finite number ≥ 0 (0: off), got -1");
+}
+
 TEST(DiffusionPolicy, RefusesWhatTheUnetCannotRunByKey) {
   const learners::TrainSet s = TinySet();
   const auto refused = [&](const std::string& key, const std::string& value) {
