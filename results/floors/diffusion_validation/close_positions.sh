@@ -5,7 +5,8 @@
 # those of each variant's report (stages/train/HASH).
 set -euo pipefail
 store=${1:?usage: close_positions.sh STORE}
-for run in embedded:007e0b7c1e2b23d3 learned:036f8f92624d6f9e privileged_state:2208f09bdffb0522; do
+for run in embedded:007e0b7c1e2b23d3 learned:036f8f92624d6f9e privileged_state:2208f09bdffb0522 \
+  learned_16000:33c6fd40dd0b0b11; do
   g2p eval --task bottle_on_cabinet --policy "$store/stages/train/${run#*:}" --rollouts 30 --seed 2000 \
     --record "/tmp/close_${run%%:*}.h5" >/dev/null
 done
@@ -13,4 +14,4 @@ done
 g2p eval --task bottle_on_cabinet --policy "$store/stages/train/007e0b7c1e2b23d3" --rollouts 30 --seed 0 \
   --record /tmp/close_embedded_demo_seeds.h5 >/dev/null
 scripts/grasp_at_close.py --quiet "$store/stages/demos/20f2454857ab4833/demos.h5" /tmp/close_embedded.h5 \
-  /tmp/close_learned.h5 /tmp/close_privileged_state.h5 /tmp/close_embedded_demo_seeds.h5
+  /tmp/close_learned.h5 /tmp/close_privileged_state.h5 /tmp/close_learned_16000.h5 /tmp/close_embedded_demo_seeds.h5
