@@ -57,7 +57,9 @@ void LabelsSeeds(const std::string& dir) {
 
 // What the labels' users index and divide by without checking again.
 void CheckLabels(const Labels& l) {
-  const auto broken = [](const std::string& what) { throw std::logic_error("returned labels with " + what); };
+  const auto broken = [](const std::string& what) {
+    throw std::logic_error("returned labels with " + what);
+  };
   if (l.image_width <= 0 || l.image_height <= 0 || l.heatmap <= 0) broken("a non-positive image or heatmap size");
   if (!l.sources.empty() && l.sources.size() != l.recordings.size()) broken("sources not one per recording");
   for (const GraspLabel& g : l.grasps)

@@ -304,29 +304,36 @@ TEST(DiffusionPolicy, TheAuxiliaryStateLossTeachesTheCamerasTheStateAndActsWitho
             "diffusion key 'aux_state_weight' asks the cameras for the state; 'privileged_state' has no cameras");
 }
 
-// Shifting the training frames' feature maps changes what is learned; at its default of 0 the
-// key is not part of a run's identity, so runs stored before it existed keep their hashes.
-TEST(DiffusionPolicy, FeatureShiftAugmentsTrainingAndIsNoPartOfAnUnshiftedRunsIdentity) {
+// A key added after stores held runs, trained at its default ("0", out of the run's identity)
+// and at `value` (in it): the final conv's weights of each short training, and the refusal of
+// `bad` as the learner words it.
+std::pair<std::vector<std::vector<float>>, std::string> TrainedAtDefaultAndAt(const std::string& key,
+                                                                              const std::string& value,
+                                                                              const std::string& bad) {
   const learners::TrainSet s = TinySet();
   std::vector<std::vector<float>> weights;
-  for (const char* shift : {"0", "2"}) {
+  for (const std::string& v : {std::string("0"), value}) {
     auto l = Small(3);
-    l->config().Set("feature_shift", shift);
+    l->config().Set(key, v);
     const std::string canonical = l->config().Canonical(ConfigSchema::Part::kTraining);
-    EXPECT_EQ(canonical.find("feature_shift=") != std::string::npos, std::string(shift) != "0") << canonical;
-    const std::string dir = Temp(std::string("shift") + shift);
+    EXPECT_EQ(canonical.find(key + "=") != std::string::npos, v != "0") << canonical;
+    const std::string dir = Temp(key + "_" + v);
     l->Train(s, {dir, 0, {}});
     l->Save(dir + "/policy.safetensors");
     weights.push_back(
         LoadSafetensors(dir + "/policy.safetensors").tensors.at("model.model.final_conv.1.weight").ToVector());
   }
-  EXPECT_NE(weights[0], weights[1]) << "the shifted maps are what the camera projection learned from";
   auto l = Small();
-  l->config().Set("feature_shift", "16");
-  EXPECT_EQ(testing::ErrorOf([&] {
-              l->Train(s, {Temp("shift_refused"), 0, {}});
-            }),
-            "diffusion key 'feature_shift' must be in [0, 16), got 16");
+  l->config().Set(key, bad);
+  return {weights, testing::ErrorOf([&] { l->Train(s, {Temp(key + "_refused"), 0, {}}); })};
+}
+
+// Shifting the training frames' feature maps changes what is learned; at its default of 0 the
+// key is not part of a run's identity, so runs stored before it existed keep their hashes.
+TEST(DiffusionPolicy, FeatureShiftAugmentsTrainingAndIsNoPartOfAnUnshiftedRunsIdentity) {
+  const auto [weights, refused] = TrainedAtDefaultAndAt("feature_shift", "2", "16");
+  EXPECT_NE(weights[0], weights[1]) << "the shifted maps are what the camera projection learned from";
+  EXPECT_EQ(refused, "diffusion key 'feature_shift' must be in [0, 16), got 16");
 }
 
 // Min-SNR-γ: each timestep's weight against the closed form of the cosine schedule's ᾱ, the
@@ -358,26 +365,9 @@ TEST(DiffusionPolicy, MinSnrWeightsTheNoiseLossByTheClosedFormAndIsNoPartOfTheDe
     }
   EXPECT_NEAR(NoiseLoss(Var(predicted), noise, w).value().data()[0], expected, 1e-6);
 
-  const learners::TrainSet s = TinySet();
-  std::vector<std::vector<float>> weights;
-  for (const char* gamma : {"0", "5"}) {
-    auto l = Small(3);
-    l->config().Set("min_snr_gamma", gamma);
-    const std::string canonical = l->config().Canonical(ConfigSchema::Part::kTraining);
-    EXPECT_EQ(canonical.find("min_snr_gamma=") != std::string::npos, std::string(gamma) != "0") << canonical;
-    const std::string dir = Temp(std::string("min_snr") + gamma);
-    l->Train(s, {dir, 0, {}});
-    l->Save(dir + "/policy.safetensors");
-    weights.push_back(
-        LoadSafetensors(dir + "/policy.safetensors").tensors.at("model.model.final_conv.1.weight").ToVector());
-  }
+  const auto [weights, refused] = TrainedAtDefaultAndAt("min_snr_gamma", "5", "-1");
   EXPECT_NE(weights[0], weights[1]) << "the weighting is what the UNet learned from";
-  auto l = Small();
-  l->config().Set("min_snr_gamma", "-1");
-  EXPECT_EQ(testing::ErrorOf([&] {
-              l->Train(s, {Temp("min_snr_refused"), 0, {}});
-            }),
-            "diffusion key 'min_snr_gamma' must be a finite number ≥ 0 (0: off), got -1");
+  EXPECT_EQ(refused, "diffusion key 'min_snr_gamma' must be a finite number ≥ 0 (0: off), got -1");
 }
 
 TEST(DiffusionPolicy, RefusesWhatTheUnetCannotRunByKey) {
