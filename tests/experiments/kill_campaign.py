@@ -4,7 +4,8 @@ with SIGTERM at two more, then run again to the end. The outputs must equal an u
 (byte for byte, or dataset for dataset where HDF5 may lay out a resumed file differently), no
 temporary may be left behind, and the step logs must hold every step exactly once. A SIGTERM must
 also be handled at once: exit status 143, a message saying so, and no temporary or lock file left
-even before the rerun (only resumable .partial files may stay).
+even before the rerun (only resumable .partial files may stay); one that arrives before the
+program could install its handler, when nothing is written yet, may end it by the default action.
 
 Usage: kill_campaign.py PATH/TO/g2p TMP_DIR
 """
@@ -79,7 +80,13 @@ def check_logs(name, out_dir, log_glob):
 
 def check_stopped(name, out, proc, stderr):
     """After a SIGTERM that hit the running command: handled, said, and nothing unfinished left (a
-    command already past its last write when the signal came may finish instead, status 0)."""
+    command already past its last write when the signal came may finish instead, status 0). A
+    signal that came before the program installed its handler (while the process was still being
+    loaded: on a loaded machine a short command's 35 % can fall there) ends it by the default
+    action; that is accepted only if the command had written nothing yet."""
+    written = [f for f in glob.glob(out + "/**", recursive=True) if os.path.isfile(f)]
+    if proc.returncode == -signal.SIGTERM and not written and not stderr:
+        return
     if proc.returncode != 0 and (proc.returncode != 143 or "stopped by SIGTERM" not in stderr):
         failures.append(f"{name}: SIGTERM gave status {proc.returncode} and said {stderr[-200:]!r}, "
                         "expected 143 and 'stopped by SIGTERM'")
