@@ -81,7 +81,7 @@ class Builder {
  private:
   // Adds a stage unless one with the same key exists; returns its index.
   int Add(Stage s) {
-    FindStageKind(s.kind);  // every kind is an entry of the one table (stage_kinds.h)
+    StageKinds().Get(s.kind);  // every kind is an entry of the one registry (stage_kinds.h)
     s.hash = HashHex(s.key);
     const auto it = by_hash_.find(s.hash);
     if (it != by_hash_.end()) return it->second;

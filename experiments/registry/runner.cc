@@ -332,8 +332,7 @@ void PrintDryRun(const Plan& plan, const std::string& store, const RunOptions& o
     }
   }
   out << plan.cells.size() << " grid cells (train + eval runs), " << plan.stages.size() << " stages:\n";
-  for (const StageKind& stage_kind : StageKinds()) {
-    const std::string& kind = stage_kind.name;
+  for (const std::string& kind : StageKinds().Names()) {
     if (!per_kind.count(kind)) continue;
     const auto& k = per_kind[kind];
     out << "  " << kind << std::string(10 - std::min<size_t>(9, kind.size()), ' ') << static_cast<int>(k[0] + k[1])
@@ -420,7 +419,7 @@ class Scheduler {
           ++report_.skipped;
           again = true;
         } else if (ready) {
-          if (!FindStageKind(plan_.stages[i].kind).per_cell) return static_cast<int>(i);
+          if (!StageKinds().Get(plan_.stages[i].kind).per_cell) return static_cast<int>(i);
           if (best < 0) best = static_cast<int>(i);
         }
       }

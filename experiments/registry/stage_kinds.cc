@@ -2,32 +2,24 @@
 
 #include <map>
 
-#include "core/util/check.h"
-
 namespace g2p::registry {
 
-const std::vector<StageKind>& StageKinds() {
-  static const std::vector<StageKind> kinds = {
-      {"play", 4.0, false, "minute of play"},
-      {"extract", 1.0, false, "minute of play"},
-      {"features", 6.0, false, "minute of play"},
-      {"pretrain", 1.0 / 900, false, "sample"},
-      {"demos", 0.25, false, "demo"},
-      {"train", 1.0 / 150, true, "sample"},
-      {"eval", 0.3, true, "rollout"},
-      {"analyze", 1.0, false, "minute of play"},
-      {"probe", 0.01, false, "step"},
-  };
+const Registry<StageKind>& StageKinds() {
+  static Registry<StageKind> kinds("stage kind");
+  static const bool filled = [] {
+    kinds.Add("play", {4.0, false});
+    kinds.Add("extract", {1.0, false});
+    kinds.Add("features", {6.0, false});
+    kinds.Add("pretrain", {1.0 / 900, false});
+    kinds.Add("demos", {0.25, false});
+    kinds.Add("train", {1.0 / 150, true});
+    kinds.Add("eval", {0.3, true});
+    kinds.Add("analyze", {1.0, false});
+    kinds.Add("probe", {0.01, false});
+    return true;
+  }();
+  (void)filled;
   return kinds;
-}
-
-const StageKind& FindStageKind(const std::string& name) {
-  std::string names;
-  for (const StageKind& k : StageKinds()) {
-    if (k.name == name) return k;
-    names += (names.empty() ? "" : ", ") + k.name;
-  }
-  G2P_FAIL("no stage kind '", name, "' (kinds: ", names, ")");
 }
 
 double DefaultRate(const std::string& key) {
@@ -36,8 +28,7 @@ double DefaultRate(const std::string& key) {
       {"train/act", 1.0 / 350}, {"train/diffusion", 1.0 / 1000}, {"train/smolvla", 1.0 / 350},
       {"eval/act", 0.1},        {"eval/diffusion", 2.0},         {"eval/smolvla", 0.2}};
   if (const auto it = per_learner.find(key); it != per_learner.end()) return it->second;
-  for (const StageKind& k : StageKinds())
-    if (k.name == key) return k.seconds_per_unit;
+  if (const StageKind* k = StageKinds().Find(key)) return k->seconds_per_unit;
   return -1.0;
 }
 

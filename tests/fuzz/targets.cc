@@ -13,6 +13,7 @@
 #include "core/io/npy.h"
 #include "core/io/safetensors.h"
 #include "core/util/check.h"
+#include "core/util/registry.h"
 #include "tests/testing/demos.h"
 #include "tests/testing/labels.h"
 #include "tests/testing/recordings.h"
@@ -100,12 +101,12 @@ const std::vector<Target>& Targets() {
 }
 
 const Target& FindTarget(const std::string& name) {
-  std::string names;
+  std::vector<std::string> names;
   for (const Target& t : Targets()) {
     if (t.name == name) return t;
-    names += (names.empty() ? "" : ", ") + t.name;
+    names.push_back(t.name);
   }
-  G2P_FAIL("no fuzz target '", name, "' (targets: ", names, ")");
+  FailUnknownName("fuzz target", name, names);
 }
 
 std::string RunOne(const Target& t, const uint8_t* data, size_t size) {
