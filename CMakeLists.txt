@@ -13,12 +13,15 @@ endif()
 option(G2P_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(G2P_NATIVE "Tune for this machine's CPU (-march=native): the kernels want AVX-512/AVX2 FMA" ON)
 option(G2P_BUILD_TESTS "Build the GoogleTest suites" ON)
-option(G2P_FUZZ "Build the readers' libFuzzer targets alone (tests/fuzz; clang; scripts/fuzz.sh)" OFF)
+option(G2P_FUZZ "Build the readers' libFuzzer targets (tests/fuzz; clang; scripts/fuzz.sh)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-sign-compare)
 # Nothing reads errno after a math call; with errno semantics GCC keeps sqrt (the optimisers',
 # the norms') behind a scalar branch and cannot vectorise those loops. IEEE results are unchanged.
 add_compile_options(-fno-math-errno)
+# For the few files where GCC 12 warns of maybe-uninitialised values that are set (false
+# positives); clang has no such option. Set on those files alone.
+set(G2P_QUIET_UNINITIALIZED "$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>;-Wno-uninitialized")
 set(G2P_EXPORTED_COMPILE_OPTIONS "")  # what a project built against this build must share (cmake/g2pConfig.cmake.in)
 set(G2P_EXPORTED_LINK_OPTIONS "")
 if(G2P_NATIVE)
@@ -50,13 +53,13 @@ find_package(nlohmann_json 3 REQUIRED)
 
 # Dependency direction (docs/design.md): core ← learners, sim_bullet ← experiments ← the g2p program.
 add_subdirectory(core)
-if(G2P_FUZZ)  # the readers' fuzz targets need the data library alone
-  add_subdirectory(tests/fuzz)
-  return()
-endif()
 add_subdirectory(learners)
 add_subdirectory(sim_bullet)
 add_subdirectory(experiments)
+if(G2P_FUZZ)  # the readers' fuzz targets: every library, instrumented; no suites, no notebooks
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 add_subdirectory(notebooks_cpp)
 
 # A learner kept in a project of its own builds against this build folder:

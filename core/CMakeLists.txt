@@ -63,4 +63,4 @@ endforeach()
 # GCC 12 reports false "maybe-uninitialized" warnings inside its own AVX-512 intrinsics when
 # inlining Eigen's GEMM kernels and fixed-size reductions (not our code; "uninitialized" in RelWithDebInfo);
 # silence just those files.
-set_source_files_properties(tensor/gemm.cc data/analysis/gmm.cc PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
+set_source_files_properties(tensor/gemm.cc data/analysis/gmm.cc PROPERTIES COMPILE_OPTIONS "${G2P_QUIET_UNINITIALIZED}")

@@ -23,7 +23,8 @@ target_include_directories(g2p_media PRIVATE ${PROJECT_SOURCE_DIR} ${OpenCV_INCL
 target_link_libraries(g2p_media PRIVATE opencv_core opencv_imgcodecs opencv_videoio)
 set_target_properties(g2p_media PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
                       CXX_VISIBILITY_PRESET hidden)
-target_compile_definitions(g2p_experiments PRIVATE G2P_MEDIA_MODULE_BUILD_PATH="$<TARGET_FILE:g2p_media>")
+target_compile_definitions(g2p_experiments PRIVATE G2P_MEDIA_MODULE_BUILD_PATH="$<TARGET_FILE:g2p_media>"
+                           G2P_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # ablations/ for an experiment kept elsewhere
 add_dependencies(g2p_experiments g2p_media)
 find_package(NLopt REQUIRED CONFIG)  # the tuner's optimisers (libnlopt-cxx-dev or libnlopt-dev: either target)
 target_link_libraries(g2p_experiments PUBLIC g2p_learners_whole g2p_sim g2p_data Boost::program_options

@@ -6,16 +6,19 @@
 # cause is fixed, copy it into tests/fuzz/regressions/TARGET/, which the suite replays
 # (`fuzz.replay`) with any compiler. Needs clang and libclang-rt-14-dev (scripts/setup.sh --fuzz).
 # Usage: scripts/fuzz.sh [SECONDS] [TARGET...]     (default: 60 s each, every target)
+# FUZZ_FLAGS adds libFuzzer flags: a long campaign over HDF5's own defects (a hang, a read past
+# its buffer; docs/reliability.md) runs with FUZZ_FLAGS="-fork=1 -ignore_crashes=1
+# -ignore_timeouts=1", which keeps each finding and goes on.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
 targets=("$@")
-((${#targets[@]})) || targets=(npy safetensors demos recording labels)
 command -v clang++ >/dev/null || { echo "fuzz: clang++ not found (scripts/setup.sh --fuzz)" >&2; exit 2; }
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DG2P_FUZZ=ON \
   -DG2P_BUILD_TESTS=OFF >/dev/null
-cmake --build build-fuzz --target fuzz_replay $(printf 'fuzz_%s ' "${targets[@]}") >/dev/null
+cmake --build build-fuzz --target fuzz_replay fuzz_readers >/dev/null
+((${#targets[@]})) || mapfile -t targets < <(build-fuzz/tests/fuzz/fuzz_replay list)
 seeds=build-fuzz/seeds
 rm -rf "$seeds" && build-fuzz/tests/fuzz/fuzz_replay seeds "$seeds"
 printf '%-12s %12s %8s %8s %9s\n' target executions edges features findings
@@ -25,10 +28,11 @@ for t in "${targets[@]}"; do
   mkdir -p "$corpus" "$findings"
   dict=tests/fuzz/dictionaries/$t.dict
   log=build-fuzz/fuzz_$t.log
-  LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp build-fuzz/tests/fuzz/fuzz_"$t" "$corpus" "$seeds/$t" ${dict:+$( [ -f "$dict" ] && echo "-dict=$dict")} \
+  G2P_FUZZ_TARGET=$t LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp build-fuzz/tests/fuzz/fuzz_readers "$corpus" "$seeds/$t" ${dict:+$( [ -f "$dict" ] && echo "-dict=$dict")} \
     -max_total_time="$seconds" -max_len=200000 -rss_limit_mb=2048 -timeout=20 -print_final_stats=1 \
-    -artifact_prefix="$findings/" >"$log" 2>&1 || true
-  execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || echo 0)
+    -artifact_prefix="$findings/" ${FUZZ_FLAGS:-} >"$log" 2>&1 || true
+  execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' ||
+    grep -o '^#[0-9]*' "$log" | tail -1 | tr -d '#' || echo 0)  # fork mode: its last status line
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || echo 0)
   ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || echo 0)
   found=$(find "$findings" -type f | wc -l)

@@ -12,4 +12,4 @@ pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
 target_link_libraries(g2p_sim PUBLIC g2p_data Eigen3::Eigen PRIVATE PkgConfig::BULLET)
 # GCC 12's false "maybe-uninitialized" inside its AVX-512 intrinsics when inlining Eigen's
 # fixed-size products (as core/tensor/gemm.cc; some only in RelWithDebInfo): silence just those files.
-set_source_files_properties(robot/panda.cc robot/arm.cc tasks/demonstrator.cc tasks/task_instance.cc PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
+set_source_files_properties(robot/panda.cc robot/arm.cc tasks/demonstrator.cc tasks/task_instance.cc PROPERTIES COMPILE_OPTIONS "${G2P_QUIET_UNINITIALIZED}")

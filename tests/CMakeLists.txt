@@ -66,7 +66,7 @@ add_test(NAME scripts.subgoal_oracle
 add_test(NAME registry.slurm_backend
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/slurm_test.sh $<TARGET_FILE:g2p>)
 # GCC 12's AVX-512 false positive inside Eigen's fixed-size products (see core/CMakeLists.txt).
-set_source_files_properties(sim_bullet/robot_test.cc PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
+set_source_files_properties(sim_bullet/robot_test.cc PROPERTIES COMPILE_OPTIONS "${G2P_QUIET_UNINITIALIZED}")
 foreach(check heads_parity onnx_backbone)
   add_test(NAME reference.${check}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/reference_test.sh ${check} $<TARGET_FILE:g2p> ${PROJECT_SOURCE_DIR})

@@ -149,10 +149,16 @@ void ConfigSchema::Set(const std::string& name, const std::string& value, const 
       throw UnknownName(prefix + e.what());
     }
   }
+  const std::string before = k->get();
   try {
     k->set(value);
   } catch (const Error& e) {
     throw Error(prefix + what_ + " " + e.what());
+  }
+  if (k->at_least && !(std::stod(k->get()) >= *k->at_least)) {
+    k->set(before);  // a refused value leaves the key as it was
+    throw Error(Str(prefix, what_, " key '", name, "' must be at least ", CanonicalDouble(*k->at_least), ", got ",
+                    value));
   }
 }
 
@@ -190,6 +196,15 @@ ConfigSchema::Key& ConfigSchema::Registered(const std::string& name, const char*
 
 void ConfigSchema::MarkInference(const std::vector<std::string>& names) {
   for (const std::string& name : names) Registered(name, "inference-time").inference = true;
+}
+
+void ConfigSchema::MarkAtLeast(const std::vector<std::string>& names, double min) {
+  for (const std::string& name : names) {
+    Key& k = Registered(name, "with a lower bound");
+    if (k.type != "an integer" && k.type != "a non-negative integer" && k.type != "a finite number")
+      throw Error(Str(what_, ": cannot bound key '", name, "' of type ", k.type));
+    k.at_least = min;
+  }
 }
 
 void ConfigSchema::MarkOmittedAtDefault(const std::vector<std::string>& names) {

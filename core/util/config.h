@@ -34,6 +34,7 @@ class ConfigSchema {
     std::function<std::string()> get;             // the field as canonical text
     bool inference = false;                       // how a trained model acts, not what it learns
     std::optional<std::string> omitted_value;     // see MarkOmittedAt
+    std::optional<double> at_least;               // see MarkAtLeast
   };
 
   // Which keys a canonical text holds: all, those that decide what training learns (a training
@@ -65,6 +66,10 @@ class ConfigSchema {
   // not name the key, still means the old behaviour, and every new run is a new one. The value is
   // canonical text (as Get writes it); an unregistered name is a programming error.
   void MarkOmittedAt(const std::string& name, const std::string& legacy);
+
+  // Refuses a value below `min` for these numeric keys when set (a negative learning rate or
+  // weight decay, say), naming the key; an unregistered name is a programming error.
+  void MarkAtLeast(const std::vector<std::string>& names, double min);
 
   // `where` names the origin in errors ("experiments/configs/quick.ini:7", "--set").
   void Set(const std::string& name, const std::string& value, const std::string& where = "");

@@ -105,20 +105,22 @@ std::vector<int32_t> WallAndFloorIds(const kitchen::Layout& l) {
 
 // The recording under a label's name must be the one it was extracted from (by content, length
 // and seed): a shorter recording would be rendered at frames it does not have, another session's
-// at the wrong scenes. Labels of an older g2p carry no identity: their frames are checked against
-// the recording's length instead. All before the cache is opened, so nothing is written.
+// at the wrong scenes. Labels of an older g2p carry no identity, so nothing shows which recordings
+// they belong to (a length check passes another session's recording of the same length): they
+// are refused, to be extracted again. All before the cache is opened, so nothing is written.
 void CheckRecording(const std::string& labels_path, const Labels& labels, uint32_t rec, const std::string& path,
                     const std::string& content) {
   const RecordingSummary r = ReadRecordingSummary(path);
-  if (!labels.sources.empty()) {
-    const RecordingIdentity& want = labels.sources[rec];
-    if (content != want.content)
-      G2P_FAIL(path, ": is not the recording ", labels_path, " was extracted from (content ", content, ", the labels' ",
-               want.content, "; ", want.frames, " frames, seed ", want.seed, "): re-run g2p extract on it");
-    if (want.frames != r.frames || want.seed != r.seed)
-      G2P_FAIL(labels_path, ": /recordings_frames, /recordings_seed: row ", rec, " says ", want.frames,
-               " frames and seed ", want.seed, "; ", path, " has ", r.frames, " frames and seed ", r.seed);
-  }
+  if (labels.sources.empty())
+    G2P_FAIL(labels_path, ": has no /recordings_content (labels of an older g2p name no recording's identity), so ",
+             path, " cannot be checked to be the recording they were extracted from: re-run g2p extract on it");
+  const RecordingIdentity& want = labels.sources[rec];
+  if (content != want.content)
+    G2P_FAIL(path, ": is not the recording ", labels_path, " was extracted from (content ", content, ", the labels' ",
+             want.content, "; ", want.frames, " frames, seed ", want.seed, "): re-run g2p extract on it");
+  if (want.frames != r.frames || want.seed != r.seed)
+    G2P_FAIL(labels_path, ": /recordings_frames, /recordings_seed: row ", rec, " says ", want.frames,
+             " frames and seed ", want.seed, "; ", path, " has ", r.frames, " frames and seed ", r.seed);
   for (const FrameLabel& f : labels.frames)
     if (f.recording == rec && f.frame >= r.frames)
       G2P_FAIL(labels_path, ": /frames/frame: frame ", f.frame, " lies beyond ", path, " (", r.frames,

@@ -5,6 +5,7 @@
 #include <boost/program_options.hpp>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <sstream>
 
@@ -195,11 +196,32 @@ struct Parsed {
   SourcedValue setting;
 };
 
+// ":N" for the line Boost's "invalid line 'TEXT'" quotes (Boost names the text, not its line).
+std::string LineOfBoostError(const std::string& text, const std::string& what) {
+  const std::string quote = "invalid line '";
+  const size_t at = what.find(quote);
+  if (at == std::string::npos || what.back() != '\'') return "";
+  const std::string bad = what.substr(at + quote.size(), what.size() - at - quote.size() - 1);
+  std::istringstream lines(text);
+  int n = 0;
+  for (std::string line; std::getline(lines, line);) {
+    ++n;
+    // Boost quotes the line without its comment, trimmed.
+    line = line.substr(0, line.find('#'));
+    const size_t first = line.find_first_not_of(" \t\r"), last = line.find_last_not_of(" \t\r");
+    if (first != std::string::npos && line.substr(first, last - first + 1) == bad) return ":" + std::to_string(n);
+  }
+  return "";
+}
+
 std::vector<Parsed> ParseFile(const std::string& file, const KeyTable& table) {
   if (std::filesystem::is_directory(file))
     G2P_FAIL(file, ": is a folder, expected an experiment or overlay INI file (experiments/configs/*.ini)");
-  std::ifstream in(file);
-  if (!in) G2P_FAIL(file, ": cannot open (expected an experiment or overlay INI file)");
+  std::ifstream file_in(file);
+  if (!file_in) G2P_FAIL(file, ": cannot open (expected an experiment or overlay INI file)");
+  std::string text((std::istreambuf_iterator<char>(file_in)), std::istreambuf_iterator<char>());
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // a UTF-8 byte-order mark, as some editors write
+  std::istringstream in(text);
   po::parsed_options parsed(&table.desc);
   try {
     parsed = po::parse_config_file(in, table.desc, /*allow_unregistered=*/false);
@@ -211,7 +233,7 @@ std::vector<Parsed> ParseFile(const std::string& file, const KeyTable& table) {
              section.empty() ? " outside any [section]" : " in [" + section + "]", Suggest(key, table.names),
              " (g2p run --keys lists every key)");
   } catch (const po::error& e) {
-    G2P_FAIL(file, ": ", e.what(),
+    G2P_FAIL(file, LineOfBoostError(text, e.what()), ": ", e.what(),
              " (expected 'key = value' lines under [experiment], [pretrain], [demos], "
              "[learner] or [LEARNER] sections)");
   }

@@ -80,8 +80,13 @@ Data Load(const std::string& store, const std::string& name) {
         if (!fresh) it->second = std::min(it->second, steps);
       }
       for (const json& p : r["metrics"]["per_rollout"]) {
+        const bool outcome = p.is_object() && p.contains("outcome");
+        if (!p.is_object() || !p.contains("success") || !p["success"].is_boolean() ||
+            (outcome && !p["outcome"].is_string()))
+          G2P_FAIL(path, ": metrics.per_rollout holds ", p.dump(), ", expected {\"success\": true|false",
+                   ", \"outcome\": \"…\" (optional)}");
         o.rollouts.push_back(p["success"].get<bool>() ? 1.0 : 0.0);
-        if (p.contains("outcome")) ++o.endings[p["outcome"].get<std::string>()];
+        if (outcome) ++o.endings[p["outcome"].get<std::string>()];
       }
       o.done = true;
     } else {

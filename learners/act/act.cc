@@ -52,6 +52,7 @@ void ActConfig::Register(ConfigSchema& s) {
   s.Add("state_dim", &state_dim, "size of the privileged state (set from the demos when training)");
   observation.Register(s);
   s.MarkInference({"n_action_steps", "temporal_ensemble", "ensemble_m"});
+  s.MarkAtLeast({"lr", "weight_decay", "grad_clip", "warmup"}, 0);
 }
 
 void ActConfig::Validate() const {

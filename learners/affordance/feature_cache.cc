@@ -32,15 +32,29 @@ T Field(const nlohmann::json& j, const char* key, const std::string& path) {
   }
 }
 
-// Each shard once: a shard listed twice (an edited index) would count its rows twice.
+// A shard is a file of the cache's own folder: a name with a folder in it (an edited index,
+// "../x" or "/dev/zero") would read outside the cache.
+bool IsPlainFileName(const std::string& f) {
+  return !f.empty() && f != "." && f != ".." && f.find('/') == std::string::npos && f.find('\0') == std::string::npos;
+}
+
+// Each shard once: a shard listed twice (an edited index) would count its rows twice. The rows
+// are summed here so a later allocation of them cannot overflow.
 void CheckShards(const CacheIndex& x, const std::string& path) {
   std::set<std::string> keys, files;
+  int64_t rows = 0;
   for (size_t i = 0; i < x.shards.size(); ++i) {
     const CacheIndex::Shard& s = x.shards[i];
     if (s.rows <= 0) G2P_FAIL(path, ": shards[", i, "].rows is ", s.rows, ", expected > 0");
+    if (s.rows > (int64_t{1} << 40) - rows)
+      G2P_FAIL(path, ": shards[", i, "].rows ", s.rows, " brings the cache past 2^40 rows");
+    rows += s.rows;
     if (!keys.insert(s.key).second) G2P_FAIL(path, ": shards[", i, "].key '", s.key, "' is listed twice");
-    for (const std::string& f : {s.features, s.targets})
+    for (const std::string& f : {s.features, s.targets}) {
+      if (!IsPlainFileName(f))
+        G2P_FAIL(path, ": shards[", i, "]: file '", f, "', expected a file name in the cache's folder");
       if (!files.insert(f).second) G2P_FAIL(path, ": shards[", i, "]: file '", f, "' is listed twice");
+    }
   }
   if (x.channels <= 0 || x.grid <= 0)
     G2P_FAIL(path, ": channels ", x.channels, " and grid ", x.grid, ", expected positive sizes");
@@ -62,6 +76,7 @@ CacheIndex ReadCacheIndex(const std::string& dir) {
   } catch (const std::exception& e) {
     G2P_FAIL(path, ": not valid JSON: ", e.what());
   }
+  if (!j.is_object()) G2P_FAIL(path, ": a JSON ", j.type_name(), ", expected an object (the cache's index)");
   if (Field<std::string>(j, "schema", path) != kFeaturesSchema)
     G2P_FAIL(path, ": schema '", j["schema"].get<std::string>(), "', expected '", kFeaturesSchema, "'");
   CacheIndex x;
@@ -75,10 +90,15 @@ CacheIndex ReadCacheIndex(const std::string& dir) {
   if (!settings.is_object()) G2P_FAIL(path, ": field 'settings' is ", settings.type_name(), ", expected an object");
   x.settings = settings.dump();
   x.episodes = Field<std::vector<std::string>>(j, "episodes", path);
-  for (const auto& s : Field<nlohmann::json>(j, "shards", path))
+  const nlohmann::json shards = Field<nlohmann::json>(j, "shards", path);
+  if (!shards.is_array()) G2P_FAIL(path, ": field 'shards' is ", shards.type_name(), ", expected an array");
+  for (const auto& s : shards) {
+    if (!s.is_object()) G2P_FAIL(path, ": a shard is ", s.type_name(), ", expected an object");
     x.shards.push_back({Field<std::string>(s, "features", path), Field<std::string>(s, "targets", path),
                         Field<int64_t>(s, "rows", path), Field<std::string>(s, "key", path)});
-  x.complete = j.value("complete", true);  // caches of a g2p before the marker were written whole
+  }
+  // Caches of a g2p before the marker were written whole.
+  x.complete = j.contains("complete") ? Field<bool>(j, "complete", path) : true;
   CheckShards(x, path);
   return x;
 }
@@ -122,14 +142,11 @@ CachedSet LoadCache(const std::string& dir) {
   if (!x.complete)
     G2P_FAIL(IndexPath(dir), ": an incomplete cache (its build stopped after ", x.shards.size(),
              " shards): run the same g2p features command again to finish it");
-  int64_t rows = 0;
-  for (const auto& s : x.shards) rows += s.rows;
   CachedSet out;
-  out.targets = Tensor::Empty({rows, kTargetColumns});
   out.episodes = x.episodes;
   std::vector<FeatureRows::Shard> shards;
+  std::vector<Tensor> targets;  // joined once every shard's file has shown its rows (the index may lie)
   ByteHasher hash;
-  int64_t at = 0;
   for (const auto& s : x.shards) {
     const std::string fpath = (fs::path(dir) / s.features).string(), tpath = (fs::path(dir) / s.targets).string();
     const NpyLayout f = ReadNpyLayout(fpath);
@@ -151,13 +168,20 @@ CachedSet LoadCache(const std::string& dir) {
       RequireFinite(b, fpath, r);
       hash.Add(b.data(), static_cast<size_t>(b.numel()) * sizeof(float));
     }
-    std::copy(t.data(), t.data() + s.rows * kTargetColumns, out.targets.data() + at * kTargetColumns);
     for (int64_t r = 0; r < s.rows; ++r) {
       const double e = t.data()[r * kTargetColumns + kEpisode];
       if (e < 0 || e >= static_cast<double>(x.episodes.size()))
         G2P_FAIL(tpath, ": row ", r, " names episode ", e, " of ", x.episodes.size());
     }
-    at += s.rows;
+    targets.push_back(t);
+  }
+  int64_t rows = 0;
+  for (const Tensor& t : targets) rows += t.size(0);
+  out.targets = Tensor::Empty({rows, kTargetColumns});
+  int64_t at = 0;
+  for (const Tensor& t : targets) {
+    std::copy(t.data(), t.data() + t.numel(), out.targets.data() + at * kTargetColumns);
+    at += t.size(0);
   }
   out.features = FeatureRows::FromShards(shards, x.channels, x.grid, hash.Finish());
   return out;
@@ -189,7 +213,10 @@ void RequireFinite(const Tensor& t, const std::string& path, int64_t first_row) 
 
 std::string CacheKind(const std::string& dir) {
   const auto settings = nlohmann::json::parse(ReadCacheIndex(dir).settings, nullptr, false);
-  return settings.is_object() ? settings.value("kind", "") : "";
+  if (!settings.is_object() || !settings.contains("kind")) return "";
+  if (!settings["kind"].is_string())
+    G2P_FAIL(IndexPath(dir), ": settings.kind is ", settings["kind"].type_name(), ", expected \"gameplay\" or \"demos\"");
+  return settings["kind"].get<std::string>();
 }
 
 bool IsValidationEpisode(const std::string& name, double fraction) {

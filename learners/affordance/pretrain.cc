@@ -225,6 +225,7 @@ ConfigSchema PretrainSchema(PretrainOptions& o) {
   s.Add("subgoal_fit", &o.subgoal_fit,
         "from_mean (the sub-goal head starts as the training rows' mean sub-goal and is kept at its own best "
         "validation step) or joint (random initialisation, kept with the contact head's best step)");
+  s.MarkAtLeast({"lr", "weight_decay", "warmup"}, 0);
   return s;
 }
 

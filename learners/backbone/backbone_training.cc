@@ -148,6 +148,7 @@ ConfigSchema TrainSchema(TrainOptions& o) {
   s.Add("eval_every", &o.eval_every, "steps between validations (and resumable checkpoints)");
   s.Add("val_images", &o.val_images, "validation scenes (a stream of their own)");
   s.Add("seed", &o.seed, "initialisation and the scene streams");
+  s.MarkAtLeast({"lr", "weight_decay", "warmup"}, 0);
   return s;
 }
 

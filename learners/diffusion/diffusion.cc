@@ -66,6 +66,7 @@ void DiffusionConfig::Register(ConfigSchema& s) {
   streams.Register(s);
   observation.Register(s);
   s.MarkInference({"n_action_steps", "inference_steps", "sampler"});
+  s.MarkAtLeast({"lr", "weight_decay", "grad_clip", "warmup"}, 0);
   // Added after stores held Diffusion Policy runs: their identities stay as they were.
   s.MarkOmittedAtDefault({"feature_shift", "aux_state_weight", "min_snr_gamma"});
 }

@@ -52,6 +52,7 @@ void SmolVlaConfig::Register(ConfigSchema& s) {
   streams.Register(s);
   observation.Register(s);
   s.MarkInference({"n_action_steps", "num_steps", "noise_scale"});
+  s.MarkAtLeast({"lr", "weight_decay", "grad_clip", "warmup"}, 0);
   s.MarkOmittedAtDefault({"noise_scale"});  // added after stores held VLA runs: their evaluations keep their hashes
 }
 

@@ -18,7 +18,7 @@ TaskInstance::TaskInstance(const TaskSpec& spec, uint64_t seed) : spec_(spec), s
   layout_ = spec_.layout();
   for (const auto& [name, shift] : scene_.fixture_shifts) {
     const auto f = std::find_if(layout_.fixtures.begin(), layout_.fixtures.end(),
-                                [&](const kitchen::Fixture& x) { return x.name == name; });
+                                [&name = name](const kitchen::Fixture& x) { return x.name == name; });
     G2P_CHECK(f != layout_.fixtures.end(), spec_.name(), name);
     f->centre += shift;
   }

@@ -147,6 +147,22 @@ TEST(ConfigSchema, KeysOmittedAtTheirDefaultLeaveTheCanonicalTextAsBefore) {
             "act: cannot mark unregistered key 'nope' omitted at its default");
 }
 
+// A lower bound refuses a value below it, naming the key, and leaves the field as it was; the
+// bound itself is not part of the canonical text.
+TEST(ConfigSchema, ABoundedKeyRefusesValuesBelowItsBound) {
+  Options o;
+  ConfigSchema s = Schema(o);
+  const std::string before = s.Canonical();
+  s.MarkAtLeast({"lr", "steps"}, 0);
+  EXPECT_EQ(s.Canonical(), before);
+  EXPECT_EQ(ErrorOf([&] { s.Set("lr", "-1", "--set"); }), "--set: act key 'lr' must be at least 0, got -1");
+  EXPECT_DOUBLE_EQ(o.lr, 1e-3) << "a refused value leaves the field as it was";
+  EXPECT_EQ(ErrorOf([&] { s.Set("steps", "-3"); }), "act key 'steps' must be at least 0, got -3");
+  s.Set("lr", "0");
+  EXPECT_DOUBLE_EQ(o.lr, 0.0);
+  EXPECT_EQ(ErrorOf([&] { s.MarkAtLeast({"backbone"}, 0); }), "act: cannot bound key 'backbone' of type text");
+}
+
 // A behaviour changed behind a version key: stored runs (whose text does not name it) keep
 // meaning the old value, every new run names the new one.
 TEST(ConfigSchema, AKeyOmittedAtALegacyValueReadsBackAsItWhenAbsent) {

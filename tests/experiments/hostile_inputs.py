@@ -288,6 +288,10 @@ for rows in (0, -1, shard["rows"] + 1, shard["rows"] - 1):
     damaged_cache(f"shard rows {rows}", edit_index(lambda j, r=rows: j["shards"][0].__setitem__("rows", r)),
                   shard["features"] if rows > 0 else "index.json")
 damaged_cache("shard listed twice", edit_index(lambda j: j["shards"].append(dict(j["shards"][0]))))
+for name in ("../" + shard["features"], "/dev/zero", "."):  # a shard outside the cache's folder
+    damaged_cache(f"shard file {name}", edit_index(lambda j, n=name: j["shards"][0].__setitem__("features", n)),
+                  "expected a file name in the cache's folder")
+damaged_cache("shard rows 2^62", edit_index(lambda j: j["shards"][0].__setitem__("rows", 2 ** 62)), "2^40 rows")
 damaged_cache("incomplete cache", edit_index(lambda j: j.__setitem__("complete", False)))
 damaged_cache("index not JSON", lambda d: open(d + "/index.json", "w").write("{ not json"))
 damaged_cache("shard file missing", lambda d: os.remove(d + "/" + shard["features"]), shard["features"])
@@ -397,10 +401,23 @@ for label, text in (("unknown section", valid_ini + "[nonsense]\nx = 1\n"),
                     ("line without =", valid_ini + "tasks bowl_on_plate\n"),
                     ("empty tasks", valid_ini.replace("tasks = bowl_on_plate", "tasks =")),
                     ("no experiment section", "[act]\nsteps = 3\n"),
-                    ("binary garbage", "\x00\x01\x02[\xff")):
+                    ("binary garbage", "\x00\x01\x02[\xff"),
+                    ("negative learning rate", valid_ini + "[act]\nlr = -1\n"),
+                    ("negative weight decay", valid_ini + "[learner]\nweight_decay = -0.1\n")):
     with open("bad/exp.ini", "w", encoding="latin-1") as fh:
         fh.write(text)
     case(f"config {label}", ["run", "bad/exp.ini", "--dry-run", "--store", "out_store"], "exp.ini", ["out_store"])
+
+with open("bad/exp_bom.ini", "w", encoding="utf-8-sig") as fh:  # a byte-order mark, as some editors write
+    fh.write(valid_ini)
+case("config with a UTF-8 byte-order mark", ["run", "bad/exp_bom.ini", "--dry-run", "--store", "out_store"], "", [],
+     accepted="a UTF-8 byte-order mark")
+with open("bad/exp_line.ini", "w") as fh:
+    fh.write(valid_ini + "# a comment\nlearners act\n")
+case("config line without =: its line named", ["run", "bad/exp_line.ini", "--dry-run", "--store", "out_store"],
+     f"exp_line.ini:{valid_ini.count(chr(10)) + 2}:", ["out_store"])
+case("train --set lr=-1", ["train", "--learner", "act", "--demos", "demos.h5", "--set", "lr=-1", "--out", "out_run"],
+     "'lr' must be at least 0", ["out_run"])
 
 run_pending()
 
@@ -414,9 +431,14 @@ shutil.copy("rec/labels.h5", "bad/old_labels.h5")
 with h5py.File("bad/old_labels.h5", "r+") as f:
     for d in ("recordings_content", "recordings_frames", "recordings_seed"):
         del f[d]
+case("features: labels without the recordings' identity (an older g2p's)",
+     ["features", "--labels", "bad/old_labels.h5", "--recordings", "rec", "--out", "out_feat"],
+     "has no /recordings_content", ["out_feat"])
+shutil.copy("rec/labels.h5", "bad/far_labels.h5")
+with h5py.File("bad/far_labels.h5", "r+") as f:
     f["frames/frame"][0] = 10 ** 7
-case("features: a frame index of 10^7 (labels without identity)",
-     ["features", "--labels", "bad/old_labels.h5", "--recordings", "rec", "--out", "out_feat"], "lies beyond",
+case("features: a frame index of 10^7",
+     ["features", "--labels", "bad/far_labels.h5", "--recordings", "rec", "--out", "out_feat"], "/frames/frame",
      ["out_feat"])
 shutil.copy("rec/labels.h5", "bad/labels.h5")
 with h5py.File("bad/labels.h5", "r+") as f:

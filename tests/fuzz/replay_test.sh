@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The fuzz targets without libFuzzer: each target's seed files (written by g2p's own writers) and
 # every input fuzzing kept (tests/fuzz/regressions/TARGET/: crashes found and fixed) are read as
-# the commands read them, and each must be read or refused with g2p's own error.
+# the commands read them: each seed must be read (a refused seed exercises nothing past the first
+# check) and each kept input read or refused with g2p's own error.
 # Usage: replay_test.sh PATH/TO/fuzz_replay SOURCE_DIR
 set -u
 replay=$1 src=$2
@@ -11,8 +12,7 @@ trap 'rm -rf "$tmp"' EXIT
 status=0
 for dir in "$tmp"/*/; do
   target=$(basename "$dir")
-  inputs=("$dir")
-  [ -d "$src/tests/fuzz/regressions/$target" ] && inputs+=("$src/tests/fuzz/regressions/$target")
-  "$replay" run "$target" "${inputs[@]}" || status=1
+  "$replay" accept "$target" "$dir" || status=1  # every seed read, not refused
+  [ -d "$src/tests/fuzz/regressions/$target" ] && { "$replay" run "$target" "$src/tests/fuzz/regressions/$target" || status=1; }
 done
 exit $status

@@ -90,13 +90,17 @@ void ReadRecordingFile(const std::string& path) {
 }  // namespace
 
 const std::vector<Target>& Targets() {
-  static const std::vector<Target> targets = {
-      {"npy", "npy", ReadNpy, NpySeeds},
-      {"safetensors", "safetensors", ReadSafetensors, SafetensorsSeeds},
-      {"demos", "h5", ReadDemosFile, DemosSeeds},
-      {"recording", "h5", ReadRecordingFile, RecordingSeeds},
-      {"labels", "h5", ReadLabelsFile, LabelsSeeds},
-  };
+  static const std::vector<Target> targets = [] {
+    std::vector<Target> all = {
+        {"npy", "npy", ReadNpy, NpySeeds},
+        {"safetensors", "safetensors", ReadSafetensors, SafetensorsSeeds},
+        {"demos", "h5", ReadDemosFile, DemosSeeds},
+        {"recording", "h5", ReadRecordingFile, RecordingSeeds},
+        {"labels", "h5", ReadLabelsFile, LabelsSeeds},
+    };
+    for (Target& t : ExperimentTargets()) all.push_back(std::move(t));
+    return all;
+  }();
   return targets;
 }
 
@@ -109,7 +113,7 @@ const Target& FindTarget(const std::string& name) {
   FailUnknownName("fuzz target", name, names);
 }
 
-std::string RunOne(const Target& t, const uint8_t* data, size_t size) {
+std::string RunOne(const Target& t, const uint8_t* data, size_t size, std::string* refusal) {
   // One file per process and target, rewritten for each input: HDF5 reads only from files.
   static std::map<std::string, std::string> paths;
   std::string& path = paths[t.name];
@@ -122,6 +126,7 @@ std::string RunOne(const Target& t, const uint8_t* data, size_t size) {
   } catch (const Error& e) {
     const std::string what = e.what();
     if (what.rfind("check failed", 0) == 0) return "an internal check failed instead of a refusal: " + what;
+    if (refusal) *refusal = what;
   } catch (const std::exception& e) {
     return std::string("threw a non-g2p exception: ") + e.what();
   }
