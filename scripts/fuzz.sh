@@ -19,8 +19,9 @@ CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWit
   -DG2P_BUILD_TESTS=OFF >/dev/null
 cmake --build build-fuzz --target fuzz_replay fuzz_readers >/dev/null
 ((${#targets[@]})) || mapfile -t targets < <(build-fuzz/tests/fuzz/fuzz_replay list)
-seeds=build-fuzz/seeds
-rm -rf "$seeds" && build-fuzz/tests/fuzz/fuzz_replay seeds "$seeds"
+seeds=$(mktemp -d build-fuzz/seeds.XXXXXX)  # one per run: two runs of other targets may share the build
+trap 'rm -rf "$seeds"' EXIT
+build-fuzz/tests/fuzz/fuzz_replay seeds "$seeds"
 printf '%-12s %12s %8s %8s %9s\n' target executions edges features findings
 status=0
 for t in "${targets[@]}"; do

@@ -139,6 +139,11 @@ void LogInteractions(Recorder& rec, std::vector<Interaction>& log) {
   for (const Interaction& e : log) {
     rec.r.events.push_back({e.frame, static_cast<uint8_t>(e.hand), e.object, static_cast<uint8_t>(e.grasp ? 0 : 1)});
     if (e.grasp) {
+      // A hand holds one thing: a grasp the game logs while the hand's last one is unreleased ends it.
+      if (const int open = rec.open_contact[e.hand]; open >= 0) {
+        TrueContact& last = rec.r.true_contacts[open];
+        last.t_release = std::max(last.t_contact, e.frame > 0 ? e.frame - 1 : 0);
+      }
       rec.r.true_contacts.push_back(
           {static_cast<uint8_t>(e.hand), e.object, e.frame, e.frame, {e.palm.x(), e.palm.y(), e.palm.z()}});
       rec.open_contact[e.hand] = static_cast<int>(rec.r.true_contacts.size()) - 1;
@@ -310,8 +315,9 @@ Recording PlaySession(const SessionConfig& c) {
     const auto events = campaign.Finish(recipe.name, all_done, (run.frame - recipe_start) / kFps, run.frame - 1);
     r.game.insert(r.game.end(), events.begin(), events.end());
   }
-  for (auto& contact : r.true_contacts)
-    if (contact.t_release < contact.t_contact) contact.t_release = run.frame - 1;
+  // A hold the session ended lasts to its last frame (not a one-frame contact at its onset).
+  for (const int open : rec.open_contact)
+    if (open >= 0) r.true_contacts[open].t_release = run.frame - 1;
   return r;
 }
 

@@ -11,6 +11,12 @@ source "$(dirname "$0")/lib.sh"
 grep -q "against /truth: interval recall" "$tmp/out.txt" && ok "reports label quality against /truth" || bad "reports label quality"
 if /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null; then
   /usr/bin/python3 "$src/tests/reference/check_labels.py" "$tmp/labels.h5" "$tmp/rec" && ok "Eq. 1 and Eq. 2 recomputed independently" || bad "independent recomputation"
+  # The audit's one-to-one columns recompute extract's own interval scores from the files.
+  /usr/bin/python3 "$src/scripts/grasp_audit.py" "$tmp/labels.h5:$tmp/rec" >"$tmp/audit.txt" 2>&1
+  want=$(sed -n 's/.*interval recall \([0-9.]*\), precision \([0-9.]*\);.*/\2 \1/p' "$tmp/out.txt")
+  got=$(awk '$1 == "pooled" {print $8, $9}' "$tmp/audit.txt")
+  [[ -n "$want" && "$want" == "$got" ]] && ok "grasp audit: its one-to-one rule gives extract's scores ($got)" \
+    || bad "grasp audit one-to-one ($got) vs extract ($want)"
 else
   skip "recomputation: python3-h5py not installed"
 fi

@@ -96,5 +96,29 @@ TEST(Players, GraspWithinArmsReachAndInViewOfTheHeadset) {
   EXPECT_GE(tracked, 0.9 * contacts) << tracked << "/" << contacts;
 }
 
+// A true contact lasts from the game's grasp event to the hand's next release, and a hold the
+// session ends lasts to its last frame (a 3-minute session of seed 7 ends with player 0 holding
+// something); read from the events stream, not from the recorder's bookkeeping.
+TEST(Players, TrueContactsLastUntilTheReleaseOrTheSessionsEnd) {
+  SessionConfig c;
+  c.seed = 7;
+  c.minutes = 3;
+  const Recording r = PlaySession(c);
+  const uint32_t last = static_cast<uint32_t>(r.frames() - 1);
+  ASSERT_FALSE(r.true_contacts.empty());
+  int open_at_end = 0;
+  for (const TrueContact& t : r.true_contacts) {
+    uint32_t end = last;
+    for (const GraspEvent& e : r.events)
+      if (e.hand == t.hand && e.frame > t.t_contact) {
+        end = e.kind == 1 ? e.frame : std::max(t.t_contact, e.frame - 1);
+        break;
+      }
+    EXPECT_EQ(t.t_release, end) << "hand " << int(t.hand) << " contact at " << t.t_contact;
+    open_at_end += end == last;
+  }
+  EXPECT_GE(open_at_end, 1) << "the case this test pins: a hold the session ended";
+}
+
 }  // namespace
 }  // namespace g2p::kitchen
