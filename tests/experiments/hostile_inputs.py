@@ -484,6 +484,40 @@ if p.returncode != 0 or os.path.exists("ck2.safetensors.tmp.999999"):
 else:
     counts["refused"] += 1
 
+# ---- outputs that are inputs: every output flag of every command, given each of its inputs -----
+def digest(path):
+    """Bytes of a file, or of every file under a folder, to see that nothing was written over."""
+    if os.path.isdir(path):
+        return {f: open(os.path.join(d, f), "rb").read() for d, _, fs in os.walk(path) for f in fs}
+    return open(path, "rb").read()
+
+
+shard_file = "feat/" + index["shards"][0]["features"]
+OUTPUT_IS_INPUT = [  # (command with OUT where the output goes, the inputs it reads)
+    (["extract", "--out", "OUT"] + recs, recs),
+    (["features", "--labels", "rec/labels.h5", "--out", "OUT"], ["rec/labels.h5"]),
+    (["pretrain", "--features", "feat", "--steps", "1", "--batch", "2", "--out", "OUT"], [shard_file, "feat/index.json"]),
+    (["affordance", "predict", "--checkpoint", "ck.safetensors", "--features-npy", "f.npy", "--out", "OUT"],
+     ["ck.safetensors", "f.npy"]),
+    (["train", "--learner", "act", "--demos", "demos.h5", "--steps", "1", "--out", "OUT"], ["demos.h5"]),
+    (["train", "--learner", "act", "--demos", "demos.h5", "--method", "ours", "--affordance", "ck.safetensors",
+      "--steps", "1", "--out", "OUT"], ["ck.safetensors"]),
+    (["eval", "--task", "bowl_on_plate", "--policy", "replay:demos.h5", "--rollouts", "1", "--record", "OUT"],
+     ["demos.h5"]),
+    (["render", recs[0], "--out", "OUT"], [recs[0]]),
+]
+for template, inputs in OUTPUT_IS_INPUT:
+    for target in inputs:
+        before = digest(target)
+        p = run([target if a == "OUT" else a for a in template])
+        what = f"{' '.join(template[:2])} with its output over its input {target}"
+        if p is None or p.returncode not in (1, 2) or digest(target) != before or target not in p.stderr:
+            failures.append(f"{what}: exit {None if p is None else p.returncode}, input unchanged "
+                            f"{digest(target) == before}: {'' if p is None else p.stderr.strip()[-300:]}")
+        else:
+            counts["refused"] += 1
+
+
 def wait_for_lock(path):
     """Until the first writer holds its lock (its PID written), at most 20 s."""
     for _ in range(400):
