@@ -21,6 +21,7 @@
 #include "experiments/affordance/features_builder.h"
 #include "experiments/affordance/overlays.h"
 #include "experiments/cli/command.h"
+#include "experiments/cli/options.h"
 #include "learners/affordance/pretrain.h"
 
 namespace g2p::cli {
@@ -28,12 +29,48 @@ namespace {
 
 namespace fs = std::filesystem;
 
+struct FeaturesArgs {
+  std::string backbone = "embedded", out;
+  std::optional<std::string> labels, recordings;
+  std::optional<std::vector<std::string>> demos;
+  int dr = 0, stride = 2, lookback = 30;
+  uint64_t seed = 0;
+  std::string hands = "drawn";
+  double dr_hide_hands = 0.0;
+  std::string storage = "auto";
+  bool fp16 = false;
+  int onnx_size = 224;
+  std::vector<double> onnx_mean = {123.675, 116.28, 103.53}, onnx_std = {58.395, 57.12, 57.375};  // ImageNet's
+  std::string onnx_layout = "tokens";
+};
+
+void DeclareFeatures(OptionBinder& o, FeaturesArgs& a) {
+  o.Add("backbone", &a.backbone, "image backbone: embedded, learned[:WEIGHTS], npy:F.npy, onnx:M.onnx")
+      .Maybe("labels", &a.labels, "g2p.labels/1 file (recordings beside it, or --recordings)")
+      .Maybe("recordings", &a.recordings, "folder of the labels' recordings")
+      .Maybe("demos", &a.demos, "robomimic-layout demos files")
+      .Required("out", &a.out, "cache folder (resumed if it exists)")
+      .Add("dr", &a.dr, "domain-randomised variants per frame")
+      .Add("stride", &a.stride, "every stride-th labelled frame")
+      .Add("lookback", &a.lookback, "demos: the steps before each grasp whose frames are cached (30: Eq. 1's 1.5 s at 20 Hz)")
+      .Add("seed", &a.seed, "domain-randomisation seed")
+      .Add("hands", &a.hands, "gameplay: drawn or hidden in the plain frames (hidden measures how much the heads rely on them)")
+      .Add("dr-hide-hands", &a.dr_hide_hands,
+           "gameplay: fraction of the DR variants rendered without the hands (embodiment augmentation)")
+      .Add("storage", &a.storage, "features as f32, f16, or auto (gameplay: f16 beyond 2 GiB of f32)")
+      .Flag("fp16", &a.fp16, "store features as float16 (= --storage f16)")
+      .Add("onnx-size", &a.onnx_size, "onnx: square input side")
+      .Add("onnx-mean", &a.onnx_mean, "onnx: per-channel mean on 0-255 RGB (ImageNet's)")
+      .Add("onnx-std", &a.onnx_std, "onnx: per-channel std on 0-255 RGB (ImageNet's)")
+      .Add("onnx-layout", &a.onnx_layout, "onnx: nchw or tokens");
+}
+
 // --backbone SPEC, with the --onnx-* options handed to the onnx kind only.
-std::unique_ptr<Backbone> BackboneOption(const po::variables_map& vm) {
-  const std::string spec = vm["backbone"].as<std::string>();
+std::unique_ptr<Backbone> BackboneOption(const FeaturesArgs& a) {
+  const std::string& spec = a.backbone;
   BackboneOptions options;
   if (spec.rfind("onnx:", 0) == 0) {
-    const auto mean = vm["onnx-mean"].as<std::vector<double>>(), std = vm["onnx-std"].as<std::vector<double>>();
+    const auto &mean = a.onnx_mean, &std = a.onnx_std;
     if (mean.size() != 3 || std.size() != 3) throw UsageError("--onnx-mean and --onnx-std take three values (R G B)");
     const auto text = [](const std::vector<double>& v) {
       std::ostringstream os;
@@ -41,69 +78,68 @@ std::unique_ptr<Backbone> BackboneOption(const po::variables_map& vm) {
       os << v[0] << " " << v[1] << " " << v[2];
       return os.str();
     };
-    options = {{"size", std::to_string(vm["onnx-size"].as<int>())},
-               {"layout", vm["onnx-layout"].as<std::string>()},
+    options = {{"size", std::to_string(a.onnx_size)},
+               {"layout", a.onnx_layout},
                {"mean", text(mean)},
                {"std", text(std)}};
   }
   return MakeBackbone(spec, options);
 }
 
-int RunFeatures(const po::variables_map& vm) {
-  const auto backbone = BackboneOption(vm);
-  const std::string storage_name = vm.count("fp16") ? "f16" : vm["storage"].as<std::string>();
+int RunFeatures(const FeaturesArgs& a, const GivenOptions& given) {
+  const auto backbone = BackboneOption(a);
+  const std::string storage_name = a.fp16 ? "f16" : a.storage;
   if (storage_name != "auto" && storage_name != "f32" && storage_name != "f16")
     throw UsageError("--storage must be auto, f32 or f16, got '" + storage_name + "'");
-  if (vm.count("fp16") && vm["storage"].as<std::string>() != "auto")
-    throw UsageError("--fp16 is --storage f16: give one of them");
+  if (a.fp16 && a.storage != "auto") throw UsageError("--fp16 is --storage f16: give one of them");
   std::optional<StorageType> storage;  // auto: the builder decides from the cache's size
   if (storage_name != "auto") storage = storage_name == "f16" ? StorageType::kF16 : StorageType::kF32;
-  const std::string out = vm["out"].as<std::string>();
+  const std::string& out = a.out;
   int64_t n = 0;
   {  // the cache's folder must not hold what it is built from (its shards would land beside them)
-    std::vector<std::string> inputs = Strings(vm, "demos");
-    if (vm.count("labels")) inputs.push_back(vm["labels"].as<std::string>());
+    std::vector<std::string> inputs = a.demos.value_or(std::vector<std::string>{});
+    if (a.labels) inputs.push_back(*a.labels);
     std::error_code ec;
     for (const std::string& in : inputs)
       if (fs::exists(out, ec) && fs::exists(in, ec) && fs::equivalent(fs::absolute(in).parent_path(), out, ec))
         throw UsageError("--out " + out + " holds the input " + in + ": a feature cache goes in a folder of its own");
   }
-  if (vm.count("demos") && (vm.count("labels") || vm.count("recordings")))
+  if (a.demos && (a.labels || a.recordings))
     throw UsageError("--demos (task replicas) and --labels/--recordings (gameplay) make different caches: give one");
   // An option of the other kind of cache would be ignored without a word: refused instead.
   const auto refuse = [&](const std::vector<std::string>& names, const std::string& why) {
     for (const std::string& name : names)
-      if (vm.count(name) && !vm[name].defaulted()) throw UsageError("--" + name + " is " + why);
+      if (given(name)) throw UsageError("--" + name + " is " + why);
   };
-  if (vm.count("demos"))
+  if (a.demos)
     refuse({"dr", "stride", "seed", "hands", "dr-hide-hands"},
            "for gameplay caches (--labels): a demos cache's frames are its demos' steps before each grasp "
            "(--lookback), not randomised");
   else
     refuse({"lookback"}, "for --demos: a gameplay cache takes the labels' lookback frames");
   const OutputLock lock = OutputLock::Folder(out);
-  if (vm.count("demos")) {
+  if (a.demos) {
     affordance::DemoFeatureOptions o;
-    o.demos = vm["demos"].as<std::vector<std::string>>();
+    o.demos = *a.demos;
     RefuseRepeatedInputs(o.demos);
     o.out = out;
     o.storage = storage.value_or(StorageType::kF32);  // task-replica caches are small
-    o.lookback_steps = vm["lookback"].as<int>();
+    o.lookback_steps = a.lookback;
     if (o.lookback_steps < 0) throw UsageError("--lookback must be ≥ 0 steps");
     n = affordance::BuildDemoFeatures(*backbone, o);
-  } else if (vm.count("labels")) {
+  } else if (a.labels) {
     affordance::GameFeatureOptions o;
-    o.labels = vm["labels"].as<std::string>();
-    o.recordings_dir = vm.count("recordings") ? vm["recordings"].as<std::string>() : "";
+    o.labels = *a.labels;
+    o.recordings_dir = a.recordings.value_or("");
     o.out = out;
-    o.variants = vm["dr"].as<int>();
-    o.stride = vm["stride"].as<int>();
-    o.seed = vm["seed"].as<uint64_t>();
+    o.variants = a.dr;
+    o.stride = a.stride;
+    o.seed = a.seed;
     o.storage = storage;
-    const std::string hands = vm["hands"].as<std::string>();
-    if (hands != "drawn" && hands != "hidden") throw UsageError("--hands must be drawn or hidden, got '" + hands + "'");
-    o.plain_hands = hands == "drawn";
-    o.dr_hide_hands = vm["dr-hide-hands"].as<double>();
+    if (a.hands != "drawn" && a.hands != "hidden")
+      throw UsageError("--hands must be drawn or hidden, got '" + a.hands + "'");
+    o.plain_hands = a.hands == "drawn";
+    o.dr_hide_hands = a.dr_hide_hands;
     if (o.variants < 0 || o.stride < 1) throw UsageError("--dr must be ≥ 0 and --stride ≥ 1");
     if (!(o.dr_hide_hands >= 0 && o.dr_hide_hands <= 1))
       throw UsageError("--dr-hide-hands must be a fraction in [0, 1], got " + std::to_string(o.dr_hide_hands));
@@ -130,24 +166,30 @@ void RequireCacheKind(const std::string& dir, const std::string& kind, const cha
                          ")"));
 }
 
-int RunPretrain(const po::variables_map& vm) {
-  const std::string out = vm["out"].as<std::string>();
-  RefuseOverwritingInputs({out, out + ".last.safetensors", out + ".jsonl"}, {vm["features"].as<std::string>()});
+// The options of `g2p pretrain` are the [pretrain] keys of an experiment file (PretrainSchema):
+// one default and one check for each, wherever it is set.
+struct PretrainArgs {
+  std::string features, out;
+  affordance::PretrainOptions o;
+  ConfigSchema schema = affordance::PretrainSchema(o);
+};
+
+void DeclarePretrain(OptionBinder& b, PretrainArgs& a) {
+  b.Required("features", &a.features, "gameplay feature cache")
+      .Required("out", &a.out, "best checkpoint (and OUT.last.safetensors, OUT.jsonl)")
+      .Schema(&a.schema);
+}
+
+int RunPretrain(const PretrainArgs& a, const GivenOptions&) {
+  const std::string& out = a.out;
+  RefuseOverwritingInputs({out, out + ".last.safetensors", out + ".jsonl"}, {a.features});
   // A task replica's cache holds contacts but no sub-goals and no play episodes: pre-training on
   // it would report a sub-goal error of 0 from no rows at all.
-  RequireCacheKind(vm["features"].as<std::string>(), "gameplay", "--features");
+  RequireCacheKind(a.features, "gameplay", "--features");
   const OutputLock lock = FileOutput(out, "out");
-  const affordance::CachedSet data = affordance::LoadCache(vm["features"].as<std::string>());
-  affordance::PretrainOptions o;
-  o.out = vm["out"].as<std::string>();
-  o.steps = vm["steps"].as<int64_t>();
-  o.batch = vm["batch"].as<int64_t>();
-  o.lr = vm["lr"].as<double>();
-  o.seed = vm["seed"].as<uint64_t>();
-  o.eval_every = vm["eval-every"].as<int64_t>();
-  o.subgoal_fit = vm["subgoal-fit"].as<std::string>();
-  if (o.steps <= 0 || o.batch <= 0 || o.eval_every <= 0)
-    throw UsageError("--steps, --batch and --eval-every must be positive");
+  const affordance::CachedSet data = affordance::LoadCache(a.features);
+  affordance::PretrainOptions o = a.o;
+  o.out = out;
   if (o.subgoal_fit != "from_mean" && o.subgoal_fit != "joint")
     throw UsageError("--subgoal-fit must be from_mean or joint, got '" + o.subgoal_fit + "'");
   const affordance::PretrainResult r = affordance::Pretrain(data, o, [](const affordance::PretrainProgress& p) {
@@ -271,23 +313,49 @@ void PrintDomain(const DomainScores& d) {
                 d.mean_subgoal.rotation_error_deg);
 }
 
-int RunAffordanceEval(const po::variables_map& vm) {
-  const std::string ckpt = vm["checkpoint"].as<std::string>();
-  RequireCacheKind(Required<std::string>(vm, "features", "for affordance eval"), "gameplay", "--features");
-  const std::vector<std::string> targets = Strings(vm, "target");
+struct AffordanceArgs {
+  std::optional<std::string> action, features, features_npy, out, viz;
+  std::string checkpoint;
+  std::optional<std::vector<std::string>> target;
+  int k = affordance::kReadoutPeaks;
+  uint64_t seed = 0;
+  bool json = false;
+};
+
+void DeclareAffordance(OptionBinder& o, AffordanceArgs& a) {
+  o.Maybe("action", &a.action, "eval or predict")
+      .Required("checkpoint", &a.checkpoint, "heads checkpoint (.safetensors)")
+      .Maybe("features", &a.features, "gameplay feature cache (eval: its validation episodes)")
+      .Maybe("target", &a.target,
+             "eval: task-replica feature caches (g2p features --demos), each reported under its folder's name")
+      .Maybe("features-npy", &a.features_npy, "predict: features [N, C, 16, 16] as .npy")
+      .Maybe("out", &a.out, "predict: folder for heatmap.npy and subgoal.npy")
+      .Maybe("viz", &a.viz, "eval: write overlay pictures here")
+      .Add("k", &a.k, "readout peaks per heatmap (eval: top-K PCK; K = 1 is an ablation)")
+      .Add("seed", &a.seed, "seed of the random-init comparison")
+      .Flag("json", &a.json, "print JSON")
+      .Positional("action", 1);
+}
+
+int RunAffordanceEval(const AffordanceArgs& a) {
+  const std::string& ckpt = a.checkpoint;
+  if (!a.features) throw UsageError("--features is required for affordance eval");
+  const std::string& features = *a.features;
+  RequireCacheKind(features, "gameplay", "--features");
+  const std::vector<std::string> targets = a.target.value_or(std::vector<std::string>{});
   for (const std::string& t : targets) RequireCacheKind(t, "demos", "--target");
   RefuseRepeatedInputs(targets);
-  const int k = vm["k"].as<int>();
+  const int k = a.k;
   if (k < 1 || k > 64 * 64)
     throw UsageError("--k must be in [1, 4096] (the heatmap's cells), got " + std::to_string(k));
-  const affordance::CachedSet game = affordance::LoadCache(vm["features"].as<std::string>());
+  const affordance::CachedSet game = affordance::LoadCache(features);
   std::vector<int64_t> train, val;
   affordance::SplitByEpisode(game, affordance::PretrainOptions{}.val_fraction, &train, &val);
-  Rng init(vm["seed"].as<uint64_t>(), 1);
+  Rng init(a.seed, 1);
   affordance::AffordanceHeads trained(game.features.channels(), init), random(game.features.channels(), init);
   affordance::LoadHeads(trained, ckpt);
   std::vector<DomainScores> domains = {
-      ScoreDomain("held-out game episodes", trained, random, game, vm["features"].as<std::string>(), val, k)};
+      ScoreDomain("held-out game episodes", trained, random, game, features, val, k)};
   domains[0].mean_subgoal = affordance::MeanSubgoalBaseline(game.targets, train, val);
   nlohmann::json j;
   j["game_validation"] = DomainJson(domains[0]);
@@ -299,11 +367,8 @@ int RunAffordanceEval(const po::variables_map& vm) {
     domains.push_back(ScoreDomain("task replicas: " + name, trained, random, target, t, all, k));
     j["task_replicas"][name] = DomainJson(domains.back());
   }
-  if (vm.count("viz")) {
-    const std::string dir = vm["viz"].as<std::string>();
-    j["overlays"] = affordance::WriteOverlays(trained, game, val, vm["features"].as<std::string>(), dir, "game", 12, k);
-  }
-  if (vm.count("json")) {
+  if (a.viz) j["overlays"] = affordance::WriteOverlays(trained, game, val, features, *a.viz, "game", 12, k);
+  if (a.json) {
     std::cout << j.dump(2) << "\n";
     return 0;
   }
@@ -318,20 +383,21 @@ int RunAffordanceEval(const po::variables_map& vm) {
   return 0;
 }
 
-int RunAffordancePredict(const po::variables_map& vm) {
-  const Tensor features = LoadNpy(vm["features-npy"].as<std::string>());
+int RunAffordancePredict(const AffordanceArgs& a) {
+  const std::string& npy = *a.features_npy;
+  const Tensor features = LoadNpy(npy);
   if (features.dim() != 4 || features.size(2) != kFeatureGrid || features.size(3) != kFeatureGrid)
-    G2P_FAIL(vm["features-npy"].as<std::string>(), ": shape ", ToString(features.shape()), ", expected (N, C, 16, 16)");
-  affordance::RequireFinite(features, vm["features-npy"].as<std::string>());
+    G2P_FAIL(npy, ": shape ", ToString(features.shape()), ", expected (N, C, 16, 16)");
+  affordance::RequireFinite(features, npy);
   Rng init(0, 1);
   affordance::AffordanceHeads heads(features.size(1), init);
-  affordance::LoadHeads(heads, vm["checkpoint"].as<std::string>());
+  affordance::LoadHeads(heads, a.checkpoint);
   NoGradGuard no_grad;
   const affordance::HeadsOutput out = heads(Var(features));
   // Beyond the heatmap's cell count a K cannot mean anything. Finite features the heads overflow
   // on (far beyond what a backbone gives) would be written as NaN peaks, as if predicted: refused,
   // naming the first such row. Both before anything is written.
-  const int k = vm["k"].as<int>();
+  const int k = a.k;
   const int64_t cells = out.heatmap.size(1) * out.heatmap.size(2);
   if (k < 1 || k > cells)
     throw UsageError("--k must be in [1, " + std::to_string(cells) + "] (the heatmap's cells), got " +
@@ -339,11 +405,10 @@ int RunAffordancePredict(const po::variables_map& vm) {
   const Tensor peaks = TopKReadout(out.heatmap, k, affordance::kReadoutWindow, affordance::kReadoutNms).value();
   for (const Tensor& t : {out.heatmap.value(), out.subgoal.value(), peaks})
     if (const int64_t row = affordance::FirstNonFiniteRow(t); row >= 0)
-      G2P_FAIL(vm["features-npy"].as<std::string>(), ": row ", row,
+      G2P_FAIL(npy, ": row ", row,
                " makes the heads' output non-finite (features far outside a backbone's range?); nothing written");
-  const std::string dir = vm["out"].as<std::string>();
-  RefuseOverwritingInputs({dir + "/heatmap.npy", dir + "/subgoal.npy", dir + "/peaks.npy"},
-                          {vm["features-npy"].as<std::string>(), vm["checkpoint"].as<std::string>()});
+  const std::string& dir = *a.out;
+  RefuseOverwritingInputs({dir + "/heatmap.npy", dir + "/subgoal.npy", dir + "/peaks.npy"}, {npy, a.checkpoint});
   fs::create_directories(dir);
   SaveNpy((fs::path(dir) / "heatmap.npy").string(), out.heatmap.value());
   SaveNpy((fs::path(dir) / "subgoal.npy").string(), out.subgoal.value());
@@ -354,14 +419,13 @@ int RunAffordancePredict(const po::variables_map& vm) {
   return 0;
 }
 
-int RunAffordance(const po::variables_map& vm) {
-  if (!vm.count("action")) throw UsageError("affordance needs an action: eval or predict");
-  const std::string action = vm["action"].as<std::string>();
-  if (action == "eval") return RunAffordanceEval(vm);
+int RunAffordance(const AffordanceArgs& a, const GivenOptions&) {
+  if (!a.action) throw UsageError("affordance needs an action: eval or predict");
+  const std::string& action = *a.action;
+  if (action == "eval") return RunAffordanceEval(a);
   if (action == "predict") {
-    if (!vm.count("features-npy") || !vm.count("out"))
-      throw UsageError("affordance predict needs --features-npy F.npy and --out DIR");
-    return RunAffordancePredict(vm);
+    if (!a.features_npy || !a.out) throw UsageError("affordance predict needs --features-npy F.npy and --out DIR");
+    return RunAffordancePredict(a);
   }
   throw UsageError("affordance ACTION must be eval or predict, got '" + action + "'");
 }
@@ -369,69 +433,14 @@ int RunAffordance(const po::variables_map& vm) {
 }  // namespace
 
 std::vector<Command> AffordanceCommands() {
-  return {
-      {"features", "frozen-backbone feature caches of labelled gameplay frames (or of task-replica demos)",
-       [](po::options_description& d, po::positional_options_description&) {
-         d.add_options()("backbone", po::value<std::string>()->default_value("embedded"),
-                         "image backbone: embedded, learned[:WEIGHTS], npy:F.npy, onnx:M.onnx")(
-             "labels", po::value<std::string>(), "g2p.labels/1 file (recordings beside it, or --recordings)")(
-             "recordings", po::value<std::string>(), "folder of the labels' recordings")(
-             "demos", po::value<std::vector<std::string>>()->multitoken(), "robomimic-layout demos files")(
-             "out", po::value<std::string>()->required(), "cache folder (resumed if it exists)")(
-             "dr", po::value<int>()->default_value(0), "domain-randomised variants per frame")(
-             "stride", po::value<int>()->default_value(2), "every stride-th labelled frame")(
-             "lookback", po::value<int>()->default_value(30),
-             "demos: the steps before each grasp whose frames are cached (30: Eq. 1's 1.5 s at 20 Hz)")(
-             "seed", po::value<uint64_t>()->default_value(0), "domain-randomisation seed")(
-             "hands", po::value<std::string>()->default_value("drawn"),
-             "gameplay: drawn or hidden in the plain frames (hidden measures how much the heads rely on them)")(
-             "dr-hide-hands", po::value<double>()->default_value(0.0),
-             "gameplay: fraction of the DR variants rendered without the hands (embodiment augmentation)")(
-             "storage", po::value<std::string>()->default_value("auto"),
-             "features as f32, f16, or auto (gameplay: f16 beyond 2 GiB of f32)")(
-             "fp16", "store features as float16 (= --storage f16)")("onnx-size", po::value<int>()->default_value(224),
-                                                                    "onnx: square input side")(
-             "onnx-mean",
-             po::value<std::vector<double>>()->multitoken()->default_value({123.675, 116.28, 103.53}, "ImageNet"),
-             "onnx: per-channel mean on 0-255 RGB")(
-             "onnx-std",
-             po::value<std::vector<double>>()->multitoken()->default_value({58.395, 57.12, 57.375}, "ImageNet"),
-             "onnx: per-channel std on 0-255 RGB")("onnx-layout", po::value<std::string>()->default_value("tokens"),
-                                                   "onnx: nchw or tokens");
-       },
-       RunFeatures},
-      {"pretrain", "pre-train the affordance heads on a gameplay feature cache",
-       [](po::options_description& d, po::positional_options_description&) {
-         d.add_options()("features", po::value<std::string>()->required(), "gameplay feature cache")(
-             "out", po::value<std::string>()->required(), "best checkpoint (and OUT.last.safetensors, OUT.jsonl)")(
-             "steps", po::value<int64_t>()->default_value(2000), "optimiser steps")(
-             "batch", po::value<int64_t>()->default_value(64), "samples per step")(
-             "lr", po::value<double>()->default_value(1e-3), "peak learning rate (AdamW, warm-up + cosine)")(
-             "seed", po::value<uint64_t>()->default_value(0), "initialisation and batches")(
-             "eval-every", po::value<int64_t>()->default_value(200), "validation interval, steps")(
-             "subgoal-fit", po::value<std::string>()->default_value("from_mean"),
-             "from_mean (the sub-goal head starts at the training mean, kept at its own best validation) or joint "
-             "(random start, kept with the contact head)");
-       },
-       RunPretrain},
-      {"affordance", "evaluate (PCK, sub-goal errors, overlays) or run the affordance heads",
-       [](po::options_description& d, po::positional_options_description& p) {
-         d.add_options()("action", po::value<std::string>(), "eval or predict")(
-             "checkpoint", po::value<std::string>()->required(), "heads checkpoint (.safetensors)")(
-             "features", po::value<std::string>(), "gameplay feature cache (eval: its validation episodes)")(
-             "target", po::value<std::vector<std::string>>()->multitoken(),
-             "eval: task-replica feature caches (g2p features --demos), each reported under its folder's name")(
-             "features-npy", po::value<std::string>(), "predict: features [N, C, 16, 16] as .npy")(
-             "out", po::value<std::string>(), "predict: folder for heatmap.npy and subgoal.npy")(
-             "viz", po::value<std::string>(), "eval: write overlay pictures here")(
-             "k", po::value<int>()->default_value(affordance::kReadoutPeaks),
-             "readout peaks per heatmap (eval: top-K PCK; K = 1 is an ablation)")(
-             "seed", po::value<uint64_t>()->default_value(0), "seed of the random-init comparison")("json",
-                                                                                                    "print JSON");
-         p.add("action", 1);
-       },
-       RunAffordance},
-  };
+  return {BoundCommand<FeaturesArgs>(
+              "features", "frozen-backbone feature caches of labelled gameplay frames (or of task-replica demos)",
+              DeclareFeatures, RunFeatures),
+          BoundCommand<PretrainArgs>("pretrain", "pre-train the affordance heads on a gameplay feature cache",
+                                     DeclarePretrain, RunPretrain),
+          BoundCommand<AffordanceArgs>("affordance",
+                                       "evaluate (PCK, sub-goal errors, overlays) or run the affordance heads",
+                                       DeclareAffordance, RunAffordance)};
 }
 
 G2P_REGISTER_COMMANDS(AffordanceCommands);

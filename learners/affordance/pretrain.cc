@@ -226,6 +226,7 @@ ConfigSchema PretrainSchema(PretrainOptions& o) {
         "from_mean (the sub-goal head starts as the training rows' mean sub-goal and is kept at its own best "
         "validation step) or joint (random initialisation, kept with the contact head's best step)");
   s.MarkAtLeast({"lr", "weight_decay", "warmup"}, 0);
+  s.MarkAtLeast({"steps", "batch", "eval_every"}, 1);
   return s;
 }
 

@@ -184,6 +184,9 @@ campaign("demos", ["demos", "--task", "bowl_on_plate", "--num", "12", "--seed", 
 campaign("train", ["train", "--learner", "act", "--demos", base + "/demos.h5", "--steps", "60", "--set", "save_every=10",
                    "--set", "batch=4", "--set", "d_model=64", "--set", "feedforward=128", "--out", "{OUT}/run"],
          ["run"], log_glob="run/train.jsonl")
+# A video goes through the same atomic write: a killed render leaves no half-written mp4 under
+# its name, and the rerun's file equals the uninterrupted one's, byte for byte.
+campaign("render", ["render", recs[0], "--to", "12", "--out", "{OUT}/video.mp4"], ["video.mp4"])
 
 for f in failures:
     print("FAIL", f)
