@@ -66,6 +66,7 @@ inline std::vector<std::string> Strings(const po::variables_map& vm, const std::
 
 // The values of a repeatable "--set key=value" option, each naming "--set" as where it came from.
 std::vector<Setting> Settings(const po::variables_map& vm, const std::string& option = "set");
+std::vector<Setting> SettingsOf(const std::vector<std::string>& assignments, const std::string& option = "set");
 
 // The lock on a command's file output (OutputLock::File), checked first to be no folder: the
 // work would otherwise be lost at the final rename onto it.

@@ -110,12 +110,15 @@ OutputLock FileOutput(const std::string& path, const std::string& option) {
 }
 
 std::vector<Setting> Settings(const po::variables_map& vm, const std::string& option) {
+  return SettingsOf(vm.count(option) ? vm[option].as<std::vector<std::string>>() : std::vector<std::string>{}, option);
+}
+
+std::vector<Setting> SettingsOf(const std::vector<std::string>& assignments, const std::string& option) {
   std::vector<Setting> out;
-  if (vm.count(option))
-    for (const auto& kv : vm[option].as<std::vector<std::string>>()) {
-      const auto [key, value] = SplitAssignment(kv, "--" + option);
-      out.push_back({key, value, "--" + option});
-    }
+  for (const auto& kv : assignments) {
+    const auto [key, value] = SplitAssignment(kv, "--" + option);
+    out.push_back({key, value, "--" + option});
+  }
   return out;
 }
 

@@ -57,6 +57,12 @@ class OptionBinder {
     d_.add_options()(name, v, help);
     return *this;
   }
+  // A repeatable option (`--set a=1 --set b=2`, or several values after one): empty unless given.
+  template <typename T>
+  OptionBinder& Repeated(const char* name, std::vector<T>* field, const char* help) {
+    d_.add_options()(name, po::value<std::vector<T>>(field)->multitoken(), help);
+    return *this;
+  }
   // A switch: true when given.
   OptionBinder& Flag(const char* name, bool* field, const char* help) {
     d_.add_options()(name, po::bool_switch(field), help);

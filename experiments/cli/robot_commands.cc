@@ -16,6 +16,7 @@
 #include "core/util/check.h"
 #include "core/util/hash.h"
 #include "experiments/cli/command.h"
+#include "experiments/cli/options.h"
 #include "experiments/pipeline/policy_stages.h"
 #include "experiments/pipeline/rollout_recorder.h"
 #include "experiments/pipeline/stages.h"
@@ -30,30 +31,58 @@ namespace {
 using tasks::TaskNames;
 using tasks::TaskSpec;
 
-// The task under --variation and --operator (docs/tasks.md).
-const TaskSpec& TaskOption(const po::variables_map& vm) {
-  tasks::TaskSetting setting;
-  if (vm.count("variation")) setting.variation = vm["variation"].as<std::string>();
-  setting.operator_style = vm["operator"].as<std::string>();
-  return tasks::FindTask(vm["task"].as<std::string>(), setting);
+// --task under --variation and --operator (docs/tasks.md).
+struct TaskChoice {
+  std::string task;
+  std::optional<std::string> variation;
+  std::string operator_style = "consistent";
+
+  void Declare(OptionBinder& o, const char* operator_help) {
+    const std::string tasks = "task replica: " + JoinNames(TaskNames());
+    o.Required("task", &task, tasks.c_str())
+        .Maybe("variation", &variation,
+               "scene profile: libero (LIBERO-Goal's sizes, spans and fixed yaws; the LIBERO-Goal replicas' "
+               "default), wide (real-world sizes, wider spans, the cheese turned), lab (the primitives')")
+        .Add("operator", &operator_style, operator_help);
+  }
+  const TaskSpec& Spec() const {
+    tasks::TaskSetting setting;
+    if (variation) setting.variation = *variation;
+    setting.operator_style = operator_style;
+    return tasks::FindTask(task, setting);
+  }
+};
+
+struct DemosArgs {
+  TaskChoice task;
+  int num = 50;
+  uint64_t seed = 0;
+  std::string out;
+  bool no_next_obs = false;
+  double valid_fraction = 0.1;
+};
+
+void DeclareDemos(OptionBinder& o, DemosArgs& a) {
+  a.task.Declare(o,
+                 "consistent (one operator's habits: free choices nearly the same every demo) or diverse "
+                 "(each drawn anew over its whole range)");
+  o.Add("num", &a.num, "successful demos to keep")
+      .Add("seed", &a.seed, "first task-instance seed")
+      .Required("out", &a.out, "demos file to write")
+      .Flag("no-next-obs", &a.no_next_obs, "leave out next_obs/ (robomimic reads it by default; about doubles the file)")
+      .Add("valid-fraction", &a.valid_fraction,
+           "share of the demos named in mask/valid (robomimic's validation filter key), the rest in mask/train");
 }
 
-void AddSettingOptions(po::options_description& d, const char* operator_help) {
-  d.add_options()("variation", po::value<std::string>(),
-                  "scene profile: libero (LIBERO-Goal's sizes, spans and fixed yaws; the LIBERO-Goal replicas' "
-                  "default), wide (real-world sizes, wider spans, the cheese turned), lab (the primitives')")(
-      "operator", po::value<std::string>()->default_value("consistent"), operator_help);
-}
-
-int RunDemos(const po::variables_map& vm) {
-  const TaskSpec& task = TaskOption(vm);
-  const int n = vm["num"].as<int>();
-  const uint64_t seed = vm["seed"].as<uint64_t>();
-  const std::string out = vm["out"].as<std::string>();
+int RunDemos(const DemosArgs& a, const GivenOptions&) {
+  const TaskSpec& task = a.task.Spec();
+  const int n = a.num;
+  const uint64_t seed = a.seed;
+  const std::string& out = a.out;
   if (n <= 0) throw UsageError("--num must be positive");
   DemosOptions layout;
-  layout.next_obs = !vm.count("no-next-obs");
-  layout.valid_fraction = vm["valid-fraction"].as<double>();
+  layout.next_obs = !a.no_next_obs;
+  layout.valid_fraction = a.valid_fraction;
   if (!(layout.valid_fraction >= 0 && layout.valid_fraction < 1))
     throw UsageError(Str("--valid-fraction must be in [0, 1), got ", layout.valid_fraction));
   const OutputLock lock = FileOutput(out, "out");
@@ -96,10 +125,10 @@ std::function<void(const std::vector<uint8_t>&, const tasks::TaskInstance&)> Vid
 
 // A recording's env_args: the demos' (so readers and `g2p train` take it as demos of the task),
 // and what made the rollouts.
-std::string RecordingArgs(const TaskSpec& task, const po::variables_map& vm) {
-  nlohmann::json j = nlohmann::json::parse(pipeline::EnvArgs(task, vm["seed"].as<uint64_t>()));
-  j["recorded_policy"] = vm["policy"].as<std::string>();
-  j["rollouts"] = vm["rollouts"].as<int>();
+std::string RecordingArgs(const TaskSpec& task, const std::string& policy, int rollouts, uint64_t seed) {
+  nlohmann::json j = nlohmann::json::parse(pipeline::EnvArgs(task, seed));
+  j["recorded_policy"] = policy;
+  j["rollouts"] = rollouts;
   return j.dump();
 }
 
@@ -124,18 +153,46 @@ std::string EvalHash(const TaskSpec& task, const pipeline::PolicySource& source,
                  (batch > 1 ? "|batch:" + std::to_string(batch) : ""));
 }
 
-int RunEval(const po::variables_map& vm) {
-  const TaskSpec& task = TaskOption(vm);
-  const std::string policy_spec = vm["policy"].as<std::string>();
-  pipeline::PolicySource source = pipeline::MakePolicySource(policy_spec, task, Settings(vm));
-  if (vm.count("instruction")) {
+struct EvalArgs {
+  TaskChoice task;
+  std::string policy = "scripted";
+  int rollouts = 50;
+  uint64_t seed = 1000;
+  std::optional<std::string> video, record, instruction;
+  std::vector<std::string> set;
+  int batch = 1;
+  bool json = false;
+};
+
+void DeclareEval(OptionBinder& o, EvalArgs& a) {
+  a.task.Declare(o, "the scripted policy's operator: consistent or diverse (as g2p demos)");
+  o.Add("policy", &a.policy, "what acts: scripted, zero, replay:DEMOS.h5, or RUN_DIR of g2p train")
+      .Add("rollouts", &a.rollouts, "rollouts, one world each, in parallel")
+      .Add("seed", &a.seed, "rollout i runs task-instance seed S+i")
+      .Maybe("video", &a.video, "write an mp4 per rollout into this folder")
+      .Maybe("record", &a.record,
+             "write every rollout into this demos file (robomimic layout; rewards mark where the task holds)")
+      .Repeated("set", &a.set, "key=value for a trained policy's inference-time keys (a sampler, actions per chunk)")
+      .Maybe("instruction", &a.instruction,
+             "tell a learned policy this instead of the task's prompt (success is still the task's)")
+      .Add("batch", &a.batch,
+           "a learned policy's rollouts in lockstep, N worlds at a time, acting in one batched model call "
+           "(Diffusion Policy samples the due sequences together; results within rounding of unbatched)")
+      .Flag("json", &a.json, "print JSON (success_rate, rollouts, mean_steps_to_success, per rollout)");
+}
+
+int RunEval(const EvalArgs& a, const GivenOptions&) {
+  const TaskSpec& task = a.task.Spec();
+  const std::string& policy_spec = a.policy;
+  pipeline::PolicySource source = pipeline::MakePolicySource(policy_spec, task, SettingsOf(a.set));
+  if (a.instruction) {
     if (source.kind != "learned") throw UsageError("--instruction is for a learned policy, not '" + policy_spec + "'");
-    source.instruction = vm["instruction"].as<std::string>();
+    source.instruction = *a.instruction;
   }
-  const int rollouts = vm["rollouts"].as<int>();
-  const uint64_t seed = vm["seed"].as<uint64_t>();
+  const int rollouts = a.rollouts;
+  const uint64_t seed = a.seed;
   if (rollouts <= 0) throw UsageError("--rollouts must be positive");
-  const std::string video_dir = vm.count("video") ? vm["video"].as<std::string>() : "";
+  const std::string video_dir = a.video.value_or("");
   if (!video_dir.empty()) std::filesystem::create_directories(video_dir);
   std::vector<std::unique_ptr<video::Mp4Writer>> videos(rollouts);
   const auto options = [&](int i, const tasks::Policy& policy) {
@@ -143,10 +200,10 @@ int RunEval(const po::variables_map& vm) {
     if (!video_dir.empty()) o.on_frame = VideoHook(task, policy, video_dir, i, videos[i]);
     return o;
   };
-  const int batch = vm["batch"].as<int>();
+  const int batch = a.batch;
   if (batch <= 0) throw UsageError("--batch must be positive");
   if (batch > 1 && !video_dir.empty()) throw UsageError("--video records rollouts one at a time: drop --batch");
-  const std::string record = vm.count("record") ? vm["record"].as<std::string>() : "";
+  const std::string record = a.record.value_or("");
   if (batch > 1 && !record.empty()) throw UsageError("--record records rollouts one at a time: drop --batch");
   RefuseWritingOverThePolicy(task, policy_spec, record, video_dir, rollouts);
   std::optional<OutputLock> record_lock;
@@ -155,7 +212,7 @@ int RunEval(const po::variables_map& vm) {
     if (std::filesystem::path(record).has_parent_path())
       std::filesystem::create_directories(std::filesystem::path(record).parent_path());
     record_lock.emplace(FileOutput(record, "record"));
-    recorder = std::make_unique<pipeline::RolloutRecorder>(record, RecordingArgs(task, vm));
+    recorder = std::make_unique<pipeline::RolloutRecorder>(record, RecordingArgs(task, policy_spec, rollouts, seed));
   }
   std::function<void(int, Demo&&)> recorded;
   if (recorder)
@@ -176,7 +233,7 @@ int RunEval(const po::variables_map& vm) {
   const int ok = r.successes();
   const double rate = static_cast<double>(ok) / rollouts;
   const std::string hash = EvalHash(task, source, policy_spec, rollouts, seed, batch);
-  if (vm.count("json")) {
+  if (a.json) {
     const nlohmann::json j = {
         {"task", task.name()},
         {"variation", task.variation()},
@@ -207,45 +264,10 @@ int RunEval(const po::variables_map& vm) {
 }  // namespace
 
 std::vector<Command> RobotCommands() {
-  return {
-      {"demos", "scripted demonstrations of a task replica into a robomimic-layout HDF5 file",
-       [](po::options_description& d, po::positional_options_description&) {
-         d.add_options()("task", po::value<std::string>()->required(),
-                         ("task replica: " + JoinNames(TaskNames())).c_str())(
-             "num", po::value<int>()->default_value(50), "successful demos to keep")(
-             "seed", po::value<uint64_t>()->default_value(0), "first task-instance seed")(
-             "out", po::value<std::string>()->required(), "demos file to write")(
-             "no-next-obs", "leave out next_obs/ (robomimic reads it by default; about doubles the file)")(
-             "valid-fraction", po::value<double>()->default_value(0.1),
-             "share of the demos named in mask/valid (robomimic's validation filter key), the rest in mask/train");
-         AddSettingOptions(d,
-                           "consistent (one operator's habits: free choices nearly the same every demo) or diverse "
-                           "(each drawn anew over its whole range)");
-       },
-       RunDemos},
-      {"eval", "rollouts of a policy in a task replica: success rate, steps, videos",
-       [](po::options_description& d, po::positional_options_description&) {
-         d.add_options()("task", po::value<std::string>()->required(),
-                         ("task replica: " + JoinNames(TaskNames())).c_str())(
-             "policy", po::value<std::string>()->default_value("scripted"),
-             "what acts: scripted, zero, replay:DEMOS.h5, or RUN_DIR of g2p train")(
-             "rollouts", po::value<int>()->default_value(50), "rollouts, one world each, in parallel")(
-             "seed", po::value<uint64_t>()->default_value(1000), "rollout i runs task-instance seed S+i")(
-             "video", po::value<std::string>(), "write an mp4 per rollout into this folder")(
-             "record", po::value<std::string>(),
-             "write every rollout into this demos file (robomimic layout; rewards mark where the task holds)")(
-             "set", po::value<std::vector<std::string>>()->multitoken(),
-             "key=value for a trained policy's inference-time keys (a sampler, actions per chunk)")(
-             "instruction", po::value<std::string>(),
-             "tell a learned policy this instead of the task's prompt (success is still the task's)")(
-             "batch", po::value<int>()->default_value(1),
-             "a learned policy's rollouts in lockstep, N worlds at a time, acting in one batched model call "
-             "(Diffusion Policy samples the due sequences together; results within rounding of unbatched)")(
-             "json", "print JSON (success_rate, rollouts, mean_steps_to_success, per rollout)");
-         AddSettingOptions(d, "the scripted policy's operator: consistent or diverse (as g2p demos)");
-       },
-       RunEval},
-  };
+  return {BoundCommand<DemosArgs>("demos", "scripted demonstrations of a task replica into a robomimic-layout HDF5 file",
+                                  DeclareDemos, RunDemos),
+          BoundCommand<EvalArgs>("eval", "rollouts of a policy in a task replica: success rate, steps, videos",
+                                 DeclareEval, RunEval)};
 }
 
 G2P_REGISTER_COMMANDS(RobotCommands);
