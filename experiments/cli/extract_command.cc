@@ -12,26 +12,48 @@
 #include "core/io/output_lock.h"
 #include "core/parallel/parallel.h"
 #include "experiments/cli/command.h"
+#include "experiments/cli/options.h"
 #include "experiments/pipeline/stages.h"
 
 namespace g2p::cli {
 namespace {
 
-int RunExtract(const po::variables_map& vm) {
-  const auto files = vm["files"].as<std::vector<std::string>>();
-  RefuseOverwritingInputs({vm["out"].as<std::string>()}, files);
+struct ExtractArgs {
+  std::string out, thresholds = "bimodal";
+  std::vector<std::string> files;
+  bool raw_palms = false, ignore_game_grasps = false;
+};
+
+void DeclareExtract(OptionBinder& o, ExtractArgs& a) {
+  o.Required("out", &a.out, "labels file to write")
+      .Required("files", &a.files, "recordings")
+      .Add("thresholds", &a.thresholds,
+           "curl thresholds: bimodal (35%/55% between the open and closed modes) or percentile (the paper's "
+           "35th/55th percentiles; see docs/labels.md)")
+      .Flag("raw-palms", &a.raw_palms,
+            "use the tracked palm joint in Eq. 1/2 as it is, without the Ceres refinement of the palm poses (which "
+            "halves the sub-goals' rotation error on the replica, see docs/labels.md)")
+      .Flag("ignore-game-grasps", &a.ignore_game_grasps,
+            "keep closures the game logged no grasp for (the finger-curl rules alone, as for recordings without "
+            "/events)")
+      .Positional("files", -1);
+}
+
+int RunExtract(const ExtractArgs& a, const GivenOptions&) {
+  const std::vector<std::string>& files = a.files;
+  RefuseOverwritingInputs({a.out}, files);
   RefuseRepeatedInputs(files);
-  const OutputLock lock = FileOutput(vm["out"].as<std::string>(), "out");
+  const OutputLock lock = FileOutput(a.out, "out");
   GraspConfig config;
-  config.require_game_grasp = !vm.count("ignore-game-grasps");
-  const std::string mode = vm["thresholds"].as<std::string>();
+  config.require_game_grasp = !a.ignore_game_grasps;
+  const std::string& mode = a.thresholds;
   if (mode == "percentile") {
     config.thresholds = GraspConfig::Thresholds::kPercentile;
   } else if (mode != "bimodal") {
     throw UsageError("--thresholds must be bimodal (the default) or percentile (the paper's literal rule), got '" +
                      mode + "'");
   }
-  const pipeline::ExtractResult x = pipeline::Extract(files, config, !vm.count("raw-palms"), [](int done, int total) {
+  const pipeline::ExtractResult x = pipeline::Extract(files, config, !a.raw_palms, [](int done, int total) {
     ShowProgress(Str("extract: ", done, "/", total, " recordings"));
   });
   EndProgress();
@@ -40,7 +62,7 @@ int RunExtract(const po::variables_map& vm) {
   const IntervalScores& scores = x.intervals;
   const ContactScores& contacts = x.contacts;
   const SubgoalErrors& subgoals = x.subgoals;
-  WriteLabels(vm["out"].as<std::string>(), labels);
+  WriteLabels(a.out, labels);
   int valid = 0;
   for (const auto& f : labels.frames) valid += f.valid;
   std::printf("thresholds: %s\n", mode.c_str());
@@ -58,32 +80,19 @@ int RunExtract(const po::variables_map& vm) {
     const double n = subgoals.grasps;
     std::printf("sub-goal error vs /truth over %d grasps: raw palm joint %.1f mm / %.2f°, %s %.1f mm / %.2f°\n",
                 subgoals.grasps, 1000 * subgoals.raw_position / n, subgoals.raw_rotation / n * 57.2958,
-                vm.count("raw-palms") ? "labels (raw, --raw-palms)" : "Ceres-refined", 1000 * subgoals.position / n,
+                a.raw_palms ? "labels (raw, --raw-palms)" : "Ceres-refined", 1000 * subgoals.position / n,
                 subgoals.rotation / n * 57.2958);
   }
-  std::printf("wrote %s\n", vm["out"].as<std::string>().c_str());
+  std::printf("wrote %s\n", a.out.c_str());
   return 0;
 }
 
 }  // namespace
 
 Command ExtractCommand() {
-  return {"extract", "grasp intervals, contact labels (Eq. 1) and sub-goals (Eq. 2) into a g2p.labels/1 file",
-          [](po::options_description& d, po::positional_options_description& p) {
-            d.add_options()("out", po::value<std::string>()->required(), "labels file to write")(
-                "files", po::value<std::vector<std::string>>()->required()->multitoken(), "recordings")(
-                "thresholds", po::value<std::string>()->default_value("bimodal"),
-                "curl thresholds: bimodal (35%/55% between the open and closed modes) or percentile (the paper's "
-                "35th/55th percentiles; see docs/labels.md)")(
-                "raw-palms",
-                "use the tracked palm joint in Eq. 1/2 as it is, without the Ceres refinement of the palm poses (which "
-                "halves the sub-goals' rotation error on the replica, see docs/labels.md)")(
-                "ignore-game-grasps",
-                "keep closures the game logged no grasp for (the finger-curl rules alone, as for recordings without "
-                "/events)");
-            p.add("files", -1);
-          },
-          RunExtract};
+  return BoundCommand<ExtractArgs>(
+      "extract", "grasp intervals, contact labels (Eq. 1) and sub-goals (Eq. 2) into a g2p.labels/1 file",
+      DeclareExtract, RunExtract);
 }
 
 G2P_REGISTER_COMMANDS(ExtractCommand);

@@ -9,6 +9,7 @@
 #include "core/io/output_lock.h"
 #include "core/util/check.h"
 #include "experiments/cli/command.h"
+#include "experiments/cli/options.h"
 #include "experiments/media/files.h"
 #include "sim_bullet/kitchen/replay.h"
 #include "sim_bullet/render/renderer.h"
@@ -19,14 +20,27 @@ namespace {
 // Bones of the OpenXR hand: each joint to its parent (wrist for metacarpals, palm for wrist).
 constexpr int kParent[26] = {1, -1, 1, 2, 3, 4, 1, 6, 7, 8, 9, 1, 11, 12, 13, 14, 1, 16, 17, 18, 19, 1, 21, 22, 23, 24};
 
-int RunRender(const po::variables_map& vm) {
-  const std::string in = vm["file"].as<std::string>(), out = vm["out"].as<std::string>();
+struct RenderArgs {
+  std::string file, out;
+  double from = 0.0, to = 1e9;
+};
+
+void DeclareRender(OptionBinder& o, RenderArgs& a) {
+  o.Required("file", &a.file, "recording")
+      .Required("out", &a.out, "video to write (.mp4)")
+      .Add("from", &a.from, "start, seconds")
+      .Add("to", &a.to, "end, seconds")
+      .Positional("file", 1);
+}
+
+int RunRender(const RenderArgs& a, const GivenOptions&) {
+  const std::string &in = a.file, &out = a.out;
   RefuseOverwritingInputs({out}, {in});
   const OutputLock lock = FileOutput(out, "out");
   const Recording r = ReadRecording(in);
   const kitchen::Replay replay(r);
-  const int64_t from = std::max<int64_t>(0, static_cast<int64_t>(vm["from"].as<double>() * r.fps));
-  const int64_t to = std::min<int64_t>(r.frames(), static_cast<int64_t>(vm["to"].as<double>() * r.fps));
+  const int64_t from = std::max<int64_t>(0, static_cast<int64_t>(a.from * r.fps));
+  const int64_t to = std::min<int64_t>(r.frames(), static_cast<int64_t>(a.to * r.fps));
   if (from >= to) throw UsageError("--from must be before --to and inside the recording");
   const int scale = 3;  // draw at 3× so the overlay is legible
   media::VideoFile video(out, r.fps, r.width * scale, r.height * scale);
@@ -81,15 +95,8 @@ int RunRender(const po::variables_map& vm) {
 }  // namespace
 
 Command RenderCommand() {
-  return {"render", "egocentric video of a recording with hand skeletons and prompts (mp4)",
-          [](po::options_description& d, po::positional_options_description& p) {
-            d.add_options()("file", po::value<std::string>()->required(), "recording")(
-                "out", po::value<std::string>()->required(), "video to write (.mp4)")(
-                "from", po::value<double>()->default_value(0.0), "start, seconds")(
-                "to", po::value<double>()->default_value(1e9), "end, seconds");
-            p.add("file", 1);
-          },
-          RunRender};
+  return BoundCommand<RenderArgs>("render", "egocentric video of a recording with hand skeletons and prompts (mp4)",
+                                  DeclareRender, RunRender);
 }
 
 G2P_REGISTER_COMMANDS(RenderCommand);
