@@ -5,23 +5,43 @@
 #include "core/io/output_lock.h"
 #include "experiments/backbone/scene_batches.h"
 #include "experiments/cli/command.h"
+#include "experiments/cli/options.h"
 
 namespace g2p::cli {
 namespace {
 
-int RunBackbone(const po::variables_map& vm) {
-  const std::string action = Required<std::string>(vm, "action", "(train or scenes)");
+struct BackboneArgs {
+  std::optional<std::string> action, out;
+  std::vector<std::string> set;
+  int num = 16;
+  uint64_t seed = 0;
+};
+
+void DeclareBackbone(OptionBinder& o, BackboneArgs& a) {
+  o.Maybe("action", &a.action, "train, or scenes (pictures of the training scenes)")
+      .Maybe("out", &a.out, "weights (.safetensors; OUT.last.safetensors and OUT.jsonl beside it)")
+      .Repeated("set", &a.set, "train: key=value of the training config (widths, blocks, steps, batch, lr, seed, …)")
+      .Add("num", &a.num, "scenes: how many")
+      .Add("seed", &a.seed, "scenes: the stream's seed")
+      .Positional("action", 1);
+}
+
+int RunBackbone(const BackboneArgs& a, const GivenOptions&) {
+  if (!a.action) throw UsageError("--action is required (train or scenes)");
+  const std::string& action = *a.action;
+  if (!a.out)
+    throw UsageError(std::string("--out is required") + (action == "scenes" ? " (a folder for the pictures)" : ""));
   if (action == "scenes") {
-    const std::string out = Required<std::string>(vm, "out", "(a folder for the pictures)");
-    const int n = backbone::WriteScenePictures(vm["seed"].as<uint64_t>(), vm["num"].as<int>(), out);
+    const std::string& out = *a.out;
+    const int n = backbone::WriteScenePictures(a.seed, a.num, out);
     std::printf("%s: %d random scenes (image | class mask)\n", out.c_str(), n);
     return 0;
   }
   if (action != "train") throw UsageError("g2p backbone: unknown action '" + action + "', expected train or scenes");
   backbone::TrainOptions o;
   ConfigSchema schema = backbone::TrainSchema(o);
-  for (const Setting& s : Settings(vm)) schema.Set(s.key, s.value, s.where);
-  o.out = Required<std::string>(vm, "out");
+  for (const Setting& s : SettingsOf(a.set)) schema.Set(s.key, s.value, s.where);
+  o.out = *a.out;
   o.classes = backbone::SceneClassCount();
   o.first_object = backbone::FirstObjectSceneClass();
   const OutputLock lock = FileOutput(o.out, "out");
@@ -47,18 +67,9 @@ int RunBackbone(const po::variables_map& vm) {
 }
 
 Command BackboneCommand() {
-  return {"backbone", "train the learned frozen backbone on rendered random scenes (weights for learned:OUT)",
-          [](po::options_description& d, po::positional_options_description& p) {
-            d.add_options()("action", po::value<std::string>(), "train, or scenes (pictures of the training scenes)")(
-                "out", po::value<std::string>(),
-                "weights (.safetensors; OUT.last.safetensors and OUT.jsonl beside it)")(
-                "set", po::value<std::vector<std::string>>()->multitoken(),
-                "train: key=value of the training config (widths, blocks, steps, batch, lr, seed, …)")(
-                "num", po::value<int>()->default_value(16), "scenes: how many")(
-                "seed", po::value<uint64_t>()->default_value(0), "scenes: the stream's seed");
-            p.add("action", 1);
-          },
-          RunBackbone};
+  return BoundCommand<BackboneArgs>(
+      "backbone", "train the learned frozen backbone on rendered random scenes (weights for learned:OUT)",
+      DeclareBackbone, RunBackbone);
 }
 
 }  // namespace

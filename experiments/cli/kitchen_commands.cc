@@ -11,6 +11,7 @@
 #include "core/io/output_lock.h"
 #include "core/parallel/parallel.h"
 #include "experiments/cli/command.h"
+#include "experiments/cli/options.h"
 #include "experiments/pipeline/stages.h"
 #include "sim_bullet/kitchen/recipes.h"
 #include "sim_bullet/kitchen/session.h"
@@ -20,11 +21,27 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int RunPlay(const po::variables_map& vm) {
-  const int players = vm["players"].as<int>();
-  const double minutes = vm["minutes"].as<double>();
-  const uint64_t seed = vm["seed"].as<uint64_t>();
-  const std::string out = vm["out"].as<std::string>();
+struct PlayArgs {
+  int players = 2;
+  double minutes = 1.0;
+  uint64_t seed = 0;
+  std::string out, layout, recipe;
+};
+
+void DeclarePlay(OptionBinder& o, PlayArgs& a) {
+  o.Add("players", &a.players, "sessions, one player each")
+      .Add("minutes", &a.minutes, "minutes of play per session")
+      .Add("seed", &a.seed, "seed of the whole run")
+      .Required("out", &a.out, "directory for the recordings")
+      .Add("layout", &a.layout, "kitchen layout (default: varies by player)")
+      .Add("recipe", &a.recipe, "play only this recipe (default: the campaign picks)");
+}
+
+int RunPlay(const PlayArgs& a, const GivenOptions&) {
+  const int players = a.players;
+  const double minutes = a.minutes;
+  const uint64_t seed = a.seed;
+  const std::string& out = a.out;
   if (players <= 0) throw UsageError("--players must be ≥ 1, got " + std::to_string(players));
   if (!(minutes > 0)) throw UsageError("--minutes must be > 0");
   constexpr double kFrameMinutes = 1.0 / (30 * 60);  // one frame at the recording's 30 Hz
@@ -32,7 +49,7 @@ int RunPlay(const po::variables_map& vm) {
     throw UsageError(Str("--minutes ", minutes, " is less than one 30-Hz frame (at least ", kFrameMinutes, ")"));
   const OutputLock lock = OutputLock::Folder(out);  // two plays into one folder would mix their sessions
   const auto start = std::chrono::steady_clock::now();
-  pipeline::PlayOptions o{players, minutes, seed, out, vm["layout"].as<std::string>(), vm["recipe"].as<std::string>()};
+  pipeline::PlayOptions o{players, minutes, seed, out, a.layout, a.recipe};
   pipeline::Play(o, [&](int n, int total, int64_t frames) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     ShowProgress(Str("play: ", n, "/", total, " sessions, ", frames, " frames, ", static_cast<int>(s * (total - n) / n),
@@ -45,8 +62,16 @@ int RunPlay(const po::variables_map& vm) {
   return 0;
 }
 
-int RunInspect(const po::variables_map& vm) {
-  for (const std::string& path : vm["files"].as<std::vector<std::string>>()) {
+struct FilesArgs {  // recordings, as positional arguments
+  std::vector<std::string> files;
+};
+
+void DeclareFiles(OptionBinder& o, FilesArgs& a) {
+  o.Required("files", &a.files, "recordings").Positional("files", -1);
+}
+
+int RunInspect(const FilesArgs& a, const GivenOptions&) {
+  for (const std::string& path : a.files) {
     const Recording r = ReadRecording(path);
     std::printf("%s\n  player %s, scene %s, seed %lld, language %s\n  %.1f s, %lld frames at %.0f Hz, %lld objects\n",
                 path.c_str(), r.player.c_str(), r.scene.c_str(), static_cast<long long>(r.seed), r.language.c_str(),
@@ -81,14 +106,14 @@ int RunInspect(const po::variables_map& vm) {
   return 0;
 }
 
-int RunSegment(const po::variables_map& vm) {
+int RunSegment(const FilesArgs& a, const GivenOptions&) {
   const PrimitiveLookup lookup = [](const std::string& recipe, int k) -> std::string {
     const auto& subtasks = kitchen::FindRecipe(recipe).subtasks;
     if (k < 0 || k >= static_cast<int>(subtasks.size())) return "unknown";
     static const char* kNames[] = {"pick_place", "pour", "tool_use"};
     return kNames[static_cast<int>(subtasks[k].primitive)];
   };
-  for (const std::string& path : vm["files"].as<std::vector<std::string>>()) {
+  for (const std::string& path : a.files) {
     const Recording r = ReadRecording(path);
     const std::vector<Segment> segments = SegmentRecording(r, lookup);
     const std::string out = fs::path(path).replace_extension(".segments.csv").string();
@@ -103,31 +128,12 @@ int RunSegment(const po::variables_map& vm) {
 }  // namespace
 
 std::vector<Command> KitchenCommands() {
-  return {
-      {"play", "simulated players play the kitchen replica; one g2p.recording/1 per session",
-       [](po::options_description& d, po::positional_options_description&) {
-         d.add_options()("players", po::value<int>()->default_value(2), "sessions, one player each")(
-             "minutes", po::value<double>()->default_value(1.0), "minutes of play per session")(
-             "seed", po::value<uint64_t>()->default_value(0), "seed of the whole run")(
-             "out", po::value<std::string>()->required(), "directory for the recordings")(
-             "layout", po::value<std::string>()->default_value(""), "kitchen layout (default: varies by player)")(
-             "recipe", po::value<std::string>()->default_value(""),
-             "play only this recipe (default: the campaign picks)");
-       },
-       RunPlay},
-      {"inspect", "summarise recordings: duration, recipes, subtasks, grasps, dropouts",
-       [](po::options_description& d, po::positional_options_description& p) {
-         d.add_options()("files", po::value<std::vector<std::string>>()->required()->multitoken(), "recordings");
-         p.add("files", -1);
-       },
-       RunInspect},
-      {"segment", "gameplay-driven segmentation: a CSV of subtask segments beside each recording",
-       [](po::options_description& d, po::positional_options_description& p) {
-         d.add_options()("files", po::value<std::vector<std::string>>()->required()->multitoken(), "recordings");
-         p.add("files", -1);
-       },
-       RunSegment},
-  };
+  return {BoundCommand<PlayArgs>("play", "simulated players play the kitchen replica; one g2p.recording/1 per session",
+                                 DeclarePlay, RunPlay),
+          BoundCommand<FilesArgs>("inspect", "summarise recordings: duration, recipes, subtasks, grasps, dropouts",
+                                  DeclareFiles, RunInspect),
+          BoundCommand<FilesArgs>("segment", "gameplay-driven segmentation: a CSV of subtask segments beside each recording",
+                                  DeclareFiles, RunSegment)};
 }
 
 G2P_REGISTER_COMMANDS(KitchenCommands);

@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "experiments/cli/command.h"
+#include "experiments/cli/options.h"
 #include "learners/policy/learner.h"
 
 namespace g2p::cli {
@@ -13,27 +14,33 @@ void PrintKeys(learners::Learner& learner) {
                 k.inference ? "; inference-time: g2p eval --set can change it" : "");
 }
 
-int RunLearners(const po::variables_map& vm) {
+struct LearnersArgs {
+  std::string learner;
+  bool keys = false;
+};
+
+void DeclareLearners(OptionBinder& o, LearnersArgs& a) {
+  o.Add("learner", &a.learner, "show only this learner")
+      .Flag("keys", &a.keys, "list each learner's config keys with defaults and help")
+      .Positional("learner", 1);
+}
+
+int RunLearners(const LearnersArgs& a, const GivenOptions&) {
   const auto& entries = learners::Learners().entries();
-  const std::string only = vm["learner"].as<std::string>();
+  const std::string& only = a.learner;
   if (!only.empty()) learners::Learners().Get(only);  // an unknown name is a usage error
   if (entries.empty()) std::printf("no learners registered\n");
   for (const auto& [name, entry] : entries) {
     if (!only.empty() && name != only) continue;
     std::printf("%-10s %s\n", name.c_str(), entry.summary.c_str());
-    if (vm.count("keys")) PrintKeys(*entry.make());
+    if (a.keys) PrintKeys(*entry.make());
   }
   return 0;
 }
 
 Command LearnersCommand() {
-  return {"learners", "the registered policy learners (and their config keys with --keys)",
-          [](po::options_description& d, po::positional_options_description& p) {
-            d.add_options()("learner", po::value<std::string>()->default_value(""), "show only this learner")(
-                "keys", "list each learner's config keys with defaults and help");
-            p.add("learner", 1);
-          },
-          RunLearners};
+  return BoundCommand<LearnersArgs>("learners", "the registered policy learners (and their config keys with --keys)",
+                                    DeclareLearners, RunLearners);
 }
 
 }  // namespace

@@ -42,7 +42,7 @@ check features_fp16_and_storage 2 "--fp16 is --storage f16: give one of them" --
 check bench_out_of_data_only 2 "--out is an option of bench data only" -- bench core --out /tmp/x
 check missing_suite 2 "suite" -- bench
 check bad_threads 2 "--threads" -- bench core --threads -1
-check usage_from_options 0 "usage: g2p eval [--threads THREADS] --task TASK [--policy POLICY]" -- eval --help
+check usage_from_options 0 "usage: g2p eval [--threads THREADS] --task TASK [--variation VARIATION] [--operator OPERATOR] [--policy POLICY]" -- eval --help
 check unknown_task 2 "unknown task 'bottle_on_cabnet'; did you mean 'bottle_on_cabinet'?" -- eval --task bottle_on_cabnet
 check unknown_backbone 2 "unknown backbone 'dino'. Available: embedded, learned, npy, onnx." -- features --backbone dino --labels x.h5 --out y
 check affordance_eval_needs_features 2 "--features is required for affordance eval" -- affordance eval --checkpoint x.safetensors
