@@ -11,6 +11,7 @@
 #include "core/util/check.h"
 #include "core/util/config.h"
 #include "experiments/cli/command.h"
+#include "experiments/cli/options.h"
 #include "experiments/pipeline/policy_stages.h"
 
 namespace g2p::cli {
@@ -31,25 +32,48 @@ void PrintProgress(const learners::TrainProgress& p) {
   ShowProgress(line + buf);
 }
 
-int RunTrain(const po::variables_map& vm) {
+// The learner's own keys go through --set (and --method, --steps, --affordance for the common
+// ones), each set by the learner's schema with its checks.
+struct TrainArgs {
+  std::string learner, method, out;
+  std::vector<std::string> demos, set;
+  std::optional<std::string> affordance;
+  int num_demos = 0;
+  int64_t steps = 0;
+  uint64_t seed = 0;
+};
+
+void DeclareTrain(OptionBinder& o, TrainArgs& a) {
+  o.Required("learner", &a.learner, "a registered learner (g2p learners)")
+      .Required("demos", &a.demos, "robomimic-layout demos file (g2p demos); several files train one multi-task model")
+      .Add("num-demos", &a.num_demos, "use the first N demos of each file (0: all)")
+      .Add("method", &a.method, "target_only, scratch or ours")
+      .Maybe("affordance", &a.affordance, "pre-trained heads for method ours (g2p pretrain)")
+      .Add("steps", &a.steps, "optimiser steps (0: the learner's default)")
+      .Add("seed", &a.seed, "initialisation, batches, dropout")
+      .Repeated("set", &a.set, "key=value for any learner key")
+      .Required("out", &a.out, "run directory (resumes what is there)");
+}
+
+int RunTrain(const TrainArgs& a, const GivenOptions&) {
   pipeline::TrainRequest r;
-  r.learner = vm["learner"].as<std::string>();
-  r.demos = vm["demos"].as<std::vector<std::string>>();
+  r.learner = a.learner;
+  r.demos = a.demos;
   RefuseRepeatedInputs(r.demos);
-  r.out = vm["out"].as<std::string>();
-  r.num_demos = vm["num-demos"].as<int>();
-  r.seed = vm["seed"].as<uint64_t>();
+  r.out = a.out;
+  r.num_demos = a.num_demos;
+  r.seed = a.seed;
   if (r.num_demos < 0) throw UsageError("--num-demos must be 0 (all) or positive");
-  if (!vm["method"].as<std::string>().empty()) r.keys.push_back({"method", vm["method"].as<std::string>(), "--method"});
-  if (vm.count("affordance")) r.keys.push_back({"affordance.checkpoint", vm["affordance"].as<std::string>(), "--affordance"});
-  if (vm["steps"].as<int64_t>() < 0) throw UsageError("--steps must be 0 (the learner's default) or positive");
-  if (vm["steps"].as<int64_t>() > 0) r.keys.push_back({"steps", std::to_string(vm["steps"].as<int64_t>()), "--steps"});
-  for (Setting& s : Settings(vm)) r.keys.push_back(std::move(s));
+  if (!a.method.empty()) r.keys.push_back({"method", a.method, "--method"});
+  if (a.affordance) r.keys.push_back({"affordance.checkpoint", *a.affordance, "--affordance"});
+  if (a.steps < 0) throw UsageError("--steps must be 0 (the learner's default) or positive");
+  if (a.steps > 0) r.keys.push_back({"steps", std::to_string(a.steps), "--steps"});
+  for (Setting& s : SettingsOf(a.set)) r.keys.push_back(std::move(s));
   // Heads are for method ours: with another they would be recorded in the run and never read.
   std::string method;
   for (const Setting& k : r.keys)
     if (k.key == "method") method = k.value;
-  if (vm.count("affordance") && method != "ours")
+  if (a.affordance && method != "ours")
     throw UsageError("--affordance gives pre-trained heads to method ours; add --method ours, or drop --affordance");
   // What the run directory receives must not be what training reads (heads given as
   // RUN/policy.safetensors with --out RUN would be replaced by the policy trained from them).
@@ -69,20 +93,9 @@ int RunTrain(const po::variables_map& vm) {
 }
 
 Command TrainCommand() {
-  return {"train", "train a policy learner on task-replica demos (resumable; g2p eval --policy RUN_DIR)",
-          [](po::options_description& d, po::positional_options_description&) {
-            d.add_options()("learner", po::value<std::string>()->required(), "a registered learner (g2p learners)")(
-                "demos", po::value<std::vector<std::string>>()->multitoken()->required(),
-                "robomimic-layout demos file (g2p demos); several files train one multi-task model")(
-                "num-demos", po::value<int>()->default_value(0), "use the first N demos of each file (0: all)")(
-                "method", po::value<std::string>()->default_value(""), "target_only, scratch or ours")(
-                "affordance", po::value<std::string>(), "pre-trained heads for method ours (g2p pretrain)")(
-                "steps", po::value<int64_t>()->default_value(0), "optimiser steps (0: the learner's default)")(
-                "seed", po::value<uint64_t>()->default_value(0), "initialisation, batches, dropout")(
-                "set", po::value<std::vector<std::string>>()->multitoken(), "key=value for any learner key")(
-                "out", po::value<std::string>()->required(), "run directory (resumes what is there)");
-          },
-          RunTrain};
+  return BoundCommand<TrainArgs>(
+      "train", "train a policy learner on task-replica demos (resumable; g2p eval --policy RUN_DIR)", DeclareTrain,
+      RunTrain);
 }
 
 }  // namespace
