@@ -100,6 +100,8 @@ class GivenOptions {
  public:
   explicit GivenOptions(const po::variables_map& vm) : vm_(vm) {}
   bool operator()(const std::string& option) const { return vm_.count(option) && !vm_[option].defaulted(); }
+  // --threads, which main declares for every command and applies to the process before it runs.
+  int Threads() const { return vm_["threads"].as<int>(); }
 
  private:
   const po::variables_map& vm_;

@@ -9,6 +9,7 @@
 #include "core/io/output_lock.h"
 #include "core/util/check.h"
 #include "experiments/cli/command.h"
+#include "experiments/cli/options.h"
 #include "experiments/registry/experiment.h"
 #include "experiments/registry/plan.h"
 #include "experiments/registry/runner.h"
@@ -29,25 +30,51 @@ void PrintKeys() {
 
 // What a cluster task runs to re-create this experiment's plan: the same program, files and
 // settings, by absolute path.
-registry::Invocation SameInvocation(const po::variables_map& vm, const std::string& file, const std::string& store) {
+struct RunArgs {
+  std::optional<std::string> experiment, stage;
+  std::vector<std::string> overlay, set;
+  int jobs = 1;
+  std::string store = "runs", backend = "local";
+  bool dry_run = false, keys = false, no_requeue = false, status = false, collect = false;
+  registry::SlurmOptions slurm;
+};
+
+void DeclareRun(OptionBinder& o, RunArgs& a) {
+  o.Maybe("experiment", &a.experiment, "experiment file (experiments/configs/*.ini)")
+      .Repeated("overlay", &a.overlay, "INI files laid over it, in order")
+      .Repeated("set", &a.set, "key=value overriding any key (seeds=0,1,2)")
+      .Add("jobs", &a.jobs, "stages at once (the cores are divided among them)")
+      .Add("store", &a.store, "results store")
+      .Flag("dry-run", &a.dry_run, "print the stage graph: done, to run, estimated time (slurm: the sbatch scripts)")
+      .Flag("keys", &a.keys, "list every key an experiment file may set")
+      .Add("backend", &a.backend,
+           "local (this machine's cores) or slurm (job arrays on a cluster sharing the store's filesystem)")
+      .Add("partition", &a.slurm.partition, "slurm: the partition (default: Slurm's)")
+      .Add("time", &a.slurm.time, "slurm: each task's time limit, HH:MM:SS")
+      .Add("cpus-per-task", &a.slurm.cpus_per_task, "slurm: cores per stage")
+      .Add("mem", &a.slurm.mem, "slurm: memory per stage (e.g. 8G)")
+      .Add("max-running", &a.slurm.max_running, "slurm: tasks of one array at once (0: no limit)")
+      .Flag("no-requeue", &a.no_requeue, "slurm: a task warned of its time limit ends instead of requeueing itself")
+      .Flag("status", &a.status, "slurm: done / running / pending / failed per stage kind, failures with their logs")
+      .Maybe("stage", &a.stage, "run this one stage (KIND/HASH) as a cluster task does")
+      .Flag("collect", &a.collect, "write the results and report from the store without running anything")
+      .Positional("experiment", 1);
+}
+
+registry::Invocation SameInvocation(const RunArgs& a, const std::string& file, const std::string& store) {
   registry::Invocation how;
   how.program = fs::read_symlink("/proc/self/exe").string();
   how.workdir = fs::current_path().string();
   how.args = {"run", fs::absolute(file).string()};
-  for (const std::string& o : Strings(vm, "overlay")) how.args.insert(how.args.end(), {"--overlay", fs::absolute(o)});
-  for (const std::string& s : Strings(vm, "set")) how.args.insert(how.args.end(), {"--set", s});
+  for (const std::string& o : a.overlay) how.args.insert(how.args.end(), {"--overlay", fs::absolute(o)});
+  for (const std::string& s : a.set) how.args.insert(how.args.end(), {"--set", s});
   how.args.insert(how.args.end(), {"--store", fs::absolute(store).string()});
   return how;
 }
 
-registry::SlurmOptions SlurmOptionsOf(const po::variables_map& vm) {
-  registry::SlurmOptions o;
-  o.partition = vm["partition"].as<std::string>();
-  o.time = vm["time"].as<std::string>();
-  o.mem = vm["mem"].as<std::string>();
-  o.cpus_per_task = vm["cpus-per-task"].as<int>();
-  o.max_running = vm["max-running"].as<int>();
-  o.requeue = !vm.count("no-requeue");
+registry::SlurmOptions SlurmOptionsOf(const RunArgs& a) {
+  registry::SlurmOptions o = a.slurm;
+  o.requeue = !a.no_requeue;
   if (o.cpus_per_task < 1) throw UsageError("--cpus-per-task must be at least 1");
   if (o.max_running < 0) throw UsageError("--max-running must be ≥ 0 (0: no throttle)");
   return o;
@@ -74,42 +101,43 @@ int Collect(const registry::Experiment& e, const registry::Plan& plan, const std
 
 // --backend slurm: submit what is missing; report when nothing is missing or queued (otherwise the
 // submission's report job does).
-int RunOnSlurm(const po::variables_map& vm, const registry::Experiment& e, const registry::Plan& plan,
-               const std::string& file, const std::string& store) {
-  const bool dry = vm.count("dry-run") > 0;
+int RunOnSlurm(const RunArgs& a, const registry::Experiment& e, const registry::Plan& plan, const std::string& file,
+               const std::string& store) {
+  const bool dry = a.dry_run;
   const int outstanding =
-      registry::SubmitToSlurm(e, plan, store, SameInvocation(vm, file, store), SlurmOptionsOf(vm), dry, std::cout);
+      registry::SubmitToSlurm(e, plan, store, SameInvocation(a, file, store), SlurmOptionsOf(a), dry, std::cout);
   if (outstanding > 0 || dry) return 0;
   return Collect(e, plan, store);
 }
 
-int RunRun(const po::variables_map& vm) {
-  if (vm.count("keys")) {
+int RunRun(const RunArgs& a, const GivenOptions& given) {
+  if (a.keys) {
     PrintKeys();
     return 0;
   }
-  const std::string file =
-      Required<std::string>(vm, "experiment", "(an experiment INI file, e.g. experiments/configs/quick.ini)");
-  const registry::Experiment e = registry::LoadExperiment(file, Strings(vm, "overlay"), Strings(vm, "set"));
-  const std::string store = vm["store"].as<std::string>();
+  if (!a.experiment)
+    throw UsageError("--experiment is required (an experiment INI file, e.g. experiments/configs/quick.ini)");
+  const std::string& file = *a.experiment;
+  const registry::Experiment e = registry::LoadExperiment(file, a.overlay, a.set);
+  const std::string& store = a.store;
   const registry::Plan plan = registry::BuildPlan(e);
-  const std::string backend = vm["backend"].as<std::string>();
+  const std::string& backend = a.backend;
   if (backend != "local" && backend != "slurm")
     throw UsageError("--backend must be local or slurm, got '" + backend + "'");
-  if (vm.count("stage")) {
-    const int i = registry::FindStage(plan, vm["stage"].as<std::string>(), file);
-    return registry::RunSingleStage(plan, store, i, vm["threads"].as<int>(), std::cerr) == registry::StageState::kDone
+  if (a.stage) {
+    const int i = registry::FindStage(plan, *a.stage, file);
+    return registry::RunSingleStage(plan, store, i, given.Threads(), std::cerr) == registry::StageState::kDone
                ? 0
                : 1;
   }
-  if (vm.count("collect")) return Collect(e, plan, store);
-  if (vm.count("status")) return registry::PrintSlurmStatus(e, plan, store, std::cout) > 0 ? 1 : 0;
-  if (backend == "slurm") return RunOnSlurm(vm, e, plan, file, store);
+  if (a.collect) return Collect(e, plan, store);
+  if (a.status) return registry::PrintSlurmStatus(e, plan, store, std::cout) > 0 ? 1 : 0;
+  if (backend == "slurm") return RunOnSlurm(a, e, plan, file, store);
   registry::RunOptions o;
-  o.jobs = vm["jobs"].as<int>();
-  o.threads = vm["threads"].as<int>();
+  o.jobs = a.jobs;
+  o.threads = given.Threads();
   if (o.jobs < 1) throw UsageError("--jobs must be at least 1");
-  if (vm.count("dry-run")) {
+  if (a.dry_run) {
     registry::PrintDryRun(plan, store, o, std::cout);
     return 0;
   }
@@ -126,10 +154,22 @@ int RunRun(const po::variables_map& vm) {
   return r.failed > 0 || r.skipped > 0 ? 1 : 0;
 }
 
-int RunRuns(const po::variables_map& vm) {
-  const std::string store = vm["store"].as<std::string>(),
-                    what = Required<std::string>(vm, "action", "(ls, show or rm)");
-  const std::string name = vm.count("name") ? vm["name"].as<std::string>() : "";
+struct RunsArgs {
+  std::optional<std::string> action;
+  std::string name, store = "runs";
+};
+
+void DeclareRuns(OptionBinder& o, RunsArgs& a) {
+  o.Maybe("action", &a.action, "ls, show or rm")
+      .Add("name", &a.name, "an experiment in the store")
+      .Add("store", &a.store, "results store")
+      .Positional("action", 1)
+      .Positional("name", 1);
+}
+
+int RunRuns(const RunsArgs& a, const GivenOptions&) {
+  if (!a.action) throw UsageError("--action is required (ls, show or rm)");
+  const std::string &store = a.store, &what = *a.action, &name = a.name;
   if (what == "ls") {
     for (const std::string& n : registry::ListExperiments(store)) {
       const auto j = registry::ReadExperimentIndex(store, n);
@@ -176,10 +216,21 @@ int RunRuns(const po::variables_map& vm) {
   throw UsageError("g2p runs: unknown action '" + what + "' (expected ls, show or rm)");
 }
 
-int RunReport(const po::variables_map& vm) {
-  const fs::path dir =
-      fs::path(Required<std::string>(vm, "runs", "(an experiment's folder in the store, e.g. runs/quick)"));
-  const std::string format = vm["format"].as<std::string>();
+struct ReportArgs {
+  std::optional<std::string> runs;
+  std::string format = "md";
+};
+
+void DeclareReport(OptionBinder& o, ReportArgs& a) {
+  o.Maybe("runs", &a.runs, "the experiment's folder in the store (runs/NAME), or a tune's (runs/tunes/NAME)")
+      .Add("format", &a.format, "md or csv to standard output; html: write RUNS/report/report.html and print its path")
+      .Positional("runs", 1);
+}
+
+int RunReport(const ReportArgs& a, const GivenOptions&) {
+  if (!a.runs) throw UsageError("--runs is required (an experiment's folder in the store, e.g. runs/quick)");
+  const fs::path dir = fs::path(*a.runs);
+  const std::string& format = a.format;
   if (fs::exists(dir / "tune.json")) {  // a tune's folder, STORE/tunes/NAME
     if (format != "md") throw UsageError("a tune's report is Markdown (with trajectory.png beside it): --format md");
     std::printf("%s", tune::WriteTuneReport(dir.string()).c_str());
@@ -202,47 +253,14 @@ int RunReport(const po::variables_map& vm) {
 }
 
 std::vector<Command> RunCommands() {
-  return {{"run", "run an experiment (INI): its stages in parallel and resumably, into the store; then its report",
-           [](po::options_description& d, po::positional_options_description& p) {
-             d.add_options()("experiment", po::value<std::string>(), "experiment file (experiments/configs/*.ini)")(
-                 "overlay", po::value<std::vector<std::string>>()->multitoken(), "INI files laid over it, in order")(
-                 "set", po::value<std::vector<std::string>>()->multitoken(),
-                 "key=value overriding any key (seeds=0,1,2)")("jobs", po::value<int>()->default_value(1),
-                                                               "stages at once (the cores are divided among them)")(
-                 "store", po::value<std::string>()->default_value("runs"), "results store")(
-                 "dry-run", "print the stage graph: done, to run, estimated time (slurm: the sbatch scripts)")(
-                 "keys", "list every key an experiment file may set")(
-                 "backend", po::value<std::string>()->default_value("local"),
-                 "local (this machine's cores) or slurm (job arrays on a cluster sharing the store's filesystem)")(
-                 "partition", po::value<std::string>()->default_value(""), "slurm: the partition (default: Slurm's)")(
-                 "time", po::value<std::string>()->default_value(""), "slurm: each task's time limit, HH:MM:SS")(
-                 "cpus-per-task", po::value<int>()->default_value(2), "slurm: cores per stage")(
-                 "mem", po::value<std::string>()->default_value(""), "slurm: memory per stage (e.g. 8G)")(
-                 "max-running", po::value<int>()->default_value(0), "slurm: tasks of one array at once (0: no limit)")(
-                 "no-requeue", "slurm: a task warned of its time limit ends instead of requeueing itself")(
-                 "status", "slurm: done / running / pending / failed per stage kind, failures with their logs")(
-                 "stage", po::value<std::string>(), "run this one stage (KIND/HASH) as a cluster task does")(
-                 "collect", "write the results and report from the store without running anything");
-             p.add("experiment", 1);
-           },
-           RunRun},
-          {"runs", "the results store: ls (experiments), show NAME (its cells), rm NAME",
-           [](po::options_description& d, po::positional_options_description& p) {
-             d.add_options()("action", po::value<std::string>(), "ls, show or rm")("name", po::value<std::string>(),
-                                                                                   "an experiment in the store")(
-                 "store", po::value<std::string>()->default_value("runs"), "results store");
-             p.add("action", 1).add("name", 1);
-           },
-           RunRuns},
-          {"report", "an experiment's report: its table beside the paper's, the claims' verdicts, charts",
-           [](po::options_description& d, po::positional_options_description& p) {
-             d.add_options()("runs", po::value<std::string>(),
-                             "the experiment's folder in the store (runs/NAME), or a tune's (runs/tunes/NAME)")(
-                 "format", po::value<std::string>()->default_value("md"),
-                 "md or csv to standard output; html: write RUNS/report/report.html and print its path");
-             p.add("runs", 1);
-           },
-           RunReport}};
+  return {BoundCommand<RunArgs>(
+              "run", "run an experiment (INI): its stages in parallel and resumably, into the store; then its report",
+              DeclareRun, RunRun),
+          BoundCommand<RunsArgs>("runs", "the results store: ls (experiments), show NAME (its cells), rm NAME",
+                                 DeclareRuns, RunRuns),
+          BoundCommand<ReportArgs>("report",
+                                   "an experiment's report: its table beside the paper's, the claims' verdicts, charts",
+                                   DeclareReport, RunReport)};
 }
 
 }  // namespace
