@@ -16,6 +16,7 @@
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"
 #include "experiments/cli/command.h"
+#include "experiments/cli/options.h"
 #include "experiments/pipeline/analysis_stage.h"
 
 namespace g2p::cli {
@@ -25,9 +26,21 @@ std::string Groups(const nlohmann::json& d) {
   return std::to_string(d["unimodal_groups"].get<int>()) + "/" + std::to_string(d["groups"].get<int>());
 }
 
-int RunAnalyze(const po::variables_map& vm) {
-  const auto files = Strings(vm, "files");
-  const auto demo_files = Strings(vm, "demos");
+struct AnalyzeArgs {
+  std::vector<std::string> files, demos;
+  bool json = false;
+};
+
+void DeclareAnalyze(OptionBinder& o, AnalyzeArgs& a) {
+  o.Repeated("files", &a.files, "gameplay recordings")
+      .Repeated("demos", &a.demos, "robomimic-layout demos files")
+      .Flag("json", &a.json, "print JSON instead of the table")
+      .Positional("files", -1);
+}
+
+int RunAnalyze(const AnalyzeArgs& a, const GivenOptions&) {
+  const auto& files = a.files;
+  const auto& demo_files = a.demos;
   if (files.empty() && demo_files.empty()) throw UsageError("analyze needs recordings, --demos files, or both");
   RefuseRepeatedInputs(files);
   RefuseRepeatedInputs(demo_files);
@@ -35,7 +48,7 @@ int RunAnalyze(const po::variables_map& vm) {
     ShowProgress(Str("analyze: ", done, "/", total, " recordings"));
     if (done == total) EndProgress();
   });
-  if (vm.count("json")) {
+  if (a.json) {
     std::cout << j.dump(2) << "\n";
     return 0;
   }
@@ -84,14 +97,9 @@ int RunAnalyze(const po::variables_map& vm) {
 }  // namespace
 
 Command AnalyzeCommand() {
-  return {"analyze", "Table V: label quality and behavioural diversity of gameplay, beside scripted robot demos",
-          [](po::options_description& d, po::positional_options_description& p) {
-            d.add_options()("files", po::value<std::vector<std::string>>()->multitoken(), "gameplay recordings")(
-                "demos", po::value<std::vector<std::string>>()->multitoken(), "robomimic-layout demos files")(
-                "json", "print JSON instead of the table");
-            p.add("files", -1);
-          },
-          RunAnalyze};
+  return BoundCommand<AnalyzeArgs>(
+      "analyze", "Table V: label quality and behavioural diversity of gameplay, beside scripted robot demos",
+      DeclareAnalyze, RunAnalyze);
 }
 
 G2P_REGISTER_COMMANDS(AnalyzeCommand);

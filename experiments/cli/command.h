@@ -51,21 +51,7 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A required value of `vm`, or a UsageError naming the option (instead of boost::bad_any_cast).
-template <typename T>
-const T& Required(const po::variables_map& vm, const std::string& option, const std::string& context = "") {
-  if (!vm.count(option) || vm[option].empty())
-    throw UsageError("--" + option + " is required" + (context.empty() ? "" : " " + context));
-  return vm[option].as<T>();
-}
-
-// The values of a repeatable (multitoken) string option; none when it is not given.
-inline std::vector<std::string> Strings(const po::variables_map& vm, const std::string& option) {
-  return vm.count(option) ? vm[option].as<std::vector<std::string>>() : std::vector<std::string>{};
-}
-
 // The values of a repeatable "--set key=value" option, each naming "--set" as where it came from.
-std::vector<Setting> Settings(const po::variables_map& vm, const std::string& option = "set");
 std::vector<Setting> SettingsOf(const std::vector<std::string>& assignments, const std::string& option = "set");
 
 // The lock on a command's file output (OutputLock::File), checked first to be no folder: the

@@ -3,6 +3,7 @@
 #include <cctype>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "core/util/check.h"
 #include "experiments/bench/core_workloads.h"
@@ -12,91 +13,82 @@
 #include "experiments/bench/render_workloads.h"
 #include "experiments/bench/sim_workloads.h"
 #include "experiments/cli/command.h"
+#include "experiments/cli/options.h"
 
 namespace g2p::cli {
 namespace {
 
-int RunBench(const po::variables_map& vm) {
-  const double seconds = vm["seconds"].as<double>();
-  if (!(seconds > 0)) throw UsageError("--seconds must be positive, got " + CanonicalDouble(seconds));
-  const std::string suite = vm["suite"].as<std::string>();
-  if (!vm["only"].as<std::string>().empty() && suite != "core" && suite != "learners")
-    throw UsageError("--only selects workloads of bench core and bench learners; bench " + suite +
-                     " runs all of its own");
-  if (suite == "kitchen") {
-    const bench::KitchenResults r = bench::RunKitchenWorkloads(vm["seconds"].as<double>());
-    std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
-    return 0;
-  }
-  if (suite == "render") {
-    const bench::RenderResults r = bench::RunRenderWorkloads(vm["seconds"].as<double>());
-    std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
-    return 0;
-  }
-  if (suite == "learners") {
-    bench::LearnerResults r;
-    try {
-      r = bench::RunLearnerWorkloads(vm["seconds"].as<double>(), vm["only"].as<std::string>());
-    } catch (const Error& e) {
-      throw UsageError(e.what());
-    }
-    std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
-    return 0;
-  }
-  if (suite == "data") {
-    bench::DataOptions o;
-    o.hours = vm["hours"].as<std::vector<double>>();
-    o.player_minutes = vm["player-minutes"].as<double>();
-    o.pretrain_steps = vm["pretrain-steps"].as<int64_t>();
-    o.backbone = vm["backbone"].as<std::string>();
-    o.dir = vm.count("out") ? vm["out"].as<std::string>() : "";
-    o.keep = vm.count("keep") > 0;
-    o.threads = vm["threads"].as<int>();
-    if (!(o.player_minutes > 0) || o.pretrain_steps <= 0)
-      throw UsageError("--player-minutes and --pretrain-steps must be positive");
-    if (o.dir.empty()) throw UsageError("bench data needs --out (a folder that does not exist yet)");
-    const std::vector<bench::DataRun> r = bench::RunDataWorkloads(o);
-    std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
-    return 0;
-  }
-  for (const char* option : {"out", "keep"})
-    if (vm.count(option)) throw UsageError(Str("--", option, " is an option of bench data only"));
-  if (suite == "sim") {
-    const bench::SimResults r = bench::RunSimWorkloads(vm["seconds"].as<double>());
-    std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
-    return 0;
-  }
-  if (suite != "core") {
-    FailUnknownName("bench suite", suite, {"core", "data", "kitchen", "learners", "render", "sim"});
-  }
-  bench::CoreResults r;
-  try {
-    r = bench::RunCoreWorkloads(vm["seconds"].as<double>(), vm["only"].as<std::string>());
-  } catch (const Error& e) {
-    throw UsageError(e.what());
-  }
-  std::cout << (vm.count("json") ? bench::ToJson(r) + "\n" : bench::ToTable(r));
+struct BenchArgs {
+  std::string suite, only, backbone = "embedded";
+  bool json = false, keep = false;
+  double seconds = 3.0, player_minutes = 30;
+  std::vector<double> hours = {1, 2, 10};
+  int64_t pretrain_steps = 200;
+  std::optional<std::string> out;
+};
+
+void DeclareBench(OptionBinder& o, BenchArgs& a) {
+  o.Required("suite", &a.suite, "what to measure: core, data, kitchen, learners, render, sim")
+      .Flag("json", &a.json, "print one JSON object instead of a table")
+      .Add("seconds", &a.seconds, "minimum timed seconds per workload")
+      .Add("only", &a.only, "run the workloads whose JSON key starts with this (core: one key)")
+      .Add("hours", &a.hours, "data: hours of play to measure the pipeline at, increasing")
+      .Add("player-minutes", &a.player_minutes, "data: minutes per simulated player")
+      .Add("pretrain-steps", &a.pretrain_steps, "data: pre-training steps (fixed across amounts)")
+      .Add("backbone", &a.backbone, "data: the features' backbone")
+      .Maybe("out", &a.out, "data: folder for the runs (must not exist)")
+      .Flag("keep", &a.keep, "data: keep the runs' data (default: removed once measured)")
+      .Positional("suite", 1);
+}
+
+// One suite's results, as a table or JSON.
+template <typename Results>
+int Print(const Results& r, bool json) {
+  std::cout << (json ? bench::ToJson(r) + "\n" : bench::ToTable(r));
   return 0;
 }
 
+int RunDataBench(const BenchArgs& a, int threads) {
+  bench::DataOptions o;
+  o.hours = a.hours;
+  o.player_minutes = a.player_minutes;
+  o.pretrain_steps = a.pretrain_steps;
+  o.backbone = a.backbone;
+  o.dir = a.out.value_or("");
+  o.keep = a.keep;
+  o.threads = threads;
+  if (!(o.player_minutes > 0) || o.pretrain_steps <= 0)
+    throw UsageError("--player-minutes and --pretrain-steps must be positive");
+  if (o.dir.empty()) throw UsageError("bench data needs --out (a folder that does not exist yet)");
+  return Print(bench::RunDataWorkloads(o), a.json);
+}
+
+int RunBench(const BenchArgs& a, const GivenOptions& given) {
+  const double seconds = a.seconds;
+  if (!(seconds > 0)) throw UsageError("--seconds must be positive, got " + CanonicalDouble(seconds));
+  const std::string& suite = a.suite;
+  if (!a.only.empty() && suite != "core" && suite != "learners")
+    throw UsageError("--only selects workloads of bench core and bench learners; bench " + suite +
+                     " runs all of its own");
+  if (suite == "kitchen") return Print(bench::RunKitchenWorkloads(seconds), a.json);
+  if (suite == "render") return Print(bench::RunRenderWorkloads(seconds), a.json);
+  if (suite == "data") return RunDataBench(a, given.Threads());
+  if (a.out || a.keep) throw UsageError(Str("--", a.out ? "out" : "keep", " is an option of bench data only"));
+  if (suite == "sim") return Print(bench::RunSimWorkloads(seconds), a.json);
+  if (suite != "core" && suite != "learners")
+    FailUnknownName("bench suite", suite, {"core", "data", "kitchen", "learners", "render", "sim"});
+  try {  // an unknown --only names no workload: a usage error
+    return suite == "core" ? Print(bench::RunCoreWorkloads(seconds, a.only), a.json)
+                           : Print(bench::RunLearnerWorkloads(seconds, a.only), a.json);
+  } catch (const Error& e) {
+    throw UsageError(e.what());
+  }
+}
 
 Command BenchCommand() {
-  return {"bench", "measure throughput of a subsystem (suites: core, data, kitchen, learners, render, sim)",
-          [](po::options_description& d, po::positional_options_description& p) {
-            d.add_options()("suite", po::value<std::string>()->required(), "what to measure: core, data, kitchen, learners, render, sim")(
-                "json", "print one JSON object instead of a table")(
-                "seconds", po::value<double>()->default_value(3.0), "minimum timed seconds per workload")(
-                "only", po::value<std::string>()->default_value(""), "run the workloads whose JSON key starts with this (core: one key)")(
-                "hours", po::value<std::vector<double>>()->multitoken()->default_value({1, 2, 10}, "1 2 10"),
-                "data: hours of play to measure the pipeline at, increasing")(
-                "player-minutes", po::value<double>()->default_value(30), "data: minutes per simulated player")(
-                "pretrain-steps", po::value<int64_t>()->default_value(200), "data: pre-training steps (fixed across amounts)")(
-                "backbone", po::value<std::string>()->default_value("embedded"), "data: the features' backbone")(
-                "out", po::value<std::string>(), "data: folder for the runs (must not exist)")(
-                "keep", "data: keep the runs' data (default: removed once measured)");
-            p.add("suite", 1);
-          },
-          RunBench};
+  return BoundCommand<BenchArgs>(
+      "bench", "measure throughput of a subsystem (suites: core, data, kitchen, learners, render, sim)", DeclareBench,
+      RunBench);
 }
 
 }  // namespace
@@ -107,10 +99,6 @@ OutputLock FileOutput(const std::string& path, const std::string& option) {
     throw UsageError("--" + option + " " + path +
                      " is a folder; this output is a file: name one inside it or beside it");
   return OutputLock::File(path);
-}
-
-std::vector<Setting> Settings(const po::variables_map& vm, const std::string& option) {
-  return SettingsOf(vm.count(option) ? vm[option].as<std::vector<std::string>>() : std::vector<std::string>{}, option);
 }
 
 std::vector<Setting> SettingsOf(const std::vector<std::string>& assignments, const std::string& option) {

@@ -112,6 +112,7 @@ int RunCommand(const Command& cmd, const std::vector<std::string>& args, int glo
     std::cerr << "g2p " << cmd.name << ": " << e.what() << "\n";
     return kExitUsage;
   }
+  // The one option main declares for every command (the commands' own are bound to their fields).
   const int threads = vm["threads"].as<int>();
   if (threads < 0) {
     std::cerr << "g2p " << cmd.name << ": --threads must be ≥ 0, got " << threads << "\n";

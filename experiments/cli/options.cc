@@ -23,7 +23,7 @@ OptionBinder& OptionBinder::Schema(ConfigSchema* schema, const std::vector<std::
 void OptionBinder::SetGiven(const po::variables_map& vm, const std::vector<SchemaOption>& options) {
   for (const SchemaOption& o : options) {
     if (!vm.count(o.option) || vm[o.option].defaulted()) continue;
-    try {
+    try {  // the binder's own read: a schema option is text, for its schema to parse
       o.schema->Set(o.key, vm[o.option].as<std::string>(), "--" + o.option);
     } catch (const Error& e) {
       throw UsageError(e.what());

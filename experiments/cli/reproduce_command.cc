@@ -20,6 +20,7 @@
 #include "experiments/affordance/features_builder.h"
 #include "experiments/affordance/overlays.h"
 #include "experiments/cli/command.h"
+#include "experiments/cli/options.h"
 #include "experiments/pipeline/stages.h"
 #include "learners/affordance/pretrain.h"
 
@@ -259,10 +260,22 @@ void PrintSummary(const Profile& p, const std::string& dir, const std::string& h
   std::printf("pictures: %s/overlays/ (game_*.png, tasks_*.png)\nresults: %s/results.json\n", dir.c_str(), dir.c_str());
 }
 
-int RunReproduce(const po::variables_map& vm) {
-  Profile p = FindProfile(vm["profile"].as<std::string>());
-  p.seed = vm["seed"].as<uint64_t>();
-  const std::string dir = vm["out"].as<std::string>() + "/" + p.name + (p.seed ? "_seed" + std::to_string(p.seed) : "");
+struct ReproduceArgs {
+  std::string profile = "quick", out = "runs";
+  uint64_t seed = 0;
+};
+
+void DeclareReproduce(OptionBinder& o, ReproduceArgs& a) {
+  o.Add("profile", &a.profile,
+        "quick (minutes), full (an hour of play; about half an hour), paper (10 hours of play) or smoke (seconds)")
+      .Add("out", &a.out, "results go to OUT/PROFILE[_seedS]")
+      .Add("seed", &a.seed, "play, domain randomisation, initialisation, demos");
+}
+
+int RunReproduce(const ReproduceArgs& a, const GivenOptions&) {
+  Profile p = FindProfile(a.profile);
+  p.seed = a.seed;
+  const std::string dir = a.out + "/" + p.name + (p.seed ? "_seed" + std::to_string(p.seed) : "");
   const std::string hash = HashHex(p.Json().dump());
   fs::create_directories(dir);
   Clock clock;
@@ -319,16 +332,8 @@ int RunReproduce(const po::variables_map& vm) {
 }  // namespace
 
 Command ReproduceCommand() {
-  return {
-      "reproduce", "run the pipeline end to end on a profile and report (the main job)",
-      [](po::options_description& d, po::positional_options_description&) {
-        d.add_options()(
-            "profile", po::value<std::string>()->default_value("quick"),
-            "quick (minutes), full (an hour of play; about half an hour), paper (10 hours of play) or smoke (seconds)")(
-            "out", po::value<std::string>()->default_value("runs"), "results go to OUT/PROFILE[_seedS]")(
-            "seed", po::value<uint64_t>()->default_value(0), "play, domain randomisation, initialisation, demos");
-      },
-      RunReproduce};
+  return BoundCommand<ReproduceArgs>("reproduce", "run the pipeline end to end on a profile and report (the main job)",
+                                     DeclareReproduce, RunReproduce);
 }
 
 G2P_REGISTER_COMMANDS(ReproduceCommand);
