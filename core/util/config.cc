@@ -157,8 +157,8 @@ void ConfigSchema::Set(const std::string& name, const std::string& value, const 
   }
   if (k->at_least && !(std::stod(k->get()) >= *k->at_least)) {
     k->set(before);  // a refused value leaves the key as it was
-    throw Error(Str(prefix, what_, " key '", name, "' must be at least ", CanonicalDouble(*k->at_least), ", got ",
-                    value));
+    throw Error(
+        Str(prefix, what_, " key '", name, "' must be at least ", CanonicalDouble(*k->at_least), ", got ", value));
   }
 }
 

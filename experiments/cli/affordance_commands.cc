@@ -52,9 +52,11 @@ void DeclareFeatures(OptionBinder& o, FeaturesArgs& a) {
       .Required("out", &a.out, "cache folder (resumed if it exists)")
       .Add("dr", &a.dr, "domain-randomised variants per frame")
       .Add("stride", &a.stride, "every stride-th labelled frame")
-      .Add("lookback", &a.lookback, "demos: the steps before each grasp whose frames are cached (30: Eq. 1's 1.5 s at 20 Hz)")
+      .Add("lookback", &a.lookback,
+           "demos: the steps before each grasp whose frames are cached (30: Eq. 1's 1.5 s at 20 Hz)")
       .Add("seed", &a.seed, "domain-randomisation seed")
-      .Add("hands", &a.hands, "gameplay: drawn or hidden in the plain frames (hidden measures how much the heads rely on them)")
+      .Add("hands", &a.hands,
+           "gameplay: drawn or hidden in the plain frames (hidden measures how much the heads rely on them)")
       .Add("dr-hide-hands", &a.dr_hide_hands,
            "gameplay: fraction of the DR variants rendered without the hands (embodiment augmentation)")
       .Add("storage", &a.storage, "features as f32, f16, or auto (gameplay: f16 beyond 2 GiB of f32)")
@@ -78,10 +80,8 @@ std::unique_ptr<Backbone> BackboneOption(const FeaturesArgs& a) {
       os << v[0] << " " << v[1] << " " << v[2];
       return os.str();
     };
-    options = {{"size", std::to_string(a.onnx_size)},
-               {"layout", a.onnx_layout},
-               {"mean", text(mean)},
-               {"std", text(std)}};
+    options = {
+        {"size", std::to_string(a.onnx_size)}, {"layout", a.onnx_layout}, {"mean", text(mean)}, {"std", text(std)}};
   }
   return MakeBackbone(spec, options);
 }
@@ -354,8 +354,7 @@ int RunAffordanceEval(const AffordanceArgs& a) {
   Rng init(a.seed, 1);
   affordance::AffordanceHeads trained(game.features.channels(), init), random(game.features.channels(), init);
   affordance::LoadHeads(trained, ckpt);
-  std::vector<DomainScores> domains = {
-      ScoreDomain("held-out game episodes", trained, random, game, features, val, k)};
+  std::vector<DomainScores> domains = {ScoreDomain("held-out game episodes", trained, random, game, features, val, k)};
   domains[0].mean_subgoal = affordance::MeanSubgoalBaseline(game.targets, train, val);
   nlohmann::json j;
   j["game_validation"] = DomainJson(domains[0]);

@@ -132,7 +132,8 @@ std::vector<Command> KitchenCommands() {
                                  DeclarePlay, RunPlay),
           BoundCommand<FilesArgs>("inspect", "summarise recordings: duration, recipes, subtasks, grasps, dropouts",
                                   DeclareFiles, RunInspect),
-          BoundCommand<FilesArgs>("segment", "gameplay-driven segmentation: a CSV of subtask segments beside each recording",
+          BoundCommand<FilesArgs>("segment",
+                                  "gameplay-driven segmentation: a CSV of subtask segments beside each recording",
                                   DeclareFiles, RunSegment)};
 }
 

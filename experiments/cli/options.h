@@ -36,8 +36,10 @@ class OptionBinder {
   template <typename T>
   OptionBinder& Add(const char* name, T* field, const char* help) {
     auto* v = po::value<T>(field);
-    if constexpr (IsVector<T>::value) v->multitoken()->default_value(*field, Text(*field));
-    else v->default_value(*field);
+    if constexpr (IsVector<T>::value)
+      v->multitoken()->default_value(*field, Text(*field));
+    else
+      v->default_value(*field);
     d_.add_options()(name, v, help);
     return *this;
   }

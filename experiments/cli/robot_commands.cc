@@ -69,7 +69,8 @@ void DeclareDemos(OptionBinder& o, DemosArgs& a) {
   o.Add("num", &a.num, "successful demos to keep")
       .Add("seed", &a.seed, "first task-instance seed")
       .Required("out", &a.out, "demos file to write")
-      .Flag("no-next-obs", &a.no_next_obs, "leave out next_obs/ (robomimic reads it by default; about doubles the file)")
+      .Flag("no-next-obs", &a.no_next_obs,
+            "leave out next_obs/ (robomimic reads it by default; about doubles the file)")
       .Add("valid-fraction", &a.valid_fraction,
            "share of the demos named in mask/valid (robomimic's validation filter key), the rest in mask/train");
 }
@@ -264,10 +265,11 @@ int RunEval(const EvalArgs& a, const GivenOptions&) {
 }  // namespace
 
 std::vector<Command> RobotCommands() {
-  return {BoundCommand<DemosArgs>("demos", "scripted demonstrations of a task replica into a robomimic-layout HDF5 file",
-                                  DeclareDemos, RunDemos),
-          BoundCommand<EvalArgs>("eval", "rollouts of a policy in a task replica: success rate, steps, videos",
-                                 DeclareEval, RunEval)};
+  return {
+      BoundCommand<DemosArgs>("demos", "scripted demonstrations of a task replica into a robomimic-layout HDF5 file",
+                              DeclareDemos, RunDemos),
+      BoundCommand<EvalArgs>("eval", "rollouts of a policy in a task replica: success rate, steps, videos", DeclareEval,
+                             RunEval)};
 }
 
 G2P_REGISTER_COMMANDS(RobotCommands);

@@ -126,9 +126,7 @@ int RunRun(const RunArgs& a, const GivenOptions& given) {
     throw UsageError("--backend must be local or slurm, got '" + backend + "'");
   if (a.stage) {
     const int i = registry::FindStage(plan, *a.stage, file);
-    return registry::RunSingleStage(plan, store, i, given.Threads(), std::cerr) == registry::StageState::kDone
-               ? 0
-               : 1;
+    return registry::RunSingleStage(plan, store, i, given.Threads(), std::cerr) == registry::StageState::kDone ? 0 : 1;
   }
   if (a.collect) return Collect(e, plan, store);
   if (a.status) return registry::PrintSlurmStatus(e, plan, store, std::cout) > 0 ? 1 : 0;

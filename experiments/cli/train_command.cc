@@ -93,9 +93,9 @@ int RunTrain(const TrainArgs& a, const GivenOptions&) {
 }
 
 Command TrainCommand() {
-  return BoundCommand<TrainArgs>(
-      "train", "train a policy learner on task-replica demos (resumable; g2p eval --policy RUN_DIR)", DeclareTrain,
-      RunTrain);
+  return BoundCommand<TrainArgs>("train",
+                                 "train a policy learner on task-replica demos (resumable; g2p eval --policy RUN_DIR)",
+                                 DeclareTrain, RunTrain);
 }
 
 }  // namespace

@@ -34,7 +34,8 @@ void DeclareTune(OptionBinder& o, TuneArgs& a) {
       .Add("seed-key", &a.seed_key, "the key each seed is set as (pretrain.seed: the play seed)")
       .Repeated("overlay", &a.overlay, "INI files laid over it")
       .Repeated("set", &a.set, "key=value held fixed")
-      .Add("jobs", &a.jobs, "stages at once in an evaluation (its seeds run side by side; the cores are divided among them)")
+      .Add("jobs", &a.jobs,
+           "stages at once in an evaluation (its seeds run side by side; the cores are divided among them)")
       .Maybe("name", &a.name, "the tune's folder STORE/tunes/NAME (default: the experiment's)")
       .Add("store", &a.store, "results store")
       .Positional("experiment", 1);
@@ -54,7 +55,8 @@ int RunTune(const TuneArgs& a, const GivenOptions&) {
         throw UsageError(Str("--param names '", o.params.back().key, "' twice; give each key one range"));
   }
   if (o.params.empty()) throw UsageError("give at least one --param KEY=lin|log|int[LO,HI]");
-  if (!a.objective) throw UsageError("--objective is required (success_rate, or KIND.FIELD such as extract.interval_f1)");
+  if (!a.objective)
+    throw UsageError("--objective is required (success_rate, or KIND.FIELD such as extract.interval_f1)");
   o.objective = *a.objective;
   o.maximize = a.maximize;
   o.algorithm = a.algo;

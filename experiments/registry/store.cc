@@ -152,20 +152,23 @@ namespace {
 
 // What the index's readers take without looking again: each field of the type the store writes.
 void CheckIndexFields(const nlohmann::json& j, const std::string& path) {
-  const auto require = [&](const nlohmann::json& o, const char* k, bool ok, const char* expected, const std::string& at) {
+  const auto require = [&](const nlohmann::json& o, const char* k, bool ok, const char* expected,
+                           const std::string& at) {
     if (!ok) G2P_FAIL(path, ": ", at, "\"", k, "\" is ", o[k].type_name(), ", expected ", expected);
   };
   for (const char* k : {"name", "table", "config_hash", "git", "file"})
     if (j.contains(k)) require(j, k, j[k].is_string(), "a string", "");
   if (j.contains("rollouts")) require(j, "rollouts", j["rollouts"].is_number_unsigned(), "a count", "");
-  if (j.contains("analysis")) require(j, "analysis", j["analysis"].is_object() || j["analysis"].is_null(), "an object", "");
+  if (j.contains("analysis"))
+    require(j, "analysis", j["analysis"].is_object() || j["analysis"].is_null(), "an object", "");
   for (size_t i = 0; i < j["cells"].size(); ++i) {
     const nlohmann::json& c = j["cells"][i];
     const std::string at = "cells[" + std::to_string(i) + "].";
     if (!c.is_object()) G2P_FAIL(path, ": cells[", i, "] is ", c.type_name(), ", expected an object");
     for (const char* k : {"task", "learner", "variant", "demos", "seed", "status", "path"})
       if (!c.contains(k)) G2P_FAIL(path, ": a cell has no \"", k, "\"");
-    for (const char* k : {"task", "learner", "variant", "status", "path"}) require(c, k, c[k].is_string(), "a string", at);
+    for (const char* k : {"task", "learner", "variant", "status", "path"})
+      require(c, k, c[k].is_string(), "a string", at);
     for (const char* k : {"demos", "seed"}) require(c, k, c[k].is_number_unsigned(), "a count", at);
     if (c.contains("error")) require(c, "error", c["error"].is_string(), "a string", at);
     // A cell's folder lies under the experiment's: no absolute path, no "..".

@@ -215,7 +215,8 @@ std::string CacheKind(const std::string& dir) {
   const auto settings = nlohmann::json::parse(ReadCacheIndex(dir).settings, nullptr, false);
   if (!settings.is_object() || !settings.contains("kind")) return "";
   if (!settings["kind"].is_string())
-    G2P_FAIL(IndexPath(dir), ": settings.kind is ", settings["kind"].type_name(), ", expected \"gameplay\" or \"demos\"");
+    G2P_FAIL(IndexPath(dir), ": settings.kind is ", settings["kind"].type_name(),
+             ", expected \"gameplay\" or \"demos\"");
   return settings["kind"].get<std::string>();
 }
 

@@ -85,9 +85,8 @@ void ExperimentSeeds(const std::string& dir) {
     WriteBytes(dir + "/" + name + ".ini", ini);
   }
   const std::string quick = ReadBytes(std::string(G2P_SOURCE_DIR) + "/experiments/configs/quick.ini");
-  WriteBytes(dir + "/quick_overlay_sets.ini",
-             Joined({quick, "[act]\nsteps = 3\n"}, kOverlay) + "\n" + kSet + "\nexperiment.seeds=0,1\n" + kSet +
-                 "\nact.steps=5\n");
+  WriteBytes(dir + "/quick_overlay_sets.ini", Joined({quick, "[act]\nsteps = 3\n"}, kOverlay) + "\n" + kSet +
+                                                  "\nexperiment.seeds=0,1\n" + kSet + "\nact.steps=5\n");
 }
 
 // --- a stage's result.json, as the runner inspects it before trusting a stage as done
@@ -112,8 +111,11 @@ void ReadStageResult(const std::string& path) {
 json EvalResult() {  // as the runner writes an evaluation stage's result
   json per_rollout = json::array();
   for (int i = 0; i < 3; ++i)
-    per_rollout.push_back({{"outcome", i ? "no_grasp" : "success"}, {"releases", i ? 0 : 1}, {"seed", 1000 + i},
-                           {"steps", i ? 300 : 75}, {"success", i == 0}});
+    per_rollout.push_back({{"outcome", i ? "no_grasp" : "success"},
+                           {"releases", i ? 0 : 1},
+                           {"seed", 1000 + i},
+                           {"steps", i ? 300 : 75},
+                           {"success", i == 0}});
   return {{"success_rate", 1.0 / 3}, {"successes", 1}, {"rollouts", 3}, {"per_rollout", per_rollout}};
 }
 
@@ -139,14 +141,23 @@ void ReadReportInputs(const std::string& path) {
 }
 
 void ReportSeeds(const std::string& dir) {
-  const json cell = {{"task", "cheese_in_bowl"}, {"learner", "act"}, {"variant", "ours"}, {"method", "ours"},
-                     {"ablation", ""}, {"demos", 5}, {"seed", 0}, {"status", "done"}, {"path", kCellPath},
-                     {"success_rate", 1.0 / 3}, {"train_stage", "b069aa6cd59062d3"},
+  const json cell = {{"task", "cheese_in_bowl"},
+                     {"learner", "act"},
+                     {"variant", "ours"},
+                     {"method", "ours"},
+                     {"ablation", ""},
+                     {"demos", 5},
+                     {"seed", 0},
+                     {"status", "done"},
+                     {"path", kCellPath},
+                     {"success_rate", 1.0 / 3},
+                     {"train_stage", "b069aa6cd59062d3"},
                      {"eval_stage", "72da56b0aa027404"}};
   json pending = cell;
   pending["seed"] = 1, pending["status"] = "pending", pending["path"] = "cheese_in_bowl/act/ours/n5/seed1";
-  const json index = {{"name", "table"}, {"table", "IV"}, {"config_hash", "8a7fa54228eb125b"}, {"git", "81efc893fd3b"},
-                      {"rollouts", 3}, {"cells", {cell, pending}}, {"analysis", json::object()}};
+  const json index = {{"name", "table"},           {"table", "IV"}, {"config_hash", "8a7fa54228eb125b"},
+                      {"git", "81efc893fd3b"},     {"rollouts", 3}, {"cells", {cell, pending}},
+                      {"analysis", json::object()}};
   json result = cell;
   result["metrics"] = EvalResult();
   result["metrics"]["final_loss"] = 0.18, result["metrics"]["train_steps"] = 2000;

@@ -17,8 +17,8 @@ struct Target {
   void (*write_seeds)(const std::string& dir);  // small valid files g2p's own writers make
 };
 
-const std::vector<Target>& Targets();  // every target: the data readers', then ExperimentTargets()
-std::vector<Target> ExperimentTargets();  // the experiment file, the store's results, the feature cache
+const std::vector<Target>& Targets();               // every target: the data readers', then ExperimentTargets()
+std::vector<Target> ExperimentTargets();            // the experiment file, the store's results, the feature cache
 const Target& FindTarget(const std::string& name);  // throws naming the targets
 
 // The bytes as a file read by the target: "" when the reader behaved, else what it did wrong;
