@@ -232,9 +232,9 @@ bool DemosWriter::Resume() {
     const h5::Location loc{file_->get(), partial_};
     stored = h5::ReadStringAttribute(loc, "/data", "env_args");
     if (stored == env_args_) {
-      count_ = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/data", kCommitted));
-      attempts_ = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/data", kAttempts));
-      samples_ = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/data", kSamples));
+      count_ = h5::ReadIntegerAttribute(loc, "/data", kCommitted, 0, h5::kMostCount);
+      attempts_ = h5::ReadIntegerAttribute(loc, "/data", kAttempts, 0, h5::kMostCount);
+      samples_ = h5::ReadIntegerAttribute(loc, "/data", kSamples, 0, h5::kMostCount);
       DropUncommitted(loc, count_);
     }
   } catch (const std::exception&) {
@@ -314,9 +314,9 @@ DemosFile ReadDemos(const std::string& path, bool images) {
       Bad(path + ": " + base + "/actions", "has shape " + ToString(dims) + ", expected (T,7)");
     const int64_t t = d.steps = dims[0];
     if (!h5::HasAttribute(loc, base, "num_samples")) Bad(path + ": " + base, "attribute num_samples missing");
-    if (static_cast<int64_t>(h5::ReadNumberAttribute(loc, base, "num_samples")) != t)
+    if (h5::ReadIntegerAttribute(loc, base, "num_samples", 0, h5::kMostCount) != t)
       Bad(path + ": " + base, Str("num_samples disagrees with actions' ", t, " steps"));
-    if (h5::HasAttribute(loc, base, "seed")) d.seed = static_cast<int64_t>(h5::ReadNumberAttribute(loc, base, "seed"));
+    if (h5::HasAttribute(loc, base, "seed")) d.seed = h5::ReadIntegerAttribute(loc, base, "seed", h5::kLeastSeed, h5::kMostSeed);
     d.rewards = ReadRows<double>(loc, base + "/rewards", t, 1, "(T)");
     d.dones = ReadRows<int64_t>(loc, base + "/dones", t, 1, "(T)");
     d.states = ReadRows<double>(loc, base + "/states", t, -1, "(T,S)");
@@ -357,7 +357,7 @@ DemosFile ReadDemos(const std::string& path, bool images) {
   }
   if (f.demos.empty()) Bad(path + ": /data", "holds no demo_0");
   if (h5::HasAttribute(loc, "/data", "total") &&
-      static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/data", "total")) != total)
+      h5::ReadIntegerAttribute(loc, "/data", "total", 0, h5::kMostCount) != total)
     Bad(path + ": /data", Str("attribute total disagrees with the demos' ", total, " samples"));
   return f;
 }

@@ -2,6 +2,7 @@
 #include "core/data/io/hdf5_util.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 
@@ -355,6 +356,29 @@ double ReadNumberAttribute(const Location& loc, const std::string& path, const s
   ExpectOneValue(loc, path, name, a.get());
   double v = 0;
   if (H5Aread(a.get(), H5T_NATIVE_DOUBLE, &v) < 0) Fail(loc, path, "attribute '" + name + "' cannot be read");
+  return v;
+}
+
+int64_t ReadIntegerAttribute(const Location& loc, const std::string& path, const std::string& name, int64_t lo,
+                             int64_t hi) {
+  Handle a = OpenAttribute(loc, path, name);
+  Handle ftype(H5Aget_type(a.get()), H5Tclose);
+  const H5T_class_t cls = H5Tget_class(ftype.get());
+  if (cls != H5T_INTEGER && cls != H5T_FLOAT) Fail(loc, path, "attribute '" + name + "' is not a number");
+  ExpectOneValue(loc, path, name, a.get());
+  const auto refuse = [&](const std::string& value) {
+    Fail(loc, path, Str("attribute '", name, "' is ", value, ", expected a whole number in [", lo, ", ", hi, "]"));
+  };
+  int64_t v = 0;
+  if (cls == H5T_INTEGER && H5Tget_sign(ftype.get()) == H5T_SGN_2 && H5Tget_size(ftype.get()) <= 8) {
+    if (H5Aread(a.get(), H5T_NATIVE_INT64, &v) < 0) Fail(loc, path, "attribute '" + name + "' cannot be read");
+  } else {  // a float, or an unsigned integer that may not fit int64: read as double, checked before the cast
+    double d = 0;
+    if (H5Aread(a.get(), H5T_NATIVE_DOUBLE, &d) < 0) Fail(loc, path, "attribute '" + name + "' cannot be read");
+    if (!(d >= -0x1p63 && d < 0x1p63) || d != std::floor(d)) refuse(Str(d));
+    v = static_cast<int64_t>(d);
+  }
+  if (v < lo || v > hi) refuse(Str(v));
   return v;
 }
 

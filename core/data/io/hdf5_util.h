@@ -6,6 +6,7 @@
 #include <hdf5.h>
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -78,6 +79,13 @@ bool HasAttribute(const Location& loc, const std::string& path, const std::strin
 void DeleteAttribute(const Location& loc, const std::string& path, const std::string& name);  // if present
 std::string ReadStringAttribute(const Location& loc, const std::string& path, const std::string& name);
 double ReadNumberAttribute(const Location& loc, const std::string& path, const std::string& name);
+// A count, seed or size: an integer attribute, or a float one holding a whole number, in [lo, hi];
+// anything else (2.5, 1e300, NaN) is refused naming the file, the attribute and the range, never
+// cast (a cast of a double beyond int64's range is undefined).
+int64_t ReadIntegerAttribute(const Location& loc, const std::string& path, const std::string& name, int64_t lo,
+                             int64_t hi);
+inline constexpr int64_t kMostCount = int64_t{1} << 53;  // counts: doubles hold every integer up to 2^53
+inline constexpr int64_t kLeastSeed = std::numeric_limits<int64_t>::min(), kMostSeed = std::numeric_limits<int64_t>::max();
 std::vector<float> ReadFloatsAttribute(const Location& loc, const std::string& path, const std::string& name);
 
 // Compound datasets of plain structs: fields described once, HDF5 maps them by name.

@@ -239,7 +239,7 @@ RecordingSummary ReadRecordingSummary(const std::string& path) {
     Bad(path, "/ (attr schema)", Str("missing or not '", kRecordingSchema, "': not a g2p recording"));
   const Shape time = h5::Dims(loc, "/time");
   if (time.size() != 1) Bad(path, "/time", "expected shape (T)");
-  return {time[0], static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/", "seed"))};
+  return {time[0], h5::ReadIntegerAttribute(loc, "/", "seed", h5::kLeastSeed, h5::kMostSeed)};
 }
 
 Recording ReadRecording(const std::string& path) {
@@ -253,7 +253,7 @@ Recording ReadRecording(const std::string& path) {
   r.player = h5::ReadStringAttribute(loc, "/", "player");
   r.recipe = h5::ReadStringAttribute(loc, "/", "recipe");
   r.scene = h5::ReadStringAttribute(loc, "/", "scene");
-  r.seed = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/", "seed"));
+  r.seed = h5::ReadIntegerAttribute(loc, "/", "seed", h5::kLeastSeed, h5::kMostSeed);
   r.language = h5::ReadStringAttribute(loc, "/", "language");
   Shape tdims;
   r.time = h5::Read<double>(loc, "/time", &tdims);
@@ -261,8 +261,8 @@ Recording ReadRecording(const std::string& path) {
   const int64_t t = r.frames();
   const std::vector<double> k = ReadShaped<double>(loc, "/camera/K", {3, 3}, "(3,3)");
   std::copy(k.begin(), k.end(), r.K.begin());
-  r.width = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/camera/K", "width"));
-  r.height = static_cast<int64_t>(h5::ReadNumberAttribute(loc, "/camera/K", "height"));
+  r.width = h5::ReadIntegerAttribute(loc, "/camera/K", "width", 1, 1 << 20);
+  r.height = h5::ReadIntegerAttribute(loc, "/camera/K", "height", 1, 1 << 20);
   r.T_wc = ReadShaped<double>(loc, "/camera/T_wc", {t, 4, 4}, "(T,4,4)");
   r.left = ReadHand(loc, "left", t);
   r.right = ReadHand(loc, "right", t);
