@@ -120,6 +120,8 @@ int RunRun(const RunArgs& a, const GivenOptions& given) {
   const std::string& file = *a.experiment;
   const registry::Experiment e = registry::LoadExperiment(file, a.overlay, a.set);
   const std::string& store = a.store;
+  if (std::error_code ec; fs::exists(store, ec) && !fs::is_directory(store, ec))
+    throw UsageError("--store " + store + " is a file; a results store is a folder");
   const registry::Plan plan = registry::BuildPlan(e);
   const std::string& backend = a.backend;
   if (backend != "local" && backend != "slurm")

@@ -27,6 +27,8 @@ check command_help 0 "--json" -- bench --help
 check unknown_option 2 "unknown option '--jsn'; did you mean '--json'?" -- bench core --jsn
 check negative_seed 2 "--seed must be a non-negative integer, got '-1'" -- demos --task bowl_on_plate --num 1 --seed -1 --out "$tmp/neg.h5"
 check nan_lr 2 "--lr: pretrain key 'lr' expects a finite number, got 'nan'" -- pretrain --features "$tmp/none" --out "$tmp/p.safetensors" --lr nan
+echo not-a-folder >"$tmp/store_file"
+check store_is_a_file 2 "--store $tmp/store_file is a file; a results store is a folder" -- run "$(dirname "$0")/../../experiments/configs/quick.ini" --store "$tmp/store_file"
 check nonpositive_seconds 2 "--seconds must be positive, got -1" -- bench learners --seconds -1 --only smolvla_infer_ms
 check features_labels_and_demos 2 "--demos (task replicas) and --labels/--recordings (gameplay) make different caches" -- features --labels "$tmp/l.h5" --demos "$tmp/d.h5" --out "$tmp/f"
 check features_lookback_is_for_demos 2 "--lookback is for --demos: a gameplay cache takes the labels' lookback frames" -- features --labels "$tmp/l.h5" --lookback 10 --out "$tmp/f2"
