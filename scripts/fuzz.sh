@@ -8,7 +8,9 @@
 # Usage: scripts/fuzz.sh [SECONDS] [TARGET...]     (default: 60 s each, every target)
 # FUZZ_FLAGS adds libFuzzer flags: a long campaign over HDF5's own defects (a hang, a read past
 # its buffer; docs/reliability.md) runs with FUZZ_FLAGS="-fork=1 -ignore_crashes=1
-# -ignore_timeouts=1", which keeps each finding and goes on.
+# -ignore_timeouts=1", which keeps each finding and goes on. The longest input is left to libFuzzer,
+# which sets it from the corpus: one limit for all (200 KB) let a long run's JSON and INI inputs
+# grow to a hundred times their seeds.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
@@ -30,7 +32,7 @@ for t in "${targets[@]}"; do
   dict=tests/fuzz/dictionaries/$t.dict
   log=build-fuzz/fuzz_$t.log
   G2P_FUZZ_TARGET=$t LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp build-fuzz/tests/fuzz/fuzz_readers "$corpus" "$seeds/$t" ${dict:+$( [ -f "$dict" ] && echo "-dict=$dict")} \
-    -max_total_time="$seconds" -max_len=200000 -rss_limit_mb=2048 -timeout=20 -print_final_stats=1 \
+    -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=20 -print_final_stats=1 \
     -artifact_prefix="$findings/" ${FUZZ_FLAGS:-} >"$log" 2>&1 || true
   execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' ||
     grep -o '^#[0-9]*' "$log" | tail -1 | tr -d '#' || echo 0)  # fork mode: its last status line
