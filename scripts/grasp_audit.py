@@ -51,8 +51,7 @@ def read_pair(arg):
 def audit(grasps, truth, window):
     """(kept, true kept, contacts, found, unexplained grasps, missed contacts) under the window rule."""
     def near(g, rec, c):
-        contacts, fps = truth[rec]
-        return g[0] == rec and g[1] == int(c["hand"]) and abs(g[2] - int(c["t_contact"])) <= window * fps
+        return g[0] == rec and g[1] == int(c["hand"]) and abs(g[2] - int(c["t_contact"])) <= window * truth[rec][1]
     unexplained = [g for g in grasps if not any(near(g, g[0], c) for c in truth[g[0]][0])]
     missed = [(rec, c) for rec, (contacts, _) in enumerate(truth) for c in contacts
               if not any(near(g, rec, c) for g in grasps)]

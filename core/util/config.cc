@@ -149,7 +149,7 @@ void ConfigSchema::Set(const std::string& name, const std::string& value, const 
       throw UnknownName(prefix + e.what());
     }
   }
-  const std::string before = k->get();
+  const std::string before = k->at_least ? k->get() : "";  // restored if the bound refuses the value
   try {
     k->set(value);
   } catch (const Error& e) {

@@ -12,10 +12,9 @@ OptionBinder& OptionBinder::Schema(ConfigSchema* schema, const std::vector<std::
     if (!keys.empty() && std::find(keys.begin(), keys.end(), k.name) == keys.end()) continue;
     std::string option = k.name;
     std::replace(option.begin(), option.end(), '_', '-');
-    const std::string key = k.name;
     // Set once parsed (SetGiven), and only when given: a default is never re-parsed from its text.
     d_.add_options()(option.c_str(), po::value<std::string>()->default_value(k.default_value), k.help.c_str());
-    given_.push_back({option, key, schema});
+    schema_options_.push_back({option, k.name, schema});
   }
   return *this;
 }

@@ -29,8 +29,9 @@ class OptionBinder {
     std::string option, key;
     ConfigSchema* schema;
   };
-  OptionBinder(po::options_description& d, po::positional_options_description& p, std::vector<SchemaOption>* given)
-      : d_(d), p_(p), given_(*given) {}
+  OptionBinder(po::options_description& d, po::positional_options_description& p,
+               std::vector<SchemaOption>* schema_options)
+      : d_(d), p_(p), schema_options_(*schema_options) {}
 
   // An optional option whose default is the field's current value.
   template <typename T>
@@ -94,7 +95,7 @@ class OptionBinder {
   }
   po::options_description& d_;
   po::positional_options_description& p_;
-  std::vector<SchemaOption>& given_;
+  std::vector<SchemaOption>& schema_options_;
 };
 
 // Which options the command line gave (an option left at its default was not given).

@@ -142,7 +142,7 @@ void LogInteractions(Recorder& rec, std::vector<Interaction>& log) {
       // A hand holds one thing: a grasp the game logs while the hand's last one is unreleased ends it.
       if (const int open = rec.open_contact[e.hand]; open >= 0) {
         TrueContact& last = rec.r.true_contacts[open];
-        last.t_release = std::max(last.t_contact, e.frame > 0 ? e.frame - 1 : 0);
+        last.t_release = std::max(last.t_contact + 1, e.frame) - 1;  // the frame before, never before its onset
       }
       rec.r.true_contacts.push_back(
           {static_cast<uint8_t>(e.hand), e.object, e.frame, e.frame, {e.palm.x(), e.palm.y(), e.palm.z()}});

@@ -348,12 +348,20 @@ std::string ReadStringAttribute(const Location& loc, const std::string& path, co
   return std::string(buf.data());
 }
 
-double ReadNumberAttribute(const Location& loc, const std::string& path, const std::string& name) {
+namespace {
+// A one-value numeric attribute, opened, and its stored type.
+std::pair<Handle, Handle> OpenNumberAttribute(const Location& loc, const std::string& path, const std::string& name) {
   Handle a = OpenAttribute(loc, path, name);
   Handle ftype(H5Aget_type(a.get()), H5Tclose);
   const H5T_class_t cls = H5Tget_class(ftype.get());
   if (cls != H5T_INTEGER && cls != H5T_FLOAT) Fail(loc, path, "attribute '" + name + "' is not a number");
   ExpectOneValue(loc, path, name, a.get());
+  return {std::move(a), std::move(ftype)};
+}
+}  // namespace
+
+double ReadNumberAttribute(const Location& loc, const std::string& path, const std::string& name) {
+  const auto [a, ftype] = OpenNumberAttribute(loc, path, name);
   double v = 0;
   if (H5Aread(a.get(), H5T_NATIVE_DOUBLE, &v) < 0) Fail(loc, path, "attribute '" + name + "' cannot be read");
   return v;
@@ -361,16 +369,13 @@ double ReadNumberAttribute(const Location& loc, const std::string& path, const s
 
 int64_t ReadIntegerAttribute(const Location& loc, const std::string& path, const std::string& name, int64_t lo,
                              int64_t hi) {
-  Handle a = OpenAttribute(loc, path, name);
-  Handle ftype(H5Aget_type(a.get()), H5Tclose);
-  const H5T_class_t cls = H5Tget_class(ftype.get());
-  if (cls != H5T_INTEGER && cls != H5T_FLOAT) Fail(loc, path, "attribute '" + name + "' is not a number");
-  ExpectOneValue(loc, path, name, a.get());
+  const auto [a, ftype] = OpenNumberAttribute(loc, path, name);
+  const bool integer = H5Tget_class(ftype.get()) == H5T_INTEGER;
   const auto refuse = [&](const std::string& value) {
     Fail(loc, path, Str("attribute '", name, "' is ", value, ", expected a whole number in [", lo, ", ", hi, "]"));
   };
   int64_t v = 0;
-  if (cls == H5T_INTEGER && H5Tget_sign(ftype.get()) == H5T_SGN_2 && H5Tget_size(ftype.get()) <= 8) {
+  if (integer && H5Tget_sign(ftype.get()) == H5T_SGN_2 && H5Tget_size(ftype.get()) <= 8) {
     if (H5Aread(a.get(), H5T_NATIVE_INT64, &v) < 0) Fail(loc, path, "attribute '" + name + "' cannot be read");
   } else {  // a float, or an unsigned integer that may not fit int64: read as double, checked before the cast
     double d = 0;
