@@ -96,28 +96,40 @@ TEST(Players, GraspWithinArmsReachAndInViewOfTheHeadset) {
   EXPECT_GE(tracked, 0.9 * contacts) << tracked << "/" << contacts;
 }
 
+// The release a hand's events give a contact at frame t_contact: its next release, the frame
+// before its next grasp, or the session's last frame.
+uint32_t ReleaseFromEvents(const Recording& r, const TrueContact& t) {
+  for (const GraspEvent& e : r.events)
+    if (e.hand == t.hand && e.frame > t.t_contact) return e.kind == 1 ? e.frame : std::max(t.t_contact, e.frame - 1);
+  return static_cast<uint32_t>(r.frames() - 1);
+}
+
 // A true contact lasts from the game's grasp event to the hand's next release, and a hold the
-// session ends lasts to its last frame (a 3-minute session of seed 7 ends with player 0 holding
-// something); read from the events stream, not from the recorder's bookkeeping.
+// session ends lasts to its last frame; read from the events stream, not from the recorder's
+// bookkeeping. The session's end is cut into a hold on purpose (a shorter session is a prefix of
+// a longer one), so the case does not depend on where a build's physics happens to end one.
 TEST(Players, TrueContactsLastUntilTheReleaseOrTheSessionsEnd) {
   SessionConfig c;
   c.seed = 7;
-  c.minutes = 3;
-  const Recording r = PlaySession(c);
-  const uint32_t last = static_cast<uint32_t>(r.frames() - 1);
-  ASSERT_FALSE(r.true_contacts.empty());
-  int open_at_end = 0;
-  for (const TrueContact& t : r.true_contacts) {
-    uint32_t end = last;
-    for (const GraspEvent& e : r.events)
-      if (e.hand == t.hand && e.frame > t.t_contact) {
-        end = e.kind == 1 ? e.frame : std::max(t.t_contact, e.frame - 1);
-        break;
-      }
-    EXPECT_EQ(t.t_release, end) << "hand " << int(t.hand) << " contact at " << t.t_contact;
-    open_at_end += end == last;
+  c.minutes = 1.5;
+  const Recording full = PlaySession(c);
+  ASSERT_FALSE(full.true_contacts.empty());
+  const TrueContact* held = nullptr;
+  for (const TrueContact& t : full.true_contacts) {
+    EXPECT_EQ(t.t_release, ReleaseFromEvents(full, t)) << "hand " << int(t.hand) << " contact at " << t.t_contact;
+    if (!held && t.t_release >= t.t_contact + 4 && t.t_release + 1 < static_cast<uint32_t>(full.frames())) held = &t;
   }
-  EXPECT_GE(open_at_end, 1) << "the case this test pins: a hold the session ended";
+  ASSERT_NE(held, nullptr) << "no hold of four frames to cut the session in";
+  const uint32_t cut = (held->t_contact + held->t_release) / 2;
+  c.minutes = (cut + 1) / (60.0 * full.fps);
+  const Recording cut_short = PlaySession(c);
+  ASSERT_EQ(cut_short.frames(), int64_t{cut} + 1);
+  int open_at_end = 0;
+  for (const TrueContact& t : cut_short.true_contacts) {
+    EXPECT_EQ(t.t_release, ReleaseFromEvents(cut_short, t)) << "hand " << int(t.hand) << " contact at " << t.t_contact;
+    if (t.hand == held->hand && t.t_contact == held->t_contact) open_at_end += t.t_release == cut;
+  }
+  EXPECT_EQ(open_at_end, 1) << "the hold from frame " << held->t_contact << " ends with the session at " << cut;
 }
 
 }  // namespace
