@@ -21,6 +21,10 @@ CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWit
   -DG2P_BUILD_TESTS=OFF >/dev/null
 cmake --build build-fuzz --target fuzz_replay fuzz_readers >/dev/null
 ((${#targets[@]})) || mapfile -t targets < <(build-fuzz/tests/fuzz/fuzz_replay list)
+# Each input is written to a file (HDF5 reads only from files). On ext4, truncating and rewriting a
+# file forces its blocks out (auto_da_alloc), so on disk most of a target's time was block I/O:
+# in memory (tmpfs) the NPY target ran 3.6x the executions a second (measured side by side).
+[ -z "${TMPDIR:-}" ] && [ -d /dev/shm ] && [ -w /dev/shm ] && export TMPDIR=/dev/shm
 seeds=$(mktemp -d build-fuzz/seeds.XXXXXX)  # one per run: two runs of other targets may share the build
 trap 'rm -rf "$seeds"' EXIT
 build-fuzz/tests/fuzz/fuzz_replay seeds "$seeds"

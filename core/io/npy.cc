@@ -139,13 +139,9 @@ Header CheckedHeader(std::ifstream& in, const std::string& path, size_t* bytes) 
   if (h.dtype != "<f4" && h.dtype != "<f2")
     G2P_FAIL(path, ": dtype '", h.dtype, "', expected little-endian float32 '<f4' or float16 '<f2'");
   if (h.fortran) G2P_FAIL(path, ": Fortran order, expected C order (numpy.ascontiguousarray)");
-  int64_t numel = 1;
-  for (int64_t d : h.shape) {
-    if (d > 0 && numel > (int64_t{1} << 40) / d)  // a terabyte of values is no feature file
-      G2P_FAIL(path, ": shape ", ShapeTuple(h.shape), " is implausibly large");
-    numel *= d;
-  }
-  *bytes = static_cast<size_t>(numel) * (h.dtype == "<f2" ? 2 : 4);
+  if (!ShapeWithin(h.shape, int64_t{1} << 40))  // a terabyte of values is no feature file
+    G2P_FAIL(path, ": shape ", ShapeTuple(h.shape), " is implausibly large");
+  *bytes = static_cast<size_t>(NumElements(h.shape)) * (h.dtype == "<f2" ? 2 : 4);
   in.seekg(0, std::ios::end);
   const size_t size = static_cast<size_t>(in.tellg());
   if (size != h.data_offset + *bytes)

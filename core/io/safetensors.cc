@@ -61,6 +61,9 @@ struct Entry {
   uint64_t begin = 0, end = 0;
 };
 
+// No checkpoint holds a tensor of more than 2^40 values (4 TB of float32).
+constexpr int64_t kMaxSize = int64_t{1} << 40;
+
 Entry ParseEntry(const std::string& path, const std::string& name, const Json& j) {
   auto bad = [&](const std::string& what) -> Entry {
     G2P_FAIL(path, ": tensor '", name, "': ", what);
@@ -73,8 +76,9 @@ Entry ParseEntry(const std::string& path, const std::string& name, const Json& j
   if (!j.contains("shape") || !j["shape"].is_array()) return bad("missing array field 'shape'");
   for (const auto& d : j["shape"]) {
     if (!d.is_number_unsigned()) return bad("shape holds a value that is not a non-negative integer");
-    e.shape.push_back(d.get<int64_t>());
+    e.shape.push_back(d.get<uint64_t>() > kMaxSize ? -1 : d.get<int64_t>());
   }
+  if (!ShapeWithin(e.shape, kMaxSize)) return bad("shape " + j["shape"].dump() + " is implausibly large");
   const auto& off = j.value("data_offsets", Json());
   if (!off.is_array() || off.size() != 2 || !off[0].is_number_unsigned() || !off[1].is_number_unsigned())
     return bad("field 'data_offsets' must be [begin, end]");

@@ -23,6 +23,17 @@ Shape RowMajorStrides(const Shape& shape) {
   return strides;
 }
 
+bool ShapeWithin(const Shape& shape, int64_t limit) {
+  int64_t extent = 1;
+  for (int64_t d : shape) {
+    if (d < 0) return false;
+    const int64_t counted = std::max<int64_t>(d, 1);
+    if (extent > limit / counted) return false;
+    extent *= counted;
+  }
+  return extent <= limit;
+}
+
 int NormalizeAxis(int axis, int rank) {
   const int a = axis < 0 ? axis + rank : axis;
   G2P_CHECK(a >= 0 && a < std::max(rank, 1), axis, rank);

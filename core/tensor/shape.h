@@ -11,6 +11,10 @@ using Shape = std::vector<int64_t>;
 
 int64_t NumElements(const Shape& shape);
 Shape RowMajorStrides(const Shape& shape);
+// For a shape read from a file: true when every size is non-negative and the product of the
+// sizes, a zero counted as one, is at most `limit`, so neither the element count nor any stride
+// can overflow (a zero-sized tensor of shape (0, 2^62, 2^20) holds no data yet has such strides).
+bool ShapeWithin(const Shape& shape, int64_t limit);
 // Resolves a possibly negative axis against a rank; fails with the axis and rank on error.
 int NormalizeAxis(int axis, int rank);
 // NumPy broadcasting of two shapes; fails naming both shapes when they are incompatible.

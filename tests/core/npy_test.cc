@@ -66,17 +66,22 @@ TEST(Npy, MalformedFilesAreRefusedNamingTheFileAndTheProblem) {
   std::ofstream(path, std::ios::trunc) << "not numpy at all";
   e = ErrorOf([&] { LoadNpy(path); });
   EXPECT_NE(e.find("magic"), std::string::npos) << e;
-  {  // float64 is not a feature dtype
+  const auto write = [&](const std::string& descr, const std::string& shape, size_t data_bytes) {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    std::string dict = "{'descr': '<f8', 'fortran_order': False, 'shape': (1,), }";
+    std::string dict = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape + ", }";
     dict += std::string(128 - 10 - dict.size() - 1, ' ') + "\n";
     out.write("\x93NUMPY\x01\x00", 8);
     const uint16_t len = static_cast<uint16_t>(dict.size());
     out.write(reinterpret_cast<const char*>(&len), 2);
-    out << dict << std::string(8, '\0');
-  }
+    out << dict << std::string(data_bytes, '\0');
+  };
+  write("<f8", "(1,)", 8);  // float64 is not a feature dtype
   e = ErrorOf([&] { LoadNpy(path); });
   EXPECT_NE(e.find("'<f8'"), std::string::npos) << e;
+  // No data, yet strides past int64: the zero does not make the other sizes harmless.
+  write("<f4", "(0, 62222222222222226, 271992)", 0);
+  e = ErrorOf([&] { LoadNpy(path); });
+  EXPECT_NE(e.find("shape (0,62222222222222226,271992) is implausibly large"), std::string::npos) << e;
   std::filesystem::remove(path);
 }
 

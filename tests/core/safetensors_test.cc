@@ -110,6 +110,12 @@ TEST_F(Safetensors, RefusesMalformedFilesNamingFileAndTensor) {
   expect(R"({"w":{"dtype":"F32","shape":[1],"data_offsets":[4,8]}})", four + four, "tensor 'w' starts at byte 4");
   expect(R"({"w":{"dtype":"F32","shape":[1],"data_offsets":[0,4]}})", four + four, "4 bytes after the last tensor");
   expect(R"({"w":{"dtype":"F32","shape":[-1],"data_offsets":[0,4]}})", four, "tensor 'w': shape holds");
+  // Sizes whose product wraps to 0 bytes, and a zero-sized shape whose strides would overflow.
+  expect(R"({"w":{"dtype":"F32","shape":[4611686018427387904,4],"data_offsets":[0,0]}})", "",
+         "tensor 'w': shape [4611686018427387904,4] is implausibly large");
+  expect(R"({"w":{"dtype":"F32","shape":[0,4611686018427387904,1048576],"data_offsets":[0,0]}})", "",
+         "is implausibly large");
+  expect(R"({"w":{"dtype":"F32","shape":[18446744073709551615],"data_offsets":[0,0]}})", "", "is implausibly large");
   std::ofstream(p, std::ios::binary | std::ios::trunc) << "abc";
   EXPECT_NE(ErrorOf(p).find("too short"), std::string::npos);
   std::ofstream(p, std::ios::binary | std::ios::trunc) << std::string("\xff\xff\x00\x00\x00\x00\x00\x00{}", 10);
