@@ -1,5 +1,5 @@
 // The pipeline's stages as functions, shared by the single-purpose commands (`g2p play`,
-// `extract`, `demos`) and by `g2p reproduce`, which chains them.
+// `extract`, `demos`) and by the registry's stages (experiments/registry/plan.cc), which chain them.
 #pragma once
 
 #include <functional>

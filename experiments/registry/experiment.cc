@@ -56,7 +56,7 @@ struct Fields {
                     methods = "target_only, scratch, ours", demos = "5", seeds = "0", ablations, table;
   int rollouts = 50, rollout_batch = 1;
   uint64_t eval_seed = 1000;
-  bool analyze = false, multitask = false, labels = false;
+  bool analyze = false, multitask = false, labels = false, prior = false;
   PlayFeatureSettings play;
   affordance::PretrainOptions pretrain;
   int demos_num = 0;
@@ -95,6 +95,10 @@ struct Fields {
           "alone: its interval precision, recall and F1; a tune's objective, extract.interval_f1)");
     s.Add("experiment.analyze", &analyze,
           "run the data-level analysis (Table V) on the play recordings and each task's demos");
+    s.Add("experiment.prior", &prior,
+          "evaluate the pre-trained prior: heads pre-trained with and without domain randomisation beside random "
+          "initialisation, the image centre and the object centroid, on held-out game episodes and each task's "
+          "demo frames (contact PCK, sub-goal error, overlay pictures)");
     s.Add("pretrain.players", &play.players, "simulated players (one recording each)");
     s.Add("pretrain.minutes", &play.minutes, "minutes of play per player");
     s.Add("pretrain.stride", &play.stride, "every stride-th labelled frame becomes a training sample");
@@ -502,12 +506,13 @@ Experiment LoadExperiment(const std::string& file, const std::vector<std::string
     CheckLearnerValues("learner", e.variants.back().keys, table.owners);
   }
   e.analyze = f.analyze;
+  e.prior = f.prior;
   e.multitask = f.multitask;
   e.probe = f.probe;
   e.labels = f.labels;
   CheckProbe(e.probe, settings);
-  if (e.variants.empty() && !e.analyze && !e.labels && e.probe.function.empty())
-    G2P_FAIL(file, ": no methods, no ablations, no analysis, no labels and no probe: nothing to run");
+  if (e.variants.empty() && !e.analyze && !e.labels && !e.prior && e.probe.function.empty())
+    G2P_FAIL(file, ": no methods, no ablations, no analysis, no prior, no labels and no probe: nothing to run");
   e.grasp = GraspSettings(f, settings, &e.extract_canonical);
   e.demos = NumberList<int>("experiment.demos", Final(settings, "experiment.demos", f.demos), 1);
   e.seeds = NumberList<uint64_t>("experiment.seeds", Final(settings, "experiment.seeds", f.seeds), 0);

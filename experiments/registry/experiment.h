@@ -63,6 +63,7 @@ struct Experiment {
   std::string table;       // the paper's table the report lays this out as ("2", "3", "4", "5"; "" none)
   bool analyze = false;    // the data-level analysis (Table V) of the play recordings and the tasks' demos
   bool labels = false;     // the play's labels alone (the extract stage), scored against the truth
+  bool prior = false;      // the pre-trained prior's evaluation (pipeline/prior_stage.h)
   bool multitask = false;  // one model on every task's demos (the instruction decides), evaluated per task
   PlayFeatureSettings play;
   std::string pretrain_canonical;  // the pre-training's keys (PretrainSchema), canonical text

@@ -12,6 +12,7 @@
 #include "experiments/affordance/features_builder.h"
 #include "experiments/pipeline/analysis_stage.h"
 #include "experiments/pipeline/policy_stages.h"
+#include "experiments/pipeline/prior_stage.h"
 #include "experiments/pipeline/stages.h"
 #include "experiments/registry/stage_kinds.h"
 #include "learners/affordance/feature_cache.h"
@@ -68,6 +69,7 @@ class Builder {
 
   Plan Build() {
     if (e_.analyze) plan_.analysis = Analysis();
+    if (e_.prior) plan_.prior = Prior();
     if (!e_.probe.function.empty()) Probe();
     if (e_.labels) ExtractStage();
     for (const std::string& task : e_.tasks)
@@ -175,37 +177,44 @@ class Builder {
                 }});
   }
 
-  int Pretrain() {
+  // The gameplay feature cache with `dr` domain-randomised copies per frame.
+  int Features(int dr) {
     const PlayFeatureSettings p = e_.play;
     const int play = PlayStage();
     const int extract = ExtractStage();
-    const int features = Add(
+    return Add(
         {"features",
-         Str("features stride ", p.stride, " dr ", p.dr),
-         Str("features\nextract=", HashOf(extract), "\nstride=", p.stride, "\ndr=", p.dr, "\nseed=", p.seed,
+         Str("features stride ", p.stride, " dr ", dr),
+         Str("features\nextract=", HashOf(extract), "\nstride=", p.stride, "\ndr=", dr, "\nseed=", p.seed,
              p.dr_hide_hands > 0 ? Str("\ndr_hide_hands=", p.dr_hide_hands) : std::string(),  // off: hashes as before
              p.backbone != "embedded" ? Str("\nbackbone=", BackboneIdentity(p.backbone)) : std::string()),
          "",
          {extract, play},
-         p.players * p.minutes * (1 + p.dr) / p.stride,
+         p.players * p.minutes * (1 + dr) / p.stride,
          false,
-         [p](const StageContext& c) {
+         [p, dr](const StageContext& c) {
            affordance::GameFeatureOptions o;
            o.labels = c.inputs[0] + "/labels.h5";
            o.recordings_dir = c.inputs[1];
            o.out = c.dir + "/cache";
            o.stride = p.stride;
-           o.variants = p.dr;
+           o.variants = dr;
            o.dr_hide_hands = p.dr_hide_hands;
            o.seed = p.seed;
            return nlohmann::json{{"samples", affordance::BuildGameFeatures(*MakeBackbone(p.backbone), o)}};
          }});
+  }
+
+  // The heads pre-trained on the features with `dr` copies (the experiment's pretrain.dr for
+  // method ours; none for the prior's comparison).
+  int Pretrain(int dr) {
+    const int features = Features(dr);
     const std::string canonical = e_.pretrain_canonical;
     affordance::PretrainOptions probe;
     ConfigSchema probe_schema = affordance::PretrainSchema(probe);
     probe_schema.SetCanonical(canonical, "pretrain");
     return Add({"pretrain",
-                Str("pretrain ", probe.steps, " steps"),
+                Str("pretrain ", probe.steps, " steps", dr == e_.play.dr ? "" : Str(" (dr ", dr, ")")),
                 "pretrain\nfeatures=" + HashOf(features) + "\n" + canonical,
                 "",
                 {features},
@@ -221,6 +230,34 @@ class Builder {
                                         {"val_pck8", r.best.pck8},
                                         {"best_step", r.best_step},
                                         {"samples_per_s", r.samples_per_s}};
+                }});
+  }
+
+  // The prior's own evaluation: the heads pre-trained with and without domain randomisation on
+  // held-out game episodes and on each task's demo frames (pipeline/prior_stage.h).
+  int Prior() {
+    std::vector<int> deps = {Pretrain(e_.play.dr), Pretrain(0), Features(0)};
+    std::string key = Str("prior\npretrain=", HashOf(deps[0]), "\nplain_pretrain=", HashOf(deps[1]),
+                          "\nfeatures=", HashOf(deps[2]));
+    for (const std::string& task : e_.tasks) {
+      deps.push_back(Demos(task));
+      key += "\ndemos=" + HashOf(deps.back());
+    }
+    affordance::PretrainOptions o;
+    ConfigSchema schema = affordance::PretrainSchema(o);
+    schema.SetCanonical(e_.pretrain_canonical, "pretrain");
+    const std::string backbone = e_.play.backbone;
+    return Add({"prior", "prior: pre-trained heads against baselines", key, "", deps,
+                static_cast<double>(e_.tasks.size()), false, [o, backbone](const StageContext& c) {
+                  pipeline::PriorInputs in;
+                  in.heads_dr = c.inputs[0] + "/heads.safetensors";
+                  in.heads_plain = c.inputs[1] + "/heads.safetensors";
+                  in.game_cache = c.inputs[2] + "/cache";
+                  for (size_t i = 3; i < c.inputs.size(); ++i) in.task_demos.push_back(c.inputs[i] + "/demos.h5");
+                  in.out = c.dir;
+                  in.val_fraction = o.val_fraction;
+                  in.seed = o.seed;
+                  return pipeline::EvaluatePrior(*MakeBackbone(backbone), in);
                 }});
   }
 
@@ -284,7 +321,7 @@ class Builder {
       demos_key += "\ndemos=" + HashOf(deps.back());
     }
     const size_t n_demos = deps.size();
-    if (cell.method == "ours") deps.push_back(Pretrain());
+    if (cell.method == "ours") deps.push_back(Pretrain(e_.play.dr));
     const LearnerIdentity id = Identify(learner, keys, cell.method == "ours" ? HashOf(deps.back()) : "");
     const std::string train_key =
         Str("train\nlearner=", learner, demos_key, "\nnum_demos=", n, "\nseed=", seed, "\n", id.canonical);

@@ -24,7 +24,7 @@ struct StageContext {
 };
 
 struct Stage {
-  std::string kind;   // play, extract, features, pretrain, demos, train, eval
+  std::string kind;   // an entry of StageKinds(): play, extract, features, pretrain, demos, train, eval, …
   std::string label;  // for people: "train act bottle_on_cabinet ours n5 s0"
   std::string key;    // canonical text of what it depends on
   std::string hash;   // HashHex(key)
@@ -50,6 +50,7 @@ struct Plan {
   std::vector<Stage> stages;
   std::vector<Cell> cells;
   int analysis = -1;  // the analyze stage, when the experiment asks for it
+  int prior = -1;     // the prior stage, when the experiment asks for it
 };
 
 Plan BuildPlan(const Experiment& e);

@@ -2,6 +2,7 @@
 #include "experiments/registry/runner.h"
 
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <tbb/task_arena.h>
 #include <unistd.h>
 
@@ -36,6 +37,18 @@ using Clock = std::chrono::steady_clock;
 void WriteJson(const std::string& path, const nlohmann::json& j) {
   WriteTextAtomically(path, j.dump(2) + "\n");
 }
+
+// The process's CPU seconds so far and its peak resident memory: around one stage, its own cost
+// when it ran alone (--jobs 1); beside other stages, theirs too.
+struct ProcessUsage {
+  double cpu_s = 0, peak_rss_mb = 0;
+  static ProcessUsage Now() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return {u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec),
+            u.ru_maxrss / 1024.0};  // kilobytes on Linux
+  }
+};
 
 std::string Minutes(double seconds) {
   return seconds < 90 ? Str(static_cast<int>(seconds + 0.5), " s") : Str(static_cast<int>(seconds / 60 + 0.5), " min");
@@ -152,6 +165,7 @@ Outcome ExecuteStage(const Plan& plan, const std::string& store, int i, int thre
   std::ofstream log(fs::path(partial) / "log.txt", std::ios::app);
   c.log = &log;
   const auto start = Clock::now();
+  const ProcessUsage before = ProcessUsage::Now();
   try {
     nlohmann::json result;
     tbb::task_arena arena(threads);
@@ -165,6 +179,8 @@ Outcome ExecuteStage(const Plan& plan, const std::string& store, int i, int thre
                                            {"config_hash", s.hash},
                                            {"git", cli::GitHash()},
                                            {"seconds", seconds},
+                                           {"cpu_s", ProcessUsage::Now().cpu_s - before.cpu_s},
+                                           {"peak_rss_mb", ProcessUsage::Now().peak_rss_mb},
                                            {"result", result}});
       log.close();
       fs::remove(failed);

@@ -15,6 +15,7 @@ const Registry<StageKind>& StageKinds() {
     kinds.Add("train", {1.0 / 150, true});
     kinds.Add("eval", {0.3, true});
     kinds.Add("analyze", {1.0, false});
+    kinds.Add("prior", {20.0, false});
     kinds.Add("probe", {0.01, false});
     return true;
   }();

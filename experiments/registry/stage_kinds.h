@@ -14,7 +14,7 @@ namespace g2p::registry {
 struct StageKind {
   // Seconds per unit of the stage's work, measured on a 2-core machine (the units: a minute of
   // play for play, extract, features and analyze; a sample for pretrain and train; a demo; a
-  // rollout for eval; a step for probe).
+  // rollout for eval; a task evaluated on for prior; a step for probe).
   double seconds_per_unit;
   bool per_cell;
 };

@@ -116,14 +116,16 @@ std::string WriteResults(const Experiment& e, const Plan& plan, const RunReport&
     WriteTextAtomically((dir / "result.json").string(), result.dump(2) + "\n");
     cells.push_back(j);
   }
-  nlohmann::json analysis;
-  if (plan.analysis >= 0) {
-    const Stage& a = plan.stages[plan.analysis];
-    analysis = {{"stage", a.hash}, {"status", StateName(report.states[plan.analysis])}};
-    if (!report.errors[plan.analysis].empty()) analysis["error"] = report.errors[plan.analysis];
-    const auto r = ReadJson(StageDir(store, a) + "/result.json");
-    if (r.is_object()) analysis["result"] = r["result"];
-  }
+  // An experiment-wide stage (Table V's analysis, the prior's evaluation): its state and result.
+  const auto summary = [&](int i) {
+    nlohmann::json j;
+    if (i < 0) return j;
+    j = {{"stage", plan.stages[i].hash}, {"status", StateName(report.states[i])}};
+    if (!report.errors[i].empty()) j["error"] = report.errors[i];
+    const auto r = ReadJson(StageDir(store, plan.stages[i]) + "/result.json");
+    if (r.is_object()) j["result"] = r["result"];
+    return j;
+  };
   const nlohmann::json index = {{"name", e.name},
                                 {"file", e.file},
                                 {"table", e.table},
@@ -133,7 +135,8 @@ std::string WriteResults(const Experiment& e, const Plan& plan, const RunReport&
                                 {"stages", plan.stages.size()},
                                 {"failed", report.failed},
                                 {"skipped", report.skipped},
-                                {"analysis", analysis},
+                                {"analysis", summary(plan.analysis)},
+                                {"prior", summary(plan.prior)},
                                 {"cells", cells}};
   WriteTextAtomically((root / "experiment.json").string(), index.dump(2) + "\n");
   return kept;
@@ -159,8 +162,8 @@ void CheckIndexFields(const nlohmann::json& j, const std::string& path) {
   for (const char* k : {"name", "table", "config_hash", "git", "file"})
     if (j.contains(k)) require(j, k, j[k].is_string(), "a string", "");
   if (j.contains("rollouts")) require(j, "rollouts", j["rollouts"].is_number_unsigned(), "a count", "");
-  if (j.contains("analysis"))
-    require(j, "analysis", j["analysis"].is_object() || j["analysis"].is_null(), "an object", "");
+  for (const char* k : {"analysis", "prior"})
+    if (j.contains(k)) require(j, k, j[k].is_object() || j[k].is_null(), "an object", "");
   for (size_t i = 0; i < j["cells"].size(); ++i) {
     const nlohmann::json& c = j["cells"][i];
     const std::string at = "cells[" + std::to_string(i) + "].";

@@ -13,6 +13,7 @@
 #include "core/io/atomic_file.h"
 #include "core/random/rng.h"
 #include "core/util/check.h"
+#include "experiments/pipeline/prior_stage.h"
 #include "experiments/registry/store.h"
 #include "experiments/report/charts.h"
 #include "experiments/report/paper_values.h"
@@ -457,6 +458,14 @@ std::string AnalysisSection(const json& analysis, std::string* html) {
   return md + "\n";
 }
 
+// The prior stage's table (pipeline/prior_stage.h), as Markdown and as HTML.
+std::string PriorSection(const json& prior, std::string* html) {
+  if (!prior.is_object() || !prior.contains("result")) return "";
+  const std::string md = "## The pre-trained prior\n\n" + pipeline::PriorMarkdown(prior["result"]);
+  *html = "<h2>The pre-trained prior</h2>\n<pre>" + Escape(md.substr(md.find("\n\n") + 2)) + "</pre>\n";
+  return md + "\n";
+}
+
 }  // namespace
 
 Interval PairedBootstrap(const std::vector<double>& a, const std::vector<double>& b, int resamples, uint64_t seed) {
@@ -506,9 +515,14 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
   for (const auto& c : d.index["cells"]) done += c["status"] == "done";
   const std::string scale = below.empty() ? "" : " — below the paper's protocol: " + below;
   std::string title = "# " + experiment + (table.empty() ? "" : " (the paper's Table " + table + ")") + scale + "\n\n";
-  std::string meta = Str("config ", d.index.value("config_hash", ""), ", git ", d.index.value("git", ""), "; ", done,
-                         "/", d.index["cells"].size(), " cells finished; success (%) mean ± std over seeds, ",
-                         d.index.value("rollouts", 0), " rollouts per run\n\n");
+  // An experiment without a grid (Table V, the prior) has no cells to count.
+  std::string meta = Str("config ", d.index.value("config_hash", ""), ", git ", d.index.value("git", ""),
+                         d.index["cells"].empty()
+                             ? std::string()
+                             : Str("; ", done, "/", d.index["cells"].size(),
+                                   " cells finished; success (%) mean ± std over seeds, ",
+                                   d.index.value("rollouts", 0), " rollouts per run"),
+                         "\n\n");
   std::string failures_md, failures_html;
   for (const json& f : d.failures) {  // a pending cell (collected mid-run) has no error to show
     const std::string error = f.value("error", ""), line = f["path"].get<std::string>() + ": " +
@@ -519,8 +533,10 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
   }
   std::string endings_html;
   const std::string endings_md = EndingsMarkdown(d, &endings_html);
-  std::string analysis_html;
-  const std::string analysis_md = AnalysisSection(d.index.value("analysis", json()), &analysis_html);
+  std::string analysis_html, prior_html;
+  const std::string analysis_md = AnalysisSection(d.index.value("analysis", json()), &analysis_html) +
+                                  PriorSection(d.index.value("prior", json()), &prior_html);
+  analysis_html += prior_html;
   Written w;
   w.markdown =
       title + meta + analysis_md + t.md +

@@ -131,30 +131,35 @@ mkdir -p "$tmp/pd" && /usr/bin/python3 -c 'import numpy as np, sys; np.save(sys.
 "$g2p" affordance predict --checkpoint "$tmp/ck.safetensors" --features-npy "$tmp/pd/heatmap.npy" --out "$tmp/pd" >"$tmp/err.txt" 2>&1
 [[ $? -eq 1 ]] && grep -q "is also an input" "$tmp/err.txt" \
   && ok "affordance predict onto an input named like its output is refused" || { bad "predict over input"; cat "$tmp/err.txt"; }
-"$g2p" reproduce --profile smoke --out "$tmp/runs" >"$tmp/rep.txt" 2>/dev/null && grep -q "image centre" "$tmp/rep.txt" \
-  && [[ -s "$tmp/runs/smoke/results.json" ]] && ls "$tmp/runs/smoke/overlays"/tasks_*.png >/dev/null 2>&1 \
-  && ok "reproduce runs the chain end to end (smoke profile)" || bad "reproduce smoke"
+# The prior alone, through the registry (experiments/configs/prior_smoke.ini): play → extract →
+# features with and without DR → both pre-trainings → demos of six tasks → the prior stage.
+"$g2p" run "$src/experiments/configs/prior_smoke.ini" --store "$tmp/runs" >"$tmp/rep.txt" 2>/dev/null \
+  && grep -q "^| image centre |" "$tmp/rep.txt" && ls "$tmp/runs/stages/prior"/*/overlays/tasks_*.png >/dev/null 2>&1 \
+  && ok "the prior experiment runs the chain end to end (smoke profile)" || bad "prior smoke"
 /usr/bin/python3 -c '
 import json, sys
-a = json.load(open(sys.argv[1]))["affordance"]
-o = a["object centroid"]  # the demos and recordings carry object centroids: the row must be there
-assert set(o) == {"game_pck2", "game_pck8", "tasks_pck2", "tasks_pck8"}, o
+p = json.load(open(sys.argv[1]))["prior"]
+assert p["status"] == "done", p
+r = p["result"]["rows"]
+o = r["object centroid"]  # the demos and recordings carry object centroids: the row must be there
+assert set(o) == {"game_pck2", "game_pck4", "game_pck8", "tasks_pck2", "tasks_pck4", "tasks_pck8"}, o
 assert all(0 <= v <= 1 for v in o.values()) and o["tasks_pck8"] >= o["tasks_pck2"], o
-assert "subgoal_position_error_m" in a["pre-trained, DR"] and "k" not in a["image centre"], a
-' "$tmp/runs/smoke/results.json" && grep -Eq "^  object centroid +[0-9]" "$tmp/rep.txt" \
-  && ok "reproduce reports the object-centroid bound beside the image centre" || bad "reproduce object-centroid row"
+assert "subgoal_position_error_m" in r["pre-trained, DR"] and "k" not in r["image centre"], r
+assert p["result"]["order"][:3] == ["pre-trained, DR", "pre-trained, no DR", "random init"], p["result"]["order"]
+' "$tmp/runs/prior_smoke/experiment.json" && grep -Eq "^\| object centroid \| [0-9]" "$tmp/rep.txt" \
+  && ok "the prior reports the object-centroid bound beside the image centre" || bad "prior object-centroid row"
 /usr/bin/python3 -c '
-import json, sys
-s = json.load(open(sys.argv[1]))["stages"]
-assert [x["stage"] for x in s] == ["play", "extract", "features", "pretrain_dr", "pretrain_plain", "demos", "evaluate"], s
-assert all(x["wall_s"] > 0 and x["cpu_s"] >= 0 and x["peak_rss_mb_so_far"] > 1 for x in s), s
-# The stages account for the run: their wall times add up to its total, less the set-up before play.
-total = json.load(open(sys.argv[1]))["seconds"]
-assert 0.5 * total <= sum(x["wall_s"] for x in s) <= total + 1, (total, s)
-' "$tmp/runs/smoke/results.json" && ok "reproduce records each stage's wall time, CPU time and peak RSS" \
-  || bad "reproduce stage figures"
-"$g2p" reproduce --profile smoke --out "$tmp/runs" >"$tmp/rep2.txt" 2>/dev/null && grep -q "resumed from finished checkpoints" "$tmp/rep2.txt" \
-  && ok "reproduce again resumes instead of redoing" || bad "reproduce resume"
+import glob, json, sys
+kinds = {}
+for f in glob.glob(sys.argv[1] + "/stages/*/*/result.json"):
+    j = json.load(open(f))
+    kinds[j["stage"]] = kinds.get(j["stage"], 0) + 1
+    assert j["seconds"] > 0 and j["cpu_s"] >= 0 and j["peak_rss_mb"] > 1, j
+assert kinds == {"play": 1, "extract": 1, "features": 2, "pretrain": 2, "demos": 6, "prior": 1}, kinds
+' "$tmp/runs" && ok "each stage records its wall time, CPU time and peak RSS" || bad "stage figures"
+"$g2p" run "$src/experiments/configs/prior_smoke.ini" --store "$tmp/runs" >"$tmp/rep2.txt" 2>/dev/null \
+  && grep -q "nothing to do: all 13 stages were already done" "$tmp/rep2.txt" && grep -q "^| image centre |" "$tmp/rep2.txt" \
+  && ok "the prior experiment again resumes instead of redoing" || bad "prior resume"
 # The data pipeline's cost at two amounts of play, each stage a child process with its own figures.
 "$g2p" bench data --hours 0.01 0.02 --player-minutes 0.3 --pretrain-steps 2 --threads 1 --out "$tmp/bench_data" --json \
   >"$tmp/bench_data.json" 2>"$tmp/bench_data.err"
