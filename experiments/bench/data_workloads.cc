@@ -13,10 +13,14 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "core/util/check.h"
+#include "experiments/registry/plan.h"
+#include "learners/affordance/pretrain.h"
 
 extern char** environ;
 
@@ -76,41 +80,43 @@ std::string Hours(double h) {
   return os.str();
 }
 
+// The gameplay side of a prior experiment of this amount of play (experiments/registry/plan.h):
+// its file, and its play, extract, features and pre-training stages in the order they run.
+std::vector<registry::Stage> GameplayChain(const DataOptions& o, const DataRun& r, const fs::path& ini) {
+  char minutes[32];
+  std::snprintf(minutes, sizeof(minutes), "%.6g", r.minutes);
+  std::ofstream(ini) << "[experiment]\ntasks = bowl_on_plate\nmethods =\nprior = true\n[pretrain]\nplayers = "
+                     << r.players << "\nminutes = " << minutes << "\nstride = 2\ndr = 1\nbackbone = " << o.backbone
+                     << "\nsteps = " << o.pretrain_steps << "\nbatch = " << affordance::PretrainOptions{}.batch
+                     << "\nseed = " << o.seed << "\n";
+  const registry::Plan plan = registry::BuildPlan(registry::LoadExperiment(ini.string()));
+  // The pre-training with domain randomisation (the prior stage's first input) and what it needs.
+  std::set<int> chain;
+  std::vector<int> open = {plan.stages[plan.prior].deps[0]};
+  while (!open.empty()) {
+    const int i = open.back();
+    open.pop_back();
+    if (chain.insert(i).second) open.insert(open.end(), plan.stages[i].deps.begin(), plan.stages[i].deps.end());
+  }
+  std::vector<registry::Stage> stages;
+  for (int i : chain) stages.push_back(plan.stages[i]);  // a plan lists a stage after its inputs
+  return stages;
+}
+
+// One amount of play: each stage of its chain run by `g2p run --stage` (as a cluster task runs
+// one) into a store of its own, so its figures are that process's.
 DataRun RunAmount(const DataOptions& o, double hours) {
   DataRun r;
   r.hours = hours;
   PlayShape(hours, o.player_minutes, &r.players, &r.minutes);
   const fs::path dir = fs::path(o.dir) / ("h" + Hours(hours));
   fs::create_directories(dir);
-  const fs::path log = dir / "stages.log";
-  const std::vector<std::string> threads = {"--threads", std::to_string(o.threads)};
-  auto with_threads = [&](std::vector<std::string> a) {
-    a.insert(a.end(), threads.begin(), threads.end());
-    return a;
-  };
-  const std::string play = (dir / "play").string(), labels = (dir / "labels.h5").string(),
-                    cache = (dir / "features").string(), heads = (dir / "heads.safetensors").string();
-  char minutes[32];
-  std::snprintf(minutes, sizeof(minutes), "%.6g", r.minutes);
-  r.stages.push_back(RunStage("play",
-                              with_threads({"play", "--players", std::to_string(r.players), "--minutes", minutes,
-                                            "--seed", std::to_string(o.seed), "--out", play}),
-                              log, play));
-  std::vector<std::string> extract = {"extract"};
-  for (const auto& e : fs::directory_iterator(play))
-    if (e.path().extension() == ".h5") extract.push_back(e.path().string());
-  std::sort(extract.begin() + 1, extract.end());
-  extract.insert(extract.end(), {"--out", labels});
-  r.stages.push_back(RunStage("extract", with_threads(extract), log, labels));
-  r.stages.push_back(
-      RunStage("features",
-               with_threads({"features", "--backbone", o.backbone, "--labels", labels, "--recordings", play, "--out",
-                             cache, "--dr", "1", "--stride", "2", "--seed", std::to_string(o.seed)}),
-               log, cache));
-  r.stages.push_back(RunStage("pretrain",
-                              with_threads({"pretrain", "--features", cache, "--out", heads, "--steps",
-                                            std::to_string(o.pretrain_steps), "--seed", std::to_string(o.seed)}),
-                              log, heads));
+  const std::string ini = (dir / "data.ini").string(), store = (dir / "store").string();
+  for (const registry::Stage& s : GameplayChain(o, r, ini))
+    r.stages.push_back(RunStage(s.kind,
+                                {"run", ini, "--stage", s.kind + "/" + s.hash, "--store", store, "--threads",
+                                 std::to_string(o.threads)},
+                                dir / "stages.log", registry::StageDir(store, s)));
   if (!o.keep) fs::remove_all(dir);
   return r;
 }

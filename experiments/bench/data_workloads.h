@@ -1,13 +1,14 @@
 // `g2p bench data`: the data pipeline at growing amounts of play, to show its cost grows linearly in
-// the hours of play and its memory not at all. For each amount, in a fresh folder:
-//   play      g2p play (equal sessions of at most `player_minutes` each)
-//   extract   g2p extract of those recordings
-//   features  g2p features of the labels (DR 1, stride 2, the chosen backbone)
-//   pretrain  g2p pretrain for a fixed number of steps (its cost is the steps' plus one pass over
+// the hours of play and its memory not at all. For each amount, in a fresh folder, the gameplay
+// stages of the registry's plan (experiments/registry/plan.h) for that much play:
+//   play      equal sessions of at most `player_minutes` each
+//   extract   the grasp labels of those recordings
+//   features  the feature cache of the labels (DR 1, stride 2, the chosen backbone)
+//   pretrain  the heads for a fixed number of steps (its cost is the steps' plus one pass over
 //             the cache at load, so only the load part may grow with the data)
-// Each stage is this g2p run as a child process, so its wall time, CPU time and peak RSS (wait4's
-// rusage) are the stage's own and a stage's leaks cannot hide in another's figure. The scaling
-// figures use CPU time, which other work on the machine does not inflate (much).
+// Each stage is `g2p run --stage KIND/HASH` as a child process, so its wall time, CPU time and
+// peak RSS (wait4's rusage) are the stage's own and a stage's leaks cannot hide in another's
+// figure. The scaling figures use CPU time, which other work on the machine does not inflate (much).
 #pragma once
 
 #include <cstdint>
