@@ -38,9 +38,11 @@ struct DiffusionConfig {
   int64_t train_timesteps = 100, inference_steps = 8;
   std::string sampler = "ddim";  // or ddpm (all train_timesteps steps)
   bool pose_targets = true;      // as ACT's (learners/policy/pose_targets.h)
-  // Training (the original's AdamW, cosine schedule with warm-up, EMA power 0.75).
-  int64_t steps = 3000, batch = 64, warmup = 500, save_every = 500;
-  double lr = 1e-4, weight_decay = 1e-6, beta1 = 0.95, beta2 = 0.999, grad_clip = 0.0;
+  // Training (the original's AdamW, cosine schedule with warm-up, EMA power 0.75). The length,
+  // rate and warm-up are the ones that met the behaviour-cloning floor on validation seeds
+  // (results/floors): 16000 steps of batch 64 at 3e-4, about 32 minutes on 2 cores.
+  int64_t steps = 16000, batch = 64, warmup = 250, save_every = 500;
+  double lr = 3e-4, weight_decay = 1e-6, beta1 = 0.95, beta2 = 0.999, grad_clip = 0.0;
   bool ema = true;
   double ema_power = 0.75;
   // The privileged diagnostic, as ACT's: the simulator's state (object poses) replaces both
@@ -57,7 +59,9 @@ struct DiffusionConfig {
   int64_t state_dim = 0;              // set from the demos when training with privileged_state or aux_state_weight
   learners::AffordanceMethod method;  // target_only, scratch or ours, and the readout's switches
   learners::TrainingStreams streams;  // the random streams of each training step
-  learners::ObservationConfig observation;
+  // The learned scene backbone: with the embedded one the policy's hand barely follows where the
+  // object stands (results/floors/diffusion_validation).
+  learners::ObservationConfig observation{.backbone = "learned"};
 
   void Register(ConfigSchema& s);
   void Validate() const;  // throws naming the key, its value and the constraint
