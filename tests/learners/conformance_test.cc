@@ -243,10 +243,17 @@ std::map<std::string, Tensor> HeadTensors(const Learner& l, const std::string& p
   return heads;
 }
 
+// The channels of the backbone a learner observes through at its defaults: the pre-trained heads
+// it is given read features of that many channels.
+int64_t DefaultBackboneChannels(const std::string& learner) {
+  const auto l = MakeLearner(learner);
+  return l->config().Has("backbone") ? MakeBackbone(l->config().Get("backbone"))->channels() : g2p::kEmbeddedChannels;
+}
+
 TEST_P(Conformance, OursFineTunesThePretrainedHeadsUnlessFrozen) {
   if (!MakeLearner(GetParam())->config().Has("method")) GTEST_SKIP() << GetParam() << " has no methods";
   Rng rng(42);
-  affordance::AffordanceHeads pretrained(g2p::kEmbeddedChannels, rng);
+  affordance::AffordanceHeads pretrained(DefaultBackboneChannels(GetParam()), rng);
   const std::string ckpt = Temp("pretrained_heads.safetensors");
   SaveModule(pretrained, ckpt);
   const auto loaded = LoadSafetensors(ckpt).tensors;
@@ -291,7 +298,8 @@ TEST_P(Conformance, OursFineTunesThePretrainedHeadsUnlessFrozen) {
 TEST_P(Conformance, OursIsIdentifiedByTheHeadsContentNotTheirPath) {
   if (!MakeLearner(GetParam())->config().Has("method")) GTEST_SKIP() << GetParam() << " has no methods";
   Rng rng(42), other_rng(43);
-  affordance::AffordanceHeads heads(g2p::kEmbeddedChannels, rng), other(g2p::kEmbeddedChannels, other_rng);
+  const int64_t channels = DefaultBackboneChannels(GetParam());
+  affordance::AffordanceHeads heads(channels, rng), other(channels, other_rng);
   const std::string first = Temp("heads_first.safetensors"), moved = Temp("heads_moved.safetensors");
   SaveModule(heads, first);
   fs::copy_file(first, moved, fs::copy_options::overwrite_existing);
