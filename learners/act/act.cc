@@ -38,13 +38,7 @@ void ActConfig::Register(ConfigSchema& s) {
   s.Add("keypoints", &keypoints, "learned spatial-softmax keypoint tokens per camera (0: pooled tokens only)");
   s.Add("dropout", &dropout, "dropout in the transformer layers");
   s.Add("kl_weight", &kl_weight, "weight of the KL term");
-  s.Add("steps", &steps, "optimiser steps");
-  s.Add("batch", &batch, "samples per step");
-  s.Add("warmup", &warmup, "linear warm-up steps before the cosine decay");
-  s.Add("save_every", &save_every, "steps between resumable checkpoints");
-  s.Add("lr", &lr, "peak learning rate of the policy (AdamW)");
-  s.Add("weight_decay", &weight_decay, "AdamW's decoupled weight decay");
-  s.Add("grad_clip", &grad_clip, "gradient-norm clipping");
+  optimiser.Register(s, /*betas_omitted=*/true);  // ACT's runs were stored before it had them
   method.Register(s);
   streams.Register(s);
   s.Add("privileged_state", &privileged_state,
@@ -52,7 +46,6 @@ void ActConfig::Register(ConfigSchema& s) {
   s.Add("state_dim", &state_dim, "size of the privileged state (set from the demos when training)");
   observation.Register(s);
   s.MarkInference({"n_action_steps", "temporal_ensemble", "ensemble_m"});
-  s.MarkAtLeast({"lr", "weight_decay", "grad_clip", "warmup"}, 0);
 }
 
 void ActConfig::Validate() const {
@@ -60,8 +53,6 @@ void ActConfig::Validate() const {
     if (v <= 0) G2P_FAIL("act key '", key, "' must be positive, got ", v);
   };
   positive("chunk", chunk);
-  positive("steps", steps);
-  positive("batch", batch);
   positive("d_model", d_model);
   if (n_action_steps < 1 || n_action_steps > chunk)
     G2P_FAIL("act key 'n_action_steps' must be in [1, chunk = ", chunk, "], got ", n_action_steps);
@@ -150,9 +141,10 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
   action_norm_->Fit(t.ActionMatrix(), 1e-2);
   if (state_norm_) state_norm_->Fit(t.StateMatrix(), 1e-3);
   config_.method.LoadPretrained(model_->injection());
-  AdamW opt(config_.method.Groups(*model_, model_->injection(), config_.lr, config_.weight_decay));
-  const learners::TrainingRun run{name(), config_.steps, config_.batch, config_.save_every, config_.grad_clip,
-                                  {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
+  const learners::OptimiserConfig& opt_config = config_.optimiser;
+  AdamW opt = opt_config.Optimiser(
+      config_.method.Groups(*model_, model_->injection(), opt_config.lr, opt_config.weight_decay));
+  const learners::TrainingRun run = opt_config.Run(name());
   CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
   config_.method.NameHeadsByContent(&info);
   trained_by_ = IdentityHash(info);
@@ -160,10 +152,10 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
   learners::RunTraining(run, o, *state_, opt, model_->Parameters(), info, [&](int64_t step) {
     Rng draw = config_.streams.At(o.seed, learners::StepPurpose::kBatch, step);
     Rng dropout = config_.streams.At(o.seed, learners::StepPurpose::kDropout, step);
-    std::vector<int64_t> batch_rows(config_.batch);
+    std::vector<int64_t> batch_rows(opt_config.batch);
     for (auto& r : batch_rows) r = draw.Integer(0, t.size());
     const ActBatch b = MakeBatch(t, batch_rows, config_.chunk, full, *proprio_norm_, *action_norm_, state_norm_.get());
-    Tensor noise = Tensor::Empty({config_.batch, config_.latent});
+    Tensor noise = Tensor::Empty({opt_config.batch, config_.latent});
     config_.streams.At(o.seed, learners::StepPurpose::kNoise, step).FillNormal(noise, 0.0, 1.0);
     const ActLoss loss = ActLossOf((*model_)(b, noise, dropout), b, config_.kl_weight);
     return learners::LossValue{loss.total, {{"l1", loss.l1}, {"kl", loss.kl}}};

@@ -42,15 +42,7 @@ void DiffusionConfig::Register(ConfigSchema& s) {
   s.Add("sampler", &sampler, "ddim (inference_steps) or ddpm (every train_timesteps step)");
   s.Add("pose_targets", &pose_targets,
         "predict where each action sends the hand (position, orientation) and command the Δ to it when executed");
-  s.Add("steps", &steps, "optimiser steps");
-  s.Add("batch", &batch, "samples per step");
-  s.Add("warmup", &warmup, "linear warm-up steps before the cosine decay");
-  s.Add("save_every", &save_every, "steps between resumable checkpoints");
-  s.Add("lr", &lr, "peak learning rate of the policy (AdamW)");
-  s.Add("weight_decay", &weight_decay, "AdamW's decoupled weight decay");
-  s.Add("beta1", &beta1, "AdamW's β1");
-  s.Add("beta2", &beta2, "AdamW's β2");
-  s.Add("grad_clip", &grad_clip, "gradient-norm clipping (0: none, as the original)");
+  optimiser.Register(s);
   s.Add("ema", &ema, "act with an exponential moving average of the weights");
   s.Add("ema_power", &ema_power, "the EMA's decay power: decay = 1 - (1 + step)^-power");
   s.Add("privileged_state", &privileged_state,
@@ -66,7 +58,6 @@ void DiffusionConfig::Register(ConfigSchema& s) {
   streams.Register(s);
   observation.Register(s);
   s.MarkInference({"n_action_steps", "inference_steps", "sampler"});
-  s.MarkAtLeast({"lr", "weight_decay", "grad_clip", "warmup"}, 0);
   // Added after stores held Diffusion Policy runs: their identities stay as they were.
   s.MarkOmittedAtDefault({"feature_shift", "aux_state_weight", "min_snr_gamma"});
 }
@@ -77,15 +68,12 @@ void DiffusionConfig::Validate() const {
   };
   for (const auto& [key, v] : std::vector<std::pair<const char*, int64_t>>{{"horizon", horizon},
                                                                            {"n_obs_steps", n_obs_steps},
-                                                                           {"steps", steps},
-                                                                           {"batch", batch},
                                                                            {"step_embed_dim", step_embed_dim},
                                                                            {"kernel", kernel},
                                                                            {"groups", groups},
                                                                            {"keypoints", keypoints},
                                                                            {"obs_feature_dim", obs_feature_dim},
-                                                                           {"train_timesteps", train_timesteps},
-                                                                           {"save_every", save_every}})
+                                                                           {"train_timesteps", train_timesteps}})
     positive(key, v);
   for (int64_t d : down_dims)
     if (d <= 0 || d % groups != 0)
@@ -252,8 +240,9 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
   action_norm_->FitRange(t.ActionMatrix(), 1e-2);
   if (state_norm_) state_norm_->Fit(t.StateMatrix(), 1e-3);
   config_.method.LoadPretrained(trained.injection());
-  AdamW opt(config_.method.Groups(trained, trained.injection(), config_.lr, config_.weight_decay),
-            {.beta1 = config_.beta1, .beta2 = config_.beta2});
+  const learners::OptimiserConfig& opt_config = config_.optimiser;
+  AdamW opt = opt_config.Optimiser(
+      config_.method.Groups(trained, trained.injection(), opt_config.lr, opt_config.weight_decay));
   const std::vector<Var> params = trained.Parameters();
   std::vector<Tensor> acting;
   for (const Var& p : model_->Parameters()) acting.push_back(p.value());
@@ -261,12 +250,7 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
   Container resumable;  // the policy checkpoint's tensors and the trained weights
   resumable.Adopt("", state_.get());
   resumable.Adopt("trained", &trained);
-  const learners::TrainingRun run{name(),
-                                  config_.steps,
-                                  config_.batch,
-                                  config_.save_every,
-                                  config_.grad_clip,
-                                  {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
+  const learners::TrainingRun run = opt_config.Run(name());
   CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
   config_.method.NameHeadsByContent(&info);
   trained_by_ = IdentityHash(info);
@@ -276,7 +260,7 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
       run, o, resumable, opt, params, info,
       [&](int64_t step) {
         Rng draw = config_.streams.At(o.seed, learners::StepPurpose::kBatch, step);
-        std::vector<int64_t> rows(config_.batch), timesteps(config_.batch);
+        std::vector<int64_t> rows(opt_config.batch), timesteps(opt_config.batch);
         for (auto& r : rows) r = draw.Integer(0, t.size());
         for (auto& k : timesteps) k = draw.Integer(0, config_.train_timesteps);
         const DiffusionBatch b = MakeBatch(t, rows, n_obs, shape.affordance, *proprio_norm_, state_norm_.get(),

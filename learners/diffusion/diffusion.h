@@ -15,6 +15,7 @@
 #include "learners/policy/learner.h"
 #include "learners/policy/method.h"
 #include "learners/policy/observation.h"
+#include "learners/policy/optimiser_config.h"
 #include "learners/policy/policy_learner.h"
 #include "learners/policy/pose_targets.h"
 #include "learners/policy/training_streams.h"
@@ -41,8 +42,15 @@ struct DiffusionConfig {
   // Training (the original's AdamW, cosine schedule with warm-up, EMA power 0.75). The length,
   // rate and warm-up are the ones that met the behaviour-cloning floor on validation seeds
   // (results/floors): 16000 steps of batch 64 at 3e-4, about 32 minutes on 2 cores.
-  int64_t steps = 16000, batch = 64, warmup = 250, save_every = 500;
-  double lr = 3e-4, weight_decay = 1e-6, beta1 = 0.95, beta2 = 0.999, grad_clip = 0.0;
+  learners::OptimiserConfig optimiser{.steps = 16000,
+                                      .batch = 64,
+                                      .warmup = 250,
+                                      .save_every = 500,
+                                      .lr = 3e-4,
+                                      .weight_decay = 1e-6,
+                                      .beta1 = 0.95,
+                                      .beta2 = 0.999,
+                                      .grad_clip = 0.0};  // no clipping, as the original
   bool ema = true;
   double ema_power = 0.75;
   // The privileged diagnostic, as ACT's: the simulator's state (object poses) replaces both

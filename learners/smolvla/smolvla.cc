@@ -39,20 +39,11 @@ void SmolVlaConfig::Register(ConfigSchema& s) {
   s.Add("pose_targets", &pose_targets,
         "predict where each action sends the hand (position, orientation) and command the Δ to it when executed");
   s.Add("vocabulary", &vocabulary, "the instructions' words (set from the demos when training)");
-  s.Add("steps", &steps, "optimiser steps");
-  s.Add("batch", &batch, "samples per step");
-  s.Add("warmup", &warmup, "linear warm-up steps before the cosine decay");
-  s.Add("save_every", &save_every, "steps between resumable checkpoints");
-  s.Add("lr", &lr, "peak learning rate of the policy (AdamW)");
-  s.Add("weight_decay", &weight_decay, "AdamW's decoupled weight decay");
-  s.Add("beta1", &beta1, "AdamW's β1");
-  s.Add("beta2", &beta2, "AdamW's β2");
-  s.Add("grad_clip", &grad_clip, "gradient-norm clipping");
+  optimiser.Register(s);
   method.Register(s);
   streams.Register(s);
   observation.Register(s);
   s.MarkInference({"n_action_steps", "num_steps", "noise_scale"});
-  s.MarkAtLeast({"lr", "weight_decay", "grad_clip", "warmup"}, 0);
   s.MarkOmittedAtDefault({"noise_scale"});  // added after stores held VLA runs: their evaluations keep their hashes
 }
 
@@ -62,10 +53,7 @@ void SmolVlaConfig::Validate() const {
                                                                           {"width", width},
                                                                           {"heads", heads},
                                                                           {"layers", layers},
-                                                                          {"self_attn_every_n", self_attn_every_n},
-                                                                          {"steps", steps},
-                                                                          {"batch", batch},
-                                                                          {"save_every", save_every}})
+                                                                          {"self_attn_every_n", self_attn_every_n}})
     if (v <= 0) G2P_FAIL("smolvla key '", key, "' must be positive, got ", v);
   if (n_action_steps < 1 || n_action_steps > chunk)
     G2P_FAIL("smolvla key 'n_action_steps' must be in [1, chunk = ", chunk, "], got ", n_action_steps);
@@ -170,19 +158,19 @@ void SmolVlaLearner::Train(const learners::TrainSet& data, const learners::Train
   proprio_norm_->Fit(t.ProprioMatrix(), 1e-2);
   action_norm_->Fit(t.ActionMatrix(), 1e-2);  // SmolVLA's MEAN_STD for state and action
   config_.method.LoadPretrained(model_->injection());
-  AdamW opt(config_.method.Groups(*model_, model_->injection(), config_.lr, config_.weight_decay),
-            {.beta1 = config_.beta1, .beta2 = config_.beta2});
-  const learners::TrainingRun run{name(), config_.steps, config_.batch, config_.save_every, config_.grad_clip,
-                                  {Schedule::Kind::kWarmupCosine, config_.warmup, config_.steps}};
+  const learners::OptimiserConfig& opt_config = config_.optimiser;
+  AdamW opt = opt_config.Optimiser(
+      config_.method.Groups(*model_, model_->injection(), opt_config.lr, opt_config.weight_decay));
+  const learners::TrainingRun run = opt_config.Run(name());
   CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
   config_.method.NameHeadsByContent(&info);
   trained_by_ = IdentityHash(info);
   model_->Train(true);
   learners::RunTraining(run, o, *state_, opt, model_->Parameters(), info, [&](int64_t step) {
     Rng draw = config_.streams.At(o.seed, learners::StepPurpose::kBatch, step);
-    std::vector<int64_t> rows(config_.batch);
+    std::vector<int64_t> rows(opt_config.batch);
     for (auto& r : rows) r = draw.Integer(0, t.size());
-    std::vector<double> time(config_.batch);
+    std::vector<double> time(opt_config.batch);
     for (double& s : time) s = FlowTime(draw.Uniform());
     const VlaBatch b = MakeBatch(t, data, rows, vocabulary_, *model_, *proprio_norm_);
     Tensor actions, pad;

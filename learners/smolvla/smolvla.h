@@ -12,6 +12,7 @@
 #include "learners/policy/learner.h"
 #include "learners/policy/method.h"
 #include "learners/policy/observation.h"
+#include "learners/policy/optimiser_config.h"
 #include "learners/policy/policy_learner.h"
 #include "learners/policy/pose_targets.h"
 #include "learners/policy/training_streams.h"
@@ -33,8 +34,15 @@ struct SmolVlaConfig {
   bool pose_targets = true;  // as ACT's (learners/policy/pose_targets.h)
   std::string vocabulary;    // set from the training instructions
   // Training (SmolVLA's AdamW preset: lr 1e-4, betas 0.9/0.95, weight decay 1e-10, clip 10).
-  int64_t steps = 3000, batch = 32, warmup = 300, save_every = 500;
-  double lr = 1e-4, weight_decay = 1e-10, beta1 = 0.9, beta2 = 0.95, grad_clip = 10.0;
+  learners::OptimiserConfig optimiser{.steps = 3000,
+                                      .batch = 32,
+                                      .warmup = 300,
+                                      .save_every = 500,
+                                      .lr = 1e-4,
+                                      .weight_decay = 1e-10,
+                                      .beta1 = 0.9,
+                                      .beta2 = 0.95,
+                                      .grad_clip = 10.0};
   learners::AffordanceMethod method;
   learners::TrainingStreams streams;  // the random streams of each training step
   learners::ObservationConfig observation;
