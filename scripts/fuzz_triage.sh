@@ -13,7 +13,7 @@ seconds=${2:-5}
 dir=build-fuzz/findings/$target
 [ -d "$dir" ] || { echo "fuzz_triage: $dir: no findings of target '$target'" >&2; exit 2; }
 export TMPDIR=${TMPDIR:-/dev/shm} G2P_FUZZ_TARGET=$target LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp
-runtime=' in main |__libc_start|asan_|__asan|__sanitizer|__interceptor|interceptor_|__ubsan|compiler-rt|libFuzzer|fuzzer::|LLVMFuzzer|libc\.so|libstdc\+\+|libgcc|malloc|calloc|realloc|operator new|strdup|memcpy|memmove|__libc'
+runtime=' in main |__libc_start|asan_|__asan|__sanitizer|__interceptor|interceptor_|__ubsan|compiler-rt|libFuzzer|fuzzer::|LLVMFuzzer|libc\.so|libstdc\+\+|libgcc|malloc|calloc|realloc|operator new|strdup|memcpy|memmove|memset|__libc'
 for f in "$dir"/*; do
   out=$(timeout $((seconds * 4)) build-fuzz/tests/fuzz/fuzz_readers -timeout="$seconds" -rss_limit_mb=2048 "$f" 2>&1)
   frame=$(grep -E '^    #[0-9]+ ' <<<"$out" | grep -vE "$runtime" | head -1)

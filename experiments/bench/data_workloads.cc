@@ -113,10 +113,10 @@ DataRun RunAmount(const DataOptions& o, double hours) {
   fs::create_directories(dir);
   const std::string ini = (dir / "data.ini").string(), store = (dir / "store").string();
   for (const registry::Stage& s : GameplayChain(o, r, ini))
-    r.stages.push_back(RunStage(s.kind,
-                                {"run", ini, "--stage", s.kind + "/" + s.hash, "--store", store, "--threads",
-                                 std::to_string(o.threads)},
-                                dir / "stages.log", registry::StageDir(store, s)));
+    r.stages.push_back(RunStage(
+        s.kind,
+        {"run", ini, "--stage", s.kind + "/" + s.hash, "--store", store, "--threads", std::to_string(o.threads)},
+        dir / "stages.log", registry::StageDir(store, s)));
   if (!o.keep) fs::remove_all(dir);
   return r;
 }

@@ -50,10 +50,11 @@ std::vector<Row> EvaluationRows(const AffordanceHeads& dr, const AffordanceHeads
   const auto plainly = [&](const AffordanceHeads& h, const CachedSet& set, const std::vector<int64_t>& rows) {
     return affordance::Evaluate(h, set.features, set.targets, rows);
   };
-  std::vector<Row> rows = {{"pre-trained, DR", ScoredWithObjects(dr, s.game, s.game_dir, s.game_rows),
-                            ScoredWithObjects(dr, s.tasks, s.tasks_dir, s.task_rows)},
-                           {"pre-trained, no DR", plainly(plain, s.game, s.game_rows), plainly(plain, s.tasks, s.task_rows)},
-                           {"random init", plainly(random, s.game, s.game_rows), plainly(random, s.tasks, s.task_rows)}};
+  std::vector<Row> rows = {
+      {"pre-trained, DR", ScoredWithObjects(dr, s.game, s.game_dir, s.game_rows),
+       ScoredWithObjects(dr, s.tasks, s.tasks_dir, s.task_rows)},
+      {"pre-trained, no DR", plainly(plain, s.game, s.game_rows), plainly(plain, s.tasks, s.task_rows)},
+      {"random init", plainly(random, s.game, s.game_rows), plainly(random, s.tasks, s.task_rows)}};
   rows.push_back({"image centre", affordance::CentreBaseline(rows[0].game), affordance::CentreBaseline(rows[0].tasks)});
   // What finding the object alone reaches (over the rows whose frames have object centroids).
   if (rows[0].game.object_rows > 0 && rows[0].tasks.object_rows > 0)
@@ -127,11 +128,10 @@ nlohmann::json EvaluatePrior(const Backbone& backbone, const PriorInputs& in) {
     result["rows"][r.name] = RowJson(r);
   }
   const std::string pictures = in.out + "/overlays";
-  result["overlays"] = {
-      {"game", affordance::WriteOverlays(dr, game, s.game_rows, in.game_cache, pictures, "game", 6,
-                                         affordance::kReadoutPeaks)},
-      {"tasks",
-       affordance::WriteOverlays(dr, tasks, s.task_rows, o.out, pictures, "tasks", 6, affordance::kReadoutPeaks)}};
+  result["overlays"] = {{"game", affordance::WriteOverlays(dr, game, s.game_rows, in.game_cache, pictures, "game", 6,
+                                                           affordance::kReadoutPeaks)},
+                        {"tasks", affordance::WriteOverlays(dr, tasks, s.task_rows, o.out, pictures, "tasks", 6,
+                                                            affordance::kReadoutPeaks)}};
   return result;
 }
 

@@ -237,8 +237,8 @@ class Builder {
   // held-out game episodes and on each task's demo frames (pipeline/prior_stage.h).
   int Prior() {
     std::vector<int> deps = {Pretrain(e_.play.dr), Pretrain(0), Features(0)};
-    std::string key = Str("prior\npretrain=", HashOf(deps[0]), "\nplain_pretrain=", HashOf(deps[1]),
-                          "\nfeatures=", HashOf(deps[2]));
+    std::string key =
+        Str("prior\npretrain=", HashOf(deps[0]), "\nplain_pretrain=", HashOf(deps[1]), "\nfeatures=", HashOf(deps[2]));
     for (const std::string& task : e_.tasks) {
       deps.push_back(Demos(task));
       key += "\ndemos=" + HashOf(deps.back());

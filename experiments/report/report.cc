@@ -517,11 +517,10 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
   std::string title = "# " + experiment + (table.empty() ? "" : " (the paper's Table " + table + ")") + scale + "\n\n";
   // An experiment without a grid (Table V, the prior) has no cells to count.
   std::string meta = Str("config ", d.index.value("config_hash", ""), ", git ", d.index.value("git", ""),
-                         d.index["cells"].empty()
-                             ? std::string()
-                             : Str("; ", done, "/", d.index["cells"].size(),
-                                   " cells finished; success (%) mean ± std over seeds, ",
-                                   d.index.value("rollouts", 0), " rollouts per run"),
+                         d.index["cells"].empty() ? std::string()
+                                                  : Str("; ", done, "/", d.index["cells"].size(),
+                                                        " cells finished; success (%) mean ± std over seeds, ",
+                                                        d.index.value("rollouts", 0), " rollouts per run"),
                          "\n\n");
   std::string failures_md, failures_html;
   for (const json& f : d.failures) {  // a pending cell (collected mid-run) has no error to show

@@ -28,8 +28,13 @@ struct ActConfig {
           latent = 32, keypoints = 16;
   double dropout = 0.1, kl_weight = 10.0;
   // Training.
-  learners::OptimiserConfig optimiser{
-      .steps = 2000, .batch = 32, .warmup = 100, .save_every = 500, .lr = 2e-4, .weight_decay = 1e-4, .grad_clip = 10.0};
+  learners::OptimiserConfig optimiser{.steps = 2000,
+                                      .batch = 32,
+                                      .warmup = 100,
+                                      .save_every = 500,
+                                      .lr = 2e-4,
+                                      .weight_decay = 1e-4,
+                                      .grad_clip = 10.0};
   learners::AffordanceMethod method;  // target_only, scratch or ours, and the readout's switches
   learners::TrainingStreams streams;  // the random streams of each training step
   learners::ObservationConfig observation;

@@ -49,11 +49,11 @@ void SmolVlaConfig::Register(ConfigSchema& s) {
 
 void SmolVlaConfig::Validate() const {
   for (const auto& [key, v] : std::vector<std::pair<const char*, int64_t>>{{"chunk", chunk},
-                                                                          {"num_steps", num_steps},
-                                                                          {"width", width},
-                                                                          {"heads", heads},
-                                                                          {"layers", layers},
-                                                                          {"self_attn_every_n", self_attn_every_n}})
+                                                                           {"num_steps", num_steps},
+                                                                           {"width", width},
+                                                                           {"heads", heads},
+                                                                           {"layers", layers},
+                                                                           {"self_attn_every_n", self_attn_every_n}})
     if (v <= 0) G2P_FAIL("smolvla key '", key, "' must be positive, got ", v);
   if (n_action_steps < 1 || n_action_steps > chunk)
     G2P_FAIL("smolvla key 'n_action_steps' must be in [1, chunk = ", chunk, "], got ", n_action_steps);
@@ -159,8 +159,8 @@ void SmolVlaLearner::Train(const learners::TrainSet& data, const learners::Train
   action_norm_->Fit(t.ActionMatrix(), 1e-2);  // SmolVLA's MEAN_STD for state and action
   config_.method.LoadPretrained(model_->injection());
   const learners::OptimiserConfig& opt_config = config_.optimiser;
-  AdamW opt = opt_config.Optimiser(
-      config_.method.Groups(*model_, model_->injection(), opt_config.lr, opt_config.weight_decay));
+  AdamW opt =
+      opt_config.Optimiser(config_.method.Groups(*model_, model_->injection(), opt_config.lr, opt_config.weight_decay));
   const learners::TrainingRun run = opt_config.Run(name());
   CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
   config_.method.NameHeadsByContent(&info);

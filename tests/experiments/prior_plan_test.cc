@@ -30,8 +30,9 @@ TEST(PriorPlan, EvaluatesBothPretrainingsOnEveryTasksDemos) {
       "[experiment]\ntasks = bowl_on_plate, pour\nmethods =\nprior = true\n[pretrain]\ndr = 2\n[demos]\nnum = 3\n",
       "prior.ini");
   ASSERT_GE(p.prior, 0);
-  EXPECT_EQ(KindCounts(p), (std::map<std::string, int>{
-                               {"play", 1}, {"extract", 1}, {"features", 2}, {"pretrain", 2}, {"demos", 2}, {"prior", 1}}));
+  EXPECT_EQ(KindCounts(p),
+            (std::map<std::string, int>{
+                {"play", 1}, {"extract", 1}, {"features", 2}, {"pretrain", 2}, {"demos", 2}, {"prior", 1}}));
   const Stage& prior = p.stages[p.prior];
   ASSERT_EQ(prior.deps.size(), 5u);  // DR pre-training, plain pre-training, plain features, two demos
   EXPECT_EQ(p.stages[prior.deps[0]].kind, "pretrain");
@@ -44,7 +45,8 @@ TEST(PriorPlan, EvaluatesBothPretrainingsOnEveryTasksDemos) {
 }
 
 TEST(PriorPlan, LeavesTheStagesOfMethodOursAsTheyWere) {
-  const std::string grid = "[experiment]\ntasks = bowl_on_plate\nlearners = act\nmethods = ours\ndemos = 5\nrollouts = 2\n";
+  const std::string grid =
+      "[experiment]\ntasks = bowl_on_plate\nlearners = act\nmethods = ours\ndemos = 5\nrollouts = 2\n";
   const Plan without = PlanOf(grid, "ours.ini"), with = PlanOf(grid + "prior = true\n", "ours_prior.ini");
   EXPECT_EQ(without.prior, -1);
   std::map<std::string, std::string> keys;

@@ -166,14 +166,22 @@ void ReportSeeds(const std::string& dir) {
   no_table.erase("table");
   WriteBytes(dir + "/no_table.json", Joined({no_table.dump(), result.dump()}, kCell));
   // An experiment without a grid whose prior stage finished (pipeline/prior_stage.h).
-  const json head = {{"game_pck2", 0.1}, {"game_pck4", 0.3},  {"game_pck8", 0.6},
-                     {"tasks_pck2", 0.05}, {"tasks_pck4", 0.2}, {"tasks_pck8", 0.5},
-                     {"k", 3}, {"game_topk_pck8", 0.8}, {"tasks_topk_pck8", 0.7},
-                     {"subgoal_position_error_m", 0.2}, {"subgoal_rotation_error_deg", 9.0}};
-  const json centre = {{"game_pck2", 0.2}, {"game_pck4", 0.5}, {"game_pck8", 0.8},
+  const json head = {{"game_pck2", 0.1},
+                     {"game_pck4", 0.3},
+                     {"game_pck8", 0.6},
+                     {"tasks_pck2", 0.05},
+                     {"tasks_pck4", 0.2},
+                     {"tasks_pck8", 0.5},
+                     {"k", 3},
+                     {"game_topk_pck8", 0.8},
+                     {"tasks_topk_pck8", 0.7},
+                     {"subgoal_position_error_m", 0.2},
+                     {"subgoal_rotation_error_deg", 9.0}};
+  const json centre = {{"game_pck2", 0.2},  {"game_pck4", 0.5},  {"game_pck8", 0.8},
                        {"tasks_pck2", 0.0}, {"tasks_pck4", 0.0}, {"tasks_pck8", 0.3}};
-  json prior = {{"name", "table"}, {"table", ""}, {"config_hash", "51445542cac2a925"}, {"git", "870ac4f9c291"},
-                {"rollouts", 50}, {"cells", json::array()}, {"analysis", nullptr}};
+  json prior = {{"name", "table"},       {"table", ""},    {"config_hash", "51445542cac2a925"},
+                {"git", "870ac4f9c291"}, {"rollouts", 50}, {"cells", json::array()},
+                {"analysis", nullptr}};
   prior["prior"] = {{"stage", "0123456789abcdef"}, {"status", "done"}};
   prior["prior"]["result"] = {{"order", {"pre-trained, DR", "image centre"}},
                               {"rows", {{"pre-trained, DR", head}, {"image centre", centre}}},
