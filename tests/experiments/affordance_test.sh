@@ -98,9 +98,10 @@ assert ib["backbone"].startswith("npy:")
 [[ $? -eq 1 ]] && grep -q "holds another run" "$tmp/err.txt" && grep -q "lr: 0.5 here, 0.001 there" "$tmp/err.txt" \
   && grep -q "data_content_hash" "$tmp/err.txt" && ok "resuming another run is refused with what differs" || bad "resume mismatch: $(cat "$tmp/err.txt")"
 # kill -9 after the first checkpoint, then the same command: it resumes, and the log holds every step once.
+# The wait for that checkpoint is long (up to 2 min) for sanitized builds; it ends when the file appears.
 "$g2p" pretrain --features "$tmp/feat" --out "$tmp/killed.safetensors" --steps 150 --batch 8 --eval-every 20 >/dev/null 2>&1 &
 pid=$!
-for _ in $(seq 300); do [[ -s "$tmp/killed.safetensors.last.safetensors" ]] && break; sleep 0.05; done
+for _ in $(seq 2400); do [[ -s "$tmp/killed.safetensors.last.safetensors" ]] && break; sleep 0.05; done
 kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
 "$g2p" pretrain --features "$tmp/feat" --out "$tmp/killed.safetensors" --steps 150 --batch 8 --eval-every 20 >"$tmp/p3.txt" 2>/dev/null
 grep -q "(resumed)" "$tmp/p3.txt" && [[ "$(/usr/bin/python3 -c 'import json,sys; print([json.loads(l)["step"] for l in open(sys.argv[1])] == list(range(1, 151)))' "$tmp/killed.safetensors.jsonl")" == True ]] \
