@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "core/util/check.h"
+#include "core/util/process_usage.h"
 #include "experiments/registry/plan.h"
 #include "learners/affordance/pretrain.h"
 
@@ -62,8 +63,7 @@ StageCost RunStage(const std::string& stage, const std::vector<std::string>& arg
   StageCost c;
   c.stage = stage;
   c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  c.cpu_seconds =
-      usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  c.cpu_seconds = CpuSeconds(usage);
   c.peak_rss_bytes = static_cast<int64_t>(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     std::string command;

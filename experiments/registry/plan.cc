@@ -29,6 +29,14 @@ std::string BackboneIdentity(const std::string& spec) {
 
 namespace fs = std::filesystem;
 
+// The pre-training's options from the experiment's canonical [pretrain] text.
+affordance::PretrainOptions PretrainOptionsOf(const std::string& canonical) {
+  affordance::PretrainOptions o;
+  ConfigSchema s = affordance::PretrainSchema(o);
+  s.SetCanonical(canonical, "pretrain");
+  return o;
+}
+
 // A cell's learner as its stage keys see it: the canonical text of the configuration training
 // learns from (so an ablation equal to a method — no pre-training is method scratch — shares that
 // method's runs), the inference-time keys its evaluation sets on the trained policy (cells that
@@ -210,9 +218,7 @@ class Builder {
   int Pretrain(int dr) {
     const int features = Features(dr);
     const std::string canonical = e_.pretrain_canonical;
-    affordance::PretrainOptions probe;
-    ConfigSchema probe_schema = affordance::PretrainSchema(probe);
-    probe_schema.SetCanonical(canonical, "pretrain");
+    const affordance::PretrainOptions probe = PretrainOptionsOf(canonical);
     return Add({"pretrain",
                 Str("pretrain ", probe.steps, " steps", dr == e_.play.dr ? "" : Str(" (dr ", dr, ")")),
                 "pretrain\nfeatures=" + HashOf(features) + "\n" + canonical,
@@ -221,9 +227,7 @@ class Builder {
                 static_cast<double>(probe.steps * probe.batch),
                 true,
                 [canonical](const StageContext& c) {
-                  affordance::PretrainOptions o;
-                  ConfigSchema s = affordance::PretrainSchema(o);
-                  s.SetCanonical(canonical, "pretrain");
+                  affordance::PretrainOptions o = PretrainOptionsOf(canonical);
                   o.out = c.dir + "/heads.safetensors";
                   const auto r = affordance::Pretrain(affordance::LoadCache(c.inputs[0] + "/cache"), o);
                   return nlohmann::json{{"val_pck2", r.best.pck2},
@@ -243,9 +247,7 @@ class Builder {
       deps.push_back(Demos(task));
       key += "\ndemos=" + HashOf(deps.back());
     }
-    affordance::PretrainOptions o;
-    ConfigSchema schema = affordance::PretrainSchema(o);
-    schema.SetCanonical(e_.pretrain_canonical, "pretrain");
+    const affordance::PretrainOptions o = PretrainOptionsOf(e_.pretrain_canonical);
     const std::string backbone = e_.play.backbone;
     return Add({"prior", "prior: pre-trained heads against baselines", key, "", deps,
                 static_cast<double>(e_.tasks.size()), false, [o, backbone](const StageContext& c) {

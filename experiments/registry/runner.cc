@@ -2,7 +2,6 @@
 #include "experiments/registry/runner.h"
 
 #include <fcntl.h>
-#include <sys/resource.h>
 #include <tbb/task_arena.h>
 #include <unistd.h>
 
@@ -24,6 +23,7 @@
 #include "core/io/termination.h"
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"
+#include "core/util/process_usage.h"
 #include "experiments/cli/version.h"
 #include "experiments/registry/stage_kinds.h"
 #include "experiments/registry/stage_record.h"
@@ -37,18 +37,6 @@ using Clock = std::chrono::steady_clock;
 void WriteJson(const std::string& path, const nlohmann::json& j) {
   WriteTextAtomically(path, j.dump(2) + "\n");
 }
-
-// The process's CPU seconds so far and its peak resident memory: around one stage, its own cost
-// when it ran alone (--jobs 1); beside other stages, theirs too.
-struct ProcessUsage {
-  double cpu_s = 0, peak_rss_mb = 0;
-  static ProcessUsage Now() {
-    rusage u{};
-    getrusage(RUSAGE_SELF, &u);
-    return {u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec),
-            u.ru_maxrss / 1024.0};  // kilobytes on Linux
-  }
-};
 
 std::string Minutes(double seconds) {
   return seconds < 90 ? Str(static_cast<int>(seconds + 0.5), " s") : Str(static_cast<int>(seconds / 60 + 0.5), " min");
@@ -165,12 +153,14 @@ Outcome ExecuteStage(const Plan& plan, const std::string& store, int i, int thre
   std::ofstream log(fs::path(partial) / "log.txt", std::ios::app);
   c.log = &log;
   const auto start = Clock::now();
-  const ProcessUsage before = ProcessUsage::Now();
+  // The process's CPU time and peak memory around the stage: its own when it ran alone (--jobs 1).
+  const double cpu_before = CpuSeconds(SelfUsage());
   try {
     nlohmann::json result;
     tbb::task_arena arena(threads);
     arena.execute([&] { result = s.run(c); });
     const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    const rusage after = SelfUsage();
     {
       const std::lock_guard<std::mutex> g(CompletionMutex());
       WriteJson(partial + "/result.json", {{"stage", s.kind},
@@ -179,8 +169,8 @@ Outcome ExecuteStage(const Plan& plan, const std::string& store, int i, int thre
                                            {"config_hash", s.hash},
                                            {"git", cli::GitHash()},
                                            {"seconds", seconds},
-                                           {"cpu_s", ProcessUsage::Now().cpu_s - before.cpu_s},
-                                           {"peak_rss_mb", ProcessUsage::Now().peak_rss_mb},
+                                           {"cpu_s", CpuSeconds(after) - cpu_before},
+                                           {"peak_rss_mb", PeakRssMegabytes(after)},
                                            {"result", result}});
       log.close();
       fs::remove(failed);

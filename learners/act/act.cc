@@ -142,8 +142,7 @@ void ActLearner::Train(const learners::TrainSet& data, const learners::TrainOpti
   if (state_norm_) state_norm_->Fit(t.StateMatrix(), 1e-3);
   config_.method.LoadPretrained(model_->injection());
   const learners::OptimiserConfig& opt_config = config_.optimiser;
-  AdamW opt =
-      opt_config.Optimiser(config_.method.Groups(*model_, model_->injection(), opt_config.lr, opt_config.weight_decay));
+  AdamW opt = opt_config.Optimiser(config_.method, *model_, model_->injection());
   const learners::TrainingRun run = opt_config.Run(name());
   CheckpointInfo info = learners::RunIdentity(name(), schema_, o.seed, data);
   config_.method.NameHeadsByContent(&info);

@@ -241,8 +241,7 @@ void DiffusionLearner::Train(const learners::TrainSet& data, const learners::Tra
   if (state_norm_) state_norm_->Fit(t.StateMatrix(), 1e-3);
   config_.method.LoadPretrained(trained.injection());
   const learners::OptimiserConfig& opt_config = config_.optimiser;
-  AdamW opt =
-      opt_config.Optimiser(config_.method.Groups(trained, trained.injection(), opt_config.lr, opt_config.weight_decay));
+  AdamW opt = opt_config.Optimiser(config_.method, trained, trained.injection());
   const std::vector<Var> params = trained.Parameters();
   std::vector<Tensor> acting;
   for (const Var& p : model_->Parameters()) acting.push_back(p.value());

@@ -21,6 +21,11 @@ AdamW OptimiserConfig::Optimiser(std::vector<ParamGroup> groups) const {
   return AdamW(std::move(groups), {.beta1 = beta1, .beta2 = beta2});
 }
 
+AdamW OptimiserConfig::Optimiser(const AffordanceMethod& method, const Module& model,
+                                  const affordance::AffordanceInjection* injection) const {
+  return Optimiser(method.Groups(model, injection, lr, weight_decay));
+}
+
 TrainingRun OptimiserConfig::Run(const std::string& learner) const {
   return {learner, steps, batch, save_every, grad_clip, {Schedule::Kind::kWarmupCosine, warmup, steps}};
 }

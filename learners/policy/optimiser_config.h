@@ -10,6 +10,7 @@
 
 #include "core/optim/optimizer.h"
 #include "core/util/config.h"
+#include "learners/policy/method.h"
 #include "learners/policy/training_loop.h"
 
 namespace g2p::learners {
@@ -24,6 +25,10 @@ struct OptimiserConfig {
   void Register(ConfigSchema& s, bool betas_omitted = false);
   // AdamW over these parameter groups with the betas.
   AdamW Optimiser(std::vector<ParamGroup> groups) const;
+  // AdamW over a policy's parameters, grouped by its method (the readout's heads at their own
+  // rate), at lr and weight_decay.
+  AdamW Optimiser(const AffordanceMethod& method, const Module& model,
+                  const affordance::AffordanceInjection* injection) const;
   // The loop's view: steps, batch, checkpoints, clipping, the warm-up cosine schedule.
   TrainingRun Run(const std::string& learner) const;
 };
