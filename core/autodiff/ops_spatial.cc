@@ -135,6 +135,17 @@ VarT<T> AvgPool2d(const VarT<T>& x, int kernel, int stride, int padding) {
     for (int64_t p = lo; p < hi; ++p) {
       const T* in = px + p * h * w;
       T* cells = py + p * ho * wo;
+      if (padding == 0) {  // every tap inside: the same sums in the same order, without the tests
+        for (int64_t oy = 0; oy < ho; ++oy)
+          for (int64_t ox = 0; ox < wo; ++ox) {
+            const T* window = in + oy * stride * w + ox * stride;
+            T sum = 0;
+            for (int64_t ky = 0; ky < kernel; ++ky)
+              for (int64_t kx = 0; kx < kernel; ++kx) sum += inv * window[ky * w + kx];
+            cells[oy * wo + ox] = sum;
+          }
+        continue;
+      }
       int64_t cell = -1;
       T sum = 0;
       for_taps([&](int64_t i, int64_t o) {
@@ -169,11 +180,23 @@ VarT<T> GlobalAvgPool(const VarT<T>& x) {
   const int64_t planes = x.size(0) * x.size(1), area = x.size(2) * x.size(3);
   const TensorT<T> xv = x.value().Contiguous();
   TensorT<T> y = TensorT<T>::Empty({x.size(0), x.size(1)});
-  ParallelFor(planes, 16, [&](int64_t lo, int64_t hi) {
-    for (int64_t p = lo; p < hi; ++p) {
+  // Each plane sums its cells in order, eight planes at a time: eight independent chains of adds
+  // instead of one, the same bits.
+  constexpr int64_t kPlanes = 8;
+  const T* px = xv.data();
+  T* py = y.data();
+  ParallelFor(planes, 16, [=](int64_t lo, int64_t hi) {
+    int64_t p = lo;
+    for (; p + kPlanes <= hi; p += kPlanes) {
+      T s[kPlanes] = {};
+      for (int64_t i = 0; i < area; ++i)
+        for (int64_t l = 0; l < kPlanes; ++l) s[l] += px[(p + l) * area + i];
+      for (int64_t l = 0; l < kPlanes; ++l) py[p + l] = s[l] / static_cast<T>(area);
+    }
+    for (; p < hi; ++p) {
       T s = 0;
-      for (int64_t i = 0; i < area; ++i) s += xv.data()[p * area + i];
-      y.data()[p] = s / static_cast<T>(area);
+      for (int64_t i = 0; i < area; ++i) s += px[p * area + i];
+      py[p] = s / static_cast<T>(area);
     }
   });
   return MakeVar<T>(Op::kGlobalAvgPool, y, {x},

@@ -1,8 +1,10 @@
 // Optimisers, gradient clipping, learning-rate schedules and the weight EMA.
 #include "core/optim/optimizer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "core/parallel/parallel.h"
 #include "core/util/check.h"
@@ -157,24 +159,61 @@ void CheckFiniteStep(const std::string& what, int64_t step, const std::vector<st
     G2P_FAIL(what, " step ", step + 1, ": the gradient norm is ", grad_norm, " (non-finite gradient)");
 }
 
-double ClipGradNorm(std::vector<Var> params, double max_norm) {
-  double sq = 0.0;
-  for (const auto& p : params) {
+namespace {
+
+// Σ g² of one span in double (a float's square is exact in a double): sixteen lanes, lane l
+// summing elements l, l + 16, …, then the lanes in order. The order depends on the span alone, so
+// the compiler may keep the lanes in vector registers; a single running sum was one dependent add
+// per element, 3 % of a Diffusion Policy step.
+double SumOfSquares(const float* g, int64_t n) {
+  constexpr int64_t kLanes = 16;
+  double lane[kLanes] = {};
+  int64_t i = 0;
+  for (; i + kLanes <= n; i += kLanes)
+    for (int64_t l = 0; l < kLanes; ++l) lane[l] += static_cast<double>(g[i + l]) * g[i + l];
+  for (int64_t l = 0; i + l < n; ++l) lane[l] += static_cast<double>(g[i + l]) * g[i + l];
+  double sum = 0.0;
+  for (double x : lane) sum += x;
+  return sum;
+}
+
+struct GradSpan {
+  float* g;
+  int64_t n;
+};
+
+// Every gradient cut into spans of a fixed size: the partial sums, added in span order, give the
+// same norm for every thread count.
+std::vector<GradSpan> GradSpans(std::vector<Var>& params) {
+  constexpr int64_t kSpan = int64_t{1} << 15;
+  std::vector<GradSpan> spans;
+  for (auto& p : params) {
     if (!p.grad().defined()) continue;
-    const float* g = p.grad().data();
-    const int64_t n = p.grad().numel();  // hoisted: the compiler cannot, through the float data
-    for (int64_t i = 0; i < n; ++i) sq += static_cast<double>(g[i]) * g[i];
+    float* g = p.mutable_grad().data();
+    const int64_t n = p.grad().numel();
+    for (int64_t lo = 0; lo < n; lo += kSpan) spans.push_back({g + lo, std::min(kSpan, n - lo)});
   }
+  return spans;
+}
+
+}  // namespace
+
+double ClipGradNorm(std::vector<Var> params, double max_norm) {
+  const std::vector<GradSpan> spans = GradSpans(params);
+  std::vector<double> partial(spans.size());
+  const int64_t count = static_cast<int64_t>(spans.size());
+  ParallelFor(count, 1, [&](int64_t lo, int64_t hi) {
+    for (int64_t i = lo; i < hi; ++i) partial[i] = SumOfSquares(spans[i].g, spans[i].n);
+  });
+  double sq = 0.0;
+  for (double x : partial) sq += x;
   const double norm = std::sqrt(sq);
   const double factor = max_norm / (norm + 1e-6);
-  if (factor < 1.0) {
-    for (auto& p : params) {
-      if (!p.grad().defined()) continue;
-      float* g = p.mutable_grad().data();
-      const int64_t n = p.grad().numel();
-      for (int64_t i = 0; i < n; ++i) g[i] = static_cast<float>(g[i] * factor);
-    }
-  }
+  if (factor < 1.0)
+    ParallelFor(count, 1, [&](int64_t lo, int64_t hi) {  // element-wise: any split, the same bits
+      for (int64_t i = lo; i < hi; ++i)
+        for (int64_t j = 0; j < spans[i].n; ++j) spans[i].g[j] = static_cast<float>(spans[i].g[j] * factor);
+    });
   return norm;
 }
 

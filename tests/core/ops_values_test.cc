@@ -312,6 +312,28 @@ TEST(AvgPool2d, IsTheWindowMeanCountingPaddingAsPyTorch) {
       }
 }
 
+// Unpadded windows and global means, bit for bit against a float sum in the definition's order
+// (window taps row by row, each multiplied by 1/k²; a plane's cells in order): 21 planes, so
+// groups of several planes and a remainder both run.
+TEST(Pooling, SumsEachWindowAndPlaneInTheDefinitionsOrder) {
+  const Tensor x = RandomTensor({3, 7, 12, 12}, 33);
+  const Tensor pooled = AvgPool2d(Constant(x), 4, 4, 0).value(), mean = GlobalAvgPool(Constant(x)).value();
+  const float inv = 1.0f / 16.0f;
+  for (int64_t p = 0; p < 21; ++p) {
+    const float* in = x.data() + p * 144;
+    float total = 0;
+    for (int64_t i = 0; i < 144; ++i) total += in[i];
+    EXPECT_EQ(mean.data()[p], total / 144.0f) << p;
+    for (int64_t oy = 0; oy < 3; ++oy)
+      for (int64_t ox = 0; ox < 3; ++ox) {
+        float s = 0;
+        for (int64_t ky = 0; ky < 4; ++ky)
+          for (int64_t kx = 0; kx < 4; ++kx) s += inv * in[(oy * 4 + ky) * 12 + ox * 4 + kx];
+        EXPECT_EQ(pooled.data()[(p * 3 + oy) * 3 + ox], s) << p << " " << oy << " " << ox;
+      }
+  }
+}
+
 TEST(Pooling, SplitAcrossThreadsGivesIdenticalBits) {
   // Enough planes (the conditioning's 2 frames × batch × 40 channels) to split; forward and backward.
   const Tensor x = RandomTensor({8, 40, 16, 16}, 22), g = RandomTensor({8, 40, 4, 4}, 23);
@@ -360,6 +382,21 @@ TEST(Conv1d, SplitAcrossThreadsGivesIdenticalBits) {
     Sum(y * y).Backward();
     return std::vector<Tensor>{y.value(), xv.grad(), wv.grad(), bv.grad()};
   });
+}
+
+// A sample's input gradient is the same bits in a batch of 64 (one product) and of 200 (cut into
+// several): how the samples are grouped into GEMMs never changes a sum's order.
+TEST(Conv1d, InputGradientOfASampleIsTheSameBitsInAnyBatch) {
+  const Tensor x = RandomTensor({200, 48, 16}, 36), w = RandomTensor({40, 48, 5}, 37);
+  const auto input_grad = [&](int64_t batch) {
+    Var xv = Parameter(Tensor::FromVector({batch, 48, 16}, std::vector<float>(x.data(), x.data() + batch * 48 * 16)));
+    const Var y = Conv1d(xv, Constant(w), Var(), 1, 2);
+    Sum(y * y).Backward();
+    return xv.grad().ToVector();
+  };
+  const std::vector<float> alone = input_grad(64), among = input_grad(200);
+  ASSERT_EQ(alone.size(), 64u * 48 * 16);
+  EXPECT_TRUE(std::equal(alone.begin(), alone.end(), among.begin()));
 }
 
 TEST(Autodiff, GradientsAccumulateAcrossBackwardCalls) {

@@ -4,9 +4,11 @@
 #include <cmath>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "core/autodiff/ops.h"
 #include "core/optim/optimizer.h"
+#include "core/parallel/parallel.h"
 
 namespace g2p {
 namespace {
@@ -84,6 +86,36 @@ TEST(ClipGradNorm, ScalesToTheMaximumAndReportsTheNorm) {
   EXPECT_NEAR(b.grad().at({0}), 4.0 / (5.0 + 1e-6), 1e-6);
   EXPECT_NEAR(ClipGradNorm({a, b}, 10.0), 1.0, 1e-5);  // below the maximum: unchanged
   EXPECT_NEAR(b.grad().at({0}), 4.0 / (5.0 + 1e-6), 1e-6);
+}
+
+// Large gradients, many spans: the norm against a long-double sum in element order, the same
+// bits on one thread and two, and the rescaled gradients element for element.
+TEST(ClipGradNorm, MatchesAnIndependentSumOnAnyThreadCountAndRescales) {
+  std::vector<std::vector<float>> grads = {std::vector<float>(100003), std::vector<float>(17), std::vector<float>(70000)};
+  long double sq = 0;
+  uint64_t state = 12345;
+  for (auto& g : grads)
+    for (float& x : g) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      x = static_cast<float>(static_cast<int64_t>(state >> 40) - (int64_t{1} << 23)) / float(1 << 20);
+      sq += static_cast<long double>(x) * x;
+    }
+  const double want = std::sqrt(static_cast<double>(sq));
+  double norms[2];
+  for (int threads : {1, 2}) {
+    ThreadLimit limit(threads);
+    std::vector<Var> params;
+    for (const auto& g : grads) {
+      params.push_back(Param(std::vector<float>(g.size(), 0.0f)));
+      SetGrad(params.back(), g);
+    }
+    norms[threads - 1] = ClipGradNorm(params, want / 2);
+    for (size_t i = 0; i < grads.size(); ++i)
+      for (size_t j = 0; j < grads[i].size(); j += 997)
+        ASSERT_EQ(params[i].grad().data()[j], static_cast<float>(grads[i][j] * (want / 2 / (norms[threads - 1] + 1e-6))));
+  }
+  EXPECT_NEAR(norms[0], want, want * 1e-12);  // 170,090 double additions
+  EXPECT_EQ(norms[0], norms[1]);
 }
 
 TEST(Schedule, WarmupThenHalfCosine) {
