@@ -103,17 +103,17 @@ std::vector<double> NearestObjectDistances(CacheFrames& frames, const CachedSet&
   return out;
 }
 
-std::string AttachObjectDistances(const std::string& cache_dir, const CachedSet& set, const std::vector<int64_t>& rows,
-                                  std::vector<RowScore>& scores) {
-  G2P_CHECK(scores.size() == rows.size(), scores.size(), rows.size());
+CacheScores ScoreCacheRows(const AffordanceHeads& heads, const std::string& cache_dir, const CachedSet& set,
+                           const std::vector<int64_t>& rows, int k) {
+  CacheScores out{ScoreRows(heads, set.features, set.targets, rows, k), ""};
   try {  // the baseline needs the cache's sources (recordings, demos); the heads' scores do not
     CacheFrames frames(cache_dir);
     const std::vector<double> object = NearestObjectDistances(frames, set, rows);
-    for (size_t i = 0; i < scores.size(); ++i) scores[i].object = object[i];
-    return "";
+    for (size_t i = 0; i < out.rows.size(); ++i) out.rows[i].object = object[i];
   } catch (const Error& e) {  // a missing or changed source, named by the reader
-    return e.what();
+    out.object_unavailable = e.what();
   }
+  return out;
 }
 
 }  // namespace g2p::affordance

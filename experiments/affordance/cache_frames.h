@@ -13,6 +13,7 @@
 
 #include "core/data/io/demos.h"
 #include "core/data/io/recording.h"
+#include "learners/affordance/evaluate.h"
 #include "learners/affordance/feature_cache.h"
 
 namespace g2p::kitchen {
@@ -50,11 +51,16 @@ class CacheFrames {
 // changes colours and light, not geometry).
 std::vector<double> NearestObjectDistances(CacheFrames& frames, const CachedSet& set, const std::vector<int64_t>& rows);
 
-struct RowScore;
-// Sets `.object` of each of `scores` (one per entry of `rows`) from the cache's sources through
-// NearestObjectDistances. Returns "" or, when the sources are missing or changed, why (the reader's
-// message naming the source), leaving the scores without the baseline.
-std::string AttachObjectDistances(const std::string& cache_dir, const CachedSet& set, const std::vector<int64_t>& rows,
-                                  std::vector<RowScore>& scores);
+// The heads' scores of `rows` of the cache at cache_dir (ScoreRows), each with its nearest-object-
+// centroid distance (NearestObjectDistances) when the cache's sources are there to give it; when
+// they are missing or changed, `object_unavailable` says why (the reader's message naming the
+// source) and the scores go without the baseline. The one scoring of `g2p affordance eval` and the
+// prior stage.
+struct CacheScores {
+  std::vector<RowScore> rows;
+  std::string object_unavailable;  // "" when every row has its distance
+};
+CacheScores ScoreCacheRows(const AffordanceHeads& heads, const std::string& cache_dir, const CachedSet& set,
+                           const std::vector<int64_t>& rows, int k = kReadoutPeaks);
 
 }  // namespace g2p::affordance

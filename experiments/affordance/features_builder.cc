@@ -195,21 +195,21 @@ void FillTargets(const Labels& labels, const FrameLabel& f, int episode, int var
 }
 
 // One recording's rows: its selected frames rendered from its replay (variant 0 plain, others
-// domain-randomised) through the backbone, or copied from precomputed features, and labelled.
+// domain-randomised) through an image backbone, or a row backbone's rows, and labelled.
 struct RecordingRows {
   const Backbone& backbone;
   const GameFeatureOptions& o;
   const Labels& labels;
-  const PrecomputedBackbone* precomputed;  // or null: render
+  bool rendered;  // false: the backbone's rows
   uint32_t rec;
   const std::vector<const FrameLabel*>& frames;
-  int64_t first_row;  // precomputed: the row of this recording's first frame
+  int64_t first_row;  // a row backbone's row of this recording's first frame
   Recording recording;
   std::unique_ptr<kitchen::Replay> replay;  // loaded by the first shard that renders
   std::vector<int32_t> walls;
 
   void Load(const std::string& path) {
-    if (replay || precomputed) return;
+    if (replay || !rendered) return;
     recording = ReadRecording(path);
     replay = std::make_unique<kitchen::Replay>(recording);
     walls = WallAndFloorIds(kitchen::FindLayout(recording.scene));
@@ -219,8 +219,8 @@ struct RecordingRows {
   void Features(const FrameLabel& f, int64_t i, int variant, render::Rasterizer& raster, render::Frame& frame,
                 float* out) const {
     const int64_t per = backbone.channels() * kFeatureGrid * kFeatureGrid;
-    if (precomputed) {
-      std::copy_n(precomputed->Row(first_row + i), per, out);
+    if (!rendered) {
+      std::copy_n(backbone.Row(first_row + i), per, out);
       return;
     }
     // Each (recording, frame, variant) draws from its own stream: any thread order, same cache.
@@ -255,6 +255,49 @@ struct RecordingRows {
   }
 };
 
+// A row backbone's features were computed elsewhere from the plain frames, one row per selected
+// frame: there is nothing to hide the hands in or to randomise, and every row must be a frame.
+void CheckRows(const Backbone& backbone, const GameFeatureOptions& o) {
+  if (!o.plain_hands || o.dr_hide_hands > 0)
+    G2P_FAIL(backbone.name(), ": precomputed features cannot hide the hands (they are not rendered here)");
+  if (o.variants > 0) G2P_FAIL(backbone.name(), ": precomputed features have no DR variants (use --dr 0)");
+}
+
+void CheckRowCount(const Backbone& backbone, int64_t selected, bool all_selected) {
+  if (selected > backbone.rows())
+    G2P_FAIL(backbone.name(), ": holds ", backbone.rows(), " rows; the labels select more (at least ", selected,
+             ") — rows must follow the cache's frame order (docs/affordance.md)");
+  if (all_selected && selected != backbone.rows())
+    G2P_FAIL(backbone.name(), ": holds ", backbone.rows(), " rows, the labels select ", selected,
+             " frames (the cache's frame order: docs/affordance.md)");
+}
+
+// The shards of one recording under each variant that the cache does not hold yet. Returns the
+// rows written.
+int64_t AppendRecording(const std::string& rec_dir, const std::string& out, CacheIndex& index, RecordingRows& rows,
+                        int variants, const std::function<void()>& shard_done) {
+  const std::string name = rows.labels.recordings[rows.rec];
+  const int64_t n_all = static_cast<int64_t>(rows.frames.size()), chunk = ShardRows(rows.backbone.channels());
+  int64_t samples = 0;
+  for (int variant = 0; variant <= variants; ++variant) {
+    const std::string key = name + "#" + std::to_string(variant);
+    // A shard of an older g2p held a whole recording × variant under the first chunk's key.
+    if (!rows.frames.empty() && ShardRowsOf(index, key) != n_all)
+      for (int64_t lo = 0, c = 0; lo < n_all; lo += chunk, ++c) {
+        const std::string chunk_key = c == 0 ? key : key + "#" + std::to_string(c);
+        if (HasShard(index, chunk_key)) continue;
+        rows.Load((fs::path(rec_dir) / name).string());
+        const int64_t n = std::min(chunk, n_all - lo);
+        Tensor features, targets;
+        rows.Shard(lo, n, variant, EpisodeId(index, name), features, targets);
+        AppendShard(out, index, chunk_key, features, targets);
+        samples += n;
+      }
+    shard_done();
+  }
+  return samples;
+}
+
 }  // namespace
 
 int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
@@ -265,47 +308,25 @@ int64_t BuildGameFeatures(const Backbone& backbone, const GameFeatureOptions& o,
   const std::vector<std::vector<const FrameLabel*>> selected = SelectedFrames(labels, o.stride);
   CacheIndex index =
       OpenCache(o.out, backbone, o.storage ? *o.storage : AutoStorage(selected, o, backbone), settings);
-  const auto* precomputed = dynamic_cast<const PrecomputedBackbone*>(&backbone);
-  if (precomputed && (!o.plain_hands || o.dr_hide_hands > 0))
-    G2P_FAIL(precomputed->path(), ": precomputed features cannot hide the hands (they are not rendered here)");
-  if (precomputed && o.variants > 0)
-    G2P_FAIL(precomputed->path(), ": precomputed features have no DR variants (use --dr 0)");
-  int64_t next_row = 0;  // precomputed: the first row of this recording's frames
+  const bool rendered = backbone.input() == Backbone::Input::kImages;
+  if (!rendered) CheckRows(backbone, o);
+  int64_t next_row = 0;  // a row backbone's first row of this recording's frames
   const int total = static_cast<int>(labels.recordings.size()) * (1 + o.variants);
   int done = 0;
   int64_t samples = 0;
   for (const auto& s : index.shards) samples += s.rows;
   for (uint32_t rec = 0; rec < labels.recordings.size(); ++rec) {
-    const std::string name = labels.recordings[rec];
-    RecordingRows rows{backbone, o, labels, precomputed, rec, selected[rec], next_row, {}, nullptr, {}};
+    RecordingRows rows{backbone, o, labels, rendered, rec, selected[rec], next_row, {}, nullptr, {}};
     next_row += static_cast<int64_t>(rows.frames.size());
-    if (precomputed && next_row > precomputed->rows())
-      G2P_FAIL(precomputed->path(), ": holds ", precomputed->rows(), " rows; the labels select more (at least ",
-               next_row, ") — rows must follow the cache's frame order (docs/affordance.md)");
-    for (int variant = 0; variant <= o.variants; ++variant, ++done) {
-      const std::string key = name + "#" + std::to_string(variant);
-      const int64_t n_all = static_cast<int64_t>(rows.frames.size()), chunk = ShardRows(backbone.channels());
-      // A shard of an older g2p held a whole recording × variant under the first chunk's key.
-      if (rows.frames.empty() || ShardRowsOf(index, key) == n_all) continue;
-      for (int64_t lo = 0, c = 0; lo < n_all; lo += chunk, ++c) {
-        const std::string chunk_key = c == 0 ? key : key + "#" + std::to_string(c);
-        if (HasShard(index, chunk_key)) continue;
-        rows.Load((fs::path(rec_dir) / name).string());
-        const int64_t n = std::min(chunk, n_all - lo);
-        Tensor features, targets;
-        rows.Shard(lo, n, variant, EpisodeId(index, name), features, targets);
-        AppendShard(o.out, index, chunk_key, features, targets);
-        samples += n;
-      }
-      if (progress) progress(done + 1, total);
-    }
+    if (!rendered) CheckRowCount(backbone, next_row, false);
+    samples += AppendRecording(rec_dir, o.out, index, rows, o.variants, [&] {
+      if (progress) progress(++done, total);
+    });
     // Each recording's last chunk has a size of its own: idle in the tensor allocator's cache, they
     // would pile up to its limit over hours of play.
     ReleaseCachedBuffers();
   }
-  if (precomputed && next_row != precomputed->rows())
-    G2P_FAIL(precomputed->path(), ": holds ", precomputed->rows(), " rows, the labels select ", next_row,
-             " frames (the cache's frame order: docs/affordance.md)");
+  if (!rendered) CheckRowCount(backbone, next_row, true);
   index.complete = true;
   WriteCacheIndex(o.out, index);
   return samples;

@@ -261,14 +261,14 @@ DomainScores ScoreDomain(const std::string& name, const affordance::AffordanceHe
                          const std::string& cache_dir, const std::vector<int64_t>& rows, int k) {
   DomainScores d;
   d.name = name;
-  std::vector<affordance::RowScore> scores = affordance::ScoreRows(trained, set.features, set.targets, rows, k);
-  d.object_unavailable = affordance::AttachObjectDistances(cache_dir, set, rows, scores);
+  const affordance::CacheScores scores = affordance::ScoreCacheRows(trained, cache_dir, set, rows, k);
+  d.object_unavailable = scores.object_unavailable;
   std::set<int64_t> episodes;
-  for (const affordance::RowScore& s : scores) episodes.insert(s.episode);
+  for (const affordance::RowScore& s : scores.rows) episodes.insert(s.episode);
   d.episodes = static_cast<int64_t>(episodes.size());
-  d.trained = affordance::Summarise(scores, k);
+  d.trained = affordance::Summarise(scores.rows, k);
   d.random = affordance::Evaluate(random, set.features, set.targets, rows, k);
-  d.interval = affordance::BootstrapOverEpisodes(scores, k);
+  d.interval = affordance::BootstrapOverEpisodes(scores.rows, k);
   return d;
 }
 

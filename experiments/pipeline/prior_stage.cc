@@ -27,11 +27,11 @@ bool IsBaseline(const std::string& row) {
 // same frames when the cache's sources still have them (its PCK is then NearestObjectBaseline's).
 AffordanceMetrics ScoredWithObjects(const AffordanceHeads& heads, const CachedSet& set, const std::string& cache_dir,
                                     const std::vector<int64_t>& rows) {
-  std::vector<affordance::RowScore> scores = affordance::ScoreRows(heads, set.features, set.targets, rows);
-  const std::string why = affordance::AttachObjectDistances(cache_dir, set, rows, scores);
-  if (!why.empty())
-    std::fprintf(stderr, "object-centroid baseline of %s not available: %s\n", cache_dir.c_str(), why.c_str());
-  return affordance::Summarise(scores);
+  const affordance::CacheScores scores = affordance::ScoreCacheRows(heads, cache_dir, set, rows);
+  if (!scores.object_unavailable.empty())
+    std::fprintf(stderr, "object-centroid baseline of %s not available: %s\n", cache_dir.c_str(),
+                 scores.object_unavailable.c_str());
+  return affordance::Summarise(scores.rows);
 }
 
 struct Row {

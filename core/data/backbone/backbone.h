@@ -28,6 +28,14 @@ class Backbone {
   virtual int64_t channels() const = 0;
   // rgb: height × width × 3 bytes, row-major. Returns [C, 16, 16]. Thread-safe.
   virtual Tensor Features(const uint8_t* rgb, int width, int height) const = 0;
+
+  // What the features are computed from. A backbone that sees images (every kind but npy) gives
+  // Features; one of features computed elsewhere gives rows instead, [C·16·16] values each in the
+  // order the feature cache selects frames (docs/affordance.md), and Features fails.
+  enum class Input { kImages, kRows };
+  virtual Input input() const { return Input::kImages; }
+  virtual int64_t rows() const { return 0; }
+  virtual const float* Row(int64_t i) const;  // input() == kRows only
 };
 
 // Multi-scale colour statistics, oriented-gradient histograms and a small fixed filter bank per
@@ -43,9 +51,9 @@ class PrecomputedBackbone final : public Backbone {
   std::string name() const override { return "npy:" + path_; }
   int64_t channels() const override { return features_.size(1); }
   Tensor Features(const uint8_t*, int, int) const override;
-  int64_t rows() const { return features_.size(0); }
-  const float* Row(int64_t i) const { return features_.data() + i * features_.numel() / features_.size(0); }
-  const std::string& path() const { return path_; }
+  Input input() const override { return Input::kRows; }
+  int64_t rows() const override { return features_.size(0); }
+  const float* Row(int64_t i) const override;
 
  private:
   std::string path_;

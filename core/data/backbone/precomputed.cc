@@ -14,4 +14,9 @@ Tensor PrecomputedBackbone::Features(const uint8_t*, int, int) const {
   G2P_FAIL(path_, ": precomputed features are read by row, not computed from images");
 }
 
+const float* PrecomputedBackbone::Row(int64_t i) const {
+  G2P_CHECK(i >= 0 && i < rows(), path_, i, rows());
+  return features_.data() + i * (features_.numel() / features_.size(0));
+}
+
 }  // namespace g2p

@@ -1,6 +1,8 @@
-// The backbone registry: the kinds core provides (embedded, npy) and the lookup by spec.
+// The backbone registry: the kinds core provides (embedded, learned, npy) and the lookup by spec;
+// the base class's default for backbones that hold no rows.
 #include "core/data/backbone/backbone.h"
 #include "core/data/backbone/scene_cnn.h"
+#include "core/util/check.h"
 
 namespace g2p {
 namespace {
@@ -27,6 +29,10 @@ void AddBuiltins(Registry<BackboneFactory>& r) {
 }
 
 }  // namespace
+
+const float* Backbone::Row(int64_t) const {
+  G2P_FAIL(name(), ": computes features from images; it holds no rows");
+}
 
 Registry<BackboneFactory>& Backbones() {
   static Registry<BackboneFactory> registry("backbone");
