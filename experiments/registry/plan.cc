@@ -17,6 +17,7 @@
 #include "experiments/registry/stage_kinds.h"
 #include "learners/affordance/feature_cache.h"
 #include "learners/affordance/pretrain.h"
+#include "learners/policy/optimiser_config.h"
 
 namespace g2p::registry {
 namespace {
@@ -60,8 +61,8 @@ LearnerIdentity Identify(const std::string& learner, const LearnerKeys& keys, co
     if (!pretrain_hash.empty()) l->config().Set("affordance.checkpoint", "pretrain:" + pretrain_hash);
     id.canonical = l->config().Canonical(ConfigSchema::Part::kTraining);
     id.inference = l->config().Canonical(ConfigSchema::Part::kInference);
-    if (l->config().Has("steps") && l->config().Has("batch"))
-      id.samples = std::stod(l->config().Get("steps")) * std::stod(l->config().Get("batch"));
+    if (const learners::OptimiserConfig* opt = l->optimiser())
+      id.samples = static_cast<double>(opt->steps) * static_cast<double>(opt->batch);
   } catch (const Error& err) {
     id.error = err.what();
     id.train_keys.clear();

@@ -57,6 +57,8 @@ class ActLearner final : public learners::PolicyLearner {
 
   // For the policy and tests.
   const ActConfig& settings() const { return config_; }
+  learners::OptimiserConfig* optimiser() override { return &config_.optimiser; }
+  learners::AffordanceMethod* method() override { return &config_.method; }
   // How predicted actions become commands (only with pose_targets).
   learners::PoseTargets pose_targets() const { return pose_reference_->targets(); }
   ActModel& model() { return *model_; }

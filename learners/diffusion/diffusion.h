@@ -89,6 +89,8 @@ class DiffusionLearner final : public learners::PolicyLearner {
   bool privileged() const override { return config_.privileged_state; }
 
   const DiffusionConfig& settings() const { return config_; }
+  learners::OptimiserConfig* optimiser() override { return &config_.optimiser; }
+  learners::AffordanceMethod* method() override { return &config_.method; }
   learners::PoseTargets pose_targets() const { return pose_reference_->targets(); }
   // The horizon's unnormalised actions [H] sampled for the last n_obs_steps frames (oldest
   // first) from the noise of `rng`; the readout for drawing if asked.

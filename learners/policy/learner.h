@@ -31,6 +31,9 @@ struct CheckpointInfo;
 
 namespace g2p::learners {
 
+struct OptimiserConfig;
+struct AffordanceMethod;
+
 // What an affordance-conditioned policy read out at its last prediction, for drawing: the top-K
 // peaks (u, v in [0, 1], strength s) and the sub-goal δ (9-D). Empty for other policies.
 struct Readout {
@@ -88,6 +91,13 @@ class Learner {
   virtual std::vector<Action> ActTogether(const std::vector<Policy*>& policies, const std::vector<Frame>& frames) const;
   // True for the privileged low-dimensional diagnostic: its frames carry the simulator's state.
   virtual bool privileged() const { return false; }
+  // The settings every policy learner here shares, as types, for code that works across learners
+  // (the conformance suite, the registry's time estimates) instead of keys looked up by name: its
+  // optimiser (steps, batch, save_every, …) and its method (target_only / scratch / ours with the
+  // readout's switches). The same fields the keys set. Null: a learner without one (a fixture
+  // that predicts a constant).
+  virtual OptimiserConfig* optimiser() { return nullptr; }
+  virtual AffordanceMethod* method() { return nullptr; }
   // A checkpoint of another learner, of another shape, or truncated is refused naming the
   // file and the tensor.
   virtual void Save(const std::string& path) const = 0;

@@ -59,6 +59,8 @@ class SmolVlaLearner final : public learners::PolicyLearner {
   std::unique_ptr<learners::Policy> NewPolicy(uint64_t seed) const override;
 
   const SmolVlaConfig& settings() const { return config_; }
+  learners::OptimiserConfig* optimiser() override { return &config_.optimiser; }
+  learners::AffordanceMethod* method() override { return &config_.method; }
   learners::PoseTargets pose_targets() const { return pose_reference_->targets(); }
   VlaModel& model() { return *model_; }
   // The frame's prefix batch (one sample).

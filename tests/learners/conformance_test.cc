@@ -18,6 +18,8 @@
 #include "core/random/rng.h"
 #include "learners/affordance/heads.h"
 #include "learners/policy/learner.h"
+#include "learners/policy/method.h"
+#include "learners/policy/optimiser_config.h"
 #include "tests/testing/errors.h"
 #include "tests/testing/learners.h"
 
@@ -35,19 +37,31 @@ TrainSet TinySet() {
   return testing::TinyTrainSet(3);
 }
 
-// A learner made small and short by the keys every learner has (steps, batch) and, where it has
-// them, the usual width keys.
+// A learner made small and short through its optimiser's settings (every policy learner has
+// them, as a type) and, where it has them, the usual width keys (each learner names its own).
 std::unique_ptr<Learner> Small(const std::string& name, int64_t steps = 40) {
   auto l = MakeLearner(name);
+  OptimiserConfig* opt = l->optimiser();
+  if (opt == nullptr) throw std::runtime_error(name + " has no optimiser settings (Learner::optimiser)");
+  opt->steps = steps;
+  opt->batch = 8;
+  opt->warmup = 5;
+  opt->save_every = 1000;
+  opt->lr = 1e-3;
   ConfigSchema& c = l->config();
-  c.Set("steps", std::to_string(steps));
-  c.Set("batch", "8");
   for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{
-           {"d_model", "32"}, {"feedforward", "64"}, {"heads", "4"}, {"encoder_layers", "1"}, {"warmup", "5"},
-           {"save_every", "1000"}, {"lr", "1e-3"}, {"dropout", "0"}, {"down_dims", "32,64"},
-           {"width", "32"}, {"layers", "2"}})
+           {"d_model", "32"}, {"feedforward", "64"}, {"heads", "4"}, {"encoder_layers", "1"}, {"dropout", "0"},
+           {"down_dims", "32,64"}, {"width", "32"}, {"layers", "2"}})
     if (c.Has(key)) c.Set(key, value);
   return l;
+}
+
+// Method `name` with pre-trained heads at `checkpoint` (ours) or none.
+void UseMethod(Learner& l, const std::string& name, const std::string& checkpoint = "") {
+  AffordanceMethod* method = l.method();
+  ASSERT_NE(method, nullptr) << l.name();
+  method->name = name;
+  method->checkpoint = checkpoint;
 }
 
 std::vector<Action> Rollout(const Learner& l, uint64_t seed, const TrainSet& s, int steps) {
@@ -146,7 +160,7 @@ TEST_P(Conformance, AKilledRunResumesBitForBit) {
   const TrainSet s = TinySet();
   const auto run = [&](const std::string& dir, const std::function<void(const TrainProgress&)>& progress) {
     auto l = Small(GetParam(), 9);
-    l->config().Set("save_every", "3");
+    l->optimiser()->save_every = 3;
     l->Train(s, {Temp(GetParam() + dir), 2, progress});
   };
   run("_straight", {});
@@ -168,9 +182,8 @@ TEST_P(Conformance, AKilledRunResumesBitForBit) {
   const auto b = LoadSafetensors(Temp(GetParam() + "_killed") + "/last.safetensors").tensors;
   ASSERT_EQ(a.size(), b.size());
   for (const auto& [k, v] : a) EXPECT_EQ(v.ToVector(), b.at(k).ToVector()) << GetParam() << " " << k;
-  auto other = Small(GetParam(), 9);
-  other->config().Set("save_every", "3");
-  other->config().Set("steps", "11");
+  auto other = Small(GetParam(), 11);
+  other->optimiser()->save_every = 3;
   const std::string e = ErrorOf([&] { other->Train(s, {Temp(GetParam() + "_killed"), 2, {}}); });
   EXPECT_NE(e.find("steps: 11 here, 9 there"), std::string::npos) << e;
 }
@@ -251,7 +264,7 @@ int64_t DefaultBackboneChannels(const std::string& learner) {
 }
 
 TEST_P(Conformance, OursFineTunesThePretrainedHeadsUnlessFrozen) {
-  if (!MakeLearner(GetParam())->config().Has("method")) GTEST_SKIP() << GetParam() << " has no methods";
+  if (MakeLearner(GetParam())->method() == nullptr) GTEST_SKIP() << GetParam() << " has no methods";
   Rng rng(42);
   affordance::AffordanceHeads pretrained(DefaultBackboneChannels(GetParam()), rng);
   const std::string ckpt = Temp("pretrained_heads.safetensors");
@@ -259,9 +272,8 @@ TEST_P(Conformance, OursFineTunesThePretrainedHeadsUnlessFrozen) {
   const auto loaded = LoadSafetensors(ckpt).tensors;
   for (const bool freeze : {false, true}) {
     auto l = Small(GetParam(), 4);
-    l->config().Set("method", "ours");
-    l->config().Set("affordance.checkpoint", ckpt);
-    l->config().Set("affordance.freeze", freeze ? "true" : "false");
+    UseMethod(*l, "ours", ckpt);
+    l->method()->freeze = freeze;
     l->Train(TinySet(), {Temp(GetParam() + (freeze ? "_frozen" : "_ours")), 0, {}});
     const auto heads = HeadTensors(*l, Temp(GetParam() + "_heads.safetensors"));
     ASSERT_EQ(heads.size(), loaded.size()) << GetParam();
@@ -273,8 +285,8 @@ TEST_P(Conformance, OursFineTunesThePretrainedHeadsUnlessFrozen) {
   std::map<std::string, Tensor> moved, still;
   for (const char* scale : {"0.1", "0"}) {
     auto l = Small(GetParam(), 4);
-    l->config().Set("method", "scratch");
-    l->config().Set("affordance.lr_scale", scale);
+    UseMethod(*l, "scratch");
+    l->method()->lr_scale = std::stod(scale);
     l->Train(TinySet(), {Temp(GetParam() + "_scratch" + scale), 0, {}});
     (std::string(scale) == "0" ? still : moved) = HeadTensors(*l, Temp(GetParam() + "_heads.safetensors"));
   }
@@ -282,11 +294,11 @@ TEST_P(Conformance, OursFineTunesThePretrainedHeadsUnlessFrozen) {
   for (const auto& [k, v] : moved) same = same && v.ToVector() == still.at(k).ToVector();
   EXPECT_FALSE(same) << GetParam() << ": scratch heads did not train";
   auto l = Small(GetParam(), 4);
-  l->config().Set("method", "ours");
+  UseMethod(*l, "ours");
   const std::string e = ErrorOf([&] { l->Train(TinySet(), {Temp(GetParam() + "_none"), 0, {}}); });
   EXPECT_NE(e.find("method 'ours' needs affordance.checkpoint"), std::string::npos) << e;
   EXPECT_NE(ErrorOf([&] {
-              l->config().Set("method", "ourz");
+              l->config().Set("method", "ourz");  // the key's own check, as an experiment file would set it
               l->Train(TinySet(), {Temp(GetParam() + "_x"), 0, {}});
             }).find("did you mean 'ours'"),
             std::string::npos);
@@ -296,7 +308,7 @@ TEST_P(Conformance, OursFineTunesThePretrainedHeadsUnlessFrozen) {
 // another path (a results store moved), and refuses other heads at the same path; the stored
 // config still records the path it trained from.
 TEST_P(Conformance, OursIsIdentifiedByTheHeadsContentNotTheirPath) {
-  if (!MakeLearner(GetParam())->config().Has("method")) GTEST_SKIP() << GetParam() << " has no methods";
+  if (MakeLearner(GetParam())->method() == nullptr) GTEST_SKIP() << GetParam() << " has no methods";
   Rng rng(42), other_rng(43);
   const int64_t channels = DefaultBackboneChannels(GetParam());
   affordance::AffordanceHeads heads(channels, rng), other(channels, other_rng);
@@ -307,8 +319,7 @@ TEST_P(Conformance, OursIsIdentifiedByTheHeadsContentNotTheirPath) {
   fs::remove_all(dir);
   const auto train = [&](const std::string& ckpt) {
     auto l = Small(GetParam(), 3);
-    l->config().Set("method", "ours");
-    l->config().Set("affordance.checkpoint", ckpt);
+    UseMethod(*l, "ours", ckpt);
     l->Train(TinySet(), {dir, 0, {}});
   };
   train(first);
