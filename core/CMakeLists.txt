@@ -7,7 +7,7 @@
 #             pipeline (grasp intervals, Eq. 1/2 labels, Ceres refinement), Table V analysis and
 #             the frozen backbones.
 add_library(g2p_core
-  util/check.h util/registry.cc util/config.cc
+  util/check.h util/registry.cc util/config.cc util/identity.cc
   tensor/allocator.cc tensor/shape.cc tensor/tensor.cc tensor/broadcast.cc tensor/gemm.cc tensor/sgemm_packed.cc
   parallel/parallel.cc
   random/rng.cc
@@ -21,7 +21,7 @@ add_library(g2p_core
   geometry/rotation6d.cc
 )
 target_include_directories(g2p_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(g2p_core PUBLIC TBB::tbb PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(g2p_core PUBLIC TBB::tbb nlohmann_json::nlohmann_json PRIVATE Eigen3::Eigen)
 
 add_library(g2p_data
   data/io/hdf5_util.cc data/io/recording.cc data/io/demos.cc data/io/demos_layout.cc

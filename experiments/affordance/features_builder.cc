@@ -14,6 +14,8 @@
 #include "core/parallel/parallel.h"
 #include "core/tensor/allocator.h"
 #include "core/util/check.h"
+#include "core/util/identity.h"
+#include "core/util/registry.h"
 #include "experiments/affordance/domain_randomization.h"
 #include "learners/affordance/feature_cache.h"
 #include "sim_bullet/kitchen/replay.h"
@@ -59,12 +61,13 @@ CacheIndex OpenCache(const std::string& dir, const Backbone& backbone, StorageTy
   if (CacheExists(dir)) {
     CacheIndex x = ReadCacheIndex(dir);
     const auto stored = nlohmann::json::parse(x.settings, nullptr, false);
-    if (!stored.is_object() || stored.value("identity", nlohmann::json()) != settings["identity"] ||
-        x.backbone != backbone.name())
-      G2P_FAIL(dir, ": holds a feature cache made with other settings or inputs (", x.backbone, " ",
-               stored.is_object() ? stored.value("identity", nlohmann::json()).dump() : x.settings,
-               "; this build: ", backbone.name(), " ", settings["identity"].dump(),
-               "); use another --out or remove it");
+    const nlohmann::json stored_identity = stored.is_object() ? stored.value("identity", nlohmann::json()) : nullptr;
+    if (stored_identity != settings["identity"] || x.backbone != backbone.name()) {
+      std::vector<std::string> differs = JsonIdentityDifferences(settings["identity"], stored_identity);
+      if (x.backbone != backbone.name()) differs.insert(differs.begin(), "backbone: " + backbone.name() + " here, " + x.backbone + " there");
+      G2P_FAIL(dir, ": holds a feature cache made with other settings or inputs; it differs in: ", JoinNames(differs, "; "),
+               ". Use another --out or remove it");
+    }
     x.complete = false;  // until this build has finished what it resumes
     DropDamagedShards(dir, x);
     return x;

@@ -4,6 +4,7 @@
 
 #include "core/util/config.h"
 #include "core/util/find_named.h"
+#include "core/util/identity.h"
 #include "core/util/registry.h"
 #include "tests/testing/errors.h"
 
@@ -111,6 +112,24 @@ TEST(ConfigSchema, CanonicalTextIsSortedAndItsDifferencesNamed) {
             (std::vector<std::string>{"lr: 0.001 here, 0.5 there", "steps: 100 here, 30 there"}));
   EXPECT_EQ(CanonicalDifferences("x=1\n", "y=2\n"),
             (std::vector<std::string>{"x: 1 here, absent there", "y: absent here, 2 there"}));
+}
+
+// A JSON identity (a feature cache's) flattened to canonical lines, nested keys dotted, so its
+// differences name the field: a changed stride, a recording added, a changed recording's content.
+TEST(JsonIdentity, FlattensNestedFieldsAndNamesTheOnesThatDiffer) {
+  const auto here = nlohmann::json::parse(R"({"stride": 2, "image": 128, "recordings_content": {"a.h5": "1f", "b.h5": "2e"},
+                                              "seeds": [1, 2], "plain_hands": false})");
+  EXPECT_EQ(CanonicalOfJson(here),
+            "image=128\nplain_hands=false\nrecordings_content.a.h5=1f\nrecordings_content.b.h5=2e\nseeds=[1,2]\n"
+            "stride=2\n");
+  auto there = here;
+  there["stride"] = 3;
+  there["recordings_content"]["b.h5"] = "99";
+  there["recordings_content"]["c.h5"] = "3d";
+  EXPECT_TRUE(JsonIdentityDifferences(here, here).empty());
+  EXPECT_EQ(JsonIdentityDifferences(here, there),
+            (std::vector<std::string>{"recordings_content.b.h5: 2e here, 99 there",
+                                      "stride: 2 here, 3 there", "recordings_content.c.h5: absent here, 3d there"}));
 }
 
 TEST(ConfigSchema, InferenceKeysSplitTheCanonicalText) {

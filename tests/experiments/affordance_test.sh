@@ -27,7 +27,8 @@ for damage in "rm $last" "truncate -s 100 $last" \
     && ok "a cache resumed over a damaged shard (${damage%% *}) makes it again" || { bad "damaged shard: $damage"; cat "$tmp/err.txt"; }
 done
 "$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat" --dr 2 --stride 4 >"$tmp/err.txt" 2>&1
-[[ $? -ne 0 ]] && grep -q "other settings" "$tmp/err.txt" && ok "a cache made otherwise is refused" || bad "settings mismatch"
+[[ $? -ne 0 ]] && grep -q "other settings or inputs; it differs in: variants: 2 here, 1 there" "$tmp/err.txt" \
+  && ok "a cache made otherwise is refused, naming the field" || { bad "settings mismatch"; cat "$tmp/err.txt"; }
 # No command writes over its input: extract onto a recording, pretrain into its feature cache, a
 # cache into its labels' folder, predict onto its features; each refused, the input intact.
 rec0=$(ls "$tmp/rec"/kitchen_*.h5 | head -1)
@@ -65,7 +66,8 @@ assert fa.shape == fb.shape and np.array_equal(ta, tb) and not np.array_equal(fa
 ' "$tmp/feat_plain" "$tmp/feat_nohands" 2>"$tmp/err.txt" \
   && ok "--hands hidden: the same rows, other features, recorded in the identity" || { bad "--hands hidden"; cat "$tmp/err.txt"; }
 "$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat_nohands" --stride 4 >"$tmp/err.txt" 2>&1
-[[ $? -ne 0 ]] && grep -q "other settings" "$tmp/err.txt" && ok "a hands-hidden cache resumed with the hands drawn is refused" \
+[[ $? -ne 0 ]] && grep -q "differs in: plain_hands: absent here, false there" "$tmp/err.txt" \
+  && ok "a hands-hidden cache resumed with the hands drawn is refused, naming the field" \
   || { bad "hands identity"; cat "$tmp/err.txt"; }
 "$g2p" features --labels "$tmp/rec/labels.h5" --out "$tmp/feat_x" --dr 1 --dr-hide-hands 1.5 >"$tmp/err.txt" 2>&1
 [[ $? -eq 2 ]] && grep -q "dr-hide-hands must be a fraction" "$tmp/err.txt" && ok "--dr-hide-hands beyond 1 is a usage error" \
