@@ -14,8 +14,8 @@ std::string CanonicalOfJson(const nlohmann::json& identity) {
       for (const auto& [k, v] : j.items()) add(key.empty() ? k : key + "." + k, v);
       return;
     }
-    text += (key.empty() ? std::string("(value)") : key) + "=" + (j.is_string() ? j.get<std::string>() : j.dump()) +
-            "\n";
+    text +=
+        (key.empty() ? std::string("(value)") : key) + "=" + (j.is_string() ? j.get<std::string>() : j.dump()) + "\n";
   };
   add("", identity);
   return text;

@@ -64,8 +64,10 @@ CacheIndex OpenCache(const std::string& dir, const Backbone& backbone, StorageTy
     const nlohmann::json stored_identity = stored.is_object() ? stored.value("identity", nlohmann::json()) : nullptr;
     if (stored_identity != settings["identity"] || x.backbone != backbone.name()) {
       std::vector<std::string> differs = JsonIdentityDifferences(settings["identity"], stored_identity);
-      if (x.backbone != backbone.name()) differs.insert(differs.begin(), "backbone: " + backbone.name() + " here, " + x.backbone + " there");
-      G2P_FAIL(dir, ": holds a feature cache made with other settings or inputs; it differs in: ", JoinNames(differs, "; "),
+      if (x.backbone != backbone.name())
+        differs.insert(differs.begin(), "backbone: " + backbone.name() + " here, " + x.backbone + " there");
+      G2P_FAIL(dir,
+               ": holds a feature cache made with other settings or inputs; it differs in: ", JoinNames(differs, "; "),
                ". Use another --out or remove it");
     }
     x.complete = false;  // until this build has finished what it resumes

@@ -91,7 +91,8 @@ TEST(ClipGradNorm, ScalesToTheMaximumAndReportsTheNorm) {
 // Large gradients, many spans: the norm against a long-double sum in element order, the same
 // bits on one thread and two, and the rescaled gradients element for element.
 TEST(ClipGradNorm, MatchesAnIndependentSumOnAnyThreadCountAndRescales) {
-  std::vector<std::vector<float>> grads = {std::vector<float>(100003), std::vector<float>(17), std::vector<float>(70000)};
+  std::vector<std::vector<float>> grads = {std::vector<float>(100003), std::vector<float>(17),
+                                           std::vector<float>(70000)};
   long double sq = 0;
   uint64_t state = 12345;
   for (auto& g : grads)
@@ -112,7 +113,8 @@ TEST(ClipGradNorm, MatchesAnIndependentSumOnAnyThreadCountAndRescales) {
     norms[threads - 1] = ClipGradNorm(params, want / 2);
     for (size_t i = 0; i < grads.size(); ++i)
       for (size_t j = 0; j < grads[i].size(); j += 997)
-        ASSERT_EQ(params[i].grad().data()[j], static_cast<float>(grads[i][j] * (want / 2 / (norms[threads - 1] + 1e-6))));
+        ASSERT_EQ(params[i].grad().data()[j],
+                  static_cast<float>(grads[i][j] * (want / 2 / (norms[threads - 1] + 1e-6))));
   }
   EXPECT_NEAR(norms[0], want, want * 1e-12);  // 170,090 double additions
   EXPECT_EQ(norms[0], norms[1]);

@@ -117,7 +117,8 @@ TEST(ConfigSchema, CanonicalTextIsSortedAndItsDifferencesNamed) {
 // A JSON identity (a feature cache's) flattened to canonical lines, nested keys dotted, so its
 // differences name the field: a changed stride, a recording added, a changed recording's content.
 TEST(JsonIdentity, FlattensNestedFieldsAndNamesTheOnesThatDiffer) {
-  const auto here = nlohmann::json::parse(R"({"stride": 2, "image": 128, "recordings_content": {"a.h5": "1f", "b.h5": "2e"},
+  const auto here =
+      nlohmann::json::parse(R"({"stride": 2, "image": 128, "recordings_content": {"a.h5": "1f", "b.h5": "2e"},
                                               "seeds": [1, 2], "plain_hands": false})");
   EXPECT_EQ(CanonicalOfJson(here),
             "image=128\nplain_hands=false\nrecordings_content.a.h5=1f\nrecordings_content.b.h5=2e\nseeds=[1,2]\n"
@@ -128,8 +129,8 @@ TEST(JsonIdentity, FlattensNestedFieldsAndNamesTheOnesThatDiffer) {
   there["recordings_content"]["c.h5"] = "3d";
   EXPECT_TRUE(JsonIdentityDifferences(here, here).empty());
   EXPECT_EQ(JsonIdentityDifferences(here, there),
-            (std::vector<std::string>{"recordings_content.b.h5: 2e here, 99 there",
-                                      "stride: 2 here, 3 there", "recordings_content.c.h5: absent here, 3d there"}));
+            (std::vector<std::string>{"recordings_content.b.h5: 2e here, 99 there", "stride: 2 here, 3 there",
+                                      "recordings_content.c.h5: absent here, 3d there"}));
 }
 
 TEST(ConfigSchema, InferenceKeysSplitTheCanonicalText) {

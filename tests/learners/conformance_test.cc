@@ -49,9 +49,14 @@ std::unique_ptr<Learner> Small(const std::string& name, int64_t steps = 40) {
   opt->save_every = 1000;
   opt->lr = 1e-3;
   ConfigSchema& c = l->config();
-  for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{
-           {"d_model", "32"}, {"feedforward", "64"}, {"heads", "4"}, {"encoder_layers", "1"}, {"dropout", "0"},
-           {"down_dims", "32,64"}, {"width", "32"}, {"layers", "2"}})
+  for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{{"d_model", "32"},
+                                                                                   {"feedforward", "64"},
+                                                                                   {"heads", "4"},
+                                                                                   {"encoder_layers", "1"},
+                                                                                   {"dropout", "0"},
+                                                                                   {"down_dims", "32,64"},
+                                                                                   {"width", "32"},
+                                                                                   {"layers", "2"}})
     if (c.Has(key)) c.Set(key, value);
   return l;
 }
