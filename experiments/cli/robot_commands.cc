@@ -42,7 +42,8 @@ struct TaskChoice {
     o.Required("task", &task, tasks.c_str())
         .Maybe("variation", &variation,
                "scene profile: libero (LIBERO-Goal's sizes, spans and fixed yaws; the LIBERO-Goal replicas' "
-               "default), wide (real-world sizes, wider spans, the cheese turned), lab (the primitives')")
+               "default), wide (real-world sizes, wider spans, the cheese turned), lab (the primitives' default) or "
+               "lab_narrow (their scenes at LIBERO's ±1.5 cm spans)")
         .Add("operator", &operator_style, operator_help);
   }
   const TaskSpec& Spec() const {

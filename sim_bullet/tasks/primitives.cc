@@ -50,8 +50,10 @@ double YawFor(const Vector3d& closing) {  // TopDown(yaw)'s closing direction (�
 
 class PrimitiveTask : public TaskSpec {
  public:
-  // One profile: the real-robot setup's spans (the paper's primitives have no LIBERO counterpart).
-  std::vector<std::string> variations() const override { return {"lab"}; }
+  // lab: the project's own spans for the real-robot setups (the paper says "random initial
+  // placements" and no more; its primitives have no LIBERO counterpart). lab_narrow: the same
+  // scenes with every position span at most LIBERO-Goal's ±1.5 cm, the same draws in the same order.
+  std::vector<std::string> variations() const override { return {"lab", "lab_narrow"}; }
   const kitchen::Layout& layout() const override { return CounterScene(); }
   std::string policy_camera() const override { return "head"; }
   render::Camera PolicyCamera(const TaskInstance& env) const override {
@@ -62,6 +64,13 @@ class PrimitiveTask : public TaskSpec {
         kImageSize, kImageSize, 65.0f,
         render::LookAt(base + Vector3f(-0.3f, 0.22f, 0.7f), base + Vector3f(0.7f, 0.02f, -0.05f)));
   }
+
+ protected:
+  // A uniform offset in [−h, h], h the lab profile's half-span or, under lab_narrow, at most 1.5 cm.
+  double Offset(Rng& rng, double lab_half) const {
+    const double h = variation() == "lab_narrow" ? std::min(lab_half, 0.015) : lab_half;
+    return rng.Uniform(-h, h);
+  }
 };
 
 class PickPlaceTask : public PrimitiveTask {
@@ -71,9 +80,9 @@ class PickPlaceTask : public PrimitiveTask {
   std::string prompt() const override { return "pick up the tomato and put it on the plate"; }
   Scene Sample(Rng& rng) const override {
     Scene s;
-    s.objects = {Put("tomato", 0.0 + rng.Uniform(-0.05, 0.05), -0.14 + rng.Uniform(-0.05, 0.05), 0),
-                 Put("plate", 0.02 + rng.Uniform(-0.04, 0.04), 0.15 + rng.Uniform(-0.04, 0.04), 0),
-                 Put("cup", 0.2 + rng.Uniform(-0.03, 0.03), 0.0 + rng.Uniform(-0.05, 0.05), 0)};  // a distractor
+    s.objects = {Put("tomato", 0.0 + Offset(rng, 0.05), -0.14 + Offset(rng, 0.05), 0),
+                 Put("plate", 0.02 + Offset(rng, 0.04), 0.15 + Offset(rng, 0.04), 0),
+                 Put("cup", 0.2 + Offset(rng, 0.03), 0.0 + Offset(rng, 0.05), 0)};  // a distractor
     s.robot_base = Eigen::Translation3d(-0.55, 0, kTop);
     return s;
   }
@@ -119,8 +128,8 @@ class PourTask : public ServeTask {
   std::string prompt() const override { return "pour the water from the cup into the bowl"; }
   Scene Sample(Rng& rng) const override {
     Scene s;
-    s.objects = {Put("cup", 0.0 + rng.Uniform(-0.04, 0.04), -0.14 + rng.Uniform(-0.04, 0.04), 0, 0.85f),
-                 Put("bowl", 0.04 + rng.Uniform(-0.04, 0.04), 0.13 + rng.Uniform(-0.04, 0.04), 0)};
+    s.objects = {Put("cup", 0.0 + Offset(rng, 0.04), -0.14 + Offset(rng, 0.04), 0, 0.85f),
+                 Put("bowl", 0.04 + Offset(rng, 0.04), 0.13 + Offset(rng, 0.04), 0)};
     s.fills = {{0, rng.Uniform(140, 170)}};
     s.robot_base = Eigen::Translation3d(-0.55, 0, kTop);
     return s;
@@ -176,9 +185,9 @@ class ToolUseTask : public ServeTask {
     // The ladle lies with its handle toward the robot, the pot to the right, the bowl to the left:
     // with its head in the pot or over the bowl, the 20-cm-wide hand stays clear of the pot's rim.
     s.objects = {
-        Put("ladle", 0.1 + rng.Uniform(-0.02, 0.02), 0.09 + rng.Uniform(-0.02, 0.02), rng.Uniform(-0.15, 0.15)),
-        Put("pot", 0.23 + rng.Uniform(-0.02, 0.02), -0.11 + rng.Uniform(-0.02, 0.02), 0),
-        Put("bowl", 0.22 + rng.Uniform(-0.02, 0.02), 0.21 + rng.Uniform(-0.02, 0.02), 0)};
+        Put("ladle", 0.1 + Offset(rng, 0.02), 0.09 + Offset(rng, 0.02), rng.Uniform(-0.15, 0.15)),
+        Put("pot", 0.23 + Offset(rng, 0.02), -0.11 + Offset(rng, 0.02), 0),
+        Put("bowl", 0.22 + Offset(rng, 0.02), 0.21 + Offset(rng, 0.02), 0)};
     s.fills = {{1, rng.Uniform(1200, 1600)}};
     s.robot_base = Eigen::Translation3d(-0.55, 0, kTop);
     return s;

@@ -51,7 +51,8 @@ class TaskSpec {
   virtual ~TaskSpec() = default;
   // The scene profiles this task samples, its default first (docs/tasks.md): the LIBERO-Goal
   // replicas' "libero" (LIBERO's object sizes, spans and fixed yaws) and "wide" (real-world
-  // sizes, wider spans, the cream cheese turned); the primitives' one, "lab".
+  // sizes, wider spans, the cream cheese turned); the primitives' "lab" (the project's spans) and
+  // "lab_narrow" (those scenes with LIBERO-Goal's ±1.5 cm spans).
   virtual std::vector<std::string> variations() const = 0;
   std::string variation() const { return variation_.empty() ? variations().front() : variation_; }
   OperatorStyle operator_style() const { return operator_style_; }

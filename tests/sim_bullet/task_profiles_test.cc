@@ -110,6 +110,36 @@ TEST(TaskProfiles, LiberoJittersFixturesAndTheArmsStart) {
   EXPECT_EQ(cabinet(w1), cabinet(w2));
 }
 
+// lab_narrow: the lab scenes with every position span cut to LIBERO-Goal's ±1.5 cm, from the same
+// draws (the stream after a scene is the same under both profiles, so the lab profile's scenes,
+// and every store's lab demos, are what they were). Over 50 seeds each object's x and y spread at
+// most 3 cm under lab_narrow; under lab the tomato, the cup and the bowl spread wider.
+TEST(TaskProfiles, LabNarrowCutsEverySpanToLiberosFromTheSameDraws) {
+  for (const char* task : {"pick_place", "pour", "tool_use"}) {
+    const TaskSpec &lab = FindTask(task, {"lab"}), &narrow = FindTask(task, {"lab_narrow"});
+    EXPECT_NE(lab.SettingKey(), narrow.SettingKey()) << task;
+    std::vector<Eigen::AlignedBox2f> spread_lab, spread_narrow;
+    for (uint64_t seed = 0; seed < 50; ++seed) {
+      Rng a(seed), b(seed);
+      const Scene wide = lab.Sample(a), cut = narrow.Sample(b);
+      ASSERT_EQ(wide.objects.size(), cut.objects.size());
+      EXPECT_EQ(a.Uniform(0, 1), b.Uniform(0, 1)) << task << ": both profiles draw as often";
+      spread_lab.resize(wide.objects.size());
+      spread_narrow.resize(cut.objects.size());
+      for (size_t i = 0; i < wide.objects.size(); ++i) {
+        spread_lab[i].extend(Eigen::Vector2f(wide.objects[i].pose.translation().head<2>()));
+        spread_narrow[i].extend(Eigen::Vector2f(cut.objects[i].pose.translation().head<2>()));
+      }
+    }
+    float widest_lab = 0;
+    for (size_t i = 0; i < spread_lab.size(); ++i) {
+      EXPECT_LE(spread_narrow[i].sizes().maxCoeff(), 0.03f + 1e-5f) << task << " object " << i;
+      widest_lab = std::max(widest_lab, spread_lab[i].sizes().maxCoeff());
+    }
+    if (std::string(task) != "tool_use") EXPECT_GT(widest_lab, 0.06f) << task;
+  }
+}
+
 TEST(TaskProfiles, UnknownSettingsNameTheTaskAndTheChoices) {
   try {
     FindTask("pour", {"libero"});
