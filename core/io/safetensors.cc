@@ -76,7 +76,8 @@ Entry ParseEntry(const std::string& path, const std::string& name, const Json& j
   if (!j.contains("shape") || !j["shape"].is_array()) return bad("missing array field 'shape'");
   for (const auto& d : j["shape"]) {
     if (!d.is_number_unsigned()) return bad("shape holds a value that is not a non-negative integer");
-    if (d.get<uint64_t>() > static_cast<uint64_t>(kMaxSize)) return bad("shape " + j["shape"].dump() + " is implausibly large");
+    if (d.get<uint64_t>() > static_cast<uint64_t>(kMaxSize))
+      return bad("shape " + j["shape"].dump() + " is implausibly large");
     e.shape.push_back(d.get<int64_t>());
   }
   if (!ShapeWithin(e.shape, kMaxSize)) return bad("shape " + j["shape"].dump() + " is implausibly large");

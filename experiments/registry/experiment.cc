@@ -119,8 +119,8 @@ struct Fields {
     s.Add("demos.operator", &demos_operator,
           "the scripted demonstrator: consistent (one operator's habits) or diverse (every free choice drawn anew)");
     s.Add("experiment.variation", &variation,
-          "scene profile of the demos and evaluations: libero, wide, lab or lab_narrow (docs/tasks.md; empty: each task's "
-          "default, libero for the LIBERO-Goal replicas, lab for the primitives)");
+          "scene profile of the demos and evaluations: libero, wide, lab or lab_narrow (docs/tasks.md; empty: "
+          "each task's default, libero for the LIBERO-Goal replicas, lab for the primitives)");
     s.Add("extract.thresholds", &grasp_thresholds,
           "curl thresholds: bimodal (fractions of the way between the open and closed modes) or percentile (of "
           "the recording's curl, the paper's literal rule)");

@@ -22,7 +22,7 @@ AdamW OptimiserConfig::Optimiser(std::vector<ParamGroup> groups) const {
 }
 
 AdamW OptimiserConfig::Optimiser(const AffordanceMethod& method, const Module& model,
-                                  const affordance::AffordanceInjection* injection) const {
+                                 const affordance::AffordanceInjection* injection) const {
   return Optimiser(method.Groups(model, injection, lr, weight_decay));
 }
 

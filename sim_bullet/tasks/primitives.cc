@@ -184,10 +184,9 @@ class ToolUseTask : public ServeTask {
     Scene s;
     // The ladle lies with its handle toward the robot, the pot to the right, the bowl to the left:
     // with its head in the pot or over the bowl, the 20-cm-wide hand stays clear of the pot's rim.
-    s.objects = {
-        Put("ladle", 0.1 + Offset(rng, 0.02), 0.09 + Offset(rng, 0.02), rng.Uniform(-0.15, 0.15)),
-        Put("pot", 0.23 + Offset(rng, 0.02), -0.11 + Offset(rng, 0.02), 0),
-        Put("bowl", 0.22 + Offset(rng, 0.02), 0.21 + Offset(rng, 0.02), 0)};
+    s.objects = {Put("ladle", 0.1 + Offset(rng, 0.02), 0.09 + Offset(rng, 0.02), rng.Uniform(-0.15, 0.15)),
+                 Put("pot", 0.23 + Offset(rng, 0.02), -0.11 + Offset(rng, 0.02), 0),
+                 Put("bowl", 0.22 + Offset(rng, 0.02), 0.21 + Offset(rng, 0.02), 0)};
     s.fills = {{1, rng.Uniform(1200, 1600)}};
     s.robot_base = Eigen::Translation3d(-0.55, 0, kTop);
     return s;

@@ -384,8 +384,9 @@ TEST(Conv1d, SplitAcrossThreadsGivesIdenticalBits) {
   });
 }
 
-// A sample's input gradient is the same bits in a batch of 64 (one product) and of 200 (cut into
-// several): how the samples are grouped into GEMMs never changes a sum's order.
+// A sample's input gradient is the same bits in a batch of 5 (one GEMM 80 columns wide) and of
+// 200 (GEMMs of 16 samples, 256 columns): how samples are grouped into GEMMs never changes a sum's
+// order (the packed kernel's K blocks alone set it).
 TEST(Conv1d, InputGradientOfASampleIsTheSameBitsInAnyBatch) {
   const Tensor x = RandomTensor({200, 48, 16}, 36), w = RandomTensor({40, 48, 5}, 37);
   const auto input_grad = [&](int64_t batch) {
@@ -394,8 +395,8 @@ TEST(Conv1d, InputGradientOfASampleIsTheSameBitsInAnyBatch) {
     Sum(y * y).Backward();
     return xv.grad().ToVector();
   };
-  const std::vector<float> alone = input_grad(64), among = input_grad(200);
-  ASSERT_EQ(alone.size(), 64u * 48 * 16);
+  const std::vector<float> alone = input_grad(5), among = input_grad(200);
+  ASSERT_EQ(alone.size(), 5u * 48 * 16);
   EXPECT_TRUE(std::equal(alone.begin(), alone.end(), among.begin()));
 }
 
