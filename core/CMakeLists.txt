@@ -10,7 +10,7 @@ add_library(g2p_core
   util/check.h util/registry.cc util/config.cc util/identity.cc
   tensor/allocator.cc tensor/shape.cc tensor/tensor.cc tensor/broadcast.cc tensor/gemm.cc tensor/sgemm_packed.cc
   parallel/parallel.cc
-  random/rng.cc
+  random/rng.cc random/bootstrap.cc
   autodiff/var.cc autodiff/im2col.cc
   autodiff/ops_elementwise.cc autodiff/ops_linalg.cc autodiff/ops_reduce.cc autodiff/ops_norm.cc
   autodiff/ops_conv.cc autodiff/ops_spatial.cc autodiff/ops_shape.cc autodiff/ops_attention.cc
@@ -27,7 +27,7 @@ add_library(g2p_data
   data/io/hdf5_util.cc data/io/recording.cc data/io/demos.cc data/io/demos_layout.cc
   data/gameplay/finger_curl.cc data/gameplay/segment.cc data/gameplay/grasp_intervals.cc data/gameplay/label_quality.cc
   data/gameplay/affordance_labels.cc data/gameplay/palm_refinement.cc
-  data/analysis/gmm.cc data/analysis/tracking_quality.cc data/analysis/diversity.cc
+  data/analysis/gmm.cc data/analysis/tracking_quality.cc data/analysis/diversity.cc data/analysis/first_close.cc
   data/backbone/resample.cc data/backbone/embedded.cc data/backbone/scene_cnn.cc data/backbone/precomputed.cc
   data/backbone/registry.cc
 )

@@ -16,12 +16,12 @@ g2p_test(core_tests LIBS g2p_core SOURCES
   core/gradcheck_ops_test.cc core/tensor_test.cc core/ops_values_test.cc core/nn_test.cc core/optim_test.cc
   core/safetensors_test.cc core/rng_test.cc core/geometry_test.cc core/training_test.cc core/gemm_test.cc
   core/npy_test.cc core/registry_config_test.cc core/checkpoint_test.cc core/output_lock_test.cc
-  core/allocator_test.cc core/im2col_test.cc
+  core/allocator_test.cc core/im2col_test.cc core/bootstrap_test.cc
 )
 g2p_test(data_tests LIBS g2p_data SOURCES
   core/data/recording_test.cc core/data/segment_test.cc core/data/grasp_intervals_test.cc
   core/data/palm_refinement_test.cc core/data/demos_io_test.cc core/data/analysis_test.cc core/data/labels_io_test.cc
-  core/data/backbone_input_test.cc
+  core/data/backbone_input_test.cc core/data/first_close_test.cc
 )
 g2p_test(learners_tests LIBS g2p_learners_whole SOURCES
   learners/affordance_heads_test.cc learners/affordance_eval_test.cc learners/pretrain_test.cc learners/frame_test.cc learners/conformance_test.cc

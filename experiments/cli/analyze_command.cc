@@ -7,8 +7,12 @@
 #include <iostream>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
+
+#include <algorithm>
 
 #include "core/data/analysis/diversity.h"
+#include "core/data/analysis/first_close.h"
 #include "core/data/analysis/tracking_quality.h"
 #include "core/data/gameplay/affordance_labels.h"
 #include "core/data/gameplay/grasp_intervals.h"
@@ -28,17 +32,65 @@ std::string Groups(const nlohmann::json& d) {
 
 struct AnalyzeArgs {
   std::vector<std::string> files, demos;
-  bool json = false;
+  bool json = false, first_close = false;
+  std::optional<int> object;
 };
 
 void DeclareAnalyze(OptionBinder& o, AnalyzeArgs& a) {
-  o.Repeated("files", &a.files, "gameplay recordings")
+  o.Repeated("files", &a.files, "gameplay recordings (with --first-close: demos files)")
       .Repeated("demos", &a.demos, "robomimic-layout demos files")
       .Flag("json", &a.json, "print JSON instead of the table")
+      .Flag("first-close", &a.first_close,
+            "FILES are demos files (scripted demos, or rollouts `g2p eval --record` wrote): where the hand was at "
+            "each one's first close command, against where the object stood at the first step")
+      .Maybe("object", &a.object,
+             "with --first-close: the object's index in `states` (default: the one nearest the hand at most closes)")
       .Positional("files", -1);
 }
 
+// --first-close: per file, each demo's close and the summary (analysis/first_close.h).
+int RunFirstClose(const AnalyzeArgs& a) {
+  if (!a.demos.empty()) throw UsageError("analyze --first-close reads FILES as demos files; --demos is for Table V");
+  if (a.files.empty()) throw UsageError("analyze --first-close needs demos files");
+  RefuseRepeatedInputs(a.files);
+  nlohmann::json out = nlohmann::json::array();
+  for (const std::string& path : a.files) {
+    const DemosFile f = ReadDemos(path, /*images=*/false);
+    if (f.demos.empty()) G2P_FAIL(path, ": holds no demos");
+    const int object = a.object ? *a.object : analysis::NearestObjectAtClose(f.demos, path);
+    std::vector<std::optional<analysis::CloseEvent>> events;
+    nlohmann::json per = nlohmann::json::array();
+    int successes = 0;
+    for (size_t i = 0; i < f.demos.size(); ++i) {
+      const Demo& d = f.demos[i];
+      const bool success = std::any_of(d.rewards.begin(), d.rewards.end(), [](double r) { return r > 0; });
+      successes += success;
+      events.push_back(analysis::FirstClose(d, object, Str(path, " demo_", i)));
+      per.push_back({{"demo", i},
+                     {"success", success},
+                     {"first_close", events.back() ? analysis::ToJson(*events.back()) : nlohmann::json(nullptr)}});
+      if (!a.json && events.back()) {
+        const analysis::CloseRow r = analysis::Describe(*events.back());
+        std::printf(
+            "%s demo_%zu: close at step %d, offset [%+.0f %+.0f %+.0f] mm, yaw to object %+.0f°, turned %+.0f°, %s\n",
+            path.c_str(), i, r.step, r.offset_mm[0], r.offset_mm[1], r.offset_mm[2], r.yaw_to_object, r.turned,
+            success ? "success" : "failure");
+      } else if (!a.json) {
+        std::printf("%s demo_%zu: never closed\n", path.c_str(), i);
+      }
+    }
+    const analysis::CloseSummary s = analysis::Summarise(events);
+    if (!a.json)
+      std::printf("%s: object %d, %d succeeded; %s\n", path.c_str(), object, successes,
+                  analysis::SummaryText(s).c_str());
+    out.push_back({{"file", path}, {"object", object}, {"demos", per}, {"summary", analysis::ToJson(s)}});
+  }
+  if (a.json) std::cout << out.dump(2) << "\n";
+  return 0;
+}
+
 int RunAnalyze(const AnalyzeArgs& a, const GivenOptions&) {
+  if (a.first_close) return RunFirstClose(a);
   const auto& files = a.files;
   const auto& demo_files = a.demos;
   if (files.empty() && demo_files.empty()) throw UsageError("analyze needs recordings, --demos files, or both");

@@ -257,6 +257,7 @@ int RunEval(const EvalArgs& a, const GivenOptions&) {
                 task.name().c_str(), task.variation().c_str(), policy_spec.c_str(), ok, rollouts, 100 * rate,
                 r.mean_steps_to_success(), hash.c_str());
     std::printf("outcomes: %s\n", r.OutcomeSummary().c_str());
+    std::printf("first close: %s\n", analysis::SummaryText(r.FirstCloses()).c_str());
     if (!video_dir.empty()) std::printf("videos in %s\n", video_dir.c_str());
     if (!record.empty()) std::printf("rollouts recorded in %s\n", record.c_str());
   }

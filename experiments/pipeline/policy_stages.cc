@@ -216,13 +216,23 @@ int Rollouts::count(tasks::Outcome o) const {
 
 nlohmann::json Rollouts::PerRollout() const {
   nlohmann::json per = nlohmann::json::array();
-  for (size_t i = 0; i < results.size(); ++i)
+  for (size_t i = 0; i < results.size(); ++i) {
     per.push_back({{"seed", seeds[i]},
                    {"success", results[i].success},
                    {"steps", results[i].steps},
                    {"outcome", tasks::OutcomeName(results[i].outcome())},
                    {"releases", results[i].releases}});
+    // null: the gripper never closed (an older result has no key at all).
+    per.back()["first_close"] =
+        results[i].first_close ? analysis::ToJson(*results[i].first_close) : nlohmann::json(nullptr);
+  }
   return per;
+}
+
+analysis::CloseSummary Rollouts::FirstCloses() const {
+  std::vector<std::optional<analysis::CloseEvent>> events;
+  for (const auto& r : results) events.push_back(r.first_close);
+  return analysis::Summarise(events);
 }
 
 nlohmann::json Rollouts::OutcomeCounts() const {

@@ -72,6 +72,7 @@ struct Rollouts {
   nlohmann::json PerRollout() const;
   nlohmann::json OutcomeCounts() const;  // {outcome: rollouts}
   std::string OutcomeSummary() const;    // "success 20, held_target 12, held_other 3, no_grasp 15"
+  analysis::CloseSummary FirstCloses() const;  // where the hand first closed, over the rollouts
 };
 // Rollouts in parallel, one world each; options(i, policy) may add a frame hook (videos). With
 // `recorded`, every rollout is recorded as a demo (observations with images, actions, rewards,

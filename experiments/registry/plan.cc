@@ -399,8 +399,12 @@ Plan MergePlans(const std::vector<Plan>& plans) {
   return merged;
 }
 
+std::string StageDir(const std::string& store, const std::string& kind, const std::string& hash) {
+  return (fs::path(store) / "stages" / kind / hash).string();
+}
+
 std::string StageDir(const std::string& store, const Stage& s) {
-  return (fs::path(store) / "stages" / s.kind / s.hash).string();
+  return StageDir(store, s.kind, s.hash);
 }
 
 }  // namespace g2p::registry

@@ -61,6 +61,7 @@ Plan BuildPlan(const Experiment& e);
 Plan MergePlans(const std::vector<Plan>& plans);
 
 // STORE/stages/KIND/HASH
+std::string StageDir(const std::string& store, const std::string& kind, const std::string& hash);
 std::string StageDir(const std::string& store, const Stage& s);
 
 }  // namespace g2p::registry

@@ -11,11 +11,14 @@
 #include <sstream>
 
 #include "core/io/atomic_file.h"
-#include "core/random/rng.h"
+#include "core/random/bootstrap.h"
 #include "core/util/check.h"
+#include "core/util/text.h"
 #include "experiments/pipeline/prior_stage.h"
+#include "experiments/registry/plan.h"
 #include "experiments/registry/store.h"
 #include "experiments/report/charts.h"
+#include "experiments/report/first_close_section.h"
 #include "experiments/report/paper_values.h"
 #include "learners/policy/learner.h"
 #include "sim_bullet/tasks/rollout.h"
@@ -32,6 +35,10 @@ struct CellResult {
   std::vector<double> rollouts;
   bool done = false;
   std::map<std::string, int> endings;  // per-rollout "outcome" → rollouts (none in older results)
+  // Per rollout, where the hand first closed (none: never closed); results before the eval stage
+  // recorded it have no events at all.
+  std::vector<std::optional<analysis::CloseEvent>> closes;
+  bool has_closes = false;
 };
 
 struct Key {  // a table entry: (learner, variant, demos, task)
@@ -61,7 +68,7 @@ Data Load(const std::string& store, const std::string& name) {
   d.name = name;
   d.index = registry::ReadExperimentIndex(store, name);
   for (const json& c : d.index["cells"]) {
-    CellResult o{c, {}, false, {}};
+    CellResult o{c, {}, false, {}, {}, false};
     const std::string path = (fs::path(store) / name / "cells" / c["path"].get<std::string>() / "result.json").string();
     std::ifstream in(path);
     const json r = in ? json::parse(in, nullptr, false) : json();
@@ -88,6 +95,11 @@ Data Load(const std::string& store, const std::string& name) {
                    ", \"outcome\": \"…\" (optional)}");
         o.rollouts.push_back(p["success"].get<bool>() ? 1.0 : 0.0);
         if (outcome) ++o.endings[p["outcome"].get<std::string>()];
+        if (const auto close = p.find("first_close"); close != p.end()) {
+          o.has_closes = true;
+          o.closes.push_back(close->is_null() ? std::nullopt
+                                              : std::optional(analysis::CloseEventFromJson(*close, path)));
+        }
       }
       o.done = true;
     } else {
@@ -413,6 +425,60 @@ std::vector<Curve> LossCurves(const Data& d, const std::string& store) {
   return curves;
 }
 
+constexpr const char* kClosesNote =
+    "Where the hand is at the first close command against where the task's object stood at the first step, "
+    "per horizontal axis: the least-squares slope, Pearson's r with its 95 % bootstrap interval, and the spread "
+    "of the difference. A policy that reads the scene closes where the object is (slope ≈ 1, r ≈ 1, as the "
+    "scripted demos); one that replays the demos' average path closes at one place (slope ≈ 0). The turn: the "
+    "hand's turn about the vertical against the turn the object's yaw asked for (– where the object's yaw "
+    "does not vary).\n\n";
+
+// The demos file a cell trained on, from its train stage's key (one `demos=HASH` line: "" for a
+// multitask training, which draws on several).
+std::string TrainedOn(const std::string& store, const json& cell) {
+  if (!cell.contains("train_stage") || !cell["train_stage"].is_string()) return "";
+  const std::string path = registry::StageDir(store, "train", cell["train_stage"].get<std::string>()) + "/result.json";
+  std::ifstream in(path);
+  const json r = in ? json::parse(in, nullptr, false) : json();
+  if (!r.is_object() || !r.contains("key") || !r["key"].is_string()) return "";
+  std::string hash;
+  for (const std::string& line : Split(r["key"].get<std::string>(), '\n'))
+    if (line.rfind("demos=", 0) == 0) {
+      if (!hash.empty()) return "";
+      hash = line.substr(6);
+    }
+  const std::string demos = registry::StageDir(store, "demos", hash) + "/demos.h5";
+  return !hash.empty() && fs::exists(demos) ? demos : "";
+}
+
+// Per entry its rollouts' first closes (seeds pooled), each task and demo count led by the demos
+// it trained on.
+std::vector<CloseEntry> CloseEntries(const Data& d, const std::string& store) {
+  std::map<std::pair<std::string, int>, std::vector<CloseEntry>> by_task;  // (task, demos) → rows
+  std::set<std::string> demos_shown;
+  for (const auto& [k, seeds] : d.by_seed) {
+    CloseEntry e{k.learner, VariantName(k.variant), k.task, k.demos, {}};
+    std::string trained_on;
+    for (const auto& [seed, o] : seeds) {
+      if (!o.done || !o.has_closes) continue;
+      e.events.insert(e.events.end(), o.closes.begin(), o.closes.end());
+      if (trained_on.empty()) trained_on = TrainedOn(store, o.cell);
+    }
+    if (e.events.empty()) continue;
+    auto& rows = by_task[{k.task, k.demos}];
+    if (!trained_on.empty() && demos_shown.insert(Str(trained_on, "#", k.demos)).second) {
+      int object = -1;
+      for (const auto& ev : e.events)
+        if (ev) object = ev->object_index;
+      rows.insert(rows.begin(), CloseEntry{"–", "", k.task, k.demos, DemoCloses(trained_on, k.demos, object)});
+    }
+    rows.push_back(std::move(e));
+  }
+  std::vector<CloseEntry> out;
+  for (auto& [task, rows] : by_task) out.insert(out.end(), rows.begin(), rows.end());
+  return out;
+}
+
 // Table V: the analyze stage's numbers beside the paper's, as Markdown and HTML rows.
 std::string AnalysisSection(const json& analysis, std::string* html) {
   if (!analysis.is_object() || !analysis.contains("result")) return "";
@@ -472,18 +538,15 @@ Interval PairedBootstrap(const std::vector<double>& a, const std::vector<double>
   G2P_CHECK(a.size() == b.size() && !a.empty(), a.size(), b.size());
   std::vector<double> d(a.size());
   for (size_t i = 0; i < a.size(); ++i) d[i] = a[i] - b[i];
-  Rng rng(seed, 0xb007);
-  std::vector<double> means(resamples);
-  for (double& m : means) {
-    double s = 0;
-    for (size_t i = 0; i < d.size(); ++i) s += d[rng.Integer(0, static_cast<int64_t>(d.size()))];
-    m = s / d.size();
-  }
-  std::sort(means.begin(), means.end());
-  const auto at = [&](double q) {
-    return means[std::min<size_t>(means.size() - 1, static_cast<size_t>(q * means.size()))];
-  };
-  return {Mean(d), at(0.025), at(0.975)};
+  const Percentiles p = BootstrapPercentiles(
+      static_cast<int64_t>(d.size()),
+      [&](const std::vector<int64_t>& rows) -> std::optional<double> {
+        double s = 0;
+        for (const int64_t i : rows) s += d[i];
+        return s / d.size();
+      },
+      resamples, seed);
+  return {Mean(d), p.lo, p.hi};
 }
 
 std::string Verdict(double paper, const Interval& i) {
@@ -530,8 +593,9 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
     failures_md += "- " + line + "\n";
     failures_html += "<li>" + Escape(line) + "</li>\n";
   }
-  std::string endings_html;
+  std::string endings_html, closes_html;
   const std::string endings_md = EndingsMarkdown(d, &endings_html);
+  const std::string closes_md = FirstCloseMarkdown(CloseEntries(d, store), &closes_html);
   std::string analysis_html, prior_html;
   const std::string analysis_md = AnalysisSection(d.index.value("analysis", json()), &analysis_html) +
                                   PriorSection(d.index.value("prior", json()), &prior_html);
@@ -541,6 +605,9 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
       title + meta + analysis_md + t.md +
       (claims.empty() ? "" : "## Claimed differences (paired bootstrap over seeds × rollouts)\n\n" + claims_md) +
       (endings_md.empty() ? "" : "\n## How the rollouts ended (% of rollouts, seeds pooled)\n\n" + endings_md) +
+      (closes_md.empty()
+           ? ""
+           : "\n## Where the hand first closes (seeds pooled)\n\n" + std::string(kClosesNote) + closes_md) +
       (failures_md.empty() ? "" : "\n## Failed, skipped or pending cells\n\n" + failures_md);
   const std::string success_png = (fs::path(out_dir) / "success.png").string();
   const std::string curves_png = (fs::path(out_dir) / "curves.png").string();
@@ -556,6 +623,9 @@ Written WriteReport(const std::string& store, const std::string& experiment, con
       Escape(meta) + "</p>\n" + analysis_html + t.html +
       (claims.empty() ? "" : "<h2>Claimed differences</h2>\n" + claims_html) +
       (endings_html.empty() ? "" : "<h2>How the rollouts ended</h2>\n" + endings_html) +
+      (closes_html.empty()
+           ? ""
+           : "<h2>Where the hand first closes</h2>\n<p>" + std::string(kClosesNote) + "</p>\n" + closes_html) +
       (failures_html.empty() ? "" : "<h2>Failed, skipped or pending cells</h2>\n<ul>\n" + failures_html + "</ul>\n") +
       "<h2>Success</h2>\n<img alt=\"success\" src=\"data:image/png;base64," + Base64File(success_png) + "\">\n" +
       "<h2>Learning curves</h2>\n<img alt=\"curves\" src=\"data:image/png;base64," + Base64File(curves_png) + "\">\n" +

@@ -85,6 +85,10 @@ RolloutRun::RolloutRun(TaskInstance& env, bool images, bool privileged, const Ro
       target_(env.Find(env.spec().target_object())) {
   if (demo) *demo = Demo{};
   obs_ = env_.Observe(images_, privileged_);
+  if (target_ >= 0) {
+    std::copy(obs_.ee_ori.begin(), obs_.ee_ori.end(), start_.hand_ori_start.begin());
+    start_.object_start = env_.ObjectPose(target_);
+  }
   if (done()) Close();
 }
 
@@ -94,6 +98,15 @@ void RolloutRun::Step(const robot::Action& a) {
   const std::vector<double> state = demo_ ? env_.State() : std::vector<double>{};
   // Read before the step: they belong to the observation the action was chosen on.
   const std::vector<float> centroids = demo_ ? env_.ObjectCentroids() : std::vector<float>{};
+  if (a[6] > 0 && !r_.first_close && target_ >= 0) {  // as FirstClose reads a recorded demo
+    analysis::CloseEvent e = start_;
+    e.step = t_;
+    e.object_index = target_;
+    std::copy(obs_.ee_pos.begin(), obs_.ee_pos.end(), e.hand.begin());
+    std::copy(obs_.ee_ori.begin(), obs_.ee_ori.end(), e.hand_ori.begin());
+    e.object = env_.ObjectPose(target_);
+    r_.first_close = e;
+  }
   const bool holds = env_.Step(a);
   if (after_ < 0) r_.steps = t_ + 1;  // every step until the first success, then the steps to it
   if (after_ >= 0 || holds) ++after_;

@@ -5,6 +5,9 @@
 
 #include <functional>
 
+#include <optional>
+
+#include "core/data/analysis/first_close.h"
 #include "core/data/io/demos.h"
 #include "sim_bullet/tasks/policy.h"
 
@@ -25,6 +28,9 @@ struct RolloutResult {
   bool held_target = false;  // the gripper held the task's target object after some step
   bool held_other = false;   // … or another object
   int releases = 0;          // times the gripper let go of what it held (held_target with 0: held to the end)
+  // The hand and the target object at the first close command (none: it never closed, or the
+  // task has no target object); what a demo recording of the rollout gives FirstClose.
+  std::optional<analysis::CloseEvent> first_close;
   Outcome outcome() const;   // in that order of precedence
 };
 
@@ -64,6 +70,7 @@ class RolloutRun {
   Demo* demo_;
   int horizon_;
   int target_;              // the target object's index in the world
+  analysis::CloseEvent start_;  // the hand's orientation and the target's pose at step 0
   int t_ = 0, after_ = -1;  // after_: steps taken since the first success
   Observation obs_;
   RolloutResult r_;

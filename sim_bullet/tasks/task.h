@@ -3,6 +3,7 @@
 // world + the arm), stepped at 20 Hz with LIBERO's 7-D action, observed as LIBERO observes.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -113,6 +114,7 @@ class TaskInstance {
   bool Step(const robot::Action& action);
   Observation Observe(bool images = true, bool privileged_state = false);
   std::vector<double> State() const;  // joints, width, object poses, container volumes: robomimic's `states`
+  std::array<double, 7> ObjectPose(int i) const;  // object i's pose as State() holds it: x, y, z, w, x, y, z
 
   const TaskSpec& spec() const { return spec_; }
   uint64_t seed() const { return seed_; }

@@ -90,15 +90,17 @@ std::vector<float> TaskInstance::ObjectCentroids() const {
 std::vector<double> TaskInstance::State() const {
   std::vector<double> s(arm_->q().data(), arm_->q().data() + robot::kArmJoints);
   s.push_back(arm_->width());
-  for (int i = 0; i < world_->objects(); ++i) {
-    const Eigen::Isometry3f p = world_->Pose(i);
-    const Eigen::Quaternionf q(p.linear());
-    for (float v : {p.translation().x(), p.translation().y(), p.translation().z(), q.w(), q.x(), q.y(), q.z()})
-      s.push_back(v);
-  }
+  for (int i = 0; i < world_->objects(); ++i)
+    for (const double v : ObjectPose(i)) s.push_back(v);
   for (int i = 0; i < world_->objects(); ++i)
     if (liquids_->is_container(i)) s.push_back(liquids_->volume_ml(i));
   return s;
+}
+
+std::array<double, 7> TaskInstance::ObjectPose(int i) const {
+  const Eigen::Isometry3f p = world_->Pose(i);
+  const Eigen::Quaternionf q(p.linear());
+  return {p.translation().x(), p.translation().y(), p.translation().z(), q.w(), q.x(), q.y(), q.z()};
 }
 
 const TaskSpec& FindTask(const std::string& name) {

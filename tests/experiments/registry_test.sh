@@ -19,11 +19,24 @@ small_experiment "$tmp/small.ini" 30
 import sys
 text = open(sys.argv[1]).read()
 assert "## How the rollouts ended" in text, text
-rows = [l for l in text.split("## How the rollouts ended")[1].splitlines() if l.startswith("| act |")]
+rows = [l for l in text.split("## How the rollouts ended")[1].split("\n## ")[0].splitlines() if l.startswith("| act |")]
 assert rows, text
 for r in rows:
     cells = [c.strip() for c in r.strip("|").split("|")]
     assert abs(sum(float(c) for c in cells[4:8]) - 100.0) < 0.2, r
+PY
+# Where the hand first closed: a row per entry over its rollouts, led by the 2 scripted demos it
+# trained on (the first 2 of the task's 3), every one of which closes on the bowl.
+/usr/bin/python3 - "$tmp/a/small/report/report.md" <<'PY' && ok "the report shows where the hand first closes, beside the demos" \
+  || { bad "first-close table"; cat "$tmp/a/small/report/report.md"; }
+import sys
+text = open(sys.argv[1]).read()
+assert "## Where the hand first closes" in text, text
+rows = [[c.strip() for c in l.strip("|").split("|")] for l in text.split("## Where the hand first closes")[1].splitlines()
+        if l.startswith("| ") and "bowl_on_plate" in l]
+assert rows[0][2] == "the scripted demos" and sorted(r[2] for r in rows[1:]) == ["Ours", "Target-Only"], rows
+assert rows[0][1] == "2" and rows[0][4] == "2/2", rows[0]
+assert all(r[4].endswith("/3") for r in rows[1:]), rows
 PY
 # Publishing: scripts/publish_results.sh writes a results folder from the store, its report what
 # `g2p report` generates, run.txt naming the experiment's config hash and the binary's commit.

@@ -59,6 +59,43 @@ grep -q "rec.h5: object 2, 3/3 demos closed, 3 succeeded; .*yaw error median [0-
   && grep -q "rec.h5: hand at the close against the object at the first step: x r .*; y r +\(0.9[0-9]\|1.00\) .*, slope +[01]\.[0-9]*, residual [0-9.]* mm$" "$tmp/grasps.txt" \
   && grep -q "rec0.h5: no demo closed the gripper" "$tmp/grasps.txt" \
   && ok "grasp_at_close.py tells where the hand closed" || { bad "grasp_at_close.py"; cat "$tmp/grasps.txt"; }
+# `g2p analyze --first-close` against scripts/grasp_at_close.py, an oracle written apart from it:
+# the same object, closes, slopes, correlations and spreads on the same files; and an eval's live
+# events (its JSON's per_rollout first_close) are the ones its recording gives back, number for number.
+"$g2p" analyze --first-close --json "$tmp/rec.h5" "$tmp/demos.h5" "$tmp/made/rec0.h5" >"$tmp/closes.json" 2>"$tmp/err.txt"
+/usr/bin/python3 "$src/scripts/grasp_at_close.py" --quiet "$tmp/rec.h5" "$tmp/demos.h5" >"$tmp/oracle.txt" 2>&1
+/usr/bin/python3 - "$tmp" <<'PY' && ok "analyze --first-close agrees with grasp_at_close.py; eval's live events are the recorded ones" \
+  || { bad "analyze --first-close"; cat "$tmp/err.txt" "$tmp/oracle.txt"; }
+import json, re, sys
+tmp = sys.argv[1]
+ours = {f["file"]: f for f in json.load(open(f"{tmp}/closes.json"))}
+oracle = open(f"{tmp}/oracle.txt").read()
+for name in ("rec.h5", "demos.h5"):
+    f = ours[f"{tmp}/{name}"]
+    head = re.search(rf"{re.escape(tmp)}/{name}: object (\d+), (\d+)/(\d+) demos closed", oracle)
+    assert head and int(head[1]) == f["object"] and int(head[2]) == f["summary"]["closed"], (head, f["summary"])
+    line = re.search(rf"{re.escape(tmp)}/{name}: hand at the close against the object at the first step: (.*)", oracle)[1]
+    for axis, part in zip("xy", line.split("; ")):
+        got = f["summary"][axis]
+        residual = float(re.search(r"residual ([0-9.]+) mm", part)[1])
+        assert abs(got["residual"] - residual) <= 0.051, (name, axis, got, part)
+        if "undetermined" in part:
+            assert got["r"] is None, (name, axis, got, part)
+            continue
+        r, slope = float(re.search(r"r ([-+][0-9.]+)", part)[1]), float(re.search(r"slope ([-+][0-9.]+)", part)[1])
+        assert abs(got["r"] - r) <= 0.0051 and abs(got["slope"] - slope) <= 0.0051, (name, axis, got, part)
+assert ours[f"{tmp}/made/rec0.h5"]["summary"]["closed"] == 0
+live = [r["first_close"] for r in json.load(open(f"{tmp}/rec.json"))["per_rollout"]]
+recorded = [d["first_close"] for d in ours[f"{tmp}/rec.h5"]["demos"]]
+assert live == recorded and all(e is not None for e in live), (live, recorded)
+assert all(r["first_close"] is None for r in json.load(open(f"{tmp}/rec0.json"))["per_rollout"])
+PY
+"$g2p" analyze --first-close --demos "$tmp/rec.h5" >"$tmp/err.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q -- "--first-close reads FILES" "$tmp/err.txt" && ok "analyze --first-close with --demos is a usage error" \
+  || bad "analyze --first-close --demos"
+"$g2p" analyze --first-close --object 9 "$tmp/rec.h5" >"$tmp/err.txt" 2>&1
+[[ $? -ne 0 ]] && grep -q "rec.h5 demo_0: states of width .* hold no object 9" "$tmp/err.txt" \
+  && ok "analyze --first-close names an object the states do not hold" || { bad "analyze --first-close --object 9"; cat "$tmp/err.txt"; }
 "$g2p" eval --task cheese_in_bowl --policy zero --rollouts 2 --batch 2 --record "$tmp/recb.h5" >"$tmp/err.txt" 2>&1
 [[ $? -eq 2 ]] && grep -q -- "--record" "$tmp/err.txt" && [[ ! -e "$tmp/recb.h5" ]] \
   && ok "--record with --batch is a usage error" || bad "--record --batch"
@@ -150,7 +187,14 @@ per_rollout() { /usr/bin/python3 -c 'import json,sys; print(json.dumps(json.load
   || bad "diffusion eval --batch"
 import json, sys
 one, three = (json.load(open(f)) for f in sys.argv[1:])
+# The same rollouts: outcomes and steps alike, the hand's first close at the same step and place
+# to a micrometre (batched products round differently in the last digits).
+closes = [(a.pop("first_close"), b.pop("first_close")) for a, b in zip(one["per_rollout"], three["per_rollout"])]
 assert len(three["per_rollout"]) == 3 and one["per_rollout"] == three["per_rollout"], (one, three)
+for a, b in closes:
+    assert (a is None) == (b is None), closes
+    if a:
+        assert a["step"] == b["step"] and max(abs(x - y) for x, y in zip(a["hand"], b["hand"])) < 1e-6, closes
 assert one["config_hash"] != three["config_hash"], "batched rollouts round differently: another hash"
 PY
 "$g2p" eval --task bowl_on_plate --policy "$tmp/act" --rollouts 2 --batch 0 >"$tmp/err.txt" 2>&1
