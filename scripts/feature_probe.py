@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Do a backbone's frozen features tell an object's yaw? A linear probe on a demos feature cache.
+"""Do a backbone's frozen features tell an object's yaw, or where it stands? A linear probe on a
+demos feature cache.
 
 Reads a cache made by `g2p features --demos DEMOS.h5` (the policy camera's frames before each
 grasp; docs/formats.md) and the demos file it was made from, and regresses the object's yaw at
@@ -9,6 +10,8 @@ both sides; the ridge strength chosen inside each training fold). The target is
 after a half turn), so the error is an angle folded into [0, 90°] for k = 2. Each pooling of the
 [C, 16, 16] features a learner may see is probed — the mean, the 4×4 and 8×8 average-pooled grids
 and the full map — beside the constant that knows no image (the training folds' mean yaw).
+With --target position the probe regresses the object's x, y on the table instead (metres, the
+world's axes) and its error is the distance in millimetres; the constant is the folds' mean place.
 
 Before a grasp the demonstrator's hand has already turned to the object's yaw, and the camera
 sees the hand: a probe of those frames could read the hand, not the object. So by default each
@@ -21,6 +24,7 @@ The object is the one nearest the hand at the first close in most demos (as gras
 picks it) unless --object names its index in `states`.
 
 usage: feature_probe.py CACHE_DIR DEMOS.h5 [--object I] [--symmetry K] [--folds F] [--frames first|all]
+                        [--target yaw|position]
 """
 import argparse
 import json
@@ -53,7 +57,10 @@ def yaw_of(quaternion_wxyz, k):
 
 
 def angle_error(predicted, truth, k):
-    """|θ̂ − θ| in degrees from rows of (cos kθ, sin kθ), folded by the k-fold symmetry."""
+    """|θ̂ − θ| in degrees from rows of (cos kθ, sin kθ), folded by the k-fold symmetry; with k = 0
+    the rows are positions (m) and the error their distance in millimetres."""
+    if k == 0:
+        return 1000 * np.linalg.norm(predicted - truth, axis=1)
     d = np.arctan2(predicted[:, 1], predicted[:, 0]) - np.arctan2(truth[:, 1], truth[:, 0])
     return np.degrees(np.abs(np.arctan2(np.sin(d), np.cos(d)))) / k
 
@@ -109,7 +116,7 @@ def probed_rows(a, index, targets, all_demos, o):
     if a.frames == "first":
         first = {e: frames[episodes == e].min() for e in np.unique(episodes)}
         rows = rows[frames == np.array([first[e] for e in episodes])]
-    yaws, turned = [], []
+    yaws, turned, places = [], [], []
     for e, t in zip(episodes[rows], frames[rows]):
         name = index["episodes"][e]
         if name not in by_name:
@@ -118,15 +125,22 @@ def probed_rows(a, index, targets, all_demos, o):
         turned.append(abs(yaw_between(rotation_of_axis_angle(d["ee_ori"][0])[:, 1],
                                       rotation_of_axis_angle(d["ee_ori"][t])[:, 1])))
         yaws.append(yaw_of(d["poses"][t, o, 3:], a.symmetry))
+        places.append(d["poses"][t, o, :2])
     if a.frames == "first" and max(turned) >= 2:
         raise SystemExit(f"{a.cache}: {sum(t >= 2 for t in turned)} demos' earliest cached frame shows the hand already "
                          f"turned (up to {max(turned):.0f}°): cache from the demos' start (g2p features --lookback 200)")
     if len(np.unique(episodes[rows])) < a.folds:
         raise SystemExit(f"{a.cache}: {len(np.unique(episodes[rows]))} demos, fewer than --folds {a.folds}")
+    if a.target == "position":
+        return rows, np.array(places, dtype=np.float64)
     return rows, np.stack([np.cos(yaws), np.sin(yaws)], 1)
 
 
-def report(name, dims, errors):
+def report(name, dims, errors, target):
+    if target == "position":
+        print(f"  {name:11s} {dims:>6} dims: position error median {np.median(errors):5.1f} mm, "
+              f"under 10 mm {100 * np.mean(errors < 10):3.0f} %")
+        return
     print(f"  {name:11s} {dims:>6} dims: yaw error median {np.median(errors):5.1f}°, "
           f"under 10° {100 * np.mean(errors < 10):3.0f} %")
 
@@ -139,6 +153,7 @@ def main():
     p.add_argument("--symmetry", type=int, default=2)
     p.add_argument("--folds", type=int, default=5)
     p.add_argument("--frames", choices=["first", "all"], default="first")
+    p.add_argument("--target", choices=["yaw", "position"], default="yaw")
     a = p.parse_args()
     index, features, targets = load_cache(a.cache)
     all_demos = list(demos(a.demos))
@@ -146,11 +161,12 @@ def main():
     rows, y = probed_rows(a, index, targets, all_demos, o)
     episodes = targets[rows, EPISODE].astype(int)
     print(f"{a.cache} ({index['backbone']}): object {o}, {len(y)} frames of {len(np.unique(episodes))} demos, "
-          f"{a.folds}-fold by demo, yaw symmetry {a.symmetry}, "
+          f"{a.folds}-fold by demo, " + (f"yaw symmetry {a.symmetry}, " if a.target == "yaw" else "position (x, y), ")
           + ("each demo's first frame" if a.frames == "first" else "every cached frame"))
+    k = 0 if a.target == "position" else a.symmetry
     for name, x in poolings(features[rows]).items():
-        report(name, x.shape[1], cross_validated_error(x, y, episodes, a.folds, a.symmetry))
-    report("constant", 0, constant_error(y, episodes, a.folds, a.symmetry))
+        report(name, x.shape[1], cross_validated_error(x, y, episodes, a.folds, k), a.target)
+    report("constant", 0, constant_error(y, episodes, a.folds, k), a.target)
 
 
 if __name__ == "__main__":

@@ -223,39 +223,47 @@ PY
   && grep -q "object 2, 6 frames of 6 demos, 3-fold by demo, yaw symmetry 2, each demo's first frame" "$tmp/probe.txt" \
   && [ "$(grep -c "yaw error median" "$tmp/probe.txt")" = 5 ] \
   && ok "feature_probe.py probes a demos cache" || { bad "feature_probe.py"; cat "$tmp/probe.txt"; }
-# Its arithmetic, on a synthetic cache whose features hold (cos 2θ, sin 2θ) of the object: a few
-# degrees off; on features of noise it does no better than the constant.
-/usr/bin/python3 - "$src/scripts/feature_probe.py" "$tmp/synthetic" <<'PY' && ok "feature_probe.py reads the yaw where the features hold it, and only there" || bad "feature_probe.py synthetic"
+# Its arithmetic, on a synthetic cache whose features hold (cos 2θ, sin 2θ) of the object and its
+# place on the table: a few degrees and millimetres off; on features of noise it does no better
+# than the constant.
+/usr/bin/python3 - "$src/scripts/feature_probe.py" "$tmp/synthetic" <<'PY' && ok "feature_probe.py reads the yaw and the place where the features hold them, and only there" || bad "feature_probe.py synthetic"
 import json, os, re, subprocess, sys
 import h5py, numpy as np
 script, root = sys.argv[1:]
 rng = np.random.default_rng(0)
 n = 30
 theta = np.radians(rng.uniform(45, 135, n))
-def make(name, informative):
+place = np.c_[rng.uniform(0.45, 0.55, n), rng.uniform(-0.05, 0.05, n)]
+def make(name, informative, target="yaw"):
     d = os.path.join(root, name); os.makedirs(d, exist_ok=True)
     with h5py.File(os.path.join(d, "fake.h5"), "w") as f:
         for i in range(n):
             g = f.create_group(f"data/demo_{i}")
             q = [np.cos(theta[i] / 2 - np.pi / 4), 0, 0, np.sin(theta[i] / 2 - np.pi / 4)]  # y axis at θ
-            g["states"] = np.tile(np.r_[np.zeros(8), 0.5, 0, 0.1, q], (4, 1))
+            g["states"] = np.tile(np.r_[np.zeros(8), place[i], 0.1, q], (4, 1))
             g["actions"] = np.zeros((4, 7)); g["rewards"] = np.zeros(4)
             g["obs/ee_pos"] = np.zeros((4, 3)); g["obs/ee_ori"] = np.tile([np.pi, 0, 0], (4, 1))
     f = rng.normal(0, 1, (n, 4, 16, 16)).astype(np.float32)
     if informative:
         f[:, 0] += 3 * np.cos(2 * theta)[:, None, None]; f[:, 1] += 3 * np.sin(2 * theta)[:, None, None]
+        f[:, 2] += 60 * (place[:, 0] - 0.5)[:, None, None]; f[:, 3] += 60 * place[:, 1][:, None, None]
     t = np.zeros((n, 16), np.float32); t[:, 13] = np.arange(n)
     np.save(os.path.join(d, "features_00000.npy"), f); np.save(os.path.join(d, "targets_00000.npy"), t)
     json.dump({"backbone": "synthetic", "settings": {"kind": "demos"},
                "episodes": [f"fake.h5/demo_{i}" for i in range(n)],
                "shards": [{"features": "features_00000.npy", "targets": "targets_00000.npy"}]},
               open(os.path.join(d, "index.json"), "w"))
-    out = subprocess.run([sys.executable, script, d, os.path.join(d, "fake.h5"), "--object", "0"],
+    out = subprocess.run([sys.executable, script, d, os.path.join(d, "fake.h5"), "--object", "0", "--target", target],
                          capture_output=True, text=True, check=True).stdout
-    return {m[0].strip(): float(m[1]) for m in re.findall(r"  (\S+(?: \S+)?) +\d+ dims: yaw error median +([\d.]+)", out)}, out
+    what = "yaw" if target == "yaw" else "position"
+    return {m[0].strip(): float(m[1]) for m in re.findall(rf"  (\S+(?: \S+)?) +\d+ dims: {what} error median +([\d.]+)", out)}, out
 good, out = make("informative", True)
 assert good["mean"] < 5 and good["constant"] > 10, out
 noise, out = make("noise", False)
+assert min(noise["mean"], noise["grid 4x4"]) > 0.6 * noise["constant"], out
+good, out = make("informative_place", True, "position")
+assert good["mean"] < 5 and good["constant"] > 15, out  # mm
+noise, out = make("noise_place", False, "position")
 assert min(noise["mean"], noise["grid 4x4"]) > 0.6 * noise["constant"], out
 PY
 finish
