@@ -38,6 +38,30 @@ assert rows[0][2] == "the scripted demos" and sorted(r[2] for r in rows[1:]) == 
 assert rows[0][1] == "2" and rows[0][4] == "2/2", rows[0]
 assert all(r[4].endswith("/3") for r in rows[1:]), rows
 PY
+# A damaged cell result is refused by the report naming the file and what is wrong, on a copy of
+# the store: a truncated file, a rollout without its success, a first close without its hand.
+cp -r "$tmp/a" "$tmp/damaged"
+cell=$(find "$tmp/damaged/small/cells" -name result.json | sort | head -1)
+/usr/bin/python3 - "$g2p" "$tmp/damaged/small" "$cell" <<'PY' && ok "the report refuses a damaged cell result, naming the file and the field" \
+  || bad "report on damaged results"
+import json, shutil, subprocess, sys
+g2p, experiment, cell = sys.argv[1:]
+good = open(cell).read()
+def refused(text, expected):
+    open(cell, "w").write(text)
+    r = subprocess.run([g2p, "report", experiment, "--format", "md"], capture_output=True, text=True)
+    assert r.returncode != 0 and cell in r.stderr and expected in r.stderr, (expected, r.returncode, r.stderr)
+refused(good[: len(good) // 2], "not JSON (truncated?)")
+j = json.loads(good)
+del j["metrics"]["per_rollout"][0]["success"]
+refused(json.dumps(j), "metrics.per_rollout holds")
+j = json.loads(good)
+close = next(p for p in j["metrics"]["per_rollout"] if p.get("first_close"))
+del close["first_close"]["hand"]
+refused(json.dumps(j), "close event field 'hand' is missing, expected 3 numbers")
+open(cell, "w").write(good)
+assert subprocess.run([g2p, "report", experiment, "--format", "md"], capture_output=True).returncode == 0
+PY
 # Publishing: scripts/publish_results.sh writes a results folder from the store, its report what
 # `g2p report` generates, run.txt naming the experiment's config hash and the binary's commit.
 src=$(cd "$(dirname "$0")/../.." && pwd)
