@@ -36,6 +36,7 @@ target_include_directories(g2p_test_learner PRIVATE ${PROJECT_SOURCE_DIR})
 g2p_test(experiments_tests LIBS g2p_experiments_whole "$<LINK_LIBRARY:WHOLE_ARCHIVE,g2p_test_learner>" SOURCES
   experiments/frame_adapter_test.cc experiments/learner_registry_test.cc experiments/bench_data_test.cc experiments/features_storage_test.cc
   experiments/plan_merge_test.cc experiments/prior_plan_test.cc experiments/rollout_recorder_test.cc experiments/timings_test.cc
+  experiments/feature_probe_test.cc
 )
 
 # The g2p program as a user runs it: exit codes and messages.

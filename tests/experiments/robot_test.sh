@@ -223,6 +223,19 @@ PY
   && grep -q "object 2, 6 frames of 6 demos, 3-fold by demo, yaw symmetry 2, each demo's first frame" "$tmp/probe.txt" \
   && [ "$(grep -c "yaw error median" "$tmp/probe.txt")" = 5 ] \
   && ok "feature_probe.py probes a demos cache" || { bad "feature_probe.py"; cat "$tmp/probe.txt"; }
+# g2p probe, the same probe in the program (its arithmetic is tests/experiments/feature_probe_test.cc's):
+# the same object, frames and demos as the script on the same cache, every pooling and the constant.
+"$g2p" probe "$tmp/fc200" "$tmp/cheese6.h5" --folds 3 >"$tmp/gprobe.txt" 2>&1 \
+  && grep -q "object 2, 6 frames of 6 demos, 3-fold by demo, yaw symmetry 2, each demo's first frame" "$tmp/gprobe.txt" \
+  && [ "$(grep -c "yaw error median" "$tmp/gprobe.txt")" = 5 ] \
+  && "$g2p" probe "$tmp/fc200" "$tmp/cheese6.h5" --folds 3 --target position --json 2>/dev/null \
+     | /usr/bin/python3 -c 'import json,sys; j=json.load(sys.stdin); assert j["unit"] == "mm" and len(j["lines"]) == 5 and j["lines"][-1]["pooling"] == "constant", j' \
+  && ok "g2p probe probes a demos cache as the script does" || { bad "g2p probe"; cat "$tmp/gprobe.txt"; }
+"$g2p" probe "$tmp/fc200" "$tmp/cheese6.h5" --target colour >"$tmp/err.txt" 2>&1
+[[ $? -eq 2 ]] && grep -q -- "--target must be yaw or position" "$tmp/err.txt" \
+  && "$g2p" probe "$tmp/fc200" "$tmp/demos.h5" --folds 3 >"$tmp/err.txt" 2>&1; [[ $? -ne 0 ]] \
+  && grep -q "is not in .*demos.h5" "$tmp/err.txt" && ok "g2p probe refuses an unknown target and another file's demos" \
+  || { bad "g2p probe refusals"; cat "$tmp/err.txt"; }
 # Its arithmetic, on a synthetic cache whose features hold (cos 2θ, sin 2θ) of the object and its
 # place on the table: a few degrees and millimetres off; on features of noise it does no better
 # than the constant.

@@ -60,11 +60,28 @@ std::string Fixed2(double v) {
 
 }  // namespace
 
-std::optional<CloseEvent> FirstClose(const Demo& d, int object, const std::string& where) {
+double ObjectYaw(const Pose7& p) {
+  const Eigen::Vector3d y = YAxisOfPose(p);
+  return std::atan2(y.y(), y.x()) * 180.0 / kPi;
+}
+
+double HandTurn(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+  return YawBetween(YAxisOfAxisAngle(a), YAxisOfAxisAngle(b));
+}
+
+Pose7 ObjectPoseAt(const Demo& d, int64_t t, int object, const std::string& where) {
   const int64_t first_pose = d.joints + 1;
   if (object < 0 || first_pose + 7 * (object + 1) > d.state_dim)
     G2P_FAIL(where, ": states of width ", d.state_dim, " hold no object ", object, " (joints ", d.joints,
              ", the width, then 7 numbers per object)");
+  G2P_CHECK(t >= 0 && t < d.steps, where, t, d.steps);
+  Pose7 p;
+  for (int k = 0; k < 7; ++k) p[k] = d.states[t * d.state_dim + first_pose + 7 * object + k];
+  return p;
+}
+
+std::optional<CloseEvent> FirstClose(const Demo& d, int object, const std::string& where) {
+  if (d.steps > 0) ObjectPoseAt(d, 0, object, where);  // the object is one the states hold
   for (int64_t t = 0; t < d.steps; ++t) {
     if (!(d.actions[t * kActionDim + 6] > 0)) continue;
     CloseEvent e;
@@ -75,10 +92,8 @@ std::optional<CloseEvent> FirstClose(const Demo& d, int object, const std::strin
       e.hand_ori[k] = d.ee_ori[t * 3 + k];
       e.hand_ori_start[k] = d.ee_ori[k];
     }
-    for (int k = 0; k < 7; ++k) {
-      e.object_start[k] = d.states[first_pose + 7 * object + k];
-      e.object[k] = d.states[t * d.state_dim + first_pose + 7 * object + k];
-    }
+    e.object_start = ObjectPoseAt(d, 0, object, where);
+    e.object = ObjectPoseAt(d, t, object, where);
     return e;
   }
   return std::nullopt;
@@ -94,7 +109,7 @@ int NearestObjectAtClose(const std::vector<Demo>& demos, const std::string& wher
     int best = 0;
     double nearest = INFINITY;
     for (int o = 0; o < objects; ++o) {
-      const double* p = &d.states[first->step * d.state_dim + d.joints + 1 + 7 * o];
+      const Pose7 p = ObjectPoseAt(d, first->step, o, where);
       const double dist = std::hypot(p[0] - first->hand[0], p[1] - first->hand[1], p[2] - first->hand[2]);
       if (dist < nearest) nearest = dist, best = o;
     }
@@ -112,7 +127,7 @@ CloseRow Describe(const CloseEvent& e) {
   for (int k = 0; k < 3; ++k) r.offset_mm[k] = 1000.0 * (e.hand[k] - e.object[k]);
   const Eigen::Vector3d closing = YAxisOfAxisAngle(e.hand_ori), at_start = YAxisOfAxisAngle(e.hand_ori_start);
   r.yaw_to_object = Folded(YawBetween(YAxisOfPose(e.object), closing));
-  r.turned = YawBetween(at_start, closing);
+  r.turned = HandTurn(e.hand_ori_start, e.hand_ori);
   r.asked = Folded(YawBetween(at_start, YAxisOfPose(e.object_start)));
   return r;
 }

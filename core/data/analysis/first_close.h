@@ -34,9 +34,20 @@ struct CloseEvent {
 // nullopt when the demo never closes; fails naming `where` when the arrays cannot hold the object.
 std::optional<CloseEvent> FirstClose(const Demo& d, int object, const std::string& where);
 
+// Object `object`'s pose at step t of a stored demo's `states`; fails naming `where` when the
+// states cannot hold it.
+Pose7 ObjectPoseAt(const Demo& d, int64_t t, int object, const std::string& where);
+
 // The object most demos hold nearest to the hand at their first close (0 when none closes), for
 // files that do not say which object their task is about.
 int NearestObjectAtClose(const std::vector<Demo>& demos, const std::string& where);
+
+// The rotation convention every analysis of demos uses, once: a parallel gripper closes along the
+// hand's y axis, and an object's yaw is the angle of its own y axis about the vertical.
+double ObjectYaw(const Pose7& p);  // degrees from the world's x axis, (−180, 180]
+// The signed turn (degrees) about the vertical from the hand's closing axis at orientation a to
+// that at b (ee_ori, axis-angle).
+double HandTurn(const std::array<double, 3>& a, const std::array<double, 3>& b);
 
 // An event in the terms a reader checks: degrees about the vertical, folded into [−90, 90) where a
 // parallel gripper cannot tell a half turn apart.
