@@ -431,7 +431,8 @@ constexpr const char* kClosesNote =
     "of the difference. A policy that reads the scene closes where the object is (slope ≈ 1, r ≈ 1, as the "
     "scripted demos); one that replays the demos' average path closes at one place (slope ≈ 0). The turn: the "
     "hand's turn about the vertical against the turn the object's yaw asked for (– where the object's yaw "
-    "does not vary).\n\n";
+    "does not vary; a round object, which a gripper takes at any turn, asks for none, and its row reads as "
+    "noise).\n\n";
 
 // The demos file a cell trained on, from its train stage's key (one `demos=HASH` line: "" for a
 // multitask training, which draws on several).
