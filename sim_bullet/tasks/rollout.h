@@ -4,7 +4,6 @@
 #pragma once
 
 #include <functional>
-
 #include <optional>
 
 #include "core/data/analysis/first_close.h"
