@@ -156,7 +156,7 @@ struct Probed {
 // The rows to probe and each one's target; fails naming what is wrong.
 Probed ProbedRows(const CachedSet& set, const std::string& cache_dir, const std::string& demos_path,
                   const std::vector<Demo>& demos, int object, const ProbeOptions& o) {
-  const std::string base = std::filesystem::path(demos_path).filename().string();
+  const std::string prefix = std::filesystem::path(demos_path).filename().string() + "/demo_";
   const int64_t n = set.targets.size(0);
   const float* t = set.targets.data();
   std::map<int, int64_t> first;
@@ -174,8 +174,9 @@ Probed ProbedRows(const CachedSet& set, const std::string& cache_dir, const std:
     const int64_t frame = static_cast<int64_t>(t[r * kTargetColumns + kFrame]);
     if (o.first_frames && frame != first[e]) continue;
     const std::string& name = set.episodes.at(e);
-    const std::string prefix = base + "/demo_";
-    const size_t i = name.rfind(prefix, 0) == 0 ? std::stoul(name.substr(prefix.size())) : demos.size();
+    const std::string number = name.rfind(prefix, 0) == 0 ? name.substr(prefix.size()) : "";
+    const bool digits = !number.empty() && number.find_first_not_of("0123456789") == std::string::npos;
+    const size_t i = digits && number.size() < 10 ? std::stoul(number) : demos.size();
     if (i >= demos.size()) G2P_FAIL(cache_dir, ": episode ", name, " is not in ", demos_path);
     const Demo& d = demos[i];
     const std::string where = Str(demos_path, " demo_", i);

@@ -1,8 +1,5 @@
 #include "experiments/report/first_close_section.h"
 
-#include <cmath>
-#include <cstdio>
-
 #include "core/util/check.h"
 
 namespace g2p::report {
@@ -19,17 +16,6 @@ std::vector<std::optional<analysis::CloseEvent>> DemoCloses(const std::string& p
   return out;
 }
 
-namespace {
-
-std::string Residuals(const analysis::CloseSummary& s) {
-  if (s.closed < 3) return "–";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.1f / %.1f", s.position[0].residual, s.position[1].residual);
-  return b;
-}
-
-}  // namespace
-
 std::string FirstCloseMarkdown(const std::vector<CloseEntry>& entries, std::string* html) {
   std::string md, rows;
   for (const CloseEntry& e : entries) {
@@ -42,7 +28,7 @@ std::string FirstCloseMarkdown(const std::vector<CloseEntry>& entries, std::stri
                                             Str(s.closed, "/", s.rollouts),
                                             analysis::FollowText(s.position[0]),
                                             analysis::FollowText(s.position[1]),
-                                            Residuals(s),
+                                            analysis::ResidualText(s),
                                             analysis::FollowText(s.turn)};
     md += "|";
     rows += "<tr>";

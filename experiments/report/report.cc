@@ -38,7 +38,6 @@ struct CellResult {
   // Per rollout, where the hand first closed (none: never closed); results before the eval stage
   // recorded it have no events at all.
   std::vector<std::optional<analysis::CloseEvent>> closes;
-  bool has_closes = false;
 };
 
 struct Key {  // a table entry: (learner, variant, demos, task)
@@ -68,7 +67,7 @@ Data Load(const std::string& store, const std::string& name) {
   d.name = name;
   d.index = registry::ReadExperimentIndex(store, name);
   for (const json& c : d.index["cells"]) {
-    CellResult o{c, {}, false, {}, {}, false};
+    CellResult o{c, {}, false, {}, {}};
     const std::string path = (fs::path(store) / name / "cells" / c["path"].get<std::string>() / "result.json").string();
     std::ifstream in(path);
     const json r = in ? json::parse(in, nullptr, false) : json();
@@ -95,11 +94,9 @@ Data Load(const std::string& store, const std::string& name) {
                    ", \"outcome\": \"…\" (optional)}");
         o.rollouts.push_back(p["success"].get<bool>() ? 1.0 : 0.0);
         if (outcome) ++o.endings[p["outcome"].get<std::string>()];
-        if (const auto close = p.find("first_close"); close != p.end()) {
-          o.has_closes = true;
+        if (const auto close = p.find("first_close"); close != p.end())
           o.closes.push_back(close->is_null() ? std::nullopt
                                               : std::optional(analysis::CloseEventFromJson(*close, path)));
-        }
       }
       o.done = true;
     } else {
@@ -461,7 +458,7 @@ std::vector<CloseEntry> CloseEntries(const Data& d, const std::string& store) {
     CloseEntry e{k.learner, VariantName(k.variant), k.task, k.demos, {}};
     std::string trained_on;
     for (const auto& [seed, o] : seeds) {
-      if (!o.done || !o.has_closes) continue;
+      if (!o.done || o.closes.empty()) continue;
       e.events.insert(e.events.end(), o.closes.begin(), o.closes.end());
       if (trained_on.empty()) trained_on = TrainedOn(store, o.cell);
     }

@@ -157,10 +157,15 @@ std::string FollowText(const Follow& f) {
          "])";
 }
 
+std::string ResidualText(const CloseSummary& s) {
+  if (s.closed < 3) return "–";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.1f / %.1f", s.position[0].residual, s.position[1].residual);
+  return b;
+}
+
 std::string SummaryText(const CloseSummary& s) {
-  char residual[64] = "–";
-  if (s.closed >= 3)
-    std::snprintf(residual, sizeof residual, "%.1f / %.1f mm", s.position[0].residual, s.position[1].residual);
+  const std::string residual = s.closed < 3 ? "–" : ResidualText(s) + " mm";
   return std::to_string(s.closed) + "/" + std::to_string(s.rollouts) + " closed; x " + FollowText(s.position[0]) +
          "; y " + FollowText(s.position[1]) + "; residual x / y " + residual + "; turn " + FollowText(s.turn);
 }

@@ -4,7 +4,7 @@
 //
 // One event per rollout or demo, taken live by a rollout (tasks/rollout.h) or from a stored
 // demo's arrays (FirstClose below: the same numbers); one description and one summary for both,
-// which the eval stage, `g2p report` and `g2p analyze --closing` print.
+// which the eval stage, `g2p report` and `g2p analyze --first-close` print.
 #pragma once
 
 #include <array>
@@ -80,6 +80,8 @@ CloseSummary Summarise(const std::vector<std::optional<CloseEvent>>& events);
 // "+1.00 (r +0.98 [+0.95, +1.00])"; "+0.00 (r –)" for a follower that does not vary; "–" where
 // the leader does not vary or fewer than 3 closed.
 std::string FollowText(const Follow& f);
+// "26.5 / 29.2": the residuals of x and y in mm, or "–" below 3 closes.
+std::string ResidualText(const CloseSummary& s);
 // "45/50 closed; x +0.00 (r …); y …; residual x / y 26.5 / 29.2 mm; turn –": one line for a terminal.
 std::string SummaryText(const CloseSummary& s);
 nlohmann::json ToJson(const CloseSummary& s);
